@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because Debian's PCL config pulls in MPI's C interface.
+project(posetriage VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(POSETRIAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(POSETRIAGE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(POSETRIAGE_NATIVE "Compile with -march=native" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PosetriageWarnings)
+include(${CMAKE_CURRENT_SOURCE_DIR}/third_party/dependencies.cmake)
+
+# Git revision, recorded in every run's effective config.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE POSETRIAGE_GIT_REVISION
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT POSETRIAGE_GIT_REVISION)
+  set(POSETRIAGE_GIT_REVISION "unknown")
+endif()
+
+add_subdirectory(core)
+add_subdirectory(experiments)
+
+if(POSETRIAGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,19 @@
+add_library(posetriage_core
+  geometry/camera.cpp
+  geometry/depth_raster.cpp
+  geometry/kdtree.cpp
+  geometry/mesh.cpp
+  geometry/point_cloud.cpp
+  geometry/pose.cpp
+  geometry/sampling.cpp
+  io/cloud_io.cpp
+  metrics/alignment.cpp
+  metrics/pose_error.cpp
+  registration/icp.cpp
+  registration/model_index.cpp
+)
+target_include_directories(posetriage_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE nanoflann::nanoflann assimp::assimp posetriage_pcl)
+posetriage_target_defaults(posetriage_core)

@@ -1,0 +1,111 @@
+#include "core/geometry/mesh.hpp"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cassert>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+
+#include "core/error.hpp"
+
+namespace posetriage::core {
+
+double TriangleMesh::area() const {
+  double sum = 0.0;
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d& a = vertices[t[0]];
+    sum += 0.5 * (vertices[t[1]] - a).cross(vertices[t[2]] - a).norm();
+  }
+  return sum;
+}
+
+TriangleMesh load_mesh(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such mesh file");
+  Assimp::Importer importer;
+  // Points and lines are dropped so that only real surfaces count as faces.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw InputError(path, std::string("cannot read mesh: ") + importer.GetErrorString());
+  }
+
+  // Merge every mesh of every node, applying the node transforms down the hierarchy.
+  TriangleMesh mesh;
+  std::function<void(const aiNode*, const aiMatrix4x4&)> visit = [&](const aiNode* node,
+                                                                     const aiMatrix4x4& parent) {
+    const aiMatrix4x4 T = parent * node->mTransformation;
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+      const aiMesh* part = scene->mMeshes[node->mMeshes[m]];
+      const int offset = static_cast<int>(mesh.vertices.size());
+      for (unsigned v = 0; v < part->mNumVertices; ++v) {
+        const aiVector3D p = T * part->mVertices[v];
+        mesh.vertices.emplace_back(p.x, p.y, p.z);
+      }
+      for (unsigned f = 0; f < part->mNumFaces; ++f) {
+        const aiFace& face = part->mFaces[f];
+        if (face.mNumIndices != 3) continue;
+        mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                                    offset + static_cast<int>(face.mIndices[1]),
+                                    offset + static_cast<int>(face.mIndices[2]));
+      }
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T);
+  };
+  visit(scene->mRootNode, aiMatrix4x4());
+
+  if (mesh.triangles.empty()) throw InputError(path, "mesh has no faces (triangles)");
+  for (const auto& v : mesh.vertices) {
+    if (!v.allFinite()) throw InputError(path, "mesh has a NaN or infinite vertex");
+  }
+  return mesh;
+}
+
+TriangleMesh make_box(const Eigen::Vector3d& extent) {
+  assert((extent.array() > 0.0).all() && "box extent must be positive");
+  TriangleMesh mesh;
+  const Eigen::Vector3d h = extent / 2.0;
+  // Vertex i has coordinate signs from its bits: bit 0 -> x, bit 1 -> y, bit 2 -> z.
+  for (int i = 0; i < 8; ++i) {
+    mesh.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                               (i & 4) ? h.z() : -h.z());
+  }
+  // Two outward-facing triangles per face.
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    mesh.triangles.emplace_back(q[0], q[1], q[2]);
+    mesh.triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  return mesh;
+}
+
+TriangleMesh make_cylinder(double radius, double height, int segments) {
+  assert(radius > 0.0 && height > 0.0 && segments >= 3 && "invalid cylinder");
+  TriangleMesh mesh;
+  const double h = height / 2.0;
+  // Ring vertices: 2k at the bottom, 2k+1 at the top; the two cap centres come last.
+  for (int k = 0; k < segments; ++k) {
+    const double a = 2.0 * M_PI * k / segments;
+    mesh.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), -h);
+    mesh.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), h);
+  }
+  const int bottom = 2 * segments;
+  const int top = bottom + 1;
+  mesh.vertices.emplace_back(0.0, 0.0, -h);
+  mesh.vertices.emplace_back(0.0, 0.0, h);
+  for (int k = 0; k < segments; ++k) {
+    const int b0 = 2 * k, t0 = 2 * k + 1;
+    const int b1 = 2 * ((k + 1) % segments), t1 = b1 + 1;
+    mesh.triangles.emplace_back(b0, b1, t1);
+    mesh.triangles.emplace_back(b0, t1, t0);
+    mesh.triangles.emplace_back(bottom, b1, b0);
+    mesh.triangles.emplace_back(top, t0, t1);
+  }
+  return mesh;
+}
+
+}  // namespace posetriage::core

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace posetriage::core {
+
+/// A triangle mesh in its own frame, metres; triangles index `vertices` counter-clockwise
+/// seen from outside.
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+
+  /// Total surface area, m^2.
+  double area() const;
+};
+
+/// Loads a mesh (OBJ, PLY, STL, or anything else assimp reads) with all its parts merged into
+/// one. Throws InputError naming the file if it is missing, unreadable, has no triangles or
+/// holds non-finite vertices.
+TriangleMesh load_mesh(const std::string& path);
+
+/// A closed box centred on the origin with the given edge lengths (m).
+TriangleMesh make_box(const Eigen::Vector3d& extent);
+
+/// A closed cylinder about z, centred on the origin, with `segments` facets round its side.
+TriangleMesh make_cylinder(double radius, double height, int segments = 64);
+
+}  // namespace posetriage::core

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry/mesh.hpp"
+#include "core/geometry/point_cloud.hpp"
+
+namespace posetriage::core {
+
+/// `count` points drawn uniformly by area over the mesh surface, with the face normals; the
+/// same seed gives the same points.
+PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint64_t seed);
+
+/// Indices of `count` points chosen by farthest point sampling, starting at `first`; all indices
+/// if `count` >= the number of points.
+std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
+                                                 std::size_t count, std::size_t first = 0);
+
+/// One point per occupied cubic voxel of edge `voxel_size` (m): the mean of its points (normals
+/// averaged and renormalised). `voxel_size` <= 0 returns the cloud unchanged.
+PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size);
+
+/// Copy of the cloud keeping only the points at `indices`.
+PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indices);
+
+}  // namespace posetriage::core
