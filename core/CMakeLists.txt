@@ -7,6 +7,7 @@ add_library(posetriage_core
   geometry/pose.cpp
   geometry/sampling.cpp
   io/cloud_io.cpp
+  io/model_io.cpp
   metrics/alignment.cpp
   metrics/pose_error.cpp
   registration/icp.cpp

@@ -61,6 +61,7 @@ TriangleMesh load_mesh(const std::string& path) {
   for (const auto& v : mesh.vertices) {
     if (!v.allFinite()) throw InputError(path, "mesh has a NaN or infinite vertex");
   }
+  if (!(mesh.area() > 0.0)) throw InputError(path, "mesh has zero surface area");
   return mesh;
 }
 

@@ -1,0 +1,35 @@
+#include "core/io/model_io.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "core/geometry/mesh.hpp"
+#include "core/geometry/sampling.hpp"
+#include "core/io/cloud_io.hpp"
+
+namespace posetriage::core {
+
+bool is_point_cloud_file(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".pcd" || (ext == ".ply" && !ply_has_faces(path));
+}
+
+PointCloud load_model_points(const std::string& path, int points, std::uint64_t seed) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such model file");
+  PointCloud cloud;
+  if (is_point_cloud_file(path)) {
+    cloud = read_point_cloud(path);
+    drop_non_finite(cloud);
+  } else {
+    cloud = sample_surface(load_mesh(path), static_cast<std::size_t>(points), seed);
+  }
+  if (cloud.size() < 3) {
+    throw InputError(path, "model has " + std::to_string(cloud.size()) +
+                               " finite points; at least 3 are needed");
+  }
+  return cloud;
+}
+
+}  // namespace posetriage::core

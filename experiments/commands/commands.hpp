@@ -1,0 +1,14 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace posetriage::experiments {
+
+/// A subcommand adds its options to `app` and sets `run` to the job it performs once the
+/// command line is parsed; the job returns the process exit code.
+using AddCommand = void (*)(CLI::App& app, std::function<int()>& run);
+
+void add_register_command(CLI::App& app, std::function<int()>& run);
+
+}  // namespace posetriage::experiments

@@ -1,0 +1,134 @@
+#include "experiments/config/register_config.hpp"
+
+#include <sstream>
+
+#include "experiments/config/yaml_reader.hpp"
+
+namespace posetriage::experiments {
+
+namespace {
+
+// Range checks: each names the key and the offending value.
+template <class T>
+void require_positive(YamlReader& r, const std::string& key, T value) {
+  if (!(value > T(0))) {
+    std::ostringstream os;
+    os << "must be > 0, got " << value;
+    r.fail(key, os.str());
+  }
+}
+
+template <class T>
+void require_non_negative(YamlReader& r, const std::string& key, T value) {
+  if (!(value >= T(0))) {
+    std::ostringstream os;
+    os << "must be >= 0, got " << value;
+    r.fail(key, os.str());
+  }
+}
+
+core::CorrespondenceDirection parse_direction(YamlReader& r, const std::string& text) {
+  for (auto d : {core::CorrespondenceDirection::scene_to_model,
+                 core::CorrespondenceDirection::model_to_scene}) {
+    if (text == core::to_string(d)) return d;
+  }
+  r.fail("direction", "must be scene_to_model or model_to_scene, got '" + text + "'");
+}
+
+}  // namespace
+
+RegisterConfig load_register_config(const std::string& file) {
+  RegisterConfig config;
+  YamlReader root = YamlReader::load_file(file);
+
+  YamlReader icp = root.section("icp");
+  core::IcpConfig& c = config.icp;
+  int min_correspondences = static_cast<int>(c.min_correspondences);
+  std::string direction(core::to_string(c.direction));
+  icp.read("max_correspondence_distance", c.max_correspondence_distance)
+      .read("max_iterations", c.max_iterations)
+      .read("translation_tolerance", c.translation_tolerance)
+      .read("rotation_tolerance", c.rotation_tolerance)
+      .read("voxel_size", c.voxel_size)
+      .read("min_correspondences", min_correspondences)
+      .read("direction", direction);
+  require_positive(icp, "max_correspondence_distance", c.max_correspondence_distance);
+  require_non_negative(icp, "max_iterations", c.max_iterations);
+  require_non_negative(icp, "translation_tolerance", c.translation_tolerance);
+  require_non_negative(icp, "rotation_tolerance", c.rotation_tolerance);
+  require_non_negative(icp, "voxel_size", c.voxel_size);
+  if (min_correspondences < 3) {
+    icp.fail("min_correspondences", "must be >= 3, got " + std::to_string(min_correspondences));
+  }
+  c.min_correspondences = static_cast<std::size_t>(min_correspondences);
+  c.direction = parse_direction(icp, direction);
+  icp.finish();
+
+  YamlReader index = root.section("model_index");
+  core::ModelIndexConfig& m = config.index;
+  int max_cells = static_cast<int>(m.max_grid_cells);
+  index.read("grid_resolution", m.grid_resolution)
+      .read("grid_margin", m.grid_margin)
+      .read("max_grid_cells", max_cells)
+      .read("graph_neighbors", m.graph_neighbors);
+  require_positive(index, "grid_resolution", m.grid_resolution);
+  require_non_negative(index, "grid_margin", m.grid_margin);
+  require_positive(index, "max_grid_cells", max_cells);
+  require_positive(index, "graph_neighbors", m.graph_neighbors);
+  m.max_grid_cells = static_cast<std::size_t>(max_cells);
+  index.finish();
+
+  YamlReader metrics = root.section("metrics");
+  core::AlignmentMetricsConfig& a = config.metrics;
+  metrics.read("fitness_threshold_1", a.fitness_threshold_1)
+      .read("fitness_threshold_2", a.fitness_threshold_2)
+      .read("rmse_inlier_threshold", a.rmse_inlier_threshold);
+  require_positive(metrics, "fitness_threshold_1", a.fitness_threshold_1);
+  require_positive(metrics, "fitness_threshold_2", a.fitness_threshold_2);
+  require_positive(metrics, "rmse_inlier_threshold", a.rmse_inlier_threshold);
+  metrics.finish();
+
+  YamlReader model = root.section("model");
+  int seed = static_cast<int>(config.model.seed);
+  model.read("points", config.model.points).read("seed", seed);
+  if (config.model.points < 3) {
+    model.fail("points", "must be >= 3, got " + std::to_string(config.model.points));
+  }
+  require_non_negative(model, "seed", seed);
+  config.model.seed = static_cast<std::uint64_t>(seed);
+  model.finish();
+
+  root.finish();
+  return config;
+}
+
+std::string to_yaml(const RegisterConfig& config) {
+  std::ostringstream os;
+  os.precision(10);
+  const core::IcpConfig& c = config.icp;
+  os << "icp:\n"
+     << "  max_correspondence_distance: " << c.max_correspondence_distance << "\n"
+     << "  max_iterations: " << c.max_iterations << "\n"
+     << "  translation_tolerance: " << c.translation_tolerance << "\n"
+     << "  rotation_tolerance: " << c.rotation_tolerance << "\n"
+     << "  voxel_size: " << c.voxel_size << "\n"
+     << "  min_correspondences: " << c.min_correspondences << "\n"
+     << "  direction: " << core::to_string(c.direction) << "\n";
+  const core::ModelIndexConfig& m = config.index;
+  os << "model_index:\n"
+     << "  grid_resolution: " << m.grid_resolution << "\n"
+     << "  grid_margin: " << m.grid_margin << "\n"
+     << "  max_grid_cells: " << m.max_grid_cells << "\n"
+     << "  graph_neighbors: " << m.graph_neighbors << "\n";
+  const core::AlignmentMetricsConfig& a = config.metrics;
+  os << "metrics:\n"
+     << "  fitness_threshold_1: " << a.fitness_threshold_1 << "\n"
+     << "  fitness_threshold_2: " << a.fitness_threshold_2 << "\n"
+     << "  rmse_inlier_threshold: " << a.rmse_inlier_threshold << "\n";
+  os << "model:\n"
+     << "  points: " << config.model.points << "\n"
+     << "  seed: " << config.model.seed << "\n";
+  return os.str();
+}
+
+}  // namespace posetriage::experiments

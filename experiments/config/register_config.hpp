@@ -1,0 +1,33 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/metrics/alignment.hpp"
+#include "core/registration/icp.hpp"
+#include "core/registration/model_index.hpp"
+
+namespace posetriage::experiments {
+
+/// How a mesh model becomes the model cloud P_M.
+struct ModelSamplingConfig {
+  int points = 2048;        ///< surface samples drawn from a mesh model (clouds are used as is)
+  std::uint64_t seed = 1;   ///< seed of the surface sampling
+};
+
+/// Everything `posetriage register` is configured with (configs/icp.yaml).
+struct RegisterConfig {
+  core::IcpConfig icp;
+  core::ModelIndexConfig index;
+  core::AlignmentMetricsConfig metrics;
+  ModelSamplingConfig model;
+};
+
+/// Reads and validates a register config; keys absent from the file keep their defaults.
+/// Throws core::InputError naming the file and key.
+RegisterConfig load_register_config(const std::string& file);
+
+/// The effective config as YAML text, in the file's layout.
+std::string to_yaml(const RegisterConfig& config);
+
+}  // namespace posetriage::experiments

@@ -1,0 +1,50 @@
+#include "experiments/config/yaml_reader.hpp"
+
+#include <filesystem>
+#include <utility>
+
+namespace posetriage::experiments {
+
+YamlReader YamlReader::load_file(const std::string& file) {
+  if (!std::filesystem::is_regular_file(file)) throw core::InputError(file, "no such config file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(file, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (root && !root.IsNull() && !root.IsMap()) throw core::InputError(file, "top level must be a mapping");
+  return YamlReader(root.IsMap() ? root : YAML::Node(), file, "");
+}
+
+YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string prefix)
+    : node_(node), file_(std::move(file)), prefix_(std::move(prefix)) {}
+
+YAML::Node YamlReader::take(const std::string& key) {
+  used_.insert(key);
+  if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  // Lookup through a const handle: yaml-cpp's non-const operator[] would insert the key.
+  const YAML::Node value = std::as_const(node_)[key];
+  if (value && value.IsNull()) fail(key, "has no value");
+  return value;
+}
+
+YamlReader YamlReader::section(const std::string& key) {
+  const YAML::Node node = take(key);
+  if (node && !node.IsMap()) fail(key, "must be a mapping of keys");
+  return YamlReader(node ? node : YAML::Node(), file_, prefix_ + key + ".");
+}
+
+void YamlReader::finish() const {
+  if (!node_.IsMap()) return;
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    if (!used_.count(key)) fail(key, "unknown key");
+  }
+}
+
+void YamlReader::fail(const std::string& key, const std::string& message) const {
+  throw core::InputError(file_, prefix_ + key + " " + message);
+}
+
+}  // namespace posetriage::experiments

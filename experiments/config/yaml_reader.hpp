@@ -1,0 +1,64 @@
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace posetriage::experiments {
+
+/// Strict reader of one YAML mapping: values are read by key into typed fields that keep their
+/// defaults when the key is absent; finish() rejects any key that was not read, so a misspelled
+/// key is an error naming it and the file. Errors are core::InputError("file", "key.path: ...").
+class YamlReader {
+ public:
+  /// The document of `file` (its root must be a mapping or empty).
+  static YamlReader load_file(const std::string& file);
+  YamlReader(const YAML::Node& node, std::string file, std::string prefix);
+
+  /// Reads an optional scalar; the node must convert to T.
+  template <class T>
+  YamlReader& read(const std::string& key, T& value) {
+    const YAML::Node node = take(key);
+    if (!node) return *this;
+    if (!node.IsScalar()) fail(key, "must be a single value");
+    try {
+      value = node.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, "cannot read '" + node.Scalar() + "' as " + type_name<T>());
+    }
+    return *this;
+  }
+
+  /// Sub-mapping `key` (an empty reader if absent).
+  YamlReader section(const std::string& key);
+  /// True if the mapping holds `key`.
+  bool has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+  /// The raw node of `key`, marked as read.
+  YAML::Node take(const std::string& key);
+
+  /// Throws for every key that no read() / section() / take() asked for.
+  void finish() const;
+
+  /// Throws InputError naming the file and `prefix.key`.
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  const std::string& file() const { return file_; }
+
+ private:
+  template <class T>
+  static const char* type_name() {
+    if constexpr (std::is_same_v<T, bool>) return "true/false";
+    else if constexpr (std::is_integral_v<T>) return "an integer";
+    else if constexpr (std::is_floating_point_v<T>) return "a number";
+    else return "text";
+  }
+
+  YAML::Node node_;
+  std::string file_;
+  std::string prefix_;
+  std::set<std::string> used_;
+};
+
+}  // namespace posetriage::experiments

@@ -1,0 +1,48 @@
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <iostream>
+
+#include "core/error.hpp"
+#include "experiments/commands/commands.hpp"
+
+namespace {
+
+// The subcommand table: every job of the binary, in the order --help lists them.
+struct CommandEntry {
+  const char* name;
+  const char* description;
+  posetriage::experiments::AddCommand add;
+};
+
+constexpr CommandEntry kCommands[] = {
+    {"register", "Estimate an object's pose in a scene cloud with point-to-point ICP",
+     &posetriage::experiments::add_register_command},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"posetriage: pose estimation that triages its own failures"};
+  app.require_subcommand(1);
+  std::function<int()> run;
+  for (const CommandEntry& entry : kCommands) {
+    entry.add(*app.add_subcommand(entry.name, entry.description), run);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  // Bad input is reported once, naming what and where; nothing is half written.
+  try {
+    return run();
+  } catch (const posetriage::core::InputError& e) {
+    std::cerr << "posetriage: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "posetriage: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}
