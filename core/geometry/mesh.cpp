@@ -1,5 +1,7 @@
 #include "core/geometry/mesh.hpp"
 
+#include <Eigen/Geometry>
+
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 

@@ -1,7 +1,9 @@
 #include "core/registration/icp.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cassert>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -75,11 +77,10 @@ PairSums pair_scene_to_model(const ModelIndex& model, const std::vector<Eigen::V
   const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
   const Eigen::Matrix3d R = T_model_scene.linear();
   const Eigen::Vector3d t = T_model_scene.translation();
-  const std::vector<Eigen::Vector3d>& model_points = model.points();
   PairSums sums;
   for (const Eigen::Vector3d& s : scene) {
     const ModelIndex::Match match = model.nearest(R * s + t);
-    if (match.squared_distance <= max_sq) sums.add(model_points[match.index], s, match.squared_distance);
+    if (match.squared_distance <= max_sq) sums.add(match.point, s, match.squared_distance);
   }
   return sums;
 }
@@ -94,6 +95,38 @@ PairSums pair_model_to_scene(const ModelIndex& model, const KdTree& scene_tree,
     if (n.squared_distance <= max_sq) sums.add(m, scene[n.index], n.squared_distance);
   }
   return sums;
+}
+
+// Interleaves the low 10 bits of x, y and z (a Morton / Z-order code).
+std::uint32_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  const auto spread = [](std::uint32_t v) {
+    v &= 0x3ff;
+    v = (v | (v << 16)) & 0x030000ff;
+    v = (v | (v << 8)) & 0x0300f00f;
+    v = (v | (v << 4)) & 0x030c30c3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1) | (spread(z) << 2);
+}
+
+// Reorders points along a Z-order curve of `cell` (m) voxels, so that consecutive
+// nearest-point queries touch neighbouring grid cells and stay in cache.
+void sort_spatially(std::vector<Eigen::Vector3d>& points, double cell) {
+  if (points.empty()) return;
+  const Eigen::Vector3d lo = bounds(points).min();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d v = (points[i] - lo) / cell;
+    keys[i] = {morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
+                           static_cast<std::uint32_t>(v.z())),
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<Eigen::Vector3d> sorted;
+  sorted.reserve(points.size());
+  for (const auto& key : keys) sorted.push_back(points[key.second]);
+  points = std::move(sorted);
 }
 
 }  // namespace
@@ -119,7 +152,8 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
     if (p.allFinite()) finite.points.push_back(p);
   }
   result.dropped_points = scene.size() - finite.size();
-  const PointCloud sampled = voxel_downsample(finite, config.voxel_size);
+  PointCloud sampled = voxel_downsample(finite, config.voxel_size);
+  sort_spatially(sampled.points, 0.01);
   result.scene_points = sampled.size();
   if (sampled.size() < 3 || model.points().size() < 3) return finish(IcpStatus::too_few_points);
 

@@ -69,12 +69,10 @@ RegisterConfig load_register_config(const std::string& file) {
   int max_cells = static_cast<int>(m.max_grid_cells);
   index.read("grid_resolution", m.grid_resolution)
       .read("grid_margin", m.grid_margin)
-      .read("max_grid_cells", max_cells)
-      .read("graph_neighbors", m.graph_neighbors);
+      .read("max_grid_cells", max_cells);
   require_positive(index, "grid_resolution", m.grid_resolution);
   require_non_negative(index, "grid_margin", m.grid_margin);
   require_positive(index, "max_grid_cells", max_cells);
-  require_positive(index, "graph_neighbors", m.graph_neighbors);
   m.max_grid_cells = static_cast<std::size_t>(max_cells);
   index.finish();
 
@@ -118,8 +116,7 @@ std::string to_yaml(const RegisterConfig& config) {
   os << "model_index:\n"
      << "  grid_resolution: " << m.grid_resolution << "\n"
      << "  grid_margin: " << m.grid_margin << "\n"
-     << "  max_grid_cells: " << m.max_grid_cells << "\n"
-     << "  graph_neighbors: " << m.graph_neighbors << "\n";
+     << "  max_grid_cells: " << m.max_grid_cells << "\n";
   const core::AlignmentMetricsConfig& a = config.metrics;
   os << "metrics:\n"
      << "  fitness_threshold_1: " << a.fitness_threshold_1 << "\n"
