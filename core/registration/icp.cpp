@@ -1,6 +1,7 @@
 #include "core/registration/icp.hpp"
 
 #include <Eigen/SVD>
+#include <Eigen/StdVector>
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
@@ -71,16 +72,27 @@ struct PairSums {
   }
 };
 
+// Scene points packed as single-precision x, y, z, 1 for the nearest-point queries.
+using PackedPoints = std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>>;
+
+PackedPoints pack(const std::vector<Eigen::Vector3d>& points) {
+  PackedPoints packed;
+  packed.reserve(points.size());
+  for (const auto& p : points) packed.emplace_back(p.x(), p.y(), p.z(), 1.0);
+  return packed;
+}
+
 // Pairs each scene point with its nearest model point at the estimate T_scene_model.
 PairSums pair_scene_to_model(const ModelIndex& model, const std::vector<Eigen::Vector3d>& scene,
-                             const Eigen::Isometry3d& T_scene_model, double max_sq) {
-  const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
-  const Eigen::Matrix3d R = T_model_scene.linear();
-  const Eigen::Vector3d t = T_model_scene.translation();
+                             const PackedPoints& packed, const Eigen::Isometry3d& T_scene_model,
+                             double max_sq) {
+  // T_model_scene with a zero last row: it maps (x, y, z, 1) to (x', y', z', 0).
+  Eigen::Matrix4f M = T_scene_model.inverse().matrix().cast<float>();
+  M.row(3).setZero();
   PairSums sums;
-  for (const Eigen::Vector3d& s : scene) {
-    const ModelIndex::Match match = model.nearest(R * s + t);
-    if (match.squared_distance <= max_sq) sums.add(match.point, s, match.squared_distance);
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    const ModelIndex::Match match = model.nearest(Eigen::Vector4f(M * packed[i]));
+    if (match.squared_distance <= max_sq) sums.add(match.point, scene[i], match.squared_distance);
   }
   return sums;
 }
@@ -161,9 +173,14 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
   const std::size_t min_pairs = std::max<std::size_t>(3, config.min_correspondences);
   const bool scene_to_model = config.direction == CorrespondenceDirection::scene_to_model;
   std::optional<KdTree> scene_tree;
-  if (!scene_to_model) scene_tree.emplace(sampled.points);
+  PackedPoints packed;
+  if (scene_to_model) {
+    packed = pack(sampled.points);
+  } else {
+    scene_tree.emplace(sampled.points);
+  }
   const auto pair = [&](const Eigen::Isometry3d& T) {
-    return scene_to_model ? pair_scene_to_model(model, sampled.points, T, max_sq)
+    return scene_to_model ? pair_scene_to_model(model, sampled.points, packed, T, max_sq)
                           : pair_model_to_scene(model, *scene_tree, T, max_sq);
   };
 

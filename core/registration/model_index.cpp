@@ -19,7 +19,8 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
   // Grid over the padded bounds, coarsened until it fits the cell budget.
   const Eigen::AlignedBox3d box = bounds(points);
   const Eigen::Vector3d size = box.sizes().array() + 2.0 * config.grid_margin;
-  origin_ = box.min().array() - config.grid_margin;
+  const Eigen::Vector3d origin = box.min().array() - config.grid_margin;
+  origin_ << origin.cast<float>(), 0.0f;
   resolution_ = config.grid_resolution;
   for (;;) {
     dims_ = (size / resolution_).array().ceil().cast<int>().max(1);
@@ -27,7 +28,7 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
     if (cells <= static_cast<double>(config.max_grid_cells)) break;
     resolution_ *= std::cbrt(cells / static_cast<double>(config.max_grid_cells)) * 1.01;
   }
-  inv_resolution_ = 1.0 / resolution_;
+  inv_resolution_ = Eigen::Vector4f(1.0f, 1.0f, 1.0f, 0.0f) / static_cast<float>(resolution_);
 
   // Exact nearest model point of every lattice corner.
   const Eigen::Vector3i corners = dims_.array() + 1;
@@ -39,35 +40,36 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
   for (int z = 0; z < corners.z(); ++z) {
     for (int y = 0; y < corners.y(); ++y) {
       for (int x = 0; x < corners.x(); ++x) {
-        const Eigen::Vector3d p = origin_ + resolution_ * Eigen::Vector3d(x, y, z);
+        const Eigen::Vector3d p = origin + resolution_ * Eigen::Vector3d(x, y, z);
         corner_nearest[corner_id(x, y, z)] = static_cast<std::uint32_t>(tree_.nearest(p).index);
       }
     }
   }
 
-  // Each cell's candidates: the distinct nearest points of its corners and of its centre.
-  const std::size_t cell_count = static_cast<std::size_t>(dims_.x()) * dims_.y() * dims_.z();
-  offsets_.reserve(cell_count + 1);
-  candidates_.reserve(cell_count * 3);
-  offsets_.push_back(0);
+  // Each cell's candidates: the centre's nearest point, then the corners' distinct nearest
+  // points by distance to the centre, truncated to kCandidates and padded with the first.
+  packed_.reserve(points.size());
+  for (const auto& p : points) packed_.emplace_back(p.x(), p.y(), p.z(), 0.0);
+  bricks_ = (dims_.array() + kBrickMask) / (kBrickMask + 1);
+  cells_.resize(static_cast<std::size_t>(bricks_.x()) * bricks_.y() * bricks_.z()
+                << (3 * kBrickBits));
   for (int z = 0; z < dims_.z(); ++z) {
     for (int y = 0; y < dims_.y(); ++y) {
       for (int x = 0; x < dims_.x(); ++x) {
+        Cell& cell = cells_[cell_id(x, y, z)];
+        const Eigen::Vector3d centre = origin + resolution_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
         std::uint32_t ids[9];
-        int n = 0;
-        const auto add = [&](std::uint32_t id) {
-          if (std::find(ids, ids + n, id) == ids + n) ids[n++] = id;
-        };
+        ids[0] = static_cast<std::uint32_t>(tree_.nearest(centre).index);
+        int n = 1;
         for (int k = 0; k < 8; ++k) {
-          add(corner_nearest[corner_id(x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1))]);
+          const std::uint32_t id =
+              corner_nearest[corner_id(x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1))];
+          if (std::find(ids, ids + n, id) == ids + n) ids[n++] = id;
         }
-        const Eigen::Vector3d centre = origin_ + resolution_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
-        add(static_cast<std::uint32_t>(tree_.nearest(centre).index));
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Vector3f p = points[ids[i]].cast<float>();
-          candidates_.push_back({p.x(), p.y(), p.z(), ids[i]});
-        }
-        offsets_.push_back(static_cast<std::uint32_t>(candidates_.size()));
+        std::sort(ids + 1, ids + n, [&](std::uint32_t a, std::uint32_t b) {
+          return (points[a] - centre).squaredNorm() < (points[b] - centre).squaredNorm();
+        });
+        for (int k = 0; k < kCandidates; ++k) cell[k] = k < n ? ids[k] : ids[0];
       }
     }
   }

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/StdVector>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -19,16 +21,19 @@ struct ModelIndexConfig {
 /// Everything ICP needs about one object model, built once before any scene is seen and shared
 /// (read-only) by every registration of that object, across frames and threads.
 ///
-/// Nearest-model-point queries run in near-constant time. A dense grid covers the model's
-/// bounds plus a margin; each cell lists the exact nearest model points of its eight corners
-/// and its centre (2-3 distinct points on average), and a query takes the closest of its
-/// cell's list. Voronoi regions are convex, so a cell whose corners share one nearest point
-/// lies inside that point's region and the answer is exact; elsewhere it is exact for more than
-/// 99 % of queries near the surface and never farther than one cell diagonal beyond the true
-/// nearest distance (the centre's nearest point is in the list). Queries outside the grid use
-/// the closest boundary cell. tree() answers exactly where that matters (metrics).
+/// Nearest-model-point queries run in constant time. A dense grid covers the model's bounds
+/// plus a margin; each cell keeps up to four candidates: the exact nearest model point of its
+/// centre, then those of its eight corners (closest to the centre first). A query takes the
+/// closest of its cell's four. Voronoi regions are convex, so a cell whose corners share one
+/// nearest point lies inside that point's region and the answer is exact; elsewhere it is exact
+/// for more than 99 % of queries near the surface (measured in tests against brute force) and
+/// never farther than one cell diagonal beyond the true nearest distance (the centre's nearest
+/// point is always kept). Queries outside the grid use the closest boundary cell. tree()
+/// answers exactly where that matters (metrics).
 class ModelIndex {
  public:
+  static constexpr int kCandidates = 4;
+
   ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelIndexConfig& config = {});
 
   struct Match {
@@ -39,22 +44,23 @@ class ModelIndex {
 
   /// The nearest model point (see the class comment) to `q_model`, a point in the model frame.
   Match nearest(const Eigen::Vector3d& q_model) const {
-    const std::size_t cell = cell_of(q_model);
-    const Candidate* c = &candidates_[offsets_[cell]];
-    const Candidate* const end = &candidates_[0] + offsets_[cell + 1];
-    const float x = static_cast<float>(q_model.x());
-    const float y = static_cast<float>(q_model.y());
-    const float z = static_cast<float>(q_model.z());
-    const Candidate* best = c;
-    float best_sq = (c->x - x) * (c->x - x) + (c->y - y) * (c->y - y) + (c->z - z) * (c->z - z);
-    for (++c; c < end; ++c) {
-      const float sq = (c->x - x) * (c->x - x) + (c->y - y) * (c->y - y) + (c->z - z) * (c->z - z);
-      if (sq < best_sq) {
-        best_sq = sq;
-        best = c;
-      }
+    return nearest(Eigen::Vector4f(static_cast<float>(q_model.x()), static_cast<float>(q_model.y()),
+                                   static_cast<float>(q_model.z()), 0.0f));
+  }
+
+  /// The same for a query packed as single-precision x, y, z, 0 (the hot path of ICP).
+  Match nearest(const Eigen::Vector4f& q) const {
+    // Fixed-length, branch-free scan: short lists are padded with their first entry.
+    const Cell& cell = cells_[cell_of(q)];
+    std::uint32_t best = cell[0];
+    float best_sq = (packed_[best] - q).squaredNorm();
+    for (int k = 1; k < kCandidates; ++k) {
+      const float sq = (packed_[cell[k]] - q).squaredNorm();
+      best = sq < best_sq ? cell[k] : best;
+      best_sq = sq < best_sq ? sq : best_sq;
     }
-    return {best->index, best_sq, Eigen::Vector3d(best->x, best->y, best->z)};
+    const Eigen::Vector4f& p = packed_[best];
+    return {best, best_sq, Eigen::Vector3d(p.x(), p.y(), p.z())};
   }
 
   const std::vector<Eigen::Vector3d>& points() const { return tree_.points(); }
@@ -63,36 +69,46 @@ class ModelIndex {
   /// Wall time spent building the index, ms.
   double build_ms() const { return build_ms_; }
   double resolution() const { return resolution_; }
-  std::size_t cell_count() const { return offsets_.size() - 1; }
-  /// Mean length of the cells' candidate lists.
-  double mean_candidates() const {
-    return static_cast<double>(candidates_.size()) / static_cast<double>(cell_count());
+  std::size_t cell_count() const {
+    return static_cast<std::size_t>(dims_.x()) * dims_.y() * dims_.z();
   }
 
  private:
-  // A model point as packed floats with its index, 16 bytes.
-  struct Candidate {
-    float x, y, z;
-    std::uint32_t index;
-  };
+  using Cell = std::array<std::uint32_t, kCandidates>;
 
-  std::size_t cell_of(const Eigen::Vector3d& q) const {
-    const Eigen::Vector3d f = (q - origin_) * inv_resolution_;
-    const auto clamp = [](double v, int n) {
+  // Cells are stored in bricks of 8 x 8 x 8 (8 KiB), so that a neighbourhood of space is a
+  // neighbourhood of memory and queries along a surface stay within few pages.
+  static constexpr int kBrickBits = 3;
+  static constexpr int kBrickMask = (1 << kBrickBits) - 1;
+
+  std::size_t cell_id(int x, int y, int z) const {
+    const std::size_t brick =
+        (static_cast<std::size_t>(z >> kBrickBits) * bricks_.y() + (y >> kBrickBits)) * bricks_.x() +
+        (x >> kBrickBits);
+    return (brick << (3 * kBrickBits)) |
+           static_cast<std::size_t>((((z & kBrickMask) << kBrickBits) | (y & kBrickMask)) << kBrickBits |
+                                    (x & kBrickMask));
+  }
+
+  // The grid cell of q (clamped into the grid).
+  std::size_t cell_of(const Eigen::Vector4f& q) const {
+    const Eigen::Vector4f f = (q - origin_).cwiseProduct(inv_resolution_);
+    const auto clamp = [](float v, int n) {
       const int i = static_cast<int>(v);
-      return v < 0.0 ? 0 : (i >= n ? n - 1 : i);
+      return v < 0.0f ? 0 : (i >= n ? n - 1 : i);
     };
-    return (static_cast<std::size_t>(clamp(f.z(), dims_.z())) * dims_.y() +
-            clamp(f.y(), dims_.y())) * dims_.x() + clamp(f.x(), dims_.x());
+    return cell_id(clamp(f.x(), dims_.x()), clamp(f.y(), dims_.y()), clamp(f.z(), dims_.z()));
   }
 
   KdTree tree_;
-  std::vector<std::uint32_t> offsets_;  // cell c's candidates: [offsets_[c], offsets_[c + 1])
-  std::vector<Candidate> candidates_;
-  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<Cell> cells_;
+  // The model points as packed floats (w = 0), small enough to stay in cache.
+  std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> packed_;
+  Eigen::Vector4f origin_ = Eigen::Vector4f::Zero();  // grid corner (x, y, z, 0), m
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();    // cells per axis
+  Eigen::Vector3i bricks_ = Eigen::Vector3i::Zero();  // bricks per axis
   double resolution_ = 0.0;
-  double inv_resolution_ = 0.0;
+  Eigen::Vector4f inv_resolution_ = Eigen::Vector4f::Zero();  // 1 / resolution (w = 0)
   double build_ms_ = 0.0;
 };
 

@@ -1,6 +1,7 @@
 // ICP speed and accuracy: posetriage's ICP against pcl::IterativeClosestPoint on identical
 // clouds (2,048 model and 2,048 scene points, 1 mm noise, start 2 cm / 10 deg off, 30 fixed
-// iterations, one thread).
+// iterations, one thread). Each case cycles through 10 scenes (fresh surface samples, random
+// orientations and start directions); the error counters are the means over those 10.
 //
 //   build/posetriage_icp_bench [--ycb-dir DIR] [Google Benchmark flags]
 //
@@ -35,37 +36,61 @@ constexpr int kPoints = 2048;
 constexpr int kIterations = 30;
 constexpr double kMaxCorrespondence = 0.05;
 
-// One benchmark case: model and scene clouds of one shape, the truth and the start.
-struct Case {
-  std::string name;
-  PointCloud model;
+constexpr int kTrials = 10;
+
+// One registration problem: model and scene clouds of one shape, the truth and the start.
+struct Trial {
   PointCloud scene;
   Eigen::Isometry3d T_truth;
   Eigen::Isometry3d T_init;
+};
+
+// One benchmark case: a shape's model cloud and kTrials scenes with their starts.
+struct Case {
+  std::string name;
+  PointCloud model;
+  std::vector<Trial> trials;
 };
 
 Case make_case(const std::string& name, const posetriage::core::TriangleMesh& mesh) {
   Case c;
   c.name = name;
   c.model = posetriage::core::sample_surface(mesh, kPoints, 1);
-  const PointCloud resampled = posetriage::core::sample_surface(mesh, kPoints, 2);
-  // The object 0.6 m in front of the camera, rotated; the start is 2 cm and 10 deg off.
-  c.T_truth = posetriage::core::pose_from_xyz_rpy({0.05, -0.02, 0.6}, 0.3, -0.2, 0.8);
   std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.001);
-  for (const auto& p : resampled.points) {
-    c.scene.points.push_back(c.T_truth * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int k = 0; k < kTrials; ++k) {
+    // A fresh surface sample at a random orientation 0.6 m in front of the camera, 1 mm noise;
+    // the start is 2 cm and 10 deg off along random directions.
+    Trial t;
+    const PointCloud resampled = posetriage::core::sample_surface(mesh, kPoints, 100 + k);
+    t.T_truth = posetriage::core::pose_from_xyz_rpy({0.05, -0.02, 0.6}, 3.0 * gauss(rng),
+                                                    3.0 * gauss(rng), 3.0 * gauss(rng));
+    for (const auto& p : resampled.points) {
+      t.scene.points.push_back(t.T_truth * p +
+                               0.001 * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
+    }
+    const Eigen::Vector3d offset =
+        Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * 0.02;
+    const Eigen::Vector3d axis(gauss(rng), gauss(rng), gauss(rng));
+    t.T_init = t.T_truth * posetriage::core::pose_from_axis_angle(axis, 10.0 * M_PI / 180.0, offset);
+    c.trials.push_back(std::move(t));
   }
-  const Eigen::Vector3d offset = Eigen::Vector3d(1.0, -1.0, 0.5).normalized() * 0.02;
-  c.T_init = c.T_truth * posetriage::core::pose_from_axis_angle({0.2, 1.0, -0.4},
-                                                                10.0 * M_PI / 180.0, offset);
   return c;
 }
 
-void report_errors(benchmark::State& state, const Case& c, const Eigen::Isometry3d& T) {
-  state.counters["add_mm"] = posetriage::core::add_error(c.model.points, T, c.T_truth) * 1e3;
-  state.counters["rot_deg"] = posetriage::core::rotation_error(T, c.T_truth) * 180.0 / M_PI;
-  state.counters["trans_mm"] = posetriage::core::translation_error(T, c.T_truth) * 1e3;
+// Mean final errors over the case's trials, as benchmark counters.
+void report_errors(benchmark::State& state, const Case& c,
+                   const std::vector<Eigen::Isometry3d>& estimates) {
+  double add = 0.0, rot = 0.0, trans = 0.0;
+  for (int k = 0; k < kTrials; ++k) {
+    const Eigen::Isometry3d& truth = c.trials[k].T_truth;
+    add += posetriage::core::add_error(c.model.points, estimates[k], truth);
+    rot += posetriage::core::rotation_error(estimates[k], truth);
+    trans += posetriage::core::translation_error(estimates[k], truth);
+  }
+  state.counters["add_mm"] = add / kTrials * 1e3;
+  state.counters["rot_deg"] = rot / kTrials * 180.0 / M_PI;
+  state.counters["trans_mm"] = trans / kTrials * 1e3;
 }
 
 void bm_posetriage(benchmark::State& state, const Case& c,
@@ -78,13 +103,19 @@ void bm_posetriage(benchmark::State& state, const Case& c,
   config.voxel_size = 0.0;  // identical clouds for both libraries
   config.max_correspondence_distance = kMaxCorrespondence;
   config.direction = direction;
-  posetriage::core::IcpResult result;
+  std::vector<Eigen::Isometry3d> estimates(kTrials);
+  int k = 0;
   for (auto _ : state) {
-    result = posetriage::core::icp(index, c.scene, c.T_init, config);
-    benchmark::DoNotOptimize(result);
+    const Trial& t = c.trials[k];
+    const posetriage::core::IcpResult result = posetriage::core::icp(index, t.scene, t.T_init, config);
+    if (result.iterations != kIterations) state.SkipWithError("ICP did not run 30 iterations");
+    estimates[k] = result.T_scene_model;
+    k = (k + 1) % kTrials;
   }
-  if (result.iterations != kIterations) state.SkipWithError("ICP did not run 30 iterations");
-  report_errors(state, c, result.T_scene_model);
+  for (int j = 0; j < kTrials; ++j) {
+    estimates[j] = posetriage::core::icp(index, c.trials[j].scene, c.trials[j].T_init, config).T_scene_model;
+  }
+  report_errors(state, c, estimates);
   state.counters["prepare_ms"] = index.build_ms();
 }
 
@@ -97,32 +128,38 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const std::vector<Eigen::Vector3d>& p
   return cloud;
 }
 
-void bm_pcl(benchmark::State& state, const Case& c) {
-  // PCL aligns the source (model, pre-placed at the start) to the target (scene).
-  const auto model_at_init = to_pcl([&] {
-    std::vector<Eigen::Vector3d> placed;
-    for (const auto& p : c.model.points) placed.push_back(c.T_init * p);
-    return placed;
-  }());
-  const auto scene = to_pcl(c.scene.points);
+// PCL aligns the source (the model, pre-placed at the start) to the target (the scene).
+Eigen::Isometry3d pcl_icp(const pcl::PointCloud<pcl::PointXYZ>::Ptr& model_at_init,
+                          const pcl::PointCloud<pcl::PointXYZ>::Ptr& scene,
+                          const Eigen::Isometry3d& T_init) {
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  icp.setInputSource(model_at_init);
+  icp.setInputTarget(scene);
+  icp.setMaximumIterations(kIterations);
+  icp.setMaxCorrespondenceDistance(kMaxCorrespondence);
+  // Zero epsilons: PCL runs all 30 iterations, as ours does.
+  icp.setTransformationEpsilon(0.0);
+  icp.setTransformationRotationEpsilon(0.0);
+  icp.setEuclideanFitnessEpsilon(0.0);
   pcl::PointCloud<pcl::PointXYZ> aligned;
-  Eigen::Matrix4f correction = Eigen::Matrix4f::Identity();
-  for (auto _ : state) {
-    pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-    icp.setInputSource(model_at_init);
-    icp.setInputTarget(scene);
-    icp.setMaximumIterations(kIterations);
-    icp.setMaxCorrespondenceDistance(kMaxCorrespondence);
-    // Zero epsilons: PCL runs all 30 iterations, as ours does.
-    icp.setTransformationEpsilon(0.0);
-    icp.setTransformationRotationEpsilon(0.0);
-    icp.setEuclideanFitnessEpsilon(0.0);
-    icp.align(aligned);
-    correction = icp.getFinalTransformation();
-    benchmark::DoNotOptimize(correction);
+  icp.align(aligned);
+  return Eigen::Isometry3d(icp.getFinalTransformation().cast<double>()) * T_init;
+}
+
+void bm_pcl(benchmark::State& state, const Case& c) {
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::Ptr> models, scenes;
+  for (const Trial& t : c.trials) {
+    models.push_back(to_pcl(posetriage::core::transformed(c.model.points, t.T_init)));
+    scenes.push_back(to_pcl(t.scene.points));
   }
-  Eigen::Isometry3d T_correction(correction.cast<double>());
-  report_errors(state, c, T_correction * c.T_init);
+  std::vector<Eigen::Isometry3d> estimates(kTrials);
+  int k = 0;
+  for (auto _ : state) {
+    estimates[k] = pcl_icp(models[k], scenes[k], c.trials[k].T_init);
+    k = (k + 1) % kTrials;
+  }
+  for (int j = 0; j < kTrials; ++j) estimates[j] = pcl_icp(models[j], scenes[j], c.trials[j].T_init);
+  report_errors(state, c, estimates);
 }
 
 std::vector<Case> make_cases(const std::string& ycb_dir) {
