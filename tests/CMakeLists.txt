@@ -1,0 +1,40 @@
+include(GoogleTest)
+
+# Shared test helpers: temporary directories, YCB location, scene construction.
+add_library(posetriage_test_support STATIC support/test_support.cpp)
+target_link_libraries(posetriage_test_support PUBLIC posetriage_core GTest::gtest)
+target_compile_definitions(posetriage_test_support PUBLIC
+  POSETRIAGE_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/ycb"
+  POSETRIAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+posetriage_target_defaults(posetriage_test_support)
+
+add_executable(posetriage_core_tests
+  core/geometry/depth_raster_test.cpp
+  core/geometry/kdtree_test.cpp
+  core/geometry/mesh_test.cpp
+  core/geometry/point_cloud_test.cpp
+  core/geometry/pose_test.cpp
+  core/geometry/sampling_test.cpp
+  core/io/cloud_io_test.cpp
+  core/io/model_io_test.cpp
+  core/metrics/alignment_test.cpp
+  core/metrics/pose_error_test.cpp
+  core/registration/icp_test.cpp
+  core/registration/model_index_test.cpp
+)
+target_link_libraries(posetriage_core_tests PRIVATE posetriage_test_support GTest::gtest_main)
+posetriage_target_defaults(posetriage_core_tests)
+gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(posetriage_experiments_tests
+  experiments/cli_test.cpp
+  experiments/config/pose_file_test.cpp
+  experiments/config/register_config_test.cpp
+)
+target_link_libraries(posetriage_experiments_tests PRIVATE posetriage_experiments
+  posetriage_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(posetriage_experiments_tests PRIVATE
+  POSETRIAGE_BINARY="$<TARGET_FILE:posetriage>")
+add_dependencies(posetriage_experiments_tests posetriage)
+posetriage_target_defaults(posetriage_experiments_tests)
+gtest_discover_tests(posetriage_experiments_tests DISCOVERY_TIMEOUT 60)

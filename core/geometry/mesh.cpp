@@ -27,10 +27,12 @@ double TriangleMesh::area() const {
 TriangleMesh load_mesh(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such mesh file");
   Assimp::Importer importer;
-  // Points and lines are dropped so that only real surfaces count as faces.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  // Assimp refuses some files without any surface outright; that is the same problem.
+  if (scene == nullptr && std::string(importer.GetErrorString()).find("No meshes") != std::string::npos) {
+    throw InputError(path, "mesh has no faces (triangles)");
+  }
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(path, std::string("cannot read mesh: ") + importer.GetErrorString());
   }

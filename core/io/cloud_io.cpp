@@ -29,6 +29,65 @@ CloudFormat format_of(const std::string& path) {
 // PCL reports its own failures on the console; ours carry the file name instead.
 void quiet_pcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
+// PCL's PCD reader accepts a header without fields and then crashes reading the body, so the
+// header is checked first. Returns the number of points the header declares.
+std::size_t checked_pcd_points(const std::string& path) {
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_index = 0;
+  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_index) < 0) {
+    throw InputError(path, "cannot parse PCD header");
+  }
+  for (const char* axis : {"x", "y", "z"}) {
+    const bool found = std::any_of(header.fields.begin(), header.fields.end(),
+                                   [&](const pcl::PCLPointField& f) { return f.name == axis; });
+    if (!found) throw InputError(path, std::string("not a PCD point cloud: no '") + axis + "' field");
+  }
+  return static_cast<std::size_t>(header.width) * header.height;
+}
+
+// Element counts declared by a PLY header; `valid` is false if the file does not start like one.
+struct PlyHeader {
+  bool valid = false;
+  long vertices = 0;
+  long faces = 0;
+};
+
+PlyHeader read_ply_header(const std::string& path) {
+  PlyHeader header;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line) || line.rfind("ply", 0) != 0) return header;
+  header.valid = true;
+  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
+    std::istringstream words(line);
+    std::string keyword, element;
+    long count = 0;
+    if (words >> keyword >> element >> count && keyword == "element") {
+      if (element == "vertex") header.vertices = count;
+      if (element == "face") header.faces = count;
+    }
+  }
+  return header;
+}
+
+// PCL refuses to write a cloud without points; an empty cloud is still a valid file.
+void write_empty(const std::string& path, CloudFormat format) {
+  std::ofstream out(path, std::ios::binary);
+  if (format == CloudFormat::ply) {
+    out << "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+           "property float z\nend_header\n";
+  } else {
+    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+           "TYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\n"
+           "DATA ascii\n";
+  }
+  if (!out.flush()) throw InputError(path, "cannot write point cloud");
+}
+
 }  // namespace
 
 PointCloud read_point_cloud(const std::string& path) {
@@ -36,6 +95,12 @@ PointCloud read_point_cloud(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
   quiet_pcl();
   pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
+  if (format == CloudFormat::pcd && checked_pcd_points(path) == 0) return PointCloud{};
+  if (format == CloudFormat::ply) {
+    const PlyHeader header = read_ply_header(path);
+    if (!header.valid) throw InputError(path, "not a PLY file (no 'ply' magic line)");
+    if (header.vertices == 0) return PointCloud{};
+  }
   const int status = format == CloudFormat::ply ? pcl::io::loadPLYFile(path, pcl_cloud)
                                                 : pcl::io::loadPCDFile(path, pcl_cloud);
   if (status < 0) throw InputError(path, "cannot parse point cloud (malformed or truncated file)");
@@ -62,10 +127,18 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud, bool as
 
   // Write beside the target, then rename: readers never see a partial file.
   const std::string partial = path + ".partial";
-  const int status = format == CloudFormat::ply
-                         ? pcl::io::savePLYFile(partial, pcl_cloud, !ascii)
-                         : pcl::io::savePCDFile(partial, pcl_cloud, !ascii);
   std::error_code ec;
+  int status = 0;
+  try {
+    if (cloud.empty()) {
+      write_empty(partial, format);
+    } else {
+      status = format == CloudFormat::ply ? pcl::io::savePLYFile(partial, pcl_cloud, !ascii)
+                                          : pcl::io::savePCDFile(partial, pcl_cloud, !ascii);
+    }
+  } catch (const std::exception&) {  // PCL throws pcl::IOException for some failures
+    status = -1;
+  }
   if (status < 0) {
     std::filesystem::remove(partial, ec);
     throw InputError(path, "cannot write point cloud");
@@ -77,21 +150,6 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud, bool as
   }
 }
 
-bool ply_has_faces(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return false;
-  // Header lines until end_header; a face element with a non-zero count means a mesh.
-  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
-    std::istringstream words(line);
-    std::string keyword, element;
-    long count = 0;
-    if (words >> keyword >> element >> count && keyword == "element" && element == "face") {
-      return count > 0;
-    }
-  }
-  return false;
-}
+bool ply_has_faces(const std::string& path) { return read_ply_header(path).faces > 0; }
 
 }  // namespace posetriage::core

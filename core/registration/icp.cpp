@@ -194,10 +194,15 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
     }
     const Eigen::Isometry3d T_next = sums.fit();
     const PoseDelta step = pose_delta(result.T_scene_model, T_next);
+    const double rmse_before = sums.rmse();
     result.T_scene_model = T_next;
     ++result.iterations;
     sums = pair(result.T_scene_model);
-    if (step.translation < config.translation_tolerance && step.angle < config.rotation_tolerance) {
+    const bool small_step =
+        step.translation < config.translation_tolerance && step.angle < config.rotation_tolerance;
+    const bool steady_fit = sums.count >= min_pairs &&
+                            std::abs(sums.rmse() - rmse_before) <= config.relative_rmse_tolerance * rmse_before;
+    if (small_step || steady_fit) {
       status = IcpStatus::converged;
       break;
     }

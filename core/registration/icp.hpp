@@ -25,9 +25,12 @@ std::string_view to_string(CorrespondenceDirection direction);
 /// Point-to-point ICP settings.
 struct IcpConfig {
   double max_correspondence_distance = 0.05;  ///< m, pairs farther apart are ignored
-  int max_iterations = 50;                    ///< hard cap on iterations
+  int max_iterations = 100;                   ///< hard cap on iterations
   double translation_tolerance = 1e-5;  ///< m, converged when one step moves less than this...
   double rotation_tolerance = 1e-4;     ///< rad, ...and turns less than this
+  /// Also converged when one step changes the pairs' RMSE by less than this fraction: a
+  /// symmetric object creeping about its axis keeps turning but no longer changes the fit.
+  double relative_rmse_tolerance = 1e-4;
   double voxel_size = 0.003;  ///< m, scene voxel downsampling inside icp(); 0 disables it
   std::size_t min_correspondences = 10;  ///< fewer pairs than this stops ICP (>= 3)
   CorrespondenceDirection direction = CorrespondenceDirection::scene_to_model;
@@ -35,7 +38,7 @@ struct IcpConfig {
 
 /// Why ICP stopped.
 enum class IcpStatus {
-  converged,                ///< the last step was below both tolerances
+  converged,                ///< the last step was below the tolerances
   max_iterations,           ///< ran max_iterations without converging
   too_few_points,           ///< fewer than 3 finite scene or model points
   too_few_correspondences,  ///< fewer than min_correspondences pairs within reach

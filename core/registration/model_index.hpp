@@ -26,7 +26,7 @@ struct ModelIndexConfig {
 /// centre, then those of its eight corners (closest to the centre first). A query takes the
 /// closest of its cell's four. Voronoi regions are convex, so a cell whose corners share one
 /// nearest point lies inside that point's region and the answer is exact; elsewhere it is exact
-/// for more than 99 % of queries near the surface (measured in tests against brute force) and
+/// for about 98 % of queries near the surface (measured in tests against brute force) and
 /// never farther than one cell diagonal beyond the true nearest distance (the centre's nearest
 /// point is always kept). Queries outside the grid use the closest boundary cell. tree()
 /// answers exactly where that matters (metrics).

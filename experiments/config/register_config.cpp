@@ -49,6 +49,7 @@ RegisterConfig load_register_config(const std::string& file) {
       .read("max_iterations", c.max_iterations)
       .read("translation_tolerance", c.translation_tolerance)
       .read("rotation_tolerance", c.rotation_tolerance)
+      .read("relative_rmse_tolerance", c.relative_rmse_tolerance)
       .read("voxel_size", c.voxel_size)
       .read("min_correspondences", min_correspondences)
       .read("direction", direction);
@@ -56,6 +57,7 @@ RegisterConfig load_register_config(const std::string& file) {
   require_non_negative(icp, "max_iterations", c.max_iterations);
   require_non_negative(icp, "translation_tolerance", c.translation_tolerance);
   require_non_negative(icp, "rotation_tolerance", c.rotation_tolerance);
+  require_non_negative(icp, "relative_rmse_tolerance", c.relative_rmse_tolerance);
   require_non_negative(icp, "voxel_size", c.voxel_size);
   if (min_correspondences < 3) {
     icp.fail("min_correspondences", "must be >= 3, got " + std::to_string(min_correspondences));
@@ -109,6 +111,7 @@ std::string to_yaml(const RegisterConfig& config) {
      << "  max_iterations: " << c.max_iterations << "\n"
      << "  translation_tolerance: " << c.translation_tolerance << "\n"
      << "  rotation_tolerance: " << c.rotation_tolerance << "\n"
+     << "  relative_rmse_tolerance: " << c.relative_rmse_tolerance << "\n"
      << "  voxel_size: " << c.voxel_size << "\n"
      << "  min_correspondences: " << c.min_correspondences << "\n"
      << "  direction: " << core::to_string(c.direction) << "\n";

@@ -1,0 +1,161 @@
+#include "core/geometry/sampling.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+
+namespace posetriage::core {
+namespace {
+
+// Pearson's chi-square statistic of observed counts against expected probabilities.
+double chi_square(const std::vector<double>& observed, const std::vector<double>& probability) {
+  double total = 0.0;
+  for (double o : observed) total += o;
+  double chi2 = 0.0;
+  for (std::size_t i = 0; i < observed.size(); ++i) {
+    const double expected = total * probability[i];
+    chi2 += (observed[i] - expected) * (observed[i] - expected) / expected;
+  }
+  return chi2;
+}
+
+TEST(SurfaceSampling, FacesReceivePointsInProportionToArea) {
+  // A box with three different face areas; two triangles per face, so per-triangle sampling
+  // would give every face the same share and fail.
+  const Eigen::Vector3d e(0.06, 0.158, 0.21);
+  const TriangleMesh box = make_box(e);
+  const double areas[3] = {e.y() * e.z(), e.x() * e.z(), e.x() * e.y()};  // faces normal to x, y, z
+  const double total = 2.0 * (areas[0] + areas[1] + areas[2]);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const PointCloud cloud = sample_surface(box, 20000, seed);
+    ASSERT_TRUE(cloud.has_normals());
+    std::vector<double> counts(6, 0.0);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3d& n = cloud.normals[i];
+      int axis;
+      n.cwiseAbs().maxCoeff(&axis);
+      counts[2 * axis + (n[axis] > 0 ? 1 : 0)] += 1.0;
+      // Every point lies on the face its normal names.
+      EXPECT_NEAR(std::abs(cloud.points[i][axis]), e[axis] / 2, 1e-12);
+    }
+    std::vector<double> p;
+    for (int axis = 0; axis < 3; ++axis) p.insert(p.end(), 2, areas[axis] / total);
+    // 5 degrees of freedom, p = 0.001.
+    EXPECT_LT(chi_square(counts, p), 20.52) << "seed " << seed;
+  }
+}
+
+TEST(SurfaceSampling, UniformWithinATriangle) {
+  // The four midpoint sub-triangles of one triangle have equal areas: equal shares expected.
+  TriangleMesh tri;
+  tri.vertices = {{0, 0, 0}, {1, 0, 0}, {0.2, 0.7, 0}};
+  tri.triangles = {{0, 1, 2}};
+  const PointCloud cloud = sample_surface(tri, 40000, 7);
+  const Eigen::Vector2d a(0, 0), b(1, 0), c(0.2, 0.7);
+  std::vector<double> counts(4, 0.0);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p3 : cloud.points) {
+    // Barycentric coordinates; the corner sub-triangles are where one coordinate exceeds 1/2.
+    const Eigen::Vector2d p = p3.head<2>();
+    Eigen::Matrix2d M;
+    M << b - a, c - a;
+    const Eigen::Vector2d uv = M.inverse() * (p - a);
+    const double w[3] = {1 - uv.x() - uv.y(), uv.x(), uv.y()};
+    int bin = 3;
+    for (int k = 0; k < 3; ++k) {
+      if (w[k] > 0.5) bin = k;
+      ASSERT_GE(w[k], -1e-12);
+    }
+    counts[bin] += 1.0;
+    mean += p3;
+  }
+  EXPECT_LT(chi_square(counts, {0.25, 0.25, 0.25, 0.25}), 16.27);  // 3 dof, p = 0.001
+  // The mean converges to the centroid (sigma of the mean is about 0.0015 here).
+  mean /= static_cast<double>(cloud.size());
+  EXPECT_LT((mean - Eigen::Vector3d(0.4, 0.7 / 3, 0)).norm(), 0.01);
+}
+
+TEST(SurfaceSampling, SameSeedSamePoints) {
+  const TriangleMesh can = make_cylinder(0.05, 0.1);
+  const PointCloud a = sample_surface(can, 500, 42), b = sample_surface(can, 500, 42);
+  const PointCloud c = sample_surface(can, 500, 43);
+  ASSERT_EQ(a.size(), 500u);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.points[i], b.points[i]);
+  EXPECT_NE(a.points[0], c.points[0]);
+}
+
+double min_pair_distance(const std::vector<Eigen::Vector3d>& points) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t j = i + 1; j < points.size(); ++j) best = std::min(best, (points[i] - points[j]).norm());
+  }
+  return best;
+}
+
+TEST(FarthestPointSampling, SpreadsPointsAndCoversTheSet) {
+  const PointCloud cloud = sample_surface(make_box({0.06, 0.158, 0.21}), 3000, 5);
+  for (std::size_t k : {16u, 64u, 256u}) {
+    const std::vector<std::size_t> idx = farthest_point_sampling(cloud.points, k);
+    ASSERT_EQ(idx.size(), k);
+    ASSERT_EQ(std::set<std::size_t>(idx.begin(), idx.end()).size(), k) << "indices repeat";
+    std::vector<Eigen::Vector3d> chosen;
+    for (std::size_t i : idx) chosen.push_back(cloud.points[i]);
+    const double separation = min_pair_distance(chosen);
+    // Covering radius: the farthest any point is from the chosen set. FPS guarantees the chosen
+    // points are at least that far apart.
+    double covering = 0.0;
+    for (const auto& p : cloud.points) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const auto& c : chosen) d = std::min(d, (p - c).norm());
+      covering = std::max(covering, d);
+    }
+    EXPECT_GE(separation, covering - 1e-12) << k;
+    // And far better separated than the first k points of a random sample.
+    const std::vector<Eigen::Vector3d> random(cloud.points.begin(), cloud.points.begin() + k);
+    EXPECT_GT(separation, 2.0 * min_pair_distance(random)) << k;
+  }
+}
+
+TEST(FarthestPointSampling, KnownAnswerOnALine) {
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i <= 10; ++i) line.emplace_back(i, 0, 0);
+  const std::vector<std::size_t> idx = farthest_point_sampling(line, 3, 0);
+  EXPECT_EQ(idx, (std::vector<std::size_t>{0, 10, 5}));
+  EXPECT_EQ(farthest_point_sampling(line, 50).size(), line.size());
+  EXPECT_TRUE(farthest_point_sampling({}, 5).empty());
+}
+
+TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  PointCloud cloud;
+  for (int i = 0; i < 5000; ++i) cloud.points.emplace_back(u(rng), u(rng), u(rng));
+  const double voxel = 0.01;
+  // Brute force: group by voxel key.
+  std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> groups;
+  for (const auto& p : cloud.points) {
+    auto& g = groups[{int(std::floor(p.x() / voxel)), int(std::floor(p.y() / voxel)),
+                      int(std::floor(p.z() / voxel))}];
+    if (g.second == 0) g.first.setZero();
+    g.first += p;
+    ++g.second;
+  }
+  const PointCloud down = voxel_downsample(cloud, voxel);
+  ASSERT_EQ(down.size(), groups.size());
+  for (const auto& p : down.points) {
+    // A voxel mean lies in its voxel; find it and compare.
+    bool found = false;
+    for (const auto& [key, g] : groups) {
+      if ((g.first / g.second - p).norm() < 1e-12) found = true;
+    }
+    EXPECT_TRUE(found);
+  }
+  EXPECT_EQ(voxel_downsample(cloud, 0.0).size(), cloud.size());
+}
+
+}  // namespace
+}  // namespace posetriage::core

@@ -1,0 +1,200 @@
+// The posetriage binary end to end: help on every level, JSON output, every bad-input path.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/geometry/mesh.hpp"
+#include "core/geometry/pose.hpp"
+#include "core/geometry/sampling.hpp"
+#include "core/io/cloud_io.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+using testing::TempDir;
+using testing::write_text;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs the binary with `args` (shell words), capturing stdout and stderr.
+RunResult run(const std::string& args) {
+  TempDir dir;
+  const std::string err_file = dir.file("stderr");
+  const std::string command = std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
+  RunResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer;
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+// A cracker box mesh, a scene cloud of it moved by a known pose, and a start 2 cm / 10 deg off.
+class RegisterFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const core::TriangleMesh box = core::make_box({0.060, 0.158, 0.210});
+    std::ofstream obj(dir_.file("box.obj"));
+    for (const auto& v : box.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& t : box.triangles) obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    obj.close();
+    truth_ = core::pose_from_xyz_rpy({0.02, -0.01, 0.6}, 0.3, 0.2, -0.5);
+    core::write_point_cloud(dir_.file("scene.ply"), core::transformed(core::sample_surface(box, 5000, 7), truth_));
+    const Eigen::Isometry3d init = truth_ * core::pose_from_axis_angle({1, 1, 0}, 0.17, {0.02, 0, 0});
+    std::ostringstream pose;
+    pose.precision(17);
+    pose << "matrix: [";
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) pose << init.matrix()(r, c) << (r == 3 && c == 3 ? "]\n" : ", ");
+    }
+    write_text(dir_.file("init.yaml"), pose.str());
+  }
+
+  std::string file(const std::string& name) const { return dir_.file(name); }
+
+  // A failed run: non-zero exit, nothing on stdout, one error line on stderr naming `what`.
+  void expect_error(const std::string& args, const std::string& what) {
+    const RunResult r = run(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_TRUE(r.out.empty()) << args << "\nstdout: " << r.out;
+    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\nstderr: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+
+  TempDir dir_;
+  Eigen::Isometry3d truth_;
+};
+
+TEST(Cli, HelpOnEveryLevel) {
+  const RunResult top = run("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.out.find("register"), std::string::npos);
+  const RunResult sub = run("register --help");
+  EXPECT_EQ(sub.exit_code, 0);
+  for (const char* option : {"--model", "--scene", "--init", "--config", "--json", "--example"}) {
+    EXPECT_NE(sub.out.find(option), std::string::npos) << option;
+  }
+}
+
+TEST(Cli, UsageErrorsExitNonZero) {
+  EXPECT_NE(run("").exit_code, 0);
+  EXPECT_NE(run("frobnicate").exit_code, 0);
+  EXPECT_NE(run("register").exit_code, 0);
+  EXPECT_NE(run("register --model x.obj").exit_code, 0);
+  EXPECT_NE(run("register --example --model x.obj").exit_code, 0);
+}
+
+TEST(Cli, ExampleRecoversTheKnownOffset) {
+  const RunResult r = run("register --example --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("converged").get<bool>());
+  EXPECT_LT(j.at("add").get<double>(), 0.002);
+  const RunResult text = run("register --example");
+  ASSERT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("error vs known offset"), std::string::npos);
+  EXPECT_NE(text.out.find("effective config"), std::string::npos);
+}
+
+TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
+  const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("scene.ply") +
+                    " --init " + file("init.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"T_scene_model", "converged", "iterations", "fitness_1cm", "fitness_2cm",
+                          "rmse_inlier", "d_model_scene", "d_scene_model", "prepare_ms", "icp_ms"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j.at("converged").get<bool>());
+  Eigen::Matrix4d M;
+  for (int row = 0; row < 4; ++row) {
+    for (int c = 0; c < 4; ++c) M(row, c) = j.at("T_scene_model").at(row).at(c).get<double>();
+  }
+  const Eigen::Isometry3d T(M);
+  EXPECT_LT(core::rotation_angle_between(T.linear(), truth_.linear()), 0.01);
+  EXPECT_LT((T.translation() - truth_.translation()).norm(), 0.002);
+  EXPECT_GT(j.at("fitness_1cm").get<double>(), 0.95);
+  EXPECT_GT(j.at("icp_ms").get<double>(), 0.0);
+  EXPECT_GT(j.at("prepare_ms").get<double>(), 0.0);
+}
+
+TEST_F(RegisterFiles, ModelMayBeAPointCloud) {
+  core::write_point_cloud(file("model.pcd"),
+                          core::sample_surface(core::make_box({0.060, 0.158, 0.210}), 2048, 1));
+  const RunResult r = run("register --model " + file("model.pcd") + " --scene " + file("scene.ply") +
+                    " --init " + file("init.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out).at("converged").get<bool>());
+}
+
+TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
+  const std::string model = " --model " + file("box.obj");
+  const std::string scene = " --scene " + file("scene.ply");
+  expect_error("register --model " + file("absent.obj") + scene, file("absent.obj"));
+  expect_error("register" + model + " --scene " + file("absent.ply"), file("absent.ply"));
+
+  core::write_point_cloud(file("empty.ply"), core::PointCloud{});
+  expect_error("register" + model + " --scene " + file("empty.ply"), "empty");
+
+  core::PointCloud nan_cloud;
+  nan_cloud.points.assign(10, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  core::write_point_cloud(file("nan.pcd"), nan_cloud);
+  expect_error("register" + model + " --scene " + file("nan.pcd"), "all 10 points are NaN");
+
+  core::PointCloud two;
+  two.points = {{0, 0, 0}, {0.1, 0, 0}};
+  core::write_point_cloud(file("two.ply"), two);
+  expect_error("register" + model + " --scene " + file("two.ply"), "at least 3");
+
+  write_text(file("faceless.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  expect_error("register --model " + file("faceless.obj") + scene, "no faces");
+
+  write_text(file("garbage.ply"), "ply\nformat ascii 1.0\nelement vertex 5\nend_header\n");
+  expect_error("register" + model + " --scene " + file("garbage.ply"), file("garbage.ply"));
+
+  write_text(file("skew.yaml"), "matrix: [1, 0.2, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n");
+  expect_error("register" + model + scene + " --init " + file("skew.yaml"), "not orthonormal");
+
+  write_text(file("broken.yaml"), "matrix: [1, 0, 0\n");
+  expect_error("register" + model + scene + " --init " + file("broken.yaml"), file("broken.yaml"));
+
+  write_text(file("typo.yaml"), "icp:\n  max_iteratons: 10\n");
+  expect_error("register" + model + scene + " --config " + file("typo.yaml"), "icp.max_iteratons unknown key");
+
+  expect_error("register" + model + scene + " --config " + file("absent.yaml"), file("absent.yaml"));
+}
+
+TEST_F(RegisterFiles, NotConvergingIsDataNotAnError) {
+  // A start 1 m away: nothing is within reach, ICP reports it and the command succeeds.
+  write_text(file("far.yaml"), "translation: [1.0, 0, 0.6]\nrotation_xyzw: [0, 0, 0, 1]\n");
+  const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("scene.ply") +
+                    " --init " + file("far.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.at("converged").get<bool>());
+  EXPECT_EQ(j.at("status").get<std::string>(), "too_few_correspondences");
+}
+
+}  // namespace
+}  // namespace posetriage::experiments

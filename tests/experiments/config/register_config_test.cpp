@@ -1,0 +1,84 @@
+#include "experiments/config/register_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+using testing::TempDir;
+using testing::write_text;
+
+std::string error_of(const std::string& yaml) {
+  TempDir dir;
+  const std::string path = dir.file("icp.yaml");
+  write_text(path, yaml);
+  try {
+    load_register_config(path);
+  } catch (const core::InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    return message;
+  }
+  ADD_FAILURE() << "no error for:\n" << yaml;
+  return "";
+}
+
+TEST(RegisterConfig, ShippedFileEqualsTheBuiltInDefaults) {
+  // configs/icp.yaml documents the defaults: loading it must change nothing.
+  const RegisterConfig shipped = load_register_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/icp.yaml");
+  EXPECT_EQ(to_yaml(shipped), to_yaml(RegisterConfig{}));
+}
+
+TEST(RegisterConfig, ValuesAreRead) {
+  TempDir dir;
+  write_text(dir.file("c.yaml"),
+             "icp:\n  max_iterations: 7\n  direction: model_to_scene\n  voxel_size: 0\n"
+             "metrics:\n  rmse_inlier_threshold: 0.004\nmodel:\n  points: 512\n  seed: 9\n");
+  const RegisterConfig c = load_register_config(dir.file("c.yaml"));
+  EXPECT_EQ(c.icp.max_iterations, 7);
+  EXPECT_EQ(c.icp.direction, core::CorrespondenceDirection::model_to_scene);
+  EXPECT_EQ(c.icp.voxel_size, 0.0);
+  EXPECT_EQ(c.metrics.rmse_inlier_threshold, 0.004);
+  EXPECT_EQ(c.model.points, 512);
+  EXPECT_EQ(c.model.seed, 9u);
+  EXPECT_EQ(c.icp.max_correspondence_distance, core::IcpConfig{}.max_correspondence_distance);
+}
+
+TEST(RegisterConfig, EmptyFileIsAllDefaults) {
+  TempDir dir;
+  write_text(dir.file("empty.yaml"), "");
+  EXPECT_EQ(to_yaml(load_register_config(dir.file("empty.yaml"))), to_yaml(RegisterConfig{}));
+}
+
+TEST(RegisterConfig, BadInputNamesTheKey) {
+  EXPECT_NE(error_of("icp:\n  max_iteration: 5\n").find("icp.max_iteration unknown key"), std::string::npos);
+  EXPECT_NE(error_of("icpp:\n  max_iterations: 5\n").find("icpp unknown key"), std::string::npos);
+  EXPECT_NE(error_of("icp:\n  max_correspondence_distance: -3\n")
+                .find("icp.max_correspondence_distance must be > 0, got -3"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp:\n  max_iterations: many\n").find("icp.max_iterations cannot read 'many'"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp:\n  direction: sideways\n").find("icp.direction must be"), std::string::npos);
+  EXPECT_NE(error_of("icp:\n  min_correspondences: 2\n").find("icp.min_correspondences must be >= 3"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp: 5\n").find("icp must be a mapping"), std::string::npos);
+  EXPECT_NE(error_of("model:\n  points: 2\n").find("model.points must be >= 3"), std::string::npos);
+  EXPECT_NE(error_of("metrics:\n  fitness_threshold_1: 0\n").find("metrics.fitness_threshold_1"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp:\n  max_iterations:\n").find("icp.max_iterations has no value"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp: [1, 2\n").find("invalid YAML"), std::string::npos);
+  EXPECT_NE(error_of("- 1\n- 2\n").find("top level must be a mapping"), std::string::npos);
+  EXPECT_NE(error_of("icp:\n  voxel_size: [1]\n").find("icp.voxel_size must be a single value"),
+            std::string::npos);
+}
+
+TEST(RegisterConfig, MissingFile) {
+  EXPECT_THROW(load_register_config("/nonexistent/icp.yaml"), core::InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::experiments

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <string>
+
+#include "core/geometry/mesh.hpp"
+#include "core/geometry/point_cloud.hpp"
+
+namespace posetriage::testing {
+
+/// A fresh directory under the system temp dir, removed with the object.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// The YCB mesh folder: $POSETRIAGE_YCB_DIR if set, else ../shared/ycb next to the repository.
+std::string ycb_dir();
+
+/// Path of `<object>/visual.obj` in ycb_dir(). Tests that call it need ../shared/ycb: it fails
+/// the calling test with a message saying so when the folder is missing.
+std::string ycb_mesh_path(const std::string& object);
+
+/// Writes `text` to `path`.
+void write_text(const std::string& path, const std::string& text);
+
+/// The points of `mesh`, placed by T_cam_object, that a 640 x 480 camera at the origin sees
+/// (every pixel back-projected, OpenCV frame): a noise-free single view.
+core::PointCloud single_view(const core::TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object);
+
+}  // namespace posetriage::testing
