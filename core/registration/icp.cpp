@@ -201,7 +201,7 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
     const bool small_step =
         step.translation < config.translation_tolerance && step.angle < config.rotation_tolerance;
     const bool steady_fit = sums.count >= min_pairs &&
-                            std::abs(sums.rmse() - rmse_before) <= config.relative_rmse_tolerance * rmse_before;
+                            std::abs(sums.rmse() - rmse_before) < config.relative_rmse_tolerance * rmse_before;
     if (small_step || steady_fit) {
       status = IcpStatus::converged;
       break;

@@ -7,7 +7,9 @@
 //
 // DIR defaults to ../shared/ycb (relative to the working directory); without it only the
 // built-in shape runs. Counters: add_mm / rot_deg / trans_mm are the final errors against the
-// ground truth, prepare_ms the per-model work of posetriage (not part of the timed loop).
+// ground truth (ADD-S against 20,000 surface points), prepare_ms the per-model work of
+// posetriage (not part of the timed loop). The single_view_bias cases measure how far ICP
+// started at the truth drifts on one view of each YCB mesh, per correspondence direction.
 
 #include <benchmark/benchmark.h>
 #include <pcl/point_types.h>
@@ -21,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/camera.hpp"
+#include "core/geometry/depth_raster.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
@@ -48,14 +52,18 @@ struct Trial {
 // One benchmark case: a shape's model cloud and kTrials scenes with their starts.
 struct Case {
   std::string name;
+  posetriage::core::TriangleMesh mesh;
   PointCloud model;
+  PointCloud dense;  // 20,000 surface points for ADD-S
   std::vector<Trial> trials;
 };
 
 Case make_case(const std::string& name, const posetriage::core::TriangleMesh& mesh) {
   Case c;
   c.name = name;
+  c.mesh = mesh;
   c.model = posetriage::core::sample_surface(mesh, kPoints, 1);
+  c.dense = posetriage::core::sample_surface(mesh, 20000, 9);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int k = 0; k < kTrials; ++k) {
@@ -81,14 +89,16 @@ Case make_case(const std::string& name, const posetriage::core::TriangleMesh& me
 // Mean final errors over the case's trials, as benchmark counters.
 void report_errors(benchmark::State& state, const Case& c,
                    const std::vector<Eigen::Isometry3d>& estimates) {
-  double add = 0.0, rot = 0.0, trans = 0.0;
+  double add = 0.0, adds = 0.0, rot = 0.0, trans = 0.0;
   for (int k = 0; k < kTrials; ++k) {
     const Eigen::Isometry3d& truth = c.trials[k].T_truth;
     add += posetriage::core::add_error(c.model.points, estimates[k], truth);
+    adds += posetriage::core::adds_error(c.dense.points, estimates[k], truth);
     rot += posetriage::core::rotation_error(estimates[k], truth);
     trans += posetriage::core::translation_error(estimates[k], truth);
   }
   state.counters["add_mm"] = add / kTrials * 1e3;
+  state.counters["adds_mm"] = adds / kTrials * 1e3;
   state.counters["rot_deg"] = rot / kTrials * 180.0 / M_PI;
   state.counters["trans_mm"] = trans / kTrials * 1e3;
 }
@@ -100,6 +110,7 @@ void bm_posetriage(benchmark::State& state, const Case& c,
   config.max_iterations = kIterations;
   config.translation_tolerance = 0.0;
   config.rotation_tolerance = 0.0;
+  config.relative_rmse_tolerance = 0.0;
   config.voxel_size = 0.0;  // identical clouds for both libraries
   config.max_correspondence_distance = kMaxCorrespondence;
   config.direction = direction;
@@ -162,6 +173,37 @@ void bm_pcl(benchmark::State& state, const Case& c) {
   report_errors(state, c, estimates);
 }
 
+// Bias on a single view: the object seen once from a camera 0.6 m away (exact depth, every
+// pixel), ICP started at the truth with the default settings; how far the estimate wanders off
+// is the bias of the correspondence direction. Mean over six viewpoints.
+void bm_single_view_bias(benchmark::State& state, const Case& c,
+                         posetriage::core::CorrespondenceDirection direction) {
+  const posetriage::core::ModelIndex index(c.model.points);
+  posetriage::core::IcpConfig config;
+  config.direction = direction;
+  const posetriage::core::PinholeCamera camera;
+  std::vector<PointCloud> views;
+  std::vector<Eigen::Isometry3d> truths;
+  for (int v = 0; v < 6; ++v) {
+    truths.push_back(posetriage::core::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v));
+    views.push_back(posetriage::core::back_project(
+        posetriage::core::render_depth(c.mesh, truths.back(), camera), camera));
+  }
+  double trans = 0.0, adds = 0.0;
+  int k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(posetriage::core::icp(index, views[k], truths[k], config));
+    k = (k + 1) % 6;
+  }
+  for (int v = 0; v < 6; ++v) {
+    const auto r = posetriage::core::icp(index, views[v], truths[v], config);
+    trans += posetriage::core::translation_error(r.T_scene_model, truths[v]) / 6.0;
+    adds += posetriage::core::adds_error(c.dense.points, r.T_scene_model, truths[v]) / 6.0;
+  }
+  state.counters["trans_mm"] = trans * 1e3;
+  state.counters["adds_mm"] = adds * 1e3;
+}
+
 std::vector<Case> make_cases(const std::string& ycb_dir) {
   std::vector<Case> cases;
   cases.push_back(make_case("box_cracker", posetriage::core::make_box({0.060, 0.158, 0.210})));
@@ -172,6 +214,22 @@ std::vector<Case> make_cases(const std::string& ycb_dir) {
   for (const char* object : {"003_cracker_box", "005_tomato_soup_can"}) {
     const std::string path = ycb_dir + "/" + object + "/visual.obj";
     cases.push_back(make_case(std::string("ycb_") + object, posetriage::core::load_mesh(path)));
+  }
+  return cases;
+}
+
+// Every YCB mesh of the folder, for the single-view bias measurement.
+std::vector<Case> make_bias_cases(const std::string& ycb_dir) {
+  std::vector<Case> cases;
+  if (!std::filesystem::is_directory(ycb_dir)) return cases;
+  for (const char* object : {"002_master_chef_can", "003_cracker_box", "005_tomato_soup_can",
+                             "009_gelatin_box", "010_potted_meat_can", "061_foam_brick"}) {
+    Case c;
+    c.name = object;
+    c.mesh = posetriage::core::load_mesh(ycb_dir + "/" + object + "/visual.obj");
+    c.model = posetriage::core::sample_surface(c.mesh, kPoints, 1);
+    c.dense = posetriage::core::sample_surface(c.mesh, 20000, 9);
+    cases.push_back(std::move(c));
   }
   return cases;
 }
@@ -198,6 +256,16 @@ int main(int argc, char** argv) {
                                  posetriage::core::CorrespondenceDirection::model_to_scene)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("pcl/" + c.name).c_str(), bm_pcl, c)->Unit(benchmark::kMillisecond);
+  }
+  static const std::vector<Case> bias_cases = make_bias_cases(ycb_dir);
+  for (const Case& c : bias_cases) {
+    for (auto direction : {posetriage::core::CorrespondenceDirection::scene_to_model,
+                           posetriage::core::CorrespondenceDirection::model_to_scene}) {
+      benchmark::RegisterBenchmark(
+          ("single_view_bias_" + std::string(posetriage::core::to_string(direction)) + "/" + c.name).c_str(),
+          bm_single_view_bias, c, direction)
+          ->Unit(benchmark::kMillisecond);
+    }
   }
   int count = static_cast<int>(args.size());
   benchmark::Initialize(&count, args.data());
