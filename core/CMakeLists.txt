@@ -11,6 +11,7 @@ add_library(posetriage_core
   metrics/alignment.cpp
   metrics/pose_error.cpp
   registration/icp.cpp
+  registration/icp_scene.cpp
   registration/model_index.cpp
 )
 target_include_directories(posetriage_core PUBLIC ${PROJECT_SOURCE_DIR})

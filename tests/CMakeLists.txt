@@ -19,6 +19,7 @@ add_executable(posetriage_core_tests
   core/io/model_io_test.cpp
   core/metrics/alignment_test.cpp
   core/metrics/pose_error_test.cpp
+  core/registration/icp_scene_test.cpp
   core/registration/icp_test.cpp
   core/registration/model_index_test.cpp
 )

@@ -1,17 +1,14 @@
 #include "core/registration/icp.hpp"
 
 #include <Eigen/SVD>
-#include <Eigen/StdVector>
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
 #include <chrono>
 #include <cmath>
-#include <optional>
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/pose.hpp"
-#include "core/geometry/sampling.hpp"
 
 namespace posetriage::core {
 
@@ -72,27 +69,18 @@ struct PairSums {
   }
 };
 
-// Scene points packed as single-precision x, y, z, 1 for the nearest-point queries.
-using PackedPoints = std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>>;
-
-PackedPoints pack(const std::vector<Eigen::Vector3d>& points) {
-  PackedPoints packed;
-  packed.reserve(points.size());
-  for (const auto& p : points) packed.emplace_back(p.x(), p.y(), p.z(), 1.0);
-  return packed;
-}
-
 // Pairs each scene point with its nearest model point at the estimate T_scene_model.
-PairSums pair_scene_to_model(const ModelIndex& model, const std::vector<Eigen::Vector3d>& scene,
-                             const PackedPoints& packed, const Eigen::Isometry3d& T_scene_model,
-                             double max_sq) {
+PairSums pair_scene_to_model(const ModelIndex& model, const IcpScene& scene,
+                             const Eigen::Isometry3d& T_scene_model, double max_sq) {
   // T_model_scene with a zero last row: it maps (x, y, z, 1) to (x', y', z', 0).
   Eigen::Matrix4f M = T_scene_model.inverse().matrix().cast<float>();
   M.row(3).setZero();
+  const std::vector<Eigen::Vector3d>& points = scene.points();
+  const IcpScene::PackedPoints& packed = scene.packed();
   PairSums sums;
-  for (std::size_t i = 0; i < scene.size(); ++i) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
     const ModelIndex::Match match = model.nearest(Eigen::Vector4f(M * packed[i]));
-    if (match.squared_distance <= max_sq) sums.add(match.point, scene[i], match.squared_distance);
+    if (match.squared_distance <= max_sq) sums.add(match.point, points[i], match.squared_distance);
   }
   return sums;
 }
@@ -109,46 +97,29 @@ PairSums pair_model_to_scene(const ModelIndex& model, const KdTree& scene_tree,
   return sums;
 }
 
-// Interleaves the low 10 bits of x, y and z (a Morton / Z-order code).
-std::uint32_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  const auto spread = [](std::uint32_t v) {
-    v &= 0x3ff;
-    v = (v | (v << 16)) & 0x030000ff;
-    v = (v | (v << 8)) & 0x0300f00f;
-    v = (v | (v << 4)) & 0x030c30c3;
-    v = (v | (v << 2)) & 0x09249249;
-    return v;
-  };
-  return spread(x) | (spread(y) << 1) | (spread(z) << 2);
-}
-
-// Reorders points along a Z-order curve of `cell` (m) voxels, so that consecutive
-// nearest-point queries touch neighbouring grid cells and stay in cache.
-void sort_spatially(std::vector<Eigen::Vector3d>& points, double cell) {
-  if (points.empty()) return;
-  const Eigen::Vector3d lo = bounds(points).min();
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d v = (points[i] - lo) / cell;
-    keys[i] = {morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
-                           static_cast<std::uint32_t>(v.z())),
-               static_cast<std::uint32_t>(i)};
-  }
-  std::sort(keys.begin(), keys.end());
-  std::vector<Eigen::Vector3d> sorted;
-  sorted.reserve(points.size());
-  for (const auto& key : keys) sorted.push_back(points[key.second]);
-  points = std::move(sorted);
-}
-
 }  // namespace
 
 IcpResult icp(const ModelIndex& model, const PointCloud& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  const IcpScene prepared(scene, config.voxel_size,
+                          config.direction == CorrespondenceDirection::model_to_scene);
+  IcpResult result = icp(model, prepared, T_scene_model_init, config);
+  result.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+IcpResult icp(const ModelIndex& model, const IcpScene& scene,
+              const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config) {
   assert(config.max_iterations >= 0 && config.max_correspondence_distance > 0.0);
+  assert((config.direction == CorrespondenceDirection::scene_to_model || scene.tree() != nullptr) &&
+         "model_to_scene needs an IcpScene built with its kd-tree");
   const auto start = std::chrono::steady_clock::now();
   IcpResult result;
   result.T_scene_model = T_scene_model_init;
+  result.dropped_points = scene.dropped_points();
+  result.scene_points = scene.points().size();
   const auto finish = [&](IcpStatus status) {
     result.status = status;
     result.converged = status == IcpStatus::converged;
@@ -156,35 +127,17 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
-
-  // Finite scene points only, then downsampled to the configured voxel size.
-  PointCloud finite;
-  finite.points.reserve(scene.size());
-  for (const auto& p : scene.points) {
-    if (p.allFinite()) finite.points.push_back(p);
-  }
-  result.dropped_points = scene.size() - finite.size();
-  PointCloud sampled = voxel_downsample(finite, config.voxel_size);
-  sort_spatially(sampled.points, 0.01);
-  result.scene_points = sampled.size();
-  if (sampled.size() < 3 || model.points().size() < 3) return finish(IcpStatus::too_few_points);
+  if (scene.points().size() < 3 || model.points().size() < 3) return finish(IcpStatus::too_few_points);
 
   const double max_sq = config.max_correspondence_distance * config.max_correspondence_distance;
   const std::size_t min_pairs = std::max<std::size_t>(3, config.min_correspondences);
-  const bool scene_to_model = config.direction == CorrespondenceDirection::scene_to_model;
-  std::optional<KdTree> scene_tree;
-  PackedPoints packed;
-  if (scene_to_model) {
-    packed = pack(sampled.points);
-  } else {
-    scene_tree.emplace(sampled.points);
-  }
   const auto pair = [&](const Eigen::Isometry3d& T) {
-    return scene_to_model ? pair_scene_to_model(model, sampled.points, packed, T, max_sq)
-                          : pair_model_to_scene(model, *scene_tree, T, max_sq);
+    return config.direction == CorrespondenceDirection::scene_to_model
+               ? pair_scene_to_model(model, scene, T, max_sq)
+               : pair_model_to_scene(model, *scene.tree(), T, max_sq);
   };
 
-  // Alternate pairing and the closed-form fit until a step falls below both tolerances.
+  // Alternate pairing and the closed-form fit until a step falls below the tolerances.
   IcpStatus status = IcpStatus::max_iterations;
   PairSums sums = pair(result.T_scene_model);
   while (result.iterations < config.max_iterations) {

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "core/geometry/point_cloud.hpp"
+#include "core/registration/icp_scene.hpp"
 #include "core/registration/model_index.hpp"
 
 namespace posetriage::core {
@@ -56,12 +57,19 @@ struct IcpResult {
   double rmse = 0.0;           ///< m, RMS distance of those pairs
   std::size_t scene_points = 0;    ///< scene points used, after dropping and downsampling
   std::size_t dropped_points = 0;  ///< NaN / Inf scene points removed
-  double time_ms = 0.0;  ///< wall time of icp(), downsampling included
+  double time_ms = 0.0;  ///< wall time of icp() (see the overloads for what it covers)
 };
 
 /// Aligns the model (prepared once in `model`) to one scene cloud, starting from T_init
-/// (T_scene_model). Single-threaded; `model` is only read, so threads may share it.
+/// (T_scene_model): prepares the scene (IcpScene with config.voxel_size) and runs the
+/// iterations; time_ms covers both. Single-threaded; `model` is only read, so threads may
+/// share it.
 IcpResult icp(const ModelIndex& model, const PointCloud& scene,
+              const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config = {});
+
+/// The same on a scene prepared once for many runs; time_ms covers the iterations only and
+/// config.voxel_size is not used. With model_to_scene the scene must have its kd-tree.
+IcpResult icp(const ModelIndex& model, const IcpScene& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config = {});
 
 }  // namespace posetriage::core

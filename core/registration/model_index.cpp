@@ -66,9 +66,13 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
               corner_nearest[corner_id(x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1))];
           if (std::find(ids, ids + n, id) == ids + n) ids[n++] = id;
         }
-        std::sort(ids + 1, ids + n, [&](std::uint32_t a, std::uint32_t b) {
-          return (points[a] - centre).squaredNorm() < (points[b] - centre).squaredNorm();
-        });
+        // Insertion sort of the (at most eight) corner answers by distance to the centre.
+        for (int i = 2; i < n; ++i) {
+          for (int j = i; j > 1 && (points[ids[j]] - centre).squaredNorm() <
+                                       (points[ids[j - 1]] - centre).squaredNorm(); --j) {
+            std::swap(ids[j], ids[j - 1]);
+          }
+        }
         for (int k = 0; k < kCandidates; ++k) cell[k] = k < n ? ids[k] : ids[0];
       }
     }
