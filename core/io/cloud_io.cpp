@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,8 +20,7 @@ namespace {
 enum class CloudFormat { ply, pcd };
 
 CloudFormat format_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowercase_extension(path);
   if (ext == ".ply") return CloudFormat::ply;
   if (ext == ".pcd") return CloudFormat::pcd;
   throw InputError(path, "unsupported point cloud format '" + ext + "' (expected .ply or .pcd)");
@@ -148,6 +148,12 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud, bool as
     std::filesystem::remove(partial, ec);
     throw InputError(path, "cannot move point cloud into place: " + ec.message());
   }
+}
+
+std::string lowercase_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
 }
 
 bool ply_has_faces(const std::string& path) { return read_ply_header(path).faces > 0; }

@@ -14,6 +14,9 @@ PointCloud read_point_cloud(const std::string& path);
 /// not at all: it is written beside the target and renamed into place. Throws InputError.
 void write_point_cloud(const std::string& path, const PointCloud& cloud, bool ascii = false);
 
+/// The extension of `path` in lower case, with its dot (".ply"); empty if there is none.
+std::string lowercase_extension(const std::string& path);
+
 /// True if `path` is a PLY file whose header declares at least one face.
 bool ply_has_faces(const std::string& path);
 

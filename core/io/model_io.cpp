@@ -1,6 +1,5 @@
 #include "core/io/model_io.hpp"
 
-#include <algorithm>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -11,8 +10,7 @@
 namespace posetriage::core {
 
 bool is_point_cloud_file(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowercase_extension(path);
   return ext == ".pcd" || (ext == ".ply" && !ply_has_faces(path));
 }
 
