@@ -27,6 +27,15 @@ target_link_libraries(posetriage_core_tests PRIVATE posetriage_test_support GTes
 posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(posetriage_sim_tests
+  sim/mujoco_error_test.cpp
+  sim/renderer_test.cpp
+)
+target_link_libraries(posetriage_sim_tests PRIVATE posetriage_sim posetriage_test_support
+  mujoco::mujoco GTest::gtest_main)
+posetriage_target_defaults(posetriage_sim_tests)
+gtest_discover_tests(posetriage_sim_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(posetriage_experiments_tests
   experiments/cli_test.cpp
   experiments/config/pose_file_test.cpp

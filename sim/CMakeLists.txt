@@ -1,0 +1,9 @@
+add_library(posetriage_sim
+  mujoco_error.cpp
+  mujoco_model.cpp
+  renderer.cpp
+)
+target_include_directories(posetriage_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_sim PUBLIC posetriage_core PRIVATE mujoco::mujoco ${OSMESA_LIBRARY})
+target_include_directories(posetriage_sim PRIVATE ${OSMESA_INCLUDE_DIR})
+posetriage_target_defaults(posetriage_sim)
