@@ -27,6 +27,7 @@ if(NOT POSETRIAGE_GIT_REVISION)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(scenes)
 add_subdirectory(sim)
 add_subdirectory(experiments)
 

@@ -6,7 +6,7 @@ icp:
   max_iterations: 100                # hard cap on ICP iterations
   translation_tolerance: 1.0e-5      # m, converged when one step moves less than this...
   rotation_tolerance: 1.0e-4         # rad, ...and turns less than this
-  relative_rmse_tolerance: 1.0e-4    # or when one step changes the pairs' RMSE by less than this fraction
+  relative_rmse_tolerance: 1.0e-5    # or when one step changes the pairs' RMSE by less than this fraction
   voxel_size: 0.003                  # m, scene voxel downsampling inside ICP; 0 disables it
   min_correspondences: 10            # fewer pairs than this stops ICP (status too_few_correspondences)
   direction: scene_to_model          # scene_to_model (unbiased on partial views) or model_to_scene

@@ -1,9 +1,15 @@
 add_library(posetriage_sim
+  artifacts.cpp
+  depth_sensor.cpp
+  error_case.cpp
   mujoco_error.cpp
   mujoco_model.cpp
   renderer.cpp
+  sample.cpp
+  scene_generator.cpp
+  world.cpp
 )
 target_include_directories(posetriage_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_sim PUBLIC posetriage_core PRIVATE mujoco::mujoco ${OSMESA_LIBRARY})
+target_link_libraries(posetriage_sim PUBLIC posetriage_core posetriage_scenes PRIVATE mujoco::mujoco ${OSMESA_LIBRARY})
 target_include_directories(posetriage_sim PRIVATE ${OSMESA_INCLUDE_DIR})
 posetriage_target_defaults(posetriage_sim)

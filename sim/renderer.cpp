@@ -62,6 +62,10 @@ Renderer::Renderer(const mjModel* model, int width, int height)
 
 Renderer::~Renderer() = default;
 
+void Renderer::set_group_visible(int group, bool visible) {
+  impl_->option.geomgroup[group] = visible ? 1 : 0;
+}
+
 RenderedView Renderer::render(const mjModel* model, mjData* data, int camera_id, bool with_rgb,
                               bool with_segmentation) {
   MujocoScope scope("rendering camera " + std::to_string(camera_id));

@@ -36,6 +36,9 @@ class Renderer {
   RenderedView render(const mjModel_* model, mjData_* data, int camera_id, bool with_rgb,
                       bool with_segmentation);
 
+  /// Shows or hides MuJoCo geom group `group` (0-5) in later renders.
+  void set_group_visible(int group, bool visible);
+
   int width() const { return width_; }
   int height() const { return height_; }
 

@@ -78,13 +78,22 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
 
 namespace {
 
+using VoxelKey = Eigen::Matrix<std::int64_t, 3, 1>;
+
 struct VoxelKeyHash {
-  std::size_t operator()(const Eigen::Vector3i& k) const {
+  std::size_t operator()(const VoxelKey& k) const {
     // Large primes spread neighbouring voxels over the buckets.
     return static_cast<std::size_t>(k.x()) * 73856093u ^ static_cast<std::size_t>(k.y()) * 19349669u ^
            static_cast<std::size_t>(k.z()) * 83492791u;
   }
 };
+
+// The voxel of p; coordinates are clamped to +-2^62 voxels so the cast stays defined.
+VoxelKey voxel_of(const Eigen::Vector3d& p, double inv) {
+  constexpr double kLimit = 4.6e18;
+  const Eigen::Vector3d f = (p * inv).array().floor().max(-kLimit).min(kLimit);
+  return f.cast<std::int64_t>();
+}
 
 }  // namespace
 
@@ -93,13 +102,13 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size) {
   const bool with_normals = cloud.has_normals();
   const double inv = 1.0 / voxel_size;
   // Voxel -> slot in the output, in order of first occupancy, so the result is deterministic.
-  std::unordered_map<Eigen::Vector3i, std::size_t, VoxelKeyHash> slot;
+  std::unordered_map<VoxelKey, std::size_t, VoxelKeyHash> slot;
   slot.reserve(cloud.size());
   std::vector<Eigen::Vector3d> sums, normal_sums;
   std::vector<int> counts;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d& p = cloud.points[i];
-    const Eigen::Vector3i key = (p * inv).array().floor().cast<int>();
+    const VoxelKey key = voxel_of(p, inv);
     const auto [it, inserted] = slot.try_emplace(key, sums.size());
     if (inserted) {
       sums.push_back(Eigen::Vector3d::Zero());

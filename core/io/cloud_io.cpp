@@ -6,6 +6,8 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -49,28 +51,38 @@ std::size_t checked_pcd_points(const std::string& path) {
   return static_cast<std::size_t>(header.width) * header.height;
 }
 
-// Element counts declared by a PLY header; `valid` is false if the file does not start like one.
+// What a PLY header declares; `valid` is false if the file does not start like one.
 struct PlyHeader {
   bool valid = false;
   long vertices = 0;
   long faces = 0;
+  bool has_xyz = false;  ///< the vertex element has x, y and z properties
 };
 
-PlyHeader read_ply_header(const std::string& path) {
+PlyHeader read_ply_header(std::istream& in) {
   PlyHeader header;
-  std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!in || !std::getline(in, line) || line.rfind("ply", 0) != 0) return header;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return header;
   header.valid = true;
+  std::string element;
+  int xyz = 0;
   while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
     std::istringstream words(line);
-    std::string keyword, element;
-    long count = 0;
-    if (words >> keyword >> element >> count && keyword == "element") {
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "element") {
+      long count = 0;
+      words >> element >> count;
       if (element == "vertex") header.vertices = count;
       if (element == "face") header.faces = count;
+    } else if (keyword == "property" && element == "vertex") {
+      // "property <type> <name>"; list properties are not coordinates.
+      std::string type, name;
+      words >> type >> name;
+      xyz += type != "list" && (name == "x" || name == "y" || name == "z");
     }
   }
+  header.has_xyz = xyz == 3;
   return header;
 }
 
@@ -95,14 +107,26 @@ PointCloud read_point_cloud(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
   quiet_pcl();
   pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
-  if (format == CloudFormat::pcd && checked_pcd_points(path) == 0) return PointCloud{};
-  if (format == CloudFormat::ply) {
-    const PlyHeader header = read_ply_header(path);
-    if (!header.valid) throw InputError(path, "not a PLY file (no 'ply' magic line)");
-    if (header.vertices == 0) return PointCloud{};
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+    if (format == CloudFormat::ply) {
+      const PlyHeader header = read_ply_header(probe);
+      if (!header.valid) throw InputError(path, "not a PLY file (no 'ply' magic line)");
+      if (header.vertices == 0) return PointCloud{};
+      if (!header.has_xyz) throw InputError(path, "PLY vertices have no x, y, z properties");
+    }
   }
-  const int status = format == CloudFormat::ply ? pcl::io::loadPLYFile(path, pcl_cloud)
-                                                : pcl::io::loadPCDFile(path, pcl_cloud);
+  int status = -1;
+  try {
+    if (format == CloudFormat::pcd && checked_pcd_points(path) == 0) return PointCloud{};
+    status = format == CloudFormat::ply ? pcl::io::loadPLYFile(path, pcl_cloud)
+                                        : pcl::io::loadPCDFile(path, pcl_cloud);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. a header declaring more points than memory holds
+    throw InputError(path, std::string("cannot read point cloud: ") + e.what());
+  }
   if (status < 0) throw InputError(path, "cannot parse point cloud (malformed or truncated file)");
   PointCloud cloud;
   cloud.points.reserve(pcl_cloud.size());
@@ -156,6 +180,9 @@ std::string lowercase_extension(const std::string& path) {
   return ext;
 }
 
-bool ply_has_faces(const std::string& path) { return read_ply_header(path).faces > 0; }
+bool ply_has_faces(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return in && read_ply_header(in).faces > 0;
+}
 
 }  // namespace posetriage::core

@@ -31,7 +31,7 @@ struct IcpConfig {
   double rotation_tolerance = 1e-4;     ///< rad, ...and turns less than this
   /// Also converged when one step changes the pairs' RMSE by less than this fraction: a
   /// symmetric object creeping about its axis keeps turning but no longer changes the fit.
-  double relative_rmse_tolerance = 1e-4;
+  double relative_rmse_tolerance = 1e-5;
   double voxel_size = 0.003;  ///< m, scene voxel downsampling inside icp(); 0 disables it
   std::size_t min_correspondences = 10;  ///< fewer pairs than this stops ICP (>= 3)
   CorrespondenceDirection direction = CorrespondenceDirection::scene_to_model;

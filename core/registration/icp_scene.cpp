@@ -33,7 +33,8 @@ std::vector<Eigen::Vector3d> sorted_spatially(const std::vector<Eigen::Vector3d>
   const Eigen::Vector3d lo = bounds(points).min();
   std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d v = (points[i] - lo) / kOrderCell;
+    // Only the low 10 bits enter the code; clamping keeps the cast defined for huge scenes.
+    const Eigen::Vector3d v = ((points[i] - lo) / kOrderCell).array().min(1e9);
     keys[i] = {morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
                            static_cast<std::uint32_t>(v.z())),
                static_cast<std::uint32_t>(i)};

@@ -22,10 +22,14 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
   const Eigen::Vector3d origin = box.min().array() - config.grid_margin;
   origin_ << origin.cast<float>(), 0.0f;
   resolution_ = config.grid_resolution;
+  // Cell counts in floating point, so that a tiny resolution coarsens instead of overflowing.
   for (;;) {
-    dims_ = (size / resolution_).array().ceil().cast<int>().max(1);
-    const double cells = static_cast<double>(dims_.x()) * dims_.y() * dims_.z();
-    if (cells <= static_cast<double>(config.max_grid_cells)) break;
+    const Eigen::Vector3d counts = (size / resolution_).array().ceil().max(1.0);
+    const double cells = counts.prod();
+    if (cells <= static_cast<double>(config.max_grid_cells)) {
+      dims_ = counts.cast<int>();
+      break;
+    }
     resolution_ *= std::cbrt(cells / static_cast<double>(config.max_grid_cells)) * 1.01;
   }
   inv_resolution_ = Eigen::Vector4f(1.0f, 1.0f, 1.0f, 0.0f) / static_cast<float>(resolution_);

@@ -93,9 +93,9 @@ class ModelIndex {
   // The grid cell of q (clamped into the grid).
   std::size_t cell_of(const Eigen::Vector4f& q) const {
     const Eigen::Vector4f f = (q - origin_).cwiseProduct(inv_resolution_);
+    // Clamp in floating point first: casting an out-of-range value to int is undefined.
     const auto clamp = [](float v, int n) {
-      const int i = static_cast<int>(v);
-      return v < 0.0f ? 0 : (i >= n ? n - 1 : i);
+      return v < static_cast<float>(n) ? (v > 0.0f ? static_cast<int>(v) : 0) : n - 1;
     };
     return cell_id(clamp(f.x(), dims_.x()), clamp(f.y(), dims_.y()), clamp(f.z(), dims_.z()));
   }

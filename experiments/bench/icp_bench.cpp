@@ -15,6 +15,8 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -89,15 +91,19 @@ Case make_case(const std::string& name, const posetriage::core::TriangleMesh& me
 // Mean final errors over the case's trials, as benchmark counters.
 void report_errors(benchmark::State& state, const Case& c,
                    const std::vector<Eigen::Isometry3d>& estimates) {
-  double add = 0.0, adds = 0.0, rot = 0.0, trans = 0.0;
+  double add = 0.0, add_sq = 0.0, adds = 0.0, rot = 0.0, trans = 0.0;
   for (int k = 0; k < kTrials; ++k) {
     const Eigen::Isometry3d& truth = c.trials[k].T_truth;
-    add += posetriage::core::add_error(c.model.points, estimates[k], truth);
+    const double e = posetriage::core::add_error(c.model.points, estimates[k], truth);
+    add += e;
+    add_sq += e * e;
     adds += posetriage::core::adds_error(c.dense.points, estimates[k], truth);
     rot += posetriage::core::rotation_error(estimates[k], truth);
     trans += posetriage::core::translation_error(estimates[k], truth);
   }
   state.counters["add_mm"] = add / kTrials * 1e3;
+  // Spread of ADD over the trials (sample standard deviation).
+  state.counters["add_sd_mm"] = std::sqrt(std::max(0.0, (add_sq - add * add / kTrials) / (kTrials - 1))) * 1e3;
   state.counters["adds_mm"] = adds / kTrials * 1e3;
   state.counters["rot_deg"] = rot / kTrials * 180.0 / M_PI;
   state.counters["trans_mm"] = trans / kTrials * 1e3;

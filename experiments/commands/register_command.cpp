@@ -149,6 +149,7 @@ int run_register(const RegisterOptions& options) {
         {"icp_ms", result.time_ms},
         {"metrics_ms", metrics_ms},
         {"revision", kGitRevision},
+        {"config", to_yaml(config)},
     };
     if (problem.T_truth) {
       out["T_truth"] = matrix_json(*problem.T_truth);

@@ -59,6 +59,12 @@ RegisterConfig load_register_config(const std::string& file) {
   require_non_negative(icp, "rotation_tolerance", c.rotation_tolerance);
   require_non_negative(icp, "relative_rmse_tolerance", c.relative_rmse_tolerance);
   require_non_negative(icp, "voxel_size", c.voxel_size);
+  if (c.voxel_size > 0.0 && c.voxel_size < 1e-4) {
+    icp.fail("voxel_size", "must be 0 (off) or >= 1e-4 m, got " + std::to_string(c.voxel_size));
+  }
+  if (c.max_iterations > 100000) {
+    icp.fail("max_iterations", "must be <= 100000, got " + std::to_string(c.max_iterations));
+  }
   if (min_correspondences < 3) {
     icp.fail("min_correspondences", "must be >= 3, got " + std::to_string(min_correspondences));
   }
@@ -72,7 +78,9 @@ RegisterConfig load_register_config(const std::string& file) {
   index.read("grid_resolution", m.grid_resolution)
       .read("grid_margin", m.grid_margin)
       .read("max_grid_cells", max_cells);
-  require_positive(index, "grid_resolution", m.grid_resolution);
+  if (!(m.grid_resolution >= 1e-4)) {
+    index.fail("grid_resolution", "must be >= 1e-4 m, got " + std::to_string(m.grid_resolution));
+  }
   require_non_negative(index, "grid_margin", m.grid_margin);
   require_positive(index, "max_grid_cells", max_cells);
   m.max_grid_cells = static_cast<std::size_t>(max_cells);
@@ -91,8 +99,8 @@ RegisterConfig load_register_config(const std::string& file) {
   YamlReader model = root.section("model");
   int seed = static_cast<int>(config.model.seed);
   model.read("points", config.model.points).read("seed", seed);
-  if (config.model.points < 3) {
-    model.fail("points", "must be >= 3, got " + std::to_string(config.model.points));
+  if (config.model.points < 3 || config.model.points > 10'000'000) {
+    model.fail("points", "must be in [3, 10000000], got " + std::to_string(config.model.points));
   }
   require_non_negative(model, "seed", seed);
   config.model.seed = static_cast<std::uint64_t>(seed);

@@ -137,6 +137,8 @@ TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
   EXPECT_GT(j.at("fitness_1cm").get<double>(), 0.95);
   EXPECT_GT(j.at("icp_ms").get<double>(), 0.0);
   EXPECT_GT(j.at("prepare_ms").get<double>(), 0.0);
+  // The effective config travels with the result.
+  EXPECT_NE(j.at("config").get<std::string>().find("max_correspondence_distance: 0.05"), std::string::npos);
 }
 
 TEST_F(RegisterFiles, ModelMayBeAPointCloud) {
@@ -167,6 +169,12 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   core::write_point_cloud(file("two.ply"), two);
   expect_error("register" + model + " --scene " + file("two.ply"), "at least 3");
 
+  expect_error("register --model " + file("nan.pcd") + scene, "at least 3");
+  write_text(file("uvw.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float u\nproperty float v\n"
+                              "property float w\nend_header\n1 2 3\n4 5 6\n7 8 9\n");
+  expect_error("register --model " + file("uvw.ply") + scene, "no x, y, z");
+  expect_error("register" + model + " --scene " + file("uvw.ply"), "no x, y, z");
+
   write_text(file("faceless.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
   expect_error("register --model " + file("faceless.obj") + scene, "no faces");
 
@@ -183,6 +191,17 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   expect_error("register" + model + scene + " --config " + file("typo.yaml"), "icp.max_iteratons unknown key");
 
   expect_error("register" + model + scene + " --config " + file("absent.yaml"), file("absent.yaml"));
+}
+
+TEST_F(RegisterFiles, FarAwayScenePointsAreHarmless) {
+  core::PointCloud scene = core::read_point_cloud(file("scene.ply"));
+  scene.points.emplace_back(1e8, 0.0, 0.0);
+  scene.points.emplace_back(-3e37, 1e30, 0.0);
+  core::write_point_cloud(file("far_points.pcd"), scene);
+  const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("far_points.pcd") +
+                          " --init " + file("init.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out).at("converged").get<bool>());
 }
 
 TEST_F(RegisterFiles, NotConvergingIsDataNotAnError) {

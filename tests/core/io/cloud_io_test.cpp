@@ -39,7 +39,9 @@ TEST_P(CloudRoundTrip, PointsSurviveWithFloatPrecision) {
     }
     EXPECT_LT((back.points[i] - cloud.points[i]).norm(), 1e-6) << i;
   }
-  EXPECT_FALSE(ply_has_faces(path));
+  if (lowercase_extension(path) == ".ply") {
+    EXPECT_FALSE(ply_has_faces(path));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, CloudRoundTrip,
@@ -96,10 +98,36 @@ TEST(CloudIo, MalformedFilesAreErrors) {
 
 TEST(CloudIo, FailedWriteLeavesNothingBehind) {
   TempDir dir;
-  const std::string path = dir.file("missing_dir/cloud.ply");
+  // The target is a directory: the file is written beside it, then the rename fails.
+  const std::string path = dir.file("occupied.ply");
+  std::filesystem::create_directory(path);
   EXPECT_THROW(write_point_cloud(path, example_cloud()), InputError);
-  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_TRUE(std::filesystem::is_directory(path));
   EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
+  // A missing folder fails before anything is written.
+  EXPECT_THROW(write_point_cloud(dir.file("missing_dir/cloud.ply"), example_cloud()), InputError);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("missing_dir")));
+}
+
+TEST(CloudIo, PlyWithoutCoordinatesIsAnError) {
+  TempDir dir;
+  write_text(dir.file("uvw.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 2\nproperty float u\nproperty float v\n"
+             "property float w\nend_header\n1 2 3\n4 5 6\n");
+  try {
+    read_point_cloud(dir.file("uvw.ply"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no x, y, z"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CloudIo, HeaderDeclaringMorePointsThanTheFileHoldsIsAnError) {
+  TempDir dir;
+  write_text(dir.file("huge.pcd"),
+             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4000000000\n"
+             "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4000000000\nDATA binary\n");
+  EXPECT_THROW(read_point_cloud(dir.file("huge.pcd")), InputError);
 }
 
 TEST(CloudIo, PlyHeaderWithFacesIsAMesh) {

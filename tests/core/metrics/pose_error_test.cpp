@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -52,6 +53,19 @@ TEST(PoseError, RotationAndTranslationKnownAnswers) {
   C.translation() += Eigen::Vector3d(0.03, 0.0, -0.04);
   EXPECT_NEAR(translation_error(C, A), 0.05, 1e-12);
   EXPECT_NEAR(rotation_error(C, A), 0.0, 1e-7);
+}
+
+TEST(PoseError, RotationAndTranslationMatchTheDefinitionsOnRandomPoses) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Isometry3d A = pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+    const Eigen::Isometry3d B = pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+    // Definition: arccos((trace(R_a^T R_b) - 1) / 2) and |t_a - t_b|.
+    const double c = ((A.linear().transpose() * B.linear()).trace() - 1.0) / 2.0;
+    EXPECT_NEAR(rotation_error(A, B), std::acos(std::clamp(c, -1.0, 1.0)), 1e-6);
+    EXPECT_NEAR(translation_error(A, B), (A.translation() - B.translation()).norm(), 1e-12);
+  }
 }
 
 TEST(PoseError, AucMatchesNumericIntegrationOfTheAccuracyCurve) {

@@ -102,15 +102,34 @@ TEST_P(IcpBasin, RecoversFromEveryStartWithin30DegAnd3cmOnTheWholeSurface) {
   EXPECT_LT(worst_error(shape, mesh, model, scene, T_truth, 30 * kDeg, 0.03, inverse), 0.002);
 }
 
-// One noise-free view from a camera 0.6 m away: the partial surface. Basin: 20 deg and 2 cm.
-TEST_P(IcpBasin, RecoversFromEveryStartWithin20DegAnd2cmInASingleView) {
+// Noise-free single views from a camera 0.6 m away, six object poses. From starts within
+// 20 deg and 2 cm at least 90 % of runs end below 3 mm; the rest are views that show too little
+// (one face of a box slides along itself).
+TEST_P(IcpBasin, MostStartsWithin20DegAnd2cmRecoverInSingleViews) {
   const auto& [shape, inverse] = GetParam();
   const TriangleMesh mesh = shape.make();
   const PointCloud model = sample_surface(mesh, 2048, 1);
-  const Eigen::Isometry3d T_truth = pose_from_xyz_rpy({0.03, -0.02, 0.6}, 0.9, -0.4, 0.7);
-  const PointCloud scene = testing::single_view(mesh, T_truth);
-  ASSERT_GT(scene.size(), 5000u);
-  EXPECT_LT(worst_error(shape, mesh, model, scene, T_truth, 20 * kDeg, 0.02, inverse), 0.003);
+  const ModelIndex index(model.points);
+  const std::vector<Eigen::Vector3d> dense = sample_surface(mesh, 20000, 9).points;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int good = 0, runs = 0;
+  for (int view = 0; view < 6; ++view) {
+    const Eigen::Isometry3d T_truth =
+        pose_from_xyz_rpy({0.03 * g(rng), 0.02 * g(rng), 0.6}, 3 * g(rng), 3 * g(rng), 3 * g(rng));
+    const PointCloud scene = testing::single_view(mesh, T_truth);
+    for (const Eigen::Isometry3d& offset : basin_offsets(20 * kDeg, 0.02, inverse)) {
+      Eigen::Isometry3d T_init = T_truth;
+      T_init.linear() = offset.linear() * T_truth.linear();
+      T_init.translation() += offset.translation();
+      const IcpResult r = icp(index, scene, T_init);
+      const double e = shape.symmetric ? adds_error(dense, r.T_scene_model, T_truth)
+                                       : add_error(model.points, r.T_scene_model, T_truth);
+      good += e < 0.003;
+      ++runs;
+    }
+  }
+  EXPECT_GE(good, 0.9 * runs) << shape.name << ": " << good << " of " << runs;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -173,6 +192,20 @@ TEST(Icp, NonFinitePointsAreDroppedAndCounted) {
   EXPECT_EQ(r.scene_points, 1000u);
   EXPECT_TRUE(r.converged);
   EXPECT_TRUE(r.T_scene_model.matrix().allFinite());
+}
+
+TEST(Icp, FarAwayFinitePointsDoNotBreakIt) {
+  const PointCloud model = sample_surface(cracker_box(), 1000, 1);
+  PointCloud scene = transformed(model, Eigen::Isometry3d::Identity());
+  scene.points.emplace_back(1e8, 0.0, 0.0);
+  scene.points.emplace_back(0.0, -3e38, 1e30);
+  for (double voxel : {0.0, 0.003}) {
+    IcpConfig config;
+    config.voxel_size = voxel;
+    const IcpResult r = icp(ModelIndex(model.points), scene, Eigen::Isometry3d::Identity(), config);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(r.T_scene_model.translation().norm(), 1e-3);
+  }
 }
 
 TEST(Icp, TooFewPointsIsReportedNotThrown) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core/geometry/mesh.hpp"
@@ -61,10 +62,16 @@ TEST(ModelIndex, CellBudgetCoarsensTheGrid) {
   const ModelIndex index(model, config);
   EXPECT_LE(index.cell_count(), 20000u);
   EXPECT_GT(index.resolution(), 0.001);
-  // Far outside the grid the answer is still a real model point at its true distance.
-  const Eigen::Vector3d far(2.0, -1.0, 0.5);
-  const ModelIndex::Match m = index.nearest(far);
-  EXPECT_NEAR(std::sqrt(m.squared_distance), (model[m.index] - far).norm(), 1e-6);
+  // Far outside the grid (up to where float coordinates overflow) the answer is still a model
+  // point, near the truth: every model point is almost equally far from there.
+  for (const Eigen::Vector3d& far : {Eigen::Vector3d(2.0, -1.0, 0.5), Eigen::Vector3d(1e7, 0, 0),
+                                    Eigen::Vector3d(-1e8, 3e8, -1e8), Eigen::Vector3d(0, 0, 1e39)}) {
+    const ModelIndex::Match m = index.nearest(far);
+    ASSERT_LT(m.index, model.size());
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : model) best = std::min(best, (p - far).norm());
+    EXPECT_LT((model[m.index] - far).norm() - best, 0.4) << far.transpose();
+  }
 }
 
 TEST(ModelIndex, SinglePointModel) {

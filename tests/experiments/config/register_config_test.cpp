@@ -65,7 +65,12 @@ TEST(RegisterConfig, BadInputNamesTheKey) {
   EXPECT_NE(error_of("icp:\n  min_correspondences: 2\n").find("icp.min_correspondences must be >= 3"),
             std::string::npos);
   EXPECT_NE(error_of("icp: 5\n").find("icp must be a mapping"), std::string::npos);
-  EXPECT_NE(error_of("model:\n  points: 2\n").find("model.points must be >= 3"), std::string::npos);
+  EXPECT_NE(error_of("model:\n  points: 2\n").find("model.points must be in [3, 10000000]"), std::string::npos);
+  EXPECT_NE(error_of("model:\n  points: 2000000000\n").find("model.points must be in"), std::string::npos);
+  EXPECT_NE(error_of("model_index:\n  grid_resolution: 1.0e-12\n").find("model_index.grid_resolution must be >= 1e-4"),
+            std::string::npos);
+  EXPECT_NE(error_of("icp:\n  voxel_size: 1.0e-12\n").find("icp.voxel_size must be 0 (off) or >= 1e-4"),
+            std::string::npos);
   EXPECT_NE(error_of("metrics:\n  fitness_threshold_1: 0\n").find("metrics.fitness_threshold_1"),
             std::string::npos);
   EXPECT_NE(error_of("icp:\n  max_iterations:\n").find("icp.max_iterations has no value"),

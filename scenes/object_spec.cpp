@@ -1,0 +1,32 @@
+#include "scenes/object_spec.hpp"
+
+#include "core/error.hpp"
+#include "core/geometry/point_cloud.hpp"
+
+namespace posetriage::scenes {
+
+core::TriangleMesh surface_mesh(const ObjectSpec& object) {
+  switch (object.shape) {
+    case ShapeKind::box: return core::make_box(object.size);
+    case ShapeKind::cylinder: return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
+    case ShapeKind::mesh: return core::load_mesh(object.visual_mesh);
+  }
+  return {};
+}
+
+double resting_half_height(const ObjectSpec& object) {
+  if (object.shape != ShapeKind::mesh) return object.size.z() / 2.0;
+  // Meshes: the lowest vertex below the frame origin.
+  return -core::bounds(surface_mesh(object).vertices).min().z();
+}
+
+const ObjectSpec& ObjectCatalog::find(const std::string& name) const {
+  std::string known;
+  for (const ObjectSpec& o : objects) {
+    if (o.name == name) return o;
+    known += (known.empty() ? "" : ", ") + o.name;
+  }
+  throw core::InputError("object", "unknown object '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace posetriage::scenes

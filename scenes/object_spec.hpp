@@ -1,0 +1,42 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/geometry/mesh.hpp"
+
+namespace posetriage::scenes {
+
+/// How an object's geometry is given.
+enum class ShapeKind { box, cylinder, mesh };
+
+/// One object of the catalog. The object frame is the geometry's own: a box or cylinder is
+/// centred on its origin (cylinder axis z); a mesh keeps its file's frame.
+struct ObjectSpec {
+  std::string name;
+  ShapeKind shape = ShapeKind::box;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< m; box: edge lengths; cylinder: diameter, -, height
+  double mass = 0.1;                              ///< kg
+  double friction = 0.5;                          ///< sliding friction coefficient
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
+  std::string visual_mesh;     ///< mesh only: surface for rendering and sampling (OBJ)
+  std::string collision_mesh;  ///< mesh only: convex parts for contacts (OBJ)
+};
+
+/// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects;
+/// throws core::InputError if it cannot).
+core::TriangleMesh surface_mesh(const ObjectSpec& object);
+
+/// Half the object's height when it stands upright on its base, m.
+double resting_half_height(const ObjectSpec& object);
+
+/// A set of objects by name.
+struct ObjectCatalog {
+  std::vector<ObjectSpec> objects;
+
+  /// The object called `name`; throws core::InputError("object", ...) listing the known names.
+  const ObjectSpec& find(const std::string& name) const;
+};
+
+}  // namespace posetriage::scenes

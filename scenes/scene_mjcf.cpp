@@ -1,0 +1,106 @@
+#include "scenes/scene_spec.hpp"
+
+#include <sstream>
+
+namespace posetriage::scenes {
+
+namespace {
+
+std::string vec(const Eigen::VectorXd& v) {
+  std::ostringstream os;
+  os.precision(9);
+  for (int i = 0; i < v.size(); ++i) os << (i ? " " : "") << v[i];
+  return os.str();
+}
+
+// MuJoCo's quaternion order is w x y z.
+std::string quat(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return vec(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+}
+
+// A MuJoCo camera at an OpenCV-convention pose: its x axis is OpenCV's x, its y is -y.
+std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_world_cam, double fovy) {
+  Eigen::VectorXd xyaxes(6);
+  xyaxes << T_world_cam.linear().col(0), -T_world_cam.linear().col(1);
+  return "    <camera name=\"" + name + "\" pos=\"" + vec(T_world_cam.translation()) + "\" xyaxes=\"" +
+         vec(xyaxes) + "\" fovy=\"" + vec(Eigen::VectorXd::Constant(1, fovy)) + "\"/>\n";
+}
+
+}  // namespace
+
+std::string body_name(int object_id) { return "object" + std::to_string(object_id); }
+std::string occluder_name(int occluder_id) { return "occluder" + std::to_string(occluder_id); }
+
+SceneMjcf build_mjcf(const SceneSpec& spec) {
+  SceneMjcf out;
+  std::ostringstream assets, world;
+  world.precision(9);
+
+  // Objects: free bodies; a mesh object draws its visual mesh and collides with its convex parts.
+  for (const PlacedObject& placed : spec.objects) {
+    const ObjectSpec& o = placed.object;
+    const std::string body = body_name(placed.id);
+    world << "    <body name=\"" << body << "\" pos=\"" << vec(placed.T_world_object.translation())
+          << "\" quat=\"" << quat(placed.T_world_object.linear()) << "\">\n      <freejoint/>\n";
+    const std::string common = "friction=\"" + vec(Eigen::Vector3d(o.friction, 0.005, 0.0001)) +
+                               "\" rgba=\"" + vec(o.rgba) + "\"";
+    switch (o.shape) {
+      case ShapeKind::box:
+        world << "      <geom name=\"" << body << "_surface\" type=\"box\" size=\"" << vec(o.size / 2.0)
+              << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup << "\" " << common << "/>\n";
+        break;
+      case ShapeKind::cylinder:
+        world << "      <geom name=\"" << body << "_surface\" type=\"cylinder\" size=\"" << o.size.x() / 2.0
+              << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup
+              << "\" " << common << "/>\n";
+        break;
+      case ShapeKind::mesh: {
+        const std::string visual = body + "_visual.obj", collision = body + "_collision.obj";
+        out.files[visual] = o.visual_mesh;
+        out.files[collision] = o.collision_mesh;
+        assets << "    <mesh name=\"" << body << "_visual\" file=\"" << visual << "\"/>\n"
+               << "    <mesh name=\"" << body << "_collision\" file=\"" << collision << "\"/>\n";
+        world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
+              << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
+              << "\" " << common << "/>\n"
+              << "      <geom name=\"" << body << "_collision\" type=\"mesh\" mesh=\"" << body
+              << "_collision\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup << "\" " << common
+              << "/>\n";
+        break;
+      }
+    }
+    world << "    </body>\n";
+  }
+  for (const Occluder& occluder : spec.occluders) {
+    world << "    <geom name=\"" << occluder_name(occluder.id) << "\" type=\"box\" size=\""
+          << vec(occluder.size / 2.0) << "\" pos=\"" << vec(occluder.T_world_occluder.translation())
+          << "\" quat=\"" << quat(occluder.T_world_occluder.linear()) << "\" contype=\"0\" conaffinity=\"0\" group=\""
+          << kOccluderGroup << "\" rgba=\"" << vec(occluder.rgba) << "\"/>\n";
+  }
+
+  const CameraSpec& cam = spec.camera;
+  Eigen::Isometry3d T_world_projector = cam.T_world_cam;
+  T_world_projector.translation() += cam.T_world_cam.linear().col(0) * cam.baseline;
+
+  // Fixed extent 1: the near and far planes are then 0.01 m and 10 m.
+  std::ostringstream xml;
+  xml << "<mujoco model=\"" << spec.name << "\">\n"
+      << "  <compiler angle=\"radian\"/>\n"
+      << "  <option timestep=\"0.002\"/>\n"
+      << "  <statistic extent=\"1\" center=\"0 0 0\"/>\n"
+      << "  <visual>\n    <global offwidth=\"" << cam.width << "\" offheight=\"" << cam.height << "\"/>\n"
+      << "    <map znear=\"0.01\" zfar=\"10\"/>\n    <quality offsamples=\"0\" shadowsize=\"2048\"/>\n"
+      << "    <headlight ambient=\"0.3 0.3 0.3\" diffuse=\"0.4 0.4 0.4\"/>\n  </visual>\n"
+      << "  <asset>\n" << assets.str() << "  </asset>\n"
+      << "  <worldbody>\n"
+      << "    <light name=\"key\" pos=\"0.3 -0.3 1.5\" dir=\"-0.2 0.2 -1\" diffuse=\"0.6 0.6 0.6\"/>\n"
+      << "    <geom name=\"table\" type=\"box\" size=\"" << vec(spec.table_size / 2.0) << "\" pos=\"0 0 "
+      << -spec.table_size.z() / 2.0 << "\" rgba=\"0.55 0.45 0.35 1\" group=\"" << kVisualGroup << "\"/>\n"
+      << world.str() << camera_element(kCameraName, cam.T_world_cam, cam.fovy)
+      << camera_element(kProjectorName, T_world_projector, cam.fovy) << "  </worldbody>\n</mujoco>\n";
+  out.xml = xml.str();
+  return out;
+}
+
+}  // namespace posetriage::scenes

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "scenes/object_spec.hpp"
+
+namespace posetriage::scenes {
+
+/// An object placed in the world. Object ids label segmentation and point clouds: 0 is the
+/// background (table), the target is 1, other objects count up from 2.
+struct PlacedObject {
+  ObjectSpec object;
+  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+  int id = 1;
+};
+
+/// A static box that hides part of the view; it has no contacts.
+struct Occluder {
+  Eigen::Vector3d size = Eigen::Vector3d::Constant(0.05);  ///< m, edge lengths
+  Eigen::Isometry3d T_world_occluder = Eigen::Isometry3d::Identity();
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.4, 0.4, 0.45, 1.0);
+  int id = 100;
+};
+
+/// The depth camera (and the projector of a stereo sensor, `baseline` to its right).
+struct CameraSpec {
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV convention
+  double fovy = 45.0;        ///< degrees, vertical field of view
+  int width = 640;           ///< pixels
+  int height = 480;          ///< pixels
+  double baseline = 0.05;    ///< m, camera-to-projector distance along the camera's x
+};
+
+/// Everything a scene holds; the first object is the target.
+struct SceneSpec {
+  std::string name = "scene";
+  Eigen::Vector3d table_size = Eigen::Vector3d(0.8, 0.6, 0.04);  ///< m; its top is at z = 0
+  std::vector<PlacedObject> objects;
+  std::vector<Occluder> occluders;
+  CameraSpec camera;
+};
+
+/// An MJCF document with the files it refers to (name in the document -> path on disk).
+struct SceneMjcf {
+  std::string xml;
+  std::map<std::string, std::string> files;
+};
+
+/// Geom groups of the generated MJCF: what the renderer shows and what it can hide.
+inline constexpr int kVisualGroup = 0;    ///< table and object surfaces
+inline constexpr int kOccluderGroup = 2;  ///< occluders (hidden to measure visible fractions)
+inline constexpr int kCollisionGroup = 3; ///< mesh objects' convex collision parts (never drawn)
+
+/// Names used in the MJCF for objects, occluders and cameras.
+std::string body_name(int object_id);
+std::string occluder_name(int occluder_id);
+inline constexpr const char* kCameraName = "camera";
+inline constexpr const char* kProjectorName = "projector";
+
+/// The scene as MJCF: a static table, one free body per object (primitives as one geom, meshes
+/// as a visual and a collision geom), static occluders, a light, the camera and the projector.
+SceneMjcf build_mjcf(const SceneSpec& spec);
+
+}  // namespace posetriage::scenes

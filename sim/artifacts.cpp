@@ -1,0 +1,146 @@
+#include "sim/artifacts.hpp"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace posetriage::sim {
+
+namespace {
+
+void require(bool ok, const std::string& key, const std::string& message) {
+  if (!ok) throw core::InputError("noise." + key, message);
+}
+
+// An irregular patch outline: the radius varies with the direction round the centre.
+struct Patch {
+  Eigen::Vector3d centre;
+  Eigen::Vector3d axis_u, axis_v;  // directions spanning the outline's plane
+  double radius = 0.0;
+  double wobble[3] = {0.0, 0.0, 0.0};  // amplitudes of harmonics 2, 3, 5
+  double phase = 0.0;
+  double displacement = 0.0;
+
+  bool contains(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - centre;
+    const double a = std::atan2(d.dot(axis_v), d.dot(axis_u)) + phase;
+    const double r = radius * (1.0 + wobble[0] * std::sin(2 * a) + wobble[1] * std::sin(3 * a) +
+                               wobble[2] * std::sin(5 * a));
+    return d.norm() < r;
+  }
+};
+
+Patch random_patch(std::mt19937_64& rng, const Eigen::Vector3d& centre, double r_min, double r_max) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Patch p;
+  p.centre = centre;
+  const Eigen::Vector3d n = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+  p.axis_u = n.unitOrthogonal();
+  p.axis_v = n.cross(p.axis_u);
+  p.radius = r_min + (r_max - r_min) * unit(rng);
+  for (double& w : p.wobble) w = 0.25 * unit(rng);
+  p.phase = 2.0 * M_PI * unit(rng);
+  return p;
+}
+
+}  // namespace
+
+void validate(const ReflectiveConfig& c) {
+  require(c.patches_min >= 0 && c.patches_max >= c.patches_min, "patches_max", "must be >= patches_min >= 0");
+  require(c.radius_min > 0 && c.radius_max >= c.radius_min, "radius_max", "must be >= radius_min > 0");
+  require(c.displacement_max >= c.displacement_min, "displacement_max", "must be >= displacement_min");
+  require(c.hole_probability >= 0 && c.hole_probability <= 1, "hole_probability", "must be in [0, 1]");
+  require(c.outlier_probability >= 0 && c.outlier_probability <= 1, "outlier_probability", "must be in [0, 1]");
+  require(c.hole_probability + c.outlier_probability <= 1, "outlier_probability",
+          "plus hole_probability must be <= 1");
+  require(c.outlier_range >= 0, "outlier_range", "must be >= 0");
+  require(c.shifted_patches_min >= 0 && c.shifted_patches_max >= c.shifted_patches_min, "shifted_patches_max",
+          "must be >= shifted_patches_min >= 0");
+  require(c.shift_radius_min > 0 && c.shift_radius_max >= c.shift_radius_min, "shift_radius_max",
+          "must be >= shift_radius_min > 0");
+  require(c.shift_max >= c.shift_min && c.shift_min >= 0, "shift_max", "must be >= shift_min >= 0");
+}
+
+std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
+                                     const std::vector<std::int32_t>& object_id, int target_id,
+                                     const core::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
+                                     const ReflectiveConfig& config, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // The target's surface points in the object frame, by pixel.
+  const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
+  std::vector<std::size_t> pixels;
+  std::vector<Eigen::Vector3d> surface;
+  for (int v = 0; v < ideal.height; ++v) {
+    for (int u = 0; u < ideal.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * ideal.width + u;
+      const double z = ideal.depth[i];
+      if (object_id[i] != target_id || !(z > 0.0)) continue;
+      pixels.push_back(i);
+      surface.push_back(T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z));
+    }
+  }
+  if (pixels.empty()) return 0;
+
+  // Patches centred on random visible surface points, each with one coherent displacement.
+  const int count = config.patches_min +
+                    static_cast<int>(unit(rng) * (config.patches_max - config.patches_min + 1));
+  std::vector<Patch> patches;
+  for (int k = 0; k < count; ++k) {
+    const std::size_t pick = std::min(pixels.size() - 1, static_cast<std::size_t>(unit(rng) * pixels.size()));
+    Patch p = random_patch(rng, surface[pick], config.radius_min, config.radius_max);
+    p.displacement = config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
+    patches.push_back(p);
+  }
+
+  std::size_t affected = 0;
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const double draw = unit(rng), spread = unit(rng);
+    for (const Patch& p : patches) {
+      if (!p.contains(surface[k])) continue;
+      float& z = measured.depth[pixels[k]];
+      ++affected;
+      if (draw < config.hole_probability) {
+        z = 0.0f;
+      } else if (draw < config.hole_probability + config.outlier_probability) {
+        z = static_cast<float>(std::max(0.0, ideal.depth[pixels[k]] + (2.0 * spread - 1.0) * config.outlier_range));
+      } else if (z > 0.0f) {
+        // Along the viewing ray: depth grows in proportion to the ray length.
+        const int u = static_cast<int>(pixels[k] % ideal.width), v = static_cast<int>(pixels[k] / ideal.width);
+        const double ray = std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
+        z = static_cast<float>(z + p.displacement / ray);
+      }
+      break;
+    }
+  }
+  return affected;
+}
+
+std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const ReflectiveConfig& config,
+                                std::uint64_t seed) {
+  if (points.empty()) return 0;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int count = config.shifted_patches_min +
+                    static_cast<int>(unit(rng) * (config.shifted_patches_max - config.shifted_patches_min + 1));
+  std::size_t moved = 0;
+  for (int k = 0; k < count; ++k) {
+    const std::size_t pick = std::min(points.size() - 1, static_cast<std::size_t>(unit(rng) * points.size()));
+    const Patch p = random_patch(rng, points[pick], config.shift_radius_min, config.shift_radius_max);
+    const Eigen::Vector3d shift = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() *
+                                  (config.shift_min + (config.shift_max - config.shift_min) * unit(rng));
+    for (auto& q : points) {
+      if (p.contains(q)) {
+        q += shift;
+        ++moved;
+      }
+    }
+  }
+  return moved;
+}
+
+}  // namespace posetriage::sim

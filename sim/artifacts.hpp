@@ -1,0 +1,49 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry/camera.hpp"
+
+namespace posetriage::sim {
+
+/// Structural depth errors of reflective surfaces (the paper's aluminium foil) and the paper's
+/// augmentation of shifted point patches: the "noise" error case.
+struct ReflectiveConfig {
+  int patches_min = 2;            ///< reflective patches on the target's visible surface
+  int patches_max = 4;
+  double radius_min = 0.04;       ///< m, patch radius on the surface (irregular outline)
+  double radius_max = 0.08;
+  double displacement_min = 0.015;  ///< m, coherent shift of a patch's depth along the rays
+  double displacement_max = 0.045;
+  double hole_probability = 0.25;     ///< chance a patch pixel has no depth
+  double outlier_probability = 0.08;  ///< chance a patch pixel is a speckle outlier
+  double outlier_range = 0.15;        ///< m, speckle outliers spread +- this along the ray
+  int shifted_patches_min = 1;     ///< patches of the target's points translated bodily
+  int shifted_patches_max = 3;
+  double shift_radius_min = 0.02;   ///< m
+  double shift_radius_max = 0.045;
+  double shift_min = 0.02;          ///< m, length of a patch's translation
+  double shift_max = 0.045;
+};
+
+/// Checks the configuration; throws core::InputError("noise.<key>", ...).
+void validate(const ReflectiveConfig& config);
+
+/// Turns patches of the target's pixels into reflective ones: coherent displacement along the
+/// viewing ray, holes and speckled outliers. Patches live on the object's surface (object
+/// frame), so they move with it. `ideal` gives the surface points, `object_id` the target's
+/// pixels; `measured` is changed in place. Returns the number of affected pixels.
+std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
+                                     const std::vector<std::int32_t>& object_id, int target_id,
+                                     const core::PinholeCamera& camera,
+                                     const Eigen::Isometry3d& T_cam_object,
+                                     const ReflectiveConfig& config, std::uint64_t seed);
+
+/// The paper's augmentation: randomly shaped patches of the points translated by random
+/// vectors. Returns the number of moved points.
+std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const ReflectiveConfig& config,
+                                std::uint64_t seed);
+
+}  // namespace posetriage::sim

@@ -1,0 +1,118 @@
+#include "sim/sample.hpp"
+
+#include <chrono>
+
+#include "core/error.hpp"
+#include "core/geometry/point_cloud.hpp"
+
+namespace posetriage::sim {
+
+namespace {
+
+constexpr int kTargetId = 1;
+constexpr int kOccluderId = 100;
+
+// Streams of the per-sample generators (scene drawing uses stream 0).
+enum Stream : std::uint64_t { kSensor = 1, kHypothesis, kOcclusion, kArtifacts, kShifts };
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+void back_project_labeled(const core::DepthImage& depth, const std::vector<std::int32_t>& object_id,
+                          const core::PinholeCamera& K, core::PointCloud& points, std::vector<std::int32_t>& ids) {
+  points.points.clear();
+  points.normals.clear();
+  ids.clear();
+  for (int v = 0; v < depth.height; ++v) {
+    for (int u = 0; u < depth.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * depth.width + u;
+      const double z = depth.depth[i];
+      if (!(z > 0.0)) continue;
+      points.points.emplace_back((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
+      ids.push_back(object_id[i]);
+    }
+  }
+}
+
+Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& config, ErrorCase error_case,
+                   std::uint64_t seed, std::uint64_t index) {
+  Sample s;
+  s.error_case = error_case;
+  s.spec = generate_scene(catalog, config.scene, seed, index);
+  // Occlusion scenes carry one occluder, parked under the table until it is placed.
+  if (error_case == ErrorCase::occlusion) {
+    scenes::Occluder occluder;
+    occluder.id = kOccluderId;
+    occluder.T_world_occluder.translation() = Eigen::Vector3d(0.0, 0.0, -5.0);
+    s.spec.occluders.push_back(occluder);
+  }
+
+  SimWorld world(s.spec);
+  world.settle(config.settle_time);
+  s.T_world_cam = s.spec.camera.T_world_cam;
+  s.T_cam_object = s.T_world_cam.inverse() * world.T_world_object(kTargetId);
+  if (world.render(false, false).pixels_of(kTargetId) == 0) {
+    throw core::InputError("scene.camera", "the camera does not see the target '" +
+                                               s.spec.objects.front().object.name + "' in " + s.spec.name);
+  }
+  if (error_case == ErrorCase::occlusion) {
+    const Eigen::Vector3d extent =
+        core::bounds(scenes::surface_mesh(s.spec.objects.front().object).vertices).sizes();
+    place_occluder(world, kTargetId, kOccluderId, config.occluder_scale * extent.head<2>().maxCoeff(),
+                   config.cases, stream_seed(seed, index, kOcclusion));
+  }
+
+  // Camera view (RGB, ideal depth, ids) and the projector's ideal depth for stereo shadows.
+  auto start = std::chrono::steady_clock::now();
+  s.clean = world.render(true, true);
+  const LabeledView projector = world.render(false, true, true);
+  s.render_ms = ms_since(start);
+  const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
+  s.visible_fraction =
+      unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) / static_cast<double>(unoccluded) : 0.0;
+
+  start = std::chrono::steady_clock::now();
+  const Eigen::Isometry3d T_cam_projector = s.T_world_cam.inverse() * projector.T_world_cam;
+  s.depth = apply_depth_sensor(s.clean.depth, s.clean.camera, &projector.depth, T_cam_projector,
+                               config.sensor, stream_seed(seed, index, kSensor));
+  if (error_case == ErrorCase::noise) {
+    s.artifact_pixels = apply_reflective_patches(s.depth, s.clean.depth, s.clean.object_id, kTargetId,
+                                                 s.clean.camera, s.T_cam_object, config.cases.noise,
+                                                 stream_seed(seed, index, kArtifacts));
+  }
+  back_project_labeled(s.depth, s.clean.object_id, s.clean.camera, s.scene, s.scene_ids);
+  if (error_case == ErrorCase::noise) {
+    // The paper's augmentation moves patches of the target's own points.
+    std::vector<Eigen::Vector3d> target_points;
+    for (std::size_t i = 0; i < s.scene.size(); ++i) {
+      if (s.scene_ids[i] == kTargetId) target_points.push_back(s.scene.points[i]);
+    }
+    s.shifted_points = shift_point_patches(target_points, config.cases.noise, stream_seed(seed, index, kShifts));
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < s.scene.size(); ++i) {
+      if (s.scene_ids[i] == kTargetId) s.scene.points[i] = target_points[k++];
+    }
+  }
+  // The target cloud is a workspace crop round the target, as a real pipeline would cut it: a
+  // vertical cylinder over its footprint (plus a margin) above the table. Whatever stands in it
+  // (an occluder) comes along.
+  const TargetBounds bounds = target_bounds(world, kTargetId);
+  const Eigen::Vector3d centre = world.T_world_object(kTargetId).translation();
+  const double radius = bounds.radius + config.crop_margin;
+  for (const auto& p_cam : s.scene.points) {
+    const Eigen::Vector3d p = s.T_world_cam * p_cam;
+    if (p.z() > config.crop_floor && p.z() < bounds.top + config.crop_margin &&
+        std::hypot(p.x() - centre.x(), p.y() - centre.y()) < radius) {
+      s.target.points.push_back(p_cam);
+    }
+  }
+  s.sensor_ms = ms_since(start);
+  s.T_cam_object_init =
+      initial_hypothesis(error_case, s.T_cam_object, config.cases, stream_seed(seed, index, kHypothesis));
+  return s;
+}
+
+}  // namespace posetriage::sim

@@ -1,0 +1,85 @@
+#include "sim/world.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+
+#include "sim/mujoco_error.hpp"
+
+namespace posetriage::sim {
+
+std::size_t LabeledView::pixels_of(int id) const {
+  return static_cast<std::size_t>(std::count(object_id.begin(), object_id.end(), id));
+}
+
+SimWorld::SimWorld(const scenes::SceneSpec& spec) : spec_(spec) {
+  const scenes::SceneMjcf mjcf = scenes::build_mjcf(spec);
+  model_ = load_model(mjcf.xml, mjcf.files, "scene '" + spec.name + "'");
+  data_ = make_data(model_.get());
+  mj_forward(model_.get(), data_.get());
+  camera_ = mj_name2id(model_.get(), mjOBJ_CAMERA, scenes::kCameraName);
+  projector_ = mj_name2id(model_.get(), mjOBJ_CAMERA, scenes::kProjectorName);
+
+  // Geom -> object id, through the object bodies and the occluder geoms' names.
+  geom_object_.assign(model_->ngeom, 0);
+  for (const scenes::PlacedObject& o : spec.objects) {
+    const int body = mj_name2id(model_.get(), mjOBJ_BODY, scenes::body_name(o.id).c_str());
+    for (int g = 0; g < model_->ngeom; ++g) {
+      if (model_->geom_bodyid[g] == body) geom_object_[g] = o.id;
+    }
+  }
+  for (const scenes::Occluder& o : spec.occluders) {
+    geom_object_[mj_name2id(model_.get(), mjOBJ_GEOM, scenes::occluder_name(o.id).c_str())] = o.id;
+  }
+}
+
+SimWorld::~SimWorld() = default;
+
+void SimWorld::settle(double seconds) {
+  MujocoScope scope("settling scene '" + spec_.name + "'");
+  const int steps = static_cast<int>(seconds / model_->opt.timestep);
+  for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
+  mj_forward(model_.get(), data_.get());
+}
+
+void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size) {
+  const int geom = mj_name2id(model_.get(), mjOBJ_GEOM, scenes::occluder_name(id).c_str());
+  Eigen::Map<Eigen::Vector3d>(model_->geom_size + 3 * geom) = size / 2.0;
+  model_->geom_rbound[geom] = size.norm() / 2.0;
+  Eigen::Map<Eigen::Vector3d>(model_->geom_pos + 3 * geom) = T_world_occluder.translation();
+  const Eigen::Quaterniond q(T_world_occluder.linear());
+  model_->geom_quat[4 * geom] = q.w();
+  model_->geom_quat[4 * geom + 1] = q.x();
+  model_->geom_quat[4 * geom + 2] = q.y();
+  model_->geom_quat[4 * geom + 3] = q.z();
+  mj_forward(model_.get(), data_.get());
+}
+
+Eigen::Isometry3d SimWorld::T_world_object(int id) const {
+  const int body = mj_name2id(model_.get(), mjOBJ_BODY, scenes::body_name(id).c_str());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->xmat + 9 * body);
+  T.translation() = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * body);
+  return T;
+}
+
+LabeledView SimWorld::render(bool with_rgb, bool show_occluders, bool from_projector) {
+  if (!renderer_) {
+    renderer_ = std::make_unique<Renderer>(model_.get(), spec_.camera.width, spec_.camera.height);
+  }
+  renderer_->set_group_visible(scenes::kOccluderGroup, show_occluders);
+  RenderedView view = renderer_->render(model_.get(), data_.get(), from_projector ? projector_ : camera_,
+                                        with_rgb, true);
+  LabeledView labeled;
+  labeled.camera = view.camera;
+  labeled.T_world_cam = view.T_world_cam;
+  labeled.rgb = std::move(view.rgb);
+  labeled.depth = std::move(view.depth);
+  labeled.object_id.resize(view.geom.size());
+  for (std::size_t i = 0; i < view.geom.size(); ++i) {
+    labeled.object_id[i] = view.geom[i] < 0 ? 0 : geom_object_[view.geom[i]];
+  }
+  return labeled;
+}
+
+}  // namespace posetriage::sim

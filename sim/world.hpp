@@ -1,0 +1,61 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/geometry/camera.hpp"
+#include "scenes/scene_spec.hpp"
+#include "sim/mujoco_model.hpp"
+#include "sim/renderer.hpp"
+
+namespace posetriage::sim {
+
+/// A rendered view labelled with object ids (0 = background, scenes::PlacedObject::id, or the
+/// occluders' ids) instead of geom ids.
+struct LabeledView {
+  core::PinholeCamera camera;
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  std::vector<std::uint8_t> rgb;
+  core::DepthImage depth;
+  std::vector<std::int32_t> object_id;
+
+  /// Number of pixels showing object `id`.
+  std::size_t pixels_of(int id) const;
+};
+
+/// One simulated scene: the compiled model, its state, and a renderer for its cameras. The
+/// model is shared read-only; the state belongs to this world (one world per thread).
+class SimWorld {
+ public:
+  explicit SimWorld(const scenes::SceneSpec& spec);
+  ~SimWorld();
+
+  /// Steps physics for `seconds` so that objects come to rest on the table.
+  void settle(double seconds);
+
+  /// Moves and resizes occluder `id` (edge lengths `size`, m); it is static, so no physics step
+  /// is needed.
+  void place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size);
+
+  /// Current pose of object `id`'s frame.
+  Eigen::Isometry3d T_world_object(int id) const;
+
+  /// Renders the depth camera (or the projector) with labels; occluders can be hidden.
+  LabeledView render(bool with_rgb, bool show_occluders = true, bool from_projector = false);
+
+  const scenes::SceneSpec& spec() const { return spec_; }
+  const mjModel_* model() const { return model_.get(); }
+
+ private:
+  scenes::SceneSpec spec_;
+  ModelPtr model_;
+  DataPtr data_;
+  std::unique_ptr<Renderer> renderer_;
+  std::vector<int> geom_object_;  // object id of every geom, 0 if none
+  int camera_ = -1;
+  int projector_ = -1;
+};
+
+}  // namespace posetriage::sim
