@@ -1,17 +1,26 @@
 configure_file(revision.hpp.in ${PROJECT_BINARY_DIR}/generated/experiments/revision.hpp @ONLY)
+# The built-in object catalog is compiled in, so the binary needs no data files.
+file(READ ${PROJECT_SOURCE_DIR}/scenes/objects.yaml POSETRIAGE_CATALOG_TEXT)
+configure_file(config/builtin_catalog.cpp.in ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/objects.yaml)
 
 # Everything but main(), so tests can drive the command layer directly.
 add_library(posetriage_experiments
+  ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp
+  commands/icp_baseline_command.cpp
   commands/register_command.cpp
+  commands/render_command.cpp
+  io/png_writer.cpp
   config/pose_file.cpp
   config/register_config.cpp
+  config/render_config.cpp
   config/yaml_reader.cpp
 )
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core yaml-cpp CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC posetriage_core posetriage_sim posetriage_scenes yaml-cpp CLI11::CLI11
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 posetriage_target_defaults(posetriage_experiments)
 
 add_executable(posetriage main.cpp)

@@ -19,6 +19,10 @@ struct CommandEntry {
 constexpr CommandEntry kCommands[] = {
     {"register", "Estimate an object's pose in a scene cloud with point-to-point ICP",
      &posetriage::experiments::add_register_command},
+    {"render", "Render one simulated scene of an error case to images, clouds and labels",
+     &posetriage::experiments::add_render_command},
+    {"icp-baseline", "Measure plain ICP on simulated scenes of every error case",
+     &posetriage::experiments::add_icp_baseline_command},
 };
 
 }  // namespace

@@ -98,7 +98,7 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   Eigen::Vector3d toward(eye.x() - target.x(), eye.y() - target.y(), 0.0);
   const double horizontal = toward.norm();
   toward /= horizontal;
-  const Eigen::Vector3d side(-toward.y(), toward.x(), 0.0);
+  const Eigen::Vector3d side(toward.y(), -toward.x(), 0.0);  // side x toward = up
   const double full = static_cast<double>(world.render(false, false).pixels_of(target_id));
   if (full == 0.0) throw core::InputError("scene.camera", "the camera does not see the target");
   const double goal = config.visible_min + (config.visible_max - config.visible_min) * (0.2 + 0.6 * unit(rng));

@@ -1,0 +1,143 @@
+// posetriage render: one simulated scene of an error case, written as images, clouds and labels.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/io/cloud_io.hpp"
+#include "experiments/commands/commands.hpp"
+#include "experiments/config/render_config.hpp"
+#include "experiments/io/png_writer.hpp"
+#include "experiments/revision.hpp"
+#include "sim/sample.hpp"
+
+namespace posetriage::experiments {
+
+namespace {
+
+struct RenderOptions {
+  std::string config;
+  std::string error_case = "none";
+  std::uint64_t seed = 1;
+  std::uint64_t index = 0;
+  std::string out;
+  bool force = false;
+};
+
+nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  return rows;
+}
+
+// Depth in millimetres as uint16 (0 = no measurement), as BOP stores it with depth_scale 1.
+std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
+  std::vector<std::uint16_t> mm(depth.depth.size());
+  for (std::size_t i = 0; i < mm.size(); ++i) {
+    mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.depth[i] * 1000.0), 0L, 65535L));
+  }
+  return mm;
+}
+
+// A colour-mapped preview for people: near is yellow, far is blue, missing is black.
+std::vector<std::uint8_t> depth_preview(const core::DepthImage& depth) {
+  float lo = 1e9f, hi = 0.0f;
+  for (float z : depth.depth) {
+    if (z > 0.0f) lo = std::min(lo, z), hi = std::max(hi, z);
+  }
+  std::vector<std::uint8_t> rgb(depth.depth.size() * 3, 0);
+  for (std::size_t i = 0; i < depth.depth.size(); ++i) {
+    const float z = depth.depth[i];
+    if (!(z > 0.0f)) continue;
+    const double t = hi > lo ? (z - lo) / (hi - lo) : 0.0;
+    rgb[3 * i] = static_cast<std::uint8_t>(255 * (1.0 - t));
+    rgb[3 * i + 1] = static_cast<std::uint8_t>(255 * (1.0 - 0.6 * t));
+    rgb[3 * i + 2] = static_cast<std::uint8_t>(255 * t);
+  }
+  return rgb;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw core::InputError(path, "cannot write");
+}
+
+// Writes every output of one sample into `dir`.
+void write_sample(const std::string& dir, const sim::Sample& s, const RenderOptions& options,
+                  const RenderConfig& config) {
+  const int w = s.clean.depth.width, h = s.clean.depth.height;
+  write_png_rgb(dir + "/rgb.png", w, h, s.clean.rgb);
+  write_png_gray16(dir + "/depth.png", w, h, depth_mm(s.depth));
+  write_png_rgb(dir + "/depth_preview.png", w, h, depth_preview(s.depth));
+  std::vector<std::uint16_t> ids(s.clean.object_id.begin(), s.clean.object_id.end());
+  write_png_gray16(dir + "/seg.png", w, h, ids);
+  core::write_point_cloud(dir + "/scene.ply", s.scene);
+  core::write_point_cloud(dir + "/object.ply", s.target);
+  const core::PinholeCamera& K = s.clean.camera;
+  write_json(dir + "/camera.json", {{"width", K.width}, {"height", K.height},
+                                    {"K", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},
+                                    {"depth_scale", 1.0}, {"depth_unit", "mm"},
+                                    {"T_world_cam", matrix_json(s.T_world_cam)}});
+  write_json(dir + "/gt.json",
+             {{"case", sim::to_string(s.error_case)}, {"label", static_cast<int>(s.error_case)},
+              {"object", s.spec.objects.front().object.name}, {"object_id", 1},
+              {"T_cam_object", matrix_json(s.T_cam_object)},
+              {"T_cam_object_init", matrix_json(s.T_cam_object_init)},
+              {"visible_fraction", s.visible_fraction}, {"artifact_pixels", s.artifact_pixels},
+              {"shifted_points", s.shifted_points}, {"seed", options.seed}, {"index", options.index},
+              {"revision", kGitRevision}, {"config", to_yaml(config)}});
+}
+
+int run_render(const RenderOptions& options) {
+  const RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  const auto error_case = sim::error_case_from_string(options.error_case);
+  if (!error_case) {
+    throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + options.error_case + "'");
+  }
+  namespace fs = std::filesystem;
+  if (fs::exists(options.out) && !options.force) {
+    throw core::InputError(options.out, "already exists (remove it or pass --force)");
+  }
+  const scenes::ObjectCatalog catalog = load_catalog(config);
+  const sim::Sample sample = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+
+  // Everything is written into a sibling folder that is renamed into place at the end.
+  const fs::path partial = fs::path(options.out).string() + ".partial-" + std::to_string(::getpid());
+  fs::create_directories(partial);
+  try {
+    write_sample(partial.string(), sample, options, config);
+    if (fs::exists(options.out)) fs::remove_all(options.out);
+    fs::rename(partial, options.out);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    throw;
+  }
+  std::cout << "rendered " << sim::to_string(*error_case) << " scene (seed " << options.seed << ", index "
+            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << options.out
+            << ": " << sample.target.size() << " target points, visible fraction " << sample.visible_fraction
+            << ", render " << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, std::function<int()>& run) {
+  auto options = std::make_shared<RenderOptions>();
+  app.add_option("--config", options->config, "render config (YAML), e.g. configs/render.yaml");
+  app.add_option("--case", options->error_case, "error case: none, noise, bad_init or occlusion");
+  app.add_option("--seed", options->seed, "run seed");
+  app.add_option("--index", options->index, "sample index within the run");
+  app.add_option("--out", options->out, "output folder (must not exist, unless --force)")->required();
+  app.add_flag("--force", options->force, "replace an existing output folder");
+  app.callback([&run, options] { run = [options] { return run_render(*options); }; });
+}
+
+}  // namespace posetriage::experiments

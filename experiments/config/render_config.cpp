@@ -1,0 +1,239 @@
+#include "experiments/config/render_config.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "experiments/config/builtin_catalog.hpp"
+#include "experiments/config/yaml_reader.hpp"
+
+namespace posetriage::experiments {
+
+namespace {
+
+void read_scene(YamlReader r, sim::SceneGeneratorConfig& c) {
+  r.read("target", c.target)
+      .read("distractor_count", c.distractor_count)
+      .read("position_jitter", c.position_jitter)
+      .read("yaw_jitter", c.yaw_jitter)
+      .read("camera_distance_min", c.camera_distance_min)
+      .read("camera_distance_max", c.camera_distance_max)
+      .read("camera_elevation_min", c.camera_elevation_min)
+      .read("camera_elevation_max", c.camera_elevation_max)
+      .read("fovy", c.fovy)
+      .read("width", c.width)
+      .read("height", c.height)
+      .read("baseline", c.baseline);
+  if (r.has("distractors")) {
+    const YAML::Node list = r.take("distractors");
+    if (!list.IsSequence()) r.fail("distractors", "must be a list of object names");
+    c.distractors.clear();
+    for (const auto& item : list) c.distractors.push_back(item.as<std::string>());
+  }
+  if (c.distractor_count < 0) r.fail("distractor_count", "must be >= 0");
+  if (c.distractor_count > 0 && c.distractors.empty()) r.fail("distractors", "must name objects when distractor_count > 0");
+  if (!(c.camera_distance_min > 0.0 && c.camera_distance_max >= c.camera_distance_min)) {
+    r.fail("camera_distance_max", "must be >= camera_distance_min > 0");
+  }
+  if (!(c.camera_elevation_min > 0.0 && c.camera_elevation_max >= c.camera_elevation_min &&
+        c.camera_elevation_max < 1.5708)) {
+    r.fail("camera_elevation_max", "must satisfy 0 < camera_elevation_min <= camera_elevation_max < pi/2");
+  }
+  if (!(c.fovy > 1.0 && c.fovy < 170.0)) r.fail("fovy", "must be in (1, 170) degrees");
+  if (c.width < 16 || c.width > 4096) r.fail("width", "must be in [16, 4096]");
+  if (c.height < 16 || c.height > 4096) r.fail("height", "must be in [16, 4096]");
+  if (!(c.baseline > 0.0)) r.fail("baseline", "must be > 0");
+  r.finish();
+}
+
+void read_sensor(YamlReader r, sim::DepthSensorConfig& c) {
+  r.read("lateral_noise", c.lateral_noise)
+      .read("axial_noise", c.axial_noise)
+      .read("quantization", c.quantization)
+      .read("subpixel", c.subpixel)
+      .read("flying_pixels", c.flying_pixels)
+      .read("discontinuity", c.discontinuity)
+      .read("flying_probability", c.flying_probability)
+      .read("dropout", c.dropout)
+      .read("dropout_base", c.dropout_base)
+      .read("dropout_angle", c.dropout_angle)
+      .read("dropout_grazing", c.dropout_grazing)
+      .read("stereo_shadow", c.stereo_shadow)
+      .read("shadow_tolerance", c.shadow_tolerance)
+      .read("min_range", c.min_range)
+      .read("max_range", c.max_range);
+  r.finish();
+  try {
+    sim::validate(c);
+  } catch (const core::InputError& e) {
+    throw core::InputError(r.file(), e.what());
+  }
+}
+
+void read_cases(YamlReader r, sim::ErrorCaseConfig& c) {
+  r.read("nominal_translation", c.nominal_translation)
+      .read("nominal_rotation", c.nominal_rotation)
+      .read("bad_init_translation_min", c.bad_init_translation_min)
+      .read("bad_init_translation_max", c.bad_init_translation_max)
+      .read("bad_init_rotation_min", c.bad_init_rotation_min)
+      .read("bad_init_rotation_max", c.bad_init_rotation_max)
+      .read("visible_min", c.visible_min)
+      .read("visible_max", c.visible_max)
+      .read("occlusion_attempts", c.occlusion_attempts);
+  YamlReader n = r.section("noise");
+  sim::ReflectiveConfig& a = c.noise;
+  n.read("patches_min", a.patches_min)
+      .read("patches_max", a.patches_max)
+      .read("radius_min", a.radius_min)
+      .read("radius_max", a.radius_max)
+      .read("displacement_min", a.displacement_min)
+      .read("displacement_max", a.displacement_max)
+      .read("hole_probability", a.hole_probability)
+      .read("outlier_probability", a.outlier_probability)
+      .read("outlier_range", a.outlier_range)
+      .read("shifted_patches_min", a.shifted_patches_min)
+      .read("shifted_patches_max", a.shifted_patches_max)
+      .read("shift_radius_min", a.shift_radius_min)
+      .read("shift_radius_max", a.shift_radius_max)
+      .read("shift_min", a.shift_min)
+      .read("shift_max", a.shift_max);
+  n.finish();
+  r.finish();
+  try {
+    sim::validate(c);
+  } catch (const core::InputError& e) {
+    throw core::InputError(r.file(), e.what());
+  }
+}
+
+Eigen::Vector4d read_rgba(YamlReader& r) {
+  Eigen::Vector4d rgba(0.7, 0.7, 0.7, 1.0);
+  if (!r.has("rgba")) return rgba;
+  const YAML::Node node = r.take("rgba");
+  if (!node.IsSequence() || node.size() != 4) r.fail("rgba", "must be 4 numbers in [0, 1]");
+  for (int i = 0; i < 4; ++i) rgba[i] = node[i].as<double>();
+  return rgba;
+}
+
+}  // namespace
+
+RenderConfig load_render_config(const std::string& file) {
+  RenderConfig config;
+  YamlReader root = YamlReader::load_file(file);
+  read_scene(root.section("scene"), config.sample.scene);
+  read_sensor(root.section("sensor"), config.sample.sensor);
+  read_cases(root.section("cases"), config.sample.cases);
+  YamlReader objects = root.section("objects");
+  objects.read("catalog", config.catalog).read("mesh_dir", config.mesh_dir);
+  objects.finish();
+  YamlReader sim = root.section("simulation");
+  sim.read("settle_time", config.sample.settle_time)
+      .read("occluder_scale", config.sample.occluder_scale)
+      .read("crop_margin", config.sample.crop_margin)
+      .read("crop_floor", config.sample.crop_floor);
+  if (!(config.sample.settle_time >= 0.0 && config.sample.settle_time <= 10.0)) {
+    sim.fail("settle_time", "must be in [0, 10] s");
+  }
+  if (!(config.sample.occluder_scale > 0.0)) sim.fail("occluder_scale", "must be > 0");
+  if (!(config.sample.crop_margin >= 0.0)) sim.fail("crop_margin", "must be >= 0");
+  sim.finish();
+  root.finish();
+  // The sensor's stereo baseline is the camera's.
+  config.sample.sensor.baseline = config.sample.scene.baseline;
+  return config;
+}
+
+scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  YamlReader top(root, where, "");
+  scenes::ObjectCatalog catalog;
+  for (const char* group : {"builtin", "mesh"}) {
+    const YAML::Node list = top.take(group);
+    if (!list) continue;
+    if (!list.IsSequence()) top.fail(group, "must be a list of objects");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      YamlReader r(list[i], where, std::string(group) + "[" + std::to_string(i) + "].");
+      scenes::ObjectSpec o;
+      std::string shape = group == std::string("mesh") ? "mesh" : "box", mesh;
+      r.read("name", o.name).read("mass", o.mass).read("friction", o.friction);
+      o.rgba = read_rgba(r);
+      if (o.name.empty()) r.fail("name", "is missing");
+      if (!(o.mass > 0.0)) r.fail("mass", "must be > 0");
+      if (group == std::string("mesh")) {
+        r.read("mesh", mesh);
+        if (mesh.empty()) r.fail("mesh", "must name a folder of the mesh directory");
+        o.shape = scenes::ShapeKind::mesh;
+        const std::filesystem::path folder = std::filesystem::path(mesh_dir) / mesh;
+        o.visual_mesh = (folder / "visual.obj").string();
+        o.collision_mesh = (folder / "collision.obj").string();
+      } else {
+        r.read("shape", shape);
+        if (shape == "box") {
+          o.shape = scenes::ShapeKind::box;
+          const YAML::Node size = r.take("size");
+          if (!size.IsSequence() || size.size() != 3) r.fail("size", "must be 3 edge lengths (m)");
+          for (int k = 0; k < 3; ++k) o.size[k] = size[k].as<double>();
+        } else if (shape == "cylinder") {
+          o.shape = scenes::ShapeKind::cylinder;
+          double diameter = 0.0, height = 0.0;
+          r.read("diameter", diameter).read("height", height);
+          o.size = Eigen::Vector3d(diameter, diameter, height);
+        } else {
+          r.fail("shape", "must be box or cylinder, got '" + shape + "'");
+        }
+        if (!(o.size.array() > 0.0).all()) r.fail("size", "must be positive");
+      }
+      r.finish();
+      catalog.objects.push_back(o);
+    }
+  }
+  top.finish();
+  return catalog;
+}
+
+scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
+  scenes::ObjectCatalog catalog = parse_catalog(kBuiltinCatalog, "scenes/objects.yaml (built in)", config.mesh_dir);
+  if (!config.catalog.empty()) {
+    std::ifstream in(config.catalog);
+    if (!in) throw core::InputError(config.catalog, "cannot read object catalog");
+    std::stringstream text;
+    text << in.rdbuf();
+    for (auto& o : parse_catalog(text.str(), config.catalog, config.mesh_dir).objects) {
+      catalog.objects.push_back(o);
+    }
+  }
+  return catalog;
+}
+
+std::string to_yaml(const RenderConfig& config) {
+  const sim::SceneGeneratorConfig& s = config.sample.scene;
+  const sim::DepthSensorConfig& d = config.sample.sensor;
+  const sim::ErrorCaseConfig& c = config.sample.cases;
+  std::ostringstream os;
+  os.precision(6);
+  os << "scene: {target: " << s.target << ", distractor_count: " << s.distractor_count
+     << ", position_jitter: " << s.position_jitter << ", yaw_jitter: " << s.yaw_jitter
+     << ", camera_distance: [" << s.camera_distance_min << ", " << s.camera_distance_max
+     << "], camera_elevation: [" << s.camera_elevation_min << ", " << s.camera_elevation_max
+     << "], fovy: " << s.fovy << ", width: " << s.width << ", height: " << s.height
+     << ", baseline: " << s.baseline << "}\n"
+     << "sensor: {lateral_noise: " << d.lateral_noise << ", axial_noise: " << d.axial_noise
+     << ", quantization: " << d.quantization << ", subpixel: " << d.subpixel
+     << ", flying_pixels: " << d.flying_pixels << ", dropout: " << d.dropout
+     << ", stereo_shadow: " << d.stereo_shadow << ", range: [" << d.min_range << ", " << d.max_range << "]}\n"
+     << "cases: {bad_init_translation: [" << c.bad_init_translation_min << ", " << c.bad_init_translation_max
+     << "], bad_init_rotation: [" << c.bad_init_rotation_min << ", " << c.bad_init_rotation_max
+     << "], visible: [" << c.visible_min << ", " << c.visible_max << "], noise_patches: ["
+     << c.noise.patches_min << ", " << c.noise.patches_max << "], noise_displacement: ["
+     << c.noise.displacement_min << ", " << c.noise.displacement_max << "]}\n"
+     << "objects: {catalog: '" << config.catalog << "', mesh_dir: '" << config.mesh_dir << "'}\n";
+  return os.str();
+}
+
+}  // namespace posetriage::experiments

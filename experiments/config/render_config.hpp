@@ -1,0 +1,32 @@
+#pragma once
+
+#include <string>
+
+#include "scenes/object_spec.hpp"
+#include "sim/sample.hpp"
+
+namespace posetriage::experiments {
+
+/// Everything `posetriage render` is configured with (configs/render.yaml).
+struct RenderConfig {
+  sim::SampleConfig sample;
+  std::string catalog;   ///< extra object catalog (YAML); empty: the built-in scenes/objects.yaml
+  std::string mesh_dir;  ///< folder of mesh objects (one sub-folder each); relative to the working directory
+};
+
+/// Reads and validates a render config; absent keys keep their defaults. Throws core::InputError
+/// naming the file and key.
+RenderConfig load_render_config(const std::string& file);
+
+/// The object catalog: the built-in one (scenes/objects.yaml, compiled in) plus `config.catalog`.
+/// Mesh entries resolve against config.mesh_dir; one whose files are missing stays listed but
+/// fails with a clear message when used.
+scenes::ObjectCatalog load_catalog(const RenderConfig& config);
+
+/// Parses catalog YAML text (`where` names it in errors).
+scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir);
+
+/// The effective config as YAML text.
+std::string to_yaml(const RenderConfig& config);
+
+}  // namespace posetriage::experiments
