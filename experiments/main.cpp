@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "sim/mujoco_error.hpp"
 #include "experiments/commands/commands.hpp"
 
 namespace {
@@ -43,6 +44,9 @@ int main(int argc, char** argv) {
   try {
     return run();
   } catch (const posetriage::core::InputError& e) {
+    std::cerr << "posetriage: error: " << e.what() << "\n";
+    return 2;
+  } catch (const posetriage::sim::MujocoError& e) {
     std::cerr << "posetriage: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

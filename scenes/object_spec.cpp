@@ -9,7 +9,12 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
     case ShapeKind::box: return core::make_box(object.size);
     case ShapeKind::cylinder: return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
-    case ShapeKind::mesh: return core::load_mesh(object.visual_mesh);
+    case ShapeKind::mesh:
+      try {
+        return core::load_mesh(object.visual_mesh);
+      } catch (const core::InputError& e) {
+        throw core::InputError("object '" + object.name + "'", e.what());
+      }
   }
   return {};
 }

@@ -11,20 +11,20 @@ namespace posetriage::sim {
 /// Structural depth errors of reflective surfaces (the paper's aluminium foil) and the paper's
 /// augmentation of shifted point patches: the "noise" error case.
 struct ReflectiveConfig {
-  int patches_min = 2;            ///< reflective patches on the target's visible surface
-  int patches_max = 4;
-  double radius_min = 0.04;       ///< m, patch radius on the surface (irregular outline)
-  double radius_max = 0.08;
-  double displacement_min = 0.015;  ///< m, coherent shift of a patch's depth along the rays
+  int patches_min = 3;            ///< reflective patches on the target's visible surface
+  int patches_max = 5;
+  double radius_min = 0.05;       ///< m, patch radius on the surface (irregular outline)
+  double radius_max = 0.10;
+  double displacement_min = 0.025;  ///< m, coherent shift of a patch's depth along the rays
   double displacement_max = 0.045;
-  double hole_probability = 0.25;     ///< chance a patch pixel has no depth
-  double outlier_probability = 0.08;  ///< chance a patch pixel is a speckle outlier
+  double hole_probability = 0.15;     ///< chance a patch pixel has no depth
+  double outlier_probability = 0.05;  ///< chance a patch pixel is a speckle outlier
   double outlier_range = 0.15;        ///< m, speckle outliers spread +- this along the ray
-  int shifted_patches_min = 1;     ///< patches of the target's points translated bodily
-  int shifted_patches_max = 3;
-  double shift_radius_min = 0.02;   ///< m
-  double shift_radius_max = 0.045;
-  double shift_min = 0.02;          ///< m, length of a patch's translation
+  int shifted_patches_min = 3;     ///< patches of the target's points translated bodily
+  int shifted_patches_max = 5;
+  double shift_radius_min = 0.03;   ///< m
+  double shift_radius_max = 0.06;
+  double shift_min = 0.025;         ///< m, length of a patch's translation
   double shift_max = 0.045;
 };
 

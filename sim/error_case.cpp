@@ -109,7 +109,7 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   while (attempts < config.occlusion_attempts) {
     // A board standing just in front of the target, tall enough that, centred, it hides the
     // whole target: its top is on the line of sight to the target's far top edge.
-    const double distance = bounds.radius + kThickness / 2.0 + 0.01 + 0.06 * unit(rng);
+    const double distance = bounds.radius + kThickness / 2.0 + 0.003 + 0.015 * unit(rng);
     const double reach = distance + bounds.radius;
     const double slope = (eye.z() - bounds.top) / std::max(horizontal + bounds.radius, 0.05);
     const double height = std::min(0.6, bounds.top + reach * slope + 0.01);

@@ -21,9 +21,9 @@ std::optional<ErrorCase> error_case_from_string(const std::string& text);
 struct ErrorCaseConfig {
   double nominal_translation = 0.01;    ///< m, at most this far off for none / noise / occlusion
   double nominal_rotation = 0.1745;     ///< rad (10 deg), at most this turned
-  double bad_init_translation_min = 0.08;  ///< m
-  double bad_init_translation_max = 0.20;  ///< m
-  double bad_init_rotation_min = 1.047;    ///< rad (60 deg)
+  double bad_init_translation_min = 0.15;  ///< m
+  double bad_init_translation_max = 0.30;  ///< m
+  double bad_init_rotation_min = 1.571;    ///< rad (90 deg)
   double bad_init_rotation_max = 3.1416;   ///< rad (180 deg)
   double visible_min = 0.15;  ///< occlusion: smallest visible fraction of the target
   double visible_max = 0.60;  ///< occlusion: largest visible fraction of the target

@@ -21,7 +21,7 @@ struct SampleConfig {
   ErrorCaseConfig cases;
   double settle_time = 1.0;  ///< s of physics before rendering
   double occluder_scale = 1.2;  ///< occluder width relative to the target's footprint
-  double crop_margin = 0.03;    ///< m, target crop: reach beyond the target's footprint and top
+  double crop_margin = 0.08;    ///< m, target crop: reach beyond the target's footprint and top
   double crop_floor = 0.004;    ///< m, target crop: lowest height above the table
 };
 

@@ -14,7 +14,11 @@ std::size_t LabeledView::pixels_of(int id) const {
 
 SimWorld::SimWorld(const scenes::SceneSpec& spec) : spec_(spec) {
   const scenes::SceneMjcf mjcf = scenes::build_mjcf(spec);
-  model_ = load_model(mjcf.xml, mjcf.files, "scene '" + spec.name + "'");
+  std::string objects;
+  for (const scenes::PlacedObject& o : spec.objects) {
+    objects += (objects.empty() ? "" : ", ") + scenes::body_name(o.id) + " = '" + o.object.name + "'";
+  }
+  model_ = load_model(mjcf.xml, mjcf.files, "scene '" + spec.name + "' (" + objects + ")");
   data_ = make_data(model_.get());
   mj_forward(model_.get(), data_.get());
   camera_ = mj_name2id(model_.get(), mjOBJ_CAMERA, scenes::kCameraName);

@@ -28,8 +28,10 @@ posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_sim_tests
+  sim/depth_sensor_test.cpp
   sim/mujoco_error_test.cpp
   sim/renderer_test.cpp
+  sim/sample_test.cpp
 )
 target_link_libraries(posetriage_sim_tests PRIVATE posetriage_sim posetriage_test_support
   mujoco::mujoco GTest::gtest_main)

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -202,6 +203,64 @@ TEST_F(RegisterFiles, FarAwayScenePointsAreHarmless) {
                           " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out).at("converged").get<bool>());
+}
+
+// posetriage render: every case writes every file; bad input leaves nothing behind.
+const char* kRenderFiles[] = {"rgb.png", "depth.png", "depth_preview.png", "seg.png", "scene.ply",
+                              "object.ply", "camera.json", "gt.json"};
+
+TEST(RenderCli, EveryCaseWritesEveryFile) {
+  TempDir dir;
+  for (const char* c : {"none", "noise", "bad_init", "occlusion"}) {
+    const std::string out = dir.file(c);
+    const RunResult r = run(std::string("render --case ") + c + " --seed 3 --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
+    std::ifstream in(out + "/gt.json");
+    const nlohmann::json gt = nlohmann::json::parse(in);
+    EXPECT_EQ(gt.at("case").get<std::string>(), c);
+    EXPECT_EQ(gt.at("T_cam_object").size(), 4u);
+    EXPECT_GT(core::read_point_cloud(out + "/object.ply").size(), 1000u);
+  }
+}
+
+TEST(RenderCli, YcbMeshObjectRenders) {
+  // Needs ../shared/ycb.
+  testing::ycb_mesh_path("003_cracker_box");
+  TempDir dir;
+  write_text(dir.file("ycb.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: " + testing::ycb_dir() + "\n");
+  const RunResult r = run("render --config " + dir.file("ycb.yaml") + " --case occlusion --out " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(dir.file("out") + "/" + f)) << f;
+}
+
+TEST(RenderCli, BadInputLeavesNoOutput) {
+  TempDir dir;
+  const auto expect_failure = [&](const std::string& args, const std::string& what) {
+    const RunResult r = run(args + " --out " + dir.file("out"));
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\nstderr: " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out"))) << args;
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+      EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path();
+    }
+  };
+  expect_failure("render --case sideways", "--case");
+  write_text(dir.file("teapot.yaml"), "scene:\n  target: teapot\n");
+  expect_failure("render --config " + dir.file("teapot.yaml"), "unknown object 'teapot'");
+  write_text(dir.file("range.yaml"), "sensor:\n  min_range: 2.0\n  max_range: 1.0\n");
+  expect_failure("render --config " + dir.file("range.yaml"), "sensor.max_range");
+  write_text(dir.file("typo.yaml"), "sensr:\n  min_range: 2.0\n");
+  expect_failure("render --config " + dir.file("typo.yaml"), "sensr unknown key");
+  write_text(dir.file("nomesh.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: /nonexistent\n");
+  expect_failure("render --config " + dir.file("nomesh.yaml"), "/nonexistent/003_cracker_box/visual.obj");
+  write_text(dir.file("far.yaml"), "scene:\n  camera_distance_min: 12\n  camera_distance_max: 12\n");
+  expect_failure("render --config " + dir.file("far.yaml"), "does not see the target");
+  // An existing folder is kept unless --force.
+  std::filesystem::create_directory(dir.file("kept"));
+  const RunResult r = run("render --out " + dir.file("kept"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists"), std::string::npos);
 }
 
 TEST_F(RegisterFiles, NotConvergingIsDataNotAnError) {

@@ -1,0 +1,114 @@
+#include "sim/sample.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "core/geometry/point_cloud.hpp"
+#include "sim/world.hpp"
+
+namespace posetriage::sim {
+namespace {
+
+scenes::ObjectCatalog catalog() {
+  scenes::ObjectCatalog c;
+  scenes::ObjectSpec box;
+  box.name = "cracker_box";
+  box.shape = scenes::ShapeKind::box;
+  box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
+  box.mass = 0.411;
+  c.objects.push_back(box);
+  scenes::ObjectSpec can = box;
+  can.name = "soup_can";
+  can.shape = scenes::ShapeKind::cylinder;
+  can.size = Eigen::Vector3d(0.066, 0.066, 0.101);
+  c.objects.push_back(can);
+  return c;
+}
+
+TEST(Sample, SameSeedSameBytesOtherSeedDiffers) {
+  const SampleConfig config;
+  const Sample a = make_sample(catalog(), config, ErrorCase::noise, 7, 3);
+  const Sample b = make_sample(catalog(), config, ErrorCase::noise, 7, 3);
+  const Sample c = make_sample(catalog(), config, ErrorCase::noise, 8, 3);
+  EXPECT_EQ(a.depth.depth, b.depth.depth);
+  EXPECT_EQ(a.clean.rgb, b.clean.rgb);
+  EXPECT_TRUE(a.T_cam_object_init.isApprox(b.T_cam_object_init));
+  EXPECT_NE(a.depth.depth, c.depth.depth);
+}
+
+TEST(Sample, BackProjectedTargetLiesOnTheBox) {
+  SampleConfig config;
+  config.sensor.lateral_noise = config.sensor.axial_noise = config.sensor.quantization = false;
+  config.sensor.flying_pixels = config.sensor.dropout = false;
+  const Sample s = make_sample(catalog(), config, ErrorCase::none, 1, 0);
+  // Ideal depth: every target-labelled point is on the box surface, in the object frame.
+  const Eigen::Isometry3d T_object_cam = s.T_cam_object.inverse();
+  const Eigen::Vector3d half(0.030, 0.079, 0.105);
+  int checked = 0;
+  for (std::size_t i = 0; i < s.scene.size(); ++i) {
+    if (s.scene_ids[i] != 1) continue;
+    const Eigen::Vector3d p = T_object_cam * s.scene.points[i];
+    EXPECT_NEAR((p.cwiseAbs() - half).maxCoeff(), 0.0, 0.002) << p.transpose();
+    ++checked;
+  }
+  EXPECT_GT(checked, 5000);
+  // It stands on the table: the box's lowest face is at z = 0 in the world.
+  const Eigen::Isometry3d T_world_object = s.T_world_cam * s.T_cam_object;
+  EXPECT_NEAR(T_world_object.translation().z(), 0.105, 0.003);
+}
+
+TEST(Sample, OcclusionVisibleFractionInRangeOnEverySeed) {
+  const SampleConfig config;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const char* target : {"cracker_box", "soup_can"}) {
+      SampleConfig c = config;
+      c.scene.target = target;
+      const Sample s = make_sample(catalog(), c, ErrorCase::occlusion, seed, 0);
+      EXPECT_GE(s.visible_fraction, config.cases.visible_min) << target << " seed " << seed;
+      EXPECT_LE(s.visible_fraction, config.cases.visible_max) << target << " seed " << seed;
+      EXPECT_GT(s.clean.pixels_of(1), 0u);
+    }
+  }
+}
+
+TEST(Sample, BadInitStartsFarAndNoneStartsNear) {
+  const SampleConfig config;
+  for (std::uint64_t i = 0; i < 3; ++i) {
+    const Sample bad = make_sample(catalog(), config, ErrorCase::bad_init, 2, i);
+    const double off = (bad.T_cam_object_init.translation() - bad.T_cam_object.translation()).norm();
+    EXPECT_GE(off, config.cases.bad_init_translation_min - 1e-9);
+    EXPECT_LE(off, config.cases.bad_init_translation_max + 1e-9);
+    const Sample none = make_sample(catalog(), config, ErrorCase::none, 2, i);
+    EXPECT_LE((none.T_cam_object_init.translation() - none.T_cam_object.translation()).norm(),
+              config.cases.nominal_translation + 1e-9);
+  }
+}
+
+TEST(Sample, NoiseCaseDamagesTheTarget) {
+  const Sample s = make_sample(catalog(), SampleConfig{}, ErrorCase::noise, 3, 0);
+  EXPECT_GT(s.artifact_pixels, 1000u);
+  EXPECT_GT(s.shifted_points, 100u);
+  EXPECT_EQ(make_sample(catalog(), SampleConfig{}, ErrorCase::none, 3, 0).artifact_pixels, 0u);
+}
+
+TEST(Sample, UnknownObjectIsAnError) {
+  SampleConfig config;
+  config.scene.target = "teapot";
+  try {
+    make_sample(catalog(), config, ErrorCase::none, 1, 0);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("teapot"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cracker_box"), std::string::npos);
+  }
+}
+
+TEST(Sample, CameraThatDoesNotSeeTheTargetIsAnError) {
+  SampleConfig config;
+  // 12 m away the target lies beyond the renderer's far plane (10 m).
+  config.scene.camera_distance_min = config.scene.camera_distance_max = 12.0;
+  EXPECT_THROW(make_sample(catalog(), config, ErrorCase::none, 1, 0), core::InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::sim
