@@ -51,6 +51,7 @@ cases:
     radius_max: 0.10
     displacement_min: 0.025      # m, coherent depth shift of a patch along the rays
     displacement_max: 0.045
+    nearer_probability: 0.5      # chance a patch appears in front of the surface instead of behind it
     hole_probability: 0.15       # chance a patch pixel has no depth
     outlier_probability: 0.05    # chance a patch pixel is a speckle outlier
     outlier_range: 0.15          # m, outliers spread +- this along the ray

@@ -1,5 +1,6 @@
 #include "sim/artifacts.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -22,6 +23,7 @@ struct Patch {
   double wobble[3] = {0.0, 0.0, 0.0};  // amplitudes of harmonics 2, 3, 5
   double phase = 0.0;
   double displacement = 0.0;
+  Eigen::Vector3d tilt = Eigen::Vector3d::Zero();  // relative change of the displacement per metre
 
   bool contains(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = p - centre;
@@ -53,6 +55,7 @@ void validate(const ReflectiveConfig& c) {
   require(c.radius_min > 0 && c.radius_max >= c.radius_min, "radius_max", "must be >= radius_min > 0");
   require(c.displacement_max >= c.displacement_min, "displacement_max", "must be >= displacement_min");
   require(c.hole_probability >= 0 && c.hole_probability <= 1, "hole_probability", "must be in [0, 1]");
+  require(c.nearer_probability >= 0 && c.nearer_probability <= 1, "nearer_probability", "must be in [0, 1]");
   require(c.outlier_probability >= 0 && c.outlier_probability <= 1, "outlier_probability", "must be in [0, 1]");
   require(c.hole_probability + c.outlier_probability <= 1, "outlier_probability",
           "plus hole_probability must be <= 1");
@@ -70,6 +73,7 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
                                      const ReflectiveConfig& config, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
   // The target's surface points in the object frame, by pixel.
   const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
   std::vector<std::size_t> pixels;
@@ -92,7 +96,11 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
   for (int k = 0; k < count; ++k) {
     const std::size_t pick = std::min(pixels.size() - 1, static_cast<std::size_t>(unit(rng) * pixels.size()));
     Patch p = random_patch(rng, surface[pick], config.radius_min, config.radius_max);
-    p.displacement = config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
+    // Mirror images appear behind the surface, interreflections in front of it: either sign.
+    p.displacement = (unit(rng) < config.nearer_probability ? -1.0 : 1.0) *
+                     (config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng));
+    // The displacement ramps across the patch (a warped mirror image), up to +-100 % at its rim.
+    p.tilt = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() / p.radius;
     patches.push_back(p);
   }
 
@@ -111,7 +119,8 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
         // Along the viewing ray: depth grows in proportion to the ray length.
         const int u = static_cast<int>(pixels[k] % ideal.width), v = static_cast<int>(pixels[k] / ideal.width);
         const double ray = std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
-        z = static_cast<float>(z + p.displacement / ray);
+        const double ramp = std::clamp(1.0 + p.tilt.dot(surface[k] - p.centre), 0.0, 2.0);
+        z = static_cast<float>(z + p.displacement * ramp / ray);
       }
       break;
     }

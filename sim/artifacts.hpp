@@ -17,6 +17,7 @@ struct ReflectiveConfig {
   double radius_max = 0.10;
   double displacement_min = 0.025;  ///< m, coherent shift of a patch's depth along the rays
   double displacement_max = 0.045;
+  double nearer_probability = 0.5;  ///< chance a patch appears in front of the surface, not behind
   double hole_probability = 0.15;     ///< chance a patch pixel has no depth
   double outlier_probability = 0.05;  ///< chance a patch pixel is a speckle outlier
   double outlier_range = 0.15;        ///< m, speckle outliers spread +- this along the ray

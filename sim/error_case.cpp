@@ -1,5 +1,6 @@
 #include "sim/error_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -99,6 +100,14 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   const double horizontal = toward.norm();
   toward /= horizontal;
   const Eigen::Vector3d side(toward.y(), -toward.x(), 0.0);  // side x toward = up
+  // How far the target reaches towards the camera from its centre.
+  const scenes::PlacedObject& placed = *std::find_if(world.spec().objects.begin(), world.spec().objects.end(),
+                                                     [&](const auto& o) { return o.id == target_id; });
+  const Eigen::Isometry3d T_world_target = world.T_world_object(target_id);
+  double front = 0.0;
+  for (const auto& v : scenes::surface_mesh(placed.object).vertices) {
+    front = std::max(front, (T_world_target * v - target).dot(toward));
+  }
   const double full = static_cast<double>(world.render(false, false).pixels_of(target_id));
   if (full == 0.0) throw core::InputError("scene.camera", "the camera does not see the target");
   const double goal = config.visible_min + (config.visible_max - config.visible_min) * (0.2 + 0.6 * unit(rng));
@@ -109,7 +118,7 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   while (attempts < config.occlusion_attempts) {
     // A board standing just in front of the target, tall enough that, centred, it hides the
     // whole target: its top is on the line of sight to the target's far top edge.
-    const double distance = bounds.radius + kThickness / 2.0 + 0.003 + 0.015 * unit(rng);
+    const double distance = front + kThickness / 2.0 + 0.003 + 0.015 * unit(rng);
     const double reach = distance + bounds.radius;
     const double slope = (eye.z() - bounds.top) / std::max(horizontal + bounds.radius, 0.05);
     const double height = std::min(0.6, bounds.top + reach * slope + 0.01);

@@ -89,6 +89,7 @@ void read_cases(YamlReader r, sim::ErrorCaseConfig& c) {
       .read("radius_max", a.radius_max)
       .read("displacement_min", a.displacement_min)
       .read("displacement_max", a.displacement_max)
+      .read("nearer_probability", a.nearer_probability)
       .read("hole_probability", a.hole_probability)
       .read("outlier_probability", a.outlier_probability)
       .read("outlier_range", a.outlier_range)
