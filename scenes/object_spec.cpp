@@ -1,5 +1,8 @@
 #include "scenes/object_spec.hpp"
 
+#include <map>
+#include <mutex>
+
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
 
@@ -9,12 +12,19 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
     case ShapeKind::box: return core::make_box(object.size);
     case ShapeKind::cylinder: return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
-    case ShapeKind::mesh:
+    case ShapeKind::mesh: {
+      // Loaded once per file and process: scenes ask for the same meshes again and again.
+      static std::mutex mutex;
+      static std::map<std::string, core::TriangleMesh> cache;
+      const std::lock_guard<std::mutex> lock(mutex);
+      const auto found = cache.find(object.visual_mesh);
+      if (found != cache.end()) return found->second;
       try {
-        return core::load_mesh(object.visual_mesh);
+        return cache.emplace(object.visual_mesh, core::load_mesh(object.visual_mesh)).first->second;
       } catch (const core::InputError& e) {
         throw core::InputError("object '" + object.name + "'", e.what());
       }
+    }
   }
   return {};
 }

@@ -24,8 +24,8 @@ struct ObjectSpec {
   std::string collision_mesh;  ///< mesh only: convex parts for contacts (OBJ)
 };
 
-/// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects;
-/// throws core::InputError if it cannot).
+/// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects,
+/// once per file and process; throws core::InputError naming the object if it cannot).
 core::TriangleMesh surface_mesh(const ObjectSpec& object);
 
 /// Half the object's height when it stands upright on its base, m.

@@ -5,3 +5,8 @@ set_target_properties(posetriage_icp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY $
 posetriage_target_defaults(posetriage_icp_bench)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as instantiated by PCL's ICP.
 set_source_files_properties(icp_bench.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+
+add_executable(posetriage_render_bench render_bench.cpp)
+target_link_libraries(posetriage_render_bench PRIVATE posetriage_sim benchmark::benchmark)
+set_target_properties(posetriage_render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_render_bench)

@@ -224,6 +224,25 @@ TEST(RenderCli, EveryCaseWritesEveryFile) {
   }
 }
 
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(RenderCli, SameSeedSameBytesOnDisk) {
+  TempDir dir;
+  for (const char* name : {"a", "b"}) {
+    ASSERT_EQ(run("render --case noise --seed 5 --out " + dir.file(name)).exit_code, 0);
+  }
+  ASSERT_EQ(run("render --case noise --seed 6 --out " + dir.file("c")).exit_code, 0);
+  for (const char* f : {"depth.png", "rgb.png", "seg.png", "object.ply", "gt.json"}) {
+    EXPECT_EQ(file_bytes(dir.file("a") + "/" + f), file_bytes(dir.file("b") + "/" + f)) << f;
+  }
+  EXPECT_NE(file_bytes(dir.file("a") + "/depth.png"), file_bytes(dir.file("c") + "/depth.png"));
+}
+
 TEST(RenderCli, YcbMeshObjectRenders) {
   // Needs ../shared/ycb.
   testing::ycb_mesh_path("003_cracker_box");

@@ -1,4 +1,5 @@
 #include "experiments/config/register_config.hpp"
+#include "experiments/config/render_config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -30,6 +31,46 @@ TEST(RegisterConfig, ShippedFileEqualsTheBuiltInDefaults) {
   // configs/icp.yaml documents the defaults: loading it must change nothing.
   const RegisterConfig shipped = load_register_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/icp.yaml");
   EXPECT_EQ(to_yaml(shipped), to_yaml(RegisterConfig{}));
+}
+
+TEST(RenderConfig, ShippedFileEqualsTheBuiltInDefaults) {
+  // configs/render.yaml documents the defaults; only the mesh folder is set.
+  const RenderConfig shipped = load_render_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/render.yaml");
+  RenderConfig defaults;
+  defaults.mesh_dir = "../shared/ycb";
+  EXPECT_EQ(to_yaml(shipped), to_yaml(defaults));
+  const sim::ReflectiveConfig& a = shipped.sample.cases.noise;
+  const sim::ReflectiveConfig b;
+  EXPECT_EQ(a.radius_max, b.radius_max);
+  EXPECT_EQ(a.shift_max, b.shift_max);
+  EXPECT_EQ(a.nearer_probability, b.nearer_probability);
+  EXPECT_EQ(shipped.sample.sensor.dropout_grazing, sim::DepthSensorConfig{}.dropout_grazing);
+  EXPECT_EQ(shipped.sample.crop_margin, sim::SampleConfig{}.crop_margin);
+}
+
+TEST(RenderConfig, BuiltInCatalogHasThePublishedObjects) {
+  const scenes::ObjectCatalog catalog = load_catalog(RenderConfig{});
+  for (const char* name : {"master_chef_can", "cracker_box", "sugar_box", "tomato_soup_can", "mustard_bottle",
+                           "gelatin_box", "potted_meat_can", "foam_brick", "ycb_cracker_box"}) {
+    EXPECT_NO_THROW(catalog.find(name)) << name;
+  }
+  EXPECT_EQ(catalog.find("cracker_box").size, Eigen::Vector3d(0.060, 0.158, 0.210));
+  EXPECT_EQ(catalog.find("tomato_soup_can").shape, scenes::ShapeKind::cylinder);
+  EXPECT_DOUBLE_EQ(catalog.find("sugar_box").mass, 0.514);
+  EXPECT_THROW(catalog.find("teapot"), core::InputError);
+}
+
+TEST(RenderConfig, BadCatalogEntriesNameTheirPlace) {
+  try {
+    parse_catalog("builtin:\n  - {name: x, shape: sphere, size: [1, 1, 1]}\n", "cat.yaml", "");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("builtin[0].shape must be box or cylinder"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, -1, 1]}\n", "c", ""), core::InputError);
+  EXPECT_THROW(parse_catalog("mesh:\n  - {name: y, mass: 1}\n", "c", ""), core::InputError);
+  EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, 1, 1], colour: red}\n", "c", ""),
+               core::InputError);
 }
 
 TEST(RegisterConfig, ValuesAreRead) {

@@ -1,0 +1,97 @@
+// Simulated frame cost: MuJoCo + OSMesa render of a 640x480 scene, the parametric depth sensor
+// and back-projection, per stage and for the whole frame, on the built-in cracker box scene.
+//
+//   LP_NUM_THREADS=1 build/posetriage_render_bench    (one thread: llvmpipe rasterises on
+//                                                      all cores unless told otherwise)
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "core/geometry/point_cloud.hpp"
+#include "sim/depth_sensor.hpp"
+#include "sim/sample.hpp"
+#include "sim/scene_generator.hpp"
+#include "sim/world.hpp"
+
+namespace {
+
+using namespace posetriage;
+
+scenes::ObjectCatalog catalog() {
+  scenes::ObjectSpec box;
+  box.name = "cracker_box";
+  box.shape = scenes::ShapeKind::box;
+  box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
+  box.mass = 0.411;
+  return scenes::ObjectCatalog{{box}};
+}
+
+// One settled scene shared by every benchmark.
+sim::SimWorld& world() {
+  static const std::unique_ptr<sim::SimWorld> w = [] {
+    auto created = std::make_unique<sim::SimWorld>(sim::generate_scene(catalog(), sim::SceneGeneratorConfig{}, 1, 0));
+    created->settle(1.0);
+    return created;
+  }();
+  return *w;
+}
+
+void bm_render_depth(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(world().render(false));
+}
+
+void bm_render_rgb_depth_projector(benchmark::State& state) {
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(world().render(true));
+    benchmark::DoNotOptimize(world().render(false, true, true));
+  }
+}
+
+void bm_sensor(benchmark::State& state) {
+  const sim::LabeledView camera = world().render(false);
+  const sim::LabeledView projector = world().render(false, true, true);
+  const Eigen::Isometry3d T_cam_projector = camera.T_world_cam.inverse() * projector.T_world_cam;
+  const sim::DepthSensorConfig config;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        sim::apply_depth_sensor(camera.depth, camera.camera, &projector.depth, T_cam_projector, config, ++seed));
+  }
+}
+
+void bm_back_projection(benchmark::State& state) {
+  const sim::LabeledView camera = world().render(false);
+  core::PointCloud points;
+  std::vector<std::int32_t> ids;
+  for (auto _ : state) {
+    sim::back_project_labeled(camera.depth, camera.object_id, camera.camera, points, ids);
+    benchmark::DoNotOptimize(points);
+  }
+}
+
+// The whole frame: camera (RGB + depth + ids) and projector views, sensor, back-projection.
+void bm_frame(benchmark::State& state) {
+  const sim::DepthSensorConfig config;
+  core::PointCloud points;
+  std::vector<std::int32_t> ids;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    const sim::LabeledView camera = world().render(true);
+    const sim::LabeledView projector = world().render(false, true, true);
+    const core::DepthImage depth = sim::apply_depth_sensor(
+        camera.depth, camera.camera, &projector.depth, camera.T_world_cam.inverse() * projector.T_world_cam,
+        config, ++seed);
+    sim::back_project_labeled(depth, camera.object_id, camera.camera, points, ids);
+    benchmark::DoNotOptimize(points);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(bm_render_depth)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_render_rgb_depth_projector)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_sensor)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_back_projection)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_frame)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
