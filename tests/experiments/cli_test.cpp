@@ -248,9 +248,12 @@ TEST(RenderCli, YcbMeshObjectRenders) {
   testing::ycb_mesh_path("003_cracker_box");
   TempDir dir;
   write_text(dir.file("ycb.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: " + testing::ycb_dir() + "\n");
-  const RunResult r = run("render --config " + dir.file("ycb.yaml") + " --case occlusion --out " + dir.file("out"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(dir.file("out") + "/" + f)) << f;
+  for (const char* c : {"none", "noise", "bad_init", "occlusion"}) {
+    const std::string out = dir.file(c);
+    const RunResult r = run("render --config " + dir.file("ycb.yaml") + " --case " + c + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
+  }
 }
 
 TEST(RenderCli, BadInputLeavesNoOutput) {
