@@ -19,6 +19,7 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/io/json_pose.hpp"
 #include "experiments/config/pose_file.hpp"
 #include "experiments/config/register_config.hpp"
 #include "experiments/revision.hpp"
@@ -86,14 +87,6 @@ Problem file_problem(const RegisterOptions& options, const RegisterConfig& confi
   }
   if (!options.init.empty()) p.T_init = load_pose_file(options.init);
   return p;
-}
-
-nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) {
-    rows.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
-  }
-  return rows;
 }
 
 double ms_since(std::chrono::steady_clock::time_point start) {

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/io/cloud_io.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/io/json_pose.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/io/png_writer.hpp"
 #include "experiments/revision.hpp"
@@ -29,12 +30,6 @@ struct RenderOptions {
   std::string out;
   bool force = false;
 };
-
-nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
-  return rows;
-}
 
 // Depth in millimetres as uint16 (0 = no measurement), as BOP stores it with depth_scale 1.
 std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
