@@ -66,12 +66,6 @@ Eigen::Isometry3d initial_hypothesis(ErrorCase error_case, const Eigen::Isometry
   return T_init;
 }
 
-double visible_fraction(SimWorld& world, int target_id) {
-  const std::size_t full = world.render(false, false).pixels_of(target_id);
-  if (full == 0) return 0.0;
-  return static_cast<double>(world.render(false, true).pixels_of(target_id)) / static_cast<double>(full);
-}
-
 TargetBounds target_bounds(const SimWorld& world, int target_id) {
   const scenes::PlacedObject* placed = nullptr;
   for (const auto& o : world.spec().objects) {

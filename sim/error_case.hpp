@@ -39,10 +39,6 @@ void validate(const ErrorCaseConfig& config);
 Eigen::Isometry3d initial_hypothesis(ErrorCase error_case, const Eigen::Isometry3d& T_cam_object,
                                      const ErrorCaseConfig& config, std::uint64_t seed);
 
-/// Visible fraction of the target (as BOP's visib_fract): its pixels with occluders shown over
-/// its pixels with them hidden; 0 if the target is not in view at all.
-double visible_fraction(SimWorld& world, int target_id);
-
 /// The target's footprint radius (half the diagonal of its extent in the table plane) and the
 /// height of its top above the table, m.
 struct TargetBounds {

@@ -70,6 +70,7 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   s.clean = world.render(true, true);
   const LabeledView projector = world.render(false, true, true);
   s.render_ms = ms_since(start);
+  // Visible fraction as BOP's visib_fract: target pixels with occluders over those without.
   const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
   s.visible_fraction =
       unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) / static_cast<double>(unoccluded) : 0.0;
