@@ -7,6 +7,7 @@ add_library(posetriage_sim
   renderer.cpp
   sample.cpp
   scene_generator.cpp
+  stereo_matcher.cpp
   world.cpp
 )
 target_include_directories(posetriage_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -32,6 +32,7 @@ add_executable(posetriage_sim_tests
   sim/mujoco_error_test.cpp
   sim/renderer_test.cpp
   sim/sample_test.cpp
+  sim/stereo_matcher_test.cpp
 )
 target_link_libraries(posetriage_sim_tests PRIVATE posetriage_sim posetriage_test_support
   mujoco::mujoco GTest::gtest_main)

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace posetriage::sim {
+
+/// An 8-bit grey image, row-major.
+struct GrayImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;
+
+  std::uint8_t at(int u, int v) const { return pixels[static_cast<std::size_t>(v) * width + u]; }
+};
+
+/// Semi-global matching of a rectified stereo pair, as an active-stereo depth camera does it:
+/// 7x7 census transform, Hamming cost, box aggregation, SGM along four paths, winner takes all
+/// with a uniqueness ratio, parabolic sub-pixel refinement, left-right consistency check and a
+/// 3x3 median filter.
+struct StereoMatcherConfig {
+  int max_disparity = 128;    ///< px, disparities 0 .. max_disparity - 1 are searched
+  int census_window = 7;      ///< px, odd, census transform window (at most 7 x 9 = 63 bits)
+  int aggregation_window = 7; ///< px, odd, box that sums the Hamming costs
+  double p1 = 8.0;            ///< SGM penalty for a disparity change of 1, per unit block area
+  double p2 = 32.0;           ///< SGM penalty for larger changes, per unit block area
+  double uniqueness = 0.15;   ///< best cost must beat the runner-up (beyond +-1) by this fraction
+  int lr_max_difference = 1;  ///< px, left-right consistency tolerance
+  bool median = true;         ///< 3x3 median filter of the valid disparities
+};
+
+/// Checks the configuration; throws core::InputError("stereo.<key>", ...).
+void validate(const StereoMatcherConfig& config);
+
+/// Disparity of every left-image pixel (left x minus right x, px, sub-pixel); invalid pixels
+/// (no unique match, inconsistent, near the border) are 0. Both images must have one size.
+std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right,
+                                const StereoMatcherConfig& config);
+
+}  // namespace posetriage::sim

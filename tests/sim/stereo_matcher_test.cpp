@@ -1,0 +1,136 @@
+#include "sim/stereo_matcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+
+namespace posetriage::sim {
+namespace {
+
+// A rectified pair of a random-dot scene with a known disparity per pixel: the right image at
+// (x - d, y) shows what the left shows at (x, y). Nearer surfaces (larger d) win.
+struct Pair {
+  GrayImage left, right;
+  std::vector<float> truth;
+};
+
+Pair make_pair(int w, int h, const std::vector<float>& disparity, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> grey(0, 255);
+  // A texture twice as wide, sampled by both views at their own x.
+  std::vector<std::uint8_t> texture_far(static_cast<std::size_t>(w) * h), texture_near(texture_far.size());
+  for (auto& t : texture_far) t = static_cast<std::uint8_t>(grey(rng));
+  for (auto& t : texture_near) t = static_cast<std::uint8_t>(grey(rng));
+  Pair p;
+  p.left = {w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h)};
+  p.right = p.left;
+  p.truth = disparity;
+  const float d_far = *std::min_element(disparity.begin(), disparity.end());
+  std::vector<float> right_depth(static_cast<std::size_t>(w) * h, -1.0f);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const bool near = disparity[i] > d_far;
+      p.left.pixels[i] = near ? texture_near[i] : texture_far[i];
+    }
+    // Right view: each left pixel lands at x - d; nearer ones overwrite farther ones.
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const int xr = x - static_cast<int>(disparity[i]);
+      if (xr < 0) continue;
+      const std::size_t j = static_cast<std::size_t>(y) * w + xr;
+      if (disparity[i] > right_depth[j]) {
+        right_depth[j] = disparity[i];
+        p.right.pixels[j] = p.left.pixels[i];
+      }
+    }
+    // Right pixels nothing landed on see fresh background texture.
+    for (int x = 0; x < w; ++x) {
+      const std::size_t j = static_cast<std::size_t>(y) * w + x;
+      if (right_depth[j] < 0.0f) p.right.pixels[j] = static_cast<std::uint8_t>(grey(rng));
+    }
+  }
+  return p;
+}
+
+TEST(StereoMatcher, RecoversAConstantDisparity) {
+  const int w = 200, h = 120;
+  for (float d : {5.0f, 17.0f, 40.0f}) {
+    const Pair p = make_pair(w, h, std::vector<float>(static_cast<std::size_t>(w) * h, d), 3);
+    StereoMatcherConfig config;
+    config.max_disparity = 64;
+    const std::vector<float> got = match_stereo(p.left, p.right, config);
+    int valid = 0, correct = 0, interior = 0;
+    for (int y = 8; y < h - 8; ++y) {
+      for (int x = 70; x < w - 8; ++x) {
+        const float g = got[static_cast<std::size_t>(y) * w + x];
+        ++interior;
+        valid += g > 0.0f;
+        correct += std::abs(g - d) < 0.25f;
+      }
+    }
+    EXPECT_GT(valid, 0.95 * interior) << d;
+    EXPECT_GT(correct, 0.95 * interior) << d;
+  }
+}
+
+TEST(StereoMatcher, ForegroundSquareLeavesAnOcclusionBandOnItsLeft) {
+  // Background at disparity 10, a square at 30: the 20 px of background left of the square that
+  // the right camera cannot see must come out invalid, the square and the rest right.
+  const int w = 240, h = 120;
+  std::vector<float> disparity(static_cast<std::size_t>(w) * h, 10.0f);
+  for (int y = 40; y < 80; ++y) {
+    for (int x = 140; x < 190; ++x) disparity[static_cast<std::size_t>(y) * w + x] = 30.0f;
+  }
+  const Pair p = make_pair(w, h, disparity, 5);
+  StereoMatcherConfig config;
+  config.max_disparity = 48;
+  const std::vector<float> got = match_stereo(p.left, p.right, config);
+  int band_invalid = 0, band = 0, square_ok = 0, square = 0;
+  for (int y = 45; y < 75; ++y) {
+    for (int x = 124; x < 136; ++x) {
+      ++band;
+      const float g = got[static_cast<std::size_t>(y) * w + x];
+      band_invalid += g <= 0.0f || std::abs(g - 10.0f) > 2.0f;
+    }
+    for (int x = 148; x < 182; ++x) {
+      ++square;
+      square_ok += std::abs(got[static_cast<std::size_t>(y) * w + x] - 30.0f) < 0.5f;
+    }
+  }
+  EXPECT_GT(band_invalid, 0.8 * band);
+  EXPECT_GT(square_ok, 0.9 * square);
+}
+
+TEST(StereoMatcher, TexturelessImagesGiveNoMatches) {
+  // Uniform grey: every census code is zero, no disparity is unique.
+  const GrayImage flat{100, 60, std::vector<std::uint8_t>(6000, 128)};
+  StereoMatcherConfig config;
+  config.max_disparity = 32;
+  const std::vector<float> got = match_stereo(flat, flat, config);
+  EXPECT_EQ(std::count_if(got.begin(), got.end(), [](float d) { return d > 0.0f; }), 0);
+}
+
+TEST(StereoMatcher, InvalidConfigNamesTheKey) {
+  StereoMatcherConfig c;
+  c.max_disparity = 8;
+  try {
+    validate(c);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), "stereo.max_disparity");
+  }
+  c = StereoMatcherConfig{};
+  c.census_window = 4;
+  EXPECT_THROW(validate(c), core::InputError);
+  c = StereoMatcherConfig{};
+  c.p2 = 1.0;
+  EXPECT_THROW(validate(c), core::InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::sim
