@@ -13,6 +13,14 @@ namespace {
 
 using Cost = std::uint16_t;
 
+// Population count without relying on a hardware instruction (no -march here).
+inline Cost popcount(std::uint64_t x) {
+  x = x - ((x >> 1) & 0x5555555555555555ULL);
+  x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+  return static_cast<Cost>((x * 0x0101010101010101ULL) >> 56);
+}
+
 // Census transform: one bit per window pixel, set where it is darker than the centre. Pixels
 // whose window leaves the image get no code (they never match).
 std::vector<std::uint64_t> census(const GrayImage& image, int window, std::vector<std::uint8_t>& valid) {
@@ -81,15 +89,19 @@ std::vector<Cost> aggregate(const std::vector<Cost>& in, int w, int h, int D, in
 // One SGM path step: L(p, d) = C(p, d) + min(L(q, d), L(q, d +- 1) + P1, min L(q) + P2) - min L(q),
 // with q the previous pixel on the path. `prev` is L(q); `out` receives L(p).
 void path_step(const Cost* cost, const Cost* prev, Cost* out, int D, Cost p1, Cost p2) {
-  Cost prev_min = std::numeric_limits<Cost>::max();
-  for (int d = 0; d < D; ++d) prev_min = std::min(prev_min, prev[d]);
-  const std::uint32_t jump = static_cast<std::uint32_t>(prev_min) + p2;
-  for (int d = 0; d < D; ++d) {
-    std::uint32_t best = std::min<std::uint32_t>(prev[d], jump);
-    if (d > 0) best = std::min<std::uint32_t>(best, static_cast<std::uint32_t>(prev[d - 1]) + p1);
-    if (d + 1 < D) best = std::min<std::uint32_t>(best, static_cast<std::uint32_t>(prev[d + 1]) + p1);
+  Cost prev_min = prev[0];
+  for (int d = 1; d < D; ++d) prev_min = std::min(prev_min, prev[d]);
+  // Costs stay far below 2^16 (aggregated Hamming <= 15 x 15 x 49, plus P2), so 16-bit
+  // arithmetic cannot overflow and the interior loop vectorises.
+  const Cost jump = static_cast<Cost>(prev_min + p2);
+  const auto step = [&](int d, Cost left, Cost right) {
+    Cost best = std::min(prev[d], jump);
+    best = std::min(best, static_cast<Cost>(std::min(left, right) + p1));
     out[d] = static_cast<Cost>(cost[d] + best - prev_min);
-  }
+  };
+  step(0, jump, prev[1]);
+  for (int d = 1; d + 1 < D; ++d) step(d, prev[d - 1], prev[d + 1]);
+  step(D - 1, prev[D - 2], jump);
 }
 
 // Winner takes all over one cost curve (strided), with the uniqueness test and the parabola.
@@ -143,7 +155,7 @@ std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, c
       if (!valid_left[i]) continue;
       Cost* c = &cost[i * D];
       for (int d = 0; d < D && d <= x; ++d) {
-        if (valid_right[i - d]) c[d] = static_cast<Cost>(__builtin_popcountll(code_left[i] ^ code_right[i - d]));
+        if (valid_right[i - d]) c[d] = popcount(code_left[i] ^ code_right[i - d]);
       }
     }
   }
@@ -167,7 +179,7 @@ std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, c
           path_step(&cost[i * D], &line[static_cast<std::size_t>(s - 1) * D], L, D, p1, p2);
         }
         Cost* t = &total[i * D];
-        for (int d = 0; d < D; ++d) t[d] = static_cast<Cost>(std::min<std::uint32_t>(t[d] + L[d], 65535u));
+        for (int d = 0; d < D; ++d) t[d] = static_cast<Cost>(t[d] + L[d]);
       }
     }
   };
