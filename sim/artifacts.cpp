@@ -136,20 +136,20 @@ std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const Refl
   std::normal_distribution<double> g(0.0, 1.0);
   const int count = config.shifted_patches_min +
                     static_cast<int>(unit(rng) * (config.shifted_patches_max - config.shifted_patches_min + 1));
-  std::size_t moved = 0;
+  std::vector<bool> moved_flag(points.size(), false);
   for (int k = 0; k < count; ++k) {
     const std::size_t pick = std::min(points.size() - 1, static_cast<std::size_t>(unit(rng) * points.size()));
     const Patch p = random_patch(rng, points[pick], config.shift_radius_min, config.shift_radius_max);
     const Eigen::Vector3d shift = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() *
                                   (config.shift_min + (config.shift_max - config.shift_min) * unit(rng));
-    for (auto& q : points) {
-      if (p.contains(q)) {
-        q += shift;
-        ++moved;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (p.contains(points[i])) {
+        points[i] += shift;
+        moved_flag[i] = true;
       }
     }
   }
-  return moved;
+  return static_cast<std::size_t>(std::count(moved_flag.begin(), moved_flag.end(), true));
 }
 
 }  // namespace posetriage::sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -15,6 +16,9 @@ namespace {
 enum Stage : std::uint64_t { kLateral = 1, kAxial, kFlying, kDropout };
 
 PixelRng stage_rng(std::uint64_t seed, Stage stage) { return PixelRng(seed ^ (0xa5a5a5a5ULL * stage)); }
+
+// Where no normal could be estimated (a lone pixel) the angle-dependent terms are left out.
+double known(float theta) { return std::isnan(theta) ? 0.0 : theta; }
 
 // Keeps theta away from pi/2, where the formulas diverge.
 double clamp_angle(double theta) { return std::min(theta, 1.5); }
@@ -59,20 +63,31 @@ void validate(const DepthSensorConfig& c) {
 
 std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& K) {
   const int w = depth.width, h = depth.height;
-  std::vector<float> theta(static_cast<std::size_t>(w) * h, static_cast<float>(M_PI / 2.0));
+  std::vector<float> theta(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::quiet_NaN());
   const auto point = [&](int u, int v) {
     const double z = depth.at(u, v);
     return Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
   };
-  for (int v = 1; v + 1 < h; ++v) {
-    for (int u = 1; u + 1 < w; ++u) {
+  // A neighbour counts if it has depth and lies on the same surface (no depth edge between).
+  const auto usable = [&](int u, int v, float z) {
+    if (u < 0 || v < 0 || u >= w || v >= h) return false;
+    const float n = depth.at(u, v);
+    return n > 0.0f && std::abs(n - z) < 0.02f + 0.02f * z;
+  };
+  // Tangent along one image axis: central difference, or one-sided at borders and edges.
+  const auto tangent = [&](int u, int v, int du, int dv, float z, Eigen::Vector3d& t) {
+    const bool ahead = usable(u + du, v + dv, z), behind = usable(u - du, v - dv, z);
+    if (ahead && behind) t = point(u + du, v + dv) - point(u - du, v - dv);
+    else if (ahead) t = point(u + du, v + dv) - point(u, v);
+    else if (behind) t = point(u, v) - point(u - du, v - dv);
+    return ahead || behind;
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
       const float z = depth.at(u, v);
-      if (!(z > 0.0f)) continue;
-      // Central differences; a neighbour across a depth edge makes the normal meaningless.
-      const float zl = depth.at(u - 1, v), zr = depth.at(u + 1, v), zu = depth.at(u, v - 1), zd = depth.at(u, v + 1);
-      const float edge = 0.02f + 0.02f * z;
-      if (!(zl > 0 && zr > 0 && zu > 0 && zd > 0) || std::abs(zl - zr) > edge || std::abs(zu - zd) > edge) continue;
-      const Eigen::Vector3d n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
+      Eigen::Vector3d tu, tv;
+      if (!(z > 0.0f) || !tangent(u, v, 1, 0, z, tu) || !tangent(u, v, 0, 1, z, tv)) continue;
+      const Eigen::Vector3d n = tu.cross(tv);
       const Eigen::Vector3d ray = point(u, v);
       const double c = std::abs(n.dot(ray)) / (n.norm() * ray.norm());
       theta[static_cast<std::size_t>(v) * w + u] = static_cast<float>(std::acos(std::clamp(c, 0.0, 1.0)));
@@ -95,7 +110,7 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
     PixelRng rng = stage_rng(seed, kLateral);
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
-        const double s = lateral_sigma(theta[at(u, v)]);
+        const double s = lateral_sigma(known(theta[at(u, v)]));
         const int su = std::clamp(static_cast<int>(std::floor(u + s * rng.normal() + 0.5)), 0, w - 1);
         const int sv = std::clamp(static_cast<int>(std::floor(v + s * rng.normal() + 0.5)), 0, h - 1);
         out.depth[at(u, v)] = ideal.depth[at(su, sv)];
@@ -108,7 +123,7 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
     for (std::size_t i = 0; i < out.depth.size(); ++i) {
       const double z = out.depth[i];
       const double n = rng.normal();
-      if (z > 0.0) out.depth[i] = static_cast<float>(z + axial_sigma(z, theta[i]) * n);
+      if (z > 0.0) out.depth[i] = static_cast<float>(z + axial_sigma(z, known(theta[i])) * n);
     }
   }
   // Disparity quantisation: z = f b / d with d on a 1/subpixel grid.
@@ -149,7 +164,7 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
         float& z = out.depth[at(u, v)];
         const double draw = rng.uniform();
         if (!(z > 0.0f)) continue;
-        const double t = theta[at(u, v)];
+        const double t = known(theta[at(u, v)]);
         const double grazing = std::clamp((t - config.dropout_angle) / (M_PI / 2.0 - config.dropout_angle), 0.0, 1.0);
         const double p = config.dropout_base + (config.dropout_grazing - config.dropout_base) * grazing * grazing;
         bool missing = draw < p || z < config.min_range || z > config.max_range;

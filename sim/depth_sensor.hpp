@@ -32,7 +32,8 @@ struct DepthSensorConfig {
 void validate(const DepthSensorConfig& config);
 
 /// Incidence angle (rad) of every pixel: between the viewing ray and the surface normal
-/// estimated from the depth image; pi/2 where no normal can be estimated.
+/// estimated from the depth image (central differences, one-sided at borders and depth edges);
+/// NaN where no normal can be estimated, and the angle-dependent terms are then left out.
 std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& camera);
 
 /// Applies the sensor to ideal depth. `projector_depth` (ideal depth seen from the projector,

@@ -130,7 +130,11 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
       T.translation() = Eigen::Vector3d(base.x(), base.y(), height / 2.0) + sign * mid * side;
       world.place_occluder(occluder_id, T, size);
       reached = world.render(false, true).pixels_of(target_id) / full;
-      if (reached >= config.visible_min && reached <= config.visible_max) return reached;
+      // Aim for the drawn goal so that the whole range is used; near the end of the budget,
+      // anything inside the range will do.
+      const bool in_range = reached >= config.visible_min && reached <= config.visible_max;
+      const bool last_tries = attempts + 10 >= config.occlusion_attempts;
+      if (in_range && (std::abs(reached - goal) < 0.05 || last_tries)) return reached;
       (reached < goal ? lo : hi) = mid;
     }
   }

@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <atomic>
 #include <mutex>
 #include <vector>
 
@@ -10,6 +11,7 @@ namespace posetriage::sim {
 namespace {
 
 thread_local std::vector<std::string> scopes;
+std::atomic<std::size_t> warnings{0};
 
 [[noreturn]] void raise(const char* kind, const char* message) {
   const std::string context = MujocoScope::current();
@@ -20,7 +22,10 @@ thread_local std::vector<std::string> scopes;
 // MuJoCo calls these from C; exceptions unwind through its frames on this platform (tested in
 // tests/sim/mujoco_error_test.cpp), which stops the failing call instead of exit().
 void on_error(const char* message) { raise("error", message); }
-void on_warning(const char* message) { raise("warning", message); }
+void on_warning(const char* message) {
+  ++warnings;
+  raise("warning", message);
+}
 
 }  // namespace
 
@@ -31,6 +36,8 @@ void install_mujoco_hooks() {
     mju_user_warning = &on_warning;
   });
 }
+
+std::size_t mujoco_warning_count() { return warnings.load(); }
 
 MujocoScope::MujocoScope(std::string context) { scopes.push_back(std::move(context)); }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +15,9 @@ class MujocoError : public std::runtime_error {
 /// Installs MuJoCo's error and warning hooks (once per process; later calls do nothing). Both
 /// throw MujocoError carrying MuJoCo's message and the innermost MujocoScope's context.
 void install_mujoco_hooks();
+
+/// MuJoCo warnings raised in this process so far (tests check that none happened).
+std::size_t mujoco_warning_count();
 
 /// Names what the current thread is doing with MuJoCo ("loading scene for 'cracker_box'"), so
 /// that a MuJoCo error raised meanwhile says so. Scopes nest; the innermost one is reported.

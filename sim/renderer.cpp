@@ -13,6 +13,8 @@ namespace posetriage::sim {
 struct Renderer::Impl {
   OSMesaContext context = nullptr;
   std::vector<unsigned char> window;  // OSMesa's default framebuffer (MuJoCo renders off-screen)
+  int width = 0;
+  int height = 0;
   mjvScene scene;
   mjvOption option;
   mjrContext render_context;
@@ -21,6 +23,8 @@ struct Renderer::Impl {
 
   ~Impl() {
     if (context != nullptr) {
+      // GL objects belong to this context: it must be current when they are freed.
+      OSMesaMakeCurrent(context, window.data(), GL_UNSIGNED_BYTE, width, height);
       mjr_freeContext(&render_context);
       mjv_freeScene(&scene);
       OSMesaDestroyContext(context);
@@ -46,6 +50,8 @@ Renderer::Renderer(const mjModel* model, int width, int height)
   impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (impl_->context == nullptr) throw MujocoError("OSMesa: cannot create a context");
   impl_->window.resize(static_cast<std::size_t>(width) * height * 4);
+  impl_->width = width;
+  impl_->height = height;
   impl_->make_current(width, height);
   mjv_defaultScene(&impl_->scene);
   mjv_defaultOption(&impl_->option);

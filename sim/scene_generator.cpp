@@ -1,5 +1,6 @@
 #include "sim/scene_generator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -72,20 +73,34 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
   spec.camera.height = config.height;
   spec.camera.baseline = config.baseline;
 
-  // Distractors 22-30 cm from the target, on the side facing away from the camera.
+  // Distractors 22-30 cm from the target, on the side facing away from the camera, on the table
+  // and clear of each other (footprints as circles; a few draws, then the distractor is left out).
+  const auto footprint = [](const scenes::ObjectSpec& o) { return 0.5 * std::hypot(o.size.x(), o.size.y()); };
+  std::vector<std::pair<Eigen::Vector2d, double>> taken = {{centre.head<2>(), footprint(target.object)}};
   for (int k = 0; k < config.distractor_count && !config.distractors.empty(); ++k) {
     scenes::PlacedObject d;
     d.object = catalog.find(config.distractors[static_cast<std::size_t>(unit(rng) * config.distractors.size()) %
                                                config.distractors.size()]);
-    d.id = 2 + k;
-    const double angle = azimuth + M_PI + uniform(-1.2, 1.2);
-    const double r = uniform(0.22, 0.30);
-    d.T_world_object = nominal_target_pose(d.object);
-    d.T_world_object.translation() += Eigen::Vector3d(centre.x() + r * std::cos(angle),
-                                                      centre.y() + r * std::sin(angle), 0.005);
-    d.T_world_object.linear() =
-        Eigen::AngleAxisd(uniform(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    spec.objects.push_back(d);
+    d.id = 2 + static_cast<int>(spec.objects.size()) - 1;
+    const double radius = footprint(d.object);
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      const double angle = azimuth + M_PI + uniform(-1.2, 1.2);
+      const double r = uniform(0.22, 0.30);
+      const Eigen::Vector2d xy(centre.x() + r * std::cos(angle), centre.y() + r * std::sin(angle));
+      const bool on_table = std::abs(xy.x()) + radius < spec.table_size.x() / 2.0 &&
+                            std::abs(xy.y()) + radius < spec.table_size.y() / 2.0;
+      const bool clear = std::all_of(taken.begin(), taken.end(), [&](const auto& t) {
+        return (t.first - xy).norm() > t.second + radius + 0.01;
+      });
+      if (!on_table || !clear) continue;
+      d.T_world_object = nominal_target_pose(d.object);
+      d.T_world_object.translation() += Eigen::Vector3d(xy.x(), xy.y(), 0.005);
+      d.T_world_object.linear() =
+          Eigen::AngleAxisd(uniform(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      taken.emplace_back(xy, radius);
+      spec.objects.push_back(d);
+      break;
+    }
   }
   return spec;
 }

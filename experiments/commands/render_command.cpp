@@ -97,26 +97,36 @@ int run_render(const RenderOptions& options) {
     throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + options.error_case + "'");
   }
   namespace fs = std::filesystem;
-  if (fs::exists(options.out) && !options.force) {
-    throw core::InputError(options.out, "already exists (remove it or pass --force)");
+  // "DIR/" and "DIR" name the same folder; its siblings hold the partial and the replaced one.
+  fs::path out = fs::path(options.out).lexically_normal();
+  if (out.filename().empty()) out = out.parent_path();
+  if (out.empty()) throw core::InputError("--out", "must name a folder");
+  if (fs::exists(out) && !options.force) {
+    throw core::InputError(out.string(), "already exists (remove it or pass --force)");
   }
   const scenes::ObjectCatalog catalog = load_catalog(config);
   const sim::Sample sample = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
 
-  // Everything is written into a sibling folder that is renamed into place at the end.
-  const fs::path partial = fs::path(options.out).string() + ".partial-" + std::to_string(::getpid());
+  // Everything is written into a sibling folder that is renamed into place at the end; a folder
+  // being replaced is moved aside first and removed only once the new one is in place.
+  const std::string suffix = "-" + std::to_string(::getpid());
+  const fs::path partial = out.string() + ".partial" + suffix;
+  const fs::path replaced = out.string() + ".replaced" + suffix;
   fs::create_directories(partial);
   try {
     write_sample(partial.string(), sample, options, config);
-    if (fs::exists(options.out)) fs::remove_all(options.out);
-    fs::rename(partial, options.out);
+    if (fs::exists(out)) fs::rename(out, replaced);
+    fs::rename(partial, out);
   } catch (...) {
     std::error_code ec;
     fs::remove_all(partial, ec);
+    if (fs::exists(replaced) && !fs::exists(out)) fs::rename(replaced, out, ec);
     throw;
   }
+  std::error_code ec;
+  fs::remove_all(replaced, ec);
   std::cout << "rendered " << sim::to_string(*error_case) << " scene (seed " << options.seed << ", index "
-            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << options.out
+            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << out.string()
             << ": " << sample.target.size() << " target points, visible fraction " << sample.visible_fraction
             << ", render " << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";
   return 0;

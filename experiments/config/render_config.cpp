@@ -29,7 +29,7 @@ void read_scene(YamlReader r, sim::SceneGeneratorConfig& c) {
     const YAML::Node list = r.take("distractors");
     if (!list.IsSequence()) r.fail("distractors", "must be a list of object names");
     c.distractors.clear();
-    for (const auto& item : list) c.distractors.push_back(item.as<std::string>());
+    for (const auto& item : list) c.distractors.push_back(r.convert<std::string>(item, "distractors"));
   }
   if (c.distractor_count < 0) r.fail("distractor_count", "must be >= 0");
   if (c.distractor_count > 0 && c.distractors.empty()) r.fail("distractors", "must name objects when distractor_count > 0");
@@ -113,7 +113,7 @@ Eigen::Vector4d read_rgba(YamlReader& r) {
   if (!r.has("rgba")) return rgba;
   const YAML::Node node = r.take("rgba");
   if (!node.IsSequence() || node.size() != 4) r.fail("rgba", "must be 4 numbers in [0, 1]");
-  for (int i = 0; i < 4; ++i) rgba[i] = node[i].as<double>();
+  for (int i = 0; i < 4; ++i) rgba[i] = r.convert<double>(node[i], "rgba");
   return rgba;
 }
 
@@ -179,7 +179,7 @@ scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& 
           o.shape = scenes::ShapeKind::box;
           const YAML::Node size = r.take("size");
           if (!size.IsSequence() || size.size() != 3) r.fail("size", "must be 3 edge lengths (m)");
-          for (int k = 0; k < 3; ++k) o.size[k] = size[k].as<double>();
+          for (int k = 0; k < 3; ++k) o.size[k] = r.convert<double>(size[k], "size");
         } else if (shape == "cylinder") {
           o.shape = scenes::ShapeKind::cylinder;
           double diameter = 0.0, height = 0.0;

@@ -32,6 +32,16 @@ class YamlReader {
     return *this;
   }
 
+  /// `node` (an element under `key`) as T; a failed conversion is an error naming `key`.
+  template <class T>
+  T convert(const YAML::Node& node, const std::string& key) const {
+    try {
+      return node.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, "holds '" + (node.IsScalar() ? node.Scalar() : std::string("a list")) + "', not " + type_name<T>());
+    }
+  }
+
   /// Sub-mapping `key` (an empty reader if absent).
   YamlReader section(const std::string& key);
   /// True if the mapping holds `key`.

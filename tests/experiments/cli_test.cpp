@@ -278,11 +278,30 @@ TEST(RenderCli, BadInputLeavesNoOutput) {
   expect_failure("render --config " + dir.file("nomesh.yaml"), "/nonexistent/003_cracker_box/visual.obj");
   write_text(dir.file("far.yaml"), "scene:\n  camera_distance_min: 12\n  camera_distance_max: 12\n");
   expect_failure("render --config " + dir.file("far.yaml"), "does not see the target");
+  // Occluder placement that cannot reach the visible range within the attempts.
+  write_text(dir.file("occl.yaml"), "cases:\n  visible_min: 0.001\n  visible_max: 0.002\n  occlusion_attempts: 3\n");
+  expect_failure("render --case occlusion --config " + dir.file("occl.yaml"), "cases.visible_min");
+  write_text(dir.file("badsize.yaml"), "objects:\n  catalog: " + dir.file("cat.yaml") + "\n");
+  write_text(dir.file("cat.yaml"), "builtin:\n  - {name: odd, shape: box, size: [0.1, wide, 0.1]}\n");
+  expect_failure("render --config " + dir.file("badsize.yaml"), "builtin[0].size holds 'wide'");
   // An existing folder is kept unless --force.
   std::filesystem::create_directory(dir.file("kept"));
+  write_text(dir.file("kept/precious"), "keep me");
   const RunResult r = run("render --out " + dir.file("kept"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("already exists"), std::string::npos);
+  // "DIR/" names the same folder; a failed --force run leaves the old contents in place.
+  EXPECT_NE(run("render --out " + dir.file("kept") + "/").exit_code, 0);
+  EXPECT_NE(run("render --case sideways --force --out " + dir.file("kept") + "/").exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("kept/precious")));
+  // A successful --force replaces it whole, with nothing left beside it.
+  ASSERT_EQ(run("render --force --out " + dir.file("kept") + "/").exit_code, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("kept/precious")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("kept/gt.json")));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find(".replaced"), std::string::npos) << entry.path();
+    EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path();
+  }
 }
 
 TEST_F(RegisterFiles, NotConvergingIsDataNotAnError) {

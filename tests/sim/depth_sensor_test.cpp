@@ -74,6 +74,46 @@ TEST(DepthSensor, DropoutRemovesOutOfRangeAndGrazingPixels) {
   EXPECT_EQ(apply_depth_sensor(wall(K, 1.0f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1).depth[5000], 1.0f);
 }
 
+TEST(DepthSensor, GrazingSurfacesDropOutFarMoreThanFrontalOnes) {
+  // A floor seen at about 80 degrees incidence against a wall seen head-on.
+  const core::PinholeCamera K;
+  core::DepthImage floor = wall(K, 1.0f);
+  const double tilt = 80.0 * M_PI / 180.0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      // Plane through (0, 0, 1) with normal (0, -sin t, -cos t)... z = 1 / (1 + tan(t) (v - cy) / fy).
+      const double denom = 1.0 + std::tan(tilt) * (v - K.cy) / K.fy;
+      floor.depth[static_cast<std::size_t>(v) * K.width + u] = denom > 0.2 ? static_cast<float>(1.0 / denom) : 0.0f;
+    }
+  }
+  DepthSensorConfig c = only(&DepthSensorConfig::dropout);
+  c.max_range = 5.0;
+  const auto missing = [&](const core::DepthImage& in) {
+    const core::DepthImage out = apply_depth_sensor(in, K, nullptr, Eigen::Isometry3d::Identity(), c, 2);
+    int lost = 0, total = 0;
+    for (int v = 200; v < 280; ++v) {
+      for (int u = 200; u < 440; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+        if (in.depth[i] > 0.0f) {
+          ++total;
+          lost += out.depth[i] == 0.0f;
+        }
+      }
+    }
+    return static_cast<double>(lost) / total;
+  };
+  EXPECT_LT(missing(wall(K, 1.0f)), 0.01);
+  EXPECT_GT(missing(floor), 0.2);
+}
+
+TEST(DepthSensor, LateralAndAxialFormulasKnownAnswers) {
+  EXPECT_NEAR(lateral_sigma(0.0), 0.8, 1e-12);
+  EXPECT_NEAR(lateral_sigma(M_PI / 4), 0.8 + 0.035, 1e-12);  // theta / (pi/2 - theta) = 1
+  EXPECT_NEAR(axial_sigma(0.4, 0.0), 0.0012, 1e-12);
+  EXPECT_NEAR(axial_sigma(1.0, M_PI / 4), 0.0012 + 0.0019 * 0.36 + 0.0001, 1e-12);
+  EXPECT_GT(axial_sigma(1.0, 1.4), axial_sigma(1.0, 1.0));
+}
+
 TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
   // A near plate in the middle of a far wall; the projector 5 cm to the right sees the wall
   // behind the plate's right edge... the camera's pixels whose points the plate hides from the

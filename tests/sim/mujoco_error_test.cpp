@@ -40,6 +40,13 @@ TEST(MujocoError, WarningDuringSimulationThrowsWithContext) {
   EXPECT_TRUE(MujocoScope::current().empty());
 }
 
+TEST(MujocoError, WarningsAreCounted) {
+  install_mujoco_hooks();
+  const std::size_t before = mujoco_warning_count();
+  EXPECT_THROW(mju_warning("deliberate"), MujocoError);
+  EXPECT_EQ(mujoco_warning_count(), before + 1);
+}
+
 TEST(MujocoError, ErrorHookUnwindsThroughMujoco) {
   install_mujoco_hooks();
   MujocoScope outer("outer");

@@ -9,6 +9,7 @@
 #include "core/geometry/camera.hpp"
 #include "sim/mujoco_error.hpp"
 #include "sim/mujoco_model.hpp"
+#include "tests/support/mujoco_test.hpp"
 
 namespace posetriage::sim {
 namespace {
@@ -28,9 +29,10 @@ constexpr const char* kScene = R"(
   </worldbody>
 </mujoco>)";
 
-class RendererTest : public ::testing::Test {
+class RendererTest : public testing::MujocoTest {
  protected:
   void SetUp() override {
+    MujocoTest::SetUp();
     model_ = load_model(kScene, {}, "renderer test scene");
     data_ = make_data(model_.get());
     mj_forward(model_.get(), data_.get());

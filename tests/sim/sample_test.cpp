@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "sim/world.hpp"
+#include "tests/support/mujoco_test.hpp"
 
 namespace posetriage::sim {
 namespace {
@@ -25,7 +26,32 @@ scenes::ObjectCatalog catalog() {
   return c;
 }
 
-TEST(Sample, SameSeedSameBytesOtherSeedDiffers) {
+class SampleTest : public testing::MujocoTest {};
+
+// Angle of the rotation between a sample's truth and its initial hypothesis.
+double rotation_angle(const Sample& s) {
+  return Eigen::AngleAxisd(s.T_cam_object.linear().transpose() * s.T_cam_object_init.linear()).angle();
+}
+
+TEST_F(SampleTest, OccluderAndObjectsCarryTheirIdsInTheSegmentation) {
+  scenes::SceneSpec spec = generate_scene(catalog(), SceneGeneratorConfig{}, 1, 0);
+  scenes::Occluder occluder;
+  occluder.id = 100;
+  occluder.size = Eigen::Vector3d(0.05, 0.05, 0.05);
+  // Halfway between the camera and the target: it must show up with its own id.
+  occluder.T_world_occluder.translation() =
+      0.5 * (spec.camera.T_world_cam.translation() + spec.objects.front().T_world_object.translation());
+  spec.occluders.push_back(occluder);
+  SimWorld world(spec);
+  const LabeledView shown = world.render(false, true);
+  const LabeledView hidden = world.render(false, false);
+  EXPECT_GT(shown.pixels_of(100), 500u);
+  EXPECT_EQ(hidden.pixels_of(100), 0u);
+  EXPECT_GT(hidden.pixels_of(1), shown.pixels_of(1));
+  EXPECT_GT(shown.pixels_of(0), 1000u);  // the table
+}
+
+TEST_F(SampleTest, SameSeedSameBytesOtherSeedDiffers) {
   const SampleConfig config;
   const Sample a = make_sample(catalog(), config, ErrorCase::noise, 7, 3);
   const Sample b = make_sample(catalog(), config, ErrorCase::noise, 7, 3);
@@ -36,7 +62,7 @@ TEST(Sample, SameSeedSameBytesOtherSeedDiffers) {
   EXPECT_NE(a.depth.depth, c.depth.depth);
 }
 
-TEST(Sample, BackProjectedTargetLiesOnTheBox) {
+TEST_F(SampleTest, BackProjectedTargetLiesOnTheBox) {
   SampleConfig config;
   config.sensor.lateral_noise = config.sensor.axial_noise = config.sensor.quantization = false;
   config.sensor.flying_pixels = config.sensor.dropout = false;
@@ -57,7 +83,7 @@ TEST(Sample, BackProjectedTargetLiesOnTheBox) {
   EXPECT_NEAR(T_world_object.translation().z(), 0.105, 0.003);
 }
 
-TEST(Sample, OcclusionVisibleFractionInRangeOnEverySeed) {
+TEST_F(SampleTest, OcclusionVisibleFractionInRangeOnEverySeed) {
   const SampleConfig config;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     for (const char* target : {"cracker_box", "soup_can"}) {
@@ -71,27 +97,31 @@ TEST(Sample, OcclusionVisibleFractionInRangeOnEverySeed) {
   }
 }
 
-TEST(Sample, BadInitStartsFarAndNoneStartsNear) {
+TEST_F(SampleTest, BadInitStartsFarAndNoneStartsNear) {
   const SampleConfig config;
   for (std::uint64_t i = 0; i < 3; ++i) {
     const Sample bad = make_sample(catalog(), config, ErrorCase::bad_init, 2, i);
     const double off = (bad.T_cam_object_init.translation() - bad.T_cam_object.translation()).norm();
     EXPECT_GE(off, config.cases.bad_init_translation_min - 1e-9);
     EXPECT_LE(off, config.cases.bad_init_translation_max + 1e-9);
+    const double turn = rotation_angle(bad);
+    EXPECT_GE(turn, config.cases.bad_init_rotation_min - 1e-6);
+    EXPECT_LE(turn, config.cases.bad_init_rotation_max + 1e-6);
     const Sample none = make_sample(catalog(), config, ErrorCase::none, 2, i);
+    EXPECT_LE(rotation_angle(none), config.cases.nominal_rotation + 1e-6);
     EXPECT_LE((none.T_cam_object_init.translation() - none.T_cam_object.translation()).norm(),
               config.cases.nominal_translation + 1e-9);
   }
 }
 
-TEST(Sample, NoiseCaseDamagesTheTarget) {
+TEST_F(SampleTest, NoiseCaseDamagesTheTarget) {
   const Sample s = make_sample(catalog(), SampleConfig{}, ErrorCase::noise, 3, 0);
   EXPECT_GT(s.artifact_pixels, 1000u);
   EXPECT_GT(s.shifted_points, 100u);
   EXPECT_EQ(make_sample(catalog(), SampleConfig{}, ErrorCase::none, 3, 0).artifact_pixels, 0u);
 }
 
-TEST(Sample, UnknownObjectIsAnError) {
+TEST_F(SampleTest, UnknownObjectIsAnError) {
   SampleConfig config;
   config.scene.target = "teapot";
   try {
@@ -103,7 +133,7 @@ TEST(Sample, UnknownObjectIsAnError) {
   }
 }
 
-TEST(Sample, CameraThatDoesNotSeeTheTargetIsAnError) {
+TEST_F(SampleTest, CameraThatDoesNotSeeTheTargetIsAnError) {
   SampleConfig config;
   // 12 m away the target lies beyond the renderer's far plane (10 m).
   config.scene.camera_distance_min = config.scene.camera_distance_max = 12.0;
