@@ -216,24 +216,46 @@ std::string to_yaml(const RenderConfig& config) {
   const sim::SceneGeneratorConfig& s = config.sample.scene;
   const sim::DepthSensorConfig& d = config.sample.sensor;
   const sim::ErrorCaseConfig& c = config.sample.cases;
+  const sim::ReflectiveConfig& n = c.noise;
   std::ostringstream os;
-  os.precision(6);
-  os << "scene: {target: " << s.target << ", distractor_count: " << s.distractor_count
-     << ", position_jitter: " << s.position_jitter << ", yaw_jitter: " << s.yaw_jitter
-     << ", camera_distance: [" << s.camera_distance_min << ", " << s.camera_distance_max
-     << "], camera_elevation: [" << s.camera_elevation_min << ", " << s.camera_elevation_max
-     << "], fovy: " << s.fovy << ", width: " << s.width << ", height: " << s.height
-     << ", baseline: " << s.baseline << "}\n"
-     << "sensor: {lateral_noise: " << d.lateral_noise << ", axial_noise: " << d.axial_noise
-     << ", quantization: " << d.quantization << ", subpixel: " << d.subpixel
-     << ", flying_pixels: " << d.flying_pixels << ", dropout: " << d.dropout
-     << ", stereo_shadow: " << d.stereo_shadow << ", range: [" << d.min_range << ", " << d.max_range << "]}\n"
-     << "cases: {bad_init_translation: [" << c.bad_init_translation_min << ", " << c.bad_init_translation_max
-     << "], bad_init_rotation: [" << c.bad_init_rotation_min << ", " << c.bad_init_rotation_max
-     << "], visible: [" << c.visible_min << ", " << c.visible_max << "], noise_patches: ["
-     << c.noise.patches_min << ", " << c.noise.patches_max << "], noise_displacement: ["
-     << c.noise.displacement_min << ", " << c.noise.displacement_max << "]}\n"
-     << "objects: {catalog: '" << config.catalog << "', mesh_dir: '" << config.mesh_dir << "'}\n";
+  os.precision(8);
+  os << std::boolalpha;
+  std::string distractors;
+  for (const auto& name : s.distractors) distractors += (distractors.empty() ? "" : ", ") + name;
+  os << "scene:\n  target: " << s.target << "\n  distractors: [" << distractors << "]\n"
+     << "  distractor_count: " << s.distractor_count << "\n  position_jitter: " << s.position_jitter
+     << "\n  yaw_jitter: " << s.yaw_jitter << "\n  camera_distance_min: " << s.camera_distance_min
+     << "\n  camera_distance_max: " << s.camera_distance_max << "\n  camera_elevation_min: "
+     << s.camera_elevation_min << "\n  camera_elevation_max: " << s.camera_elevation_max
+     << "\n  fovy: " << s.fovy << "\n  width: " << s.width << "\n  height: " << s.height
+     << "\n  baseline: " << s.baseline << "\n";
+  os << "sensor:\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
+     << "\n  quantization: " << d.quantization << "\n  subpixel: " << d.subpixel
+     << "\n  flying_pixels: " << d.flying_pixels << "\n  discontinuity: " << d.discontinuity
+     << "\n  flying_probability: " << d.flying_probability << "\n  dropout: " << d.dropout
+     << "\n  dropout_base: " << d.dropout_base << "\n  dropout_angle: " << d.dropout_angle
+     << "\n  dropout_grazing: " << d.dropout_grazing << "\n  stereo_shadow: " << d.stereo_shadow
+     << "\n  shadow_tolerance: " << d.shadow_tolerance << "\n  min_range: " << d.min_range
+     << "\n  max_range: " << d.max_range << "\n";
+  os << "cases:\n  nominal_translation: " << c.nominal_translation << "\n  nominal_rotation: "
+     << c.nominal_rotation << "\n  bad_init_translation_min: " << c.bad_init_translation_min
+     << "\n  bad_init_translation_max: " << c.bad_init_translation_max << "\n  bad_init_rotation_min: "
+     << c.bad_init_rotation_min << "\n  bad_init_rotation_max: " << c.bad_init_rotation_max
+     << "\n  visible_min: " << c.visible_min << "\n  visible_max: " << c.visible_max
+     << "\n  occlusion_attempts: " << c.occlusion_attempts << "\n  noise:\n    patches_min: "
+     << n.patches_min << "\n    patches_max: " << n.patches_max << "\n    radius_min: " << n.radius_min
+     << "\n    radius_max: " << n.radius_max << "\n    displacement_min: " << n.displacement_min
+     << "\n    displacement_max: " << n.displacement_max << "\n    nearer_probability: "
+     << n.nearer_probability << "\n    hole_probability: " << n.hole_probability
+     << "\n    outlier_probability: " << n.outlier_probability << "\n    outlier_range: "
+     << n.outlier_range << "\n    shifted_patches_min: " << n.shifted_patches_min
+     << "\n    shifted_patches_max: " << n.shifted_patches_max << "\n    shift_radius_min: "
+     << n.shift_radius_min << "\n    shift_radius_max: " << n.shift_radius_max << "\n    shift_min: "
+     << n.shift_min << "\n    shift_max: " << n.shift_max << "\n";
+  os << "objects:\n  catalog: '" << config.catalog << "'\n  mesh_dir: '" << config.mesh_dir << "'\n";
+  os << "simulation:\n  settle_time: " << config.sample.settle_time << "\n  occluder_scale: "
+     << config.sample.occluder_scale << "\n  crop_margin: " << config.sample.crop_margin
+     << "\n  crop_floor: " << config.sample.crop_floor << "\n";
   return os.str();
 }
 
