@@ -45,11 +45,13 @@ std::vector<std::uint64_t> census(const GrayImage& image, int window, std::vecto
   return codes;
 }
 
-// Box sums of `in` ([y][x][d]) over a window x window neighbourhood, clamped at the borders.
-std::vector<Cost> aggregate(const std::vector<Cost>& in, int w, int h, int D, int window) {
+// Box sums of `in` ([y][x][d]) over a window x window neighbourhood, clamped at the borders,
+// back into `in`; `horizontal` is working memory.
+void aggregate(std::vector<Cost>& in, std::vector<Cost>& horizontal, int w, int h, int D, int window) {
   const int r = window / 2;
   std::vector<std::uint32_t> row_sum(static_cast<std::size_t>(w) * D);
-  std::vector<Cost> horizontal(in.size()), out(in.size());
+  horizontal.resize(in.size());
+  std::vector<Cost>& out = in;
   // Along x: a running window sum per disparity.
   for (int y = 0; y < h; ++y) {
     const Cost* src = &in[static_cast<std::size_t>(y) * w * D];
@@ -83,7 +85,6 @@ std::vector<Cost> aggregate(const std::vector<Cost>& in, int w, int h, int D, in
       for (std::size_t k = 0; k < row; ++k) out[y * row + k] = static_cast<Cost>(std::min<std::uint32_t>(row_sum[k], 65535u));
     }
   }
-  return out;
 }
 
 // One SGM path step: L(p, d) = C(p, d) + min(L(q, d), L(q, d +- 1) + P1, min L(q) + P2) - min L(q),
@@ -139,6 +140,11 @@ void validate(const StereoMatcherConfig& c) {
 }
 
 std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, const StereoMatcherConfig& config) {
+  return StereoMatcher(config).match(left, right);
+}
+
+std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& right) {
+  const StereoMatcherConfig& config = config_;
   assert(left.width == right.width && left.height == right.height);
   const int w = left.width, h = left.height, D = config.max_disparity;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
@@ -148,7 +154,8 @@ std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, c
 
   // Matching cost: Hamming distance of census codes; impossible matches cost the maximum.
   const Cost no_match = static_cast<Cost>(config.census_window * config.census_window);
-  std::vector<Cost> cost(pixels * D, no_match);
+  std::vector<Cost>& cost = cost_;
+  cost.assign(pixels * D, no_match);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
@@ -159,14 +166,16 @@ std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, c
       }
     }
   }
-  cost = aggregate(cost, w, h, D, config.aggregation_window);
+  aggregate(cost, scratch_, w, h, D, config.aggregation_window);
 
   // Semi-global matching over four paths: left to right, right to left, down, up.
   const double area = config.aggregation_window * config.aggregation_window;
   const Cost p1 = static_cast<Cost>(std::min(config.p1 * area, 16000.0));
   const Cost p2 = static_cast<Cost>(std::min(config.p2 * area, 16000.0));
-  std::vector<Cost> total(pixels * D, 0);
-  std::vector<Cost> line(static_cast<std::size_t>(std::max(w, h)) * D);
+  std::vector<Cost>& total = total_;
+  total.assign(pixels * D, 0);
+  std::vector<Cost>& line = line_;
+  line.resize(static_cast<std::size_t>(std::max(w, h)) * D);
   const auto run_path = [&](int start_x, int start_y, int dx, int dy, int steps, int lines) {
     for (int l = 0; l < lines; ++l) {
       int x = dx != 0 ? start_x : l, y = dy != 0 ? start_y : l;

@@ -32,8 +32,22 @@ struct StereoMatcherConfig {
 /// Checks the configuration; throws core::InputError("stereo.<key>", ...).
 void validate(const StereoMatcherConfig& config);
 
-/// Disparity of every left-image pixel (left x minus right x, px, sub-pixel); invalid pixels
-/// (no unique match, inconsistent, near the border) are 0. Both images must have one size.
+/// The matcher with its working memory (cost volumes of width x height x max_disparity), kept
+/// between frames so that repeated matching allocates nothing. One per thread.
+class StereoMatcher {
+ public:
+  explicit StereoMatcher(const StereoMatcherConfig& config) : config_(config) {}
+
+  /// Disparity of every left-image pixel (left x minus right x, px, sub-pixel); invalid pixels
+  /// (no unique match, inconsistent, near the border) are 0. Both images must have one size.
+  std::vector<float> match(const GrayImage& left, const GrayImage& right);
+
+ private:
+  StereoMatcherConfig config_;
+  std::vector<std::uint16_t> cost_, scratch_, total_, line_;
+};
+
+/// One-off matching with a temporary StereoMatcher.
 std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right,
                                 const StereoMatcherConfig& config);
 
