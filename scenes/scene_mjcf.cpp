@@ -1,5 +1,7 @@
 #include "scenes/scene_spec.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace posetriage::scenes {
@@ -83,13 +85,25 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
   Eigen::Isometry3d T_world_projector = cam.T_world_cam;
   T_world_projector.translation() += cam.T_world_cam.linear().col(0) * cam.baseline;
 
+  // The IR pair and its dot projector share one vertical field of view from the IR focal length.
+  const double ir_fovy = 2.0 * std::atan(0.5 * cam.ir_height / cam.ir_focal) * 180.0 / M_PI;
+  const auto shifted = [&](double dx) {
+    Eigen::Isometry3d T = cam.T_world_cam;
+    T.translation() += cam.T_world_cam.linear().col(0) * dx;
+    return T;
+  };
+  const std::string ir_cameras = camera_element(kIrLeftName, cam.T_world_cam, ir_fovy) +
+                                 camera_element(kIrRightName, shifted(cam.ir_baseline), ir_fovy) +
+                                 camera_element(kIrProjectorName, shifted(cam.ir_baseline / 2.0), ir_fovy);
+
   // Fixed extent 1: the near and far planes are then 0.01 m and 10 m.
   std::ostringstream xml;
   xml << "<mujoco model=\"" << spec.name << "\">\n"
       << "  <compiler angle=\"radian\"/>\n"
       << "  <option timestep=\"0.002\"/>\n"
       << "  <statistic extent=\"1\" center=\"0 0 0\"/>\n"
-      << "  <visual>\n    <global offwidth=\"" << cam.width << "\" offheight=\"" << cam.height << "\"/>\n"
+      << "  <visual>\n    <global offwidth=\"" << std::max(cam.width, cam.ir_width) << "\" offheight=\""
+      << std::max(cam.height, cam.ir_height) << "\"/>\n"
       << "    <map znear=\"0.01\" zfar=\"10\"/>\n    <quality offsamples=\"0\" shadowsize=\"2048\"/>\n"
       << "    <headlight ambient=\"0.3 0.3 0.3\" diffuse=\"0.4 0.4 0.4\"/>\n  </visual>\n"
       << "  <asset>\n" << assets.str() << "  </asset>\n"
@@ -98,7 +112,8 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
       << "    <geom name=\"table\" type=\"box\" size=\"" << vec(spec.table_size / 2.0) << "\" pos=\"0 0 "
       << -spec.table_size.z() / 2.0 << "\" rgba=\"0.55 0.45 0.35 1\" group=\"" << kVisualGroup << "\"/>\n"
       << world.str() << camera_element(kCameraName, cam.T_world_cam, cam.fovy)
-      << camera_element(kProjectorName, T_world_projector, cam.fovy) << "  </worldbody>\n</mujoco>\n";
+      << camera_element(kProjectorName, T_world_projector, cam.fovy) << ir_cameras
+      << "  </worldbody>\n</mujoco>\n";
   out.xml = xml.str();
   return out;
 }

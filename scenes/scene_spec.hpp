@@ -32,6 +32,12 @@ struct CameraSpec {
   int width = 640;           ///< pixels
   int height = 480;          ///< pixels
   double baseline = 0.05;    ///< m, camera-to-projector distance along the camera's x
+  // The infrared pair of an active-stereo sensor: left IR camera at the depth camera, right IR
+  // camera `ir_baseline` to its right, the dot projector half-way.
+  int ir_width = 640;         ///< pixels
+  int ir_height = 360;        ///< pixels
+  double ir_focal = 460.0;    ///< px, square pixels
+  double ir_baseline = 0.0545;  ///< m
 };
 
 /// Everything a scene holds; the first object is the target.
@@ -59,6 +65,9 @@ std::string body_name(int object_id);
 std::string occluder_name(int occluder_id);
 inline constexpr const char* kCameraName = "camera";
 inline constexpr const char* kProjectorName = "projector";
+inline constexpr const char* kIrLeftName = "ir_left";
+inline constexpr const char* kIrRightName = "ir_right";
+inline constexpr const char* kIrProjectorName = "ir_projector";
 
 /// The scene as MJCF: a static table, one free body per object (primitives as one geom, meshes
 /// as a visual and a collision geom), static occluders, a light, the camera and the projector.

@@ -1,4 +1,5 @@
 add_library(posetriage_sim
+  active_stereo.cpp
   artifacts.cpp
   depth_sensor.cpp
   error_case.cpp

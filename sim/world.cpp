@@ -21,8 +21,6 @@ SimWorld::SimWorld(const scenes::SceneSpec& spec) : spec_(spec) {
   model_ = load_model(mjcf.xml, mjcf.files, "scene '" + spec.name + "' (" + objects + ")");
   data_ = make_data(model_.get());
   mj_forward(model_.get(), data_.get());
-  camera_ = mj_name2id(model_.get(), mjOBJ_CAMERA, scenes::kCameraName);
-  projector_ = mj_name2id(model_.get(), mjOBJ_CAMERA, scenes::kProjectorName);
 
   // Geom -> object id, through the object bodies and the occluder geoms' names.
   geom_object_.assign(model_->ngeom, 0);
@@ -68,12 +66,17 @@ Eigen::Isometry3d SimWorld::T_world_object(int id) const {
 }
 
 LabeledView SimWorld::render(bool with_rgb, bool show_occluders, bool from_projector) {
-  if (!renderer_) {
-    renderer_ = std::make_unique<Renderer>(model_.get(), spec_.camera.width, spec_.camera.height);
-  }
-  renderer_->set_group_visible(scenes::kOccluderGroup, show_occluders);
-  RenderedView view = renderer_->render(model_.get(), data_.get(), from_projector ? projector_ : camera_,
-                                        with_rgb, true);
+  return render_camera(from_projector ? scenes::kProjectorName : scenes::kCameraName, spec_.camera.width,
+                       spec_.camera.height, with_rgb, show_occluders);
+}
+
+LabeledView SimWorld::render_camera(const std::string& camera, int width, int height, bool with_rgb,
+                                    bool show_occluders) {
+  std::unique_ptr<Renderer>& renderer = renderers_[{width, height}];
+  if (!renderer) renderer = std::make_unique<Renderer>(model_.get(), width, height);
+  renderer->set_group_visible(scenes::kOccluderGroup, show_occluders);
+  const int id = mj_name2id(model_.get(), mjOBJ_CAMERA, camera.c_str());
+  RenderedView view = renderer->render(model_.get(), data_.get(), id, with_rgb, true);
   LabeledView labeled;
   labeled.camera = view.camera;
   labeled.T_world_cam = view.T_world_cam;

@@ -2,7 +2,10 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/geometry/camera.hpp"
@@ -45,6 +48,10 @@ class SimWorld {
   /// Renders the depth camera (or the projector) with labels; occluders can be hidden.
   LabeledView render(bool with_rgb, bool show_occluders = true, bool from_projector = false);
 
+  /// Renders the named model camera at a resolution of its own (the IR cameras).
+  LabeledView render_camera(const std::string& camera, int width, int height, bool with_rgb,
+                            bool show_occluders = true);
+
   const scenes::SceneSpec& spec() const { return spec_; }
   const mjModel_* model() const { return model_.get(); }
 
@@ -52,10 +59,8 @@ class SimWorld {
   scenes::SceneSpec spec_;
   ModelPtr model_;
   DataPtr data_;
-  std::unique_ptr<Renderer> renderer_;
+  std::map<std::pair<int, int>, std::unique_ptr<Renderer>> renderers_;  // one per resolution
   std::vector<int> geom_object_;  // object id of every geom, 0 if none
-  int camera_ = -1;
-  int projector_ = -1;
 };
 
 }  // namespace posetriage::sim

@@ -28,6 +28,7 @@ posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_sim_tests
+  sim/active_stereo_test.cpp
   sim/depth_sensor_test.cpp
   sim/mujoco_error_test.cpp
   sim/renderer_test.cpp

@@ -1,0 +1,148 @@
+#include "sim/active_stereo.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "sim/depth_sensor.hpp"
+#include "sim/random.hpp"
+
+namespace posetriage::sim {
+
+namespace {
+
+// The projector's dot pattern: a fixed random binary image (the same for every frame, like
+// the diffractive element of a real projector).
+std::vector<float> dot_pattern(int width, int height, double density) {
+  PixelRng rng(0x5eedd075ULL);
+  std::vector<float> dots(static_cast<std::size_t>(width) * height);
+  for (float& p : dots) p = rng.uniform() < density ? 1.0f : 0.0f;
+  // Each dot is a small blob, not a hard pixel: 3 x 3 binomial blur.
+  std::vector<float> pattern(dots.size(), 0.0f);
+  const float weight[3] = {0.25f, 0.5f, 0.25f};
+  for (int v = 1; v + 1 < height; ++v) {
+    for (int u = 1; u + 1 < width; ++u) {
+      float sum = 0.0f;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          sum += weight[du + 1] * weight[dv + 1] * dots[static_cast<std::size_t>(v + dv) * width + u + du];
+        }
+      }
+      pattern[static_cast<std::size_t>(v) * width + u] = 4.0f * sum;  // a lone dot peaks at 1
+    }
+  }
+  return pattern;
+}
+
+// The pattern at a sub-pixel position (bilinear), so that a surface shifts the projected dots
+// continuously, as light does, instead of in whole projector pixels.
+double sample(const std::vector<float>& pattern, int width, int height, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
+  const double fx = x - x0, fy = y - y0;
+  const auto at = [&](int u, int v) { return pattern[static_cast<std::size_t>(v) * width + u]; };
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+}
+
+// Infrared image of one IR camera: at each pixel the surface point it sees, lit by the
+// projector where the projector sees that point (its own depth image gives the shadows):
+// I = albedo (ambient + power * dot * cos(incidence) / d^2), then speckle and thermal noise.
+GrayImage infrared(const LabeledView& view, const LabeledView& projector, const std::vector<float>& pattern,
+                   const StereoSensorConfig& config, PixelRng& rng) {
+  const core::PinholeCamera& K = view.camera;
+  const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
+  const std::vector<float> theta_view = incidence_angles(view.depth, K);
+  const bool speckled = config.speckle_sigma > 0.0;
+  GrayImage image{K.width, K.height, std::vector<std::uint8_t>(static_cast<std::size_t>(K.width) * K.height)};
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+      const double z = view.depth.depth[i];
+      double intensity = 0.0;
+      if (z > 0.0) {
+        const Eigen::Vector3d p_view((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
+        const Eigen::Vector3d p = T_projector_view * p_view;
+        double lit = 0.0;
+        const double px = K.fx * p.x() / p.z() + K.cx, py = K.fy * p.y() / p.z() + K.cy;
+        const int pu = static_cast<int>(std::floor(px + 0.5)), pv = static_cast<int>(std::floor(py + 0.5));
+        if (p.z() > 0.0 && pu >= 0 && pv >= 0 && pu < K.width && pv < K.height) {
+          // Lit only where the projector sees this very point (else it is in the projector's shadow).
+          const float zp = projector.depth.depth[static_cast<std::size_t>(pv) * K.width + pu];
+          if (zp > 0.0f && std::abs(zp - p.z()) < 0.01 + 0.01 * p.z()) {
+            // The view's own incidence angle stands in for the projector's (they are centimetres apart).
+            const double c = std::isnan(theta_view[i]) ? 1.0 : std::cos(theta_view[i]);
+            lit = config.projector_power * sample(pattern, K.width, K.height, px, py) * c / p.squaredNorm();
+          }
+        }
+        intensity = config.albedo * (config.ambient + lit);
+      }
+      // Speckle with mean 1 and standard deviation speckle_sigma. A Gamma(k, 1/k) law with
+      // k = 1/sigma^2 ~ 1,400 is indistinguishable from this normal one at sigma = 0.027.
+      const double speckle = speckled ? std::max(0.0, 1.0 + config.speckle_sigma * rng.normal()) : 1.0;
+      const double value = intensity * speckle + config.thermal_sigma * rng.normal();
+      image.pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+    }
+  }
+  return image;
+}
+
+}  // namespace
+
+void validate(const StereoSensorConfig& c) {
+  const auto require = [](bool ok, const std::string& key, const std::string& message) {
+    if (!ok) throw core::InputError("stereo." + key, message);
+  };
+  require(c.pattern_density > 0.0 && c.pattern_density < 1.0, "pattern_density", "must be in (0, 1)");
+  require(c.projector_power > 0.0, "projector_power", "must be > 0");
+  require(c.ambient >= 0.0, "ambient", "must be >= 0");
+  require(c.albedo > 0.0 && c.albedo <= 1.0, "albedo", "must be in (0, 1]");
+  require(c.speckle_sigma >= 0.0 && c.thermal_sigma >= 0.0, "speckle_sigma", "noise sigmas must be >= 0");
+  require(c.min_depth > 0.0 && c.max_depth > c.min_depth, "max_depth", "must be > min_depth > 0");
+  validate(c.matcher);
+}
+
+StereoPreset stereo_preset(const std::string& name) {
+  if (name == "fast") return {name, 640, 360, 460.0, 0.0545};
+  if (name == "d415") return {name, 1280, 720, 920.0, 0.0545};
+  if (name == "d435") return {name, 848, 480, 430.0, 0.050};
+  throw core::InputError("stereo.preset", "must be fast, d415 or d435, got '" + name + "'");
+}
+
+StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
+                         std::uint64_t seed) {
+  const scenes::CameraSpec& spec = world.spec().camera;
+  const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false);
+  const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false);
+  const LabeledView projector = world.render_camera(scenes::kIrProjectorName, spec.ir_width, spec.ir_height, false);
+  const std::vector<float> pattern = dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
+
+  StereoFrame frame;
+  PixelRng rng_left(seed ^ 0x1eULL), rng_right(seed ^ 0x2eULL);
+  frame.left = infrared(left, projector, pattern, config, rng_left);
+  frame.right = infrared(right, projector, pattern, config, rng_right);
+  const std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
+
+  // Depth z = f b / d in the left IR camera, then resampled into the depth camera: both share
+  // the optical centre and orientation, so each depth pixel's ray meets one IR pixel.
+  const core::PinholeCamera& K_ir = left.camera;
+  frame.depth.width = camera.width;
+  frame.depth.height = camera.height;
+  frame.depth.depth.assign(static_cast<std::size_t>(camera.width) * camera.height, 0.0f);
+  const double fb = K_ir.fx * spec.ir_baseline;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const int iu = static_cast<int>(std::floor(K_ir.fx * (u - camera.cx) / camera.fx + K_ir.cx + 0.5));
+      const int iv = static_cast<int>(std::floor(K_ir.fy * (v - camera.cy) / camera.fy + K_ir.cy + 0.5));
+      if (iu < 0 || iv < 0 || iu >= K_ir.width || iv >= K_ir.height) continue;
+      const float d = disparity[static_cast<std::size_t>(iv) * K_ir.width + iu];
+      if (!(d > 0.0f)) continue;
+      const double z = fb / d;
+      if (z >= config.min_depth && z <= config.max_depth) {
+        frame.depth.depth[static_cast<std::size_t>(v) * camera.width + u] = static_cast<float>(z);
+      }
+    }
+  }
+  return frame;
+}
+
+}  // namespace posetriage::sim

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/geometry/camera.hpp"
+#include "sim/stereo_matcher.hpp"
+#include "sim/world.hpp"
+
+namespace posetriage::sim {
+
+/// An active-stereo depth camera simulated on the CPU: a dot projector lights the scene, two IR
+/// cameras see it, semi-global matching turns the pair into depth. Resolution, focal length and
+/// baseline come from the scene's CameraSpec (ir_*), which the presets fill.
+struct StereoSensorConfig {
+  double pattern_density = 0.12;  ///< share of projector pixels that are dots
+  double projector_power = 70.0;  ///< dot irradiance at 1 m, 8-bit units (about 190 at 0.6 m)
+  double ambient = 12.0;          ///< 8-bit units of ambient infrared
+  double albedo = 0.8;            ///< infrared albedo of every surface
+  double speckle_sigma = 0.027;   ///< multiplicative speckle, Gamma-distributed with mean 1
+  double thermal_sigma = 0.25;    ///< additive noise, 8-bit units
+  double min_depth = 0.2;         ///< m, nearer is invalid
+  double max_depth = 10.0;        ///< m, farther is invalid
+  StereoMatcherConfig matcher;
+};
+
+/// Checks the configuration; throws core::InputError("stereo.<key>", ...).
+void validate(const StereoSensorConfig& config);
+
+/// Camera presets: resolution, focal length and baseline of the IR pair.
+struct StereoPreset {
+  std::string name;
+  int width;
+  int height;
+  double focal;
+  double baseline;
+};
+/// "fast" (640 x 360, f 460, b 0.0545 m: half a D415), "d415" (1280 x 720, f 920, b 0.0545 m)
+/// or "d435" (848 x 480, f 430, b 0.050 m); throws core::InputError("stereo.preset", ...).
+StereoPreset stereo_preset(const std::string& name);
+
+/// The infrared images and the depth they give.
+struct StereoFrame {
+  GrayImage left;
+  GrayImage right;
+  core::DepthImage depth;  ///< in the depth camera's frame and resolution (`camera`)
+};
+
+/// Renders the IR pair of `world` (ideal depth of both cameras and the projector), lights it
+/// with the dot pattern, adds the sensor noise, matches and reprojects the depth into the depth
+/// camera (same optical centre as the left IR camera, intrinsics `camera`). Deterministic in
+/// `seed`.
+StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
+                         std::uint64_t seed);
+
+}  // namespace posetriage::sim

@@ -1,0 +1,80 @@
+#include "sim/active_stereo.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "sim/scene_generator.hpp"
+#include "tests/support/mujoco_test.hpp"
+
+namespace posetriage::sim {
+namespace {
+
+class ActiveStereoTest : public testing::MujocoTest {};
+
+struct PlaneErrors {
+  double valid = 0.0;   // share of central pixels with depth
+  double median = 0.0;  // m
+  double rms = 0.0;     // m
+};
+
+// The camera straight above a large table at height z: a planar target at known depth.
+PlaneErrors plane_at(double z) {
+  scenes::SceneSpec spec;
+  spec.table_size = Eigen::Vector3d(3.0, 3.0, 0.04);
+  spec.camera.T_world_cam = look_at({0.0, 0.0, z}, {0.0, 0.0, 0.0});
+  SimWorld world(spec);
+  const LabeledView ideal = world.render(false);
+  const StereoFrame frame = stereo_depth(world, ideal.camera, StereoSensorConfig{}, 1);
+  std::vector<double> errors;
+  int total = 0;
+  for (int v = 140; v < 340; ++v) {
+    for (int u = 220; u < 420; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * ideal.camera.width + u;
+      ++total;
+      if (frame.depth.depth[i] > 0.0f) errors.push_back(frame.depth.depth[i] - ideal.depth.depth[i]);
+    }
+  }
+  PlaneErrors e;
+  e.valid = static_cast<double>(errors.size()) / total;
+  std::sort(errors.begin(), errors.end());
+  e.median = errors.empty() ? 1.0 : errors[errors.size() / 2];
+  for (double x : errors) e.rms += x * x;
+  e.rms = errors.empty() ? 1.0 : std::sqrt(e.rms / errors.size());
+  return e;
+}
+
+TEST_F(ActiveStereoTest, PlanarTargetDepthIsDenseAndCloseAndErrorGrowsWithDistance) {
+  // Measured (fast preset, f = 460 px, b = 5.45 cm): 0.5 m median 0.1 mm, RMS 0.9 mm; 1.0 m
+  // median 1.3 mm, RMS 1.4 mm; 1.5 m median -16 mm, RMS 16 mm (sub-pixel locking of the
+  // parabolic refinement dominates there). The D400 model z^2 0.08 / (f b) gives 0.8 / 3.2 /
+  // 7.2 mm.
+  const PlaneErrors near = plane_at(0.5), mid = plane_at(1.0), far = plane_at(1.5);
+  for (const PlaneErrors& e : {near, mid, far}) EXPECT_GT(e.valid, 0.95);
+  EXPECT_LT(std::abs(near.median), 0.005);
+  EXPECT_LT(std::abs(mid.median), 0.01);
+  EXPECT_LT(std::abs(far.median), 0.03);
+  EXPECT_LT(near.rms, far.rms);
+}
+
+TEST(ActiveStereo, PresetsAndValidation) {
+  EXPECT_EQ(stereo_preset("d415").width, 1280);
+  EXPECT_DOUBLE_EQ(stereo_preset("d435").baseline, 0.050);
+  EXPECT_THROW(stereo_preset("kinect"), core::InputError);
+  StereoSensorConfig c;
+  c.max_depth = 0.1;
+  try {
+    validate(c);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), "stereo.max_depth");
+  }
+  c = StereoSensorConfig{};
+  c.matcher.max_disparity = 8;
+  EXPECT_THROW(validate(c), core::InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::sim
