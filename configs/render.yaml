@@ -18,6 +18,7 @@ scene:
   baseline: 0.05                 # m, camera to projector (stereo shadow, disparity quantisation)
 
 sensor:                          # the parametric depth sensor, stages in this order
+  model: parametric              # parametric (below) or stereo (the active-stereo model, section stereo)
   lateral_noise: true            # Nguyen et al. 2012: sigma_L = 0.8 + 0.035 theta/(pi/2 - theta) px
   axial_noise: true              # sigma_z = 0.0012 + 0.0019 (z - 0.4)^2 + 0.0001/sqrt(z) theta^2/(pi/2 - theta)^2 m
   quantization: true             # disparity f b / z rounded to `subpixel`
@@ -33,6 +34,25 @@ sensor:                          # the parametric depth sensor, stages in this o
   shadow_tolerance: 0.01         # m, depth slack of the shadow test
   min_range: 0.2                 # m
   max_range: 3.0                 # m
+
+stereo:                          # the active-stereo model: dot projector, IR pair, semi-global matching
+  preset: fast                   # fast (640x360, f 460, b 5.45 cm), d415 (1280x720, f 920), d435 (848x480, f 430, b 5 cm)
+  pattern_density: 0.12          # share of projector pixels that are dots
+  projector_power: 70            # dot irradiance at 1 m, 8-bit units
+  ambient: 12                    # ambient infrared, 8-bit units
+  albedo: 0.8                    # infrared albedo of every surface
+  speckle_sigma: 0.027           # multiplicative speckle, mean 1
+  thermal_sigma: 0.25            # additive noise, 8-bit units
+  min_depth: 0.2                 # m
+  max_depth: 10.0                # m
+  max_disparity: 128             # px searched
+  census_window: 7               # px
+  aggregation_window: 7          # px
+  p1: 8                          # SGM penalty for a 1 px disparity change, per unit block area
+  p2: 32                         # SGM penalty for larger changes, per unit block area
+  uniqueness: 0.15               # the best cost must beat the runner-up by this fraction
+  lr_max_difference: 1           # px, left-right consistency
+  median: true                   # 3x3 median filter
 
 cases:
   nominal_translation: 0.01      # m, none / noise / occlusion start at most this far off

@@ -42,6 +42,13 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   Sample s;
   s.error_case = error_case;
   s.spec = generate_scene(catalog, config.scene, seed, index);
+  if (config.depth_model == DepthModel::stereo) {
+    const StereoPreset preset = stereo_preset(config.stereo_preset);
+    s.spec.camera.ir_width = preset.width;
+    s.spec.camera.ir_height = preset.height;
+    s.spec.camera.ir_focal = preset.focal;
+    s.spec.camera.ir_baseline = preset.baseline;
+  }
   // Occlusion scenes carry one occluder, parked under the table until it is placed.
   if (error_case == ErrorCase::occlusion) {
     scenes::Occluder occluder;
@@ -77,8 +84,15 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
 
   start = std::chrono::steady_clock::now();
   const Eigen::Isometry3d T_cam_projector = s.T_world_cam.inverse() * projector.T_world_cam;
-  s.depth = apply_depth_sensor(s.clean.depth, s.clean.camera, &projector.depth, T_cam_projector,
-                               config.sensor, stream_seed(seed, index, kSensor));
+  if (config.depth_model == DepthModel::stereo) {
+    StereoFrame frame = stereo_depth(world, s.clean.camera, config.stereo, stream_seed(seed, index, kSensor));
+    s.depth = std::move(frame.depth);
+    s.ir_left = std::move(frame.left);
+    s.ir_right = std::move(frame.right);
+  } else {
+    s.depth = apply_depth_sensor(s.clean.depth, s.clean.camera, &projector.depth, T_cam_projector,
+                                 config.sensor, stream_seed(seed, index, kSensor));
+  }
   if (error_case == ErrorCase::noise) {
     s.artifact_pixels = apply_reflective_patches(s.depth, s.clean.depth, s.clean.object_id, kTargetId,
                                                  s.clean.camera, s.T_cam_object, config.cases.noise,

@@ -8,16 +8,23 @@
 #include "core/geometry/point_cloud.hpp"
 #include "scenes/object_spec.hpp"
 #include "scenes/scene_spec.hpp"
+#include "sim/active_stereo.hpp"
 #include "sim/depth_sensor.hpp"
 #include "sim/error_case.hpp"
 #include "sim/scene_generator.hpp"
 
 namespace posetriage::sim {
 
+/// Which depth sensor model turns the ideal depth into measurements.
+enum class DepthModel { parametric, stereo };
+
 /// Everything one simulated sample is made from.
 struct SampleConfig {
   SceneGeneratorConfig scene;
-  DepthSensorConfig sensor;
+  DepthModel depth_model = DepthModel::parametric;
+  DepthSensorConfig sensor;        ///< the parametric model
+  StereoSensorConfig stereo;       ///< the active-stereo model
+  std::string stereo_preset = "fast";  ///< IR camera preset of the stereo model
   ErrorCaseConfig cases;
   double settle_time = 1.0;  ///< s of physics before rendering
   double occluder_scale = 1.2;  ///< occluder width relative to the target's footprint
@@ -31,6 +38,8 @@ struct Sample {
   scenes::SceneSpec spec;
   LabeledView clean;                   ///< RGB, ideal depth, object ids
   core::DepthImage depth;              ///< the sensor's depth (with artifacts for noise)
+  GrayImage ir_left;                   ///< stereo model: the IR pair it matched
+  GrayImage ir_right;
   core::PointCloud scene;              ///< measured depth back-projected, camera frame
   std::vector<std::int32_t> scene_ids; ///< object id per scene point
   core::PointCloud target;             ///< workspace crop round the target, camera frame

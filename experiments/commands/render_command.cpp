@@ -28,6 +28,7 @@ struct RenderOptions {
   std::uint64_t seed = 1;
   std::uint64_t index = 0;
   std::string out;
+  std::string sensor;
   bool force = false;
 };
 
@@ -73,6 +74,14 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
   write_png_rgb(dir + "/depth_preview.png", w, h, depth_preview(s.depth));
   std::vector<std::uint16_t> ids(s.clean.object_id.begin(), s.clean.object_id.end());
   write_png_gray16(dir + "/seg.png", w, h, ids);
+  if (!s.ir_left.pixels.empty()) {
+    // The IR pair of the stereo model, for people to look at (grey as RGB).
+    for (const auto& [name, ir] : {std::pair{"ir_left.png", &s.ir_left}, {"ir_right.png", &s.ir_right}}) {
+      std::vector<std::uint8_t> rgb(ir->pixels.size() * 3);
+      for (std::size_t i = 0; i < ir->pixels.size(); ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = ir->pixels[i];
+      write_png_rgb(dir + "/" + name, ir->width, ir->height, rgb);
+    }
+  }
   core::write_point_cloud(dir + "/scene.ply", s.scene);
   core::write_point_cloud(dir + "/object.ply", s.target);
   const core::PinholeCamera& K = s.clean.camera;
@@ -91,7 +100,14 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
 }
 
 int run_render(const RenderOptions& options) {
-  const RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  if (options.sensor == "stereo") {
+    config.sample.depth_model = sim::DepthModel::stereo;
+  } else if (options.sensor == "parametric") {
+    config.sample.depth_model = sim::DepthModel::parametric;
+  } else if (!options.sensor.empty()) {
+    throw core::InputError("--sensor", "must be parametric or stereo, got '" + options.sensor + "'");
+  }
   const auto error_case = sim::error_case_from_string(options.error_case);
   if (!error_case) {
     throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + options.error_case + "'");
@@ -141,6 +157,7 @@ void add_render_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--seed", options->seed, "run seed");
   app.add_option("--index", options->index, "sample index within the run");
   app.add_option("--out", options->out, "output folder (must not exist, unless --force)")->required();
+  app.add_option("--sensor", options->sensor, "depth sensor model: parametric or stereo (overrides the config)");
   app.add_flag("--force", options->force, "replace an existing output folder");
   app.callback([&run, options] { run = [options] { return run_render(*options); }; });
 }

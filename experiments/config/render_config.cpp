@@ -47,7 +47,45 @@ void read_scene(YamlReader r, sim::SceneGeneratorConfig& c) {
   r.finish();
 }
 
-void read_sensor(YamlReader r, sim::DepthSensorConfig& c) {
+void read_stereo(YamlReader r, sim::SampleConfig& sample) {
+  sim::StereoSensorConfig& c = sample.stereo;
+  r.read("preset", sample.stereo_preset)
+      .read("pattern_density", c.pattern_density)
+      .read("projector_power", c.projector_power)
+      .read("ambient", c.ambient)
+      .read("albedo", c.albedo)
+      .read("speckle_sigma", c.speckle_sigma)
+      .read("thermal_sigma", c.thermal_sigma)
+      .read("min_depth", c.min_depth)
+      .read("max_depth", c.max_depth)
+      .read("max_disparity", c.matcher.max_disparity)
+      .read("census_window", c.matcher.census_window)
+      .read("aggregation_window", c.matcher.aggregation_window)
+      .read("p1", c.matcher.p1)
+      .read("p2", c.matcher.p2)
+      .read("uniqueness", c.matcher.uniqueness)
+      .read("lr_max_difference", c.matcher.lr_max_difference)
+      .read("median", c.matcher.median);
+  r.finish();
+  try {
+    sim::validate(c);
+    sim::stereo_preset(sample.stereo_preset);
+  } catch (const core::InputError& e) {
+    throw core::InputError(r.file(), e.what());
+  }
+}
+
+void read_sensor(YamlReader r, sim::SampleConfig& sample) {
+  std::string model = sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric";
+  r.read("model", model);
+  if (model == "stereo") {
+    sample.depth_model = sim::DepthModel::stereo;
+  } else if (model == "parametric") {
+    sample.depth_model = sim::DepthModel::parametric;
+  } else {
+    r.fail("model", "must be parametric or stereo, got '" + model + "'");
+  }
+  sim::DepthSensorConfig& c = sample.sensor;
   r.read("lateral_noise", c.lateral_noise)
       .read("axial_noise", c.axial_noise)
       .read("quantization", c.quantization)
@@ -123,7 +161,8 @@ RenderConfig load_render_config(const std::string& file) {
   RenderConfig config;
   YamlReader root = YamlReader::load_file(file);
   read_scene(root.section("scene"), config.sample.scene);
-  read_sensor(root.section("sensor"), config.sample.sensor);
+  read_sensor(root.section("sensor"), config.sample);
+  read_stereo(root.section("stereo"), config.sample);
   read_cases(root.section("cases"), config.sample.cases);
   YamlReader objects = root.section("objects");
   objects.read("catalog", config.catalog).read("mesh_dir", config.mesh_dir);
@@ -229,7 +268,17 @@ std::string to_yaml(const RenderConfig& config) {
      << s.camera_elevation_min << "\n  camera_elevation_max: " << s.camera_elevation_max
      << "\n  fovy: " << s.fovy << "\n  width: " << s.width << "\n  height: " << s.height
      << "\n  baseline: " << s.baseline << "\n";
-  os << "sensor:\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
+  const sim::StereoSensorConfig& st = config.sample.stereo;
+  os << "stereo:\n  preset: " << config.sample.stereo_preset << "\n  pattern_density: " << st.pattern_density
+     << "\n  projector_power: " << st.projector_power << "\n  ambient: " << st.ambient << "\n  albedo: "
+     << st.albedo << "\n  speckle_sigma: " << st.speckle_sigma << "\n  thermal_sigma: " << st.thermal_sigma
+     << "\n  min_depth: " << st.min_depth << "\n  max_depth: " << st.max_depth << "\n  max_disparity: "
+     << st.matcher.max_disparity << "\n  census_window: " << st.matcher.census_window
+     << "\n  aggregation_window: " << st.matcher.aggregation_window << "\n  p1: " << st.matcher.p1
+     << "\n  p2: " << st.matcher.p2 << "\n  uniqueness: " << st.matcher.uniqueness
+     << "\n  lr_max_difference: " << st.matcher.lr_max_difference << "\n  median: " << st.matcher.median << "\n";
+  os << "sensor:\n  model: " << (config.sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric")
+     << "\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
      << "\n  quantization: " << d.quantization << "\n  subpixel: " << d.subpixel
      << "\n  flying_pixels: " << d.flying_pixels << "\n  discontinuity: " << d.discontinuity
      << "\n  flying_probability: " << d.flying_probability << "\n  dropout: " << d.dropout

@@ -243,6 +243,24 @@ TEST(RenderCli, SameSeedSameBytesOnDisk) {
   EXPECT_NE(file_bytes(dir.file("a") + "/depth.png"), file_bytes(dir.file("c") + "/depth.png"));
 }
 
+TEST(RenderCli, StereoSensorWritesTheIrPair) {
+  TempDir dir;
+  const RunResult r = run("render --sensor stereo --case none --out " + dir.file("stereo"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"ir_left.png", "ir_right.png", "depth.png", "object.ply", "gt.json"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir.file("stereo") + "/" + f)) << f;
+  }
+  EXPECT_GT(core::read_point_cloud(dir.file("stereo") + "/object.ply").size(), 1000u);
+  const RunResult bad = run("render --sensor lidar --out " + dir.file("bad"));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--sensor"), std::string::npos);
+  write_text(dir.file("preset.yaml"), "sensor:\n  model: stereo\nstereo:\n  preset: kinect\n");
+  const RunResult preset = run("render --config " + dir.file("preset.yaml") + " --out " + dir.file("bad"));
+  EXPECT_NE(preset.exit_code, 0);
+  EXPECT_NE(preset.err.find("stereo.preset"), std::string::npos) << preset.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad")));
+}
+
 TEST(RenderCli, YcbMeshObjectRenders) {
   // Needs ../shared/ycb.
   testing::ycb_mesh_path("003_cracker_box");
