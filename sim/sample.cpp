@@ -72,10 +72,12 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
                    config.cases, stream_seed(seed, index, kOcclusion));
   }
 
-  // Camera view (RGB, ideal depth, ids) and the projector's ideal depth for stereo shadows.
+  // Camera view (RGB, ideal depth, ids) and, for the parametric model's stereo shadows, the
+  // projector's ideal depth (the stereo model renders its own IR views).
   auto start = std::chrono::steady_clock::now();
   s.clean = world.render(true, true);
-  const LabeledView projector = world.render(false, true, true);
+  const bool parametric = config.depth_model == DepthModel::parametric;
+  const LabeledView projector = parametric ? world.render(false, true, true) : LabeledView{};
   s.render_ms = ms_since(start);
   // Visible fraction as BOP's visib_fract: target pixels with occluders over those without.
   const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
@@ -83,13 +85,13 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
       unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) / static_cast<double>(unoccluded) : 0.0;
 
   start = std::chrono::steady_clock::now();
-  const Eigen::Isometry3d T_cam_projector = s.T_world_cam.inverse() * projector.T_world_cam;
-  if (config.depth_model == DepthModel::stereo) {
+  if (!parametric) {
     StereoFrame frame = stereo_depth(world, s.clean.camera, config.stereo, stream_seed(seed, index, kSensor));
     s.depth = std::move(frame.depth);
     s.ir_left = std::move(frame.left);
     s.ir_right = std::move(frame.right);
   } else {
+    const Eigen::Isometry3d T_cam_projector = s.T_world_cam.inverse() * projector.T_world_cam;
     s.depth = apply_depth_sensor(s.clean.depth, s.clean.camera, &projector.depth, T_cam_projector,
                                  config.sensor, stream_seed(seed, index, kSensor));
   }
