@@ -1,5 +1,6 @@
 #include "scenes/object_spec.hpp"
 
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -12,6 +13,8 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
     case ShapeKind::box: return core::make_box(object.size);
     case ShapeKind::cylinder: return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
+    case ShapeKind::open_cylinder:
+      return core::make_open_cylinder(object.size.x() / 2.0, object.size.z(), object.wall, 64);
     case ShapeKind::mesh: {
       // Loaded once per file and process: scenes ask for the same meshes again and again.
       static std::mutex mutex;
@@ -27,6 +30,13 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object) {
     }
   }
   return {};
+}
+
+bool is_interior(const ObjectSpec& object, const Eigen::Vector3d& p) {
+  if (object.shape != ShapeKind::open_cylinder) return false;
+  // Inner wall and floor: within the inner radius, strictly between the bottom and the rim.
+  const double inner = object.size.x() / 2.0 - object.wall, h = object.size.z() / 2.0;
+  return std::hypot(p.x(), p.y()) < inner + 1e-3 && p.z() < h - 1e-3 && p.z() > -h + 1e-3;
 }
 
 double resting_half_height(const ObjectSpec& object) {

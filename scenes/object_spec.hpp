@@ -9,7 +9,7 @@
 namespace posetriage::scenes {
 
 /// How an object's geometry is given.
-enum class ShapeKind { box, cylinder, mesh };
+enum class ShapeKind { box, cylinder, open_cylinder, mesh };
 
 /// One object of the catalog. The object frame is the geometry's own: a box or cylinder is
 /// centred on its origin (cylinder axis z); a mesh keeps its file's frame.
@@ -17,6 +17,7 @@ struct ObjectSpec {
   std::string name;
   ShapeKind shape = ShapeKind::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< m; box: edge lengths; cylinder: diameter, -, height
+  double wall = 0.004;  ///< m, open cylinder only: wall and floor thickness
   double mass = 0.1;                              ///< kg
   double friction = 0.5;                          ///< sliding friction coefficient
   Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
@@ -27,6 +28,10 @@ struct ObjectSpec {
 /// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects,
 /// once per file and process; throws core::InputError naming the object if it cannot).
 core::TriangleMesh surface_mesh(const ObjectSpec& object);
+
+/// True for surface points (object frame) inside an opened can: its inner wall and floor, the
+/// metal interior that depth cameras see worst. False for every other shape.
+bool is_interior(const ObjectSpec& object, const Eigen::Vector3d& p_object);
 
 /// Half the object's height when it stands upright on its base, m.
 double resting_half_height(const ObjectSpec& object);

@@ -57,6 +57,23 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
               << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup
               << "\" " << common << "/>\n";
         break;
+      case ShapeKind::open_cylinder: {
+        // Drawn as an inline mesh (MuJoCo would hull it for contacts), colliding as a cylinder.
+        const core::TriangleMesh surface = surface_mesh(o);
+        std::ostringstream vertex, face;
+        vertex.precision(9);
+        for (const auto& v : surface.vertices) vertex << v.x() << " " << v.y() << " " << v.z() << " ";
+        for (const auto& f : surface.triangles) face << f[0] << " " << f[1] << " " << f[2] << " ";
+        assets << "    <mesh name=\"" << body << "_visual\" vertex=\"" << vertex.str() << "\" face=\""
+               << face.str() << "\"/>\n";
+        world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
+              << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
+              << "\" " << common << "/>\n"
+              << "      <geom name=\"" << body << "_collision\" type=\"cylinder\" size=\"" << o.size.x() / 2.0
+              << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup
+              << "\" " << common << "/>\n";
+        break;
+      }
       case ShapeKind::mesh: {
         const std::string visual = body + "_visual.obj", collision = body + "_collision.obj";
         out.files[visual] = o.visual_mesh;

@@ -70,7 +70,8 @@ void validate(const ReflectiveConfig& c) {
 std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
                                      const std::vector<std::int32_t>& object_id, int target_id,
                                      const core::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
-                                     const ReflectiveConfig& config, std::uint64_t seed) {
+                                     const ReflectiveConfig& config, std::uint64_t seed,
+                                     const std::function<bool(const Eigen::Vector3d&)>& interior) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -104,25 +105,30 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
     patches.push_back(p);
   }
 
+  // The interior (if any) acts as one more patch covering exactly its points.
+  Patch inside;
+  inside.displacement = config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
   std::size_t affected = 0;
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const double draw = unit(rng), spread = unit(rng);
+    const bool in_interior = interior && interior(surface[k]);
+    const Patch* hit = in_interior ? &inside : nullptr;
     for (const Patch& p : patches) {
-      if (!p.contains(surface[k])) continue;
-      float& z = measured.depth[pixels[k]];
-      ++affected;
-      if (draw < config.hole_probability) {
-        z = 0.0f;
-      } else if (draw < config.hole_probability + config.outlier_probability) {
-        z = static_cast<float>(std::max(0.0, ideal.depth[pixels[k]] + (2.0 * spread - 1.0) * config.outlier_range));
-      } else if (z > 0.0f) {
-        // Along the viewing ray: depth grows in proportion to the ray length.
-        const int u = static_cast<int>(pixels[k] % ideal.width), v = static_cast<int>(pixels[k] / ideal.width);
-        const double ray = std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
-        const double ramp = std::clamp(1.0 + p.tilt.dot(surface[k] - p.centre), 0.0, 2.0);
-        z = static_cast<float>(z + p.displacement * ramp / ray);
-      }
-      break;
+      if (hit == nullptr && p.contains(surface[k])) hit = &p;
+    }
+    if (hit == nullptr) continue;
+    float& z = measured.depth[pixels[k]];
+    ++affected;
+    if (draw < config.hole_probability) {
+      z = 0.0f;
+    } else if (draw < config.hole_probability + config.outlier_probability) {
+      z = static_cast<float>(std::max(0.0, ideal.depth[pixels[k]] + (2.0 * spread - 1.0) * config.outlier_range));
+    } else if (z > 0.0f) {
+      // Along the viewing ray: depth grows in proportion to the ray length.
+      const int u = static_cast<int>(pixels[k] % ideal.width), v = static_cast<int>(pixels[k] / ideal.width);
+      const double ray = std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
+      const double ramp = in_interior ? 1.0 : std::clamp(1.0 + hit->tilt.dot(surface[k] - hit->centre), 0.0, 2.0);
+      z = static_cast<float>(z + hit->displacement * ramp / ray);
     }
   }
   return affected;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/geometry/camera.hpp"
@@ -36,11 +37,14 @@ void validate(const ReflectiveConfig& config);
 /// viewing ray, holes and speckled outliers. Patches live on the object's surface (object
 /// frame), so they move with it. `ideal` gives the surface points, `object_id` the target's
 /// pixels; `measured` is changed in place. Returns the number of affected pixels.
+/// `interior` (may be empty) marks surface points (object frame) that are reflective as a whole,
+/// such as an opened can's metal inside; they get one coherent displacement of their own.
 std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
                                      const std::vector<std::int32_t>& object_id, int target_id,
                                      const core::PinholeCamera& camera,
                                      const Eigen::Isometry3d& T_cam_object,
-                                     const ReflectiveConfig& config, std::uint64_t seed);
+                                     const ReflectiveConfig& config, std::uint64_t seed,
+                                     const std::function<bool(const Eigen::Vector3d&)>& interior = {});
 
 /// The paper's augmentation: randomly shaped patches of the points translated by random
 /// vectors. Returns the number of moved points.

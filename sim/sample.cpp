@@ -1,6 +1,7 @@
 #include "sim/sample.hpp"
 
 #include <chrono>
+#include <functional>
 
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
@@ -96,9 +97,15 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
                                  config.sensor, stream_seed(seed, index, kSensor));
   }
   if (error_case == ErrorCase::noise) {
+    // An opened can's metal interior is reflective as a whole.
+    const scenes::ObjectSpec& target = s.spec.objects.front().object;
+    std::function<bool(const Eigen::Vector3d&)> interior;
+    if (target.shape == scenes::ShapeKind::open_cylinder) {
+      interior = [&target](const Eigen::Vector3d& p) { return scenes::is_interior(target, p); };
+    }
     s.artifact_pixels = apply_reflective_patches(s.depth, s.clean.depth, s.clean.object_id, kTargetId,
                                                  s.clean.camera, s.T_cam_object, config.cases.noise,
-                                                 stream_seed(seed, index, kArtifacts));
+                                                 stream_seed(seed, index, kArtifacts), interior);
   }
   back_project_labeled(s.depth, s.clean.object_id, s.clean.camera, s.scene, s.scene_ids);
   if (error_case == ErrorCase::noise) {

@@ -113,4 +113,33 @@ TriangleMesh make_cylinder(double radius, double height, int segments) {
   return mesh;
 }
 
+TriangleMesh make_open_cylinder(double radius, double height, double wall, int segments) {
+  assert(radius > wall && wall > 0.0 && height > wall && segments >= 3 && "invalid open cylinder");
+  TriangleMesh mesh;
+  const double h = height / 2.0, inner = radius - wall, floor = -h + wall;
+  // Four rings per angle: outer bottom, outer top, inner top, inner floor; then two centres.
+  for (int k = 0; k < segments; ++k) {
+    const double a = 2.0 * M_PI * k / segments, c = std::cos(a), s = std::sin(a);
+    mesh.vertices.emplace_back(radius * c, radius * s, -h);
+    mesh.vertices.emplace_back(radius * c, radius * s, h);
+    mesh.vertices.emplace_back(inner * c, inner * s, h);
+    mesh.vertices.emplace_back(inner * c, inner * s, floor);
+  }
+  const int bottom = 4 * segments, inner_floor = bottom + 1;
+  mesh.vertices.emplace_back(0.0, 0.0, -h);
+  mesh.vertices.emplace_back(0.0, 0.0, floor);
+  for (int k = 0; k < segments; ++k) {
+    const int a = 4 * k, b = 4 * ((k + 1) % segments);
+    mesh.triangles.emplace_back(a, b, b + 1);          // outer wall, facing out
+    mesh.triangles.emplace_back(a, b + 1, a + 1);
+    mesh.triangles.emplace_back(a + 1, b + 1, b + 2);  // rim, facing up
+    mesh.triangles.emplace_back(a + 1, b + 2, a + 2);
+    mesh.triangles.emplace_back(a + 2, b + 2, b + 3);  // inner wall, facing the axis
+    mesh.triangles.emplace_back(a + 2, b + 3, a + 3);
+    mesh.triangles.emplace_back(bottom, b, a);         // bottom, facing down
+    mesh.triangles.emplace_back(inner_floor, a + 3, b + 3);  // inner floor, facing up
+  }
+  return mesh;
+}
+
 }  // namespace posetriage::core

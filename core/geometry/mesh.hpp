@@ -27,4 +27,8 @@ TriangleMesh make_box(const Eigen::Vector3d& extent);
 /// A closed cylinder about z, centred on the origin, with `segments` facets round its side.
 TriangleMesh make_cylinder(double radius, double height, int segments = 64);
 
+/// An opened can about z, centred on the origin: outer wall, bottom, a rim of width `wall` at
+/// the top and the inner wall and floor (normals point out of the material).
+TriangleMesh make_open_cylinder(double radius, double height, double wall, int segments = 64);
+
 }  // namespace posetriage::core

@@ -219,13 +219,19 @@ scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& 
           const YAML::Node size = r.take("size");
           if (!size.IsSequence() || size.size() != 3) r.fail("size", "must be 3 edge lengths (m)");
           for (int k = 0; k < 3; ++k) o.size[k] = r.convert<double>(size[k], "size");
-        } else if (shape == "cylinder") {
-          o.shape = scenes::ShapeKind::cylinder;
+        } else if (shape == "cylinder" || shape == "open_cylinder") {
+          o.shape = shape == "cylinder" ? scenes::ShapeKind::cylinder : scenes::ShapeKind::open_cylinder;
           double diameter = 0.0, height = 0.0;
           r.read("diameter", diameter).read("height", height);
           o.size = Eigen::Vector3d(diameter, diameter, height);
+          if (o.shape == scenes::ShapeKind::open_cylinder) {
+            r.read("wall", o.wall);
+            if (!(o.wall > 0.0 && 2.0 * o.wall < diameter && o.wall < height)) {
+              r.fail("wall", "must be > 0 and thinner than the can");
+            }
+          }
         } else {
-          r.fail("shape", "must be box or cylinder, got '" + shape + "'");
+          r.fail("shape", "must be box, cylinder or open_cylinder, got '" + shape + "'");
         }
         if (!(o.size.array() > 0.0).all()) r.fail("size", "must be positive");
       }

@@ -121,6 +121,40 @@ TEST_F(SampleTest, NoiseCaseDamagesTheTarget) {
   EXPECT_EQ(make_sample(catalog(), SampleConfig{}, ErrorCase::none, 3, 0).artifact_pixels, 0u);
 }
 
+TEST_F(SampleTest, OpenCanInteriorIsReflectiveAsAWhole) {
+  scenes::ObjectCatalog c = catalog();
+  scenes::ObjectSpec open;
+  open.name = "open_can";
+  open.shape = scenes::ShapeKind::open_cylinder;
+  open.size = Eigen::Vector3d(0.066, 0.066, 0.101);
+  open.wall = 0.004;
+  c.objects.push_back(open);
+  SampleConfig config;
+  config.scene.target = "open_can";
+  // No random patches: whatever is damaged is the interior.
+  config.cases.noise.patches_min = config.cases.noise.patches_max = 0;
+  config.cases.noise.shifted_patches_min = config.cases.noise.shifted_patches_max = 0;
+  const Sample s = make_sample(c, config, ErrorCase::noise, 2, 0);
+  EXPECT_GT(s.artifact_pixels, 200u);
+  // Every damaged pixel is on the inside: count target pixels whose ideal point is interior.
+  const Eigen::Isometry3d T_object_cam = s.T_cam_object.inverse();
+  const core::PinholeCamera& K = s.clean.camera;
+  std::size_t interior = 0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+      const double z = s.clean.depth.depth[i];
+      if (s.clean.object_id[i] != 1 || !(z > 0.0)) continue;
+      const Eigen::Vector3d p = T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
+      interior += scenes::is_interior(open, p);
+    }
+  }
+  EXPECT_EQ(s.artifact_pixels, interior);
+  // A closed can under the same settings is left alone.
+  config.scene.target = "soup_can";
+  EXPECT_EQ(make_sample(c, config, ErrorCase::noise, 2, 0).artifact_pixels, 0u);
+}
+
 TEST_F(SampleTest, UnknownObjectIsAnError) {
   SampleConfig config;
   config.scene.target = "teapot";

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -57,6 +58,25 @@ TEST(Mesh, PrimitiveNormalsPointOutwards) {
       const Eigen::Vector3d n = (b - a).cross(c - a);
       EXPECT_GT(n.dot((a + b + c) / 3.0), 0.0);
     }
+  }
+}
+
+TEST(Mesh, OpenCylinderIsAClosedShellWithAnInside) {
+  const double r = 0.033, h = 0.1, wall = 0.004;
+  const TriangleMesh can = make_open_cylinder(r, h, wall, 128);
+  // Area: outer wall + bottom + rim + inner wall + inner floor.
+  const double inner = r - wall;
+  const double expected = 2 * M_PI * r * h + M_PI * r * r + M_PI * (r * r - inner * inner) +
+                          2 * M_PI * inner * (h - wall) + M_PI * inner * inner;
+  EXPECT_NEAR(can.area(), expected, 0.002 * expected);
+  // Every edge is shared by exactly two triangles (a closed surface), in opposite directions.
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : can.triangles) {
+    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
+  }
+  for (const auto& [e, n] : edges) {
+    EXPECT_EQ(n, 1);
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u);
   }
 }
 

@@ -65,7 +65,7 @@ TEST(RenderConfig, BadCatalogEntriesNameTheirPlace) {
     parse_catalog("builtin:\n  - {name: x, shape: sphere, size: [1, 1, 1]}\n", "cat.yaml", "");
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("builtin[0].shape must be box or cylinder"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("builtin[0].shape must be box, cylinder or open_cylinder"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, -1, 1]}\n", "c", ""), core::InputError);
   EXPECT_THROW(parse_catalog("mesh:\n  - {name: y, mass: 1}\n", "c", ""), core::InputError);
