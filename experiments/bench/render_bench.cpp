@@ -1,5 +1,6 @@
 // Simulated frame cost: MuJoCo + OSMesa render of a 640x480 scene, the parametric depth sensor
-// and back-projection, per stage and for the whole frame, on the built-in cracker box scene.
+// and back-projection, per stage and for the whole frame, and the active-stereo model per
+// preset, on the built-in cracker box scene.
 //
 //   LP_NUM_THREADS=1 build/posetriage_render_bench    (one thread: llvmpipe rasterises on
 //                                                      all cores unless told otherwise)
@@ -9,6 +10,7 @@
 #include <memory>
 
 #include "core/geometry/point_cloud.hpp"
+#include "sim/active_stereo.hpp"
 #include "sim/depth_sensor.hpp"
 #include "sim/sample.hpp"
 #include "sim/scene_generator.hpp"
@@ -87,8 +89,28 @@ void bm_frame(benchmark::State& state) {
   }
 }
 
+// The active-stereo model on the same scene, with the IR pair of a preset: IR renders (left,
+// right, projector), pattern lighting and noise, matching, reprojection.
+void bm_stereo(benchmark::State& state, const std::string& preset_name) {
+  scenes::SceneSpec spec = sim::generate_scene(catalog(), sim::SceneGeneratorConfig{}, 1, 0);
+  const sim::StereoPreset preset = sim::stereo_preset(preset_name);
+  spec.camera.ir_width = preset.width;
+  spec.camera.ir_height = preset.height;
+  spec.camera.ir_focal = preset.focal;
+  spec.camera.ir_baseline = preset.baseline;
+  sim::SimWorld stereo_world(spec);
+  stereo_world.settle(1.0);
+  const core::PinholeCamera camera = stereo_world.render(false).camera;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(sim::stereo_depth(stereo_world, camera, sim::StereoSensorConfig{}, ++seed));
+  }
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(bm_stereo, fast, std::string("fast"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_stereo, d415, std::string("d415"))->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_depth)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_rgb_depth_projector)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_sensor)->Unit(benchmark::kMillisecond);
