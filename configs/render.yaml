@@ -43,6 +43,7 @@ stereo:                          # the active-stereo model: dot projector, IR pa
   albedo: 0.8                    # infrared albedo of every surface
   speckle_sigma: 0.027           # multiplicative speckle, mean 1
   thermal_sigma: 0.25            # additive noise, 8-bit units
+  min_signal: 4                  # 8-bit units: darker 7x7 neighbourhoods give no depth
   min_depth: 0.2                 # m
   max_depth: 10.0                # m
   max_disparity: 128             # px searched

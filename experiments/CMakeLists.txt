@@ -8,6 +8,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(posetriage_experiments
   ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp
   commands/icp_baseline_command.cpp
+  commands/preview_command.cpp
   commands/register_command.cpp
   commands/render_command.cpp
   io/png_writer.cpp

@@ -24,6 +24,8 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_render_command},
     {"icp-baseline", "Measure plain ICP on simulated scenes of every error case",
      &posetriage::experiments::add_icp_baseline_command},
+    {"preview", "Write ideal, parametric and stereo depth of one scene side by side (PNG)",
+     &posetriage::experiments::add_preview_command},
 };
 
 }  // namespace

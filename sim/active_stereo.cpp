@@ -95,6 +95,7 @@ void validate(const StereoSensorConfig& c) {
   require(c.pattern_density > 0.0 && c.pattern_density < 1.0, "pattern_density", "must be in (0, 1)");
   require(c.projector_power > 0.0, "projector_power", "must be > 0");
   require(c.ambient >= 0.0, "ambient", "must be >= 0");
+  require(c.min_signal >= 0.0, "min_signal", "must be >= 0");
   require(c.albedo > 0.0 && c.albedo <= 1.0, "albedo", "must be in (0, 1]");
   require(c.speckle_sigma >= 0.0 && c.thermal_sigma >= 0.0, "speckle_sigma", "noise sigmas must be >= 0");
   require(c.min_depth > 0.0 && c.max_depth > c.min_depth, "max_depth", "must be > min_depth > 0");
@@ -120,7 +121,29 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
   PixelRng rng_left(seed ^ 0x1eULL), rng_right(seed ^ 0x2eULL);
   frame.left = infrared(left, projector, pattern, config, rng_left);
   frame.right = infrared(right, projector, pattern, config, rng_right);
-  const std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
+  std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
+
+  // Where the left image holds no light (no surface, or deep shadow) the match is noise: a
+  // sensor rejects it. Mean brightness over 7 x 7 from an integral image.
+  {
+    const int w = frame.left.width, h = frame.left.height, r = 3;
+    std::vector<double> integral(static_cast<std::size_t>(w + 1) * (h + 1), 0.0);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        integral[static_cast<std::size_t>(v + 1) * (w + 1) + u + 1] =
+            frame.left.at(u, v) + integral[static_cast<std::size_t>(v) * (w + 1) + u + 1] +
+            integral[static_cast<std::size_t>(v + 1) * (w + 1) + u] - integral[static_cast<std::size_t>(v) * (w + 1) + u];
+      }
+    }
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
+        const double sum = integral[static_cast<std::size_t>(v1) * (w + 1) + u1] - integral[static_cast<std::size_t>(v0) * (w + 1) + u1] -
+                           integral[static_cast<std::size_t>(v1) * (w + 1) + u0] + integral[static_cast<std::size_t>(v0) * (w + 1) + u0];
+        if (sum / ((u1 - u0) * (v1 - v0)) < config.min_signal) disparity[static_cast<std::size_t>(v) * w + u] = 0.0f;
+      }
+    }
+  }
 
   // Depth z = f b / d in the left IR camera, then resampled into the depth camera: both share
   // the optical centre and orientation, so each depth pixel's ray meets one IR pixel.

@@ -19,6 +19,7 @@ struct StereoSensorConfig {
   double albedo = 0.8;            ///< infrared albedo of every surface
   double speckle_sigma = 0.027;   ///< multiplicative speckle, Gamma-distributed with mean 1
   double thermal_sigma = 0.25;    ///< additive noise, 8-bit units
+  double min_signal = 4.0;        ///< 8-bit units: darker 7 x 7 neighbourhoods give no depth
   double min_depth = 0.2;         ///< m, nearer is invalid
   double max_depth = 10.0;        ///< m, farther is invalid
   StereoMatcherConfig matcher;

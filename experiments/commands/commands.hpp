@@ -12,5 +12,6 @@ using AddCommand = void (*)(CLI::App& app, std::function<int()>& run);
 void add_register_command(CLI::App& app, std::function<int()>& run);
 void add_render_command(CLI::App& app, std::function<int()>& run);
 void add_icp_baseline_command(CLI::App& app, std::function<int()>& run);
+void add_preview_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace posetriage::experiments

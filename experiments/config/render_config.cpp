@@ -56,6 +56,7 @@ void read_stereo(YamlReader r, sim::SampleConfig& sample) {
       .read("albedo", c.albedo)
       .read("speckle_sigma", c.speckle_sigma)
       .read("thermal_sigma", c.thermal_sigma)
+      .read("min_signal", c.min_signal)
       .read("min_depth", c.min_depth)
       .read("max_depth", c.max_depth)
       .read("max_disparity", c.matcher.max_disparity)
@@ -278,7 +279,7 @@ std::string to_yaml(const RenderConfig& config) {
   os << "stereo:\n  preset: " << config.sample.stereo_preset << "\n  pattern_density: " << st.pattern_density
      << "\n  projector_power: " << st.projector_power << "\n  ambient: " << st.ambient << "\n  albedo: "
      << st.albedo << "\n  speckle_sigma: " << st.speckle_sigma << "\n  thermal_sigma: " << st.thermal_sigma
-     << "\n  min_depth: " << st.min_depth << "\n  max_depth: " << st.max_depth << "\n  max_disparity: "
+     << "\n  min_signal: " << st.min_signal << "\n  min_depth: " << st.min_depth << "\n  max_depth: " << st.max_depth << "\n  max_disparity: "
      << st.matcher.max_disparity << "\n  census_window: " << st.matcher.census_window
      << "\n  aggregation_window: " << st.matcher.aggregation_window << "\n  p1: " << st.matcher.p1
      << "\n  p2: " << st.matcher.p2 << "\n  uniqueness: " << st.matcher.uniqueness

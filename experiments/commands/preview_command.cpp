@@ -1,0 +1,87 @@
+// posetriage preview: ideal, parametric and stereo depth of one scene side by side in one PNG.
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "core/error.hpp"
+#include "experiments/commands/commands.hpp"
+#include "experiments/config/render_config.hpp"
+#include "experiments/io/png_writer.hpp"
+#include "sim/sample.hpp"
+
+namespace posetriage::experiments {
+
+namespace {
+
+struct PreviewOptions {
+  std::string config;
+  std::string error_case = "none";
+  std::uint64_t seed = 1;
+  std::uint64_t index = 0;
+  std::string out;
+};
+
+// Paints `depth` into columns [x0, x0 + width) of `canvas` with one colour scale for all panels:
+// near is yellow, far is blue, missing is black.
+void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, const core::DepthImage& depth, float lo,
+           float hi) {
+  for (int v = 0; v < depth.height; ++v) {
+    for (int u = 0; u < depth.width; ++u) {
+      const float z = depth.at(u, v);
+      std::uint8_t* px = &canvas[(static_cast<std::size_t>(v) * canvas_width + x0 + u) * 3];
+      if (!(z > 0.0f)) continue;
+      const double t = std::clamp((z - lo) / (hi - lo), 0.0f, 1.0f);
+      px[0] = static_cast<std::uint8_t>(255 * (1.0 - t));
+      px[1] = static_cast<std::uint8_t>(255 * (1.0 - 0.6 * t));
+      px[2] = static_cast<std::uint8_t>(255 * t);
+    }
+  }
+}
+
+int run_preview(const PreviewOptions& options) {
+  RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  const auto error_case = sim::error_case_from_string(options.error_case);
+  if (!error_case) throw core::InputError("--case", "must be none, noise, bad_init or occlusion");
+  const scenes::ObjectCatalog catalog = load_catalog(config);
+  config.sample.depth_model = sim::DepthModel::parametric;
+  const sim::Sample parametric = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+  config.sample.depth_model = sim::DepthModel::stereo;
+  const sim::Sample stereo = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+
+  // The colour scale spans the ideal depth, so that errors show as colour shifts.
+  const core::DepthImage& ideal = parametric.clean.depth;
+  float lo = 1e9f, hi = 0.0f;
+  for (float z : ideal.depth) {
+    if (z > 0.0f) lo = std::min(lo, z), hi = std::max(hi, z);
+  }
+  const int w = ideal.width, h = ideal.height, canvas_width = 3 * w + 2 * 8;
+  std::vector<std::uint8_t> canvas(static_cast<std::size_t>(canvas_width) * h * 3, 255);
+  for (int v = 0; v < h; ++v) {
+    for (int x = 0; x < 3; ++x) {
+      std::fill_n(&canvas[(static_cast<std::size_t>(v) * canvas_width + x * (w + 8)) * 3], w * 3, 0);
+    }
+  }
+  paint(canvas, canvas_width, 0, ideal, lo, hi);
+  paint(canvas, canvas_width, w + 8, parametric.depth, lo, hi);
+  paint(canvas, canvas_width, 2 * (w + 8), stereo.depth, lo, hi);
+  write_png_rgb(options.out, canvas_width, h, canvas);
+  std::cout << "wrote " << options.out << ": ideal | parametric | stereo depth of the " << options.error_case
+            << " scene (seed " << options.seed << ", index " << options.index << "), colour scale " << lo << "-"
+            << hi << " m\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_preview_command(CLI::App& app, std::function<int()>& run) {
+  auto options = std::make_shared<PreviewOptions>();
+  app.add_option("--config", options->config, "render config (YAML), e.g. configs/render.yaml");
+  app.add_option("--case", options->error_case, "error case: none, noise, bad_init or occlusion");
+  app.add_option("--seed", options->seed, "run seed");
+  app.add_option("--index", options->index, "sample index within the run");
+  app.add_option("--out", options->out, "output PNG")->required();
+  app.callback([&run, options] { run = [options] { return run_preview(*options); }; });
+}
+
+}  // namespace posetriage::experiments
