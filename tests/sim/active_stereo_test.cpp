@@ -59,6 +59,49 @@ TEST_F(ActiveStereoTest, PlanarTargetDepthIsDenseAndCloseAndErrorGrowsWithDistan
   EXPECT_LT(near.rms, far.rms);
 }
 
+TEST_F(ActiveStereoTest, BoxCastsAnInvalidBandOnTheSideAwayFromTheProjector) {
+  // The camera 0.7 m above the table looking down at a 6 x 6 x 15 cm box. The projector sits
+  // 2.7 cm along the camera's +x, so the box's shadow falls on the table towards -x (image left).
+  scenes::SceneSpec spec;
+  spec.table_size = Eigen::Vector3d(2.0, 2.0, 0.04);
+  scenes::PlacedObject box;
+  box.object.name = "box";
+  box.object.shape = scenes::ShapeKind::box;
+  box.object.size = Eigen::Vector3d(0.06, 0.06, 0.15);
+  box.T_world_object.translation() = Eigen::Vector3d(0.0, 0.0, 0.075);
+  spec.objects.push_back(box);
+  spec.camera.T_world_cam = look_at({0.0, 0.0, 0.7}, {0.0, 0.0, 0.0});
+  SimWorld world(spec);
+  const LabeledView ideal = world.render(false);
+  const StereoFrame frame = stereo_depth(world, ideal.camera, StereoSensorConfig{}, 3);
+  // The box's image columns on the centre row, then bands of 8 px on either side of it.
+  const int v = ideal.camera.height / 2;
+  int left = ideal.camera.width, right = 0;
+  for (int u = 0; u < ideal.camera.width; ++u) {
+    if (ideal.object_id[static_cast<std::size_t>(v) * ideal.camera.width + u] == 1) {
+      left = std::min(left, u);
+      right = std::max(right, u);
+    }
+  }
+  ASSERT_LT(left, right);
+  const auto invalid_share = [&](int u0, int u1) {
+    int invalid = 0, total = 0;
+    for (int row = v - 10; row <= v + 10; ++row) {
+      for (int u = u0; u < u1; ++u) {
+        ++total;
+        invalid += frame.depth.depth[static_cast<std::size_t>(row) * ideal.camera.width + u] == 0.0f;
+      }
+    }
+    return static_cast<double>(invalid) / total;
+  };
+  const double shadow = invalid_share(left - 10, left - 2), lit = invalid_share(right + 3, right + 11);
+  // Measured: shadow band 100 % invalid, lit band 0 %.
+  RecordProperty("shadow_band_invalid", std::to_string(shadow));
+  RecordProperty("lit_band_invalid", std::to_string(lit));
+  EXPECT_GT(shadow, 0.8);
+  EXPECT_LT(lit, 0.2);
+}
+
 TEST(ActiveStereo, PresetsAndValidation) {
   EXPECT_EQ(stereo_preset("d415").width, 1280);
   EXPECT_DOUBLE_EQ(stereo_preset("d435").baseline, 0.050);
