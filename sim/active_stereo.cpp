@@ -48,7 +48,8 @@ double sample(const std::vector<float>& pattern, int width, int height, double x
 // projector where the projector sees that point (its own depth image gives the shadows):
 // I = albedo (ambient + power * dot * cos(incidence) / d^2), then speckle and thermal noise.
 GrayImage infrared(const LabeledView& view, const LabeledView& projector, const std::vector<float>& pattern,
-                   const StereoSensorConfig& config, PixelRng& rng) {
+                   const StereoSensorConfig& config, PixelRng& rng,
+                   const std::function<int(const Eigen::Vector3d&)>& reflective, const Eigen::Isometry3d& T_object_view) {
   const core::PinholeCamera& K = view.camera;
   const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
   const std::vector<float> theta_view = incidence_angles(view.depth, K);
@@ -75,6 +76,11 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector, const 
           }
         }
         intensity = config.albedo * (config.ambient + lit);
+        // Reflective target surface: the dots are scattered away, or the projector is mirrored
+        // straight into the camera.
+        const int mode = reflective && view.object_id[i] == 1 ? reflective(T_object_view * p_view) : 0;
+        if (mode == 1) intensity = config.albedo * (config.ambient + 0.05 * lit);
+        if (mode == 2) intensity = 255.0;
       }
       // Speckle with mean 1 and standard deviation speckle_sigma. A Gamma(k, 1/k) law with
       // k = 1/sigma^2 ~ 1,400 is indistinguishable from this normal one at sigma = 0.027.
@@ -110,7 +116,7 @@ StereoPreset stereo_preset(const std::string& name) {
 }
 
 StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
-                         std::uint64_t seed) {
+                         std::uint64_t seed, const std::function<int(const Eigen::Vector3d&)>& reflective) {
   const scenes::CameraSpec& spec = world.spec().camera;
   const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false);
   const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false);
@@ -119,8 +125,12 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
 
   StereoFrame frame;
   PixelRng rng_left(seed ^ 0x1eULL), rng_right(seed ^ 0x2eULL);
-  frame.left = infrared(left, projector, pattern, config, rng_left);
-  frame.right = infrared(right, projector, pattern, config, rng_right);
+  const bool has_target = std::any_of(world.spec().objects.begin(), world.spec().objects.end(),
+                                      [](const scenes::PlacedObject& o) { return o.id == 1; });
+  const Eigen::Isometry3d T_object_world =
+      has_target ? world.T_world_object(1).inverse() : Eigen::Isometry3d::Identity();
+  frame.left = infrared(left, projector, pattern, config, rng_left, reflective, T_object_world * left.T_world_cam);
+  frame.right = infrared(right, projector, pattern, config, rng_right, reflective, T_object_world * right.T_world_cam);
   std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
 
   // Where the left image holds no light (no surface, or deep shadow) the match is noise: a

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "core/geometry/camera.hpp"
@@ -51,7 +52,10 @@ struct StereoFrame {
 /// with the dot pattern, adds the sensor noise, matches and reprojects the depth into the depth
 /// camera (same optical centre as the left IR camera, intrinsics `camera`). Deterministic in
 /// `seed`.
+/// `reflective` (may be empty) marks the target's reflective surface (object frame, target id 1;
+/// see reflective_region): there the pattern is lost (1) or saturates (2) in the IR images.
 StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
-                         std::uint64_t seed);
+                         std::uint64_t seed,
+                         const std::function<int(const Eigen::Vector3d&)>& reflective = {});
 
 }  // namespace posetriage::sim

@@ -48,6 +48,46 @@ Patch random_patch(std::mt19937_64& rng, const Eigen::Vector3d& centre, double r
   return p;
 }
 
+// Patches centred on random visible surface points, each with one coherent displacement (the
+// draws are the same for apply_reflective_patches and reflective_region).
+std::vector<Patch> draw_patches(const std::vector<Eigen::Vector3d>& surface, const ReflectiveConfig& config,
+                                std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int count = config.patches_min +
+                    static_cast<int>(unit(rng) * (config.patches_max - config.patches_min + 1));
+  std::vector<Patch> patches;
+  for (int k = 0; k < count; ++k) {
+    const std::size_t pick = std::min(surface.size() - 1, static_cast<std::size_t>(unit(rng) * surface.size()));
+    Patch p = random_patch(rng, surface[pick], config.radius_min, config.radius_max);
+    // Mirror images appear behind the surface, interreflections in front of it: either sign.
+    p.displacement = (unit(rng) < config.nearer_probability ? -1.0 : 1.0) *
+                     (config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng));
+    // The displacement ramps across the patch (a warped mirror image), up to +-100 % at its rim.
+    p.tilt = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() / p.radius;
+    patches.push_back(p);
+  }
+  return patches;
+}
+
+// The target's surface points (object frame) of every target pixel with ideal depth.
+std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal, const std::vector<std::int32_t>& object_id,
+                                            int target_id, const core::PinholeCamera& K,
+                                            const Eigen::Isometry3d& T_cam_object, std::vector<std::size_t>* pixels) {
+  const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
+  std::vector<Eigen::Vector3d> surface;
+  for (int v = 0; v < ideal.height; ++v) {
+    for (int u = 0; u < ideal.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * ideal.width + u;
+      const double z = ideal.depth[i];
+      if (object_id[i] != target_id || !(z > 0.0)) continue;
+      if (pixels != nullptr) pixels->push_back(i);
+      surface.push_back(T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z));
+    }
+  }
+  return surface;
+}
+
 }  // namespace
 
 void validate(const ReflectiveConfig& c) {
@@ -74,37 +114,11 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
                                      const std::function<bool(const Eigen::Vector3d&)>& interior) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::normal_distribution<double> g(0.0, 1.0);
-  // The target's surface points in the object frame, by pixel.
-  const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
   std::vector<std::size_t> pixels;
-  std::vector<Eigen::Vector3d> surface;
-  for (int v = 0; v < ideal.height; ++v) {
-    for (int u = 0; u < ideal.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * ideal.width + u;
-      const double z = ideal.depth[i];
-      if (object_id[i] != target_id || !(z > 0.0)) continue;
-      pixels.push_back(i);
-      surface.push_back(T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z));
-    }
-  }
+  const std::vector<Eigen::Vector3d> surface = target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
   if (pixels.empty()) return 0;
 
-  // Patches centred on random visible surface points, each with one coherent displacement.
-  const int count = config.patches_min +
-                    static_cast<int>(unit(rng) * (config.patches_max - config.patches_min + 1));
-  std::vector<Patch> patches;
-  for (int k = 0; k < count; ++k) {
-    const std::size_t pick = std::min(pixels.size() - 1, static_cast<std::size_t>(unit(rng) * pixels.size()));
-    Patch p = random_patch(rng, surface[pick], config.radius_min, config.radius_max);
-    // Mirror images appear behind the surface, interreflections in front of it: either sign.
-    p.displacement = (unit(rng) < config.nearer_probability ? -1.0 : 1.0) *
-                     (config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng));
-    // The displacement ramps across the patch (a warped mirror image), up to +-100 % at its rim.
-    p.tilt = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() / p.radius;
-    patches.push_back(p);
-  }
-
+  std::vector<Patch> patches = draw_patches(surface, config, rng);
   // The interior (if any) acts as one more patch covering exactly its points.
   Patch inside;
   inside.displacement = config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
@@ -132,6 +146,27 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
     }
   }
   return affected;
+}
+
+std::function<int(const Eigen::Vector3d&)> reflective_region(const core::DepthImage& ideal,
+                                                             const std::vector<std::int32_t>& object_id,
+                                                             int target_id, const core::PinholeCamera& K,
+                                                             const Eigen::Isometry3d& T_cam_object,
+                                                             const ReflectiveConfig& config, std::uint64_t seed) {
+  const std::vector<Eigen::Vector3d> surface = target_surface(ideal, object_id, target_id, K, T_cam_object, nullptr);
+  if (surface.empty()) return [](const Eigen::Vector3d&) { return 0; };
+  std::mt19937_64 rng(seed);
+  const std::vector<Patch> patches = draw_patches(surface, config, rng);
+  // Each patch either scatters the pattern away (lost) or mirrors the projector into the camera
+  // (saturated); which one depends on the patch.
+  std::vector<int> modes;
+  for (std::size_t k = 0; k < patches.size(); ++k) modes.push_back(k % 2 == 0 ? 1 : 2);
+  return [patches, modes](const Eigen::Vector3d& p) {
+    for (std::size_t k = 0; k < patches.size(); ++k) {
+      if (patches[k].contains(p)) return modes[k];
+    }
+    return 0;
+  };
 }
 
 std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const ReflectiveConfig& config,

@@ -46,6 +46,16 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
                                      const ReflectiveConfig& config, std::uint64_t seed,
                                      const std::function<bool(const Eigen::Vector3d&)>& interior = {});
 
+/// The reflective patches of apply_reflective_patches with the same inputs and seed, as a
+/// region on the object's surface (object frame): 0 outside, 1 where the patch loses the
+/// projected pattern, 2 where it mirrors the projector into the camera (saturation). The stereo
+/// sensor renders them into its infrared images.
+std::function<int(const Eigen::Vector3d&)> reflective_region(const core::DepthImage& ideal,
+                                                             const std::vector<std::int32_t>& object_id,
+                                                             int target_id, const core::PinholeCamera& camera,
+                                                             const Eigen::Isometry3d& T_cam_object,
+                                                             const ReflectiveConfig& config, std::uint64_t seed);
+
 /// The paper's augmentation: randomly shaped patches of the points translated by random
 /// vectors. Returns the number of moved points.
 std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const ReflectiveConfig& config,

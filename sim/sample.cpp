@@ -87,7 +87,14 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
 
   start = std::chrono::steady_clock::now();
   if (!parametric) {
-    StereoFrame frame = stereo_depth(world, s.clean.camera, config.stereo, stream_seed(seed, index, kSensor));
+    // In the noise case the reflective patches act through the IR images as well.
+    std::function<int(const Eigen::Vector3d&)> reflective;
+    if (error_case == ErrorCase::noise) {
+      reflective = reflective_region(s.clean.depth, s.clean.object_id, kTargetId, s.clean.camera, s.T_cam_object,
+                                     config.cases.noise, stream_seed(seed, index, kArtifacts));
+    }
+    StereoFrame frame =
+        stereo_depth(world, s.clean.camera, config.stereo, stream_seed(seed, index, kSensor), reflective);
     s.depth = std::move(frame.depth);
     s.ir_left = std::move(frame.left);
     s.ir_right = std::move(frame.right);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "core/error.hpp"
 #include "sim/scene_generator.hpp"
@@ -100,6 +101,41 @@ TEST_F(ActiveStereoTest, BoxCastsAnInvalidBandOnTheSideAwayFromTheProjector) {
   RecordProperty("lit_band_invalid", std::to_string(lit));
   EXPECT_GT(shadow, 0.8);
   EXPECT_LT(lit, 0.2);
+}
+
+TEST_F(ActiveStereoTest, ReflectiveSurfaceLosesMostOfItsDepth) {
+  // A box seen from above at 0.7 m, matte and then with its whole surface reflective (half of
+  // it losing the pattern, half saturating, as reflective_region assigns per patch). Measured:
+  // 1.7 % of the target's pixels missing or off by more than 1 cm when matte, 47.7 % when
+  // reflective (semi-global matching still carries some depth into the lost-pattern half).
+  scenes::SceneSpec spec;
+  spec.table_size = Eigen::Vector3d(2.0, 2.0, 0.04);
+  scenes::PlacedObject box;
+  box.object.name = "box";
+  box.object.shape = scenes::ShapeKind::box;
+  box.object.size = Eigen::Vector3d(0.12, 0.12, 0.10);
+  box.T_world_object.translation() = Eigen::Vector3d(0.0, 0.0, 0.05);
+  spec.objects.push_back(box);
+  spec.camera.T_world_cam = look_at({0.05, 0.0, 0.7}, {0.0, 0.0, 0.0});
+  SimWorld world(spec);
+  const LabeledView ideal = world.render(false);
+  const auto bad_share = [&](const std::function<int(const Eigen::Vector3d&)>& reflective) {
+    const StereoFrame frame = stereo_depth(world, ideal.camera, StereoSensorConfig{}, 5, reflective);
+    int bad = 0, total = 0;
+    for (std::size_t i = 0; i < ideal.object_id.size(); ++i) {
+      if (ideal.object_id[i] != 1 || !(ideal.depth.depth[i] > 0.0f)) continue;
+      ++total;
+      bad += !(frame.depth.depth[i] > 0.0f) || std::abs(frame.depth.depth[i] - ideal.depth.depth[i]) > 0.01;
+    }
+    return static_cast<double>(bad) / total;
+  };
+  const double matte = bad_share({});
+  const double mirrored = bad_share([](const Eigen::Vector3d& p) { return p.x() < 0.0 ? 1 : 2; });
+  RecordProperty("matte_bad", std::to_string(matte));
+  RecordProperty("reflective_bad", std::to_string(mirrored));
+  EXPECT_LT(matte, 0.1);
+  EXPECT_GT(mirrored, 0.3);
+  EXPECT_GT(mirrored, 10.0 * matte);
 }
 
 TEST(ActiveStereo, PresetsAndValidation) {
