@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "sim/world.hpp"
@@ -60,6 +62,16 @@ TEST_F(SampleTest, SameSeedSameBytesOtherSeedDiffers) {
   EXPECT_EQ(a.clean.rgb, b.clean.rgb);
   EXPECT_TRUE(a.T_cam_object_init.isApprox(b.T_cam_object_init));
   EXPECT_NE(a.depth.depth, c.depth.depth);
+}
+
+TEST_F(SampleTest, StereoSameSeedSameBytes) {
+  SampleConfig config;
+  config.depth_model = DepthModel::stereo;
+  const Sample a = make_sample(catalog(), config, ErrorCase::noise, 4, 1);
+  const Sample b = make_sample(catalog(), config, ErrorCase::noise, 4, 1);
+  EXPECT_EQ(a.depth.depth, b.depth.depth);
+  EXPECT_EQ(a.ir_left.pixels, b.ir_left.pixels);
+  EXPECT_GT(std::count_if(a.depth.depth.begin(), a.depth.depth.end(), [](float z) { return z > 0.0f; }), 100000);
 }
 
 TEST_F(SampleTest, BackProjectedTargetLiesOnTheBox) {
