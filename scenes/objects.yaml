@@ -8,9 +8,10 @@ builtin:
   - {name: cracker_box,      shape: box, size: [0.060, 0.158, 0.210], mass: 0.411, friction: 0.5, rgba: [0.85, 0.20, 0.10, 1]}
   - {name: sugar_box,        shape: box, size: [0.038, 0.089, 0.175], mass: 0.514, friction: 0.5, rgba: [0.95, 0.90, 0.40, 1]}
   - {name: tomato_soup_can,  shape: cylinder, diameter: 0.066, height: 0.101, mass: 0.349, friction: 0.8, rgba: [0.80, 0.15, 0.15, 1]}
-  # The paper's opened cans: no lid, a metal interior (reflective in the noise case).
+  # The paper's opened cans: no lid, a metal interior (reflective in the noise case). The potted
+  # meat can's rounded-rectangle body is approximated by a cylinder of the same footprint area.
   - {name: open_tomato_soup_can, shape: open_cylinder, diameter: 0.066, height: 0.101, wall: 0.004, mass: 0.100, friction: 0.8, rgba: [0.80, 0.15, 0.15, 1]}
-  - {name: open_potted_meat_can, shape: open_cylinder, diameter: 0.084, height: 0.082, wall: 0.004, mass: 0.100, friction: 0.6, rgba: [0.25, 0.35, 0.75, 1]}
+  - {name: open_potted_meat_can, shape: open_cylinder, diameter: 0.079, height: 0.082, wall: 0.004, mass: 0.100, friction: 0.6, rgba: [0.25, 0.35, 0.75, 1]}
   # The bottle's rounded body approximated by its bounding box.
   - {name: mustard_bottle,   shape: box, size: [0.050, 0.085, 0.175], mass: 0.603, friction: 0.5, rgba: [0.95, 0.80, 0.10, 1]}
   - {name: gelatin_box,      shape: box, size: [0.028, 0.085, 0.073], mass: 0.097, friction: 0.3, rgba: [0.90, 0.45, 0.55, 1]}
