@@ -62,7 +62,10 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   world.settle(config.settle_time);
   s.T_world_cam = s.spec.camera.T_world_cam;
   s.T_cam_object = s.T_world_cam.inverse() * world.T_world_object(kTargetId);
-  if (world.render(false, false).pixels_of(kTargetId) == 0) {
+  // Target pixels with every occluder hidden: the denominator of the visible fraction below
+  // (nothing moves between here and the final render).
+  const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
+  if (unoccluded == 0) {
     throw core::InputError("scene.camera", "the camera does not see the target '" +
                                                s.spec.objects.front().object.name + "' in " + s.spec.name);
   }
@@ -81,7 +84,6 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   const LabeledView projector = parametric ? world.render(false, true, true) : LabeledView{};
   s.render_ms = ms_since(start);
   // Visible fraction as BOP's visib_fract: target pixels with occluders over those without.
-  const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
   s.visible_fraction =
       unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) / static_cast<double>(unoccluded) : 0.0;
 

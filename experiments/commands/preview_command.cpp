@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/config/render_config.hpp"
+#include "experiments/io/depth_colour.hpp"
 #include "experiments/io/png_writer.hpp"
 #include "sim/sample.hpp"
 
@@ -22,19 +23,12 @@ struct PreviewOptions {
   std::string out;
 };
 
-// Paints `depth` into columns [x0, x0 + width) of `canvas` with one colour scale for all panels:
-// near is yellow, far is blue, missing is black.
+// Paints `depth` into columns [x0, x0 + width) of `canvas` on one colour scale for all panels.
 void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, const core::DepthImage& depth, float lo,
            float hi) {
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
-      const float z = depth.at(u, v);
-      std::uint8_t* px = &canvas[(static_cast<std::size_t>(v) * canvas_width + x0 + u) * 3];
-      if (!(z > 0.0f)) continue;
-      const double t = std::clamp((z - lo) / (hi - lo), 0.0f, 1.0f);
-      px[0] = static_cast<std::uint8_t>(255 * (1.0 - t));
-      px[1] = static_cast<std::uint8_t>(255 * (1.0 - 0.6 * t));
-      px[2] = static_cast<std::uint8_t>(255 * t);
+      colour_depth(depth.at(u, v), lo, hi, &canvas[(static_cast<std::size_t>(v) * canvas_width + x0 + u) * 3]);
     }
   }
 }
@@ -51,10 +45,7 @@ int run_preview(const PreviewOptions& options) {
 
   // The colour scale spans the ideal depth, so that errors show as colour shifts.
   const core::DepthImage& ideal = parametric.clean.depth;
-  float lo = 1e9f, hi = 0.0f;
-  for (float z : ideal.depth) {
-    if (z > 0.0f) lo = std::min(lo, z), hi = std::max(hi, z);
-  }
+  const auto [lo, hi] = depth_range(ideal);
   const int w = ideal.width, h = ideal.height, canvas_width = 3 * w + 2 * 8;
   std::vector<std::uint8_t> canvas(static_cast<std::size_t>(canvas_width) * h * 3, 255);
   for (int v = 0; v < h; ++v) {

@@ -14,6 +14,7 @@
 #include "experiments/commands/commands.hpp"
 #include "experiments/io/json_pose.hpp"
 #include "experiments/config/render_config.hpp"
+#include "experiments/io/depth_colour.hpp"
 #include "experiments/io/png_writer.hpp"
 #include "experiments/revision.hpp"
 #include "sim/sample.hpp"
@@ -41,21 +42,11 @@ std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
   return mm;
 }
 
-// A colour-mapped preview for people: near is yellow, far is blue, missing is black.
+// A colour-mapped preview for people (missing depth is black).
 std::vector<std::uint8_t> depth_preview(const core::DepthImage& depth) {
-  float lo = 1e9f, hi = 0.0f;
-  for (float z : depth.depth) {
-    if (z > 0.0f) lo = std::min(lo, z), hi = std::max(hi, z);
-  }
+  const auto [lo, hi] = depth_range(depth);
   std::vector<std::uint8_t> rgb(depth.depth.size() * 3, 0);
-  for (std::size_t i = 0; i < depth.depth.size(); ++i) {
-    const float z = depth.depth[i];
-    if (!(z > 0.0f)) continue;
-    const double t = hi > lo ? (z - lo) / (hi - lo) : 0.0;
-    rgb[3 * i] = static_cast<std::uint8_t>(255 * (1.0 - t));
-    rgb[3 * i + 1] = static_cast<std::uint8_t>(255 * (1.0 - 0.6 * t));
-    rgb[3 * i + 2] = static_cast<std::uint8_t>(255 * t);
-  }
+  for (std::size_t i = 0; i < depth.depth.size(); ++i) colour_depth(depth.depth[i], lo, hi, &rgb[3 * i]);
   return rgb;
 }
 
