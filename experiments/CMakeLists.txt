@@ -7,11 +7,20 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 # Everything but main(), so tests can drive the command layer directly.
 add_library(posetriage_experiments
   ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp
+  commands/generate_command.cpp
   commands/icp_baseline_command.cpp
   commands/preview_command.cpp
   commands/register_command.cpp
   commands/render_command.cpp
+  dataset/bop_writer.cpp
+  dataset/dataset_check.cpp
+  dataset/dataset_config.cpp
+  dataset/dataset_readme.cpp
+  dataset/generator.cpp
+  dataset/h5_file.cpp
+  dataset/sample_table.cpp
   io/png_writer.cpp
+  io/sha256.cpp
   config/pose_file.cpp
   config/register_config.cpp
   config/render_config.cpp
@@ -21,7 +30,7 @@ target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
   PUBLIC posetriage_core posetriage_sim posetriage_scenes yaml-cpp CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 
 add_executable(posetriage main.cpp)

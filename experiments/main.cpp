@@ -26,6 +26,10 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_icp_baseline_command},
     {"preview", "Write ideal, parametric and stereo depth of one scene side by side (PNG)",
      &posetriage::experiments::add_preview_command},
+    {"generate", "Generate a training dataset: BOP images and HDF5 samples, sharded and resumable",
+     &posetriage::experiments::add_generate_command},
+    {"dataset", "Check a dataset folder or merge the shards of one",
+     &posetriage::experiments::add_dataset_command},
 };
 
 }  // namespace

@@ -15,7 +15,7 @@ readonly packages=(
   build-essential cmake g++ git pkg-config
   libeigen3-dev libpcl-dev libnanoflann-dev libassimp-dev libnlopt-cxx-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libosmesa6-dev libtorch-dev
-  libopenblas-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libpng-dev
+  libopenblas-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libpng-dev libhdf5-dev
 )
 
 usage() {

@@ -64,7 +64,12 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   s.T_cam_object = s.T_world_cam.inverse() * world.T_world_object(kTargetId);
   // Target pixels with every occluder hidden: the denominator of the visible fraction below
   // (nothing moves between here and the final render).
-  const std::size_t unoccluded = world.render(false, false).pixels_of(kTargetId);
+  for (const scenes::PlacedObject& o : s.spec.objects) {
+    s.T_cam_objects.push_back(s.T_world_cam.inverse() * world.T_world_object(o.id));
+  }
+  LabeledView unoccluded_view = world.render(false, false);
+  const std::size_t unoccluded = unoccluded_view.pixels_of(kTargetId);
+  s.unoccluded_ids = std::move(unoccluded_view.object_id);
   if (unoccluded == 0) {
     throw core::InputError("scene.camera", "the camera does not see the target '" +
                                                s.spec.objects.front().object.name + "' in " + s.spec.name);
@@ -135,14 +140,22 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   const TargetBounds bounds = target_bounds(world, kTargetId);
   const Eigen::Vector3d centre = world.T_world_object(kTargetId).translation();
   const double radius = bounds.radius + config.crop_margin;
-  for (const auto& p_cam : s.scene.points) {
-    const Eigen::Vector3d p = s.T_world_cam * p_cam;
-    if (p.z() > config.crop_floor && p.z() < bounds.top + config.crop_margin &&
-        std::hypot(p.x() - centre.x(), p.y() - centre.y()) < radius) {
-      s.target.points.push_back(p_cam);
+  const auto crop = [&](const core::PointCloud& cloud, core::PointCloud& cropped) {
+    for (const auto& p_cam : cloud.points) {
+      const Eigen::Vector3d p = s.T_world_cam * p_cam;
+      if (p.z() > config.crop_floor && p.z() < bounds.top + config.crop_margin &&
+          std::hypot(p.x() - centre.x(), p.y() - centre.y()) < radius) {
+        cropped.points.push_back(p_cam);
+      }
     }
-  }
+  };
+  crop(s.scene, s.target);
   s.sensor_ms = ms_since(start);
+  // The reconstruction target: the same crop of the ideal depth of the same view.
+  core::PointCloud clean_scene;
+  std::vector<std::int32_t> clean_ids;
+  back_project_labeled(s.clean.depth, s.clean.object_id, s.clean.camera, clean_scene, clean_ids);
+  crop(clean_scene, s.clean_target);
   s.T_cam_object_init =
       initial_hypothesis(error_case, s.T_cam_object, config.cases, stream_seed(seed, index, kHypothesis));
   return s;

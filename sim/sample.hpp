@@ -43,6 +43,9 @@ struct Sample {
   core::PointCloud scene;              ///< measured depth back-projected, camera frame
   std::vector<std::int32_t> scene_ids; ///< object id per scene point
   core::PointCloud target;             ///< workspace crop round the target, camera frame
+  core::PointCloud clean_target;       ///< the same crop of the ideal depth (no sensor, no artifacts)
+  std::vector<std::int32_t> unoccluded_ids;  ///< object id per pixel with every occluder hidden
+  std::vector<Eigen::Isometry3d> T_cam_objects;  ///< settled pose of every spec.objects entry
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_cam_object = Eigen::Isometry3d::Identity();       ///< ground truth
   Eigen::Isometry3d T_cam_object_init = Eigen::Isometry3d::Identity();  ///< initial hypothesis

@@ -13,5 +13,7 @@ void add_register_command(CLI::App& app, std::function<int()>& run);
 void add_render_command(CLI::App& app, std::function<int()>& run);
 void add_icp_baseline_command(CLI::App& app, std::function<int()>& run);
 void add_preview_command(CLI::App& app, std::function<int()>& run);
+void add_generate_command(CLI::App& app, std::function<int()>& run);
+void add_dataset_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace posetriage::experiments

@@ -37,10 +37,7 @@ core::CorrespondenceDirection parse_direction(YamlReader& r, const std::string& 
 
 }  // namespace
 
-RegisterConfig load_register_config(const std::string& file) {
-  RegisterConfig config;
-  YamlReader root = YamlReader::load_file(file);
-
+void read_register_sections(YamlReader& root, RegisterConfig& config) {
   YamlReader icp = root.section("icp");
   core::IcpConfig& c = config.icp;
   int min_correspondences = static_cast<int>(c.min_correspondences);
@@ -105,7 +102,12 @@ RegisterConfig load_register_config(const std::string& file) {
   require_non_negative(model, "seed", seed);
   config.model.seed = static_cast<std::uint64_t>(seed);
   model.finish();
+}
 
+RegisterConfig load_register_config(const std::string& file) {
+  RegisterConfig config;
+  YamlReader root = YamlReader::load_file(file);
+  read_register_sections(root, config);
   root.finish();
   return config;
 }

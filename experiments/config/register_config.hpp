@@ -27,6 +27,11 @@ struct RegisterConfig {
 /// Throws core::InputError naming the file and key.
 RegisterConfig load_register_config(const std::string& file);
 
+class YamlReader;
+/// Reads the sections icp, model_index, metrics and model of an open config (for configs that
+/// hold more sections); the caller finishes `root`.
+void read_register_sections(YamlReader& root, RegisterConfig& config);
+
 /// The effective config as YAML text, in the file's layout.
 std::string to_yaml(const RegisterConfig& config);
 

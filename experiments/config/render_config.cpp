@@ -158,9 +158,7 @@ Eigen::Vector4d read_rgba(YamlReader& r) {
 
 }  // namespace
 
-RenderConfig load_render_config(const std::string& file) {
-  RenderConfig config;
-  YamlReader root = YamlReader::load_file(file);
+void read_render_sections(YamlReader& root, RenderConfig& config) {
   read_scene(root.section("scene"), config.sample.scene);
   read_sensor(root.section("sensor"), config.sample);
   read_stereo(root.section("stereo"), config.sample);
@@ -179,9 +177,15 @@ RenderConfig load_render_config(const std::string& file) {
   if (!(config.sample.occluder_scale > 0.0)) sim.fail("occluder_scale", "must be > 0");
   if (!(config.sample.crop_margin >= 0.0)) sim.fail("crop_margin", "must be >= 0");
   sim.finish();
-  root.finish();
   // The sensor's stereo baseline is the camera's.
   config.sample.sensor.baseline = config.sample.scene.baseline;
+}
+
+RenderConfig load_render_config(const std::string& file) {
+  RenderConfig config;
+  YamlReader root = YamlReader::load_file(file);
+  read_render_sections(root, config);
+  root.finish();
   return config;
 }
 

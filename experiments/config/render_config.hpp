@@ -18,6 +18,11 @@ struct RenderConfig {
 /// naming the file and key.
 RenderConfig load_render_config(const std::string& file);
 
+class YamlReader;
+/// Reads the sections scene, sensor, stereo, cases, objects and simulation of an open config
+/// (for configs that hold more sections); the caller finishes `root`.
+void read_render_sections(YamlReader& root, RenderConfig& config);
+
 /// The object catalog: the built-in one (scenes/objects.yaml, compiled in) plus `config.catalog`.
 /// Mesh entries resolve against config.mesh_dir; one whose files are missing stays listed but
 /// fails with a clear message when used.

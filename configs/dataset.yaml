@@ -1,0 +1,20 @@
+# posetriage generate: a training dataset over the built-in objects and the four error cases.
+# The sections of configs/render.yaml (scene, sensor, stereo, cases, objects, simulation) and of
+# configs/icp.yaml (icp, model_index, metrics, model) may be given here too; absent keys keep the
+# built-in defaults. Units: metres, radians (fovy in degrees).
+
+objects:
+  mesh_dir: ../shared/ycb        # folder of mesh objects, relative to the working directory
+
+dataset:
+  num_samples: 1000              # sample indices 0 .. num_samples - 1 (--num overrides)
+  points: 2048                   # N: scene and clean clouds resampled to this many points (FPS)
+  model_points: 2048             # points of each object's model cloud P_M
+  chunk_size: 20                 # samples committed together (one BOP scene folder each)
+  depth_scale: 0.1               # mm per unit of the BOP depth PNGs
+  objects: [cracker_box, sugar_box, master_chef_can, mustard_bottle, tomato_soup_can, potted_meat_can]
+  case_weights:                  # share of each error case (normalised)
+    none: 1
+    noise: 1
+    bad_init: 1
+    occlusion: 1

@@ -1,0 +1,573 @@
+#include "experiments/dataset/generator.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <cerrno>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/geometry/kdtree.hpp"
+#include "core/geometry/sampling.hpp"
+#include "core/metrics/alignment.hpp"
+#include "core/metrics/pose_error.hpp"
+#include "core/registration/icp.hpp"
+#include "core/registration/model_index.hpp"
+#include "experiments/dataset/bop_writer.hpp"
+#include "experiments/dataset/dataset_layout.hpp"
+#include "experiments/dataset/dataset_readme.hpp"
+#include "experiments/dataset/h5_file.hpp"
+#include "experiments/dataset/sample_table.hpp"
+#include "experiments/io/sha256.hpp"
+#include "experiments/revision.hpp"
+#include "sim/sample.hpp"
+#include "sim/scene_generator.hpp"
+
+namespace posetriage::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---- layout ------------------------------------------------------------------------------------
+
+std::string shard_name(int shard, int shards) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof(buffer), "shard-%04d-of-%04d", shard, shards);
+  return buffer;
+}
+
+namespace {
+std::string number6(int id) {
+  char buffer[16];
+  std::snprintf(buffer, sizeof(buffer), "%06d", id);
+  return buffer;
+}
+}  // namespace
+
+fs::path DatasetLayout::scene(int scene_id) const { return scenes() / number6(scene_id); }
+fs::path DatasetLayout::shard_file(int k, int m) const { return root / "samples" / (shard_name(k, m) + ".h5"); }
+fs::path DatasetLayout::shard_record(int k, int m) const { return root / "shards" / (shard_name(k, m) + ".json"); }
+fs::path DatasetLayout::chunk_dir(int k, int m) const { return root / ".chunks" / shard_name(k, m); }
+fs::path DatasetLayout::chunk_file(int k, int m, int chunk) const {
+  return chunk_dir(k, m) / ("chunk-" + number6(chunk) + ".h5");
+}
+
+namespace {
+constexpr const char* kCaseNames[] = {"none", "noise", "bad_init", "occlusion"};
+}  // namespace
+
+json summarise_samples(const SampleTable& t, const std::map<int, std::string>& object_names) {
+  json cases = json::object(), objects = json::object(), reasons = json::object();
+  for (const char* name : kCaseNames) cases[name] = 0;
+  for (std::size_t n = 0; n < t.size(); ++n) {
+    const char* c = kCaseNames[std::clamp<int>(t.error_case[n], 0, 3)];
+    cases[c] = cases[c].get<int>() + 1;
+    const auto name = object_names.find(t.object_id[n]);
+    const std::string object = name != object_names.end() ? name->second : "obj_" + number6(t.object_id[n]);
+    objects[object] = objects.value(object, 0) + 1;
+  }
+  for (std::int8_t r : t.rejected_reason) {
+    const std::string reason = to_string(static_cast<RejectReason>(r));
+    reasons[reason] = reasons.value(reason, 0) + 1;
+  }
+  return {{"samples", t.size()}, {"rejected", t.rejected_index.size()}, {"per_case", cases},
+          {"per_object", objects}, {"rejected_by_reason", reasons}};
+}
+
+void write_shard_record(const DatasetLayout& layout, int k, int m, const SampleTable& table,
+                        const std::map<int, std::string>& object_names) {
+  const fs::path file = layout.shard_file(k, m);
+  json record = summarise_samples(table, object_names);
+  record["shard"] = k;
+  record["shards"] = m;
+  record["file"] = fs::relative(file, layout.root).string();
+  record["sha256"] = sha256_file(file.string());
+  record["revision"] = kGitRevision;
+  fs::create_directories(layout.shard_record(k, m).parent_path());
+  write_file_atomic(layout.shard_record(k, m).string(), record.dump(2) + "\n");
+}
+
+void write_manifest(const DatasetLayout& layout, const json& identity, const std::string& config_yaml) {
+  json manifest = identity;
+  const int shard_count = identity.at("shards").get<int>();
+  manifest["revision"] = kGitRevision;
+  manifest["config"] = config_yaml;
+  json shards = json::array();
+  json totals = {{"samples", 0}, {"rejected", 0}, {"per_case", json::object()}, {"per_object", json::object()},
+                 {"rejected_by_reason", json::object()}};
+  for (int k = 0; k < shard_count; ++k) {
+    const fs::path record = layout.shard_record(k, shard_count);
+    if (!fs::exists(record)) continue;
+    const json r = read_json(record);
+    shards.push_back(r);
+    totals["samples"] = totals["samples"].get<int>() + r["samples"].get<int>();
+    totals["rejected"] = totals["rejected"].get<int>() + r["rejected"].get<int>();
+    for (const char* group : {"per_case", "per_object", "rejected_by_reason"}) {
+      for (const auto& [key, value] : r[group].items()) {
+        totals[group][key] = totals[group].value(key, 0) + value.get<int>();
+      }
+    }
+  }
+  manifest["complete"] = static_cast<int>(shards.size()) == shard_count;
+  manifest["counts"] = totals;
+  manifest["shard_files"] = shards;
+  write_file_atomic(layout.manifest().string(), manifest.dump(2) + "\n");
+}
+
+json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw core::InputError(path.string(), "cannot read");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw core::InputError(path.string(), std::string("is not valid JSON: ") + e.what());
+  }
+}
+
+namespace {
+
+constexpr std::uint64_t kDrawStream = 16;  // sample.cpp's streams are 0-5
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// ---- objects -----------------------------------------------------------------------------------
+
+// What ICP, the metrics and ADD(-S) need of one object, built once per run.
+struct ObjectModel {
+  BopModel bop;
+  std::vector<Eigen::Vector3d> points;  // model cloud P_M (object frame)
+  std::unique_ptr<core::ModelIndex> index;
+  std::unique_ptr<core::KdTree> tree;
+};
+
+// Case and target of sample i, from its own stream (independent of the split).
+std::pair<sim::ErrorCase, std::size_t> draw_sample(const DatasetSettings& d, std::size_t targets,
+                                                   std::uint64_t seed, std::uint64_t i) {
+  std::mt19937_64 rng(sim::stream_seed(seed, i, kDrawStream));
+  const double total = std::accumulate(d.case_weights.begin(), d.case_weights.end(), 0.0);
+  double x = static_cast<double>(rng() >> 11) * 0x1.0p-53 * total;
+  int c = 0;
+  while (c < 3 && (x >= d.case_weights[c] || d.case_weights[c] == 0.0)) x -= d.case_weights[c++];
+  while (d.case_weights[c] == 0.0) --c;  // rounding at the top end
+  return {static_cast<sim::ErrorCase>(c), static_cast<std::size_t>(rng() % targets)};
+}
+
+// ---- one run -----------------------------------------------------------------------------------
+
+class Generation {
+ public:
+  Generation(DatasetConfig config, const GenerateOptions& options)
+      : config_(std::move(config)), options_(options), layout_{fs::path(options.out)} {
+    catalog_ = load_catalog(config_.render);
+    std::vector<std::string> names = config_.dataset.objects;
+    if (names.empty()) names.push_back(config_.render.sample.scene.target);
+    std::set<std::string> all(names.begin(), names.end());
+    all.insert(config_.render.sample.scene.distractors.begin(), config_.render.sample.scene.distractors.end());
+    for (const std::string& name : all) {
+      const scenes::ObjectSpec& spec = catalog_.find(name);
+      auto m = std::make_unique<ObjectModel>();
+      m->bop.obj_id = static_cast<int>(&spec - catalog_.objects.data()) + 1;
+      m->bop.spec = &spec;
+      m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
+      m->points = core::sample_surface(m->bop.mesh, static_cast<std::size_t>(config_.dataset.model_points),
+                                       config_.registration.model.seed)
+                      .points;
+      m->index = std::make_unique<core::ModelIndex>(m->points, config_.registration.index);
+      m->tree = std::make_unique<core::KdTree>(m->points);
+      by_name_[name] = &m->bop;
+      models_[name] = std::move(m);
+    }
+    for (const std::string& name : names) targets_.push_back(models_.at(name).get());
+    size_ = shard_size(config_.dataset.num_samples, options_.shard, options_.shards);
+    chunks_ = (size_ + config_.dataset.chunk_size - 1) / config_.dataset.chunk_size;
+  }
+
+  void run(std::ostream& report);
+
+ private:
+  void prepare_folder();
+  std::vector<int> pending_chunks() const;
+  void run_chunks(const std::vector<int>& chunks, int worker, int workers, const std::function<void(bool)>& tick);
+  void run_chunk(int chunk, const std::function<void(bool)>& tick);
+  void produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table);
+  void finalise_shard();
+  void write_models(H5File& file) const;
+  json identity() const;
+
+  DatasetConfig config_;
+  GenerateOptions options_;
+  DatasetLayout layout_;
+  scenes::ObjectCatalog catalog_;
+  std::map<std::string, std::unique_ptr<ObjectModel>> models_;
+  std::map<std::string, const BopModel*> by_name_;
+  std::vector<const ObjectModel*> targets_;
+  int size_ = 0, chunks_ = 0;
+  bool camera_written_ = false;
+};
+
+json Generation::identity() const {
+  return {{"format", kDatasetFormat}, {"version", kDatasetVersion}, {"config_hash", config_hash(config_)},
+          {"seed", options_.seed}, {"num_samples", config_.dataset.num_samples},
+          {"shards", options_.shards}, {"points", config_.dataset.points}};
+}
+
+void Generation::prepare_folder() {
+  const fs::path root = layout_.root;
+  const json mine = identity();
+  if (fs::exists(layout_.identity())) {
+    const json theirs = read_json(layout_.identity());
+    for (const auto& [key, value] : mine.items()) {
+      if (!theirs.contains(key) || theirs[key] != value) {
+        throw core::InputError(root.string(), "holds a different dataset (" + key + " " +
+                                                  (theirs.contains(key) ? theirs[key].dump() : "missing") +
+                                                  ", this run " + value.dump() +
+                                                  "): use another --out folder; datasets are never mixed");
+      }
+    }
+  } else if (fs::exists(root) && !fs::is_empty(root)) {
+    throw core::InputError(root.string(), "is not empty and holds no posetriage dataset (no dataset.json)");
+  }
+  std::error_code ec;
+  fs::create_directories(root, ec);
+  if (ec) throw core::InputError(root.string(), "cannot create the folder: " + ec.message());
+  if (::access(root.c_str(), W_OK) != 0) throw core::InputError(root.string(), "is not writable");
+  for (const fs::path& sub : {layout_.scenes(), root / "samples", root / "shards", layout_.chunk_dir(options_.shard, options_.shards)}) {
+    fs::create_directories(sub, ec);
+    if (ec) throw core::InputError(sub.string(), "cannot create: " + ec.message());
+  }
+  // Every shard writes the same bytes here, so concurrent shards may race harmlessly.
+  write_file_atomic(layout_.config().string(), to_yaml(config_));
+  write_file_atomic(layout_.readme().string(), dataset_readme(config_));
+  std::vector<BopModel> bop;
+  for (const auto& [name, m] : models_) bop.push_back(m->bop);
+  write_bop_models(layout_.bop().string(), bop);
+  write_file_atomic(layout_.identity().string(), mine.dump(2) + "\n");
+}
+
+std::vector<int> Generation::pending_chunks() const {
+  std::vector<int> pending;
+  for (int j = 0; j < chunks_; ++j) {
+    if (!fs::exists(layout_.chunk_file(options_.shard, options_.shards, j))) pending.push_back(j);
+  }
+  return pending;
+}
+
+void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table) {
+  const auto [error_case, target] = draw_sample(config_.dataset, targets_.size(), options_.seed, i);
+  const ObjectModel& model = *targets_[target];
+  sim::SampleConfig sample_config = config_.render.sample;
+  sample_config.scene.target = model.bop.spec->name;
+  const auto reject = [&](RejectReason reason) {
+    table.rejected_index.push_back(i);
+    table.rejected_reason.push_back(static_cast<std::int8_t>(reason));
+  };
+  sim::Sample s;
+  try {
+    s = sim::make_sample(catalog_, sample_config, error_case, options_.seed, i);
+  } catch (const core::InputError& e) {
+    if (e.where() == "scene.camera") return reject(RejectReason::not_in_view);
+    if (e.where() == "cases.visible_min") return reject(RejectReason::occlusion_failed);
+    throw;
+  }
+  const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
+  if (s.target.size() < n) return reject(RejectReason::few_points);
+  if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
+  const core::PointCloud scene = core::select(s.target, core::farthest_point_sampling(s.target.points, n));
+  const core::PointCloud clean = core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
+  const core::IcpResult icp = core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
+  const core::AlignmentMetrics a =
+      core::alignment_metrics(*model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
+  bop.add(im_id, s);
+
+  const auto put_cloud = [](std::vector<float>& column, const core::PointCloud& cloud) {
+    for (const auto& p : cloud.points) {
+      for (int k = 0; k < 3; ++k) column.push_back(static_cast<float>(p[k]));
+    }
+  };
+  const auto put_pose = [](std::vector<double>& column, const Eigen::Isometry3d& T) {
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) column.push_back(T(r, c));
+    }
+  };
+  table.sample_index.push_back(i);
+  table.sample_seed.push_back(sim::stream_seed(options_.seed, i, 0));
+  table.error_case.push_back(static_cast<std::int8_t>(error_case));
+  table.object_id.push_back(model.bop.obj_id);
+  put_cloud(table.scene_points, scene);
+  put_cloud(table.clean_points, clean);
+  put_pose(table.T_cam_object, s.T_cam_object);
+  put_pose(table.T_cam_object_init, s.T_cam_object_init);
+  put_pose(table.T_cam_object_icp, icp.T_scene_model);
+  table.fitness_1.push_back(a.fitness_1);
+  table.fitness_2.push_back(a.fitness_2);
+  table.rmse_inlier.push_back(a.rmse_inlier);
+  table.d_model_scene.push_back(a.d_model_scene);
+  table.d_scene_model.push_back(a.d_scene_model);
+  table.chamfer.push_back(a.chamfer);
+  table.add.push_back(core::add_error(model.points, icp.T_scene_model, s.T_cam_object));
+  table.adds.push_back(core::adds_error(model.points, icp.T_scene_model, s.T_cam_object));
+  table.visible_fraction.push_back(s.visible_fraction);
+  table.icp_converged.push_back(icp.converged ? 1 : 0);
+  table.icp_iterations.push_back(icp.iterations);
+  table.crop_points.push_back(static_cast<std::int32_t>(s.target.size()));
+  table.artifact_pixels.push_back(static_cast<std::int32_t>(s.artifact_pixels));
+  table.bop_scene_id.push_back(-1);  // set by run_chunk
+  table.bop_im_id.push_back(im_id);
+  if (!camera_written_ && !fs::exists(layout_.bop() / "camera.json")) {
+    write_bop_camera(layout_.bop().string(), s.clean.camera, config_.dataset.depth_scale);
+  }
+  camera_written_ = true;
+}
+
+void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
+  const int k = options_.shard, m = options_.shards, c = config_.dataset.chunk_size;
+  const int scene_id = chunk * m + k;
+  const fs::path scene = layout_.scene(scene_id);
+  const fs::path partial = layout_.scenes() / (".partial-" + number6(scene_id));
+  std::error_code ec;
+  fs::remove_all(partial, ec);  // left by a killed attempt
+  SampleTable table;
+  table.points = config_.dataset.points;
+  {
+    BopSceneWriter bop(partial.string(), config_.dataset.depth_scale, by_name_);
+    for (int p = chunk * c; p < std::min((chunk + 1) * c, size_); ++p) {
+      const std::uint64_t i = static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(p) * m;
+      const std::size_t before = table.size();
+      produce(i, bop, static_cast<int>(table.size()), table);
+      tick(table.size() > before);
+    }
+    bop.finish();
+  }
+  for (auto& id : table.bop_scene_id) id = scene_id;
+  // Commit: the scene folder first, then the chunk file, whose presence marks the chunk done.
+  fs::remove_all(scene, ec);
+  if (table.size() > 0) {
+    fs::rename(partial, scene, ec);
+    if (ec) throw core::InputError(scene.string(), "cannot move the scene folder into place: " + ec.message());
+  } else {
+    fs::remove_all(partial, ec);
+  }
+  const fs::path file = layout_.chunk_file(k, m, chunk);
+  const std::string tmp = file.string() + ".partial-" + std::to_string(::getpid());
+  try {
+    H5File h5 = H5File::create(tmp);
+    table.write(h5);
+    h5.close();
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) throw core::InputError(file.string(), "cannot commit the chunk: " + ec.message());
+}
+
+void Generation::run_chunks(const std::vector<int>& chunks, int worker, int workers,
+                            const std::function<void(bool)>& tick) {
+  for (std::size_t n = static_cast<std::size_t>(worker); n < chunks.size(); n += static_cast<std::size_t>(workers)) {
+    run_chunk(chunks[n], tick);
+  }
+}
+
+void Generation::write_models(H5File& file) const {
+  for (const auto& [name, m] : models_) {
+    std::vector<float> points;
+    for (const auto& p : m->points) {
+      for (int k = 0; k < 3; ++k) points.push_back(static_cast<float>(p[k]));
+    }
+    const std::string path = "/models/obj_" + number6(m->bop.obj_id);
+    file.write(path, points, {m->points.size(), 3});
+    file.set_attribute(path, "name", name);
+    file.set_attribute(path, "obj_id", static_cast<std::int64_t>(m->bop.obj_id));
+  }
+}
+
+void Generation::finalise_shard() {
+  const int k = options_.shard, m = options_.shards;
+  const fs::path file = layout_.shard_file(k, m);
+  if (!fs::exists(file)) {
+    SampleTable all;
+    all.points = config_.dataset.points;
+    for (int j = 0; j < chunks_; ++j) all.append(SampleTable::read(H5File::open(layout_.chunk_file(k, m, j).string())));
+    all.sort_by_index();
+    const std::string tmp = file.string() + ".partial-" + std::to_string(::getpid());
+    std::error_code ec;
+    try {
+      H5File h5 = H5File::create(tmp);
+      all.write(h5);
+      write_models(h5);
+      h5.set_attribute("/", "format", std::string("posetriage-samples"));
+      h5.set_attribute("/", "version", static_cast<std::int64_t>(kDatasetVersion));
+      h5.set_attribute("/", "config_hash", config_hash(config_));
+      h5.set_attribute("/", "seed", static_cast<std::int64_t>(options_.seed));
+      h5.set_attribute("/", "shard", static_cast<std::int64_t>(k));
+      h5.set_attribute("/", "shards", static_cast<std::int64_t>(m));
+      h5.set_attribute("/", "num_samples", static_cast<std::int64_t>(config_.dataset.num_samples));
+      h5.close();
+    } catch (...) {
+      fs::remove(tmp, ec);
+      throw;
+    }
+    fs::rename(tmp, file, ec);
+    if (ec) throw core::InputError(file.string(), "cannot move into place: " + ec.message());
+  }
+  if (!fs::exists(layout_.shard_record(k, m))) {
+    std::map<int, std::string> names;
+    for (const auto& [name, model] : models_) names[model->bop.obj_id] = name;
+    write_shard_record(layout_, k, m, SampleTable::read(H5File::open(file.string())), names);
+  }
+  std::error_code ec;
+  fs::remove_all(layout_.chunk_dir(k, m), ec);
+  fs::remove(layout_.root / ".chunks", ec);  // only if no other shard is still running
+}
+
+// Samples done / total with rate and ETA on stderr: redrawn in place on a terminal, one line
+// every 10 s otherwise (batch logs).
+class Progress {
+ public:
+  Progress(int total, int done, bool enabled)
+      : total_(total), done_(done), start_done_(done), enabled_(enabled), tty_(::isatty(2) != 0) {}
+
+  void tick(bool accepted) {
+    ++done_;
+    rejected_ += !accepted;
+    const double now = seconds_since(start_);
+    if (done_ == total_ || now - last_ >= (tty_ ? 0.25 : 10.0)) {
+      last_ = now;
+      draw(now);
+    }
+  }
+
+  void finish() {
+    if (enabled_ && tty_ && drawn_) std::fprintf(stderr, "\n");
+  }
+
+  double rate() const { return (done_ - start_done_) / std::max(1e-9, seconds_since(start_)); }
+  double seconds() const { return seconds_since(start_); }
+
+ private:
+  void draw(double now) {
+    if (!enabled_) return;
+    drawn_ = true;
+    const double rate = (done_ - start_done_) / std::max(1e-9, now);
+    const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
+    const int width = 30, filled = total_ > 0 ? width * done_ / total_ : width;
+    std::fprintf(stderr, "%s[%s%s] %d/%d samples (%d rejected)  %.2f/s  ETA %dm%02ds%s", tty_ ? "\r" : "",
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done_, total_, rejected_, rate,
+                 static_cast<int>(eta) / 60, static_cast<int>(eta) % 60, tty_ ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+  int total_, done_, start_done_, rejected_ = 0;
+  bool enabled_, tty_, drawn_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = -1e9;
+};
+
+void Generation::run(std::ostream& report) {
+  prepare_folder();
+  const int k = options_.shard, m = options_.shards;
+  const std::vector<int> pending = fs::exists(layout_.shard_file(k, m)) ? std::vector<int>{} : pending_chunks();
+  int pending_samples = 0;
+  for (int j : pending) pending_samples += std::min((j + 1) * config_.dataset.chunk_size, size_) - j * config_.dataset.chunk_size;
+  Progress progress(size_, size_ - pending_samples, options_.progress);
+  const int workers = std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
+  if (workers == 1) {
+    run_chunks(pending, 0, 1, [&progress](bool accepted) { progress.tick(accepted); });
+  } else {
+    // Worker processes, forked before any MuJoCo data or GL context exists; each reports every
+    // finished sample as one byte on a pipe ('a' accepted, 'r' rejected).
+    int fds[2];
+    if (::pipe(fds) != 0) throw core::InputError("--workers", "cannot create a pipe for the workers");
+    std::cout.flush();
+    std::fflush(nullptr);
+    std::vector<pid_t> children;
+    for (int w = 0; w < workers; ++w) {
+      const pid_t pid = ::fork();
+      if (pid < 0) throw core::InputError("--workers", "cannot start worker process " + std::to_string(w));
+      if (pid == 0) {
+        ::close(fds[0]);
+        int code = 0;
+        try {
+          run_chunks(pending, w, workers, [fd = fds[1]](bool accepted) {
+            const char byte = accepted ? 'a' : 'r';
+            if (::write(fd, &byte, 1) != 1) std::_Exit(4);
+          });
+        } catch (const core::InputError& e) {
+          std::fprintf(stderr, "\nposetriage: error (worker %d): %s\n", w, e.what());
+          code = 2;
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "\nposetriage: internal error (worker %d): %s\n", w, e.what());
+          code = 3;
+        }
+        std::fflush(stderr);
+        std::_Exit(code);
+      }
+      children.push_back(pid);
+    }
+    ::close(fds[1]);
+    char bytes[64];
+    ssize_t got;
+    while ((got = ::read(fds[0], bytes, sizeof(bytes))) > 0 || (got < 0 && errno == EINTR)) {
+      for (ssize_t b = 0; b < got; ++b) progress.tick(bytes[b] == 'a');
+    }
+    ::close(fds[0]);
+    int failed = 0;
+    for (pid_t pid : children) {
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    }
+    if (failed > 0) {
+      progress.finish();
+      throw core::InputError(options_.out, std::to_string(failed) + " worker process(es) failed (see above); "
+                                           "committed chunks are kept, run the same command again to resume");
+    }
+  }
+  progress.finish();
+  finalise_shard();
+  write_manifest(layout_, identity(), to_yaml(config_));
+
+  const json record = read_json(layout_.shard_record(k, m));
+  report << "posetriage generate (revision " << kGitRevision << "): " << shard_name(k, m) << " of "
+         << options_.out << ", seed " << options_.seed << ", " << size_ << " sample indices, "
+         << pending_samples << " generated now in " << std::fixed;
+  report.precision(1);
+  report << progress.seconds() << " s (" << std::setprecision(2) << progress.rate() << " samples/s, "
+         << workers << " worker(s))\n";
+  report << "samples: " << record["samples"] << ", rejected: " << record["rejected"] << "\n";
+  report << "per case: " << record["per_case"].dump() << "\nper object: " << record["per_object"].dump() << "\n";
+  if (!record["rejected_by_reason"].empty()) report << "rejected: " << record["rejected_by_reason"].dump() << "\n";
+}
+
+}  // namespace
+
+void generate_dataset(DatasetConfig config, const GenerateOptions& options, std::ostream& report) {
+  if (options.out.empty()) throw core::InputError("--out", "must name a folder");
+  if (options.shards < 1) throw core::InputError("--shard", "M of K/M must be >= 1");
+  if (options.shard < 0 || options.shard >= options.shards) {
+    throw core::InputError("--shard", "K of K/M must satisfy 0 <= K < M, got " + std::to_string(options.shard) +
+                                          "/" + std::to_string(options.shards));
+  }
+  if (options.workers < 1 || options.workers > 256) throw core::InputError("--workers", "must be in [1, 256]");
+  if (options.num < 0) throw core::InputError("--num", "must be >= 1");
+  if (options.num > 0) config.dataset.num_samples = options.num;
+  Generation(std::move(config), options).run(report);
+}
+
+}  // namespace posetriage::experiments
