@@ -7,6 +7,8 @@
 #include <random>
 #include <unordered_map>
 
+#include "core/geometry/kdtree.hpp"
+
 namespace posetriage::core {
 
 PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint64_t seed) {
@@ -141,6 +143,22 @@ PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indic
     if (with_normals) out.normals.push_back(cloud.normals[i]);
   }
   return out;
+}
+
+PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int min_neighbours) {
+  if (!(radius > 0.0) || min_neighbours < 1 || cloud.points.size() <= static_cast<std::size_t>(min_neighbours)) {
+    return radius > 0.0 && min_neighbours >= 1 ? PointCloud{} : cloud;
+  }
+  const KdTree tree(cloud.points);
+  const double r2 = radius * radius;
+  std::vector<std::size_t> kept;
+  kept.reserve(cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    // The query point is its own nearest neighbour; the min_neighbours-th other one decides.
+    const auto neighbours = tree.knn(cloud.points[i], static_cast<std::size_t>(min_neighbours) + 1);
+    if (neighbours.back().squared_distance <= r2) kept.push_back(i);
+  }
+  return select(cloud, kept);
 }
 
 }  // namespace posetriage::core

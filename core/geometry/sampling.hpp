@@ -22,6 +22,11 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
 /// averaged and renormalised). `voxel_size` <= 0 returns the cloud unchanged.
 PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size);
 
+/// The points that have at least `min_neighbours` other points within `radius` (m): drops the
+/// isolated returns of a depth sensor (flying pixels, speckle) and keeps surfaces, including
+/// displaced ones. `radius` <= 0 or `min_neighbours` < 1 returns the cloud unchanged.
+PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int min_neighbours);
+
 /// Copy of the cloud keeping only the points at `indices`.
 PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indices);
 

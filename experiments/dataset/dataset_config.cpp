@@ -21,7 +21,9 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
       .read("points", d.points)
       .read("model_points", d.model_points)
       .read("chunk_size", d.chunk_size)
-      .read("depth_scale", d.depth_scale);
+      .read("depth_scale", d.depth_scale)
+      .read("isolated_radius", d.isolated_radius)
+      .read("isolated_neighbours", d.isolated_neighbours);
   if (r.has("objects")) {
     const YAML::Node list = r.take("objects");
     if (!list.IsSequence()) r.fail("objects", "must be a list of catalog object names");
@@ -48,6 +50,8 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
   if (d.chunk_size < 1 || d.chunk_size > 100000) {
     r.fail("chunk_size", "must be in [1, 100000], got " + std::to_string(d.chunk_size));
   }
+  if (!(d.isolated_radius >= 0.0 && d.isolated_radius <= 0.1)) r.fail("isolated_radius", "must be in [0, 0.1] m");
+  if (d.isolated_neighbours < 1 || d.isolated_neighbours > 64) r.fail("isolated_neighbours", "must be in [1, 64]");
   if (!(d.depth_scale > 0.0 && d.depth_scale <= 10.0)) r.fail("depth_scale", "must be in (0, 10] mm per unit");
   r.finish();
 }
@@ -92,7 +96,8 @@ std::string to_yaml(const DatasetConfig& config) {
   os << to_yaml(config.render) << to_yaml(config.registration);
   os << "dataset:\n  num_samples: " << d.num_samples << "\n  points: " << d.points
      << "\n  model_points: " << d.model_points << "\n  chunk_size: " << d.chunk_size
-     << "\n  depth_scale: " << d.depth_scale << "\n";
+     << "\n  depth_scale: " << d.depth_scale << "\n  isolated_radius: " << d.isolated_radius
+     << "\n  isolated_neighbours: " << d.isolated_neighbours << "\n";
   if (!d.objects.empty()) {
     os << "  objects: [";
     for (std::size_t i = 0; i < d.objects.size(); ++i) os << (i ? ", " : "") << d.objects[i];

@@ -19,6 +19,11 @@ struct DatasetSettings {
   std::vector<std::string> objects;  ///< targets, drawn uniformly; empty: scene.target only
   /// Weights of none, noise, bad_init, occlusion (the sim::ErrorCase order).
   std::array<double, 4> case_weights{1.0, 1.0, 1.0, 1.0};
+  /// Before sampling, scene points with fewer than isolated_neighbours others within
+  /// isolated_radius are dropped (flying pixels, speckle): farthest point sampling would favour
+  /// them. isolated_radius 0 keeps every point.
+  double isolated_radius = 0.005;  ///< m
+  int isolated_neighbours = 6;
   double depth_scale = 0.1;  ///< mm per unit of the BOP depth PNGs (0.1: 0.1 mm steps, up to 6.5 m)
 };
 

@@ -51,7 +51,7 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /samples/sample_seed | uint64 | [n] | the sample's scene-stream seed, from (S, i) |
 | /samples/error_case | int8 | [n] | 0 none, 1 noise, 2 bad_init, 3 occlusion (attribute `labels`) |
 | /samples/object_id | int32 | [n] | obj_id of the target (BOP models, /models) |
-| /samples/scene_points | float32 | [n, N, 3] | P: the sensor's target crop, farthest point sampled to N |
+| /samples/scene_points | float32 | [n, N, 3] | P: the sensor's target crop without isolated points (dataset.isolated_radius), farthest point sampled to N |
 | /samples/clean_points | float32 | [n, N, 3] | the same crop of the ideal depth, sampled to N (reconstruction target) |
 | /samples/T_cam_object | float64 | [n, 4, 4] | ground truth |
 | /samples/T_cam_object_init | float64 | [n, 4, 4] | the error case's initial hypothesis |
@@ -66,7 +66,7 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /samples/visible_fraction | float64 | [n] | target pixels visible / target pixels with occluders hidden |
 | /samples/icp_converged | uint8 | [n] | 1 if ICP met its tolerances |
 | /samples/icp_iterations | int32 | [n] | ICP update steps |
-| /samples/crop_points | int32 | [n] | points in the target crop before sampling |
+| /samples/crop_points | int32 | [n] | points in the target crop after removing isolated points, before sampling |
 | /samples/artifact_pixels | int32 | [n] | noise case: pixels with structural errors |
 | /samples/bop_scene_id, /samples/bop_im_id | int32 | [n] | the BOP image: bop/train/{scene:06d}/rgb/{im:06d}.png |
 | /rejected/sample_index | uint64 | [r] | indices without a sample |

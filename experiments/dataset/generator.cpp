@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -285,9 +286,11 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     throw;
   }
   const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
-  if (s.target.size() < n) return reject(RejectReason::few_points);
+  const double radius = config_.dataset.isolated_radius;
+  const core::PointCloud crop = core::remove_isolated_points(s.target, radius, config_.dataset.isolated_neighbours);
+  if (crop.size() < n) return reject(RejectReason::few_points);
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
-  const core::PointCloud scene = core::select(s.target, core::farthest_point_sampling(s.target.points, n));
+  const core::PointCloud scene = core::select(crop, core::farthest_point_sampling(crop.points, n));
   const core::PointCloud clean = core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
   const core::IcpResult icp = core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
   const core::AlignmentMetrics a =
@@ -324,7 +327,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   table.visible_fraction.push_back(s.visible_fraction);
   table.icp_converged.push_back(icp.converged ? 1 : 0);
   table.icp_iterations.push_back(icp.iterations);
-  table.crop_points.push_back(static_cast<std::int32_t>(s.target.size()));
+  table.crop_points.push_back(static_cast<std::int32_t>(crop.size()));
   table.artifact_pixels.push_back(static_cast<std::int32_t>(s.artifact_pixels));
   table.bop_scene_id.push_back(-1);  // set by run_chunk
   table.bop_im_id.push_back(im_id);
@@ -343,7 +346,7 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
   fs::remove_all(partial, ec);  // left by a killed attempt
   SampleTable table;
   table.points = config_.dataset.points;
-  {
+  try {
     BopSceneWriter bop(partial.string(), config_.dataset.depth_scale, by_name_);
     for (int p = chunk * c; p < std::min((chunk + 1) * c, size_); ++p) {
       const std::uint64_t i = static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(p) * m;
@@ -352,28 +355,35 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
       tick(table.size() > before);
     }
     bop.finish();
+  } catch (...) {
+    fs::remove_all(partial, ec);  // nothing of an unfinished chunk stays behind
+    throw;
   }
   for (auto& id : table.bop_scene_id) id = scene_id;
-  // Commit: the scene folder first, then the chunk file, whose presence marks the chunk done.
-  fs::remove_all(scene, ec);
-  if (table.size() > 0) {
-    fs::rename(partial, scene, ec);
-    if (ec) throw core::InputError(scene.string(), "cannot move the scene folder into place: " + ec.message());
-  } else {
-    fs::remove_all(partial, ec);
-  }
+  // Commit: the chunk file is written aside, the scene folder moved into place, then the chunk
+  // file renamed into place: its presence marks the chunk done. A failure before that last
+  // rename leaves no trace of the chunk.
   const fs::path file = layout_.chunk_file(k, m, chunk);
   const std::string tmp = file.string() + ".partial-" + std::to_string(::getpid());
   try {
     H5File h5 = H5File::create(tmp);
     table.write(h5);
     h5.close();
+    fs::remove_all(scene);
+    if (table.size() > 0) fs::rename(partial, scene);
+    fs::rename(tmp, file);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove(tmp, ec);
+    fs::remove_all(partial, ec);
+    fs::remove_all(scene, ec);
+    throw core::InputError(file.string(), std::string("cannot commit the chunk: ") + e.code().message());
   } catch (...) {
     fs::remove(tmp, ec);
+    fs::remove_all(partial, ec);
+    fs::remove_all(scene, ec);
     throw;
   }
-  fs::rename(tmp, file, ec);
-  if (ec) throw core::InputError(file.string(), "cannot commit the chunk: " + ec.message());
+  fs::remove_all(partial, ec);  // a chunk without samples has no scene folder
 }
 
 void Generation::run_chunks(const std::vector<int>& chunks, int worker, int workers,
@@ -567,6 +577,8 @@ void generate_dataset(DatasetConfig config, const GenerateOptions& options, std:
   if (options.workers < 1 || options.workers > 256) throw core::InputError("--workers", "must be in [1, 256]");
   if (options.num < 0) throw core::InputError("--num", "must be >= 1");
   if (options.num > 0) config.dataset.num_samples = options.num;
+  // A file size limit (ulimit -f) then fails the write with a clean error instead of a signal.
+  std::signal(SIGXFSZ, SIG_IGN);
   Generation(std::move(config), options).run(report);
 }
 

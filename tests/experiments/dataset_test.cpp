@@ -1,0 +1,330 @@
+// posetriage generate / dataset check / dataset merge: schema, determinism across shard splits,
+// resume after SIGKILL, BOP units, and every bad-input path.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/error.hpp"
+#include "core/geometry/kdtree.hpp"
+#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/dataset/generator.hpp"
+#include "experiments/dataset/h5_file.hpp"
+#include "experiments/dataset/sample_table.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+using testing::write_text;
+
+// A small, fast dataset: 320 x 240 images, N = 256, chunks of 4, two box-shaped targets.
+constexpr const char* kConfig = R"(
+scene:
+  width: 320
+  height: 240
+dataset:
+  num_samples: 12
+  points: 256
+  model_points: 256
+  chunk_size: 4
+  objects: [cracker_box, sugar_box]
+)";
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json read_json_file(const fs::path& path) { return nlohmann::json::parse(read_bytes(path)); }
+
+SampleTable read_table(const fs::path& file) { return SampleTable::read(H5File::open(file.string())); }
+
+void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64_t seed = 7, int workers = 1) {
+  GenerateOptions o;
+  o.out = out;
+  o.shard = shard;
+  o.shards = shards;
+  o.seed = seed;
+  o.workers = workers;
+  o.progress = false;
+  std::ostringstream report;
+  generate_dataset(parse_dataset_config(kConfig, "test config"), o, report);
+}
+
+// Every column but the BOP location, which depends on the split by design.
+void expect_same_samples(const SampleTable& a, const SampleTable& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.sample_index, b.sample_index);
+  EXPECT_EQ(a.sample_seed, b.sample_seed);
+  EXPECT_EQ(a.error_case, b.error_case);
+  EXPECT_EQ(a.object_id, b.object_id);
+  EXPECT_EQ(a.scene_points, b.scene_points);
+  EXPECT_EQ(a.clean_points, b.clean_points);
+  EXPECT_EQ(a.T_cam_object, b.T_cam_object);
+  EXPECT_EQ(a.T_cam_object_init, b.T_cam_object_init);
+  EXPECT_EQ(a.T_cam_object_icp, b.T_cam_object_icp);
+  EXPECT_EQ(a.fitness_1, b.fitness_1);
+  EXPECT_EQ(a.rmse_inlier, b.rmse_inlier);
+  EXPECT_EQ(a.d_scene_model, b.d_scene_model);
+  EXPECT_EQ(a.adds, b.adds);
+  EXPECT_EQ(a.visible_fraction, b.visible_fraction);
+  EXPECT_EQ(a.icp_iterations, b.icp_iterations);
+  EXPECT_EQ(a.rejected_index, b.rejected_index);
+  EXPECT_EQ(a.rejected_reason, b.rejected_reason);
+}
+
+// The reference: the 12 samples generated in one shard, one worker, once for the suite.
+class Dataset : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    generate((dir_->path() / "one").string());
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path reference() { return dir_->path() / "one"; }
+  static fs::path reference_file() { return reference() / "samples" / "shard-0000-of-0001.h5"; }
+
+  static TempDir* dir_;
+};
+TempDir* Dataset::dir_ = nullptr;
+
+TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
+  const H5File h5 = H5File::open(reference_file().string());
+  const SampleTable t = SampleTable::read(h5);
+  ASSERT_EQ(t.size() + t.rejected_index.size(), 12u);
+  ASSERT_GE(t.size(), 10u);
+  EXPECT_EQ(t.points, 256);
+  for (const ColumnSpec& c : sample_columns()) EXPECT_EQ(h5.type("/samples/" + std::string(c.name)), c.type) << c.name;
+  EXPECT_EQ(h5.shape("/samples/scene_points"), (std::vector<std::size_t>{t.size(), 256, 3}));
+  EXPECT_EQ(h5.shape("/samples/T_cam_object_icp"), (std::vector<std::size_t>{t.size(), 4, 4}));
+  EXPECT_EQ(h5.members("/models"), (std::vector<std::string>{"obj_000002", "obj_000003"}));  // catalog order
+  EXPECT_EQ(h5.shape("/models/obj_000002"), (std::vector<std::size_t>{256, 3}));
+  // Known answer for seed 7: every error case and both objects occur.
+  for (int c = 0; c < 4; ++c) EXPECT_NE(std::count(t.error_case.begin(), t.error_case.end(), c), 0) << "case " << c;
+  EXPECT_NE(std::count(t.object_id.begin(), t.object_id.end(), 2), 0);
+  EXPECT_NE(std::count(t.object_id.begin(), t.object_id.end(), 3), 0);
+  // Scene and clean clouds differ but share the surface: after isolated points are removed,
+  // most scene points lie within 1 cm of the clean cloud (seed 7: 90-100 %; 46-48 % without the
+  // removal, as farthest point sampling favours flying pixels), except in the noise case, whose
+  // reflective patches displace most of the target by 2.5-4.5 cm (1-29 % near).
+  for (std::size_t n = 0; n < t.size(); ++n) {
+    std::vector<Eigen::Vector3d> scene, clean;
+    for (int q = 0; q < 256; ++q) {
+      const std::size_t o = (n * 256 + q) * 3;
+      scene.emplace_back(t.scene_points[o], t.scene_points[o + 1], t.scene_points[o + 2]);
+      clean.emplace_back(t.clean_points[o], t.clean_points[o + 1], t.clean_points[o + 2]);
+    }
+    const core::KdTree tree(clean);
+    int near = 0;
+    for (const auto& p : scene) near += tree.nearest(p).squared_distance < 0.01 * 0.01;
+    EXPECT_GT(clean.front().z(), 0.3);
+    if (t.error_case[n] == 1) {
+      EXPECT_LT(near, 128) << "sample " << t.sample_index[n];
+    } else {
+      EXPECT_GT(near, 200) << "sample " << t.sample_index[n] << ", case " << int(t.error_case[n]);
+    }
+    // ICP from a nominal start lands near the truth on clean scenes (N = 256, 320 x 240).
+    if (t.error_case[n] == 0) {
+      EXPECT_LT(t.adds[n], 0.02);
+    }
+  }
+  const nlohmann::json manifest = read_json_file(reference() / "manifest.json");
+  EXPECT_TRUE(manifest["complete"].get<bool>());
+  EXPECT_EQ(manifest["counts"]["samples"].get<std::size_t>(), t.size());
+  EXPECT_FALSE(fs::exists(reference() / ".chunks"));
+  EXPECT_TRUE(fs::exists(reference() / "README.md"));
+  std::ostringstream report;
+  EXPECT_EQ(check_dataset(reference().string(), report), 0) << report.str();
+}
+
+TEST_F(Dataset, BopFilesAgreeWithTheSamplesInMillimetres) {
+  const SampleTable t = read_table(reference_file());
+  const nlohmann::json camera = read_json_file(reference() / "bop" / "camera.json");
+  EXPECT_EQ(camera["width"], 320);
+  EXPECT_DOUBLE_EQ(camera["depth_scale"].get<double>(), 0.1);
+  const nlohmann::json info = read_json_file(reference() / "bop" / "models" / "models_info.json");
+  // The cracker box (obj 2) is 60 x 158 x 210 mm: size and diameter in millimetres.
+  EXPECT_NEAR(info["2"]["size_z"].get<double>(), 210.0, 1e-6);
+  EXPECT_NEAR(info["2"]["diameter"].get<double>(), std::sqrt(60.0 * 60 + 158 * 158 + 210 * 210), 1e-3);
+  EXPECT_EQ(info["2"]["symmetries_discrete"].size(), 3u);
+  for (std::size_t n = 0; n < t.size(); ++n) {
+    const fs::path scene = reference() / "bop" / "train" / ([&] {
+      char b[16];
+      std::snprintf(b, sizeof(b), "%06d", t.bop_scene_id[n]);
+      return std::string(b);
+    })();
+    const std::string im = std::to_string(t.bop_im_id[n]);
+    const nlohmann::json gt = read_json_file(scene / "scene_gt.json")[im][0];
+    const nlohmann::json gi = read_json_file(scene / "scene_gt_info.json")[im][0];
+    const nlohmann::json cam = read_json_file(scene / "scene_camera.json")[im];
+    EXPECT_EQ(gt["obj_id"].get<int>(), t.object_id[n]);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(gt["cam_t_m2c"][r].get<double>(), 1000.0 * t.T_cam_object[n * 16 + 4 * r + 3], 1e-9);
+    }
+    EXPECT_NEAR(gi["visib_fract"].get<double>(), t.visible_fraction[n], 1e-12);
+    EXPECT_LE(gi["px_count_visib"].get<int>(), gi["px_count_all"].get<int>());
+    EXPECT_LE(gi["px_count_valid"].get<int>(), gi["px_count_all"].get<int>());
+    EXPECT_EQ(cam["depth_scale"].get<double>(), 0.1);
+    // cam_t_w2c in mm: the camera sits 0.55-0.75 m from the target.
+    const Eigen::Vector3d t_w2c(cam["cam_t_w2c"][0], cam["cam_t_w2c"][1], cam["cam_t_w2c"][2]);
+    EXPECT_GT(t_w2c.norm(), 400.0);
+    EXPECT_LT(t_w2c.norm(), 2000.0);
+  }
+}
+
+TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
+  TempDir dir;
+  const std::string split = (dir.path() / "split").string();
+  for (int k = 0; k < 3; ++k) generate(split, k, 3, 7, 2);
+  const std::string merged = (dir.path() / "merged").string();
+  std::ostringstream report;
+  merge_datasets({split}, merged, report);
+  const SampleTable a = read_table(reference_file());
+  const SampleTable b = read_table(fs::path(merged) / "samples" / "shard-0000-of-0001.h5");
+  expect_same_samples(a, b);
+  // The BOP images the pointers name hold the same bytes.
+  for (std::size_t n = 0; n < a.size(); ++n) {
+    char sa[64], sb[64];
+    std::snprintf(sa, sizeof(sa), "%06d/depth/%06d.png", a.bop_scene_id[n], a.bop_im_id[n]);
+    std::snprintf(sb, sizeof(sb), "%06d/depth/%06d.png", b.bop_scene_id[n], b.bop_im_id[n]);
+    const std::string da = read_bytes(reference() / "bop" / "train" / sa);
+    EXPECT_FALSE(da.empty());
+    EXPECT_EQ(da, read_bytes(fs::path(merged) / "bop" / "train" / sb)) << "sample " << a.sample_index[n];
+  }
+  EXPECT_EQ(check_dataset(merged, report), 0) << report.str();
+  // The split folder itself checks too, and merging into an existing folder is refused.
+  EXPECT_EQ(check_dataset(split, report), 0) << report.str();
+  EXPECT_THROW(merge_datasets({split}, merged, report), core::InputError);
+}
+
+TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
+  TempDir dir;
+  const std::string out = (dir.path() / "killed").string();
+  const std::string config = dir.file("dataset.yaml");
+  write_text(config, kConfig);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
+            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  // Kill it as soon as its first chunk is committed.
+  const fs::path first = fs::path(out) / ".chunks" / "shard-0000-of-0001" / "chunk-000000.h5";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(first) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(fs::exists(first)) << "the run committed no chunk within 120 s";
+  ASSERT_FALSE(fs::exists(fs::path(out) / "samples" / "shard-0000-of-0001.h5"))
+      << "the run finished before it was killed: nothing was resumed";
+  // The same command again continues from the committed chunks.
+  const std::string command = std::string(POSETRIAGE_BINARY) + " generate --config " + config + " --out " + out +
+                              " --seed 7 --quiet > " + dir.file("log") + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
+  EXPECT_NE(read_bytes(dir.file("log")).find("generated now"), std::string::npos);
+  expect_same_samples(read_table(reference_file()), read_table(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
+  std::ostringstream report;
+  EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+}
+
+TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
+  TempDir dir;
+  const std::string out = (dir.path() / "copy").string();
+  fs::copy(reference(), out, fs::copy_options::recursive);
+  try {
+    generate(out, 0, 1, 6);  // another seed
+    FAIL() << "mixed two datasets";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds a different dataset (seed 7, this run 6)"), std::string::npos) << e.what();
+  }
+  // A non-empty folder that is no dataset is refused too.
+  fs::create_directories(dir.path() / "other");
+  write_text(dir.file("other/notes.txt"), "x");
+  EXPECT_THROW(generate(dir.file("other")), core::InputError);
+  // A finished shard is not generated again.
+  generate(out);
+  EXPECT_EQ(read_bytes(reference_file()), read_bytes(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
+}
+
+TEST_F(Dataset, CheckFindsCorruption) {
+  TempDir dir;
+  const fs::path copy = dir.path() / "copy";
+  fs::copy(reference(), copy, fs::copy_options::recursive);
+  // A BOP pose that no longer matches the samples.
+  const fs::path gt_file = copy / "bop" / "train" / "000000" / "scene_gt.json";
+  nlohmann::json gt = read_json_file(gt_file);
+  gt["0"][0]["cam_t_m2c"][0] = gt["0"][0]["cam_t_m2c"][0].get<double>() + 5.0;
+  write_text(gt_file.string(), gt.dump());
+  std::ostringstream report;
+  EXPECT_GE(check_dataset(copy.string(), report), 1);
+  EXPECT_NE(report.str().find("differ from T_cam_object"), std::string::npos) << report.str();
+  // A shard file whose bytes changed.
+  fs::copy(reference() / "bop", copy / "bop", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::string bytes = read_bytes(copy / "samples" / "shard-0000-of-0001.h5");
+  bytes[bytes.size() / 2] ^= 0x5a;
+  write_text((copy / "samples" / "shard-0000-of-0001.h5").string(), bytes);
+  std::ostringstream second;
+  EXPECT_GE(check_dataset(copy.string(), second), 1);
+  EXPECT_NE(second.str().find("sha256 differs"), std::string::npos) << second.str();
+  // Not a dataset at all.
+  EXPECT_THROW(check_dataset(dir.file("nowhere"), report), core::InputError);
+}
+
+TEST(DatasetConfig, BadInputNamesTheKey) {
+  const auto error_of = [](const std::string& yaml) {
+    try {
+      parse_dataset_config(yaml, "cfg.yaml");
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of("dataset: {colour: 3}"), "cfg.yaml: dataset.colour unknown key");
+  EXPECT_EQ(error_of("dataset: {objects: []}"),
+            "cfg.yaml: dataset.objects is empty: name at least one object (or leave the key out)");
+  EXPECT_EQ(error_of("dataset: {case_weights: {none: 0, noise: 0, bad_init: 0, occlusion: 0}}"),
+            "cfg.yaml: dataset.case_weights sum to 0: give at least one error case a positive weight");
+  EXPECT_EQ(error_of("dataset: {case_weights: {noise: -1}}"),
+            "cfg.yaml: dataset.case_weights.noise must be a finite weight >= 0");
+  EXPECT_EQ(error_of("dataset: {points: 8}"), "cfg.yaml: dataset.points must be in [16, 1000000], got 8");
+  EXPECT_EQ(error_of("dataset: {chunk_size: 0}"), "cfg.yaml: dataset.chunk_size must be in [1, 100000], got 0");
+  EXPECT_NE(error_of("dataset: {objects: [teapot]}").find("dataset.objects: object"), std::string::npos);
+  EXPECT_EQ(error_of("scene: {width: 2}"), "cfg.yaml: scene.width must be in [16, 4096]");
+  EXPECT_EQ(error_of("icp: {max_iterations: -1}"), "cfg.yaml: icp.max_iterations must be >= 0, got -1");
+}
+
+TEST(DatasetConfig, ShippedConfigRoundTripsThroughItsYaml) {
+  const DatasetConfig a = load_dataset_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
+  const DatasetConfig b = parse_dataset_config(to_yaml(a), "round trip");
+  EXPECT_EQ(to_yaml(a), to_yaml(b));
+  EXPECT_EQ(config_hash(a), config_hash(b));
+  EXPECT_EQ(a.dataset.objects.size(), 6u);
+  DatasetConfig c = a;
+  c.dataset.case_weights[2] = 2.0;
+  EXPECT_NE(config_hash(a), config_hash(c));
+}
+
+}  // namespace
+}  // namespace posetriage::experiments
