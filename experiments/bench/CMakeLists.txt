@@ -10,3 +10,8 @@ add_executable(posetriage_render_bench render_bench.cpp)
 target_link_libraries(posetriage_render_bench PRIVATE posetriage_sim benchmark::benchmark)
 set_target_properties(posetriage_render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_render_bench)
+
+add_executable(posetriage_dataset_bench dataset_bench.cpp)
+target_link_libraries(posetriage_dataset_bench PRIVATE posetriage_experiments)
+set_target_properties(posetriage_dataset_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_dataset_bench)

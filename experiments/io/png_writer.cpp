@@ -17,7 +17,10 @@ void write_png(const std::string& path, int width, int height, int channels, int
                const std::uint8_t* data, std::size_t row_bytes, int compression) {
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
   if (!file) throw core::InputError(path, "cannot open for writing");
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  // libpng's own handlers print to stderr; the failure is reported once, by the exception below.
+  const auto on_error = [](png_structp p, png_const_charp) { png_longjmp(p, 1); };
+  const auto on_warning = [](png_structp, png_const_charp) {};
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, on_error, on_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (png == nullptr || info == nullptr) {
     png_destroy_write_struct(&png, &info);
@@ -25,7 +28,7 @@ void write_png(const std::string& path, int width, int height, int channels, int
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw core::InputError(path, "libpng failed while writing");
+    throw core::InputError(path, "write failed (disk full or not writable?)");
   }
   png_init_io(png, file.get());
   if (compression >= 0) png_set_compression_level(png, compression);

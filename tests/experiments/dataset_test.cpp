@@ -328,3 +328,66 @@ TEST(DatasetConfig, ShippedConfigRoundTripsThroughItsYaml) {
 
 }  // namespace
 }  // namespace posetriage::experiments
+
+namespace posetriage::experiments {
+namespace {
+
+// The binary with shell words `args`; exit code and stderr.
+std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir) {
+  const std::string err = dir.file("stderr");
+  const int status = std::system((std::string(POSETRIAGE_BINARY) + " " + args + " > /dev/null 2> " + err).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(err)};
+}
+
+TEST(GenerateCommand, BadShardsWorkersAndConfigsFailCleanly) {
+  TempDir dir;
+  write_text(dir.file("d.yaml"), kConfig);
+  const std::string base = "generate --quiet --config " + dir.file("d.yaml") + " --out " + dir.file("out");
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {" --shard 3/3", "--shard: K/M needs 0 <= K < M, got '3/3'"},
+           {" --shard 1", "--shard: must be K/M (e.g. 0/4), got '1'"},
+           {" --shard 1/x", "--shard: must be K/M (e.g. 0/4), got '1/x'"},
+           {" --workers 0", "--workers: must be in [1, 256]"}}) {
+    const auto [code, err] = run_binary(base + args, dir);
+    EXPECT_EQ(code, 2) << args;
+    EXPECT_NE(err.find(message), std::string::npos) << args << ": " << err;
+    EXPECT_FALSE(fs::exists(dir.file("out"))) << args;
+  }
+  write_text(dir.file("bad.yaml"), "dataset: {points: 4}\n");
+  const auto [code, err] = run_binary("generate --config " + dir.file("bad.yaml") + " --out " + dir.file("out"), dir);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("dataset.points must be in [16, 1000000], got 4"), std::string::npos) << err;
+  // An output path under a regular file cannot be created.
+  write_text(dir.file("file"), "x");
+  const auto [code2, err2] = run_binary(base.substr(0, base.find(" --out")) + " --out " + dir.file("file") + "/ds", dir);
+  EXPECT_EQ(code2, 2);
+  EXPECT_NE(err2.find("cannot create"), std::string::npos) << err2;
+}
+
+TEST(GenerateCommand, AFullDiskFailsCleanlyAndCommitsNothing) {
+  // A file size limit of 16 KiB stands in for a full disk: the first RGB image or chunk file
+  // cannot be written completely.
+  TempDir dir;
+  write_text(dir.file("d.yaml"), kConfig);
+  const std::string out = dir.file("out");
+  const std::string command = "ulimit -f 16; " + std::string(POSETRIAGE_BINARY) + " generate --quiet --config " +
+                              dir.file("d.yaml") + " --out " + out + " > /dev/null 2> " + dir.file("stderr");
+  const int status = std::system(("bash -c '" + command + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2) << read_bytes(dir.file("stderr"));
+  const std::string err = read_bytes(dir.file("stderr"));
+  EXPECT_EQ(err.rfind("posetriage: error: ", 0), 0u) << err;  // one message, nothing before it
+  EXPECT_NE(err.find("write failed (disk full or not writable?)"), std::string::npos) << err;
+  // No chunk, no scene folder, no shard file: nothing half written is left as committed.
+  std::size_t committed = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    committed += name.rfind("chunk-", 0) == 0 || name.rfind("shard-", 0) == 0 || name.find("partial") != std::string::npos;
+  }
+  EXPECT_EQ(committed, 0u);
+  EXPECT_TRUE(fs::is_empty(fs::path(out) / "bop" / "train"));
+}
+
+}  // namespace
+}  // namespace posetriage::experiments

@@ -159,3 +159,26 @@ TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
 
 }  // namespace
 }  // namespace posetriage::core
+
+namespace posetriage::core {
+namespace {
+
+TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {
+  PointCloud cloud;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) cloud.points.emplace_back(0.002 * i, 0.002 * j, 0.5);  // a 2 mm grid
+  }
+  for (int k = 0; k < 10; ++k) cloud.points.emplace_back(0.03 * k, 0.2, 0.5 + 0.02 * k);  // stray points
+  const PointCloud kept = remove_isolated_points(cloud, 0.005, 6);
+  EXPECT_EQ(kept.size(), 1600u);
+  for (const auto& p : kept.points) EXPECT_LT(p.y(), 0.1);
+  // Off, and degenerate inputs.
+  EXPECT_EQ(remove_isolated_points(cloud, 0.0, 6).size(), cloud.size());
+  EXPECT_EQ(remove_isolated_points(PointCloud{}, 0.005, 6).size(), 0u);
+  PointCloud few;
+  few.points.assign(3, Eigen::Vector3d::Zero());
+  EXPECT_EQ(remove_isolated_points(few, 0.005, 6).size(), 0u);  // nobody has 6 neighbours
+}
+
+}  // namespace
+}  // namespace posetriage::core
