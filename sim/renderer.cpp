@@ -1,5 +1,7 @@
 #include "sim/renderer.hpp"
 
+#include <atomic>
+
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
@@ -38,8 +40,15 @@ struct Renderer::Impl {
   }
 };
 
+namespace {
+std::atomic<bool> gl_started{false};
+}  // namespace
+
+bool gl_started_in_this_process() { return gl_started.load(); }
+
 Renderer::Renderer(const mjModel* model, int width, int height)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
+  gl_started = true;
   install_mujoco_hooks();
   MujocoScope scope("creating the off-screen renderer");
   if (model->vis.global.offwidth < width || model->vis.global.offheight < height) {

@@ -49,6 +49,10 @@ class Renderer {
   int height_;
 };
 
+/// True once this process has created an OSMesa context. A process that has must not fork
+/// workers that render: llvmpipe's threads and GL state do not survive fork().
+bool gl_started_in_this_process();
+
 /// Intrinsics of model camera `camera_id` at a resolution: square pixels, fy from the vertical
 /// field of view, principal point at the image centre.
 core::PinholeCamera camera_intrinsics(const mjModel_* model, int camera_id, int width, int height);

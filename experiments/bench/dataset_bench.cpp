@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> targets = config.dataset.objects;
   if (targets.empty()) targets.push_back(config.render.sample.scene.target);
 
+  // Generation first: worker processes must be forked before this process renders.
+  const std::string out = (std::filesystem::temp_directory_path() / "posetriage_dataset_bench").string();
+  const double two = generate_seconds(config, num, 2, out);
+  const double one = generate_seconds(config, num, 1, out);
   // Bare renders on settled scenes of the same objects (world set-up and physics not counted).
   double render_s = 0.0, setup_s = 0.0;
   for (int i = 0; i < num; ++i) {
@@ -64,9 +68,6 @@ int main(int argc, char** argv) {
     world.render(false, true, true);
     render_s += seconds(start);
   }
-  const std::string out = (std::filesystem::temp_directory_path() / "posetriage_dataset_bench").string();
-  const double one = generate_seconds(config, num, 1, out);
-  const double two = generate_seconds(config, num, 2, out);
   std::printf("posetriage_dataset_bench: %s, %d samples, %dx%d, N = %d\n", config_file.c_str(), num,
               config.render.sample.scene.width, config.render.sample.scene.height, config.dataset.points);
   std::printf("| measure | samples/s | ms/sample |\n| --- | --- | --- |\n");

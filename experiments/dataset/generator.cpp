@@ -34,6 +34,7 @@
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/io/sha256.hpp"
 #include "experiments/revision.hpp"
+#include "sim/renderer.hpp"
 #include "sim/sample.hpp"
 #include "sim/scene_generator.hpp"
 
@@ -576,6 +577,10 @@ void generate_dataset(DatasetConfig config, const GenerateOptions& options, std:
   }
   if (options.workers < 1 || options.workers > 256) throw core::InputError("--workers", "must be in [1, 256]");
   if (options.num < 0) throw core::InputError("--num", "must be >= 1");
+  if (options.workers > 1 && sim::gl_started_in_this_process()) {
+    throw core::InputError("--workers", "worker processes must be started before this process renders "
+                                        "anything (run generation with workers first, or use one worker)");
+  }
   if (options.num > 0) config.dataset.num_samples = options.num;
   // A file size limit (ulimit -f) then fails the write with a clean error instead of a signal.
   std::signal(SIGXFSZ, SIG_IGN);

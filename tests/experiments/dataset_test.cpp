@@ -191,9 +191,20 @@ TEST_F(Dataset, BopFilesAgreeWithTheSamplesInMillimetres) {
 }
 
 TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
+  // Through the binary: its worker processes start before anything renders. Chunks of 2 give
+  // each shard two chunks, so both workers run.
   TempDir dir;
   const std::string split = (dir.path() / "split").string();
-  for (int k = 0; k < 3; ++k) generate(split, k, 3, 7, 2);
+  std::string config = kConfig;
+  config.replace(config.find("chunk_size: 4"), 13, "chunk_size: 2");
+  write_text(dir.file("chunk2.yaml"), config);
+  for (int k = 0; k < 3; ++k) {
+    const std::string command = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --workers 2 --config " +
+                                dir.file("chunk2.yaml") + " --out " + split + " --shard " + std::to_string(k) +
+                                "/3 > " + dir.file("log") + " 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
+    EXPECT_NE(read_bytes(dir.file("log")).find("2 worker(s)"), std::string::npos) << read_bytes(dir.file("log"));
+  }
   const std::string merged = (dir.path() / "merged").string();
   std::ostringstream report;
   merge_datasets({split}, merged, report);
@@ -266,6 +277,22 @@ TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
   // A finished shard is not generated again.
   generate(out);
   EXPECT_EQ(read_bytes(reference_file()), read_bytes(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
+}
+
+TEST_F(Dataset, WorkersCannotForkFromAProcessThatRendered) {
+  TempDir dir;  // the suite's fixture has rendered in this process already
+  try {
+    GenerateOptions o;
+    o.out = (dir.path() / "w").string();
+    o.workers = 2;
+    o.progress = false;
+    std::ostringstream report;
+    generate_dataset(parse_dataset_config(kConfig, "test config"), o, report);
+    FAIL() << "forked workers after rendering";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("worker processes must be started before"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "w"));
 }
 
 TEST_F(Dataset, CheckFindsCorruption) {
