@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <unordered_map>
-
-#include "core/geometry/kdtree.hpp"
 
 namespace posetriage::core {
 
@@ -60,19 +60,73 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   count = std::min(count, n);
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
-  // Squared distance of every point to the chosen set, updated after each pick.
-  std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
-  std::size_t next = first;
-  while (chosen.size() < count) {
-    chosen.push_back(next);
-    const Eigen::Vector3d& c = points[next];
-    double farthest = -1.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      nearest[i] = std::min(nearest[i], (points[i] - c).squaredNorm());
-      if (nearest[i] > farthest) {
-        farthest = nearest[i];
-        next = i;
+  // Exact farthest point sampling, pruned: the points are grouped into spatially compact blocks
+  // (Morton order of a coarse grid, 64 points each) that keep their bounding box and the largest
+  // squared distance of their points to the chosen set. A new pick cannot bring a block's points
+  // closer if the block's box is at least that far from it, so the block is skipped; after the
+  // first picks most blocks are. Ties go to the lowest input index, as in the plain algorithm.
+  const Eigen::AlignedBox3d box = bounds(points);
+  const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = (points[i] - box.min()) / extent * 1023.0;
+    std::uint64_t key = 0;
+    for (int bit = 9; bit >= 0; --bit) {
+      for (int axis = 0; axis < 3; ++axis) {
+        key = (key << 1) | ((static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)) >> bit) & 1u);
       }
+    }
+    order[i] = {key, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
+  constexpr std::size_t kBlock = 64;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<float> x(n), y(n), z(n), nearest(n, std::numeric_limits<float>::infinity());
+  std::vector<std::uint32_t> index(n);
+  const Eigen::Vector3d origin = points[first];
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d p = points[order[k].second] - origin;
+    x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()), z[k] = static_cast<float>(p.z());
+    index[k] = order[k].second;
+  }
+  std::vector<Eigen::Array3f> lo(blocks), hi(blocks);
+  std::vector<float> block_max(blocks, std::numeric_limits<float>::infinity());
+  std::vector<std::size_t> block_arg(blocks);  // position (in `order`) of the block's farthest point
+  for (std::size_t b = 0; b < blocks; ++b) {
+    lo[b] = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
+    hi[b] = -lo[b];
+    for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k) {
+      const Eigen::Array3f p(x[k], y[k], z[k]);
+      lo[b] = lo[b].min(p), hi[b] = hi[b].max(p);
+    }
+    block_arg[b] = b * kBlock;
+  }
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (index[k] == first) next = k;
+  }
+  while (chosen.size() < count) {
+    chosen.push_back(index[next]);
+    const Eigen::Array3f c(x[next], y[next], z[next]);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const float gap = (lo[b] - c).max(c - hi[b]).max(0.0f).matrix().squaredNorm();
+      if (gap >= block_max[b]) continue;  // no point of the block comes closer
+      const std::size_t end = std::min(n, (b + 1) * kBlock);
+      float best = -1.0f;
+      std::size_t arg = b * kBlock;
+      for (std::size_t k = b * kBlock; k < end; ++k) {
+        const float dx = x[k] - c.x(), dy = y[k] - c.y(), dz = z[k] - c.z();
+        const float d = std::min(nearest[k], dx * dx + dy * dy + dz * dz);
+        nearest[k] = d;
+        if (d > best || (d == best && index[k] < index[arg])) best = d, arg = k;
+      }
+      block_max[b] = best;
+      block_arg[b] = arg;
+    }
+    float best = -1.0f;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t k = block_arg[b];
+      if (block_max[b] > best || (block_max[b] == best && index[k] < index[next])) best = block_max[b], next = k;
     }
   }
   return chosen;
@@ -146,17 +200,58 @@ PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indic
 }
 
 PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int min_neighbours) {
-  if (!(radius > 0.0) || min_neighbours < 1 || cloud.points.size() <= static_cast<std::size_t>(min_neighbours)) {
-    return radius > 0.0 && min_neighbours >= 1 ? PointCloud{} : cloud;
+  if (!(radius > 0.0) || min_neighbours < 1) return cloud;
+  const std::size_t n = cloud.points.size();
+  if (n <= static_cast<std::size_t>(min_neighbours)) return PointCloud{};
+  // A hash grid of cells `radius` wide: the neighbours of a point lie in its cell and the 26
+  // around it. Points are sorted by cell so that each cell is one contiguous range; the search
+  // stops as soon as enough neighbours are found (its own cell first), so dense surfaces cost
+  // little.
+  const auto cell_of = [radius](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)), static_cast<int>(std::floor(p.y() / radius)),
+                           static_cast<int>(std::floor(p.z() / radius)));
+  };
+  const auto key_of = [](const Eigen::Vector3i& c) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
+           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
+           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff));
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);
+  for (std::size_t i = 0; i < n; ++i) sorted[i] = {key_of(cell_of(cloud.points[i])), static_cast<std::uint32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
+  for (std::size_t k = 0; k < n;) {
+    std::size_t e = k;
+    while (e < n && sorted[e].first == sorted[k].first) ++e;
+    cells[sorted[k].first] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(e)};
+    k = e;
   }
-  const KdTree tree(cloud.points);
+  // Offsets with the point's own cell first, then faces, edges and corners.
+  std::vector<Eigen::Vector3i> offsets;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) offsets.emplace_back(dx, dy, dz);
+    }
+  }
+  std::stable_sort(offsets.begin(), offsets.end(),
+                   [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) { return a.cwiseAbs().sum() < b.cwiseAbs().sum(); });
   const double r2 = radius * radius;
   std::vector<std::size_t> kept;
-  kept.reserve(cloud.points.size());
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    // The query point is its own nearest neighbour; the min_neighbours-th other one decides.
-    const auto neighbours = tree.knn(cloud.points[i], static_cast<std::size_t>(min_neighbours) + 1);
-    if (neighbours.back().squared_distance <= r2) kept.push_back(i);
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = cloud.points[i];
+    const Eigen::Vector3i c = cell_of(p);
+    int found = 0;
+    for (const Eigen::Vector3i& o : offsets) {
+      const auto it = cells.find(key_of(c + o));
+      if (it == cells.end()) continue;
+      for (std::uint32_t k = it->second.first; k < it->second.second && found < min_neighbours; ++k) {
+        const std::uint32_t j = sorted[k].second;
+        found += j != i && (cloud.points[j] - p).squaredNorm() <= r2;
+      }
+      if (found >= min_neighbours) break;
+    }
+    if (found >= min_neighbours) kept.push_back(i);
   }
   return select(cloud, kept);
 }

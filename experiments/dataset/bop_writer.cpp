@@ -21,7 +21,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kPngCompression = 3;  // zlib level: a quarter of the default's time, ~10 % larger files
+constexpr int kPngCompression = 1;  // zlib level: the fastest; files grow by about a tenth over the default
 
 std::string name6(int id) {
   char buffer[16];

@@ -220,6 +220,11 @@ class Generation {
   std::vector<const ObjectModel*> targets_;
   int size_ = 0, chunks_ = 0;
   bool camera_written_ = false;
+  // Mean cost per accepted sample, ms (in this process: one worker only).
+  struct {
+    double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, images = 0;
+    int samples = 0;
+  } timing_;
 };
 
 json Generation::identity() const {
@@ -279,8 +284,17 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     table.rejected_reason.push_back(static_cast<std::int8_t>(reason));
   };
   sim::Sample s;
+  auto start = std::chrono::steady_clock::now();
+  const auto lap = [&start](double& total) {
+    const auto now = std::chrono::steady_clock::now();
+    total += std::chrono::duration<double, std::milli>(now - start).count();
+    start = now;
+  };
   try {
     s = sim::make_sample(catalog_, sample_config, error_case, options_.seed, i);
+    lap(timing_.sample);
+    timing_.render += s.render_ms;
+    timing_.sensor += s.sensor_ms;
   } catch (const core::InputError& e) {
     if (e.where() == "scene.camera") return reject(RejectReason::not_in_view);
     if (e.where() == "cases.visible_min") return reject(RejectReason::occlusion_failed);
@@ -293,10 +307,14 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
   const core::PointCloud scene = core::select(crop, core::farthest_point_sampling(crop.points, n));
   const core::PointCloud clean = core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
+  lap(timing_.clouds);
   const core::IcpResult icp = core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
   const core::AlignmentMetrics a =
       core::alignment_metrics(*model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
+  lap(timing_.icp);
   bop.add(im_id, s);
+  lap(timing_.images);
+  ++timing_.samples;
 
   const auto put_cloud = [](std::vector<float>& column, const core::PointCloud& cloud) {
     for (const auto& p : cloud.points) {
@@ -564,6 +582,12 @@ void Generation::run(std::ostream& report) {
   report << "samples: " << record["samples"] << ", rejected: " << record["rejected"] << "\n";
   report << "per case: " << record["per_case"].dump() << "\nper object: " << record["per_object"].dump() << "\n";
   if (!record["rejected_by_reason"].empty()) report << "rejected: " << record["rejected_by_reason"].dump() << "\n";
+  if (timing_.samples > 0) {
+    const double n = timing_.samples;
+    report << "ms per sample: simulation " << timing_.sample / n << " (renders " << timing_.render / n
+           << ", sensor and crop " << timing_.sensor / n << "), isolated points + FPS " << timing_.clouds / n
+           << ", ICP + metrics " << timing_.icp / n << ", BOP images " << timing_.images / n << "\n";
+  }
 }
 
 }  // namespace

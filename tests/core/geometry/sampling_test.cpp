@@ -182,3 +182,59 @@ TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {
 
 }  // namespace
 }  // namespace posetriage::core
+
+namespace posetriage::core {
+namespace {
+
+// Every pick of the pruned FPS is the point farthest from the picks before it, checked by brute
+// force over clouds of several shapes and sizes (including block-size edge cases).
+TEST(FarthestPointSampling, EveryPickIsTheFarthestPoint) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 0.1);
+  for (std::size_t n : {1u, 63u, 64u, 65u, 1000u, 5000u}) {
+    std::vector<Eigen::Vector3d> cloud;
+    for (std::size_t i = 0; i < n; ++i) cloud.emplace_back(g(rng), 0.3 * g(rng), i % 2 ? g(rng) : 0.0);
+    const std::size_t first = n / 3;
+    const std::vector<std::size_t> idx = farthest_point_sampling(cloud, std::min<std::size_t>(n, 200), first);
+    ASSERT_EQ(idx.size(), std::min<std::size_t>(n, 200));
+    EXPECT_EQ(idx.front(), first);
+    std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      if (k > 0) {
+        const double best = *std::max_element(nearest.begin(), nearest.end());
+        EXPECT_NEAR(nearest[idx[k]], best, 1e-6 * best + 1e-12) << "n " << n << " pick " << k;
+      }
+      for (std::size_t i = 0; i < n; ++i) nearest[i] = std::min(nearest[i], (cloud[i] - cloud[idx[k]]).squaredNorm());
+    }
+    EXPECT_EQ(std::set<std::size_t>(idx.begin(), idx.end()).size(), idx.size());
+  }
+}
+
+}  // namespace
+}  // namespace posetriage::core
+
+namespace posetriage::core {
+namespace {
+
+TEST(RemoveIsolatedPoints, MatchesABruteForceCount) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  PointCloud cloud;
+  for (int i = 0; i < 1500; ++i) cloud.points.emplace_back(u(rng), u(rng), 0.4 * u(rng) - 0.01);  // crosses 0
+  for (int k : {1, 3, 6}) {
+    const PointCloud kept = remove_isolated_points(cloud, 0.006, k);
+    std::vector<Eigen::Vector3d> expected;
+    for (const auto& p : cloud.points) {
+      int near = -1;  // itself
+      for (const auto& q : cloud.points) near += (p - q).squaredNorm() <= 0.006 * 0.006;
+      if (near >= k) expected.push_back(p);
+    }
+    ASSERT_EQ(kept.points.size(), expected.size()) << "k " << k;
+    for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(kept.points[i], expected[i]);
+    EXPECT_GT(expected.size(), 0u);
+    EXPECT_LT(expected.size(), cloud.size());
+  }
+}
+
+}  // namespace
+}  // namespace posetriage::core
