@@ -5,16 +5,30 @@
 
 namespace posetriage::experiments {
 
-YamlReader YamlReader::load_file(const std::string& file) {
-  if (!std::filesystem::is_regular_file(file)) throw core::InputError(file, "no such config file");
+namespace {
+
+// Parses with `load` (a file or a string) and checks that the root is a mapping or empty.
+template <class Load>
+YAML::Node load_root(const std::string& where, Load&& load) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
+    root = load();
   } catch (const YAML::Exception& e) {
-    throw core::InputError(file, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  if (root && !root.IsNull() && !root.IsMap()) throw core::InputError(file, "top level must be a mapping");
-  return YamlReader(root.IsMap() ? root : YAML::Node(), file, "");
+  if (root && !root.IsNull() && !root.IsMap()) throw core::InputError(where, "top level must be a mapping");
+  return root.IsMap() ? root : YAML::Node();
+}
+
+}  // namespace
+
+YamlReader YamlReader::load_file(const std::string& file) {
+  if (!std::filesystem::is_regular_file(file)) throw core::InputError(file, "no such config file");
+  return YamlReader(load_root(file, [&] { return YAML::LoadFile(file); }), file, "");
+}
+
+YamlReader YamlReader::load_text(const std::string& yaml, const std::string& where) {
+  return YamlReader(load_root(where, [&] { return YAML::Load(yaml); }), where, "");
 }
 
 YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string prefix)

@@ -16,6 +16,8 @@ class YamlReader {
  public:
   /// The document of `file` (its root must be a mapping or empty).
   static YamlReader load_file(const std::string& file);
+  /// The document in `yaml` (`where` names it in errors); its root must be a mapping or empty.
+  static YamlReader load_text(const std::string& yaml, const std::string& where);
   YamlReader(const YAML::Node& node, std::string file, std::string prefix);
 
   /// Reads an optional scalar; the node must convert to T.

@@ -79,14 +79,7 @@ DatasetConfig read_config(YamlReader root) {
 DatasetConfig load_dataset_config(const std::string& file) { return read_config(YamlReader::load_file(file)); }
 
 DatasetConfig parse_dataset_config(const std::string& yaml, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (root && !root.IsNull() && !root.IsMap()) throw core::InputError(where, "top level must be a mapping");
-  return read_config(YamlReader(root.IsMap() ? root : YAML::Node(), where, ""));
+  return read_config(YamlReader::load_text(yaml, where));
 }
 
 std::string to_yaml(const DatasetConfig& config) {
