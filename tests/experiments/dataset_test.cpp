@@ -319,6 +319,22 @@ TEST_F(Dataset, CheckFindsCorruption) {
   EXPECT_THROW(check_dataset(dir.file("nowhere"), report), core::InputError);
 }
 
+TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {
+  TempDir dir;
+  std::string config = kConfig;
+  config += "sensor: {model: stereo}\n";
+  config.replace(config.find("num_samples: 12"), 15, "num_samples: 2");
+  GenerateOptions o;
+  o.out = (dir.path() / "stereo").string();
+  o.progress = false;
+  std::ostringstream report;
+  generate_dataset(parse_dataset_config(config, "stereo config"), o, report);
+  const SampleTable t = read_table(dir.path() / "stereo" / "samples" / "shard-0000-of-0001.h5");
+  EXPECT_EQ(t.size(), 2u) << report.str();
+  EXPECT_NE(read_bytes(dir.path() / "stereo" / "config.yaml").find("model: stereo"), std::string::npos);
+  EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
+}
+
 TEST(DatasetConfig, BadInputNamesTheKey) {
   const auto error_of = [](const std::string& yaml) {
     try {
