@@ -231,6 +231,24 @@ int check_dataset(const std::string& dir, std::ostream& report) {
          << identity["num_samples"] << " indices\nper case: " << summary["per_case"].dump()
          << "\nper object: " << summary["per_object"].dump() << "\n";
   if (!summary["rejected_by_reason"].empty()) report << "rejected: " << summary["rejected_by_reason"].dump() << "\n";
+  // The stored plain-ICP estimates: success (ADD-S < 1 cm) and mean visible fraction per case.
+  const char* case_names[] = {"none", "noise", "bad_init", "occlusion"};
+  report << "plain ICP, ADD-S < 1 cm:";
+  for (int c = 0; c < 4; ++c) {
+    int n = 0, good = 0;
+    double visible = 0.0;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (all.error_case[k] != c) continue;
+      ++n;
+      good += all.adds[k] < 0.01;
+      visible += all.visible_fraction[k];
+    }
+    if (n == 0) continue;
+    char line[96];
+    std::snprintf(line, sizeof(line), " %s %.1f %% (visible %.2f)", case_names[c], 100.0 * good / n, visible / n);
+    report << line;
+  }
+  report << "\n";
   if (problems.count() == 0) {
     report << "check passed\n";
   } else {
