@@ -44,7 +44,8 @@ double generate_seconds(const experiments::DatasetConfig& config, int num, int w
 int main(int argc, char** argv) {
   const std::string config_file = argc > 1 ? argv[1] : "configs/dataset.yaml";
   const int num = argc > 2 ? std::stoi(argv[2]) : 40;
-  const experiments::DatasetConfig config = experiments::load_dataset_config(config_file);
+  experiments::DatasetConfig config = experiments::load_dataset_config(config_file);
+  config.dataset.chunk_size = 5;  // enough chunks for two workers to stay busy to the end
   const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
   std::vector<std::string> targets = config.dataset.objects;
   if (targets.empty()) targets.push_back(config.render.sample.scene.target);

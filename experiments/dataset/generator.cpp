@@ -1,8 +1,10 @@
 #include "experiments/dataset/generator.hpp"
 
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -15,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <new>
 #include <numeric>
 #include <random>
 #include <set>
@@ -204,7 +207,7 @@ class Generation {
  private:
   void prepare_folder();
   std::vector<int> pending_chunks() const;
-  void run_chunks(const std::vector<int>& chunks, int worker, int workers, const std::function<void(bool)>& tick);
+  void run_chunks(const std::vector<int>& chunks, std::atomic<int>& next, const std::function<void(bool)>& tick);
   void run_chunk(int chunk, const std::function<void(bool)>& tick);
   void produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table);
   void finalise_shard();
@@ -405,11 +408,11 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
   fs::remove_all(partial, ec);  // a chunk without samples has no scene folder
 }
 
-void Generation::run_chunks(const std::vector<int>& chunks, int worker, int workers,
+// Workers take the next pending chunk from a shared counter, so that none idles while another
+// still has a queue.
+void Generation::run_chunks(const std::vector<int>& chunks, std::atomic<int>& next,
                             const std::function<void(bool)>& tick) {
-  for (std::size_t n = static_cast<std::size_t>(worker); n < chunks.size(); n += static_cast<std::size_t>(workers)) {
-    run_chunk(chunks[n], tick);
-  }
+  for (int n = next++; n < static_cast<int>(chunks.size()); n = next++) run_chunk(chunks[static_cast<std::size_t>(n)], tick);
 }
 
 void Generation::write_models(H5File& file) const {
@@ -517,12 +520,18 @@ void Generation::run(std::ostream& report) {
   Progress progress(size_, size_ - pending_samples, options_.progress);
   const int workers = std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
   if (workers == 1) {
-    run_chunks(pending, 0, 1, [&progress](bool accepted) { progress.tick(accepted); });
+    std::atomic<int> next{0};
+    run_chunks(pending, next, [&progress](bool accepted) { progress.tick(accepted); });
   } else {
     // Worker processes, forked before any MuJoCo data or GL context exists; each reports every
     // finished sample as one byte on a pipe ('a' accepted, 'r' rejected).
     int fds[2];
     if (::pipe(fds) != 0) throw core::InputError("--workers", "cannot create a pipe for the workers");
+    // The chunk counter lives in memory shared with the forked workers.
+    void* shared = ::mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (shared == MAP_FAILED) throw core::InputError("--workers", "cannot map memory shared with the workers");
+    static_assert(std::atomic<int>::is_always_lock_free, "the shared counter must be lock-free");
+    std::atomic<int>* next = new (shared) std::atomic<int>(0);
     std::cout.flush();
     std::fflush(nullptr);
     std::vector<pid_t> children;
@@ -533,7 +542,7 @@ void Generation::run(std::ostream& report) {
         ::close(fds[0]);
         int code = 0;
         try {
-          run_chunks(pending, w, workers, [fd = fds[1]](bool accepted) {
+          run_chunks(pending, *next, [fd = fds[1]](bool accepted) {
             const char byte = accepted ? 'a' : 'r';
             if (::write(fd, &byte, 1) != 1) std::_Exit(4);
           });
@@ -556,6 +565,7 @@ void Generation::run(std::ostream& report) {
       for (ssize_t b = 0; b < got; ++b) progress.tick(bytes[b] == 'a');
     }
     ::close(fds[0]);
+    ::munmap(shared, sizeof(std::atomic<int>));
     int failed = 0;
     for (pid_t pid : children) {
       int status = 0;
