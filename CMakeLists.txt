@@ -29,6 +29,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(scenes)
 add_subdirectory(sim)
+add_subdirectory(robot)
 add_subdirectory(experiments)
 
 if(POSETRIAGE_BUILD_TESTS)

@@ -54,3 +54,10 @@ target_compile_definitions(posetriage_experiments_tests PRIVATE
 add_dependencies(posetriage_experiments_tests posetriage)
 posetriage_target_defaults(posetriage_experiments_tests)
 gtest_discover_tests(posetriage_experiments_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(posetriage_robot_tests
+  robot/panda_kinematics_test.cpp
+)
+target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage_test_support GTest::gtest_main)
+posetriage_target_defaults(posetriage_robot_tests)
+gtest_discover_tests(posetriage_robot_tests DISCOVERY_TIMEOUT 60)
