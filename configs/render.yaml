@@ -54,6 +54,7 @@ stereo:                          # the active-stereo model: dot projector, IR pa
   uniqueness: 0.15               # the best cost must beat the runner-up by this fraction
   lr_max_difference: 1           # px, left-right consistency
   median: true                   # 3x3 median filter
+  threads: 1                     # threads per frame for matching and IR synthesis (same result for any count)
 
 cases:
   nominal_translation: 0.01      # m, none / noise / occlusion start at most this far off

@@ -1,19 +1,25 @@
 #include "sim/active_stereo.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "core/error.hpp"
 #include "sim/depth_sensor.hpp"
+#include "sim/parallel.hpp"
 #include "sim/random.hpp"
 
 namespace posetriage::sim {
 
 namespace {
 
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 // The projector's dot pattern: a fixed random binary image (the same for every frame, like
 // the diffractive element of a real projector).
-std::vector<float> dot_pattern(int width, int height, double density) {
+std::vector<float> make_dot_pattern(int width, int height, double density) {
   PixelRng rng(0x5eedd075ULL);
   std::vector<float> dots(static_cast<std::size_t>(width) * height);
   for (float& p : dots) p = rng.uniform() < density ? 1.0f : 0.0f;
@@ -32,6 +38,23 @@ std::vector<float> dot_pattern(int width, int height, double density) {
     }
   }
   return pattern;
+}
+
+// The pattern of the last size and density asked for on this thread: it only depends on them.
+const std::vector<float>& dot_pattern(int width, int height, double density) {
+  struct Cached {
+    int width = 0, height = 0;
+    double density = 0.0;
+    std::vector<float> pattern;
+  };
+  thread_local Cached cached;
+  if (cached.width != width || cached.height != height || cached.density != density) {
+    cached.pattern = make_dot_pattern(width, height, density);
+    cached.width = width;
+    cached.height = height;
+    cached.density = density;
+  }
+  return cached.pattern;
 }
 
 // The pattern at a sub-pixel position (bilinear), so that a surface shifts the projected dots
@@ -117,21 +140,40 @@ StereoPreset stereo_preset(const std::string& name) {
 
 StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
                          std::uint64_t seed, const std::function<int(const Eigen::Vector3d&)>& reflective) {
-  const scenes::CameraSpec& spec = world.spec().camera;
-  const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false);
-  const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false);
-  const LabeledView projector = world.render_camera(scenes::kIrProjectorName, spec.ir_width, spec.ir_height, false);
-  const std::vector<float> pattern = dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
-
   StereoFrame frame;
-  PixelRng rng_left(seed ^ 0x1eULL), rng_right(seed ^ 0x2eULL);
+  auto start = std::chrono::steady_clock::now();
+  const scenes::CameraSpec& spec = world.spec().camera;
+  // Object ids are needed only to find the reflective target.
+  const bool labels = static_cast<bool>(reflective);
+  const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView projector =
+      world.render_camera(scenes::kIrProjectorName, spec.ir_width, spec.ir_height, false, true, false);
+  frame.render_ms = ms_since(start);
+
+  start = std::chrono::steady_clock::now();
+  const std::vector<float>& pattern = dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
   const bool has_target = std::any_of(world.spec().objects.begin(), world.spec().objects.end(),
                                       [](const scenes::PlacedObject& o) { return o.id == 1; });
   const Eigen::Isometry3d T_object_world =
       has_target ? world.T_world_object(1).inverse() : Eigen::Isometry3d::Identity();
-  frame.left = infrared(left, projector, pattern, config, rng_left, reflective, T_object_world * left.T_world_cam);
-  frame.right = infrared(right, projector, pattern, config, rng_right, reflective, T_object_world * right.T_world_cam);
-  std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
+  // The two IR images draw from streams of their own, so they can be made side by side.
+  parallel_bands(config.matcher.threads, 2, [&](int begin, int end, int) {
+    for (int camera = begin; camera < end; ++camera) {
+      const LabeledView& view = camera == 0 ? left : right;
+      PixelRng rng(seed ^ (camera == 0 ? 0x1eULL : 0x2eULL));
+      (camera == 0 ? frame.left : frame.right) =
+          infrared(view, projector, pattern, config, rng, reflective, T_object_world * view.T_world_cam);
+    }
+  });
+  frame.infrared_ms = ms_since(start);
+
+  start = std::chrono::steady_clock::now();
+  thread_local StereoMatcher matcher(config.matcher);
+  matcher.set_config(config.matcher);
+  std::vector<float> disparity = matcher.match(frame.left, frame.right);
+  frame.match_ms = ms_since(start);
+  start = std::chrono::steady_clock::now();
 
   // Where the left image holds no light (no surface, or deep shadow) the match is noise: a
   // sensor rejects it. Mean brightness over 7 x 7 from an integral image.
@@ -175,6 +217,7 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
       }
     }
   }
+  frame.depth_ms = ms_since(start);
   return frame;
 }
 

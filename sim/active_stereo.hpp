@@ -41,17 +41,22 @@ struct StereoPreset {
 /// or "d435" (848 x 480, f 430, b 0.050 m); throws core::InputError("stereo.preset", ...).
 StereoPreset stereo_preset(const std::string& name);
 
-/// The infrared images and the depth they give.
+/// The infrared images and the depth they give, with the time of each stage.
 struct StereoFrame {
   GrayImage left;
   GrayImage right;
-  core::DepthImage depth;  ///< in the depth camera's frame and resolution (`camera`)
+  core::DepthImage depth;   ///< in the depth camera's frame and resolution (`camera`)
+  double render_ms = 0.0;   ///< ideal depth of both IR cameras and the projector
+  double infrared_ms = 0.0; ///< pattern lighting and sensor noise of the IR pair
+  double match_ms = 0.0;    ///< semi-global matching
+  double depth_ms = 0.0;    ///< signal mask, z = f b / d and reprojection
 };
 
 /// Renders the IR pair of `world` (ideal depth of both cameras and the projector), lights it
 /// with the dot pattern, adds the sensor noise, matches and reprojects the depth into the depth
 /// camera (same optical centre as the left IR camera, intrinsics `camera`). Deterministic in
-/// `seed`.
+/// `seed`, for every config.matcher.threads. The matcher's working memory is kept per calling
+/// thread between frames.
 /// `reflective` (may be empty) marks the target's reflective surface (object frame, target id 1;
 /// see reflective_region): there the pattern is lost (1) or saturates (2) in the IR images.
 StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,

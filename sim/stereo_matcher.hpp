@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace posetriage::sim {
@@ -27,24 +28,35 @@ struct StereoMatcherConfig {
   double uniqueness = 0.15;   ///< best cost must beat the runner-up (beyond +-1) by this fraction
   int lr_max_difference = 1;  ///< px, left-right consistency tolerance
   bool median = true;         ///< 3x3 median filter of the valid disparities
+  int threads = 1;            ///< threads that share a frame; the result does not depend on it
 };
 
 /// Checks the configuration; throws core::InputError("stereo.<key>", ...).
 void validate(const StereoMatcherConfig& config);
 
-/// The matcher with its working memory (cost volumes of width x height x max_disparity), kept
-/// between frames so that repeated matching allocates nothing. One per thread.
+/// The matcher with its working memory (two 16-bit cost volumes of width x height x
+/// max_disparity), kept between frames so that repeated matching of one image size allocates
+/// nothing. One per calling thread; it runs config.threads threads of its own per frame.
 class StereoMatcher {
  public:
-  explicit StereoMatcher(const StereoMatcherConfig& config) : config_(config) {}
+  explicit StereoMatcher(const StereoMatcherConfig& config);
+  ~StereoMatcher();
+  StereoMatcher(const StereoMatcher&) = delete;
+  StereoMatcher& operator=(const StereoMatcher&) = delete;
+
+  /// Replaces the configuration; the working memory stays.
+  void set_config(const StereoMatcherConfig& config) { config_ = config; }
+  const StereoMatcherConfig& config() const { return config_; }
 
   /// Disparity of every left-image pixel (left x minus right x, px, sub-pixel); invalid pixels
   /// (no unique match, inconsistent, near the border) are 0. Both images must have one size.
+  /// The same images give the same bytes for every config.threads.
   std::vector<float> match(const GrayImage& left, const GrayImage& right);
 
  private:
+  struct Workspace;
   StereoMatcherConfig config_;
-  std::vector<std::uint16_t> cost_, scratch_, total_, line_;
+  std::unique_ptr<Workspace> work_;
 };
 
 /// One-off matching with a temporary StereoMatcher.

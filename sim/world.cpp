@@ -71,12 +71,12 @@ LabeledView SimWorld::render(bool with_rgb, bool show_occluders, bool from_proje
 }
 
 LabeledView SimWorld::render_camera(const std::string& camera, int width, int height, bool with_rgb,
-                                    bool show_occluders) {
+                                    bool show_occluders, bool with_labels) {
   std::unique_ptr<Renderer>& renderer = renderers_[{width, height}];
   if (!renderer) renderer = std::make_unique<Renderer>(model_.get(), width, height);
   renderer->set_group_visible(scenes::kOccluderGroup, show_occluders);
   const int id = mj_name2id(model_.get(), mjOBJ_CAMERA, camera.c_str());
-  RenderedView view = renderer->render(model_.get(), data_.get(), id, with_rgb, true);
+  RenderedView view = renderer->render(model_.get(), data_.get(), id, with_rgb, with_labels);
   LabeledView labeled;
   labeled.camera = view.camera;
   labeled.T_world_cam = view.T_world_cam;

@@ -48,9 +48,10 @@ class SimWorld {
   /// Renders the depth camera (or the projector) with labels; occluders can be hidden.
   LabeledView render(bool with_rgb, bool show_occluders = true, bool from_projector = false);
 
-  /// Renders the named model camera at a resolution of its own (the IR cameras).
+  /// Renders the named model camera at a resolution of its own (the IR cameras); without
+  /// `with_labels` the segmentation pass is skipped and object_id stays empty.
   LabeledView render_camera(const std::string& camera, int width, int height, bool with_rgb,
-                            bool show_occluders = true);
+                            bool show_occluders = true, bool with_labels = true);
 
   const scenes::SceneSpec& spec() const { return spec_; }
   const mjModel_* model() const { return model_.get(); }

@@ -4,6 +4,8 @@
 //
 //   LP_NUM_THREADS=1 build/posetriage_render_bench    (one thread: llvmpipe rasterises on
 //                                                      all cores unless told otherwise)
+//
+// bm_stereo/<preset>/<threads> runs the matcher (and the IR synthesis) on that many threads.
 
 #include <benchmark/benchmark.h>
 
@@ -90,7 +92,8 @@ void bm_frame(benchmark::State& state) {
 }
 
 // The active-stereo model on the same scene, with the IR pair of a preset: IR renders (left,
-// right, projector), pattern lighting and noise, matching, reprojection.
+// right, projector), pattern lighting and noise, matching, reprojection; the argument is the
+// number of threads, the counters are the mean ms of each stage.
 void bm_stereo(benchmark::State& state, const std::string& preset_name) {
   scenes::SceneSpec spec = sim::generate_scene(catalog(), sim::SceneGeneratorConfig{}, 1, 0);
   const sim::StereoPreset preset = sim::stereo_preset(preset_name);
@@ -101,16 +104,32 @@ void bm_stereo(benchmark::State& state, const std::string& preset_name) {
   sim::SimWorld stereo_world(spec);
   stereo_world.settle(1.0);
   const core::PinholeCamera camera = stereo_world.render(false).camera;
+  sim::StereoSensorConfig config;
+  config.matcher.threads = static_cast<int>(state.range(0));
+  // One frame first: the IR renderer's context and the matcher's working memory are made once
+  // per thread and then reused by every frame.
+  benchmark::DoNotOptimize(sim::stereo_depth(stereo_world, camera, config, 0));
   std::uint64_t seed = 0;
+  double render = 0.0, infrared = 0.0, match = 0.0, depth = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(sim::stereo_depth(stereo_world, camera, sim::StereoSensorConfig{}, ++seed));
+    const sim::StereoFrame frame = sim::stereo_depth(stereo_world, camera, config, ++seed);
+    render += frame.render_ms;
+    infrared += frame.infrared_ms;
+    match += frame.match_ms;
+    depth += frame.depth_ms;
+    benchmark::DoNotOptimize(frame);
   }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["render_ms"] = render / n;
+  state.counters["infrared_ms"] = infrared / n;
+  state.counters["match_ms"] = match / n;
+  state.counters["depth_ms"] = depth / n;
 }
 
 }  // namespace
 
-BENCHMARK_CAPTURE(bm_stereo, fast, std::string("fast"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(bm_stereo, d415, std::string("d415"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_stereo, fast, std::string("fast"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_stereo, d415, std::string("d415"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_depth)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_rgb_depth_projector)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_sensor)->Unit(benchmark::kMillisecond);

@@ -66,7 +66,8 @@ void read_stereo(YamlReader r, sim::SampleConfig& sample) {
       .read("p2", c.matcher.p2)
       .read("uniqueness", c.matcher.uniqueness)
       .read("lr_max_difference", c.matcher.lr_max_difference)
-      .read("median", c.matcher.median);
+      .read("median", c.matcher.median)
+      .read("threads", c.matcher.threads);
   r.finish();
   try {
     sim::validate(c);
@@ -283,7 +284,8 @@ std::string to_yaml(const RenderConfig& config) {
      << st.matcher.max_disparity << "\n  census_window: " << st.matcher.census_window
      << "\n  aggregation_window: " << st.matcher.aggregation_window << "\n  p1: " << st.matcher.p1
      << "\n  p2: " << st.matcher.p2 << "\n  uniqueness: " << st.matcher.uniqueness
-     << "\n  lr_max_difference: " << st.matcher.lr_max_difference << "\n  median: " << st.matcher.median << "\n";
+     << "\n  lr_max_difference: " << st.matcher.lr_max_difference << "\n  median: " << st.matcher.median
+     << "\n  threads: " << st.matcher.threads << "\n";
   os << "sensor:\n  model: " << (config.sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric")
      << "\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
      << "\n  quantization: " << d.quantization << "\n  subpixel: " << d.subpixel

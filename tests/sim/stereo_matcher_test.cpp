@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -115,6 +117,31 @@ TEST(StereoMatcher, TexturelessImagesGiveNoMatches) {
   EXPECT_EQ(std::count_if(got.begin(), got.end(), [](float d) { return d > 0.0f; }), 0);
 }
 
+TEST(StereoMatcher, EveryThreadCountGivesTheSameBytes) {
+  // A square in front of a background: occlusions, both borders and unique and ambiguous
+  // matches; odd sizes so that the bands split unevenly. One matcher is reused across sizes.
+  StereoMatcher matcher(StereoMatcherConfig{});
+  for (const auto& [w, h] : {std::pair<int, int>{241, 117}, std::pair<int, int>{160, 90}}) {
+    std::vector<float> disparity(static_cast<std::size_t>(w) * h, 9.0f);
+    for (int y = h / 3; y < 2 * h / 3; ++y) {
+      for (int x = w / 2; x < w / 2 + 40; ++x) disparity[static_cast<std::size_t>(y) * w + x] = 27.0f;
+    }
+    const Pair p = make_pair(w, h, disparity, 11);
+    StereoMatcherConfig config;
+    config.max_disparity = 48;
+    matcher.set_config(config);
+    const std::vector<float> one = matcher.match(p.left, p.right);
+    EXPECT_GT(std::count_if(one.begin(), one.end(), [](float d) { return d > 0.0f; }), w * h / 2);
+    for (int threads : {2, 3, 7}) {
+      config.threads = threads;
+      matcher.set_config(config);
+      const std::vector<float> many = matcher.match(p.left, p.right);
+      ASSERT_EQ(many.size(), one.size());
+      EXPECT_EQ(0, std::memcmp(many.data(), one.data(), one.size() * sizeof(float))) << threads << " threads";
+    }
+  }
+}
+
 TEST(StereoMatcher, InvalidConfigNamesTheKey) {
   StereoMatcherConfig c;
   c.max_disparity = 8;
@@ -130,6 +157,20 @@ TEST(StereoMatcher, InvalidConfigNamesTheKey) {
   c = StereoMatcherConfig{};
   c.p2 = 1.0;
   EXPECT_THROW(validate(c), core::InputError);
+  // A 15 x 15 box with P2 = 32 per unit area would overflow the 16-bit path costs.
+  c = StereoMatcherConfig{};
+  c.aggregation_window = 15;
+  EXPECT_THROW(validate(c), core::InputError);
+  c.p2 = 8.0;
+  EXPECT_NO_THROW(validate(c));
+  c = StereoMatcherConfig{};
+  c.threads = 0;
+  try {
+    validate(c);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), "stereo.threads");
+  }
 }
 
 }  // namespace
