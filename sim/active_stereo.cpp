@@ -57,14 +57,24 @@ const std::vector<float>& dot_pattern(int width, int height, double density) {
   return cached.pattern;
 }
 
-// The pattern at a sub-pixel position (bilinear), so that a surface shifts the projected dots
-// continuously, as light does, instead of in whole projector pixels.
+// The pattern as one IR pixel records it: the bilinear interpolant of the projector's pixels
+// (continuous, as light is), integrated over the pixel's footprint, about one projector pixel
+// wide since both share focal length and resolution. The box integral of a bilinear interpolant
+// is the quadratic B-spline of the samples: three weights per axis, round the nearest sample.
+// Sampling the interpolant at the pixel centre instead aliases the dots, and makes the matched
+// disparity lock to the dots' phase (-0.2 px at 0.5 m).
 double sample(const std::vector<float>& pattern, int width, int height, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
-  const double fx = x - x0, fy = y - y0;
-  const auto at = [&](int u, int v) { return pattern[static_cast<std::size_t>(v) * width + u]; };
-  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+  const int x0 = static_cast<int>(std::floor(x + 0.5)), y0 = static_cast<int>(std::floor(y + 0.5));
+  if (x0 < 1 || y0 < 1 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
+  const double tx = x - x0, ty = y - y0;
+  const double wx[3] = {0.5 * (0.5 - tx) * (0.5 - tx), 0.75 - tx * tx, 0.5 * (0.5 + tx) * (0.5 + tx)};
+  const double wy[3] = {0.5 * (0.5 - ty) * (0.5 - ty), 0.75 - ty * ty, 0.5 * (0.5 + ty) * (0.5 + ty)};
+  double sum = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    const float* row = &pattern[static_cast<std::size_t>(y0 - 1 + j) * width + x0 - 1];
+    sum += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2]);
+  }
+  return sum;
 }
 
 // Infrared image of one IR camera: at each pixel the surface point it sees, lit by the

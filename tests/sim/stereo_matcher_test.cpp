@@ -80,6 +80,80 @@ TEST(StereoMatcher, RecoversAConstantDisparity) {
   }
 }
 
+// A dot texture (like the projector's) seen by both views with a sub-pixel disparity d: every
+// pixel integrates the bilinear interpolant of the texture over its area (quadratic B-spline
+// weights), the right view shifted by d.
+Pair make_subpixel_pair(int w, int h, double d, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution dot(0.12);
+  const int tw = w + 80;
+  std::vector<float> texture(static_cast<std::size_t>(tw) * h, 0.0f);
+  for (auto& t : texture) t = dot(rng) ? 1.0f : 0.0f;
+  // Each dot a small blob: a 3 x 3 binomial blur, as the projector's.
+  std::vector<float> blurred(texture.size(), 0.0f);
+  for (int y = 1; y + 1 < h; ++y) {
+    for (int x = 1; x + 1 < tw; ++x) {
+      float sum = 0.0f;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          sum += (dx == 0 ? 2.0f : 1.0f) * (dy == 0 ? 2.0f : 1.0f) * texture[static_cast<std::size_t>(y + dy) * tw + x + dx];
+        }
+      }
+      blurred[static_cast<std::size_t>(y) * tw + x] = sum / 4.0f;
+    }
+  }
+  texture.swap(blurred);
+  const auto sample = [&](double x, int y) {
+    const int x0 = static_cast<int>(std::floor(x + 0.5));
+    const double t = x - x0;
+    const double wx[3] = {0.5 * (0.5 - t) * (0.5 - t), 0.75 - t * t, 0.5 * (0.5 + t) * (0.5 + t)};
+    double sum = 0.0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int yy = std::clamp(y + dy, 0, h - 1);
+      const double wy = dy == 0 ? 0.75 : 0.125;
+      for (int k = 0; k < 3; ++k) sum += wy * wx[k] * texture[static_cast<std::size_t>(yy) * tw + x0 - 1 + k];
+    }
+    return static_cast<std::uint8_t>(std::lround(20.0 + 200.0 * sum));
+  };
+  Pair p;
+  p.left = {w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h)};
+  p.right = p.left;
+  p.truth.assign(static_cast<std::size_t>(w) * h, static_cast<float>(d));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      p.left.pixels[static_cast<std::size_t>(y) * w + x] = sample(x + 2.0, y);
+      p.right.pixels[static_cast<std::size_t>(y) * w + x] = sample(x + 2.0 + d, y);
+    }
+  }
+  return p;
+}
+
+TEST(StereoMatcher, SubPixelDisparityDoesNotLockToWholePixels) {
+  // Measured median errors: 0.000 / -0.033 / 0.000 / +0.040 / -0.030 px, and 78 to 100 % of
+  // the pixels within 0.1 px. A parabola through the same three costs locks to whole pixels:
+  // -0.11 px at 12.25, +0.12 px at 12.75, and only 36 to 44 % within 0.1 px there.
+  const int w = 200, h = 100;
+  for (double d : {12.0, 12.25, 12.5, 12.75, 20.4}) {
+    const Pair p = make_subpixel_pair(w, h, d, 7);
+    StereoMatcherConfig config;
+    config.max_disparity = 32;
+    const std::vector<float> got = match_stereo(p.left, p.right, config);
+    std::vector<double> errors;
+    for (int y = 8; y < h - 8; ++y) {
+      for (int x = 40; x < w - 8; ++x) {
+        const float g = got[static_cast<std::size_t>(y) * w + x];
+        if (g > 0.0f) errors.push_back(g - d);
+      }
+    }
+    ASSERT_GT(errors.size(), 0.95 * (h - 16) * (w - 48)) << d;
+    std::sort(errors.begin(), errors.end());
+    const auto close = std::count_if(errors.begin(), errors.end(), [](double e) { return std::abs(e) < 0.1; });
+    RecordProperty("median_error_" + std::to_string(d), std::to_string(errors[errors.size() / 2]));
+    EXPECT_LT(std::abs(errors[errors.size() / 2]), 0.05) << d;
+    EXPECT_GT(close, 0.75 * errors.size()) << d;
+  }
+}
+
 TEST(StereoMatcher, ForegroundSquareLeavesAnOcclusionBandOnItsLeft) {
   // Background at disparity 10, a square at 30: the 20 px of background left of the square that
   // the right camera cannot see must come out invalid, the square and the rest right.
