@@ -85,7 +85,7 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector, const 
                    const std::function<int(const Eigen::Vector3d&)>& reflective, const Eigen::Isometry3d& T_object_view) {
   const core::PinholeCamera& K = view.camera;
   const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
-  const std::vector<float> theta_view = incidence_angles(view.depth, K);
+  const std::vector<float> cos_view = incidence_cosines(view.depth, K);
   const bool speckled = config.speckle_sigma > 0.0;
   GrayImage image{K.width, K.height, std::vector<std::uint8_t>(static_cast<std::size_t>(K.width) * K.height)};
   for (int v = 0; v < K.height; ++v) {
@@ -104,7 +104,7 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector, const 
           const float zp = projector.depth.depth[static_cast<std::size_t>(pv) * K.width + pu];
           if (zp > 0.0f && std::abs(zp - p.z()) < 0.01 + 0.01 * p.z()) {
             // The view's own incidence angle stands in for the projector's (they are centimetres apart).
-            const double c = std::isnan(theta_view[i]) ? 1.0 : std::cos(theta_view[i]);
+            const double c = std::isnan(cos_view[i]) ? 1.0 : cos_view[i];
             lit = config.projector_power * sample(pattern, K.width, K.height, px, py) * c / p.squaredNorm();
           }
         }

@@ -61,9 +61,12 @@ void validate(const DepthSensorConfig& c) {
           c.max_range);
 }
 
-std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& K) {
+namespace {
+
+// Calls store(pixel index, cos(incidence angle)) for every pixel with a surface normal.
+template <typename Store>
+void for_each_incidence_cosine(const core::DepthImage& depth, const core::PinholeCamera& K, Store&& store) {
   const int w = depth.width, h = depth.height;
-  std::vector<float> theta(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::quiet_NaN());
   const auto point = [&](int u, int v) {
     const double z = depth.at(u, v);
     return Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
@@ -90,10 +93,23 @@ std::vector<float> incidence_angles(const core::DepthImage& depth, const core::P
       const Eigen::Vector3d n = tu.cross(tv);
       const Eigen::Vector3d ray = point(u, v);
       const double c = std::abs(n.dot(ray)) / (n.norm() * ray.norm());
-      theta[static_cast<std::size_t>(v) * w + u] = static_cast<float>(std::acos(std::clamp(c, 0.0, 1.0)));
+      store(static_cast<std::size_t>(v) * w + u, std::clamp(c, 0.0, 1.0));
     }
   }
+}
+
+}  // namespace
+
+std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& K) {
+  std::vector<float> theta(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
+  for_each_incidence_cosine(depth, K, [&](std::size_t i, double c) { theta[i] = static_cast<float>(std::acos(c)); });
   return theta;
+}
+
+std::vector<float> incidence_cosines(const core::DepthImage& depth, const core::PinholeCamera& K) {
+  std::vector<float> cosine(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
+  for_each_incidence_cosine(depth, K, [&](std::size_t i, double c) { cosine[i] = static_cast<float>(c); });
+  return cosine;
 }
 
 core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::PinholeCamera& K,

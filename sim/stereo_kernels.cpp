@@ -159,6 +159,14 @@ POSETRIAGE_INLINE Winner winner(const Cost* __restrict s, int reach) {
   return result;
 }
 
+// The aggregated costs round a winner, consecutive disparities `step` apart in memory.
+POSETRIAGE_INLINE void fill_around(Winner& win, const Cost* a, std::size_t step, int reach) {
+  for (int k = -1; k <= 1; ++k) {
+    const int d = win.best + k;
+    win.around[k + 1] = d >= 0 && d < reach ? a[static_cast<std::size_t>(d) * step] : 0;
+  }
+}
+
 }  // namespace
 
 POSETRIAGE_KERNEL
@@ -269,15 +277,23 @@ void vertical_paths(const Volume& vol, int x0, int x1, int chunk, RowScratch& s)
 }
 
 POSETRIAGE_KERNEL
-void row_winners(const Cost* row, int w, int D, Winner* left, Winner* right, Cost* sheared) {
-  for (int x = 0; x < w; ++x) left[x] = winner(row + static_cast<std::size_t>(x) * D, std::min(D, x + 1));
+void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
+                 Cost* sheared) {
+  for (int x = 0; x < w; ++x) {
+    const std::size_t i = static_cast<std::size_t>(x) * D;
+    const int reach = std::min(D, x + 1);
+    left[x] = winner(total + i, reach);
+    fill_around(left[x], aggregated + i, 1, reach);
+  }
   // The right image's curves lie on the diagonals: right pixel xr at disparity d is left xr + d.
   for (int xr = 0; xr < w; ++xr) {
+    const std::size_t i = static_cast<std::size_t>(xr) * D;
     const int reach = std::min(D, w - xr);
-    Cost* __restrict out = sheared + static_cast<std::size_t>(xr) * D;
-    const Cost* __restrict in = row + static_cast<std::size_t>(xr) * D;
+    Cost* __restrict out = sheared + i;
+    const Cost* __restrict in = total + i;
     for (int d = 0; d < reach; ++d) out[d] = in[static_cast<std::size_t>(d) * (D + 1)];
     right[xr] = winner(out, reach);
+    fill_around(right[xr], aggregated + i, D + 1, reach);
   }
 }
 

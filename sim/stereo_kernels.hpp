@@ -46,17 +46,21 @@ void aggregate_and_horizontal_paths(const Volume& volume, const std::uint64_t* c
 /// columns at a time (scratch.path holds 2 x chunk x D).
 void vertical_paths(const Volume& volume, int x0, int x1, int chunk, RowScratch& scratch);
 
-/// Winner of one cost curve s[0 .. reach): the first lowest cost, and the lowest cost more than
-/// one disparity away from it (0xffff if there is none).
+/// Winner of one cost curve s[0 .. reach): the first lowest cost, the lowest cost more than
+/// one disparity away from it (0xffff if there is none), and the aggregated costs at the
+/// winner and its two neighbours (0 beyond the curve's ends), for the sub-pixel fit.
 struct Winner {
   int best = 0;
   Cost best_cost = 0;
   Cost second = 0xffff;
+  Cost around[3] = {0, 0, 0};
 };
 
-/// The winners of every pixel x of a row (curve at row + x D, reach min(D, x + 1)) and of every
-/// right-image pixel xr (the diagonal row[(xr + d) D + d], reach min(D, w - xr)); `sheared` is
-/// w x D working memory.
-void row_winners(const Cost* row, int w, int D, Winner* left, Winner* right, Cost* sheared);
+/// The winners of every pixel x of a row of the SGM sum (curve at total + x D, reach
+/// min(D, x + 1)) and of every right-image pixel xr (the diagonal total[(xr + d) D + d], reach
+/// min(D, w - xr)), with the aggregated costs round them from the same places of `aggregated`;
+/// `sheared` is w x D working memory.
+void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
+                 Cost* sheared);
 
 }  // namespace posetriage::sim::stereo

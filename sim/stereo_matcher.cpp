@@ -20,17 +20,16 @@ using stereo::Winner;
 // the L2 cache between the downward and the upward pass.
 constexpr int kVerticalChunk = 4;
 
-// Winner takes all with the uniqueness test on the SGM sum (`win`), then the sub-pixel offset
-// from the aggregated cost curve `a` round the winner (strided by `stride`, `reach`
-// disparities); 0 where the winner is not unique. Census costs grow about linearly with the
+// Winner takes all with the uniqueness test on the SGM sum, then the sub-pixel offset from the
+// aggregated costs round the winner (`reach` disparities); 0 where the winner is not unique. Census costs grow about linearly with the
 // shift, so the fit is the equiangular one (a V with equal slopes, Shimizu and Okutomi 2001):
 // offset = (a(-1) - a(+1)) / (2 (max(a(-1), a(+1)) - a(0))). A parabola on the SGM sum, whose P1
 // term favours whole disparities, locked to them (-16 mm at 1.5 m).
-float disparity_of(const Winner& win, const Cost* a, std::size_t stride, int reach, double uniqueness) {
+float disparity_of(const Winner& win, int reach, double uniqueness) {
   if (win.second != 0xffff && win.best_cost > (1.0 - uniqueness) * win.second) return 0.0f;
   const int best = win.best;
   if (best == 0 || best == reach - 1) return static_cast<float>(best);
-  const double before = a[(best - 1) * stride], at = a[best * stride], after = a[(best + 1) * stride];
+  const double before = win.around[0], at = win.around[1], after = win.around[2];
   const double slope = std::max(before, after) - at;
   const double offset = slope > 0.0 ? 0.5 * (before - after) / slope : 0.0;
   return static_cast<float>(best + std::clamp(offset, -0.5, 0.5));
@@ -190,18 +189,16 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
     for (int y = y0; y < y1; ++y) {
       const Cost* total = vol.total + static_cast<std::size_t>(y) * row;
       const Cost* aggregated = vol.aggregated + static_cast<std::size_t>(y) * row;
-      stereo::row_winners(total, w, D, t.left_winners.data(), t.right_winners.data(), t.sheared.data());
+      stereo::row_winners(total, aggregated, w, D, t.left_winners.data(), t.right_winners.data(), t.sheared.data());
       const std::size_t offset = static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
         const int reach = std::min(D, x + 1);
-        disparity[offset + x] =
-            work.valid_left[offset + x] && reach > 2
-                ? disparity_of(t.left_winners[x], aggregated + static_cast<std::size_t>(x) * D, 1, reach, config.uniqueness)
-                : 0.0f;
+        disparity[offset + x] = work.valid_left[offset + x] && reach > 2
+                                    ? disparity_of(t.left_winners[x], reach, config.uniqueness)
+                                    : 0.0f;
         const int reach_right = std::min(D, w - x);
         t.right_disparity[x] = work.valid_right[offset + x] && reach_right > 2
-                                   ? disparity_of(t.right_winners[x], aggregated + static_cast<std::size_t>(x) * D, D + 1,
-                                                  reach_right, config.uniqueness)
+                                   ? disparity_of(t.right_winners[x], reach_right, config.uniqueness)
                                    : 0.0f;
       }
       for (int x = 0; x < w; ++x) {
