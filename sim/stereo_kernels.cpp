@@ -22,12 +22,19 @@ namespace posetriage::sim::stereo {
 
 namespace {
 
-// Population count; compilers turn this pattern into the POPCNT instruction where there is one.
-POSETRIAGE_INLINE Cost popcount(std::uint64_t x) {
-  x = x - ((x >> 1) & 0x5555555555555555ULL);
-  x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
-  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
-  return static_cast<Cost>((x * 0x0101010101010101ULL) >> 56);
+// Population count of a 16-bit word, up to the step that leaves one count per byte (at most 8
+// each), so that the counts of several words can be added before the last step.
+POSETRIAGE_INLINE Cost byte_counts(Cost x) {
+  x = static_cast<Cost>(x - ((x >> 1) & 0x5555));
+  x = static_cast<Cost>((x & 0x3333) + ((x >> 2) & 0x3333));
+  return static_cast<Cost>((x + (x >> 4)) & 0x0f0f);
+}
+
+// Hamming distance of two census codes of at most 48 bits, each as three 16-bit words: plain
+// 16-bit lane arithmetic, which vectorises on every x86-64 (there is no vector POPCNT in AVX2).
+POSETRIAGE_INLINE Cost hamming48(Cost a0, Cost a1, Cost a2, Cost b0, Cost b1, Cost b2) {
+  const Cost bytes = static_cast<Cost>(byte_counts(a0 ^ b0) + byte_counts(a1 ^ b1) + byte_counts(a2 ^ b2));
+  return static_cast<Cost>((bytes + (bytes >> 8)) & 0x3f);
 }
 
 POSETRIAGE_INLINE Cost min_of(const Cost* __restrict s, int n) {
@@ -36,35 +43,28 @@ POSETRIAGE_INLINE Cost min_of(const Cost* __restrict s, int n) {
   return m;
 }
 
-POSETRIAGE_INLINE Cost path_cost(Cost cost, Cost same, Cost lower, Cost upper, Cost jump, Cost prev_min, Cost p1) {
-  const Cost best = std::min(std::min(same, jump), static_cast<Cost>(std::min(lower, upper) + p1));
-  return static_cast<Cost>(cost + best - prev_min);
-}
-
 // One SGM path step, Hirschmueller (2008) Eq. (13):
 // L(p, d) = C(p, d) + min(L(q, d), L(q, d -+ 1) + P1, min_k L(q, k) + P2) - min_k L(q, k),
-// with q the previous pixel on the path; `prev_min` is min_k L(q, k). Writes L(p) to `out`,
-// stores it to (kAdd false) or adds it to (kAdd true) `sum`, and returns min_k L(p, k). Costs
-// stay below 2^16 (validate() bounds them), so 16-bit lanes cannot overflow.
+// with q the previous pixel on the path; `prev_min` is min_k L(q, k). `prev` has room for one
+// more entry at either end, set here to min_k L(q, k) + P2 (which the P1 term never beats), so
+// that one loop covers every d. Writes L(p) to `out`, stores it to (kAdd false) or adds it to
+// (kAdd true) `sum`, and returns min_k L(p, k). Costs stay below 2^16 (validate() bounds them),
+// so 16-bit lanes cannot overflow.
 template <bool kAdd>
-POSETRIAGE_INLINE Cost path_step(const Cost* __restrict cost, const Cost* __restrict prev,
-                                 Cost prev_min, Cost* __restrict out, Cost* __restrict sum, int D,
-                                 Cost p1, Cost p2) {
+POSETRIAGE_INLINE Cost path_step(const Cost* __restrict cost, Cost* __restrict prev, Cost prev_min,
+                                 Cost* __restrict out, Cost* __restrict sum, int D, Cost p1, Cost p2) {
   const Cost jump = static_cast<Cost>(prev_min + p2);
-  Cost v = path_cost(cost[0], prev[0], jump, prev[1], jump, prev_min, p1);
-  out[0] = v;
-  sum[0] = kAdd ? static_cast<Cost>(sum[0] + v) : v;
-  Cost m = v;
-  for (int d = 1; d + 1 < D; ++d) {
-    const Cost x = path_cost(cost[d], prev[d], prev[d - 1], prev[d + 1], jump, prev_min, p1);
+  prev[-1] = jump;
+  prev[D] = jump;
+  Cost m = 0xffff;
+  for (int d = 0; d < D; ++d) {
+    const Cost best = std::min(std::min(prev[d], jump), static_cast<Cost>(std::min(prev[d - 1], prev[d + 1]) + p1));
+    const Cost x = static_cast<Cost>(cost[d] + best - prev_min);
     out[d] = x;
     sum[d] = kAdd ? static_cast<Cost>(sum[d] + x) : x;
     m = std::min(m, x);
   }
-  v = path_cost(cost[D - 1], prev[D - 1], prev[D - 2], jump, jump, prev_min, p1);
-  out[D - 1] = v;
-  sum[D - 1] = kAdd ? static_cast<Cost>(sum[D - 1] + v) : v;
-  return std::min(m, v);
+  return m;
 }
 
 // The first pixel of a path: L(p, d) = C(p, d).
@@ -85,12 +85,18 @@ POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_le
   const int w = vol.w, D = vol.D;
   const std::size_t offset = static_cast<std::size_t>(y) * w;
   // Right codes reversed, so that right(x - d) runs forwards in d: right(x - d) = rev[w - 1 - x + d].
+  const std::size_t plane = static_cast<std::size_t>(w) + D;
+  Cost* __restrict rev0 = s.right;
+  Cost* __restrict rev1 = s.right + plane;
+  Cost* __restrict rev2 = s.right + 2 * plane;
   for (int j = 0; j < w; ++j) {
-    s.right[j] = code_right[offset + w - 1 - j];
+    const std::uint64_t code = code_right[offset + w - 1 - j];
+    rev0[j] = static_cast<Cost>(code);
+    rev1[j] = static_cast<Cost>(code >> 16);
+    rev2[j] = static_cast<Cost>(code >> 32);
     s.right_valid[j] = valid_right[offset + w - 1 - j] ? 0xffff : 0;
   }
-  std::fill(s.right + w, s.right + w + D, 0);
-  std::fill(s.right_valid + w, s.right_valid + w + D, 0);
+  for (std::size_t j = w; j < plane; ++j) rev0[j] = rev1[j] = rev2[j] = s.right_valid[j] = 0;
   const Cost no_match = vol.no_match;
   for (int x = 0; x < w; ++x) {
     Cost* __restrict c = s.raw + static_cast<std::size_t>(x) * D;
@@ -99,11 +105,15 @@ POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_le
       continue;
     }
     const std::uint64_t code = code_left[offset + x];
-    const std::uint64_t* __restrict rev = s.right + (w - 1 - x);
-    const Cost* __restrict mask = s.right_valid + (w - 1 - x);
+    const Cost l0 = static_cast<Cost>(code), l1 = static_cast<Cost>(code >> 16), l2 = static_cast<Cost>(code >> 32);
+    const std::size_t first = static_cast<std::size_t>(w - 1 - x);
+    const Cost* __restrict r0 = rev0 + first;
+    const Cost* __restrict r1 = rev1 + first;
+    const Cost* __restrict r2 = rev2 + first;
+    const Cost* __restrict mask = s.right_valid + first;
     for (int d = 0; d < D; ++d) {
       const Cost m = mask[d];
-      c[d] = static_cast<Cost>((popcount(code ^ rev[d]) & m) | (no_match & ~m));
+      c[d] = static_cast<Cost>((hamming48(l0, l1, l2, r0[d], r1[d], r2[d]) & m) | (no_match & ~m));
     }
   }
 }
@@ -212,22 +222,25 @@ void aggregate_and_horizontal_paths(const Volume& vol, const std::uint64_t* code
     } else {
       // Then a running sum: the row entering the window in, the row leaving it out.
       const Cost* __restrict before = a - row;
-      std::copy(before, before + row, a);
-      if (y + r < h) {
-        box_into_ring(vol, code_left, valid_left, code_right, valid_right, y + r, slots, s);
-        const Cost* __restrict b = ring_row(s, row, y + r, slots);
-        for (std::size_t k = 0; k < row; ++k) a[k] = static_cast<Cost>(a[k] + b[k]);
-      }
-      if (y - r - 1 >= 0) {
-        const Cost* __restrict b = ring_row(s, row, y - r - 1, slots);
-        for (std::size_t k = 0; k < row; ++k) a[k] = static_cast<Cost>(a[k] - b[k]);
+      const bool entering = y + r < h, leaving = y - r - 1 >= 0;
+      if (entering) box_into_ring(vol, code_left, valid_left, code_right, valid_right, y + r, slots, s);
+      const Cost* __restrict in = ring_row(s, row, y + r, slots);
+      const Cost* __restrict out = ring_row(s, row, y - r - 1 + slots, slots);
+      if (entering && leaving) {
+        for (std::size_t k = 0; k < row; ++k) a[k] = static_cast<Cost>(before[k] + in[k] - out[k]);
+      } else if (entering) {
+        for (std::size_t k = 0; k < row; ++k) a[k] = static_cast<Cost>(before[k] + in[k]);
+      } else if (leaving) {
+        for (std::size_t k = 0; k < row; ++k) a[k] = static_cast<Cost>(before[k] - out[k]);
+      } else {
+        std::copy(before, before + row, a);
       }
     }
 
     // Left to right stores the path cost, right to left adds its own.
     Cost* t = vol.total + static_cast<std::size_t>(y) * row;
-    Cost* prev = s.path;
-    Cost* cur = s.path + D;
+    Cost* prev = s.path + 1;
+    Cost* cur = s.path + (D + 2) + 1;
     Cost m = path_start<false>(a, prev, t, D);
     for (int x = 1; x < w; ++x) {
       m = path_step<false>(a + static_cast<std::size_t>(x) * D, prev, m, cur, t + static_cast<std::size_t>(x) * D,
@@ -255,19 +268,20 @@ void vertical_paths(const Volume& vol, int x0, int x1, int chunk, RowScratch& s)
     const int n = std::min(chunk, x1 - cx);
     // Top to bottom, then bottom to top, over the same columns while they are in cache.
     for (const int dy : {1, -1}) {
-      Cost* prev = s.path;
-      Cost* cur = s.path + static_cast<std::size_t>(chunk) * D;
+      const std::size_t stride = static_cast<std::size_t>(D) + 2;
+      Cost* prev = s.path + 1;
+      Cost* cur = s.path + chunk * stride + 1;
       int y = dy > 0 ? 0 : h - 1;
       const std::size_t start = static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
       for (int k = 0; k < n; ++k) {
         const std::size_t i = start + static_cast<std::size_t>(k) * D;
-        mins[k] = path_start<true>(vol.aggregated + i, prev + static_cast<std::size_t>(k) * D, vol.total + i, D);
+        mins[k] = path_start<true>(vol.aggregated + i, prev + k * stride, vol.total + i, D);
       }
       for (int step = 1; step < h; ++step) {
         y += dy;
         const std::size_t base = static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
         for (int k = 0; k < n; ++k) {
-          const std::size_t i = base + static_cast<std::size_t>(k) * D, j = static_cast<std::size_t>(k) * D;
+          const std::size_t i = base + static_cast<std::size_t>(k) * D, j = k * stride;
           mins[k] = path_step<true>(vol.aggregated + i, prev + j, mins[k], cur + j, vol.total + i, D, vol.p1, vol.p2);
         }
         std::swap(prev, cur);
@@ -278,22 +292,50 @@ void vertical_paths(const Volume& vol, int x0, int x1, int chunk, RowScratch& s)
 
 POSETRIAGE_KERNEL
 void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
-                 Cost* sheared) {
+                 std::uint32_t* keys, Cost* costs) {
   for (int x = 0; x < w; ++x) {
     const std::size_t i = static_cast<std::size_t>(x) * D;
     const int reach = std::min(D, x + 1);
     left[x] = winner(total + i, reach);
     fill_around(left[x], aggregated + i, 1, reach);
   }
-  // The right image's curves lie on the diagonals: right pixel xr at disparity d is left xr + d.
+  // The right image's curves lie on the diagonals: right pixel xr at disparity d is left
+  // x = xr + d. Kept per right pixel in reverse order (j = w - 1 - xr), the right pixels that
+  // left pixel x reaches, x - d for d = 0, 1, ..., are consecutive: each left curve updates a
+  // run of them with contiguous, vectorising loads and stores. First the winners, as (cost, d)
+  // keys, then the runners-up more than one disparity away from them.
+  std::uint32_t* __restrict key = keys;
+  Cost* __restrict best = costs;
+  Cost* __restrict second = costs + w;
+  std::fill(key, key + w, 0xffffffffu);
+  std::fill(second, second + w, 0xffff);
+  for (int x = 0; x < w; ++x) {
+    const Cost* __restrict t = total + static_cast<std::size_t>(x) * D;
+    std::uint32_t* __restrict k = key + (w - 1 - x);
+    const int reach = std::min(D, x + 1);
+    for (int d = 0; d < reach; ++d) {
+      k[d] = std::min(k[d], (static_cast<std::uint32_t>(t[d]) << 16) | static_cast<std::uint32_t>(d));
+    }
+  }
+  for (int j = 0; j < w; ++j) best[j] = static_cast<Cost>(key[j] & 0xffffu);
+  for (int x = 0; x < w; ++x) {
+    const Cost* __restrict t = total + static_cast<std::size_t>(x) * D;
+    const Cost* __restrict b = best + (w - 1 - x);
+    Cost* __restrict s = second + (w - 1 - x);
+    const int reach = std::min(D, x + 1);
+    for (int d = 0; d < reach; ++d) {
+      // |d - best| <= 1 exactly where d - best + 1 (16-bit) is 0, 1 or 2.
+      const Cost near = static_cast<Cost>(static_cast<Cost>(d - b[d] + 1) <= 2 ? 0xffff : 0);
+      s[d] = std::min(s[d], static_cast<Cost>(t[d] | near));
+    }
+  }
   for (int xr = 0; xr < w; ++xr) {
-    const std::size_t i = static_cast<std::size_t>(xr) * D;
-    const int reach = std::min(D, w - xr);
-    Cost* __restrict out = sheared + i;
-    const Cost* __restrict in = total + i;
-    for (int d = 0; d < reach; ++d) out[d] = in[static_cast<std::size_t>(d) * (D + 1)];
-    right[xr] = winner(out, reach);
-    fill_around(right[xr], aggregated + i, D + 1, reach);
+    const int j = w - 1 - xr;
+    Winner& win = right[xr];
+    win.best = static_cast<int>(key[j] & 0xffffu);
+    win.best_cost = static_cast<Cost>(key[j] >> 16);
+    win.second = second[j];
+    fill_around(win, aggregated + static_cast<std::size_t>(xr) * D, D + 1, std::min(D, w - xr));
   }
 }
 

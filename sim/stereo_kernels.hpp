@@ -20,9 +20,10 @@ void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, in
 struct RowScratch {
   Cost* ring = nullptr;             ///< (2 r + 2) rows of w x D horizontal box sums
   Cost* raw = nullptr;              ///< w x D Hamming costs of one row
-  std::uint64_t* right = nullptr;   ///< w + D right codes of one row, reversed, zero padded
+  Cost* right = nullptr;            ///< 3 x (w + D): a row's right codes, reversed and zero
+                                    ///< padded, as three planes of 16-bit words
   Cost* right_valid = nullptr;      ///< w + D: 0xffff where `right` holds a valid code
-  Cost* path = nullptr;             ///< 2 x chunk x D path costs of the previous pixel
+  Cost* path = nullptr;             ///< 2 x chunk x (D + 2) path costs of the previous pixels
 };
 
 /// Everything the band kernels need to know about one frame.
@@ -43,7 +44,7 @@ void aggregate_and_horizontal_paths(const Volume& volume, const std::uint64_t* c
                                     RowScratch& scratch);
 
 /// Columns [x0, x1): adds the top-to-bottom and bottom-to-top path costs to `total`, `chunk`
-/// columns at a time (scratch.path holds 2 x chunk x D).
+/// columns at a time.
 void vertical_paths(const Volume& volume, int x0, int x1, int chunk, RowScratch& scratch);
 
 /// Winner of one cost curve s[0 .. reach): the first lowest cost, the lowest cost more than
@@ -59,8 +60,8 @@ struct Winner {
 /// The winners of every pixel x of a row of the SGM sum (curve at total + x D, reach
 /// min(D, x + 1)) and of every right-image pixel xr (the diagonal total[(xr + d) D + d], reach
 /// min(D, w - xr)), with the aggregated costs round them from the same places of `aggregated`;
-/// `sheared` is w x D working memory.
+/// `keys` (w) and `costs` (2 w) are working memory.
 void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
-                 Cost* sheared);
+                 std::uint32_t* keys, Cost* costs);
 
 }  // namespace posetriage::sim::stereo

@@ -68,8 +68,8 @@ float median_of(float* window, int n) {
 // Working memory: the two cost volumes, census codes and per-thread rows.
 struct StereoMatcher::Workspace {
   struct Thread {
-    std::vector<Cost> ring, raw, right_valid, path, sheared;
-    std::vector<std::uint64_t> right;
+    std::vector<Cost> ring, raw, right, right_valid, path, winner_costs;
+    std::vector<std::uint32_t> winner_keys;
     std::vector<Winner> left_winners, right_winners;
     std::vector<float> right_disparity;
   };
@@ -149,10 +149,11 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
   for (Workspace::Thread& t : work.threads) {
     t.ring.resize((2 * vol.r + 2) * row);
     t.raw.resize(row);
-    t.right.resize(w + D);
+    t.right.resize(3 * (w + D));
     t.right_valid.resize(w + D);
-    t.path.resize(2 * kVerticalChunk * D);
-    t.sheared.resize(row);
+    t.path.resize(2 * kVerticalChunk * (D + 2));
+    t.winner_keys.resize(w);
+    t.winner_costs.resize(2 * w);
     t.left_winners.resize(w);
     t.right_winners.resize(w);
     t.right_disparity.resize(w);
@@ -189,7 +190,8 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
     for (int y = y0; y < y1; ++y) {
       const Cost* total = vol.total + static_cast<std::size_t>(y) * row;
       const Cost* aggregated = vol.aggregated + static_cast<std::size_t>(y) * row;
-      stereo::row_winners(total, aggregated, w, D, t.left_winners.data(), t.right_winners.data(), t.sheared.data());
+      stereo::row_winners(total, aggregated, w, D, t.left_winners.data(), t.right_winners.data(), t.winner_keys.data(),
+                          t.winner_costs.data());
       const std::size_t offset = static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
         const int reach = std::min(D, x + 1);

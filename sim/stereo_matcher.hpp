@@ -21,7 +21,7 @@ struct GrayImage {
 /// 3x3 median filter.
 struct StereoMatcherConfig {
   int max_disparity = 128;    ///< px, disparities 0 .. max_disparity - 1 are searched
-  int census_window = 7;      ///< px, odd, census transform window (at most 7 x 9 = 63 bits)
+  int census_window = 7;      ///< px, odd, census transform window (3, 5 or 7: at most 48 bits)
   int aggregation_window = 7; ///< px, odd, box that sums the Hamming costs
   double p1 = 8.0;            ///< SGM penalty for a disparity change of 1, per unit block area
   double p2 = 32.0;           ///< SGM penalty for larger changes, per unit block area
