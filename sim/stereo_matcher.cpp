@@ -3,11 +3,17 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 
 #include "core/error.hpp"
 #include "sim/parallel.hpp"
 #include "sim/stereo_kernels.hpp"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace posetriage::sim {
 
@@ -21,8 +27,9 @@ using stereo::Winner;
 constexpr int kVerticalChunk = 4;
 
 // Winner takes all with the uniqueness test on the SGM sum, then the sub-pixel offset from the
-// aggregated costs round the winner (`reach` disparities); 0 where the winner is not unique. Census costs grow about linearly with the
-// shift, so the fit is the equiangular one (a V with equal slopes, Shimizu and Okutomi 2001):
+// aggregated costs round the winner (`reach` disparities); 0 where the winner is not unique.
+// Census costs grow about linearly with the shift, so the fit is the equiangular one (a V with
+// equal slopes, Shimizu and Okutomi 2001):
 // offset = (a(-1) - a(+1)) / (2 (max(a(-1), a(+1)) - a(0))). A parabola on the SGM sum, whose P1
 // term favours whole disparities, locked to them (-16 mm at 1.5 m).
 float disparity_of(const Winner& win, int reach, double uniqueness) {
@@ -63,6 +70,25 @@ float median_of(float* window, int n) {
   return window[n / 2];
 }
 
+// A cost volume in 2 MB aligned memory that Linux may back with huge pages: far fewer page
+// faults when it is first written and TLB misses on every frame. Not value-initialised: every
+// cell is written before it is read.
+struct FreeVolume {
+  void operator()(Cost* p) const { std::free(p); }
+};
+using VolumePtr = std::unique_ptr<Cost[], FreeVolume>;
+
+VolumePtr allocate_volume(std::size_t cells) {
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  const std::size_t bytes = (cells * sizeof(Cost) + kHugePage - 1) / kHugePage * kHugePage;
+  void* memory = std::aligned_alloc(kHugePage, bytes);
+  if (memory == nullptr) throw std::bad_alloc();
+#if defined(__linux__)
+  madvise(memory, bytes, MADV_HUGEPAGE);
+#endif
+  return VolumePtr(static_cast<Cost*>(memory));
+}
+
 }  // namespace
 
 // Working memory: the two cost volumes, census codes and per-thread rows.
@@ -73,9 +99,7 @@ struct StereoMatcher::Workspace {
     std::vector<Winner> left_winners, right_winners;
     std::vector<float> right_disparity;
   };
-  // Not value-initialised (every cell is written before it is read), so growing them costs no
-  // pass over memory.
-  std::unique_ptr<Cost[]> aggregated, total;
+  VolumePtr aggregated, total;
   std::size_t volume_cells = 0;
   std::vector<std::uint64_t> code_left, code_right;
   std::vector<std::uint8_t> valid_left, valid_right;
@@ -134,8 +158,8 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
   if (work.volume_cells < pixels * D) {
     work.aggregated.reset();
     work.total.reset();
-    work.aggregated.reset(new Cost[pixels * D]);
-    work.total.reset(new Cost[pixels * D]);
+    work.aggregated = allocate_volume(pixels * D);
+    work.total = allocate_volume(pixels * D);
     work.volume_cells = pixels * D;
   }
   vol.aggregated = work.aggregated.get();
