@@ -14,7 +14,8 @@ namespace posetriage::sim {
 namespace {
 
 double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 // The projector's dot pattern: a fixed random binary image (the same for every frame, like
@@ -67,8 +68,10 @@ double sample(const std::vector<float>& pattern, int width, int height, double x
   const int x0 = static_cast<int>(std::floor(x + 0.5)), y0 = static_cast<int>(std::floor(y + 0.5));
   if (x0 < 1 || y0 < 1 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
   const double tx = x - x0, ty = y - y0;
-  const double wx[3] = {0.5 * (0.5 - tx) * (0.5 - tx), 0.75 - tx * tx, 0.5 * (0.5 + tx) * (0.5 + tx)};
-  const double wy[3] = {0.5 * (0.5 - ty) * (0.5 - ty), 0.75 - ty * ty, 0.5 * (0.5 + ty) * (0.5 + ty)};
+  const double wx[3] = {0.5 * (0.5 - tx) * (0.5 - tx), 0.75 - tx * tx,
+                        0.5 * (0.5 + tx) * (0.5 + tx)};
+  const double wy[3] = {0.5 * (0.5 - ty) * (0.5 - ty), 0.75 - ty * ty,
+                        0.5 * (0.5 + ty) * (0.5 + ty)};
   double sum = 0.0;
   for (int j = 0; j < 3; ++j) {
     const float* row = &pattern[static_cast<std::size_t>(y0 - 1 + j) * width + x0 - 1];
@@ -155,14 +158,17 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
   const scenes::CameraSpec& spec = world.spec().camera;
   // Object ids are needed only to find the reflective target.
   const bool labels = static_cast<bool>(reflective);
-  const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false, true, labels);
-  const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false, true, labels);
-  const LabeledView projector =
-      world.render_camera(scenes::kIrProjectorName, spec.ir_width, spec.ir_height, false, true, false);
+  const LabeledView left =
+      world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView right =
+      world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView projector = world.render_camera(scenes::kIrProjectorName, spec.ir_width,
+                                                    spec.ir_height, false, true, false);
   frame.render_ms = ms_since(start);
 
   start = std::chrono::steady_clock::now();
-  const std::vector<float>& pattern = dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
+  const std::vector<float>& pattern =
+      dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
   const bool has_target = std::any_of(world.spec().objects.begin(), world.spec().objects.end(),
                                       [](const scenes::PlacedObject& o) { return o.id == 1; });
   const Eigen::Isometry3d T_object_world =
@@ -172,8 +178,8 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
     for (int camera = begin; camera < end; ++camera) {
       const LabeledView& view = camera == 0 ? left : right;
       PixelRng rng(seed ^ (camera == 0 ? 0x1eULL : 0x2eULL));
-      (camera == 0 ? frame.left : frame.right) =
-          infrared(view, projector, pattern, config, rng, reflective, T_object_world * view.T_world_cam);
+      (camera == 0 ? frame.left : frame.right) = infrared(
+          view, projector, pattern, config, rng, reflective, T_object_world * view.T_world_cam);
     }
   });
   frame.infrared_ms = ms_since(start);

@@ -45,11 +45,11 @@ StereoPreset stereo_preset(const std::string& name);
 struct StereoFrame {
   GrayImage left;
   GrayImage right;
-  core::DepthImage depth;   ///< in the depth camera's frame and resolution (`camera`)
-  double render_ms = 0.0;   ///< ideal depth of both IR cameras and the projector
-  double infrared_ms = 0.0; ///< pattern lighting and sensor noise of the IR pair
-  double match_ms = 0.0;    ///< semi-global matching
-  double depth_ms = 0.0;    ///< signal mask, z = f b / d and reprojection
+  core::DepthImage depth;    ///< in the depth camera's frame and resolution (`camera`)
+  double render_ms = 0.0;    ///< ideal depth of both IR cameras and the projector
+  double infrared_ms = 0.0;  ///< pattern lighting and sensor noise of the IR pair
+  double match_ms = 0.0;     ///< semi-global matching
+  double depth_ms = 0.0;     ///< signal mask, z = f b / d and reprojection
 };
 
 /// Renders the IR pair of `world` (ideal depth of both cameras and the projector), lights it

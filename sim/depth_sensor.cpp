@@ -65,7 +65,8 @@ namespace {
 
 // Calls store(pixel index, cos(incidence angle)) for every pixel with a surface normal.
 template <typename Store>
-void for_each_incidence_cosine(const core::DepthImage& depth, const core::PinholeCamera& K, Store&& store) {
+void for_each_incidence_cosine(const core::DepthImage& depth, const core::PinholeCamera& K,
+                               Store&& store) {
   const int w = depth.width, h = depth.height;
   const auto point = [&](int u, int v) {
     const double z = depth.at(u, v);
@@ -102,13 +103,15 @@ void for_each_incidence_cosine(const core::DepthImage& depth, const core::Pinhol
 
 std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& K) {
   std::vector<float> theta(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
-  for_each_incidence_cosine(depth, K, [&](std::size_t i, double c) { theta[i] = static_cast<float>(std::acos(c)); });
+  for_each_incidence_cosine(
+      depth, K, [&](std::size_t i, double c) { theta[i] = static_cast<float>(std::acos(c)); });
   return theta;
 }
 
 std::vector<float> incidence_cosines(const core::DepthImage& depth, const core::PinholeCamera& K) {
   std::vector<float> cosine(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
-  for_each_incidence_cosine(depth, K, [&](std::size_t i, double c) { cosine[i] = static_cast<float>(c); });
+  for_each_incidence_cosine(depth, K,
+                            [&](std::size_t i, double c) { cosine[i] = static_cast<float>(c); });
   return cosine;
 }
 

@@ -37,7 +37,8 @@ void validate(const DepthSensorConfig& config);
 std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& camera);
 
 /// The cosines of the same angles, NaN where there are none (no arc cosine taken).
-std::vector<float> incidence_cosines(const core::DepthImage& depth, const core::PinholeCamera& camera);
+std::vector<float> incidence_cosines(const core::DepthImage& depth,
+                                     const core::PinholeCamera& camera);
 
 /// Applies the sensor to ideal depth. `projector_depth` (ideal depth seen from the projector,
 /// same intrinsics, pose T_cam_projector) is needed for the stereo shadow; pass null to skip it.

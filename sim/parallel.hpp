@@ -18,7 +18,9 @@ void parallel_bands(int threads, int n, Fn&& fn) {
     fn(0, n, 0);
     return;
   }
-  const auto begin = [&](int band) { return static_cast<int>(static_cast<long long>(n) * band / bands); };
+  const auto begin = [&](int band) {
+    return static_cast<int>(static_cast<long long>(n) * band / bands);
+  };
   std::vector<std::exception_ptr> errors(bands);
   std::vector<std::thread> workers;
   workers.reserve(bands - 1);

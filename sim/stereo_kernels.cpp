@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <utility>
 
-// Each kernel is compiled twice, for the x86-64 baseline and for x86-64-v3 (AVX2, POPCNT), and
+// Each kernel is compiled twice, for the x86-64 baseline and for x86-64-v3 (AVX2), and
 // the loader picks the one the CPU runs. Both do the same integer arithmetic, so the result does
 // not depend on the CPU. -march=native builds and other compilers get one plain version.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
@@ -33,7 +33,8 @@ POSETRIAGE_INLINE Cost byte_counts(Cost x) {
 // Hamming distance of two census codes of at most 48 bits, each as three 16-bit words: plain
 // 16-bit lane arithmetic, which vectorises on every x86-64 (there is no vector POPCNT in AVX2).
 POSETRIAGE_INLINE Cost hamming48(Cost a0, Cost a1, Cost a2, Cost b0, Cost b1, Cost b2) {
-  const Cost bytes = static_cast<Cost>(byte_counts(a0 ^ b0) + byte_counts(a1 ^ b1) + byte_counts(a2 ^ b2));
+  const Cost bytes =
+      static_cast<Cost>(byte_counts(a0 ^ b0) + byte_counts(a1 ^ b1) + byte_counts(a2 ^ b2));
   return static_cast<Cost>((bytes + (bytes >> 8)) & 0x3f);
 }
 
@@ -52,13 +53,15 @@ POSETRIAGE_INLINE Cost min_of(const Cost* __restrict s, int n) {
 // so 16-bit lanes cannot overflow.
 template <bool kAdd>
 POSETRIAGE_INLINE Cost path_step(const Cost* __restrict cost, Cost* __restrict prev, Cost prev_min,
-                                 Cost* __restrict out, Cost* __restrict sum, int D, Cost p1, Cost p2) {
+                                 Cost* __restrict out, Cost* __restrict sum, int D, Cost p1,
+                                 Cost p2) {
   const Cost jump = static_cast<Cost>(prev_min + p2);
   prev[-1] = jump;
   prev[D] = jump;
   Cost m = 0xffff;
   for (int d = 0; d < D; ++d) {
-    const Cost best = std::min(std::min(prev[d], jump), static_cast<Cost>(std::min(prev[d - 1], prev[d + 1]) + p1));
+    const Cost best = std::min(std::min(prev[d], jump),
+                               static_cast<Cost>(std::min(prev[d - 1], prev[d + 1]) + p1));
     const Cost x = static_cast<Cost>(cost[d] + best - prev_min);
     out[d] = x;
     sum[d] = kAdd ? static_cast<Cost>(sum[d] + x) : x;
@@ -69,7 +72,8 @@ POSETRIAGE_INLINE Cost path_step(const Cost* __restrict cost, Cost* __restrict p
 
 // The first pixel of a path: L(p, d) = C(p, d).
 template <bool kAdd>
-POSETRIAGE_INLINE Cost path_start(const Cost* __restrict cost, Cost* __restrict out, Cost* __restrict sum, int D) {
+POSETRIAGE_INLINE Cost path_start(const Cost* __restrict cost, Cost* __restrict out,
+                                  Cost* __restrict sum, int D) {
   for (int d = 0; d < D; ++d) {
     out[d] = cost[d];
     sum[d] = kAdd ? static_cast<Cost>(sum[d] + cost[d]) : cost[d];
@@ -79,12 +83,13 @@ POSETRIAGE_INLINE Cost path_start(const Cost* __restrict cost, Cost* __restrict 
 
 // Hamming costs of row y: raw[x D + d] = popcount(left(x) ^ right(x - d)), no_match where
 // either code is invalid or x - d leaves the image.
-POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_left, const std::uint8_t* valid_left,
-                                 const std::uint64_t* code_right, const std::uint8_t* valid_right, int y,
-                                 RowScratch& s) {
+POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_left,
+                                 const std::uint8_t* valid_left, const std::uint64_t* code_right,
+                                 const std::uint8_t* valid_right, int y, RowScratch& s) {
   const int w = vol.w, D = vol.D;
   const std::size_t offset = static_cast<std::size_t>(y) * w;
-  // Right codes reversed, so that right(x - d) runs forwards in d: right(x - d) = rev[w - 1 - x + d].
+  // Right codes reversed, so that right(x - d) runs forwards in d: right(x - d) = rev[w - 1 - x +
+  // d].
   const std::size_t plane = static_cast<std::size_t>(w) + D;
   Cost* __restrict rev0 = s.right;
   Cost* __restrict rev1 = s.right + plane;
@@ -105,7 +110,8 @@ POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_le
       continue;
     }
     const std::uint64_t code = code_left[offset + x];
-    const Cost l0 = static_cast<Cost>(code), l1 = static_cast<Cost>(code >> 16), l2 = static_cast<Cost>(code >> 32);
+    const Cost l0 = static_cast<Cost>(code), l1 = static_cast<Cost>(code >> 16),
+               l2 = static_cast<Cost>(code >> 32);
     const std::size_t first = static_cast<std::size_t>(w - 1 - x);
     const Cost* __restrict r0 = rev0 + first;
     const Cost* __restrict r1 = rev1 + first;
@@ -120,7 +126,8 @@ POSETRIAGE_INLINE void row_costs(const Volume& vol, const std::uint64_t* code_le
 
 // Box sum along x of one cost row, clamped at the border: out(x) = sum of in(x') over
 // |x' - x| <= r inside the row.
-POSETRIAGE_INLINE void box_row(const Cost* __restrict in, int w, int D, int r, Cost* __restrict out) {
+POSETRIAGE_INLINE void box_row(const Cost* __restrict in, int w, int D, int r,
+                               Cost* __restrict out) {
   Cost* __restrict sum = out;  // out(0) doubles as the running sum
   std::fill(sum, sum + D, 0);
   for (int x = 0; x <= std::min(r, w - 1); ++x) {
@@ -131,7 +138,8 @@ POSETRIAGE_INLINE void box_row(const Cost* __restrict in, int w, int D, int r, C
     const Cost* __restrict before = out + static_cast<std::size_t>(x - 1) * D;
     Cost* __restrict o = out + static_cast<std::size_t>(x) * D;
     const Cost* __restrict add = x + r < w ? in + static_cast<std::size_t>(x + r) * D : nullptr;
-    const Cost* __restrict drop = x - r - 1 >= 0 ? in + static_cast<std::size_t>(x - r - 1) * D : nullptr;
+    const Cost* __restrict drop =
+        x - r - 1 >= 0 ? in + static_cast<std::size_t>(x - r - 1) * D : nullptr;
     if (add && drop) {
       for (int d = 0; d < D; ++d) o[d] = static_cast<Cost>(before[d] + add[d] - drop[d]);
     } else if (add) {
@@ -150,22 +158,27 @@ POSETRIAGE_INLINE Cost* ring_row(const RowScratch& s, std::size_t row, int y, in
 }
 
 // Hamming costs of row y, box-summed along x into its ring slot.
-POSETRIAGE_INLINE void box_into_ring(const Volume& vol, const std::uint64_t* code_left, const std::uint8_t* valid_left,
-                                     const std::uint64_t* code_right, const std::uint8_t* valid_right, int y, int slots,
+POSETRIAGE_INLINE void box_into_ring(const Volume& vol, const std::uint64_t* code_left,
+                                     const std::uint8_t* valid_left,
+                                     const std::uint64_t* code_right,
+                                     const std::uint8_t* valid_right, int y, int slots,
                                      RowScratch& s) {
   row_costs(vol, code_left, valid_left, code_right, valid_right, y, s);
-  box_row(s.raw, vol.w, vol.D, vol.r, ring_row(s, static_cast<std::size_t>(vol.w) * vol.D, y, slots));
+  box_row(s.raw, vol.w, vol.D, vol.r,
+          ring_row(s, static_cast<std::size_t>(vol.w) * vol.D, y, slots));
 }
 
 POSETRIAGE_INLINE Winner winner(const Cost* __restrict s, int reach) {
   // The first lowest cost: the minimum of (cost, d) pairs packed into one word.
   std::uint32_t key = 0xffffffffu;
-  for (int d = 0; d < reach; ++d) key = std::min(key, (static_cast<std::uint32_t>(s[d]) << 16) | static_cast<std::uint32_t>(d));
+  for (int d = 0; d < reach; ++d)
+    key = std::min(key, (static_cast<std::uint32_t>(s[d]) << 16) | static_cast<std::uint32_t>(d));
   Winner result;
   result.best = static_cast<int>(key & 0xffffu);
   result.best_cost = static_cast<Cost>(key >> 16);
-  result.second = std::min(min_of(s, std::max(0, result.best - 1)),
-                           min_of(s + std::min(reach, result.best + 2), std::max(0, reach - result.best - 2)));
+  result.second =
+      std::min(min_of(s, std::max(0, result.best - 1)),
+               min_of(s + std::min(reach, result.best + 2), std::max(0, reach - result.best - 2)));
   return result;
 }
 
@@ -180,8 +193,8 @@ POSETRIAGE_INLINE void fill_around(Winner& win, const Cost* a, std::size_t step,
 }  // namespace
 
 POSETRIAGE_KERNEL
-void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, int v1, std::uint64_t* codes,
-                 std::uint8_t* valid) {
+void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, int v1,
+                 std::uint64_t* codes, std::uint8_t* valid) {
   const int r = window / 2;
   for (int v = v0; v < v1; ++v) {
     std::uint64_t* __restrict code = codes + static_cast<std::size_t>(v) * w;
@@ -195,7 +208,8 @@ void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, in
       for (int du = -r; du <= r; ++du) {
         if (du == 0 && dv == 0) continue;
         const std::uint8_t* __restrict other = image + static_cast<std::size_t>(v + dv) * w + du;
-        for (int u = r; u < w - r; ++u) code[u] = (code[u] << 1) | static_cast<std::uint64_t>(other[u] < centre[u]);
+        for (int u = r; u < w - r; ++u)
+          code[u] = (code[u] << 1) | static_cast<std::uint64_t>(other[u] < centre[u]);
       }
     }
     std::fill(ok + r, ok + w - r, 1);
@@ -203,8 +217,9 @@ void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, in
 }
 
 POSETRIAGE_KERNEL
-void aggregate_and_horizontal_paths(const Volume& vol, const std::uint64_t* code_left, const std::uint8_t* valid_left,
-                                    const std::uint64_t* code_right, const std::uint8_t* valid_right, int y0, int y1,
+void aggregate_and_horizontal_paths(const Volume& vol, const std::uint64_t* code_left,
+                                    const std::uint8_t* valid_left, const std::uint64_t* code_right,
+                                    const std::uint8_t* valid_right, int y0, int y1,
                                     RowScratch& s) {
   const int w = vol.w, h = vol.h, D = vol.D, r = vol.r;
   const std::size_t row = static_cast<std::size_t>(w) * D;
@@ -223,7 +238,8 @@ void aggregate_and_horizontal_paths(const Volume& vol, const std::uint64_t* code
       // Then a running sum: the row entering the window in, the row leaving it out.
       const Cost* __restrict before = a - row;
       const bool entering = y + r < h, leaving = y - r - 1 >= 0;
-      if (entering) box_into_ring(vol, code_left, valid_left, code_right, valid_right, y + r, slots, s);
+      if (entering)
+        box_into_ring(vol, code_left, valid_left, code_right, valid_right, y + r, slots, s);
       const Cost* __restrict in = ring_row(s, row, y + r, slots);
       const Cost* __restrict out = ring_row(s, row, y - r - 1 + slots, slots);
       if (entering && leaving) {
@@ -243,15 +259,15 @@ void aggregate_and_horizontal_paths(const Volume& vol, const std::uint64_t* code
     Cost* cur = s.path + (D + 2) + 1;
     Cost m = path_start<false>(a, prev, t, D);
     for (int x = 1; x < w; ++x) {
-      m = path_step<false>(a + static_cast<std::size_t>(x) * D, prev, m, cur, t + static_cast<std::size_t>(x) * D,
-                           D, vol.p1, vol.p2);
+      m = path_step<false>(a + static_cast<std::size_t>(x) * D, prev, m, cur,
+                           t + static_cast<std::size_t>(x) * D, D, vol.p1, vol.p2);
       std::swap(prev, cur);
     }
     const std::size_t last = static_cast<std::size_t>(w - 1) * D;
     m = path_start<true>(a + last, prev, t + last, D);
     for (int x = w - 2; x >= 0; --x) {
-      m = path_step<true>(a + static_cast<std::size_t>(x) * D, prev, m, cur, t + static_cast<std::size_t>(x) * D,
-                          D, vol.p1, vol.p2);
+      m = path_step<true>(a + static_cast<std::size_t>(x) * D, prev, m, cur,
+                          t + static_cast<std::size_t>(x) * D, D, vol.p1, vol.p2);
       std::swap(prev, cur);
     }
   }
@@ -272,17 +288,20 @@ void vertical_paths(const Volume& vol, int x0, int x1, int chunk, RowScratch& s)
       Cost* prev = s.path + 1;
       Cost* cur = s.path + chunk * stride + 1;
       int y = dy > 0 ? 0 : h - 1;
-      const std::size_t start = static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
+      const std::size_t start =
+          static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
       for (int k = 0; k < n; ++k) {
         const std::size_t i = start + static_cast<std::size_t>(k) * D;
         mins[k] = path_start<true>(vol.aggregated + i, prev + k * stride, vol.total + i, D);
       }
       for (int step = 1; step < h; ++step) {
         y += dy;
-        const std::size_t base = static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
+        const std::size_t base =
+            static_cast<std::size_t>(y) * row + static_cast<std::size_t>(cx) * D;
         for (int k = 0; k < n; ++k) {
           const std::size_t i = base + static_cast<std::size_t>(k) * D, j = k * stride;
-          mins[k] = path_step<true>(vol.aggregated + i, prev + j, mins[k], cur + j, vol.total + i, D, vol.p1, vol.p2);
+          mins[k] = path_step<true>(vol.aggregated + i, prev + j, mins[k], cur + j, vol.total + i,
+                                    D, vol.p1, vol.p2);
         }
         std::swap(prev, cur);
       }
@@ -291,8 +310,8 @@ void vertical_paths(const Volume& vol, int x0, int x1, int chunk, RowScratch& s)
 }
 
 POSETRIAGE_KERNEL
-void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
-                 std::uint32_t* keys, Cost* costs) {
+void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left,
+                 Winner* right, std::uint32_t* keys, Cost* costs) {
   for (int x = 0; x < w; ++x) {
     const std::size_t i = static_cast<std::size_t>(x) * D;
     const int reach = std::min(D, x + 1);
@@ -314,7 +333,8 @@ void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner
     std::uint32_t* __restrict k = key + (w - 1 - x);
     const int reach = std::min(D, x + 1);
     for (int d = 0; d < reach; ++d) {
-      k[d] = std::min(k[d], (static_cast<std::uint32_t>(t[d]) << 16) | static_cast<std::uint32_t>(d));
+      k[d] =
+          std::min(k[d], (static_cast<std::uint32_t>(t[d]) << 16) | static_cast<std::uint32_t>(d));
     }
   }
   for (int j = 0; j < w; ++j) best[j] = static_cast<Cost>(key[j] & 0xffffu);

@@ -18,20 +18,20 @@ void census_rows(const std::uint8_t* image, int w, int h, int window, int v0, in
 
 /// Working memory of one thread for aggregate_rows and the path kernels.
 struct RowScratch {
-  Cost* ring = nullptr;             ///< (2 r + 2) rows of w x D horizontal box sums
-  Cost* raw = nullptr;              ///< w x D Hamming costs of one row
-  Cost* right = nullptr;            ///< 3 x (w + D): a row's right codes, reversed and zero
-                                    ///< padded, as three planes of 16-bit words
-  Cost* right_valid = nullptr;      ///< w + D: 0xffff where `right` holds a valid code
-  Cost* path = nullptr;             ///< 2 x chunk x (D + 2) path costs of the previous pixels
+  Cost* ring = nullptr;         ///< (2 r + 2) rows of w x D horizontal box sums
+  Cost* raw = nullptr;          ///< w x D Hamming costs of one row
+  Cost* right = nullptr;        ///< 3 x (w + D): a row's right codes, reversed and zero
+                                ///< padded, as three planes of 16-bit words
+  Cost* right_valid = nullptr;  ///< w + D: 0xffff where `right` holds a valid code
+  Cost* path = nullptr;         ///< 2 x chunk x (D + 2) path costs of the previous pixels
 };
 
 /// Everything the band kernels need to know about one frame.
 struct Volume {
   int w = 0, h = 0, D = 0;
-  int r = 0;              ///< half the aggregation window
-  Cost no_match = 0;      ///< cost of a match with an invalid census code
-  Cost p1 = 0, p2 = 0;    ///< SGM penalties, scaled to the aggregated cost
+  int r = 0;                   ///< half the aggregation window
+  Cost no_match = 0;           ///< cost of a match with an invalid census code
+  Cost p1 = 0, p2 = 0;         ///< SGM penalties, scaled to the aggregated cost
   Cost* aggregated = nullptr;  ///< w x h x D box sums of the Hamming costs
   Cost* total = nullptr;       ///< w x h x D sum of the four path costs
 };
@@ -61,7 +61,7 @@ struct Winner {
 /// min(D, x + 1)) and of every right-image pixel xr (the diagonal total[(xr + d) D + d], reach
 /// min(D, w - xr)), with the aggregated costs round them from the same places of `aggregated`;
 /// `keys` (w) and `costs` (2 w) are working memory.
-void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left, Winner* right,
-                 std::uint32_t* keys, Cost* costs);
+void row_winners(const Cost* total, const Cost* aggregated, int w, int D, Winner* left,
+                 Winner* right, std::uint32_t* keys, Cost* costs);
 
 }  // namespace posetriage::sim::stereo

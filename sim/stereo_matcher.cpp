@@ -122,7 +122,8 @@ void validate(const StereoMatcherConfig& c) {
   // The four path costs of a pixel, each at most the aggregated cost plus P2, share 16 bits.
   const double area = c.aggregation_window * c.aggregation_window;
   const double largest = c.census_window * c.census_window * area + std::min(c.p2 * area, 16000.0);
-  require(4.0 * largest <= 65535.0, "p2", "with this aggregation_window the path costs overflow 16 bits");
+  require(4.0 * largest <= 65535.0, "p2",
+          "with this aggregation_window the path costs overflow 16 bits");
   require(c.threads >= 1 && c.threads <= 64, "threads", "must be in [1, 64]");
 }
 
@@ -131,7 +132,8 @@ StereoMatcher::StereoMatcher(const StereoMatcherConfig& config)
 
 StereoMatcher::~StereoMatcher() = default;
 
-std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right, const StereoMatcherConfig& config) {
+std::vector<float> match_stereo(const GrayImage& left, const GrayImage& right,
+                                const StereoMatcherConfig& config) {
   return StereoMatcher(config).match(left, right);
 }
 
@@ -184,22 +186,24 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
   }
   const auto scratch = [&](int thread) {
     Workspace::Thread& t = work.threads[thread];
-    return stereo::RowScratch{t.ring.data(), t.raw.data(), t.right.data(), t.right_valid.data(), t.path.data()};
+    return stereo::RowScratch{t.ring.data(), t.raw.data(), t.right.data(), t.right_valid.data(),
+                              t.path.data()};
   };
 
   // Census codes of both images, by row bands.
   parallel_bands(threads, h, [&](int v0, int v1, int) {
-    stereo::census_rows(left.pixels.data(), w, h, config.census_window, v0, v1, work.code_left.data(),
-                        work.valid_left.data());
-    stereo::census_rows(right.pixels.data(), w, h, config.census_window, v0, v1, work.code_right.data(),
-                        work.valid_right.data());
+    stereo::census_rows(left.pixels.data(), w, h, config.census_window, v0, v1,
+                        work.code_left.data(), work.valid_left.data());
+    stereo::census_rows(right.pixels.data(), w, h, config.census_window, v0, v1,
+                        work.code_right.data(), work.valid_right.data());
   });
   // Hamming costs, box aggregation and the two horizontal SGM paths, by row bands; then the two
   // vertical paths, by column bands.
   parallel_bands(threads, h, [&](int y0, int y1, int thread) {
     stereo::RowScratch s = scratch(thread);
-    stereo::aggregate_and_horizontal_paths(vol, work.code_left.data(), work.valid_left.data(), work.code_right.data(),
-                                           work.valid_right.data(), y0, y1, s);
+    stereo::aggregate_and_horizontal_paths(vol, work.code_left.data(), work.valid_left.data(),
+                                           work.code_right.data(), work.valid_right.data(), y0, y1,
+                                           s);
   });
   parallel_bands(threads, w, [&](int x0, int x1, int thread) {
     stereo::RowScratch s = scratch(thread);
@@ -214,8 +218,8 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
     for (int y = y0; y < y1; ++y) {
       const Cost* total = vol.total + static_cast<std::size_t>(y) * row;
       const Cost* aggregated = vol.aggregated + static_cast<std::size_t>(y) * row;
-      stereo::row_winners(total, aggregated, w, D, t.left_winners.data(), t.right_winners.data(), t.winner_keys.data(),
-                          t.winner_costs.data());
+      stereo::row_winners(total, aggregated, w, D, t.left_winners.data(), t.right_winners.data(),
+                          t.winner_keys.data(), t.winner_costs.data());
       const std::size_t offset = static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
         const int reach = std::min(D, x + 1);
@@ -223,14 +227,16 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
                                     ? disparity_of(t.left_winners[x], reach, config.uniqueness)
                                     : 0.0f;
         const int reach_right = std::min(D, w - x);
-        t.right_disparity[x] = work.valid_right[offset + x] && reach_right > 2
-                                   ? disparity_of(t.right_winners[x], reach_right, config.uniqueness)
-                                   : 0.0f;
+        t.right_disparity[x] =
+            work.valid_right[offset + x] && reach_right > 2
+                ? disparity_of(t.right_winners[x], reach_right, config.uniqueness)
+                : 0.0f;
       }
       for (int x = 0; x < w; ++x) {
         float& d = disparity[offset + x];
         const int xr = x - static_cast<int>(std::lround(d));
-        if (d <= 0.0f || xr < 0 || std::abs(t.right_disparity[xr] - d) > config.lr_max_difference) d = 0.0f;
+        if (d <= 0.0f || xr < 0 || std::abs(t.right_disparity[xr] - d) > config.lr_max_difference)
+          d = 0.0f;
       }
     }
   });

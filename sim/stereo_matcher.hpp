@@ -17,18 +17,18 @@ struct GrayImage {
 
 /// Semi-global matching of a rectified stereo pair, as an active-stereo depth camera does it:
 /// 7x7 census transform, Hamming cost, box aggregation, SGM along four paths, winner takes all
-/// with a uniqueness ratio, parabolic sub-pixel refinement, left-right consistency check and a
-/// 3x3 median filter.
+/// with a uniqueness ratio, equiangular sub-pixel fit on the aggregated cost, left-right
+/// consistency check and a 3x3 median filter.
 struct StereoMatcherConfig {
-  int max_disparity = 128;    ///< px, disparities 0 .. max_disparity - 1 are searched
-  int census_window = 7;      ///< px, odd, census transform window (3, 5 or 7: at most 48 bits)
-  int aggregation_window = 7; ///< px, odd, box that sums the Hamming costs
-  double p1 = 8.0;            ///< SGM penalty for a disparity change of 1, per unit block area
-  double p2 = 32.0;           ///< SGM penalty for larger changes, per unit block area
-  double uniqueness = 0.15;   ///< best cost must beat the runner-up (beyond +-1) by this fraction
-  int lr_max_difference = 1;  ///< px, left-right consistency tolerance
-  bool median = true;         ///< 3x3 median filter of the valid disparities
-  int threads = 1;            ///< threads that share a frame; the result does not depend on it
+  int max_disparity = 128;     ///< px, disparities 0 .. max_disparity - 1 are searched
+  int census_window = 7;       ///< px, odd, census transform window (3, 5 or 7: at most 48 bits)
+  int aggregation_window = 7;  ///< px, odd, box that sums the Hamming costs
+  double p1 = 8.0;             ///< SGM penalty for a disparity change of 1, per unit block area
+  double p2 = 32.0;            ///< SGM penalty for larger changes, per unit block area
+  double uniqueness = 0.15;    ///< best cost must beat the runner-up (beyond +-1) by this fraction
+  int lr_max_difference = 1;   ///< px, left-right consistency tolerance
+  bool median = true;          ///< 3x3 median filter of the valid disparities
+  int threads = 1;             ///< threads that share a frame; the result does not depend on it
 };
 
 /// Checks the configuration; throws core::InputError("stereo.<key>", ...).

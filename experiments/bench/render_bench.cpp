@@ -128,8 +128,14 @@ void bm_stereo(benchmark::State& state, const std::string& preset_name) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(bm_stereo, fast, std::string("fast"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(bm_stereo, d415, std::string("d415"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_stereo, fast, std::string("fast"))
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_stereo, d415, std::string("d415"))
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_depth)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_render_rgb_depth_projector)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_sensor)->Unit(benchmark::kMillisecond);

@@ -277,15 +277,18 @@ std::string to_yaml(const RenderConfig& config) {
      << "\n  fovy: " << s.fovy << "\n  width: " << s.width << "\n  height: " << s.height
      << "\n  baseline: " << s.baseline << "\n";
   const sim::StereoSensorConfig& st = config.sample.stereo;
-  os << "stereo:\n  preset: " << config.sample.stereo_preset << "\n  pattern_density: " << st.pattern_density
-     << "\n  projector_power: " << st.projector_power << "\n  ambient: " << st.ambient << "\n  albedo: "
-     << st.albedo << "\n  speckle_sigma: " << st.speckle_sigma << "\n  thermal_sigma: " << st.thermal_sigma
-     << "\n  min_signal: " << st.min_signal << "\n  min_depth: " << st.min_depth << "\n  max_depth: " << st.max_depth << "\n  max_disparity: "
-     << st.matcher.max_disparity << "\n  census_window: " << st.matcher.census_window
+  os << "stereo:\n  preset: " << config.sample.stereo_preset
+     << "\n  pattern_density: " << st.pattern_density
+     << "\n  projector_power: " << st.projector_power << "\n  ambient: " << st.ambient
+     << "\n  albedo: " << st.albedo << "\n  speckle_sigma: " << st.speckle_sigma
+     << "\n  thermal_sigma: " << st.thermal_sigma << "\n  min_signal: " << st.min_signal
+     << "\n  min_depth: " << st.min_depth << "\n  max_depth: " << st.max_depth
+     << "\n  max_disparity: " << st.matcher.max_disparity
+     << "\n  census_window: " << st.matcher.census_window
      << "\n  aggregation_window: " << st.matcher.aggregation_window << "\n  p1: " << st.matcher.p1
      << "\n  p2: " << st.matcher.p2 << "\n  uniqueness: " << st.matcher.uniqueness
-     << "\n  lr_max_difference: " << st.matcher.lr_max_difference << "\n  median: " << st.matcher.median
-     << "\n  threads: " << st.matcher.threads << "\n";
+     << "\n  lr_max_difference: " << st.matcher.lr_max_difference
+     << "\n  median: " << st.matcher.median << "\n  threads: " << st.matcher.threads << "\n";
   os << "sensor:\n  model: " << (config.sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric")
      << "\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
      << "\n  quantization: " << d.quantization << "\n  subpixel: " << d.subpixel

@@ -96,7 +96,8 @@ Pair make_subpixel_pair(int w, int h, double d, std::uint64_t seed) {
       float sum = 0.0f;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-          sum += (dx == 0 ? 2.0f : 1.0f) * (dy == 0 ? 2.0f : 1.0f) * texture[static_cast<std::size_t>(y + dy) * tw + x + dx];
+          sum += (dx == 0 ? 2.0f : 1.0f) * (dy == 0 ? 2.0f : 1.0f) *
+                 texture[static_cast<std::size_t>(y + dy) * tw + x + dx];
         }
       }
       blurred[static_cast<std::size_t>(y) * tw + x] = sum / 4.0f;
@@ -111,7 +112,8 @@ Pair make_subpixel_pair(int w, int h, double d, std::uint64_t seed) {
     for (int dy = -1; dy <= 1; ++dy) {
       const int yy = std::clamp(y + dy, 0, h - 1);
       const double wy = dy == 0 ? 0.75 : 0.125;
-      for (int k = 0; k < 3; ++k) sum += wy * wx[k] * texture[static_cast<std::size_t>(yy) * tw + x0 - 1 + k];
+      for (int k = 0; k < 3; ++k)
+        sum += wy * wx[k] * texture[static_cast<std::size_t>(yy) * tw + x0 - 1 + k];
     }
     return static_cast<std::uint8_t>(std::lround(20.0 + 200.0 * sum));
   };
@@ -147,7 +149,8 @@ TEST(StereoMatcher, SubPixelDisparityDoesNotLockToWholePixels) {
     }
     ASSERT_GT(errors.size(), 0.95 * (h - 16) * (w - 48)) << d;
     std::sort(errors.begin(), errors.end());
-    const auto close = std::count_if(errors.begin(), errors.end(), [](double e) { return std::abs(e) < 0.1; });
+    const auto close =
+        std::count_if(errors.begin(), errors.end(), [](double e) { return std::abs(e) < 0.1; });
     RecordProperty("median_error_" + std::to_string(d), std::to_string(errors[errors.size() / 2]));
     EXPECT_LT(std::abs(errors[errors.size() / 2]), 0.05) << d;
     EXPECT_GT(close, 0.75 * errors.size()) << d;
@@ -198,7 +201,8 @@ TEST(StereoMatcher, EveryThreadCountGivesTheSameBytes) {
   for (const auto& [w, h] : {std::pair<int, int>{241, 117}, std::pair<int, int>{160, 90}}) {
     std::vector<float> disparity(static_cast<std::size_t>(w) * h, 9.0f);
     for (int y = h / 3; y < 2 * h / 3; ++y) {
-      for (int x = w / 2; x < w / 2 + 40; ++x) disparity[static_cast<std::size_t>(y) * w + x] = 27.0f;
+      for (int x = w / 2; x < w / 2 + 40; ++x)
+        disparity[static_cast<std::size_t>(y) * w + x] = 27.0f;
     }
     const Pair p = make_pair(w, h, disparity, 11);
     StereoMatcherConfig config;
@@ -211,7 +215,8 @@ TEST(StereoMatcher, EveryThreadCountGivesTheSameBytes) {
       matcher.set_config(config);
       const std::vector<float> many = matcher.match(p.left, p.right);
       ASSERT_EQ(many.size(), one.size());
-      EXPECT_EQ(0, std::memcmp(many.data(), one.data(), one.size() * sizeof(float))) << threads << " threads";
+      EXPECT_EQ(0, std::memcmp(many.data(), one.data(), one.size() * sizeof(float)))
+          << threads << " threads";
     }
   }
 }
