@@ -1,19 +1,26 @@
 #include "sim/active_stereo.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "core/error.hpp"
 #include "sim/depth_sensor.hpp"
+#include "sim/parallel.hpp"
 #include "sim/random.hpp"
 
 namespace posetriage::sim {
 
 namespace {
 
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
 // The projector's dot pattern: a fixed random binary image (the same for every frame, like
 // the diffractive element of a real projector).
-std::vector<float> dot_pattern(int width, int height, double density) {
+std::vector<float> make_dot_pattern(int width, int height, double density) {
   PixelRng rng(0x5eedd075ULL);
   std::vector<float> dots(static_cast<std::size_t>(width) * height);
   for (float& p : dots) p = rng.uniform() < density ? 1.0f : 0.0f;
@@ -34,14 +41,43 @@ std::vector<float> dot_pattern(int width, int height, double density) {
   return pattern;
 }
 
-// The pattern at a sub-pixel position (bilinear), so that a surface shifts the projected dots
-// continuously, as light does, instead of in whole projector pixels.
+// The pattern of the last size and density asked for on this thread: it only depends on them.
+const std::vector<float>& dot_pattern(int width, int height, double density) {
+  struct Cached {
+    int width = 0, height = 0;
+    double density = 0.0;
+    std::vector<float> pattern;
+  };
+  thread_local Cached cached;
+  if (cached.width != width || cached.height != height || cached.density != density) {
+    cached.pattern = make_dot_pattern(width, height, density);
+    cached.width = width;
+    cached.height = height;
+    cached.density = density;
+  }
+  return cached.pattern;
+}
+
+// The pattern as one IR pixel records it: the bilinear interpolant of the projector's pixels
+// (continuous, as light is), integrated over the pixel's footprint, about one projector pixel
+// wide since both share focal length and resolution. The box integral of a bilinear interpolant
+// is the quadratic B-spline of the samples: three weights per axis, round the nearest sample.
+// Sampling the interpolant at the pixel centre instead aliases the dots, and makes the matched
+// disparity lock to the dots' phase (-0.2 px at 0.5 m).
 double sample(const std::vector<float>& pattern, int width, int height, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
-  const double fx = x - x0, fy = y - y0;
-  const auto at = [&](int u, int v) { return pattern[static_cast<std::size_t>(v) * width + u]; };
-  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+  const int x0 = static_cast<int>(std::floor(x + 0.5)), y0 = static_cast<int>(std::floor(y + 0.5));
+  if (x0 < 1 || y0 < 1 || x0 + 1 >= width || y0 + 1 >= height) return 0.0;
+  const double tx = x - x0, ty = y - y0;
+  const double wx[3] = {0.5 * (0.5 - tx) * (0.5 - tx), 0.75 - tx * tx,
+                        0.5 * (0.5 + tx) * (0.5 + tx)};
+  const double wy[3] = {0.5 * (0.5 - ty) * (0.5 - ty), 0.75 - ty * ty,
+                        0.5 * (0.5 + ty) * (0.5 + ty)};
+  double sum = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    const float* row = &pattern[static_cast<std::size_t>(y0 - 1 + j) * width + x0 - 1];
+    sum += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2]);
+  }
+  return sum;
 }
 
 // Infrared image of one IR camera: at each pixel the surface point it sees, lit by the
@@ -52,7 +88,7 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector, const 
                    const std::function<int(const Eigen::Vector3d&)>& reflective, const Eigen::Isometry3d& T_object_view) {
   const core::PinholeCamera& K = view.camera;
   const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
-  const std::vector<float> theta_view = incidence_angles(view.depth, K);
+  const std::vector<float> cos_view = incidence_cosines(view.depth, K);
   const bool speckled = config.speckle_sigma > 0.0;
   GrayImage image{K.width, K.height, std::vector<std::uint8_t>(static_cast<std::size_t>(K.width) * K.height)};
   for (int v = 0; v < K.height; ++v) {
@@ -71,7 +107,7 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector, const 
           const float zp = projector.depth.depth[static_cast<std::size_t>(pv) * K.width + pu];
           if (zp > 0.0f && std::abs(zp - p.z()) < 0.01 + 0.01 * p.z()) {
             // The view's own incidence angle stands in for the projector's (they are centimetres apart).
-            const double c = std::isnan(theta_view[i]) ? 1.0 : std::cos(theta_view[i]);
+            const double c = std::isnan(cos_view[i]) ? 1.0 : cos_view[i];
             lit = config.projector_power * sample(pattern, K.width, K.height, px, py) * c / p.squaredNorm();
           }
         }
@@ -117,21 +153,43 @@ StereoPreset stereo_preset(const std::string& name) {
 
 StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
                          std::uint64_t seed, const std::function<int(const Eigen::Vector3d&)>& reflective) {
-  const scenes::CameraSpec& spec = world.spec().camera;
-  const LabeledView left = world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false);
-  const LabeledView right = world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false);
-  const LabeledView projector = world.render_camera(scenes::kIrProjectorName, spec.ir_width, spec.ir_height, false);
-  const std::vector<float> pattern = dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
-
   StereoFrame frame;
-  PixelRng rng_left(seed ^ 0x1eULL), rng_right(seed ^ 0x2eULL);
+  auto start = std::chrono::steady_clock::now();
+  const scenes::CameraSpec& spec = world.spec().camera;
+  // Object ids are needed only to find the reflective target.
+  const bool labels = static_cast<bool>(reflective);
+  const LabeledView left =
+      world.render_camera(scenes::kIrLeftName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView right =
+      world.render_camera(scenes::kIrRightName, spec.ir_width, spec.ir_height, false, true, labels);
+  const LabeledView projector = world.render_camera(scenes::kIrProjectorName, spec.ir_width,
+                                                    spec.ir_height, false, true, false);
+  frame.render_ms = ms_since(start);
+
+  start = std::chrono::steady_clock::now();
+  const std::vector<float>& pattern =
+      dot_pattern(spec.ir_width, spec.ir_height, config.pattern_density);
   const bool has_target = std::any_of(world.spec().objects.begin(), world.spec().objects.end(),
                                       [](const scenes::PlacedObject& o) { return o.id == 1; });
   const Eigen::Isometry3d T_object_world =
       has_target ? world.T_world_object(1).inverse() : Eigen::Isometry3d::Identity();
-  frame.left = infrared(left, projector, pattern, config, rng_left, reflective, T_object_world * left.T_world_cam);
-  frame.right = infrared(right, projector, pattern, config, rng_right, reflective, T_object_world * right.T_world_cam);
-  std::vector<float> disparity = StereoMatcher(config.matcher).match(frame.left, frame.right);
+  // The two IR images draw from streams of their own, so they can be made side by side.
+  parallel_bands(config.matcher.threads, 2, [&](int begin, int end, int) {
+    for (int camera = begin; camera < end; ++camera) {
+      const LabeledView& view = camera == 0 ? left : right;
+      PixelRng rng(seed ^ (camera == 0 ? 0x1eULL : 0x2eULL));
+      (camera == 0 ? frame.left : frame.right) = infrared(
+          view, projector, pattern, config, rng, reflective, T_object_world * view.T_world_cam);
+    }
+  });
+  frame.infrared_ms = ms_since(start);
+
+  start = std::chrono::steady_clock::now();
+  thread_local StereoMatcher matcher(config.matcher);
+  matcher.set_config(config.matcher);
+  std::vector<float> disparity = matcher.match(frame.left, frame.right);
+  frame.match_ms = ms_since(start);
+  start = std::chrono::steady_clock::now();
 
   // Where the left image holds no light (no surface, or deep shadow) the match is noise: a
   // sensor rejects it. Mean brightness over 7 x 7 from an integral image.
@@ -175,6 +233,7 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
       }
     }
   }
+  frame.depth_ms = ms_since(start);
   return frame;
 }
 
