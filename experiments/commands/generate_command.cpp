@@ -15,6 +15,7 @@ struct GenerateCommandOptions {
   std::string config;
   std::string shard = "0/1";
   GenerateOptions run;
+  std::string sensor;
   bool quiet = false;
 };
 
@@ -45,12 +46,21 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--shard", o->shard, "K/M: this run takes every M-th sample index, starting at K");
   app.add_option("--seed", o->run.seed, "run seed");
   app.add_option("--workers", o->run.workers, "worker processes on this machine");
+  app.add_option("--sensor", o->sensor, "depth sensor model: parametric or stereo (overrides the config)");
   app.add_flag("--quiet", o->quiet, "no progress bar");
   app.callback([&run, o] {
     run = [o] {
       parse_shard(o->shard, o->run);
       o->run.progress = !o->quiet;
-      generate_dataset(load_dataset_config(o->config), o->run, std::cout);
+      DatasetConfig config = load_dataset_config(o->config);
+      if (o->sensor == "stereo") {
+        config.render.sample.depth_model = sim::DepthModel::stereo;
+      } else if (o->sensor == "parametric") {
+        config.render.sample.depth_model = sim::DepthModel::parametric;
+      } else if (!o->sensor.empty()) {
+        throw core::InputError("--sensor", "must be parametric or stereo, got '" + o->sensor + "'");
+      }
+      generate_dataset(std::move(config), o->run, std::cout);
       return 0;
     };
   });

@@ -390,7 +390,8 @@ TEST(GenerateCommand, BadShardsWorkersAndConfigsFailCleanly) {
            {" --shard 3/3", "--shard: K/M needs 0 <= K < M, got '3/3'"},
            {" --shard 1", "--shard: must be K/M (e.g. 0/4), got '1'"},
            {" --shard 1/x", "--shard: must be K/M (e.g. 0/4), got '1/x'"},
-           {" --workers 0", "--workers: must be in [1, 256]"}}) {
+           {" --workers 0", "--workers: must be in [1, 256]"},
+           {" --sensor sonar", "--sensor: must be parametric or stereo, got 'sonar'"}}) {
     const auto [code, err] = run_binary(base + args, dir);
     EXPECT_EQ(code, 2) << args;
     EXPECT_NE(err.find(message), std::string::npos) << args << ": " << err;
