@@ -1,6 +1,7 @@
 # The robot layer: arm kinematics now; Sensor / Arm / Gripper interfaces and backends next.
 add_library(posetriage_robot
   kinematics/panda.cpp
+  sim/panda_mjcf.cpp
 )
 target_include_directories(posetriage_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_core)
