@@ -129,8 +129,10 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
       << "    <geom name=\"table\" type=\"box\" size=\"" << vec(spec.table_size / 2.0) << "\" pos=\"0 0 "
       << -spec.table_size.z() / 2.0 << "\" rgba=\"0.55 0.45 0.35 1\" group=\"" << kVisualGroup << "\"/>\n"
       << world.str() << camera_element(kCameraName, cam.T_world_cam, cam.fovy)
-      << camera_element(kProjectorName, T_world_projector, cam.fovy) << ir_cameras
-      << "  </worldbody>\n</mujoco>\n";
+      << camera_element(kProjectorName, T_world_projector, cam.fovy) << ir_cameras << spec.extra_bodies
+      << "  </worldbody>\n";
+  if (!spec.extra_actuators.empty()) xml << "  <actuator>\n" << spec.extra_actuators << "  </actuator>\n";
+  xml << "</mujoco>\n";
   out.xml = xml.str();
   return out;
 }

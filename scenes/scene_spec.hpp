@@ -47,6 +47,9 @@ struct SceneSpec {
   std::vector<PlacedObject> objects;
   std::vector<Occluder> occluders;
   CameraSpec camera;
+  /// MJCF added by higher layers (the robot's arm): elements for <worldbody> and <actuator>.
+  std::string extra_bodies;
+  std::string extra_actuators;
 };
 
 /// An MJCF document with the files it refers to (name in the document -> path on disk).

@@ -44,6 +44,11 @@ void SimWorld::settle(double seconds) {
   mj_forward(model_.get(), data_.get());
 }
 
+void SimWorld::step(int steps) {
+  MujocoScope scope("stepping scene '" + spec_.name + "'");
+  for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
+}
+
 void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size) {
   const int geom = mj_name2id(model_.get(), mjOBJ_GEOM, scenes::occluder_name(id).c_str());
   Eigen::Map<Eigen::Vector3d>(model_->geom_size + 3 * geom) = size / 2.0;

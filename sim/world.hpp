@@ -37,6 +37,8 @@ class SimWorld {
 
   /// Steps physics for `seconds` so that objects come to rest on the table.
   void settle(double seconds);
+  /// Steps physics `steps` times with the current controls (actuated scenes: the robot).
+  void step(int steps);
 
   /// Moves and resizes occluder `id` (edge lengths `size`, m); it is static, so no physics step
   /// is needed.
@@ -55,6 +57,9 @@ class SimWorld {
 
   const scenes::SceneSpec& spec() const { return spec_; }
   const mjModel_* model() const { return model_.get(); }
+  /// The state, for layers that drive actuators (the robot); one world per thread.
+  mjData_* data() { return data_.get(); }
+  const mjData_* data() const { return data_.get(); }
 
  private:
   scenes::SceneSpec spec_;

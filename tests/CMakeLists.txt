@@ -57,9 +57,10 @@ gtest_discover_tests(posetriage_experiments_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_robot_tests
   robot/panda_kinematics_test.cpp
+  robot/grasp_test.cpp
   robot/panda_mjcf_test.cpp
 )
-target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage_test_support mujoco::mujoco
+target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage_sim posetriage_test_support mujoco::mujoco
   GTest::gtest_main)
 posetriage_target_defaults(posetriage_robot_tests)
 gtest_discover_tests(posetriage_robot_tests DISCOVERY_TIMEOUT 60)

@@ -52,7 +52,7 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
     b << indent << "<inertial pos=\"0 0 0\" mass=\"" << (i < 4 ? 2.5 : 1.2) << "\" diaginertia=\"0.01 0.01 0.01\"/>\n";
     b << indent << "<joint name=\"" << panda_joint_name(i) << "\" type=\"hinge\" axis=\"0 0 1\" range=\""
       << PandaKinematics::kLower[static_cast<std::size_t>(i)] << " " << PandaKinematics::kUpper[static_cast<std::size_t>(i)]
-      << "\" limited=\"true\" damping=\"5\" armature=\"0.1\"/>\n";
+      << "\" limited=\"true\" damping=\"" << (i < 4 ? 80 : 30) << "\" armature=\"0.1\"/>\n";
     // A capsule from this joint to the next joint (or the flange).
     const Eigen::Vector3d next = i < 6 ? link_offset(i + 1).translation() : Eigen::Vector3d(0, 0, PandaKinematics::kFlange);
     if (next.norm() > 1e-6) {
@@ -81,7 +81,8 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
       << kPandaMaxOpening / 2 << "\" limited=\"true\" damping=\"10\"/>\n"
       << h << "  <geom name=\"" << name << "_pad\" type=\"box\" size=\"0.01 0.006 " << finger_length / 2 << "\" pos=\"0 "
       << side * 0.006 << " " << finger_length / 2 << "\" friction=\"" << mount.finger_friction
-      << " 0.01 0.0001\" rgba=\"0.1 0.1 0.1 1\" condim=\"4\"" << kArmContacts << "/>\n"
+      << " 0.01 0.0001\" rgba=\"0.1 0.1 0.1 1\" condim=\"4\" solref=\"0.004 1\" solimp=\"0.95 0.99 0.001\""
+      << kArmContacts << "/>\n"
       << h << "</body>\n";
   }
   b << indent << "</body>\n";

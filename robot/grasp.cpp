@@ -1,0 +1,158 @@
+#include "robot/grasp.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace posetriage::robot {
+
+std::string to_string(GraspOutcome outcome) {
+  switch (outcome) {
+    case GraspOutcome::success:
+      return "success";
+    case GraspOutcome::no_grasp:
+      return "no grasp fits";
+    case GraspOutcome::unreachable:
+      return "unreachable";
+    case GraspOutcome::collision_on_approach:
+      return "collision on approach";
+    case GraspOutcome::empty_gripper:
+      return "empty gripper";
+    case GraspOutcome::dropped:
+      return "dropped";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// TCP frame with z along `approach` and y along `closing` (object frame), placed so that the
+// fingers reach `depth` past the surface the approach meets, `half_extent` from the centre.
+Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing, double half_extent, double depth,
+                 double width) {
+  Grasp g;
+  const Eigen::Vector3d z = approach.normalized(), y = closing.normalized();
+  g.T_object_tcp.linear().col(0) = y.cross(z);
+  g.T_object_tcp.linear().col(1) = y;
+  g.T_object_tcp.linear().col(2) = z;
+  g.T_object_tcp.translation() = -z * std::max(0.0, half_extent - depth);
+  g.width = width;
+  return g;
+}
+
+}  // namespace
+
+std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width, double depth) {
+  std::vector<Grasp> grasps;
+  const Eigen::Vector3d size = object.size;
+  if (object.shape == scenes::ShapeKind::box) {
+    for (int a = 0; a < 3; ++a) {
+      for (const double sign : {1.0, -1.0}) {
+        // Approach along axis a (towards -sign), close across the narrower of the other two.
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        for (const int across : {b, c}) {
+          if (size[across] > max_width) continue;
+          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::Unit(a), Eigen::Vector3d::Unit(across),
+                                      size[a] / 2.0, std::min(depth, size[a] / 2.0), size[across]));
+        }
+      }
+    }
+  } else if (object.shape == scenes::ShapeKind::cylinder || object.shape == scenes::ShapeKind::open_cylinder) {
+    if (size.x() <= max_width) {
+      // From the top (and, for closed cans, the bottom), closing across the diameter at 12 turns.
+      for (const double sign : {1.0, -1.0}) {
+        if (sign < 0 && object.shape == scenes::ShapeKind::open_cylinder) continue;
+        for (int k = 0; k < 12; ++k) {
+          const double yaw = k * M_PI / 12;
+          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::UnitZ(), Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0),
+                                      size.z() / 2.0, std::min(depth, size.z() / 2.0), size.x()));
+        }
+      }
+    }
+  }
+  return grasps;
+}
+
+GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
+                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
+  GraspResult result;
+  // Candidates through the estimated pose, most nearly top-down first; a grasp and its twin
+  // turned half a turn about the approach are the same for the jaws, so take the one the arm
+  // reaches with the smaller wrist turn.
+  struct Candidate {
+    Grasp grasp;
+    Eigen::Isometry3d T_world_tcp;
+    double score;
+  };
+  std::vector<Candidate> candidates;
+  for (const Grasp& g : object_grasps(object)) {
+    for (const double flip : {0.0, M_PI}) {
+      Grasp turned = g;
+      turned.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
+      const Eigen::Isometry3d T = T_world_object * turned.T_object_tcp;
+      const double down = -T.linear().col(2).z();
+      if (down < config.min_verticality) continue;
+      // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
+      const Eigen::Vector3d outward = (T.translation() - robot.T_world_base().translation()).normalized();
+      candidates.push_back({turned, T, down + 0.3 * T.linear().col(0).dot(outward)});
+    }
+  }
+  if (candidates.empty()) {
+    result.message = "no grasp of '" + object.name + "' fits the gripper with a downward approach";
+    return result;
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+
+  const double z0 = robot.world().T_world_object(object_id).translation().z();
+  robot.open();
+  MotionLimits free = config.limits;
+  for (const Candidate& c : candidates) {
+    result.grasp = c.grasp;
+    Eigen::Isometry3d pre = c.T_world_tcp;
+    pre.translation() -= config.pre_grasp * c.T_world_tcp.linear().col(2);
+    MotionResult m = robot.move_to(pre, free);
+    if (m.status == MotionStatus::unreachable) continue;  // try the next grasp
+    if (m.status != MotionStatus::reached) {
+      result.outcome = GraspOutcome::collision_on_approach;
+      result.message = "moving to the pre-grasp: " + m.message;
+      return result;
+    }
+    m = robot.move_to(c.T_world_tcp, free);
+    if (m.status == MotionStatus::unreachable) {
+      result.outcome = GraspOutcome::unreachable;
+      result.message = m.message;
+      return result;
+    }
+    if (m.status == MotionStatus::collision) {
+      result.outcome = GraspOutcome::collision_on_approach;
+      result.message = m.message;
+      return result;
+    }
+    const GraspState closed = robot.close(config.force);
+    if (closed.width < 0.002 || !robot.fingers_touch(object_id)) {
+      result.outcome = GraspOutcome::empty_gripper;
+      result.width = closed.width;
+      result.message = "the jaws closed on nothing";
+      return result;
+    }
+    MotionLimits carrying = config.limits;
+    carrying.stop_on_contact = false;
+    Eigen::Isometry3d lifted = robot.state().T_world_ee;
+    lifted.translation().z() += config.lift;
+    robot.move_to(lifted, carrying);
+    robot.hold(config.hold);
+    result.lift = robot.world().T_world_object(object_id).translation().z() - z0;
+    result.width = robot.close(config.force).width;
+    if (result.lift >= config.min_lift && robot.fingers_touch(object_id)) {
+      result.outcome = GraspOutcome::success;
+    } else {
+      result.outcome = GraspOutcome::dropped;
+      result.message = "the object rose " + std::to_string(100.0 * result.lift) + " cm";
+    }
+    return result;
+  }
+  result.outcome = GraspOutcome::unreachable;
+  result.message = "no candidate grasp is reachable";
+  return result;
+}
+
+}  // namespace posetriage::robot

@@ -1,0 +1,52 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "robot/sim/sim_robot.hpp"
+#include "scenes/object_spec.hpp"
+
+namespace posetriage::robot {
+
+/// A parallel-jaw grasp in the object's frame: the TCP pose (z along the approach, y the
+/// closing direction) and the width it closes across.
+struct Grasp {
+  Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
+  double width = 0.0;  ///< m across the jaws
+};
+
+/// Grasps of a catalog object, generated analytically for primitives: across the narrow width
+/// of a box from each face whose other sides fit the gripper, around a can from its top. Empty
+/// if none fits `max_width` (e.g. the master chef can's 10.2 cm). Mesh objects: none yet.
+std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
+
+/// Why a grasp failed, or success.
+enum class GraspOutcome { success, no_grasp, unreachable, collision_on_approach, empty_gripper, dropped };
+std::string to_string(GraspOutcome outcome);
+
+struct GraspResult {
+  GraspOutcome outcome = GraspOutcome::no_grasp;
+  std::string message;
+  Grasp grasp;                    ///< the grasp chosen (object frame)
+  double lift = 0.0;              ///< m the object rose
+  double width = 0.0;             ///< m between the fingers at the end
+};
+
+struct GraspConfig {
+  double pre_grasp = 0.10;   ///< m back along the approach
+  double lift = 0.10;        ///< m up after closing
+  double hold = 1.0;         ///< s held in the air
+  double force = 40.0;       ///< N grip force
+  double min_lift = 0.05;    ///< m the object must rise for success
+  double min_verticality = 0.7;  ///< cos of the largest tilt of the approach from straight down
+  MotionLimits limits;
+};
+
+/// Picks object `object_id` with the grasp chosen for its *estimated* pose T_world_object:
+/// open, pre-grasp, approach, close, lift, hold; success = the object rose at least min_lift and
+/// is still between the fingers (VGN's protocol with a hold).
+GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
+                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
+
+}  // namespace posetriage::robot

@@ -1,0 +1,217 @@
+#include "robot/sim/sim_robot.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace posetriage::robot {
+
+std::string to_string(MotionStatus status) {
+  switch (status) {
+    case MotionStatus::reached:
+      return "reached";
+    case MotionStatus::unreachable:
+      return "unreachable";
+    case MotionStatus::collision:
+      return "collision";
+    case MotionStatus::refused:
+      return "refused";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Franka's documented "ready" configuration: the hand above the table, pointing down.
+JointVector ready_pose() {
+  JointVector q;
+  q << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4;
+  return q;
+}
+
+int id_of(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw core::InputError("robot", "the scene has no '" + name + "'");
+  return id;
+}
+
+}  // namespace
+
+SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double settle) : config_(config) {
+  const PandaMjcf arm = panda_mjcf(config_.mount, kinematics_);
+  spec.extra_bodies += arm.bodies;
+  spec.extra_actuators += arm.actuators;
+  world_ = std::make_unique<sim::SimWorld>(spec);
+  const mjModel* m = world_->model();
+  for (int i = 0; i < 7; ++i) {
+    const int joint = id_of(m, mjOBJ_JOINT, panda_joint_name(i));
+    qpos_[i] = m->jnt_qposadr[joint];
+    dof_[i] = m->jnt_dofadr[joint];
+    servo_[i] = id_of(m, mjOBJ_ACTUATOR, panda_joint_name(i) + "_servo");
+  }
+  int k = 0;
+  for (const char* finger : {kPandaLeftFinger, kPandaRightFinger}) {
+    finger_qpos_[k] = m->jnt_qposadr[id_of(m, mjOBJ_JOINT, std::string(finger) + "_joint")];
+    finger_motor_[k] = id_of(m, mjOBJ_ACTUATOR, std::string(finger) + "_force");
+    pad_geom_[k] = id_of(m, mjOBJ_GEOM, std::string(finger) + "_pad");
+    ++k;
+  }
+  // Start in the ready pose, open, and let the objects settle.
+  set_point_ = ready_pose();
+  mjData* d = world_->data();
+  for (int i = 0; i < 7; ++i) d->qpos[qpos_[i]] = set_point_[i];
+  for (int f = 0; f < 2; ++f) d->qpos[finger_qpos_[f]] = kPandaMaxOpening / 2;
+  mj_forward(m, d);
+  step(settle);
+}
+
+JointVector SimRobot::joints() const {
+  JointVector q;
+  for (int i = 0; i < 7; ++i) q[i] = world_->data()->qpos[qpos_[i]];
+  return q;
+}
+
+ArmState SimRobot::state() const {
+  ArmState s;
+  s.q = joints();
+  s.T_world_ee = config_.mount.T_world_base * kinematics_.forward(s.q);
+  return s;
+}
+
+void SimRobot::step(double seconds) {
+  const mjModel* m = world_->model();
+  mjData* d = world_->data();
+  const int steps = std::max(1, static_cast<int>(std::lround(seconds / m->opt.timestep)));
+  for (int s = 0; s < steps; ++s) {
+    // Servo set-points, finger forces, and gravity compensation of the arm (qfrc_bias of the
+    // last step: gravity and Coriolis forces), as the real arm's controller provides.
+    for (int i = 0; i < 7; ++i) {
+      d->ctrl[servo_[i]] = set_point_[i];
+      d->qfrc_applied[dof_[i]] = d->qfrc_bias[dof_[i]];
+    }
+    for (int f = 0; f < 2; ++f) d->ctrl[finger_motor_[f]] = finger_force_;
+    world_->step(1);
+  }
+}
+
+void SimRobot::hold(double seconds) { step(seconds); }
+
+std::string SimRobot::arm_contact() const {
+  const mjModel* m = world_->model();
+  const mjData* d = world_->data();
+  for (int c = 0; c < d->ncon; ++c) {
+    const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
+    const bool arm1 = m->geom_contype[g1] == 2, arm2 = m->geom_contype[g2] == 2;
+    if (arm1 == arm2) continue;
+    const int arm = arm1 ? g1 : g2, other = arm1 ? g2 : g1;
+    const char* arm_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[arm]);
+    const char* other_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[other]);
+    return std::string(arm_name ? arm_name : "arm") + " touches " + (other_name ? other_name : "the table");
+  }
+  return "";
+}
+
+bool SimRobot::fingers_touch(int object_id) const {
+  const mjModel* m = world_->model();
+  const mjData* d = world_->data();
+  const int body = mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
+  for (int c = 0; c < d->ncon; ++c) {
+    const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
+    for (int f = 0; f < 2; ++f) {
+      if ((g1 == pad_geom_[f] && m->geom_bodyid[g2] == body) || (g2 == pad_geom_[f] && m->geom_bodyid[g1] == body)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits) {
+  MotionResult result;
+  result.T_world_ee = state().T_world_ee;
+  if (!T_world_ee.matrix().allFinite() || !(limits.max_linear_speed > 0.0) || !(limits.max_angular_speed > 0.0)) {
+    result.message = "target or limits not finite and positive";
+    return result;
+  }
+  // Plan first: IK along the straight line, each waypoint seeded by the previous one; nothing
+  // moves unless the whole line is reachable.
+  const Eigen::Isometry3d T_base_world = config_.mount.T_world_base.inverse();
+  const Eigen::Isometry3d start = state().T_world_ee;
+  const double distance = (T_world_ee.translation() - start.translation()).norm();
+  const double angle = Eigen::AngleAxisd(T_world_ee.linear() * start.linear().transpose()).angle();
+  const double duration = std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
+  const int waypoints = static_cast<int>(std::ceil(duration / config_.control_period));
+  const Eigen::Quaterniond q0(start.linear()), q1(T_world_ee.linear());
+  std::vector<JointVector> plan;
+  JointVector seed = set_point_;
+  IkConfig ik = config_.ik;
+  for (int w = 1; w <= waypoints; ++w) {
+    const double t = static_cast<double>(w) / waypoints;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q0.slerp(t, q1).toRotationMatrix();
+    T.translation() = (1.0 - t) * start.translation() + t * T_world_ee.translation();
+    ik.restarts = w == waypoints ? config_.ik.restarts : 0;
+    const IkResult r = solve_ik(kinematics_, T_base_world * T, seed, ik);
+    // A continuous line: no waypoint may jump far in joint space from the previous one.
+    if (r.status != IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
+      result.status = MotionStatus::unreachable;
+      result.message = "no joint path along the straight line (waypoint " + std::to_string(w) + " of " +
+                       std::to_string(waypoints) + ", " + std::to_string(1000.0 * r.position_error) + " mm off)";
+      return result;
+    }
+    plan.push_back(r.q);
+    seed = r.q;
+  }
+  // Execute: one set-point per control period; a contact of the arm with the world stops it.
+  for (const JointVector& q : plan) {
+    set_point_ = q;
+    step(config_.control_period);
+    result.duration += config_.control_period;
+    if (limits.stop_on_contact) {
+      const std::string contact = arm_contact();
+      if (!contact.empty()) {
+        set_point_ = joints();
+        result.status = MotionStatus::collision;
+        result.message = contact;
+        result.T_world_ee = state().T_world_ee;
+        return result;
+      }
+    }
+  }
+  step(config_.settle_after_motion);
+  result.duration += config_.settle_after_motion;
+  result.T_world_ee = state().T_world_ee;
+  result.status = MotionStatus::reached;
+  return result;
+}
+
+GraspState SimRobot::open() {
+  finger_force_ = -10.0;
+  step(config_.gripper_time);
+  const mjData* d = world_->data();
+  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], !arm_contact().empty()};
+}
+
+GraspState SimRobot::close(double force) {
+  finger_force_ = std::clamp(force, 0.0, kPandaMaxGripForce) / 2.0;
+  step(config_.gripper_time);
+  const mjData* d = world_->data();
+  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], !arm_contact().empty()};
+}
+
+Frame SimRobot::capture_wrist(int width, int height) {
+  const sim::LabeledView view = world_->render_camera(kPandaWristCamera, width, height, true);
+  Frame f;
+  f.depth = view.depth;
+  f.rgb = view.rgb;
+  f.segmentation = view.object_id;
+  f.K = view.camera;
+  f.T_world_cam = view.T_world_cam;
+  f.stamp = world_->data()->time;
+  return f;
+}
+
+}  // namespace posetriage::robot
