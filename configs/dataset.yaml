@@ -14,6 +14,7 @@ dataset:
   depth_scale: 0.1               # mm per unit of the BOP depth PNGs
   isolated_radius: 0.005         # m: scene points with fewer than isolated_neighbours others this close are dropped
   isolated_neighbours: 6         #   before sampling (flying pixels, speckle; FPS would favour them)
+  grasp_labels: false            # grasp with each plain-ICP estimate in the simulated arm (--grasp-labels)
   objects: [cracker_box, sugar_box, master_chef_can, mustard_bottle, tomato_soup_can, potted_meat_can]
   case_weights:                  # share of each error case (normalised)
     none: 1

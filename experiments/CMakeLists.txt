@@ -29,7 +29,7 @@ add_library(posetriage_experiments
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core posetriage_sim posetriage_scenes yaml-cpp CLI11::CLI11
+  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot yaml-cpp CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 

@@ -19,6 +19,8 @@ std::string to_string(GraspOutcome outcome) {
       return "empty gripper";
     case GraspOutcome::dropped:
       return "dropped";
+    case GraspOutcome::no_approach:
+      return "no approach from above";
   }
   return "unknown";
 }
@@ -84,7 +86,12 @@ GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int
     double score;
   };
   std::vector<Candidate> candidates;
-  for (const Grasp& g : object_grasps(object)) {
+  const std::vector<Grasp> grasps = object_grasps(object);
+  if (grasps.empty()) {
+    result.message = "no grasp of '" + object.name + "' fits the gripper";
+    return result;
+  }
+  for (const Grasp& g : grasps) {
     for (const double flip : {0.0, M_PI}) {
       Grasp turned = g;
       turned.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
@@ -97,7 +104,8 @@ GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int
     }
   }
   if (candidates.empty()) {
-    result.message = "no grasp of '" + object.name + "' fits the gripper with a downward approach";
+    result.outcome = GraspOutcome::no_approach;
+    result.message = "under the estimated pose no grasp of '" + object.name + "' approaches from above";
     return result;
   }
   std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });

@@ -22,7 +22,16 @@ struct Grasp {
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
 
 /// Why a grasp failed, or success.
-enum class GraspOutcome { success, no_grasp, unreachable, collision_on_approach, empty_gripper, dropped };
+/// Codes are stored in datasets: do not renumber.
+enum class GraspOutcome {
+  success = 0,
+  no_grasp = 1,               ///< no grasp of the object fits the gripper (e.g. too wide)
+  unreachable = 2,
+  collision_on_approach = 3,
+  empty_gripper = 4,
+  dropped = 5,
+  no_approach = 6,            ///< under the estimated pose, no grasp approaches from above
+};
 std::string to_string(GraspOutcome outcome);
 
 struct GraspResult {

@@ -16,6 +16,7 @@ struct GenerateCommandOptions {
   std::string shard = "0/1";
   GenerateOptions run;
   std::string sensor;
+  bool grasp_labels = false;
   bool quiet = false;
 };
 
@@ -47,6 +48,7 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--seed", o->run.seed, "run seed");
   app.add_option("--workers", o->run.workers, "worker processes on this machine");
   app.add_option("--sensor", o->sensor, "depth sensor model: parametric or stereo (overrides the config)");
+  app.add_flag("--grasp-labels", o->grasp_labels, "grasp with each plain-ICP estimate in the simulated arm, store the outcome");
   app.add_flag("--quiet", o->quiet, "no progress bar");
   app.callback([&run, o] {
     run = [o] {
@@ -60,6 +62,7 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
       } else if (!o->sensor.empty()) {
         throw core::InputError("--sensor", "must be parametric or stereo, got '" + o->sensor + "'");
       }
+      if (o->grasp_labels) config.dataset.grasp_labels = true;
       generate_dataset(std::move(config), o->run, std::cout);
       return 0;
     };

@@ -130,6 +130,7 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
     if (t.fitness_1[n] < 0 || t.fitness_1[n] > 1 || t.fitness_2[n] < t.fitness_1[n] - 1e-12 || t.fitness_2[n] > 1) {
       problems.add(s, "fitness outside [0, 1] or F_tau2 < F_tau1");
     }
+    if (t.grasp_outcome[n] < -1 || t.grasp_outcome[n] > 6) problems.add(s, "grasp_outcome outside -1..6");
     if (t.visible_fraction[n] < 0 || t.visible_fraction[n] > 1 || t.adds[n] < 0 || t.add[n] < t.adds[n] - 1e-9) {
       problems.add(s, "visible_fraction outside [0, 1] or ADD < ADD-S");
     }
@@ -235,18 +236,26 @@ int check_dataset(const std::string& dir, std::ostream& report) {
   const char* case_names[] = {"none", "noise", "bad_init", "occlusion"};
   report << "plain ICP, ADD-S < 1 cm:";
   for (int c = 0; c < 4; ++c) {
-    int n = 0, good = 0;
+    int n = 0, good = 0, graspable = 0, grasped = 0;
     double visible = 0.0;
     for (std::size_t k = 0; k < all.size(); ++k) {
       if (all.error_case[k] != c) continue;
       ++n;
       good += all.adds[k] < 0.01;
       visible += all.visible_fraction[k];
+      // Grasp labels: outcomes other than "not run" and "no grasp fits the object".
+      graspable += all.grasp_outcome[k] == 0 || all.grasp_outcome[k] > 1;
+      grasped += all.grasp_outcome[k] == 0;
     }
     if (n == 0) continue;
-    char line[96];
-    std::snprintf(line, sizeof(line), " %s %.1f %% (visible %.2f)", case_names[c], 100.0 * good / n, visible / n);
+    char line[160];
+    std::snprintf(line, sizeof(line), " %s %.1f %% (visible %.2f", case_names[c], 100.0 * good / n, visible / n);
     report << line;
+    if (graspable > 0) {
+      std::snprintf(line, sizeof(line), ", grasp success %.1f %% of %d", 100.0 * grasped / graspable, graspable);
+      report << line;
+    }
+    report << ")";
   }
   report << "\n";
   if (problems.count() == 0) {

@@ -23,7 +23,8 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
       .read("chunk_size", d.chunk_size)
       .read("depth_scale", d.depth_scale)
       .read("isolated_radius", d.isolated_radius)
-      .read("isolated_neighbours", d.isolated_neighbours);
+      .read("isolated_neighbours", d.isolated_neighbours)
+      .read("grasp_labels", d.grasp_labels);
   if (r.has("objects")) {
     const YAML::Node list = r.take("objects");
     if (!list.IsSequence()) r.fail("objects", "must be a list of catalog object names");
@@ -90,7 +91,8 @@ std::string to_yaml(const DatasetConfig& config) {
   os << "dataset:\n  num_samples: " << d.num_samples << "\n  points: " << d.points
      << "\n  model_points: " << d.model_points << "\n  chunk_size: " << d.chunk_size
      << "\n  depth_scale: " << d.depth_scale << "\n  isolated_radius: " << d.isolated_radius
-     << "\n  isolated_neighbours: " << d.isolated_neighbours << "\n";
+     << "\n  isolated_neighbours: " << d.isolated_neighbours << "\n  grasp_labels: "
+     << (d.grasp_labels ? "true" : "false") << "\n";
   if (!d.objects.empty()) {
     os << "  objects: [";
     for (std::size_t i = 0; i < d.objects.size(); ++i) os << (i ? ", " : "") << d.objects[i];

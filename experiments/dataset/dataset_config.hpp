@@ -24,7 +24,10 @@ struct DatasetSettings {
   /// them. isolated_radius 0 keeps every point.
   double isolated_radius = 0.005;  ///< m
   int isolated_neighbours = 6;
-  double depth_scale = 0.1;  ///< mm per unit of the BOP depth PNGs (0.1: 0.1 mm steps, up to 6.5 m)
+  double depth_scale = 0.1;
+  /// Execute a grasp with each sample's plain-ICP estimate in the simulated arm and store its
+  /// outcome (the failure detector's label); costs about one more simulation per sample.
+  bool grasp_labels = false;  ///< mm per unit of the BOP depth PNGs (0.1: 0.1 mm steps, up to 6.5 m)
 };
 
 /// configs/dataset.yaml: the render sections (scene, sensor, stereo, cases, objects, simulation),

@@ -69,6 +69,8 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /samples/crop_points | int32 | [n] | points in the target crop after removing isolated points, before sampling |
 | /samples/artifact_pixels | int32 | [n] | noise case: pixels with structural errors |
 | /samples/bop_scene_id, /samples/bop_im_id | int32 | [n] | the BOP image: bop/train/{scene:06d}/rgb/{im:06d}.png |
+| /samples/grasp_outcome | int8 | [n] | with `dataset.grasp_labels`: the simulated arm's grasp with the ICP estimate: 0 success, 1 no grasp fits the object (not a label), 2 unreachable, 3 collision on approach, 4 empty gripper, 5 dropped, 6 no approach from above under the estimate; -1 not run |
+| /samples/grasp_lift | float64 | [n] | m the object rose in that grasp |
 | /rejected/sample_index | uint64 | [r] | indices without a sample |
 | /rejected/reason | int8 | [r] | attribute `labels` names the reasons |
 | /models/obj_XXXXXX | float32 | [)" << config.dataset.model_points << R"(, 3] | model cloud P_M (object frame, m); attributes name, obj_id |

@@ -37,6 +37,8 @@
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/io/sha256.hpp"
 #include "experiments/revision.hpp"
+#include "robot/grasp.hpp"
+#include "robot/sim/sim_robot.hpp"
 #include "sim/renderer.hpp"
 #include "sim/sample.hpp"
 #include "sim/scene_generator.hpp"
@@ -225,7 +227,7 @@ class Generation {
   bool camera_written_ = false;
   // Mean cost per accepted sample, ms (in this process: one worker only).
   struct {
-    double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, images = 0;
+    double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, grasp = 0, images = 0;
     int samples = 0;
   } timing_;
 };
@@ -315,6 +317,21 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   const core::AlignmentMetrics a =
       core::alignment_metrics(*model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
   lap(timing_.icp);
+  std::int8_t grasp_outcome = -1;
+  double grasp_lift = 0.0;
+  if (config_.dataset.grasp_labels) {
+    // The same objects at their settled poses, with the arm beside the table (occluders have
+    // no contacts and stay out), picked with the plain-ICP estimate.
+    scenes::SceneSpec spec = s.spec;
+    spec.occluders.clear();
+    for (std::size_t k = 0; k < spec.objects.size(); ++k) spec.objects[k].T_world_object = s.T_world_cam * s.T_cam_objects[k];
+    robot::SimRobot arm(spec, robot::SimRobotConfig{}, 0.2);
+    const robot::GraspResult g =
+        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model);
+    grasp_outcome = static_cast<std::int8_t>(g.outcome);
+    grasp_lift = g.lift;
+    lap(timing_.grasp);
+  }
   bop.add(im_id, s);
   lap(timing_.images);
   ++timing_.samples;
@@ -353,6 +370,8 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   table.artifact_pixels.push_back(static_cast<std::int32_t>(s.artifact_pixels));
   table.bop_scene_id.push_back(-1);  // set by run_chunk
   table.bop_im_id.push_back(im_id);
+  table.grasp_outcome.push_back(grasp_outcome);
+  table.grasp_lift.push_back(grasp_lift);
   if (!camera_written_ && !fs::exists(layout_.bop() / "camera.json")) {
     write_bop_camera(layout_.bop().string(), s.clean.camera, config_.dataset.depth_scale);
   }
@@ -596,7 +615,8 @@ void Generation::run(std::ostream& report) {
     const double n = timing_.samples;
     report << "ms per sample: simulation " << timing_.sample / n << " (renders " << timing_.render / n
            << ", sensor and crop " << timing_.sensor / n << "), isolated points + FPS " << timing_.clouds / n
-           << ", ICP + metrics " << timing_.icp / n << ", BOP images " << timing_.images / n << "\n";
+           << ", ICP + metrics " << timing_.icp / n << ", grasp " << timing_.grasp / n << ", BOP images "
+           << timing_.images / n << "\n";
   }
 }
 

@@ -52,6 +52,8 @@ void for_each_column(Table& t, F&& f) {
   f("artifact_pixels", t.artifact_pixels, 1);
   f("bop_scene_id", t.bop_scene_id, 1);
   f("bop_im_id", t.bop_im_id, 1);
+  f("grasp_outcome", t.grasp_outcome, 1);
+  f("grasp_lift", t.grasp_lift, 1);
 }
 
 std::vector<std::size_t> dims_of(const std::string& name, std::size_t n, std::size_t per_sample, int points) {

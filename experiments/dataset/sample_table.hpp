@@ -34,6 +34,8 @@ struct SampleTable {
   std::vector<std::uint8_t> icp_converged;
   std::vector<std::int32_t> icp_iterations, crop_points, artifact_pixels;
   std::vector<std::int32_t> bop_scene_id, bop_im_id;
+  std::vector<std::int8_t> grasp_outcome;  ///< -1 not run, else robot::GraspOutcome (0 success, 1 no label)
+  std::vector<double> grasp_lift;          ///< m the object rose in that grasp (0 if not run)
   std::vector<std::uint64_t> rejected_index;
   std::vector<std::int8_t> rejected_reason;
 

@@ -335,6 +335,37 @@ TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {
   EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
 }
 
+TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
+  TempDir dir;
+  std::string config = kConfig;
+  config.replace(config.find("num_samples: 12"), 15, "num_samples: 8");
+  config += "  grasp_labels: true\n";
+  GenerateOptions o;
+  o.out = (dir.path() / "grasp").string();
+  o.seed = 7;
+  o.progress = false;
+  std::ostringstream report;
+  generate_dataset(parse_dataset_config(config, "grasp config"), o, report);
+  const SampleTable t = read_table(dir.path() / "grasp" / "samples" / "shard-0000-of-0001.h5");
+  ASSERT_EQ(t.size(), 8u);
+  int none = 0;
+  for (std::size_t n = 0; n < t.size(); ++n) {
+    // Both targets are boxes the gripper fits, so every sample has a label.
+    EXPECT_TRUE(t.grasp_outcome[n] == 0 || t.grasp_outcome[n] >= 2) << int(t.grasp_outcome[n]);
+    if (t.error_case[n] == 0) {
+      ++none;
+      EXPECT_EQ(t.grasp_outcome[n], 0) << "a clean scene's ICP estimate must pick the object";
+      EXPECT_GT(t.grasp_lift[n], 0.05);
+    }
+    if (t.grasp_outcome[n] == 0) {
+      EXPECT_GT(t.grasp_lift[n], 0.05);
+    }
+  }
+  EXPECT_GT(none, 0);  // seed 7 draws clean scenes among the first 8
+  EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
+  EXPECT_NE(report.str().find("grasp success"), std::string::npos) << report.str();
+}
+
 TEST(DatasetConfig, BadInputNamesTheKey) {
   const auto error_of = [](const std::string& yaml) {
     try {
