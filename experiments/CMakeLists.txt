@@ -12,6 +12,7 @@ add_library(posetriage_experiments
   commands/preview_command.cpp
   commands/register_command.cpp
   commands/render_command.cpp
+  commands/run_command.cpp
   dataset/bop_writer.cpp
   dataset/dataset_check.cpp
   dataset/dataset_config.cpp

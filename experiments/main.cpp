@@ -30,6 +30,8 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_generate_command},
     {"dataset", "Check a dataset folder or merge the shards of one",
      &posetriage::experiments::add_dataset_command},
+    {"run", "Pick one object in simulation: capture, estimate with ICP, grasp; prints the trace",
+     &posetriage::experiments::add_run_command},
 };
 
 }  // namespace

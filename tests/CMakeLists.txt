@@ -46,6 +46,7 @@ add_executable(posetriage_experiments_tests
   experiments/config/register_config_test.cpp
   experiments/dataset_test.cpp
   experiments/h5_file_test.cpp
+  experiments/run_command_test.cpp
 )
 target_link_libraries(posetriage_experiments_tests PRIVATE posetriage_experiments
   posetriage_test_support nlohmann_json::nlohmann_json GTest::gtest_main)

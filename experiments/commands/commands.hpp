@@ -15,5 +15,6 @@ void add_icp_baseline_command(CLI::App& app, std::function<int()>& run);
 void add_preview_command(CLI::App& app, std::function<int()>& run);
 void add_generate_command(CLI::App& app, std::function<int()>& run);
 void add_dataset_command(CLI::App& app, std::function<int()>& run);
+void add_run_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace posetriage::experiments
