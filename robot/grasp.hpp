@@ -14,12 +14,19 @@ namespace posetriage::robot {
 struct Grasp {
   Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
   double width = 0.0;  ///< m across the jaws
+  double quality = 0.0;  ///< higher is better (antipodal: minus the contact line's distance from the centre, m)
 };
 
 /// Grasps of a catalog object, generated analytically for primitives: across the narrow width
 /// of a box from each face whose other sides fit the gripper, around a can from its top. Empty
-/// if none fits `max_width` (e.g. the master chef can's 10.2 cm). Mesh objects: none yet.
+/// if none fits `max_width` (e.g. the master chef can's 10.2 cm) and, for now, for meshes.
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
+
+/// Antipodal grasps of a mesh: pairs of surface samples whose normals oppose along the line
+/// joining them (15 deg cones), at most `max_width` apart, approached from every 30 deg around
+/// that line where the palm stays clear of the surface; up to `count` contact pairs.
+/// Experimental: not yet used for meshes (see object_grasps).
+std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh, double max_width = 0.07, std::size_t count = 40);
 
 /// Why a grasp failed, or success.
 /// Codes are stored in datasets: do not renumber.

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "sim/scene_generator.hpp"
+#include "core/geometry/mesh.hpp"
 #include "tests/support/mujoco_test.hpp"
 
 namespace posetriage::robot {
@@ -102,6 +103,28 @@ TEST_F(GraspTest, AWrongPoseFailsWithAReasonAndAWideCanHasNoGrasp) {
   const scenes::ObjectSpec chef = can("master_chef_can", 0.102, 0.139, 0.414);
   EXPECT_TRUE(object_grasps(chef).empty());
   EXPECT_EQ(execute_grasp(robot, chef, 1, estimate).outcome, GraspOutcome::no_grasp);
+}
+
+}  // namespace
+}  // namespace posetriage::robot
+
+namespace posetriage::robot {
+namespace {
+
+// The antipodal sampler on a box mesh: every grasp closes across two opposite faces, at most
+// the gripper's width apart, with the approach perpendicular to the closing line.
+TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABox) {
+  const core::TriangleMesh mesh = core::make_box({0.05, 0.12, 0.2});
+  const std::vector<Grasp> grasps = antipodal_grasps(mesh, 0.07);
+  ASSERT_FALSE(grasps.empty());
+  for (const Grasp& g : grasps) {
+    const Eigen::Vector3d y = g.T_object_tcp.linear().col(1), z = g.T_object_tcp.linear().col(2);
+    EXPECT_NEAR(std::abs(y.x()), 1.0, 0.05);  // only the 5 cm axis fits the jaws
+    EXPECT_NEAR(g.width, 0.05, 0.005);
+    EXPECT_NEAR(y.dot(z), 0.0, 1e-9);
+    EXPECT_LE(g.quality, 0.0);
+  }
+  EXPECT_TRUE(antipodal_grasps(core::make_box({0.09, 0.12, 0.2}), 0.07).empty());  // nothing fits
 }
 
 }  // namespace
