@@ -34,6 +34,19 @@ struct MotionLimits {
   bool stop_on_contact = true;      ///< any contact of the arm or hand with the world stops the motion
 };
 
+/// What an arm may be asked to do at all; checked before a command leaves and again where it
+/// is executed.
+struct SafetyLimits {
+  Eigen::AlignedBox3d workspace{Eigen::Vector3d(-0.45, -0.45, 0.0), Eigen::Vector3d(0.45, 0.45, 0.7)};  ///< m, TCP, world
+  double max_linear_speed = 0.5;   ///< m/s
+  double max_angular_speed = 2.0;  ///< rad/s
+};
+
+/// Empty if the target and limits are acceptable, else why not (finite values, the workspace
+/// box, the speed limits).
+std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const struct MotionLimits& limits,
+                             const SafetyLimits& safety);
+
 enum class MotionStatus { reached, unreachable, collision, refused };
 std::string to_string(MotionStatus status);
 

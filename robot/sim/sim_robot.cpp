@@ -23,6 +23,24 @@ std::string to_string(MotionStatus status) {
   return "unknown";
 }
 
+std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits, const SafetyLimits& safety) {
+  if (!T_world_ee.matrix().allFinite()) return "the target pose is not finite";
+  if (!std::isfinite(limits.max_linear_speed) || !std::isfinite(limits.max_angular_speed) ||
+      !(limits.max_linear_speed > 0.0) || !(limits.max_angular_speed > 0.0)) {
+    return "the speed limits must be finite and positive";
+  }
+  if (limits.max_linear_speed > safety.max_linear_speed) {
+    return "linear speed " + std::to_string(limits.max_linear_speed) + " m/s exceeds the limit of " +
+           std::to_string(safety.max_linear_speed);
+  }
+  if (limits.max_angular_speed > safety.max_angular_speed) {
+    return "angular speed " + std::to_string(limits.max_angular_speed) + " rad/s exceeds the limit of " +
+           std::to_string(safety.max_angular_speed);
+  }
+  if (!safety.workspace.contains(T_world_ee.translation())) return "the target lies outside the workspace box";
+  return "";
+}
+
 namespace {
 
 // Franka's documented "ready" configuration: the hand above the table, pointing down.
@@ -132,10 +150,9 @@ bool SimRobot::fingers_touch(int object_id) const {
 MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits) {
   MotionResult result;
   result.T_world_ee = state().T_world_ee;
-  if (!T_world_ee.matrix().allFinite() || !(limits.max_linear_speed > 0.0) || !(limits.max_angular_speed > 0.0)) {
-    result.message = "target or limits not finite and positive";
-    return result;
-  }
+  // Refused outright, with no motion: non-finite values, too fast, outside the workspace.
+  result.message = safety_violation(T_world_ee, limits, config_.safety);
+  if (!result.message.empty()) return result;
   // Plan first: IK along the straight line, each waypoint seeded by the previous one; nothing
   // moves unless the whole line is reachable.
   const Eigen::Isometry3d T_base_world = config_.mount.T_world_base.inverse();

@@ -23,12 +23,13 @@ struct SimRobotConfig {
   double settle_after_motion = 0.3;  ///< s the servos get to converge at the end of a motion
   double gripper_time = 0.6;     ///< s an open or close takes
   IkConfig ik;
+  SafetyLimits safety;
 };
 
 /// The MuJoCo backend: the scene with the Panda-like arm added, its servos driven along
 /// IK-planned straight lines (gravity compensated, as the real arm's controller does), force-
 /// controlled fingers and the wrist camera. Arm, Gripper and the wrist Sensor in one object.
-class SimRobot : public Arm, public Gripper {
+class SimRobot : public Arm, public Gripper, public Sensor {
  public:
   /// Builds the scene with the arm in its ready pose and lets objects settle for `settle` s.
   SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config = {}, double settle = 1.0);
@@ -44,6 +45,8 @@ class SimRobot : public Arm, public Gripper {
   bool fingers_touch(int object_id) const;
   /// The wrist camera's image (ideal depth, RGB, labels).
   Frame capture_wrist(int width, int height);
+  /// Sensor: the wrist camera at 640 x 480.
+  Frame capture() override { return capture_wrist(640, 480); }
 
   sim::SimWorld& world() { return *world_; }
   const PandaKinematics& kinematics() const { return kinematics_; }

@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <tuple>
 
 #include "sim/scene_generator.hpp"
 #include "core/geometry/mesh.hpp"
@@ -77,15 +80,52 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
     EXPECT_GT(m.duration, 0.0);
   }
   const JointVector before = robot.state().q;
+  // Inside the workspace box but beyond the arm's reach from its base at x = -0.5.
+  SimRobotConfig wide;
+  wide.safety.workspace.max().x() = 1.5;
+  SimRobot roomy(sim::generate_scene(objects, config, 11, 0), wide);
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(1.2, 0.0, 0.3);
-  const MotionResult m = robot.move_to(far, MotionLimits{});
+  const MotionResult m = roomy.move_to(far, MotionLimits{});
   EXPECT_EQ(m.status, MotionStatus::unreachable);
   EXPECT_NE(m.message.find("no joint path"), std::string::npos) << m.message;
-  EXPECT_LT((robot.state().q - before).norm(), 1e-3);  // nothing moved
+  // Unsafe targets are refused with a reason and nothing moves.
   Eigen::Isometry3d nan = far;
   nan.translation().x() = std::nan("");
-  EXPECT_EQ(robot.move_to(nan, MotionLimits{}).status, MotionStatus::refused);
+  MotionLimits fast;
+  fast.max_linear_speed = 2.0;
+  Eigen::Isometry3d near = Eigen::Isometry3d::Identity();
+  near.translation() = Eigen::Vector3d(0.1, 0.0, 0.3);
+  for (const auto& [target, limits, reason] :
+       {std::tuple{far, MotionLimits{}, "outside the workspace"}, std::tuple{nan, MotionLimits{}, "not finite"},
+        std::tuple{near, fast, "exceeds the limit"}}) {
+    const MotionResult r = robot.move_to(target, limits);
+    EXPECT_EQ(r.status, MotionStatus::refused);
+    EXPECT_NE(r.message.find(reason), std::string::npos) << r.message;
+  }
+  EXPECT_LT((robot.state().q - before).norm(), 1e-3);  // nothing moved
+}
+
+TEST_F(GraspTest, TheWristCameraSeesTheObjectFromAbove) {
+  const scenes::ObjectCatalog objects = catalog();
+  sim::SceneGeneratorConfig config;
+  config.target = "cracker_box";
+  SimRobot robot(sim::generate_scene(objects, config, 11, 2));
+  Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+  above.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  above.translation() = robot.world().T_world_object(1).translation() + Eigen::Vector3d(-0.06, 0.0, 0.45);
+  ASSERT_EQ(robot.move_to(above, MotionLimits{}).status, MotionStatus::reached);
+  const Frame f = robot.capture();
+  ASSERT_EQ(f.depth.width, 640);
+  const std::size_t target = static_cast<std::size_t>(std::count(f.segmentation.begin(), f.segmentation.end(), 1));
+  EXPECT_GT(target, 5000u);  // the box's top fills a good part of the image
+  // The camera looks down: its z axis points to the table.
+  EXPECT_LT(f.T_world_cam.linear().col(2).z(), -0.9);
+  // Depth at the box's pixels is the camera's height over the box's top.
+  double sum = 0.0;
+  for (std::size_t i = 0; i < f.segmentation.size(); ++i) sum += f.segmentation[i] == 1 ? f.depth.depth[i] : 0.0;
+  const double top = robot.world().T_world_object(1).translation().z() + 0.105;
+  EXPECT_NEAR(sum / target, f.T_world_cam.translation().z() - top, 0.02);
 }
 
 TEST_F(GraspTest, AWrongPoseFailsWithAReasonAndAWideCanHasNoGrasp) {
