@@ -182,14 +182,15 @@ GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int
     Eigen::Isometry3d pre = c.T_world_tcp;
     pre.translation() -= config.pre_grasp * c.T_world_tcp.linear().col(2);
     MotionResult m = robot.move_to(pre, free);
-    if (m.status == MotionStatus::unreachable) continue;  // try the next grasp
+    // Unreachable or refused (outside the workspace): try the next grasp.
+    if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) continue;
     if (m.status != MotionStatus::reached) {
       result.outcome = GraspOutcome::collision_on_approach;
       result.message = "moving to the pre-grasp: " + m.message;
       return result;
     }
     m = robot.move_to(c.T_world_tcp, free);
-    if (m.status == MotionStatus::unreachable) {
+    if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) {
       result.outcome = GraspOutcome::unreachable;
       result.message = m.message;
       return result;
@@ -210,7 +211,12 @@ GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int
     carrying.stop_on_contact = false;
     Eigen::Isometry3d lifted = robot.state().T_world_ee;
     lifted.translation().z() += config.lift;
-    robot.move_to(lifted, carrying);
+    const MotionResult lift = robot.move_to(lifted, carrying);
+    if (lift.status != MotionStatus::reached) {
+      result.outcome = GraspOutcome::unreachable;
+      result.message = "lifting: " + lift.message;
+      return result;
+    }
     robot.hold(config.hold);
     result.lift = robot.world().T_world_object(object_id).translation().z() - z0;
     result.width = robot.close(config.force).width;

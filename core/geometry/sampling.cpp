@@ -60,7 +60,7 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   count = std::min(count, n);
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
-  // Exact farthest point sampling, pruned: the points are grouped into spatially compact blocks
+  // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into spatially compact blocks
   // (Morton order of a coarse grid, 64 points each) that keep their bounding box and the largest
   // squared distance of their points to the chosen set. A new pick cannot bring a block's points
   // closer if the block's box is at least that far from it, so the block is skipped; after the

@@ -14,7 +14,8 @@ namespace posetriage::core {
 PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint64_t seed);
 
 /// Indices of `count` points chosen by farthest point sampling, starting at `first`; all indices
-/// if `count` >= the number of points.
+/// if `count` >= the number of points. Distances are compared in float32 (relative to the first
+/// point), ties go to the lowest index.
 std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
                                                  std::size_t count, std::size_t first = 0);
 

@@ -1,10 +1,12 @@
 #include "experiments/dataset/bop_writer.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -88,18 +90,26 @@ double diameter_mm(const std::vector<Eigen::Vector3d>& vertices) {
 
 }  // namespace
 
+void sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw core::InputError(path, "cannot flush to disk: " + std::string(std::strerror(errno)));
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
+    out.close();
     if (!out) {
       std::error_code ec;
       fs::remove(tmp, ec);
       throw core::InputError(path, "cannot write (disk full or not writable?)");
     }
   }
+  sync_file(tmp);
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {

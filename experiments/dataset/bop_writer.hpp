@@ -53,4 +53,7 @@ class BopSceneWriter {
 /// core::InputError naming the file if it cannot be written completely.
 void write_file_atomic(const std::string& path, const std::string& text);
 
+/// fsync()s a written file so that a rename after it cannot expose missing bytes after a crash.
+void sync_file(const std::string& path);
+
 }  // namespace posetriage::experiments

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "experiments/dataset/bop_writer.hpp"
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/dataset/generator.hpp"
 #include "experiments/dataset/h5_file.hpp"
@@ -75,7 +76,10 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
                  std::set<std::uint64_t>& seen, std::map<int, json>& scene_gt, Problems& problems) {
   const std::string where = file.path();
   const int m = identity["shards"], num = identity["num_samples"], points = identity["points"];
-  if (t.points != points) problems.add(where, "N is " + std::to_string(t.points) + ", dataset.json says " + std::to_string(points));
+  if (t.points != points) {
+    problems.add(where, "N is " + std::to_string(t.points) + ", dataset.json says " + std::to_string(points));
+    return;  // the per-sample checks below index the clouds by N
+  }
   for (const char* key : {"seed", "shards", "num_samples"}) {
     if (file.int_attribute("/", key) != identity[key].get<std::int64_t>()) problems.add(where, std::string("attribute ") + key + " differs from dataset.json");
   }
@@ -338,7 +342,7 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
     }
     identity["shards"] = 1;
     write_shard_record(result, 0, 1, all, names);
-    std::ofstream(result.identity()) << identity.dump(2) << "\n";
+    write_file_atomic(result.identity().string(), identity.dump(2) + "\n");
     write_manifest(result, identity, read_text(result.config()));
     fs::rename(partial, target);
   } catch (const fs::filesystem_error& e) {

@@ -1,5 +1,7 @@
 #include "experiments/dataset/generator.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -9,6 +11,7 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <cerrno>
 #include <fstream>
@@ -108,6 +111,16 @@ void write_shard_record(const DatasetLayout& layout, int k, int m, const SampleT
 }
 
 void write_manifest(const DatasetLayout& layout, const json& identity, const std::string& config_yaml) {
+  // Shards finishing together take turns: each reads every record and writes the manifest.
+  const std::string lock_path = (layout.root / ".manifest.lock").string();
+  const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  struct Unlock {
+    int fd;
+    ~Unlock() {
+      if (fd >= 0) ::close(fd);
+    }
+  } unlock{lock};
   json manifest = identity;
   const int shard_count = identity.at("shards").get<int>();
   manifest["revision"] = kGitRevision;
@@ -225,6 +238,7 @@ class Generation {
   std::vector<const ObjectModel*> targets_;
   int size_ = 0, chunks_ = 0;
   bool camera_written_ = false;
+  int shard_lock_ = -1;  // flock on the shard's chunk folder, held for the run
   // Mean cost per accepted sample, ms (in this process: one worker only).
   struct {
     double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, grasp = 0, images = 0;
@@ -241,26 +255,53 @@ json Generation::identity() const {
 void Generation::prepare_folder() {
   const fs::path root = layout_.root;
   const json mine = identity();
-  if (fs::exists(layout_.identity())) {
-    const json theirs = read_json(layout_.identity());
-    for (const auto& [key, value] : mine.items()) {
-      if (!theirs.contains(key) || theirs[key] != value) {
-        throw core::InputError(root.string(), "holds a different dataset (" + key + " " +
-                                                  (theirs.contains(key) ? theirs[key].dump() : "missing") +
-                                                  ", this run " + value.dump() +
-                                                  "): use another --out folder; datasets are never mixed");
-      }
-    }
-  } else if (fs::exists(root) && !fs::is_empty(root)) {
-    throw core::InputError(root.string(), "is not empty and holds no posetriage dataset (no dataset.json)");
-  }
   std::error_code ec;
+  if (!fs::exists(layout_.identity()) && fs::is_directory(root)) {
+    // Without an identity the folder may only hold what another shard starting right now writes.
+    for (const auto& entry : fs::directory_iterator(root)) {
+      const std::string name = entry.path().filename().string();
+      const bool ours = name.rfind("dataset.json", 0) == 0 || name.rfind("config.yaml", 0) == 0 ||
+                        name.rfind("README.md", 0) == 0 || name.rfind("manifest.json", 0) == 0 ||
+                        name == "bop" || name == "samples" || name == "shards" || name == ".chunks" ||
+                        name == ".manifest.lock";
+      if (!ours) throw core::InputError(root.string(), "is not empty and holds no posetriage dataset (no dataset.json)");
+    }
+  }
   fs::create_directories(root, ec);
   if (ec) throw core::InputError(root.string(), "cannot create the folder: " + ec.message());
   if (::access(root.c_str(), W_OK) != 0) throw core::InputError(root.string(), "is not writable");
+  // The identity comes first and is created only if absent (link() fails if it exists), so
+  // shards starting together into one folder agree on it or refuse.
+  if (!fs::exists(layout_.identity())) {
+    const std::string tmp = layout_.identity().string() + ".tmp-" + std::to_string(::getpid());
+    write_file_atomic(tmp, mine.dump(2) + "\n");
+    const int linked = ::link(tmp.c_str(), layout_.identity().c_str());
+    const int error = errno;
+    fs::remove(tmp, ec);
+    if (linked != 0 && error != EEXIST) {
+      throw core::InputError(layout_.identity().string(), std::string("cannot create: ") + std::strerror(error));
+    }
+  }
+  const json theirs = read_json(layout_.identity());
+  for (const auto& [key, value] : mine.items()) {
+    if (!theirs.contains(key) || theirs[key] != value) {
+      throw core::InputError(root.string(), "holds a different dataset (" + key + " " +
+                                                (theirs.contains(key) ? theirs[key].dump() : "missing") +
+                                                ", this run " + value.dump() +
+                                                "): use another --out folder; datasets are never mixed");
+    }
+  }
   for (const fs::path& sub : {layout_.scenes(), root / "samples", root / "shards", layout_.chunk_dir(options_.shard, options_.shards)}) {
     fs::create_directories(sub, ec);
     if (ec) throw core::InputError(sub.string(), "cannot create: " + ec.message());
+  }
+  // One run per shard at a time: a second one (e.g. a requeued job) would delete the first's
+  // chunk in progress. The lock goes with the process.
+  const std::string lock = (layout_.chunk_dir(options_.shard, options_.shards) / ".lock").string();
+  shard_lock_ = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (shard_lock_ < 0 || ::flock(shard_lock_, LOCK_EX | LOCK_NB) != 0) {
+    throw core::InputError(root.string(), "another run of " + shard_name(options_.shard, options_.shards) +
+                                              " is writing into this folder");
   }
   // Every shard writes the same bytes here, so concurrent shards may race harmlessly.
   write_file_atomic(layout_.config().string(), to_yaml(config_));
@@ -268,13 +309,25 @@ void Generation::prepare_folder() {
   std::vector<BopModel> bop;
   for (const auto& [name, m] : models_) bop.push_back(m->bop);
   write_bop_models(layout_.bop().string(), bop);
-  write_file_atomic(layout_.identity().string(), mine.dump(2) + "\n");
 }
 
 std::vector<int> Generation::pending_chunks() const {
   std::vector<int> pending;
   for (int j = 0; j < chunks_; ++j) {
-    if (!fs::exists(layout_.chunk_file(options_.shard, options_.shards, j))) pending.push_back(j);
+    const fs::path file = layout_.chunk_file(options_.shard, options_.shards, j);
+    if (!fs::exists(file)) {
+      pending.push_back(j);
+      continue;
+    }
+    // A chunk file that does not read back whole (a crash before its bytes reached the disk) is
+    // generated again.
+    try {
+      SampleTable::read(H5File::open(file.string()));
+    } catch (const core::InputError&) {
+      std::error_code ec;
+      fs::remove(file, ec);
+      pending.push_back(j);
+    }
   }
   return pending;
 }
@@ -410,6 +463,7 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
     H5File h5 = H5File::create(tmp);
     table.write(h5);
     h5.close();
+    sync_file(tmp);
     fs::remove_all(scene);
     if (table.size() > 0) fs::rename(partial, scene);
     fs::rename(tmp, file);
@@ -588,7 +642,8 @@ void Generation::run(std::ostream& report) {
     int failed = 0;
     for (pid_t pid : children) {
       int status = 0;
-      ::waitpid(pid, &status, 0);
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
       failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
     }
     if (failed > 0) {

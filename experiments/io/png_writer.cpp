@@ -42,7 +42,9 @@ void write_png(const std::string& path, int width, int height, int channels, int
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   // A full disk shows up when the buffered bytes are flushed.
-  if (std::fflush(file.get()) != 0 || std::ferror(file.get())) throw core::InputError(path, "write failed (disk full or not writable?)");
+  if (std::fflush(file.get()) != 0 || std::ferror(file.get()) || std::fclose(file.release()) != 0) {
+    throw core::InputError(path, "write failed (disk full or not writable?)");
+  }
 }
 
 void check_size(const std::string& path, int width, int height, int channels, std::size_t size) {

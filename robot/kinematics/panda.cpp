@@ -103,6 +103,7 @@ IkResult solve_ik(const PandaKinematics& arm, const Eigen::Isometry3d& T_base_tc
       }
       if (p <= config.position_tolerance && r <= config.rotation_tolerance) {
         best.status = IkStatus::reached;
+        best.q = q, best.position_error = p, best.rotation_error = r;  // this iterate, within tolerance
         return best;
       }
       // Damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e, capped per step.

@@ -260,6 +260,41 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
   EXPECT_EQ(check_dataset(out, report), 0) << report.str();
 }
 
+TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
+  TempDir dir;
+  const std::string out = (dir.path() / "busy").string();
+  const std::string config = dir.file("dataset.yaml");
+  write_text(config, kConfig);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
+            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  const fs::path lock = fs::path(out) / ".chunks" / "shard-0000-of-0001" / ".lock";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(lock) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const std::string second = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --config " + config +
+                             " --out " + out + " > /dev/null 2> " + dir.file("err");
+  const int status = std::system(second.c_str());
+  int first = 0;
+  ::waitpid(pid, &first, 0);
+  ASSERT_TRUE(WIFEXITED(first) && WEXITSTATUS(first) == 0);
+  if (fs::exists(fs::path(out) / "samples" / "shard-0000-of-0001.h5") && WEXITSTATUS(status) == 0) {
+    // The first run finished before the second started: then the second found the shard done.
+    SUCCEED();
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+    EXPECT_NE(read_bytes(dir.file("err")).find("another run of shard-0000-of-0001"), std::string::npos)
+        << read_bytes(dir.file("err"));
+  }
+  std::ostringstream report;
+  EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+}
+
 TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
   TempDir dir;
   const std::string out = (dir.path() / "copy").string();
