@@ -29,7 +29,7 @@ Written by `posetriage generate`; validate it with `posetriage dataset check DIR
   is gt 0) and `scene_gt_info.json` (bbox_obj, bbox_visib, px_count_all, px_count_valid,
   px_count_visib, visib_fract). Visibility comes from the ideal depth's labels, not from the
   sensor's depth with its dropouts; px_count_all counts the object's pixels with the occluder
-  board hidden.
+  board hidden (other objects may still cover part of it; BOP renders each object alone).
 - `.chunks/` — only while a shard runs: committed chunks. A killed run resumes from them.
 
 ## Sample i
