@@ -8,18 +8,8 @@ namespace posetriage::scenes {
 
 namespace {
 
-std::string vec(const Eigen::VectorXd& v) {
-  std::ostringstream os;
-  os.precision(9);
-  for (int i = 0; i < v.size(); ++i) os << (i ? " " : "") << v[i];
-  return os.str();
-}
-
-// MuJoCo's quaternion order is w x y z.
-std::string quat(const Eigen::Matrix3d& R) {
-  const Eigen::Quaterniond q(R);
-  return vec(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
-}
+std::string vec(const Eigen::VectorXd& v) { return mjcf_numbers(v); }
+std::string quat(const Eigen::Matrix3d& R) { return mjcf_quat(R); }
 
 // A MuJoCo camera at an OpenCV-convention pose: its x axis is OpenCV's x, its y is -y.
 std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_world_cam, double fovy) {
@@ -30,6 +20,18 @@ std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_w
 }
 
 }  // namespace
+
+std::string mjcf_numbers(const Eigen::VectorXd& v) {
+  std::ostringstream os;
+  os.precision(9);
+  for (int i = 0; i < v.size(); ++i) os << (i ? " " : "") << v[i];
+  return os.str();
+}
+
+std::string mjcf_quat(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return mjcf_numbers(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+}
 
 std::string body_name(int object_id) { return "object" + std::to_string(object_id); }
 std::string occluder_name(int occluder_id) { return "occluder" + std::to_string(occluder_id); }

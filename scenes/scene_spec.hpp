@@ -72,6 +72,11 @@ inline constexpr const char* kIrLeftName = "ir_left";
 inline constexpr const char* kIrRightName = "ir_right";
 inline constexpr const char* kIrProjectorName = "ir_projector";
 
+/// MJCF attribute text: numbers separated by spaces (9 significant digits), and a rotation as
+/// MuJoCo's quaternion (w x y z).
+std::string mjcf_numbers(const Eigen::VectorXd& v);
+std::string mjcf_quat(const Eigen::Matrix3d& R);
+
 /// The scene as MJCF: a static table, one free body per object (primitives as one geom, meshes
 /// as a visual and a collision geom), static occluders, a light, the camera and the projector.
 SceneMjcf build_mjcf(const SceneSpec& spec);

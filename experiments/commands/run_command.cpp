@@ -76,10 +76,7 @@ int run_pick(const RunOptions& o) {
 
   // Grasp: the arm beside the table, the objects at their settled poses.
   start = std::chrono::steady_clock::now();
-  scenes::SceneSpec spec = s.spec;
-  spec.occluders.clear();
-  for (std::size_t k = 0; k < spec.objects.size(); ++k) spec.objects[k].T_world_object = s.T_world_cam * s.T_cam_objects[k];
-  robot::SimRobot arm(spec, robot::SimRobotConfig{}, 0.2);
+  robot::SimRobot arm(robot::settled_scene(s), robot::SimRobotConfig{}, 0.2);
   const Eigen::Isometry3d T_world_estimate = s.T_world_cam * icp.T_scene_model;
   nlohmann::json grasp;
   if (o.dry_run) {

@@ -375,10 +375,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   if (config_.dataset.grasp_labels) {
     // The same objects at their settled poses, with the arm beside the table (occluders have
     // no contacts and stay out), picked with the plain-ICP estimate.
-    scenes::SceneSpec spec = s.spec;
-    spec.occluders.clear();
-    for (std::size_t k = 0; k < spec.objects.size(); ++k) spec.objects[k].T_world_object = s.T_world_cam * s.T_cam_objects[k];
-    robot::SimRobot arm(spec, robot::SimRobotConfig{}, 0.2);
+    robot::SimRobot arm(robot::settled_scene(s), robot::SimRobotConfig{}, 0.2);
     const robot::GraspResult g =
         robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model);
     grasp_outcome = static_cast<std::int8_t>(g.outcome);

@@ -2,22 +2,14 @@
 
 #include <sstream>
 
+#include "scenes/scene_spec.hpp"
+
 namespace posetriage::robot {
 
 namespace {
 
-std::string vec(const Eigen::VectorXd& v) {
-  std::ostringstream os;
-  os.precision(10);
-  for (int i = 0; i < v.size(); ++i) os << (i ? " " : "") << v[i];
-  return os.str();
-}
-
-// MuJoCo's quaternion order is w x y z.
-std::string quat(const Eigen::Matrix3d& R) {
-  const Eigen::Quaterniond q(R);
-  return vec(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
-}
+std::string vec(const Eigen::VectorXd& v) { return scenes::mjcf_numbers(v); }
+std::string quat(const Eigen::Matrix3d& R) { return scenes::mjcf_quat(R); }
 
 // Arm geoms touch the world (table, objects: contype 1) but not each other.
 constexpr const char* kArmContacts = " contype=\"2\" conaffinity=\"1\"";

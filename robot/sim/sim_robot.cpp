@@ -41,6 +41,15 @@ std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLi
   return "";
 }
 
+scenes::SceneSpec settled_scene(const sim::Sample& sample) {
+  scenes::SceneSpec spec = sample.spec;
+  spec.occluders.clear();
+  for (std::size_t k = 0; k < spec.objects.size(); ++k) {
+    spec.objects[k].T_world_object = sample.T_world_cam * sample.T_cam_objects[k];
+  }
+  return spec;
+}
+
 namespace {
 
 // Franka's documented "ready" configuration: the hand above the table, pointing down.

@@ -8,9 +8,14 @@
 #include "robot/kinematics/panda.hpp"
 #include "robot/sim/panda_mjcf.hpp"
 #include "scenes/scene_spec.hpp"
+#include "sim/sample.hpp"
 #include "sim/world.hpp"
 
 namespace posetriage::robot {
+
+/// A simulated sample's scene for the arm: its objects at the poses they settled in, without the
+/// occluder boards (they have no contacts).
+scenes::SceneSpec settled_scene(const sim::Sample& sample);
 
 /// Settings of the simulated robot.
 struct SimRobotConfig {

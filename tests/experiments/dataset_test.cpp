@@ -88,6 +88,22 @@ void expect_same_samples(const SampleTable& a, const SampleTable& b) {
   EXPECT_EQ(a.rejected_reason, b.rejected_reason);
 }
 
+// Starts `posetriage generate --config config --out out --seed 7 --quiet` as a child process
+// and waits (up to 120 s) until `file` appears; returns the child's pid.
+pid_t spawn_generate_until(const std::string& config, const std::string& out, const fs::path& file) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
+            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (pid > 0 && !fs::exists(file) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return pid;
+}
+
 // The reference: the 12 samples generated in one shard, one worker, once for the suite.
 class Dataset : public ::testing::Test {
  protected:
@@ -231,19 +247,10 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
   const std::string out = (dir.path() / "killed").string();
   const std::string config = dir.file("dataset.yaml");
   write_text(config, kConfig);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
-            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
-    std::_Exit(127);
-  }
   // Kill it as soon as its first chunk is committed.
   const fs::path first = fs::path(out) / ".chunks" / "shard-0000-of-0001" / "chunk-000000.h5";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!fs::exists(first) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  const pid_t pid = spawn_generate_until(config, out, first);
+  ASSERT_GT(pid, 0);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -265,18 +272,8 @@ TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
   const std::string out = (dir.path() / "busy").string();
   const std::string config = dir.file("dataset.yaml");
   write_text(config, kConfig);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
-            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
-    std::_Exit(127);
-  }
-  const fs::path lock = fs::path(out) / ".chunks" / "shard-0000-of-0001" / ".lock";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(lock) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  const pid_t pid = spawn_generate_until(config, out, fs::path(out) / ".chunks" / "shard-0000-of-0001" / ".lock");
+  ASSERT_GT(pid, 0);
   const std::string second = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --config " + config +
                              " --out " + out + " > /dev/null 2> " + dir.file("err");
   const int status = std::system(second.c_str());
