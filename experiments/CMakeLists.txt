@@ -17,8 +17,10 @@ add_library(posetriage_experiments
   dataset/dataset_check.cpp
   dataset/dataset_config.cpp
   dataset/dataset_readme.cpp
+  dataset/dataset_layout.cpp
   dataset/generator.cpp
   dataset/h5_file.cpp
+  dataset/progress.cpp
   dataset/sample_table.cpp
   io/png_writer.cpp
   io/sha256.cpp

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "core/geometry/sampling.hpp"
+#include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/io/png_writer.hpp"
 
 namespace posetriage::experiments {
@@ -24,12 +25,6 @@ using nlohmann::json;
 namespace {
 
 constexpr int kPngCompression = 1;  // zlib level: the fastest; files grow by about a tenth over the default
-
-std::string name6(int id) {
-  char buffer[16];
-  std::snprintf(buffer, sizeof(buffer), "%06d", id);
-  return buffer;
-}
 
 json rotation_json(const Eigen::Matrix3d& R) {
   json r = json::array();
@@ -123,7 +118,7 @@ void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& m
   fs::create_directories(dir);
   json info = json::object();
   for (const BopModel& m : models) {
-    write_file_atomic((dir / ("obj_" + name6(m.obj_id) + ".ply")).string(), ply_mm(m.mesh));
+    write_file_atomic((dir / ("obj_" + number6(m.obj_id) + ".ply")).string(), ply_mm(m.mesh));
     const Eigen::AlignedBox3d box = core::bounds(m.mesh.vertices);
     json entry = {{"diameter", diameter_mm(m.mesh.vertices)},
                   {"min_x", 1000.0 * box.min().x()}, {"min_y", 1000.0 * box.min().y()},
@@ -174,7 +169,7 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
   const core::PinholeCamera& K = s.clean.camera;
   const int w = K.width, h = K.height;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  const std::string im = name6(im_id);
+  const std::string im = number6(im_id);
   write_png_rgb(folder_ + "/rgb/" + im + ".png", w, h, s.clean.rgb, kPngCompression);
   std::vector<std::uint16_t> depth(pixels);
   for (std::size_t i = 0; i < pixels; ++i) {
@@ -212,7 +207,7 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
         u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
       }
     }
-    const std::string mask = im + "_" + name6(static_cast<int>(gt)) + ".png";
+    const std::string mask = im + "_" + number6(static_cast<int>(gt)) + ".png";
     write_png_gray8(folder_ + "/mask/" + mask, w, h, full, kPngCompression);
     write_png_gray8(folder_ + "/mask_visib/" + mask, w, h, visible, kPngCompression);
     // bbox_obj: the projected model, also beyond the image border (as BOP's renders give it).

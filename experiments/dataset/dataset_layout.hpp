@@ -32,6 +32,9 @@ struct DatasetLayout {
   std::filesystem::path chunk_file(int shard, int shards, int chunk) const;
 };
 
+/// "000042": BOP's six-digit ids of scenes, images and objects.
+std::string number6(int id);
+
 /// "shard-0002-of-0004".
 std::string shard_name(int shard, int shards);
 
