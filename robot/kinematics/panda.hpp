@@ -25,6 +25,8 @@ struct PandaKinematics {
   static constexpr double kFlange = 0.107;  ///< m, flange along joint 7's z
   static constexpr std::array<double, 7> kLower{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
   static constexpr std::array<double, 7> kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+  /// rad/s, Franka's joint speed limits.
+  static constexpr std::array<double, 7> kMaxSpeed{2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
 
   /// Flange to TCP: the hand turned -45 deg about the flange axis, the TCP `tcp_offset` beyond
   /// the flange, between the fingertips.

@@ -168,28 +168,44 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
   const Eigen::Isometry3d start = state().T_world_ee;
   const double distance = (T_world_ee.translation() - start.translation()).norm();
   const double angle = Eigen::AngleAxisd(T_world_ee.linear() * start.linear().transpose()).angle();
-  const double duration = std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
-  const int waypoints = static_cast<int>(std::ceil(duration / config_.control_period));
+  // The line's duration from the Cartesian limits, stretched if a joint would exceed its speed
+  // limit (near singularities a slow TCP can need fast joints).
+  double duration = std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
   const Eigen::Quaterniond q0(start.linear()), q1(T_world_ee.linear());
   std::vector<JointVector> plan;
-  JointVector seed = set_point_;
-  IkConfig ik = config_.ik;
-  for (int w = 1; w <= waypoints; ++w) {
-    const double t = static_cast<double>(w) / waypoints;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = q0.slerp(t, q1).toRotationMatrix();
-    T.translation() = (1.0 - t) * start.translation() + t * T_world_ee.translation();
-    ik.restarts = w == waypoints ? config_.ik.restarts : 0;
-    const IkResult r = solve_ik(kinematics_, T_base_world * T, seed, ik);
-    // A continuous line: no waypoint may jump far in joint space from the previous one.
-    if (r.status != IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const int waypoints = static_cast<int>(std::ceil(duration / config_.control_period));
+    plan.clear();
+    JointVector seed = set_point_;
+    IkConfig ik = config_.ik;
+    double worst = 0.0;  // largest joint speed over its limit
+    for (int w = 1; w <= waypoints; ++w) {
+      const double t = static_cast<double>(w) / waypoints;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = q0.slerp(t, q1).toRotationMatrix();
+      T.translation() = (1.0 - t) * start.translation() + t * T_world_ee.translation();
+      ik.restarts = w == waypoints ? config_.ik.restarts : 0;
+      const IkResult r = solve_ik(kinematics_, T_base_world * T, seed, ik);
+      // A continuous line: no waypoint may jump far in joint space from the previous one.
+      if (r.status != IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
+        result.status = MotionStatus::unreachable;
+        result.message = "no joint path along the straight line (waypoint " + std::to_string(w) + " of " +
+                         std::to_string(waypoints) + ", " + std::to_string(1000.0 * r.position_error) + " mm off)";
+        return result;
+      }
+      for (int i = 0; i < 7; ++i) {
+        worst = std::max(worst, std::abs(r.q[i] - seed[i]) / (config_.control_period * PandaKinematics::kMaxSpeed[i]));
+      }
+      plan.push_back(r.q);
+      seed = r.q;
+    }
+    if (worst <= 1.0) break;
+    if (attempt == 3) {
       result.status = MotionStatus::unreachable;
-      result.message = "no joint path along the straight line (waypoint " + std::to_string(w) + " of " +
-                       std::to_string(waypoints) + ", " + std::to_string(1000.0 * r.position_error) + " mm off)";
+      result.message = "the straight line needs joint speeds beyond the limits";
       return result;
     }
-    plan.push_back(r.q);
-    seed = r.q;
+    duration *= 1.1 * worst;
   }
   // Execute: one set-point per control period; a contact of the arm with the world stops it.
   for (const JointVector& q : plan) {

@@ -73,8 +73,13 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     target.translation() = p;
+    const JointVector q_before = robot.state().q;
     const MotionResult m = robot.move_to(target, MotionLimits{});
     ASSERT_EQ(m.status, MotionStatus::reached) << m.message;
+    // No joint was asked to move faster than its limit.
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_LE(std::abs(robot.state().q[i] - q_before[i]) / PandaKinematics::kMaxSpeed[i], m.duration + 1e-9);
+    }
     EXPECT_LT((robot.state().T_world_ee.translation() - p).norm(), 0.001);
     EXPECT_LT(Eigen::AngleAxisd(robot.state().T_world_ee.linear() * target.linear().transpose()).angle(), 0.01745);
     EXPECT_GT(m.duration, 0.0);
