@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/config/render_config.hpp"
 #include "experiments/dataset/generator.hpp"
 
 namespace posetriage::experiments {
@@ -55,13 +56,7 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
       parse_shard(o->shard, o->run);
       o->run.progress = !o->quiet;
       DatasetConfig config = load_dataset_config(o->config);
-      if (o->sensor == "stereo") {
-        config.render.sample.depth_model = sim::DepthModel::stereo;
-      } else if (o->sensor == "parametric") {
-        config.render.sample.depth_model = sim::DepthModel::parametric;
-      } else if (!o->sensor.empty()) {
-        throw core::InputError("--sensor", "must be parametric or stereo, got '" + o->sensor + "'");
-      }
+      apply_sensor_option(o->sensor, config.render.sample);
       if (o->grasp_labels) config.dataset.grasp_labels = true;
       generate_dataset(std::move(config), o->run, std::cout);
       return 0;

@@ -35,13 +35,12 @@ void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, const co
 
 int run_preview(const PreviewOptions& options) {
   RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
-  const auto error_case = sim::error_case_from_string(options.error_case);
-  if (!error_case) throw core::InputError("--case", "must be none, noise, bad_init or occlusion");
+  const sim::ErrorCase error_case = parse_case_option(options.error_case);
   const scenes::ObjectCatalog catalog = load_catalog(config);
   config.sample.depth_model = sim::DepthModel::parametric;
-  const sim::Sample parametric = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+  const sim::Sample parametric = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
   config.sample.depth_model = sim::DepthModel::stereo;
-  const sim::Sample stereo = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+  const sim::Sample stereo = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
 
   // The colour scale spans the ideal depth, so that errors show as colour shifts.
   const core::DepthImage& ideal = parametric.clean.depth;

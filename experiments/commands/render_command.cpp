@@ -92,17 +92,8 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
 
 int run_render(const RenderOptions& options) {
   RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
-  if (options.sensor == "stereo") {
-    config.sample.depth_model = sim::DepthModel::stereo;
-  } else if (options.sensor == "parametric") {
-    config.sample.depth_model = sim::DepthModel::parametric;
-  } else if (!options.sensor.empty()) {
-    throw core::InputError("--sensor", "must be parametric or stereo, got '" + options.sensor + "'");
-  }
-  const auto error_case = sim::error_case_from_string(options.error_case);
-  if (!error_case) {
-    throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + options.error_case + "'");
-  }
+  apply_sensor_option(options.sensor, config.sample);
+  const sim::ErrorCase error_case = parse_case_option(options.error_case);
   namespace fs = std::filesystem;
   // "DIR/" and "DIR" name the same folder; its siblings hold the partial and the replaced one.
   fs::path out = fs::path(options.out).lexically_normal();
@@ -112,7 +103,7 @@ int run_render(const RenderOptions& options) {
     throw core::InputError(out.string(), "already exists (remove it or pass --force)");
   }
   const scenes::ObjectCatalog catalog = load_catalog(config);
-  const sim::Sample sample = sim::make_sample(catalog, config.sample, *error_case, options.seed, options.index);
+  const sim::Sample sample = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
 
   // Everything is written into a sibling folder that is renamed into place at the end; a folder
   // being replaced is moved aside first and removed only once the new one is in place.
@@ -132,7 +123,7 @@ int run_render(const RenderOptions& options) {
   }
   std::error_code ec;
   fs::remove_all(replaced, ec);
-  std::cout << "rendered " << sim::to_string(*error_case) << " scene (seed " << options.seed << ", index "
+  std::cout << "rendered " << sim::to_string(error_case) << " scene (seed " << options.seed << ", index "
             << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << out.string()
             << ": " << sample.target.size() << " target points, visible fraction " << sample.visible_fraction
             << ", render " << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";

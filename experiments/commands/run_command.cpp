@@ -43,8 +43,7 @@ int run_pick(const RunOptions& o) {
                                         "protocol are the next step); use --backend sim");
   }
   if (o.backend != "sim") throw core::InputError("--backend", "must be sim or remote, got '" + o.backend + "'");
-  const auto error_case = sim::error_case_from_string(o.error_case);
-  if (!error_case) throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + o.error_case + "'");
+  const sim::ErrorCase error_case = parse_case_option(o.error_case);
   DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
   if (!o.object.empty()) config.render.sample.scene.target = o.object;
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
@@ -55,7 +54,7 @@ int run_pick(const RunOptions& o) {
   // Capture: the scene camera's depth through the configured sensor model, the target's
   // workspace crop, and the initial hypothesis of the error case.
   auto start = std::chrono::steady_clock::now();
-  const sim::Sample s = sim::make_sample(catalog, config.render.sample, *error_case, o.seed, 0);
+  const sim::Sample s = sim::make_sample(catalog, config.render.sample, error_case, o.seed, 0);
   trace["capture"] = {{"ms", ms_since(start)}, {"scene_points", s.scene.size()}, {"crop_points", s.target.size()},
                       {"visible_fraction", s.visible_fraction}};
 

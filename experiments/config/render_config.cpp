@@ -263,6 +263,22 @@ scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
   return catalog;
 }
 
+sim::ErrorCase parse_case_option(const std::string& text) {
+  const auto error_case = sim::error_case_from_string(text);
+  if (!error_case) throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + text + "'");
+  return *error_case;
+}
+
+void apply_sensor_option(const std::string& text, sim::SampleConfig& sample) {
+  if (text == "stereo") {
+    sample.depth_model = sim::DepthModel::stereo;
+  } else if (text == "parametric") {
+    sample.depth_model = sim::DepthModel::parametric;
+  } else if (!text.empty()) {
+    throw core::InputError("--sensor", "must be parametric or stereo, got '" + text + "'");
+  }
+}
+
 std::string to_yaml(const RenderConfig& config) {
   const sim::SceneGeneratorConfig& s = config.sample.scene;
   const sim::DepthSensorConfig& d = config.sample.sensor;

@@ -31,6 +31,13 @@ scenes::ObjectCatalog load_catalog(const RenderConfig& config);
 /// Parses catalog YAML text (`where` names it in errors).
 scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir);
 
+/// The --case option: none, noise, bad_init or occlusion; throws core::InputError("--case", ...).
+sim::ErrorCase parse_case_option(const std::string& text);
+
+/// The --sensor option: "parametric" or "stereo" set the depth model, "" keeps the config's;
+/// anything else throws core::InputError("--sensor", ...).
+void apply_sensor_option(const std::string& text, sim::SampleConfig& sample);
+
 /// The effective config as YAML text.
 std::string to_yaml(const RenderConfig& config);
 

@@ -24,7 +24,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kPngCompression = 1;  // zlib level: the fastest; files grow by about a tenth over the default
+constexpr int kPngCompression = 1;  // zlib's fastest level: PNG encoding is a large share of a sample's cost
 
 json rotation_json(const Eigen::Matrix3d& R) {
   json r = json::array();

@@ -144,13 +144,13 @@ std::string SimRobot::arm_contact() const {
 bool SimRobot::fingers_touch(int object_id) const {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();
-  const int body = mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
+  const int body = object_id < 0 ? -1 : mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
   for (int c = 0; c < d->ncon; ++c) {
     const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
     for (int f = 0; f < 2; ++f) {
-      if ((g1 == pad_geom_[f] && m->geom_bodyid[g2] == body) || (g2 == pad_geom_[f] && m->geom_bodyid[g1] == body)) {
-        return true;
-      }
+      // The other geom of a pad contact: the object's (or, with object_id < 0, anything's).
+      const int other = g1 == pad_geom_[f] ? g2 : g2 == pad_geom_[f] ? g1 : -1;
+      if (other >= 0 && (object_id < 0 || m->geom_bodyid[other] == body)) return true;
     }
   }
   return false;
@@ -234,14 +234,14 @@ GraspState SimRobot::open() {
   finger_force_ = -10.0;
   step(config_.gripper_time);
   const mjData* d = world_->data();
-  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], !arm_contact().empty()};
+  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], fingers_touch(-1)};
 }
 
 GraspState SimRobot::close(double force) {
   finger_force_ = std::clamp(force, 0.0, kPandaMaxGripForce) / 2.0;
   step(config_.gripper_time);
   const mjData* d = world_->data();
-  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], !arm_contact().empty()};
+  return {d->qpos[finger_qpos_[0]] + d->qpos[finger_qpos_[1]], fingers_touch(-1)};
 }
 
 Frame SimRobot::capture_wrist(int width, int height) {

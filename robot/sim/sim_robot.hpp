@@ -46,7 +46,7 @@ class SimRobot : public Arm, public Gripper, public Sensor {
 
   /// Holds the current set-points for `seconds` of simulated time.
   void hold(double seconds);
-  /// True if a finger pad touches the body of object `object_id`.
+  /// True if a finger pad touches the body of object `object_id` (anything, for a negative id).
   bool fingers_touch(int object_id) const;
   /// The wrist camera's image (ideal depth, RGB, labels).
   Frame capture_wrist(int width, int height);
