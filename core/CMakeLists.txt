@@ -1,4 +1,5 @@
 add_library(posetriage_core
+  error_case.cpp
   geometry/camera.cpp
   geometry/depth_raster.cpp
   geometry/kdtree.cpp
@@ -29,3 +30,11 @@ target_include_directories(posetriage_learning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_learning PUBLIC posetriage_core
   PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
 posetriage_target_defaults(posetriage_learning)
+
+# Mitigations without learned parts (BO-ICP, next-best-view) and the interface they share.
+add_library(posetriage_mitigation
+  mitigation/mitigation.cpp
+)
+target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_mitigation PUBLIC posetriage_core)
+posetriage_target_defaults(posetriage_mitigation)

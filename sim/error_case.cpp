@@ -9,23 +9,6 @@
 
 namespace posetriage::sim {
 
-std::string to_string(ErrorCase error_case) {
-  switch (error_case) {
-    case ErrorCase::none: return "none";
-    case ErrorCase::noise: return "noise";
-    case ErrorCase::bad_init: return "bad_init";
-    case ErrorCase::occlusion: return "occlusion";
-  }
-  return "unknown";
-}
-
-std::optional<ErrorCase> error_case_from_string(const std::string& text) {
-  for (ErrorCase c : {ErrorCase::none, ErrorCase::noise, ErrorCase::bad_init, ErrorCase::occlusion}) {
-    if (text == to_string(c)) return c;
-  }
-  return std::nullopt;
-}
-
 void validate(const ErrorCaseConfig& c) {
   const auto require = [](bool ok, const std::string& key, const std::string& message) {
     if (!ok) throw core::InputError("cases." + key, message);

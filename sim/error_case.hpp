@@ -5,17 +5,17 @@
 #include <optional>
 #include <string>
 
+#include "core/error_case.hpp"
 #include "sim/artifacts.hpp"
 #include "sim/world.hpp"
 
 namespace posetriage::sim {
 
-/// The error cases, with their fixed labels on disk.
-enum class ErrorCase { none = 0, noise = 1, bad_init = 2, occlusion = 3 };
-
-std::string to_string(ErrorCase error_case);
-/// Parses "none", "noise", "bad_init" or "occlusion"; nullopt otherwise.
-std::optional<ErrorCase> error_case_from_string(const std::string& text);
+/// The error cases, with their fixed labels on disk (defined in core, where the mitigations
+/// use them too).
+using core::ErrorCase;
+using core::error_case_from_string;
+using core::to_string;
 
 /// How each error case is injected.
 struct ErrorCaseConfig {

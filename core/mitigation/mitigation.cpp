@@ -1,0 +1,35 @@
+#include "core/mitigation/mitigation.hpp"
+
+namespace posetriage::core::mitigation {
+
+std::string_view to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::finished: return "finished";
+    case StopReason::evaluations: return "evaluation budget";
+    case StopReason::time: return "time budget";
+    case StopReason::views: return "view budget";
+    case StopReason::not_applicable: return "not applicable";
+    case StopReason::failed: return "failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) sum += p;
+  return points.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(points.size()));
+}
+
+}  // namespace
+
+double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::Vector3d>& model,
+                     const std::vector<Eigen::Vector3d>& scene, const Eigen::Isometry3d& T_scene_model) {
+  // Omega = F - RMSE_inlier where the aligned clouds overlap (paper Sec. III-C-2).
+  if (metrics.fitness_1 > 0.0) return metrics.fitness_1 - metrics.rmse_inlier;
+  // Omega_D- = -|| centroid(P_M,T) - centroid(P) || where they do not.
+  return -(T_scene_model * centroid(model) - centroid(scene)).norm();
+}
+
+}  // namespace posetriage::core::mitigation

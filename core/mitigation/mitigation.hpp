@@ -1,0 +1,102 @@
+#pragma once
+
+// The one interface every mitigation implements (BO-ICP for bad initialisation, learned
+// reconstruction for structural noise, next-best-view for occlusion), so the triage pipeline and
+// the tests call them uniformly: a cloud, the current estimate and the attribution in; a new
+// estimate, the cloud it was fitted to, why it stopped and a trace out.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error_case.hpp"
+#include "core/geometry/point_cloud.hpp"
+#include "core/metrics/alignment.hpp"
+#include "core/registration/icp.hpp"
+#include "core/registration/model_index.hpp"
+
+namespace posetriage::core::mitigation {
+
+/// What a mitigation may spend; it stops at the first limit reached and returns its best result.
+/// A limit <= 0 is no limit, but every mitigation also has its own configured budget.
+struct Budget {
+  int max_evaluations = 0;   ///< ICP runs (BO-ICP), forward passes (reconstruction)
+  double max_seconds = 0.0;  ///< s of wall time
+  int max_views = 0;         ///< captures from new viewpoints (next-best-view)
+};
+
+/// Why a mitigation stopped.
+enum class StopReason {
+  finished,         ///< its own schedule ran out (all iterations, the field stagnated, ...)
+  evaluations,      ///< Budget::max_evaluations reached
+  time,             ///< Budget::max_seconds reached
+  views,            ///< Budget::max_views reached
+  not_applicable,   ///< it cannot run on this input (says why in `message`); the estimate is unchanged
+  failed,           ///< it ran but produced nothing usable (says why); the estimate is unchanged
+};
+
+std::string_view to_string(StopReason reason);
+
+/// Everything a mitigation sees. The scene frame is the frame of `scene` (the capturing
+/// camera's, OpenCV convention); estimates map model points into it.
+struct Input {
+  const ModelIndex* model = nullptr;   ///< the target's model cloud, object frame (required)
+  PointCloud scene;                    ///< P: the target's cropped cloud, scene frame, m
+  Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();  ///< where the scene frame is
+  Eigen::Isometry3d T_scene_model_init = Eigen::Isometry3d::Identity();  ///< hypothesis of the first ICP
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();       ///< the current estimate
+  Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< the table normal in the scene frame
+  ErrorCase attribution = ErrorCase::none;              ///< what the attributor said
+  std::array<double, 4> probabilities{};                ///< its class probabilities (none..occlusion)
+  IcpConfig icp;                       ///< how every ICP run inside the mitigation is configured
+  AlignmentMetricsConfig metrics;      ///< thresholds of the scores it reports
+};
+
+/// One step of a mitigation, for the trace (printed by `run`, saved by the benchmark).
+struct Step {
+  std::string what;    ///< e.g. "bo iteration 12", "view 2", "reconstruct"
+  double score = 0.0;  ///< the mitigation's own objective after the step (higher is better)
+  double ms = 0.0;     ///< wall time of the step
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< estimate after it
+};
+
+/// What a mitigation returns: always a usable estimate (the input's when it could not improve).
+struct Result {
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the new estimate
+  /// The cloud the new estimate was fitted to, scene frame: the input's (BO-ICP), the
+  /// reconstruction, or the fused/replaced observation after a camera move.
+  PointCloud scene;
+  IcpResult icp;              ///< the final ICP run
+  AlignmentMetrics metrics;   ///< of the new estimate against `scene`
+  double score = 0.0;         ///< the mitigation's objective of the new estimate
+  StopReason stop = StopReason::finished;
+  std::string message;        ///< why it stopped, for people
+  int evaluations = 0;        ///< ICP runs / forward passes used
+  int views = 0;              ///< new viewpoints captured
+  double ms = 0.0;            ///< wall time of run()
+  std::vector<Step> trace;
+};
+
+/// A mitigation for one error source.
+class Mitigation {
+ public:
+  virtual ~Mitigation() = default;
+  /// A short name for traces and reports ("bo_icp", "reconstruction", "next_best_view").
+  virtual std::string_view name() const = 0;
+  /// The error source it is made for.
+  virtual ErrorCase source() const = 0;
+  /// Runs within `budget` (and its own configured limits). Throws core::InputError only for an
+  /// input that breaks the contract above (no model); everything else is reported in Result.
+  virtual Result run(const Input& input, const Budget& budget) = 0;
+};
+
+/// The paper's overlap objective of BO-ICP (Sec. III-C-2) for model points placed by
+/// T_scene_model: Omega = F - RMSE_inlier when F > 0, else Omega_D- = -||centroid(P_M,T) -
+/// centroid(P)||. F is F_tau1 and RMSE_inlier uses tau_3 of `config`; distances in metres.
+double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::Vector3d>& model,
+                     const std::vector<Eigen::Vector3d>& scene, const Eigen::Isometry3d& T_scene_model);
+
+}  // namespace posetriage::core::mitigation
