@@ -23,7 +23,9 @@ posetriage_target_defaults(posetriage_core)
 
 # Learned models (LibTorch, CPU). Only network.cpp and trainer.cpp include LibTorch.
 add_library(posetriage_learning
+  learning/layers.cpp
   learning/network.cpp
+  learning/reconstructor.cpp
   learning/trainer.cpp
 )
 target_include_directories(posetriage_learning PUBLIC ${PROJECT_SOURCE_DIR})
@@ -38,3 +40,11 @@ add_library(posetriage_mitigation
 target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_mitigation PUBLIC posetriage_core)
 posetriage_target_defaults(posetriage_mitigation)
+
+# The learned mitigation (reconstruction); LibTorch stays behind posetriage_learning.
+add_library(posetriage_reconstruction
+  mitigation/reconstruction.cpp
+)
+target_include_directories(posetriage_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_reconstruction PUBLIC posetriage_mitigation posetriage_learning)
+posetriage_target_defaults(posetriage_reconstruction)

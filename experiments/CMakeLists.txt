@@ -10,6 +10,9 @@ add_library(posetriage_experiments
   commands/generate_command.cpp
   commands/icp_baseline_command.cpp
   commands/learning_command.cpp
+  commands/mitigate_command.cpp
+  commands/mitigations.cpp
+  commands/reconstructor_command.cpp
   commands/preview_command.cpp
   commands/register_command.cpp
   commands/render_command.cpp
@@ -25,11 +28,14 @@ add_library(posetriage_experiments
   dataset/progress.cpp
   dataset/sample_table.cpp
   learning/learning_data.cpp
+  learning/reconstruction_data.cpp
+  learning/split.cpp
   learning/report.cpp
   learning/train_config.cpp
   io/png_writer.cpp
   io/sha256.cpp
   config/pose_file.cpp
+  config/mitigation_config.cpp
   config/register_config.cpp
   config/render_config.cpp
   config/robot_config.cpp
@@ -39,7 +45,7 @@ add_dependencies(posetriage_experiments posetriage_revision)
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning yaml-cpp CLI11::CLI11
+  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction yaml-cpp CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 

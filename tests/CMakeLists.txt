@@ -27,7 +27,7 @@ target_link_libraries(posetriage_core_tests PRIVATE posetriage_test_support GTes
 posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(posetriage_learning_tests core/learning/network_test.cpp)
+add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp)
 target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main)
 posetriage_target_defaults(posetriage_learning_tests)
 gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)

@@ -5,12 +5,12 @@
 #include <torch/torch.h>
 
 #include <malloc.h>
-
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/learning/torch_layers.hpp"
 #include "core/learning/torch_network.hpp"
 
 namespace posetriage::core::learning {
@@ -38,19 +38,6 @@ struct MlpNet : ClassifierNet {
 };
 
 // ----- PointNet: shared MLP 64-64-128-1024, max-pool, 512-256 head ----------------------
-
-// A per-point MLP as matrix products: x [M, C_in] (points of every cloud stacked) -> [M, C_out],
-// each layer Linear, BatchNorm over the points, ReLU. (Conv1d with 1-wide kernels computes the
-// same but takes a much slower path in LibTorch's CPU build.)
-nn::Sequential shared_mlp(const std::vector<std::int64_t>& widths) {
-  nn::Sequential s;
-  for (std::size_t i = 1; i < widths.size(); ++i) {
-    s->push_back(nn::Linear(nn::LinearOptions(widths[i - 1], widths[i]).bias(false)));
-    s->push_back(nn::BatchNorm1d(widths[i]));
-    s->push_back(nn::ReLU());
-  }
-  return s;
-}
 
 nn::Sequential classifier_head(std::int64_t in, const std::vector<std::int64_t>& hidden, double dropout, int classes,
                                bool leaky) {
@@ -86,37 +73,6 @@ struct PointNetNet : ClassifierNet {
 
 // ----- DGCNN: EdgeConv 64-64-128-256 on kNN graphs recomputed per layer, 1024-d embedding ---
 
-// Indices [B, N, k] of each point's k nearest neighbours in feature space x [B, C, N].
-torch::Tensor knn(const torch::Tensor& x, int k) {
-  const torch::Tensor inner = -2.0 * torch::matmul(x.transpose(2, 1), x);
-  const torch::Tensor xx = (x * x).sum(1, true);
-  const torch::Tensor negative_distance = -xx - inner - xx.transpose(2, 1);
-  return std::get<1>(negative_distance.topk(k, -1));
-}
-
-// Edge features [B, 2C, N, k]: (x_j - x_i, x_i) for the k neighbours j of every point i.
-torch::Tensor edge_features(const torch::Tensor& x, int k) {
-  const std::int64_t B = x.size(0), C = x.size(1), N = x.size(2);
-  const torch::Tensor idx = (knn(x, k) + torch::arange(B, x.options().dtype(torch::kLong)).view({-1, 1, 1}) * N).view(-1);
-  const torch::Tensor points = x.transpose(2, 1).contiguous();             // [B, N, C]
-  const torch::Tensor neighbours = points.view({B * N, C}).index_select(0, idx).view({B, N, k, C});
-  const torch::Tensor centre = points.view({B, N, 1, C}).expand({B, N, k, C});
-  return torch::cat({neighbours - centre, centre}, 3).permute({0, 3, 1, 2}).contiguous();
-}
-
-struct EdgeConv : nn::Module {
-  EdgeConv(std::int64_t in, std::int64_t out) {
-    conv = register_module("conv", nn::Conv2d(nn::Conv2dOptions(2 * in, out, 1).bias(false)));
-    bn = register_module("bn", nn::BatchNorm2d(out));
-  }
-  torch::Tensor forward(const torch::Tensor& x, int k) {
-    const torch::Tensor e = torch::leaky_relu(bn->forward(conv->forward(edge_features(x, k))), 0.2);
-    return std::get<0>(e.max(-1));  // [B, out, N]
-  }
-  nn::Conv2d conv{nullptr};
-  nn::BatchNorm2d bn{nullptr};
-};
-
 struct DgcnnNet : ClassifierNet {
   DgcnnNet(const Architecture& a, int classes) : k(a.knn) {
     const std::int64_t widths[] = {3, 64, 64, 128, 256};
@@ -145,71 +101,12 @@ struct DgcnnNet : ClassifierNet {
 
 // ----- PointBERT-style transformer ------------------------------------------------------
 
-// Farthest point sampling in torch: indices [B, G], starting from point 0 of every cloud.
-torch::Tensor farthest_points(const torch::Tensor& x, int count) {
-  const std::int64_t B = x.size(0), N = x.size(1);
-  torch::NoGradGuard no_grad;
-  torch::Tensor idx = torch::zeros({B, count}, x.options().dtype(torch::kLong));
-  torch::Tensor distance = torch::full({B, N}, 1e10, x.options());
-  torch::Tensor farthest = torch::zeros({B}, x.options().dtype(torch::kLong));
-  const torch::Tensor batch = torch::arange(B, x.options().dtype(torch::kLong));
-  for (int i = 0; i < count; ++i) {
-    idx.select(1, i).copy_(farthest);
-    const torch::Tensor c = x.index({batch, farthest}).unsqueeze(1);  // [B, 1, 3]
-    distance = torch::minimum(distance, (x - c).pow(2).sum(-1));
-    farthest = distance.argmax(-1);
-  }
-  return idx;
-}
-
-// Gathers rows idx [B, ...] of x [B, N, C].
-torch::Tensor gather_points(const torch::Tensor& x, const torch::Tensor& idx) {
-  const std::int64_t B = x.size(0), N = x.size(1), C = x.size(2);
-  const torch::Tensor flat = (idx + torch::arange(B, idx.options()).view({B, 1, 1}).expand_as(idx) * N).view(-1);
-  std::vector<std::int64_t> shape(idx.sizes().begin(), idx.sizes().end());
-  shape.push_back(C);
-  return x.reshape({B * N, C}).index_select(0, flat).view(shape);
-}
-
-// Stochastic depth: in training, each example skips the branch with probability p.
-torch::Tensor drop_path(const torch::Tensor& x, double p, bool training) {
-  if (!training || p <= 0.0) return x;
-  const torch::Tensor keep = torch::bernoulli(torch::full({x.size(0), 1, 1}, 1.0 - p, x.options()));
-  return x * keep / (1.0 - p);
-}
-
-struct Block : nn::Module {
-  Block(int width, int heads, double drop) : heads(heads), drop(drop) {
-    norm1 = register_module("norm1", nn::LayerNorm(nn::LayerNormOptions({width})));
-    qkv = register_module("qkv", nn::Linear(width, 3 * width));
-    proj = register_module("proj", nn::Linear(width, width));
-    norm2 = register_module("norm2", nn::LayerNorm(nn::LayerNormOptions({width})));
-    mlp = register_module("mlp", nn::Sequential(nn::Linear(width, 2 * width), nn::GELU(), nn::Linear(2 * width, width)));
-  }
-  torch::Tensor attention(const torch::Tensor& x) {
-    const std::int64_t B = x.size(0), T = x.size(1), C = x.size(2), h = heads;
-    const torch::Tensor q = qkv->forward(x).view({B, T, 3, h, C / h}).permute({2, 0, 3, 1, 4});  // [3, B, h, T, d]
-    const torch::Tensor a = torch::softmax(torch::matmul(q[0], q[1].transpose(-2, -1)) / std::sqrt(double(C / h)), -1);
-    return proj->forward(torch::matmul(a, q[2]).transpose(1, 2).reshape({B, T, C}));
-  }
-  torch::Tensor forward(torch::Tensor x) {
-    x = x + drop_path(attention(norm1->forward(x)), drop, is_training());
-    return x + drop_path(mlp->forward(norm2->forward(x)), drop, is_training());
-  }
-  int heads;
-  double drop;
-  nn::LayerNorm norm1{nullptr}, norm2{nullptr};
-  nn::Linear qkv{nullptr}, proj{nullptr};
-  nn::Sequential mlp{nullptr};
-};
-
 struct PointBertNet : ClassifierNet {
   PointBertNet(const Architecture& a, int classes) : groups(a.groups), group_size(a.group_size) {
     if (a.width % a.heads != 0) throw InputError("architecture", "width must be a multiple of heads");
-    // Mini-PointNet tokenizer (per group): 3-64-128, its max concatenated to every point, 256-width, max.
-    first = register_module("first", shared_mlp({3, 64, 128}));
-    second = register_module("second", nn::Sequential(nn::Linear(256, 256), nn::BatchNorm1d(256), nn::ReLU(),
-                                                      nn::Linear(256, a.width)));
+    // Mini-PointNet tokenizer (per group).
+    first = register_module("first", tokenizer_first());
+    second = register_module("second", tokenizer_second(a.width));
     position = register_module("position", nn::Sequential(nn::Linear(3, 128), nn::GELU(), nn::Linear(128, a.width)));
     cls_token = register_parameter("cls_token", torch::zeros({1, 1, a.width}));
     cls_position = register_parameter("cls_position", torch::randn({1, 1, a.width}) * 0.02);
@@ -221,17 +118,9 @@ struct PointBertNet : ClassifierNet {
     head = register_module("head", classifier_head(2 * a.width, {256}, 0.5, classes, false));
   }
   torch::Tensor forward(torch::Tensor x) override {
-    const std::int64_t B = x.size(0), G = groups, K = group_size;
-    // Groups: FPS centres, their K nearest points, in the centre's local frame.
-    const torch::Tensor centres = gather_points(x, farthest_points(x, groups).unsqueeze(-1)).squeeze(2);  // [B, G, 3]
-    const torch::Tensor near = std::get<1>(torch::cdist(centres, x).topk(K, -1, false));                // [B, G, K]
-    const torch::Tensor local = gather_points(x, near) - centres.unsqueeze(2);                           // [B, G, K, 3]
-    // Tokens.
-    const torch::Tensor f = first->forward(local.reshape({B * G * K, 3})).view({B * G, K, -1});  // [BG, K, 128]
-    const torch::Tensor pooled = std::get<0>(f.max(1, true)).expand({-1, K, -1});
-    const torch::Tensor joined = torch::cat({pooled, f}, 2).reshape({B * G * K, -1});
-    const torch::Tensor t = std::get<0>(second->forward(joined).view({B * G, K, -1}).max(1));  // [BG, width]
-    torch::Tensor tokens = t.view({B, G, -1});
+    const std::int64_t B = x.size(0);
+    torch::Tensor centres;
+    torch::Tensor tokens = group_tokens(x, groups, group_size, first, second, centres);
     const torch::Tensor pos = position->forward(centres);
     tokens = torch::cat({cls_token.expand({B, -1, -1}), tokens}, 1);
     const torch::Tensor positions = torch::cat({cls_position.expand({B, -1, -1}), pos}, 1);
@@ -250,7 +139,8 @@ struct PointBertNet : ClassifierNet {
 nlohmann::json architecture_json(const Architecture& a) {
   return {{"name", a.name}, {"hidden", a.hidden}, {"dropout", a.dropout}, {"knn", a.knn}, {"groups", a.groups},
           {"group_size", a.group_size}, {"width", a.width}, {"depth", a.depth}, {"heads", a.heads},
-          {"drop_path", a.drop_path}};
+          {"drop_path", a.drop_path}, {"decoder_depth", a.decoder_depth}, {"proxies", a.proxies},
+          {"propagation", a.propagation}};
 }
 
 Architecture architecture_from(const nlohmann::json& j) {
@@ -265,6 +155,10 @@ Architecture architecture_from(const nlohmann::json& j) {
   a.depth = j.at("depth").get<int>();
   a.heads = j.at("heads").get<int>();
   a.drop_path = j.at("drop_path").get<double>();
+  // Added with the reconstructor; classifier files written before it do not carry them.
+  a.decoder_depth = j.value("decoder_depth", a.decoder_depth);
+  a.proxies = j.value("proxies", a.proxies);
+  a.propagation = j.value("propagation", a.propagation);
   return a;
 }
 
@@ -408,13 +302,9 @@ int Network::classes() const { return impl_->classes; }
 const std::vector<std::int64_t>& Network::input_shape() const { return impl_->input_shape; }
 const Architecture& Network::architecture() const { return impl_->architecture; }
 
-void Network::save(const std::string& path, const ModelMeta& meta) const {
-  if (static_cast<int>(meta.classes.size()) != impl_->classes || meta.input_shape != impl_->input_shape ||
-      meta.architecture.name != impl_->architecture.name) {
-    throw InputError(path, "the metadata does not describe this network");
-  }
+void write_model_archive(torch::nn::Module& net, const ModelMeta& meta, const std::string& path) {
   torch::serialize::OutputArchive archive;
-  impl_->net->save(archive);
+  net.save(archive);
   archive.write("posetriage_meta", c10::IValue(meta.to_json()));
   const std::string partial = path + ".partial";
   try {
@@ -426,9 +316,9 @@ void Network::save(const std::string& path, const ModelMeta& meta) const {
   std::filesystem::rename(partial, path);
 }
 
-Network Network::load(const std::string& path, const std::string& expected_kind, ModelMeta* meta_out) {
+ModelMeta read_model_archive(const std::string& path, const std::string& expected_kind,
+                             torch::serialize::InputArchive& archive) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such model file");
-  torch::serialize::InputArchive archive;
   c10::IValue record;
   try {
     archive.load_from(path);
@@ -451,14 +341,32 @@ Network Network::load(const std::string& path, const std::string& expected_kind,
   if (meta.kind != expected_kind) {
     throw InputError(path, "holds a " + meta.kind + " model, not the " + expected_kind + " asked for");
   }
-  Network network(meta.architecture, meta.input_shape, static_cast<int>(meta.classes.size()), 0);
+  return meta;
+}
+
+void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path) {
   try {
-    network.impl_->net->load(archive);
+    net.load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path, "its weights do not fit its architecture (" +
                                std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
-  network.impl_->net->eval();
+  net.eval();
+}
+
+void Network::save(const std::string& path, const ModelMeta& meta) const {
+  if (static_cast<int>(meta.classes.size()) != impl_->classes || meta.input_shape != impl_->input_shape ||
+      meta.architecture.name != impl_->architecture.name) {
+    throw InputError(path, "the metadata does not describe this network");
+  }
+  write_model_archive(*impl_->net, meta, path);
+}
+
+Network Network::load(const std::string& path, const std::string& expected_kind, ModelMeta* meta_out) {
+  torch::serialize::InputArchive archive;
+  const ModelMeta meta = read_model_archive(path, expected_kind, archive);
+  Network network(meta.architecture, meta.input_shape, static_cast<int>(meta.classes.size()), 0);
+  load_model_weights(*network.impl_->net, archive, path);
   if (meta_out) *meta_out = meta;
   return network;
 }

@@ -23,12 +23,16 @@ struct Architecture {
   int groups = 64, group_size = 32;
   int width = 128, depth = 4, heads = 4;
   double drop_path = 0.1;
+  // reconstructor (with groups, group_size, width, depth = encoder blocks, heads, knn on the model cloud):
+  int decoder_depth = 2;  ///< transformer decoder blocks
+  int proxies = 64;       ///< J model-cloud proxies picked by FPS
+  int propagation = 3;    ///< K nearest centres whose displacements move a point
 };
 
 /// What a model file says about itself; loading checks it against what the caller expects.
 struct ModelMeta {
   static constexpr int kFormatVersion = 1;
-  std::string kind;   ///< "detector" or "attributor"
+  std::string kind;   ///< "detector", "attributor" or "reconstructor"
   int format_version = kFormatVersion;
   Architecture architecture;
   std::vector<std::string> classes;
@@ -98,6 +102,7 @@ struct EpochReport {
   double loss = 0.0;            ///< mean training loss
   double train_accuracy = 0.0;  ///< on the training batches as seen (augmented)
   double val_accuracy = 0.0;    ///< on the validation set
+  double val_loss = 0.0;        ///< reconstructor: mean Chamfer distance on the validation set
   double seconds = 0.0;
   bool best = false;            ///< the best validation accuracy so far: kept
 };
@@ -123,6 +128,7 @@ struct TrainResult {
   std::vector<EpochReport> epochs;
   int best_epoch = 0;
   double best_val_accuracy = 0.0;
+  double best_val_loss = 0.0;  ///< reconstructor
 };
 
 /// AdamW with cosine decay and class-weighted cross-entropy; after the last epoch `network`

@@ -19,6 +19,16 @@ std::shared_ptr<ClassifierNet> make_net(const Architecture& architecture, const 
 /// Keeps large allocations in the heap instead of mmap (called by every Network).
 void keep_large_blocks();
 
+/// Writes the weights of `net` and `meta` into one LibTorch archive at `path`, atomically.
+void write_model_archive(torch::nn::Module& net, const ModelMeta& meta, const std::string& path);
+/// Opens the model file `path` into `archive` and returns its checked metadata; throws
+/// core::InputError naming the file if it is not a model file, its format version is not this
+/// build's or its kind is not `expected_kind`.
+ModelMeta read_model_archive(const std::string& path, const std::string& expected_kind,
+                             torch::serialize::InputArchive& archive);
+/// Loads the archive's weights into `net` (then evaluation mode); a mismatch names the file.
+void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path);
+
 struct Network::Impl {
   Architecture architecture;
   std::vector<std::int64_t> input_shape;

@@ -19,5 +19,6 @@ void add_run_command(CLI::App& app, std::function<int()>& run);
 void add_robot_server_command(CLI::App& app, std::function<int()>& run);
 void add_train_command(CLI::App& app, std::function<int()>& run);
 void add_eval_command(CLI::App& app, std::function<int()>& run);
+void add_mitigate_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace posetriage::experiments

@@ -1,4 +1,5 @@
-// posetriage train detector|attributor and posetriage eval detector|attributor.
+// posetriage train detector|attributor|reconstructor and posetriage eval ... (the reconstructor in
+// reconstructor_command.cpp).
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -17,8 +18,10 @@
 #include "core/error.hpp"
 #include "core/learning/network.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/commands/reconstructor_command.hpp"
 #include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/report.hpp"
+#include "experiments/learning/split.hpp"
 #include "experiments/learning/train_config.hpp"
 #include "experiments/revision.hpp"
 
@@ -67,40 +70,8 @@ Labelled label(const LearningData& d, const TrainConfig& c) {
   return l;
 }
 
-// Positions into Labelled::rows of each set.
-struct Split {
-  std::vector<std::int64_t> train, validation, test, unseen;
-};
-
 Split split(const LearningData& d, const Labelled& l, const TrainConfig& c) {
-  const std::set<std::string> unseen(c.unseen_objects.begin(), c.unseen_objects.end());
-  for (const std::string& name : unseen) {
-    if (std::find(d.object.begin(), d.object.end(), name) == d.object.end()) {
-      throw core::InputError("split.unseen_objects", "'" + name + "' has no sample in the data");
-    }
-  }
-  Split s;
-  std::vector<std::int64_t> seen;
-  for (std::size_t k = 0; k < l.rows.size(); ++k) {
-    (unseen.count(d.object[static_cast<std::size_t>(l.rows[k])]) ? s.unseen : seen).push_back(static_cast<std::int64_t>(k));
-  }
-  // Ordered by (dataset, sample index) so that the split does not depend on sharding.
-  std::sort(seen.begin(), seen.end(), [&](std::int64_t a, std::int64_t b) {
-    const auto ra = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(a)]), rb = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(b)]);
-    return std::tie(d.dataset[ra], d.sample_index[ra]) < std::tie(d.dataset[rb], d.sample_index[rb]);
-  });
-  std::mt19937_64 rng(c.split_seed);
-  std::shuffle(seen.begin(), seen.end(), rng);
-  const auto n_val = static_cast<std::size_t>(std::lround(c.validation * static_cast<double>(seen.size())));
-  const auto n_test = static_cast<std::size_t>(std::lround(c.test * static_cast<double>(seen.size())));
-  s.validation.assign(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(n_val));
-  s.test.assign(seen.begin() + static_cast<std::ptrdiff_t>(n_val), seen.begin() + static_cast<std::ptrdiff_t>(n_val + n_test));
-  s.train.assign(seen.begin() + static_cast<std::ptrdiff_t>(n_val + n_test), seen.end());
-  if (s.train.size() < 2 || s.validation.empty()) {
-    throw core::InputError("--data", "too few labelled samples of seen objects to train and validate (" +
-                                         std::to_string(seen.size()) + ")");
-  }
-  return s;
+  return split_samples(d.object, d.dataset, d.sample_index, l.rows, c.validation, c.test, c.unseen_objects, c.split_seed);
 }
 
 // The examples at positions `set` (into l.rows): standardised features or clouds.
@@ -231,17 +202,6 @@ double latency_ms(const learning::Network& net, const learning::Examples& e) {
   return ms[ms.size() / 2];
 }
 
-// Folder names only: reports and model files travel, the paths they were made on do not.
-nlohmann::json folder_names(const std::vector<std::string>& dirs) {
-  nlohmann::json names = nlohmann::json::array();
-  for (const auto& d : dirs) {
-    std::filesystem::path p = std::filesystem::path(d).lexically_normal();
-    if (p.filename().empty()) p = p.parent_path();  // "DIR/"
-    names.push_back(p.filename().string());
-  }
-  return names;
-}
-
 struct TrainOptions {
   std::string kind;
   std::vector<std::string> data;
@@ -264,8 +224,9 @@ nlohmann::json metrics_json(const ClassificationMetrics& m) {
 }
 
 int train_model(const TrainOptions& o) {
+  if (o.kind == "reconstructor") return train_reconstructor_model(o.data, o.config, o.out);
   if (o.kind != "detector" && o.kind != "attributor") {
-    throw core::InputError("train", "what to train: detector or attributor, got '" + o.kind + "'");
+    throw core::InputError("train", "what to train: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   const TrainConfig config = load_train_config(o.config, o.kind);
   if (!config.curriculum.empty() && config.curriculum.front().weights.size() != o.data.size()) {
@@ -394,8 +355,9 @@ struct EvalOptions {
 };
 
 int eval_model(const EvalOptions& o) {
+  if (o.kind == "reconstructor") return eval_reconstructor_model(o.data, o.model, o.out, 0.01);
   if (o.kind != "detector" && o.kind != "attributor") {
-    throw core::InputError("eval", "what to evaluate: detector or attributor, got '" + o.kind + "'");
+    throw core::InputError("eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
@@ -477,16 +439,17 @@ int eval_model(const EvalOptions& o) {
 
 void add_train_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<TrainOptions>();
-  app.add_option("what", o->kind, "detector or attributor")->required();
+  app.add_option("what", o->kind, "detector, attributor or reconstructor")->required();
   app.add_option("--data", o->data, "dataset folders (posetriage generate); several for a curriculum")->required();
-  app.add_option("--config", o->config, "configs/train_detector.yaml or configs/train_attributor.yaml")->required();
+  app.add_option("--config", o->config, "configs/train_detector.yaml, train_attributor.yaml or train_reconstructor.yaml")
+      ->required();
   app.add_option("--out", o->out, "the model file to write")->required();
   app.callback([&run, o] { run = [o] { return train_model(*o); }; });
 }
 
 void add_eval_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<EvalOptions>();
-  app.add_option("what", o->kind, "detector or attributor")->required();
+  app.add_option("what", o->kind, "detector, attributor or reconstructor")->required();
   app.add_option("--data", o->data, "dataset folders to evaluate on")->required();
   app.add_option("--model", o->model, "a model file written by posetriage train")->required();
   app.add_option("--out", o->out, "report folder: metrics.json, report.md, confusion and curve PNGs");

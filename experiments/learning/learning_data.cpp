@@ -74,6 +74,33 @@ std::string read_text(const std::filesystem::path& path) {
 
 }  // namespace
 
+std::vector<std::filesystem::path> dataset_shards(const std::string& dir_name, std::string& identities) {
+  namespace fs = std::filesystem;
+  const fs::path dir(dir_name);
+  if (!fs::is_regular_file(dir / "dataset.json")) {
+    throw core::InputError(dir_name, "is not a dataset folder (no dataset.json; see posetriage generate)");
+  }
+  identities += read_text(dir / "dataset.json");
+  std::vector<fs::path> shards;
+  if (fs::is_directory(dir / "samples")) {
+    for (const auto& e : fs::directory_iterator(dir / "samples")) {
+      if (e.path().extension() == ".h5") shards.push_back(e.path());
+    }
+  }
+  std::sort(shards.begin(), shards.end());
+  if (shards.empty()) throw core::InputError(dir_name, "holds no samples/*.h5 files");
+  return shards;
+}
+
+std::map<int, std::string> model_names(const H5File& file) {
+  std::map<int, std::string> names;
+  for (const std::string& m : file.members("/models")) {
+    const std::string record = "/models/" + m;
+    names[static_cast<int>(file.int_attribute(record, "obj_id"))] = file.string_attribute(record, "name");
+  }
+  return names;
+}
+
 void normalise_cloud(float* cloud, int points) {
   double c[3] = {0, 0, 0};
   for (int i = 0; i < points; ++i) {
@@ -101,29 +128,13 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
   std::string identities;
   for (std::size_t d = 0; d < dirs.size(); ++d) {
     const fs::path dir(dirs[d]);
-    if (!fs::is_regular_file(dir / "dataset.json")) {
-      throw core::InputError(dirs[d], "is not a dataset folder (no dataset.json; see posetriage generate)");
-    }
-    identities += read_text(dir / "dataset.json");
-    std::vector<fs::path> shards;
-    if (fs::is_directory(dir / "samples")) {
-      for (const auto& e : fs::directory_iterator(dir / "samples")) {
-        if (e.path().extension() == ".h5") shards.push_back(e.path());
-      }
-    }
-    std::sort(shards.begin(), shards.end());
+    const std::vector<fs::path> shards = dataset_shards(dirs[d], identities);
     UpVectors up(dir);
-    if (shards.empty()) throw core::InputError(dirs[d], "holds no samples/*.h5 files");
     for (const fs::path& path : shards) {
       const std::string where = path.string();
       const H5File file = H5File::open(where);
       const SampleTable t = SampleTable::read(file);
-      // Object names from the model records.
-      std::map<int, std::string> names;
-      for (const std::string& m : file.members("/models")) {
-        const std::string record = "/models/" + m;
-        names[static_cast<int>(file.int_attribute(record, "obj_id"))] = file.string_attribute(record, "name");
-      }
+      const std::map<int, std::string> names = model_names(file);
       if (cloud_points > t.points) {
         throw core::InputError(where, "holds clouds of " + std::to_string(t.points) + " points, " +
                                           std::to_string(cloud_points) + " asked for");

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,15 @@ extern const char* const kCloudNormalisation;
 /// farthest point sample), normalised. Throws core::InputError naming the file and dataset for a
 /// missing folder, a missing or misshapen dataset, or non-finite values.
 LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points);
+
+class H5File;
+
+/// The shard files of dataset folder `dir`, sorted; appends its dataset.json to `identities`.
+/// Throws core::InputError naming the folder if it is not a dataset or holds no shards.
+std::vector<std::filesystem::path> dataset_shards(const std::string& dir, std::string& identities);
+
+/// obj_id -> object name of the /models records of a shard file.
+std::map<int, std::string> model_names(const H5File& file);
 
 /// Centres `cloud` (N x 3 floats) on its centroid and scales it into the unit sphere.
 void normalise_cloud(float* cloud, int points);

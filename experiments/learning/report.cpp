@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "experiments/io/png_writer.hpp"
@@ -149,6 +150,16 @@ std::string metrics_markdown(const ClassificationMetrics& m) {
     os << buffer << " " << m.support[r] << " |\n";
   }
   return os.str();
+}
+
+nlohmann::json folder_names(const std::vector<std::string>& dirs) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& d : dirs) {
+    std::filesystem::path p = std::filesystem::path(d).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();  // "DIR/"
+    names.push_back(p.filename().string());
+  }
+  return names;
 }
 
 }  // namespace posetriage::experiments

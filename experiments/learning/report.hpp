@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ void write_confusion_png(const std::string& path, const ClassificationMetrics& m
 /// Training curves as a PNG: loss (left panel, black) and accuracy (right panel: training blue,
 /// validation red) over the epochs.
 void write_curves_png(const std::string& path, const std::vector<core::learning::EpochReport>& history);
+
+/// The last component of each folder path: reports and model files travel, the paths they were
+/// made on do not.
+nlohmann::json folder_names(const std::vector<std::string>& dirs);
 
 /// The confusion matrix and per-class figures as a Markdown table.
 std::string metrics_markdown(const ClassificationMetrics& metrics);

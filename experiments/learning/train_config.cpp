@@ -49,8 +49,14 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
   c.kind = kind;
   if (kind == "detector") {
     c.architecture.name = "mlp";
-  } else {
+  } else if (kind == "attributor") {
     c.architecture.name = "pointbert";
+  } else {
+    c.architecture.name = "reconstructor";
+    c.architecture.groups = 128;
+    c.architecture.depth = 3;
+    c.architecture.knn = 16;
+    c.architecture.drop_path = 0.0;
   }
   {
     YamlReader m = root.section("model");
@@ -62,7 +68,10 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
         .read("width", c.architecture.width)
         .read("depth", c.architecture.depth)
         .read("heads", c.architecture.heads)
-        .read("drop_path", c.architecture.drop_path);
+        .read("drop_path", c.architecture.drop_path)
+        .read("decoder_depth", c.architecture.decoder_depth)
+        .read("proxies", c.architecture.proxies)
+        .read("propagation", c.architecture.propagation);
     if (m.has("hidden")) {
       const YAML::Node list = m.take("hidden");
       if (!list.IsSequence()) m.fail("hidden", "must be a list of layer widths");
@@ -75,6 +84,7 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
     const bool cloud = c.architecture.name == "pointnet" || c.architecture.name == "dgcnn" || c.architecture.name == "pointbert";
     if (kind == "detector" && c.architecture.name != "mlp") m.fail("architecture", "the detector is an mlp");
     if (kind == "attributor" && !cloud) m.fail("architecture", "must be pointnet, dgcnn or pointbert");
+    if (kind == "reconstructor" && c.architecture.name != "reconstructor") m.fail("architecture", "must be reconstructor");
     if (!(c.architecture.dropout >= 0.0 && c.architecture.dropout < 1.0)) m.fail("dropout", "must be in [0, 1)");
     if (!(c.architecture.drop_path >= 0.0 && c.architecture.drop_path < 1.0)) m.fail("drop_path", "must be in [0, 1)");
     m.finish();
@@ -82,7 +92,16 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
   {
     YamlReader l = root.section("labels");
     l.read("source", c.label_source).read("adds_threshold", c.adds_threshold).read("points", c.points);
+    l.read("model_points", c.model_points);
     c.classes = read_list(l, "classes", c.classes);
+    c.cases = read_list(l, "cases", c.cases);
+    if (c.model_points < 16 || c.model_points > 100000) l.fail("model_points", "must be in [16, 100000]");
+    for (const std::string& name : c.cases) {
+      if (name != "none" && name != "noise" && name != "bad_init" && name != "occlusion") {
+        l.fail("cases", "'" + name + "' is not an error case (none, noise, bad_init, occlusion)");
+      }
+    }
+    if (c.cases.empty()) l.fail("cases", "name at least one error case");
     if (c.label_source != "grasp" && c.label_source != "adds") l.fail("source", "must be grasp or adds");
     if (!(c.adds_threshold > 0.0)) l.fail("adds_threshold", "must be positive (m)");
     if (c.points < 32 || c.points > 100000) l.fail("points", "must be in [32, 100000]");
@@ -168,9 +187,12 @@ std::string to_yaml(const TrainConfig& c) {
   const auto& a = c.architecture;
   os << "model:\n  architecture: " << a.name << "\n  hidden: " << list_text(a.hidden) << "\n  dropout: " << a.dropout
      << "\n  knn: " << a.knn << "\n  groups: " << a.groups << "\n  group_size: " << a.group_size << "\n  width: " << a.width
-     << "\n  depth: " << a.depth << "\n  heads: " << a.heads << "\n  drop_path: " << a.drop_path << "\n";
+     << "\n  depth: " << a.depth << "\n  heads: " << a.heads << "\n  drop_path: " << a.drop_path
+     << "\n  decoder_depth: " << a.decoder_depth << "\n  proxies: " << a.proxies << "\n  propagation: " << a.propagation
+     << "\n";
   os << "labels:\n  source: " << c.label_source << "\n  adds_threshold: " << c.adds_threshold << "\n  classes: "
-     << list_text(c.classes) << "\n  points: " << c.points << "\n";
+     << list_text(c.classes) << "\n  points: " << c.points << "\n  model_points: " << c.model_points
+     << "\n  cases: " << list_text(c.cases) << "\n";
   os << "split:\n  validation: " << c.validation << "\n  test: " << c.test << "\n  unseen_objects: "
      << list_text(c.unseen_objects) << "\n  seed: " << c.split_seed << "\n";
   os << "training:\n  epochs: " << c.epochs << "\n  batch_size: " << c.batch_size << "\n  learning_rate: " << c.learning_rate

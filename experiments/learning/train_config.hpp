@@ -15,15 +15,17 @@ struct CurriculumPoint {
   std::vector<double> weights;
 };
 
-/// configs/train_detector.yaml and configs/train_attributor.yaml.
+/// configs/train_detector.yaml, configs/train_attributor.yaml and configs/train_reconstructor.yaml.
 struct TrainConfig {
-  std::string kind;  ///< detector or attributor
+  std::string kind;  ///< detector, attributor or reconstructor
   core::learning::Architecture architecture;
   // Labels.
   std::string label_source = "grasp";  ///< detector: grasp (outcome of the grasp) or adds
   double adds_threshold = 0.01;        ///< m, detector with adds: success below it
   std::vector<std::string> classes{"noise", "bad_init", "occlusion"};  ///< attributor; add "none" for 4 classes
-  int points = 1024;                   ///< attributor: N of the input cloud
+  int points = 1024;                   ///< attributor, reconstructor: N of the input cloud
+  int model_points = 512;              ///< reconstructor: M of the model cloud
+  std::vector<std::string> cases{"noise"};  ///< reconstructor: the error cases it learns from
   // Split.
   double validation = 0.15, test = 0.15;  ///< shares of the seen objects' samples
   std::vector<std::string> unseen_objects;  ///< never trained on; evaluated on their own

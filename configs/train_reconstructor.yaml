@@ -1,0 +1,36 @@
+# posetriage train reconstructor: the learned point-cloud reconstruction (the paper's Fig. 4) on
+# (distorted, clean) cloud pairs of the noise case.
+#   build/posetriage train reconstructor --data DATA --config configs/train_reconstructor.yaml --out models/reconstructor.pt
+# Absent keys keep these defaults.
+
+model:
+  architecture: reconstructor
+  groups: 128                    # I: FPS centres of the scene cloud ...
+  group_size: 32                 #   ... and their nearest points, one token each (mini-PointNet)
+  width: 128                     # token width
+  depth: 3                       # transformer encoder blocks (pre-norm, positions re-added at every block)
+  decoder_depth: 2               # transformer decoder blocks
+  heads: 4
+  knn: 16                        # DGCNN (EdgeConv 64-64) neighbours on the model cloud
+  proxies: 64                    # J: model-cloud proxies picked by FPS
+  propagation: 3                 # K: nearest centres whose displacements move every other point
+  drop_path: 0.0                 # stochastic depth of every block
+
+labels:
+  cases: [noise]                 # the error cases whose (scene, clean) pairs it learns from
+  points: 1024                   # N: the first N of the stored 2,048 (farthest-point order); all 2,048 are moved
+  model_points: 512              # M: the first M of the stored model cloud, placed by the initial hypothesis
+
+split:
+  validation: 0.15
+  test: 0.15
+  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  seed: 1
+
+training:
+  epochs: 12
+  batch_size: 16
+  learning_rate: 0.0005
+  weight_decay: 0.01
+  seed: 1
+  threads: 1

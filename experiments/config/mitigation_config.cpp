@@ -1,0 +1,41 @@
+#include "experiments/config/mitigation_config.hpp"
+
+#include "experiments/config/yaml_reader.hpp"
+
+namespace posetriage::experiments {
+
+void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
+  read_register_sections(root, c.registration);
+  {
+    YamlReader b = root.section("budget");
+    b.read("max_evaluations", c.budget.max_evaluations).read("max_seconds", c.budget.max_seconds).read("max_views", c.budget.max_views);
+    if (c.budget.max_evaluations < 0) b.fail("max_evaluations", "must be >= 0 (0: the mitigation's own limit)");
+    if (!(c.budget.max_seconds >= 0.0)) b.fail("max_seconds", "must be >= 0 s (0: the mitigation's own limit)");
+    if (c.budget.max_views < 0) b.fail("max_views", "must be >= 0 (0: the mitigation's own limit)");
+    b.finish();
+  }
+  {
+    YamlReader r = root.section("reconstruction");
+    std::string start = c.reconstruction.start == core::mitigation::ReconstructionStart::hypothesis ? "hypothesis" : "estimate";
+    r.read("model", c.reconstruction_model).read("start", start).read("keep_better", c.reconstruction.keep_better);
+    if (start == "hypothesis") {
+      c.reconstruction.start = core::mitigation::ReconstructionStart::hypothesis;
+    } else if (start == "estimate") {
+      c.reconstruction.start = core::mitigation::ReconstructionStart::estimate;
+    } else {
+      r.fail("start", "must be hypothesis or estimate, got '" + start + "'");
+    }
+    if (c.reconstruction_model.empty()) r.fail("model", "name the reconstructor model file");
+    r.finish();
+  }
+}
+
+MitigationConfig load_mitigation_config(const std::string& file) {
+  YamlReader root = YamlReader::load_file(file);
+  MitigationConfig c;
+  read_mitigation_sections(root, c);
+  root.finish();
+  return c;
+}
+
+}  // namespace posetriage::experiments

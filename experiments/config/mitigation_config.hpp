@@ -1,0 +1,27 @@
+#pragma once
+
+#include <string>
+
+#include "core/mitigation/mitigation.hpp"
+#include "core/mitigation/reconstruction.hpp"
+#include "experiments/config/register_config.hpp"
+
+namespace posetriage::experiments {
+
+/// configs/mitigation.yaml: how each mitigation runs and what it may spend.
+struct MitigationConfig {
+  RegisterConfig registration;              ///< ICP and metrics of every registration inside
+  core::mitigation::Budget budget;          ///< the limits every mitigation is run with
+  std::string reconstruction_model = "models/reconstructor.pt";  ///< relative to the working directory
+  core::mitigation::ReconstructionConfig reconstruction;
+};
+
+/// Reads and validates a mitigation config; absent keys keep their defaults. Throws
+/// core::InputError naming the file and key.
+MitigationConfig load_mitigation_config(const std::string& file);
+
+class YamlReader;
+/// The same from the sections of an open config (for configs that hold more sections).
+void read_mitigation_sections(YamlReader& root, MitigationConfig& config);
+
+}  // namespace posetriage::experiments
