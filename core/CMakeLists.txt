@@ -33,8 +33,10 @@ posetriage_target_defaults(posetriage_learning)
 
 # Mitigations without learned parts (BO-ICP, next-best-view) and the interface they share.
 add_library(posetriage_mitigation
+  mitigation/bo_icp.cpp
+  mitigation/gaussian_process.cpp
   mitigation/mitigation.cpp
 )
 target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_mitigation PUBLIC posetriage_core)
+target_link_libraries(posetriage_mitigation PUBLIC posetriage_core PRIVATE posetriage_nlopt)
 posetriage_target_defaults(posetriage_mitigation)

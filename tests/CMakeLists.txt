@@ -27,6 +27,15 @@ target_link_libraries(posetriage_core_tests PRIVATE posetriage_test_support GTes
 posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(posetriage_mitigation_tests
+  core/mitigation/bo_icp_test.cpp
+  core/mitigation/gaussian_process_test.cpp
+)
+target_link_libraries(posetriage_mitigation_tests PRIVATE posetriage_mitigation posetriage_test_support
+  GTest::gtest_main)
+posetriage_target_defaults(posetriage_mitigation_tests)
+gtest_discover_tests(posetriage_mitigation_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(posetriage_learning_tests core/learning/network_test.cpp)
 target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main)
 posetriage_target_defaults(posetriage_learning_tests)
