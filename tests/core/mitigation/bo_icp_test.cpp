@@ -75,25 +75,27 @@ double official_score(const Input& input, const Eigen::Isometry3d& T) {
   return overlap_score(m, input.model->points(), input.scene.points, T);
 }
 
-class BoIcpRecovers : public ::testing::TestWithParam<std::uint64_t> {};
-
-TEST_P(BoIcpRecovers, BadStartThatPlainIcpCannotFix) {
-  const Case c = make_case(GetParam());
-  // Plain ICP from the bad start ends in a wrong minimum.
-  const double plain = adds_error(c.dense, c.input.T_scene_model, c.T_truth);
-  ASSERT_GT(plain, 0.02) << "plain ICP found this case: it does not test BO-ICP";
-  BoIcpConfig config;
-  config.seed = GetParam();
-  BoIcp bo(config);
-  const Result r = bo.run(c.input, {});
-  const double after = adds_error(c.dense, r.T_scene_model, c.T_truth);
-  EXPECT_LT(after, 0.005) << "plain ICP " << plain << " m, " << r.message << ", " << r.evaluations << " runs";
-  EXPECT_GE(r.score, official_score(c.input, c.input.T_scene_model));
-  EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(r.evaluations) + 1);
-  EXPECT_NE(r.stop, StopReason::not_applicable);
+TEST(BoIcp, RecoversFromBadStartsThatPlainIcpCannotFix) {
+  // Over a range of views and 90 deg / 15 cm starts, every case where plain ICP ends in a wrong
+  // minimum (ADD-S > 2 cm) ends below 5 mm after BO-ICP; enough such cases must occur.
+  int plain_failures = 0;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    const Case c = make_case(seed);
+    const double plain = adds_error(c.dense, c.input.T_scene_model, c.T_truth);
+    if (plain <= 0.02) continue;
+    ++plain_failures;
+    BoIcpConfig config;
+    config.seed = seed;
+    const Result r = BoIcp(config).run(c.input, {});
+    const double after = adds_error(c.dense, r.T_scene_model, c.T_truth);
+    EXPECT_LT(after, 0.005) << "seed " << seed << ": plain ICP " << plain << " m, " << r.message << ", "
+                            << r.evaluations << " runs";
+    EXPECT_GE(r.score, official_score(c.input, c.input.T_scene_model)) << "seed " << seed;
+    EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(r.evaluations) + 1);
+    EXPECT_EQ(r.stop, StopReason::finished) << r.message;
+  }
+  EXPECT_GE(plain_failures, 5) << "too few cases where plain ICP fails: the test shows nothing";
 }
-
-INSTANTIATE_TEST_SUITE_P(Seeds, BoIcpRecovers, ::testing::Values(1u, 2u, 3u, 4u, 5u, 6u));
 
 TEST(BoIcp, NamesItsSource) {
   BoIcp bo;
