@@ -29,6 +29,7 @@ add_library(posetriage_experiments
   learning/train_config.cpp
   io/png_writer.cpp
   io/sha256.cpp
+  config/bo_icp_config.cpp
   config/pose_file.cpp
   config/register_config.cpp
   config/render_config.cpp
@@ -39,7 +40,7 @@ add_dependencies(posetriage_experiments posetriage_revision)
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning yaml-cpp CLI11::CLI11
+  PUBLIC posetriage_core posetriage_mitigation posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning yaml-cpp CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 

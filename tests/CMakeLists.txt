@@ -56,6 +56,7 @@ gtest_discover_tests(posetriage_sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_experiments_tests
   experiments/cli_test.cpp
+  experiments/config/bo_icp_config_test.cpp
   experiments/config/pose_file_test.cpp
   experiments/config/register_config_test.cpp
   experiments/dataset_test.cpp

@@ -22,3 +22,9 @@ target_compile_definitions(posetriage_robot_bench PRIVATE POSETRIAGE_BINARY="$<T
 add_dependencies(posetriage_robot_bench posetriage)
 set_target_properties(posetriage_robot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_robot_bench)
+
+# BO-ICP on the bad_init samples of a generated dataset: ADD-S success before / after, ICP runs, time.
+add_executable(posetriage_bo_icp_bench bo_icp_bench.cpp)
+target_link_libraries(posetriage_bo_icp_bench PRIVATE posetriage_experiments)
+set_target_properties(posetriage_bo_icp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_bo_icp_bench)
