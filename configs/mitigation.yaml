@@ -15,7 +15,9 @@ bo_icp:                              # BO-ICP for a bad initial hypothesis (pape
   yaw_range: 3.141592654             # rad, yaw searched in [-range, range], <= pi
   translation_min_half_extent: 0.05  # m, least half-extent of the translation box about the scene centroid
   translation_extent_scale: 1        # per axis half-extent = max(minimum, this x the cloud's half-size)
-  target_score: 0.45                 # stop once a candidate's F_tau1 - RMSE_inlier reaches this; > 1 never
+  target_score: 0.6                  # stop once a candidate's F_tau1 - RMSE_inlier reaches this; > 1 never
+  patience: 20                       # stop after this many ICP runs without a gain of min_improvement; 0 never
+  min_improvement: 0.01              # score units, the gain that resets the patience
   max_evaluations: 0                 # ICP runs in all, final run included; 0 = only the stages limit
   max_seconds: 0                     # s of wall time; 0 = no own limit (the caller's budget still applies)
   xi: 0.01                           # Expected Improvement margin, standardised score units

@@ -42,7 +42,7 @@ struct Candidate {
 };
 
 // Why the search stopped early, if it did.
-enum class Halt { none, target, evaluations, own_evaluations, time, own_time };
+enum class Halt { none, target, stagnated, evaluations, own_evaluations, time, own_time };
 
 // One BO-ICP run: the prepared scene, the scoring structures, the budget and every evaluation.
 class Search {
@@ -152,8 +152,14 @@ class Search {
     c.icp = icp(model_, scene_, start_pose(rpy, xyz), inner_icp_);
     c.score = search_score(c.icp.T_scene_model);
     ++runs_;
+    // Patience counts the runs since the best score last rose by min_improvement.
+    if (c.score >= best_.score + config_.min_improvement) last_improvement_ = runs_;
     if (c.score > best_.score) best_ = c;
-    if (c.score >= config_.target_score) halt_ = Halt::target;
+    if (c.score >= config_.target_score) {
+      halt_ = Halt::target;
+    } else if (config_.patience > 0 && runs_ - last_improvement_ >= config_.patience) {
+      halt_ = Halt::stagnated;
+    }
     trace_.push_back({what, c.score, ms_since(t0), c.icp.T_scene_model});
     return c.score;
   }
@@ -293,6 +299,7 @@ class Search {
   double max_seconds_ = 0.0;
   bool own_time_limit_ = false;
   int runs_ = 0;
+  int last_improvement_ = 0;
   Halt halt_ = Halt::none;
   Candidate incoming_, best_;
   std::vector<Step> trace_;
@@ -317,6 +324,9 @@ void validate(const BoIcpConfig& c) {
   require(c.translation_extent_scale >= 0.0 && c.translation_extent_scale <= 100.0, "translation_extent_scale",
           "must be in [0, 100]", c.translation_extent_scale);
   require(std::isfinite(c.target_score), "target_score", "must be finite", c.target_score);
+  require(c.patience >= 0, "patience", "must be >= 0 (0 = never)", c.patience);
+  require(c.min_improvement >= 0.0 && std::isfinite(c.min_improvement), "min_improvement", "must be >= 0",
+          c.min_improvement);
   require(c.max_evaluations >= 0, "max_evaluations", "must be >= 0 (0 = stages only)", c.max_evaluations);
   require(c.max_seconds >= 0.0 && std::isfinite(c.max_seconds), "max_seconds", "must be >= 0 s (0 = none)",
           c.max_seconds);
@@ -398,6 +408,10 @@ Result BoIcp::run(const Input& input, const Budget& budget) {
     case Halt::target:
       result.stop = StopReason::finished;
       message << "target score " << config_.target_score << " reached";
+      break;
+    case Halt::stagnated:
+      result.stop = StopReason::finished;
+      message << "no score gain of " << config_.min_improvement << " in " << config_.patience << " ICP runs";
       break;
     case Halt::evaluations:
       result.stop = StopReason::evaluations;

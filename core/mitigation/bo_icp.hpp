@@ -41,7 +41,11 @@ struct BoIcpConfig {
   // Stopping.
   /// Stops the search once a candidate's overlap score reaches this (F_tau1 - RMSE_inlier, so at
   /// most the share of model points the view shows); > 1 never stops early.
-  double target_score = 0.45;
+  double target_score = 0.6;
+  /// Stops the search after this many ICP runs in a row that raise the best score by less than
+  /// min_improvement (the right basin, once found, is refined, not left); 0 = never.
+  int patience = 20;
+  double min_improvement = 0.01;  ///< score units (F_tau1 - RMSE_inlier in m), >= 0
   int max_evaluations = 0;   ///< ICP runs in all (final run included); 0 = only the stages limit
   double max_seconds = 0.0;  ///< s of wall time; 0 = no own limit
   // Gaussian process and acquisition.

@@ -17,6 +17,7 @@
 
 #include "core/error.hpp"
 #include "core/error_case.hpp"
+#include "core/metrics/alignment.hpp"
 #include "core/metrics/pose_error.hpp"
 #include "core/mitigation/bo_icp.hpp"
 #include "experiments/config/bo_icp_config.hpp"
@@ -75,7 +76,7 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
   if (shards.empty()) throw core::InputError(dir, "holds no samples/*.h5 files");
 
   std::vector<double> ms, runs;
-  int done = 0, before_ok = 0, after_ok = 0, worse = 0;
+  int done = 0, before_ok = 0, after_ok = 0, worse = 0, from_truth_ok = 0;
   std::map<std::string, std::pair<int, int>> per_object;  // name -> (samples, successes after)
   for (const fs::path& path : shards) {
     if (done >= wanted) break;
@@ -107,6 +108,22 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       const core::mitigation::Result r = bo.run(input, {});
       const double before = core::adds_error(model.points, input.T_scene_model, T_truth);
       const double after = core::adds_error(model.points, r.T_scene_model, T_truth);
+      // What the objective says of the truth, and where ICP from the truth ends: a failure with
+      // a truth score below the result's is the objective's, not the search's.
+      const double truth_score = core::mitigation::overlap_score(
+          core::alignment_metrics(model.index->tree(), input.scene.points, T_truth, input.metrics), model.points,
+          input.scene.points, T_truth);
+      const double from_truth = core::adds_error(
+          model.points, core::icp(*model.index, input.scene, T_truth, input.icp).T_scene_model, T_truth);
+      double search_ms = 0.0;
+      // The first step whose ICP result is within 1 cm: how soon the search finds the basin.
+      std::size_t first_good = r.trace.size();
+      for (std::size_t k = 0; k < r.trace.size(); ++k) {
+        search_ms += r.trace[k].ms;
+        if (first_good == r.trace.size() && core::adds_error(model.points, r.trace[k].T_scene_model, T_truth) < 0.01) {
+          first_good = k;
+        }
+      }
       before_ok += before < 0.01;
       after_ok += after < 0.01;
       worse += before < 0.01 && after >= 0.01;
@@ -116,9 +133,11 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       ++object.first;
       object.second += after < 0.01;
       ++done;
-      std::printf("sample %6llu %-22s adds %.4f -> %.4f m  score %.3f  runs %3d  %6.1f ms  %s\n",
+      from_truth_ok += from_truth < 0.01;
+      std::printf("sample %6llu %-22s adds %.4f -> %.4f m (icp from truth %.4f)  score %.3f (truth %.3f)  runs %3d (first < 1 cm at %3zu)  "
+                  "%6.1f ms (icp+score %.1f)  %s\n",
                   static_cast<unsigned long long>(table.sample_index[i]), model.name.c_str(), before, after,
-                  r.score, r.evaluations, r.ms, r.message.c_str());
+                  from_truth, r.score, truth_score, r.evaluations, first_good, r.ms, search_ms, r.message.c_str());
     }
   }
 
@@ -126,6 +145,8 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   std::printf("| %d | %.1f %% | %.1f %% | %d | %.1f | %.1f | %.1f |\n", done, 100.0 * before_ok / std::max(1, done),
               100.0 * after_ok / std::max(1, done), worse, mean(runs), percentile(ms, 0.5), percentile(ms, 0.95));
+  std::printf("\nICP started at the truth ends below 1 cm on %d / %d (the ceiling of any start search)\n",
+              from_truth_ok, done);
   std::printf("\nper object (after BO-ICP):\n");
   for (const auto& [name, counts] : per_object) {
     std::printf("  %-22s %3d / %3d\n", name.c_str(), counts.second, counts.first);

@@ -21,6 +21,8 @@ core::mitigation::BoIcpConfig read_bo_icp_config(YamlReader& section) {
       .read("translation_min_half_extent", c.translation_min_half_extent)
       .read("translation_extent_scale", c.translation_extent_scale)
       .read("target_score", c.target_score)
+      .read("patience", c.patience)
+      .read("min_improvement", c.min_improvement)
       .read("max_evaluations", c.max_evaluations)
       .read("max_seconds", c.max_seconds)
       .read("xi", c.xi)
@@ -67,6 +69,8 @@ std::string to_yaml(const core::mitigation::BoIcpConfig& c) {
      << "  translation_min_half_extent: " << c.translation_min_half_extent << "\n"
      << "  translation_extent_scale: " << c.translation_extent_scale << "\n"
      << "  target_score: " << c.target_score << "\n"
+     << "  patience: " << c.patience << "\n"
+     << "  min_improvement: " << c.min_improvement << "\n"
      << "  max_evaluations: " << c.max_evaluations << "\n"
      << "  max_seconds: " << c.max_seconds << "\n"
      << "  xi: " << c.xi << "\n"
