@@ -316,9 +316,11 @@ void validate(const BoIcpConfig& c) {
           "must be >= 1 when rotation_iterations > 0", c.rotation_samples);
   require(c.translation_iterations == 0 || c.translation_samples >= 1, "translation_samples",
           "must be >= 1 when translation_iterations > 0", c.translation_samples);
-  require(c.roll_range > 0.0 && c.roll_range <= M_PI, "roll_range", "must be in (0, pi] rad", c.roll_range);
-  require(c.pitch_range > 0.0 && c.pitch_range <= M_PI, "pitch_range", "must be in (0, pi] rad", c.pitch_range);
-  require(c.yaw_range > 0.0 && c.yaw_range <= M_PI, "yaw_range", "must be in (0, pi] rad", c.yaw_range);
+  // Angles up to pi; a rounded pi written in a file (3.1416) is accepted.
+  const double max_angle = M_PI + 1e-5;
+  require(c.roll_range > 0.0 && c.roll_range <= max_angle, "roll_range", "must be in (0, pi] rad", c.roll_range);
+  require(c.pitch_range > 0.0 && c.pitch_range <= max_angle, "pitch_range", "must be in (0, pi] rad", c.pitch_range);
+  require(c.yaw_range > 0.0 && c.yaw_range <= max_angle, "yaw_range", "must be in (0, pi] rad", c.yaw_range);
   require(c.translation_min_half_extent > 0.0 && c.translation_min_half_extent <= 10.0,
           "translation_min_half_extent", "must be in (0, 10] m", c.translation_min_half_extent);
   require(c.translation_extent_scale >= 0.0 && c.translation_extent_scale <= 100.0, "translation_extent_scale",

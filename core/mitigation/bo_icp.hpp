@@ -17,7 +17,8 @@ namespace posetriage::core::mitigation {
 /// rotation of the start (its translation puts the model's centroid on the scene cloud's
 /// centroid), then the translation about the best rotation found. Each stage draws random
 /// (Latin hypercube) samples, then runs BO iterations that start ICP where the Expected
-/// Improvement of a Matérn 5/2 GP over the scores is highest.
+/// Improvement of a Matérn 5/2 GP over the scores is highest. The first stop reached (target
+/// score, patience, a budget) ends the whole search; a final full ICP then polishes the best run.
 ///
 /// Rotation parametrisation: a start's rotation is R = R_up * Rz(yaw) * Ry(pitch) * Rx(roll) *
 /// R_up^T * R_estimate, an offset from the incoming estimate's rotation about axes where z is the
