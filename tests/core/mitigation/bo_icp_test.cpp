@@ -107,10 +107,17 @@ TEST(BoIcp, DeterministicForASeed) {
   const Case c = make_case(2);
   BoIcpConfig config;
   config.target_score = 2.0;
+  config.patience = 0;
+  config.rotation_samples = 8;
   config.rotation_iterations = 5;
+  config.translation_samples = 4;
   config.translation_iterations = 5;
   const Result a = BoIcp(config).run(c.input, {});
   const Result b = BoIcp(config).run(c.input, {});
+  // Both stages ran in full: 8 + 5 + 4 + 5 search runs and the final one.
+  EXPECT_EQ(a.evaluations, 23);
+  EXPECT_EQ(a.trace[22].what, "translation bo 4");
+  EXPECT_EQ(a.trace[23].what, "final icp");
   ASSERT_EQ(a.trace.size(), b.trace.size());
   for (std::size_t i = 0; i < a.trace.size(); ++i) {
     EXPECT_EQ(a.trace[i].score, b.trace[i].score) << i;
@@ -122,7 +129,8 @@ TEST(BoIcp, DeterministicForASeed) {
 TEST(BoIcp, EvaluationBudgetCapsTheIcpRuns) {
   const Case c = make_case(3);
   BoIcpConfig config;
-  config.target_score = 2.0;  // never reached: only the budget stops it
+  config.target_score = 2.0;  // never reached and no patience: only the budget stops it
+  config.patience = 0;
   for (int budget : {1, 2, 7, 30}) {
     const Result r = BoIcp(config).run(c.input, Budget{budget, 0.0, 0});
     EXPECT_EQ(r.evaluations, budget) << r.message;
@@ -136,10 +144,23 @@ TEST(BoIcp, EvaluationBudgetCapsTheIcpRuns) {
   EXPECT_EQ(own.stop, StopReason::finished);
 }
 
+TEST(BoIcp, PatienceEndsAStagnantSearch) {
+  const Case c = make_case(3);
+  BoIcpConfig config;
+  config.target_score = 2.0;
+  config.patience = 6;
+  config.min_improvement = 10.0;  // no run can gain this much: it stops after exactly 6 runs
+  const Result r = BoIcp(config).run(c.input, {});
+  EXPECT_EQ(r.stop, StopReason::finished);
+  EXPECT_NE(r.message.find("no score gain"), std::string::npos) << r.message;
+  EXPECT_EQ(r.evaluations, 6 + 1);
+}
+
 TEST(BoIcp, TimeBudgetStopsWithBoundedOverrun) {
   const Case c = make_case(4);
   BoIcpConfig config;
   config.target_score = 2.0;
+  config.patience = 0;
   const Result r = BoIcp(config).run(c.input, Budget{0, 0.01, 0});
   EXPECT_EQ(r.stop, StopReason::time) << r.message;
   // Overrun: at most one candidate, one BO step and the final run (each a few ms here).
