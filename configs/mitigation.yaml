@@ -1,5 +1,18 @@
-# Mitigations without learned parts. Every value here is the built-in default; a file may set
-# any subset. Units: metres, radians, seconds.
+# posetriage mitigate (and the triage pipeline): how each error case's mitigation runs and what it
+# may spend. Every value here is the built-in default; a file may set any subset. Units: metres,
+# radians, seconds. The icp, model_index, metrics and model sections of configs/icp.yaml may be
+# added to change the registrations inside (their defaults otherwise).
+#   build/posetriage mitigate --config configs/mitigation.yaml --data DATA --case bad_init --out REPORT_DIR
+
+budget:                              # limits every mitigation is run with (0: its own limits only)
+  max_evaluations: 0                 # ICP runs (BO-ICP) / forward passes (reconstruction)
+  max_seconds: 0                     # s of wall time
+  max_views: 0                       # new camera viewpoints (next-best-view)
+
+reconstruction:                      # the learned reconstruction for structural noise (paper Sec. III-C-1)
+  model: models/reconstructor.pt     # trained by posetriage train reconstructor; relative to the working directory
+  start: hypothesis                  # ICP on the reconstruction starts from: hypothesis (as the first ICP) or estimate
+  keep_better: false                 # keep the failed estimate if it scores higher on the reconstruction
 
 bo_icp:                              # BO-ICP for a bad initial hypothesis (paper Sec. III-C-2)
   # Stages: rotation of the start first (model centroid on the scene centroid), then its

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/learning/reconstructor.hpp"
+#include "core/mitigation/bo_icp.hpp"
 #include "core/mitigation/reconstruction.hpp"
 
 namespace posetriage::experiments {
@@ -13,6 +14,8 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase er
           core::learning::Reconstructor::load(config.reconstruction_model, nullptr));
       return std::make_unique<core::mitigation::Reconstruction>(network, config.reconstruction);
     }
+    case core::ErrorCase::bad_init:
+      return std::make_unique<core::mitigation::BoIcp>(config.bo_icp);
     default:
       break;
   }

@@ -1,5 +1,6 @@
 #include "experiments/config/mitigation_config.hpp"
 
+#include "experiments/config/bo_icp_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
 namespace posetriage::experiments {
@@ -13,6 +14,10 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
     if (!(c.budget.max_seconds >= 0.0)) b.fail("max_seconds", "must be >= 0 s (0: the mitigation's own limit)");
     if (c.budget.max_views < 0) b.fail("max_views", "must be >= 0 (0: the mitigation's own limit)");
     b.finish();
+  }
+  {
+    YamlReader s = root.section("bo_icp");
+    c.bo_icp = read_bo_icp_config(s);
   }
   {
     YamlReader r = root.section("reconstruction");

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "core/mitigation/bo_icp.hpp"
 #include "core/mitigation/mitigation.hpp"
 #include "core/mitigation/reconstruction.hpp"
 #include "experiments/config/register_config.hpp"
@@ -12,6 +13,7 @@ namespace posetriage::experiments {
 struct MitigationConfig {
   RegisterConfig registration;              ///< ICP and metrics of every registration inside
   core::mitigation::Budget budget;          ///< the limits every mitigation is run with
+  core::mitigation::BoIcpConfig bo_icp;
   std::string reconstruction_model = "models/reconstructor.pt";  ///< relative to the working directory
   core::mitigation::ReconstructionConfig reconstruction;
 };
