@@ -27,6 +27,7 @@ add_library(posetriage_experiments
   dataset/h5_file.cpp
   dataset/progress.cpp
   dataset/sample_table.cpp
+  learning/curriculum.cpp
   learning/learning_data.cpp
   learning/reconstruction_data.cpp
   learning/split.cpp

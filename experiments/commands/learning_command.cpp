@@ -19,6 +19,7 @@
 #include "core/learning/network.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
+#include "experiments/learning/curriculum.hpp"
 #include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/learning/split.hpp"
@@ -156,39 +157,6 @@ void augment_cloud(float* x, int n, const float* up, const TrainConfig& c, std::
   }
 }
 
-// The examples of epoch e under the curriculum: epoch_size draws, each folder's share from the
-// weights interpolated between the curriculum's points.
-std::vector<std::int64_t> curriculum_rows(int epoch, std::mt19937_64& rng, const TrainConfig& c,
-                                          const std::vector<std::vector<std::int64_t>>& by_dataset, std::size_t total) {
-  const auto& points = c.curriculum;
-  std::vector<double> w = points.front().weights;
-  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
-    if (epoch >= points[k].epoch && epoch < points[k + 1].epoch) {
-      const double t = static_cast<double>(epoch - points[k].epoch) / (points[k + 1].epoch - points[k].epoch);
-      for (std::size_t d = 0; d < w.size(); ++d) w[d] = (1 - t) * points[k].weights[d] + t * points[k + 1].weights[d];
-    }
-  }
-  if (epoch >= points.back().epoch) w = points.back().weights;
-  for (std::size_t d = 0; d < w.size(); ++d) {
-    if (by_dataset[d].empty()) w[d] = 0.0;
-  }
-  std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
-  const std::size_t n = c.epoch_size > 0 ? static_cast<std::size_t>(c.epoch_size) : total;
-  std::vector<std::int64_t> rows;
-  std::vector<std::vector<std::int64_t>> pools = by_dataset;
-  std::vector<std::size_t> next(pools.size(), 0);
-  for (auto& pool : pools) std::shuffle(pool.begin(), pool.end(), rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t d = pick(rng);
-    if (next[d] == pools[d].size()) {  // a folder used up: start it again in a new order
-      std::shuffle(pools[d].begin(), pools[d].end(), rng);
-      next[d] = 0;
-    }
-    rows.push_back(pools[d][next[d]++]);
-  }
-  return rows;
-}
-
 double latency_ms(const learning::Network& net, const learning::Examples& e) {
   // One sample, one thread: the median of 50 calls after 5 warm-up calls.
   learning::set_threads(1);
@@ -274,7 +242,7 @@ int train_model(const TrainOptions& o) {
   }
   if (!config.curriculum.empty()) {
     s.epoch_rows = [&](int epoch, std::mt19937_64& rng) {
-      return curriculum_rows(epoch, rng, config, by_dataset, sets.train.size());
+      return curriculum_rows(epoch, rng, config.curriculum, config.epoch_size, by_dataset, sets.train.size());
     };
   }
   if (isatty(STDERR_FILENO)) {  // a live batch counter on terminals only; logs get one line per epoch

@@ -188,5 +188,79 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   EXPECT_NE(err.find("is not a posetriage model file"), std::string::npos) << err;
 }
 
+// A reconstructor small enough to train in seconds on the 128-point clouds.
+constexpr const char* kTinyReconstructor =
+    "model:\n  groups: 16\n  group_size: 8\n  width: 32\n  depth: 1\n  decoder_depth: 1\n  heads: 2\n  knn: 6\n"
+    "  proxies: 8\nlabels:\n  cases: [noise, none]\n  points: 64\n  model_points: 32\n"
+    "split:\n  validation: 0.3\n  test: 0.2\ntraining:\n  epochs: 2\n  batch_size: 4\n";
+
+TEST_F(LearningCommand, TheReconstructorTrainsAndEvalReportsChamferAndIcpBeforeAndAfter) {
+  TempDir dir;
+  std::ofstream(dir.file("rec.yaml")) << kTinyReconstructor;
+  std::string out, err;
+  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") + " --out " + dir.file("rec.pt"),
+                dir, &out, &err), 0) << err;
+  EXPECT_NE(err.find("epoch   0/2  val"), std::string::npos) << err;  // the untrained network's anchor
+  EXPECT_NE(err.find("epoch   2/2"), std::string::npos) << err;
+  ASSERT_EQ(run("eval reconstructor --data " + data() + " --model " + dir.file("rec.pt") + " --out " + dir.file("r"), dir,
+                &out, &err), 0) << err;
+  const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
+  EXPECT_EQ(m["set"], "test_seen_objects");
+  EXPECT_GT(m["n"].get<int>(), 0);
+  EXPECT_GT(m["chamfer_before_mm"].get<double>(), 0.0);
+  EXPECT_GT(m["chamfer_after_mm"].get<double>(), 0.0);
+  for (const char* key : {"icp_success_before", "icp_success_after", "icp_success_clean"}) {
+    EXPECT_GE(m[key].get<double>(), 0.0);
+    EXPECT_LE(m[key].get<double>(), 1.0);
+  }
+  EXPECT_GT(m["latency_ms"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(dir.file("r/report.md")));
+  // A reconstructor is not an attributor, and the other way round.
+  EXPECT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("rec.pt"), dir, nullptr, &err), 2);
+  EXPECT_NE(err.find("holds a reconstructor model, not the attributor"), std::string::npos) << err;
+}
+
+TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
+  TempDir dir;
+  std::ofstream(dir.file("rec.yaml")) << kTinyReconstructor;
+  std::string out, err;
+  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") + " --out " + dir.file("rec.pt"),
+                dir, &out, &err), 0) << err;
+  // A small search budget; the reconstruction model just trained.
+  std::ofstream(dir.file("mit.yaml")) << "budget:\n  max_evaluations: 12\nreconstruction:\n  model: " << dir.file("rec.pt")
+                                      << "\nbo_icp:\n  rotation_samples: 6\n  rotation_iterations: 4\n";
+  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case bad_init --limit 4 --out " +
+                    dir.file("b"), dir, &out, &err), 0) << err;
+  nlohmann::json m = nlohmann::json::parse(read(dir.file("b/metrics.json")));
+  EXPECT_EQ(m["mitigation"], "bo_icp");
+  EXPECT_EQ(m["n"], 4);
+  EXPECT_LE(m["evaluations_mean"].get<double>(), 12.0);
+  EXPECT_GE(m["success_after"].get<double>(), m["success_before"].get<double>());
+  std::ifstream csv(dir.file("b/samples.csv"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, 5);  // header + one row per sample
+  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case noise --out " + dir.file("n"), dir,
+                &out, &err), 0) << err;
+  m = nlohmann::json::parse(read(dir.file("n/metrics.json")));
+  EXPECT_EQ(m["mitigation"], "reconstruction");
+  EXPECT_DOUBLE_EQ(m["evaluations_mean"].get<double>(), 1.0);
+
+  // Bad input: one message, exit 2, no report folder.
+  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case occlusion --out " + dir.file("x"),
+                dir, nullptr, &err), 2);
+  EXPECT_NE(err.find("live scenes"), std::string::npos) << err;
+  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case none", dir, nullptr, &err), 2);
+  std::ofstream(dir.file("nomodel.yaml")) << "reconstruction:\n  model: " << dir.file("missing.pt") << "\n";
+  EXPECT_EQ(run("mitigate --config " + dir.file("nomodel.yaml") + " --data " + data() + " --case noise --out " + dir.file("x"),
+                dir, nullptr, &err), 2);
+  EXPECT_NE(err.find("missing.pt: no such model file"), std::string::npos) << err;
+  std::ofstream(dir.file("typo.yaml")) << "bo_icp:\n  rotation_sample: 3\n";
+  EXPECT_EQ(run("mitigate --config " + dir.file("typo.yaml") + " --data " + data() + " --case bad_init", dir, nullptr, &err), 2);
+  EXPECT_NE(err.find("bo_icp.rotation_sample"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir.file("x")));
+}
+
 }  // namespace
 }  // namespace posetriage::experiments
