@@ -327,6 +327,9 @@ int eval_model(const EvalOptions& o) {
   if (o.kind != "detector" && o.kind != "attributor") {
     throw core::InputError("eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
+  // One thread throughout: LibTorch's default (every core) spins its workers against whatever else
+  // runs on a shared machine (measured: a tiny training 20x slower beside a second process).
+  learning::set_threads(1);
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
   const TrainConfig config = parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
