@@ -92,6 +92,7 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
         core::bounds(scenes::surface_mesh(s.spec.objects.front().object).vertices).sizes();
     place_occluder(world, kTargetId, kOccluderId, config.occluder_scale * extent.head<2>().maxCoeff(),
                    config.cases, stream_seed(seed, index, kOcclusion));
+    s.spec.occluders = world.spec().occluders;  // the board where it was placed
   }
 
   // Camera view (RGB, ideal depth, ids) and, for the parametric model's stereo shadows, the

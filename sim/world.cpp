@@ -60,6 +60,12 @@ void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder,
   model_->geom_quat[4 * geom + 2] = q.y();
   model_->geom_quat[4 * geom + 3] = q.z();
   mj_forward(model_.get(), data_.get());
+  // The spec says where the board stands now, so a copy of the scene can be rebuilt with it.
+  for (scenes::Occluder& o : spec_.occluders) {
+    if (o.id != id) continue;
+    o.T_world_occluder = T_world_occluder;
+    o.size = size;
+  }
 }
 
 Eigen::Isometry3d SimWorld::T_world_object(int id) const {

@@ -40,8 +40,8 @@ class SimWorld {
   /// Steps physics `steps` times with the current controls (actuated scenes: the robot).
   void step(int steps);
 
-  /// Moves and resizes occluder `id` (edge lengths `size`, m); it is static, so no physics step
-  /// is needed.
+  /// Moves and resizes occluder `id` (edge lengths `size`, m) and records it in spec(); it is
+  /// static, so no physics step is needed.
   void place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size);
 
   /// Current pose of object `id`'s frame.

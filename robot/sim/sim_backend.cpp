@@ -83,7 +83,10 @@ SceneInfo SimBackend::prepare(const SceneRequest& request) {
 
 SceneInfo SimBackend::adopt(sim::Sample sample) {
   // The new scene replaces the old one only once it is complete.
-  auto robot = std::make_unique<SimRobot>(settled_scene(sample), robot_config_, settle_);
+  // The arm's scene keeps the boards (they have no contacts): the wrist camera must see them too.
+  scenes::SceneSpec spec = settled_scene(sample);
+  spec.occluders = sample.spec.occluders;
+  auto robot = std::make_unique<SimRobot>(std::move(spec), robot_config_, settle_);
   auto camera = std::make_unique<SceneCamera>(sample);
   sample_ = std::move(sample);
   robot_ = std::move(robot);

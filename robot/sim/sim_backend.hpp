@@ -35,7 +35,8 @@ class SimRobotView : public Robot {
 
 /// The simulation backend: `prepare` renders a sample of the requested case (the scene camera's
 /// view through the configured sensor model) and builds the arm beside the table with the
-/// objects where they settled. Calls other than `prepare` need a prepared scene (they throw
+/// objects where they settled and the occluder boards where they stand (the wrist camera sees
+/// them; they have no contacts). Calls other than `prepare` need a prepared scene (they throw
 /// std::runtime_error before one).
 class SimBackend : public Robot {
  public:
