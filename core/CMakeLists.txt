@@ -34,6 +34,8 @@ posetriage_target_defaults(posetriage_learning)
 # Mitigations without learned parts (BO-ICP, next-best-view) and the interface they share.
 add_library(posetriage_mitigation
   mitigation/mitigation.cpp
+  mitigation/next_best_view.cpp
+  mitigation/view_field.cpp
 )
 target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_mitigation PUBLIC posetriage_core)

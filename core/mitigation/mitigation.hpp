@@ -45,6 +45,9 @@ std::string_view to_string(StopReason reason);
 struct Input {
   const ModelIndex* model = nullptr;   ///< the target's model cloud, object frame (required)
   PointCloud scene;                    ///< P: the target's cropped cloud, scene frame, m
+  /// Optional: the whole captured cloud (scene frame, m) the crop was cut from; next-best-view
+  /// looks for occluders in it (and in `scene` when it is empty).
+  PointCloud full_scene;
   Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();  ///< where the scene frame is
   Eigen::Isometry3d T_scene_model_init = Eigen::Isometry3d::Identity();  ///< hypothesis of the first ICP
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();       ///< the current estimate

@@ -1,0 +1,247 @@
+#include "core/mitigation/next_best_view.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "core/error.hpp"
+#include "core/metrics/alignment.hpp"
+#include "core/registration/icp.hpp"
+
+namespace posetriage::core::mitigation {
+
+std::string_view to_string(ViewPlanner planner) {
+  switch (planner) {
+    case ViewPlanner::field: return "field";
+    case ViewPlanner::discrete: return "discrete";
+  }
+  return "unknown";
+}
+
+std::optional<ViewPlanner> view_planner_from_string(std::string_view name) {
+  if (name == "field") return ViewPlanner::field;
+  if (name == "discrete") return ViewPlanner::discrete;
+  return std::nullopt;
+}
+
+std::vector<Eigen::Vector3d> target_points(const std::vector<Eigen::Vector3d>& view_world, const TargetRegion& target,
+                                           const std::vector<Occluder>& solids, const NextBestViewConfig& config) {
+  std::vector<Eigen::Vector3d> kept;
+  const double reach = target.radius + config.crop_margin;
+  for (const Eigen::Vector3d& p : view_world) {
+    if (!p.allFinite() || (p - target.centre).squaredNorm() > reach * reach) continue;
+    if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
+    const bool in_occluder = std::any_of(solids.begin(), solids.end(),
+                                         [&](const Occluder& o) { return o.contains(p, config.occluder_margin); });
+    if (!in_occluder) kept.push_back(p);
+  }
+  return kept;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// The target as the estimate places it, world frame; the table through its lowest point.
+TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_model) {
+  TargetRegion t;
+  t.surface = transformed(input.model->points(), input.T_world_scene * T_scene_model);
+  t.centre = centroid(t.surface);
+  t.up = (input.T_world_scene.linear() * input.up_scene).normalized();
+  t.radius = 0.0;
+  t.table_height = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : t.surface) {
+    t.radius = std::max(t.radius, (p - t.centre).norm());
+    t.table_height = std::min(t.table_height, t.up.dot(p));
+  }
+  return t;
+}
+
+bool near_any(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& points, double distance) {
+  return std::any_of(points.begin(), points.end(), [&](const Eigen::Vector3d& q) { return (p - q).norm() < distance; });
+}
+
+// Camera positions to ask for, best first, none within path_spacing of a `visited` one.
+std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config, const std::vector<Eigen::Vector3d>& observed,
+                                        const Eigen::Vector3d& camera, const TargetRegion& target,
+                                        const std::vector<Occluder>& occluders,
+                                        const std::vector<Eigen::Vector3d>& visited, std::string& note) {
+  std::vector<Eigen::Vector3d> eyes;
+  const auto add = [&](const Eigen::Vector3d& eye) {
+    if (near_any(eye, visited, config.path_spacing) || near_any(eye, eyes, config.path_spacing)) return;
+    eyes.push_back(eye);
+  };
+  if (config.planner == ViewPlanner::field) {
+    // The view where the field stagnates, then points back along the path as fallbacks.
+    const FieldPath path = integrate_field(camera, target.centre, occluder_points(occluders), target.up, config.field);
+    note = "field " + std::string(path.stagnated ? "stagnated" : "ran out of steps") + " after " +
+           std::to_string(path.positions.size() - 1) + " steps, |v| " + std::to_string(path.final_speed);
+    for (auto it = path.positions.rbegin(); it != path.positions.rend(); ++it) add(*it);
+  } else {
+    const std::vector<ViewCandidate> ranked = rank_views(observed, target, config.discrete);
+    note = "discrete: " + std::to_string(ranked.size()) + " candidates, best expected visible " +
+           (ranked.empty() ? std::string("-") : std::to_string(ranked.front().visible_fraction));
+    for (const ViewCandidate& c : ranked) add(c.eye);
+  }
+  if (static_cast<int>(eyes.size()) > config.max_attempts) eyes.resize(std::max(0, config.max_attempts));
+  return eyes;
+}
+
+}  // namespace
+
+NextBestView::NextBestView(ViewSource& source, NextBestViewConfig config)
+    : source_(source), config_(std::move(config)) {}
+
+Result NextBestView::run(const Input& input, const Budget& budget) {
+  const Clock::time_point start = Clock::now();
+  if (input.model == nullptr) throw InputError("next_best_view", "the input has no model");
+  Result result;
+  result.T_scene_model = input.T_scene_model;
+  result.scene = input.scene;
+  const auto finish = [&](StopReason stop, std::string message) {
+    result.stop = stop;
+    result.message = std::move(message);
+    result.ms = ms_since(start);
+    return result;
+  };
+  const std::vector<Eigen::Vector3d>& model = input.model->points();
+  if (model.empty()) return finish(StopReason::not_applicable, "the model has no points");
+
+  // What the planner knows: the target at the estimate, the observation in the world frame.
+  TargetRegion target = target_region(input, input.T_scene_model);
+  const std::vector<Eigen::Vector3d> first_observation =
+      transformed(input.full_scene.empty() ? input.scene.points : input.full_scene.points, input.T_world_scene);
+  const Eigen::Isometry3d T_scene_world = input.T_world_scene.inverse();
+  int view_limit = std::max(0, config_.max_views);
+  if (budget.max_views > 0) view_limit = std::min(view_limit, budget.max_views);
+
+  std::vector<Eigen::Vector3d> observed = first_observation;  // every observation so far
+  std::vector<Eigen::Vector3d> latest = first_observation;    // the last one
+  Eigen::Vector3d camera = input.T_world_scene.translation();
+  std::vector<Eigen::Vector3d> visited{camera};
+  std::vector<Occluder> solids;                   // every occluder found, as solids
+  std::vector<Eigen::Vector3d> new_target_world;  // target points of the new views
+  std::vector<std::string> skipped;
+  bool have_estimate = false;
+  StopReason stop = StopReason::finished;
+  std::string message;
+
+  while (true) {
+    if (result.views >= view_limit) {
+      stop = StopReason::views;
+      message = "view budget of " + std::to_string(view_limit) + " reached";
+      break;
+    }
+    // Occluders between the last camera and the target; none left means the view is clear.
+    const Clock::time_point plan_start = Clock::now();
+    const std::vector<Occluder> occluders = extract_occluders(latest, camera, target, config_.occluders);
+    for (const Occluder& o : occluders) {
+      solids.push_back(extruded(o, (o.centre - camera).normalized(), config_.occluder_depth));
+    }
+    if (occluders.empty()) {
+      if (result.views == 0) {
+        return finish(StopReason::not_applicable, "no occluder between the camera and the target");
+      }
+      message = "no occluder left between view " + std::to_string(result.views) + " and the target";
+      break;
+    }
+    std::string note;
+    const std::vector<Eigen::Vector3d> eyes = plan_views(config_, observed, camera, target, occluders, visited, note);
+    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " + std::to_string(occluders.size()) +
+                                " occluder(s), " + note,
+                            result.score, ms_since(plan_start), result.T_scene_model});
+
+    // Ask for the planned views in order until one is reached.
+    std::optional<View> view;
+    bool out_of_time = false;
+    for (const Eigen::Vector3d& eye : eyes) {
+      if (budget.max_seconds > 0.0 && ms_since(start) > 1e3 * budget.max_seconds) {
+        out_of_time = true;
+        break;
+      }
+      const Clock::time_point move_start = Clock::now();
+      ViewAttempt attempt = source_.capture_from(look_at(eye, target.centre, target.up));
+      visited.push_back(eye);
+      if (!attempt.view) {
+        skipped.push_back(attempt.reason);
+        result.trace.push_back({"view skipped: " + attempt.reason, result.score, ms_since(move_start), result.T_scene_model});
+        continue;
+      }
+      view = std::move(attempt.view);
+      result.trace.push_back({"view " + std::to_string(result.views + 1) + " captured", result.score,
+                              ms_since(move_start), result.T_scene_model});
+      break;
+    }
+    if (out_of_time) {
+      stop = StopReason::time;
+      message = "time budget reached";
+      break;
+    }
+    if (!view) {
+      stop = have_estimate ? StopReason::finished : StopReason::failed;
+      message = "none of " + std::to_string(eyes.size()) + " planned views was reachable" +
+                (skipped.empty() ? std::string() : " (last: " + skipped.back() + ")");
+      break;
+    }
+    ++result.views;
+    camera = view->T_world_cam.translation();
+    latest = view->points_world.points;
+    observed.insert(observed.end(), latest.begin(), latest.end());
+
+    // The target's points of the new view; ICP from the current estimate on them.
+    const Clock::time_point icp_start = Clock::now();
+    const std::vector<Eigen::Vector3d> points = target_points(latest, target, solids, config_);
+    if (static_cast<int>(points.size()) < config_.min_points) {
+      result.trace.push_back({"view " + std::to_string(result.views) + ": only " + std::to_string(points.size()) +
+                                  " target points, not used",
+                              result.score, ms_since(icp_start), result.T_scene_model});
+      continue;
+    }
+    new_target_world.insert(new_target_world.end(), points.begin(), points.end());
+    PointCloud cloud;
+    if (config_.fuse) {
+      // The input's cloud without what lies in the occluders, plus the new points.
+      cloud.points = transformed(target_points(transformed(input.scene.points, input.T_world_scene), target, solids,
+                                               config_),
+                                 T_scene_world);
+    }
+    const std::vector<Eigen::Vector3d> fresh = transformed(new_target_world, T_scene_world);
+    cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
+    result.icp = icp(*input.model, cloud, result.T_scene_model, input.icp);
+    ++result.evaluations;
+    result.scene = std::move(cloud);
+    result.T_scene_model = result.icp.T_scene_model;
+    result.metrics = alignment_metrics(input.model->tree(), result.scene.points, result.T_scene_model, input.metrics);
+    result.score = overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
+    have_estimate = true;
+    result.trace.push_back({"icp on view " + std::to_string(result.views) + " (" + std::to_string(result.scene.size()) +
+                                " points)",
+                            result.score, ms_since(icp_start), result.T_scene_model});
+    // Later views plan around the target where it now is.
+    target = target_region(input, result.T_scene_model);
+  }
+
+  if (!have_estimate) {
+    result.T_scene_model = input.T_scene_model;
+    result.scene = input.scene;
+    return finish(stop == StopReason::finished ? StopReason::failed : stop,
+                  "no usable view: " + message);
+  }
+  // Judged on the new evidence: keep the input's estimate if it explains the new cloud better.
+  const AlignmentMetrics before = alignment_metrics(input.model->tree(), result.scene.points, input.T_scene_model,
+                                                    input.metrics);
+  const double before_score = overlap_score(before, model, result.scene.points, input.T_scene_model);
+  if (before_score > result.score) {
+    result.T_scene_model = input.T_scene_model;
+    result.metrics = before;
+    result.score = before_score;
+    message += "; the input's estimate fits the new cloud better and is kept";
+  }
+  return finish(stop, message);
+}
+
+}  // namespace posetriage::core::mitigation

@@ -1,0 +1,98 @@
+#pragma once
+
+// Next-best-view, the mitigation for occlusion (paper Sec. III-C-3): plan a wrist-camera view
+// around the target that the occluders do not block (the TGV velocity field or the discrete
+// ray-casting baseline), move there, capture, cut the target's points and run ICP again.
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "core/geometry/point_cloud.hpp"
+#include "core/mitigation/mitigation.hpp"
+#include "core/mitigation/view_field.hpp"
+
+namespace posetriage::core::mitigation {
+
+/// One capture from a new viewpoint.
+struct View {
+  PointCloud points_world;  ///< everything the camera measured, world frame, m
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< where it was taken (OpenCV)
+};
+
+/// What asking for a view gave: the view, or why there is none (unreachable, collision, ...).
+struct ViewAttempt {
+  std::optional<View> view;
+  std::string reason;  ///< empty when `view` is set
+};
+
+/// A camera that can be moved to a pose and capture there (the robot's wrist camera, a fake in
+/// tests). Core only sees this interface.
+class ViewSource {
+ public:
+  virtual ~ViewSource() = default;
+  /// Where the movable camera is now (world, OpenCV convention).
+  virtual Eigen::Isometry3d current_view() = 0;
+  /// Moves the camera to T_world_cam (the source may turn it about its optical axis to reach
+  /// it; the reached pose is in the view) and captures; no view when it cannot get there.
+  virtual ViewAttempt capture_from(const Eigen::Isometry3d& T_world_cam) = 0;
+};
+
+/// How the next view is chosen.
+enum class ViewPlanner {
+  field,     ///< TGV-Planner: integrate the velocity field on the hemisphere until it stagnates
+  discrete,  ///< baseline: the candidate view with the largest expected visible fraction
+};
+
+std::string_view to_string(ViewPlanner planner);
+std::optional<ViewPlanner> view_planner_from_string(std::string_view name);
+
+/// Next-best-view settings.
+struct NextBestViewConfig {
+  ViewPlanner planner = ViewPlanner::field;
+  int max_views = 2;            ///< captures at most (and at most Budget::max_views)
+  int max_attempts = 8;         ///< view poses asked for per capture (unreachable ones are skipped)
+  bool fuse = false;            ///< true: add the new target points to the input's; false: replace them
+  double crop_margin = 0.02;    ///< m, new target points lie within the model's sphere plus this
+  double table_clearance = 0.005;  ///< m, and at least this high above the table
+  double occluder_depth = 0.03;    ///< m, an occluder's assumed solid depth behind its seen surface
+  double occluder_margin = 0.005;  ///< m, points this close to an occluder's solid are dropped
+  int min_points = 100;         ///< a new view with fewer target points is not used
+  double path_spacing = 0.05;   ///< m, field planner: fallback views along the path are this far apart
+  OccluderConfig occluders;
+  ViewFieldConfig field;
+  DiscreteViewConfig discrete;
+};
+
+/// Moves the camera to a less occluded view and re-estimates there. The observation it plans on
+/// is Input::full_scene (else Input::scene), taken by the camera at Input::T_world_scene; the
+/// table is the plane through the lowest model point at the estimate, normal Input::up_scene.
+///
+/// Estimate choice: the new view is the better evidence (the old cloud is the occluded one,
+/// with occluder points in it), so the final estimate and the input's are both scored with the
+/// overlap objective against the *new* cloud and the better one is returned; Result::scene is
+/// the new cloud either way. Without a usable new view the input's estimate and cloud come back.
+class NextBestView : public Mitigation {
+ public:
+  explicit NextBestView(ViewSource& source, NextBestViewConfig config = {});
+
+  std::string_view name() const override { return "next_best_view"; }
+  ErrorCase source() const override { return ErrorCase::occlusion; }
+  Result run(const Input& input, const Budget& budget) override;
+
+  const NextBestViewConfig& config() const { return config_; }
+
+ private:
+  ViewSource& source_;
+  NextBestViewConfig config_;
+};
+
+/// The target's points of `view_world` (m, world): within `target.radius + crop_margin` of its
+/// centre, `table_clearance` above the table and outside every `solids` box grown by
+/// `occluder_margin`.
+std::vector<Eigen::Vector3d> target_points(const std::vector<Eigen::Vector3d>& view_world,
+                                           const TargetRegion& target, const std::vector<Occluder>& solids,
+                                           const NextBestViewConfig& config);
+
+}  // namespace posetriage::core::mitigation
