@@ -8,9 +8,10 @@ add_library(posetriage_robot
   sim/sim_robot.cpp
   grasp.cpp
   antipodal_grasps.cpp
+  view_source.cpp
 )
 target_include_directories(posetriage_robot PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_scenes posetriage_core
+target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_scenes posetriage_mitigation posetriage_core
   PRIVATE mujoco::mujoco)
 posetriage_target_defaults(posetriage_robot)
 

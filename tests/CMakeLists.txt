@@ -78,3 +78,12 @@ target_link_libraries(posetriage_remote_tests PRIVATE posetriage_robot_remote po
   GTest::gtest_main)
 posetriage_target_defaults(posetriage_remote_tests)
 gtest_discover_tests(posetriage_remote_tests DISCOVERY_TIMEOUT 60)
+
+# Next-best-view: the planners and the mitigation on synthetic scenes (core), and on simulated
+# occlusion scenes with the arm's wrist camera (robot).
+add_executable(posetriage_nbv_tests
+  core/mitigation/view_field_test.cpp
+)
+target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_test_support GTest::gtest_main)
+posetriage_target_defaults(posetriage_nbv_tests)
+gtest_discover_tests(posetriage_nbv_tests DISCOVERY_TIMEOUT 60)

@@ -140,7 +140,8 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     const Clock::time_point plan_start = Clock::now();
     const std::vector<Occluder> occluders = extract_occluders(latest, camera, target, config_.occluders);
     for (const Occluder& o : occluders) {
-      solids.push_back(extruded(o, (o.centre - camera).normalized(), config_.occluder_depth));
+      const Occluder whole = whole_occluder(o, latest, target, config_.occluders);
+      solids.push_back(extruded(whole, (whole.centre - camera).normalized(), config_.occluder_depth));
     }
     if (occluders.empty()) {
       if (result.views == 0) {

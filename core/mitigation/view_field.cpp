@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <unordered_map>
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_cloud.hpp"
@@ -65,6 +66,82 @@ bool Occluder::contains(const Eigen::Vector3d& p, double margin) const {
   return (q.cwiseAbs().array() <= (half_extents.array() + margin)).all();
 }
 
+namespace {
+
+// Euclidean clusters of `points` (region growing over neighbours within `distance`).
+std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points,
+                                                              double distance) {
+  std::vector<std::vector<Eigen::Vector3d>> clusters;
+  if (points.empty()) return clusters;
+  const KdTree tree(points);
+  const double max_sq = distance * distance;
+  std::vector<int> label(points.size(), -1);
+  for (std::size_t seed = 0; seed < points.size(); ++seed) {
+    if (label[seed] >= 0) continue;
+    const int id = static_cast<int>(clusters.size());
+    clusters.emplace_back();
+    std::vector<std::size_t> frontier{seed};
+    label[seed] = id;
+    while (!frontier.empty()) {
+      const std::size_t i = frontier.back();
+      frontier.pop_back();
+      clusters[id].push_back(points[i]);
+      for (const KdTree::Neighbor& n : tree.knn(points[i], 16)) {
+        if (n.squared_distance > max_sq || label[n.index] >= 0) continue;
+        label[n.index] = id;
+        frontier.push_back(n.index);
+      }
+    }
+  }
+  return clusters;
+}
+
+// The model's nearest depth along rays from a camera, in angular bins of its view.
+class RayDepth {
+ public:
+  RayDepth(const std::vector<Eigen::Vector3d>& surface, const Eigen::Vector3d& camera, const Eigen::Vector3d& axis,
+           double bin)
+      : camera_(camera), bin_(bin) {
+    frame_ = look_at(camera, camera + axis).linear().transpose();
+    for (const Eigen::Vector3d& p : surface) {
+      const auto key = key_of(p);
+      if (!key) continue;
+      const double d = (p - camera_).norm();
+      auto [it, fresh] = depth_.emplace(*key, d);
+      if (!fresh) it->second = std::min(it->second, d);
+    }
+  }
+  // The nearest model depth around the ray through p (3 x 3 bins), if the ray meets the model.
+  std::optional<double> depth(const Eigen::Vector3d& p) const {
+    const auto key = key_of(p);
+    if (!key) return std::nullopt;
+    std::optional<double> best;
+    for (long long du = -1; du <= 1; ++du) {
+      for (long long dv = -1; dv <= 1; ++dv) {
+        const auto it = depth_.find(*key + du * kStride + dv);
+        if (it != depth_.end() && (!best || it->second < *best)) best = it->second;
+      }
+    }
+    return best;
+  }
+
+ private:
+  static constexpr long long kStride = 1LL << 32;
+  std::optional<long long> key_of(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d q = frame_ * (p - camera_);
+    if (q.z() <= 1e-6) return std::nullopt;
+    const long long u = static_cast<long long>(std::floor(std::atan2(q.x(), q.z()) / bin_));
+    const long long v = static_cast<long long>(std::floor(std::atan2(q.y(), q.z()) / bin_));
+    return u * kStride + v;
+  }
+  Eigen::Vector3d camera_;
+  Eigen::Matrix3d frame_;  // world -> a camera frame looking along the axis
+  double bin_;
+  std::unordered_map<long long, double> depth_;
+};
+
+}  // namespace
+
 std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scene_world,
                                         const Eigen::Vector3d& camera_world, const TargetRegion& target,
                                         const OccluderConfig& config) {
@@ -74,11 +151,11 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
   if (length < 1e-9) return {};
   const Eigen::Vector3d axis = sight / length;
   const double reach = target.radius + config.cone_margin;  // cone half-width at the target
-  std::optional<KdTree> surface;
-  if (!target.surface.empty()) surface.emplace(target.surface);
+  std::optional<RayDepth> model_depth;
+  if (!target.surface.empty()) model_depth.emplace(target.surface, camera_world, axis, config.ray_bin);
 
-  // Points inside the cone, nearer than the target centre, above the table, off the model.
-  PointCloud cone;
+  // Points inside the cone and above the table that are nearer than the target on their ray.
+  PointCloud hiding;
   for (const Eigen::Vector3d& p : scene_world) {
     if (!p.allFinite()) continue;
     const Eigen::Vector3d v = p - camera_world;
@@ -86,45 +163,53 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
     if (along <= 0.0 || along >= length) continue;
     if ((v - along * axis).norm() > reach * along / length) continue;
     if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
-    if (surface &&
-        surface->nearest(p).squared_distance < config.surface_margin * config.surface_margin) {
+    if (model_depth) {
+      const std::optional<double> d = model_depth->depth(p);
+      if (!d || v.norm() > *d - config.depth_margin) continue;
+    } else if ((p - target.centre).norm() < target.radius) {
       continue;
     }
-    cone.points.push_back(p);
+    hiding.points.push_back(p);
   }
-  const PointCloud sparse = voxel_downsample(cone, config.voxel_size);
-  if (sparse.size() < static_cast<std::size_t>(std::max(1, config.min_cluster_points))) return {};
-
-  // Euclidean clustering: region growing over the nearest neighbours within cluster_distance.
-  const KdTree tree(sparse.points);
-  const double max_sq = config.cluster_distance * config.cluster_distance;
-  std::vector<int> label(sparse.size(), -1);
-  std::vector<std::vector<Eigen::Vector3d>> clusters;
-  for (std::size_t seed = 0; seed < sparse.size(); ++seed) {
-    if (label[seed] >= 0) continue;
-    const int id = static_cast<int>(clusters.size());
-    clusters.emplace_back();
-    std::vector<std::size_t> frontier{seed};
-    label[seed] = id;
-    while (!frontier.empty()) {
-      const std::size_t i = frontier.back();
-      frontier.pop_back();
-      clusters[id].push_back(sparse.points[i]);
-      for (const KdTree::Neighbor& n : tree.knn(sparse.points[i], 16)) {
-        if (n.squared_distance > max_sq || label[n.index] >= 0) continue;
-        label[n.index] = id;
-        frontier.push_back(n.index);
-      }
-    }
-  }
+  const PointCloud sparse = voxel_downsample(hiding, config.voxel_size);
 
   // One box per cluster large enough to matter, largest first.
   std::vector<Occluder> occluders;
-  for (const auto& cluster : clusters) {
-    if (cluster.size() >= static_cast<std::size_t>(config.min_cluster_points)) occluders.push_back(box_of(cluster));
+  for (auto& cluster : euclidean_clusters(sparse.points, config.cluster_distance)) {
+    if (cluster.size() < static_cast<std::size_t>(std::max(1, config.min_cluster_points))) continue;
+    occluders.push_back(box_of(cluster));
+    occluders.back().members = std::move(cluster);
   }
   std::sort(occluders.begin(), occluders.end(), [](const Occluder& a, const Occluder& b) { return a.points > b.points; });
   return occluders;
+}
+
+Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vector3d>& scene_world,
+                        const TargetRegion& target, const OccluderConfig& config) {
+  // Candidates: near the occluding part, above the table, off the model surface.
+  std::optional<KdTree> surface;
+  if (!target.surface.empty()) surface.emplace(target.surface);
+  PointCloud near;
+  for (const Eigen::Vector3d& p : scene_world) {
+    if (!p.allFinite() || !occluding.contains(p, config.grow_reach)) continue;
+    if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
+    if (surface && surface->nearest(p).squared_distance < config.grow_margin * config.grow_margin) continue;
+    near.points.push_back(p);
+  }
+  near.points.insert(near.points.end(), occluding.members.begin(), occluding.members.end());
+  const PointCloud sparse = voxel_downsample(near, config.voxel_size);
+  // The clusters that hold a member of the occluding part make up the whole.
+  std::vector<Eigen::Vector3d> whole;
+  for (auto& cluster : euclidean_clusters(sparse.points, config.cluster_distance)) {
+    const bool touches = std::any_of(cluster.begin(), cluster.end(), [&](const Eigen::Vector3d& p) {
+      return occluding.contains(p, config.voxel_size);
+    });
+    if (touches) whole.insert(whole.end(), cluster.begin(), cluster.end());
+  }
+  if (whole.size() < 3) return occluding;
+  Occluder o = box_of(whole);
+  o.members = std::move(whole);
+  return o;
 }
 
 Occluder extruded(const Occluder& occluder, const Eigen::Vector3d& direction, double depth) {

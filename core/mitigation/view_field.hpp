@@ -27,11 +27,17 @@ struct TargetRegion {
 /// What counts as an occluder and how its points are grouped.
 struct OccluderConfig {
   double cone_margin = 0.03;      ///< m, the line-of-sight cone reaches this far beyond the target's sphere
-  double surface_margin = 0.008;  ///< m, points nearer the model surface belong to the target
+  /// m, a point hides the target if it is this much nearer to the camera than the model surface
+  /// (at the estimate) on its ray; this also absorbs the estimate's error.
+  double depth_margin = 0.015;
+  double ray_bin = 0.012;         ///< rad, angular bins of the model's depth seen from the camera
   double table_clearance = 0.01;  ///< m, points lower above the table are the table's
-  double voxel_size = 0.005;      ///< m, the cone's points are downsampled to this before clustering
+  double voxel_size = 0.005;      ///< m, points are downsampled to this before clustering
   double cluster_distance = 0.015;  ///< m, neighbours nearer than this join one cluster
   int min_cluster_points = 15;    ///< smaller clusters (after downsampling) are dropped as clutter
+  /// m, growing an occluder to its whole (whole_occluder) stops at points this near the model
+  double grow_margin = 0.012;
+  double grow_reach = 0.3;        ///< m, and this far beyond its occluding part
 };
 
 /// One occluding cluster: its oriented bounding box (principal axes of its points).
@@ -41,18 +47,26 @@ struct Occluder {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< m, along `axes`
   std::array<Eigen::Vector3d, 8> corners{};  ///< m, world
   std::size_t points = 0;  ///< downsampled points in the cluster
+  std::vector<Eigen::Vector3d> members;  ///< those points (m, world)
 
   /// True if `p` (world, m) lies inside the box grown by `margin` m on every side.
   bool contains(const Eigen::Vector3d& p, double margin = 0.0) const;
 };
 
-/// Clusters of `scene_world` points (m, world) that lie between the camera at `camera_world` and
-/// the target: inside the cone from the camera to the target's sphere (plus cone_margin), nearer
-/// to the camera than the target's centre, above the table, not on the model surface. Largest
-/// cluster first.
+/// Clusters of `scene_world` points (m, world) that hide the target from the camera at
+/// `camera_world`: inside the cone from the camera to the target's sphere (plus cone_margin),
+/// above the table, and depth_margin nearer than the model surface (target.surface, at the
+/// estimate) on their ray — or, without a surface, nearer than the target's centre and outside
+/// its sphere. Largest cluster first; each box spans only the part that hides the target.
 std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scene_world,
                                         const Eigen::Vector3d& camera_world,
                                         const TargetRegion& target, const OccluderConfig& config = {});
+
+/// The whole occluder of which `occluding` is the part that hides the target: its members grown
+/// through neighbouring `scene_world` points (cluster_distance) that are above the table and at
+/// least grow_margin from the model surface, up to grow_reach beyond the occluding part.
+Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vector3d>& scene_world,
+                        const TargetRegion& target, const OccluderConfig& config = {});
 
 /// The occluder as a solid: its box swept `depth` m along `direction` (unit, world; the
 /// direction it was seen in), since a camera only sees an occluder's near surface.
