@@ -29,6 +29,7 @@ add_library(posetriage_experiments
   learning/train_config.cpp
   io/png_writer.cpp
   io/sha256.cpp
+  config/nbv_config.cpp
   config/pose_file.cpp
   config/register_config.cpp
   config/render_config.cpp

@@ -83,7 +83,9 @@ gtest_discover_tests(posetriage_remote_tests DISCOVERY_TIMEOUT 60)
 # occlusion scenes with the arm's wrist camera (robot).
 add_executable(posetriage_nbv_tests
   core/mitigation/view_field_test.cpp
+  robot/next_best_view_test.cpp
 )
-target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_test_support GTest::gtest_main)
+target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_robot posetriage_sim
+  posetriage_test_support mujoco::mujoco GTest::gtest_main)
 posetriage_target_defaults(posetriage_nbv_tests)
 gtest_discover_tests(posetriage_nbv_tests DISCOVERY_TIMEOUT 60)

@@ -91,6 +91,49 @@ std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config, const 
   return eyes;
 }
 
+// ICP on a new view: from the current estimate and from the first ICP's hypothesis, the better
+// by the overlap objective on the whole new cloud, then refined on the points within each
+// trim distance of the model at the estimate (occluder remnants farther off stop pulling).
+struct Fit {
+  IcpResult icp;
+  PointCloud cloud;  // what the last ICP ran on
+  int evaluations = 0;
+};
+
+Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry3d& T_scene_model,
+              const NextBestViewConfig& config) {
+  const std::vector<Eigen::Vector3d>& model = input.model->points();
+  Fit best;
+  double best_score = -std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Isometry3d> starts{T_scene_model};
+  if (config.restart_from_hypothesis) starts.push_back(input.T_scene_model_init);
+  for (const Eigen::Isometry3d& start : starts) {
+    const IcpResult r = icp(*input.model, cloud, start, input.icp);
+    ++best.evaluations;
+    const AlignmentMetrics m = alignment_metrics(input.model->tree(), cloud.points, r.T_scene_model, input.metrics);
+    const double score = overlap_score(m, model, cloud.points, r.T_scene_model);
+    if (score > best_score) {
+      best_score = score;
+      best.icp = r;
+    }
+  }
+  best.cloud = cloud;
+  for (double distance : config.trim_distances) {
+    PointCloud trimmed;
+    const Eigen::Isometry3d T_model_scene = best.icp.T_scene_model.inverse();
+    for (const Eigen::Vector3d& p : cloud.points) {
+      if (input.model->tree().nearest(T_model_scene * p).squared_distance < distance * distance) {
+        trimmed.points.push_back(p);
+      }
+    }
+    if (static_cast<int>(trimmed.size()) < config.min_points) break;
+    best.icp = icp(*input.model, trimmed, best.icp.T_scene_model, input.icp);
+    ++best.evaluations;
+    best.cloud = std::move(trimmed);
+  }
+  return best;
+}
+
 }  // namespace
 
 NextBestView::NextBestView(ViewSource& source, NextBestViewConfig config)
@@ -119,16 +162,29 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
   int view_limit = std::max(0, config_.max_views);
   if (budget.max_views > 0) view_limit = std::min(view_limit, budget.max_views);
 
-  std::vector<Eigen::Vector3d> observed = first_observation;  // every observation so far
-  std::vector<Eigen::Vector3d> latest = first_observation;    // the last one
-  Eigen::Vector3d camera = input.T_world_scene.translation();
-  std::vector<Eigen::Vector3d> visited{camera};
-  std::vector<Occluder> solids;                   // every occluder found, as solids
-  std::vector<Eigen::Vector3d> new_target_world;  // target points of the new views
+  // Every observation so far (the input's first) with the camera that took it.
+  struct Observation {
+    std::vector<Eigen::Vector3d> points;
+    Eigen::Vector3d camera;
+  };
+  std::vector<Observation> observations{{first_observation, input.T_world_scene.translation()}};
+  std::vector<Eigen::Vector3d> observed = first_observation;  // all their points, for ray-casting
+  std::vector<Eigen::Vector3d> visited{observations.front().camera};
   std::vector<std::string> skipped;
+  PointCloud new_cloud;  // the new views' target points before trimming
   bool have_estimate = false;
   StopReason stop = StopReason::finished;
   std::string message;
+  // The occluders every observation shows for the target where it is believed to be.
+  const auto all_occluders = [&](const TargetRegion& t) {
+    std::vector<Occluder> found;
+    for (const Observation& o : observations) {
+      for (Occluder& occluder : extract_occluders(o.points, o.camera, t, config_.occluders)) {
+        found.push_back(std::move(occluder));
+      }
+    }
+    return found;
+  };
 
   while (true) {
     if (result.views >= view_limit) {
@@ -138,22 +194,25 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     }
     // Occluders between the last camera and the target; none left means the view is clear.
     const Clock::time_point plan_start = Clock::now();
-    const std::vector<Occluder> occluders = extract_occluders(latest, camera, target, config_.occluders);
-    for (const Occluder& o : occluders) {
-      const Occluder whole = whole_occluder(o, latest, target, config_.occluders);
-      solids.push_back(extruded(whole, (whole.centre - camera).normalized(), config_.occluder_depth));
-    }
-    if (occluders.empty()) {
+    const Observation& last = observations.back();
+    const std::vector<Occluder> in_sight = extract_occluders(last.points, last.camera, target, config_.occluders);
+    if (in_sight.empty()) {
       if (result.views == 0) {
         return finish(StopReason::not_applicable, "no occluder between the camera and the target");
       }
       message = "no occluder left between view " + std::to_string(result.views) + " and the target";
       break;
     }
-    std::string note;
-    const std::vector<Eigen::Vector3d> eyes = plan_views(config_, observed, camera, target, occluders, visited, note);
-    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " + std::to_string(occluders.size()) +
-                                " occluder(s), " + note,
+    // The plan avoids every occluder seen so far, from the last camera.
+    const std::vector<Occluder> occluders = result.views == 0 ? in_sight : all_occluders(target);
+    std::string note, sizes;
+    for (const Occluder& o : in_sight) {
+      sizes += " " + std::to_string(o.points) + " pts at " + std::to_string((o.centre - target.centre).norm()) + " m,";
+    }
+    const std::vector<Eigen::Vector3d> eyes =
+        plan_views(config_, observed, last.camera, target, occluders, visited, note);
+    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " + std::to_string(in_sight.size()) +
+                                " occluder(s) in sight (" + sizes + "), " + note,
                             result.score, ms_since(plan_start), result.T_scene_model});
 
     // Ask for the planned views in order until one is reached.
@@ -173,8 +232,12 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
         continue;
       }
       view = std::move(attempt.view);
-      result.trace.push_back({"view " + std::to_string(result.views + 1) + " captured", result.score,
-                              ms_since(move_start), result.T_scene_model});
+      const Eigen::Vector3d reached = view->T_world_cam.translation() - target.centre;
+      const double elevation = std::asin(std::clamp(target.up.dot(reached.normalized()), -1.0, 1.0));
+      result.trace.push_back({"view " + std::to_string(result.views + 1) + " captured at " +
+                                  std::to_string(reached.norm()) + " m, elevation " + std::to_string(elevation) +
+                                  " rad, " + std::to_string(view->points_world.size()) + " points",
+                              result.score, ms_since(move_start), result.T_scene_model});
       break;
     }
     if (out_of_time) {
@@ -189,41 +252,56 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
       break;
     }
     ++result.views;
-    camera = view->T_world_cam.translation();
-    latest = view->points_world.points;
-    observed.insert(observed.end(), latest.begin(), latest.end());
+    observations.push_back({std::move(view->points_world.points), view->T_world_cam.translation()});
+    observed.insert(observed.end(), observations.back().points.begin(), observations.back().points.end());
 
-    // The target's points of the new view; ICP from the current estimate on them.
+    // The target's points of the new views without the occluders' solids; ICP on them. Each
+    // round re-finds the occluders (in every observation) around the improved estimate.
     const Clock::time_point icp_start = Clock::now();
-    const std::vector<Eigen::Vector3d> points = target_points(latest, target, solids, config_);
-    if (static_cast<int>(points.size()) < config_.min_points) {
-      result.trace.push_back({"view " + std::to_string(result.views) + ": only " + std::to_string(points.size()) +
-                                  " target points, not used",
+    for (int round = 0; round < std::max(1, config_.refine_rounds); ++round) {
+      // Solids from the input's observation only, where the occlusion was diagnosed: with a poor
+      // estimate a new view's own target points could pass for occluders and be cut away.
+      std::vector<Occluder> solids;
+      const Observation& first = observations.front();
+      for (const Occluder& o : extract_occluders(first.points, first.camera, target, config_.occluders)) {
+        const Occluder whole = whole_occluder(o, first.points, target, config_.occluders);
+        solids.push_back(extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
+      }
+      PointCloud cloud;
+      if (config_.fuse) {
+        // The input's cloud without what lies in the occluders, plus the new points.
+        cloud.points = transformed(
+            target_points(transformed(input.scene.points, input.T_world_scene), target, solids, config_),
+            T_scene_world);
+      }
+      for (std::size_t k = 1; k < observations.size(); ++k) {
+        const std::vector<Eigen::Vector3d> fresh =
+            transformed(target_points(observations[k].points, target, solids, config_), T_scene_world);
+        cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
+      }
+      if (static_cast<int>(cloud.size()) < config_.min_points) {
+        result.trace.push_back({"view " + std::to_string(result.views) + ": only " + std::to_string(cloud.size()) +
+                                    " target points, not used",
+                                result.score, ms_since(icp_start), result.T_scene_model});
+        break;
+      }
+      const Fit fit = fit_views(input, cloud, have_estimate ? result.T_scene_model : input.T_scene_model, config_);
+      result.evaluations += fit.evaluations;
+      result.icp = fit.icp;
+      result.scene = fit.cloud;
+      result.T_scene_model = fit.icp.T_scene_model;
+      result.metrics = alignment_metrics(input.model->tree(), result.scene.points, result.T_scene_model, input.metrics);
+      result.score = overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
+      have_estimate = true;
+      new_cloud = std::move(cloud);
+      result.trace.push_back({"icp on view " + std::to_string(result.views) + ", round " + std::to_string(round + 1) +
+                                  " (" + std::to_string(solids.size()) + " occluder solids, " +
+                                  std::to_string(new_cloud.size()) + " points, " + std::to_string(result.scene.size()) +
+                                  " after trimming)",
                               result.score, ms_since(icp_start), result.T_scene_model});
-      continue;
+      // Later rounds and views plan around the target where it now is.
+      target = target_region(input, result.T_scene_model);
     }
-    new_target_world.insert(new_target_world.end(), points.begin(), points.end());
-    PointCloud cloud;
-    if (config_.fuse) {
-      // The input's cloud without what lies in the occluders, plus the new points.
-      cloud.points = transformed(target_points(transformed(input.scene.points, input.T_world_scene), target, solids,
-                                               config_),
-                                 T_scene_world);
-    }
-    const std::vector<Eigen::Vector3d> fresh = transformed(new_target_world, T_scene_world);
-    cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
-    result.icp = icp(*input.model, cloud, result.T_scene_model, input.icp);
-    ++result.evaluations;
-    result.scene = std::move(cloud);
-    result.T_scene_model = result.icp.T_scene_model;
-    result.metrics = alignment_metrics(input.model->tree(), result.scene.points, result.T_scene_model, input.metrics);
-    result.score = overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
-    have_estimate = true;
-    result.trace.push_back({"icp on view " + std::to_string(result.views) + " (" + std::to_string(result.scene.size()) +
-                                " points)",
-                            result.score, ms_since(icp_start), result.T_scene_model});
-    // Later views plan around the target where it now is.
-    target = target_region(input, result.T_scene_model);
   }
 
   if (!have_estimate) {
@@ -233,13 +311,15 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
                   "no usable view: " + message);
   }
   // Judged on the new evidence: keep the input's estimate if it explains the new cloud better.
-  const AlignmentMetrics before = alignment_metrics(input.model->tree(), result.scene.points, input.T_scene_model,
+  const AlignmentMetrics before = alignment_metrics(input.model->tree(), new_cloud.points, input.T_scene_model,
                                                     input.metrics);
-  const double before_score = overlap_score(before, model, result.scene.points, input.T_scene_model);
-  if (before_score > result.score) {
+  const double before_score = overlap_score(before, model, new_cloud.points, input.T_scene_model);
+  const AlignmentMetrics after = alignment_metrics(input.model->tree(), new_cloud.points, result.T_scene_model,
+                                                   input.metrics);
+  if (before_score > overlap_score(after, model, new_cloud.points, result.T_scene_model)) {
     result.T_scene_model = input.T_scene_model;
-    result.metrics = before;
-    result.score = before_score;
+    result.metrics = alignment_metrics(input.model->tree(), result.scene.points, input.T_scene_model, input.metrics);
+    result.score = overlap_score(result.metrics, model, result.scene.points, input.T_scene_model);
     message += "; the input's estimate fits the new cloud better and is kept";
   }
   return finish(stop, message);

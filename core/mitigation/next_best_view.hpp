@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/geometry/point_cloud.hpp"
 #include "core/mitigation/mitigation.hpp"
@@ -59,7 +60,15 @@ struct NextBestViewConfig {
   double occluder_depth = 0.03;    ///< m, an occluder's assumed solid depth behind its seen surface
   double occluder_margin = 0.005;  ///< m, points this close to an occluder's solid are dropped
   int min_points = 100;         ///< a new view with fewer target points is not used
-  double path_spacing = 0.05;   ///< m, field planner: fallback views along the path are this far apart
+  double path_spacing = 0.05;   ///< m, fallback views (along the field's path, or the next candidates) are this far apart
+  /// ICP on a new view also starts from Input::T_scene_model_init (the first ICP's hypothesis);
+  /// the better fit of the new cloud wins.
+  bool restart_from_hypothesis = true;
+  /// Crop and ICP rounds per view: each re-finds the occluders around the improved estimate.
+  int refine_rounds = 2;
+  /// m, then ICP again on the new points within each of these distances of the model at the
+  /// estimate, in turn (occluder remnants near the target stop pulling); empty: no trimming.
+  std::vector<double> trim_distances{0.02, 0.01};
   OccluderConfig occluders;
   ViewFieldConfig field;
   DiscreteViewConfig discrete;
@@ -71,8 +80,8 @@ struct NextBestViewConfig {
 ///
 /// Estimate choice: the new view is the better evidence (the old cloud is the occluded one,
 /// with occluder points in it), so the final estimate and the input's are both scored with the
-/// overlap objective against the *new* cloud and the better one is returned; Result::scene is
-/// the new cloud either way. Without a usable new view the input's estimate and cloud come back.
+/// overlap objective against the *new* target cloud and the better one is returned; Result::scene
+/// is the new cloud as the last ICP saw it (trimmed, see trim_distances) either way. Without a usable new view the input's estimate and cloud come back.
 class NextBestView : public Mitigation {
  public:
   explicit NextBestView(ViewSource& source, NextBestViewConfig config = {});

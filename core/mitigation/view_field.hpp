@@ -34,7 +34,7 @@ struct OccluderConfig {
   double table_clearance = 0.01;  ///< m, points lower above the table are the table's
   double voxel_size = 0.005;      ///< m, points are downsampled to this before clustering
   double cluster_distance = 0.015;  ///< m, neighbours nearer than this join one cluster
-  int min_cluster_points = 15;    ///< smaller clusters (after downsampling) are dropped as clutter
+  int min_cluster_points = 40;    ///< smaller clusters (after downsampling) are dropped as clutter
   /// m, growing an occluder to its whole (whole_occluder) stops at points this near the model
   double grow_margin = 0.012;
   double grow_reach = 0.3;        ///< m, and this far beyond its occluding part

@@ -22,3 +22,10 @@ target_compile_definitions(posetriage_robot_bench PRIVATE POSETRIAGE_BINARY="$<T
 add_dependencies(posetriage_robot_bench posetriage)
 set_target_properties(posetriage_robot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_robot_bench)
+
+# Next-best-view on simulated occlusion scenes: ADD-S, visible fraction, views and time before and
+# after the mitigation, field against discrete planner.
+add_executable(posetriage_nbv_bench nbv_bench.cpp)
+target_link_libraries(posetriage_nbv_bench PRIVATE posetriage_experiments)
+set_target_properties(posetriage_nbv_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_nbv_bench)
