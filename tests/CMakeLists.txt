@@ -79,13 +79,14 @@ target_link_libraries(posetriage_remote_tests PRIVATE posetriage_robot_remote po
 posetriage_target_defaults(posetriage_remote_tests)
 gtest_discover_tests(posetriage_remote_tests DISCOVERY_TIMEOUT 60)
 
-# Next-best-view: the planners and the mitigation on synthetic scenes (core), and on simulated
-# occlusion scenes with the arm's wrist camera (robot).
+# Next-best-view: the planners and the mitigation on synthetic scenes (core), its config section
+# (experiments), and on simulated occlusion scenes with the arm's wrist camera (robot).
 add_executable(posetriage_nbv_tests
   core/mitigation/view_field_test.cpp
+  experiments/config/nbv_config_test.cpp
   robot/next_best_view_test.cpp
 )
 target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_robot posetriage_sim
-  posetriage_test_support mujoco::mujoco GTest::gtest_main)
+  posetriage_experiments posetriage_test_support mujoco::mujoco GTest::gtest_main)
 posetriage_target_defaults(posetriage_nbv_tests)
 gtest_discover_tests(posetriage_nbv_tests DISCOVERY_TIMEOUT 60)

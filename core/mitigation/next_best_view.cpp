@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/metrics/alignment.hpp"
@@ -46,8 +47,27 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// The target as the estimate places it, world frame; the table through its lowest point.
-TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_model) {
+// The table's height along `up`: the most populated 2 mm layer of observed points around and
+// below the target (the support plane), or nullopt if none are there.
+std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed, const TargetRegion& t) {
+  constexpr double kLayer = 0.002;
+  std::unordered_map<long long, int> layers;
+  for (const Eigen::Vector3d& p : observed) {
+    const double h = t.up.dot(p);
+    if (!p.allFinite() || h > t.up.dot(t.centre)) continue;
+    if ((p - t.centre - (h - t.up.dot(t.centre)) * t.up).norm() > t.radius + 0.1) continue;
+    ++layers[static_cast<long long>(std::floor(h / kLayer))];
+  }
+  if (layers.empty()) return std::nullopt;
+  const auto best = std::max_element(layers.begin(), layers.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  return (static_cast<double>(best->first) + 0.5) * kLayer;
+}
+
+// The target as the estimate places it, world frame; the table through its lowest point unless
+// `table` (measured) is given.
+TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_model,
+                           std::optional<double> table = std::nullopt) {
   TargetRegion t;
   t.surface = transformed(input.model->points(), input.T_world_scene * T_scene_model);
   t.centre = centroid(t.surface);
@@ -58,6 +78,7 @@ TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_
     t.radius = std::max(t.radius, (p - t.centre).norm());
     t.table_height = std::min(t.table_height, t.up.dot(p));
   }
+  if (table) t.table_height = *table;
   return t;
 }
 
@@ -158,6 +179,9 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
   TargetRegion target = target_region(input, input.T_scene_model);
   const std::vector<Eigen::Vector3d> first_observation =
       transformed(input.full_scene.empty() ? input.scene.points : input.full_scene.points, input.T_world_scene);
+  // The table as observed: an estimate sunk into it or tilted must not move the table.
+  const std::optional<double> table = table_height(first_observation, target);
+  target = target_region(input, input.T_scene_model, table);
   const Eigen::Isometry3d T_scene_world = input.T_world_scene.inverse();
   int view_limit = std::max(0, config_.max_views);
   if (budget.max_views > 0) view_limit = std::min(view_limit, budget.max_views);
@@ -300,7 +324,7 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
                                   " after trimming)",
                               result.score, ms_since(icp_start), result.T_scene_model});
       // Later rounds and views plan around the target where it now is.
-      target = target_region(input, result.T_scene_model);
+      target = target_region(input, result.T_scene_model, table);
     }
   }
 

@@ -56,7 +56,7 @@ struct NextBestViewConfig {
   int max_attempts = 8;         ///< view poses asked for per capture (unreachable ones are skipped)
   bool fuse = false;            ///< true: add the new target points to the input's; false: replace them
   double crop_margin = 0.02;    ///< m, new target points lie within the model's sphere plus this
-  double table_clearance = 0.005;  ///< m, and at least this high above the table
+  double table_clearance = 0.008;  ///< m, and at least this high above the table
   double occluder_depth = 0.03;    ///< m, an occluder's assumed solid depth behind its seen surface
   double occluder_margin = 0.005;  ///< m, points this close to an occluder's solid are dropped
   int min_points = 100;         ///< a new view with fewer target points is not used
@@ -76,7 +76,18 @@ struct NextBestViewConfig {
 
 /// Moves the camera to a less occluded view and re-estimates there. The observation it plans on
 /// is Input::full_scene (else Input::scene), taken by the camera at Input::T_world_scene; the
-/// table is the plane through the lowest model point at the estimate, normal Input::up_scene.
+/// table (normal Input::up_scene) is the most populated layer of that cloud below the target
+/// (else the plane through the lowest model point at the estimate).
+///
+/// Per view: occluders between the last camera and the target (none: done; none in the input's
+/// view: not_applicable); the field is integrated from the last camera's position projected onto
+/// the hemisphere (every occluder seen so far as sources), or the discrete candidates are ranked
+/// against all observations; planned poses are asked for best first, unreachable ones skipped.
+/// The new views' points near the estimate, minus the solids of the occluders found in the
+/// input's view, are the new target cloud; ICP runs on it (see restart_from_hypothesis,
+/// trim_distances), and refine_rounds times the occluders are found again around the improved
+/// estimate and the cloud is cut again. Solids come from the input's view only: with a poor
+/// estimate a new view's own target points could pass for occluders.
 ///
 /// Estimate choice: the new view is the better evidence (the old cloud is the occluded one,
 /// with occluder points in it), so the final estimate and the input's are both scored with the

@@ -277,7 +277,13 @@ FieldPath integrate_field(const Eigen::Vector3d& start, const Eigen::Vector3d& t
   Eigen::Vector3d camera = field_step(start, target, Eigen::Vector3d::Zero(), up, config);
   path.positions.push_back(camera);
   for (int k = 0; k <= config.max_steps; ++k) {
-    const Eigen::Vector3d v = view_field(camera, target, points);
+    Eigen::Vector3d v = view_field(camera, target, points);
+    if (k == 0 && !points.empty() && v.norm() < config.stagnation) {
+      // An occluder centred on the line of sight balances the field at the start (an unstable
+      // rest): break the tie upwards, over the occluder.
+      const Eigen::Vector3d radial = unit_or_zero(camera - target);
+      v = 2.0 * config.stagnation * unit_or_zero(up - up.dot(radial) * radial);
+    }
     path.final_speed = v.norm();
     if (path.final_speed < config.stagnation) {
       path.stagnated = true;

@@ -82,7 +82,7 @@ struct ViewFieldConfig {
   double equator_band = 0.25;   ///< rad above min_elevation where downward motion is removed
   double gain = 0.2;            ///< m of motion per step and unit field
   double max_step = 0.02;       ///< m, longest step along the sphere
-  double stagnation = 0.03;     ///< the view is reached when |v| falls below this
+  double stagnation = 0.01;     ///< the view is reached when |v| falls below this
   int max_steps = 150;          ///< integration steps at most
 };
 
@@ -112,6 +112,8 @@ struct FieldPath {
 };
 
 /// Integrates the field from `start` (projected onto the sphere and above min_elevation first).
+/// With occluders, a field below the threshold at the start is the unstable balance of an
+/// occluder centred on the line of sight: the first step then goes up (towards the pole).
 FieldPath integrate_field(const Eigen::Vector3d& start, const Eigen::Vector3d& target,
                           const std::vector<Eigen::Vector3d>& occluder_points,
                           const Eigen::Vector3d& up, const ViewFieldConfig& config = {});

@@ -123,7 +123,13 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
       .read("occluder_depth", c.occluder_depth)
       .read("occluder_margin", c.occluder_margin)
       .read("min_points", c.min_points)
-      .read("path_spacing", c.path_spacing);
+      .read("path_spacing", c.path_spacing)
+      .read("restart_from_hypothesis", c.restart_from_hypothesis)
+      .read("refine_rounds", c.refine_rounds);
+  read_numbers(r, "trim_distances", c.trim_distances);
+  for (double d : c.trim_distances) {
+    if (!(d > 0.0)) r.fail("trim_distances", "every distance must be > 0 m");
+  }
   const auto parsed = core::mitigation::view_planner_from_string(planner);
   if (!parsed) r.fail("planner", "must be field or discrete, got '" + planner + "'");
   c.planner = *parsed;
@@ -135,6 +141,7 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
   require_non_negative(r, "occluder_margin", c.occluder_margin);
   require_non_negative(r, "min_points", c.min_points);
   require_non_negative(r, "path_spacing", c.path_spacing);
+  require_positive(r, "refine_rounds", c.refine_rounds);
   read_occluders(r.section("occluders"), c.occluders);
   read_field(r.section("field"), c.field);
   read_discrete(r.section("discrete"), c.discrete);
