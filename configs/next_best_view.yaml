@@ -27,6 +27,7 @@ next_best_view:
     min_cluster_points: 40   # smaller clusters (after downsampling) are clutter; default 40
     grow_margin: 0.012       # m, growing an occluder to its whole stops this near the model; default 0.012
     grow_reach: 0.3          # m, and this far beyond the part that hides the target; default 0.3
+    grow_depth: 0.01         # m, and this far off that part's slab along its thinnest axis; default 0.01
   field:                     # the TGV velocity field and its integration
     radius: 0.4              # m, hemisphere radius about the target centre; default 0.4
     min_elevation: 0.5       # rad above the table the camera never goes below; default 0.5

@@ -233,10 +233,12 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     for (const Occluder& o : in_sight) {
       sizes += " " + std::to_string(o.points) + " pts at " + std::to_string((o.centre - target.centre).norm()) + " m,";
     }
+    std::string plan_note;
     const std::vector<Eigen::Vector3d> eyes =
-        plan_views(config_, observed, last.camera, target, occluders, visited, note);
+        plan_views(config_, observed, last.camera, target, occluders, visited, plan_note);
+    note = "table at " + std::to_string(target.table_height) + " m, target radius " + std::to_string(target.radius) + "; ";
     result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " + std::to_string(in_sight.size()) +
-                                " occluder(s) in sight (" + sizes + "), " + note,
+                                " occluder(s) in sight (" + sizes + "), " + note + plan_note,
                             result.score, ms_since(plan_start), result.T_scene_model});
 
     // Ask for the planned views in order until one is reached.

@@ -192,6 +192,10 @@ Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vect
   PointCloud near;
   for (const Eigen::Vector3d& p : scene_world) {
     if (!p.allFinite() || !occluding.contains(p, config.grow_reach)) continue;
+    // Sideways only: within grow_depth of the part's slab along its thinnest axis (what lies
+    // behind it, the target among it, is not the occluder's).
+    const double depth = std::abs(occluding.axes.col(0).dot(p - occluding.centre));
+    if (depth > occluding.half_extents.x() + config.grow_depth) continue;
     if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
     if (surface && surface->nearest(p).squared_distance < config.grow_margin * config.grow_margin) continue;
     near.points.push_back(p);

@@ -17,8 +17,8 @@ namespace posetriage::core::mitigation {
 struct TargetRegion {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< m, centre of the model at the estimate
   double radius = 0.1;  ///< m, the model's bounding sphere about `centre`
-  /// Model points at the estimate (world, m); observed points this close to them are the
-  /// target's own. May be empty (then only `radius` tells the target apart).
+  /// Model points at the estimate (world, m): the target's surface for ray depths and
+  /// distances. May be empty (then only `radius` tells the target apart).
   std::vector<Eigen::Vector3d> surface;
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< table normal (unit)
   double table_height = 0.0;  ///< m, the table plane is {p : up . p = table_height}
@@ -38,6 +38,7 @@ struct OccluderConfig {
   /// m, growing an occluder to its whole (whole_occluder) stops at points this near the model
   double grow_margin = 0.012;
   double grow_reach = 0.3;        ///< m, and this far beyond its occluding part
+  double grow_depth = 0.01;       ///< m, and this far off its slab along its thinnest axis
 };
 
 /// One occluding cluster: its oriented bounding box (principal axes of its points).
@@ -63,8 +64,9 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
                                         const TargetRegion& target, const OccluderConfig& config = {});
 
 /// The whole occluder of which `occluding` is the part that hides the target: its members grown
-/// through neighbouring `scene_world` points (cluster_distance) that are above the table and at
-/// least grow_margin from the model surface, up to grow_reach beyond the occluding part.
+/// through neighbouring `scene_world` points (cluster_distance) that are above the table, at
+/// least grow_margin from the model surface, up to grow_reach beyond the occluding part and
+/// within grow_depth of its slab along its thinnest axis (sideways, not into what is behind).
 Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vector3d>& scene_world,
                         const TargetRegion& target, const OccluderConfig& config = {});
 

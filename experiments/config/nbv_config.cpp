@@ -45,7 +45,8 @@ void read_occluders(YamlReader r, core::mitigation::OccluderConfig& c) {
       .read("cluster_distance", c.cluster_distance)
       .read("min_cluster_points", c.min_cluster_points)
       .read("grow_margin", c.grow_margin)
-      .read("grow_reach", c.grow_reach);
+      .read("grow_reach", c.grow_reach)
+      .read("grow_depth", c.grow_depth);
   require_non_negative(r, "cone_margin", c.cone_margin);
   require_non_negative(r, "depth_margin", c.depth_margin);
   require_positive(r, "ray_bin", c.ray_bin);
@@ -54,6 +55,7 @@ void read_occluders(YamlReader r, core::mitigation::OccluderConfig& c) {
   require_positive(r, "min_cluster_points", c.min_cluster_points);
   require_non_negative(r, "grow_margin", c.grow_margin);
   require_non_negative(r, "grow_reach", c.grow_reach);
+  require_non_negative(r, "grow_depth", c.grow_depth);
   r.finish();
 }
 
