@@ -97,11 +97,23 @@ std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config, const 
     eyes.push_back(eye);
   };
   if (config.planner == ViewPlanner::field) {
-    // The view where the field stagnates, then points back along the path as fallbacks.
+    // The view where the field stagnates first.
     const FieldPath path = integrate_field(camera, target.centre, occluder_points(occluders), target.up, config.field);
     note = "field " + std::string(path.stagnated ? "stagnated" : "ran out of steps") + " after " +
            std::to_string(path.positions.size() - 1) + " steps, |v| " + std::to_string(path.final_speed);
-    for (auto it = path.positions.rbegin(); it != path.positions.rend(); ++it) add(*it);
+    // Fallbacks spread evenly back along the whole path (a long path near the equator may end
+    // out of reach, far from where it left reachable ground).
+    double length = 0.0;
+    for (std::size_t k = 1; k < path.positions.size(); ++k) length += (path.positions[k] - path.positions[k - 1]).norm();
+    const double spacing = std::max(config.path_spacing, length / std::max(1, config.max_attempts));
+    double since = spacing;  // arc length since the last position taken
+    for (std::size_t k = path.positions.size(); k-- > 0;) {
+      if (k + 1 < path.positions.size()) since += (path.positions[k + 1] - path.positions[k]).norm();
+      if (since + 1e-9 < spacing) continue;
+      const std::size_t before = eyes.size();
+      add(path.positions[k]);
+      if (eyes.size() > before) since = 0.0;
+    }
   } else {
     const std::vector<ViewCandidate> ranked = rank_views(observed, target, config.discrete);
     note = "discrete: " + std::to_string(ranked.size()) + " candidates, best expected visible " +
