@@ -38,6 +38,8 @@ add_library(posetriage_mitigation
   mitigation/bo_icp.cpp
   mitigation/gaussian_process.cpp
   mitigation/mitigation.cpp
+  mitigation/next_best_view.cpp
+  mitigation/view_field.cpp
 )
 target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_mitigation PUBLIC posetriage_core PRIVATE posetriage_nlopt)

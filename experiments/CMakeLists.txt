@@ -36,6 +36,7 @@ add_library(posetriage_experiments
   io/png_writer.cpp
   io/sha256.cpp
   config/bo_icp_config.cpp
+  config/nbv_config.cpp
   config/pose_file.cpp
   config/mitigation_config.cpp
   config/register_config.cpp

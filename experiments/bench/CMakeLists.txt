@@ -28,3 +28,10 @@ add_executable(posetriage_bo_icp_bench bo_icp_bench.cpp)
 target_link_libraries(posetriage_bo_icp_bench PRIVATE posetriage_experiments)
 set_target_properties(posetriage_bo_icp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_bo_icp_bench)
+
+# Next-best-view on simulated occlusion scenes: ADD-S, visible fraction, views and time before and
+# after the mitigation, field against discrete planner.
+add_executable(posetriage_nbv_bench nbv_bench.cpp)
+target_link_libraries(posetriage_nbv_bench PRIVATE posetriage_experiments)
+set_target_properties(posetriage_nbv_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_nbv_bench)
