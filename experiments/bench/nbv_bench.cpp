@@ -1,7 +1,7 @@
 // Next-best-view on simulated occlusion scenes: plain ICP on the scene camera's crop, then the
 // mitigation with the field planner and with the discrete baseline (each from the same scene,
 // the arm back in its ready pose):
-//   build/posetriage_nbv_bench configs/run.yaml [scenes] [configs/next_best_view.yaml] [first seed]
+//   build/posetriage_nbv_bench configs/run.yaml [scenes] [configs/mitigation.yaml] [first seed]
 // Prints one line per scene and the summary table: ADD-S < 1 cm before / after, visible fraction
 // of the target (scene camera vs the final wrist view, each over the same view without the
 // board), views, seconds per mitigation.

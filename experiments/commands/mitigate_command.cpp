@@ -1,5 +1,6 @@
-// posetriage mitigate: one error case's mitigation on recorded samples (oracle attribution),
-// before/after figures: ADD-S success, evaluations, views, time, why each run stopped.
+// posetriage mitigate: one error case's mitigation (oracle attribution) on recorded samples
+// (--data) or on live scenes through a robot backend (--scenes), before/after figures: ADD-S
+// success, evaluations, views, time, why each run stopped.
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -18,27 +19,23 @@
 #include "core/mitigation/reconstruction.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
+#include "core/geometry/sampling.hpp"
+#include "core/mitigation/next_best_view.hpp"
+#include "experiments/commands/backend.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/mitigations.hpp"
 #include "experiments/config/mitigation_config.hpp"
 #include "experiments/learning/reconstruction_data.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/revision.hpp"
+#include "robot/view_source.hpp"
+#include "sim/sample.hpp"
 
 namespace posetriage::experiments {
 
 namespace {
 
 namespace mit = core::mitigation;
-
-struct MitigateOptions {
-  std::string config;
-  std::vector<std::string> data;
-  std::string error_case;
-  std::size_t limit = 0;
-  std::string out;
-  double adds_threshold = 0.01;
-};
 
 Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
   Eigen::Isometry3d T;
@@ -52,24 +49,107 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-int mitigate(const MitigateOptions& o) {
-  const std::optional<core::ErrorCase> error_case = core::error_case_from_string(o.error_case);
-  if (!error_case || *error_case == core::ErrorCase::none) {
-    throw core::InputError("--case", "must be noise, bad_init or occlusion, got '" + o.error_case + "'");
-  }
-  if (*error_case == core::ErrorCase::occlusion) {
-    throw core::InputError("--case", "occlusion moves the camera, which recorded samples cannot: run it on live scenes");
-  }
-  const MitigationConfig config = load_mitigation_config(o.config);
-  const std::unique_ptr<mit::Mitigation> mitigation = make_mitigation(*error_case, config);
-  const ReconstructionData data = load_reconstruction_data(o.data, {static_cast<int>(*error_case)}, 32, 16);
-  const std::size_t n = o.limit > 0 ? std::min(o.limit, data.size()) : data.size();
+struct MitigateOptions {
+  std::string config;
+  std::vector<std::string> data;
+  std::string error_case;
+  std::size_t limit = 0;
+  std::string out;
+  double adds_threshold = 0.01;
+  // Live scenes.
+  int scenes = 0;
+  std::string scene_config;
+  std::string backend = "sim";
+  std::string endpoint;
+  std::uint64_t seed = 1;
+};
 
+// What one mitigated scene or sample gives the report.
+struct Outcome {
+  std::string id, object;
+  double adds_before = 0.0, adds_after = 0.0, score_before = 0.0;
+  mit::Result result;
+};
+
+// The scenes of a live run: prepared by the backend, captured by its scene camera, cropped,
+// estimated by plain ICP from the hypothesis, then mitigated (occlusion: the wrist camera moves).
+std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase error_case, const MitigationConfig& config) {
+  if (o.scene_config.empty()) throw core::InputError("--scene-config", "live scenes need the scene and robot config (configs/run.yaml)");
+  DatasetConfig scene_config = load_dataset_config(o.scene_config);
+  if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
+  const scenes::ObjectCatalog catalog = load_catalog(scene_config.render);
+  const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, scene_config, catalog);
+  std::unique_ptr<robot::RobotViewSource> view_source;
+  std::unique_ptr<mit::Mitigation> mitigation;
+  if (error_case == core::ErrorCase::occlusion) {
+    robot::RobotViewSourceConfig camera = config.next_best_view.camera;
+    camera.sensor = scene_config.render.sample.sensor;
+    view_source = std::make_unique<robot::RobotViewSource>(*robot, camera);
+    mitigation = std::make_unique<mit::NextBestView>(*view_source, config.next_best_view.mitigation);
+  } else {
+    mitigation = make_mitigation(error_case, config);
+  }
+  std::map<std::string, std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>> models;
+  std::vector<Outcome> outcomes;
+  for (std::uint64_t seed = o.seed; seed < o.seed + static_cast<std::uint64_t>(o.scenes); ++seed) {
+    const robot::SceneInfo info = robot->prepare({"", core::to_string(error_case), seed});
+    if (!info.has_truth) throw core::InputError("--backend " + o.backend, "gives no ground truth to score the estimates with");
+    const scenes::ObjectSpec& target = catalog.find(info.object);
+    auto& model = models[target.name];
+    if (!model.second) {
+      model.first = core::sample_surface(scenes::surface_mesh(target), static_cast<std::size_t>(scene_config.registration.model.points),
+                                         scene_config.registration.model.seed).points;
+      model.second = std::make_unique<core::ModelIndex>(model.first, config.registration.index);
+    }
+    robot::Sensor* camera = robot->scene_camera();
+    if (camera == nullptr) throw core::InputError("--backend " + o.backend, "the robot has no scene camera");
+    const robot::Frame frame = camera->capture();
+    sim::CropRegion region;
+    region.centre = info.region_centre;
+    region.radius = info.region_radius;
+    region.z_min = info.region_z_min;
+    region.z_max = info.region_z_max;
+    const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
+    mit::Input input;
+    input.model = model.second.get();
+    input.full_scene = robot::frame_points(frame);
+    input.scene = sim::crop_to_region(input.full_scene, frame.T_world_cam, region);
+    input.T_world_scene = frame.T_world_cam;
+    input.T_scene_model_init = T_cam_world * info.T_world_object_init;
+    input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+    input.attribution = error_case;
+    input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
+    input.icp = config.registration.icp;
+    input.metrics = config.registration.metrics;
+    input.T_scene_model = core::icp(*input.model, input.scene, input.T_scene_model_init, input.icp).T_scene_model;
+    const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
+    Outcome out;
+    out.id = "seed " + std::to_string(seed);
+    out.object = target.name;
+    const core::AlignmentMetrics a = core::alignment_metrics(input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
+    out.score_before = mit::overlap_score(a, model.first, input.scene.points, input.T_scene_model);
+    out.adds_before = core::adds_error(model.first, input.T_scene_model, T_cam_truth);
+    out.result = mitigation->run(input, config.budget);
+    out.adds_after = core::adds_error(model.first, out.result.T_scene_model, T_cam_truth);
+    outcomes.push_back(std::move(out));
+    std::cerr << "\r" << mitigation->name() << ": " << outcomes.size() << "/" << o.scenes << " scenes      " << std::flush;
+  }
+  std::cerr << "\n";
+  return outcomes;
+}
+
+// The samples of recorded datasets: plain ICP from the stored hypothesis, then the mitigation.
+std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase error_case, const MitigationConfig& config,
+                                       std::string& data_hash) {
+  if (error_case == core::ErrorCase::occlusion) {
+    throw core::InputError("--case", "occlusion moves the camera, which recorded samples cannot: run it on live scenes (--scenes)");
+  }
+  const std::unique_ptr<mit::Mitigation> mitigation = make_mitigation(error_case, config);
+  const ReconstructionData data = load_reconstruction_data(o.data, {static_cast<int>(error_case)}, 32, 16);
+  data_hash = data.data_hash;
+  const std::size_t n = o.limit > 0 ? std::min(o.limit, data.size()) : data.size();
   std::vector<std::unique_ptr<core::ModelIndex>> indices(data.model_clouds.size());
-  std::size_t before_ok = 0, after_ok = 0;
-  std::vector<double> ms, evaluations;
-  std::map<std::string, std::size_t> stops;
-  std::string csv = "dataset,sample_index,object,adds_before,adds_after,score_before,score_after,evaluations,views,ms,stop\n";
+  std::vector<Outcome> outcomes;
   for (std::size_t i = 0; i < n; ++i) {
     // The sample: its model, scene cloud, hypothesis and truth.
     const int m = data.model_of[i];
@@ -87,55 +167,88 @@ int mitigate(const MitigateOptions& o) {
       input.scene.points.emplace_back(q[0], q[1], q[2]);
     }
     input.T_scene_model_init = pose_at(data.T_cam_object_init, i);
-    input.attribution = *error_case;
-    input.probabilities[static_cast<std::size_t>(*error_case)] = 1.0;
+    input.attribution = error_case;
+    input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
     input.icp = config.registration.icp;
     input.metrics = config.registration.metrics;
     const Eigen::Isometry3d T_truth = pose_at(data.T_cam_object, i);
     // Plain ICP from the hypothesis (the estimate that failed), then the mitigation.
     input.T_scene_model = core::icp(*input.model, input.scene, input.T_scene_model_init, input.icp).T_scene_model;
+    Outcome out;
+    out.id = std::to_string(data.dataset[i]) + "/" + std::to_string(data.sample_index[i]);
+    out.object = data.object[i];
     const core::AlignmentMetrics a = core::alignment_metrics(input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
-    const double score_before = mit::overlap_score(a, model, input.scene.points, input.T_scene_model);
-    const double adds_before = core::adds_error(model, input.T_scene_model, T_truth);
-    const mit::Result r = mitigation->run(input, config.budget);
-    const double adds_after = core::adds_error(model, r.T_scene_model, T_truth);
-    before_ok += adds_before < o.adds_threshold;
-    after_ok += adds_after < o.adds_threshold;
-    ms.push_back(r.ms);
-    evaluations.push_back(r.evaluations);
-    ++stops[std::string(mit::to_string(r.stop))];
-    char row[512];
-    std::snprintf(row, sizeof(row), "%d,%llu,%s,%.6f,%.6f,%.6f,%.6f,%d,%d,%.3f,%s\n", data.dataset[i],
-                  static_cast<unsigned long long>(data.sample_index[i]), data.object[i].c_str(), adds_before, adds_after,
-                  score_before, r.score, r.evaluations, r.views, r.ms, std::string(mit::to_string(r.stop)).c_str());
-    csv += row;
-    std::cerr << "\r" << mitigation->name() << ": " << i + 1 << "/" << n << " samples, ADD-S success " << before_ok << " -> "
-              << after_ok << "      " << std::flush;
+    out.score_before = mit::overlap_score(a, model, input.scene.points, input.T_scene_model);
+    out.adds_before = core::adds_error(model, input.T_scene_model, T_truth);
+    out.result = mitigation->run(input, config.budget);
+    out.adds_after = core::adds_error(model, out.result.T_scene_model, T_truth);
+    outcomes.push_back(std::move(out));
+    std::cerr << "\r" << mitigation->name() << ": " << i + 1 << "/" << n << " samples      " << std::flush;
   }
   std::cerr << "\n";
-  double mean_evaluations = 0.0;
-  for (const double e : evaluations) mean_evaluations += e / static_cast<double>(n);
+  return outcomes;
+}
+
+int mitigate(const MitigateOptions& o) {
+  const std::optional<core::ErrorCase> error_case = core::error_case_from_string(o.error_case);
+  if (!error_case || *error_case == core::ErrorCase::none) {
+    throw core::InputError("--case", "must be noise, bad_init or occlusion, got '" + o.error_case + "'");
+  }
+  if (o.data.empty() == (o.scenes <= 0)) {
+    throw core::InputError("mitigate", "give either --data DIR... (recorded samples) or --scenes N (live scenes)");
+  }
+  const MitigationConfig config = load_mitigation_config(o.config);
+  std::string data_hash;
+  const std::vector<Outcome> outcomes =
+      o.scenes > 0 ? live_outcomes(o, *error_case, config) : recorded_outcomes(o, *error_case, config, data_hash);
+  if (outcomes.empty()) throw core::InputError("--data", "no sample of the case to mitigate");
+  const std::size_t n = outcomes.size();
+  std::size_t before_ok = 0, after_ok = 0;
+  std::vector<double> ms;
+  double mean_evaluations = 0.0, mean_views = 0.0;
+  std::map<std::string, std::size_t> stops;
+  std::string csv = "id,object,adds_before,adds_after,score_before,score_after,evaluations,views,ms,stop\n";
+  for (const Outcome& out : outcomes) {
+    const mit::Result& r = out.result;
+    before_ok += out.adds_before < o.adds_threshold;
+    after_ok += out.adds_after < o.adds_threshold;
+    ms.push_back(r.ms);
+    mean_evaluations += r.evaluations / static_cast<double>(n);
+    mean_views += r.views / static_cast<double>(n);
+    ++stops[std::string(mit::to_string(r.stop))];
+    char row[512];
+    std::snprintf(row, sizeof(row), "%s,%s,%.6f,%.6f,%.6f,%.6f,%d,%d,%.3f,%s\n", out.id.c_str(), out.object.c_str(),
+                  out.adds_before, out.adds_after, out.score_before, r.score, r.evaluations, r.views, r.ms,
+                  std::string(mit::to_string(r.stop)).c_str());
+    csv += row;
+  }
+  const std::string mitigation_name = *error_case == core::ErrorCase::noise      ? "reconstruction"
+                                      : *error_case == core::ErrorCase::bad_init ? "bo_icp"
+                                                                                 : "next_best_view";
   nlohmann::json metrics = {{"case", o.error_case},
-                            {"mitigation", std::string(mitigation->name())},
+                            {"mitigation", mitigation_name},
                             {"n", n},
                             {"adds_threshold", o.adds_threshold},
                             {"success_before", static_cast<double>(before_ok) / static_cast<double>(n)},
                             {"success_after", static_cast<double>(after_ok) / static_cast<double>(n)},
                             {"evaluations_mean", mean_evaluations},
+                            {"views_mean", mean_views},
                             {"ms_median", quantile(ms, 0.5)},
                             {"ms_p95", quantile(ms, 0.95)},
                             {"stops", stops},
+                            {"source", o.scenes > 0 ? "live scenes, backend " + o.backend + ", seeds from " + std::to_string(o.seed)
+                                                    : "recorded samples"},
                             {"data", folder_names(o.data)},
-                            {"data_hash", data.data_hash},
+                            {"data_hash", data_hash},
                             {"revision", kGitRevision}};
-  char table[512];
+  char table[640];
   std::snprintf(table, sizeof(table),
-                "| case | mitigation | scenes | ADD-S < %.0f cm before | after | evaluations (mean) | ms median / p95 |\n"
-                "| --- | --- | --- | --- | --- | --- | --- |\n| %s | %s | %zu | %.1f %% | %.1f %% | %.1f | %.1f / %.1f |\n",
-                100 * o.adds_threshold, o.error_case.c_str(), std::string(mitigation->name()).c_str(), n,
+                "| case | mitigation | scenes | ADD-S < %.0f cm before | after | evaluations (mean) | views (mean) | ms median / p95 |\n"
+                "| --- | --- | --- | --- | --- | --- | --- | --- |\n| %s | %s | %zu | %.1f %% | %.1f %% | %.1f | %.2f | %.1f / %.1f |\n",
+                100 * o.adds_threshold, o.error_case.c_str(), mitigation_name.c_str(), n,
                 100.0 * static_cast<double>(before_ok) / static_cast<double>(n),
-                100.0 * static_cast<double>(after_ok) / static_cast<double>(n), mean_evaluations, quantile(ms, 0.5),
-                quantile(ms, 0.95));
+                100.0 * static_cast<double>(after_ok) / static_cast<double>(n), mean_evaluations, mean_views,
+                quantile(ms, 0.5), quantile(ms, 0.95));
   std::cout << table << "stopped: " << nlohmann::json(stops).dump() << "\n";
   if (!o.out.empty()) {
     namespace fs = std::filesystem;
@@ -143,10 +256,10 @@ int mitigate(const MitigateOptions& o) {
     fs::remove_all(partial);
     fs::create_directories(partial);
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
-    std::ofstream(partial / "report.md") << "# " << mitigation->name() << " on the " << o.error_case << " case\n\n"
-                                         << "data " << folder_names(o.data).dump() << " (" << data.data_hash << "), revision "
-                                         << kGitRevision << ", oracle attribution\n\n" << table << "\nstopped: "
-                                         << nlohmann::json(stops).dump() << "\n";
+    std::ofstream(partial / "report.md") << "# " << mitigation_name << " on the " << o.error_case << " case\n\n"
+                                         << metrics["source"].get<std::string>() << ", data " << folder_names(o.data).dump()
+                                         << ", revision " << kGitRevision << ", oracle attribution\n\n" << table
+                                         << "\nstopped: " << nlohmann::json(stops).dump() << "\n";
     std::ofstream(partial / "samples.csv") << csv;
     fs::remove_all(out);
     fs::rename(partial, out);
@@ -160,8 +273,14 @@ int mitigate(const MitigateOptions& o) {
 void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<MitigateOptions>();
   app.add_option("--config", o->config, "configs/mitigation.yaml")->required();
-  app.add_option("--data", o->data, "dataset folders (posetriage generate) whose samples of the case are mitigated")->required();
-  app.add_option("--case", o->error_case, "noise (reconstruction) or bad_init (BO-ICP)")->required();
+  app.add_option("--data", o->data, "recorded samples: dataset folders (posetriage generate) whose samples of the case are mitigated");
+  app.add_option("--scenes", o->scenes, "live scenes: this many, prepared by the backend (seeds --seed, --seed + 1, ...)");
+  app.add_option("--scene-config", o->scene_config, "live scenes: the scene and robot config (configs/run.yaml)");
+  app.add_option("--backend", o->backend, "live scenes: sim or remote");
+  app.add_option("--endpoint", o->endpoint, "live scenes, remote: the robot server (default: robot.remote.endpoint)");
+  app.add_option("--seed", o->seed, "live scenes: the first scene seed");
+  app.add_option("--case", o->error_case, "noise (reconstruction), bad_init (BO-ICP) or occlusion (next-best-view, live only)")
+      ->required();
   app.add_option("--limit", o->limit, "at most this many samples (0: all)");
   app.add_option("--out", o->out, "report folder: metrics.json, report.md, samples.csv");
   app.callback([&run, o] { run = [o] { return mitigate(*o); }; });

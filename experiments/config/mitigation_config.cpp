@@ -19,6 +19,7 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
     YamlReader s = root.section("bo_icp");
     c.bo_icp = read_bo_icp_config(s);
   }
+  read_nbv_section(root, c.next_best_view);
   {
     YamlReader r = root.section("reconstruction");
     std::string start = c.reconstruction.start == core::mitigation::ReconstructionStart::hypothesis ? "hypothesis" : "estimate";

@@ -5,6 +5,7 @@
 #include "core/mitigation/bo_icp.hpp"
 #include "core/mitigation/mitigation.hpp"
 #include "core/mitigation/reconstruction.hpp"
+#include "experiments/config/nbv_config.hpp"
 #include "experiments/config/register_config.hpp"
 
 namespace posetriage::experiments {
@@ -16,6 +17,7 @@ struct MitigationConfig {
   core::mitigation::BoIcpConfig bo_icp;
   std::string reconstruction_model = "models/reconstructor.pt";  ///< relative to the working directory
   core::mitigation::ReconstructionConfig reconstruction;
+  NbvSettings next_best_view;               ///< the view planner and how the wrist camera moves
 };
 
 /// Reads and validates a mitigation config; absent keys keep their defaults. Throws

@@ -154,8 +154,7 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
 NbvSettings load_nbv_config(const std::string& file) {
   YamlReader root = YamlReader::load_file(file);
   NbvSettings settings;
-  read_nbv_section(root, settings);
-  root.finish();
+  read_nbv_section(root, settings);  // other sections of the file are not this reader's
   return settings;
 }
 

@@ -21,7 +21,8 @@ class YamlReader;
 /// caller finishes `root`. Unknown keys and bad values are core::InputError naming the key.
 void read_nbv_section(YamlReader& root, NbvSettings& settings);
 
-/// Reads a file whose only section is next_best_view (configs/next_best_view.yaml).
+/// The next_best_view section of a config file (configs/mitigation.yaml); the file's other
+/// sections are left unread (only a misspelling inside next_best_view is an error here).
 NbvSettings load_nbv_config(const std::string& file);
 
 }  // namespace posetriage::experiments

@@ -250,7 +250,7 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
   // Bad input: one message, exit 2, no report folder.
   EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case occlusion --out " + dir.file("x"),
                 dir, nullptr, &err), 2);
-  EXPECT_NE(err.find("live scenes"), std::string::npos) << err;
+  EXPECT_NE(err.find("live scenes (--scenes)"), std::string::npos) << err;
   EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case none", dir, nullptr, &err), 2);
   std::ofstream(dir.file("nomodel.yaml")) << "reconstruction:\n  model: " << dir.file("missing.pt") << "\n";
   EXPECT_EQ(run("mitigate --config " + dir.file("nomodel.yaml") + " --data " + data() + " --case noise --out " + dir.file("x"),

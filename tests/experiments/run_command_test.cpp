@@ -186,5 +186,29 @@ TEST(RunCommand, AnAbsentServerIsReportedWithinTheTimeout) {
   EXPECT_EQ(run_binary("robot-server --backend remote", dir, &err).first, 2);
 }
 
+TEST(MitigateCommand, LiveOcclusionScenesMoveTheWristCameraAndReportBeforeAndAfter) {
+  // Live scenes through the sim backend: the next-best-view mitigation with its shipped defaults.
+  TempDir dir;
+  const std::string source(POSETRIAGE_SOURCE_DIR);
+  std::string err;
+  const auto [code, out] = run_binary("mitigate --config " + source + "/configs/mitigation.yaml --scene-config " + source +
+                                          "/configs/run.yaml --case occlusion --scenes 3 --out " + dir.file("r"),
+                                      dir, &err);
+  ASSERT_EQ(code, 0) << err;
+  std::ifstream in(dir.file("r/metrics.json"));
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["mitigation"], "next_best_view");
+  EXPECT_EQ(m["n"], 3);
+  EXPECT_GE(m["views_mean"].get<double>(), 1.0);  // the camera did move and capture
+  EXPECT_LE(m["views_mean"].get<double>(), 2.0);  // within the default view budget
+  EXPECT_GE(m["success_after"].get<double>(), m["success_before"].get<double>());
+  EXPECT_GE(m["success_after"].get<double>(), 2.0 / 3.0) << out;
+  // Bad command lines: both sources, neither, live scenes without their config.
+  EXPECT_EQ(run_binary("mitigate --config " + source + "/configs/mitigation.yaml --case occlusion --scenes 1", dir, &err).first, 2);
+  EXPECT_NE(err.find("--scene-config"), std::string::npos) << err;
+  EXPECT_EQ(run_binary("mitigate --config " + source + "/configs/mitigation.yaml --case bad_init", dir, &err).first, 2);
+  EXPECT_NE(err.find("either --data"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace posetriage::experiments

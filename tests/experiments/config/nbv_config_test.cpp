@@ -1,4 +1,4 @@
-// The next_best_view section: configs/next_best_view.yaml states the built-in defaults, values
+// The next_best_view section: configs/mitigation.yaml states the built-in defaults, values
 // are read into the structs, and unknown keys or bad values are errors naming the key.
 
 #include "experiments/config/nbv_config.hpp"
@@ -29,7 +29,7 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(NbvConfig, TheShippedFileStatesTheDefaults) {
-  const NbvSettings file = load_nbv_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/next_best_view.yaml");
+  const NbvSettings file = load_nbv_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation.yaml");
   const core::mitigation::NextBestViewConfig d;
   const core::mitigation::NextBestViewConfig& c = file.mitigation;
   EXPECT_EQ(c.planner, d.planner);
