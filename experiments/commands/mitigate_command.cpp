@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "core/error.hpp"
 #include "core/error_case.hpp"
@@ -56,6 +57,7 @@ struct MitigateOptions {
   std::size_t limit = 0;
   std::string out;
   double adds_threshold = 0.01;
+  std::vector<double> hypothesis_offset;  // recorded samples: {m, deg} added to every stored hypothesis
   // Live scenes.
   int scenes = 0;
   std::string scene_config;
@@ -68,6 +70,7 @@ struct MitigateOptions {
 struct Outcome {
   std::string id, object;
   double adds_before = 0.0, adds_after = 0.0, score_before = 0.0;
+  double adds_hypothesis = 0.0;  // of the initial hypothesis itself (no ICP)
   mit::Result result;
 };
 
@@ -129,6 +132,7 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
     const core::AlignmentMetrics a = core::alignment_metrics(input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
     out.score_before = mit::overlap_score(a, model.first, input.scene.points, input.T_scene_model);
     out.adds_before = core::adds_error(model.first, input.T_scene_model, T_cam_truth);
+    out.adds_hypothesis = core::adds_error(model.first, input.T_scene_model_init, T_cam_truth);
     out.result = mitigation->run(input, config.budget);
     out.adds_after = core::adds_error(model.first, out.result.T_scene_model, T_cam_truth);
     outcomes.push_back(std::move(out));
@@ -167,6 +171,19 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
       input.scene.points.emplace_back(q[0], q[1], q[2]);
     }
     input.T_scene_model_init = pose_at(data.T_cam_object_init, i);
+    if (!o.hypothesis_offset.empty()) {
+      // A harder start: the hypothesis moved by the given distance along and turned by the given
+      // angle about directions drawn from the sample's index (the same for every run).
+      std::mt19937_64 rng(data.sample_index[i] * 7919 + static_cast<std::uint64_t>(data.dataset[i]));
+      std::normal_distribution<double> g(0.0, 1.0);
+      const Eigen::Vector3d t = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * o.hypothesis_offset[0];
+      const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+      offset.linear() = Eigen::AngleAxisd(o.hypothesis_offset[1] * M_PI / 180.0, axis).toRotationMatrix();
+      const Eigen::Vector3d c = input.T_scene_model_init * Eigen::Vector3d::Zero();
+      // Turn about the object's origin, then shift: T' = Trans(t) * Trans(c) * R * Trans(-c) * T.
+      input.T_scene_model_init = Eigen::Translation3d(t + c) * offset * Eigen::Translation3d(-c) * input.T_scene_model_init;
+    }
     input.attribution = error_case;
     input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
     input.icp = config.registration.icp;
@@ -180,6 +197,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
     const core::AlignmentMetrics a = core::alignment_metrics(input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
     out.score_before = mit::overlap_score(a, model, input.scene.points, input.T_scene_model);
     out.adds_before = core::adds_error(model, input.T_scene_model, T_truth);
+    out.adds_hypothesis = core::adds_error(model, input.T_scene_model_init, T_truth);
     out.result = mitigation->run(input, config.budget);
     out.adds_after = core::adds_error(model, out.result.T_scene_model, T_truth);
     outcomes.push_back(std::move(out));
@@ -197,28 +215,33 @@ int mitigate(const MitigateOptions& o) {
   if (o.data.empty() == (o.scenes <= 0)) {
     throw core::InputError("mitigate", "give either --data DIR... (recorded samples) or --scenes N (live scenes)");
   }
+  if (!o.hypothesis_offset.empty() &&
+      (o.scenes > 0 || o.hypothesis_offset.size() != 2 || !(o.hypothesis_offset[0] >= 0) || !(o.hypothesis_offset[1] >= 0))) {
+    throw core::InputError("--hypothesis-offset", "two values >= 0 (metres, degrees), for recorded samples only");
+  }
   const MitigationConfig config = load_mitigation_config(o.config);
   std::string data_hash;
   const std::vector<Outcome> outcomes =
       o.scenes > 0 ? live_outcomes(o, *error_case, config) : recorded_outcomes(o, *error_case, config, data_hash);
   if (outcomes.empty()) throw core::InputError("--data", "no sample of the case to mitigate");
   const std::size_t n = outcomes.size();
-  std::size_t before_ok = 0, after_ok = 0;
+  std::size_t before_ok = 0, after_ok = 0, hypothesis_ok = 0;
   std::vector<double> ms;
   double mean_evaluations = 0.0, mean_views = 0.0;
   std::map<std::string, std::size_t> stops;
-  std::string csv = "id,object,adds_before,adds_after,score_before,score_after,evaluations,views,ms,stop\n";
+  std::string csv = "id,object,adds_hypothesis,adds_before,adds_after,score_before,score_after,evaluations,views,ms,stop\n";
   for (const Outcome& out : outcomes) {
     const mit::Result& r = out.result;
     before_ok += out.adds_before < o.adds_threshold;
     after_ok += out.adds_after < o.adds_threshold;
+    hypothesis_ok += out.adds_hypothesis < o.adds_threshold;
     ms.push_back(r.ms);
     mean_evaluations += r.evaluations / static_cast<double>(n);
     mean_views += r.views / static_cast<double>(n);
     ++stops[std::string(mit::to_string(r.stop))];
     char row[512];
-    std::snprintf(row, sizeof(row), "%s,%s,%.6f,%.6f,%.6f,%.6f,%d,%d,%.3f,%s\n", out.id.c_str(), out.object.c_str(),
-                  out.adds_before, out.adds_after, out.score_before, r.score, r.evaluations, r.views, r.ms,
+    std::snprintf(row, sizeof(row), "%s,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%.3f,%s\n", out.id.c_str(), out.object.c_str(),
+                  out.adds_hypothesis, out.adds_before, out.adds_after, out.score_before, r.score, r.evaluations, r.views, r.ms,
                   std::string(mit::to_string(r.stop)).c_str());
     csv += row;
   }
@@ -231,23 +254,26 @@ int mitigate(const MitigateOptions& o) {
                             {"adds_threshold", o.adds_threshold},
                             {"success_before", static_cast<double>(before_ok) / static_cast<double>(n)},
                             {"success_after", static_cast<double>(after_ok) / static_cast<double>(n)},
+                            {"hypothesis_success", static_cast<double>(hypothesis_ok) / static_cast<double>(n)},
                             {"evaluations_mean", mean_evaluations},
                             {"views_mean", mean_views},
                             {"ms_median", quantile(ms, 0.5)},
                             {"ms_p95", quantile(ms, 0.95)},
                             {"stops", stops},
+                            {"hypothesis_offset", o.hypothesis_offset},
                             {"source", o.scenes > 0 ? "live scenes, backend " + o.backend + ", seeds from " + std::to_string(o.seed)
                                                     : "recorded samples"},
                             {"data", folder_names(o.data)},
                             {"data_hash", data_hash},
                             {"revision", kGitRevision}};
-  char table[640];
+  char table[768];
   std::snprintf(table, sizeof(table),
-                "| case | mitigation | scenes | ADD-S < %.0f cm before | after | evaluations (mean) | views (mean) | ms median / p95 |\n"
-                "| --- | --- | --- | --- | --- | --- | --- | --- |\n| %s | %s | %zu | %.1f %% | %.1f %% | %.1f | %.2f | %.1f / %.1f |\n",
+                "| case | mitigation | scenes | ADD-S < %.0f cm: plain ICP | after | the hypothesis alone | evaluations (mean) | views (mean) | ms median / p95 |\n"
+                "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n| %s | %s | %zu | %.1f %% | %.1f %% | %.1f %% | %.1f | %.2f | %.1f / %.1f |\n",
                 100 * o.adds_threshold, o.error_case.c_str(), mitigation_name.c_str(), n,
                 100.0 * static_cast<double>(before_ok) / static_cast<double>(n),
-                100.0 * static_cast<double>(after_ok) / static_cast<double>(n), mean_evaluations, mean_views,
+                100.0 * static_cast<double>(after_ok) / static_cast<double>(n),
+                100.0 * static_cast<double>(hypothesis_ok) / static_cast<double>(n), mean_evaluations, mean_views,
                 quantile(ms, 0.5), quantile(ms, 0.95));
   std::cout << table << "stopped: " << nlohmann::json(stops).dump() << "\n";
   if (!o.out.empty()) {
@@ -282,6 +308,9 @@ void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--case", o->error_case, "noise (reconstruction), bad_init (BO-ICP) or occlusion (next-best-view, live only)")
       ->required();
   app.add_option("--limit", o->limit, "at most this many samples (0: all)");
+  app.add_option("--hypothesis-offset", o->hypothesis_offset,
+                 "recorded samples: move every hypothesis by M metres and turn it by D degrees (random directions per sample)")
+      ->expected(2);
   app.add_option("--out", o->out, "report folder: metrics.json, report.md, samples.csv");
   app.callback([&run, o] { run = [o] { return mitigate(*o); }; });
 }

@@ -79,6 +79,7 @@ struct SetFigures {
   std::size_t n = 0;
   double chamfer_before = 0.0, chamfer_after = 0.0;  // mean, m
   std::size_t icp_before = 0, icp_after = 0, icp_clean = 0;  // ADD-S below the threshold
+  std::size_t hypothesis = 0;  // the initial hypothesis itself below the threshold (no ICP at all)
   std::vector<double> ms;
   nlohmann::json json(double threshold) const {
     const double count = n ? static_cast<double>(n) : 1.0;
@@ -89,6 +90,7 @@ struct SetFigures {
             {"icp_success_before", icp_before / count},
             {"icp_success_after", icp_after / count},
             {"icp_success_clean", icp_clean / count},
+            {"hypothesis_success", hypothesis / count},
             {"ms_median", median(ms)},
             {"ms_p95", quantile(ms, 0.95)}};
   }
@@ -128,6 +130,7 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
     f.icp_before += success(scene);
     f.icp_after += success(rec);
     f.icp_clean += success(clean);
+    f.hypothesis += core::adds_error(model, T_init, T_truth) < threshold;
     ++f.n;
   }
   return f;
@@ -234,17 +237,18 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
                          " on data " + meta.data_hash + "), evaluated on " + folder_names(dirs).dump() + " (data " +
                          data.data_hash + "), cases " + nlohmann::json(config.cases).dump() + "\n\n" +
                          "| set | n | Chamfer to clean before / after | ICP ADD-S < " + std::to_string(adds_threshold * 100).substr(0, 4) +
-                         " cm before / after / on the clean cloud | ms per reconstruction median / p95 (one thread) |\n" +
-                         "| --- | --- | --- | --- | --- |\n";
+                         " cm before / after / on the clean cloud | the hypothesis alone | ms per reconstruction median / p95 (one thread) |\n" +
+                         "| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& [name, set] : evaluated) {
     if (set.empty()) continue;
     const nlohmann::json j = evaluate(network, data, set, adds_threshold).json(adds_threshold);
     sets[name] = j;
     char row[320];
-    std::snprintf(row, sizeof(row), "| %s | %zu | %.2f / %.2f mm | %.1f / %.1f / %.1f %% | %.1f / %.1f |\n", name.c_str(),
-                  j["n"].get<std::size_t>(), j["chamfer_before_mm"].get<double>(), j["chamfer_after_mm"].get<double>(),
-                  100 * j["icp_success_before"].get<double>(), 100 * j["icp_success_after"].get<double>(),
-                  100 * j["icp_success_clean"].get<double>(), j["ms_median"].get<double>(), j["ms_p95"].get<double>());
+    std::snprintf(row, sizeof(row), "| %s | %zu | %.2f / %.2f mm | %.1f / %.1f / %.1f %% | %.1f %% | %.1f / %.1f |\n",
+                  name.c_str(), j["n"].get<std::size_t>(), j["chamfer_before_mm"].get<double>(),
+                  j["chamfer_after_mm"].get<double>(), 100 * j["icp_success_before"].get<double>(),
+                  100 * j["icp_success_after"].get<double>(), 100 * j["icp_success_clean"].get<double>(),
+                  100 * j["hypothesis_success"].get<double>(), j["ms_median"].get<double>(), j["ms_p95"].get<double>());
     markdown += row;
     std::cout << name << ": " << row;
   }
