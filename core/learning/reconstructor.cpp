@@ -358,19 +358,12 @@ TrainResult train_reconstructor(Reconstructor& network, const CloudPairs& train,
     if (report.best) {
       result.best_val_loss = report.val_loss;
       result.best_epoch = report.epoch;
-      best_state.clear();
-      for (const auto& p : net.parameters()) best_state.push_back(p.detach().clone());
-      for (const auto& buffer : net.buffers()) best_state.push_back(buffer.detach().clone());
+      best_state = snapshot_state(net);
     }
     result.epochs.push_back(report);
     if (s.on_epoch) s.on_epoch(report);
   }
-  // Back to the best epoch's weights and statistics.
-  torch::NoGradGuard no_grad;
-  std::size_t k = 0;
-  for (auto& p : net.parameters()) p.copy_(best_state[k++]);
-  for (auto& buffer : net.buffers()) buffer.copy_(best_state[k++]);
-  net.eval();
+  restore_state(net, best_state);  // back to the best epoch's weights and statistics
   return result;
 }
 

@@ -29,6 +29,11 @@ ModelMeta read_model_archive(const std::string& path, const std::string& expecte
 /// Loads the archive's weights into `net` (then evaluation mode); a mismatch names the file.
 void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path);
 
+/// Copies of every parameter and buffer of `net` (a checkpoint kept in memory).
+std::vector<torch::Tensor> snapshot_state(torch::nn::Module& net);
+/// Writes a snapshot back into `net` and puts it in evaluation mode.
+void restore_state(torch::nn::Module& net, const std::vector<torch::Tensor>& state);
+
 struct Network::Impl {
   Architecture architecture;
   std::vector<std::int64_t> input_shape;

@@ -34,6 +34,21 @@ void check(const Network& network, const Examples& e, const char* what) {
 
 }  // namespace
 
+std::vector<torch::Tensor> snapshot_state(torch::nn::Module& net) {
+  std::vector<torch::Tensor> state;
+  for (const auto& p : net.parameters()) state.push_back(p.detach().clone());
+  for (const auto& b : net.buffers()) state.push_back(b.detach().clone());
+  return state;
+}
+
+void restore_state(torch::nn::Module& net, const std::vector<torch::Tensor>& state) {
+  torch::NoGradGuard no_grad;
+  std::size_t k = 0;
+  for (auto& p : net.parameters()) p.copy_(state[k++]);
+  for (auto& b : net.buffers()) b.copy_(state[k++]);
+  net.eval();
+}
+
 void set_threads(int threads) {
   if (threads <= 0) return;
   torch::set_num_threads(threads);
@@ -91,11 +106,6 @@ TrainResult train(Network& network, const Examples& train_set, const Examples& v
   result.best_val_accuracy = -1.0;
   torch::serialize::OutputArchive best_archive;
   std::vector<torch::Tensor> best_state;
-  const auto snapshot = [&] {
-    best_state.clear();
-    for (const auto& p : net.parameters()) best_state.push_back(p.detach().clone());
-    for (const auto& b : net.buffers()) best_state.push_back(b.detach().clone());
-  };
   std::vector<float> batch;
   for (int epoch = 0; epoch < s.epochs; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
@@ -151,17 +161,12 @@ TrainResult train(Network& network, const Examples& train_set, const Examples& v
     if (report.best) {
       result.best_val_accuracy = report.val_accuracy;
       result.best_epoch = report.epoch;
-      snapshot();
+      best_state = snapshot_state(net);
     }
     result.epochs.push_back(report);
     if (s.on_epoch) s.on_epoch(report);
   }
-  // Back to the best epoch's weights and statistics.
-  torch::NoGradGuard no_grad;
-  std::size_t k = 0;
-  for (auto& p : net.parameters()) p.copy_(best_state[k++]);
-  for (auto& b : net.buffers()) b.copy_(best_state[k++]);
-  net.eval();
+  restore_state(net, best_state);
   return result;
 }
 

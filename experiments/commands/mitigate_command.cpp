@@ -26,6 +26,7 @@
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/mitigations.hpp"
 #include "experiments/config/mitigation_config.hpp"
+#include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/reconstruction_data.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/revision.hpp"
@@ -37,12 +38,6 @@ namespace posetriage::experiments {
 namespace {
 
 namespace mit = core::mitigation;
-
-Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
-  Eigen::Isometry3d T;
-  T.matrix() = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(column.data() + 16 * i);
-  return T;
-}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -63,6 +58,7 @@ struct MitigateOptions {
   std::string scene_config;
   std::string backend = "sim";
   std::string endpoint;
+  std::string object;
   std::uint64_t seed = 1;
 };
 
@@ -79,8 +75,9 @@ struct Outcome {
 std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase error_case, const MitigationConfig& config) {
   if (o.scene_config.empty()) throw core::InputError("--scene-config", "live scenes need the scene and robot config (configs/run.yaml)");
   DatasetConfig scene_config = load_dataset_config(o.scene_config);
-  if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
   const scenes::ObjectCatalog catalog = load_catalog(scene_config.render);
+  if (!o.object.empty()) catalog.find(o.object);  // an unknown name fails here, before anything starts
+  if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
   const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, scene_config, catalog);
   std::unique_ptr<robot::RobotViewSource> view_source;
   std::unique_ptr<mit::Mitigation> mitigation;
@@ -95,7 +92,7 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
   std::map<std::string, std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>> models;
   std::vector<Outcome> outcomes;
   for (std::uint64_t seed = o.seed; seed < o.seed + static_cast<std::uint64_t>(o.scenes); ++seed) {
-    const robot::SceneInfo info = robot->prepare({"", core::to_string(error_case), seed});
+    const robot::SceneInfo info = robot->prepare({o.object, core::to_string(error_case), seed});
     if (!info.has_truth) throw core::InputError("--backend " + o.backend, "gives no ground truth to score the estimates with");
     const scenes::ObjectSpec& target = catalog.find(info.object);
     auto& model = models[target.name];
@@ -220,6 +217,7 @@ int mitigate(const MitigateOptions& o) {
     throw core::InputError("--hypothesis-offset", "two values >= 0 (metres, degrees), for recorded samples only");
   }
   const MitigationConfig config = load_mitigation_config(o.config);
+  core::learning::set_threads(1);  // every figure is a single-thread one
   std::string data_hash;
   const std::vector<Outcome> outcomes =
       o.scenes > 0 ? live_outcomes(o, *error_case, config) : recorded_outcomes(o, *error_case, config, data_hash);
@@ -305,6 +303,7 @@ void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--backend", o->backend, "live scenes: sim or remote");
   app.add_option("--endpoint", o->endpoint, "live scenes, remote: the robot server (default: robot.remote.endpoint)");
   app.add_option("--seed", o->seed, "live scenes: the first scene seed");
+  app.add_option("--object", o->object, "live scenes: catalog name of the target (default: the scene config's scene.target)");
   app.add_option("--case", o->error_case, "noise (reconstruction), bad_init (BO-ICP) or occlusion (next-best-view, live only)")
       ->required();
   app.add_option("--limit", o->limit, "at most this many samples (0: all)");

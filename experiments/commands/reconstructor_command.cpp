@@ -18,6 +18,7 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
+#include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/reconstruction_data.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/learning/split.hpp"
@@ -53,12 +54,6 @@ std::vector<float> floats_of(const std::vector<Eigen::Vector3d>& points) {
   out.reserve(3 * points.size());
   for (const Eigen::Vector3d& p : points) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
   return out;
-}
-
-Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
-  Eigen::Isometry3d T;
-  T.matrix() = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(column.data() + 16 * i);
-  return T;
 }
 
 double median(std::vector<double> v) {

@@ -27,14 +27,6 @@ const char* const kCloudNormalisation =
 
 namespace {
 
-Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = column[16 * i + 4 * r + c];
-  }
-  return T;
-}
-
 // The world's z axis in the camera frame of BOP image `im_id` of scene `scene_id` (the third
 // column of cam_R_w2c), read once per scene file.
 class UpVectors {
@@ -73,6 +65,12 @@ std::string read_text(const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
+  Eigen::Isometry3d T;
+  T.matrix() = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(column.data() + 16 * i);
+  return T;
+}
 
 std::vector<std::filesystem::path> dataset_shards(const std::string& dir_name, std::string& identities) {
   namespace fs = std::filesystem;

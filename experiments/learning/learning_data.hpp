@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -44,6 +45,9 @@ extern const char* const kCloudNormalisation;
 LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points);
 
 class H5File;
+
+/// Pose i of a stored column of row-major 4 x 4 matrices ([n, 16]).
+Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i);
 
 /// The shard files of dataset folder `dir`, sorted; appends its dataset.json to `identities`.
 /// Throws core::InputError naming the folder if it is not a dataset or holds no shards.

@@ -15,14 +15,6 @@ namespace posetriage::experiments {
 
 namespace {
 
-Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = column[16 * i + 4 * r + c];
-  }
-  return T;
-}
-
 bool finite(const float* v, std::size_t n) {
   return std::all_of(v, v + n, [](float x) { return std::isfinite(x); });
 }
