@@ -320,16 +320,7 @@ TrainResult train_reconstructor(Reconstructor& network, const CloudPairs& train,
   }
   for (int epoch = 0; epoch < s.epochs; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
-    const double lr = s.learning_rate * 0.5 * (1.0 + std::cos(M_PI * epoch / s.epochs));
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-    std::vector<std::int64_t> rows;
-    if (s.epoch_rows) {
-      rows = s.epoch_rows(epoch, rng);
-    } else {
-      rows.resize(static_cast<std::size_t>(train.size()));
-      std::iota(rows.begin(), rows.end(), 0);
-    }
-    std::shuffle(rows.begin(), rows.end(), rng);
+    const std::vector<std::int64_t> rows = begin_epoch(optimizer, s, epoch, train.size(), rng);
     net.train();
     double loss_sum = 0.0;
     std::int64_t seen = 0;

@@ -34,6 +34,11 @@ std::vector<torch::Tensor> snapshot_state(torch::nn::Module& net);
 /// Writes a snapshot back into `net` and puts it in evaluation mode.
 void restore_state(torch::nn::Module& net, const std::vector<torch::Tensor>& state);
 
+/// Starts epoch `epoch` of a training run: sets the cosine-decayed learning rate on `optimizer`
+/// and returns the epoch's training rows (s.epoch_rows, or all `size`), shuffled with `rng`.
+std::vector<std::int64_t> begin_epoch(torch::optim::AdamW& optimizer, const TrainSettings& s, int epoch, std::int64_t size,
+                                      std::mt19937_64& rng);
+
 struct Network::Impl {
   Architecture architecture;
   std::vector<std::int64_t> input_shape;

@@ -49,6 +49,22 @@ void restore_state(torch::nn::Module& net, const std::vector<torch::Tensor>& sta
   net.eval();
 }
 
+std::vector<std::int64_t> begin_epoch(torch::optim::AdamW& optimizer, const TrainSettings& s, int epoch, std::int64_t size,
+                                      std::mt19937_64& rng) {
+  // Cosine decay of the learning rate over the epochs.
+  const double lr = s.learning_rate * 0.5 * (1.0 + std::cos(M_PI * epoch / s.epochs));
+  for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+  std::vector<std::int64_t> rows;
+  if (s.epoch_rows) {
+    rows = s.epoch_rows(epoch, rng);
+  } else {
+    rows.resize(static_cast<std::size_t>(size));
+    std::iota(rows.begin(), rows.end(), 0);
+  }
+  std::shuffle(rows.begin(), rows.end(), rng);
+  return rows;
+}
+
 void set_threads(int threads) {
   if (threads <= 0) return;
   torch::set_num_threads(threads);
@@ -109,17 +125,7 @@ TrainResult train(Network& network, const Examples& train_set, const Examples& v
   std::vector<float> batch;
   for (int epoch = 0; epoch < s.epochs; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
-    // Cosine decay of the learning rate over the epochs.
-    const double lr = s.learning_rate * 0.5 * (1.0 + std::cos(M_PI * epoch / s.epochs));
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-    std::vector<std::int64_t> rows;
-    if (s.epoch_rows) {
-      rows = s.epoch_rows(epoch, rng);
-    } else {
-      rows.resize(static_cast<std::size_t>(train_set.size()));
-      std::iota(rows.begin(), rows.end(), 0);
-    }
-    std::shuffle(rows.begin(), rows.end(), rng);
+    const std::vector<std::int64_t> rows = begin_epoch(optimizer, s, epoch, train_set.size(), rng);
     net.train();
     double loss_sum = 0.0;
     std::int64_t seen = 0, right = 0;
