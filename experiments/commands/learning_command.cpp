@@ -328,7 +328,7 @@ int eval_model(const EvalOptions& o) {
     throw core::InputError("eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   // One thread throughout: LibTorch's default (every core) spins its workers against whatever else
-  // runs on a shared machine (measured: a tiny training 20x slower beside a second process).
+  // runs on a shared machine, and the latency figures are single-thread ones anyway.
   learning::set_threads(1);
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
