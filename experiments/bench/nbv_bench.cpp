@@ -90,11 +90,7 @@ int main(int argc, char** argv) {
       }
       const robot::Frame frame = backend.scene_camera()->capture();
       const core::PointCloud full = robot::frame_points(frame);
-      sim::CropRegion region;
-      region.centre = info.region_centre;
-      region.radius = info.region_radius;
-      region.z_min = info.region_z_min;
-      region.z_max = info.region_z_max;
+      const sim::CropRegion region = experiments::task_region(info);
       const core::PointCloud crop = sim::crop_to_region(full, frame.T_world_cam, region);
       const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
       const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;

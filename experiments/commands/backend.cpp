@@ -15,4 +15,13 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const Datas
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");
 }
 
+sim::CropRegion task_region(const robot::SceneInfo& info) {
+  sim::CropRegion region;
+  region.centre = info.region_centre;
+  region.radius = info.region_radius;
+  region.z_min = info.region_z_min;
+  region.z_max = info.region_z_max;
+  return region;
+}
+
 }  // namespace posetriage::experiments

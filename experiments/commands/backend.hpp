@@ -5,6 +5,7 @@
 
 #include "experiments/dataset/dataset_config.hpp"
 #include "robot/interfaces.hpp"
+#include "sim/sample.hpp"
 
 namespace posetriage::experiments {
 
@@ -13,5 +14,8 @@ namespace posetriage::experiments {
 /// core::InputError("--backend", ...).
 std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const DatasetConfig& config,
                                          const scenes::ObjectCatalog& catalog);
+
+/// The workspace crop of the task a backend set: the cylinder over the target's footprint.
+sim::CropRegion task_region(const robot::SceneInfo& info);
 
 }  // namespace posetriage::experiments

@@ -104,11 +104,7 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
     robot::Sensor* camera = robot->scene_camera();
     if (camera == nullptr) throw core::InputError("--backend " + o.backend, "the robot has no scene camera");
     const robot::Frame frame = camera->capture();
-    sim::CropRegion region;
-    region.centre = info.region_centre;
-    region.radius = info.region_radius;
-    region.z_min = info.region_z_min;
-    region.z_max = info.region_z_max;
+    const sim::CropRegion region = task_region(info);
     const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
     mit::Input input;
     input.model = model.second.get();

@@ -62,11 +62,7 @@ int run_pick(const RunOptions& o) {
   if (camera == nullptr) throw core::InputError("--backend " + o.backend, "the robot has no scene camera");
   const robot::Frame frame = camera->capture();
   const core::PointCloud scene = robot::frame_points(frame);
-  sim::CropRegion region;
-  region.centre = info.region_centre;
-  region.radius = info.region_radius;
-  region.z_min = info.region_z_min;
-  region.z_max = info.region_z_max;
+  const sim::CropRegion region = task_region(info);
   const core::PointCloud crop = sim::crop_to_region(scene, frame.T_world_cam, region);
   trace["capture"] = {{"ms", ms_since(start)}, {"scene_points", scene.size()}, {"crop_points", crop.size()}};
 

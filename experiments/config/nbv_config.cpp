@@ -8,25 +8,6 @@ namespace posetriage::experiments {
 
 namespace {
 
-// Range checks: each names the key and the offending value.
-template <class T>
-void require_positive(YamlReader& r, const std::string& key, T value) {
-  if (!(value > T(0))) {
-    std::ostringstream os;
-    os << "must be > 0, got " << value;
-    r.fail(key, os.str());
-  }
-}
-
-template <class T>
-void require_non_negative(YamlReader& r, const std::string& key, T value) {
-  if (!(value >= T(0))) {
-    std::ostringstream os;
-    os << "must be >= 0, got " << value;
-    r.fail(key, os.str());
-  }
-}
-
 // An optional list of numbers under `key`.
 void read_numbers(YamlReader& r, const std::string& key, std::vector<double>& values) {
   const YAML::Node node = r.take(key);

@@ -8,25 +8,6 @@ namespace posetriage::experiments {
 
 namespace {
 
-// Range checks: each names the key and the offending value.
-template <class T>
-void require_positive(YamlReader& r, const std::string& key, T value) {
-  if (!(value > T(0))) {
-    std::ostringstream os;
-    os << "must be > 0, got " << value;
-    r.fail(key, os.str());
-  }
-}
-
-template <class T>
-void require_non_negative(YamlReader& r, const std::string& key, T value) {
-  if (!(value >= T(0))) {
-    std::ostringstream os;
-    os << "must be >= 0, got " << value;
-    r.fail(key, os.str());
-  }
-}
-
 core::CorrespondenceDirection parse_direction(YamlReader& r, const std::string& text) {
   for (auto d : {core::CorrespondenceDirection::scene_to_model,
                  core::CorrespondenceDirection::model_to_scene}) {

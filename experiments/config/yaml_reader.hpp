@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "core/error.hpp"
@@ -72,5 +73,24 @@ class YamlReader {
   std::string prefix_;
   std::set<std::string> used_;
 };
+
+/// Range checks for configs: a value outside the range fails `r` naming `key` and the value.
+template <class T>
+void require_positive(YamlReader& r, const std::string& key, T value) {
+  if (!(value > T(0))) {
+    std::ostringstream os;
+    os << "must be > 0, got " << value;
+    r.fail(key, os.str());
+  }
+}
+
+template <class T>
+void require_non_negative(YamlReader& r, const std::string& key, T value) {
+  if (!(value >= T(0))) {
+    std::ostringstream os;
+    os << "must be >= 0, got " << value;
+    r.fail(key, os.str());
+  }
+}
 
 }  // namespace posetriage::experiments
