@@ -52,3 +52,20 @@ add_library(posetriage_reconstruction
 target_include_directories(posetriage_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_reconstruction PUBLIC posetriage_mitigation posetriage_learning)
 posetriage_target_defaults(posetriage_reconstruction)
+
+# The triage loop: the features the learned stages see, the stage interfaces, the pipeline.
+add_library(posetriage_pipeline
+  pipeline/features.cpp
+  pipeline/triage_pipeline.cpp
+)
+target_include_directories(posetriage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_pipeline PUBLIC posetriage_core posetriage_mitigation)
+posetriage_target_defaults(posetriage_pipeline)
+
+# The shipped detector and attributor behind the stage interfaces.
+add_library(posetriage_pipeline_learned
+  pipeline/learned_stages.cpp
+)
+target_include_directories(posetriage_pipeline_learned PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_pipeline_learned PUBLIC posetriage_pipeline posetriage_learning)
+posetriage_target_defaults(posetriage_pipeline_learned)

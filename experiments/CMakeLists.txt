@@ -6,7 +6,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 # Everything but main(), so tests can drive the command layer directly.
 add_library(posetriage_experiments
   ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp
+  benchmark/benchmark.cpp
+  benchmark/benchmark_report.cpp
+  benchmark/energy.cpp
+  benchmark/loop.cpp
   commands/backend.cpp
+  commands/benchmark_command.cpp
   commands/generate_command.cpp
   commands/icp_baseline_command.cpp
   commands/learning_command.cpp
@@ -35,6 +40,7 @@ add_library(posetriage_experiments
   learning/train_config.cpp
   io/png_writer.cpp
   io/sha256.cpp
+  config/benchmark_config.cpp
   config/bo_icp_config.cpp
   config/nbv_config.cpp
   config/pose_file.cpp
@@ -48,7 +54,7 @@ add_dependencies(posetriage_experiments posetriage_revision)
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction yaml-cpp CLI11::CLI11
+  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction posetriage_pipeline posetriage_pipeline_learned yaml-cpp CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 

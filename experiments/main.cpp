@@ -39,6 +39,10 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_eval_command},
     {"mitigate", "Run one error case's mitigation on recorded samples: ADD-S success before/after, cost",
      &posetriage::experiments::add_mitigate_command},
+    {"benchmark", "Run every method on the same simulated scenes per error case, grasp, and report Table III",
+     &posetriage::experiments::add_benchmark_command},
+    {"demo", "A short benchmark (a few scenes per case, built-in objects, shipped models) that prints the table",
+     &posetriage::experiments::add_demo_command},
     {"robot-server", "Serve the simulated robot over the robot protocol (ZeroMQ + protobuf)",
      &posetriage::experiments::add_robot_server_command},
 };
@@ -57,27 +61,25 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  // Bad input is reported once, naming what and where; nothing is half written.
+  // Bad input is reported once, naming what and where; nothing is half written. Exit codes:
+  // 2 bad input, 4 the robot server failed or did not answer (scripts may retry), 3 a bug.
+  const auto fail = [](const std::exception& e, int code) {
+    std::cerr << "posetriage: " << (code == 3 ? "internal error: " : "error: ") << e.what() << "\n";
+    return code;
+  };
   try {
     return run();
   } catch (const posetriage::core::InputError& e) {
-    std::cerr << "posetriage: error: " << e.what() << "\n";
-    return 2;
+    return fail(e, 2);
   } catch (const posetriage::sim::MujocoError& e) {
-    std::cerr << "posetriage: error: " << e.what() << "\n";
-    return 2;
-  } catch (const posetriage::robot::ConnectionError& e) {
-    // The robot server did not answer: exit 4, so scripts can retry.
-    std::cerr << "posetriage: error: " << e.what() << "\n";
-    return 4;
-  } catch (const posetriage::robot::RemoteCallError& e) {
-    std::cerr << "posetriage: error: " << e.what() << "\n";
-    return 4;
+    return fail(e, 2);
   } catch (const posetriage::robot::UnsupportedError& e) {
-    std::cerr << "posetriage: error: " << e.what() << "\n";
-    return 2;
+    return fail(e, 2);
+  } catch (const posetriage::robot::ConnectionError& e) {
+    return fail(e, 4);
+  } catch (const posetriage::robot::RemoteCallError& e) {
+    return fail(e, 4);
   } catch (const std::exception& e) {
-    std::cerr << "posetriage: internal error: " << e.what() << "\n";
-    return 3;
+    return fail(e, 3);
   }
 }

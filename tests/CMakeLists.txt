@@ -36,6 +36,11 @@ target_link_libraries(posetriage_mitigation_tests PRIVATE posetriage_mitigation 
 posetriage_target_defaults(posetriage_mitigation_tests)
 gtest_discover_tests(posetriage_mitigation_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(posetriage_pipeline_tests core/pipeline/triage_pipeline_test.cpp)
+target_link_libraries(posetriage_pipeline_tests PRIVATE posetriage_pipeline posetriage_test_support GTest::gtest_main)
+posetriage_target_defaults(posetriage_pipeline_tests)
+gtest_discover_tests(posetriage_pipeline_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp)
 target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main)
 posetriage_target_defaults(posetriage_learning_tests)

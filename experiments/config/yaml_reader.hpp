@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -32,6 +33,17 @@ class YamlReader {
     } catch (const YAML::Exception&) {
       fail(key, "cannot read '" + node.Scalar() + "' as " + type_name<T>());
     }
+    return *this;
+  }
+
+  /// Reads an optional list of scalars; present, it must be a non-empty list of T.
+  template <class T>
+  YamlReader& read_list(const std::string& key, std::vector<T>& values) {
+    const YAML::Node node = take(key);
+    if (!node) return *this;
+    if (!node.IsSequence() || node.size() == 0) fail(key, "must be a non-empty list");
+    values.clear();
+    for (const auto& item : node) values.push_back(convert<T>(item, key));
     return *this;
   }
 

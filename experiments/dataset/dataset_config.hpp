@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/pipeline/features.hpp"
 #include "experiments/config/register_config.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
@@ -39,6 +40,12 @@ struct DatasetConfig {
   DatasetSettings dataset;
   RobotSettings robot;
 };
+
+/// How the generator (and the live loop, which must see what the models were trained on) cuts
+/// the target cloud from a crop.
+inline core::pipeline::TargetCloudConfig target_cloud_config(const DatasetSettings& d) {
+  return {static_cast<std::size_t>(d.points), d.isolated_radius, d.isolated_neighbours};
+}
 
 /// Reads and validates a dataset config (absent keys keep their defaults); throws
 /// core::InputError naming the file and key.

@@ -31,6 +31,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/metrics/alignment.hpp"
 #include "core/metrics/pose_error.hpp"
+#include "core/pipeline/features.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "experiments/dataset/bop_writer.hpp"
@@ -250,11 +251,10 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     throw;
   }
   const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
-  const double radius = config_.dataset.isolated_radius;
-  const core::PointCloud crop = core::remove_isolated_points(s.target, radius, config_.dataset.isolated_neighbours);
-  if (crop.size() < n) return reject(RejectReason::few_points);
+  std::size_t crop_points = 0;
+  const core::PointCloud scene = core::pipeline::target_cloud(s.target, target_cloud_config(config_.dataset), &crop_points);
+  if (scene.size() < n) return reject(RejectReason::few_points);
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
-  const core::PointCloud scene = core::select(crop, core::farthest_point_sampling(crop.points, n));
   const core::PointCloud clean = core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
   lap(timing_.clouds);
   const core::IcpResult icp = core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
@@ -307,7 +307,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   table.visible_fraction.push_back(s.visible_fraction);
   table.icp_converged.push_back(icp.converged ? 1 : 0);
   table.icp_iterations.push_back(icp.iterations);
-  table.crop_points.push_back(static_cast<std::int32_t>(crop.size()));
+  table.crop_points.push_back(static_cast<std::int32_t>(crop_points));
   table.artifact_pixels.push_back(static_cast<std::int32_t>(s.artifact_pixels));
   table.bop_scene_id.push_back(-1);  // set by run_chunk
   table.bop_im_id.push_back(im_id);

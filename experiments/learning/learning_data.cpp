@@ -17,14 +17,6 @@
 
 namespace posetriage::experiments {
 
-const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames{
-    "fitness_1", "fitness_2", "rmse_inlier", "d_model_scene", "d_scene_model", "dt_x", "dt_y",
-    "dt_z",      "r11",       "r21",         "r31",           "r12",           "r22",  "r32"};
-
-const char* const kCloudNormalisation =
-    "scene cloud in the camera frame, the first N points of the stored farthest-point order, centred on their "
-    "centroid and scaled so that the farthest point lies at radius 1";
-
 namespace {
 
 // The world's z axis in the camera frame of BOP image `im_id` of scene `scene_id` (the third
@@ -99,24 +91,6 @@ std::map<int, std::string> model_names(const H5File& file) {
   return names;
 }
 
-void normalise_cloud(float* cloud, int points) {
-  double c[3] = {0, 0, 0};
-  for (int i = 0; i < points; ++i) {
-    for (int k = 0; k < 3; ++k) c[k] += cloud[3 * i + k];
-  }
-  for (double& v : c) v /= points;
-  double radius = 0.0;
-  for (int i = 0; i < points; ++i) {
-    double r2 = 0.0;
-    for (int k = 0; k < 3; ++k) r2 += (cloud[3 * i + k] - c[k]) * (cloud[3 * i + k] - c[k]);
-    radius = std::max(radius, r2);
-  }
-  const double scale = radius > 0.0 ? 1.0 / std::sqrt(radius) : 1.0;
-  for (int i = 0; i < points; ++i) {
-    for (int k = 0; k < 3; ++k) cloud[3 * i + k] = static_cast<float>((cloud[3 * i + k] - c[k]) * scale);
-  }
-}
-
 LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points) {
   namespace fs = std::filesystem;
   if (dirs.empty()) throw core::InputError("--data", "name at least one dataset folder");
@@ -143,16 +117,16 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
         };
         const auto name = names.find(t.object_id[i]);
         if (name == names.end()) fail("object_id " + std::to_string(t.object_id[i]) + " has no /models record");
-        const double metrics[5] = {t.fitness_1[i], t.fitness_2[i], t.rmse_inlier[i], t.d_model_scene[i], t.d_scene_model[i]};
-        const Eigen::Isometry3d correction = pose_at(t.T_cam_object_icp, i) * pose_at(t.T_cam_object_init, i).inverse();
-        float f[kDetectorFeatures];
-        for (int k = 0; k < 5; ++k) f[k] = static_cast<float>(metrics[k]);
-        for (int k = 0; k < 3; ++k) f[5 + k] = static_cast<float>(correction.translation()[k]);
-        for (int c = 0; c < 2; ++c) {
-          for (int r = 0; r < 3; ++r) f[8 + 3 * c + r] = static_cast<float>(correction.linear()(r, c));
-        }
+        core::AlignmentMetrics metrics;
+        metrics.fitness_1 = t.fitness_1[i];
+        metrics.fitness_2 = t.fitness_2[i];
+        metrics.rmse_inlier = t.rmse_inlier[i];
+        metrics.d_model_scene = t.d_model_scene[i];
+        metrics.d_scene_model = t.d_scene_model[i];
+        const core::pipeline::DetectorFeatures f =
+            core::pipeline::detector_features(metrics, pose_at(t.T_cam_object_icp, i), pose_at(t.T_cam_object_init, i));
         for (int k = 0; k < kDetectorFeatures; ++k) {
-          if (!std::isfinite(f[k])) fail(std::string(kDetectorFeatureNames[static_cast<std::size_t>(k)]) + " is not finite");
+          if (!std::isfinite(f[static_cast<std::size_t>(k)])) fail(std::string(kDetectorFeatureNames[static_cast<std::size_t>(k)]) + " is not finite");
         }
         if (!std::isfinite(t.adds[i])) fail("adds is not finite");
         if (t.error_case[i] < 0 || t.error_case[i] > 3) fail("error_case " + std::to_string(t.error_case[i]) + " is not 0-3");
@@ -174,7 +148,7 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
         data.error_case.push_back(t.error_case[i]);
         data.grasp_outcome.push_back(t.grasp_outcome[i]);
         data.adds.push_back(t.adds[i]);
-        data.features.insert(data.features.end(), f, f + kDetectorFeatures);
+        data.features.insert(data.features.end(), f.begin(), f.end());
       }
     }
   }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/learning/network.hpp"
+#include "core/pipeline/features.hpp"
 
 namespace posetriage::experiments {
 
@@ -30,13 +31,12 @@ struct LearningData {
   std::size_t size() const { return object.size(); }
 };
 
-/// F@1cm, F@2cm, RMSE_inlier, D(P_M->P), D(P->P_M), then the ICP correction
-/// T_icp * T_init^-1 (camera frame): translation (m) and the first two columns of its rotation.
-constexpr int kDetectorFeatures = 14;
-extern const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames;
-
-/// Scene clouds are centred on their centroid and scaled into the unit sphere.
-extern const char* const kCloudNormalisation;
+// The detector's features and the attributor's cloud normalisation are the live loop's
+// (core/pipeline/features.hpp): training sees what the pipeline computes.
+using core::pipeline::kCloudNormalisation;
+using core::pipeline::kDetectorFeatureNames;
+using core::pipeline::kDetectorFeatures;
+using core::pipeline::normalise_cloud;
 
 /// Reads every shard of every folder. `cloud_points` > 0 also keeps the first cloud_points of
 /// each stored scene cloud (the stored order is farthest-point order, so a prefix is itself a
@@ -55,8 +55,5 @@ std::vector<std::filesystem::path> dataset_shards(const std::string& dir, std::s
 
 /// obj_id -> object name of the /models records of a shard file.
 std::map<int, std::string> model_names(const H5File& file);
-
-/// Centres `cloud` (N x 3 floats) on its centroid and scales it into the unit sphere.
-void normalise_cloud(float* cloud, int points);
 
 }  // namespace posetriage::experiments

@@ -1,0 +1,55 @@
+#pragma once
+
+// The two judging stages of the triage loop as interfaces, so the pipeline, its tests and the
+// benchmark's oracle run without LibTorch: a failure detector on the alignment features of an
+// estimate, and an error-source attributor on the cloud it was fitted to.
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+
+#include "core/error_case.hpp"
+#include "core/geometry/point_cloud.hpp"
+#include "core/pipeline/features.hpp"
+
+namespace posetriage::core::pipeline {
+
+/// Predicts whether a grasp with an estimate would succeed.
+class FailureDetector {
+ public:
+  virtual ~FailureDetector() = default;
+  /// P(success) of the estimate whose features these are.
+  virtual double success_probability(const DetectorFeatures& features) const = 0;
+  /// The estimate is accepted at success_probability() >= threshold().
+  virtual double threshold() const = 0;
+};
+
+/// Class probabilities indexed by core::ErrorCase (none, noise, bad_init, occlusion).
+using CaseProbabilities = std::array<double, 4>;
+
+/// Says why an estimate failed.
+class ErrorAttributor {
+ public:
+  virtual ~ErrorAttributor() = default;
+  /// Probabilities of the error sources for the target cloud `scene` (scene frame, m). A model
+  /// without a class leaves its probability 0.
+  virtual CaseProbabilities probabilities(const PointCloud& scene) const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// The benchmark's upper bound: attribution by the ground-truth case of the scene.
+class OracleAttributor : public ErrorAttributor {
+ public:
+  explicit OracleAttributor(ErrorCase truth) : truth_(truth) {}
+  CaseProbabilities probabilities(const PointCloud&) const override {
+    CaseProbabilities p{};
+    p[static_cast<std::size_t>(truth_)] = 1.0;
+    return p;
+  }
+  std::string name() const override { return "oracle"; }
+
+ private:
+  ErrorCase truth_;
+};
+
+}  // namespace posetriage::core::pipeline

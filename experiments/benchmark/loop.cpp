@@ -1,0 +1,113 @@
+#include "experiments/benchmark/loop.hpp"
+
+#include <algorithm>
+#include <map>
+
+#include "core/error.hpp"
+#include "core/mitigation/next_best_view.hpp"
+#include "core/pipeline/features.hpp"
+#include "core/pipeline/learned_stages.hpp"
+#include "experiments/commands/backend.hpp"
+#include "experiments/commands/mitigations.hpp"
+#include "robot/view_source.hpp"
+#include "sim/sample.hpp"
+
+namespace posetriage::experiments {
+
+namespace pl = core::pipeline;
+namespace mit = core::mitigation;
+
+/// The global-registration baseline per object, its features computed once.
+class GlobalRegistrations {
+ public:
+  pl::TriageResult run(const pl::Observation&, const std::string&) {
+    throw core::InputError("methods", "global_registration is not available in this build");
+  }
+};
+
+pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const core::ModelIndex& model,
+                        const DatasetConfig& scene_config, std::size_t* crop_points) {
+  robot::Sensor* camera = robot.scene_camera();
+  if (camera == nullptr) throw core::InputError("robot", "it has no scene camera to look at the table with");
+  const robot::Frame frame = camera->capture();
+  const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
+  pl::Observation obs;
+  obs.model = &model;
+  obs.full_scene = robot::frame_points(frame);
+  const core::PointCloud crop = sim::crop_to_region(obs.full_scene, frame.T_world_cam, task_region(info));
+  if (crop_points != nullptr) *crop_points = crop.size();
+  obs.scene = pl::target_cloud(crop, target_cloud_config(scene_config.dataset));
+  obs.T_world_scene = frame.T_world_cam;
+  obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
+  obs.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+  return obs;
+}
+
+LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods, const DatasetConfig& scene_config)
+    : config_(config), scene_config_(scene_config), global_(std::make_unique<GlobalRegistrations>()) {
+  mitigation_config_ = load_mitigation_config(config.mitigation_config);
+  pipeline_ = config.pipeline;
+  pipeline_.icp = scene_config.registration.icp;
+  pipeline_.metrics = scene_config.registration.metrics;
+  pipeline_.budget = mitigation_config_.budget;
+  const auto uses = [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
+  if (uses(Method::posetriage) || uses(Method::oracle)) {
+    detector_ = std::make_unique<pl::LearnedDetector>(config.detector, config.detector_threshold);
+  }
+  if (uses(Method::posetriage)) attributor_ = std::make_unique<pl::LearnedAttributor>(config.attributor);
+  if (uses(Method::posetriage) || uses(Method::oracle) || uses(Method::always_mitigate)) {
+    reconstruction_ = make_mitigation(core::ErrorCase::noise, mitigation_config_);
+    bo_icp_ = make_mitigation(core::ErrorCase::bad_init, mitigation_config_);
+  }
+}
+
+LoopMethods::~LoopMethods() = default;
+
+std::string LoopMethods::detector_description() const {
+  if (!detector_) return "not used";
+  const auto& m = detector_->meta();
+  return m.architecture.name + " (" + config_.detector + "), threshold " + std::to_string(detector_->threshold()) +
+         ", trained by revision " + m.created_by + " on data " + m.data_hash;
+}
+
+std::string LoopMethods::attributor_description() const {
+  if (!attributor_) return "not used";
+  const auto& m = attributor_->meta();
+  return m.architecture.name + " (" + config_.attributor + "), trained by revision " + m.created_by + " on data " + m.data_hash;
+}
+
+pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::Robot& robot, std::uint64_t seed,
+                                  const pl::Observation& obs, const std::string& object, bool& moved_robot) {
+  if (method == Method::icp) {
+    pl::TriageResult r = pl::mitigate_all(obs, pl::Mitigations{}, pipeline_);
+    r.reason = "plain ICP from the hypothesis";
+    return r;
+  }
+  if (method == Method::global_registration) return global_->run(obs, object);
+  if ((method != Method::always_mitigate && !detector_) || (method == Method::posetriage && !attributor_) || !bo_icp_) {
+    throw std::logic_error("LoopMethods: " + to_string(method) + " was not set up");
+  }
+  // A fresh next-best-view on a fresh view source: its noise draws from the scene's seed, so
+  // every method that moves the camera sees the same wrist captures.
+  robot::RobotViewSourceConfig camera = mitigation_config_.next_best_view.camera;
+  camera.sensor = scene_config_.render.sample.sensor;
+  camera.seed = seed;
+  robot::RobotViewSource views(robot, camera);
+  mit::NextBestView nbv(views, mitigation_config_.next_best_view.mitigation);
+  const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), &nbv};
+  pl::TriageResult r;
+  if (method == Method::always_mitigate) {
+    r = pl::mitigate_all(obs, mitigations, pipeline_);
+  } else {
+    const pl::OracleAttributor oracle(truth);
+    const pl::ErrorAttributor& attributor =
+        method == Method::oracle ? static_cast<const pl::ErrorAttributor&>(oracle) : *attributor_;
+    r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
+  }
+  moved_robot = moved_robot || std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
+                  return t.stage == "mitigate" && t.decision == "next_best_view";
+                });
+  return r;
+}
+
+}  // namespace posetriage::experiments

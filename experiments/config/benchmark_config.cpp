@@ -1,0 +1,125 @@
+#include "experiments/config/benchmark_config.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "experiments/config/yaml_reader.hpp"
+
+namespace posetriage::experiments {
+
+std::string to_string(Method method) {
+  switch (method) {
+    case Method::icp: return "icp";
+    case Method::posetriage: return "posetriage";
+    case Method::global_registration: return "global_registration";
+    case Method::oracle: return "oracle";
+    case Method::always_mitigate: return "always_mitigate";
+  }
+  return "unknown";
+}
+
+namespace {
+
+BenchmarkConfig read(YamlReader root) {
+  BenchmarkConfig c;
+  {
+    YamlReader s = root.section("scenes");
+    std::vector<std::string> cases;
+    s.read("config", c.scene_config).read("per_case", c.per_case).read_list("cases", cases).read_list("objects", c.objects);
+    s.read("seed", c.seed);
+    if (c.scene_config.empty()) s.fail("config", "name the scene config (configs/run.yaml)");
+    if (c.per_case < 1 || c.per_case > 100000) s.fail("per_case", "must be 1..100000, got " + std::to_string(c.per_case));
+    if (!cases.empty()) {
+      c.cases.clear();
+      for (const std::string& name : cases) {
+        const std::optional<core::ErrorCase> e = core::error_case_from_string(name);
+        if (!e) s.fail("cases", "'" + name + "' is not an error case (none, noise, bad_init, occlusion)");
+        if (std::find(c.cases.begin(), c.cases.end(), *e) != c.cases.end()) s.fail("cases", "names '" + name + "' twice");
+        c.cases.push_back(*e);
+      }
+    }
+    if (std::set<std::string>(c.objects.begin(), c.objects.end()).size() != c.objects.size()) {
+      s.fail("objects", "names an object twice");
+    }
+    s.finish();
+  }
+  std::vector<std::string> methods;
+  root.read_list("methods", methods);
+  if (!methods.empty()) {
+    c.methods.clear();
+    for (const std::string& name : methods) {
+      Method m{};
+      bool known = false;
+      for (const Method candidate : {Method::icp, Method::posetriage, Method::global_registration, Method::oracle,
+                                     Method::always_mitigate}) {
+        if (name == to_string(candidate)) m = candidate, known = true;
+      }
+      if (!known) {
+        root.fail("methods", "'" + name + "' is not a method (icp, posetriage, global_registration, oracle, always_mitigate)");
+      }
+      if (std::find(c.methods.begin(), c.methods.end(), m) != c.methods.end()) root.fail("methods", "names '" + name + "' twice");
+      c.methods.push_back(m);
+    }
+  }
+  {
+    YamlReader m = root.section("models");
+    m.read("detector", c.detector).read("attributor", c.attributor).read("detector_threshold", c.detector_threshold);
+    if (c.detector.empty()) m.fail("detector", "name the detector model file");
+    if (c.attributor.empty()) m.fail("attributor", "name the attributor model file");
+    if (!(c.detector_threshold <= 1.0)) m.fail("detector_threshold", "must be <= 1 (< 0: the model file's)");
+    m.finish();
+  }
+  {
+    YamlReader m = root.section("mitigation");
+    m.read("config", c.mitigation_config);
+    if (c.mitigation_config.empty()) m.fail("config", "name the mitigation config (configs/mitigation.yaml)");
+    m.finish();
+  }
+  {
+    YamlReader p = root.section("pipeline");
+    std::string uncertain(core::pipeline::to_string(c.pipeline.uncertain));
+    std::string exhausted(core::pipeline::to_string(c.pipeline.exhausted));
+    p.read("max_rounds", c.pipeline.max_rounds).read("min_attribution", c.pipeline.min_attribution);
+    p.read("uncertain", uncertain).read("exhausted", exhausted);
+    if (c.pipeline.max_rounds < 0 || c.pipeline.max_rounds > 16) {
+      p.fail("max_rounds", "must be 0..16, got " + std::to_string(c.pipeline.max_rounds));
+    }
+    if (!(c.pipeline.min_attribution >= 0.0 && c.pipeline.min_attribution <= 1.0)) {
+      p.fail("min_attribution", "must be in [0, 1]");
+    }
+    if (uncertain == "top2") {
+      c.pipeline.uncertain = core::pipeline::UncertainPolicy::top2;
+    } else if (uncertain == "give_up") {
+      c.pipeline.uncertain = core::pipeline::UncertainPolicy::give_up;
+    } else {
+      p.fail("uncertain", "must be top2 or give_up, got '" + uncertain + "'");
+    }
+    if (exhausted == "grasp") {
+      c.pipeline.exhausted = core::pipeline::ExhaustedPolicy::grasp;
+    } else if (exhausted == "give_up") {
+      c.pipeline.exhausted = core::pipeline::ExhaustedPolicy::give_up;
+    } else {
+      p.fail("exhausted", "must be grasp or give_up, got '" + exhausted + "'");
+    }
+    p.finish();
+  }
+  {
+    YamlReader s = root.section("scoring");
+    s.read("adds_threshold", c.adds_threshold).read("auc_max", c.auc_max).read("grasp", c.grasp);
+    require_positive(s, "adds_threshold", c.adds_threshold);
+    require_positive(s, "auc_max", c.auc_max);
+    s.finish();
+  }
+  root.finish();
+  return c;
+}
+
+}  // namespace
+
+BenchmarkConfig load_benchmark_config(const std::string& file) { return read(YamlReader::load_file(file)); }
+
+BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::string& where) {
+  return read(YamlReader::load_text(yaml, where));
+}
+
+}  // namespace posetriage::experiments
