@@ -21,6 +21,15 @@ target_link_libraries(posetriage_core
   PRIVATE nanoflann::nanoflann assimp::assimp posetriage_pcl)
 posetriage_target_defaults(posetriage_core)
 
+# The classical global-registration baseline (FPFH + RANSAC, refined by our ICP); PCL stays
+# behind its .cpp.
+add_library(posetriage_global_registration
+  registration/global_registration.cpp
+)
+target_include_directories(posetriage_global_registration PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_global_registration PUBLIC posetriage_core PRIVATE posetriage_pcl)
+posetriage_target_defaults(posetriage_global_registration)
+
 # Learned models (LibTorch, CPU). Only network.cpp and trainer.cpp include LibTorch.
 add_library(posetriage_learning
   learning/layers.cpp

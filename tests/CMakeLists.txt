@@ -27,6 +27,16 @@ target_link_libraries(posetriage_core_tests PRIVATE posetriage_test_support GTes
 posetriage_target_defaults(posetriage_core_tests)
 gtest_discover_tests(posetriage_core_tests DISCOVERY_TIMEOUT 60)
 
+# The global-registration baseline (FPFH + RANSAC + ICP); its own binary, so the core tests do
+# not link PCL's features.
+add_executable(posetriage_global_registration_tests
+  core/registration/global_registration_test.cpp
+)
+target_link_libraries(posetriage_global_registration_tests PRIVATE posetriage_global_registration
+  posetriage_test_support GTest::gtest_main)
+posetriage_target_defaults(posetriage_global_registration_tests)
+gtest_discover_tests(posetriage_global_registration_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(posetriage_mitigation_tests
   core/mitigation/bo_icp_test.cpp
   core/mitigation/gaussian_process_test.cpp
