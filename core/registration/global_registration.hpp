@@ -17,28 +17,31 @@ namespace posetriage::core {
 /// Settings of the classical global-registration baseline: FPFH features (Rusu et al. 2009)
 /// matched by prerejective RANSAC (Buch et al. 2013, PCL's SampleConsensusPrerejective), then
 /// refined by our point-to-point ICP. Defaults suit tabletop objects of 5-25 cm seen by a depth
-/// camera about 0.6 m away.
+/// camera about 0.6 m away; they were chosen on partial views of a 16 x 8 x 22 cm box (see
+/// tests/core/registration/global_registration_test.cpp). Finer voxels (5 mm) give more
+/// accurate RANSAC poses but cost about five times the time per hypothesis, and fewer are found
+/// within the same iterations; ICP refines the coarse pose anyway.
 struct GlobalRegistrationConfig {
-  double voxel_size = 0.0075;      ///< m, voxel downsampling of model and scene before features
-  double normal_radius = 0.015;    ///< m, neighbourhood of the PCA normal estimate
-  double feature_radius = 0.035;   ///< m, neighbourhood of one FPFH descriptor
-  int max_iterations = 20000;      ///< RANSAC hypotheses drawn
+  double voxel_size = 0.01;        ///< m, voxel downsampling of model and scene before features
+  double normal_radius = 0.02;     ///< m, neighbourhood of the PCA normal estimate
+  double feature_radius = 0.04;    ///< m, neighbourhood of one FPFH descriptor
+  int max_iterations = 30000;      ///< RANSAC hypotheses drawn
   int samples = 3;                 ///< point pairs per hypothesis (>= 3)
   /// A sample's partner is drawn at random from this many nearest model descriptors.
   int correspondence_randomness = 3;
   /// Polygon prerejection, in [0, 1): a hypothesis is dropped unless, for every edge between its
   /// samples, shorter / longer of that edge and its partner edge in the other cloud is at least
   /// this. Higher also drops right hypotheses (partners are noisy); lower scores more wrong ones.
-  double similarity_threshold = 0.75;
-  double max_correspondence_distance = 0.01;  ///< m, a scene point within this is an inlier
+  double similarity_threshold = 0.8;
+  double max_correspondence_distance = 0.02;  ///< m, a scene point within this is an inlier
   /// Fraction of the downsampled scene points that must be inliers to accept a hypothesis,
   /// [0, 1]. The scene is the partial view: a right pose explains most of it. Among accepted
   /// hypotheses PCL keeps the lowest mean squared inlier distance, so too low a fraction lets
   /// a tight fit of part of the view win over a complete one.
-  double inlier_fraction = 0.7;
+  double inlier_fraction = 0.9;
   /// Fewer downsampled scene points with descriptors than this give found = false: RANSAC fits
   /// a handful of points anywhere (>= samples).
-  std::size_t min_scene_points = 30;
+  std::size_t min_scene_points = 20;
   std::uint32_t seed = 1;  ///< seeds RANSAC's draws (see GlobalRegistration::register_scene)
   IcpConfig refine = [] {
     IcpConfig c;

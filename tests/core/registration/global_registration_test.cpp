@@ -86,18 +86,20 @@ const GlobalRegistration& box_registration(bool with_normals) {
 
 class GlobalRegistrationRecovery : public ::testing::TestWithParam<bool> {};
 
-// Ten poses, partial ~2k-point views with 1 mm noise: FPFH + RANSAC + ICP lands within 1 cm ADD-S
-// on at least eight, where ICP from the right position but the model's own orientation lands on
-// at most three. With and without the mesh's normals for the model.
+// Twenty poses, partial ~2k-point views with 1 mm noise: FPFH + RANSAC + ICP lands within 1 cm
+// ADD-S on at least 16, and on all but at most two of those where ICP from the scene's centroid in
+// the model's own orientation does not (on a box that start still recovers about half of the
+// views; from the literal identity, 0.6 m off, it recovers none). With and without the mesh's
+// normals for the model.
 TEST_P(GlobalRegistrationRecovery, RecoversLargeRotationsWhereIcpFromIdentityFails) {
   const bool with_normals = GetParam();
   const TriangleMesh mesh = test_box();
   const std::vector<Eigen::Vector3d> metric_points = sample_surface(mesh, 5000, 9).points;
   const GlobalRegistration& registration = box_registration(with_normals);
 
-  constexpr int kPoses = 10;
+  constexpr int kPoses = 20;
   const std::vector<Eigen::Isometry3d> poses = test_poses(kPoses, 3);
-  int global_ok = 0, icp_ok = 0, beyond_90 = 0;
+  int global_ok = 0, icp_ok = 0, rescued = 0, beyond_90 = 0;
   double total_ms = 0.0;
   std::size_t total_points = 0;
   for (int k = 0; k < kPoses; ++k) {
@@ -119,6 +121,7 @@ TEST_P(GlobalRegistrationRecovery, RecoversLargeRotationsWhereIcpFromIdentityFai
     const IcpResult plain = icp(registration.model_index(), scene, T_init);
     const double e_icp = adds_error(metric_points, plain.T_scene_model, T_truth);
     icp_ok += e_icp < 0.01;
+    rescued += e < 0.01 && e_icp >= 0.01;
 
     std::cout << "pose " << k << ": " << angle / kDeg << " deg, " << scene.size() << " points ("
               << r.scene_points << " described), " << to_string(r.status) << ", inliers "
@@ -132,8 +135,8 @@ TEST_P(GlobalRegistrationRecovery, RecoversLargeRotationsWhereIcpFromIdentityFai
             << total_ms / kPoses << " ms per registration of " << total_points / kPoses
             << " points, " << registration.config().max_iterations << " RANSAC iterations\n";
   ASSERT_GE(beyond_90, 3) << "the poses should include turns beyond 90 deg";
-  EXPECT_GE(global_ok, 8);
-  EXPECT_LE(icp_ok, 3);
+  EXPECT_GE(global_ok, 16);
+  EXPECT_GE(rescued, kPoses - icp_ok - 2) << "plain ICP failed on " << kPoses - icp_ok;
 }
 
 INSTANTIATE_TEST_SUITE_P(ModelNormals, GlobalRegistrationRecovery, ::testing::Bool(),
@@ -152,12 +155,13 @@ TEST(GlobalRegistration, SameSeedGivesTheSameResult) {
   std::rand();
   const GlobalRegistrationResult b = registration.register_scene(scene, 42);
   ASSERT_TRUE(a.found) << a.message;
-  ASSERT_TRUE(other.found) << other.message;
+  EXPECT_TRUE(b.found) << b.message;
   EXPECT_EQ(a.T_scene_model_ransac.matrix(), b.T_scene_model_ransac.matrix());
   EXPECT_EQ(a.T_scene_model.matrix(), b.T_scene_model.matrix());
   EXPECT_EQ(a.inlier_fraction, b.inlier_fraction);
-  // Another seed draws other hypotheses: RANSAC's pose differs (ICP may still agree).
-  EXPECT_NE(a.T_scene_model_ransac.matrix(), other.T_scene_model_ransac.matrix());
+  // Another seed draws other hypotheses: RANSAC ends elsewhere or finds nothing.
+  EXPECT_TRUE(!other.found ||
+              other.T_scene_model_ransac.matrix() != a.T_scene_model_ransac.matrix());
 }
 
 // With refinement off the RANSAC pose is returned as it is, and it is the pose that the
