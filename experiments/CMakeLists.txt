@@ -54,7 +54,7 @@ add_dependencies(posetriage_experiments posetriage_revision)
 target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
-  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction posetriage_pipeline posetriage_pipeline_learned yaml-cpp CLI11::CLI11
+  PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction posetriage_pipeline posetriage_pipeline_learned posetriage_global_registration yaml-cpp CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 

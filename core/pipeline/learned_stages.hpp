@@ -23,8 +23,8 @@ class LearnedDetector : public FailureDetector {
   const learning::ModelMeta& meta() const { return meta_; }
 
  private:
+  learning::ModelMeta meta_;  // before network_: the load fills it
   learning::Network network_;
-  learning::ModelMeta meta_;
   double threshold_ = 0.5;
   int success_class_ = 1;
 };
@@ -41,8 +41,8 @@ class LearnedAttributor : public ErrorAttributor {
   const learning::ModelMeta& meta() const { return meta_; }
 
  private:
+  learning::ModelMeta meta_;  // before network_: the load fills it
   learning::Network network_;
-  learning::ModelMeta meta_;
   std::vector<ErrorCase> classes_;  ///< the model's outputs, in order
   int points_ = 0;
 };

@@ -88,6 +88,7 @@ struct StageTimes {
   double detect = 0.0;
   double attribute = 0.0;
   double mitigate = 0.0;
+  double registration = 0.0;  ///< the global-registration baseline's features and RANSAC
   double total = 0.0;     ///< the whole run
 };
 

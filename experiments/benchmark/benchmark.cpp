@@ -149,7 +149,7 @@ class Runner {
       out.method = method;
       const double joules = energy_.available() ? energy_.read() : 0.0;
       const Clock::time_point start = Clock::now();
-      const pl::TriageResult r = methods_->run(method, c, *robot_, request.seed, obs, info.object, dirty_);
+      const pl::TriageResult r = methods_->run(method, c, *robot_, request.seed, obs, *m.spec, dirty_);
       out.ms = ms_since(start);
       if (energy_.available()) out.energy_j = energy_.read() - joules;
       out.grasped = r.decision == pl::Decision::grasp;

@@ -7,6 +7,8 @@
 #include "core/mitigation/next_best_view.hpp"
 #include "core/pipeline/features.hpp"
 #include "core/pipeline/learned_stages.hpp"
+#include "core/registration/global_registration.hpp"
+#include "core/geometry/sampling.hpp"
 #include "experiments/commands/backend.hpp"
 #include "experiments/commands/mitigations.hpp"
 #include "robot/view_source.hpp"
@@ -17,12 +19,36 @@ namespace posetriage::experiments {
 namespace pl = core::pipeline;
 namespace mit = core::mitigation;
 
-/// The global-registration baseline per object, its features computed once.
+/// The global-registration baseline per object, its model features computed once.
 class GlobalRegistrations {
  public:
-  pl::TriageResult run(const pl::Observation&, const std::string&) {
-    throw core::InputError("methods", "global_registration is not available in this build");
+  GlobalRegistrations(core::GlobalRegistrationConfig config, pl::PipelineConfig pipeline)
+      : config_(std::move(config)), pipeline_(std::move(pipeline)) {}
+
+  pl::TriageResult run(const pl::Observation& obs, const scenes::ObjectSpec& object, std::uint64_t seed) {
+    auto& g = by_object_[object.name];
+    if (!g) {
+      // Dense enough for every voxel of the surface to hold several points, with face normals.
+      const core::PointCloud model = core::sample_surface(scenes::surface_mesh(object), 8000, 1);
+      g = std::make_unique<core::GlobalRegistration>(model.points, model.normals, config_);
+    }
+    const core::GlobalRegistrationResult r = g->register_scene(obs.scene, static_cast<std::uint32_t>(seed));
+    pl::TriageResult out;
+    out.decision = r.found ? pl::Decision::grasp : pl::Decision::give_up;
+    out.reason = r.found ? "FPFH + RANSAC, inlier fraction " + std::to_string(r.inlier_fraction) + (r.refined ? ", refined by ICP" : "")
+                         : std::string(core::to_string(r.status)) + ": " + r.message;
+    out.T_scene_model = r.T_scene_model;
+    out.T_icp = r.T_scene_model;
+    out.ms.registration = r.features_ms + r.ransac_ms;
+    out.ms.estimate = r.refine_ms;
+    out.ms.total = r.time_ms;
+    return out;
   }
+
+ private:
+  core::GlobalRegistrationConfig config_;
+  pl::PipelineConfig pipeline_;
+  std::map<std::string, std::unique_ptr<core::GlobalRegistration>> by_object_;
 };
 
 pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const core::ModelIndex& model,
@@ -44,13 +70,14 @@ pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const
 }
 
 LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods, const DatasetConfig& scene_config)
-    : config_(config), scene_config_(scene_config), global_(std::make_unique<GlobalRegistrations>()) {
+    : config_(config), scene_config_(scene_config) {
   mitigation_config_ = load_mitigation_config(config.mitigation_config);
   pipeline_ = config.pipeline;
   pipeline_.icp = scene_config.registration.icp;
   pipeline_.metrics = scene_config.registration.metrics;
   pipeline_.budget = mitigation_config_.budget;
   const auto uses = [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
+  if (uses(Method::global_registration)) global_ = std::make_unique<GlobalRegistrations>(config.global_registration, pipeline_);
   if (uses(Method::posetriage) || uses(Method::oracle)) {
     detector_ = std::make_unique<pl::LearnedDetector>(config.detector, config.detector_threshold);
   }
@@ -77,16 +104,18 @@ std::string LoopMethods::attributor_description() const {
 }
 
 pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::Robot& robot, std::uint64_t seed,
-                                  const pl::Observation& obs, const std::string& object, bool& moved_robot) {
+                                  const pl::Observation& obs, const scenes::ObjectSpec& object, bool& moved_robot) {
   if (method == Method::icp) {
     pl::TriageResult r = pl::mitigate_all(obs, pl::Mitigations{}, pipeline_);
     r.reason = "plain ICP from the hypothesis";
     return r;
   }
-  if (method == Method::global_registration) return global_->run(obs, object);
-  if ((method != Method::always_mitigate && !detector_) || (method == Method::posetriage && !attributor_) || !bo_icp_) {
+  if ((method == Method::global_registration && !global_) || (method == Method::posetriage && !attributor_) ||
+      ((method == Method::posetriage || method == Method::oracle) && !detector_) ||
+      (method != Method::global_registration && !bo_icp_)) {
     throw std::logic_error("LoopMethods: " + to_string(method) + " was not set up");
   }
+  if (method == Method::global_registration) return global_->run(obs, object, seed);
   // A fresh next-best-view on a fresh view source: its noise draws from the scene's seed, so
   // every method that moves the camera sees the same wrist captures.
   robot::RobotViewSourceConfig camera = mitigation_config_.next_best_view.camera;

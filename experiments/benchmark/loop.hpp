@@ -12,6 +12,7 @@
 #include "experiments/config/mitigation_config.hpp"
 #include "experiments/dataset/dataset_config.hpp"
 #include "robot/interfaces.hpp"
+#include "scenes/object_spec.hpp"
 
 namespace posetriage::core::pipeline {
 class LearnedDetector;
@@ -37,7 +38,7 @@ class LoopMethods {
   /// next-best-view moves `robot`'s wrist camera, its noise drawn from `seed`. `moved_robot` is
   /// set when the arm may have moved.
   core::pipeline::TriageResult run(Method method, core::ErrorCase truth, robot::Robot& robot, std::uint64_t seed,
-                                   const core::pipeline::Observation& observation, const std::string& object,
+                                   const core::pipeline::Observation& observation, const scenes::ObjectSpec& object,
                                    bool& moved_robot);
 
   std::string detector_description() const;

@@ -104,6 +104,25 @@ BenchmarkConfig read(YamlReader root) {
     p.finish();
   }
   {
+    YamlReader g = root.section("global_registration");
+    core::GlobalRegistrationConfig& r = c.global_registration;
+    g.read("voxel_size", r.voxel_size).read("normal_radius", r.normal_radius).read("feature_radius", r.feature_radius);
+    g.read("max_iterations", r.max_iterations).read("samples", r.samples);
+    g.read("correspondence_randomness", r.correspondence_randomness).read("similarity_threshold", r.similarity_threshold);
+    g.read("max_correspondence_distance", r.max_correspondence_distance).read("inlier_fraction", r.inlier_fraction);
+    g.read("min_scene_points", r.min_scene_points).read("refine", r.refine_enabled);
+    g.read("refine_max_correspondence_distance", r.refine.max_correspondence_distance);
+    try {
+      core::validate(r);
+    } catch (const core::InputError& e) {
+      // "GlobalRegistrationConfig.feature_radius" -> the key as the file spells it.
+      std::string key = e.where().substr(e.where().rfind('.') + 1);
+      if (key == "max_correspondence_distance" && e.where().find("refine") != std::string::npos) key = "refine_max_correspondence_distance";
+      g.fail(key, std::string(e.what()).substr(e.where().size() + 2));
+    }
+    g.finish();
+  }
+  {
     YamlReader s = root.section("scoring");
     s.read("adds_threshold", c.adds_threshold).read("auc_max", c.auc_max).read("grasp", c.grasp);
     require_positive(s, "adds_threshold", c.adds_threshold);

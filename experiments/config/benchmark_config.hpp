@@ -9,6 +9,7 @@
 
 #include "core/error_case.hpp"
 #include "core/pipeline/triage_pipeline.hpp"
+#include "core/registration/global_registration.hpp"
 
 namespace posetriage::experiments {
 
@@ -40,6 +41,7 @@ struct BenchmarkConfig {
   double detector_threshold = -1.0;                 ///< < 0: the model file's
   std::string mitigation_config = "configs/mitigation.yaml";
   core::pipeline::PipelineConfig pipeline;          ///< rounds and policies (icp, metrics, budget: from the other configs)
+  core::GlobalRegistrationConfig global_registration;  ///< the FPFH + RANSAC baseline
   // scoring
   double adds_threshold = 0.01;  ///< m: an estimate "within ADD-S" (reported beside grasp success)
   double auc_max = 0.10;         ///< m: the ADD-S accuracy curve's range for its AUC (PoseCNN's 10 cm)

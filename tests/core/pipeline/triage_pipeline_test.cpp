@@ -125,8 +125,10 @@ TEST(TriagePipeline, TheDetectorSeesTheFeaturesOfTheIcpRun) {
   ASSERT_EQ(detector.seen.size(), 1u);
   const DetectorFeatures expected = detector_features(r.trace[0].metrics, r.T_icp, s.obs.T_scene_model_init);
   for (int k = 0; k < kDetectorFeatures; ++k) EXPECT_FLOAT_EQ(detector.seen[0][k], expected[k]) << kDetectorFeatureNames[k];
-  // A good fit from the truth: F@1cm near 1 and a correction near the identity.
-  EXPECT_GT(detector.seen[0][0], 0.5f);
+  // A good fit from the truth: the seen side of the model (a third or more) fits within 1 cm, a
+  // millimetre inlier RMSE (the model is sampled) and a correction near the identity.
+  EXPECT_GT(detector.seen[0][0], 0.3f);
+  EXPECT_LT(detector.seen[0][2], 4e-3f);
   EXPECT_NEAR(detector.seen[0][8], 1.0f, 1e-3);
   EXPECT_NEAR(detector.seen[0][12], 1.0f, 1e-3);
 }
