@@ -75,7 +75,8 @@ class Runner {
 
   void run_all() {
     const int per_case = options_.scenes > 0 ? options_.scenes : config_.per_case;
-    Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress);
+    Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress, "scenes");
+    std::vector<std::size_t> successes(config_.methods.size(), 0);
     for (const core::ErrorCase c : config_.cases) {
       int attempt = 0;
       for (int j = 0; j < per_case; ++attempt) {
@@ -95,6 +96,14 @@ class Runner {
           continue;
         }
         run_.scenes.push_back(run_scene(c, j, request, info));
+        // The running grasp success of each method.
+        std::string note;
+        for (std::size_t k = 0; k < config_.methods.size(); ++k) {
+          successes[k] += run_.scenes.back().methods[k].success;
+          note += (k ? " " : "") + to_string(config_.methods[k]) + " " +
+                  std::to_string(100 * successes[k] / run_.scenes.size()) + "%";
+        }
+        progress.set_note(note);
         progress.tick(true);
         ++j;
       }
