@@ -33,6 +33,7 @@ add_library(posetriage_experiments
   learning/split.cpp
   learning/report.cpp
   learning/train_config.cpp
+  io/plot.cpp
   io/png_writer.cpp
   io/sha256.cpp
   config/bo_icp_config.cpp

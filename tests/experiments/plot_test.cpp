@@ -1,0 +1,469 @@
+// Bar charts: the image's size, bars at the rows and columns BarChartLayout documents, the log
+// axis, the built-in font, missing values, every bad-input error and the atomic PNG write.
+
+#include "experiments/io/plot.hpp"
+
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <set>
+
+#include "core/error.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+using testing::TempDir;
+using Rgb = std::array<std::uint8_t, 3>;
+
+// Reads pixels back out of a render.
+struct Image {
+  int width, height;
+  std::vector<std::uint8_t> rgb;
+
+  Rgb at(int x, int y) const {
+    const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+  bool dark(int x, int y) const {
+    const Rgb c = at(x, y);
+    return c[0] < 100 && c[1] < 100 && c[2] < 100;
+  }
+  // The first row from `y0` down whose pixel in column x is `colour`, or -1.
+  int first_row(int x, int y0, const Rgb& colour) const {
+    for (int y = y0; y < height; ++y) {
+      if (at(x, y) == colour) return y;
+    }
+    return -1;
+  }
+  // How many pixels of column x in rows [y0, y1) are `colour`.
+  int count(int x, int y0, int y1, const Rgb& colour) const {
+    int n = 0;
+    for (int y = y0; y < y1; ++y) n += at(x, y) == colour;
+    return n;
+  }
+};
+
+Image render(const BarChart& chart, int width = 640, int height = 400) {
+  return {width, height, render_bar_chart(chart, width, height)};
+}
+
+// Two methods over three error cases on a fixed 0-100 axis.
+BarChart success_chart() {
+  BarChart chart;
+  chart.title = "Grasp success";
+  chart.y_label = "success (%)";
+  chart.groups = {"clean", "noise", "occlusion"};
+  chart.series = {"ICP", "learned"};
+  chart.values = {{90, 60, 30}, {80, 70, 50}};
+  chart.y_min = 0;
+  chart.y_max = 100;
+  return chart;
+}
+
+// The centre column of bar (s, g) and the row of value v, from the formulas on BarChartLayout.
+int centre_column(const BarChartLayout& layout, const BarChart& chart, int s, int g) {
+  const PixelRect& p = layout.plot;
+  const double group_width = static_cast<double>(p.x1 - p.x0) / chart.groups.size();
+  return p.x0 + static_cast<int>(
+                    std::lround((g + 0.1 + 0.8 * (s + 0.5) / chart.series.size()) * group_width));
+}
+int value_row(const BarChartLayout& layout, double f) {
+  const PixelRect& p = layout.plot;
+  return p.y1 - 1 - static_cast<int>(std::lround(f * (p.y1 - 1 - p.y0)));
+}
+
+TEST(BarChart, ImageHasTheRequestedSize) {
+  for (const auto& [w, h] : {std::pair{200, 150}, std::pair{640, 400}, std::pair{961, 541}}) {
+    const std::vector<std::uint8_t> rgb = render_bar_chart(success_chart(), w, h);
+    EXPECT_EQ(rgb.size(), static_cast<std::size_t>(w) * h * 3) << w << " x " << h;
+  }
+}
+
+class BarTop : public ::testing::TestWithParam<double> {};
+
+TEST_P(BarTop, IsAtTheValuesRowInItsSeriesColour) {
+  const double v = GetParam();
+  BarChart chart = success_chart();
+  chart.values[1][2] = v;
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  ASSERT_EQ(layout.y_min, 0);
+  ASSERT_EQ(layout.y_max, 100);
+  const Image image = render(chart);
+  const int x = centre_column(layout, chart, 1, 2);
+  const int top = image.first_row(x, layout.plot.y0, series_colour(1));
+  EXPECT_NEAR(top, value_row(layout, v / 100), 1) << "value " << v;
+  // The bar reaches down to the axis, and the other series' colour is not in its column.
+  EXPECT_EQ(image.at(x, layout.plot.y1 - 1), series_colour(1));
+  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(0)), 0);
+  // Its edges at (g + 0.1 + 0.8 * s / series) group widths and the next series' start.
+  const PixelRect& p = layout.plot;
+  const double group_width = (p.x1 - p.x0) / 3.0;
+  const int left = p.x0 + static_cast<int>(std::lround((2 + 0.1 + 0.4) * group_width));
+  const int right = p.x0 + static_cast<int>(std::lround((2 + 0.1 + 0.8) * group_width));
+  const int bottom = p.y1 - 1;
+  EXPECT_EQ(image.at(left + 1, bottom), series_colour(1));
+  EXPECT_NE(image.at(left - 2, bottom), series_colour(1));
+  EXPECT_EQ(image.at(right - 2, bottom), series_colour(1));
+  EXPECT_NE(image.at(right + 1, bottom), series_colour(1));
+  // The first series' bar in the same group is in its own colour.
+  EXPECT_NEAR(image.first_row(centre_column(layout, chart, 0, 2), layout.plot.y0, series_colour(0)),
+              value_row(layout, 0.3), 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Values, BarTop,
+                         ::testing::Values(1.0, 12.5, 37.0, 50.0, 77.7, 99.0, 100.0));
+
+TEST(BarChart, ATallerValueGivesATallerBar) {
+  BarChart chart = success_chart();
+  int previous = 0;
+  for (double v = 2; v <= 100; v += 7) {
+    chart.values[0][1] = v;
+    const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+    const int x = centre_column(layout, chart, 0, 1);
+    const int height = render(chart).count(x, layout.plot.y0, layout.plot.y1, series_colour(0));
+    EXPECT_GT(height, previous) << "value " << v;
+    previous = height;
+  }
+}
+
+TEST(BarChart, AutoRangeCoversTheDataWithRoundEnds) {
+  BarChart chart = success_chart();
+  chart.y_min.reset();
+  chart.y_max.reset();
+  chart.values = {{3, 47, 12}, {8, 9, 10}};
+  chart.whiskers = {{5, 63, 14}, {9, 9.5, 11}};
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  EXPECT_EQ(layout.y_min, 0);
+  EXPECT_EQ(layout.y_max, 80);  // the 63 whisker, rounded up to the next step of 20
+}
+
+TEST(BarChart, LogAxisPutsDecadesAtEqualSpacing) {
+  BarChart chart;
+  chart.groups = {"a", "b", "c"};
+  chart.series = {"m"};
+  chart.values = {{1, 10, 100}};
+  chart.log_y = true;
+  chart.y_min = 0.1;
+  chart.y_max = 1000;
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const Image image = render(chart);
+  int tops[3];
+  for (int g = 0; g < 3; ++g) {
+    tops[g] = image.first_row(centre_column(layout, chart, 0, g), layout.plot.y0, series_colour(0));
+    // log10 of 1, 10, 100 lies 1, 2, 3 quarters up the 0.1-1000 axis.
+    EXPECT_NEAR(tops[g], value_row(layout, (g + 1) / 4.0), 1) << "group " << g;
+  }
+  EXPECT_GT(tops[0] - tops[1], 20);
+  EXPECT_NEAR(tops[0] - tops[1], tops[1] - tops[2], 1);
+}
+
+TEST(BarChart, LogAxisAutoRangeIsWholeDecades) {
+  BarChart chart;
+  chart.groups = {"icp", "net"};
+  chart.series = {"mean"};
+  chart.values = {{0.03, 450}};
+  chart.log_y = true;
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  EXPECT_DOUBLE_EQ(layout.y_min, 0.01);
+  EXPECT_DOUBLE_EQ(layout.y_max, 1000);
+}
+
+TEST(BarChart, WhiskerAndValueLabelAreDrawnAboveTheBar) {
+  BarChart chart = success_chart();
+  chart.whiskers = {{95, NAN, NAN}, {NAN, NAN, NAN}};
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const int x = centre_column(layout, chart, 0, 0);
+  const int bar_top = value_row(layout, 0.9), whisker_top = value_row(layout, 0.95);
+  Image image = render(chart);
+  for (int y = whisker_top + 1; y < bar_top; ++y) {
+    EXPECT_TRUE(image.dark(x - 1, y) || image.dark(x, y) || image.dark(x + 1, y)) << "row " << y;
+  }
+  // The label "90.0" sits above the whisker's end; without labels nothing dark is there.
+  const auto dark_above = [&](const Image& im) {
+    int n = 0;
+    for (int y = layout.plot.y0 - layout.text_scale * 10; y < whisker_top - 1; ++y) {
+      for (int dx = -8; dx <= 8; ++dx) n += im.dark(x + dx, y);
+    }
+    return n;
+  };
+  EXPECT_GT(dark_above(image), 0);
+  chart.label_values = false;
+  EXPECT_EQ(dark_above(render(chart)), 0);
+}
+
+TEST(BarChart, TitleTextIsDarkInsideItsBoxOnly) {
+  const BarChart chart = success_chart();
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const Image image = render(chart);
+  const PixelRect& t = layout.title;
+  ASSERT_GT(t.x1 - t.x0, 0);
+  int inside = 0, beside = 0;
+  for (int y = t.y0; y < t.y1; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const bool in = x >= t.x0 && x < t.x1;
+      (in ? inside : beside) += image.dark(x, y);
+    }
+  }
+  EXPECT_GT(inside, 50);
+  EXPECT_EQ(beside, 0);
+}
+
+TEST(BarChart, EveryPrintableCharacterHasItsOwnGlyph) {
+  // A one-character title per printable character: each draws something, and no two alike.
+  std::set<std::vector<bool>> glyphs;
+  BarChart chart = success_chart();
+  for (char c = '!'; c <= '~'; ++c) {
+    chart.title = std::string(1, c);
+    const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
+    const Image image = render(chart, 200, 150);
+    std::vector<bool> bits;
+    for (int y = layout.title.y0; y < layout.title.y1; ++y) {
+      for (int x = layout.title.x0; x < layout.title.x1; ++x) bits.push_back(image.dark(x, y));
+    }
+    EXPECT_NE(std::count(bits.begin(), bits.end(), true), 0) << "'" << c << "'";
+    EXPECT_TRUE(glyphs.insert(bits).second) << "'" << c << "' looks like an earlier character";
+  }
+  // A space draws nothing.
+  chart.title = " ";
+  const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
+  const Image image = render(chart, 200, 150);
+  for (int y = layout.title.y0; y < layout.title.y1; ++y) {
+    for (int x = layout.title.x0; x < layout.title.x1; ++x) EXPECT_FALSE(image.dark(x, y));
+  }
+}
+
+TEST(BarChart, MissingValuesDrawNoBarButAMark) {
+  BarChart chart = success_chart();
+  chart.values[0][1] = NAN;
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const Image image = render(chart);
+  const int x = centre_column(layout, chart, 0, 1);
+  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(0)), 0);
+  // A grey "n/a" just above the axis, within the bar's columns.
+  int grey = 0;
+  for (int y = layout.plot.y1 - 40; y < layout.plot.y1; ++y) {
+    for (int dx = -10; dx <= 10; ++dx) grey += image.at(x + dx, y) == Rgb{150, 150, 150};
+  }
+  EXPECT_GT(grey, 0);
+  EXPECT_GT(image.count(centre_column(layout, chart, 0, 0), layout.plot.y0, layout.plot.y1,
+                        series_colour(0)),
+            0);
+}
+
+TEST(BarChart, AllValuesMissingStillRenders) {
+  for (const bool log_y : {false, true}) {
+    BarChart chart = success_chart();
+    chart.y_min.reset();
+    chart.y_max.reset();
+    chart.log_y = log_y;
+    chart.values = {{NAN, NAN, NAN}, {NAN, NAN, NAN}};
+    const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+    EXPECT_LT(layout.y_min, layout.y_max);
+    const Image image = render(chart);
+    for (int s = 0; s < 2; ++s) {
+      for (int g = 0; g < 3; ++g) {
+        const int x = centre_column(layout, chart, s, g);
+        EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(s)), 0);
+      }
+    }
+  }
+}
+
+// One bad input: what to break, and the words the error must contain.
+struct BadInput {
+  std::string name;
+  std::function<void(BarChart&, int& width, int& height)> damage;
+  std::string message;
+};
+
+class BadChart : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(BadChart, ThrowsAnInputErrorNamingTheFault) {
+  BarChart chart = success_chart();
+  int width = 640, height = 400;
+  GetParam().damage(chart, width, height);
+  for (const auto& call :
+       std::vector<std::function<void()>>{[&] { render_bar_chart(chart, width, height); },
+                                          [&] { layout_bar_chart(chart, width, height); }}) {
+    try {
+      call();
+      ADD_FAILURE() << "no error for " << GetParam().name;
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, BadChart,
+    ::testing::Values(
+        BadInput{"NoGroups",
+                 [](BarChart& c, int&, int&) {
+                   c.groups.clear(), c.values = {{}, {}};
+                 },
+                 "groups: is empty"},
+        BadInput{"NoSeries", [](BarChart& c, int&, int&) { c.series.clear(), c.values.clear(); },
+                 "series: is empty"},
+        BadInput{"NineSeries",
+                 [](BarChart& c, int&, int&) {
+                   c.series.assign(9, "m");
+                   c.values.assign(9, {1, 2, 3});
+                 },
+                 "at most 8"},
+        BadInput{"ValueRowsNotSeries", [](BarChart& c, int&, int&) { c.values.pop_back(); },
+                 "values: has 1 rows"},
+        BadInput{"ValueRowNotGroups", [](BarChart& c, int&, int&) { c.values[1].push_back(4); },
+                 "values[1]: has 4 entries, expected one per group (3)"},
+        BadInput{"WhiskerRowsNotSeries",
+                 [](BarChart& c, int&, int&) {
+                   c.whiskers = {{1, 2, 3}};
+                 },
+                 "whiskers: has 1 rows"},
+        BadInput{"WhiskerRowNotGroups",
+                 [](BarChart& c, int&, int&) {
+                   c.whiskers = {{1, 2, 3}, {1, 2}};
+                 },
+                 "whiskers[1]: has 2 entries"},
+        BadInput{"InfiniteValue", [](BarChart& c, int&, int&) { c.values[0][2] = INFINITY; },
+                 "values[0][2]: must be finite"},
+        BadInput{"ZeroOnLogAxis",
+                 [](BarChart& c, int&, int&) {
+                   c.log_y = true, c.y_min = 1, c.y_max = 100;
+                   c.values[1][0] = 0;
+                 },
+                 "values[1][0]: must be > 0 on a log y axis"},
+        BadInput{"NegativeOnLogAxis",
+                 [](BarChart& c, int&, int&) {
+                   c.log_y = true, c.y_min.reset(), c.y_max.reset();
+                   c.values[0][1] = -3;
+                 },
+                 "values[0][1]: must be > 0 on a log y axis"},
+        BadInput{"NegativeWhiskerOnLogAxis",
+                 [](BarChart& c, int&, int&) {
+                   c.log_y = true, c.y_min.reset(), c.y_max.reset();
+                   c.whiskers = {{1, 2, 3}, {1, -2, 3}};
+                 },
+                 "whiskers[1][1]: must be > 0"},
+        BadInput{"LogAxisFromZero", [](BarChart& c, int&, int&) { c.log_y = true; },
+                 "y_min: must be > 0 on a log y axis"},
+        BadInput{"EmptyRange", [](BarChart& c, int&, int&) { c.y_min = 50, c.y_max = 50; },
+                 "y_max: must be > y_min (50)"},
+        BadInput{"InvertedRange", [](BarChart& c, int&, int&) { c.y_min = 10, c.y_max = -10; },
+                 "y_max: must be > y_min"},
+        BadInput{"NaNRangeEnd", [](BarChart& c, int&, int&) { c.y_max = NAN; },
+                 "y_max: must be finite"},
+        BadInput{"TooNarrow", [](BarChart&, int& w, int&) { w = 199; },
+                 "at least 200 x 150 pixels, got 199 x 400"},
+        BadInput{"TooLow", [](BarChart&, int& w, int& h) { w = 200, h = 149; }, "got 200 x 149"},
+        BadInput{"TooManyBarsForTheWidth",
+                 [](BarChart& c, int& w, int&) {
+                   w = 200;
+                   c.groups.assign(100, "g");
+                   c.values.assign(2, std::vector<double>(100, 1.0));
+                 },
+                 "too narrow for 100 groups of 2 bars"},
+        BadInput{"TextTooLargeForTheHeight",
+                 [](BarChart& c, int&, int& h) { h = 150, c.text_scale = 4; }, "leaves no room"},
+        BadInput{"IntegerFormat", [](BarChart& c, int&, int&) { c.value_format = "%d"; },
+                 "value_format: '%d'"},
+        BadInput{"StringFormat", [](BarChart& c, int&, int&) { c.value_format = "%s"; },
+                 "value_format"},
+        BadInput{"TwoConversions", [](BarChart& c, int&, int&) { c.value_format = "%.1f/%.1f"; },
+                 "value_format"},
+        BadInput{"NoConversion", [](BarChart& c, int&, int&) { c.value_format = "100%%"; },
+                 "value_format"},
+        BadInput{"HugeWidth", [](BarChart& c, int&, int&) { c.value_format = "%999f"; },
+                 "value_format"},
+        BadInput{"NegativeTextScale", [](BarChart& c, int&, int&) { c.text_scale = -1; },
+                 "text_scale"},
+        BadInput{"HugeTextScale", [](BarChart& c, int&, int&) { c.text_scale = 1 << 30; },
+                 "text_scale: must be 0 (automatic) to 16"}),
+    [](const ::testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+
+TEST(BarChart, ErrorsNameTheChart) {
+  BarChart chart = success_chart();
+  chart.groups.clear();
+  try {
+    render_bar_chart(chart, 640, 400);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "bar chart 'Grasp success' groups: is empty; a chart needs at least one group");
+  }
+}
+
+TEST(BarChart, GoodFormatsAreAccepted) {
+  BarChart chart = success_chart();
+  for (const std::string format : {"%.1f", "%g ms", "%5.2e", "%+.0f%%", "~%G"}) {
+    chart.value_format = format;
+    EXPECT_NO_THROW(render_bar_chart(chart, 640, 400)) << format;
+  }
+}
+
+// Decodes an 8-bit RGB PNG with libpng.
+std::vector<std::uint8_t> read_png_rgb(const std::string& path, int* width, int* height) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  EXPECT_TRUE(png_image_begin_read_from_file(&image, path.c_str())) << image.message;
+  image.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> rgb(PNG_IMAGE_SIZE(image));
+  EXPECT_TRUE(png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) << image.message;
+  *width = static_cast<int>(image.width);
+  *height = static_cast<int>(image.height);
+  return rgb;
+}
+
+TEST(WriteBarChart, RoundTripsThroughPng) {
+  TempDir dir;
+  BarChart chart = success_chart();
+  chart.whiskers = {{95, 70, NAN}, {85, NAN, 60}};
+  chart.values[1][1] = NAN;
+  write_bar_chart(dir.file("chart.png"), chart, 700, 420);
+  int width = 0, height = 0;
+  const std::vector<std::uint8_t> read = read_png_rgb(dir.file("chart.png"), &width, &height);
+  EXPECT_EQ(width, 700);
+  EXPECT_EQ(height, 420);
+  EXPECT_TRUE(read == render_bar_chart(chart, 700, 420));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // no leftovers
+}
+
+TEST(WriteBarChart, AFailedWriteLeavesNoFile) {
+  TempDir dir;
+  const std::string path = dir.file("chart.png");
+  write_bar_chart(path, success_chart());
+  const auto bytes = [&] {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = bytes();
+  // A bad chart: the earlier file stays as it was.
+  BarChart bad = success_chart();
+  bad.values[0].pop_back();
+  try {
+    write_bar_chart(path, bad);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), path);
+  }
+  EXPECT_EQ(bytes(), before);
+  // A folder that does not exist, and a target that is a folder: no file, no partial file.
+  EXPECT_THROW(write_bar_chart(dir.file("no/such/chart.png"), success_chart()), core::InputError);
+  std::filesystem::create_directory(dir.file("taken.png"));
+  std::filesystem::create_directory(dir.file("taken.png/inside"));
+  EXPECT_THROW(write_bar_chart(dir.file("taken.png"), success_chart()), core::InputError);
+  EXPECT_TRUE(std::filesystem::is_directory(dir.file("taken.png")));
+  std::set<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    names.insert(entry.path().filename());
+  EXPECT_EQ(names, (std::set<std::string>{"chart.png", "taken.png"}));
+}
+
+}  // namespace
+}  // namespace posetriage::experiments
