@@ -38,6 +38,7 @@ add_library(posetriage_experiments
   learning/split.cpp
   learning/report.cpp
   learning/train_config.cpp
+  io/plot.cpp
   io/png_writer.cpp
   io/sha256.cpp
   config/benchmark_config.cpp
