@@ -89,6 +89,9 @@ struct StageTimes {
   double attribute = 0.0;
   double mitigate = 0.0;
   double registration = 0.0;  ///< the global-registration baseline's features and RANSAC
+  /// Of `mitigate`: the robot's share, moving the camera and capturing (set by the caller whose
+  /// view source measures it; in simulation: physics and rendering).
+  double robot = 0.0;
   double total = 0.0;     ///< the whole run
 };
 

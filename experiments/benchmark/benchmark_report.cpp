@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -10,13 +11,15 @@
 
 #include "core/error.hpp"
 #include "experiments/benchmark/benchmark.hpp"
+#include "experiments/io/plot.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
 
 namespace {
 
-constexpr const char* kStages[] = {"estimate", "metrics", "detect", "attribute", "mitigate", "total"};
+// "compute" is the whole estimate without the robot's camera moves and captures.
+constexpr const char* kStages[] = {"estimate", "metrics", "detect", "attribute", "mitigate", "registration", "robot", "compute", "total"};
 
 double stage_ms(const MethodOutcome& m, const std::string& stage) {
   if (stage == "estimate") return m.stages.estimate;
@@ -24,6 +27,9 @@ double stage_ms(const MethodOutcome& m, const std::string& stage) {
   if (stage == "detect") return m.stages.detect;
   if (stage == "attribute") return m.stages.attribute;
   if (stage == "mitigate") return m.stages.mitigate;
+  if (stage == "registration") return m.stages.registration;
+  if (stage == "robot") return m.stages.robot;
+  if (stage == "compute") return m.ms - m.stages.robot;
   return m.ms;
 }
 
@@ -72,6 +78,50 @@ const char* goal_of(const std::string& c) {
   return ">= 90 %";
 }
 
+// success.png: grasp success (ADD-S success without grasps) per case per method.
+void write_success_plot(const std::string& path, const BenchmarkRun& run, const nlohmann::json& results) {
+  BarChart chart;
+  const std::string key = run.config.grasp ? "grasp_success" : "adds_success";
+  chart.title = run.config.grasp ? "Grasp success per error case" : "ADD-S success per error case";
+  chart.y_label = "success (%)";
+  chart.groups = case_keys(run);
+  chart.y_min = 0.0;
+  chart.y_max = 100.0;
+  chart.value_format = "%.0f";
+  for (const Method m : run.config.methods) {
+    chart.series.push_back(to_string(m));
+    std::vector<double> v;
+    for (const std::string& c : chart.groups) v.push_back(100.0 * results["by_method"][to_string(m)]["cases"][c][key].get<double>());
+    chart.values.push_back(v);
+  }
+  write_bar_chart(path, chart);
+}
+
+// latency.png: mean ms per stage per method (log axis), the p95 as a whisker; a stage a method
+// does not run has no bar.
+void write_latency_plot(const std::string& path, const BenchmarkRun& run, const nlohmann::json& results) {
+  BarChart chart;
+  chart.title = "Time per stage (mean, whisker: p95)";
+  chart.y_label = "ms";
+  chart.log_y = true;
+  chart.value_format = "%.2g";
+  for (const char* stage : kStages) chart.groups.push_back(stage);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Method m : run.config.methods) {
+    chart.series.push_back(to_string(m));
+    std::vector<double> mean, p95;
+    for (const char* stage : kStages) {
+      const nlohmann::json& v = results["by_method"][to_string(m)]["latency_ms"][stage];
+      const double a = v["mean"].get<double>(), b = v["p95"].get<double>();
+      mean.push_back(a > 0.0 ? a : nan);
+      p95.push_back(a > 0.0 && b > 0.0 ? b : nan);
+    }
+    chart.values.push_back(mean);
+    chart.whiskers.push_back(p95);
+  }
+  write_bar_chart(path, chart);
+}
+
 }  // namespace
 
 nlohmann::json benchmark_results(const BenchmarkRun& run) {
@@ -101,7 +151,7 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
       const std::vector<const SceneOutcome*> scenes = scenes_of(run, c);
       if (scenes.empty()) continue;
       std::size_t success = 0, within = 0, gave_up = 0;
-      std::vector<double> adds, total;
+      std::vector<double> adds, total, compute;
       for (const SceneOutcome* s : scenes) {
         const MethodOutcome& o = s->methods[k];
         success += o.success;
@@ -109,6 +159,7 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
         gave_up += !o.grasped;
         adds.push_back(o.adds);
         total.push_back(o.ms);
+        compute.push_back(o.ms - o.stages.robot);
       }
       const double n = static_cast<double>(scenes.size());
       m["cases"][c] = {{"scenes", scenes.size()},
@@ -118,7 +169,10 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
                        {"gave_up", gave_up / n},
                        {"ms_mean", mean_of(total)},
                        {"ms_p95", p95_of(total)},
-                       {"ms_max", *std::max_element(total.begin(), total.end())}};
+                       {"ms_max", *std::max_element(total.begin(), total.end())},
+                       {"compute_ms_mean", mean_of(compute)},
+                       {"compute_ms_p95", p95_of(compute)},
+                       {"compute_ms_max", *std::max_element(compute.begin(), compute.end())}};
     }
     std::map<int, std::size_t> rounds;
     std::vector<double> joules;
@@ -196,18 +250,24 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
   md += table("ADD-S AUC (0-" + num(100.0 * config.auc_max, "%.0f") + " cm)", "adds_auc", false, false);
   md += table("Gave up (no grasp)", "gave_up", true, false);
 
-  md += "## Time per estimate, ms (one core; capture and grasp excluded)\n\n" + header(false);
-  for (const std::string& c : cases) {
-    if (!counts.contains(c)) continue;
-    md += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
-    for (const Method m : config.methods) {
-      const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c];
-      md += " " + num(v["ms_mean"].get<double>(), "%.1f") + " / " + num(v["ms_p95"].get<double>(), "%.1f") + " / " +
-            num(v["ms_max"].get<double>(), "%.0f") + " |";
+  const auto time_table = [&](const std::string& title, const std::string& prefix) {
+    std::string t = "## " + title + "\n\nmean / p95 / max\n\n" + header(false);
+    for (const std::string& c : cases) {
+      if (!counts.contains(c)) continue;
+      t += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
+      for (const Method m : config.methods) {
+        const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c];
+        t += " " + num(v[prefix + "_mean"].get<double>(), "%.1f") + " / " + num(v[prefix + "_p95"].get<double>(), "%.1f") +
+             " / " + num(v[prefix + "_max"].get<double>(), "%.0f") + " |";
+      }
+      t += "\n";
     }
-    md += "\n";
-  }
-  md += "\nmean / p95 / max. Per stage over all scenes (mean / p95):\n\n| method |";
+    return t + "\n";
+  };
+  md += time_table("Computation per estimate, ms (one core; without the robot's camera moves and captures)", "compute_ms");
+  md += time_table("Wall time per estimate, ms (with the camera moves and captures of next-best-view: simulated physics and "
+                   "rendering)", "ms");
+  md += "Per stage over all scenes, ms (mean / p95):\n\n| method |";
   std::string rule = "| --- |";
   for (const char* stage : kStages) md += std::string(" ") + stage + " |", rule += " --- |";
   md += "\n" + rule + "\n";
@@ -288,6 +348,8 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
     }
   }
   write(partial / "scenes.csv", csv);
+  write_success_plot((partial / "success.png").string(), run, results);
+  write_latency_plot((partial / "latency.png").string(), run, results);
   write(partial / "traces.jsonl", traces);
   for (const auto& [name, text] : configs) write(partial / "config" / name, text);
   fs::remove_all(out);

@@ -1,6 +1,7 @@
 #include "experiments/benchmark/loop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 
 #include "core/error.hpp"
@@ -50,6 +51,28 @@ class GlobalRegistrations {
   pl::PipelineConfig pipeline_;
   std::map<std::string, std::unique_ptr<core::GlobalRegistration>> by_object_;
 };
+
+namespace {
+
+// The view source with the time its moves and captures take (simulated physics and rendering,
+// or a real arm's motion), which is the robot's, not the loop's computation.
+class TimedViews : public mit::ViewSource {
+ public:
+  explicit TimedViews(mit::ViewSource& views) : views_(views) {}
+  Eigen::Isometry3d current_view() override { return views_.current_view(); }
+  mit::ViewAttempt capture_from(const Eigen::Isometry3d& T_world_cam) override {
+    const auto start = std::chrono::steady_clock::now();
+    mit::ViewAttempt a = views_.capture_from(T_world_cam);
+    ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return a;
+  }
+  double ms = 0.0;
+
+ private:
+  mit::ViewSource& views_;
+};
+
+}  // namespace
 
 pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const core::ModelIndex& model,
                         const DatasetConfig& scene_config, std::size_t* crop_points) {
@@ -121,7 +144,8 @@ pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::R
   robot::RobotViewSourceConfig camera = mitigation_config_.next_best_view.camera;
   camera.sensor = scene_config_.render.sample.sensor;
   camera.seed = seed;
-  robot::RobotViewSource views(robot, camera);
+  robot::RobotViewSource robot_views(robot, camera);
+  TimedViews views(robot_views);
   mit::NextBestView nbv(views, mitigation_config_.next_best_view.mitigation);
   const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), &nbv};
   pl::TriageResult r;
@@ -133,6 +157,7 @@ pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::R
         method == Method::oracle ? static_cast<const pl::ErrorAttributor&>(oracle) : *attributor_;
     r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
   }
+  r.ms.robot = views.ms;
   moved_robot = moved_robot || std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
                   return t.stage == "mitigate" && t.decision == "next_best_view";
                 });

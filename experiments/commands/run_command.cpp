@@ -1,4 +1,4 @@
-// posetriage run: one pick — capture, estimate (plain ICP), grasp — with its trace.
+// posetriage run: one pick — capture, estimate (the triage loop or another method), grasp — with its trace.
 
 #include <chrono>
 #include <iostream>
@@ -17,7 +17,10 @@
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/sim/sim_backend.hpp"
+#include "experiments/benchmark/benchmark.hpp"
+#include "experiments/benchmark/loop.hpp"
 #include "experiments/commands/backend.hpp"
+#include "experiments/config/benchmark_config.hpp"
 #include "sim/sample.hpp"
 
 namespace posetriage::experiments {
@@ -33,6 +36,8 @@ struct RunOptions {
   std::string endpoint;
   bool json = false;
   bool dry_run = false;
+  std::string method = "posetriage";
+  std::string loop_config = "configs/benchmark.yaml";
 };
 
 double ms_since(std::chrono::steady_clock::time_point start) {
@@ -41,7 +46,12 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 
 int run_pick(const RunOptions& o) {
   const sim::ErrorCase error_case = parse_case_option(o.error_case);
+  std::optional<Method> parsed = method_from_string(o.method);
+  if (!parsed) throw core::InputError("--method", "'" + o.method + "' is not a method (" + method_names() + ")");
+  const Method method = *parsed;
   DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
+  const BenchmarkConfig loop_config = load_benchmark_config(o.loop_config);
+  LoopMethods methods(loop_config, {method}, config);
   if (!o.endpoint.empty()) config.robot.remote.endpoint = o.endpoint;
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
   if (!o.object.empty()) catalog.find(o.object);  // an unknown name fails here, before anything starts
@@ -56,39 +66,48 @@ int run_pick(const RunOptions& o) {
   trace["object"] = target.name;
   trace["prepare"] = {{"ms", ms_since(start)}};
 
-  // Capture: the scene camera's depth, cut to the target's region of the table.
+  // Capture: the scene camera's depth, cut to the target's region and made the target cloud.
   start = std::chrono::steady_clock::now();
-  robot::Sensor* camera = robot->scene_camera();
-  if (camera == nullptr) throw core::InputError("--backend " + o.backend, "the robot has no scene camera");
-  const robot::Frame frame = camera->capture();
-  const core::PointCloud scene = robot::frame_points(frame);
-  const sim::CropRegion region = task_region(info);
-  const core::PointCloud crop = sim::crop_to_region(scene, frame.T_world_cam, region);
-  trace["capture"] = {{"ms", ms_since(start)}, {"scene_points", scene.size()}, {"crop_points", crop.size()}};
-
-  // Estimate: plain point-to-point ICP from the scene's initial hypothesis.
-  start = std::chrono::steady_clock::now();
-  const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
   const core::TriangleMesh mesh = scenes::surface_mesh(target);
   const std::vector<Eigen::Vector3d> model =
       core::sample_surface(mesh, static_cast<std::size_t>(config.registration.model.points), config.registration.model.seed).points;
   const core::ModelIndex index(model, config.registration.index);
-  const core::IcpResult icp = core::icp(index, crop, T_cam_world * info.T_world_object_init, config.registration.icp);
-  const core::AlignmentMetrics a = core::alignment_metrics(model, crop.points, icp.T_scene_model, config.registration.metrics);
-  trace["estimate"] = {{"ms", ms_since(start)},
-                       {"status", std::string(core::to_string(icp.status))},
-                       {"iterations", icp.iterations},
-                       {"T_cam_object", matrix_json(icp.T_scene_model)},
-                       {"fitness_1", a.fitness_1}, {"fitness_2", a.fitness_2}, {"rmse_inlier", a.rmse_inlier}};
+  std::size_t crop_points = 0;
+  const core::pipeline::Observation obs = observe(*robot, info, index, config, &crop_points);
+  trace["capture"] = {{"ms", ms_since(start)}, {"scene_points", obs.full_scene.size()}, {"crop_points", crop_points},
+                      {"target_points", obs.scene.size()}};
+
+  // Estimate: the method (the triage loop by default) from the scene's initial hypothesis.
+  if (method == Method::oracle && !info.has_truth) {
+    throw core::InputError("--method", "oracle needs the scene's error case, which only a simulation knows");
+  }
+  start = std::chrono::steady_clock::now();
+  bool moved = false;
+  const core::pipeline::TriageResult r = methods.run(method, error_case, *robot, o.seed, obs, target, moved);
+  trace["estimate"] = trace_json(r);
+  trace["estimate"]["method"] = o.method;
+  trace["estimate"]["wall_ms"] = ms_since(start);
+  const Eigen::Isometry3d T_cam_world = obs.T_world_scene.inverse();
   if (info.has_truth) {
-    trace["estimate"]["adds"] = core::adds_error(model, icp.T_scene_model, T_cam_world * info.T_world_object_truth);
+    trace["estimate"]["adds"] = core::adds_error(model, r.T_scene_model, T_cam_world * info.T_world_object_truth);
+    trace["estimate"]["adds_icp"] = core::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
+  }
+  if (moved) {
+    // Next-best-view moved the wrist camera: a simulation grasps from the scene as prepared (a
+    // real arm simply starts from where the camera ended).
+    try {
+      robot->prepare({o.object, sim::to_string(error_case), o.seed});
+    } catch (const robot::UnsupportedError&) {
+    }
   }
 
   // Grasp with the estimate.
   start = std::chrono::steady_clock::now();
-  const Eigen::Isometry3d T_world_estimate = frame.T_world_cam * icp.T_scene_model;
+  const Eigen::Isometry3d T_world_estimate = obs.T_world_scene * r.T_scene_model;
   nlohmann::json grasp;
-  if (o.dry_run) {
+  if (r.decision == core::pipeline::Decision::give_up) {
+    grasp = {{"success", false}, {"reason", "gave up: " + r.reason}};
+  } else if (o.dry_run) {
     // Plan only: the grasps the estimate offers and whether the arm reaches the first one.
     const std::vector<robot::Grasp> grasps = robot::object_grasps(target);
     grasp = {{"success", false}, {"reason", "dry run: nothing moved"}, {"candidates", grasps.size()}};
@@ -113,12 +132,17 @@ int run_pick(const RunOptions& o) {
     std::cout << trace.dump() << "\n";
   } else {
     std::cout << "posetriage run (revision " << kGitRevision << "): " << target.name << ", case " << o.error_case
-              << ", seed " << o.seed << ", backend " << o.backend << (o.dry_run ? ", dry run" : "") << "\n"
-              << "  capture : " << crop.size() << " crop points of " << scene.size() << "\n"
-              << "  estimate: ICP " << core::to_string(icp.status) << " after " << icp.iterations
-              << " iterations, F@1cm " << a.fitness_1 << ", RMSE_inlier " << 1e3 * a.rmse_inlier << " mm";
-    if (info.has_truth) std::cout << ", ADD-S " << 1e3 * trace["estimate"]["adds"].get<double>() << " mm (against the truth)";
-    std::cout << "\n  grasp   : "
+              << ", seed " << o.seed << ", backend " << o.backend << ", method " << o.method << (o.dry_run ? ", dry run" : "")
+              << "\n  capture : " << obs.scene.size() << " target points of " << crop_points << " in the crop, "
+              << obs.full_scene.size() << " in the image\n";
+    for (const core::pipeline::StageRecord& stage : r.trace) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "  [%d] %-9s %-15s %8.2f ms  ", stage.round, stage.stage.c_str(), stage.decision.c_str(), stage.ms);
+      std::cout << line << stage.detail << "\n";
+    }
+    std::cout << "  estimate: " << r.reason;
+    if (info.has_truth) std::cout << "; ADD-S " << 1e3 * trace["estimate"]["adds"].get<double>() << " mm (against the truth)";
+    std::cout << ", " << r.ms.total << " ms\n  grasp   : "
               << (grasp["success"].get<bool>() ? "success" : "failed: " + grasp["reason"].get<std::string>()) << "\n";
   }
   return 0;
@@ -134,6 +158,8 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--case", o->error_case, "error case of the simulated scene: none, noise, bad_init or occlusion");
   app.add_option("--object", o->object, "catalog name of the target (default: the config's scene.target)");
   app.add_option("--seed", o->seed, "scene seed");
+  app.add_option("--method", o->method, "posetriage (the triage loop), icp, global_registration, oracle or always_mitigate");
+  app.add_option("--loop-config", o->loop_config, "models, mitigations and loop settings (a benchmark config)");
   app.add_flag("--json", o->json, "print the trace as one JSON object");
   app.add_flag("--dry-run", o->dry_run, "plan and print without moving");
   app.callback([&run, o] { run = [o] { return run_pick(*o); }; });

@@ -19,6 +19,24 @@ std::string to_string(Method method) {
 }
 
 namespace {
+constexpr Method kMethods[] = {Method::icp, Method::posetriage, Method::global_registration, Method::oracle,
+                               Method::always_mitigate};
+}  // namespace
+
+std::optional<Method> method_from_string(const std::string& name) {
+  for (const Method m : kMethods) {
+    if (name == to_string(m)) return m;
+  }
+  return std::nullopt;
+}
+
+std::string method_names() {
+  std::string names;
+  for (const Method m : kMethods) names += (names.empty() ? "" : ", ") + to_string(m);
+  return names;
+}
+
+namespace {
 
 BenchmarkConfig read(YamlReader root) {
   BenchmarkConfig c;
@@ -48,15 +66,9 @@ BenchmarkConfig read(YamlReader root) {
   if (!methods.empty()) {
     c.methods.clear();
     for (const std::string& name : methods) {
-      Method m{};
-      bool known = false;
-      for (const Method candidate : {Method::icp, Method::posetriage, Method::global_registration, Method::oracle,
-                                     Method::always_mitigate}) {
-        if (name == to_string(candidate)) m = candidate, known = true;
-      }
-      if (!known) {
-        root.fail("methods", "'" + name + "' is not a method (icp, posetriage, global_registration, oracle, always_mitigate)");
-      }
+      const std::optional<Method> parsed = method_from_string(name);
+      if (!parsed) root.fail("methods", "'" + name + "' is not a method (" + method_names() + ")");
+      const Method m = *parsed;
       if (std::find(c.methods.begin(), c.methods.end(), m) != c.methods.end()) root.fail("methods", "names '" + name + "' twice");
       c.methods.push_back(m);
     }

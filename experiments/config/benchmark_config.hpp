@@ -4,6 +4,7 @@
 // on each, with which models and mitigations, and how it scores them.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ enum class Method {
   always_mitigate,      ///< every mitigation, the best by overlap score: what triage saves
 };
 std::string to_string(Method method);
+std::optional<Method> method_from_string(const std::string& name);
+/// "icp, posetriage, ..." for messages.
+std::string method_names();
 
 struct BenchmarkConfig {
   // scenes

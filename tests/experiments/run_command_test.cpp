@@ -21,7 +21,9 @@ namespace {
 using testing::TempDir;
 
 std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir, std::string* err = nullptr) {
-  const std::string command = std::string(POSETRIAGE_BINARY) + " " + args + " > " + dir.file("out") + " 2> " + dir.file("err");
+  // From the source folder, where the configs' relative paths (models/, configs/) point.
+  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " + std::string(POSETRIAGE_BINARY) + " " +
+                              args + " > " + dir.file("out") + " 2> " + dir.file("err");
   const int status = std::system(command.c_str());
   const auto read = [](const std::string& path) {
     std::ifstream in(path);
@@ -46,13 +48,30 @@ TEST(RunCommand, PicksACleanSceneAndReportsTheTraceAsJson) {
   EXPECT_GT(trace["capture"]["crop_points"].get<int>(), 1000);
 }
 
-TEST(RunCommand, ABadInitialisationFailsWithAReasonAndADryRunDoesNotMove) {
+// The stages of a triage trace, as "stage:decision".
+std::vector<std::string> stages(const nlohmann::json& trace) {
+  std::vector<std::string> out;
+  for (const auto& s : trace["estimate"]["stages"]) out.push_back(s["stage"].get<std::string>() + ":" + s["decision"].get<std::string>());
+  return out;
+}
+
+TEST(RunCommand, ABadInitialisationFailsPlainIcpAndTheLoopMitigatesIt) {
   TempDir dir;
-  const auto [code, out] = run_binary("run --case bad_init --seed 2 --json", dir);
+  const auto [code, out] = run_binary("run --case bad_init --seed 2 --json --method icp", dir);
   ASSERT_EQ(code, 0) << out;
   const nlohmann::json trace = nlohmann::json::parse(out);
   EXPECT_FALSE(trace["grasp"]["success"].get<bool>());
   EXPECT_FALSE(trace["grasp"]["reason"].get<std::string>().empty());
+  // The triage loop (the default method) on the same scene: rejected, attributed, BO-ICP, accepted, grasped.
+  const auto [loop_code, loop_out] = run_binary("run --case bad_init --seed 2 --json", dir);
+  ASSERT_EQ(loop_code, 0) << loop_out;
+  const nlohmann::json loop = nlohmann::json::parse(loop_out);
+  EXPECT_EQ(stages(loop), (std::vector<std::string>{"estimate:converged", "detect:reject", "attribute:bad_init", "mitigate:bo_icp",
+                                                    "estimate:converged", "detect:accept", "decide:grasp"}))
+      << loop_out;
+  EXPECT_TRUE(loop["grasp"]["success"].get<bool>()) << loop_out;
+  EXPECT_LT(loop["estimate"]["adds"].get<double>(), 0.01);
+  EXPECT_GT(loop["estimate"]["adds_icp"].get<double>(), 0.01);
   const auto [dry_code, dry] = run_binary("run --case none --seed 2 --json --dry-run", dir);
   ASSERT_EQ(dry_code, 0);
   const nlohmann::json plan = nlohmann::json::parse(dry);
@@ -66,7 +85,9 @@ TEST(RunCommand, BadInputExitsTwoWithOneMessage) {
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"run --backend tcp", "--backend: must be sim or remote, got 'tcp'"},
            {"run --case blur", "--case: must be none, noise, bad_init or occlusion, got 'blur'"},
-           {"run --object teapot", "object"}}) {
+           {"run --object teapot", "object"},
+           {"run --method guess", "--method: 'guess' is not a method"},
+           {"run --loop-config nowhere.yaml", "nowhere.yaml"}}) {
     std::string err;
     const auto [code, out] = run_binary(args, dir, &err);
     EXPECT_EQ(code, 2) << args;
@@ -131,32 +152,51 @@ class ServerProcess {
   std::string endpoint_;
 };
 
+// Drops every wall-time figure ("ms", "wall_ms", and the "ms" breakdowns) from a trace.
+void without_times(nlohmann::json& j) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end();) {
+      if (it.key() == "ms" || it.key() == "wall_ms") {
+        it = j.erase(it);
+      } else {
+        without_times(*it);
+        ++it;
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& e : j) without_times(e);
+  }
+}
+
 // The check: the same seeds give the same outcomes through both backends — the remote
 // one carries every input of the estimate and every motion losslessly.
 TEST(RunCommand, TheRemoteBackendOverLoopbackGivesTheSimBackendsOutcomes) {
   TempDir dir;
   const std::string config = std::string(POSETRIAGE_SOURCE_DIR) + "/configs/run.yaml";
   ServerProcess server(config);
-  int successes = 0;
-  for (const auto& [error_case, seed, object] : std::vector<std::tuple<std::string, int, std::string>>{
-           {"none", 1, "cracker_box"}, {"noise", 1, "cracker_box"}, {"bad_init", 2, "cracker_box"},
-           {"occlusion", 1, "cracker_box"}, {"none", 3, "tomato_soup_can"}, {"noise", 4, "gelatin_box"}}) {
+  int successes = 0, mitigated = 0;
+  for (const auto& [error_case, seed, object, method] : std::vector<std::tuple<std::string, int, std::string, std::string>>{
+           {"none", 1, "cracker_box", "icp"}, {"noise", 1, "cracker_box", "icp"}, {"bad_init", 2, "cracker_box", "posetriage"},
+           {"occlusion", 1, "cracker_box", "posetriage"}, {"none", 3, "tomato_soup_can", "posetriage"},
+           {"noise", 4, "gelatin_box", "icp"}}) {
     const std::string args = "run --config " + config + " --case " + error_case + " --seed " + std::to_string(seed) +
-                             " --object " + object + " --json";
+                             " --object " + object + " --method " + method + " --json";
     const auto [sim_code, sim_out] = run_binary(args + " --backend sim", dir);
     const auto [remote_code, remote_out] = run_binary(args + " --backend remote --endpoint " + server.endpoint(), dir);
     ASSERT_EQ(sim_code, 0) << sim_out;
     ASSERT_EQ(remote_code, 0) << remote_out;
     nlohmann::json sim = nlohmann::json::parse(sim_out), remote = nlohmann::json::parse(remote_out);
     for (auto* trace : {&sim, &remote}) {
-      for (const char* stage : {"prepare", "capture", "estimate", "grasp"}) (*trace)[stage].erase("ms");
+      without_times(*trace);
       trace->erase("backend");
     }
     EXPECT_EQ(sim, remote) << error_case << " " << seed;
     successes += sim["grasp"]["success"].get<bool>();
+    for (const std::string& s : stages(sim)) mitigated += s.rfind("mitigate:", 0) == 0;
   }
   EXPECT_GE(successes, 2);  // both outcomes occur among the six
   EXPECT_LE(successes, 5);
+  EXPECT_GE(mitigated, 2);  // BO-ICP and next-best-view ran through the wire (the wrist camera moved)
   const auto [code, last] = server.stop();
   EXPECT_EQ(code, 0);
   EXPECT_NE(last.find("stopped after"), std::string::npos) << last;
