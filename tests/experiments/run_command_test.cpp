@@ -62,11 +62,12 @@ TEST(RunCommand, ABadInitialisationFailsPlainIcpAndTheLoopMitigatesIt) {
   const nlohmann::json trace = nlohmann::json::parse(out);
   EXPECT_FALSE(trace["grasp"]["success"].get<bool>());
   EXPECT_FALSE(trace["grasp"]["reason"].get<std::string>().empty());
-  // The triage loop (the default method) on the same scene: rejected, attributed, BO-ICP, accepted, grasped.
+  // The triage loop (the default method) on the same scene: plain ICP finds too few pairs from the
+  // bad start, the detector rejects, the attributor says bad_init, BO-ICP, accepted, grasped.
   const auto [loop_code, loop_out] = run_binary("run --case bad_init --seed 2 --json", dir);
   ASSERT_EQ(loop_code, 0) << loop_out;
   const nlohmann::json loop = nlohmann::json::parse(loop_out);
-  EXPECT_EQ(stages(loop), (std::vector<std::string>{"estimate:converged", "detect:reject", "attribute:bad_init", "mitigate:bo_icp",
+  EXPECT_EQ(stages(loop), (std::vector<std::string>{"estimate:too_few_correspondences", "detect:reject", "attribute:bad_init", "mitigate:bo_icp",
                                                     "estimate:converged", "detect:accept", "decide:grasp"}))
       << loop_out;
   EXPECT_TRUE(loop["grasp"]["success"].get<bool>()) << loop_out;
@@ -200,6 +201,39 @@ TEST(RunCommand, TheRemoteBackendOverLoopbackGivesTheSimBackendsOutcomes) {
   const auto [code, last] = server.stop();
   EXPECT_EQ(code, 0);
   EXPECT_NE(last.find("stopped after"), std::string::npos) << last;
+}
+
+// The benchmark's figures through the robot server equal the in-process simulator's on the
+// same seeds (the demo's benchmark, one scene per case: every method, every mitigation).
+TEST(Benchmark, TheRemoteBackendOverLoopbackReproducesTheSimBackendsNumbers) {
+  TempDir dir;
+  ServerProcess server(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/demo_scenes.yaml");
+  std::string err;
+  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --out " + dir.file("sim"), dir, &err).first, 0) << err;
+  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --backend remote --endpoint " + server.endpoint() + " --out " + dir.file("remote"),
+                       dir, &err).first, 0)
+      << err;
+  const auto results = [&](const std::string& name) {
+    std::ifstream in(dir.file(name + "/results.json"));
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json sim = results("sim"), remote = results("remote");
+  int compared = 0;
+  for (const auto& [method, figures] : sim["by_method"].items()) {
+    for (const auto& [c, v] : figures["cases"].items()) {
+      for (const char* key : {"scenes", "grasp_success", "adds_success", "adds_auc", "gave_up"}) {
+        EXPECT_EQ(v[key], remote["by_method"][method]["cases"][c][key]) << method << " " << c << " " << key;
+        ++compared;
+      }
+    }
+    EXPECT_EQ(figures["rounds"], remote["by_method"][method]["rounds"]) << method;
+  }
+  EXPECT_EQ(compared, 5 * 5 * 5);
+  EXPECT_EQ(sim["detector_confusion"], remote["detector_confusion"]);
+  EXPECT_EQ(sim["attributor_confusion"], remote["attributor_confusion"]);
+  EXPECT_EQ(sim["seeds"], remote["seeds"]);
+  EXPECT_EQ(remote["backend"], "remote");
+  EXPECT_EQ(server.stop().first, 0);
 }
 
 TEST(RunCommand, AnAbsentServerIsReportedWithinTheTimeout) {
