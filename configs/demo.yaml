@@ -3,6 +3,6 @@
 
 scenes:
   config: configs/demo_scenes.yaml
-  per_case: 3
+  per_case: 5
   objects: [cracker_box, sugar_box, tomato_soup_can]
   seed: 90000

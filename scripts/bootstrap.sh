@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # posetriage setup: install the Debian packages, build Release into build/, then run a job.
-#   scripts/bootstrap.sh demo   install + build + the main job (registration on a built-in example)
+#   scripts/bootstrap.sh demo   install + build + the demo: a short closed-loop grasp benchmark (Table III)
 #   scripts/bootstrap.sh test   install + build + the whole test suite (ctest)
 #   scripts/bootstrap.sh build  install + build only
 # Idempotent: packages already installed are not fetched again, the build is incremental.
@@ -52,7 +52,9 @@ case "$1" in
   demo)
     install_packages
     build
-    "$build_dir/posetriage" register --example
+    # From the repository root: the demo's configs name models/ and configs/ relative to it.
+    cd "$root"
+    "$build_dir/posetriage" demo --out "$build_dir/demo"
     ;;
   test)
     install_packages

@@ -122,6 +122,7 @@ class Run {
     r.score = out.score;
     r.evaluations = out.evaluations;
     r.views = out.views;
+    r.steps = out.trace;
     result_.ms.mitigate += r.ms;
     result_.evaluations += out.evaluations;
     result_.views += out.views;

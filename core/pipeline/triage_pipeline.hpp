@@ -78,6 +78,7 @@ struct StageRecord {
   AlignmentMetrics metrics;                                          ///< estimate
   double score = std::numeric_limits<double>::quiet_NaN();  ///< estimate, mitigate: the overlap score
   int evaluations = 0, views = 0;                           ///< mitigate
+  std::vector<mitigation::Step> steps;                      ///< mitigate: its own trace
   double ms = 0.0;
 };
 

@@ -230,7 +230,12 @@ nlohmann::json trace_json(const pl::TriageResult& result) {
                       {"d_model_scene", r.metrics.d_model_scene}, {"d_scene_model", r.metrics.d_scene_model}};
     }
     if (r.stage == "estimate" || r.stage == "mitigate") j["score"] = std::isfinite(r.score) ? nlohmann::json(r.score) : nlohmann::json();
-    if (r.stage == "mitigate") j["evaluations"] = r.evaluations, j["views"] = r.views;
+    if (r.stage == "mitigate") {
+      j["evaluations"] = r.evaluations;
+      j["views"] = r.views;
+      j["steps"] = nlohmann::json::array();
+      for (const auto& step : r.steps) j["steps"].push_back({{"what", step.what}, {"score", step.score}, {"ms", step.ms}});
+    }
     stages.push_back(j);
   }
   return {{"decision", std::string(pl::to_string(result.decision))},
