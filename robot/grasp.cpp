@@ -6,6 +6,8 @@
 #include <mutex>
 
 #include "core/error.hpp"
+#include "core/geometry/kdtree.hpp"
+#include "core/geometry/sampling.hpp"
 
 namespace posetriage::robot {
 
@@ -45,6 +47,17 @@ Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing
   return g;
 }
 
+// The surface the simulation collides for a mesh object (its collision mesh; the visual scan
+// can lie a centimetre off it).
+core::TriangleMesh collision_mesh(const scenes::ObjectSpec& object) {
+  const std::string& file = object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
+  try {
+    return core::load_mesh(file);
+  } catch (const core::InputError& e) {
+    throw core::InputError("object '" + object.name + "'", e.what());
+  }
+}
+
 // Antipodal grasps of a mesh object on the surface the simulation collides (its collision
 // mesh; the visual scan can lie a centimetre off it), computed once per mesh file and width
 // and process: dataset generation asks for them at every sample.
@@ -57,18 +70,45 @@ std::vector<Grasp> mesh_grasps(const scenes::ObjectSpec& object, double max_widt
   const auto key = std::make_pair(file, max_width);
   const auto found = cache.find(key);
   if (found != cache.end()) return found->second;
-  core::TriangleMesh mesh;
-  try {
-    mesh = core::load_mesh(file);
-  } catch (const core::InputError& e) {
-    throw core::InputError("object '" + object.name + "'", e.what());
-  }
+  const core::TriangleMesh mesh = collision_mesh(object);
   AntipodalConfig config;
   config.max_width = max_width;
   return cache.emplace(key, antipodal_grasps(mesh, config)).first->second;
 }
 
 }  // namespace
+
+std::vector<Eigen::Isometry3d> object_symmetries(const scenes::ObjectSpec& object, double tolerance) {
+  std::vector<Eigen::Isometry3d> out{Eigen::Isometry3d::Identity()};
+  // Primitives' grasp sets already cover every face and both ends.
+  if (object.shape != scenes::ShapeKind::mesh) return out;
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, double>, std::vector<Eigen::Isometry3d>> cache;
+  const std::string& file = object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::make_pair(file, tolerance);
+  const auto found = cache.find(key);
+  if (found != cache.end()) return found->second;
+  const std::vector<Eigen::Vector3d> points = core::sample_surface(collision_mesh(object), 2000, 1).points;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centre += p / static_cast<double>(points.size());
+  const core::KdTree tree(points);
+  // The 23 turns that map the object's axes onto themselves (signed permutations, det +1) about
+  // its centroid; kept when they lay the surface onto itself.
+  const int permutations[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& permutation : permutations) {
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+      for (int r = 0; r < 3; ++r) R(r, permutation[r]) = (signs >> r) & 1 ? -1.0 : 1.0;
+      if (R.determinant() < 0.0 || R.isIdentity()) continue;
+      const Eigen::Isometry3d S = Eigen::Translation3d(centre) * Eigen::Isometry3d(R) * Eigen::Translation3d(-centre);
+      double sum = 0.0;
+      for (const Eigen::Vector3d& p : points) sum += std::sqrt(tree.nearest(S * p).squared_distance);
+      if (sum / static_cast<double>(points.size()) < tolerance) out.push_back(S);
+    }
+  }
+  return cache.emplace(key, out).first->second;
+}
 
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width, double depth) {
   std::vector<Grasp> grasps;
@@ -123,16 +163,21 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
     result.message = "no grasp of '" + object.name + "' fits the gripper";
     return result;
   }
-  for (const Grasp& g : grasps) {
-    for (const double flip : {0.0, M_PI}) {
-      Grasp turned = g;
-      turned.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
-      const Eigen::Isometry3d T = T_world_object * turned.T_object_tcp;
-      const double down = -T.linear().col(2).z();
-      if (down < config.min_verticality) continue;
-      // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
-      const Eigen::Vector3d outward = (T.translation() - base).normalized();
-      candidates.push_back({turned, T, down + 0.3 * T.linear().col(0).dot(outward) + 2.0 * g.quality});
+  // An object that looks the same turned half about an axis (a box-like scan) may be estimated
+  // either way up: its grasps are taken under every such turn of the estimate.
+  for (const Eigen::Isometry3d& S : object_symmetries(object)) {
+    for (const Grasp& g : grasps) {
+      for (const double flip : {0.0, M_PI}) {
+        Grasp turned = g;
+        turned.T_object_tcp = S * turned.T_object_tcp;
+        turned.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
+        const Eigen::Isometry3d T = T_world_object * turned.T_object_tcp;
+        const double down = -T.linear().col(2).z();
+        if (down < config.min_verticality) continue;
+        // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
+        const Eigen::Vector3d outward = (T.translation() - base).normalized();
+        candidates.push_back({turned, T, down + 0.3 * T.linear().col(0).dot(outward) + 2.0 * g.quality});
+      }
     }
   }
   if (candidates.empty()) {

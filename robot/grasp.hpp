@@ -30,6 +30,12 @@ struct Grasp {
 /// the object if its collision mesh cannot be read.
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
 
+/// The turns about the object's centroid that map its axes onto themselves and lay its surface
+/// onto itself within `tolerance` (m, mean distance), identity first. Only meshes are tested (the primitives'
+/// grasp sets already cover every face); an estimate is as likely any of these ways up, so
+/// execute_grasp takes the grasps under each. Computed once per mesh file.
+std::vector<Eigen::Isometry3d> object_symmetries(const scenes::ObjectSpec& object, double tolerance = 0.003);
+
 /// The parallel-jaw hand as the grasp sampler sees it, in the TCP frame (z along the approach,
 /// y the closing direction). The defaults are the simulated hand of robot/sim/panda_mjcf.cpp.
 struct HandGeometry {

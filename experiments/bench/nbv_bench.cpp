@@ -20,6 +20,7 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp.hpp"
+#include "experiments/io/statistics.hpp"
 #include "experiments/commands/backend.hpp"
 #include "experiments/config/nbv_config.hpp"
 #include "robot/sim/panda_mjcf.hpp"
@@ -29,6 +30,7 @@
 namespace {
 
 using namespace posetriage;
+using experiments::quantile;
 namespace mit = core::mitigation;
 
 struct Tally {
@@ -40,11 +42,6 @@ struct Tally {
   std::map<std::string, int> stops;
 };
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
 
 }  // namespace
 

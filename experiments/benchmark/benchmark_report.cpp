@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "experiments/benchmark/benchmark.hpp"
 #include "experiments/io/plot.hpp"
+#include "experiments/io/statistics.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
@@ -33,16 +34,7 @@ double stage_ms(const MethodOutcome& m, const std::string& stage) {
   return m.ms;
 }
 
-double mean_of(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-double p95_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
+double p95(const std::vector<double>& v) { return quantile(v, 0.95); }
 
 std::string pct(double share) {
   char text[32];
@@ -167,11 +159,11 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
                        {"adds_success", within / n},
                        {"adds_auc", adds_auc(adds, config.auc_max)},
                        {"gave_up", gave_up / n},
-                       {"ms_mean", mean_of(total)},
-                       {"ms_p95", p95_of(total)},
+                       {"ms_mean", mean(total)},
+                       {"ms_p95", p95(total)},
                        {"ms_max", *std::max_element(total.begin(), total.end())},
-                       {"compute_ms_mean", mean_of(compute)},
-                       {"compute_ms_p95", p95_of(compute)},
+                       {"compute_ms_mean", mean(compute)},
+                       {"compute_ms_p95", p95(compute)},
                        {"compute_ms_max", *std::max_element(compute.begin(), compute.end())}};
     }
     std::map<int, std::size_t> rounds;
@@ -179,14 +171,14 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
     for (const char* stage : kStages) {
       std::vector<double> v;
       for (const SceneOutcome& s : run.scenes) v.push_back(stage_ms(s.methods[k], stage));
-      m["latency_ms"][stage] = {{"mean", mean_of(v)}, {"p95", p95_of(v)}};
+      m["latency_ms"][stage] = {{"mean", mean(v)}, {"p95", p95(v)}};
     }
     for (const SceneOutcome& s : run.scenes) {
       ++rounds[s.methods[k].rounds];
       if (std::isfinite(s.methods[k].energy_j)) joules.push_back(s.methods[k].energy_j);
     }
     for (const auto& [r, count] : rounds) m["rounds"][std::to_string(r)] = count;
-    m["energy_j_mean"] = joules.empty() ? nlohmann::json() : nlohmann::json(mean_of(joules));
+    m["energy_j_mean"] = joules.empty() ? nlohmann::json() : nlohmann::json(mean(joules));
   }
 
   // The loop's own decisions: the detector on the plain-ICP estimate against that estimate's

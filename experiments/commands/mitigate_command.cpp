@@ -28,6 +28,7 @@
 #include "experiments/config/mitigation_config.hpp"
 #include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/reconstruction_data.hpp"
+#include "experiments/io/statistics.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/revision.hpp"
 #include "robot/view_source.hpp"
@@ -38,12 +39,6 @@ namespace posetriage::experiments {
 namespace {
 
 namespace mit = core::mitigation;
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
 
 struct MitigateOptions {
   std::string config;

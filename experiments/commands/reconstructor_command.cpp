@@ -1,5 +1,6 @@
 // posetriage train reconstructor and posetriage eval reconstructor.
 
+#include "experiments/io/statistics.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
 
 #include <Eigen/Geometry>
@@ -56,18 +57,6 @@ std::vector<float> floats_of(const std::vector<Eigen::Vector3d>& points) {
   return out;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
-
 // The figures of one evaluation set: Chamfer to the clean cloud and ICP's ADD-S success, each
 // before and after the reconstruction (and ICP on the clean cloud, the bound), and the time.
 struct SetFigures {
@@ -86,7 +75,7 @@ struct SetFigures {
             {"icp_success_after", icp_after / count},
             {"icp_success_clean", icp_clean / count},
             {"hypothesis_success", hypothesis / count},
-            {"ms_median", median(ms)},
+            {"ms_median", quantile(ms, 0.5)},
             {"ms_p95", quantile(ms, 0.95)}};
   }
 };

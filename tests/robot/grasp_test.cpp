@@ -116,6 +116,37 @@ TEST_F(GraspTest, GroundTruthGraspsOfTheYcbMeshesSucceed) {
   EXPECT_TRUE(object_grasps(chef).empty());
 }
 
+// A nearly symmetric scan estimated upside down (ADD-S cannot tell) is still grasped from above:
+// its grasps are taken under each of its symmetries. Needs ../shared/ycb.
+TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
+  const scenes::ObjectCatalog objects = ycb_catalog();
+  ASSERT_FALSE(HasFailure()) << "the YCB meshes are missing";
+  for (const scenes::ObjectSpec& o : catalog().objects) EXPECT_EQ(object_symmetries(o).size(), 1u) << o.name;
+  int flipped = 0;
+  for (const char* name : {"ycb_gelatin_box"}) {
+    const scenes::ObjectSpec& o = objects.find(name);
+    const std::vector<Eigen::Isometry3d> symmetries = object_symmetries(o);
+    ASSERT_GE(symmetries.size(), 3u) << name << ": the box-like scan has a half turn about z and upside-down ones";
+    EXPECT_TRUE(symmetries.front().isApprox(Eigen::Isometry3d::Identity()));
+    for (std::size_t k = 1; k < symmetries.size(); ++k) {
+      // Upside down: a turn about a horizontal axis.
+      if (std::abs(symmetries[k].linear()(2, 2) + 1.0) > 1e-9) continue;
+      sim::SceneGeneratorConfig config;
+      config.target = name;
+      SimRobot robot(sim::generate_scene(objects, config, 11, 3));
+      const Eigen::Isometry3d estimate = robot.world().T_world_object(1) * symmetries[k];
+      // Through the upside-down estimate alone, no grasp of the scan comes from above.
+      int from_above = 0;
+      for (const Grasp& g : object_grasps(o)) from_above += -(estimate * g.T_object_tcp).linear().col(2).z() >= 0.7;
+      EXPECT_EQ(from_above, 0) << name;
+      const GraspResult r = execute_grasp(robot, o, 1, estimate);
+      EXPECT_EQ(r.outcome, GraspOutcome::success) << name << ": " << r.message;
+      ++flipped;
+    }
+  }
+  EXPECT_GE(flipped, 1);
+}
+
 TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;
