@@ -183,9 +183,9 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
   };
   if (result.first_accepted) return done(Decision::grasp, "the detector accepts the ICP estimate", true);
 
-  std::deque<ErrorCase> pending;  // sources still to try from the last attribution
+  std::deque<ErrorCase> pending;    // sources still to try from the last attribution
+  CaseProbabilities probabilities{};  // that attribution's, passed on to the mitigations
   for (int round = 1; round <= config_.max_rounds; ++round) {
-    CaseProbabilities probabilities{};
     if (pending.empty()) {
       const Clock::time_point t = Clock::now();
       probabilities = attributor_.probabilities(current.scene);

@@ -39,7 +39,7 @@ std::string_view to_string(UncertainPolicy policy);
 std::string_view to_string(ExhaustedPolicy policy);
 
 struct PipelineConfig {
-  int max_rounds = 2;             ///< K: mitigation rounds at most (0: detect only)
+  int max_rounds = 2;             ///< K: mitigation rounds at most (0: detect only, a rejection gives up)
   double min_attribution = 0.5;   ///< a top probability below this is an uncertain attribution
   UncertainPolicy uncertain = UncertainPolicy::top2;
   ExhaustedPolicy exhausted = ExhaustedPolicy::grasp;
