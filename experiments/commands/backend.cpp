@@ -24,4 +24,18 @@ sim::CropRegion task_region(const robot::SceneInfo& info) {
   return region;
 }
 
+robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request, const RobotSettings& settings) {
+  try {
+    return robot.prepare(request);
+  } catch (const robot::UnsupportedError& e) {
+    if (!settings.task) {
+      throw core::InputError("robot.task", std::string("the backend cannot build scenes (") + e.what() +
+                                               "): give the pick's object, region and hypothesis in the config's robot.task");
+    }
+    robot::SceneInfo task = *settings.task;
+    if (!request.object.empty()) task.object = request.object;
+    return task;
+  }
+}
+
 }  // namespace posetriage::experiments

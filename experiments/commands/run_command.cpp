@@ -59,9 +59,9 @@ int run_pick(const RunOptions& o) {
   nlohmann::json trace = {{"revision", kGitRevision}, {"backend", o.backend}, {"case", sim::to_string(error_case)},
                           {"seed", o.seed}, {"dry_run", o.dry_run}};
 
-  // The scene (simulation: rendered for the case and seed) and what to pick in it.
   auto start = std::chrono::steady_clock::now();
-  const robot::SceneInfo info = robot->prepare({o.object, sim::to_string(error_case), o.seed});
+  // The scene (simulation: rendered for the case and seed; a real robot: the config's robot.task).
+  const robot::SceneInfo info = pick_task(*robot, {o.object, sim::to_string(error_case), o.seed}, config.robot);
   const scenes::ObjectSpec& target = catalog.find(info.object);
   trace["object"] = target.name;
   trace["prepare"] = {{"ms", ms_since(start)}};

@@ -40,11 +40,16 @@ std::vector<double> read_numbers(YamlReader& r, const std::string& key, std::siz
 
 Eigen::Isometry3d load_pose_file(const std::string& file) {
   YamlReader root = YamlReader::load_file(file);
+  const Eigen::Isometry3d T = read_pose(root);
+  root.finish();
+  return T;
+}
+
+Eigen::Isometry3d read_pose(YamlReader& root) {
   const bool has_matrix = root.has("matrix");
   const bool has_parts = root.has("translation") || root.has("rotation_xyzw");
   if (has_matrix == has_parts) {
-    throw core::InputError(file, "a pose file holds either 'matrix' or 'translation' with "
-                                 "'rotation_xyzw'");
+    root.fail("matrix", "a pose holds either 'matrix' or 'translation' with 'rotation_xyzw'");
   }
 
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -78,7 +83,6 @@ Eigen::Isometry3d load_pose_file(const std::string& file) {
     }
     T = core::pose_from_translation_quaternion(Eigen::Vector3d(t[0], t[1], t[2]), q_xyzw);
   }
-  root.finish();
   return T;
 }
 

@@ -12,4 +12,8 @@ namespace posetriage::experiments {
 /// other than 0 0 0 1, or a quaternion far from unit length.
 Eigen::Isometry3d load_pose_file(const std::string& file);
 
+class YamlReader;
+/// The same from an open mapping (a config section); the caller finishes `r`.
+Eigen::Isometry3d read_pose(YamlReader& r);
+
 }  // namespace posetriage::experiments

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "experiments/config/pose_file.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
 namespace posetriage::experiments {
@@ -77,6 +78,30 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
   if (!positive(s.remote.timeout)) remote.fail("timeout", "must be a positive time (s)");
   if (!positive(s.remote.motion_timeout)) remote.fail("motion_timeout", "must be a positive time (s)");
   remote.finish();
+  if (r.has("task")) {
+    // The task of a real robot's pick: which object, where it stands, where ICP starts.
+    YamlReader t = r.section("task");
+    robot::SceneInfo task;
+    t.read("object", task.object).read("object_id", task.object_id).read("region_radius", task.region_radius);
+    if (task.object.empty()) t.fail("object", "name the catalog object to pick");
+    Eigen::Vector3d centre(0.0, 0.0, 0.0);
+    if (!t.has("region_centre")) t.fail("region_centre", "give the region's centre [x, y, z] (m, world; z is ignored)");
+    read_point(t, "region_centre", centre);
+    task.region_centre = centre.head<2>();
+    Eigen::Vector3d z(0.0, 0.0, 0.0);
+    if (!t.has("region_z")) t.fail("region_z", "give [z_min, z_max, 0] (m, world) of the region");
+    read_point(t, "region_z", z);
+    task.region_z_min = z.x();
+    task.region_z_max = z.y();
+    if (!positive(task.region_radius)) t.fail("region_radius", "must be a positive radius (m)");
+    if (!(task.region_z_min < task.region_z_max)) t.fail("region_z", "z_min must be below z_max");
+    YamlReader h = t.section("hypothesis");
+    task.T_world_object_init = read_pose(h);
+    h.finish();
+    task.has_truth = false;
+    t.finish();
+    s.task = task;
+  }
   r.finish();
   s.remote.safety = s.safety;
 }
@@ -97,6 +122,15 @@ std::string to_yaml(const RobotSettings& s) {
      << "\n    max_angular_speed: " << s.safety.max_angular_speed << "\n    max_grip_force: " << s.safety.max_grip_force
      << "\n  remote:\n    endpoint: " << s.remote.endpoint << "\n    timeout: " << s.remote.timeout
      << "\n    motion_timeout: " << s.remote.motion_timeout << "\n";
+  if (s.task) {
+    const robot::SceneInfo& t = *s.task;
+    const Eigen::Matrix4d M = t.T_world_object_init.matrix();
+    os << "  task:\n    object: " << t.object << "\n    object_id: " << t.object_id << "\n    region_centre: ["
+       << t.region_centre.x() << ", " << t.region_centre.y() << ", 0]\n    region_radius: " << t.region_radius
+       << "\n    region_z: [" << t.region_z_min << ", " << t.region_z_max << ", 0]\n    hypothesis:\n      matrix: [";
+    for (int k = 0; k < 16; ++k) os << (k ? ", " : "") << M(k / 4, k % 4);
+    os << "]\n";
+  }
   if (!s.arm.mjcf.empty()) {
     const robot::ExternalArm& a = s.arm;
     const auto list = [&](const auto& items) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "robot/interfaces.hpp"
@@ -14,6 +15,10 @@ struct RobotSettings {
   robot::SafetyLimits safety;
   robot::ExternalArm arm;      ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
   robot::RemoteConfig remote;  ///< its `safety` is a copy of the one above
+  /// `robot.task`: what to pick where, for a backend that cannot build scenes (a real robot
+  /// behind the robot server answers `prepare` with UNSUPPORTED): the object, its region on the
+  /// table and the initial hypothesis. Unset: the backend must build the scene.
+  std::optional<robot::SceneInfo> task;
 };
 
 class YamlReader;

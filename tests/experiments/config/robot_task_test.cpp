@@ -1,0 +1,106 @@
+// robot.task: the pick a real robot is given in the config, and pick_task's choice between it and
+// a scene the backend builds.
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "experiments/commands/backend.hpp"
+#include "experiments/dataset/dataset_config.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+constexpr const char* kTask =
+    "robot:\n  task:\n    object: sugar_box\n    object_id: 3\n    region_centre: [0.1, -0.05, 0]\n"
+    "    region_radius: 0.12\n    region_z: [0.0, 0.3, 0]\n    hypothesis:\n      translation: [0.1, -0.05, 0.09]\n"
+    "      rotation_xyzw: [0, 0, 0.7071067811865476, 0.7071067811865476]\n";
+
+TEST(RobotTask, ReadsTheTaskAndRoundTripsIt) {
+  const DatasetConfig c = parse_dataset_config(kTask, "run.yaml");
+  ASSERT_TRUE(c.robot.task.has_value());
+  const robot::SceneInfo& t = *c.robot.task;
+  EXPECT_EQ(t.object, "sugar_box");
+  EXPECT_EQ(t.object_id, 3);
+  EXPECT_TRUE(t.region_centre.isApprox(Eigen::Vector2d(0.1, -0.05)));
+  EXPECT_DOUBLE_EQ(t.region_radius, 0.12);
+  EXPECT_DOUBLE_EQ(t.region_z_min, 0.0);
+  EXPECT_DOUBLE_EQ(t.region_z_max, 0.3);
+  EXPECT_FALSE(t.has_truth);
+  EXPECT_TRUE(t.T_world_object_init.translation().isApprox(Eigen::Vector3d(0.1, -0.05, 0.09)));
+  EXPECT_NEAR(t.T_world_object_init.linear()(1, 0), 1.0, 1e-12);  // a quarter turn about z
+  // The effective config as text parses back to the same task.
+  const DatasetConfig again = parse_dataset_config(to_yaml(c), "effective");
+  ASSERT_TRUE(again.robot.task.has_value());
+  EXPECT_TRUE(again.robot.task->T_world_object_init.isApprox(t.T_world_object_init, 1e-9));
+  EXPECT_EQ(config_hash(again), config_hash(c));
+  EXPECT_FALSE(parse_dataset_config("", "empty").robot.task.has_value());
+}
+
+TEST(RobotTask, BadTasksNameTheirKey) {
+  const std::string head = "robot:\n  task:\n";
+  const std::string region = "    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n";
+  const std::string pose = "    hypothesis:\n      matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0.05, 0,0,0,1]\n";
+  for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
+           {head + region + pose, "robot.task.object"},
+           {head + "    object: sugar_box\n" + pose + "    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n",
+            "robot.task.region_centre"},
+           {head + "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0\n    region_z: [0, 0.3, 0]\n" + pose,
+            "robot.task.region_radius"},
+           {head + "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    region_z: [0.3, 0, 0]\n" + pose,
+            "robot.task.region_z"},
+           {head + "    object: sugar_box\n" + region + "    hypothesis:\n      matrix: [1,0,0,0, 0,2,0,0, 0,0,1,0, 0,0,0,1]\n",
+            "robot.task.hypothesis.matrix"},
+           {head + "    object: sugar_box\n" + region, "robot.task.hypothesis"},
+           {head + "    object: sugar_box\n" + region + pose + "    colour: red\n", "robot.task.colour"}}) {
+    try {
+      parse_dataset_config(yaml, "run.yaml");
+      ADD_FAILURE() << yaml << " was accepted";
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << yaml << "\n" << e.what();
+    }
+  }
+}
+
+// A robot that cannot build scenes (as a real one behind the robot server), or one that can.
+class FakeRobot : public robot::Robot {
+ public:
+  explicit FakeRobot(bool builds) : builds_(builds) {}
+  robot::SceneInfo prepare(const robot::SceneRequest& request) override {
+    if (!builds_) throw robot::UnsupportedError("robot server: prepare is not offered by this robot");
+    robot::SceneInfo info;
+    info.object = request.object.empty() ? "cracker_box" : request.object;
+    info.has_truth = true;
+    return info;
+  }
+  robot::Sensor& wrist_camera() override { throw std::logic_error("not used"); }
+  robot::Sensor* scene_camera() override { return nullptr; }
+  robot::Arm& arm() override { throw std::logic_error("not used"); }
+  robot::Gripper& gripper() override { throw std::logic_error("not used"); }
+  const robot::Truth* truth() const override { return nullptr; }
+
+ private:
+  bool builds_;
+};
+
+TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes) {
+  const DatasetConfig with_task = parse_dataset_config(kTask, "run.yaml");
+  FakeRobot real(false), simulated(true);
+  const robot::SceneInfo from_config = pick_task(real, {"", "none", 1}, with_task.robot);
+  EXPECT_EQ(from_config.object, "sugar_box");
+  EXPECT_FALSE(from_config.has_truth);
+  EXPECT_DOUBLE_EQ(from_config.region_radius, 0.12);
+  EXPECT_EQ(pick_task(real, {"foam_brick", "none", 1}, with_task.robot).object, "foam_brick");  // --object wins
+  const robot::SceneInfo built = pick_task(simulated, {"", "none", 1}, with_task.robot);
+  EXPECT_EQ(built.object, "cracker_box");
+  EXPECT_TRUE(built.has_truth);
+  try {
+    pick_task(real, {"", "none", 1}, DatasetConfig{}.robot);
+    ADD_FAILURE() << "a robot without scenes and a config without a task was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), "robot.task");
+    EXPECT_NE(std::string(e.what()).find("prepare is not offered"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace posetriage::experiments
