@@ -65,7 +65,7 @@ struct NextBestViewConfig {
   /// the better fit of the new cloud wins.
   bool restart_from_hypothesis = true;
   /// Crop and ICP rounds per view: each re-finds the occluders around the improved estimate.
-  int refine_rounds = 2;
+  int refine_rounds = 1;
   /// m, then ICP again on the new points within each of these distances of the model at the
   /// estimate, in turn (occluder remnants near the target stop pulling); empty: no trimming.
   std::vector<double> trim_distances{0.02, 0.01};
