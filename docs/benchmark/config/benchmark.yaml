@@ -24,7 +24,7 @@ mitigation:
   config: configs/mitigation.yaml    # reconstruction, BO-ICP, next-best-view and their budget
 
 pipeline:
-  max_rounds: 2                # K: mitigation rounds at most per scene
+  max_rounds: 2                # K: mitigation rounds at most per scene (0: the detector only gates: a rejected estimate is not grasped)
   min_attribution: 0.5         # a top attribution probability below this is uncertain...
   uncertain: top2              # ...then: top2 (the two most likely sources in turn) or give_up
   exhausted: grasp             # still rejected after K rounds: grasp (the last estimate) or give_up

@@ -58,7 +58,7 @@ next_best_view:
   path_spacing: 0.05         # m, fallback views (along the field's path, or the next candidates) are this far apart; default 0.05
   restart_from_hypothesis: true  # ICP on a new view also starts from the first ICP's hypothesis; the better fit wins; default true
   trim_distances: [0.02, 0.01]   # m, then ICP again on the new points within each distance of the model, in turn; default [0.02, 0.01]
-  refine_rounds: 2           # crop + ICP rounds per view, each re-finding the occluders around the improved estimate; default 2
+  refine_rounds: 1           # crop + ICP rounds per view, each re-finding the occluders around the improved estimate; default 1 (2: same success on 30 tuning scenes, 2.8x the p95 time)
   occluders:                 # what counts as an occluder in a cloud
     cone_margin: 0.03        # m, the line-of-sight cone reaches this far beyond the target's bounding sphere; default 0.03
     depth_margin: 0.015      # m, a point hides the target if this much nearer than the model on its ray; default 0.015

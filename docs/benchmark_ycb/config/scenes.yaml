@@ -28,6 +28,15 @@ robot:
   #   ready: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]  # rad, the start pose
   #   max_speed: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]  # rad/s per joint
   #   max_opening: 0.08          # m
+  # task:                        # a real robot (its server answers prepare with UNSUPPORTED): the pick
+  #   object: cracker_box        # catalog name of the target (--object overrides)
+  #   object_id: 1
+  #   region_centre: [0.0, 0.0, 0]   # m, world: the vertical cylinder the crop keeps (z ignored)
+  #   region_radius: 0.15        # m
+  #   region_z: [0.0, 0.35, 0]   # m, world: its bottom and top (third number ignored)
+  #   hypothesis:                # the initial pose of the object in the world (matrix: or translation: + rotation_xyzw:)
+  #     translation: [0.0, 0.0, 0.105]
+  #     rotation_xyzw: [0, 0, 0, 1]
   remote:                        # --backend remote
     endpoint: tcp://127.0.0.1:5555   # the robot server (--endpoint overrides)
     timeout: 10                  # s for a reply to a call that does not move
