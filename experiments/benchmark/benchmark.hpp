@@ -28,7 +28,6 @@ struct MethodOutcome {
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();  ///< the estimate grasped with
   double ms = 0.0;        ///< the whole estimate (capture and grasp excluded)
   core::pipeline::StageTimes stages;
-  double features_ms = 0.0, ransac_ms = 0.0;  ///< global registration
   int rounds = 0, evaluations = 0, views = 0;
   bool first_accepted = false;                 ///< the detector on the plain-ICP estimate
   std::vector<core::ErrorCase> attributed;     ///< the source mitigated per round

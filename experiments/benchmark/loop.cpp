@@ -23,8 +23,7 @@ namespace mit = core::mitigation;
 /// The global-registration baseline per object, its model features computed once.
 class GlobalRegistrations {
  public:
-  GlobalRegistrations(core::GlobalRegistrationConfig config, pl::PipelineConfig pipeline)
-      : config_(std::move(config)), pipeline_(std::move(pipeline)) {}
+  explicit GlobalRegistrations(core::GlobalRegistrationConfig config) : config_(std::move(config)) {}
 
   pl::TriageResult run(const pl::Observation& obs, const scenes::ObjectSpec& object, std::uint64_t seed) {
     auto& g = by_object_[object.name];
@@ -48,7 +47,6 @@ class GlobalRegistrations {
 
  private:
   core::GlobalRegistrationConfig config_;
-  pl::PipelineConfig pipeline_;
   std::map<std::string, std::unique_ptr<core::GlobalRegistration>> by_object_;
 };
 
@@ -100,7 +98,7 @@ LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method
   pipeline_.metrics = scene_config.registration.metrics;
   pipeline_.budget = mitigation_config_.budget;
   const auto uses = [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
-  if (uses(Method::global_registration)) global_ = std::make_unique<GlobalRegistrations>(config.global_registration, pipeline_);
+  if (uses(Method::global_registration)) global_ = std::make_unique<GlobalRegistrations>(config.global_registration);
   if (uses(Method::posetriage) || uses(Method::oracle)) {
     detector_ = std::make_unique<pl::LearnedDetector>(config.detector, config.detector_threshold);
   }

@@ -89,29 +89,17 @@ BenchmarkConfig read(YamlReader root) {
   }
   {
     YamlReader p = root.section("pipeline");
-    std::string uncertain(core::pipeline::to_string(c.pipeline.uncertain));
-    std::string exhausted(core::pipeline::to_string(c.pipeline.exhausted));
+    namespace pl = core::pipeline;
     p.read("max_rounds", c.pipeline.max_rounds).read("min_attribution", c.pipeline.min_attribution);
-    p.read("uncertain", uncertain).read("exhausted", exhausted);
+    p.read_choice("uncertain", c.pipeline.uncertain,
+                  {{"top2", pl::UncertainPolicy::top2}, {"give_up", pl::UncertainPolicy::give_up}});
+    p.read_choice("exhausted", c.pipeline.exhausted,
+                  {{"grasp", pl::ExhaustedPolicy::grasp}, {"give_up", pl::ExhaustedPolicy::give_up}});
     if (c.pipeline.max_rounds < 0 || c.pipeline.max_rounds > 16) {
       p.fail("max_rounds", "must be 0..16, got " + std::to_string(c.pipeline.max_rounds));
     }
     if (!(c.pipeline.min_attribution >= 0.0 && c.pipeline.min_attribution <= 1.0)) {
       p.fail("min_attribution", "must be in [0, 1]");
-    }
-    if (uncertain == "top2") {
-      c.pipeline.uncertain = core::pipeline::UncertainPolicy::top2;
-    } else if (uncertain == "give_up") {
-      c.pipeline.uncertain = core::pipeline::UncertainPolicy::give_up;
-    } else {
-      p.fail("uncertain", "must be top2 or give_up, got '" + uncertain + "'");
-    }
-    if (exhausted == "grasp") {
-      c.pipeline.exhausted = core::pipeline::ExhaustedPolicy::grasp;
-    } else if (exhausted == "give_up") {
-      c.pipeline.exhausted = core::pipeline::ExhaustedPolicy::give_up;
-    } else {
-      p.fail("exhausted", "must be grasp or give_up, got '" + exhausted + "'");
     }
     p.finish();
   }

@@ -22,15 +22,10 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
   read_nbv_section(root, c.next_best_view);
   {
     YamlReader r = root.section("reconstruction");
-    std::string start = c.reconstruction.start == core::mitigation::ReconstructionStart::hypothesis ? "hypothesis" : "estimate";
-    r.read("model", c.reconstruction_model).read("start", start).read("keep_better", c.reconstruction.keep_better);
-    if (start == "hypothesis") {
-      c.reconstruction.start = core::mitigation::ReconstructionStart::hypothesis;
-    } else if (start == "estimate") {
-      c.reconstruction.start = core::mitigation::ReconstructionStart::estimate;
-    } else {
-      r.fail("start", "must be hypothesis or estimate, got '" + start + "'");
-    }
+    namespace mit = core::mitigation;
+    r.read("model", c.reconstruction_model).read("keep_better", c.reconstruction.keep_better);
+    r.read_choice("start", c.reconstruction.start,
+                  {{"hypothesis", mit::ReconstructionStart::hypothesis}, {"estimate", mit::ReconstructionStart::estimate}});
     if (c.reconstruction_model.empty()) r.fail("model", "name the reconstructor model file");
     r.finish();
   }

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
@@ -45,6 +46,28 @@ class YamlReader {
     values.clear();
     for (const auto& item : node) values.push_back(convert<T>(item, key));
     return *this;
+  }
+
+  /// Reads an optional name into one of the values `choices` pairs with names; any other name is
+  /// an error listing them.
+  template <class T>
+  YamlReader& read_choice(const std::string& key, T& value, const std::vector<std::pair<std::string, T>>& choices) {
+    std::string name;
+    for (const auto& [n, v] : choices) {
+      if (v == value) name = n;
+    }
+    read(key, name);
+    for (const auto& [n, v] : choices) {
+      if (n == name) {
+        value = v;
+        return *this;
+      }
+    }
+    std::string names;
+    for (std::size_t k = 0; k < choices.size(); ++k) {
+      names += (k == 0 ? "" : k + 1 == choices.size() ? " or " : ", ") + choices[k].first;
+    }
+    fail(key, "must be " + names + ", got '" + name + "'");
   }
 
   /// `node` (an element under `key`) as T; a failed conversion is an error naming `key`.
