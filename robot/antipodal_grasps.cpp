@@ -12,12 +12,11 @@ namespace posetriage::robot {
 namespace {
 
 // The contact surface: area-uniform samples with outward normals, plus the mesh's vertices
-// (where a convex surface attains its extremes), the centre of mass and the base plane.
+// (where a convex surface attains its extremes) and the centre of mass.
 struct ContactSurface {
   std::vector<Eigen::Vector3d> points;   // samples first, then the vertices
   std::vector<Eigen::Vector3d> normals;  // of the samples only
   Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();
-  double base = 0.0;  // z of the lowest vertex: the object rests on the plane z = base
 };
 
 ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples) {
@@ -44,7 +43,6 @@ ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t sampl
     for (auto& n : s.normals) n = -n;
   }
   s.points.insert(s.points.end(), mesh.vertices.begin(), mesh.vertices.end());
-  s.base = core::bounds(mesh.vertices).min().z();
   return s;
 }
 
@@ -90,7 +88,8 @@ std::vector<Eigen::Vector3d> closing_directions(const ContactSurface& s,
   return axes;
 }
 
-// The hand's corner points in the TCP frame, open, at the grasp: pads and palm.
+}  // namespace
+
 std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& h) {
   std::vector<Eigen::Vector3d> corners;
   const double palm_face = -(h.pad_length - h.pad_tip);
@@ -108,20 +107,21 @@ std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& h) {
   return corners;
 }
 
+namespace {
+
 // One grasp with closing direction y and approach z (object frame): the TCP on the line
 // through the lateral offset `lateral` along x = y x z, pushed along the approach as deep as the
-// palm, the wrist and the base plane allow, then centred between the surfaces the pads meet.
+// palm and the wrist allow, then centred between the surfaces the pads meet. The table is not
+// known here (the object may lie any way up); its backoff says how far the grasp may retreat.
 // Returns false if the pads would find no flat, opposed contact or the hand would hit the
-// surface or the base plane on its way in.
+// surface on its way in.
 bool place_grasp(const ContactSurface& s, const AntipodalConfig& config, const Eigen::Vector3d& y,
-                 const Eigen::Vector3d& z, double lateral,
-                 const std::vector<Eigen::Vector3d>& corners, Grasp& grasp) {
+                 const Eigen::Vector3d& z, double lateral, Grasp& grasp) {
   const HandGeometry& h = config.hand;
   const Eigen::Vector3d x = y.cross(z);
   double clear = config.clearance;
   const double palm_face = -(h.pad_length - h.pad_tip);
   const double inf = std::numeric_limits<double>::infinity();
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   // Depth: the palm face and the wrist stay `clear` short of every point in their footprint
   // (the palm's width along y covers any centring of the pads).
   double depth = inf;
@@ -134,12 +134,6 @@ bool place_grasp(const ContactSurface& s, const AntipodalConfig& config, const E
     if (a * a + b * b <= std::pow(h.wrist_radius + clear, 2))
       depth = std::min(depth, c + h.wrist_offset - clear);
   }
-  // ...and every corner of the hand stays table_clearance above the base plane.
-  double lowest = inf;
-  for (const auto& k : corners)
-    lowest = std::min(lowest, (k.x() * x + k.y() * y + k.z() * z).dot(up));
-  const Eigen::Vector3d side = lateral * x + centre_y * y;
-  depth = std::min(depth, (side.dot(up) + lowest - s.base - config.table_clearance) / -z.dot(up));
   if (!std::isfinite(depth)) return false;
 
   // The pads' footprint: where they meet the surface when closing, and how far apart.
@@ -153,13 +147,15 @@ bool place_grasp(const ContactSurface& s, const AntipodalConfig& config, const E
   if (!(hi - lo >= 0.005) || hi - lo > config.max_width) return false;
   centre_y = 0.5 * (lo + hi);
   // Flat contacts: the samples within 2 mm of either extreme face the pad within the cone.
+  // Where each contact face starts along the approach bounds how far the grasp may retreat.
   Eigen::Vector3d n_lo = Eigen::Vector3d::Zero(), n_hi = Eigen::Vector3d::Zero();
+  double start_lo = inf, start_hi = inf;
   for (std::size_t i = 0; i < s.normals.size(); ++i) {
     const Eigen::Vector3d& r = s.points[i];
     const double a = r.dot(x) - lateral, c = r.dot(z) - depth;
     if (std::abs(a) > h.pad_half_width || c < palm_face || c > h.pad_tip) continue;
-    if (r.dot(y) < lo + 0.002) n_lo += s.normals[i];
-    if (r.dot(y) > hi - 0.002) n_hi += s.normals[i];
+    if (r.dot(y) < lo + 0.002) n_lo += s.normals[i], start_lo = std::min(start_lo, c);
+    if (r.dot(y) > hi - 0.002) n_hi += s.normals[i], start_hi = std::min(start_hi, c);
   }
   const double cone = std::cos(config.cone);
   if (n_lo.norm() == 0.0 || n_hi.norm() == 0.0) return false;
@@ -185,9 +181,10 @@ bool place_grasp(const ContactSurface& s, const AntipodalConfig& config, const E
   grasp.T_object_tcp.linear().col(2) = z;
   grasp.T_object_tcp.translation() = lateral * x + centre_y * y + depth * z;
   grasp.width = hi - lo;
+  grasp.backoff = std::max(0.0, h.pad_tip - kMinPadOverlap - std::max(start_lo, start_hi));
   // Quality: minus gravity's lever arm about the closing line with the object upright (the
   // pads' friction has to hold that torque); a vertical closing line has no such arm.
-  const Eigen::Vector3d across = y.cross(up);
+  const Eigen::Vector3d across = y.cross(Eigen::Vector3d::UnitZ());
   const double arm =
       across.norm() > 1e-6
           ? std::abs((s.centre_of_mass - grasp.T_object_tcp.translation()).dot(across.normalized()))
@@ -228,16 +225,15 @@ Eigen::Vector3d squeezed(const ContactSurface& s, const Eigen::Vector3d& y,
 
 std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh, const AntipodalConfig& config) {
   const ContactSurface s = contact_surface(mesh, config.samples);
-  const std::vector<Eigen::Vector3d> corners = hand_corners(config.hand);
   std::vector<Grasp> grasps;
   for (const Eigen::Vector3d& axis : closing_directions(s, config)) {
-    // Approaches perpendicular to the closing line, the first the most nearly top-down.
+    // Approaches perpendicular to the closing line all round it, the first the most nearly
+    // top-down: an estimate may show the object any way up.
     Eigen::Vector3d down = -Eigen::Vector3d::UnitZ() + axis.z() * axis;
     if (down.norm() < 1e-6) down = Eigen::Vector3d::UnitX() - axis.x() * axis;
     down.normalize();
     for (int k = 0; k < config.approaches; ++k) {
       const Eigen::Vector3d z = Eigen::AngleAxisd(2.0 * M_PI * k / config.approaches, axis) * down;
-      if (z.z() > -0.05) continue;  // from below or beside: the hand would sweep the table
       const Eigen::Vector3d y = squeezed(s, axis, z, config.cone), x = y.cross(z);
       // The closing line through the centre of mass, else the nearest offset beside it that works.
       const double through = x.dot(s.centre_of_mass);
@@ -245,7 +241,7 @@ std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh, const Antipo
         const double offset = static_cast<double>((step + 1) / 2) * config.lateral_step *
                               (step % 2 == 0 ? 1.0 : -1.0);  // 0, -1, +1, -2, +2, ... steps
         Grasp g;
-        if (!place_grasp(s, config, y, z, through + offset, corners, g)) continue;
+        if (!place_grasp(s, config, y, z, through + offset, g)) continue;
         // Closing directions squeezed to the same minimum give the same grasp once.
         const bool known = std::any_of(grasps.begin(), grasps.end(), [&](const Grasp& o) {
           return o.T_object_tcp.linear().col(2).dot(z) > 0.999 &&

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 
 #include "core/error.hpp"
-#include "core/geometry/kdtree.hpp"
-#include "core/geometry/sampling.hpp"
 
 namespace posetriage::robot {
 
@@ -44,6 +43,8 @@ Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing
   g.T_object_tcp.linear().col(2) = z;
   g.T_object_tcp.translation() = -z * std::max(0.0, half_extent - depth);
   g.width = width;
+  // The contact faces start at the surface the approach meets, `depth` before the TCP.
+  g.backoff = std::max(0.0, std::min(depth, half_extent) + HandGeometry{}.pad_tip - kMinPadOverlap);
   return g;
 }
 
@@ -73,42 +74,11 @@ std::vector<Grasp> mesh_grasps(const scenes::ObjectSpec& object, double max_widt
   const core::TriangleMesh mesh = collision_mesh(object);
   AntipodalConfig config;
   config.max_width = max_width;
+  config.hand.max_opening = max_width + 0.01;
   return cache.emplace(key, antipodal_grasps(mesh, config)).first->second;
 }
 
 }  // namespace
-
-std::vector<Eigen::Isometry3d> object_symmetries(const scenes::ObjectSpec& object, double tolerance) {
-  std::vector<Eigen::Isometry3d> out{Eigen::Isometry3d::Identity()};
-  // Primitives' grasp sets already cover every face and both ends.
-  if (object.shape != scenes::ShapeKind::mesh) return out;
-  static std::mutex mutex;
-  static std::map<std::pair<std::string, double>, std::vector<Eigen::Isometry3d>> cache;
-  const std::string& file = object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
-  const std::lock_guard<std::mutex> lock(mutex);
-  const auto key = std::make_pair(file, tolerance);
-  const auto found = cache.find(key);
-  if (found != cache.end()) return found->second;
-  const std::vector<Eigen::Vector3d> points = core::sample_surface(collision_mesh(object), 2000, 1).points;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points) centre += p / static_cast<double>(points.size());
-  const core::KdTree tree(points);
-  // The 23 turns that map the object's axes onto themselves (signed permutations, det +1) about
-  // its centroid; kept when they lay the surface onto itself.
-  const int permutations[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (const auto& permutation : permutations) {
-    for (int signs = 0; signs < 8; ++signs) {
-      Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
-      for (int r = 0; r < 3; ++r) R(r, permutation[r]) = (signs >> r) & 1 ? -1.0 : 1.0;
-      if (R.determinant() < 0.0 || R.isIdentity()) continue;
-      const Eigen::Isometry3d S = Eigen::Translation3d(centre) * Eigen::Isometry3d(R) * Eigen::Translation3d(-centre);
-      double sum = 0.0;
-      for (const Eigen::Vector3d& p : points) sum += std::sqrt(tree.nearest(S * p).squared_distance);
-      if (sum / static_cast<double>(points.size()) < tolerance) out.push_back(S);
-    }
-  }
-  return cache.emplace(key, out).first->second;
-}
 
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width, double depth) {
   std::vector<Grasp> grasps;
@@ -138,8 +108,69 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
       }
     }
   }
+  if (object.shape == scenes::ShapeKind::open_cylinder) {
+    // Rim grasps: from the top, one jaw inside and one outside, pinching a wall box of the
+    // contact geometry at its centre (a can too wide for the hand is still taken by its rim).
+    // Gravity's lever arm about the jaws is the rim's radius: body grasps come first.
+    const scenes::OpenCanCollision walls = scenes::open_can_collision(object);
+    const double rim_depth = std::min(depth, object.size.z() - 2.0 * object.wall - 0.02);
+    for (const Eigen::Vector3d& c : walls.centres) {
+      const Eigen::Vector3d radial(c.x(), c.y(), 0.0);
+      Grasp g = make_grasp(-Eigen::Vector3d::UnitZ(), radial, object.size.z() / 2.0, rim_depth, object.wall);
+      g.T_object_tcp.translation() += radial;
+      g.quality = -c.head<2>().norm();
+      grasps.push_back(g);
+    }
+  }
   if (object.shape == scenes::ShapeKind::mesh) return mesh_grasps(object, max_width);
   return grasps;
+}
+
+GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d& T_world_object,
+                      const Eigen::Vector3d& base, const GraspConfig& config) {
+  GraspPlan plan;
+  const std::vector<Grasp> grasps = object_grasps(object, config.max_opening - 0.01);
+  if (grasps.empty()) {
+    plan.outcome = GraspOutcome::no_grasp;
+    plan.message = "no grasp of '" + object.name + "' fits the gripper";
+    return plan;
+  }
+  HandGeometry hand;
+  hand.max_opening = config.max_opening;
+  const std::vector<Eigen::Vector3d> corners = hand_corners(hand);
+  for (const Grasp& g : grasps) {
+    for (const double flip : {0.0, M_PI}) {
+      GraspCandidate c;
+      c.grasp = g;
+      c.grasp.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
+      c.T_world_tcp = T_world_object * c.grasp.T_object_tcp;
+      const Eigen::Vector3d approach = c.T_world_tcp.linear().col(2);
+      const double down = -approach.z();
+      if (down < config.min_verticality) continue;
+      // The open hand stays clear of the table, retreating along the approach if it may.
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& k : corners) lowest = std::min(lowest, (c.T_world_tcp * k).z());
+      const double retreat = std::max(0.0, config.table_z + config.table_clearance - lowest) / down;
+      if (retreat > g.backoff) continue;
+      c.T_world_tcp.translation() -= retreat * approach;
+      c.grasp.T_object_tcp = T_world_object.inverse() * c.T_world_tcp;
+      c.grasp.backoff -= retreat;
+      c.T_world_pre = c.T_world_tcp;
+      c.T_world_pre.translation() -= config.pre_grasp * approach;
+      // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
+      const Eigen::Vector3d outward = (c.T_world_tcp.translation() - base).normalized();
+      c.score = down + 0.3 * c.T_world_tcp.linear().col(0).dot(outward) + 2.0 * g.quality;
+      plan.candidates.push_back(c);
+    }
+  }
+  if (plan.candidates.empty()) {
+    plan.outcome = GraspOutcome::no_approach;
+    plan.message = "under the estimated pose no grasp of '" + object.name + "' approaches from above clear of the table";
+    return plan;
+  }
+  std::stable_sort(plan.candidates.begin(), plan.candidates.end(),
+                   [](const GraspCandidate& a, const GraspCandidate& b) { return a.score > b.score; });
+  return plan;
 }
 
 GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,
@@ -148,44 +179,12 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
   Arm& arm = robot.arm();
   Gripper& gripper = robot.gripper();
   const Truth* truth = robot.truth();
-  const Eigen::Vector3d base = arm.state().T_world_base.translation();
-  // Candidates through the estimated pose, most nearly top-down first; a grasp and its twin
-  // turned half a turn about the approach are the same for the jaws, so take the one the arm
-  // reaches with the smaller wrist turn.
-  struct Candidate {
-    Grasp grasp;
-    Eigen::Isometry3d T_world_tcp;
-    double score;
-  };
-  std::vector<Candidate> candidates;
-  const std::vector<Grasp> grasps = object_grasps(object);
-  if (grasps.empty()) {
-    result.message = "no grasp of '" + object.name + "' fits the gripper";
+  const GraspPlan plan = plan_grasps(object, T_world_object, arm.state().T_world_base.translation(), config);
+  if (plan.candidates.empty()) {
+    result.outcome = plan.outcome;
+    result.message = plan.message;
     return result;
   }
-  // An object that looks the same turned half about an axis (a box-like scan) may be estimated
-  // either way up: its grasps are taken under every such turn of the estimate.
-  for (const Eigen::Isometry3d& S : object_symmetries(object)) {
-    for (const Grasp& g : grasps) {
-      for (const double flip : {0.0, M_PI}) {
-        Grasp turned = g;
-        turned.T_object_tcp = S * turned.T_object_tcp;
-        turned.T_object_tcp.rotate(Eigen::AngleAxisd(flip, Eigen::Vector3d::UnitZ()));
-        const Eigen::Isometry3d T = T_world_object * turned.T_object_tcp;
-        const double down = -T.linear().col(2).z();
-        if (down < config.min_verticality) continue;
-        // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
-        const Eigen::Vector3d outward = (T.translation() - base).normalized();
-        candidates.push_back({turned, T, down + 0.3 * T.linear().col(0).dot(outward) + 2.0 * g.quality});
-      }
-    }
-  }
-  if (candidates.empty()) {
-    result.outcome = GraspOutcome::no_approach;
-    result.message = "under the estimated pose no grasp of '" + object.name + "' approaches from above";
-    return result;
-  }
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
 
   // Success needs the object raised and still held. A simulation knows where the object is; on
   // hardware the lift is the hand's and "held" means the jaws stopped on something.
@@ -198,11 +197,9 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
   const double z0 = object_z();
   gripper.open();
   MotionLimits free = config.limits;
-  for (const Candidate& c : candidates) {
+  for (const GraspCandidate& c : plan.candidates) {
     result.grasp = c.grasp;
-    Eigen::Isometry3d pre = c.T_world_tcp;
-    pre.translation() -= config.pre_grasp * c.T_world_tcp.linear().col(2);
-    MotionResult m = arm.move_to(pre, free);
+    MotionResult m = arm.move_to(c.T_world_pre, free);
     // Unreachable or refused (outside the workspace): try the next grasp.
     if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) continue;
     if (m.status != MotionStatus::reached) {

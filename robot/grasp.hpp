@@ -20,21 +20,24 @@ struct Grasp {
   Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
   double width = 0.0;  ///< m across the jaws
   double quality = 0.0;  ///< higher is better (antipodal: minus gravity's lever arm, m)
+  /// m the TCP may retreat along the approach (to clear the table) with the pads still
+  /// kMinPadOverlap over both contact faces.
+  double backoff = 0.0;
 };
 
-/// Grasps of a catalog object. Primitives: analytic, across the narrow width of a box from each
-/// face whose other sides fit the gripper, around a can from its top, `depth` past the face the
-/// approach meets. Meshes: antipodal_grasps of the collision mesh (the surface the simulation's
-/// contacts see), computed once per file and `max_width` and then served from memory. Empty if
-/// none fits `max_width` (e.g. the master chef can's 10.2 cm). Throws core::InputError naming
-/// the object if its collision mesh cannot be read.
-std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
+/// m of the pads' length that must stay over a contact face.
+inline constexpr double kMinPadOverlap = 0.01;
 
-/// The turns about the object's centroid that map its axes onto themselves and lay its surface
-/// onto itself within `tolerance` (m, mean distance), identity first. Only meshes are tested (the primitives'
-/// grasp sets already cover every face); an estimate is as likely any of these ways up, so
-/// execute_grasp takes the grasps under each. Computed once per mesh file.
-std::vector<Eigen::Isometry3d> object_symmetries(const scenes::ObjectSpec& object, double tolerance = 0.003);
+/// Grasps of a catalog object from every side (an estimate may show it any way up; the table is
+/// checked when a grasp is planned in the world). Primitives: analytic, across the narrow width
+/// of a box from each face whose other sides fit, around a can from its top and its bottom,
+/// `depth` past the face the approach meets; an opened can also by its rim (a jaw inside, one
+/// outside, pinching the wall), which fits however wide the can is. Meshes: antipodal_grasps
+/// of the collision mesh (the surface the simulation's contacts see), computed once per file
+/// and `max_width` and then served from memory. Empty if none fits `max_width` (e.g. the
+/// master chef can's 10.2 cm in a 0.08 m hand). Throws core::InputError naming the object if
+/// its collision mesh cannot be read.
+std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
 
 /// The parallel-jaw hand as the grasp sampler sees it, in the TCP frame (z along the approach,
 /// y the closing direction). The defaults are the simulated hand of robot/sim/panda_mjcf.cpp.
@@ -62,19 +65,20 @@ struct AntipodalConfig {
   double lateral_step = 0.004;             ///< m between closing lines beside the centre of mass...
   int lateral_steps = 8;                   ///< ...on either side
   double clearance = 0.004;                ///< m kept between the open hand and the surface
-  double table_clearance = 0.01;           ///< m kept between the hand and the base plane
   HandGeometry hand;
 };
 
-/// Antipodal grasps of a mesh standing on its lowest point along z (as the catalog places
-/// objects). Closing directions come from sampled contact pairs whose normals lie within the
-/// friction cone of the line joining them; for each, approaches perpendicular to it (none from
-/// below the horizontal), the closing line through the centre of mass (the solid's, uniform
-/// density) or as near it as works, the TCP as deep as the palm, the wrist and the base plane
-/// allow, centred between the surfaces the pads meet. A grasp is kept only if both pads meet
-/// a flat patch facing them within the cone, at most max_width apart, and the open hand swept
-/// along the approach touches neither the surface nor the base plane. Quality: minus gravity's
-/// lever arm about the closing line, m. Deterministic; best first.
+/// The open hand's corners in the TCP frame: pads and palm.
+std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& hand);
+
+/// Antipodal grasps of a mesh. Closing directions come from sampled contact pairs whose normals
+/// lie within the friction cone of the line joining them; for each, approaches perpendicular to
+/// it all round, the closing line through the centre of mass (the solid's, uniform density) or
+/// as near it as works, the TCP as deep as the palm and the wrist allow, centred between the
+/// surfaces the pads meet, and how far it may retreat (Grasp::backoff). A grasp is kept only if
+/// both pads meet a flat patch facing them within the cone, at most max_width apart, and the
+/// open hand swept along the approach does not touch the surface. Quality: minus gravity's lever
+/// arm about the closing line with the mesh's z up, m. Deterministic; best first.
 std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh,
                                     const AntipodalConfig& config = {});
 
@@ -107,11 +111,37 @@ struct GraspConfig {
   double min_lift = 0.05;    ///< m the object must rise for success
   double min_verticality = 0.7;  ///< cos of the largest tilt of the approach from straight down
   double min_width = 0.002;  ///< m, jaws closer than this hold nothing
+  double max_opening = 0.08;  ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
+  double table_z = 0.0;      ///< m, world z of the surface the objects stand on
+  double table_clearance = 0.01;  ///< m kept between the open hand and that surface
   MotionLimits limits;
 };
 
-/// Picks object `object_id` with the grasp chosen for its *estimated* pose T_world_object:
-/// open, pre-grasp, approach, close, lift, hold; success = the object rose at least min_lift and
+/// A grasp mapped into the world, ready to execute.
+struct GraspCandidate {
+  Grasp grasp;                     ///< in the object frame, after any backoff
+  Eigen::Isometry3d T_world_tcp;   ///< where the TCP closes
+  Eigen::Isometry3d T_world_pre;   ///< pre_grasp back along the approach
+  double score = 0.0;              ///< higher first
+};
+
+/// The grasps of `object` under its estimated pose T_world_object that approach from above
+/// (min_verticality) and whose open hand stays table_clearance above the table, backed off
+/// along the approach where that is needed and allowed; best first: most nearly top-down, the
+/// hand's x pointing away from the arm's base, then quality. A grasp and its twin turned half
+/// about the approach are both offered (the jaws are the same; the wrist turn is not).
+/// `outcome` is no_grasp if no grasp fits the hand, no_approach if none is left, else success.
+struct GraspPlan {
+  std::vector<GraspCandidate> candidates;
+  GraspOutcome outcome = GraspOutcome::success;
+  std::string message;
+};
+GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d& T_world_object,
+                      const Eigen::Vector3d& base, const GraspConfig& config = {});
+
+/// Picks object `object_id` with the grasp chosen for its *estimated* pose T_world_object (the
+/// first candidate of plan_grasps whose pre-grasp the arm reaches): open, pre-grasp, approach,
+/// close, lift, hold; success = the object rose at least min_lift and
 /// is still between the fingers (VGN's protocol with a hold). Uses the robot's Truth where it has
 /// one (simulation); otherwise the hand's rise and the jaws' contact and width.
 GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,

@@ -41,6 +41,9 @@ struct MotionLimits {
   double max_linear_speed = 0.25;   ///< m/s of the TCP
   double max_angular_speed = 1.0;   ///< rad/s of the TCP
   bool stop_on_contact = true;      ///< any contact of the arm or hand with the world stops the motion
+  /// Check and plan only: the result says whether the motion would be reached (or why not),
+  /// with the planned duration; nothing moves.
+  bool plan_only = false;
 };
 
 /// What an arm may be asked to do at all; checked before a command leaves and again where it

@@ -39,6 +39,21 @@ bool is_interior(const ObjectSpec& object, const Eigen::Vector3d& p) {
   return std::hypot(p.x(), p.y()) < inner + 1e-3 && p.z() < h - 1e-3 && p.z() > -h + 1e-3;
 }
 
+OpenCanCollision open_can_collision(const ObjectSpec& object, int segments) {
+  OpenCanCollision c;
+  const double radius = object.size.x() / 2.0, h = object.size.z() / 2.0;
+  c.floor_radius = radius;
+  c.floor_z = -h + object.wall / 2.0;
+  // The walls stand on the floor: only the floor touches the table (a few contacts, not 24 x 4).
+  c.half_size = Eigen::Vector3d(object.wall / 2.0, radius * std::tan(M_PI / segments), h - object.wall / 2.0);
+  const double r = radius - object.wall / 2.0;
+  for (int k = 0; k < segments; ++k) {
+    const double angle = 2.0 * M_PI * k / segments;
+    c.centres.emplace_back(r * std::cos(angle), r * std::sin(angle), object.wall / 2.0);
+  }
+  return c;
+}
+
 double resting_half_height(const ObjectSpec& object) {
   if (object.shape != ShapeKind::mesh) return object.size.z() / 2.0;
   // Meshes: the lowest vertex below the frame origin.

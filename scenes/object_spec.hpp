@@ -33,6 +33,18 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object);
 /// metal interior that depth cameras see worst. False for every other shape.
 bool is_interior(const ObjectSpec& object, const Eigen::Vector3d& p_object);
 
+/// An opened can as the simulation's contacts see it (object frame): a floor disc of the can's
+/// radius and, standing on it, a ring of `segments` wall boxes, each with its x axis radial, its
+/// outer face tangent to the can's outer circle at the box's centre angle and its ends meeting
+/// the neighbours' there.
+struct OpenCanCollision {
+  double floor_radius = 0.0;  ///< m
+  double floor_z = 0.0;       ///< m, the floor disc's centre
+  Eigen::Vector3d half_size = Eigen::Vector3d::Zero();  ///< m: radial, tangential, vertical
+  std::vector<Eigen::Vector3d> centres;                 ///< one per wall box, at angles 2πk/segments
+};
+OpenCanCollision open_can_collision(const ObjectSpec& object, int segments = 24);
+
 /// Half the object's height when it stands upright on its base, m.
 double resting_half_height(const ObjectSpec& object);
 

@@ -62,7 +62,8 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
               << "\" " << common << "/>\n";
         break;
       case ShapeKind::open_cylinder: {
-        // Drawn as an inline mesh (MuJoCo would hull it for contacts), colliding as a cylinder.
+        // Drawn as an inline mesh; MuJoCo would hull a mesh for contacts, so it collides as a
+        // ring of wall boxes on a floor disc: a jaw can reach inside it and pinch the wall.
         const core::TriangleMesh surface = surface_mesh(o);
         std::ostringstream vertex, face;
         vertex.precision(9);
@@ -72,10 +73,21 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
                << face.str() << "\"/>\n";
         world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
               << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
-              << "\" " << common << "/>\n"
-              << "      <geom name=\"" << body << "_collision\" type=\"cylinder\" size=\"" << o.size.x() / 2.0
-              << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup
               << "\" " << common << "/>\n";
+        const OpenCanCollision walls = open_can_collision(o);
+        const double floor_volume = M_PI * std::pow(walls.floor_radius, 2) * o.wall;
+        const double wall_volume = 8.0 * walls.half_size.prod();
+        const double density = o.mass / (floor_volume + walls.centres.size() * wall_volume);
+        world << "      <geom name=\"" << body << "_collision\" type=\"cylinder\" size=\"" << walls.floor_radius
+              << " " << o.wall / 2.0 << "\" pos=\"0 0 " << walls.floor_z << "\" mass=\"" << density * floor_volume
+              << "\" group=\"" << kCollisionGroup << "\" " << common << "/>\n";
+        for (std::size_t k = 0; k < walls.centres.size(); ++k) {
+          const Eigen::Vector3d& c = walls.centres[k];
+          const Eigen::Matrix3d R = Eigen::AngleAxisd(std::atan2(c.y(), c.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+          world << "      <geom name=\"" << body << "_wall" << k << "\" type=\"box\" size=\"" << vec(walls.half_size)
+                << "\" pos=\"" << vec(c) << "\" quat=\"" << quat(R) << "\" mass=\"" << density * wall_volume
+                << "\" group=\"" << kCollisionGroup << "\" " << common << "/>\n";
+        }
         break;
       }
       case ShapeKind::mesh: {

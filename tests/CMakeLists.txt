@@ -71,6 +71,7 @@ gtest_discover_tests(posetriage_sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_experiments_tests
   experiments/benchmark_test.cpp
+  experiments/catalog_grasp_test.cpp
   experiments/cli_test.cpp
   experiments/config/bo_icp_config_test.cpp
   experiments/config/pose_file_test.cpp

@@ -193,7 +193,7 @@ class Runner {
         g = same->second;
       } else {
         reset(request, info);
-        g = robot::execute_grasp(*robot_, target, info.object_id, out.T_world_object);
+        g = robot::execute_grasp(*robot_, target, info.object_id, out.T_world_object, grasp_config(scene_config_.robot));
         dirty_ = true;
         done.emplace_back(out.T_world_object, g);
       }

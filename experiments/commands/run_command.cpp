@@ -108,18 +108,32 @@ int run_pick(const RunOptions& o) {
   if (r.decision == core::pipeline::Decision::give_up) {
     grasp = {{"success", false}, {"reason", "gave up: " + r.reason}};
   } else if (o.dry_run) {
-    // Plan only: the grasps the estimate offers and whether the arm reaches the first one.
-    const std::vector<robot::Grasp> grasps = robot::object_grasps(target);
-    grasp = {{"success", false}, {"reason", "dry run: nothing moved"}, {"candidates", grasps.size()}};
-    if (!grasps.empty()) {
-      const robot::ArmState state = robot->arm().state();
-      const Eigen::Isometry3d T = T_world_estimate * grasps.front().T_object_tcp;
-      const robot::IkResult ik = robot::solve_ik(robot::PandaKinematics{}, state.T_world_base.inverse() * T, state.q);
-      grasp["first_reachable"] = ik.status == robot::IkStatus::reached;
-      grasp["T_world_tcp"] = matrix_json(T);
+    // Plan only: the grasps the estimate offers, in the order execute_grasp tries them, and the
+    // first whose pre-grasp the arm itself (its own kinematics, here or behind the server) would
+    // reach on a straight line from where it is.
+    const robot::GraspConfig grasping = grasp_config(config.robot);
+    const robot::GraspPlan plan =
+        robot::plan_grasps(target, T_world_estimate, robot->arm().state().T_world_base.translation(), grasping);
+    grasp = {{"success", false}, {"reason", "dry run: nothing moved"}, {"candidates", plan.candidates.size()}};
+    if (plan.candidates.empty()) grasp["reason"] = "dry run: " + robot::to_string(plan.outcome) + ": " + plan.message;
+    robot::MotionLimits check = grasping.limits;
+    check.plan_only = true;
+    std::string refusal;
+    for (std::size_t k = 0; k < plan.candidates.size(); ++k) {
+      const robot::MotionResult m = robot->arm().move_to(plan.candidates[k].T_world_pre, check);
+      if (m.status == robot::MotionStatus::reached) {
+        grasp["chosen"] = k;
+        grasp["T_world_tcp"] = matrix_json(plan.candidates[k].T_world_tcp);
+        grasp["T_world_pre_grasp"] = matrix_json(plan.candidates[k].T_world_pre);
+        break;
+      }
+      if (refusal.empty()) refusal = robot::to_string(m.status) + ": " + m.message;
     }
+    if (!plan.candidates.empty() && !grasp.contains("chosen"))
+      grasp["reason"] = "dry run: no pre-grasp is reachable (first: " + refusal + ")";
   } else {
-    const robot::GraspResult g = robot::execute_grasp(*robot, target, info.object_id, T_world_estimate);
+    const robot::GraspResult g =
+        robot::execute_grasp(*robot, target, info.object_id, T_world_estimate, grasp_config(config.robot));
     grasp = {{"success", g.outcome == robot::GraspOutcome::success},
              {"reason", g.outcome == robot::GraspOutcome::success ? "" : robot::to_string(g.outcome) + ": " + g.message},
              {"outcome", static_cast<int>(g.outcome)},

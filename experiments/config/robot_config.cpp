@@ -51,7 +51,8 @@ void read_arm(YamlReader r, robot::ExternalArm& a) {
   read_joints(r, "ready", a.ready);
   read_joints(r, "max_speed", a.max_speed);
   if (!(a.max_speed.array() > 0.0).all()) r.fail("max_speed", "must be positive (rad/s)");
-  if (!positive(a.max_opening)) r.fail("max_opening", "must be a positive width (m)");
+  if (!(std::isfinite(a.max_opening) && a.max_opening >= 0.02))
+    r.fail("max_opening", "must be a width of at least 0.02 (m): the widest grasp is 1 cm less");
   r.finish();
 }
 
@@ -72,6 +73,12 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
   if (!positive(s.safety.max_grip_force)) safety.fail("max_grip_force", "must be a positive force (N)");
   safety.finish();
   read_arm(r.section("arm"), s.arm);
+  YamlReader hand = r.section("hand");
+  hand.read("max_opening", s.hand_opening);
+  // The palm is 0.2 m long and the widest grasp 1 cm less than the opening.
+  if (!(std::isfinite(s.hand_opening) && s.hand_opening >= 0.02 && s.hand_opening <= 0.16))
+    hand.fail("max_opening", "must be a width from 0.02 to 0.16 (m)");
+  hand.finish();
   YamlReader remote = r.section("remote");
   remote.read("endpoint", s.remote.endpoint).read("timeout", s.remote.timeout).read("motion_timeout", s.remote.motion_timeout);
   if (s.remote.endpoint.empty()) remote.fail("endpoint", "must name the robot server, e.g. tcp://HOST:5555");
@@ -110,6 +117,13 @@ robot::SimRobotConfig sim_robot_config(const RobotSettings& settings) {
   robot::SimRobotConfig config;
   config.safety = settings.safety;
   config.external = settings.arm;
+  config.mount.max_opening = settings.hand_opening;
+  return config;
+}
+
+robot::GraspConfig grasp_config(const RobotSettings& settings) {
+  robot::GraspConfig config;
+  config.max_opening = settings.arm.mjcf.empty() ? settings.hand_opening : settings.arm.max_opening;
   return config;
 }
 
@@ -121,7 +135,7 @@ std::string to_yaml(const RobotSettings& s) {
      << "\n    workspace_max: " << point(s.safety.workspace.max()) << "\n    max_linear_speed: " << s.safety.max_linear_speed
      << "\n    max_angular_speed: " << s.safety.max_angular_speed << "\n    max_grip_force: " << s.safety.max_grip_force
      << "\n  remote:\n    endpoint: " << s.remote.endpoint << "\n    timeout: " << s.remote.timeout
-     << "\n    motion_timeout: " << s.remote.motion_timeout << "\n";
+     << "\n    motion_timeout: " << s.remote.motion_timeout << "\n  hand:\n    max_opening: " << s.hand_opening << "\n";
   if (s.task) {
     const robot::SceneInfo& t = *s.task;
     const Eigen::Matrix4d M = t.T_world_object_init.matrix();

@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "robot/grasp.hpp"
 #include "robot/interfaces.hpp"
 #include "robot/remote/remote_robot.hpp"
 #include "robot/sim/sim_robot.hpp"
@@ -14,6 +15,10 @@ namespace posetriage::experiments {
 struct RobotSettings {
   robot::SafetyLimits safety;
   robot::ExternalArm arm;      ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
+  /// `robot.hand.max_opening`: m between the built-in hand's jaws fully open (the Panda hand's
+  /// 0.08; wider for a hand like a 2F-140). The grasp planner takes it, or `robot.arm.max_opening`
+  /// with an external arm; on the remote backend it must be the real gripper's.
+  double hand_opening = robot::kPandaMaxOpening;
   robot::RemoteConfig remote;  ///< its `safety` is a copy of the one above
   /// `robot.task`: what to pick where, for a backend that cannot build scenes (a real robot
   /// behind the robot server answers `prepare` with UNSUPPORTED): the object, its region on the
@@ -27,6 +32,9 @@ void read_robot_section(YamlReader r, RobotSettings& settings);
 
 /// The simulated arm's settings under these limits.
 robot::SimRobotConfig sim_robot_config(const RobotSettings& settings);
+
+/// How grasps are planned and executed for this robot: the widest grasp follows its hand.
+robot::GraspConfig grasp_config(const RobotSettings& settings);
 
 /// The section as YAML text (indented under `robot:`).
 std::string to_yaml(const RobotSettings& settings);

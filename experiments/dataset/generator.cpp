@@ -268,7 +268,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     // no contacts and stay out), picked with the plain-ICP estimate.
     robot::SimRobot arm(robot::settled_scene(s), sim_robot_config(config_.robot), 0.2);
     const robot::GraspResult g =
-        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model);
+        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model, grasp_config(config_.robot));
     grasp_outcome = static_cast<std::int8_t>(g.outcome);
     grasp_lift = g.lift;
     lap(timing_.grasp);

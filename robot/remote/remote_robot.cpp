@@ -184,6 +184,7 @@ struct RemoteRobot::Impl {
     m->set_max_linear_speed(limits.max_linear_speed);
     m->set_max_angular_speed(limits.max_angular_speed);
     m->set_stop_on_contact(limits.stop_on_contact);
+    m->set_plan_only(limits.plan_only);
     wire::Reply reply = call(request, config.motion_timeout, "move_to");
     if (reply.status() == wire::REFUSED) {
       result.status = MotionStatus::refused;

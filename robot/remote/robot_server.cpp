@@ -98,6 +98,7 @@ struct RobotServer::Impl {
         limits.max_linear_speed = m.max_linear_speed();
         limits.max_angular_speed = m.max_angular_speed();
         limits.stop_on_contact = m.stop_on_contact();
+        limits.plan_only = m.plan_only();
         const std::string unsafe = safety_violation(T, limits, config.safety);
         if (!unsafe.empty()) throw Refusal{wire::REFUSED, unsafe};
         const MotionResult r = robot.arm().move_to(T, limits);

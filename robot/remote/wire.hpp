@@ -12,7 +12,7 @@
 namespace posetriage::robot::remote {
 
 /// The protocol version this build speaks (robot/PROTOCOL.md).
-constexpr std::uint32_t kProtocolVersion = 1;
+constexpr std::uint32_t kProtocolVersion = 2;
 
 /// A message that breaks the protocol: unparsable bytes, a missing field, a value out of range.
 /// The text names the field.

@@ -66,11 +66,13 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
   // Eye-in-hand camera on the palm's side, looking along the approach (the hand's z), image x along the hand's x.
   b << h << "<camera name=\"" << kPandaWristCamera << "\" pos=\"0.06 0 0.02\" xyaxes=\"1 0 0 0 -1 0\" fovy=\""
     << mount.wrist_camera_fovy << "\"/>\n";
+  // Finger damping 100 N s/m: the 35 N a finger gets at most moves it at 0.35 m/s, 0.7 mm per
+  // 2 ms step, so a pad cannot step through a can's 4 mm wall (at 10 N s/m it did).
   for (const auto& [name, side] : {std::pair{kPandaLeftFinger, 1.0}, std::pair{kPandaRightFinger, -1.0}}) {
     b << h << "<body name=\"" << name << "\" pos=\"0 0 " << palm << "\">\n"
       << h << "  <inertial pos=\"0 0 0.02\" mass=\"0.05\" diaginertia=\"1e-5 1e-5 1e-5\"/>\n"
       << h << "  <joint name=\"" << name << "_joint\" type=\"slide\" axis=\"0 " << side << " 0\" range=\"0 "
-      << kPandaMaxOpening / 2 << "\" limited=\"true\" solreflimit=\"0.004 1\" damping=\"10\"/>\n"
+      << mount.max_opening / 2 << "\" limited=\"true\" solreflimit=\"0.004 1\" damping=\"100\"/>\n"
       << h << "  <geom name=\"" << name << "_pad\" type=\"box\" size=\"0.01 0.006 " << finger_length / 2 << "\" pos=\"0 "
       << side * 0.006 << " " << finger_length / 2 << "\" friction=\"" << mount.finger_friction
       << " 0.01 0.0001\" rgba=\"0.1 0.1 0.1 1\" condim=\"4\" solref=\"0.004 1\" solimp=\"0.95 0.99 0.001\""

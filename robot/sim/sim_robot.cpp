@@ -64,7 +64,7 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
   const int base = id(mjOBJ_BODY, ext.base_body, "base_body");
   id(mjOBJ_CAMERA, ext.wrist_camera, "wrist_camera");
   wrist_camera_ = ext.wrist_camera;
-  max_opening_ = ext.max_opening;
+  max_opening_ = external ? ext.max_opening : config_.mount.max_opening;
   if (external) {
     auto k = std::make_unique<MujocoKinematics>(m, joint_ids, id(mjOBJ_SITE, ext.tcp_site, "tcp_site"), base, ext.max_speed);
     T_world_base_ = k->T_world_base();
@@ -205,6 +205,11 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
       return result;
     }
     duration *= 1.1 * worst;
+  }
+  if (limits.plan_only) {
+    result.status = MotionStatus::reached;
+    result.duration = static_cast<double>(plan.size()) * config_.control_period;
+    return result;
   }
   // Execute: one set-point per control period; a contact of the arm with the world stops it.
   for (const JointVector& q : plan) {

@@ -78,7 +78,9 @@ TEST(RunCommand, ABadInitialisationFailsPlainIcpAndTheLoopMitigatesIt) {
   const nlohmann::json plan = nlohmann::json::parse(dry);
   EXPECT_FALSE(plan["grasp"]["success"].get<bool>());
   EXPECT_EQ(plan["grasp"]["reason"], "dry run: nothing moved");
-  EXPECT_TRUE(plan["grasp"]["first_reachable"].is_boolean());
+  EXPECT_GT(plan["grasp"]["candidates"].get<int>(), 0);
+  EXPECT_GE(plan["grasp"]["chosen"].get<int>(), 0);  // a pre-grasp the arm reaches
+  EXPECT_TRUE(plan["grasp"]["T_world_pre_grasp"].is_array());
 }
 
 TEST(RunCommand, BadInputExitsTwoWithOneMessage) {

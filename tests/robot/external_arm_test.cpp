@@ -99,6 +99,38 @@ TEST_F(ExternalArmTest, MovesAndGraspsLikeTheBuiltInArm) {
   }
 }
 
+// A plan-only motion (what `run --dry-run` asks) plans with the arm's own kinematics, moves
+// nothing, and says what the motion then does: reached with the same path time, or unreachable.
+TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
+  ExternalArmFile file;
+  file.config.safety.workspace.max().x() = 1.5;  // let the arm be asked beyond its reach
+  SimRobot robot(box_scene(0), file.config, 0.05);
+  Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
+  down.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  int reached = 0, unreachable = 0;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
+                                   Eigen::Vector3d(1.2, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.2)}) {
+    Eigen::Isometry3d target = down;
+    target.translation() = p;
+    const JointVector before = robot.state().q;
+    MotionLimits check;
+    check.plan_only = true;
+    const MotionResult planned = robot.move_to(target, check);
+    EXPECT_LT((robot.state().q - before).cwiseAbs().maxCoeff(), 1e-6) << p.transpose();
+    const MotionResult moved = robot.move_to(target, MotionLimits{});
+    ASSERT_EQ(planned.status, moved.status) << p.transpose() << ": " << planned.message << " / " << moved.message;
+    if (moved.status == MotionStatus::reached) {
+      ++reached;
+      EXPECT_NEAR(planned.duration + file.config.settle_after_motion, moved.duration, 1e-9);
+    } else {
+      ++unreachable;
+      EXPECT_EQ(planned.message, moved.message);
+    }
+  }
+  EXPECT_EQ(reached, 3);
+  EXPECT_EQ(unreachable, 1);
+}
+
 TEST_F(ExternalArmTest, MissingFilesAndNamesAreNamedInTheError) {
   ExternalArmFile file;
   SimRobotConfig missing = file.config;

@@ -13,6 +13,8 @@
 #include <tuple>
 
 #include "core/geometry/mesh.hpp"
+#include "core/geometry/sampling.hpp"
+#include "core/registration/icp.hpp"
 #include "robot/sim/panda_mjcf.hpp"
 #include "robot/sim/sim_robot.hpp"
 #include "sim/mujoco_model.hpp"
@@ -117,34 +119,82 @@ TEST_F(GraspTest, GroundTruthGraspsOfTheYcbMeshesSucceed) {
 }
 
 // A nearly symmetric scan estimated upside down (ADD-S cannot tell) is still grasped from above:
-// its grasps are taken under each of its symmetries. Needs ../shared/ycb.
+// the grasps come from every side and the table is checked in the world. Needs ../shared/ycb.
+// The estimate: the scan turned half about a horizontal axis through its middle, then ICP on
+// the true surface.
 TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
   const scenes::ObjectCatalog objects = ycb_catalog();
   ASSERT_FALSE(HasFailure()) << "the YCB meshes are missing";
-  for (const scenes::ObjectSpec& o : catalog().objects) EXPECT_EQ(object_symmetries(o).size(), 1u) << o.name;
-  int flipped = 0;
-  for (const char* name : {"ycb_gelatin_box"}) {
+  for (const char* name : {"ycb_gelatin_box", "ycb_foam_brick"}) {
     const scenes::ObjectSpec& o = objects.find(name);
-    const std::vector<Eigen::Isometry3d> symmetries = object_symmetries(o);
-    ASSERT_GE(symmetries.size(), 3u) << name << ": the box-like scan has a half turn about z and upside-down ones";
-    EXPECT_TRUE(symmetries.front().isApprox(Eigen::Isometry3d::Identity()));
-    for (std::size_t k = 1; k < symmetries.size(); ++k) {
-      // Upside down: a turn about a horizontal axis.
-      if (std::abs(symmetries[k].linear()(2, 2) + 1.0) > 1e-9) continue;
+    const Eigen::Vector3d centre = core::bounds(scenes::surface_mesh(o).vertices).center();
+    for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
       sim::SceneGeneratorConfig config;
       config.target = name;
       SimRobot robot(sim::generate_scene(objects, config, 11, 3));
-      const Eigen::Isometry3d estimate = robot.world().T_world_object(1) * symmetries[k];
-      // Through the upside-down estimate alone, no grasp of the scan comes from above.
-      int from_above = 0;
-      for (const Grasp& g : object_grasps(o)) from_above += -(estimate * g.T_object_tcp).linear().col(2).z() >= 0.7;
-      EXPECT_EQ(from_above, 0) << name;
+      // Half a turn about a horizontal axis through the middle of the scan's box.
+      const Eigen::Isometry3d flip =
+          Eigen::Translation3d(centre) * Eigen::AngleAxisd(M_PI, axis) * Eigen::Translation3d(-centre);
+      // ICP settles the turned model on the scan's own surface, as on a scene.
+      const std::vector<Eigen::Vector3d> model = core::sample_surface(scenes::surface_mesh(o), 3000, 5).points;
+      core::PointCloud scene;
+      for (const Eigen::Vector3d& p : model) scene.points.push_back(robot.world().T_world_object(1) * p);
+      const Eigen::Isometry3d estimate =
+          core::icp(core::ModelIndex(model), scene, robot.world().T_world_object(1) * flip).T_scene_model;
+      const GraspPlan plan = plan_grasps(o, estimate, robot.state().T_world_base.translation());
+      ASSERT_FALSE(plan.candidates.empty()) << name << ": " << plan.message;
+      // What was the object's bottom is the estimate's top: those grasps come from below in
+      // the object's frame.
+      EXPECT_GT(plan.candidates.front().grasp.T_object_tcp.linear().col(2).z(), 0.7) << name;
       const GraspResult r = execute_grasp(robot, o, 1, estimate);
-      EXPECT_EQ(r.outcome, GraspOutcome::success) << name << ": " << r.message;
-      ++flipped;
+      EXPECT_EQ(r.outcome, GraspOutcome::success) << name << " about " << axis.transpose() << ": "
+                                                  << to_string(r.outcome) << ", " << r.message;
     }
   }
-  EXPECT_GE(flipped, 1);
+}
+
+// Planning in the world: every candidate approaches from above and keeps its open hand clear of
+// the table, backing off along the approach within what the grasp allows; a flat box needs it.
+TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
+  const scenes::ObjectSpec brick = box("flat_box", {0.050, 0.075, 0.030}, 0.05);
+  const GraspConfig config;
+  const std::vector<Eigen::Vector3d> corners = hand_corners(HandGeometry{});
+  const Eigen::Vector3d base(-0.5, 0.0, 0.0);
+  int backed_off = 0;
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(k % 2 ? M_PI : 0.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.05 * k - 0.2, 0.1, 0.015);  // on the table, either way up
+    const GraspPlan plan = plan_grasps(brick, T, base, config);
+    ASSERT_EQ(plan.outcome, GraspOutcome::success) << plan.message;
+    ASSERT_FALSE(plan.candidates.empty());
+    for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
+      const GraspCandidate& c = plan.candidates[i];
+      if (i > 0) EXPECT_LE(c.score, plan.candidates[i - 1].score);
+      EXPECT_GE(-c.T_world_tcp.linear().col(2).z(), config.min_verticality);
+      EXPECT_TRUE((T * c.grasp.T_object_tcp).isApprox(c.T_world_tcp, 1e-9));
+      EXPECT_GE(c.grasp.backoff, -1e-12);
+      double lowest = 1.0;
+      for (const Eigen::Vector3d& p : corners) lowest = std::min(lowest, (c.T_world_tcp * p).z());
+      EXPECT_GE(lowest, config.table_clearance - 1e-9);
+      backed_off += lowest < config.table_clearance + 1e-6;
+      EXPECT_NEAR((c.T_world_tcp.translation() - c.T_world_pre.translation()).norm(), config.pre_grasp, 1e-9);
+    }
+  }
+  EXPECT_GT(backed_off, 0);  // top-down at full depth the fingertips would touch the table
+  // An estimate sunk into the table leaves nothing that clears it.
+  Eigen::Isometry3d sunk = Eigen::Isometry3d::Identity();
+  sunk.translation() = Eigen::Vector3d(0.0, 0.0, -0.01);
+  EXPECT_EQ(plan_grasps(brick, sunk, base, config).outcome, GraspOutcome::no_approach);
+  // The master chef can does not fit the Panda hand and fits a 0.14 m one.
+  const scenes::ObjectSpec chef = can("master_chef_can", 0.102, 0.139, 0.414);
+  Eigen::Isometry3d standing = Eigen::Isometry3d::Identity();
+  standing.translation().z() = 0.0695;
+  EXPECT_EQ(plan_grasps(chef, standing, base, config).outcome, GraspOutcome::no_grasp);
+  GraspConfig wide;
+  wide.max_opening = 0.14;
+  EXPECT_FALSE(plan_grasps(chef, standing, base, wide).candidates.empty());
 }
 
 TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
@@ -240,16 +290,17 @@ TEST_F(GraspTest, AWrongPoseFailsWithAReasonAndAWideCanHasNoGrasp) {
 namespace posetriage::robot {
 namespace {
 
-// The antipodal sampler on a box mesh standing on its base: every grasp closes across the two
-// faces that fit the jaws, centred between them so both pads arrive together, descends onto the
-// box and keeps the open hand clear of the box and of the table; the best one comes straight
-// down through the centre of mass.
+// The antipodal sampler on a box mesh: every grasp closes across the two faces that fit the
+// jaws, centred between them so both pads arrive together, keeps the open hand clear of the box
+// and may back off until the fingertips are kMinPadOverlap past the contact faces' edge;
+// approaches come from all round, and one comes straight down through the centre of mass.
 TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
   const Eigen::Vector3d size(0.05, 0.12, 0.2);
   const std::vector<Grasp> grasps = antipodal_grasps(core::make_box(size));
   ASSERT_FALSE(grasps.empty());
   const HandGeometry hand;
   const double palm_face = hand.pad_length - hand.pad_tip;  // behind the TCP
+  int from_above = 0, from_below = 0, from_the_side = 0;
   for (const Grasp& g : grasps) {
     const Eigen::Vector3d x = g.T_object_tcp.linear().col(0), y = g.T_object_tcp.linear().col(1),
                           z = g.T_object_tcp.linear().col(2), t = g.T_object_tcp.translation();
@@ -257,27 +308,36 @@ TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
     EXPECT_NEAR(g.width, size.x(), 1e-6);
     EXPECT_NEAR(t.x(), 0.0, 1e-6);  // centred between the faces
     EXPECT_NEAR(y.dot(z), 0.0, 1e-9);
-    EXPECT_LT(z.z(), 0.0);  // from above the horizontal
     EXPECT_LE(g.quality, 0.0);
-    // The open hand's corners: the fingertips above the table (the box's base), the palm face
-    // outside the box.
+    from_above += z.z() < -0.999;
+    from_below += z.z() > 0.999;
+    from_the_side += std::abs(z.y()) > 0.999;
+    // Along an axis the contact faces start at the box's face the approach meets: backing off
+    // leaves the fingertips kMinPadOverlap past it (within the surface samples' spacing).
+    const int axis = std::abs(z.z()) > 0.999 ? 2 : std::abs(z.y()) > 0.999 ? 1 : -1;
+    if (axis >= 0) {
+      const double face_start = -size[axis] / 2.0 - t.dot(z);  // along z from the TCP
+      EXPECT_NEAR(g.backoff, hand.pad_tip - kMinPadOverlap - face_start, 0.003);
+    }
+    // The palm face stays outside the box.
     for (const double sx : {-1.0, 1.0}) {
       for (const double sy : {-1.0, 1.0}) {
-        const Eigen::Vector3d tip = t + sx * hand.pad_half_width * x +
-                                    sy * hand.max_opening / 2 * y + hand.pad_tip * z;
-        EXPECT_GE(tip.z(), -size.z() / 2 + 0.01 - 1e-9);
         const Eigen::Vector3d palm =
             t + sx * hand.palm_half_width * x + sy * g.width / 2 * y - palm_face * z;
         EXPECT_TRUE((palm.cwiseAbs() - size / 2).maxCoeff() > 0.0) << palm.transpose();
       }
     }
   }
-  // Best first: straight down, through the centre, the palm 4 mm above the top.
-  const Grasp& best = grasps.front();
-  EXPECT_NEAR(best.T_object_tcp.linear().col(2).z(), -1.0, 1e-6);
-  EXPECT_NEAR(best.quality, 0.0, 1e-6);
-  EXPECT_NEAR(best.T_object_tcp.translation().y(), 0.0, 1e-6);
-  EXPECT_NEAR(best.T_object_tcp.translation().z(), size.z() / 2 + 0.004 - palm_face, 1e-4);
+  EXPECT_GT(from_above, 0);
+  EXPECT_GT(from_below, 0);
+  EXPECT_GT(from_the_side, 0);
+  // Straight down, through the centre, the palm 4 mm above the top.
+  const auto best = std::find_if(grasps.begin(), grasps.end(), [](const Grasp& g) {
+    return g.T_object_tcp.linear().col(2).z() < -0.999999 && std::abs(g.T_object_tcp.translation().y()) < 1e-6;
+  });
+  ASSERT_NE(best, grasps.end());
+  EXPECT_NEAR(best->quality, 0.0, 1e-6);
+  EXPECT_NEAR(best->T_object_tcp.translation().z(), size.z() / 2 + 0.004 - palm_face, 1e-4);
   EXPECT_TRUE(antipodal_grasps(core::make_box({0.09, 0.12, 0.2})).empty());  // nothing fits
 }
 

@@ -64,7 +64,11 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   const Truth* truth() const override { return has_truth ? this : nullptr; }
 
   Frame capture() override { return some_frame(); }
-  MotionResult move_to(const Eigen::Isometry3d& T, const MotionLimits&) override {
+  MotionResult move_to(const Eigen::Isometry3d& T, const MotionLimits& limits) override {
+    if (limits.plan_only) {
+      ++plans;
+      return {MotionStatus::unreachable, "planned only", some_pose(), 0.0};
+    }
     ++moves;
     if (T.translation().x() > 0.4) throw std::runtime_error("the fake arm broke");
     return {MotionStatus::reached, "", T, 1.5};
@@ -84,6 +88,7 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   bool fingers_touch(int id) const override { return id == 1; }
 
   std::atomic<int> moves{0};
+  std::atomic<int> plans{0};
   std::atomic<double> state_delay{0.0};
   bool has_truth = true;
 };
@@ -199,8 +204,8 @@ TEST_F(RobotServerTest, BadBytesVersionsAndEmptyRequestsGetErrorRepliesAndServin
   heartbeat.mutable_heartbeat();
   const wire::Reply old = answer(server, bytes_of(heartbeat, 0));
   EXPECT_EQ(old.status(), wire::WRONG_VERSION);
-  EXPECT_NE(old.error().find("version 1"), std::string::npos) << old.error();
-  EXPECT_EQ(answer(server, bytes_of(heartbeat, 2)).status(), wire::WRONG_VERSION);
+  EXPECT_NE(old.error().find("version 2"), std::string::npos) << old.error();
+  EXPECT_EQ(answer(server, bytes_of(heartbeat, 1)).status(), wire::WRONG_VERSION);  // no plan_only
   EXPECT_EQ(answer(server, bytes_of(wire::Request{})).status(), wire::MALFORMED);  // no call
   EXPECT_EQ(robot.moves, 0);
   const wire::Reply ok = answer(server, bytes_of(heartbeat));
@@ -294,8 +299,16 @@ TEST_F(LoopbackTest, TheRemoteBackendDeliversWhatTheRobotSays) {
   const Frame f = remote.wrist_camera().capture();
   EXPECT_EQ(f.depth.depth, some_frame().depth.depth);
   EXPECT_EQ(f.segmentation, some_frame().segmentation);
+  MotionLimits check;
+  check.plan_only = true;  // reaches the robot as a plan: nothing moves
+  const MotionResult planned = remote.arm().move_to(some_pose(), check);
+  EXPECT_EQ(planned.status, MotionStatus::unreachable);
+  EXPECT_EQ(planned.message, "planned only");
+  EXPECT_EQ(robot.plans, 1);
+  EXPECT_EQ(robot.moves, 0);
   const MotionResult m = remote.arm().move_to(some_pose(), MotionLimits{});
   EXPECT_EQ(m.status, MotionStatus::reached);
+  EXPECT_EQ(robot.moves, 1);
   EXPECT_TRUE(m.T_world_ee.isApprox(some_pose(), 0.0));
   EXPECT_EQ(remote.gripper().close(40.0).width, 0.04);
   EXPECT_TRUE(remote.gripper().close(40.0).in_contact);

@@ -1,0 +1,74 @@
+// The grasp layer against the shipped catalog (scenes/objects.yaml, built in, with the YCB meshes
+// of ../shared/ycb): every object is grasped with its ground-truth pose across seeds, so the
+// grasp itself is not what fails a pose estimate; the master chef cans by a hand wide enough.
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "experiments/config/render_config.hpp"
+#include "experiments/config/robot_config.hpp"
+#include "robot/grasp.hpp"
+#include "robot/sim/sim_robot.hpp"
+#include "sim/scene_generator.hpp"
+#include "tests/support/mujoco_test.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace posetriage::experiments {
+namespace {
+
+class CatalogGraspTest : public testing::MujocoTest {
+ protected:
+  // Grasps `o` with its true pose in `seeds` scenes on the robot `settings` describe; the count of
+  // successes, and every other outcome with its message in `why`.
+  int grasp(const scenes::ObjectCatalog& objects, const scenes::ObjectSpec& o, const RobotSettings& settings,
+            int seeds, std::string& why) {
+    int successes = 0;
+    std::map<std::string, int> reasons;
+    for (int seed = 0; seed < seeds; ++seed) {
+      sim::SceneGeneratorConfig scene;
+      scene.target = o.name;
+      robot::SimRobot robot(sim::generate_scene(objects, scene, 23, static_cast<std::uint64_t>(seed)),
+                            sim_robot_config(settings));
+      const robot::GraspResult r =
+          robot::execute_grasp(robot, o, 1, robot.world().T_world_object(1), grasp_config(settings));
+      if (r.outcome == robot::GraspOutcome::success) {
+        ++successes;
+      } else {
+        ++reasons[robot::to_string(r.outcome) + " (" + r.message + ")"];
+      }
+    }
+    for (const auto& [reason, n] : reasons) why += " " + std::to_string(n) + "x " + reason + ";";
+    return successes;
+  }
+};
+
+// Needs ../shared/ycb (the catalog's mesh entries).
+TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
+  testing::ycb_mesh_path("002_master_chef_can");
+  ASSERT_FALSE(HasFailure()) << "the YCB meshes are missing";
+  RenderConfig config;
+  config.mesh_dir = testing::ycb_dir();
+  const scenes::ObjectCatalog objects = load_catalog(config);
+  ASSERT_EQ(objects.objects.size(), 16u);
+  constexpr int kSeeds = 5;
+  const RobotSettings panda;
+  RobotSettings wide;
+  wide.hand_opening = 0.14;  // a hand like a 2F-140
+  for (const scenes::ObjectSpec& o : objects.objects) {
+    std::string why;
+    if (o.name.find("master_chef_can") != std::string::npos) {
+      // 10.2 cm across: no grasp fits the Panda hand's 8 cm; a wider hand takes it.
+      EXPECT_EQ(grasp(objects, o, panda, 1, why), 0) << o.name;
+      EXPECT_NE(why.find("no grasp fits"), std::string::npos) << o.name << ":" << why;
+      why.clear();
+      EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds) << o.name << " in a 0.14 m hand:" << why;
+    } else {
+      EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds) << o.name << ":" << why;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace posetriage::experiments
