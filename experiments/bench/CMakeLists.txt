@@ -35,3 +35,9 @@ add_executable(posetriage_nbv_bench nbv_bench.cpp)
 target_link_libraries(posetriage_nbv_bench PRIVATE posetriage_experiments)
 set_target_properties(posetriage_nbv_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_nbv_bench)
+
+# Ground-truth grasp success per catalog object with the config's arm and hand.
+add_executable(posetriage_grasp_bench grasp_bench.cpp)
+target_link_libraries(posetriage_grasp_bench PRIVATE posetriage_experiments)
+set_target_properties(posetriage_grasp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+posetriage_target_defaults(posetriage_grasp_bench)

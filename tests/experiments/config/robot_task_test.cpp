@@ -1,5 +1,5 @@
 // robot.task: the pick a real robot is given in the config, and pick_task's choice between it and
-// a scene the backend builds.
+// a scene the backend builds; robot.hand: the opening the built-in hand and the grasp planner share.
 
 #include <gtest/gtest.h>
 
@@ -52,6 +52,37 @@ TEST(RobotTask, BadTasksNameTheirKey) {
             "robot.task.hypothesis.matrix"},
            {head + "    object: sugar_box\n" + region, "robot.task.hypothesis"},
            {head + "    object: sugar_box\n" + region + pose + "    colour: red\n", "robot.task.colour"}}) {
+    try {
+      parse_dataset_config(yaml, "run.yaml");
+      ADD_FAILURE() << yaml << " was accepted";
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << yaml << "\n" << e.what();
+    }
+  }
+}
+
+TEST(RobotHand, TheOpeningReachesTheSimulatedHandAndThePlannerAndRoundTrips) {
+  const DatasetConfig panda = parse_dataset_config("", "empty");
+  EXPECT_DOUBLE_EQ(grasp_config(panda.robot).max_opening, 0.08);
+  const DatasetConfig c = parse_dataset_config("robot:\n  hand:\n    max_opening: 0.14\n", "run.yaml");
+  EXPECT_DOUBLE_EQ(c.robot.hand_opening, 0.14);
+  EXPECT_DOUBLE_EQ(sim_robot_config(c.robot).mount.max_opening, 0.14);
+  EXPECT_DOUBLE_EQ(grasp_config(c.robot).max_opening, 0.14);
+  const DatasetConfig again = parse_dataset_config(to_yaml(c), "effective");
+  EXPECT_DOUBLE_EQ(again.robot.hand_opening, 0.14);
+  EXPECT_EQ(config_hash(again), config_hash(c));
+  EXPECT_NE(config_hash(panda), config_hash(c));
+  // An external arm's own opening is the planner's.
+  RobotSettings external = c.robot;
+  external.arm.mjcf = "arm.xml";
+  external.arm.max_opening = 0.085;
+  EXPECT_DOUBLE_EQ(grasp_config(external).max_opening, 0.085);
+  for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
+           {"robot:\n  hand:\n    max_opening: 0.2\n", "robot.hand.max_opening"},
+           {"robot:\n  hand:\n    max_opening: 0.01\n", "robot.hand.max_opening"},
+           {"robot:\n  hand:\n    max_opening: wide\n", "robot.hand.max_opening"},
+           {"robot:\n  hand:\n    fingers: 3\n", "robot.hand.fingers"},
+           {"robot:\n  arm:\n    max_opening: 0.015\n", "robot.arm.max_opening"}}) {
     try {
       parse_dataset_config(yaml, "run.yaml");
       ADD_FAILURE() << yaml << " was accepted";
