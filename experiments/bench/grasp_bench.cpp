@@ -47,6 +47,7 @@ int run(int argc, char** argv) {
       if (o.shape != scenes::ShapeKind::mesh || std::filesystem::exists(o.visual_mesh)) names.push_back(o.name);
     }
   }
+  for (const std::string& name : names) catalog.find(name);  // every name known before any output
   const robot::GraspConfig grasping = experiments::grasp_config(config.robot);
   std::cout << "hand opening " << grasping.max_opening << " m, " << scenes << " scenes per object\n\n"
             << "| object | success | other outcomes | ms per grasp (median / first) |\n| --- | --- | --- | --- |\n";
