@@ -114,7 +114,13 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
     // Gravity's lever arm about the jaws is the rim's radius: body grasps come first.
     const scenes::OpenCanCollision walls = scenes::open_can_collision(object);
     const double rim_depth = std::min(depth, object.size.z() - 2.0 * object.wall - 0.02);
-    for (const Eigen::Vector3d& c : walls.centres) {
+    // The open inner jaw must fit inside: its pad's far corners within the inner wall.
+    const HandGeometry hand;
+    const double inner = object.size.x() / 2.0 - object.wall, rim = inner + object.wall / 2.0;
+    const double far = rim - (max_width + 0.01) / 2.0 - hand.pad_thickness;
+    const bool fits = std::hypot(far, hand.pad_half_width) < inner - 0.004 &&
+                      std::hypot(rim - (max_width + 0.01) / 2.0, hand.pad_half_width) < inner - 0.004;
+    for (const Eigen::Vector3d& c : fits ? walls.centres : std::vector<Eigen::Vector3d>{}) {
       const Eigen::Vector3d radial(c.x(), c.y(), 0.0);
       Grasp g = make_grasp(-Eigen::Vector3d::UnitZ(), radial, object.size.z() / 2.0, rim_depth, object.wall);
       g.T_object_tcp.translation() += radial;

@@ -128,7 +128,7 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
   for (const char* name : {"ycb_gelatin_box", "ycb_foam_brick"}) {
     const scenes::ObjectSpec& o = objects.find(name);
     const Eigen::Vector3d centre = core::bounds(scenes::surface_mesh(o).vertices).center();
-    for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+    for (const Eigen::Vector3d& axis : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}) {
       sim::SceneGeneratorConfig config;
       config.target = name;
       SimRobot robot(sim::generate_scene(objects, config, 11, 3));
@@ -171,7 +171,9 @@ TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
     ASSERT_FALSE(plan.candidates.empty());
     for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
       const GraspCandidate& c = plan.candidates[i];
-      if (i > 0) EXPECT_LE(c.score, plan.candidates[i - 1].score);
+      if (i > 0) {
+        EXPECT_LE(c.score, plan.candidates[i - 1].score);
+      }
       EXPECT_GE(-c.T_world_tcp.linear().col(2).z(), config.min_verticality);
       EXPECT_TRUE((T * c.grasp.T_object_tcp).isApprox(c.T_world_tcp, 1e-9));
       EXPECT_GE(c.grasp.backoff, -1e-12);
@@ -195,6 +197,34 @@ TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
   GraspConfig wide;
   wide.max_opening = 0.14;
   EXPECT_FALSE(plan_grasps(chef, standing, base, wide).candidates.empty());
+}
+
+// An opened can too wide for the jaws is taken by its rim: one jaw inside, one outside, closing
+// across the wall at the centre of each of the contact geometry's wall boxes. A hand opened so
+// wide that its inner jaw would not fit inside the can gets no rim grasps.
+TEST(GraspPlan, AnOpenedCanIsTakenByItsRim) {
+  scenes::ObjectSpec can;
+  can.name = "open_potted_meat_can";
+  can.shape = scenes::ShapeKind::open_cylinder;
+  can.size = Eigen::Vector3d(0.079, 0.079, 0.082);
+  can.wall = 0.004;
+  const std::vector<Grasp> rim = object_grasps(can, 0.07);
+  const scenes::OpenCanCollision walls = scenes::open_can_collision(can);
+  ASSERT_EQ(rim.size(), walls.centres.size());
+  for (std::size_t k = 0; k < rim.size(); ++k) {
+    const Grasp& g = rim[k];
+    const Eigen::Vector3d radial = Eigen::Vector3d(walls.centres[k].x(), walls.centres[k].y(), 0.0).normalized();
+    EXPECT_NEAR(g.width, can.wall, 1e-12);
+    EXPECT_NEAR(g.T_object_tcp.linear().col(2).z(), -1.0, 1e-12);  // from the top
+    EXPECT_NEAR(std::abs(g.T_object_tcp.linear().col(1).dot(radial)), 1.0, 1e-12);  // across the wall
+    const Eigen::Vector3d t = g.T_object_tcp.translation();
+    EXPECT_NEAR(t.head<2>().norm(), 0.079 / 2 - can.wall / 2, 1e-12);  // on the wall's mid-line
+    EXPECT_NEAR(t.z(), 0.041 - 0.03, 1e-12);                             // 3 cm below the rim
+    EXPECT_LT(g.quality, 0.0);  // gravity's lever arm: the rim's radius
+  }
+  // A 7.9 cm can with a 0.14 m hand: body grasps across it, and no rim grasp.
+  for (const Grasp& g : object_grasps(can, 0.13)) EXPECT_NEAR(g.width, 0.079, 1e-12);
+  EXPECT_FALSE(object_grasps(can, 0.13).empty());
 }
 
 TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
