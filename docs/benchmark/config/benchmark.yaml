@@ -6,8 +6,8 @@ scenes:
   config: configs/run.yaml     # scene, sensor, robot, registration and dataset sections; relative to the working directory
   per_case: 100                # scenes per error case (--scenes overrides)
   cases: [none, bad_init, noise, occlusion]
-  # Targets in turn (scene j: objects[j % count]); catalog names. The master chef can and the
-  # open cans are left out: no grasp of the hand fits them (README, robot layer).
+  # Targets in turn (scene j: objects[j % count]); catalog names. Left out: the master chef can
+  # (no grasp of the 8 cm hand fits it) and the opened cans (not in the models' training data).
   objects: [cracker_box, sugar_box, mustard_bottle, tomato_soup_can, potted_meat_can, gelatin_box, foam_brick]
   seed: 90000                  # scene j of case c: seed + 10000 c + j (none 0, noise 1, bad_init 2, occlusion 3)
 
