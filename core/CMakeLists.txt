@@ -29,6 +29,8 @@ add_library(posetriage_global_registration
 target_include_directories(posetriage_global_registration PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_global_registration PUBLIC posetriage_core PRIVATE posetriage_pcl)
 posetriage_target_defaults(posetriage_global_registration)
+# GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as instantiated by PCL's features.
+set_source_files_properties(registration/global_registration.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 
 # Learned models (LibTorch, CPU). Only network.cpp and trainer.cpp include LibTorch.
 add_library(posetriage_learning

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 #include "sim/depth_sensor.hpp"
 #include "sim/parallel.hpp"
 #include "sim/random.hpp"
@@ -14,10 +15,7 @@ namespace posetriage::sim {
 
 namespace {
 
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
+using core::ms_since;
 
 // The projector's dot pattern: a fixed random binary image (the same for every frame, like
 // the diffractive element of a real projector).

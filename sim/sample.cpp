@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::sim {
 
@@ -16,9 +17,7 @@ constexpr int kOccluderId = 100;
 // Streams of the per-sample generators (scene drawing uses stream 0).
 enum Stream : std::uint64_t { kSensor = 1, kHypothesis, kOcclusion, kArtifacts, kShifts };
 
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
+using core::ms_since;
 
 }  // namespace
 

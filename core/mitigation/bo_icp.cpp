@@ -13,6 +13,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/mitigation/gaussian_process.hpp"
 #include "core/registration/icp_scene.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::core::mitigation {
 
@@ -20,9 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Throws InputError("bo_icp.<key>") unless `ok`.
 void require(bool ok, const char* key, const std::string& what, double value) {

@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "core/metrics/alignment.hpp"
 #include "core/registration/icp.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::core::mitigation {
 
@@ -43,9 +44,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // The table's height along `up`: the most populated 2 mm layer of observed points around and
 // below the target (the support plane), or nullopt if none are there.

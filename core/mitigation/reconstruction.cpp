@@ -4,14 +4,12 @@
 
 #include "core/error.hpp"
 #include "core/geometry/sampling.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::core::mitigation {
 
 namespace {
 
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::core::pipeline {
 
@@ -27,9 +28,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 StageRecord record(std::string stage, int round, std::string decision = {}, std::string detail = {}) {
   StageRecord r;

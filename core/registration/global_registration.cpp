@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/sampling.hpp"
+#include "core/timing.hpp"
 
 namespace posetriage::core {
 
@@ -36,9 +37,6 @@ using Features = pcl::PointCloud<pcl::FPFHSignature33>;
 using Tree = pcl::search::KdTree<pcl::PointXYZ>;
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Range checks: every message names the field and the value.
 template <typename T>

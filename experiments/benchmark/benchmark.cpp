@@ -15,6 +15,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/model_index.hpp"
+#include "core/timing.hpp"
 #include "experiments/benchmark/energy.hpp"
 #include "experiments/benchmark/loop.hpp"
 #include "experiments/commands/backend.hpp"
@@ -33,9 +34,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+using core::ms_since;
 
 // A scene the backend could not build for its seed (the target out of view, an occlusion that
 // could not be placed), which the benchmark replaces by the next seed; anything else is an error.

@@ -18,6 +18,7 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
+#include "core/timing.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/io/json_pose.hpp"
 #include "experiments/config/pose_file.hpp"
@@ -89,9 +90,7 @@ Problem file_problem(const RegisterOptions& options, const RegisterConfig& confi
   return p;
 }
 
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
+using core::ms_since;
 
 int run_register(const RegisterOptions& options) {
   const RegisterConfig config =

@@ -11,6 +11,7 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
+#include "core/timing.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/dataset/dataset_config.hpp"
 #include "experiments/io/json_pose.hpp"
@@ -40,9 +41,7 @@ struct RunOptions {
   std::string loop_config = "configs/benchmark.yaml";
 };
 
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
+using core::ms_since;
 
 int run_pick(const RunOptions& o) {
   const sim::ErrorCase error_case = parse_case_option(o.error_case);
