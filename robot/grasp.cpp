@@ -214,6 +214,27 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
       return result;
     }
     m = arm.move_to(c.T_world_tcp, free);
+    // A jaw that lands on the object on the way in: the object lies further towards that jaw than
+    // the estimate says. Back out to the pre-grasp, move the grasp that way along the closing
+    // direction and approach again.
+    Eigen::Isometry3d target = c.T_world_tcp;
+    const Eigen::Vector3d approach = target.linear().col(2);
+    for (int attempt = 0; attempt < config.recentre_attempts && m.status == MotionStatus::collision &&
+                          m.contact_tcp && std::abs(m.contact_tcp->y()) > 0.25 * config.max_opening;
+         ++attempt) {
+      const double side = m.contact_tcp->y() > 0.0 ? 1.0 : -1.0;
+      MotionLimits leaving = free;
+      leaving.stop_on_contact = false;  // it starts in contact
+      Eigen::Isometry3d pre = target;
+      pre.translation() -= config.pre_grasp * approach;
+      if (arm.move_to(pre, leaving).status != MotionStatus::reached) break;
+      target.translation() += side * config.recentre_step * target.linear().col(1);
+      pre.translation() += side * config.recentre_step * target.linear().col(1);
+      m = arm.move_to(pre, free);
+      if (m.status == MotionStatus::reached) m = arm.move_to(target, free);
+      ++result.recentred;
+    }
+    result.grasp.T_object_tcp = T_world_object.inverse() * target;
     if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) {
       result.outcome = GraspOutcome::unreachable;
       result.message = m.message;

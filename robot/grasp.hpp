@@ -101,6 +101,7 @@ struct GraspResult {
   Grasp grasp;                    ///< the grasp chosen (object frame)
   double lift = 0.0;              ///< m the object rose
   double width = 0.0;             ///< m between the fingers at the end
+  int recentred = 0;              ///< approaches repeated after a jaw touched the object
 };
 
 struct GraspConfig {
@@ -114,6 +115,10 @@ struct GraspConfig {
   double max_opening = 0.08;  ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
   double table_z = 0.0;      ///< m, world z of the surface the objects stand on
   double table_clearance = 0.01;  ///< m kept between the open hand and that surface
+  /// A jaw that touches the object on the approach (the robot says where): back out and move the
+  /// grasp this far towards that jaw along the closing direction, at most this many times.
+  int recentre_attempts = 2;
+  double recentre_step = 0.008;   ///< m
   MotionLimits limits;
 };
 
@@ -140,7 +145,8 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
                       const Eigen::Vector3d& base, const GraspConfig& config = {});
 
 /// Picks object `object_id` with the grasp chosen for its *estimated* pose T_world_object (the
-/// first candidate of plan_grasps whose pre-grasp the arm reaches): open, pre-grasp, approach,
+/// first candidate of plan_grasps whose pre-grasp the arm reaches): open, pre-grasp, approach
+/// (re-centred towards a jaw that touches the object on the way in, recentre_attempts times),
 /// close, lift, hold; success = the object rose at least min_lift and
 /// is still between the fingers (VGN's protocol with a hold). Uses the robot's Truth where it has
 /// one (simulation); otherwise the hand's rise and the jaws' contact and width.

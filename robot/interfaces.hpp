@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,9 @@ struct MotionResult {
   std::string message;                                             ///< why, for people
   Eigen::Isometry3d T_world_ee = Eigen::Isometry3d::Identity();   ///< TCP where the motion ended
   double duration = 0.0;                                           ///< s of (simulated) time
+  /// collision: where the arm or hand touched the world, in the TCP frame at the stop, when the
+  /// backend knows (a simulation's contact, a real arm's estimate from its wrench); else unset.
+  std::optional<Eigen::Vector3d> contact_tcp;
 };
 
 /// Joint angles and TCP pose now.

@@ -136,7 +136,7 @@ int run_pick(const RunOptions& o) {
     grasp = {{"success", g.outcome == robot::GraspOutcome::success},
              {"reason", g.outcome == robot::GraspOutcome::success ? "" : robot::to_string(g.outcome) + ": " + g.message},
              {"outcome", static_cast<int>(g.outcome)},
-             {"lift", g.lift}, {"width", g.width}};
+             {"lift", g.lift}, {"width", g.width}, {"recentred", g.recentred}};
   }
   grasp["ms"] = ms_since(start);
   trace["grasp"] = grasp;

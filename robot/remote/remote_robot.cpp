@@ -209,6 +209,12 @@ struct RemoteRobot::Impl {
     result.message = motion.message();
     result.T_world_ee = decoded([&] { return remote::get_pose(motion.t_world_ee(), "motion.T_world_ee"); }, "move_to");
     result.duration = motion.duration();
+    if (motion.contact_tcp_size() != 0) {
+      const auto& c = motion.contact_tcp();
+      if (c.size() != 3 || !std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+        throw RemoteCallError(where() + ": motion.contact_tcp must be three finite numbers");
+      result.contact_tcp = Eigen::Vector3d(c[0], c[1], c[2]);
+    }
     return result;
   }
 

@@ -110,6 +110,9 @@ struct RobotServer::Impl {
         out->set_message(r.message);
         remote::put_pose(r.T_world_ee, out->mutable_t_world_ee());
         out->set_duration(r.duration);
+        if (r.contact_tcp) {
+          for (int k = 0; k < 3; ++k) out->add_contact_tcp((*r.contact_tcp)[k]);
+        }
         return;
       }
       case wire::Request::kGripper: {

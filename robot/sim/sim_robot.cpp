@@ -124,7 +124,7 @@ void SimRobot::step(double seconds) {
 
 void SimRobot::hold(double seconds) { step(seconds); }
 
-std::string SimRobot::arm_contact() const {
+std::string SimRobot::arm_contact(Eigen::Vector3d* where) const {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();
   for (int c = 0; c < d->ncon; ++c) {
@@ -134,6 +134,7 @@ std::string SimRobot::arm_contact() const {
     const int arm = arm1 ? g1 : g2, other = arm1 ? g2 : g1;
     const char* arm_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[arm]);
     const char* other_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[other]);
+    if (where) *where = Eigen::Vector3d(d->contact[c].pos[0], d->contact[c].pos[1], d->contact[c].pos[2]);
     return std::string(arm_name ? arm_name : "arm") + " touches " + (other_name ? other_name : "the table");
   }
   return "";
@@ -217,12 +218,14 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
     step(config_.control_period);
     result.duration += config_.control_period;
     if (limits.stop_on_contact) {
-      const std::string contact = arm_contact();
+      Eigen::Vector3d where;
+      const std::string contact = arm_contact(&where);
       if (!contact.empty()) {
         set_point_ = joints();
         result.status = MotionStatus::collision;
         result.message = contact;
         result.T_world_ee = state().T_world_ee;
+        result.contact_tcp = result.T_world_ee.inverse() * where;
         return result;
       }
     }

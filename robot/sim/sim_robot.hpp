@@ -88,7 +88,8 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
 
  private:
   void step(double seconds);
-  std::string arm_contact() const;  // "" or a description of the first arm-world contact
+  /// "" or a description of the first arm-world contact; `where` gets its point (world).
+  std::string arm_contact(Eigen::Vector3d* where = nullptr) const;
   JointVector joints() const;
   double jaw_width() const;
 

@@ -227,6 +227,37 @@ TEST(GraspPlan, AnOpenedCanIsTakenByItsRim) {
   EXPECT_FALSE(object_grasps(can, 0.13).empty());
 }
 
+// An estimate 1 cm off across the jaws puts a jaw on the can's rim: the approach stops on the
+// contact, and the grasp backs out, moves towards that jaw and succeeds; without re-centring it
+// fails as a collision.
+TEST_F(GraspTest, AJawLandingOnTheObjectRecentresTheGrasp) {
+  const scenes::ObjectCatalog objects = catalog();
+  const scenes::ObjectSpec& can = objects.find("tomato_soup_can");
+  for (const double offset : {0.010, -0.012}) {
+    sim::SceneGeneratorConfig config;
+    config.target = can.name;
+    GraspConfig plain;
+    plain.recentre_attempts = 0;
+    GraspResult results[2];
+    for (int recentre = 0; recentre < 2; ++recentre) {
+      SimRobot robot(sim::generate_scene(objects, config, 11, 2));
+      const Eigen::Isometry3d truth = robot.world().T_world_object(1);
+      const GraspPlan plan = plan_grasps(can, truth, robot.state().T_world_base.translation());
+      ASSERT_FALSE(plan.candidates.empty());
+      Eigen::Isometry3d estimate = truth;
+      const Eigen::Vector3d across = plan.candidates.front().T_world_tcp.linear().col(1);
+      estimate.translation() += offset * across;
+      const GraspPlan shifted = plan_grasps(can, estimate, robot.state().T_world_base.translation());
+      ASSERT_GT(std::abs(shifted.candidates.front().T_world_tcp.linear().col(1).dot(across)), 0.99);
+      results[recentre] = execute_grasp(robot, can, 1, estimate, recentre ? GraspConfig{} : plain);
+    }
+    EXPECT_EQ(results[0].outcome, GraspOutcome::collision_on_approach) << offset << ": " << results[0].message;
+    EXPECT_EQ(results[0].recentred, 0);
+    EXPECT_EQ(results[1].outcome, GraspOutcome::success) << offset << ": " << results[1].message;
+    EXPECT_GE(results[1].recentred, 1);
+  }
+}
+
 TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;

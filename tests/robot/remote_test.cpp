@@ -67,11 +67,14 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   MotionResult move_to(const Eigen::Isometry3d& T, const MotionLimits& limits) override {
     if (limits.plan_only) {
       ++plans;
-      return {MotionStatus::unreachable, "planned only", some_pose(), 0.0};
+      return {MotionStatus::unreachable, "planned only", some_pose(), 0.0, std::nullopt};
     }
     ++moves;
     if (T.translation().x() > 0.4) throw std::runtime_error("the fake arm broke");
-    return {MotionStatus::reached, "", T, 1.5};
+    if (T.translation().y() > 0.3) {
+      return {MotionStatus::collision, "the left jaw touched", T, 0.5, Eigen::Vector3d(0.002, 0.041, 0.009)};
+    }
+    return {MotionStatus::reached, "", T, 1.5, std::nullopt};
   }
   ArmState state() const override {
     std::this_thread::sleep_for(std::chrono::duration<double>(state_delay.load()));
@@ -308,7 +311,15 @@ TEST_F(LoopbackTest, TheRemoteBackendDeliversWhatTheRobotSays) {
   EXPECT_EQ(robot.moves, 0);
   const MotionResult m = remote.arm().move_to(some_pose(), MotionLimits{});
   EXPECT_EQ(m.status, MotionStatus::reached);
+  EXPECT_FALSE(m.contact_tcp.has_value());
   EXPECT_EQ(robot.moves, 1);
+  Eigen::Isometry3d aside = some_pose();
+  aside.translation().y() = 0.35;  // the fake arm's jaw touches something there
+  const MotionResult touched = remote.arm().move_to(aside, MotionLimits{});
+  EXPECT_EQ(touched.status, MotionStatus::collision);
+  ASSERT_TRUE(touched.contact_tcp.has_value());  // where, as the robot said it, bit for bit
+  EXPECT_EQ(*touched.contact_tcp, Eigen::Vector3d(0.002, 0.041, 0.009));
+  EXPECT_EQ(robot.moves, 2);
   EXPECT_TRUE(m.T_world_ee.isApprox(some_pose(), 0.0));
   EXPECT_EQ(remote.gripper().close(40.0).width, 0.04);
   EXPECT_TRUE(remote.gripper().close(40.0).in_contact);
