@@ -21,7 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 // Throws InputError("bo_icp.<key>") unless `ok`.
 void require(bool ok, const char* key, const std::string& what, double value) {
   if (ok) return;

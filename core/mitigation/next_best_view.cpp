@@ -44,7 +44,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 // The table's height along `up`: the most populated 2 mm layer of observed points around and
 // below the target (the support plane), or nullopt if none are there.
 std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed, const TargetRegion& t) {

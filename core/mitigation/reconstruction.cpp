@@ -10,7 +10,6 @@ namespace posetriage::core::mitigation {
 
 namespace {
 
-
 }  // namespace
 
 Reconstruction::Reconstruction(std::shared_ptr<const learning::Reconstructor> network, const ReconstructionConfig& config)

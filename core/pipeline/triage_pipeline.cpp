@@ -15,19 +15,24 @@ std::string_view to_string(UncertainPolicy policy) { return policy == UncertainP
 std::string_view to_string(ExhaustedPolicy policy) { return policy == ExhaustedPolicy::grasp ? "grasp" : "give_up"; }
 std::string_view to_string(Decision decision) { return decision == Decision::grasp ? "grasp" : "give_up"; }
 
-void validate(const PipelineConfig& config) {
+ConfigProblem check(const PipelineConfig& config) {
   if (config.max_rounds < 0 || config.max_rounds > 16) {
-    throw InputError("pipeline", "max_rounds must be 0..16, got " + std::to_string(config.max_rounds));
+    return {"max_rounds", "must be 0..16, got " + std::to_string(config.max_rounds)};
   }
   if (!(config.min_attribution >= 0.0 && config.min_attribution <= 1.0)) {
-    throw InputError("pipeline", "min_attribution must be in [0, 1], got " + std::to_string(config.min_attribution));
+    return {"min_attribution", "must be in [0, 1], got " + std::to_string(config.min_attribution)};
   }
+  return {};
+}
+
+void validate(const PipelineConfig& config) {
+  const ConfigProblem problem = check(config);
+  if (!problem.key.empty()) throw InputError("pipeline", problem.key + " " + problem.message);
 }
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
 
 StageRecord record(std::string stage, int round, std::string decision = {}, std::string detail = {}) {
   StageRecord r;

@@ -48,7 +48,15 @@ struct PipelineConfig {
   mitigation::Budget budget;      ///< per mitigation run
 };
 
-/// Throws core::InputError("pipeline", ...) naming the bad value.
+/// The first setting of a config out of range, by its key ("max_rounds", "min_attribution") and
+/// what is wrong with it; an empty key if there is none. Config readers name the key in their file.
+struct ConfigProblem {
+  std::string key;
+  std::string message;  ///< e.g. "must be 0..16, got 20"
+};
+ConfigProblem check(const PipelineConfig& config);
+
+/// Throws core::InputError("pipeline", ...) naming the bad value (check's first problem).
 void validate(const PipelineConfig& config);
 
 /// One capture of the target, as every stage sees it.

@@ -37,7 +37,6 @@ using Features = pcl::PointCloud<pcl::FPFHSignature33>;
 using Tree = pcl::search::KdTree<pcl::PointXYZ>;
 using Clock = std::chrono::steady_clock;
 
-
 // Range checks: every message names the field and the value.
 template <typename T>
 std::string got(T value) {

@@ -95,12 +95,8 @@ BenchmarkConfig read(YamlReader root) {
                   {{"top2", pl::UncertainPolicy::top2}, {"give_up", pl::UncertainPolicy::give_up}});
     p.read_choice("exhausted", c.pipeline.exhausted,
                   {{"grasp", pl::ExhaustedPolicy::grasp}, {"give_up", pl::ExhaustedPolicy::give_up}});
-    if (c.pipeline.max_rounds < 0 || c.pipeline.max_rounds > 16) {
-      p.fail("max_rounds", "must be 0..16, got " + std::to_string(c.pipeline.max_rounds));
-    }
-    if (!(c.pipeline.min_attribution >= 0.0 && c.pipeline.min_attribution <= 1.0)) {
-      p.fail("min_attribution", "must be in [0, 1]");
-    }
+    const pl::ConfigProblem problem = pl::check(c.pipeline);
+    if (!problem.key.empty()) p.fail(problem.key, problem.message);
     p.finish();
   }
   {
