@@ -120,7 +120,8 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
     const double far = rim - (max_width + 0.01) / 2.0 - hand.pad_thickness;
     const bool fits = std::hypot(far, hand.pad_half_width) < inner - 0.004 &&
                       std::hypot(rim - (max_width + 0.01) / 2.0, hand.pad_half_width) < inner - 0.004;
-    for (const Eigen::Vector3d& c : fits ? walls.centres : std::vector<Eigen::Vector3d>{}) {
+    for (std::size_t k = 0; fits && k < walls.centres.size(); ++k) {
+      const Eigen::Vector3d& c = walls.centres[k];
       const Eigen::Vector3d radial(c.x(), c.y(), 0.0);
       Grasp g = make_grasp(-Eigen::Vector3d::UnitZ(), radial, object.size.z() / 2.0, rim_depth, object.wall);
       g.T_object_tcp.translation() += radial;
@@ -144,6 +145,7 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
   HandGeometry hand;
   hand.max_opening = config.max_opening;
   const std::vector<Eigen::Vector3d> corners = hand_corners(hand);
+  const Eigen::Isometry3d T_object_world = T_world_object.inverse();
   for (const Grasp& g : grasps) {
     for (const double flip : {0.0, M_PI}) {
       GraspCandidate c;
@@ -159,7 +161,7 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
       const double retreat = std::max(0.0, config.table_z + config.table_clearance - lowest) / down;
       if (retreat > g.backoff) continue;
       c.T_world_tcp.translation() -= retreat * approach;
-      c.grasp.T_object_tcp = T_world_object.inverse() * c.T_world_tcp;
+      c.grasp.T_object_tcp = T_object_world * c.T_world_tcp;
       c.grasp.backoff -= retreat;
       c.T_world_pre = c.T_world_tcp;
       c.T_world_pre.translation() -= config.pre_grasp * approach;
