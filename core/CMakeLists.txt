@@ -8,6 +8,8 @@ add_library(posetriage_core
   geometry/pose.cpp
   geometry/sampling.cpp
   io/cloud_io.cpp
+  io/obj_format.cpp
+  io/ply_format.cpp
   io/model_io.cpp
   metrics/alignment.cpp
   metrics/pose_error.cpp

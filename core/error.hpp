@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -18,5 +19,13 @@ class InputError : public std::runtime_error {
  private:
   std::string where_;
 };
+
+/// A number as messages show it: 6 significant digits, with an exponent where that is shorter
+/// ("1e-12", "0.25", "1e+09"), so a tiny or huge value is never printed as 0.000000.
+inline std::string format_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6g", value);
+  return text;
+}
 
 }  // namespace posetriage::core

@@ -17,6 +17,7 @@ add_executable(posetriage_core_tests
   core/geometry/sampling_test.cpp
   core/io/cloud_io_test.cpp
   core/io/model_io_test.cpp
+  core/io/ply_format_test.cpp
   core/metrics/alignment_test.cpp
   core/metrics/pose_error_test.cpp
   core/registration/icp_scene_test.cpp
@@ -110,11 +111,20 @@ target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage
 posetriage_target_defaults(posetriage_robot_tests)
 gtest_discover_tests(posetriage_robot_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(posetriage_remote_tests robot/remote_test.cpp)
+add_executable(posetriage_remote_tests robot/remote_test.cpp robot/remote_fault_test.cpp)
 target_link_libraries(posetriage_remote_tests PRIVATE posetriage_robot_remote posetriage_test_support cppzmq
   GTest::gtest_main)
 posetriage_target_defaults(posetriage_remote_tests)
 gtest_discover_tests(posetriage_remote_tests DISCOVERY_TIMEOUT 60)
+
+# robot.safety / robot.remote against their hard bounds: the robot section's reader compiled in
+# directly, so these build without the LibTorch-backed experiments library (and under sanitizers).
+add_executable(posetriage_robot_config_tests experiments/config/robot_limits_test.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/config/robot_config.cpp ${PROJECT_SOURCE_DIR}/experiments/config/pose_file.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/config/yaml_reader.cpp)
+target_link_libraries(posetriage_robot_config_tests PRIVATE posetriage_robot_remote yaml-cpp GTest::gtest_main)
+posetriage_target_defaults(posetriage_robot_config_tests)
+gtest_discover_tests(posetriage_robot_config_tests DISCOVERY_TIMEOUT 60)
 
 # Next-best-view: the planners and the mitigation on synthetic scenes (core), its config section
 # (experiments), and on simulated occlusion scenes with the arm's wrist camera (robot).

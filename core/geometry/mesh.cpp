@@ -12,6 +12,9 @@
 #include <functional>
 
 #include "core/error.hpp"
+#include "core/io/cloud_io.hpp"
+#include "core/io/obj_format.hpp"
+#include "core/io/ply_format.hpp"
 
 namespace posetriage::core {
 
@@ -24,8 +27,20 @@ double TriangleMesh::area() const {
   return sum;
 }
 
-TriangleMesh load_mesh(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such mesh file");
+namespace {
+
+// The problems a mesh of any format must not have.
+TriangleMesh checked(TriangleMesh mesh, const std::string& path) {
+  if (mesh.triangles.empty()) throw InputError(path, "mesh has no faces (triangles)");
+  for (const auto& v : mesh.vertices) {
+    if (!v.allFinite()) throw InputError(path, "mesh has a NaN or infinite vertex");
+  }
+  if (!(mesh.area() > 0.0)) throw InputError(path, "mesh has zero surface area");
+  return mesh;
+}
+
+// Formats without a reader of ours go through assimp.
+TriangleMesh load_with_assimp(const std::string& path) {
   Assimp::Importer importer;
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
@@ -60,13 +75,21 @@ TriangleMesh load_mesh(const std::string& path) {
     for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T);
   };
   visit(scene->mRootNode, aiMatrix4x4());
-
-  if (mesh.triangles.empty()) throw InputError(path, "mesh has no faces (triangles)");
-  for (const auto& v : mesh.vertices) {
-    if (!v.allFinite()) throw InputError(path, "mesh has a NaN or infinite vertex");
-  }
-  if (!(mesh.area() > 0.0)) throw InputError(path, "mesh has zero surface area");
   return mesh;
+}
+
+}  // namespace
+
+TriangleMesh load_mesh(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such mesh file");
+  // PLY and OBJ through the project's strict readers (assimp's crash on malformed indices).
+  const std::string ext = lowercase_extension(path);
+  if (ext == ".ply") {
+    PlyContents ply = read_ply(path);
+    return checked(TriangleMesh{std::move(ply.vertices), std::move(ply.triangles)}, path);
+  }
+  if (ext == ".obj") return checked(read_obj(path).mesh, path);
+  return checked(load_with_assimp(path), path);
 }
 
 TriangleMesh make_box(const Eigen::Vector3d& extent) {

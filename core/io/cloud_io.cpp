@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/io/ply_format.hpp"
 
 namespace posetriage::core {
 
@@ -51,41 +52,6 @@ std::size_t checked_pcd_points(const std::string& path) {
   return static_cast<std::size_t>(header.width) * header.height;
 }
 
-// What a PLY header declares; `valid` is false if the file does not start like one.
-struct PlyHeader {
-  bool valid = false;
-  long vertices = 0;
-  long faces = 0;
-  bool has_xyz = false;  ///< the vertex element has x, y and z properties
-};
-
-PlyHeader read_ply_header(std::istream& in) {
-  PlyHeader header;
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return header;
-  header.valid = true;
-  std::string element;
-  int xyz = 0;
-  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
-    std::istringstream words(line);
-    std::string keyword;
-    words >> keyword;
-    if (keyword == "element") {
-      long count = 0;
-      words >> element >> count;
-      if (element == "vertex") header.vertices = count;
-      if (element == "face") header.faces = count;
-    } else if (keyword == "property" && element == "vertex") {
-      // "property <type> <name>"; list properties are not coordinates.
-      std::string type, name;
-      words >> type >> name;
-      xyz += type != "list" && (name == "x" || name == "y" || name == "z");
-    }
-  }
-  header.has_xyz = xyz == 3;
-  return header;
-}
-
 // PCL refuses to write a cloud without points; an empty cloud is still a valid file.
 void write_empty(const std::string& path, CloudFormat format) {
   std::ofstream out(path, std::ios::binary);
@@ -106,22 +72,16 @@ PointCloud read_point_cloud(const std::string& path) {
   const CloudFormat format = format_of(path);
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
   quiet_pcl();
-  pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
-    if (format == CloudFormat::ply) {
-      const PlyHeader header = read_ply_header(probe);
-      if (!header.valid) throw InputError(path, "not a PLY file (no 'ply' magic line)");
-      if (header.vertices == 0) return PointCloud{};
-      if (!header.has_xyz) throw InputError(path, "PLY vertices have no x, y, z properties");
-    }
+  if (format == CloudFormat::ply) {
+    PointCloud cloud;
+    cloud.points = read_ply(path).vertices;
+    return cloud;
   }
+  pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
   int status = -1;
   try {
-    if (format == CloudFormat::pcd && checked_pcd_points(path) == 0) return PointCloud{};
-    status = format == CloudFormat::ply ? pcl::io::loadPLYFile(path, pcl_cloud)
-                                        : pcl::io::loadPCDFile(path, pcl_cloud);
+    if (checked_pcd_points(path) == 0) return PointCloud{};
+    status = pcl::io::loadPCDFile(path, pcl_cloud);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {  // e.g. a header declaring more points than memory holds
@@ -181,8 +141,11 @@ std::string lowercase_extension(const std::string& path) {
 }
 
 bool ply_has_faces(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return in && read_ply_header(in).faces > 0;
+  try {
+    return ply_declared_faces(path) > 0;
+  } catch (const InputError&) {
+    return false;  // not a readable PLY header: the reader that takes the file says why
+  }
 }
 
 }  // namespace posetriage::core
