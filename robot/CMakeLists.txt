@@ -30,6 +30,7 @@ add_custom_command(
 add_library(posetriage_robot_remote
   ${ROBOT_PROTO_GEN}
   remote/remote_robot.cpp
+  remote/replies.cpp
   remote/robot_server.cpp
   remote/wire.cpp
 )

@@ -56,6 +56,28 @@ struct SafetyLimits {
   double max_grip_force = 70.0;    ///< N (the Panda hand's continuous force)
 };
 
+/// The hard physical bounds of a Franka Panda with its hand: no SafetyLimits may exceed them, so
+/// a config can only tighten them (checked where limits enter: the config reader, RobotServer,
+/// RemoteRobot).
+struct HardLimits {
+  static constexpr double max_linear_speed = 1.7;   ///< m/s, the Panda's Cartesian translational limit
+  static constexpr double max_angular_speed = 2.5;  ///< rad/s, its Cartesian rotational limit
+  static constexpr double max_grip_force = 70.0;    ///< N, the hand's continuous force (140 N peak)
+  /// m, the largest |x|, |y|, |z| of a workspace corner (world frame): the Panda reaches 0.855 m
+  /// from its base, which stands within about 0.6 m of the world origin (the simulated one at 0.5 m).
+  static constexpr double max_workspace_extent = 1.5;
+};
+
+/// A safety limit out of its range: the key under `robot.safety` and why.
+struct LimitProblem {
+  std::string key;      ///< e.g. "max_grip_force"
+  std::string message;  ///< e.g. "must lie in (0, 70] N (the Panda hand's continuous force), got 1e+09"
+};
+
+/// Unset if `safety` is finite, positive, an ordered box, and within HardLimits; else the first
+/// problem.
+std::optional<LimitProblem> check_safety_limits(const SafetyLimits& safety);
+
 /// Empty if the target and limits are acceptable, else why not (finite values, the workspace
 /// box, the speed limits).
 std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const struct MotionLimits& limits,
@@ -114,6 +136,9 @@ class Truth {
   virtual Eigen::Isometry3d T_world_object(int object_id) const = 0;
   /// True if a finger pad touches object `object_id` (anything, for a negative id).
   virtual bool fingers_touch(int object_id) const = 0;
+  /// True if `object_id` names an object of the scene: the ids T_world_object accepts (a
+  /// request from the network is checked against this first).
+  virtual bool has_object(int object_id) const = 0;
 };
 
 /// What a simulation backend is asked to build (a hardware backend has its scene in front of it).

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "experiments/config/pose_file.hpp"
 #include "experiments/config/yaml_reader.hpp"
@@ -68,9 +69,8 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
   safety.read("max_linear_speed", s.safety.max_linear_speed)
       .read("max_angular_speed", s.safety.max_angular_speed)
       .read("max_grip_force", s.safety.max_grip_force);
-  if (!positive(s.safety.max_linear_speed)) safety.fail("max_linear_speed", "must be a positive speed (m/s)");
-  if (!positive(s.safety.max_angular_speed)) safety.fail("max_angular_speed", "must be a positive speed (rad/s)");
-  if (!positive(s.safety.max_grip_force)) safety.fail("max_grip_force", "must be a positive force (N)");
+  // The Panda's hard bounds (robot::HardLimits): a config can only tighten them.
+  if (const auto problem = robot::check_safety_limits(s.safety)) safety.fail(problem->key, problem->message);
   safety.finish();
   read_arm(r.section("arm"), s.arm);
   YamlReader hand = r.section("hand");
@@ -82,8 +82,16 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
   YamlReader remote = r.section("remote");
   remote.read("endpoint", s.remote.endpoint).read("timeout", s.remote.timeout).read("motion_timeout", s.remote.motion_timeout);
   if (s.remote.endpoint.empty()) remote.fail("endpoint", "must name the robot server, e.g. tcp://HOST:5555");
-  if (!positive(s.remote.timeout)) remote.fail("timeout", "must be a positive time (s)");
-  if (!positive(s.remote.motion_timeout)) remote.fail("motion_timeout", "must be a positive time (s)");
+  const std::string bad_endpoint = robot::endpoint_problem(s.remote.endpoint, false);
+  if (!bad_endpoint.empty()) remote.fail("endpoint", bad_endpoint);
+  for (const auto& [key, value] : {std::pair<const char*, double>{"timeout", s.remote.timeout},
+                                   std::pair<const char*, double>{"motion_timeout", s.remote.motion_timeout}}) {
+    if (!(positive(value) && value <= robot::kMaxTimeout)) {
+      std::ostringstream text;
+      text << "must be a time in (0, " << robot::kMaxTimeout << "] s, got " << value;
+      remote.fail(key, text.str());
+    }
+  }
   remote.finish();
   if (r.has("task")) {
     // The task of a real robot's pick: which object, where it stands, where ICP starts.

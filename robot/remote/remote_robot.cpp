@@ -1,5 +1,6 @@
 #include "robot/remote/remote_robot.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -7,6 +8,7 @@
 #include <zmq.hpp>
 
 #include "core/error.hpp"
+#include "robot/remote/replies.hpp"
 #include "robot/remote/wire.hpp"
 
 namespace posetriage::robot {
@@ -50,6 +52,15 @@ struct RemoteRobot::Impl {
     explicit TruthLink(Impl& impl) : impl_(impl) {}
     Eigen::Isometry3d T_world_object(int id) const override { return impl_.truth(id).first; }
     bool fingers_touch(int id) const override { return impl_.truth(id).second; }
+    /// Asks the server: an id it does not know is answered MALFORMED.
+    bool has_object(int id) const override {
+      try {
+        impl_.truth(id);
+        return true;
+      } catch (const RemoteCallError&) {
+        return false;
+      }
+    }
 
    private:
     Impl& impl_;
@@ -58,15 +69,25 @@ struct RemoteRobot::Impl {
   explicit Impl(RemoteConfig c)
       : config(std::move(c)), wrist(*this, wire::WRIST), scene(*this, wire::SCENE), arm(*this), hand(*this), truth_link(*this) {
     if (config.endpoint.empty()) throw core::InputError("--endpoint", "must name the robot server, e.g. tcp://HOST:5555");
-    if (!(config.timeout > 0.0) || !(config.motion_timeout > 0.0)) {
-      throw core::InputError("remote timeouts", "must be positive");
+    const std::string bad = endpoint_problem(config.endpoint, false);
+    if (!bad.empty()) throw core::InputError("--endpoint", bad);
+    for (const auto& [key, value] : {std::pair<const char*, double>{"robot.remote.timeout", config.timeout},
+                                     std::pair<const char*, double>{"robot.remote.motion_timeout", config.motion_timeout}}) {
+      if (!(std::isfinite(value) && value > 0.0 && value <= kMaxTimeout)) {
+        std::ostringstream text;
+        text << "must lie in (0, " << kMaxTimeout << "] s, got " << value;
+        throw core::InputError(key, text.str());
+      }
     }
+    if (const auto p = check_safety_limits(config.safety)) throw core::InputError("robot.safety." + p->key, p->message);
   }
 
   std::string where() const { return "robot server " + config.endpoint; }
 
-  // One request, one reply (ZeroMQ REQ). A missing reply closes the socket, so that the next
-  // call starts on a fresh connection instead of a REQ socket stuck waiting.
+  // One request, one reply (ZeroMQ REQ). The connection must stand within `timeout` (an absent
+  // server is reported then, whatever the call), the reply must come within the call's
+  // `timeout`. A missing reply closes the socket, so that the next call starts on a fresh
+  // connection instead of a REQ socket stuck waiting.
   wire::Reply call(wire::Request& request, double timeout, const char* what) {
     request.set_version(kProtocolVersion);
     std::string bytes;
@@ -74,6 +95,10 @@ struct RemoteRobot::Impl {
     if (!socket) {
       socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
       socket->set(zmq::sockopt::linger, 0);
+      // Queue a request only on a completed connection: until then the socket is not writable.
+      socket->set(zmq::sockopt::immediate, 1);
+      // A bigger reply makes ZeroMQ drop the connection before reading it (the call times out).
+      socket->set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(remote::kMaxReplyBytes));
       try {
         socket->connect(config.endpoint);
       } catch (const zmq::error_t& e) {
@@ -82,65 +107,52 @@ struct RemoteRobot::Impl {
       }
     }
     ++calls;
-    const auto fail = [&](const std::string& why) {
+    const auto fail = [&](const std::string& why, double waited) {
       socket.reset();
       std::ostringstream text;
-      text << where() << ": " << why << " for '" << what << "' (timeout " << timeout
-           << " s); the next call reconnects";
+      text << where() << ": no reply for '" << what << "' (" << why << waited << " s); the next call reconnects";
       return ConnectionError(text.str());
     };
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
-    const auto left = [&] {
-      return std::max<long>(0, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
+    const auto now = std::chrono::steady_clock::now;
+    const auto ms_until = [&](std::chrono::steady_clock::time_point t) {
+      return std::chrono::milliseconds(
+          std::max<long>(0, std::chrono::duration_cast<std::chrono::milliseconds>(t - now()).count()));
     };
+    const double connect_timeout = std::min(timeout, config.timeout);
+    const auto start = now();
+    const auto connected_by = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                          std::chrono::duration<double>(connect_timeout));
+    const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(timeout));
     zmq::pollitem_t out_item{socket->handle(), 0, ZMQ_POLLOUT, 0};
-    if (zmq::poll(&out_item, 1, std::chrono::milliseconds(left())) == 0) throw fail("could not send");
-    if (!socket->send(zmq::buffer(bytes), zmq::send_flags::dontwait)) throw fail("could not send");
+    if (zmq::poll(&out_item, 1, ms_until(connected_by)) == 0) throw fail("no connection within the timeout of ", connect_timeout);
+    if (!socket->send(zmq::buffer(bytes), zmq::send_flags::dontwait)) throw fail("could not send within the timeout of ", connect_timeout);
     zmq::pollitem_t in_item{socket->handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&in_item, 1, std::chrono::milliseconds(left())) == 0) throw fail("no reply");
+    if (zmq::poll(&in_item, 1, ms_until(deadline)) == 0) throw fail("timeout ", timeout);
     zmq::message_t message;
-    if (!socket->recv(message, zmq::recv_flags::dontwait)) throw fail("no reply");
-    wire::Reply reply;
-    if (message.more() || !reply.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+    if (!socket->recv(message, zmq::recv_flags::dontwait)) throw fail("timeout ", timeout);
+    if (message.more()) {
       socket.reset();
-      throw RemoteCallError(where() + ": the reply to '" + what + "' is not a posetriage robot message");
+      throw RemoteCallError(where() + ": the reply to '" + what + "' is not one message frame");
     }
-    if (reply.version() != kProtocolVersion) {
-      throw RemoteCallError(where() + " speaks protocol version " + std::to_string(reply.version()) +
-                            ", this client " + std::to_string(kProtocolVersion));
-    }
-    if (reply.status() == wire::UNSUPPORTED) throw UnsupportedError(where() + ": " + reply.error());
-    if (reply.status() != wire::OK && reply.status() != wire::REFUSED) {
-      throw RemoteCallError(where() + " answered '" + what + "' with " + remote::status_name(reply.status()) + ": " +
-                            reply.error());
-    }
-    return reply;
-  }
-
-  // A reply body the protocol promises for an OK status; its absence breaks the protocol.
-  template <typename Has>
-  void expect(const wire::Reply& reply, Has has, const char* what) {
-    if (reply.status() == wire::OK && !has(reply)) {
-      throw RemoteCallError(where() + ": the reply to '" + what + "' carries no result");
-    }
-  }
-
-  template <typename Decode>
-  auto decoded(Decode decode, const char* what) -> decltype(decode()) {
     try {
-      return decode();
-    } catch (const remote::ProtocolError& e) {
-      throw RemoteCallError(where() + ": the reply to '" + what + "' breaks the protocol: " + e.what());
+      return remote::parse_reply(message.data(), message.size(), where(), what);
+    } catch (const RemoteCallError&) {
+      socket.reset();  // whatever the server does, start afresh
+      throw;
     }
   }
 
-  wire::Reply heartbeat() {
+  wire::Reply heartbeat_reply() {
     wire::Request request;
     request.mutable_heartbeat();
-    wire::Reply reply = call(request, config.timeout, "heartbeat");
-    expect(reply, [](const wire::Reply& r) { return r.has_heartbeat(); }, "heartbeat");
-    has_truth = reply.heartbeat().truth();
-    return reply;
+    return call(request, config.timeout, "heartbeat");
+  }
+
+  remote::HeartbeatInfo heartbeat() {
+    const remote::HeartbeatInfo info = remote::decode_heartbeat(heartbeat_reply(), where());
+    has_truth = info.truth;
+    return info;
   }
 
   SceneInfo prepare(const SceneRequest& scene_request) {
@@ -149,10 +161,7 @@ struct RemoteRobot::Impl {
     p->set_object(scene_request.object);
     p->set_error_case(scene_request.error_case);
     p->set_seed(scene_request.seed);
-    wire::Reply reply = call(request, config.motion_timeout, "prepare");
-    expect(reply, [](const wire::Reply& r) { return r.has_scene(); }, "prepare");
-    if (reply.status() == wire::REFUSED) throw RemoteCallError(where() + " refused 'prepare': " + reply.error());
-    return decoded([&] { return remote::get_scene_info(reply.scene()); }, "prepare");
+    return remote::decode_prepare(call(request, config.motion_timeout, "prepare"), where());
   }
 
   Frame capture(wire::Camera camera) {
@@ -163,9 +172,7 @@ struct RemoteRobot::Impl {
     c->set_with_rgb(true);
     c->set_with_segmentation(true);
     c->set_with_points(config.points);
-    wire::Reply reply = call(request, config.timeout, "capture");
-    expect(reply, [](const wire::Reply& r) { return r.has_frame(); }, "capture");
-    return decoded([&] { return remote::get_frame(reply.frame()); }, "capture");
+    return remote::decode_capture(call(request, config.timeout, "capture"), where());
   }
 
   MotionResult move_to(const Eigen::Isometry3d& T, const MotionLimits& limits) {
@@ -185,80 +192,43 @@ struct RemoteRobot::Impl {
     m->set_max_angular_speed(limits.max_angular_speed);
     m->set_stop_on_contact(limits.stop_on_contact);
     m->set_plan_only(limits.plan_only);
-    wire::Reply reply = call(request, config.motion_timeout, "move_to");
-    if (reply.status() == wire::REFUSED) {
-      result.status = MotionStatus::refused;
-      result.message = "the server refused: " + reply.error();
-      return result;
-    }
-    expect(reply, [](const wire::Reply& r) { return r.has_motion(); }, "move_to");
-    const wire::MotionReply& motion = reply.motion();
-    switch (motion.status()) {
-      case wire::REACHED:
-        result.status = MotionStatus::reached;
-        break;
-      case wire::UNREACHABLE:
-        result.status = MotionStatus::unreachable;
-        break;
-      case wire::COLLISION:
-        result.status = MotionStatus::collision;
-        break;
-      default:
-        throw RemoteCallError(where() + ": unknown motion status " + std::to_string(motion.status()));
-    }
-    result.message = motion.message();
-    result.T_world_ee = decoded([&] { return remote::get_pose(motion.t_world_ee(), "motion.T_world_ee"); }, "move_to");
-    result.duration = motion.duration();
-    if (motion.contact_tcp_size() != 0) {
-      const auto& c = motion.contact_tcp();
-      if (c.size() != 3 || !std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
-        throw RemoteCallError(where() + ": motion.contact_tcp must be three finite numbers");
-      result.contact_tcp = Eigen::Vector3d(c[0], c[1], c[2]);
-    }
-    return result;
+    return remote::decode_move_to(call(request, config.motion_timeout, "move_to"), where());
   }
 
   ArmState state() {
     wire::Request request;
     request.mutable_state();
-    wire::Reply reply = call(request, config.timeout, "state");
-    expect(reply, [](const wire::Reply& r) { return r.has_state(); }, "state");
-    return decoded([&] { return remote::get_arm_state(reply.state()); }, "state");
+    return remote::decode_state(call(request, config.timeout, "state"), where());
   }
 
   void hold(double seconds) {
     if (!std::isfinite(seconds) || seconds < 0.0 || seconds > 60.0) {
-      throw core::InputError("hold", "seconds must lie in [0, 60], got " + std::to_string(seconds));
+      std::ostringstream text;
+      text << "seconds must lie in [0, 60], got " << seconds;
+      throw core::InputError("hold", text.str());
     }
     wire::Request request;
     request.mutable_hold()->set_seconds(seconds);
-    const wire::Reply reply = call(request, config.motion_timeout + seconds, "hold");
-    if (reply.status() == wire::REFUSED) throw RemoteCallError(where() + " refused 'hold': " + reply.error());
+    remote::decode_hold(call(request, config.motion_timeout + seconds, "hold"), where());
   }
 
   GraspState gripper(wire::GripperCommand::Action action, double force) {
     if (action == wire::GripperCommand::CLOSE && !(std::isfinite(force) && force > 0.0 && force <= config.safety.max_grip_force)) {
-      throw core::InputError("gripper", "force must lie in (0, " + std::to_string(config.safety.max_grip_force) + "] N, got " +
-                                            std::to_string(force));
+      std::ostringstream text;
+      text << "force must lie in (0, " << config.safety.max_grip_force << "] N, got " << force;
+      throw core::InputError("gripper", text.str());
     }
     wire::Request request;
     request.mutable_gripper()->set_action(action);
     request.mutable_gripper()->set_force(force);
     const char* what = action == wire::GripperCommand::OPEN ? "gripper open" : "gripper close";
-    wire::Reply reply = call(request, config.motion_timeout, what);
-    if (reply.status() == wire::REFUSED) throw RemoteCallError(where() + " refused '" + what + "': " + reply.error());
-    expect(reply, [](const wire::Reply& r) { return r.has_gripper(); }, what);
-    return {reply.gripper().width(), reply.gripper().in_contact()};
+    return remote::decode_gripper(call(request, config.motion_timeout, what), where(), what);
   }
 
   std::pair<Eigen::Isometry3d, bool> truth(int object_id) {
     wire::Request request;
     request.mutable_truth()->set_object_id(object_id);
-    wire::Reply reply = call(request, config.timeout, "truth");
-    expect(reply, [](const wire::Reply& r) { return r.has_truth(); }, "truth");
-    const Eigen::Isometry3d T =
-        decoded([&] { return remote::get_pose(reply.truth().t_world_object(), "truth.T_world_object"); }, "truth");
-    return {T, reply.truth().fingers_touch()};
+    return remote::decode_truth(call(request, config.timeout, "truth"), where());
   }
 
   RemoteConfig config;
@@ -272,6 +242,30 @@ struct RemoteRobot::Impl {
   TruthLink truth_link;
 };
 
+std::string endpoint_problem(const std::string& endpoint, bool bind) {
+  const std::string usage = bind ? "tcp://HOST:PORT (PORT 1-65535, or * for a free one), ipc://PATH or inproc://NAME"
+                                 : "tcp://HOST:PORT (PORT 1-65535), ipc://PATH or inproc://NAME";
+  const auto bad = [&](const std::string& why) {
+    return "'" + remote::clip_text(endpoint, remote::kMaxNameBytes) + "' " + why + "; an endpoint is " + usage;
+  };
+  for (const char* scheme : {"ipc://", "inproc://"}) {
+    const std::string prefix = scheme;
+    if (endpoint.rfind(prefix, 0) == 0) return endpoint.size() > prefix.size() ? "" : bad("names nothing");
+  }
+  if (endpoint.rfind("tcp://", 0) != 0) return bad("is not a ZeroMQ endpoint");
+  const std::size_t colon = endpoint.rfind(':');
+  if (colon < 6) return bad("has no port");
+  const std::string host = endpoint.substr(6, colon - 6), port = endpoint.substr(colon + 1);
+  if (host.empty()) return bad("names no host");
+  if (bind && port == "*") return "";
+  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) {
+    return bad("has no port number");
+  }
+  const long number = std::stol(port);
+  if (number < 1 || number > 65535) return bad("has port " + port + ", outside 1-65535");
+  return "";
+}
+
 RemoteRobot::RemoteRobot(RemoteConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 RemoteRobot::~RemoteRobot() = default;
 
@@ -284,7 +278,7 @@ const Truth* RemoteRobot::truth() const {
   if (!impl_->has_truth) impl_->heartbeat();
   return *impl_->has_truth ? &impl_->truth_link : nullptr;
 }
-std::string RemoteRobot::heartbeat() { return impl_->heartbeat().heartbeat().backend(); }
+std::string RemoteRobot::heartbeat() { return impl_->heartbeat().backend; }
 std::size_t RemoteRobot::calls() const { return impl_->calls; }
 std::size_t RemoteRobot::refused_locally() const { return impl_->refused; }
 

@@ -5,9 +5,12 @@
 #include <cmath>
 #include <iostream>
 #include <mutex>
+#include <sstream>
+#include <utility>
 #include <zmq.hpp>
 
 #include "core/error.hpp"
+#include "robot/remote/remote_robot.hpp"
 #include "robot/remote/wire.hpp"
 
 namespace posetriage::robot {
@@ -50,7 +53,12 @@ const char* call_name(wire::Request::CallCase c) {
 
 struct RobotServer::Impl {
   Impl(Robot& r, ServerConfig c) : robot(r), config(std::move(c)), socket(context, zmq::socket_type::rep) {
+    const std::string bad_bind = endpoint_problem(config.bind, true);
+    if (!bad_bind.empty()) throw core::InputError("--bind", bad_bind);
+    if (const auto p = check_safety_limits(config.safety)) throw core::InputError("robot.safety." + p->key, p->message);
     socket.set(zmq::sockopt::linger, 0);
+    // A bigger request makes ZeroMQ drop that connection before reading it: nothing is allocated.
+    socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(remote::kMaxRequestBytes));
     try {
       socket.bind(config.bind);
     } catch (const zmq::error_t& e) {
@@ -69,7 +77,7 @@ struct RobotServer::Impl {
       case wire::Request::kHeartbeat: {
         wire::HeartbeatReply* h = reply.mutable_heartbeat();
         h->set_server("posetriage robot-server");
-        h->set_backend(config.backend);
+        h->set_backend(remote::clip_text(config.backend, remote::kMaxNameBytes));
         h->set_stamp(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
         h->set_calls(served);
         h->set_truth(robot.truth() != nullptr);
@@ -107,7 +115,7 @@ struct RobotServer::Impl {
         out->set_status(r.status == MotionStatus::reached       ? wire::REACHED
                         : r.status == MotionStatus::unreachable ? wire::UNREACHABLE
                                                                 : wire::COLLISION);
-        out->set_message(r.message);
+        out->set_message(remote::clip_text(r.message, remote::kMaxErrorBytes));
         remote::put_pose(r.T_world_ee, out->mutable_t_world_ee());
         out->set_duration(r.duration);
         if (r.contact_tcp) {
@@ -122,8 +130,9 @@ struct RobotServer::Impl {
           s = robot.gripper().open();
         } else if (g.action() == wire::GripperCommand::CLOSE) {
           if (!(std::isfinite(g.force()) && g.force() > 0.0 && g.force() <= config.safety.max_grip_force)) {
-            throw Refusal{wire::REFUSED, "gripper.force must lie in (0, " + std::to_string(config.safety.max_grip_force) +
-                                             "] N, got " + std::to_string(g.force())};
+            std::ostringstream text;
+            text << "gripper.force must lie in (0, " << config.safety.max_grip_force << "] N, got " << g.force();
+            throw Refusal{wire::REFUSED, text.str()};
           }
           s = robot.gripper().close(g.force());
         } else {
@@ -139,13 +148,22 @@ struct RobotServer::Impl {
       case wire::Request::kHold: {
         const double seconds = request.hold().seconds();
         if (!(std::isfinite(seconds) && seconds >= 0.0 && seconds <= 60.0)) {
-          throw Refusal{wire::REFUSED, "hold.seconds must lie in [0, 60], got " + std::to_string(seconds)};
+          std::ostringstream text;
+          text << "hold.seconds must lie in [0, 60], got " << seconds;
+          throw Refusal{wire::REFUSED, text.str()};
         }
         robot.arm().hold(seconds);
         return;
       }
       case wire::Request::kPrepare: {
         const wire::Prepare& p = request.prepare();
+        for (const auto& [field, text] : {std::pair<const char*, const std::string*>{"prepare.object", &p.object()},
+                                          std::pair<const char*, const std::string*>{"prepare.error_case", &p.error_case()}}) {
+          if (text->size() > remote::kMaxNameBytes) {
+            throw Refusal{wire::MALFORMED, std::string(field) + ": " + std::to_string(text->size()) + " bytes, at most " +
+                                               std::to_string(remote::kMaxNameBytes)};
+          }
+        }
         remote::put_scene_info(robot.prepare({p.object(), p.error_case(), p.seed()}), reply.mutable_scene());
         return;
       }
@@ -153,6 +171,9 @@ struct RobotServer::Impl {
         const Truth* truth = robot.truth();
         if (!truth) throw Refusal{wire::UNSUPPORTED, "this robot has no ground truth (hardware)"};
         const int id = request.truth().object_id();
+        if (!truth->has_object(id)) {
+          throw Refusal{wire::MALFORMED, "truth.object_id: no object " + std::to_string(id) + " in the scene"};
+        }
         remote::put_pose(truth->T_world_object(id), reply.mutable_truth()->mutable_t_world_object());
         reply.mutable_truth()->set_fingers_touch(truth->fingers_touch(id));
         return;
@@ -170,9 +191,20 @@ struct RobotServer::Impl {
     wire::Request request;
     std::string name = "malformed";
     try {
+      // Size first (ZeroMQ enforces it on the socket; other transports rely on this), then the
+      // bytes, then the version: absent (0, as in an empty message) is malformed, another is not ours.
+      if (bytes.size() > remote::kMaxRequestBytes) {
+        throw Refusal{wire::MALFORMED, "the request has " + std::to_string(bytes.size()) + " bytes, at most " +
+                                           std::to_string(remote::kMaxRequestBytes)};
+      }
+      if (bytes.empty()) throw Refusal{wire::MALFORMED, "the request is empty"};
       if (!request.ParseFromString(bytes)) {
         throw Refusal{wire::MALFORMED, "the request (" + std::to_string(bytes.size()) +
                                            " bytes) is not a posetriage robot message"};
+      }
+      if (request.version() == 0) {
+        throw Refusal{wire::MALFORMED, "the request carries no version (this server speaks version " +
+                                           std::to_string(kProtocolVersion) + ")"};
       }
       if (request.version() != kProtocolVersion) {
         name = "wrong_version";
@@ -185,23 +217,23 @@ struct RobotServer::Impl {
     } catch (const Refusal& r) {
       reply.clear_result();
       reply.set_status(r.status);
-      reply.set_error(r.error);
+      reply.set_error(remote::clip_text(r.error, remote::kMaxErrorBytes));
     } catch (const remote::ProtocolError& e) {
       reply.clear_result();
       reply.set_status(wire::MALFORMED);
-      reply.set_error(e.what());
+      reply.set_error(remote::clip_text(e.what(), remote::kMaxErrorBytes));
     } catch (const core::InputError& e) {
       reply.clear_result();
       reply.set_status(wire::MALFORMED);
-      reply.set_error(e.what());
+      reply.set_error(remote::clip_text(e.what(), remote::kMaxErrorBytes));
     } catch (const UnsupportedError& e) {
       reply.clear_result();
       reply.set_status(wire::UNSUPPORTED);
-      reply.set_error(e.what());
+      reply.set_error(remote::clip_text(e.what(), remote::kMaxErrorBytes));
     } catch (const std::exception& e) {
       reply.clear_result();
       reply.set_status(wire::FAILED);
-      reply.set_error(e.what());
+      reply.set_error(remote::clip_text(e.what(), remote::kMaxErrorBytes));
     }
     ++served;
     count(name);

@@ -1,5 +1,6 @@
 #include "robot/remote/wire.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -27,7 +28,55 @@ std::vector<T> from_bytes(const std::string& bytes, std::size_t count, const std
   return values;
 }
 
+// The length of the valid UTF-8 sequence at text[i], or 0 if there is none (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF).
+std::size_t utf8_length(const std::string& text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = byte(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > text.size()) return 0;
+  if (byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k) {
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+  }
+  return n;
+}
+
 }  // namespace
+
+std::string clip_text(const std::string& text, std::size_t max_bytes) {
+  std::string out;
+  out.reserve(std::min(text.size(), max_bytes));
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t n = utf8_length(text, i);
+    if (out.size() + std::max<std::size_t>(n, 1) > max_bytes) break;
+    if (n == 0) {
+      out += '?';
+      ++i;
+    } else {
+      out.append(text, i, n);
+      i += n;
+    }
+  }
+  if (i < text.size()) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
 
 void put_pose(const Eigen::Isometry3d& T, wire::Pose* out) {
   out->clear_m();
@@ -81,8 +130,7 @@ void put_frame(const Frame& f, const wire::Capture& what, wire::Frame* out) {
 }
 
 Frame get_frame(const wire::Frame& in) {
-  constexpr std::uint32_t kMaxSide = 16384;
-  if (in.width() == 0 || in.height() == 0 || in.width() > kMaxSide || in.height() > kMaxSide) {
+  if (in.width() == 0 || in.height() == 0 || in.width() > kMaxImageSide || in.height() > kMaxImageSide) {
     throw ProtocolError("frame: size " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +
                         " is out of range");
   }
@@ -99,6 +147,7 @@ Frame get_frame(const wire::Frame& in) {
   f.K.cx = in.cx();
   f.K.cy = in.cy();
   f.T_world_cam = get_pose(in.t_world_cam(), "frame.T_world_cam");
+  if (!std::isfinite(in.stamp())) throw ProtocolError("frame.stamp: not finite");
   f.stamp = in.stamp();
   if (in.encoding() == wire::UINT16_MM) {
     const std::vector<std::uint16_t> mm = from_bytes<std::uint16_t>(in.depth(), n, "depth");
@@ -116,7 +165,7 @@ Frame get_frame(const wire::Frame& in) {
 }
 
 void put_scene_info(const SceneInfo& info, wire::SceneInfo* out) {
-  out->set_object(info.object);
+  out->set_object(clip_text(info.object, kMaxNameBytes));
   out->set_object_id(info.object_id);
   out->set_region_x(info.region_centre.x());
   out->set_region_y(info.region_centre.y());
@@ -129,7 +178,13 @@ void put_scene_info(const SceneInfo& info, wire::SceneInfo* out) {
 
 SceneInfo get_scene_info(const wire::SceneInfo& in) {
   SceneInfo info;
+  if (in.object().size() > kMaxNameBytes) {
+    throw ProtocolError("scene.object: " + std::to_string(in.object().size()) + " bytes, at most " +
+                        std::to_string(kMaxNameBytes));
+  }
   info.object = in.object();
+  // Ids in segmentation images: 0 is the table and background, the target's is positive.
+  if (in.object_id() <= 0) throw ProtocolError("scene.object_id: must be positive, got " + std::to_string(in.object_id()));
   info.object_id = in.object_id();
   info.region_centre = {in.region_x(), in.region_y()};
   info.region_radius = in.region_radius();

@@ -3,6 +3,8 @@
 // Conversions between the robot interfaces' types and the protocol's messages. Included only by
 // the remote client, the robot server and their tests (it pulls in protobuf).
 
+#include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +15,19 @@ namespace posetriage::robot::remote {
 
 /// The protocol version this build speaks (robot/PROTOCOL.md).
 constexpr std::uint32_t kProtocolVersion = 2;
+
+/// Message limits (robot/PROTOCOL.md, "Limits"). The largest legitimate request is a Prepare
+/// of a few hundred bytes; the largest legitimate reply a Frame with every field, 23 bytes per
+/// pixel: 7.1 MB at 640 x 480, 115 MB for a 5 Mpx (2448 x 2048) structured-light camera.
+constexpr std::size_t kMaxRequestBytes = 64 * 1024;          ///< the server's ZMQ_MAXMSGSIZE
+constexpr std::size_t kMaxReplyBytes = 128 * 1024 * 1024;    ///< the client's ZMQ_MAXMSGSIZE
+constexpr std::size_t kMaxNameBytes = 128;   ///< Prepare.object, Prepare.error_case
+constexpr std::size_t kMaxErrorBytes = 1000; ///< Reply.error and other texts for people
+constexpr std::uint32_t kMaxImageSide = 8192;  ///< pixels of a Frame's width and height
+
+/// `text` as valid UTF-8 (protobuf refuses to parse a string field that is not: other bytes
+/// become '?') of at most `max_bytes` bytes plus, where cut, "..." and the original size.
+std::string clip_text(const std::string& text, std::size_t max_bytes);
 
 /// A message that breaks the protocol: unparsable bytes, a missing field, a value out of range.
 /// The text names the field.

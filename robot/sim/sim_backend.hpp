@@ -66,6 +66,7 @@ class SimBackend : public Robot {
     explicit TruthLink(const SimBackend& backend) : backend_(backend) {}
     Eigen::Isometry3d T_world_object(int id) const override { return backend_.robot().T_world_object(id); }
     bool fingers_touch(int id) const override { return backend_.robot().fingers_touch(id); }
+    bool has_object(int id) const override { return backend_.robot().has_object(id); }
 
    private:
     const SimBackend& backend_;

@@ -140,6 +140,20 @@ std::string SimRobot::arm_contact(Eigen::Vector3d* where) const {
   return "";
 }
 
+bool SimRobot::has_object(int object_id) const {
+  for (const scenes::PlacedObject& o : world_->spec().objects) {
+    if (o.id == object_id) return true;
+  }
+  return false;
+}
+
+Eigen::Isometry3d SimRobot::T_world_object(int object_id) const {
+  if (!has_object(object_id)) {
+    throw core::InputError("object id", "no object " + std::to_string(object_id) + " in scene '" + world_->spec().name + "'");
+  }
+  return world_->T_world_object(object_id);
+}
+
 bool SimRobot::fingers_touch(int object_id) const {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();

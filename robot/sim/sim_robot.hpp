@@ -76,7 +76,10 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   void hold(double seconds) override;
   /// True if a finger pad touches the body of object `object_id` (anything, for a negative id).
   bool fingers_touch(int object_id) const override;
-  Eigen::Isometry3d T_world_object(int object_id) const override { return world_->T_world_object(object_id); }
+  /// Throws core::InputError for an id that names no object of the scene (see has_object).
+  Eigen::Isometry3d T_world_object(int object_id) const override;
+  /// True if `object_id` is one of the scene's placed objects (occluder boards are not objects).
+  bool has_object(int object_id) const override;
   /// The wrist camera's image (ideal depth, RGB, labels).
   Frame capture_wrist(int width, int height);
   /// Sensor: the wrist camera at 640 x 480.

@@ -6,95 +6,29 @@
 
 #include <atomic>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <thread>
 #include <zmq.hpp>
 
 #include "core/error.hpp"
 #include "robot/remote/remote_robot.hpp"
+#include "robot/remote/replies.hpp"
 #include "robot/remote/robot_server.hpp"
 #include "robot/remote/wire.hpp"
+#include "robot/sim/sim_backend.hpp"
+#include "robot/sim/sim_robot.hpp"
+#include "sim/scene_generator.hpp"
+#include "tests/robot/fake_robot.hpp"
 
 namespace posetriage::robot {
 namespace {
 
 using remote::kProtocolVersion;
 
-Eigen::Isometry3d some_pose() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  T.translation() = Eigen::Vector3d(0.3, -0.1, 0.25);
-  return T;
-}
-
-Frame some_frame() {
-  Frame f;
-  f.K.width = f.depth.width = 4;
-  f.K.height = f.depth.height = 3;
-  f.K.fx = 500.5;
-  f.K.fy = 501.25;
-  f.K.cx = 1.5;
-  f.K.cy = 1.25;
-  f.depth.depth = {0.0f, 0.5f, 0.5004f, 1.2346f, 2.0f, 0.0f, 0.75f, 0.3333f, 1.0f, 1.5f, 0.25f, 65.6f};
-  f.rgb.assign(36, 7);
-  f.segmentation = {0, 1, 1, 2, 0, 0, 1, 1, 2, 2, 0, -1};
-  f.xyz.assign(36, 0.125f);
-  f.xyz[0] = f.xyz[1] = f.xyz[2] = std::nanf("");
-  f.T_world_cam = some_pose();
-  f.stamp = 12.5;
-  return f;
-}
-
-// A robot whose answers are scripted, counting what reaches it.
-class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, public Truth {
- public:
-  SceneInfo prepare(const SceneRequest& request) override {
-    if (request.object == "teapot") throw core::InputError("scene request", "unknown object 'teapot'");
-    SceneInfo info;
-    info.object = request.object;
-    info.region_radius = 0.1;
-    info.region_z_max = 0.3;
-    info.T_world_object_init = some_pose();
-    return info;
-  }
-  Sensor& wrist_camera() override { return *this; }
-  Sensor* scene_camera() override { return nullptr; }
-  Arm& arm() override { return *this; }
-  Gripper& gripper() override { return *this; }
-  const Truth* truth() const override { return has_truth ? this : nullptr; }
-
-  Frame capture() override { return some_frame(); }
-  MotionResult move_to(const Eigen::Isometry3d& T, const MotionLimits& limits) override {
-    if (limits.plan_only) {
-      ++plans;
-      return {MotionStatus::unreachable, "planned only", some_pose(), 0.0, std::nullopt};
-    }
-    ++moves;
-    if (T.translation().x() > 0.4) throw std::runtime_error("the fake arm broke");
-    if (T.translation().y() > 0.3) {
-      return {MotionStatus::collision, "the left jaw touched", T, 0.5, Eigen::Vector3d(0.002, 0.041, 0.009)};
-    }
-    return {MotionStatus::reached, "", T, 1.5, std::nullopt};
-  }
-  ArmState state() const override {
-    std::this_thread::sleep_for(std::chrono::duration<double>(state_delay.load()));
-    ArmState s;
-    for (int i = 0; i < 7; ++i) s.q[i] = 0.1 * i;
-    s.T_world_ee = some_pose();
-    s.T_world_base.translation() = Eigen::Vector3d(-0.5, 0, 0);
-    return s;
-  }
-  void hold(double seconds) override { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
-  GraspState open() override { return {0.08, false}; }
-  GraspState close(double force) override { return {force / 1000.0, true}; }
-  Eigen::Isometry3d T_world_object(int) const override { return some_pose(); }
-  bool fingers_touch(int id) const override { return id == 1; }
-
-  std::atomic<int> moves{0};
-  std::atomic<int> plans{0};
-  std::atomic<double> state_delay{0.0};
-  bool has_truth = true;
-};
+using fakes::FakeRobot;
+using fakes::some_frame;
+using fakes::some_pose;
 
 wire::Reply answer(RobotServer& server, const std::string& bytes) {
   wire::Reply reply;
@@ -205,7 +139,7 @@ TEST_F(RobotServerTest, BadBytesVersionsAndEmptyRequestsGetErrorRepliesAndServin
   }
   wire::Request heartbeat;
   heartbeat.mutable_heartbeat();
-  const wire::Reply old = answer(server, bytes_of(heartbeat, 0));
+  const wire::Reply old = answer(server, bytes_of(heartbeat, 3));
   EXPECT_EQ(old.status(), wire::WRONG_VERSION);
   EXPECT_NE(old.error().find("version 2"), std::string::npos) << old.error();
   EXPECT_EQ(answer(server, bytes_of(heartbeat, 1)).status(), wire::WRONG_VERSION);  // no plan_only
@@ -217,6 +151,228 @@ TEST_F(RobotServerTest, BadBytesVersionsAndEmptyRequestsGetErrorRepliesAndServin
   EXPECT_TRUE(ok.heartbeat().truth());
   EXPECT_EQ(server.counts().at("malformed"), 4u);
   EXPECT_EQ(server.counts().at("wrong_version"), 2u);
+}
+
+// Issue 19, defect 10: an empty message (and a request without its version field, which
+// protobuf cannot tell from version 0) is malformed, not of another version.
+TEST_F(RobotServerTest, EmptyMessagesAndMissingVersionsAreMalformed) {
+  const wire::Reply empty = answer(server, "");
+  EXPECT_EQ(empty.status(), wire::MALFORMED);
+  EXPECT_NE(empty.error().find("empty"), std::string::npos) << empty.error();
+  wire::Request heartbeat;
+  heartbeat.mutable_heartbeat();
+  const wire::Reply unversioned = answer(server, bytes_of(heartbeat, 0));
+  EXPECT_EQ(unversioned.status(), wire::MALFORMED);
+  EXPECT_NE(unversioned.error().find("no version"), std::string::npos) << unversioned.error();
+  EXPECT_EQ(server.counts().count("wrong_version"), 0u);
+}
+
+// Issue 19, defect 2: ids outside the scene are refused at the server, never looked up.
+TEST_F(RobotServerTest, TruthQueriesForUnknownObjectsAreMalformed) {
+  for (const int id : {-1, 0, 3, INT_MAX, INT_MIN}) {
+    wire::Request truth;
+    truth.mutable_truth()->set_object_id(id);
+    const wire::Reply r = answer(server, bytes_of(truth));
+    EXPECT_EQ(r.status(), wire::MALFORMED) << id << ": " << r.error();
+    EXPECT_NE(r.error().find("truth.object_id"), std::string::npos) << r.error();
+    EXPECT_FALSE(r.has_truth());
+  }
+  wire::Request known;
+  known.mutable_truth()->set_object_id(2);
+  EXPECT_EQ(answer(server, bytes_of(known)).status(), wire::OK);
+}
+
+// The same with the MuJoCo arm: before the check, id -1 read MuJoCo's arrays at -1 and id 2^31-1
+// far past them, and both came back OK with a made-up pose.
+TEST(RobotServerSim, TruthQueriesForUnknownObjectsAreMalformed) {
+  scenes::ObjectSpec box;
+  box.name = "cracker_box";
+  box.shape = scenes::ShapeKind::box;
+  box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
+  box.mass = 0.411;
+  SimRobot sim_robot(sim::generate_scene(scenes::ObjectCatalog{{box}}, sim::SceneGeneratorConfig{}, 11, 1), {}, 0.05);
+  SimRobotView view(sim_robot);
+  ServerConfig config;
+  config.bind = "inproc://truth";
+  RobotServer server(view, config);
+  for (const int id : {-1, 0, 2, INT_MAX, INT_MIN}) {
+    EXPECT_FALSE(sim_robot.has_object(id)) << id;
+    wire::Request truth;
+    truth.mutable_truth()->set_object_id(id);
+    EXPECT_EQ(answer(server, bytes_of(truth)).status(), wire::MALFORMED) << id;
+  }
+  EXPECT_THROW(sim_robot.T_world_object(-1), core::InputError);
+  wire::Request target;
+  target.mutable_truth()->set_object_id(1);
+  const wire::Reply r = answer(server, bytes_of(target));
+  ASSERT_EQ(r.status(), wire::OK) << r.error();
+  EXPECT_TRUE(remote::get_pose(r.truth().t_world_object(), "t").isApprox(sim_robot.T_world_object(1), 0.0));
+}
+
+// Issue 19, defect 8: sizes from the network are bounded and echoed text is clipped.
+TEST_F(RobotServerTest, OversizedRequestsAndLongNamesAreMalformedWithShortErrors) {
+  const wire::Reply huge = answer(server, std::string(remote::kMaxRequestBytes + 1, '\x0a'));
+  EXPECT_EQ(huge.status(), wire::MALFORMED);
+  EXPECT_NE(huge.error().find("at most"), std::string::npos) << huge.error();
+  wire::Request prepare;
+  prepare.mutable_prepare()->set_object(std::string(50000, 'n'));
+  const wire::Reply named = answer(server, bytes_of(prepare));
+  EXPECT_EQ(named.status(), wire::MALFORMED);
+  EXPECT_NE(named.error().find("prepare.object"), std::string::npos) << named.error();
+  EXPECT_LE(named.error().size(), 200u);
+  prepare.mutable_prepare()->set_object("cracker_box");
+  prepare.mutable_prepare()->set_error_case(std::string(200, 'c'));
+  EXPECT_EQ(answer(server, bytes_of(prepare)).status(), wire::MALFORMED);
+  // A backend's long error text, not valid UTF-8 either: clipped, and the reply still parses.
+  robot.failure_text = "\xff\xfe" + std::string(1 << 20, 'e');
+  Eigen::Isometry3d breaking = some_pose();
+  breaking.translation().x() = 0.42;
+  const wire::Reply broke = answer(server, bytes_of(move_request(breaking)));
+  EXPECT_EQ(broke.status(), wire::FAILED);
+  EXPECT_LE(broke.error().size(), remote::kMaxErrorBytes + 32);
+  EXPECT_EQ(broke.error().substr(0, 2), "??");
+  EXPECT_NE(broke.error().find("bytes)"), std::string::npos);
+}
+
+TEST(RobotWire, ClippedTextIsValidUtf8CutAtACharacter) {
+  EXPECT_EQ(remote::clip_text("short", 10), "short");
+  EXPECT_EQ(remote::clip_text("abcdefghij", 4), "abcd... (10 bytes)");
+  // "\xc3\xa9" is one character (e acute): it is kept whole or not at all.
+  EXPECT_EQ(remote::clip_text("a\xc3\xa9", 2), "a... (3 bytes)");
+  EXPECT_EQ(remote::clip_text("a\xc3\xa9", 3), "a\xc3\xa9");
+  // Broken sequences, overlong forms and surrogates become '?'.
+  EXPECT_EQ(remote::clip_text("\xc3(\xc0\xaf\xed\xa0\x80", 100), "?(?????");
+  wire::Reply reply;
+  reply.set_error(remote::clip_text(std::string("\xe2\x82") + "\xff", 100));
+  wire::Reply back;
+  EXPECT_TRUE(back.ParseFromString(reply.SerializeAsString()));
+}
+
+// Issue 19, defect 9: limits above the Panda's are refused where they enter; tighter ones pass.
+TEST(SafetyLimits, HardPhysicalBoundsCannotBeRaised) {
+  EXPECT_FALSE(check_safety_limits(SafetyLimits{}).has_value());
+  SafetyLimits tight;
+  tight.max_grip_force = 20.0;
+  tight.max_linear_speed = 0.1;
+  EXPECT_FALSE(check_safety_limits(tight).has_value());
+  const auto problem = [](auto change) {
+    SafetyLimits s;
+    change(s);
+    const auto p = check_safety_limits(s);
+    return p ? p->key : std::string("none");
+  };
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_grip_force = 1e9; }), "max_grip_force");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_grip_force = 71.0; }), "max_grip_force");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_linear_speed = 1e9; }), "max_linear_speed");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_angular_speed = 2.6; }), "max_angular_speed");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_angular_speed = std::nan(""); }), "max_angular_speed");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.min() = Eigen::Vector3d::Constant(-1e9); }), "workspace_min");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.max() = Eigen::Vector3d(0.45, 0.45, 1e9); }), "workspace_max");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.max().x() = -0.5; }), "workspace_max");
+  // The server and the client refuse them at construction, naming the key.
+  FakeRobot robot;
+  ServerConfig server_config;
+  server_config.bind = "inproc://limits";
+  server_config.safety.max_grip_force = 1e9;
+  try {
+    RobotServer server(robot, server_config);
+    FAIL() << "a 1e9 N grip force was taken";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.safety.max_grip_force"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1e+09"), std::string::npos) << e.what();
+  }
+  RemoteConfig client;
+  client.safety.max_linear_speed = 1e9;
+  EXPECT_THROW(RemoteRobot{client}, core::InputError);
+  for (const double t : {1e12, 601.0, 0.0, -1.0, std::nan("")}) {
+    RemoteConfig slow;
+    slow.timeout = t;
+    EXPECT_THROW(RemoteRobot{slow}, core::InputError) << t;
+    slow.timeout = 1.0;
+    slow.motion_timeout = t;
+    EXPECT_THROW(RemoteRobot{slow}, core::InputError) << t;
+  }
+  RemoteConfig patient;
+  patient.timeout = patient.motion_timeout = kMaxTimeout;
+  EXPECT_NO_THROW(RemoteRobot{patient});
+}
+
+// Issue 19, defect 10: endpoints are tcp://HOST:PORT with a port in 1-65535.
+TEST(Endpoints, PortsAndSchemesAreChecked) {
+  for (const std::string ok : {"tcp://127.0.0.1:5555", "tcp://robot.local:1", "tcp://[::1]:65535", "ipc:///tmp/robot",
+                               "inproc://robot"}) {
+    EXPECT_EQ(endpoint_problem(ok, false), "") << ok;
+  }
+  EXPECT_EQ(endpoint_problem("tcp://127.0.0.1:*", true), "");
+  EXPECT_EQ(endpoint_problem("tcp://*:5555", true), "");
+  for (const std::string bad : {"tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "tcp://127.0.0.1:", "tcp://127.0.0.1",
+                                "tcp://:5555", "tcp://h:55a5", "tcp://h:-1", "tcp://127.0.0.1:*", "udp://h:1", "ipc://",
+                                "carrier-pigeon://roof"}) {
+    EXPECT_NE(endpoint_problem(bad, false), "") << bad;
+  }
+  RemoteConfig far;
+  far.endpoint = "tcp://127.0.0.1:99999";
+  try {
+    RemoteRobot remote(far);
+    FAIL() << "port 99999 was taken";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("99999"), std::string::npos) << e.what();
+  }
+  FakeRobot robot;
+  ServerConfig server_config;
+  server_config.bind = "tcp://127.0.0.1:70000";
+  EXPECT_THROW(RobotServer(robot, server_config), core::InputError);
+}
+
+// The client's decoding of replies, without a socket: every repeated field has its one size.
+TEST(RobotReplies, MalformedRepliesAreRemoteCallErrors) {
+  const std::string where = "robot server test";
+  const auto parsed = [&](const wire::Reply& r) {
+    const std::string bytes = r.SerializeAsString();
+    return remote::parse_reply(bytes.data(), bytes.size(), where, "call");
+  };
+  wire::Reply motion;
+  motion.set_version(kProtocolVersion);
+  remote::put_pose(some_pose(), motion.mutable_motion()->mutable_t_world_ee());
+  motion.mutable_motion()->set_status(wire::COLLISION);
+  EXPECT_NO_THROW(remote::decode_move_to(parsed(motion), where));
+  for (const int n : {1, 2, 4, 1000}) {
+    motion.mutable_motion()->clear_contact_tcp();
+    for (int k = 0; k < n; ++k) motion.mutable_motion()->add_contact_tcp(0.01);
+    EXPECT_THROW(remote::decode_move_to(parsed(motion), where), RemoteCallError) << n;
+  }
+  motion.mutable_motion()->clear_contact_tcp();
+  motion.mutable_motion()->mutable_t_world_ee()->add_m(0.0);  // 13 values
+  EXPECT_THROW(remote::decode_move_to(parsed(motion), where), RemoteCallError);
+  wire::Reply gripper;
+  gripper.set_version(kProtocolVersion);
+  gripper.mutable_gripper()->set_width(std::nan(""));
+  EXPECT_THROW(remote::decode_gripper(parsed(gripper), where, "gripper open"), RemoteCallError);
+  wire::Reply scene;
+  scene.set_version(kProtocolVersion);
+  SceneInfo info;
+  info.object = "cracker_box";
+  info.region_radius = 0.1;
+  info.region_z_max = 0.3;
+  remote::put_scene_info(info, scene.mutable_scene());
+  EXPECT_EQ(remote::decode_prepare(parsed(scene), where).object, "cracker_box");
+  scene.mutable_scene()->set_object_id(-1);
+  EXPECT_THROW(remote::decode_prepare(parsed(scene), where), RemoteCallError);
+  // A server's long error text is clipped in the client's message.
+  wire::Reply failed;
+  failed.set_version(kProtocolVersion);
+  failed.set_status(wire::FAILED);
+  failed.set_error(std::string(1 << 20, 'x'));
+  try {
+    parsed(failed);
+    FAIL();
+  } catch (const RemoteCallError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 2 * remote::kMaxErrorBytes);
+  }
+  const std::string none;
+  EXPECT_THROW(remote::parse_reply(none.data(), remote::kMaxReplyBytes + 1, where, "call"), RemoteCallError);
+  wire::Reply unversioned;
+  EXPECT_THROW(parsed(unversioned), RemoteCallError);
 }
 
 TEST_F(RobotServerTest, UnsafeTargetsAreRefusedWithoutMotion) {
@@ -376,6 +532,53 @@ TEST_F(LoopbackTest, MultipartRequestsGetAnErrorReply) {
   EXPECT_EQ(remote.heartbeat(), "fake");
 }
 
+// Issue 19, defect 8: a request above the limit is never read (ZeroMQ drops that connection:
+// no reply comes, nothing is allocated) and the server goes on serving.
+TEST_F(LoopbackTest, OversizedRequestsAreDroppedAndServingGoesOn) {
+  zmq::context_t context;
+  zmq::socket_t raw(context, zmq::socket_type::req);
+  raw.set(zmq::sockopt::linger, 0);
+  raw.set(zmq::sockopt::rcvtimeo, 1000);
+  raw.connect(server.endpoint());
+  wire::Request prepare;
+  prepare.mutable_prepare()->set_object(std::string(4 << 20, 'n'));
+  const std::string bytes = bytes_of(prepare);
+  ASSERT_TRUE(raw.send(zmq::buffer(bytes), zmq::send_flags::none));
+  zmq::message_t message;
+  EXPECT_FALSE(raw.recv(message)) << "the server read a " << bytes.size() << "-byte request";
+  EXPECT_EQ(server.counts().count("prepare"), 0u);
+  RemoteRobot remote(client());
+  EXPECT_EQ(remote.heartbeat(), "fake");
+}
+
+// Issue 19, defect 10: an absent server is reported within `timeout` whatever the call, also one
+// with the longer motion timeout (prepare waited its 60 s before).
+TEST(RemoteRobot, AnAbsentServerIsReportedWithinTheShortTimeoutForEveryCall) {
+  std::string endpoint;
+  {
+    zmq::context_t context;
+    zmq::socket_t probe(context, zmq::socket_type::rep);
+    probe.bind("tcp://127.0.0.1:*");
+    endpoint = probe.get(zmq::sockopt::last_endpoint);
+  }
+  RemoteConfig config;
+  config.endpoint = endpoint;
+  config.timeout = 0.3;
+  config.motion_timeout = 30.0;
+  RemoteRobot remote(config);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    remote.prepare({"cracker_box", "none", 1});
+    FAIL() << "no error";
+  } catch (const ConnectionError& e) {
+    EXPECT_NE(std::string(e.what()).find("no reply for 'prepare' (no connection within the timeout of 0.3 s)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(remote.gripper().open(), ConnectionError);
+  EXPECT_THROW(remote.arm().hold(0.1), ConnectionError);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3.0);
+}
+
 TEST_F(LoopbackTest, ASilentServerTimesOutAndTheNextCallReconnects) {
   RemoteRobot remote(client(0.5));
   // The robot takes 1.5 s to answer: the client gives up after 0.5 s with a clear error.
@@ -428,8 +631,7 @@ TEST(RemoteRobot, NoServerMeansAClearErrorWithinTheTimeoutThenAConnectionOnceOne
   EXPECT_THROW(RemoteRobot(RemoteConfig{"", 1.0, 1.0, {}, true}), core::InputError);
   RemoteConfig bad;
   bad.endpoint = "carrier-pigeon://roof";
-  RemoteRobot nowhere(bad);
-  EXPECT_THROW(nowhere.heartbeat(), core::InputError);
+  EXPECT_THROW(RemoteRobot{bad}, core::InputError);
 }
 
 }  // namespace
