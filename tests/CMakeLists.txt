@@ -53,7 +53,9 @@ posetriage_target_defaults(posetriage_pipeline_tests)
 gtest_discover_tests(posetriage_pipeline_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp)
-target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main)
+# The model-file tests write broken archives through LibTorch itself.
+target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main
+  ${TORCH_LIBRARIES})
 posetriage_target_defaults(posetriage_learning_tests)
 gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)
 

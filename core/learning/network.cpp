@@ -7,6 +7,7 @@
 #include <malloc.h>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -191,6 +192,13 @@ ModelMeta ModelMeta::from_json(const std::string& text) {
     m.architecture = architecture_from(j.at("architecture"));
     m.classes = j.at("classes").get<std::vector<std::string>>();
     m.input_shape = j.at("input_shape").get<std::vector<std::int64_t>>();
+    // JSON has no NaN or infinity: they were written as null.
+    for (const char* key : {"feature_mean", "feature_std", "threshold"}) {
+      const nlohmann::json& v = j.at(key);
+      for (const auto& x : v.is_array() ? v : nlohmann::json::array({v})) {
+        if (!x.is_number()) throw InputError("model file", std::string(key) + " holds a value that is not a finite number");
+      }
+    }
     m.feature_mean = j.at("feature_mean").get<std::vector<float>>();
     m.feature_std = j.at("feature_std").get<std::vector<float>>();
     m.normalisation = j.at("normalisation").get<std::string>();
@@ -310,10 +318,16 @@ void write_model_archive(torch::nn::Module& net, const ModelMeta& meta, const st
   try {
     archive.save_to(partial);
   } catch (const c10::Error& e) {
-    std::filesystem::remove(partial);
-    throw InputError(path, std::string("cannot write the model: ") + e.what_without_backtrace());
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    throw InputError(path, std::string("cannot write the model: ") + std::string(e.what_without_backtrace()).substr(0, 200));
   }
-  std::filesystem::rename(partial, path);
+  std::error_code ec;
+  std::filesystem::rename(partial, path, ec);
+  if (ec) {
+    std::filesystem::remove(partial, ec);
+    throw InputError(path, "cannot write the model: " + ec.message());
+  }
 }
 
 ModelMeta read_model_archive(const std::string& path, const std::string& expected_kind,
@@ -341,15 +355,47 @@ ModelMeta read_model_archive(const std::string& path, const std::string& expecte
   if (meta.kind != expected_kind) {
     throw InputError(path, "holds a " + meta.kind + " model, not the " + expected_kind + " asked for");
   }
+  // The normalisation and the decision threshold are used as they are: they must make sense.
+  if (!(meta.threshold >= 0.0 && meta.threshold <= 1.0)) {
+    throw InputError(path, "its threshold " + std::to_string(meta.threshold) + " is not in [0, 1]");
+  }
+  if (meta.feature_mean.size() != meta.feature_std.size()) {
+    throw InputError(path, "feature_mean and feature_std have different lengths");
+  }
+  for (std::size_t k = 0; k < meta.feature_std.size(); ++k) {
+    if (!std::isfinite(meta.feature_mean[k]) || !(std::isfinite(meta.feature_std[k]) && meta.feature_std[k] > 0.0f)) {
+      throw InputError(path, "feature " + std::to_string(k) + ": the mean must be finite and the scale (feature_std) > 0");
+    }
+  }
+  for (const std::int64_t d : meta.input_shape) {
+    if (d < 1 || d > (1 << 20)) throw InputError(path, "its input shape has a size outside [1, 2^20]");
+  }
   return meta;
 }
 
 void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path) {
+  // LibTorch replaces each tensor by the stored one whatever its shape, so the shapes the
+  // architecture declares are taken before loading and compared after.
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> declared;
+  for (const auto& p : net.named_parameters()) declared.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& b : net.named_buffers()) declared.emplace_back(b.key(), b.value().sizes().vec());
   try {
     net.load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path, "its weights do not fit its architecture (" +
                                std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  }
+  std::map<std::string, torch::Tensor> loaded;
+  for (const auto& p : net.named_parameters()) loaded[p.key()] = p.value();
+  for (const auto& b : net.named_buffers()) loaded[b.key()] = b.value();
+  for (const auto& [name, shape] : declared) {
+    const auto it = loaded.find(name);
+    if (it == loaded.end() || it->second.sizes().vec() != shape) {
+      throw InputError(path, "weight '" + name + "' does not have the shape its architecture declares");
+    }
+    if (it->second.is_floating_point() && !torch::isfinite(it->second).all().item<bool>()) {
+      throw InputError(path, "weight '" + name + "' holds NaN or infinite values");
+    }
   }
   net.eval();
 }

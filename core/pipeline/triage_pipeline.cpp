@@ -20,7 +20,7 @@ ConfigProblem check(const PipelineConfig& config) {
     return {"max_rounds", "must be 0..16, got " + std::to_string(config.max_rounds)};
   }
   if (!(config.min_attribution >= 0.0 && config.min_attribution <= 1.0)) {
-    return {"min_attribution", "must be in [0, 1], got " + std::to_string(config.min_attribution)};
+    return {"min_attribution", "must be in [0, 1], got " + format_number(config.min_attribution)};
   }
   return {};
 }
@@ -92,6 +92,10 @@ class Run {
   bool detect(const FailureDetector& detector, const Estimate& e, int round, double& p) {
     const Clock::time_point start = Clock::now();
     p = e.scene.empty() ? 0.0 : detector.success_probability(detector_features(e.metrics, e.icp.T_scene_model, e.T_start));
+    // A broken model must not decide: a NaN compares false and would reject every round.
+    if (!(p >= 0.0 && p <= 1.0)) {
+      throw InputError("detector", "returned P(success) = " + format_number(p) + ", not a probability (a broken model?)");
+    }
     const bool accept = p >= detector.threshold();
     StageRecord r = record("detect", round, accept ? "accept" : "reject");
     r.p_success = p;
@@ -192,6 +196,11 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
     if (pending.empty()) {
       const Clock::time_point t = Clock::now();
       probabilities = attributor_.probabilities(current.scene);
+      for (const double q : probabilities) {
+        if (!(q >= 0.0 && q <= 1.0 + 1e-6)) {
+          throw InputError(attributor_.name(), "returned a probability of " + format_number(q) + " (a broken model?)");
+        }
+      }
       std::array<int, 4> order{0, 1, 2, 3};
       std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return probabilities[a] > probabilities[b]; });
       const double top = probabilities[static_cast<std::size_t>(order[0])];

@@ -3,6 +3,8 @@
 
 #include "core/learning/network.hpp"
 
+#include "core/learning/torch_network.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -196,6 +198,66 @@ TEST(Learning, ShapesLabelsAndValuesAreChecked) {
   Examples cut = good;
   cut.x.pop_back();
   EXPECT_THROW(train(net, cut, good, s), InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::core::learning
+
+namespace posetriage::core::learning {
+namespace {
+
+// A model file whose weights or metadata are broken: every one is refused on load, naming the
+// file and what is wrong (before this, each loaded silently and the loop decided on NaN).
+TEST(Learning, BrokenModelsAreRefusedOnLoad) {
+  testing::TempDir dir;
+  Architecture a;  // the detector's mlp
+  const std::vector<std::int64_t> shape{2};
+  const Network net(a, shape, 2, 3);
+  ModelMeta meta = meta_of(net, "detector");
+  auto refused = [&](const std::string& path, const std::string& expected) {
+    try {
+      Network::load(path, "detector", nullptr);
+      ADD_FAILURE() << path << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  // Metadata: a threshold outside [0, 1], a zero or non-finite scale, a non-finite mean.
+  for (const double threshold : {9.5, -0.1, std::nan("")}) {
+    ModelMeta m = meta;
+    m.threshold = threshold;
+    net.save(dir.file("threshold.pt"), m);
+    refused(dir.file("threshold.pt"), "threshold");
+  }
+  for (const float scale : {0.0f, -1.0f, std::nanf("")}) {
+    ModelMeta m = meta;
+    m.feature_std[1] = scale;
+    net.save(dir.file("scale.pt"), m);
+    refused(dir.file("scale.pt"), "feature_std");
+  }
+  ModelMeta m = meta;
+  m.feature_mean[0] = INFINITY;
+  net.save(dir.file("mean.pt"), m);
+  refused(dir.file("mean.pt"), "feature_mean");
+  // Weights: all NaN, or a tensor of another shape than the architecture's (truncated data).
+  {
+    const std::shared_ptr<ClassifierNet> raw = make_net(a, shape, 2);
+    torch::NoGradGuard no_grad;
+    for (auto& p : raw->parameters()) p.fill_(std::nanf(""));
+    write_model_archive(*raw, meta, dir.file("nan.pt"));
+    refused(dir.file("nan.pt"), "NaN or infinite");
+  }
+  {
+    const std::shared_ptr<ClassifierNet> raw = make_net(a, shape, 2);
+    torch::NoGradGuard no_grad;
+    raw->parameters().front().set_(torch::zeros({3}));
+    write_model_archive(*raw, meta, dir.file("short.pt"));
+    refused(dir.file("short.pt"), "does not have the shape");
+  }
+  // The unbroken file still loads.
+  net.save(dir.file("good.pt"), meta);
+  EXPECT_NO_THROW(Network::load(dir.file("good.pt"), "detector", nullptr));
 }
 
 }  // namespace

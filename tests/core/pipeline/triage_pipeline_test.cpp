@@ -343,3 +343,34 @@ TEST(Features, TargetCloudDropsIsolatedPointsAndKeepsN) {
 
 }  // namespace
 }  // namespace posetriage::core::pipeline
+
+namespace posetriage::core::pipeline {
+namespace {
+
+// A stage that answers NaN (a broken model) stops the pipeline with an error naming the stage,
+// instead of rejecting every round (NaN < threshold) and grasping anyway.
+TEST(TriagePipeline, NonFiniteProbabilitiesStopWithAnError) {
+  Scene s = make_scene();
+  ScriptedDetector nan_detector({std::nan("")});
+  FixedAttributor attributor({0, 1, 0, 0});
+  try {
+    TriagePipeline(nan_detector, attributor, {}, {}).run(s.obs);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("detector"), std::string::npos) << e.what();
+  }
+  ScriptedDetector rejecting({0.1});
+  FixedAttributor nan_attributor({0, std::nan(""), 0, 0});
+  try {
+    TriagePipeline(rejecting, nan_attributor, {}, {}).run(s.obs);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fixed"), std::string::npos) << e.what();
+  }
+  // A probability above 1 is as broken.
+  ScriptedDetector above({1.5});
+  EXPECT_THROW(TriagePipeline(above, attributor, {}, {}).run(s.obs), InputError);
+}
+
+}  // namespace
+}  // namespace posetriage::core::pipeline
