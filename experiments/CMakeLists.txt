@@ -38,7 +38,9 @@ add_library(posetriage_experiments
   learning/split.cpp
   learning/report.cpp
   learning/train_config.cpp
+  io/output_dir.cpp
   io/plot.cpp
+  io/png_reader.cpp
   io/png_writer.cpp
   io/sha256.cpp
   config/benchmark_config.cpp

@@ -59,7 +59,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help prints and succeeds; every other parse error is bad input, one line, exit 2.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::cerr << "posetriage: error: " << e.what() << "\n";
+    return 2;
   }
   // Bad input is reported once, naming what and where; nothing is half written. Exit codes:
   // 2 bad input, 4 the robot server failed or did not answer (scripts may retry), 3 a bug.

@@ -82,6 +82,7 @@ add_executable(posetriage_experiments_tests
   experiments/config/register_config_test.cpp
   experiments/dataset_test.cpp
   experiments/h5_file_test.cpp
+  experiments/io/output_dir_test.cpp
   experiments/learning/curriculum_test.cpp
   experiments/learning_command_test.cpp
   experiments/run_command_test.cpp

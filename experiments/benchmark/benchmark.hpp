@@ -75,7 +75,8 @@ nlohmann::json benchmark_results(const BenchmarkRun& run);
 std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& results);
 
 /// Writes results.json, report.md, success.png, latency.png, scenes.csv, traces.jsonl and the
-/// configs used (config/) into `out`, atomically (a .partial folder renamed at the end).
+/// configs used (config/) into the folder `out` (an OutputDir's partial folder, which the caller
+/// commits).
 void write_benchmark_report(const BenchmarkRun& run, const std::string& out,
                             const std::vector<std::pair<std::string, std::string>>& configs);
 

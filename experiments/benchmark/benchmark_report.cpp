@@ -303,9 +303,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
 void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
                             const std::vector<std::pair<std::string, std::string>>& configs) {
   namespace fs = std::filesystem;
-  const fs::path out = fs::path(out_dir).lexically_normal();
-  const fs::path partial = out.string() + ".partial";
-  fs::remove_all(partial);
+  const fs::path partial = out_dir;
   fs::create_directories(partial / "config");
   const nlohmann::json results = benchmark_results(run);
   const auto write = [&](const fs::path& path, const std::string& text) {
@@ -344,8 +342,6 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
   write_latency_plot((partial / "latency.png").string(), run, results);
   write(partial / "traces.jsonl", traces);
   for (const auto& [name, text] : configs) write(partial / "config" / name, text);
-  fs::remove_all(out);
-  fs::rename(partial, out);
 }
 
 }  // namespace posetriage::experiments

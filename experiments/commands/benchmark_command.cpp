@@ -5,12 +5,14 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "experiments/benchmark/benchmark.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/config/benchmark_config.hpp"
+#include "experiments/io/output_dir.hpp"
 
 namespace posetriage::experiments {
 
@@ -20,6 +22,7 @@ struct BenchmarkCommandOptions {
   std::string config;
   BenchmarkOptions run;
   std::string out;
+  bool force = false;
   bool quiet = false;
 };
 
@@ -33,10 +36,9 @@ std::string file_text(const std::string& path) {
 
 int benchmark(const BenchmarkCommandOptions& o) {
   const BenchmarkConfig config = load_benchmark_config(o.config);
-  if (o.run.scenes < 0) throw core::InputError("--scenes", "must be >= 1");
-  if (!o.out.empty() && std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out)) {
-    throw core::InputError("--out", "'" + o.out + "' exists and is not a folder");
-  }
+  // The report folder is checked before any scene runs; it appears only when the report is whole.
+  std::optional<OutputDir> out;
+  if (!o.out.empty()) out.emplace(o.out, o.force);
   // The configs as they were when the run started, for the report.
   const std::vector<std::pair<std::string, std::string>> configs{
       {"benchmark.yaml", file_text(o.config)},
@@ -47,9 +49,10 @@ int benchmark(const BenchmarkCommandOptions& o) {
   const BenchmarkRun run = run_benchmark(config, options);
   const nlohmann::json results = benchmark_results(run);
   std::cout << benchmark_markdown(run, results);
-  if (!o.out.empty()) {
-    write_benchmark_report(run, o.out, configs);
-    std::cout << "wrote " << std::filesystem::path(o.out).lexically_normal().string() << "/\n";
+  if (out) {
+    write_benchmark_report(run, out->dir().string(), configs);
+    out->commit();
+    std::cout << "wrote " << out->target().string() << "/\n";
   }
   return 0;
 }
@@ -57,7 +60,9 @@ int benchmark(const BenchmarkCommandOptions& o) {
 void add_options(CLI::App& app, BenchmarkCommandOptions& o) {
   app.add_option("--backend", o.run.backend, "sim (MuJoCo in this process) or remote (a robot server)");
   app.add_option("--endpoint", o.run.endpoint, "remote: the robot server (default: the scene config's robot.remote.endpoint)");
-  app.add_option("--scenes", o.run.scenes, "scenes per error case (default: the config's scenes.per_case)");
+  app.add_option("--scenes", o.run.scenes, "scenes per error case (default: the config's scenes.per_case)")
+      ->check(whole_number(1));
+  app.add_flag("--force", o.force, "replace an existing, non-empty report folder");
   app.add_flag("--quiet", o.quiet, "no progress bar");
 }
 

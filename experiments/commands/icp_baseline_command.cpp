@@ -77,9 +77,9 @@ void add_icp_baseline_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<BaselineOptions>();
   app.add_option("--config", options->config, "render config (YAML), e.g. configs/render.yaml");
   app.add_option("--case", options->error_case, "all, none, noise, bad_init or occlusion");
-  app.add_option("--scenes", options->scenes, "scenes per case");
-  app.add_option("--seed", options->seed, "run seed");
-  app.add_option("--threshold", options->threshold, "ADD-S success threshold, m");
+  app.add_option("--scenes", options->scenes, "scenes per case")->check(whole_number(1));
+  app.add_option("--seed", options->seed, "run seed")->check(whole_number(0));
+  app.add_option("--threshold", options->threshold, "ADD-S success threshold, m")->check(positive_number());
   app.callback([&run, options] { run = [options] { return run_baseline(*options); }; });
 }
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include "core/learning/network.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
+#include "experiments/io/output_dir.hpp"
 #include "experiments/learning/curriculum.hpp"
 #include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/report.hpp"
@@ -192,15 +194,15 @@ nlohmann::json metrics_json(const ClassificationMetrics& m) {
 }
 
 int train_model(const TrainOptions& o) {
-  if (o.kind == "reconstructor") return train_reconstructor_model(o.data, o.config, o.out);
-  if (o.kind != "detector" && o.kind != "attributor") {
+  if (o.kind != "detector" && o.kind != "attributor" && o.kind != "reconstructor") {
     throw core::InputError("train", "what to train: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
+  check_output_file(o.out);  // before the training, not after it
+  if (o.kind == "reconstructor") return train_reconstructor_model(o.data, o.config, o.out);
   const TrainConfig config = load_train_config(o.config, o.kind);
   if (!config.curriculum.empty() && config.curriculum.front().weights.size() != o.data.size()) {
     throw core::InputError(o.config, "training.curriculum: one weight per --data folder (" + std::to_string(o.data.size()) + ")");
   }
-  if (o.out.empty()) throw core::InputError("--out", "name the model file to write");
   const LearningData data = load_learning_data(o.data, o.kind == "attributor" ? config.points : 0);
   const Labelled labelled = label(data, config);
   const Split sets = split(data, labelled, config);
@@ -320,18 +322,28 @@ struct EvalOptions {
   std::vector<std::string> data;
   std::string model;
   std::string out;
+  bool force = false;
 };
 
 int eval_model(const EvalOptions& o) {
-  if (o.kind == "reconstructor") return eval_reconstructor_model(o.data, o.model, o.out, 0.01);
-  if (o.kind != "detector" && o.kind != "attributor") {
+  if (o.kind != "detector" && o.kind != "attributor" && o.kind != "reconstructor") {
     throw core::InputError("eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
+  // The report folder is checked before any work; it appears only when the report is whole.
+  std::optional<OutputDir> out;
+  if (!o.out.empty()) out.emplace(o.out, o.force);
+  if (o.kind == "reconstructor") return eval_reconstructor_model(o.data, o.model, out ? &*out : nullptr, 0.01);
   // One thread throughout: LibTorch's default (every core) spins its workers against whatever else
   // runs on a shared machine, and the latency figures are single-thread ones anyway.
   learning::set_threads(1);
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
+  // A detector built for other features would be fed (and normalised) out of bounds.
+  if (o.kind == "detector" && (meta.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
+                               meta.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures))) {
+    throw core::InputError(o.model, "takes inputs of shape " + nlohmann::json(meta.input_shape).dump() +
+                                        ", the detector's features are [" + std::to_string(kDetectorFeatures) + "]");
+  }
   const TrainConfig config = parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
   const int points = o.kind == "attributor" ? static_cast<int>(meta.input_shape.at(0)) : 0;
   const LearningData data = load_learning_data(o.data, points);
@@ -350,12 +362,7 @@ int eval_model(const EvalOptions& o) {
   }
   const bool to_disk = !o.out.empty();
   namespace fs = std::filesystem;
-  const fs::path out = fs::path(o.out).lexically_normal();
-  const fs::path partial = out.string() + ".partial";
-  if (to_disk) {
-    fs::remove_all(partial);
-    fs::create_directories(partial);
-  }
+  const fs::path partial = to_disk ? out->dir() : fs::path();
   nlohmann::json sets = nlohmann::json::object();
   std::string markdown = "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
                          meta.architecture.name + ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
@@ -364,6 +371,10 @@ int eval_model(const EvalOptions& o) {
   for (const auto& [name, set] : evaluated) {
     const learning::Examples e = examples(data, labelled, set, o.kind, meta.feature_mean, meta.feature_std);
     if (e.size() == 0) continue;
+    if (e.shape != network.input_shape()) {
+      throw core::InputError(o.model, "takes inputs of shape " + nlohmann::json(network.input_shape()).dump() +
+                                          ", the data gives " + nlohmann::json(e.shape).dump());
+    }
     const ClassificationMetrics m = classification_metrics(e.y, predictions(network, e, meta), meta.classes);
     sets[name] = metrics_json(m);
     markdown += "## " + name + "\n\n" + metrics_markdown(m) + "\n";
@@ -399,9 +410,8 @@ int eval_model(const EvalOptions& o) {
     }
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(partial / "report.md") << markdown;
-    fs::remove_all(out);
-    fs::rename(partial, out);
-    std::cout << "wrote " << out.string() << "/\n";
+    out->commit();
+    std::cout << "wrote " << out->target().string() << "/\n";
   }
   return 0;
 }
@@ -424,6 +434,7 @@ void add_eval_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--data", o->data, "dataset folders to evaluate on")->required();
   app.add_option("--model", o->model, "a model file written by posetriage train")->required();
   app.add_option("--out", o->out, "report folder: metrics.json, report.md, confusion and curve PNGs");
+  app.add_flag("--force", o->force, "replace an existing, non-empty report folder");
   app.callback([&run, o] { run = [o] { return eval_model(*o); }; });
 }
 

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -28,6 +29,7 @@
 #include "experiments/config/mitigation_config.hpp"
 #include "experiments/learning/learning_data.hpp"
 #include "experiments/learning/reconstruction_data.hpp"
+#include "experiments/io/output_dir.hpp"
 #include "experiments/io/statistics.hpp"
 #include "experiments/learning/report.hpp"
 #include "experiments/revision.hpp"
@@ -46,6 +48,7 @@ struct MitigateOptions {
   std::string error_case;
   std::size_t limit = 0;
   std::string out;
+  bool force = false;
   double adds_threshold = 0.01;
   std::vector<double> hypothesis_offset;  // recorded samples: {m, deg} added to every stored hypothesis
   // Live scenes.
@@ -208,6 +211,9 @@ int mitigate(const MitigateOptions& o) {
     throw core::InputError("--hypothesis-offset", "two values >= 0 (metres, degrees), for recorded samples only");
   }
   const MitigationConfig config = load_mitigation_config(o.config);
+  // The report folder is checked before any work; it appears only when the report is whole.
+  std::optional<OutputDir> out;
+  if (!o.out.empty()) out.emplace(o.out, o.force);
   core::learning::set_threads(1);  // every figure is a single-thread one
   std::string data_hash;
   const std::vector<Outcome> outcomes =
@@ -265,20 +271,16 @@ int mitigate(const MitigateOptions& o) {
                 100.0 * static_cast<double>(hypothesis_ok) / static_cast<double>(n), mean_evaluations, mean_views,
                 quantile(ms, 0.5), quantile(ms, 0.95));
   std::cout << table << "stopped: " << nlohmann::json(stops).dump() << "\n";
-  if (!o.out.empty()) {
-    namespace fs = std::filesystem;
-    const fs::path out = fs::path(o.out).lexically_normal(), partial = out.string() + ".partial";
-    fs::remove_all(partial);
-    fs::create_directories(partial);
+  if (out) {
+    const std::filesystem::path partial = out->dir();
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(partial / "report.md") << "# " << mitigation_name << " on the " << o.error_case << " case\n\n"
                                          << metrics["source"].get<std::string>() << ", data " << folder_names(o.data).dump()
                                          << ", revision " << kGitRevision << ", oracle attribution\n\n" << table
                                          << "\nstopped: " << nlohmann::json(stops).dump() << "\n";
     std::ofstream(partial / "samples.csv") << csv;
-    fs::remove_all(out);
-    fs::rename(partial, out);
-    std::cout << "wrote " << out.string() << "/\n";
+    out->commit();
+    std::cout << "wrote " << out->target().string() << "/\n";
   }
   return 0;
 }
@@ -289,19 +291,20 @@ void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<MitigateOptions>();
   app.add_option("--config", o->config, "configs/mitigation.yaml")->required();
   app.add_option("--data", o->data, "recorded samples: dataset folders (posetriage generate) whose samples of the case are mitigated");
-  app.add_option("--scenes", o->scenes, "live scenes: this many, prepared by the backend (seeds --seed, --seed + 1, ...)");
+  app.add_option("--scenes", o->scenes, "live scenes: this many, prepared by the backend (seeds --seed, --seed + 1, ...)")->check(whole_number(1));
   app.add_option("--scene-config", o->scene_config, "live scenes: the scene and robot config (configs/run.yaml)");
   app.add_option("--backend", o->backend, "live scenes: sim or remote");
   app.add_option("--endpoint", o->endpoint, "live scenes, remote: the robot server (default: robot.remote.endpoint)");
-  app.add_option("--seed", o->seed, "live scenes: the first scene seed");
+  app.add_option("--seed", o->seed, "live scenes: the first scene seed")->check(whole_number(0));
   app.add_option("--object", o->object, "live scenes: catalog name of the target (default: the scene config's scene.target)");
   app.add_option("--case", o->error_case, "noise (reconstruction), bad_init (BO-ICP) or occlusion (next-best-view, live only)")
       ->required();
-  app.add_option("--limit", o->limit, "at most this many samples (0: all)");
+  app.add_option("--limit", o->limit, "at most this many samples (default: all)")->check(whole_number(1));
   app.add_option("--hypothesis-offset", o->hypothesis_offset,
                  "recorded samples: move every hypothesis by M metres and turn it by D degrees (random directions per sample)")
       ->expected(2);
   app.add_option("--out", o->out, "report folder: metrics.json, report.md, samples.csv");
+  app.add_flag("--force", o->force, "replace an existing, non-empty report folder");
   app.callback([&run, o] { run = [o] { return mitigate(*o); }; });
 }
 

@@ -68,8 +68,8 @@ void add_preview_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<PreviewOptions>();
   app.add_option("--config", options->config, "render config (YAML), e.g. configs/render.yaml");
   app.add_option("--case", options->error_case, "error case: none, noise, bad_init or occlusion");
-  app.add_option("--seed", options->seed, "run seed");
-  app.add_option("--index", options->index, "sample index within the run");
+  app.add_option("--seed", options->seed, "run seed")->check(whole_number(0));
+  app.add_option("--index", options->index, "sample index within the run")->check(whole_number(0));
   app.add_option("--out", options->out, "output PNG")->required();
   app.callback([&run, options] { run = [options] { return run_preview(*options); }; });
 }

@@ -3,6 +3,8 @@
 #include "experiments/io/statistics.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
 
+#include "experiments/io/output_dir.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -190,7 +192,7 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   return 0;
 }
 
-int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model, const std::string& out,
+int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model, OutputDir* out,
                              double adds_threshold) {
   learning::ModelMeta meta;
   const learning::Reconstructor network = learning::Reconstructor::load(model, &meta);
@@ -208,12 +210,6 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
     evaluated.push_back({"all", all});
   }
   namespace fs = std::filesystem;
-  const fs::path out_dir = fs::path(out).lexically_normal();
-  const fs::path partial = out_dir.string() + ".partial";
-  if (!out.empty()) {
-    fs::remove_all(partial);
-    fs::create_directories(partial);
-  }
   learning::set_threads(1);  // times are single-thread figures
   nlohmann::json sets = nlohmann::json::object();
   std::string markdown = "# reconstructor report\n\nmodel " + fs::path(model).filename().string() + " (" +
@@ -242,12 +238,11 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
   metrics["sets"] = sets;
   metrics["latency_ms"] = metrics["ms_median"];
   metrics["model"] = {{"kind", meta.kind}, {"data_hash", meta.data_hash}, {"parameters", network.parameters()}};
-  if (!out.empty()) {
-    std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
-    std::ofstream(partial / "report.md") << markdown;
-    fs::remove_all(out_dir);
-    fs::rename(partial, out_dir);
-    std::cout << "wrote " << out_dir.string() << "/\n";
+  if (out) {
+    std::ofstream(out->dir() / "metrics.json") << metrics.dump(2) << "\n";
+    std::ofstream(out->dir() / "report.md") << markdown;
+    out->commit();
+    std::cout << "wrote " << out->target().string() << "/\n";
   }
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "core/io/cloud_io.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/io/json_pose.hpp"
+#include "experiments/io/output_dir.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/io/depth_colour.hpp"
 #include "experiments/io/png_writer.hpp"
@@ -94,37 +95,13 @@ int run_render(const RenderOptions& options) {
   RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
   apply_sensor_option(options.sensor, config.sample);
   const sim::ErrorCase error_case = parse_case_option(options.error_case);
-  namespace fs = std::filesystem;
-  // "DIR/" and "DIR" name the same folder; its siblings hold the partial and the replaced one.
-  fs::path out = fs::path(options.out).lexically_normal();
-  if (out.filename().empty()) out = out.parent_path();
-  if (out.empty()) throw core::InputError("--out", "must name a folder");
-  if (fs::exists(out) && !options.force) {
-    throw core::InputError(out.string(), "already exists (remove it or pass --force)");
-  }
+  OutputDir out(options.out, options.force);
   const scenes::ObjectCatalog catalog = load_catalog(config);
   const sim::Sample sample = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
-
-  // Everything is written into a sibling folder that is renamed into place at the end; a folder
-  // being replaced is moved aside first and removed only once the new one is in place.
-  const std::string suffix = "-" + std::to_string(::getpid());
-  const fs::path partial = out.string() + ".partial" + suffix;
-  const fs::path replaced = out.string() + ".replaced" + suffix;
-  fs::create_directories(partial);
-  try {
-    write_sample(partial.string(), sample, options, config);
-    if (fs::exists(out)) fs::rename(out, replaced);
-    fs::rename(partial, out);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(partial, ec);
-    if (fs::exists(replaced) && !fs::exists(out)) fs::rename(replaced, out, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove_all(replaced, ec);
+  write_sample(out.dir().string(), sample, options, config);
+  out.commit();
   std::cout << "rendered " << sim::to_string(error_case) << " scene (seed " << options.seed << ", index "
-            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << out.string()
+            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << out.target().string()
             << ": " << sample.target.size() << " target points, visible fraction " << sample.visible_fraction
             << ", render " << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";
   return 0;
@@ -136,8 +113,8 @@ void add_render_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<RenderOptions>();
   app.add_option("--config", options->config, "render config (YAML), e.g. configs/render.yaml");
   app.add_option("--case", options->error_case, "error case: none, noise, bad_init or occlusion");
-  app.add_option("--seed", options->seed, "run seed");
-  app.add_option("--index", options->index, "sample index within the run");
+  app.add_option("--seed", options->seed, "run seed")->check(whole_number(0));
+  app.add_option("--index", options->index, "sample index within the run")->check(whole_number(0));
   app.add_option("--out", options->out, "output folder (must not exist, unless --force)")->required();
   app.add_option("--sensor", options->sensor, "depth sensor model: parametric or stereo (overrides the config)");
   app.add_flag("--force", options->force, "replace an existing output folder");

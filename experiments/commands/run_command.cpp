@@ -170,7 +170,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--endpoint", o->endpoint, "remote: the robot server, e.g. tcp://HOST:5555 (default: robot.remote.endpoint)");
   app.add_option("--case", o->error_case, "error case of the simulated scene: none, noise, bad_init or occlusion");
   app.add_option("--object", o->object, "catalog name of the target (default: the config's scene.target)");
-  app.add_option("--seed", o->seed, "scene seed");
+  app.add_option("--seed", o->seed, "scene seed")->check(whole_number(0));
   app.add_option("--method", o->method, "posetriage (the triage loop), icp, global_registration, oracle or always_mitigate");
   app.add_option("--loop-config", o->loop_config, "models, mitigations and loop settings (a benchmark config)");
   app.add_flag("--json", o->json, "print the trace as one JSON object");

@@ -18,6 +18,7 @@
 #include "experiments/dataset/generator.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
+#include "experiments/io/png_reader.hpp"
 #include "experiments/io/sha256.hpp"
 
 namespace posetriage::experiments {
@@ -143,9 +144,34 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
     const fs::path folder = layout.scene(scene);
     char im_name[32];
     std::snprintf(im_name, sizeof(im_name), "%06d", im);
-    for (const fs::path& f : {folder / "rgb" / (std::string(im_name) + ".png"), folder / "depth" / (std::string(im_name) + ".png"),
-                              folder / "mask_visib" / (std::string(im_name) + "_000000.png")}) {
-      if (!fs::exists(f)) problems.add(s, "BOP file " + f.string() + " is missing");
+    // Each image is decoded whole: present, a PNG of the expected kind, the same size as the others.
+    const struct {
+      fs::path file;
+      int channels, bit_depth;
+    } images[] = {{folder / "rgb" / (std::string(im_name) + ".png"), 3, 8},
+                  {folder / "depth" / (std::string(im_name) + ".png"), 1, 16},
+                  {folder / "mask_visib" / (std::string(im_name) + "_000000.png"), 1, 8}};
+    int width = -1, height = -1;
+    for (const auto& image : images) {
+      if (!fs::exists(image.file)) {
+        problems.add(s, "BOP file " + image.file.string() + " is missing");
+        continue;
+      }
+      try {
+        const PngImage png = read_png(image.file.string());
+        if (png.channels != image.channels || png.bit_depth != image.bit_depth) {
+          problems.add(image.file.string(), std::to_string(png.channels) + " channel(s) of " + std::to_string(png.bit_depth) +
+                                                " bits, expected " + std::to_string(image.channels) + " of " +
+                                                std::to_string(image.bit_depth));
+        }
+        if (width >= 0 && (png.width != width || png.height != height)) {
+          problems.add(image.file.string(), "its size differs from the other images of " + s);
+        }
+        width = png.width;
+        height = png.height;
+      } catch (const core::InputError& e) {
+        problems.add(s, e.what());
+      }
     }
     if (!scene_gt.count(scene)) {
       scene_gt[scene] = fs::exists(folder / "scene_gt.json") ? read_json(folder / "scene_gt.json") : json::object();
@@ -279,6 +305,7 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
   if (fs::exists(target)) throw core::InputError(target.string(), "already exists: merge writes a new folder");
   json identity;
   std::map<int, fs::path> shard_files;
+  std::map<int, std::string> shard_sha;
   for (const std::string& in : inputs) {
     const DatasetLayout layout{fs::path(in)};
     if (!fs::exists(layout.identity())) throw core::InputError(in, "holds no dataset.json: not a posetriage dataset");
@@ -286,8 +313,27 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
     if (identity.is_null()) identity = id;
     if (id != identity) throw core::InputError(in, "is a different dataset from " + inputs.front() + " (dataset.json differs)");
     const int m = id["shards"];
+    // Every shard taken is the one its folder's manifest records; a shard in two folders must
+    // be the same file in both.
+    const json manifest = fs::exists(layout.manifest()) ? read_json(layout.manifest()) : json::object();
     for (int k = 0; k < m; ++k) {
-      if (fs::exists(layout.shard_file(k, m)) && !shard_files.count(k)) shard_files[k] = layout.root;
+      const fs::path file = layout.shard_file(k, m);
+      if (!fs::exists(file)) continue;
+      std::string recorded;
+      for (const auto& r : manifest.value("shard_files", json::array())) {
+        if (r.value("shard", -1) == k) recorded = r.value("sha256", "");
+      }
+      if (recorded.empty()) throw core::InputError(layout.manifest().string(), "has no record of shard " + std::to_string(k));
+      const std::string actual = sha256_file(file.string());
+      if (actual != recorded) throw core::InputError(file.string(), "sha256 differs from " + layout.manifest().string() + ": the shard is corrupt");
+      if (shard_sha.count(k) && shard_sha[k] != actual) {
+        throw core::InputError(file.string(), "conflicts with shard " + std::to_string(k) + " in " + shard_files[k].string() +
+                                                  " (different contents)");
+      }
+      if (!shard_files.count(k)) {
+        shard_files[k] = layout.root;
+        shard_sha[k] = actual;
+      }
     }
   }
   const int m = identity["shards"];
@@ -344,6 +390,11 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
     write_shard_record(result, 0, 1, all, names);
     write_file_atomic(result.identity().string(), identity.dump(2) + "\n");
     write_manifest(result, identity, read_text(result.config()));
+    // The merged folder must pass the same check as any dataset (images decoded, poses, counts).
+    std::ostringstream check_report;
+    if (check_dataset(partial.string(), check_report) != 0) {
+      throw core::InputError(target.string(), "the merged dataset fails its check:\n" + check_report.str());
+    }
     fs::rename(partial, target);
   } catch (const fs::filesystem_error& e) {
     std::error_code ec;

@@ -194,6 +194,118 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   expect_error("register" + model + scene + " --config " + file("absent.yaml"), file("absent.yaml"));
 }
 
+// `register --model` on malformed PLY meshes: each used to crash (SIGSEGV, or an abort inside
+// PCL's reader, or 1.4 GB for a 1.3 KB file); now one message naming the file, exit 2.
+TEST_F(RegisterFiles, MalformedPlyModelsAreErrorsNotCrashes) {
+  const std::string scene = " --scene " + file("scene.ply");
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {head + "3 0 1 2\n3 0 1 9\n", "outside [0, 4)"},
+      {head + "3 0 1 2\n3 0 1 -5\n", "outside [0, 4)"},
+      {head + "3 0 1 2\n3 0 1 4\n", "outside [0, 4)"},
+      {head + "3 0 1 2\n200 0 1 3\n", "more than the record holds"},
+      {"ply\nformat ascii 1.0\nelement vertex 4294967297\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
+       "count in [0,"},
+  };
+  int k = 0;
+  for (const auto& [bytes, what] : cases) {
+    const std::string model = file("bad" + std::to_string(k++) + ".ply");
+    write_text(model, bytes);
+    const RunResult r = run("register --model " + model + scene);
+    EXPECT_EQ(r.exit_code, 2) << bytes << r.err;
+    EXPECT_NE(r.err.find(model), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+  }
+  // 10^8 binary vertices declared in a 1.3 KB file.
+  std::string big = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+                    "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                    "end_header\n";
+  big.resize(1300, '\1');
+  write_text(file("big.ply"), big);
+  const RunResult r = run("register --model " + file("big.ply") + scene);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("more than the file"), std::string::npos) << r.err;
+}
+
+// Zero is a value, not "the default"; negative numbers are not wrapped to 2^64 - 1; each is one
+// message naming the option, exit 2, before any work or output.
+TEST(Cli, ZeroAndNegativeCountsAreRefused) {
+  TempDir dir;
+  const std::pair<std::string, std::string> cases[] = {
+      {"generate --config configs/dataset.yaml --num 0 --out " + dir.file("g"), "--num: must be a whole number >= 1, got '0'"},
+      {"generate --config configs/dataset.yaml --num -1 --out " + dir.file("g"), "--num"},
+      {"generate --config configs/dataset.yaml --workers 0 --out " + dir.file("g"), "--workers"},
+      {"generate --config configs/dataset.yaml --seed -1 --out " + dir.file("g"), "--seed: must be a whole number >= 0, got '-1'"},
+      {"benchmark --config configs/benchmark.yaml --scenes 0 --out " + dir.file("b"), "--scenes"},
+      {"demo --scenes 0 --out " + dir.file("b"), "--scenes: must be a whole number >= 1"},
+      {"render --seed -1 --out " + dir.file("r"), "--seed"},
+      {"render --index -3 --out " + dir.file("r"), "--index"},
+      {"run --seed -1 --dry-run", "--seed"},
+      {"mitigate --config configs/mitigation.yaml --case noise --scenes 0", "--scenes"},
+      {"mitigate --config configs/mitigation.yaml --case noise --data x --limit 0", "--limit"},
+      {"icp-baseline --scenes 0", "--scenes"},
+      {"icp-baseline --threshold 0", "--threshold: must be a finite number > 0"},
+      {"generate --config configs/dataset.yaml --num 99999999999999999999999 --out " + dir.file("g"), "--num"},
+  };
+  for (const auto& [args, what] : cases) {
+    const RunResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("posetriage: error: ", 0), 0u) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// Report folders: a non-empty folder or a file is never emptied or replaced without --force,
+// and the refusal comes before any work (before, eval, benchmark and mitigate emptied DIR).
+TEST(Cli, OutFoldersAreNeverDestroyed) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.file("full/inner"));
+  write_text(dir.file("full/precious"), "keep me");
+  write_text(dir.file("full/inner/more"), "and me");
+  write_text(dir.file("plain"), "a file");
+  for (const std::string& command :
+       {std::string("benchmark --config configs/benchmark.yaml --scenes 1 --quiet"),
+        std::string("demo --scenes 1 --quiet"),
+        std::string("mitigate --config configs/mitigation.yaml --case noise --scenes 1"),
+        std::string("eval detector --data ") + dir.file("nodata") + " --model models/detector.pt",
+        std::string("eval reconstructor --data ") + dir.file("nodata") + " --model models/reconstructor.pt",
+        std::string("render")}) {
+    for (const auto& [target, what] : {std::make_pair(dir.file("full"), std::string("already exists and is not empty")),
+                                       std::make_pair(dir.file("plain"), std::string("is not a folder"))}) {
+      const RunResult r = run(command + " --out " + target);
+      EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.err;
+      EXPECT_NE(r.err.find(what), std::string::npos) << command << "\n" << r.err;
+    }
+  }
+  EXPECT_EQ(testing::read_text(dir.file("full/precious")), "keep me");
+  EXPECT_EQ(testing::read_text(dir.file("full/inner/more")), "and me");
+  EXPECT_EQ(testing::read_text(dir.file("plain")), "a file");
+  std::size_t entries = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    ++entries;
+    EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path();
+  }
+  EXPECT_EQ(entries, 2u);
+}
+
+// Messages name the real cause and value: a folder that cannot be created is bad input (exit
+// 2, not an internal error), and 1e-12 is not shown as 0.000000.
+TEST(Cli, MessagesShowTheRealValueAndCause) {
+  TempDir dir;
+  RunResult r = run("render --out /proc/posetriage_cannot_be_here");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("/proc/posetriage_cannot_be_here"), std::string::npos) << r.err;
+  write_text(dir.file("tiny.yaml"), "icp:\n  voxel_size: 1e-12\n");
+  r = run("register --example --config " + dir.file("tiny.yaml"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("got 1e-12"), std::string::npos) << r.err;
+}
+
 TEST_F(RegisterFiles, FarAwayScenePointsAreHarmless) {
   core::PointCloud scene = core::read_point_cloud(file("scene.ply"));
   scene.points.emplace_back(1e8, 0.0, 0.0);

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -21,6 +22,7 @@
 #include "experiments/dataset/generator.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
+#include "experiments/io/sha256.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace posetriage::experiments {
@@ -349,6 +351,86 @@ TEST_F(Dataset, CheckFindsCorruption) {
   EXPECT_NE(second.str().find("sha256 differs"), std::string::npos) << second.str();
   // Not a dataset at all.
   EXPECT_THROW(check_dataset(dir.file("nowhere"), report), core::InputError);
+}
+
+// Every image a sample names is decoded: random bytes, a truncated file or an 8-bit image where
+// 16-bit depth belongs are found (before, a depth PNG of random bytes passed the check).
+TEST_F(Dataset, CheckDecodesEveryImage) {
+  TempDir dir;
+  const fs::path copy = dir.path() / "copy";
+  fs::copy(reference(), copy, fs::copy_options::recursive);
+  const fs::path depth = copy / "bop" / "train" / "000000" / "depth" / "000000.png";
+  const fs::path rgb = copy / "bop" / "train" / "000000" / "rgb" / "000000.png";
+  std::mt19937 rng(3);
+  std::string noise(read_bytes(depth).size(), '\0');
+  for (char& c : noise) c = static_cast<char>(rng());
+  write_text(depth.string(), noise);
+  std::ostringstream report;
+  EXPECT_GE(check_dataset(copy.string(), report), 1);
+  EXPECT_NE(report.str().find(depth.string() + ": is not a PNG image"), std::string::npos) << report.str();
+  // The PNG signature kept, the data cut: found when the rows are read.
+  const std::string original = read_bytes(reference() / "bop" / "train" / "000000" / "depth" / "000000.png");
+  write_text(depth.string(), original.substr(0, original.size() / 2));
+  std::ostringstream cut;
+  EXPECT_GE(check_dataset(copy.string(), cut), 1);
+  EXPECT_NE(cut.str().find("cannot decode the PNG image"), std::string::npos) << cut.str();
+  // An RGB image where the depth belongs: a PNG, but not 16-bit single-channel.
+  fs::copy_file(rgb, depth, fs::copy_options::overwrite_existing);
+  std::ostringstream kind;
+  EXPECT_GE(check_dataset(copy.string(), kind), 1);
+  EXPECT_NE(kind.str().find("expected 1 of 16"), std::string::npos) << kind.str();
+}
+
+// merge verifies every input shard against its folder's manifest and refuses two different
+// copies of one shard; before, a corrupt shard was merged and the result then passed its check.
+TEST_F(Dataset, MergeRefusesCorruptAndConflictingShards) {
+  TempDir dir;
+  const fs::path copy = dir.path() / "copy";
+  fs::copy(reference(), copy, fs::copy_options::recursive);
+  const fs::path shard = copy / "samples" / "shard-0000-of-0001.h5";
+  std::string bytes = read_bytes(shard);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  write_text(shard.string(), bytes);
+  std::ostringstream report;
+  try {
+    merge_datasets({copy.string()}, dir.file("merged"), report);
+    FAIL() << "merged a corrupt shard";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(shard.string() + ": sha256 differs"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.file("merged")));
+  // The same shard, both copies matching their own manifests, but different: refused.
+  const fs::path other = dir.path() / "other";
+  fs::copy(reference(), other, fs::copy_options::recursive);
+  fs::copy_file(reference_file(), shard, fs::copy_options::overwrite_existing);
+  nlohmann::json manifest = read_json_file(other / "manifest.json");
+  const fs::path other_shard = other / "samples" / "shard-0000-of-0001.h5";
+  write_text(other_shard.string(), bytes);  // another file, recorded as if it were the right one
+  manifest["shard_files"][0]["sha256"] = sha256_file(other_shard.string());
+  write_text((other / "manifest.json").string(), manifest.dump(2));
+  try {
+    merge_datasets({copy.string(), other.string()}, dir.file("merged"), report);
+    FAIL() << "took one of two different copies of a shard";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("conflicts with shard 0"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.file("merged")));
+  // A copy identical to the first is fine.
+  merge_datasets({copy.string(), reference().string()}, dir.file("merged"), report);
+  EXPECT_EQ(check_dataset(dir.file("merged"), report), 0) << report.str();
+  // A corrupt image in an input is found by the check of the merged result, and nothing is kept.
+  const fs::path depth = copy / "bop" / "train" / "000000" / "depth" / "000000.png";
+  write_text(depth.string(), "not a png");
+  try {
+    merge_datasets({copy.string()}, dir.file("merged2"), report);
+    FAIL() << "merged a corrupt image";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fails its check"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.file("merged2")));
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path();
+  }
 }
 
 TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/learning/network.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
 #include "tests/support/test_support.hpp"
@@ -260,6 +262,39 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
   EXPECT_EQ(run("mitigate --config " + dir.file("typo.yaml") + " --data " + data() + " --case bad_init", dir, nullptr, &err), 2);
   EXPECT_NE(err.find("bo_icp.rotation_sample"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("x")));
+}
+
+// Failures leave nothing behind and say what is wrong in one line: train into an existing folder
+// (before: exit 3 and DIR.partial left), eval of a model made for other inputs (before: a
+// LibTorch stack trace, exit 3 and REPORT.partial/ left).
+TEST_F(LearningCommand, FailedTrainAndEvalLeaveNothingAndNameTheFile) {
+  TempDir dir;
+  fs::create_directory(dir.file("taken"));
+  std::string out, err;
+  EXPECT_EQ(run("train detector --data " + data() + " --config configs/train_detector.yaml --out " + dir.file("taken"),
+                dir, &out, &err), 2) << err;
+  EXPECT_NE(err.find(dir.file("taken") + ": is a folder"), std::string::npos) << err;
+  // A detector of three features, where the pipeline's detector takes more.
+  core::learning::Architecture mlp;
+  const core::learning::Network narrow(mlp, {3}, 2, 1);
+  core::learning::ModelMeta meta;
+  meta.kind = "detector";
+  meta.architecture = mlp;
+  meta.classes = {"fail", "success"};
+  meta.input_shape = {3};
+  meta.feature_mean = {0, 0, 0};
+  meta.feature_std = {1, 1, 1};
+  meta.training_config = "model:\n  hidden: [16, 16]\n";
+  narrow.save(dir.file("narrow.pt"), meta);
+  EXPECT_EQ(run("eval detector --data " + data() + " --model " + dir.file("narrow.pt") + " --out " + dir.file("report"),
+                dir, &out, &err), 2) << err;
+  EXPECT_NE(err.find(dir.file("narrow.pt") + ": takes inputs of shape [3]"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path())) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"narrow.pt", "stderr", "stdout", "taken"}));
+  EXPECT_TRUE(fs::is_empty(dir.file("taken")));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/geometry/camera.hpp"
@@ -41,6 +42,11 @@ std::string ycb_mesh_path(const std::string& object) {
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 core::PointCloud single_view(const core::TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object) {

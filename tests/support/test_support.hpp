@@ -34,6 +34,9 @@ std::string ycb_mesh_path(const std::string& object);
 /// Writes `text` to `path`.
 void write_text(const std::string& path, const std::string& text);
 
+/// The whole contents of `path` ("" if it cannot be read).
+std::string read_text(const std::string& path);
+
 /// The points of `mesh`, placed by T_cam_object, that a 640 x 480 camera at the origin sees
 /// (every pixel back-projected, OpenCV frame): a noise-free single view.
 core::PointCloud single_view(const core::TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object);
