@@ -47,7 +47,7 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--num", o->run.num, "sample indices (default: the config's dataset.num_samples)")->check(whole_number(1));
   app.add_option("--shard", o->shard, "K/M: this run takes every M-th sample index, starting at K");
   app.add_option("--seed", o->run.seed, "run seed")->check(whole_number(0));
-  app.add_option("--workers", o->run.workers, "worker processes on this machine")->check(whole_number(1));
+  app.add_option("--workers", o->run.workers, "worker processes on this machine");
   app.add_option("--sensor", o->sensor, "depth sensor model: parametric or stereo (overrides the config)");
   app.add_flag("--grasp-labels", o->grasp_labels, "grasp with each plain-ICP estimate in the simulated arm, store the outcome");
   app.add_flag("--quiet", o->quiet, "no progress bar");

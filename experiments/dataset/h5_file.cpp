@@ -36,7 +36,17 @@ std::string hdf5_message() {
       },
       &message);
   H5Eclear2(H5E_DEFAULT);
-  return message.empty() ? "HDF5 error" : message;
+  if (message.empty()) return "HDF5 error";
+  // The file driver's messages carry a dump of its state over several lines; the system's
+  // reason ("No space left on device") is what a user can act on.
+  const std::string marker = "error message = '";
+  const std::size_t quoted = message.find(marker);
+  if (quoted != std::string::npos) {
+    const std::size_t start = quoted + marker.size(), end = message.find('\'', start);
+    message = message.substr(0, message.find(':')) + ": " + message.substr(start, end - start);
+  }
+  message = message.substr(0, message.find('\n'));
+  return message.size() > 300 ? message.substr(0, 300) + "..." : message;
 }
 
 // Closes an HDF5 handle with the matching function when it goes out of scope.

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -267,6 +268,91 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
   expect_same_samples(read_table(reference_file()), read_table(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
   std::ostringstream report;
   EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+}
+
+// Killed at random moments, twice per seed, then resumed: the shard file is byte-identical to
+// the uninterrupted run of the same seed, and the folder passes its check.
+TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
+  TempDir dir;
+  const std::string config = dir.file("dataset.yaml");
+  write_text(config, kConfig);
+  std::mt19937 rng(20261217);
+  std::uniform_int_distribution<int> moment_ms(300, 3500);  // a run takes about 2-4 s here
+  int interrupted = 0;
+  for (const int seed : {7, 8, 9}) {
+    const fs::path uninterrupted = seed == 7 ? reference() : dir.path() / ("ref" + std::to_string(seed));
+    if (seed != 7) generate(uninterrupted.string(), 0, 1, seed);
+    const std::string out = (dir.path() / ("killed" + std::to_string(seed))).string();
+    const fs::path shard = fs::path(out) / "samples" / "shard-0000-of-0001.h5";
+    const std::string args = " generate --quiet --config " + config + " --out " + out + " --seed " + std::to_string(seed);
+    for (int kill = 0; kill < 2; ++kill) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        ::execl("/bin/sh", "sh", "-c", ("exec " + std::string(POSETRIAGE_BINARY) + args + " >/dev/null 2>&1").c_str(),
+                static_cast<char*>(nullptr));
+        std::_Exit(127);
+      }
+      ASSERT_GT(pid, 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(rng)));
+      ::kill(pid, SIGKILL);
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      interrupted += WIFSIGNALED(status);
+    }
+    const std::string command = std::string(POSETRIAGE_BINARY) + args + " > " + dir.file("log") + " 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
+    EXPECT_EQ(read_bytes(shard), read_bytes(uninterrupted / "samples" / "shard-0000-of-0001.h5")) << "seed " << seed;
+    std::ostringstream report;
+    EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+  }
+  // Most of the six kills landed inside a run (the rest after it had finished).
+  EXPECT_GE(interrupted, 3);
+}
+
+// A disk that fills up (a tmpfs of 600 KiB in a private mount namespace, for a dataset of about
+// 1 MiB): one clear error, nothing committed is corrupt, and once space is freed the same command
+// resumes to the bytes of the uninterrupted run.
+TEST_F(Dataset, AFullDiskFailsCleanlyAndResumesOnceSpaceIsFreed) {
+  TempDir dir;
+  write_text(dir.file("d.yaml"), kConfig);
+  fs::create_directory(dir.path() / "mnt");
+  const std::string generate_command = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --config " +
+                                       dir.file("d.yaml") + " --out \"$M/out\"";
+  const std::string script =
+      "set -u; M=" + dir.file("mnt") + "; D=" + dir.path().string() + "; " +
+      "mount -t tmpfs -o size=600k tmpfs \"$M\" || exit 90; " + generate_command +
+      " > \"$D/out1\" 2> \"$D/err1\"; echo $? > \"$D/rc1\"; cp -a \"$M/out\" \"$D/full\"; " +
+      "mount -o remount,size=64m \"$M\" || exit 91; " + generate_command +
+      " > \"$D/out2\" 2> \"$D/err2\"; echo $? > \"$D/rc2\"; cp -a \"$M/out\" \"$D/resumed\"";
+  write_text(dir.file("full_disk.sh"), script);
+  // Root mounts in a private namespace; otherwise an unprivileged user namespace is tried.
+  int status = std::system(("unshare -m bash " + dir.file("full_disk.sh") + " 2>/dev/null").c_str());
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    status = std::system(("unshare -rm bash " + dir.file("full_disk.sh")).c_str());
+  }
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+      << "this test needs a tmpfs mount in a private mount namespace (unshare -m as root, or unshare -rm)";
+  // The full disk: exit 2, one message saying so.
+  EXPECT_EQ(testing::read_text(dir.file("rc1")), "2\n") << testing::read_text(dir.file("err1"));
+  const std::string err = testing::read_text(dir.file("err1"));
+  EXPECT_EQ(err.rfind("posetriage: error: ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_TRUE(err.find("disk full") != std::string::npos || err.find("No space left") != std::string::npos) << err;
+  // What the full disk holds: no shard, and every committed chunk reads whole.
+  EXPECT_FALSE(fs::exists(dir.path() / "full" / "samples" / "shard-0000-of-0001.h5"));
+  std::size_t chunks = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir.path() / "full")) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || name.rfind("chunk-", 0) != 0 || entry.path().extension() != ".h5") continue;
+    EXPECT_NO_THROW(SampleTable::read(H5File::open(entry.path().string()))) << entry.path();
+    ++chunks;
+  }
+  EXPECT_LT(chunks, 3u);  // the disk filled before the run could finish
+  // Space freed: the same command finishes, byte-identical to the uninterrupted run.
+  EXPECT_EQ(testing::read_text(dir.file("rc2")), "0\n") << testing::read_text(dir.file("err2"));
+  EXPECT_EQ(read_bytes(dir.path() / "resumed" / "samples" / "shard-0000-of-0001.h5"), read_bytes(reference_file()));
+  std::ostringstream report;
+  EXPECT_EQ(check_dataset((dir.path() / "resumed").string(), report), 0) << report.str();
 }
 
 TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
