@@ -91,7 +91,7 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   }
   void hold(double seconds) override {
     enter("hold");
-    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    std::this_thread::sleep_for(std::chrono::duration<double>(time_scale * seconds));
   }
   GraspState open() override {
     enter("gripper");
@@ -113,6 +113,7 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   std::atomic<int> plans{0};
   std::atomic<double> state_delay{0.0};
   bool has_truth = true;
+  double time_scale = 1.0;  ///< hold() sleeps this times its seconds (0 in the fuzz target)
   std::string failure_text = "the fake arm broke";
   /// Runs at the start of every call with the request type's name ("move_to", "gripper", ...).
   std::function<void(const std::string&)> on_call;

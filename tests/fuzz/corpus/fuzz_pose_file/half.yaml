@@ -1,0 +1,1 @@
+translation: [0, 0, 0]
