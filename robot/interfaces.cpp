@@ -32,30 +32,36 @@ std::string number(double v) {
 }  // namespace
 
 std::optional<LimitProblem> check_safety_limits(const SafetyLimits& s) {
-  const auto out_of = [](const std::string& key, double value, double hard, const char* unit, const char* what)
-      -> std::optional<LimitProblem> {
+  // Each limit: finite, positive, and at most the Panda's.
+  const auto out_of = [](const std::string& key, double value, double hard, const char* unit,
+                         const char* what) -> std::optional<LimitProblem> {
     if (std::isfinite(value) && value > 0.0 && value <= hard) return std::nullopt;
-    return LimitProblem{key, "must lie in (0, " + number(hard) + "] " + unit + " (" + what + "), got " + number(value)};
+    return LimitProblem{key, "must lie in (0, " + number(hard) + "] " + unit + " (" + what +
+                                 "), got " + number(value)};
   };
   if (auto p = out_of("max_linear_speed", s.max_linear_speed, HardLimits::max_linear_speed, "m/s",
                       "the Panda's Cartesian speed limit")) {
     return p;
   }
-  if (auto p = out_of("max_angular_speed", s.max_angular_speed, HardLimits::max_angular_speed, "rad/s",
-                      "the Panda's Cartesian rotation limit")) {
+  if (auto p = out_of("max_angular_speed", s.max_angular_speed, HardLimits::max_angular_speed,
+                      "rad/s", "the Panda's Cartesian rotation limit")) {
     return p;
   }
   if (auto p = out_of("max_grip_force", s.max_grip_force, HardLimits::max_grip_force, "N",
                       "the Panda hand's continuous force")) {
     return p;
   }
-  // The box: finite, ordered on every axis, and within reach of an arm near the origin.
+  // The box: finite, within reach of an arm near the origin, and ordered on every axis.
   const double extent = HardLimits::max_workspace_extent;
-  for (const auto& [key, corner] : {std::pair<const char*, Eigen::Vector3d>{"workspace_min", s.workspace.min()},
-                                    std::pair<const char*, Eigen::Vector3d>{"workspace_max", s.workspace.max()}}) {
+  for (const auto& [key, corner] :
+       {std::pair<const char*, Eigen::Vector3d>{"workspace_min", s.workspace.min()},
+        std::pair<const char*, Eigen::Vector3d>{"workspace_max", s.workspace.max()}}) {
     if (!corner.allFinite() || corner.cwiseAbs().maxCoeff() > extent) {
-      return LimitProblem{key, "must lie within +-" + number(extent) + " m of the world origin on every axis (the Panda reaches 0.855 m), got [" +
-                                   number(corner.x()) + ", " + number(corner.y()) + ", " + number(corner.z()) + "]"};
+      return LimitProblem{key, "must lie within +-" + number(extent) +
+                                   " m of the world origin on every axis (the Panda reaches "
+                                   "0.855 m), got [" +
+                                   number(corner.x()) + ", " + number(corner.y()) + ", " +
+                                   number(corner.z()) + "]"};
     }
   }
   if (!(s.workspace.min().array() < s.workspace.max().array()).all()) {

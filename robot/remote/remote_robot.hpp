@@ -32,9 +32,10 @@ struct RemoteConfig {
   /// s for a reply to a call that does not move (capture, state, ...), and for the connection
   /// of any call to stand (an absent server is reported after this long); at most kMaxTimeout
   double timeout = 10.0;
-  double motion_timeout = 60.0;  ///< s for a reply to move_to, hold, gripper and prepare; at most kMaxTimeout
-  SafetyLimits safety;           ///< checked before a motion is sent (the server checks again)
-  bool points = true;            ///< ask cameras for their organised cloud where they have one
+  double motion_timeout =
+      60.0;  ///< s for a reply to move_to, hold, gripper and prepare; at most kMaxTimeout
+  SafetyLimits safety;  ///< checked before a motion is sent (the server checks again)
+  bool points = true;   ///< ask cameras for their organised cloud where they have one
 };
 
 /// The remote backend: every call is one request to a robot server (robot/PROTOCOL.md) over

@@ -12,7 +12,8 @@ namespace {
 // REFUSED ends a call that cannot be refused partially (everything but move_to).
 void refuse(const wire::Reply& reply, const std::string& where, const std::string& what) {
   if (reply.status() == wire::REFUSED) {
-    throw RemoteCallError(where + " refused '" + what + "': " + clip_text(reply.error(), kMaxErrorBytes));
+    throw RemoteCallError(where + " refused '" + what +
+                          "': " + clip_text(reply.error(), kMaxErrorBytes));
   }
 }
 
@@ -23,7 +24,8 @@ void expect(bool has, const std::string& where, const std::string& what) {
 
 // A decoder's ProtocolError as the client reports it.
 template <typename Decode>
-auto decoded(Decode decode, const std::string& where, const std::string& what) -> decltype(decode()) {
+auto decoded(Decode decode, const std::string& where, const std::string& what)
+    -> decltype(decode()) {
   try {
     return decode();
   } catch (const ProtocolError& e) {
@@ -33,19 +35,22 @@ auto decoded(Decode decode, const std::string& where, const std::string& what) -
 
 }  // namespace
 
-wire::Reply parse_reply(const void* data, std::size_t size, const std::string& where, const std::string& what) {
+wire::Reply parse_reply(const void* data, std::size_t size, const std::string& where,
+                        const std::string& what) {
   wire::Reply reply;
   if (size > kMaxReplyBytes || !reply.ParseFromArray(data, static_cast<int>(size))) {
-    throw RemoteCallError(where + ": the reply to '" + what + "' is not a posetriage robot message");
+    throw RemoteCallError(where + ": the reply to '" + what +
+                          "' is not a posetriage robot message");
   }
   if (reply.version() != kProtocolVersion) {
-    throw RemoteCallError(where + " speaks protocol version " + std::to_string(reply.version()) + ", this client " +
-                          std::to_string(kProtocolVersion));
+    throw RemoteCallError(where + " speaks protocol version " + std::to_string(reply.version()) +
+                          ", this client " + std::to_string(kProtocolVersion));
   }
   const std::string error = clip_text(reply.error(), kMaxErrorBytes);
   if (reply.status() == wire::UNSUPPORTED) throw UnsupportedError(where + ": " + error);
   if (reply.status() != wire::OK && reply.status() != wire::REFUSED) {
-    throw RemoteCallError(where + " answered '" + what + "' with " + status_name(reply.status()) + ": " + error);
+    throw RemoteCallError(where + " answered '" + what + "' with " + status_name(reply.status()) +
+                          ": " + error);
   }
   return reply;
 }
@@ -91,7 +96,8 @@ MotionResult decode_move_to(const wire::Reply& reply, const std::string& where) 
       throw RemoteCallError(where + ": unknown motion status " + std::to_string(motion.status()));
   }
   result.message = clip_text(motion.message(), kMaxErrorBytes);
-  result.T_world_ee = decoded([&] { return get_pose(motion.t_world_ee(), "motion.T_world_ee"); }, where, "move_to");
+  result.T_world_ee =
+      decoded([&] { return get_pose(motion.t_world_ee(), "motion.T_world_ee"); }, where, "move_to");
   if (!(std::isfinite(motion.duration()) && motion.duration() >= 0.0)) {
     throw RemoteCallError(where + ": motion.duration must be a finite time >= 0");
   }
@@ -100,7 +106,8 @@ MotionResult decode_move_to(const wire::Reply& reply, const std::string& where) 
   if (motion.contact_tcp_size() != 0) {
     const auto& c = motion.contact_tcp();
     if (c.size() != 3 || !std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-      throw RemoteCallError(where + ": motion.contact_tcp must be empty or three finite numbers, got " +
+      throw RemoteCallError(where +
+                            ": motion.contact_tcp must be empty or three finite numbers, got " +
                             std::to_string(c.size()) + " values");
     }
     result.contact_tcp = Eigen::Vector3d(c[0], c[1], c[2]);
@@ -108,7 +115,8 @@ MotionResult decode_move_to(const wire::Reply& reply, const std::string& where) 
   return result;
 }
 
-GraspState decode_gripper(const wire::Reply& reply, const std::string& where, const std::string& what) {
+GraspState decode_gripper(const wire::Reply& reply, const std::string& where,
+                          const std::string& what) {
   refuse(reply, where, what);
   expect(reply.has_gripper(), where, what);
   // A width a parallel-jaw gripper can have: finite, 0 to 1 m.
@@ -125,13 +133,17 @@ ArmState decode_state(const wire::Reply& reply, const std::string& where) {
   return decoded([&] { return get_arm_state(reply.state()); }, where, "state");
 }
 
-void decode_hold(const wire::Reply& reply, const std::string& where) { refuse(reply, where, "hold"); }
+void decode_hold(const wire::Reply& reply, const std::string& where) {
+  refuse(reply, where, "hold");
+}
 
-std::pair<Eigen::Isometry3d, bool> decode_truth(const wire::Reply& reply, const std::string& where) {
+std::pair<Eigen::Isometry3d, bool> decode_truth(const wire::Reply& reply,
+                                                const std::string& where) {
   refuse(reply, where, "truth");
   expect(reply.has_truth(), where, "truth");
   const Eigen::Isometry3d T =
-      decoded([&] { return get_pose(reply.truth().t_world_object(), "truth.T_world_object"); }, where, "truth");
+      decoded([&] { return get_pose(reply.truth().t_world_object(), "truth.T_world_object"); },
+              where, "truth");
   return {T, reply.truth().fingers_touch()};
 }
 

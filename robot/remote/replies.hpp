@@ -22,7 +22,8 @@ struct HeartbeatInfo {
 /// status that is OK or REFUSED. `where` names the server, `what` the call, in errors. Throws
 /// RemoteCallError (not a reply, another version, MALFORMED / WRONG_VERSION / FAILED or an
 /// unknown status) and UnsupportedError (UNSUPPORTED); error texts from the server are clipped.
-wire::Reply parse_reply(const void* data, std::size_t size, const std::string& where, const std::string& what);
+wire::Reply parse_reply(const void* data, std::size_t size, const std::string& where,
+                        const std::string& what);
 
 // Each throws RemoteCallError naming `where` if the reply lacks the body its call promises or
 // breaks the protocol (robot/PROTOCOL.md); REFUSED is an error except for move_to, where it is
@@ -32,7 +33,8 @@ SceneInfo decode_prepare(const wire::Reply& reply, const std::string& where);
 Frame decode_capture(const wire::Reply& reply, const std::string& where);
 MotionResult decode_move_to(const wire::Reply& reply, const std::string& where);
 /// `what` is "gripper open" or "gripper close".
-GraspState decode_gripper(const wire::Reply& reply, const std::string& where, const std::string& what);
+GraspState decode_gripper(const wire::Reply& reply, const std::string& where,
+                          const std::string& what);
 ArmState decode_state(const wire::Reply& reply, const std::string& where);
 void decode_hold(const wire::Reply& reply, const std::string& where);
 std::pair<Eigen::Isometry3d, bool> decode_truth(const wire::Reply& reply, const std::string& where);

@@ -52,10 +52,12 @@ const char* call_name(wire::Request::CallCase c) {
 }  // namespace
 
 struct RobotServer::Impl {
-  Impl(Robot& r, ServerConfig c) : robot(r), config(std::move(c)), socket(context, zmq::socket_type::rep) {
+  Impl(Robot& r, ServerConfig c)
+      : robot(r), config(std::move(c)), socket(context, zmq::socket_type::rep) {
     const std::string bad_bind = endpoint_problem(config.bind, true);
     if (!bad_bind.empty()) throw core::InputError("--bind", bad_bind);
-    if (const auto p = check_safety_limits(config.safety)) throw core::InputError("robot.safety." + p->key, p->message);
+    if (const auto p = check_safety_limits(config.safety))
+      throw core::InputError("robot.safety." + p->key, p->message);
     socket.set(zmq::sockopt::linger, 0);
     // A bigger request makes ZeroMQ drop that connection before reading it: nothing is allocated.
     socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(remote::kMaxRequestBytes));
@@ -78,14 +80,16 @@ struct RobotServer::Impl {
         wire::HeartbeatReply* h = reply.mutable_heartbeat();
         h->set_server("posetriage robot-server");
         h->set_backend(remote::clip_text(config.backend, remote::kMaxNameBytes));
-        h->set_stamp(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+        h->set_stamp(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
         h->set_calls(served);
         h->set_truth(robot.truth() != nullptr);
         return;
       }
       case wire::Request::kCapture: {
         const wire::Capture& c = request.capture();
-        if (!wire::Camera_IsValid(c.camera())) throw Refusal{wire::MALFORMED, "capture.camera: unknown camera"};
+        if (!wire::Camera_IsValid(c.camera()))
+          throw Refusal{wire::MALFORMED, "capture.camera: unknown camera"};
         if (!wire::DepthEncoding_IsValid(c.encoding())) {
           throw Refusal{wire::MALFORMED, "capture.encoding: unknown encoding"};
         }
@@ -129,14 +133,17 @@ struct RobotServer::Impl {
         if (g.action() == wire::GripperCommand::OPEN) {
           s = robot.gripper().open();
         } else if (g.action() == wire::GripperCommand::CLOSE) {
-          if (!(std::isfinite(g.force()) && g.force() > 0.0 && g.force() <= config.safety.max_grip_force)) {
+          if (!(std::isfinite(g.force()) && g.force() > 0.0 &&
+                g.force() <= config.safety.max_grip_force)) {
             std::ostringstream text;
-            text << "gripper.force must lie in (0, " << config.safety.max_grip_force << "] N, got " << g.force();
+            text << "gripper.force must lie in (0, " << config.safety.max_grip_force << "] N, got "
+                 << g.force();
             throw Refusal{wire::REFUSED, text.str()};
           }
           s = robot.gripper().close(g.force());
         } else {
-          throw Refusal{wire::MALFORMED, "gripper.action: unknown action " + std::to_string(g.action())};
+          throw Refusal{wire::MALFORMED,
+                        "gripper.action: unknown action " + std::to_string(g.action())};
         }
         reply.mutable_gripper()->set_width(s.width);
         reply.mutable_gripper()->set_in_contact(s.in_contact);
@@ -157,14 +164,17 @@ struct RobotServer::Impl {
       }
       case wire::Request::kPrepare: {
         const wire::Prepare& p = request.prepare();
-        for (const auto& [field, text] : {std::pair<const char*, const std::string*>{"prepare.object", &p.object()},
-                                          std::pair<const char*, const std::string*>{"prepare.error_case", &p.error_case()}}) {
+        for (const auto& [field, text] :
+             {std::pair<const char*, const std::string*>{"prepare.object", &p.object()},
+              std::pair<const char*, const std::string*>{"prepare.error_case", &p.error_case()}}) {
           if (text->size() > remote::kMaxNameBytes) {
-            throw Refusal{wire::MALFORMED, std::string(field) + ": " + std::to_string(text->size()) + " bytes, at most " +
+            throw Refusal{wire::MALFORMED, std::string(field) + ": " +
+                                               std::to_string(text->size()) + " bytes, at most " +
                                                std::to_string(remote::kMaxNameBytes)};
           }
         }
-        remote::put_scene_info(robot.prepare({p.object(), p.error_case(), p.seed()}), reply.mutable_scene());
+        remote::put_scene_info(robot.prepare({p.object(), p.error_case(), p.seed()}),
+                               reply.mutable_scene());
         return;
       }
       case wire::Request::kTruth: {
@@ -172,9 +182,11 @@ struct RobotServer::Impl {
         if (!truth) throw Refusal{wire::UNSUPPORTED, "this robot has no ground truth (hardware)"};
         const int id = request.truth().object_id();
         if (!truth->has_object(id)) {
-          throw Refusal{wire::MALFORMED, "truth.object_id: no object " + std::to_string(id) + " in the scene"};
+          throw Refusal{wire::MALFORMED,
+                        "truth.object_id: no object " + std::to_string(id) + " in the scene"};
         }
-        remote::put_pose(truth->T_world_object(id), reply.mutable_truth()->mutable_t_world_object());
+        remote::put_pose(truth->T_world_object(id),
+                         reply.mutable_truth()->mutable_t_world_object());
         reply.mutable_truth()->set_fingers_touch(truth->fingers_touch(id));
         return;
       }
@@ -192,9 +204,11 @@ struct RobotServer::Impl {
     std::string name = "malformed";
     try {
       // Size first (ZeroMQ enforces it on the socket; other transports rely on this), then the
-      // bytes, then the version: absent (0, as in an empty message) is malformed, another is not ours.
+      // bytes, then the version: absent (0, as in an empty message) is malformed, another is not
+      // ours.
       if (bytes.size() > remote::kMaxRequestBytes) {
-        throw Refusal{wire::MALFORMED, "the request has " + std::to_string(bytes.size()) + " bytes, at most " +
+        throw Refusal{wire::MALFORMED, "the request has " + std::to_string(bytes.size()) +
+                                           " bytes, at most " +
                                            std::to_string(remote::kMaxRequestBytes)};
       }
       if (bytes.empty()) throw Refusal{wire::MALFORMED, "the request is empty"};
@@ -203,13 +217,15 @@ struct RobotServer::Impl {
                                            " bytes) is not a posetriage robot message"};
       }
       if (request.version() == 0) {
-        throw Refusal{wire::MALFORMED, "the request carries no version (this server speaks version " +
-                                           std::to_string(kProtocolVersion) + ")"};
+        throw Refusal{wire::MALFORMED,
+                      "the request carries no version (this server speaks version " +
+                          std::to_string(kProtocolVersion) + ")"};
       }
       if (request.version() != kProtocolVersion) {
         name = "wrong_version";
-        throw Refusal{wire::WRONG_VERSION, "this server speaks protocol version " + std::to_string(kProtocolVersion) +
-                                               ", the request version " + std::to_string(request.version())};
+        throw Refusal{wire::WRONG_VERSION,
+                      "this server speaks protocol version " + std::to_string(kProtocolVersion) +
+                          ", the request version " + std::to_string(request.version())};
       }
       if (request.call_case() != wire::Request::CALL_NOT_SET) name = call_name(request.call_case());
       answer(request, reply);
@@ -238,9 +254,11 @@ struct RobotServer::Impl {
     ++served;
     count(name);
     if (config.verbose) {
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      std::cerr << "robot-server: " << name << " -> " << remote::status_name(reply.status()) << " (" << ms << " ms)"
-                << (reply.error().empty() ? "" : ": " + reply.error()) << "\n";
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      std::cerr << "robot-server: " << name << " -> " << remote::status_name(reply.status()) << " ("
+                << ms << " ms)" << (reply.error().empty() ? "" : ": " + reply.error()) << "\n";
     }
     std::string out;
     reply.SerializeToString(&out);
@@ -289,7 +307,8 @@ struct RobotServer::Impl {
   std::map<std::string, std::size_t> counts;
 };
 
-RobotServer::RobotServer(Robot& robot, ServerConfig config) : impl_(std::make_unique<Impl>(robot, std::move(config))) {}
+RobotServer::RobotServer(Robot& robot, ServerConfig config)
+    : impl_(std::make_unique<Impl>(robot, std::move(config))) {}
 RobotServer::~RobotServer() = default;
 
 std::string RobotServer::endpoint() const { return impl_->socket.get(zmq::sockopt::last_endpoint); }

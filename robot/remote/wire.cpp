@@ -20,8 +20,8 @@ std::string to_bytes(const std::vector<T>& values) {
 template <typename T>
 std::vector<T> from_bytes(const std::string& bytes, std::size_t count, const std::string& field) {
   if (bytes.size() != count * sizeof(T)) {
-    throw ProtocolError("frame." + field + ": " + std::to_string(bytes.size()) + " bytes, expected " +
-                        std::to_string(count * sizeof(T)));
+    throw ProtocolError("frame." + field + ": " + std::to_string(bytes.size()) +
+                        " bytes, expected " + std::to_string(count * sizeof(T)));
   }
   std::vector<T> values(count);
   if (count > 0) std::memcpy(values.data(), bytes.data(), bytes.size());
@@ -87,19 +87,22 @@ void put_pose(const Eigen::Isometry3d& T, wire::Pose* out) {
 
 Eigen::Isometry3d get_pose(const wire::Pose& pose, const std::string& field) {
   if (pose.m_size() != 12) {
-    throw ProtocolError(field + ": a pose has 12 values (3 x 4, row-major), got " + std::to_string(pose.m_size()));
+    throw ProtocolError(field + ": a pose has 12 values (3 x 4, row-major), got " +
+                        std::to_string(pose.m_size()));
   }
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
       const double v = pose.m(4 * r + c);
-      if (!std::isfinite(v)) throw ProtocolError(field + ": value " + std::to_string(4 * r + c) + " is not finite");
+      if (!std::isfinite(v))
+        throw ProtocolError(field + ": value " + std::to_string(4 * r + c) + " is not finite");
       T.matrix()(r, c) = v;
     }
   }
   const Eigen::Matrix3d R = T.linear();
   const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (off > 1e-6 || R.determinant() < 0.0) throw ProtocolError(field + ": the rotation is not a proper rotation");
+  if (off > 1e-6 || R.determinant() < 0.0)
+    throw ProtocolError(field + ": the rotation is not a proper rotation");
   return T;
 }
 
@@ -130,9 +133,10 @@ void put_frame(const Frame& f, const wire::Capture& what, wire::Frame* out) {
 }
 
 Frame get_frame(const wire::Frame& in) {
-  if (in.width() == 0 || in.height() == 0 || in.width() > kMaxImageSide || in.height() > kMaxImageSide) {
-    throw ProtocolError("frame: size " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +
-                        " is out of range");
+  if (in.width() == 0 || in.height() == 0 || in.width() > kMaxImageSide ||
+      in.height() > kMaxImageSide) {
+    throw ProtocolError("frame: size " + std::to_string(in.width()) + " x " +
+                        std::to_string(in.height()) + " is out of range");
   }
   Frame f;
   const std::size_t n = static_cast<std::size_t>(in.width()) * in.height();
@@ -159,7 +163,8 @@ Frame get_frame(const wire::Frame& in) {
     throw ProtocolError("frame.encoding: unknown value " + std::to_string(in.encoding()));
   }
   if (!in.rgb().empty()) f.rgb = from_bytes<std::uint8_t>(in.rgb(), 3 * n, "rgb");
-  if (!in.segmentation().empty()) f.segmentation = from_bytes<std::int32_t>(in.segmentation(), n, "segmentation");
+  if (!in.segmentation().empty())
+    f.segmentation = from_bytes<std::int32_t>(in.segmentation(), n, "segmentation");
   if (!in.points().empty()) f.xyz = from_bytes<float>(in.points(), 3 * n, "points");
   return f;
 }
@@ -184,20 +189,24 @@ SceneInfo get_scene_info(const wire::SceneInfo& in) {
   }
   info.object = in.object();
   // Ids in segmentation images: 0 is the table and background, the target's is positive.
-  if (in.object_id() <= 0) throw ProtocolError("scene.object_id: must be positive, got " + std::to_string(in.object_id()));
+  if (in.object_id() <= 0)
+    throw ProtocolError("scene.object_id: must be positive, got " + std::to_string(in.object_id()));
   info.object_id = in.object_id();
   info.region_centre = {in.region_x(), in.region_y()};
   info.region_radius = in.region_radius();
   info.region_z_min = in.region_z_min();
   info.region_z_max = in.region_z_max();
   if (!std::isfinite(info.region_centre.x()) || !std::isfinite(info.region_centre.y()) ||
-      !(info.region_radius > 0.0) || !std::isfinite(info.region_radius) || !(info.region_z_max > info.region_z_min) ||
-      !std::isfinite(info.region_z_min) || !std::isfinite(info.region_z_max)) {
-    throw ProtocolError("scene: the target region must be finite with a positive radius and height");
+      !(info.region_radius > 0.0) || !std::isfinite(info.region_radius) ||
+      !(info.region_z_max > info.region_z_min) || !std::isfinite(info.region_z_min) ||
+      !std::isfinite(info.region_z_max)) {
+    throw ProtocolError(
+        "scene: the target region must be finite with a positive radius and height");
   }
   info.T_world_object_init = get_pose(in.t_world_object_init(), "scene.T_world_object_init");
   info.has_truth = in.has_t_world_object_truth();
-  if (info.has_truth) info.T_world_object_truth = get_pose(in.t_world_object_truth(), "scene.T_world_object_truth");
+  if (info.has_truth)
+    info.T_world_object_truth = get_pose(in.t_world_object_truth(), "scene.T_world_object_truth");
   return info;
 }
 
@@ -208,10 +217,12 @@ void put_arm_state(const ArmState& state, wire::ArmState* out) {
 }
 
 ArmState get_arm_state(const wire::ArmState& in) {
-  if (in.q_size() != 7) throw ProtocolError("state.q: 7 joint angles expected, got " + std::to_string(in.q_size()));
+  if (in.q_size() != 7)
+    throw ProtocolError("state.q: 7 joint angles expected, got " + std::to_string(in.q_size()));
   ArmState s;
   for (int i = 0; i < 7; ++i) {
-    if (!std::isfinite(in.q(i))) throw ProtocolError("state.q: joint " + std::to_string(i + 1) + " is not finite");
+    if (!std::isfinite(in.q(i)))
+      throw ProtocolError("state.q: joint " + std::to_string(i + 1) + " is not finite");
     s.q[i] = in.q(i);
   }
   s.T_world_ee = get_pose(in.t_world_ee(), "state.T_world_ee");

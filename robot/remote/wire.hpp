@@ -19,10 +19,10 @@ constexpr std::uint32_t kProtocolVersion = 2;
 /// Message limits (robot/PROTOCOL.md, "Limits"). The largest legitimate request is a Prepare
 /// of a few hundred bytes; the largest legitimate reply a Frame with every field, 23 bytes per
 /// pixel: 7.1 MB at 640 x 480, 115 MB for a 5 Mpx (2448 x 2048) structured-light camera.
-constexpr std::size_t kMaxRequestBytes = 64 * 1024;          ///< the server's ZMQ_MAXMSGSIZE
-constexpr std::size_t kMaxReplyBytes = 128 * 1024 * 1024;    ///< the client's ZMQ_MAXMSGSIZE
-constexpr std::size_t kMaxNameBytes = 128;   ///< Prepare.object, Prepare.error_case
-constexpr std::size_t kMaxErrorBytes = 1000; ///< Reply.error and other texts for people
+constexpr std::size_t kMaxRequestBytes = 64 * 1024;        ///< the server's ZMQ_MAXMSGSIZE
+constexpr std::size_t kMaxReplyBytes = 128 * 1024 * 1024;  ///< the client's ZMQ_MAXMSGSIZE
+constexpr std::size_t kMaxNameBytes = 128;                 ///< Prepare.object, Prepare.error_case
+constexpr std::size_t kMaxErrorBytes = 1000;   ///< Reply.error and other texts for people
 constexpr std::uint32_t kMaxImageSide = 8192;  ///< pixels of a Frame's width and height
 
 /// `text` as valid UTF-8 (protobuf refuses to parse a string field that is not: other bytes

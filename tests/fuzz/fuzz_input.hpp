@@ -18,16 +18,18 @@ inline std::string text(const std::uint8_t* data, std::size_t size) {
 
 /// Writes the input to `input<extension>` in a folder of this process (in memory under
 /// /dev/shm where there is one) and returns its path; the next call overwrites it.
-inline std::string write_input(const std::uint8_t* data, std::size_t size, const std::string& extension) {
+inline std::string write_input(const std::uint8_t* data, std::size_t size,
+                               const std::string& extension) {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
+    const std::filesystem::path base =
+        std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
     std::filesystem::path d = base / ("posetriage_fuzz_" + std::to_string(getpid()));
     std::filesystem::create_directories(d);
     return d;
   }();
   const std::string path = (dir / ("input" + extension)).string();
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                                 static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 

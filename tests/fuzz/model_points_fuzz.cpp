@@ -12,8 +12,8 @@ using namespace posetriage;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const core::PointCloud model =
-        core::load_model_points(fuzz::write_input(data, size, fuzz::sniff_extension(fuzz::text(data, size))), 64, 1);
+    const core::PointCloud model = core::load_model_points(
+        fuzz::write_input(data, size, fuzz::sniff_extension(fuzz::text(data, size))), 64, 1);
     if (model.points.size() < 3) std::abort();
     for (const Eigen::Vector3d& p : model.points) {
       if (!p.allFinite()) std::abort();

@@ -26,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const core::InputError&) {
   }
   try {
-    experiments::YamlReader root = experiments::YamlReader::load_text(fuzz::text(data, size), "fuzz.yaml");
+    experiments::YamlReader root =
+        experiments::YamlReader::load_text(fuzz::text(data, size), "fuzz.yaml");
     check(experiments::read_pose(root));
     root.finish();
   } catch (const core::InputError&) {

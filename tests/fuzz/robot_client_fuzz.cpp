@@ -43,13 +43,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   checked([&] { remote::decode_heartbeat(reply, where); });
   checked([&] {
     const SceneInfo info = remote::decode_prepare(reply, where);
-    require(info.object_id > 0 && info.region_radius > 0.0 && info.T_world_object_init.matrix().allFinite());
+    require(info.object_id > 0 && info.region_radius > 0.0 &&
+            info.T_world_object_init.matrix().allFinite());
   });
   checked([&] {
     const Frame f = remote::decode_capture(reply, where);
-    const std::size_t n = static_cast<std::size_t>(f.depth.width) * static_cast<std::size_t>(f.depth.height);
+    const std::size_t n =
+        static_cast<std::size_t>(f.depth.width) * static_cast<std::size_t>(f.depth.height);
     require(f.depth.depth.size() == n && (f.rgb.empty() || f.rgb.size() == 3 * n));
-    require((f.segmentation.empty() || f.segmentation.size() == n) && (f.xyz.empty() || f.xyz.size() == 3 * n));
+    require((f.segmentation.empty() || f.segmentation.size() == n) &&
+            (f.xyz.empty() || f.xyz.size() == 3 * n));
     require(f.K.fx > 0.0 && f.T_world_cam.matrix().allFinite());
     frame_points(f);  // what the pipeline does next
   });

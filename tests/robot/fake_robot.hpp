@@ -31,7 +31,8 @@ inline Frame some_frame() {
   f.K.fy = 501.25;
   f.K.cx = 1.5;
   f.K.cy = 1.25;
-  f.depth.depth = {0.0f, 0.5f, 0.5004f, 1.2346f, 2.0f, 0.0f, 0.75f, 0.3333f, 1.0f, 1.5f, 0.25f, 65.6f};
+  f.depth.depth = {0.0f,  0.5f,    0.5004f, 1.2346f, 2.0f,  0.0f,
+                   0.75f, 0.3333f, 1.0f,    1.5f,    0.25f, 65.6f};
   f.rgb.assign(36, 7);
   f.segmentation = {0, 1, 1, 2, 0, 0, 1, 1, 2, 2, 0, -1};
   f.xyz.assign(36, 0.125f);
@@ -46,7 +47,8 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
  public:
   SceneInfo prepare(const SceneRequest& request) override {
     enter("prepare");
-    if (request.object == "teapot") throw core::InputError("scene request", "unknown object '" + request.object + "'");
+    if (request.object == "teapot")
+      throw core::InputError("scene request", "unknown object '" + request.object + "'");
     SceneInfo info;
     info.object = request.object;
     info.region_radius = 0.1;
@@ -76,7 +78,8 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
     ++moves;
     if (T.translation().x() > 0.4) throw std::runtime_error(failure_text);
     if (T.translation().y() > 0.3) {
-      return {MotionStatus::collision, "the left jaw touched", T, 0.5, Eigen::Vector3d(0.002, 0.041, 0.009)};
+      return {MotionStatus::collision, "the left jaw touched", T, 0.5,
+              Eigen::Vector3d(0.002, 0.041, 0.009)};
     }
     return {MotionStatus::reached, "", T, 1.5, std::nullopt};
   }
@@ -103,7 +106,8 @@ class FakeRobot : public Robot, public Sensor, public Arm, public Gripper, publi
   }
   Eigen::Isometry3d T_world_object(int id) const override {
     enter("truth");
-    if (!has_object(id)) throw std::logic_error("T_world_object(" + std::to_string(id) + "): no such object");
+    if (!has_object(id))
+      throw std::logic_error("T_world_object(" + std::to_string(id) + "): no such object");
     return some_pose();
   }
   bool fingers_touch(int id) const override { return id == 1; }

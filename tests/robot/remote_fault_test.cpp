@@ -1,8 +1,9 @@
 // Faults of the robot server as the client meets them (issue 19): a server process killed with
 // SIGKILL while it executes each request type, and a server slower than the client's timeout.
 // The server runs in a child process over a scripted robot that stalls inside the call; the
-// client must end with a ConnectionError naming the call within its timeout (asserted with a
-// generous margin) and, once a server answers again, work on a fresh connection.
+// client must end with a ConnectionError naming the call (at once for a killed server, at its
+// timeout for a slow one; times asserted with a generous margin) and, once a server answers
+// again, work on a fresh connection.
 
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -62,7 +63,8 @@ class ChildServer {
         config.backend = "child";
         RobotServer server(robot, config);
         const std::string line = server.endpoint() + "\n";
-        if (write(ready[1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) _exit(4);
+        if (write(ready[1], line.data(), line.size()) != static_cast<ssize_t>(line.size()))
+          _exit(4);
         std::atomic<bool> stop{false};
         server.serve(stop);
       } catch (...) {
@@ -121,12 +123,13 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 class ServerFault : public ::testing::TestWithParam<CallCase> {};
 
-// Killed inside the call: the reply never comes; the client gives up at its timeout.
-TEST_P(ServerFault, AServerKilledDuringTheCallEndsItWithAConnectionErrorWithinTheTimeout) {
+// Killed inside the call: the reply never comes, the connection closes, and the client says so
+// at once instead of waiting out its timeout (10 s here, 60 s for a motion by default).
+TEST_P(ServerFault, AServerKilledDuringTheCallEndsItAtOnceWithAConnectionError) {
   const CallCase& c = GetParam();
   ChildServer server(c.hook, 30.0);
   ASSERT_FALSE(server.endpoint().empty());
-  constexpr double kTimeout = 1.0;
+  constexpr double kTimeout = 10.0;
   RemoteRobot remote(client(server.endpoint(), kTimeout));
   std::atomic<bool> killed{false};
   std::thread killer([&] {
@@ -141,15 +144,18 @@ TEST_P(ServerFault, AServerKilledDuringTheCallEndsItWithAConnectionErrorWithinTh
     ADD_FAILURE() << c.name << " returned from a killed server";
   } catch (const ConnectionError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("no reply"), std::string::npos) << what;
+    EXPECT_NE(what.find("no reply for"), std::string::npos) << what;
+    EXPECT_NE(what.find("the connection closed during the call"), std::string::npos) << what;
     EXPECT_NE(what.find(server.endpoint()), std::string::npos) << what;
   }
   const double waited = seconds_since(start);
   killer.join();
   EXPECT_TRUE(killed) << "the robot never entered " << c.hook;
   EXPECT_EQ(server.end_signal(), SIGKILL);
-  EXPECT_GT(waited, 0.9 * kTimeout);
-  EXPECT_LT(waited, kTimeout + 3.0);  // hold adds its 0.1 s; the rest is margin
+  EXPECT_LT(waited, 3.0);  // milliseconds here; the rest is margin for a loaded machine
+  // The next call finds no server: it is reported within the connection timeout.
+  RemoteRobot again(client(server.endpoint(), 0.3));
+  EXPECT_THROW(again.heartbeat(), ConnectionError);
 }
 
 // Slower than the timeout: the client stops waiting at its timeout, and works again on a fresh
@@ -162,7 +168,8 @@ TEST_P(ServerFault, ASlowServerMeetsTheClientTimeoutAndTheNextCallReconnects) {
   const auto start = std::chrono::steady_clock::now();
   try {
     c.call(remote);
-    ADD_FAILURE() << c.name << " returned within " << kTimeout << " s from a server stalling " << kStall << " s";
+    ADD_FAILURE() << c.name << " returned within " << kTimeout << " s from a server stalling "
+                  << kStall << " s";
   } catch (const ConnectionError& e) {
     EXPECT_NE(std::string(e.what()).find("no reply"), std::string::npos) << e.what();
   }
@@ -178,16 +185,20 @@ TEST_P(ServerFault, ASlowServerMeetsTheClientTimeoutAndTheNextCallReconnects) {
 
 INSTANTIATE_TEST_SUITE_P(
     EveryRequestType, ServerFault,
-    ::testing::Values(CallCase{"heartbeat", "heartbeat", [](RemoteRobot& r) { r.heartbeat(); }},
-                      CallCase{"capture", "capture", [](RemoteRobot& r) { r.wrist_camera().capture(); }},
-                      CallCase{"move_to", "move_to",
-                               [](RemoteRobot& r) { r.arm().move_to(fakes::some_pose(), MotionLimits{}); }},
-                      CallCase{"gripper_open", "gripper", [](RemoteRobot& r) { r.gripper().open(); }},
-                      CallCase{"gripper_close", "gripper", [](RemoteRobot& r) { r.gripper().close(40.0); }},
-                      CallCase{"state", "state", [](RemoteRobot& r) { r.arm().state(); }},
-                      CallCase{"hold", "hold", [](RemoteRobot& r) { r.arm().hold(0.1); }},
-                      CallCase{"prepare", "prepare", [](RemoteRobot& r) { r.prepare({"cracker_box", "none", 1}); }},
-                      CallCase{"truth", "truth", [](RemoteRobot& r) { r.truth()->T_world_object(1); }}),
+    ::testing::Values(
+        CallCase{"heartbeat", "heartbeat", [](RemoteRobot& r) { r.heartbeat(); }},
+        CallCase{"capture", "capture", [](RemoteRobot& r) { r.wrist_camera().capture(); }},
+        CallCase{"move_to", "move_to",
+                 [](RemoteRobot& r) { r.arm().move_to(fakes::some_pose(), MotionLimits{}); }},
+        CallCase{"gripper_open", "gripper", [](RemoteRobot& r) { r.gripper().open(); }},
+        CallCase{"gripper_close", "gripper", [](RemoteRobot& r) { r.gripper().close(40.0); }},
+        CallCase{"state", "state", [](RemoteRobot& r) { r.arm().state(); }},
+        CallCase{"hold", "hold", [](RemoteRobot& r) { r.arm().hold(0.1); }},
+        CallCase{"prepare", "prepare",
+                 [](RemoteRobot& r) {
+                   r.prepare({"cracker_box", "none", 1});
+                 }},
+        CallCase{"truth", "truth", [](RemoteRobot& r) { r.truth()->T_world_object(1); }}),
     [](const ::testing::TestParamInfo<CallCase>& info) { return info.param.name; });
 
 }  // namespace

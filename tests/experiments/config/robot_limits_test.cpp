@@ -30,9 +30,12 @@ TEST(RobotLimits, ValuesBeyondThePandasAreRefusedNamingTheKey) {
            {"robot:\n  safety:\n    max_linear_speed: 1e9\n", "robot.safety.max_linear_speed"},
            {"robot:\n  safety:\n    max_angular_speed: 3\n", "robot.safety.max_angular_speed"},
            {"robot:\n  safety:\n    max_angular_speed: -1\n", "robot.safety.max_angular_speed"},
-           {"robot:\n  safety:\n    workspace_min: [-1e9, -1e9, -1e9]\n", "robot.safety.workspace_min"},
-           {"robot:\n  safety:\n    workspace_max: [1e9, 1e9, 1e9]\n", "robot.safety.workspace_max"},
-           {"robot:\n  safety:\n    workspace_max: [-0.5, 0.45, 0.7]\n", "robot.safety.workspace_max"},
+           {"robot:\n  safety:\n    workspace_min: [-1e9, -1e9, -1e9]\n",
+            "robot.safety.workspace_min"},
+           {"robot:\n  safety:\n    workspace_max: [1e9, 1e9, 1e9]\n",
+            "robot.safety.workspace_max"},
+           {"robot:\n  safety:\n    workspace_max: [-0.5, 0.45, 0.7]\n",
+            "robot.safety.workspace_max"},
            {"robot:\n  remote:\n    timeout: 1e12\n", "robot.remote.timeout"},
            {"robot:\n  remote:\n    motion_timeout: 601\n", "robot.remote.motion_timeout"},
            {"robot:\n  remote:\n    motion_timeout: 0\n", "robot.remote.motion_timeout"},
@@ -50,7 +53,8 @@ TEST(RobotLimits, ValuesBeyondThePandasAreRefusedNamingTheKey) {
 
 TEST(RobotLimits, TighterValuesAreTaken) {
   const RobotSettings s = read(
-      "robot:\n  safety:\n    max_grip_force: 40\n    max_linear_speed: 1.7\n    max_angular_speed: 0.5\n"
+      "robot:\n  safety:\n    max_grip_force: 40\n    max_linear_speed: 1.7\n    "
+      "max_angular_speed: 0.5\n"
       "    workspace_min: [-1.5, -1, 0]\n    workspace_max: [1, 1, 1.5]\n"
       "  remote:\n    endpoint: tcp://10.0.0.2:65535\n    timeout: 600\n    motion_timeout: 120\n");
   EXPECT_EQ(s.safety.max_grip_force, 40.0);
