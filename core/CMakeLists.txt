@@ -69,6 +69,7 @@ posetriage_target_defaults(posetriage_reconstruction)
 # The triage loop: the features the learned stages see, the stage interfaces, the pipeline.
 add_library(posetriage_pipeline
   pipeline/features.cpp
+  pipeline/scene_crop.cpp
   pipeline/triage_pipeline.cpp
 )
 target_include_directories(posetriage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})

@@ -10,6 +10,8 @@ add_library(posetriage_experiments
   benchmark/benchmark_report.cpp
   benchmark/energy.cpp
   benchmark/loop.cpp
+  bop/bop_dataset.cpp
+  bop/bop_metrics.cpp
   commands/backend.cpp
   commands/benchmark_command.cpp
   commands/generate_command.cpp
@@ -18,6 +20,7 @@ add_library(posetriage_experiments
   commands/mitigate_command.cpp
   commands/mitigations.cpp
   commands/reconstructor_command.cpp
+  commands/refine_command.cpp
   commands/preview_command.cpp
   commands/register_command.cpp
   commands/render_command.cpp

@@ -39,6 +39,8 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_eval_command},
     {"mitigate", "Run one error case's mitigation on recorded samples: ADD-S success before/after, cost",
      &posetriage::experiments::add_mitigate_command},
+    {"refine", "Refine and triage pose hypotheses on recorded depth in the BOP layout (another estimator's CSV or perturbed truth)",
+     &posetriage::experiments::add_refine_command},
     {"benchmark", "Run every method on the same simulated scenes per error case, grasp, and report Table III",
      &posetriage::experiments::add_benchmark_command},
     {"demo", "A short benchmark (a few scenes per case, built-in objects, shipped models) that prints the table",

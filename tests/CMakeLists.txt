@@ -85,6 +85,7 @@ add_executable(posetriage_experiments_tests
   experiments/io/output_dir_test.cpp
   experiments/learning/curriculum_test.cpp
   experiments/learning_command_test.cpp
+  experiments/refine_command_test.cpp
   experiments/run_command_test.cpp
 )
 target_link_libraries(posetriage_experiments_tests PRIVATE posetriage_experiments

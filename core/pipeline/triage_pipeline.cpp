@@ -236,7 +236,10 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
     result.attributed.push_back(source);
     mitigation::Mitigation* m = mitigations_[static_cast<std::size_t>(source)];
     if (m == nullptr) {
-      result.trace.push_back(record("mitigate", round, "none", "no mitigation for " + to_string(source) + " is available"));
+      // Without a camera to move (a recorded frame), an occlusion needs a view nobody can take.
+      result.trace.push_back(record("mitigate", round, "none",
+                                    source == ErrorCase::occlusion ? "occlusion needs a new view: no next-best-view without a robot"
+                                                                   : "no mitigation for " + to_string(source) + " is available"));
       continue;
     }
     current = run.mitigate(*m, current, source, probabilities, round);

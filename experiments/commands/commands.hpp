@@ -56,5 +56,6 @@ void add_eval_command(CLI::App& app, std::function<int()>& run);
 void add_mitigate_command(CLI::App& app, std::function<int()>& run);
 void add_benchmark_command(CLI::App& app, std::function<int()>& run);
 void add_demo_command(CLI::App& app, std::function<int()>& run);
+void add_refine_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace posetriage::experiments
