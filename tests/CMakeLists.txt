@@ -79,6 +79,7 @@ add_executable(posetriage_experiments_tests
   experiments/config/bo_icp_config_test.cpp
   experiments/config/pose_file_test.cpp
   experiments/config/robot_task_test.cpp
+  experiments/config/yaml_reader_test.cpp
   experiments/config/register_config_test.cpp
   experiments/dataset_test.cpp
   experiments/h5_file_test.cpp

@@ -193,15 +193,11 @@ RenderConfig load_render_config(const std::string& file) {
   return config;
 }
 
-scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  YamlReader top(root, where, "");
-  scenes::ObjectCatalog catalog;
+namespace {
+
+// The objects of a parsed catalog file into `catalog`.
+void read_catalog_objects(YamlReader& top, const std::string& where, const std::string& mesh_dir,
+                          scenes::ObjectCatalog& catalog) {
   for (const char* group : {"builtin", "mesh"}) {
     const YAML::Node list = top.take(group);
     if (!list) continue;
@@ -249,6 +245,26 @@ scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& 
     }
   }
   top.finish();
+}
+
+}  // namespace
+
+scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  YamlReader top(root, where, "");
+  scenes::ObjectCatalog catalog;
+  // yaml-cpp throws for shapes the checks do not foresee (a node reached through a scalar): still
+  // bad input, named by the file.
+  try {
+    read_catalog_objects(top, where, mesh_dir, catalog);
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(where, std::string("malformed object catalog: ") + e.what());
+  }
   return catalog;
 }
 

@@ -52,7 +52,9 @@ YamlReader YamlReader::section(const std::string& key) {
 void YamlReader::finish() const {
   if (!node_.IsMap()) return;
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    // A key that is a list or a mapping names nothing a config has.
+    if (!entry.first.IsScalar()) fail("", "holds a key that is not a plain name");
+    const std::string key = entry.first.Scalar();
     if (!used_.count(key)) fail(key, "unknown key");
   }
 }
