@@ -29,8 +29,9 @@ readonly sanitized_tests=(posetriage_core_tests posetriage_remote_tests posetria
 # of 324 starts, under their 90 % bar, with no sanitizer report) and a PCD header declaring 4e9
 # points (PCL allocates 48 GB for it: ASan aborts where the ordinary build gets bad_alloc).
 readonly core_sanitized_filter='-*IcpBasin*:CloudIo.HeaderDeclaringMorePointsThanTheFileHoldsIsAnError'
-# Fuzz targets that still find a known defect, left out of the job until it is fixed.
-readonly fuzz_pending=(fuzz_catalog fuzz_point_cloud)
+# Fuzz targets that still find a known defect, left out of the job until it is fixed (issue 19):
+# fuzz_point_cloud finds a heap-buffer-overflow in PCL's PCD reader (read_point_cloud of .pcd).
+readonly fuzz_pending=(fuzz_point_cloud)
 readonly fuzz_seconds="${POSETRIAGE_FUZZ_SECONDS:-20}"
 
 usage() {

@@ -12,7 +12,8 @@
 # where libFuzzer adds what it finds, so the checked-in corpus stays as it is. Prints the number
 # of executions; exits 1 on a crash, sanitizer report, leak, timeout (10 s per input) or an input
 # that needs more than 2 GB, leaving the input in build-fuzz/fuzz-crashes/TARGET/ and the log in
-# build-fuzz/fuzz-logs/TARGET.log.
+# build-fuzz/fuzz-logs/TARGET.log. With POSETRIAGE_FUZZ_KEEP_GOING=1 the run goes on after a
+# crash (libFuzzer's fork mode), keeping every crashing input, and prints how many it found.
 set -euo pipefail
 
 readonly root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -57,11 +58,22 @@ fuzz() {
   mkdir -p "$corpus" "$crashes" "$(dirname "$log")"
   cp -n "$seeds"/* "$corpus"/ 2>/dev/null || true
   sanitizer_env
-  local status=0
+  local status=0 keep_going=()
+  [ "${POSETRIAGE_FUZZ_KEEP_GOING:-0}" = 1 ] &&
+    keep_going=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
   "$build_dir/tests/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$crashes/" "$corpus" >"$log" 2>&1 || status=$?
+    "${keep_going[@]}" -artifact_prefix="$crashes/" "$corpus" >"$log" 2>&1 || status=$?
   local runs
   runs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
+  if [ ${#keep_going[@]} -gt 0 ]; then
+    # Fork mode's progress lines: "#RUNS: cov: ... oom/timeout/crash: O/T/C time: ...".
+    local last
+    last="$(grep -E '^#[0-9]+: cov:' "$log" | tail -1)"
+    runs="$(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last")"
+    echo "fuzz: $target: ${runs:-?} executions in $seconds s, oom/timeout/crash" \
+      "$(sed -E 's#.*oom/timeout/crash: ([0-9/]+).*#\1#' <<<"$last") (inputs in $crashes/)"
+    return
+  fi
   if [ "$status" -ne 0 ]; then
     tail -n 60 "$log" >&2
     echo "fuzz: $target FAILED after ${runs:-?} executions (exit $status); input in $crashes/, log $log" >&2
