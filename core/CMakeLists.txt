@@ -9,6 +9,7 @@ add_library(posetriage_core
   geometry/sampling.cpp
   io/cloud_io.cpp
   io/obj_format.cpp
+  io/pcd_format.cpp
   io/ply_format.cpp
   io/model_io.cpp
   metrics/alignment.cpp

@@ -17,6 +17,7 @@ add_executable(posetriage_core_tests
   core/geometry/sampling_test.cpp
   core/io/cloud_io_test.cpp
   core/io/model_io_test.cpp
+  core/io/pcd_format_test.cpp
   core/io/ply_format_test.cpp
   core/metrics/alignment_test.cpp
   core/metrics/pose_error_test.cpp

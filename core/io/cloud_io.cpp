@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/io/pcd_format.hpp"
 #include "core/io/ply_format.hpp"
 
 namespace posetriage::core {
@@ -31,26 +32,6 @@ CloudFormat format_of(const std::string& path) {
 
 // PCL reports its own failures on the console; ours carry the file name instead.
 void quiet_pcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
-
-// PCL's PCD reader accepts a header without fields and then crashes reading the body, so the
-// header is checked first. Returns the number of points the header declares.
-std::size_t checked_pcd_points(const std::string& path) {
-  pcl::PCDReader reader;
-  pcl::PCLPointCloud2 header;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0, data_type = 0;
-  unsigned int data_index = 0;
-  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_index) < 0) {
-    throw InputError(path, "cannot parse PCD header");
-  }
-  for (const char* axis : {"x", "y", "z"}) {
-    const bool found = std::any_of(header.fields.begin(), header.fields.end(),
-                                   [&](const pcl::PCLPointField& f) { return f.name == axis; });
-    if (!found) throw InputError(path, std::string("not a PCD point cloud: no '") + axis + "' field");
-  }
-  return static_cast<std::size_t>(header.width) * header.height;
-}
 
 // PCL refuses to write a cloud without points; an empty cloud is still a valid file.
 void write_empty(const std::string& path, CloudFormat format) {
@@ -71,26 +52,9 @@ void write_empty(const std::string& path, CloudFormat format) {
 PointCloud read_point_cloud(const std::string& path) {
   const CloudFormat format = format_of(path);
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
-  quiet_pcl();
-  if (format == CloudFormat::ply) {
-    PointCloud cloud;
-    cloud.points = read_ply(path).vertices;
-    return cloud;
-  }
-  pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
-  int status = -1;
-  try {
-    if (checked_pcd_points(path) == 0) return PointCloud{};
-    status = pcl::io::loadPCDFile(path, pcl_cloud);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {  // e.g. a header declaring more points than memory holds
-    throw InputError(path, std::string("cannot read point cloud: ") + e.what());
-  }
-  if (status < 0) throw InputError(path, "cannot parse point cloud (malformed or truncated file)");
+  // Both formats through the project's strict readers (PCL's overflow on some malformed files).
   PointCloud cloud;
-  cloud.points.reserve(pcl_cloud.size());
-  for (const auto& p : pcl_cloud.points) cloud.points.emplace_back(p.x, p.y, p.z);
+  cloud.points = format == CloudFormat::ply ? read_ply(path).vertices : parse_pcd(read_file_bytes(path), path);
   return cloud;
 }
 
