@@ -14,6 +14,7 @@
 #include "core/geometry/point_cloud.hpp"
 #include "core/geometry/sampling.hpp"
 #include "core/io/ply_format.hpp"
+#include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/io/png_reader.hpp"
 
 namespace posetriage::experiments {
@@ -22,22 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string six(int id) {
-  char b[16];
-  std::snprintf(b, sizeof(b), "%06d", id);
-  return b;
-}
-
-json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw core::InputError(path.string(), "cannot be read");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw core::InputError(path.string(), std::string("is not valid JSON: ") + e.what());
-  }
-}
 
 // A number of a JSON list that must be finite.
 double finite_at(const json& list, std::size_t k, const std::string& where) {
@@ -104,7 +89,7 @@ BopDataset::BopDataset(const std::string& dir, const std::string& split, const B
   std::sort(scene_ids.begin(), scene_ids.end());
   if (scene_ids.empty()) throw core::InputError(split_dir.string(), "holds no scene folder (000000, 000001, ...) selected");
   for (const int scene_id : scene_ids) {
-    const fs::path scene_dir = split_dir / six(scene_id);
+    const fs::path scene_dir = split_dir / number6(scene_id);
     const fs::path camera_file = scene_dir / "scene_camera.json";
     if (!fs::exists(camera_file)) throw core::InputError(camera_file.string(), "is missing");
     const json cameras = read_json(camera_file);
@@ -137,7 +122,7 @@ BopDataset::BopDataset(const std::string& dir, const std::string& split, const B
       if (!(image.camera.fx > 0.0 && image.camera.fy > 0.0 && image.depth_scale > 0.0)) {
         throw core::InputError(where, "fx, fy and depth_scale must be > 0");
       }
-      image.depth_file = scene_dir / "depth" / (six(image.im_id) + ".png");
+      image.depth_file = scene_dir / "depth" / (number6(image.im_id) + ".png");
       if (!fs::exists(image.depth_file)) throw core::InputError(image.depth_file.string(), "is missing");
       if (gt.contains(key)) {
         const json& list = gt[key];
@@ -169,7 +154,7 @@ std::string BopDataset::name() const { return root_.filename().string(); }
 const BopObject& BopDataset::object(int obj_id) {
   const auto found = objects_.find(obj_id);
   if (found != objects_.end()) return found->second;
-  const fs::path file = root_ / "models" / ("obj_" + six(obj_id) + ".ply");
+  const fs::path file = root_ / "models" / ("obj_" + number6(obj_id) + ".ply");
   if (!fs::exists(file)) throw core::InputError(file.string(), "is missing: obj_id " + std::to_string(obj_id) + " has no model");
   core::PlyContents ply = core::read_ply(file.string());
   BopObject o;
@@ -260,7 +245,7 @@ core::DepthImage BopDataset::depth(const BopImage& image) const {
 }
 
 std::vector<std::uint8_t> BopDataset::visible_mask(const BopImage& image, int gt_index, int width, int height) const {
-  const fs::path file = image.scene_dir / "mask_visib" / (six(image.im_id) + "_" + six(gt_index) + ".png");
+  const fs::path file = image.scene_dir / "mask_visib" / (number6(image.im_id) + "_" + number6(gt_index) + ".png");
   if (!fs::exists(file)) throw core::InputError(file.string(), "is missing (--crop mask needs mask_visib)");
   const PngImage png = read_png(file.string());
   if (png.width != width || png.height != height || png.bit_depth != 8 || png.channels != 1) {
