@@ -26,12 +26,11 @@ readonly packages=(
 readonly sanitized_tests=(posetriage_core_tests posetriage_remote_tests posetriage_robot_config_tests)
 # Left out of the sanitized core tests: the ICP basin properties (about 170 s each under the
 # sanitizers, and the ordinary build runs them; built with clang, box_cracker recovers 283-285
-# of 324 starts, under their 90 % bar, with no sanitizer report) and a PCD header declaring 4e9
-# points (PCL allocates 48 GB for it: ASan aborts where the ordinary build gets bad_alloc).
-readonly core_sanitized_filter='-*IcpBasin*:CloudIo.HeaderDeclaringMorePointsThanTheFileHoldsIsAnError'
-# Fuzz targets that still find a known defect, left out of the job until it is fixed (issue 19):
-# fuzz_point_cloud finds a heap-buffer-overflow in PCL's PCD reader (read_point_cloud of .pcd).
-readonly fuzz_pending=(fuzz_point_cloud)
+# of 324 starts, under their 90 % bar, with no sanitizer report).
+readonly core_sanitized_filter='-*IcpBasin*'
+# Fuzz targets that still find a known defect, left out of the job until it is fixed (none now;
+# PCL's PCD reader, which fuzz_point_cloud overflowed, was replaced in f88c0ed).
+readonly fuzz_pending=()
 readonly fuzz_seconds="${POSETRIAGE_FUZZ_SECONDS:-20}"
 
 usage() {
