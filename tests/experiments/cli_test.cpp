@@ -32,10 +32,13 @@ struct RunResult {
 };
 
 // Runs the binary with `args` (shell words), capturing stdout and stderr.
-RunResult run(const std::string& args) {
+// Runs the binary with `args` (shell words) from `cwd` (empty: this process's), capturing stdout
+// and stderr.
+RunResult run(const std::string& args, const std::string& cwd) {
   TempDir dir;
   const std::string err_file = dir.file("stderr");
-  const std::string command = std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
+  const std::string command =
+      (cwd.empty() ? "" : "cd " + cwd + " && ") + std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -50,6 +53,11 @@ RunResult run(const std::string& args) {
   r.err = ss.str();
   return r;
 }
+
+RunResult run(const std::string& args) { return run(args, ""); }
+
+// From the repository root, where the shipped configs name configs/ and models/ relative to it.
+RunResult run_in_source(const std::string& args) { return run(args, POSETRIAGE_SOURCE_DIR); }
 
 // A cracker box mesh, a scene cloud of it moved by a known pose, and a start 2 cm / 10 deg off.
 class RegisterFiles : public ::testing::Test {
@@ -251,7 +259,7 @@ TEST(Cli, ZeroAndNegativeCountsAreRefused) {
       {"generate --config configs/dataset.yaml --num 99999999999999999999999 --out " + dir.file("g"), "--num"},
   };
   for (const auto& [args, what] : cases) {
-    const RunResult r = run(args);
+    const RunResult r = run_in_source(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("posetriage: error: ", 0), 0u) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << args << "\n" << r.err;
@@ -277,7 +285,7 @@ TEST(Cli, OutFoldersAreNeverDestroyed) {
         std::string("render")}) {
     for (const auto& [target, what] : {std::make_pair(dir.file("full"), std::string("already exists and is not empty")),
                                        std::make_pair(dir.file("plain"), std::string("is not a folder"))}) {
-      const RunResult r = run(command + " --out " + target);
+      const RunResult r = run_in_source(command + " --out " + target);
       EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.err;
       EXPECT_NE(r.err.find(what), std::string::npos) << command << "\n" << r.err;
     }

@@ -30,8 +30,9 @@ using testing::TempDir;
 using testing::write_text;
 
 int run(const std::string& args, const TempDir& dir, std::string* err = nullptr) {
-  const std::string command =
-      std::string(POSETRIAGE_BINARY) + " " + args + " > " + dir.file("stdout") + " 2> " + dir.file("stderr");
+  // From the repository root: the default --loop-config names configs/ and models/ relative to it.
+  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " + std::string(POSETRIAGE_BINARY) + " " +
+                              args + " > " + dir.file("stdout") + " 2> " + dir.file("stderr");
   const int status = std::system(command.c_str());
   if (err) *err = read_text(dir.file("stderr"));
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
