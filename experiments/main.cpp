@@ -5,9 +5,9 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "experiments/commands/commands.hpp"
 #include "robot/remote/remote_robot.hpp"
 #include "sim/mujoco_error.hpp"
-#include "experiments/commands/commands.hpp"
 
 namespace {
 
@@ -31,19 +31,30 @@ constexpr CommandEntry kCommands[] = {
      &posetriage::experiments::add_generate_command},
     {"dataset", "Check a dataset folder or merge the shards of one",
      &posetriage::experiments::add_dataset_command},
-    {"run", "Pick one object (--backend sim|remote): capture, estimate with ICP, grasp; prints the trace",
+    {"run",
+     "Pick one object (--backend sim|remote): capture, estimate with ICP, grasp; prints the trace",
      &posetriage::experiments::add_run_command},
-    {"train", "Train the failure detector, the error-source attributor or the reconstructor on generated datasets",
+    {"train",
+     "Train the failure detector, the error-source attributor or the reconstructor on generated "
+     "datasets",
      &posetriage::experiments::add_train_command},
-    {"eval", "Evaluate a trained detector, attributor or reconstructor: accuracy or Chamfer, latency, report folder",
+    {"eval",
+     "Evaluate a trained detector, attributor or reconstructor: accuracy or Chamfer, latency, "
+     "report folder",
      &posetriage::experiments::add_eval_command},
-    {"mitigate", "Run one error case's mitigation on recorded samples: ADD-S success before/after, cost",
+    {"mitigate",
+     "Run one error case's mitigation on recorded samples: ADD-S success before/after, cost",
      &posetriage::experiments::add_mitigate_command},
-    {"refine", "Refine and triage pose hypotheses on recorded depth in the BOP layout (another estimator's CSV or perturbed truth)",
+    {"refine",
+     "Refine and triage pose hypotheses on recorded depth in the BOP layout (another estimator's "
+     "CSV or perturbed truth)",
      &posetriage::experiments::add_refine_command},
-    {"benchmark", "Run every method on the same simulated scenes per error case, grasp, and report Table III",
+    {"benchmark",
+     "Run every method on the same simulated scenes per error case, grasp, and report Table III",
      &posetriage::experiments::add_benchmark_command},
-    {"demo", "A short benchmark (a few scenes per case, built-in objects, shipped models) that prints the table",
+    {"demo",
+     "A short benchmark (a few scenes per case, built-in objects, shipped models) that prints the "
+     "table",
      &posetriage::experiments::add_demo_command},
     {"robot-server", "Serve the simulated robot over the robot protocol (ZeroMQ + protobuf)",
      &posetriage::experiments::add_robot_server_command},

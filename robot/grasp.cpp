@@ -34,8 +34,8 @@ namespace {
 
 // TCP frame with z along `approach` and y along `closing` (object frame), placed so that the
 // fingers reach `depth` past the surface the approach meets, `half_extent` from the centre.
-Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing, double half_extent, double depth,
-                 double width) {
+Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing,
+                 double half_extent, double depth, double width) {
   Grasp g;
   const Eigen::Vector3d z = approach.normalized(), y = closing.normalized();
   g.T_object_tcp.linear().col(0) = y.cross(z);
@@ -51,7 +51,8 @@ Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing
 // The surface the simulation collides for a mesh object (its collision mesh; the visual scan
 // can lie a centimetre off it).
 core::TriangleMesh collision_mesh(const scenes::ObjectSpec& object) {
-  const std::string& file = object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
+  const std::string& file =
+      object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
   try {
     return core::load_mesh(file);
   } catch (const core::InputError& e) {
@@ -90,19 +91,22 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
         const int b = (a + 1) % 3, c = (a + 2) % 3;
         for (const int across : {b, c}) {
           if (size[across] > max_width) continue;
-          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::Unit(a), Eigen::Vector3d::Unit(across),
-                                      size[a] / 2.0, std::min(depth, size[a] / 2.0), size[across]));
+          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::Unit(a),
+                                      Eigen::Vector3d::Unit(across), size[a] / 2.0,
+                                      std::min(depth, size[a] / 2.0), size[across]));
         }
       }
     }
-  } else if (object.shape == scenes::ShapeKind::cylinder || object.shape == scenes::ShapeKind::open_cylinder) {
+  } else if (object.shape == scenes::ShapeKind::cylinder ||
+             object.shape == scenes::ShapeKind::open_cylinder) {
     if (size.x() <= max_width) {
       // From the top (and, for closed cans, the bottom), closing across the diameter at 12 turns.
       for (const double sign : {1.0, -1.0}) {
         if (sign < 0 && object.shape == scenes::ShapeKind::open_cylinder) continue;
         for (int k = 0; k < 12; ++k) {
           const double yaw = k * M_PI / 12;
-          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::UnitZ(), Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0),
+          grasps.push_back(make_grasp(-sign * Eigen::Vector3d::UnitZ(),
+                                      Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0),
                                       size.z() / 2.0, std::min(depth, size.z() / 2.0), size.x()));
         }
       }
@@ -118,12 +122,14 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
     const HandGeometry hand;
     const double inner = object.size.x() / 2.0 - object.wall, rim = inner + object.wall / 2.0;
     const double far = rim - (max_width + 0.01) / 2.0 - hand.pad_thickness;
-    const bool fits = std::hypot(far, hand.pad_half_width) < inner - 0.004 &&
-                      std::hypot(rim - (max_width + 0.01) / 2.0, hand.pad_half_width) < inner - 0.004;
+    const bool fits =
+        std::hypot(far, hand.pad_half_width) < inner - 0.004 &&
+        std::hypot(rim - (max_width + 0.01) / 2.0, hand.pad_half_width) < inner - 0.004;
     for (std::size_t k = 0; fits && k < walls.centres.size(); ++k) {
       const Eigen::Vector3d& c = walls.centres[k];
       const Eigen::Vector3d radial(c.x(), c.y(), 0.0);
-      Grasp g = make_grasp(-Eigen::Vector3d::UnitZ(), radial, object.size.z() / 2.0, rim_depth, object.wall);
+      Grasp g = make_grasp(-Eigen::Vector3d::UnitZ(), radial, object.size.z() / 2.0, rim_depth,
+                           object.wall);
       g.T_object_tcp.translation() += radial;
       g.quality = -c.head<2>().norm();
       grasps.push_back(g);
@@ -173,11 +179,13 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
   }
   if (plan.candidates.empty()) {
     plan.outcome = GraspOutcome::no_approach;
-    plan.message = "under the estimated pose no grasp of '" + object.name + "' approaches from above clear of the table";
+    plan.message = "under the estimated pose no grasp of '" + object.name +
+                   "' approaches from above clear of the table";
     return plan;
   }
-  std::stable_sort(plan.candidates.begin(), plan.candidates.end(),
-                   [](const GraspCandidate& a, const GraspCandidate& b) { return a.score > b.score; });
+  std::stable_sort(
+      plan.candidates.begin(), plan.candidates.end(),
+      [](const GraspCandidate& a, const GraspCandidate& b) { return a.score > b.score; });
   return plan;
 }
 
@@ -187,7 +195,8 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
   Arm& arm = robot.arm();
   Gripper& gripper = robot.gripper();
   const Truth* truth = robot.truth();
-  const GraspPlan plan = plan_grasps(object, T_world_object, arm.state().T_world_base.translation(), config);
+  const GraspPlan plan =
+      plan_grasps(object, T_world_object, arm.state().T_world_base.translation(), config);
   if (plan.candidates.empty()) {
     result.outcome = plan.outcome;
     result.message = plan.message;
@@ -197,7 +206,8 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
   // Success needs the object raised and still held. A simulation knows where the object is; on
   // hardware the lift is the hand's and "held" means the jaws stopped on something.
   const auto object_z = [&] {
-    return truth ? truth->T_world_object(object_id).translation().z() : arm.state().T_world_ee.translation().z();
+    return truth ? truth->T_world_object(object_id).translation().z()
+                 : arm.state().T_world_ee.translation().z();
   };
   const auto holding = [&](const GraspState& g) {
     return truth ? truth->fingers_touch(object_id) : g.in_contact && g.width >= config.min_width;
@@ -221,8 +231,9 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
     // direction and approach again.
     Eigen::Isometry3d target = c.T_world_tcp;
     const Eigen::Vector3d approach = target.linear().col(2);
-    for (int attempt = 0; attempt < config.recentre_attempts && m.status == MotionStatus::collision &&
-                          m.contact_tcp && std::abs(m.contact_tcp->y()) > 0.25 * config.max_opening;
+    for (int attempt = 0;
+         attempt < config.recentre_attempts && m.status == MotionStatus::collision &&
+         m.contact_tcp && std::abs(m.contact_tcp->y()) > 0.25 * config.max_opening;
          ++attempt) {
       const double side = m.contact_tcp->y() > 0.0 ? 1.0 : -1.0;
       MotionLimits leaving = free;

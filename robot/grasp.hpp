@@ -18,7 +18,7 @@ class SimRobot;
 /// closing direction) and the width it closes across.
 struct Grasp {
   Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
-  double width = 0.0;  ///< m across the jaws
+  double width = 0.0;    ///< m across the jaws
   double quality = 0.0;  ///< higher is better (antipodal: minus gravity's lever arm, m)
   /// m the TCP may retreat along the approach (to clear the table) with the pads still
   /// kMinPadOverlap over both contact faces.
@@ -37,7 +37,8 @@ inline constexpr double kMinPadOverlap = 0.01;
 /// and `max_width` and then served from memory. Empty if none fits `max_width` (e.g. the
 /// master chef can's 10.2 cm in a 0.08 m hand). Throws core::InputError naming the object if
 /// its collision mesh cannot be read.
-std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07, double depth = 0.03);
+std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07,
+                                 double depth = 0.03);
 
 /// The parallel-jaw hand as the grasp sampler sees it, in the TCP frame (z along the approach,
 /// y the closing direction). The defaults are the simulated hand of robot/sim/panda_mjcf.cpp.
@@ -56,15 +57,15 @@ struct HandGeometry {
 
 /// How antipodal grasps of a mesh are sampled.
 struct AntipodalConfig {
-  double max_width = 0.07;                 ///< m, widest grasp (the hand opens 0.08)
-  double cone = 15.0 * M_PI / 180.0;       ///< rad, contact normals within this of the closing line
-  double axis_merge = 10.0 * M_PI / 180.0; ///< rad, closing directions closer than this are one
-  std::size_t samples = 4000;              ///< surface samples
-  std::size_t pairs = 200;                 ///< antipodal contact pairs drawn for closing directions
-  int approaches = 24;                     ///< approach directions around each closing direction
-  double lateral_step = 0.004;             ///< m between closing lines beside the centre of mass...
-  int lateral_steps = 8;                   ///< ...on either side
-  double clearance = 0.004;                ///< m kept between the open hand and the surface
+  double max_width = 0.07;            ///< m, widest grasp (the hand opens 0.08)
+  double cone = 15.0 * M_PI / 180.0;  ///< rad, contact normals within this of the closing line
+  double axis_merge = 10.0 * M_PI / 180.0;  ///< rad, closing directions closer than this are one
+  std::size_t samples = 4000;               ///< surface samples
+  std::size_t pairs = 200;      ///< antipodal contact pairs drawn for closing directions
+  int approaches = 24;          ///< approach directions around each closing direction
+  double lateral_step = 0.004;  ///< m between closing lines beside the centre of mass...
+  int lateral_steps = 8;        ///< ...on either side
+  double clearance = 0.004;     ///< m kept between the open hand and the surface
   HandGeometry hand;
 };
 
@@ -86,48 +87,48 @@ std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh,
 /// Codes are stored in datasets: do not renumber.
 enum class GraspOutcome {
   success = 0,
-  no_grasp = 1,               ///< no grasp of the object fits the gripper (e.g. too wide)
+  no_grasp = 1,  ///< no grasp of the object fits the gripper (e.g. too wide)
   unreachable = 2,
   collision_on_approach = 3,
   empty_gripper = 4,
   dropped = 5,
-  no_approach = 6,            ///< under the estimated pose, no grasp approaches from above
+  no_approach = 6,  ///< under the estimated pose, no grasp approaches from above
 };
 std::string to_string(GraspOutcome outcome);
 
 struct GraspResult {
   GraspOutcome outcome = GraspOutcome::no_grasp;
   std::string message;
-  Grasp grasp;                    ///< the grasp chosen (object frame)
-  double lift = 0.0;              ///< m the object rose
-  double width = 0.0;             ///< m between the fingers at the end
-  int recentred = 0;              ///< approaches repeated after a jaw touched the object
+  Grasp grasp;         ///< the grasp chosen (object frame)
+  double lift = 0.0;   ///< m the object rose
+  double width = 0.0;  ///< m between the fingers at the end
+  int recentred = 0;   ///< approaches repeated after a jaw touched the object
 };
 
 struct GraspConfig {
-  double pre_grasp = 0.10;   ///< m back along the approach
-  double lift = 0.10;        ///< m up after closing
-  double hold = 1.0;         ///< s held in the air
-  double force = 40.0;       ///< N grip force
-  double min_lift = 0.05;    ///< m the object must rise for success
-  double min_verticality = 0.7;  ///< cos of the largest tilt of the approach from straight down
-  double min_width = 0.002;  ///< m, jaws closer than this hold nothing
-  double max_opening = 0.08;  ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
-  double table_z = 0.0;      ///< m, world z of the surface the objects stand on
+  double pre_grasp = 0.10;        ///< m back along the approach
+  double lift = 0.10;             ///< m up after closing
+  double hold = 1.0;              ///< s held in the air
+  double force = 40.0;            ///< N grip force
+  double min_lift = 0.05;         ///< m the object must rise for success
+  double min_verticality = 0.7;   ///< cos of the largest tilt of the approach from straight down
+  double min_width = 0.002;       ///< m, jaws closer than this hold nothing
+  double max_opening = 0.08;      ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
+  double table_z = 0.0;           ///< m, world z of the surface the objects stand on
   double table_clearance = 0.01;  ///< m kept between the open hand and that surface
   /// A jaw that touches the object on the approach (the robot says where): back out and move the
   /// grasp this far towards that jaw along the closing direction, at most this many times.
   int recentre_attempts = 2;
-  double recentre_step = 0.008;   ///< m
+  double recentre_step = 0.008;  ///< m
   MotionLimits limits;
 };
 
 /// A grasp mapped into the world, ready to execute.
 struct GraspCandidate {
-  Grasp grasp;                     ///< in the object frame, after any backoff
-  Eigen::Isometry3d T_world_tcp;   ///< where the TCP closes
-  Eigen::Isometry3d T_world_pre;   ///< pre_grasp back along the approach
-  double score = 0.0;              ///< higher first
+  Grasp grasp;                    ///< in the object frame, after any backoff
+  Eigen::Isometry3d T_world_tcp;  ///< where the TCP closes
+  Eigen::Isometry3d T_world_pre;  ///< pre_grasp back along the approach
+  double score = 0.0;             ///< higher first
 };
 
 /// The grasps of `object` under its estimated pose T_world_object that approach from above

@@ -70,7 +70,8 @@ std::optional<LimitProblem> check_safety_limits(const SafetyLimits& s) {
   return std::nullopt;
 }
 
-std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits, const SafetyLimits& safety) {
+std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits,
+                             const SafetyLimits& safety) {
   if (!T_world_ee.matrix().allFinite()) return "the target pose is not finite";
   if (!std::isfinite(limits.max_linear_speed) || !std::isfinite(limits.max_angular_speed) ||
       !(limits.max_linear_speed > 0.0) || !(limits.max_angular_speed > 0.0)) {
@@ -84,7 +85,8 @@ std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLi
     return "angular speed " + number(limits.max_angular_speed) + " rad/s exceeds the limit of " +
            number(safety.max_angular_speed);
   }
-  if (!safety.workspace.contains(T_world_ee.translation())) return "the target lies outside the workspace box";
+  if (!safety.workspace.contains(T_world_ee.translation()))
+    return "the target lies outside the workspace box";
   return "";
 }
 

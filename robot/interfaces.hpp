@@ -2,8 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <stdexcept>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,7 +23,7 @@ struct Frame {
   std::vector<float> xyz;
   core::PinholeCamera K;
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV convention
-  double stamp = 0.0;                      ///< s, the backend's clock
+  double stamp = 0.0;                                             ///< s, the backend's clock
 };
 
 /// The frame's points (camera frame) in pixel order: its organised cloud where it has one, else
@@ -39,9 +39,9 @@ class Sensor {
 
 /// Limits of one Cartesian motion.
 struct MotionLimits {
-  double max_linear_speed = 0.25;   ///< m/s of the TCP
-  double max_angular_speed = 1.0;   ///< rad/s of the TCP
-  bool stop_on_contact = true;      ///< any contact of the arm or hand with the world stops the motion
+  double max_linear_speed = 0.25;  ///< m/s of the TCP
+  double max_angular_speed = 1.0;  ///< rad/s of the TCP
+  bool stop_on_contact = true;  ///< any contact of the arm or hand with the world stops the motion
   /// Check and plan only: the result says whether the motion would be reached (or why not),
   /// with the planned duration; nothing moves.
   bool plan_only = false;
@@ -50,28 +50,32 @@ struct MotionLimits {
 /// What an arm may be asked to do at all; checked before a command leaves and again where it
 /// is executed.
 struct SafetyLimits {
-  Eigen::AlignedBox3d workspace{Eigen::Vector3d(-0.45, -0.45, 0.0), Eigen::Vector3d(0.45, 0.45, 0.7)};  ///< m, TCP, world
-  double max_linear_speed = 0.5;   ///< m/s
-  double max_angular_speed = 2.0;  ///< rad/s
-  double max_grip_force = 70.0;    ///< N (the Panda hand's continuous force)
+  Eigen::AlignedBox3d workspace{Eigen::Vector3d(-0.45, -0.45, 0.0),
+                                Eigen::Vector3d(0.45, 0.45, 0.7)};  ///< m, TCP, world
+  double max_linear_speed = 0.5;                                    ///< m/s
+  double max_angular_speed = 2.0;                                   ///< rad/s
+  double max_grip_force = 70.0;  ///< N (the Panda hand's continuous force)
 };
 
 /// The hard physical bounds of a Franka Panda with its hand: no SafetyLimits may exceed them, so
 /// a config can only tighten them (checked where limits enter: the config reader, RobotServer,
 /// RemoteRobot).
 struct HardLimits {
-  static constexpr double max_linear_speed = 1.7;   ///< m/s, the Panda's Cartesian translational limit
+  static constexpr double max_linear_speed =
+      1.7;  ///< m/s, the Panda's Cartesian translational limit
   static constexpr double max_angular_speed = 2.5;  ///< rad/s, its Cartesian rotational limit
   static constexpr double max_grip_force = 70.0;    ///< N, the hand's continuous force (140 N peak)
   /// m, the largest |x|, |y|, |z| of a workspace corner (world frame): the Panda reaches 0.855 m
-  /// from its base, which stands within about 0.6 m of the world origin (the simulated one at 0.5 m).
+  /// from its base, which stands within about 0.6 m of the world origin (the simulated one at 0.5
+  /// m).
   static constexpr double max_workspace_extent = 1.5;
 };
 
 /// A safety limit out of its range: the key under `robot.safety` and why.
 struct LimitProblem {
-  std::string key;      ///< e.g. "max_grip_force"
-  std::string message;  ///< e.g. "must lie in (0, 70] N (the Panda hand's continuous force), got 1e+09"
+  std::string key;  ///< e.g. "max_grip_force"
+  std::string
+      message;  ///< e.g. "must lie in (0, 70] N (the Panda hand's continuous force), got 1e+09"
 };
 
 /// Unset if `safety` is finite, positive, an ordered box, and within HardLimits; else the first
@@ -89,9 +93,9 @@ std::string to_string(MotionStatus status);
 /// What a motion did.
 struct MotionResult {
   MotionStatus status = MotionStatus::refused;
-  std::string message;                                             ///< why, for people
-  Eigen::Isometry3d T_world_ee = Eigen::Isometry3d::Identity();   ///< TCP where the motion ended
-  double duration = 0.0;                                           ///< s of (simulated) time
+  std::string message;                                           ///< why, for people
+  Eigen::Isometry3d T_world_ee = Eigen::Isometry3d::Identity();  ///< TCP where the motion ended
+  double duration = 0.0;                                         ///< s of (simulated) time
   /// collision: where the arm or hand touched the world, in the TCP frame at the stop, when the
   /// backend knows (a simulation's contact, a real arm's estimate from its wrench); else unset.
   std::optional<Eigen::Vector3d> contact_tcp;
@@ -143,21 +147,22 @@ class Truth {
 
 /// What a simulation backend is asked to build (a hardware backend has its scene in front of it).
 struct SceneRequest {
-  std::string object;              ///< catalog name of the target; empty: the backend's default
-  std::string error_case = "none"; ///< none, noise, bad_init or occlusion
+  std::string object;               ///< catalog name of the target; empty: the backend's default
+  std::string error_case = "none";  ///< none, noise, bad_init or occlusion
   std::uint64_t seed = 1;
 };
 
 /// The task a backend sets: which object to pick, where to look for it, where to start.
 struct SceneInfo {
-  std::string object;    ///< catalog name of the target
-  int object_id = 1;     ///< its id in segmentation images and Truth queries
+  std::string object;  ///< catalog name of the target
+  int object_id = 1;   ///< its id in segmentation images and Truth queries
   /// Where the target stands: a vertical cylinder (world frame) over its footprint with a margin.
   Eigen::Vector2d region_centre = Eigen::Vector2d::Zero();
   double region_radius = 0.0;
   double region_z_min = 0.0, region_z_max = 0.0;
-  Eigen::Isometry3d T_world_object_init = Eigen::Isometry3d::Identity();  ///< the initial hypothesis
-  bool has_truth = false;                                                  ///< simulation only:
+  Eigen::Isometry3d T_world_object_init =
+      Eigen::Isometry3d::Identity();  ///< the initial hypothesis
+  bool has_truth = false;             ///< simulation only:
   Eigen::Isometry3d T_world_object_truth = Eigen::Isometry3d::Identity();  ///< the settled pose
 };
 

@@ -14,7 +14,9 @@ const Eigen::Isometry3d& RobotViewSource::T_ee_cam() {
   return *T_ee_cam_;
 }
 
-Eigen::Isometry3d RobotViewSource::current_view() { return robot_.arm().state().T_world_ee * T_ee_cam(); }
+Eigen::Isometry3d RobotViewSource::current_view() {
+  return robot_.arm().state().T_world_ee * T_ee_cam();
+}
 
 core::mitigation::ViewAttempt RobotViewSource::capture_from(const Eigen::Isometry3d& T_world_cam) {
   core::mitigation::ViewAttempt attempt;
@@ -22,7 +24,8 @@ core::mitigation::ViewAttempt RobotViewSource::capture_from(const Eigen::Isometr
   std::string reasons;
   for (double roll : config_.rolls) {
     // The TCP pose that puts the camera there, turned about its optical axis.
-    const Eigen::Isometry3d T_world_cam_rolled = T_world_cam * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ());
+    const Eigen::Isometry3d T_world_cam_rolled =
+        T_world_cam * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ());
     const Eigen::Isometry3d T_world_ee = T_world_cam_rolled * T_cam_ee;
     std::string why = safety_violation(T_world_ee, config_.motion, config_.safety);
     if (why.empty()) {
@@ -31,8 +34,9 @@ core::mitigation::ViewAttempt RobotViewSource::capture_from(const Eigen::Isometr
         // Capture and back-project into the world at the pose the camera reached.
         Frame frame = robot_.wrist_camera().capture();
         if (config_.simulate_sensor) {
-          frame.depth = sim::apply_depth_sensor(frame.depth, frame.K, nullptr, Eigen::Isometry3d::Identity(),
-                                                config_.sensor, config_.seed * 1000003ULL + captures_);
+          frame.depth =
+              sim::apply_depth_sensor(frame.depth, frame.K, nullptr, Eigen::Isometry3d::Identity(),
+                                      config_.sensor, config_.seed * 1000003ULL + captures_);
           frame.xyz.clear();
         }
         ++captures_;

@@ -16,8 +16,8 @@ namespace posetriage::robot {
 
 /// How the wrist camera is moved and what its depth goes through.
 struct RobotViewSourceConfig {
-  MotionLimits motion;        ///< of every camera move
-  SafetyLimits safety;        ///< checked before a move is sent
+  MotionLimits motion;  ///< of every camera move
+  SafetyLimits safety;  ///< checked before a move is sent
   /// rad, turns about the optical axis tried in this order when a pose cannot be reached (the
   /// view's content does not depend on them).
   std::vector<double> rolls{0.0, M_PI / 2, -M_PI / 2, M_PI};

@@ -11,8 +11,10 @@ namespace posetriage::scenes {
 
 core::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
-    case ShapeKind::box: return core::make_box(object.size);
-    case ShapeKind::cylinder: return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
+    case ShapeKind::box:
+      return core::make_box(object.size);
+    case ShapeKind::cylinder:
+      return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
     case ShapeKind::open_cylinder:
       return core::make_open_cylinder(object.size.x() / 2.0, object.size.z(), object.wall, 64);
     case ShapeKind::mesh: {
@@ -45,7 +47,8 @@ OpenCanCollision open_can_collision(const ObjectSpec& object, int segments) {
   c.floor_radius = radius;
   c.floor_z = -h + object.wall / 2.0;
   // The walls stand on the floor: only the floor touches the table (a few contacts, not 24 x 4).
-  c.half_size = Eigen::Vector3d(object.wall / 2.0, radius * std::tan(M_PI / segments), h - object.wall / 2.0);
+  c.half_size =
+      Eigen::Vector3d(object.wall / 2.0, radius * std::tan(M_PI / segments), h - object.wall / 2.0);
   const double r = radius - object.wall / 2.0;
   for (int k = 0; k < segments; ++k) {
     const double angle = 2.0 * M_PI * k / segments;

@@ -16,10 +16,11 @@ enum class ShapeKind { box, cylinder, open_cylinder, mesh };
 struct ObjectSpec {
   std::string name;
   ShapeKind shape = ShapeKind::box;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< m; box: edge lengths; cylinder: diameter, -, height
-  double wall = 0.004;  ///< m, open cylinder only: wall and floor thickness
-  double mass = 0.1;                              ///< kg
-  double friction = 0.5;                          ///< sliding friction coefficient
+  Eigen::Vector3d size =
+      Eigen::Vector3d::Zero();  ///< m; box: edge lengths; cylinder: diameter, -, height
+  double wall = 0.004;          ///< m, open cylinder only: wall and floor thickness
+  double mass = 0.1;            ///< kg
+  double friction = 0.5;        ///< sliding friction coefficient
   Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
   std::string visual_mesh;     ///< mesh only: surface for rendering and sampling (OBJ)
   std::string collision_mesh;  ///< mesh only: convex parts for contacts (OBJ)
@@ -38,10 +39,10 @@ bool is_interior(const ObjectSpec& object, const Eigen::Vector3d& p_object);
 /// outer face tangent to the can's outer circle at the box's centre angle and its ends meeting
 /// the neighbours' there.
 struct OpenCanCollision {
-  double floor_radius = 0.0;  ///< m
-  double floor_z = 0.0;       ///< m, the floor disc's centre
+  double floor_radius = 0.0;                            ///< m
+  double floor_z = 0.0;                                 ///< m, the floor disc's centre
   Eigen::Vector3d half_size = Eigen::Vector3d::Zero();  ///< m: radial, tangential, vertical
-  std::vector<Eigen::Vector3d> centres;                 ///< one per wall box, at angles 2πk/segments
+  std::vector<Eigen::Vector3d> centres;  ///< one per wall box, at angles 2πk/segments
 };
 OpenCanCollision open_can_collision(const ObjectSpec& object, int segments = 24);
 

@@ -14,11 +14,13 @@ std::string vec(const Eigen::VectorXd& v) { return mjcf_numbers(v); }
 std::string quat(const Eigen::Matrix3d& R) { return mjcf_quat(R); }
 
 // A MuJoCo camera at an OpenCV-convention pose: its x axis is OpenCV's x, its y is -y.
-std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_world_cam, double fovy) {
+std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_world_cam,
+                           double fovy) {
   Eigen::VectorXd xyaxes(6);
   xyaxes << T_world_cam.linear().col(0), -T_world_cam.linear().col(1);
-  return "    <camera name=\"" + name + "\" pos=\"" + vec(T_world_cam.translation()) + "\" xyaxes=\"" +
-         vec(xyaxes) + "\" fovy=\"" + vec(Eigen::VectorXd::Constant(1, fovy)) + "\"/>\n";
+  return "    <camera name=\"" + name + "\" pos=\"" + vec(T_world_cam.translation()) +
+         "\" xyaxes=\"" + vec(xyaxes) + "\" fovy=\"" + vec(Eigen::VectorXd::Constant(1, fovy)) +
+         "\"/>\n";
 }
 
 }  // namespace
@@ -53,13 +55,14 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
                                "\" rgba=\"" + vec(o.rgba) + "\"";
     switch (o.shape) {
       case ShapeKind::box:
-        world << "      <geom name=\"" << body << "_surface\" type=\"box\" size=\"" << vec(o.size / 2.0)
-              << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup << "\" " << common << "/>\n";
+        world << "      <geom name=\"" << body << "_surface\" type=\"box\" size=\""
+              << vec(o.size / 2.0) << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup
+              << "\" " << common << "/>\n";
         break;
       case ShapeKind::cylinder:
-        world << "      <geom name=\"" << body << "_surface\" type=\"cylinder\" size=\"" << o.size.x() / 2.0
-              << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass << "\" group=\"" << kVisualGroup
-              << "\" " << common << "/>\n";
+        world << "      <geom name=\"" << body << "_surface\" type=\"cylinder\" size=\""
+              << o.size.x() / 2.0 << " " << o.size.z() / 2.0 << "\" mass=\"" << o.mass
+              << "\" group=\"" << kVisualGroup << "\" " << common << "/>\n";
         break;
       case ShapeKind::open_cylinder: {
         // Drawn as an inline mesh; MuJoCo would hull a mesh for contacts, so it collides as a
@@ -67,10 +70,11 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
         const core::TriangleMesh surface = surface_mesh(o);
         std::ostringstream vertex, face;
         vertex.precision(9);
-        for (const auto& v : surface.vertices) vertex << v.x() << " " << v.y() << " " << v.z() << " ";
+        for (const auto& v : surface.vertices)
+          vertex << v.x() << " " << v.y() << " " << v.z() << " ";
         for (const auto& f : surface.triangles) face << f[0] << " " << f[1] << " " << f[2] << " ";
-        assets << "    <mesh name=\"" << body << "_visual\" vertex=\"" << vertex.str() << "\" face=\""
-               << face.str() << "\"/>\n";
+        assets << "    <mesh name=\"" << body << "_visual\" vertex=\"" << vertex.str()
+               << "\" face=\"" << face.str() << "\"/>\n";
         world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
               << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
               << "\" " << common << "/>\n";
@@ -78,15 +82,19 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
         const double floor_volume = M_PI * std::pow(walls.floor_radius, 2) * o.wall;
         const double wall_volume = 8.0 * walls.half_size.prod();
         const double density = o.mass / (floor_volume + walls.centres.size() * wall_volume);
-        world << "      <geom name=\"" << body << "_collision\" type=\"cylinder\" size=\"" << walls.floor_radius
-              << " " << o.wall / 2.0 << "\" pos=\"0 0 " << walls.floor_z << "\" mass=\"" << density * floor_volume
-              << "\" group=\"" << kCollisionGroup << "\" " << common << "/>\n";
+        world << "      <geom name=\"" << body << "_collision\" type=\"cylinder\" size=\""
+              << walls.floor_radius << " " << o.wall / 2.0 << "\" pos=\"0 0 " << walls.floor_z
+              << "\" mass=\"" << density * floor_volume << "\" group=\"" << kCollisionGroup << "\" "
+              << common << "/>\n";
         for (std::size_t k = 0; k < walls.centres.size(); ++k) {
           const Eigen::Vector3d& c = walls.centres[k];
-          const Eigen::Matrix3d R = Eigen::AngleAxisd(std::atan2(c.y(), c.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-          world << "      <geom name=\"" << body << "_wall" << k << "\" type=\"box\" size=\"" << vec(walls.half_size)
-                << "\" pos=\"" << vec(c) << "\" quat=\"" << quat(R) << "\" mass=\"" << density * wall_volume
-                << "\" group=\"" << kCollisionGroup << "\" " << common << "/>\n";
+          const Eigen::Matrix3d R =
+              Eigen::AngleAxisd(std::atan2(c.y(), c.x()), Eigen::Vector3d::UnitZ())
+                  .toRotationMatrix();
+          world << "      <geom name=\"" << body << "_wall" << k << "\" type=\"box\" size=\""
+                << vec(walls.half_size) << "\" pos=\"" << vec(c) << "\" quat=\"" << quat(R)
+                << "\" mass=\"" << density * wall_volume << "\" group=\"" << kCollisionGroup
+                << "\" " << common << "/>\n";
         }
         break;
       }
@@ -100,8 +108,8 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
               << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
               << "\" " << common << "/>\n"
               << "      <geom name=\"" << body << "_collision\" type=\"mesh\" mesh=\"" << body
-              << "_collision\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup << "\" " << common
-              << "/>\n";
+              << "_collision\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup << "\" "
+              << common << "/>\n";
         break;
       }
     }
@@ -110,8 +118,9 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
   for (const Occluder& occluder : spec.occluders) {
     world << "    <geom name=\"" << occluder_name(occluder.id) << "\" type=\"box\" size=\""
           << vec(occluder.size / 2.0) << "\" pos=\"" << vec(occluder.T_world_occluder.translation())
-          << "\" quat=\"" << quat(occluder.T_world_occluder.linear()) << "\" contype=\"0\" conaffinity=\"0\" group=\""
-          << kOccluderGroup << "\" rgba=\"" << vec(occluder.rgba) << "\"/>\n";
+          << "\" quat=\"" << quat(occluder.T_world_occluder.linear())
+          << "\" contype=\"0\" conaffinity=\"0\" group=\"" << kOccluderGroup << "\" rgba=\""
+          << vec(occluder.rgba) << "\"/>\n";
   }
 
   const CameraSpec& cam = spec.camera;
@@ -125,9 +134,10 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
     T.translation() += cam.T_world_cam.linear().col(0) * dx;
     return T;
   };
-  const std::string ir_cameras = camera_element(kIrLeftName, cam.T_world_cam, ir_fovy) +
-                                 camera_element(kIrRightName, shifted(cam.ir_baseline), ir_fovy) +
-                                 camera_element(kIrProjectorName, shifted(cam.ir_baseline / 2.0), ir_fovy);
+  const std::string ir_cameras =
+      camera_element(kIrLeftName, cam.T_world_cam, ir_fovy) +
+      camera_element(kIrRightName, shifted(cam.ir_baseline), ir_fovy) +
+      camera_element(kIrProjectorName, shifted(cam.ir_baseline / 2.0), ir_fovy);
 
   // Fixed extent 1: the near and far planes are then 0.01 m and 10 m.
   std::ostringstream xml;
@@ -138,19 +148,24 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
       // table or held between the pads touches along a face, not at a single point.
       << "    <flag multiccd=\"enable\"/>\n  </option>\n"
       << "  <statistic extent=\"1\" center=\"0 0 0\"/>\n"
-      << "  <visual>\n    <global offwidth=\"" << std::max(cam.width, cam.ir_width) << "\" offheight=\""
-      << std::max(cam.height, cam.ir_height) << "\"/>\n"
-      << "    <map znear=\"0.01\" zfar=\"10\"/>\n    <quality offsamples=\"0\" shadowsize=\"2048\"/>\n"
+      << "  <visual>\n    <global offwidth=\"" << std::max(cam.width, cam.ir_width)
+      << "\" offheight=\"" << std::max(cam.height, cam.ir_height) << "\"/>\n"
+      << "    <map znear=\"0.01\" zfar=\"10\"/>\n    <quality offsamples=\"0\" "
+         "shadowsize=\"2048\"/>\n"
       << "    <headlight ambient=\"0.3 0.3 0.3\" diffuse=\"0.4 0.4 0.4\"/>\n  </visual>\n"
-      << "  <asset>\n" << assets.str() << "  </asset>\n"
+      << "  <asset>\n"
+      << assets.str() << "  </asset>\n"
       << "  <worldbody>\n"
-      << "    <light name=\"key\" pos=\"0.3 -0.3 1.5\" dir=\"-0.2 0.2 -1\" diffuse=\"0.6 0.6 0.6\"/>\n"
-      << "    <geom name=\"table\" type=\"box\" size=\"" << vec(spec.table_size / 2.0) << "\" pos=\"0 0 "
-      << -spec.table_size.z() / 2.0 << "\" rgba=\"0.55 0.45 0.35 1\" group=\"" << kVisualGroup << "\"/>\n"
+      << "    <light name=\"key\" pos=\"0.3 -0.3 1.5\" dir=\"-0.2 0.2 -1\" diffuse=\"0.6 0.6 "
+         "0.6\"/>\n"
+      << "    <geom name=\"table\" type=\"box\" size=\"" << vec(spec.table_size / 2.0)
+      << "\" pos=\"0 0 " << -spec.table_size.z() / 2.0 << "\" rgba=\"0.55 0.45 0.35 1\" group=\""
+      << kVisualGroup << "\"/>\n"
       << world.str() << camera_element(kCameraName, cam.T_world_cam, cam.fovy)
-      << camera_element(kProjectorName, T_world_projector, cam.fovy) << ir_cameras << spec.extra_bodies
-      << "  </worldbody>\n";
-  if (!spec.extra_actuators.empty()) xml << "  <actuator>\n" << spec.extra_actuators << "  </actuator>\n";
+      << camera_element(kProjectorName, T_world_projector, cam.fovy) << ir_cameras
+      << spec.extra_bodies << "  </worldbody>\n";
+  if (!spec.extra_actuators.empty())
+    xml << "  <actuator>\n" << spec.extra_actuators << "  </actuator>\n";
   xml << spec.extra_top << "</mujoco>\n";
   for (const auto& [name, path] : spec.extra_files) {
     if (!out.files.emplace(name, path).second) {

@@ -28,15 +28,15 @@ struct Occluder {
 /// The depth camera (and the projector of a stereo sensor, `baseline` to its right).
 struct CameraSpec {
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV convention
-  double fovy = 45.0;        ///< degrees, vertical field of view
-  int width = 640;           ///< pixels
-  int height = 480;          ///< pixels
-  double baseline = 0.05;    ///< m, camera-to-projector distance along the camera's x
+  double fovy = 45.0;      ///< degrees, vertical field of view
+  int width = 640;         ///< pixels
+  int height = 480;        ///< pixels
+  double baseline = 0.05;  ///< m, camera-to-projector distance along the camera's x
   // The infrared pair of an active-stereo sensor: left IR camera at the depth camera, right IR
   // camera `ir_baseline` to its right, the dot projector half-way.
-  int ir_width = 640;         ///< pixels
-  int ir_height = 360;        ///< pixels
-  double ir_focal = 460.0;    ///< px, square pixels
+  int ir_width = 640;           ///< pixels
+  int ir_height = 360;          ///< pixels
+  double ir_focal = 460.0;      ///< px, square pixels
   double ir_baseline = 0.0545;  ///< m
 };
 
@@ -63,9 +63,9 @@ struct SceneMjcf {
 };
 
 /// Geom groups of the generated MJCF: what the renderer shows and what it can hide.
-inline constexpr int kVisualGroup = 0;    ///< table and object surfaces
-inline constexpr int kOccluderGroup = 2;  ///< occluders (hidden to measure visible fractions)
-inline constexpr int kCollisionGroup = 3; ///< mesh objects' convex collision parts (never drawn)
+inline constexpr int kVisualGroup = 0;     ///< table and object surfaces
+inline constexpr int kOccluderGroup = 2;   ///< occluders (hidden to measure visible fractions)
+inline constexpr int kCollisionGroup = 3;  ///< mesh objects' convex collision parts (never drawn)
 
 /// Names used in the MJCF for objects, occluders and cameras.
 std::string body_name(int object_id);

@@ -31,7 +31,8 @@ std::vector<float> make_dot_pattern(int width, int height, double density) {
       float sum = 0.0f;
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
-          sum += weight[du + 1] * weight[dv + 1] * dots[static_cast<std::size_t>(v + dv) * width + u + du];
+          sum += weight[du + 1] * weight[dv + 1] *
+                 dots[static_cast<std::size_t>(v + dv) * width + u + du];
         }
       }
       pattern[static_cast<std::size_t>(v) * width + u] = 4.0f * sum;  // a lone dot peaks at 1
@@ -117,7 +118,8 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector,
   const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
   const std::vector<float> cos_view = incidence_cosines(view.depth, K);
   const bool speckled = config.speckle_sigma > 0.0;
-  GrayImage image{K.width, K.height, std::vector<std::uint8_t>(static_cast<std::size_t>(K.width) * K.height)};
+  GrayImage image{K.width, K.height,
+                  std::vector<std::uint8_t>(static_cast<std::size_t>(K.width) * K.height)};
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
@@ -130,26 +132,32 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector,
         const Eigen::Vector3d p = T_projector_view * p_view;
         double lit = 0.0;
         const double px = K.fx * p.x() / p.z() + K.cx, py = K.fy * p.y() / p.z() + K.cy;
-        const int pu = static_cast<int>(std::floor(px + 0.5)), pv = static_cast<int>(std::floor(py + 0.5));
+        const int pu = static_cast<int>(std::floor(px + 0.5)),
+                  pv = static_cast<int>(std::floor(py + 0.5));
         if (p.z() > 0.0 && pu >= 0 && pv >= 0 && pu < K.width && pv < K.height) {
-          // Lit only where the projector sees this very point (else it is in the projector's shadow).
+          // Lit only where the projector sees this very point (else it is in the projector's
+          // shadow).
           const float zp = projector.depth.depth[static_cast<std::size_t>(pv) * K.width + pu];
           if (zp > 0.0f && std::abs(zp - p.z()) < 0.01 + 0.01 * p.z()) {
-            // The view's own incidence angle stands in for the projector's (they are centimetres apart).
+            // The view's own incidence angle stands in for the projector's (they are centimetres
+            // apart).
             const double c = std::isnan(cos_view[i]) ? 1.0 : cos_view[i];
-            lit = config.projector_power * sample(pattern, K.width, K.height, px, py) * c / p.squaredNorm();
+            lit = config.projector_power * sample(pattern, K.width, K.height, px, py) * c /
+                  p.squaredNorm();
           }
         }
         intensity = config.albedo * (config.ambient + lit);
         // Reflective target surface: the dots are scattered away, or the projector is mirrored
         // straight into the camera.
-        const int mode = reflective && view.object_id[i] == 1 ? reflective(T_object_view * p_view) : 0;
+        const int mode =
+            reflective && view.object_id[i] == 1 ? reflective(T_object_view * p_view) : 0;
         if (mode == 1) intensity = config.albedo * (config.ambient + 0.05 * lit);
         if (mode == 2) intensity = 255.0;
       }
       // Speckle with mean 1 and standard deviation speckle_sigma. A Gamma(k, 1/k) law with
       // k = 1/sigma^2 ~ 1,400 is indistinguishable from this normal one at sigma = 0.027.
-      const double speckle = speckled ? std::max(0.0, 1.0 + config.speckle_sigma * rng.normal()) : 1.0;
+      const double speckle =
+          speckled ? std::max(0.0, 1.0 + config.speckle_sigma * rng.normal()) : 1.0;
       const double value = intensity * speckle + config.thermal_sigma * rng.normal();
       image.pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
     }
@@ -163,12 +171,14 @@ void validate(const StereoSensorConfig& c) {
   const auto require = [](bool ok, const std::string& key, const std::string& message) {
     if (!ok) throw core::InputError("stereo." + key, message);
   };
-  require(c.pattern_density > 0.0 && c.pattern_density < 1.0, "pattern_density", "must be in (0, 1)");
+  require(c.pattern_density > 0.0 && c.pattern_density < 1.0, "pattern_density",
+          "must be in (0, 1)");
   require(c.projector_power > 0.0, "projector_power", "must be > 0");
   require(c.ambient >= 0.0, "ambient", "must be >= 0");
   require(c.min_signal >= 0.0, "min_signal", "must be >= 0");
   require(c.albedo > 0.0 && c.albedo <= 1.0, "albedo", "must be in (0, 1]");
-  require(c.speckle_sigma >= 0.0 && c.thermal_sigma >= 0.0, "speckle_sigma", "noise sigmas must be >= 0");
+  require(c.speckle_sigma >= 0.0 && c.thermal_sigma >= 0.0, "speckle_sigma",
+          "noise sigmas must be >= 0");
   require(c.min_depth > 0.0 && c.max_depth > c.min_depth, "max_depth", "must be > min_depth > 0");
   // Beyond a couple of pixels the residual is no longer a residual, and no longer small next to
   // the pixel that the rendered depth stands for.
@@ -186,8 +196,9 @@ StereoPreset stereo_preset(const std::string& name) {
   throw core::InputError("stereo.preset", "must be fast, d415 or d435, got '" + name + "'");
 }
 
-StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
-                         std::uint64_t seed, const std::function<int(const Eigen::Vector3d&)>& reflective) {
+StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera,
+                         const StereoSensorConfig& config, std::uint64_t seed,
+                         const std::function<int(const Eigen::Vector3d&)>& reflective) {
   StereoFrame frame;
   auto start = std::chrono::steady_clock::now();
   const scenes::CameraSpec& spec = world.spec().camera;
@@ -239,15 +250,20 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
       for (int u = 0; u < w; ++u) {
         integral[static_cast<std::size_t>(v + 1) * (w + 1) + u + 1] =
             frame.left.at(u, v) + integral[static_cast<std::size_t>(v) * (w + 1) + u + 1] +
-            integral[static_cast<std::size_t>(v + 1) * (w + 1) + u] - integral[static_cast<std::size_t>(v) * (w + 1) + u];
+            integral[static_cast<std::size_t>(v + 1) * (w + 1) + u] -
+            integral[static_cast<std::size_t>(v) * (w + 1) + u];
       }
     }
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
-        const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
-        const double sum = integral[static_cast<std::size_t>(v1) * (w + 1) + u1] - integral[static_cast<std::size_t>(v0) * (w + 1) + u1] -
-                           integral[static_cast<std::size_t>(v1) * (w + 1) + u0] + integral[static_cast<std::size_t>(v0) * (w + 1) + u0];
-        if (sum / ((u1 - u0) * (v1 - v0)) < config.min_signal) disparity[static_cast<std::size_t>(v) * w + u] = 0.0f;
+        const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r),
+                  v1 = std::min(h, v + r + 1);
+        const double sum = integral[static_cast<std::size_t>(v1) * (w + 1) + u1] -
+                           integral[static_cast<std::size_t>(v0) * (w + 1) + u1] -
+                           integral[static_cast<std::size_t>(v1) * (w + 1) + u0] +
+                           integral[static_cast<std::size_t>(v0) * (w + 1) + u0];
+        if (sum / ((u1 - u0) * (v1 - v0)) < config.min_signal)
+          disparity[static_cast<std::size_t>(v) * w + u] = 0.0f;
       }
     }
   }
@@ -261,8 +277,10 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, con
   const double fb = K_ir.fx * spec.ir_baseline;
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
-      const int iu = static_cast<int>(std::floor(K_ir.fx * (u - camera.cx) / camera.fx + K_ir.cx + 0.5));
-      const int iv = static_cast<int>(std::floor(K_ir.fy * (v - camera.cy) / camera.fy + K_ir.cy + 0.5));
+      const int iu =
+          static_cast<int>(std::floor(K_ir.fx * (u - camera.cx) / camera.fx + K_ir.cx + 0.5));
+      const int iv =
+          static_cast<int>(std::floor(K_ir.fy * (v - camera.cy) / camera.fy + K_ir.cy + 0.5));
       if (iu < 0 || iv < 0 || iu >= K_ir.width || iv >= K_ir.height) continue;
       const float d = disparity[static_cast<std::size_t>(iv) * K_ir.width + iu];
       if (!(d > 0.0f)) continue;

@@ -69,8 +69,8 @@ struct StereoFrame {
 /// thread between frames.
 /// `reflective` (may be empty) marks the target's reflective surface (object frame, target id 1;
 /// see reflective_region): there the pattern is lost (1) or saturates (2) in the IR images.
-StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera, const StereoSensorConfig& config,
-                         std::uint64_t seed,
+StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera,
+                         const StereoSensorConfig& config, std::uint64_t seed,
                          const std::function<int(const Eigen::Vector3d&)>& reflective = {});
 
 }  // namespace posetriage::sim

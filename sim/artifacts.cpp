@@ -34,7 +34,8 @@ struct Patch {
   }
 };
 
-Patch random_patch(std::mt19937_64& rng, const Eigen::Vector3d& centre, double r_min, double r_max) {
+Patch random_patch(std::mt19937_64& rng, const Eigen::Vector3d& centre, double r_min,
+                   double r_max) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
   Patch p;
@@ -50,19 +51,21 @@ Patch random_patch(std::mt19937_64& rng, const Eigen::Vector3d& centre, double r
 
 // Patches centred on random visible surface points, each with one coherent displacement (the
 // draws are the same for apply_reflective_patches and reflective_region).
-std::vector<Patch> draw_patches(const std::vector<Eigen::Vector3d>& surface, const ReflectiveConfig& config,
-                                std::mt19937_64& rng) {
+std::vector<Patch> draw_patches(const std::vector<Eigen::Vector3d>& surface,
+                                const ReflectiveConfig& config, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
   const int count = config.patches_min +
                     static_cast<int>(unit(rng) * (config.patches_max - config.patches_min + 1));
   std::vector<Patch> patches;
   for (int k = 0; k < count; ++k) {
-    const std::size_t pick = std::min(surface.size() - 1, static_cast<std::size_t>(unit(rng) * surface.size()));
+    const std::size_t pick =
+        std::min(surface.size() - 1, static_cast<std::size_t>(unit(rng) * surface.size()));
     Patch p = random_patch(rng, surface[pick], config.radius_min, config.radius_max);
     // Mirror images appear behind the surface, interreflections in front of it: either sign.
-    p.displacement = (unit(rng) < config.nearer_probability ? -1.0 : 1.0) *
-                     (config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng));
+    p.displacement =
+        (unit(rng) < config.nearer_probability ? -1.0 : 1.0) *
+        (config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng));
     // The displacement ramps across the patch (a warped mirror image), up to +-100 % at its rim.
     p.tilt = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() / p.radius;
     patches.push_back(p);
@@ -71,9 +74,11 @@ std::vector<Patch> draw_patches(const std::vector<Eigen::Vector3d>& surface, con
 }
 
 // The target's surface points (object frame) of every target pixel with ideal depth.
-std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal, const std::vector<std::int32_t>& object_id,
+std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal,
+                                            const std::vector<std::int32_t>& object_id,
                                             int target_id, const core::PinholeCamera& K,
-                                            const Eigen::Isometry3d& T_cam_object, std::vector<std::size_t>* pixels) {
+                                            const Eigen::Isometry3d& T_cam_object,
+                                            std::vector<std::size_t>* pixels) {
   const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
   std::vector<Eigen::Vector3d> surface;
   for (int v = 0; v < ideal.height; ++v) {
@@ -82,7 +87,8 @@ std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal, const
       const double z = ideal.depth[i];
       if (object_id[i] != target_id || !(z > 0.0)) continue;
       if (pixels != nullptr) pixels->push_back(i);
-      surface.push_back(T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z));
+      surface.push_back(T_object_cam *
+                        Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z));
     }
   }
   return surface;
@@ -91,17 +97,23 @@ std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal, const
 }  // namespace
 
 void validate(const ReflectiveConfig& c) {
-  require(c.patches_min >= 0 && c.patches_max >= c.patches_min, "patches_max", "must be >= patches_min >= 0");
-  require(c.radius_min > 0 && c.radius_max >= c.radius_min, "radius_max", "must be >= radius_min > 0");
-  require(c.displacement_max >= c.displacement_min, "displacement_max", "must be >= displacement_min");
-  require(c.hole_probability >= 0 && c.hole_probability <= 1, "hole_probability", "must be in [0, 1]");
-  require(c.nearer_probability >= 0 && c.nearer_probability <= 1, "nearer_probability", "must be in [0, 1]");
-  require(c.outlier_probability >= 0 && c.outlier_probability <= 1, "outlier_probability", "must be in [0, 1]");
+  require(c.patches_min >= 0 && c.patches_max >= c.patches_min, "patches_max",
+          "must be >= patches_min >= 0");
+  require(c.radius_min > 0 && c.radius_max >= c.radius_min, "radius_max",
+          "must be >= radius_min > 0");
+  require(c.displacement_max >= c.displacement_min, "displacement_max",
+          "must be >= displacement_min");
+  require(c.hole_probability >= 0 && c.hole_probability <= 1, "hole_probability",
+          "must be in [0, 1]");
+  require(c.nearer_probability >= 0 && c.nearer_probability <= 1, "nearer_probability",
+          "must be in [0, 1]");
+  require(c.outlier_probability >= 0 && c.outlier_probability <= 1, "outlier_probability",
+          "must be in [0, 1]");
   require(c.hole_probability + c.outlier_probability <= 1, "outlier_probability",
           "plus hole_probability must be <= 1");
   require(c.outlier_range >= 0, "outlier_range", "must be >= 0");
-  require(c.shifted_patches_min >= 0 && c.shifted_patches_max >= c.shifted_patches_min, "shifted_patches_max",
-          "must be >= shifted_patches_min >= 0");
+  require(c.shifted_patches_min >= 0 && c.shifted_patches_max >= c.shifted_patches_min,
+          "shifted_patches_max", "must be >= shifted_patches_min >= 0");
   require(c.shift_radius_min > 0 && c.shift_radius_max >= c.shift_radius_min, "shift_radius_max",
           "must be >= shift_radius_min > 0");
   require(c.shift_max >= c.shift_min && c.shift_min >= 0, "shift_max", "must be >= shift_min >= 0");
@@ -109,19 +121,22 @@ void validate(const ReflectiveConfig& c) {
 
 std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
                                      const std::vector<std::int32_t>& object_id, int target_id,
-                                     const core::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
+                                     const core::PinholeCamera& K,
+                                     const Eigen::Isometry3d& T_cam_object,
                                      const ReflectiveConfig& config, std::uint64_t seed,
                                      const std::function<bool(const Eigen::Vector3d&)>& interior) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<std::size_t> pixels;
-  const std::vector<Eigen::Vector3d> surface = target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
+  const std::vector<Eigen::Vector3d> surface =
+      target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
   if (pixels.empty()) return 0;
 
   std::vector<Patch> patches = draw_patches(surface, config, rng);
   // The interior (if any) acts as one more patch covering exactly its points.
   Patch inside;
-  inside.displacement = config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
+  inside.displacement =
+      config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
   std::size_t affected = 0;
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const double draw = unit(rng), spread = unit(rng);
@@ -136,24 +151,28 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
     if (draw < config.hole_probability) {
       z = 0.0f;
     } else if (draw < config.hole_probability + config.outlier_probability) {
-      z = static_cast<float>(std::max(0.0, ideal.depth[pixels[k]] + (2.0 * spread - 1.0) * config.outlier_range));
+      z = static_cast<float>(
+          std::max(0.0, ideal.depth[pixels[k]] + (2.0 * spread - 1.0) * config.outlier_range));
     } else if (z > 0.0f) {
       // Along the viewing ray: depth grows in proportion to the ray length.
-      const int u = static_cast<int>(pixels[k] % ideal.width), v = static_cast<int>(pixels[k] / ideal.width);
-      const double ray = std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
-      const double ramp = in_interior ? 1.0 : std::clamp(1.0 + hit->tilt.dot(surface[k] - hit->centre), 0.0, 2.0);
+      const int u = static_cast<int>(pixels[k] % ideal.width),
+                v = static_cast<int>(pixels[k] / ideal.width);
+      const double ray =
+          std::sqrt(1.0 + std::pow((u - K.cx) / K.fx, 2) + std::pow((v - K.cy) / K.fy, 2));
+      const double ramp =
+          in_interior ? 1.0 : std::clamp(1.0 + hit->tilt.dot(surface[k] - hit->centre), 0.0, 2.0);
       z = static_cast<float>(z + hit->displacement * ramp / ray);
     }
   }
   return affected;
 }
 
-std::function<int(const Eigen::Vector3d&)> reflective_region(const core::DepthImage& ideal,
-                                                             const std::vector<std::int32_t>& object_id,
-                                                             int target_id, const core::PinholeCamera& K,
-                                                             const Eigen::Isometry3d& T_cam_object,
-                                                             const ReflectiveConfig& config, std::uint64_t seed) {
-  const std::vector<Eigen::Vector3d> surface = target_surface(ideal, object_id, target_id, K, T_cam_object, nullptr);
+std::function<int(const Eigen::Vector3d&)> reflective_region(
+    const core::DepthImage& ideal, const std::vector<std::int32_t>& object_id, int target_id,
+    const core::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
+    const ReflectiveConfig& config, std::uint64_t seed) {
+  const std::vector<Eigen::Vector3d> surface =
+      target_surface(ideal, object_id, target_id, K, T_cam_object, nullptr);
   if (surface.empty()) return [](const Eigen::Vector3d&) { return 0; };
   std::mt19937_64 rng(seed);
   const std::vector<Patch> patches = draw_patches(surface, config, rng);
@@ -169,20 +188,24 @@ std::function<int(const Eigen::Vector3d&)> reflective_region(const core::DepthIm
   };
 }
 
-std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points, const ReflectiveConfig& config,
-                                std::uint64_t seed) {
+std::size_t shift_point_patches(std::vector<Eigen::Vector3d>& points,
+                                const ReflectiveConfig& config, std::uint64_t seed) {
   if (points.empty()) return 0;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
-  const int count = config.shifted_patches_min +
-                    static_cast<int>(unit(rng) * (config.shifted_patches_max - config.shifted_patches_min + 1));
+  const int count =
+      config.shifted_patches_min +
+      static_cast<int>(unit(rng) * (config.shifted_patches_max - config.shifted_patches_min + 1));
   std::vector<bool> moved_flag(points.size(), false);
   for (int k = 0; k < count; ++k) {
-    const std::size_t pick = std::min(points.size() - 1, static_cast<std::size_t>(unit(rng) * points.size()));
-    const Patch p = random_patch(rng, points[pick], config.shift_radius_min, config.shift_radius_max);
-    const Eigen::Vector3d shift = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() *
-                                  (config.shift_min + (config.shift_max - config.shift_min) * unit(rng));
+    const std::size_t pick =
+        std::min(points.size() - 1, static_cast<std::size_t>(unit(rng) * points.size()));
+    const Patch p =
+        random_patch(rng, points[pick], config.shift_radius_min, config.shift_radius_max);
+    const Eigen::Vector3d shift =
+        Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() *
+        (config.shift_min + (config.shift_max - config.shift_min) * unit(rng));
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (p.contains(points[i])) {
         points[i] += shift;

@@ -15,7 +15,9 @@ namespace {
 // Stream numbers of the stages' generators.
 enum Stage : std::uint64_t { kLateral = 1, kAxial, kFlying, kDropout };
 
-PixelRng stage_rng(std::uint64_t seed, Stage stage) { return PixelRng(seed ^ (0xa5a5a5a5ULL * stage)); }
+PixelRng stage_rng(std::uint64_t seed, Stage stage) {
+  return PixelRng(seed ^ (0xa5a5a5a5ULL * stage));
+}
 
 // Where no normal could be estimated (a lone pixel) the angle-dependent terms are left out.
 double known(float theta) { return std::isnan(theta) ? 0.0 : theta; }
@@ -50,15 +52,16 @@ void validate(const DepthSensorConfig& c) {
   require(c.discontinuity > 0.0, "discontinuity", "must be > 0", c.discontinuity);
   require(c.flying_probability >= 0.0 && c.flying_probability <= 1.0, "flying_probability",
           "must be in [0, 1]", c.flying_probability);
-  require(c.dropout_base >= 0.0 && c.dropout_base <= 1.0, "dropout_base", "must be in [0, 1]", c.dropout_base);
-  require(c.dropout_grazing >= 0.0 && c.dropout_grazing <= 1.0, "dropout_grazing", "must be in [0, 1]",
-          c.dropout_grazing);
-  require(c.dropout_angle > 0.0 && c.dropout_angle < M_PI / 2.0, "dropout_angle", "must be in (0, pi/2)",
-          c.dropout_angle);
+  require(c.dropout_base >= 0.0 && c.dropout_base <= 1.0, "dropout_base", "must be in [0, 1]",
+          c.dropout_base);
+  require(c.dropout_grazing >= 0.0 && c.dropout_grazing <= 1.0, "dropout_grazing",
+          "must be in [0, 1]", c.dropout_grazing);
+  require(c.dropout_angle > 0.0 && c.dropout_angle < M_PI / 2.0, "dropout_angle",
+          "must be in (0, pi/2)", c.dropout_angle);
   require(c.shadow_tolerance >= 0.0, "shadow_tolerance", "must be >= 0", c.shadow_tolerance);
   require(c.min_range >= 0.0, "min_range", "must be >= 0", c.min_range);
-  require(c.max_range > c.min_range, "max_range", "must be > min_range (" + std::to_string(c.min_range) + ")",
-          c.max_range);
+  require(c.max_range > c.min_range, "max_range",
+          "must be > min_range (" + std::to_string(c.min_range) + ")", c.max_range);
 }
 
 namespace {
@@ -81,9 +84,12 @@ void for_each_incidence_cosine(const core::DepthImage& depth, const core::Pinhol
   // Tangent along one image axis: central difference, or one-sided at borders and edges.
   const auto tangent = [&](int u, int v, int du, int dv, float z, Eigen::Vector3d& t) {
     const bool ahead = usable(u + du, v + dv, z), behind = usable(u - du, v - dv, z);
-    if (ahead && behind) t = point(u + du, v + dv) - point(u - du, v - dv);
-    else if (ahead) t = point(u + du, v + dv) - point(u, v);
-    else if (behind) t = point(u, v) - point(u - du, v - dv);
+    if (ahead && behind)
+      t = point(u + du, v + dv) - point(u - du, v - dv);
+    else if (ahead)
+      t = point(u + du, v + dv) - point(u, v);
+    else if (behind)
+      t = point(u, v) - point(u - du, v - dv);
     return ahead || behind;
   };
   for (int v = 0; v < h; ++v) {
@@ -130,8 +136,10 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
         const double s = lateral_sigma(known(theta[at(u, v)]));
-        const int su = std::clamp(static_cast<int>(std::floor(u + s * rng.normal() + 0.5)), 0, w - 1);
-        const int sv = std::clamp(static_cast<int>(std::floor(v + s * rng.normal() + 0.5)), 0, h - 1);
+        const int su =
+            std::clamp(static_cast<int>(std::floor(u + s * rng.normal() + 0.5)), 0, w - 1);
+        const int sv =
+            std::clamp(static_cast<int>(std::floor(v + s * rng.normal() + 0.5)), 0, h - 1);
         out.depth[at(u, v)] = ideal.depth[at(su, sv)];
       }
     }
@@ -184,16 +192,20 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
         const double draw = rng.uniform();
         if (!(z > 0.0f)) continue;
         const double t = known(theta[at(u, v)]);
-        const double grazing = std::clamp((t - config.dropout_angle) / (M_PI / 2.0 - config.dropout_angle), 0.0, 1.0);
-        const double p = config.dropout_base + (config.dropout_grazing - config.dropout_base) * grazing * grazing;
+        const double grazing =
+            std::clamp((t - config.dropout_angle) / (M_PI / 2.0 - config.dropout_angle), 0.0, 1.0);
+        const double p = config.dropout_base +
+                         (config.dropout_grazing - config.dropout_base) * grazing * grazing;
         bool missing = draw < p || z < config.min_range || z > config.max_range;
         if (!missing && config.stereo_shadow && projector_depth != nullptr) {
           const double zi = ideal.depth[at(u, v)];
           if (zi > 0.0) {
             const Eigen::Vector3d p_cam((u - K.cx) * zi / K.fx, (v - K.cy) * zi / K.fy, zi);
             const Eigen::Vector3d p_proj = T_projector_cam * p_cam;
-            const int pu = static_cast<int>(std::floor(K.fx * p_proj.x() / p_proj.z() + K.cx + 0.5));
-            const int pv = static_cast<int>(std::floor(K.fy * p_proj.y() / p_proj.z() + K.cy + 0.5));
+            const int pu =
+                static_cast<int>(std::floor(K.fx * p_proj.x() / p_proj.z() + K.cx + 0.5));
+            const int pv =
+                static_cast<int>(std::floor(K.fy * p_proj.y() / p_proj.z() + K.cy + 0.5));
             if (pu < 0 || pv < 0 || pu >= w || pv >= h) {
               missing = true;  // outside the projector's field: no pattern
             } else {

@@ -15,8 +15,9 @@ void validate(const ErrorCaseConfig& c) {
   };
   require(c.nominal_translation >= 0, "nominal_translation", "must be >= 0");
   require(c.nominal_rotation >= 0, "nominal_rotation", "must be >= 0");
-  require(c.bad_init_translation_min >= 0 && c.bad_init_translation_max >= c.bad_init_translation_min,
-          "bad_init_translation_max", "must be >= bad_init_translation_min >= 0");
+  require(
+      c.bad_init_translation_min >= 0 && c.bad_init_translation_max >= c.bad_init_translation_min,
+      "bad_init_translation_max", "must be >= bad_init_translation_min >= 0");
   require(c.bad_init_rotation_min >= 0 && c.bad_init_rotation_max >= c.bad_init_rotation_min &&
               c.bad_init_rotation_max <= M_PI + 1e-3,
           "bad_init_rotation_max", "must be in [bad_init_rotation_min, pi]");
@@ -37,7 +38,8 @@ Eigen::Isometry3d initial_hypothesis(ErrorCase error_case, const Eigen::Isometry
   if (error_case == ErrorCase::bad_init) {
     translation = config.bad_init_translation_min +
                   (config.bad_init_translation_max - config.bad_init_translation_min) * unit(rng);
-    angle = config.bad_init_rotation_min + (config.bad_init_rotation_max - config.bad_init_rotation_min) * unit(rng);
+    angle = config.bad_init_rotation_min +
+            (config.bad_init_rotation_max - config.bad_init_rotation_min) * unit(rng);
   } else {
     translation = config.nominal_translation * unit(rng);
     angle = config.nominal_rotation * unit(rng);
@@ -78,8 +80,9 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   toward /= horizontal;
   const Eigen::Vector3d side(toward.y(), -toward.x(), 0.0);  // side x toward = up
   // How far the target reaches towards the camera from its centre.
-  const scenes::PlacedObject& placed = *std::find_if(world.spec().objects.begin(), world.spec().objects.end(),
-                                                     [&](const auto& o) { return o.id == target_id; });
+  const scenes::PlacedObject& placed =
+      *std::find_if(world.spec().objects.begin(), world.spec().objects.end(),
+                    [&](const auto& o) { return o.id == target_id; });
   const Eigen::Isometry3d T_world_target = world.T_world_object(target_id);
   double front = 0.0;
   for (const auto& v : scenes::surface_mesh(placed.object).vertices) {
@@ -87,7 +90,8 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
   }
   const double full = static_cast<double>(world.render(false, false).pixels_of(target_id));
   if (full == 0.0) throw core::InputError("scene.camera", "the camera does not see the target");
-  const double goal = config.visible_min + (config.visible_max - config.visible_min) * (0.2 + 0.6 * unit(rng));
+  const double goal =
+      config.visible_min + (config.visible_max - config.visible_min) * (0.2 + 0.6 * unit(rng));
   constexpr double kThickness = 0.03;
 
   int attempts = 0;
@@ -121,11 +125,12 @@ double place_occluder(SimWorld& world, int target_id, int occluder_id, double wi
       (reached < goal ? lo : hi) = mid;
     }
   }
-  throw core::InputError("cases.visible_min",
-                         "cannot place the occluder so that the target's visible fraction lies in [" +
-                             std::to_string(config.visible_min) + ", " + std::to_string(config.visible_max) +
-                             "] within " + std::to_string(config.occlusion_attempts) +
-                             " attempts (last " + std::to_string(reached) + ")");
+  throw core::InputError(
+      "cases.visible_min",
+      "cannot place the occluder so that the target's visible fraction lies in [" +
+          std::to_string(config.visible_min) + ", " + std::to_string(config.visible_max) +
+          "] within " + std::to_string(config.occlusion_attempts) + " attempts (last " +
+          std::to_string(reached) + ")");
 }
 
 }  // namespace posetriage::sim

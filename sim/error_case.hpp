@@ -13,22 +13,22 @@ namespace posetriage::sim {
 
 /// The error cases, with their fixed labels on disk (defined in core, where the mitigations
 /// use them too).
-using core::ErrorCase;
 using core::error_case_from_string;
+using core::ErrorCase;
 using core::to_string;
 
 /// How each error case is injected.
 struct ErrorCaseConfig {
-  double nominal_translation = 0.01;    ///< m, at most this far off for none / noise / occlusion
-  double nominal_rotation = 0.1745;     ///< rad (10 deg), at most this turned
+  double nominal_translation = 0.01;       ///< m, at most this far off for none / noise / occlusion
+  double nominal_rotation = 0.1745;        ///< rad (10 deg), at most this turned
   double bad_init_translation_min = 0.15;  ///< m
   double bad_init_translation_max = 0.30;  ///< m
   double bad_init_rotation_min = 1.571;    ///< rad (90 deg)
   double bad_init_rotation_max = 3.1416;   ///< rad (180 deg)
-  double visible_min = 0.15;  ///< occlusion: smallest visible fraction of the target
-  double visible_max = 0.60;  ///< occlusion: largest visible fraction of the target
-  int occlusion_attempts = 40;  ///< occluder placements tried before giving up
-  ReflectiveConfig noise;       ///< the noise case's structural artifacts
+  double visible_min = 0.15;               ///< occlusion: smallest visible fraction of the target
+  double visible_max = 0.60;               ///< occlusion: largest visible fraction of the target
+  int occlusion_attempts = 40;             ///< occluder placements tried before giving up
+  ReflectiveConfig noise;                  ///< the noise case's structural artifacts
 };
 
 /// Checks the configuration; throws core::InputError("cases.<key>", ...).

@@ -25,7 +25,8 @@ struct Vfs {
 };
 
 // Adds `bytes` to the file system under `name`.
-void add_file(mjVFS& vfs, const std::string& name, const std::string& bytes, const std::string& what) {
+void add_file(mjVFS& vfs, const std::string& name, const std::string& bytes,
+              const std::string& what) {
   const int status = mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(bytes.size()));
   if (status == 2) throw MujocoError(what + ": two files named " + name);
   if (status != 0) throw MujocoError(what + ": MuJoCo's virtual file system is full");

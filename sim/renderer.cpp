@@ -52,8 +52,9 @@ Renderer::Renderer(const mjModel* model, int width, int height)
   install_mujoco_hooks();
   MujocoScope scope("creating the off-screen renderer");
   if (model->vis.global.offwidth < width || model->vis.global.offheight < height) {
-    throw MujocoError("the model's off-screen buffer (" + std::to_string(model->vis.global.offwidth) +
-                      " x " + std::to_string(model->vis.global.offheight) + ") is smaller than " +
+    throw MujocoError("the model's off-screen buffer (" +
+                      std::to_string(model->vis.global.offwidth) + " x " +
+                      std::to_string(model->vis.global.offheight) + ") is smaller than " +
                       std::to_string(width) + " x " + std::to_string(height));
   }
   impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -111,7 +112,8 @@ RenderedView Renderer::render(const mjModel* model, mjData* data, int camera_id,
   for (int v = 0; v < height_; ++v) {
     const std::size_t src = static_cast<std::size_t>(height_ - 1 - v) * width_;
     const std::size_t dst = static_cast<std::size_t>(v) * width_;
-    for (int u = 0; u < width_; ++u) view.depth.depth[dst + u] = linear_depth(r.zbuffer[src + u], znear, zfar);
+    for (int u = 0; u < width_; ++u)
+      view.depth.depth[dst + u] = linear_depth(r.zbuffer[src + u], znear, zfar);
   }
   if (with_rgb) {
     view.rgb.resize(pixels * 3);
@@ -132,7 +134,8 @@ RenderedView Renderer::render(const mjModel* model, mjData* data, int camera_id,
     view.geom.assign(pixels, -1);
     for (int v = 0; v < height_; ++v) {
       for (int u = 0; u < width_; ++u) {
-        const unsigned char* c = &r.rgb[(static_cast<std::size_t>(height_ - 1 - v) * width_ + u) * 3];
+        const unsigned char* c =
+            &r.rgb[(static_cast<std::size_t>(height_ - 1 - v) * width_ + u) * 3];
         const int index = c[0] + 256 * c[1] + 65536 * c[2] - 1;
         if (index < 0 || index >= r.scene.ngeom) continue;
         const mjvGeom& g = r.scene.geoms[index];
@@ -157,7 +160,8 @@ core::PinholeCamera camera_intrinsics(const mjModel* model, int camera_id, int w
 
 Eigen::Isometry3d camera_pose(const mjModel*, const mjData* data, int camera_id) {
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_world_mj(data->cam_xmat + 9 * camera_id);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_world_mj(data->cam_xmat +
+                                                                                  9 * camera_id);
   // MuJoCo camera (x right, y up, looking along -z) -> OpenCV camera: flip y and z.
   T_world_cam.linear() = R_world_mj * Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
   T_world_cam.translation() = Eigen::Map<const Eigen::Vector3d>(data->cam_xpos + 3 * camera_id);

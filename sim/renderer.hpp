@@ -14,11 +14,11 @@ namespace posetriage::sim {
 
 /// One rendered view. Images are row-major, row 0 at the top (OpenCV convention).
 struct RenderedView {
-  core::PinholeCamera camera;              ///< intrinsics K of the view
+  core::PinholeCamera camera;                                     ///< intrinsics K of the view
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV camera frame
-  std::vector<std::uint8_t> rgb;           ///< 3 bytes per pixel; empty unless asked for
-  core::DepthImage depth;                  ///< metric depth along the optical axis, 0 = nothing
-  std::vector<std::int32_t> geom;          ///< MuJoCo geom id per pixel, -1 = none; empty unless asked for
+  std::vector<std::uint8_t> rgb;   ///< 3 bytes per pixel; empty unless asked for
+  core::DepthImage depth;          ///< metric depth along the optical axis, 0 = nothing
+  std::vector<std::int32_t> geom;  ///< MuJoCo geom id per pixel, -1 = none; empty unless asked for
 };
 
 /// Off-screen MuJoCo rendering through OSMesa (no display needed). Owns the OSMesa context, the

@@ -22,7 +22,8 @@ using core::ms_since;
 }  // namespace
 
 void back_project_labeled(const core::DepthImage& depth, const std::vector<std::int32_t>& object_id,
-                          const core::PinholeCamera& K, core::PointCloud& points, std::vector<std::int32_t>& ids) {
+                          const core::PinholeCamera& K, core::PointCloud& points,
+                          std::vector<std::int32_t>& ids) {
   points.points.clear();
   points.normals.clear();
   ids.clear();
@@ -50,8 +51,8 @@ core::PointCloud crop_to_region(const core::PointCloud& cloud, const Eigen::Isom
   return cropped;
 }
 
-Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& config, ErrorCase error_case,
-                   std::uint64_t seed, std::uint64_t index) {
+Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& config,
+                   ErrorCase error_case, std::uint64_t seed, std::uint64_t index) {
   Sample s;
   s.error_case = error_case;
   s.spec = generate_scene(catalog, config.scene, seed, index);
@@ -84,13 +85,15 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   s.unoccluded_ids = std::move(unoccluded_view.object_id);
   if (unoccluded == 0) {
     throw core::InputError("scene.camera", "the camera does not see the target '" +
-                                               s.spec.objects.front().object.name + "' in " + s.spec.name);
+                                               s.spec.objects.front().object.name + "' in " +
+                                               s.spec.name);
   }
   if (error_case == ErrorCase::occlusion) {
     const Eigen::Vector3d extent =
         core::bounds(scenes::surface_mesh(s.spec.objects.front().object).vertices).sizes();
-    place_occluder(world, kTargetId, kOccluderId, config.occluder_scale * extent.head<2>().maxCoeff(),
-                   config.cases, stream_seed(seed, index, kOcclusion));
+    place_occluder(world, kTargetId, kOccluderId,
+                   config.occluder_scale * extent.head<2>().maxCoeff(), config.cases,
+                   stream_seed(seed, index, kOcclusion));
     s.spec.occluders = world.spec().occluders;  // the board where it was placed
   }
 
@@ -102,19 +105,21 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   const LabeledView projector = parametric ? world.render(false, true, true) : LabeledView{};
   s.render_ms = ms_since(start);
   // Visible fraction as BOP's visib_fract: target pixels with occluders over those without.
-  s.visible_fraction =
-      unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) / static_cast<double>(unoccluded) : 0.0;
+  s.visible_fraction = unoccluded ? static_cast<double>(s.clean.pixels_of(kTargetId)) /
+                                        static_cast<double>(unoccluded)
+                                  : 0.0;
 
   start = std::chrono::steady_clock::now();
   if (!parametric) {
     // In the noise case the reflective patches act through the IR images as well.
     std::function<int(const Eigen::Vector3d&)> reflective;
     if (error_case == ErrorCase::noise) {
-      reflective = reflective_region(s.clean.depth, s.clean.object_id, kTargetId, s.clean.camera, s.T_cam_object,
-                                     config.cases.noise, stream_seed(seed, index, kArtifacts));
+      reflective = reflective_region(s.clean.depth, s.clean.object_id, kTargetId, s.clean.camera,
+                                     s.T_cam_object, config.cases.noise,
+                                     stream_seed(seed, index, kArtifacts));
     }
-    StereoFrame frame =
-        stereo_depth(world, s.clean.camera, config.stereo, stream_seed(seed, index, kSensor), reflective);
+    StereoFrame frame = stereo_depth(world, s.clean.camera, config.stereo,
+                                     stream_seed(seed, index, kSensor), reflective);
     s.depth = std::move(frame.depth);
     s.ir_left = std::move(frame.left);
     s.ir_right = std::move(frame.right);
@@ -130,9 +135,9 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
     if (target.shape == scenes::ShapeKind::open_cylinder) {
       interior = [&target](const Eigen::Vector3d& p) { return scenes::is_interior(target, p); };
     }
-    s.artifact_pixels = apply_reflective_patches(s.depth, s.clean.depth, s.clean.object_id, kTargetId,
-                                                 s.clean.camera, s.T_cam_object, config.cases.noise,
-                                                 stream_seed(seed, index, kArtifacts), interior);
+    s.artifact_pixels = apply_reflective_patches(
+        s.depth, s.clean.depth, s.clean.object_id, kTargetId, s.clean.camera, s.T_cam_object,
+        config.cases.noise, stream_seed(seed, index, kArtifacts), interior);
   }
   back_project_labeled(s.depth, s.clean.object_id, s.clean.camera, s.scene, s.scene_ids);
   if (error_case == ErrorCase::noise) {
@@ -141,7 +146,8 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
     for (std::size_t i = 0; i < s.scene.size(); ++i) {
       if (s.scene_ids[i] == kTargetId) target_points.push_back(s.scene.points[i]);
     }
-    s.shifted_points = shift_point_patches(target_points, config.cases.noise, stream_seed(seed, index, kShifts));
+    s.shifted_points =
+        shift_point_patches(target_points, config.cases.noise, stream_seed(seed, index, kShifts));
     std::size_t k = 0;
     for (std::size_t i = 0; i < s.scene.size(); ++i) {
       if (s.scene_ids[i] == kTargetId) s.scene.points[i] = target_points[k++];
@@ -162,8 +168,8 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   std::vector<std::int32_t> clean_ids;
   back_project_labeled(s.clean.depth, s.clean.object_id, s.clean.camera, clean_scene, clean_ids);
   s.clean_target = crop_to_region(clean_scene, s.T_world_cam, s.crop);
-  s.T_cam_object_init =
-      initial_hypothesis(error_case, s.T_cam_object, config.cases, stream_seed(seed, index, kHypothesis));
+  s.T_cam_object_init = initial_hypothesis(error_case, s.T_cam_object, config.cases,
+                                           stream_seed(seed, index, kHypothesis));
   return s;
 }
 

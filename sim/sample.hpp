@@ -22,11 +22,11 @@ enum class DepthModel { parametric, stereo };
 struct SampleConfig {
   SceneGeneratorConfig scene;
   DepthModel depth_model = DepthModel::parametric;
-  DepthSensorConfig sensor;        ///< the parametric model
-  StereoSensorConfig stereo;       ///< the active-stereo model
+  DepthSensorConfig sensor;            ///< the parametric model
+  StereoSensorConfig stereo;           ///< the active-stereo model
   std::string stereo_preset = "fast";  ///< IR camera preset of the stereo model
   ErrorCaseConfig cases;
-  double settle_time = 1.0;  ///< s of physics before rendering
+  double settle_time = 1.0;     ///< s of physics before rendering
   double occluder_scale = 1.2;  ///< occluder width relative to the target's footprint
   double crop_margin = 0.08;    ///< m, target crop: reach beyond the target's footprint and top
   double crop_floor = 0.004;    ///< m, target crop: lowest height above the table
@@ -47,25 +47,25 @@ core::PointCloud crop_to_region(const core::PointCloud& cloud, const Eigen::Isom
 struct Sample {
   ErrorCase error_case = ErrorCase::none;
   scenes::SceneSpec spec;
-  LabeledView clean;                   ///< RGB, ideal depth, object ids
-  core::DepthImage depth;              ///< the sensor's depth (with artifacts for noise)
-  GrayImage ir_left;                   ///< stereo model: the IR pair it matched
+  LabeledView clean;       ///< RGB, ideal depth, object ids
+  core::DepthImage depth;  ///< the sensor's depth (with artifacts for noise)
+  GrayImage ir_left;       ///< stereo model: the IR pair it matched
   GrayImage ir_right;
-  core::PointCloud scene;              ///< measured depth back-projected, camera frame
-  std::vector<std::int32_t> scene_ids; ///< object id per scene point
-  core::PointCloud target;             ///< workspace crop round the target, camera frame
-  CropRegion crop;                     ///< the crop it was cut with
-  core::PointCloud clean_target;       ///< the same crop of the ideal depth (no sensor, no artifacts)
-  std::vector<std::int32_t> unoccluded_ids;  ///< object id per pixel with every occluder hidden
+  core::PointCloud scene;               ///< measured depth back-projected, camera frame
+  std::vector<std::int32_t> scene_ids;  ///< object id per scene point
+  core::PointCloud target;              ///< workspace crop round the target, camera frame
+  CropRegion crop;                      ///< the crop it was cut with
+  core::PointCloud clean_target;  ///< the same crop of the ideal depth (no sensor, no artifacts)
+  std::vector<std::int32_t> unoccluded_ids;      ///< object id per pixel with every occluder hidden
   std::vector<Eigen::Isometry3d> T_cam_objects;  ///< settled pose of every spec.objects entry
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_cam_object = Eigen::Isometry3d::Identity();       ///< ground truth
   Eigen::Isometry3d T_cam_object_init = Eigen::Isometry3d::Identity();  ///< initial hypothesis
-  double visible_fraction = 1.0;       ///< target pixels visible / target pixels unoccluded
-  std::size_t artifact_pixels = 0;     ///< noise: pixels with structural errors
-  std::size_t shifted_points = 0;      ///< noise: target points in translated patches
-  double render_ms = 0.0;              ///< render of camera and projector views
-  double sensor_ms = 0.0;              ///< sensor model and back-projection
+  double visible_fraction = 1.0;    ///< target pixels visible / target pixels unoccluded
+  std::size_t artifact_pixels = 0;  ///< noise: pixels with structural errors
+  std::size_t shifted_points = 0;   ///< noise: target points in translated patches
+  double render_ms = 0.0;           ///< render of camera and projector views
+  double sensor_ms = 0.0;           ///< sensor model and back-projection
 };
 
 /// Renders sample `index` of a run seeded with `seed` for one error case; the same inputs give

@@ -53,10 +53,11 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
   target.object = catalog.find(config.target);
   target.id = 1;
   target.T_world_object = nominal_target_pose(target.object);
-  target.T_world_object.translation() +=
-      Eigen::Vector3d(uniform(-1, 1) * config.position_jitter, uniform(-1, 1) * config.position_jitter, 0.005);
+  target.T_world_object.translation() += Eigen::Vector3d(
+      uniform(-1, 1) * config.position_jitter, uniform(-1, 1) * config.position_jitter, 0.005);
   target.T_world_object.linear() =
-      Eigen::AngleAxisd(uniform(-1, 1) * config.yaw_jitter, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::AngleAxisd(uniform(-1, 1) * config.yaw_jitter, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
   const Eigen::Vector3d centre = target.T_world_object.translation();
   spec.objects.push_back(target);
 
@@ -66,7 +67,8 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
   const double distance = uniform(config.camera_distance_min, config.camera_distance_max);
   const Eigen::Vector3d eye =
       centre + distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
-                                          std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+                                          std::cos(elevation) * std::sin(azimuth),
+                                          std::sin(elevation));
   spec.camera.T_world_cam = look_at(eye, centre);
   spec.camera.fovy = config.fovy;
   spec.camera.width = config.width;
@@ -75,12 +77,16 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
 
   // Distractors 22-30 cm from the target, on the side facing away from the camera, on the table
   // and clear of each other (footprints as circles; a few draws, then the distractor is left out).
-  const auto footprint = [](const scenes::ObjectSpec& o) { return 0.5 * std::hypot(o.size.x(), o.size.y()); };
-  std::vector<std::pair<Eigen::Vector2d, double>> taken = {{centre.head<2>(), footprint(target.object)}};
+  const auto footprint = [](const scenes::ObjectSpec& o) {
+    return 0.5 * std::hypot(o.size.x(), o.size.y());
+  };
+  std::vector<std::pair<Eigen::Vector2d, double>> taken = {
+      {centre.head<2>(), footprint(target.object)}};
   for (int k = 0; k < config.distractor_count && !config.distractors.empty(); ++k) {
     scenes::PlacedObject d;
-    d.object = catalog.find(config.distractors[static_cast<std::size_t>(unit(rng) * config.distractors.size()) %
-                                               config.distractors.size()]);
+    d.object = catalog.find(
+        config.distractors[static_cast<std::size_t>(unit(rng) * config.distractors.size()) %
+                           config.distractors.size()]);
     d.id = 2 + static_cast<int>(spec.objects.size()) - 1;
     const double radius = footprint(d.object);
     for (int attempt = 0; attempt < 10; ++attempt) {

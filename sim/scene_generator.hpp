@@ -13,19 +13,19 @@ namespace posetriage::sim {
 /// distractors beside it (on the far side from the camera), the camera on a spherical band
 /// looking at the target.
 struct SceneGeneratorConfig {
-  std::string target = "cracker_box";       ///< catalog name of the target object
-  std::vector<std::string> distractors;      ///< catalog names drawn from for distractors
-  int distractor_count = 0;                  ///< distractors per scene
-  double position_jitter = 0.03;  ///< m, uniform +- on the table plane around the nominal pose
-  double yaw_jitter = 0.5;        ///< rad, uniform +- about the vertical
+  std::string target = "cracker_box";    ///< catalog name of the target object
+  std::vector<std::string> distractors;  ///< catalog names drawn from for distractors
+  int distractor_count = 0;              ///< distractors per scene
+  double position_jitter = 0.03;      ///< m, uniform +- on the table plane around the nominal pose
+  double yaw_jitter = 0.5;            ///< rad, uniform +- about the vertical
   double camera_distance_min = 0.55;  ///< m, camera to target
   double camera_distance_max = 0.75;  ///< m
   double camera_elevation_min = 0.6;  ///< rad above the table plane
   double camera_elevation_max = 1.0;  ///< rad
-  double fovy = 45.0;     ///< degrees
-  int width = 640;        ///< pixels
-  int height = 480;       ///< pixels
-  double baseline = 0.05;  ///< m, camera to projector
+  double fovy = 45.0;                 ///< degrees
+  int width = 640;                    ///< pixels
+  int height = 480;                   ///< pixels
+  double baseline = 0.05;             ///< m, camera to projector
 };
 
 /// The nominal (expected) target pose: upright at the table centre, resting on its base. This is

@@ -235,8 +235,7 @@ std::vector<float> StereoMatcher::match(const GrayImage& left, const GrayImage& 
       for (int x = 0; x < w; ++x) {
         float& d = disparity[offset + x];
         const int xr = x - static_cast<int>(std::lround(d));
-        if (d <= 0.0f || xr < 0 ||
-            std::abs(t.right_disparity[xr] - d) > config.lr_max_difference) {
+        if (d <= 0.0f || xr < 0 || std::abs(t.right_disparity[xr] - d) > config.lr_max_difference) {
           d = 0.0f;
         }
       }

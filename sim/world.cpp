@@ -16,7 +16,8 @@ SimWorld::SimWorld(const scenes::SceneSpec& spec) : spec_(spec) {
   const scenes::SceneMjcf mjcf = scenes::build_mjcf(spec);
   std::string objects;
   for (const scenes::PlacedObject& o : spec.objects) {
-    objects += (objects.empty() ? "" : ", ") + scenes::body_name(o.id) + " = '" + o.object.name + "'";
+    objects +=
+        (objects.empty() ? "" : ", ") + scenes::body_name(o.id) + " = '" + o.object.name + "'";
   }
   model_ = load_model(mjcf.xml, mjcf.files, "scene '" + spec.name + "' (" + objects + ")");
   data_ = make_data(model_.get());
@@ -49,7 +50,8 @@ void SimWorld::step(int steps) {
   for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
 }
 
-void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size) {
+void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder,
+                              const Eigen::Vector3d& size) {
   const int geom = mj_name2id(model_.get(), mjOBJ_GEOM, scenes::occluder_name(id).c_str());
   Eigen::Map<Eigen::Vector3d>(model_->geom_size + 3 * geom) = size / 2.0;
   model_->geom_rbound[geom] = size.norm() / 2.0;
@@ -71,14 +73,15 @@ void SimWorld::place_occluder(int id, const Eigen::Isometry3d& T_world_occluder,
 Eigen::Isometry3d SimWorld::T_world_object(int id) const {
   const int body = mj_name2id(model_.get(), mjOBJ_BODY, scenes::body_name(id).c_str());
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->xmat + 9 * body);
+  T.linear() =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->xmat + 9 * body);
   T.translation() = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * body);
   return T;
 }
 
 LabeledView SimWorld::render(bool with_rgb, bool show_occluders, bool from_projector) {
-  return render_camera(from_projector ? scenes::kProjectorName : scenes::kCameraName, spec_.camera.width,
-                       spec_.camera.height, with_rgb, show_occluders);
+  return render_camera(from_projector ? scenes::kProjectorName : scenes::kCameraName,
+                       spec_.camera.width, spec_.camera.height, with_rgb, show_occluders);
 }
 
 LabeledView SimWorld::render_camera(const std::string& camera, int width, int height, bool with_rgb,

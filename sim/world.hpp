@@ -42,7 +42,8 @@ class SimWorld {
 
   /// Moves and resizes occluder `id` (edge lengths `size`, m) and records it in spec(); it is
   /// static, so no physics step is needed.
-  void place_occluder(int id, const Eigen::Isometry3d& T_world_occluder, const Eigen::Vector3d& size);
+  void place_occluder(int id, const Eigen::Isometry3d& T_world_occluder,
+                      const Eigen::Vector3d& size);
 
   /// Current pose of object `id`'s frame.
   Eigen::Isometry3d T_world_object(int id) const;

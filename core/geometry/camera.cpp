@@ -11,7 +11,8 @@ PointCloud back_project(const DepthImage& image, const PinholeCamera& camera, in
     for (int u = 0; u < image.width; u += stride) {
       const double z = image.at(u, v);
       if (!(z > 0.0)) continue;
-      cloud.points.emplace_back((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z);
+      cloud.points.emplace_back((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy,
+                                z);
     }
   }
   return cloud;

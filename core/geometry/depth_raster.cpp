@@ -20,17 +20,24 @@ DepthImage render_depth(const TriangleMesh& mesh, const Eigen::Isometry3d& T_cam
     for (int i = 0; i < 3; ++i) {
       p[i] = T_cam_mesh * mesh.vertices[t[i]];
       in_front = in_front && p[i].z() > near;
-      px[i] = {camera.fx * p[i].x() / p[i].z() + camera.cx, camera.fy * p[i].y() / p[i].z() + camera.cy};
+      px[i] = {camera.fx * p[i].x() / p[i].z() + camera.cx,
+               camera.fy * p[i].y() / p[i].z() + camera.cy};
     }
     if (!in_front) continue;
-    const double area = (px[1] - px[0]).x() * (px[2] - px[0]).y() - (px[1] - px[0]).y() * (px[2] - px[0]).x();
+    const double area =
+        (px[1] - px[0]).x() * (px[2] - px[0]).y() - (px[1] - px[0]).y() * (px[2] - px[0]).x();
     if (std::abs(area) < 1e-12) continue;
 
     // Pixel centres inside the triangle's bounding box.
-    const int u0 = std::max(0, static_cast<int>(std::floor(std::min({px[0].x(), px[1].x(), px[2].x()}))));
-    const int u1 = std::min(camera.width - 1, static_cast<int>(std::ceil(std::max({px[0].x(), px[1].x(), px[2].x()}))));
-    const int v0 = std::max(0, static_cast<int>(std::floor(std::min({px[0].y(), px[1].y(), px[2].y()}))));
-    const int v1 = std::min(camera.height - 1, static_cast<int>(std::ceil(std::max({px[0].y(), px[1].y(), px[2].y()}))));
+    const int u0 =
+        std::max(0, static_cast<int>(std::floor(std::min({px[0].x(), px[1].x(), px[2].x()}))));
+    const int u1 = std::min(
+        camera.width - 1, static_cast<int>(std::ceil(std::max({px[0].x(), px[1].x(), px[2].x()}))));
+    const int v0 =
+        std::max(0, static_cast<int>(std::floor(std::min({px[0].y(), px[1].y(), px[2].y()}))));
+    const int v1 =
+        std::min(camera.height - 1,
+                 static_cast<int>(std::ceil(std::max({px[0].y(), px[1].y(), px[2].y()}))));
     for (int v = v0; v <= v1; ++v) {
       for (int u = u0; u <= u1; ++u) {
         // Screen-space barycentrics; 1/z is linear in screen space (perspective-correct depth).

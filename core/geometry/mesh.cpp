@@ -45,7 +45,8 @@ TriangleMesh load_with_assimp(const std::string& path) {
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   // Assimp refuses some files without any surface outright; that is the same problem.
-  if (scene == nullptr && std::string(importer.GetErrorString()).find("No meshes") != std::string::npos) {
+  if (scene == nullptr &&
+      std::string(importer.GetErrorString()).find("No meshes") != std::string::npos) {
     throw InputError(path, "mesh has no faces (triangles)");
   }
   if (scene == nullptr || scene->mRootNode == nullptr) {
@@ -153,13 +154,13 @@ TriangleMesh make_open_cylinder(double radius, double height, double wall, int s
   mesh.vertices.emplace_back(0.0, 0.0, floor);
   for (int k = 0; k < segments; ++k) {
     const int a = 4 * k, b = 4 * ((k + 1) % segments);
-    mesh.triangles.emplace_back(a, b, b + 1);          // outer wall, facing out
+    mesh.triangles.emplace_back(a, b, b + 1);  // outer wall, facing out
     mesh.triangles.emplace_back(a, b + 1, a + 1);
     mesh.triangles.emplace_back(a + 1, b + 1, b + 2);  // rim, facing up
     mesh.triangles.emplace_back(a + 1, b + 2, a + 2);
     mesh.triangles.emplace_back(a + 2, b + 2, b + 3);  // inner wall, facing the axis
     mesh.triangles.emplace_back(a + 2, b + 3, a + 3);
-    mesh.triangles.emplace_back(bottom, b, a);         // bottom, facing down
+    mesh.triangles.emplace_back(bottom, b, a);               // bottom, facing down
     mesh.triangles.emplace_back(inner_floor, a + 3, b + 3);  // inner floor, facing up
   }
   return mesh;

@@ -43,7 +43,8 @@ Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
 
 bool is_rotation(const Eigen::Matrix3d& R, double tolerance) {
   if (!R.allFinite()) return false;
-  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double orthogonality =
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   return orthogonality <= tolerance && std::abs(R.determinant() - 1.0) <= tolerance;
 }
 

@@ -19,8 +19,8 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
   double total = 0.0;
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& t = mesh.triangles[i];
-    const Eigen::Vector3d cross =
-        (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    const Eigen::Vector3d cross = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
     const double norm = cross.norm();
     total += 0.5 * norm;
     cumulative[i] = total;
@@ -60,11 +60,12 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   count = std::min(count, n);
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
-  // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into spatially compact blocks
-  // (Morton order of a coarse grid, 64 points each) that keep their bounding box and the largest
-  // squared distance of their points to the chosen set. A new pick cannot bring a block's points
-  // closer if the block's box is at least that far from it, so the block is skipped; after the
-  // first picks most blocks are. Ties go to the lowest input index, as in the plain algorithm.
+  // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
+  // spatially compact blocks (Morton order of a coarse grid, 64 points each) that keep their
+  // bounding box and the largest squared distance of their points to the chosen set. A new pick
+  // cannot bring a block's points closer if the block's box is at least that far from it, so the
+  // block is skipped; after the first picks most blocks are. Ties go to the lowest input index, as
+  // in the plain algorithm.
   const Eigen::AlignedBox3d box = bounds(points);
   const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
@@ -73,7 +74,8 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     std::uint64_t key = 0;
     for (int bit = 9; bit >= 0; --bit) {
       for (int axis = 0; axis < 3; ++axis) {
-        key = (key << 1) | ((static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)) >> bit) & 1u);
+        key = (key << 1) |
+              ((static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)) >> bit) & 1u);
       }
     }
     order[i] = {key, static_cast<std::uint32_t>(i)};
@@ -86,12 +88,14 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   const Eigen::Vector3d origin = points[first];
   for (std::size_t k = 0; k < n; ++k) {
     const Eigen::Vector3d p = points[order[k].second] - origin;
-    x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()), z[k] = static_cast<float>(p.z());
+    x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()),
+    z[k] = static_cast<float>(p.z());
     index[k] = order[k].second;
   }
   std::vector<Eigen::Array3f> lo(blocks), hi(blocks);
   std::vector<float> block_max(blocks, std::numeric_limits<float>::infinity());
-  std::vector<std::size_t> block_arg(blocks);  // position (in `order`) of the block's farthest point
+  std::vector<std::size_t> block_arg(
+      blocks);  // position (in `order`) of the block's farthest point
   for (std::size_t b = 0; b < blocks; ++b) {
     lo[b] = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
     hi[b] = -lo[b];
@@ -126,7 +130,8 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     float best = -1.0f;
     for (std::size_t b = 0; b < blocks; ++b) {
       const std::size_t k = block_arg[b];
-      if (block_max[b] > best || (block_max[b] == best && index[k] < index[next])) best = block_max[b], next = k;
+      if (block_max[b] > best || (block_max[b] == best && index[k] < index[next]))
+        best = block_max[b], next = k;
     }
   }
   return chosen;
@@ -139,7 +144,8 @@ using VoxelKey = Eigen::Matrix<std::int64_t, 3, 1>;
 struct VoxelKeyHash {
   std::size_t operator()(const VoxelKey& k) const {
     // Large primes spread neighbouring voxels over the buckets.
-    return static_cast<std::size_t>(k.x()) * 73856093u ^ static_cast<std::size_t>(k.y()) * 19349669u ^
+    return static_cast<std::size_t>(k.x()) * 73856093u ^
+           static_cast<std::size_t>(k.y()) * 19349669u ^
            static_cast<std::size_t>(k.z()) * 83492791u;
   }
 };
@@ -208,7 +214,8 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   // stops as soon as enough neighbours are found (its own cell first), so dense surfaces cost
   // little.
   const auto cell_of = [radius](const Eigen::Vector3d& p) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)), static_cast<int>(std::floor(p.y() / radius)),
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)),
+                           static_cast<int>(std::floor(p.y() / radius)),
                            static_cast<int>(std::floor(p.z() / radius)));
   };
   const auto key_of = [](const Eigen::Vector3i& c) {
@@ -217,7 +224,8 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff));
   };
   std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);
-  for (std::size_t i = 0; i < n; ++i) sorted[i] = {key_of(cell_of(cloud.points[i])), static_cast<std::uint32_t>(i)};
+  for (std::size_t i = 0; i < n; ++i)
+    sorted[i] = {key_of(cell_of(cloud.points[i])), static_cast<std::uint32_t>(i)};
   std::sort(sorted.begin(), sorted.end());
   std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
   for (std::size_t k = 0; k < n;) {
@@ -234,7 +242,9 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
     }
   }
   std::stable_sort(offsets.begin(), offsets.end(),
-                   [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) { return a.cwiseAbs().sum() < b.cwiseAbs().sum(); });
+                   [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+                     return a.cwiseAbs().sum() < b.cwiseAbs().sum();
+                   });
   const double r2 = radius * radius;
   std::vector<std::size_t> kept;
   kept.reserve(n);
@@ -245,7 +255,8 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
     for (const Eigen::Vector3i& o : offsets) {
       const auto it = cells.find(key_of(c + o));
       if (it == cells.end()) continue;
-      for (std::uint32_t k = it->second.first; k < it->second.second && found < min_neighbours; ++k) {
+      for (std::uint32_t k = it->second.first; k < it->second.second && found < min_neighbours;
+           ++k) {
         const std::uint32_t j = sorted[k].second;
         found += j != i && (cloud.points[j] - p).squaredNorm() <= r2;
       }

@@ -6,9 +6,9 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
-#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -54,7 +54,8 @@ PointCloud read_point_cloud(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
   // Both formats through the project's strict readers (PCL's overflow on some malformed files).
   PointCloud cloud;
-  cloud.points = format == CloudFormat::ply ? read_ply(path).vertices : parse_pcd(read_file_bytes(path), path);
+  cloud.points =
+      format == CloudFormat::ply ? read_ply(path).vertices : parse_pcd(read_file_bytes(path), path);
   return cloud;
 }
 
@@ -100,7 +101,8 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud, bool as
 
 std::string lowercase_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 

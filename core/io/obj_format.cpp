@@ -54,19 +54,22 @@ ObjContents parse_obj(const std::string& text, const std::string& name) {
     const std::string& keyword = words[0];
     if (keyword == "v") {
       // x y z, optionally w or an r g b colour after them.
-      if (words.size() != 4 && words.size() != 5 && words.size() != 7) throw fail("a vertex needs 3 coordinates");
+      if (words.size() != 4 && words.size() != 5 && words.size() != 7)
+        throw fail("a vertex needs 3 coordinates");
       double xyz[3];
       for (int k = 0; k < 3; ++k) {
         const std::string& w = words[static_cast<std::size_t>(k) + 1];
         char* stop = nullptr;
         xyz[k] = std::strtod(w.c_str(), &stop);
-        if (stop != w.c_str() + w.size() || stop == w.c_str()) throw fail("'" + w.substr(0, 40) + "' is not a number");
+        if (stop != w.c_str() + w.size() || stop == w.c_str())
+          throw fail("'" + w.substr(0, 40) + "' is not a number");
       }
       if (out.mesh.vertices.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
         throw fail("more vertices than a mesh can index");
       }
       // Single precision, as the files are written and as meshes were always read here.
-      out.mesh.vertices.emplace_back(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2]));
+      out.mesh.vertices.emplace_back(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]),
+                                     static_cast<float>(xyz[2]));
     } else if (keyword == "f") {
       if (words.size() < 4) throw fail("a face needs at least 3 vertices");
       polygon.clear();
@@ -84,8 +87,8 @@ ObjContents parse_obj(const std::string& text, const std::string& name) {
         // OBJ counts from 1; negative indices count back from the last vertex read so far.
         const long long index = i > 0 ? i - 1 : known + i;
         if (i == 0 || index < 0 || index >= known) {
-          throw fail("vertex reference " + std::to_string(i) + " outside the " + std::to_string(known) +
-                     " vertices read so far");
+          throw fail("vertex reference " + std::to_string(i) + " outside the " +
+                     std::to_string(known) + " vertices read so far");
         }
         polygon.push_back(static_cast<int>(index));
       }

@@ -18,9 +18,9 @@ constexpr long long kMaxPoints = 1LL << 31;
 
 struct Field {
   std::string name;
-  int size = 4;      // bytes per value
-  char type = 'F';   // I, U or F
-  int count = 1;     // values per point
+  int size = 4;     // bytes per value
+  char type = 'F';  // I, U or F
+  int count = 1;    // values per point
 };
 
 // Decodes one value of `field` at `p` (host order, as PCL writes it).
@@ -32,22 +32,31 @@ double value_at(const unsigned char* p, const Field& f) {
   if (f.type == 'F') return f.size == 8 ? typed(double{}) : typed(float{});
   if (f.type == 'I') {
     switch (f.size) {
-      case 1: return typed(std::int8_t{});
-      case 2: return typed(std::int16_t{});
-      case 4: return typed(std::int32_t{});
-      default: return typed(std::int64_t{});
+      case 1:
+        return typed(std::int8_t{});
+      case 2:
+        return typed(std::int16_t{});
+      case 4:
+        return typed(std::int32_t{});
+      default:
+        return typed(std::int64_t{});
     }
   }
   switch (f.size) {
-    case 1: return typed(std::uint8_t{});
-    case 2: return typed(std::uint16_t{});
-    case 4: return typed(std::uint32_t{});
-    default: return typed(std::uint64_t{});
+    case 1:
+      return typed(std::uint8_t{});
+    case 2:
+      return typed(std::uint16_t{});
+    case 4:
+      return typed(std::uint32_t{});
+    default:
+      return typed(std::uint64_t{});
   }
 }
 
 // LZF (the format PCL's binary_compressed uses), every read and write inside its buffer.
-bool lzf_decompress(const unsigned char* in, std::size_t in_size, unsigned char* out, std::size_t out_size) {
+bool lzf_decompress(const unsigned char* in, std::size_t in_size, unsigned char* out,
+                    std::size_t out_size) {
   std::size_t ip = 0, op = 0;
   while (ip < in_size) {
     const unsigned ctrl = in[ip++];
@@ -83,7 +92,8 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
   // The header: keyword lines up to DATA.
   while (data.empty()) {
     const std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos || end - pos > 65536) throw InputError(name, "PCD header has no DATA line");
+    if (end == std::string::npos || end - pos > 65536)
+      throw InputError(name, "PCD header has no DATA line");
     std::string line = bytes.substr(pos, end - pos);
     pos = end + 1;
     ++line_number;
@@ -95,14 +105,16 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
     std::vector<std::string> values;
     for (std::string w; words >> w;) values.push_back(w);
     const auto fail = [&](const std::string& what) {
-      return InputError(name, "PCD header line " + std::to_string(line_number) + " (" + key + "): " + what);
+      return InputError(
+          name, "PCD header line " + std::to_string(line_number) + " (" + key + "): " + what);
     };
     const auto integer = [&](const std::string& w, long long lo, long long hi) {
       char* stop = nullptr;
       errno = 0;
       const long long v = std::strtoll(w.c_str(), &stop, 10);
       if (w.empty() || *stop != '\0' || errno == ERANGE || v < lo || v > hi) {
-        throw fail("'" + w.substr(0, 30) + "' is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        throw fail("'" + w.substr(0, 30) + "' is not a whole number in [" + std::to_string(lo) +
+                   ", " + std::to_string(hi) + "]");
       }
       return v;
     };
@@ -125,9 +137,12 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
       }
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       if (values.size() != 1) throw fail("needs one number");
-      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = integer(values[0], 0, kMaxPoints);
+      (key == "WIDTH"    ? width
+       : key == "HEIGHT" ? height
+                         : points) = integer(values[0], 0, kMaxPoints);
     } else if (key == "DATA") {
-      if (values.size() != 1 || (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
+      if (values.size() != 1 ||
+          (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
         throw fail("must be ascii, binary or binary_compressed");
       }
       data = values[0];
@@ -137,14 +152,19 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
   }
   if (fields.empty()) throw InputError(name, "PCD header has no FIELDS line");
   for (const Field& f : fields) {
-    const bool valid = f.type == 'F' ? (f.size == 4 || f.size == 8) : (f.size == 1 || f.size == 2 || f.size == 4 || f.size == 8);
-    if (!valid) throw InputError(name, "PCD field '" + f.name + "' has type " + f.type + " of size " + std::to_string(f.size));
+    const bool valid = f.type == 'F' ? (f.size == 4 || f.size == 8)
+                                     : (f.size == 1 || f.size == 2 || f.size == 4 || f.size == 8);
+    if (!valid)
+      throw InputError(name, "PCD field '" + f.name + "' has type " + f.type + " of size " +
+                                 std::to_string(f.size));
   }
   if (width < 0 || height < 0) throw InputError(name, "PCD header needs WIDTH and HEIGHT");
-  if (width * height > kMaxPoints) throw InputError(name, "PCD header declares more points than can be read");
+  if (width * height > kMaxPoints)
+    throw InputError(name, "PCD header declares more points than can be read");
   if (points < 0) points = width * height;
   if (points != width * height) {
-    throw InputError(name, "PCD header: POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
+    throw InputError(name,
+                     "PCD header: POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
   }
   // x, y and z, one value each.
   int axis[3] = {-1, -1, -1};
@@ -152,7 +172,8 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
   std::vector<std::size_t> offset(fields.size()), first_value(fields.size());
   for (std::size_t k = 0; k < fields.size(); ++k) {
     for (int a = 0; a < 3; ++a) {
-      if (fields[k].name == std::string(1, static_cast<char>('x' + a))) axis[a] = static_cast<int>(k);
+      if (fields[k].name == std::string(1, static_cast<char>('x' + a)))
+        axis[a] = static_cast<int>(k);
     }
     offset[k] = point_bytes;
     first_value[k] = values_per_point;
@@ -160,7 +181,9 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
     values_per_point += static_cast<std::size_t>(fields[k].count);
   }
   for (int a = 0; a < 3; ++a) {
-    if (axis[a] < 0) throw InputError(name, std::string("not a PCD point cloud: no '") + static_cast<char>('x' + a) + "' field");
+    if (axis[a] < 0)
+      throw InputError(name, std::string("not a PCD point cloud: no '") +
+                                 static_cast<char>('x' + a) + "' field");
   }
   std::vector<Eigen::Vector3d> out;
   if (points == 0) return out;
@@ -169,11 +192,14 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
   const auto n = static_cast<std::size_t>(points);
   if (data == "binary") {
     if (n > remaining / point_bytes) {
-      throw InputError(name, "PCD header declares " + std::to_string(points) + " points, more than the file's data holds (truncated?)");
+      throw InputError(name, "PCD header declares " + std::to_string(points) +
+                                 " points, more than the file's data holds (truncated?)");
     }
     out.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      for (int a = 0; a < 3; ++a) out[i][a] = value_at(body + i * point_bytes + offset[static_cast<std::size_t>(axis[a])], fields[static_cast<std::size_t>(axis[a])]);
+      for (int a = 0; a < 3; ++a)
+        out[i][a] = value_at(body + i * point_bytes + offset[static_cast<std::size_t>(axis[a])],
+                             fields[static_cast<std::size_t>(axis[a])]);
     }
     return out;
   }
@@ -183,12 +209,14 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
     std::memcpy(&compressed, body, 4);
     std::memcpy(&uncompressed, body + 4, 4);
     if (compressed > remaining - 8) throw InputError(name, "PCD compressed data is cut short");
-    if (n > std::numeric_limits<std::size_t>::max() / point_bytes || uncompressed != n * point_bytes) {
+    if (n > std::numeric_limits<std::size_t>::max() / point_bytes ||
+        uncompressed != n * point_bytes) {
       throw InputError(name, "PCD compressed data does not hold POINTS x the point size");
     }
     // LZF expands at most about 256 / 3 times (a back reference of 264 bytes in 3): a larger
     // claim is a lie that must not be allocated.
-    if (uncompressed / 88 > static_cast<std::size_t>(compressed) + 1) throw InputError(name, "PCD compressed size does not fit its data");
+    if (uncompressed / 88 > static_cast<std::size_t>(compressed) + 1)
+      throw InputError(name, "PCD compressed size does not fit its data");
     std::vector<unsigned char> raw(uncompressed);
     if (!lzf_decompress(body + 8, compressed, raw.data(), raw.size())) {
       throw InputError(name, "PCD compressed data does not decompress to its declared size");
@@ -198,16 +226,21 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
     for (int a = 0; a < 3; ++a) {
       const std::size_t k = static_cast<std::size_t>(axis[a]);
       const unsigned char* block = raw.data() + n * offset[k];
-      for (std::size_t i = 0; i < n; ++i) out[i][a] = value_at(block + i * fields[k].size * fields[k].count, fields[k]);
+      for (std::size_t i = 0; i < n; ++i)
+        out[i][a] = value_at(block + i * fields[k].size * fields[k].count, fields[k]);
     }
     return out;
   }
   // ASCII: one point a line, values_per_point numbers each.
-  if (n > remaining / 2 + 1) throw InputError(name, "PCD header declares more points than the file's data holds (truncated?)");
+  if (n > remaining / 2 + 1)
+    throw InputError(name,
+                     "PCD header declares more points than the file's data holds (truncated?)");
   out.reserve(n);
   std::size_t cursor = pos;
   while (out.size() < n) {
-    if (cursor >= bytes.size()) throw InputError(name, "PCD data ends after " + std::to_string(out.size()) + " of " + std::to_string(n) + " points (truncated?)");
+    if (cursor >= bytes.size())
+      throw InputError(name, "PCD data ends after " + std::to_string(out.size()) + " of " +
+                                 std::to_string(n) + " points (truncated?)");
     std::size_t end = bytes.find('\n', cursor);
     if (end == std::string::npos) end = bytes.size();
     std::istringstream words(bytes.substr(cursor, end - cursor));
@@ -216,7 +249,8 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
     for (std::string w; words >> w;) values.push_back(w);
     if (values.empty()) continue;
     if (values.size() != values_per_point) {
-      throw InputError(name, "PCD point " + std::to_string(out.size()) + " has " + std::to_string(values.size()) + " values, the header " +
+      throw InputError(name, "PCD point " + std::to_string(out.size()) + " has " +
+                                 std::to_string(values.size()) + " values, the header " +
                                  std::to_string(values_per_point));
     }
     Eigen::Vector3d p;
@@ -224,7 +258,9 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
       const std::string& w = values[first_value[static_cast<std::size_t>(axis[a])]];
       char* stop = nullptr;
       p[a] = std::strtod(w.c_str(), &stop);
-      if (stop == w.c_str() || *stop != '\0') throw InputError(name, "PCD point " + std::to_string(out.size()) + ": '" + w.substr(0, 30) + "' is not a number");
+      if (stop == w.c_str() || *stop != '\0')
+        throw InputError(name, "PCD point " + std::to_string(out.size()) + ": '" + w.substr(0, 30) +
+                                   "' is not a number");
     }
     out.push_back(p);
   }

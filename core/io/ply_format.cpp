@@ -84,7 +84,8 @@ bool is_integral(Scalar s) { return s != Scalar::float32 && s != Scalar::float64
 
 // A decimal count of at most kMaxCount, the whole word.
 bool parse_count(const std::string& word, long long* out) {
-  if (word.empty() || word.size() > 12 || !std::all_of(word.begin(), word.end(), ::isdigit)) return false;
+  if (word.empty() || word.size() > 12 || !std::all_of(word.begin(), word.end(), ::isdigit))
+    return false;
   *out = std::stoll(word);
   return *out <= kMaxCount;
 }
@@ -107,7 +108,8 @@ Header parse_header(const std::string& bytes, const std::string& name) {
     return InputError(name, "PLY header line " + std::to_string(line_number) + ": " + what);
   };
   std::string line;
-  if (!next_line(&line) || line != "ply") throw InputError(name, "not a PLY file (no 'ply' magic line)");
+  if (!next_line(&line) || line != "ply")
+    throw InputError(name, "not a PLY file (no 'ply' magic line)");
   while (true) {
     if (!next_line(&line)) throw InputError(name, "PLY header has no end_header line");
     std::istringstream words(line);
@@ -132,7 +134,8 @@ Header parse_header(const std::string& bytes, const std::string& name) {
     } else if (keyword == "element") {
       Element e;
       if (rest.size() != 2 || !parse_count(rest[1], &e.count)) {
-        throw fail("expected 'element <name> <count>' with a count in [0, " + std::to_string(kMaxCount) + "]");
+        throw fail("expected 'element <name> <count>' with a count in [0, " +
+                   std::to_string(kMaxCount) + "]");
       }
       e.name = rest[0];
       if (!header.elements.empty() && header.elements.back().count > 0 &&
@@ -162,8 +165,10 @@ Header parse_header(const std::string& bytes, const std::string& name) {
     }
   }
   if (!format_seen) throw InputError(name, "PLY header has no format line");
-  if (!header.elements.empty() && header.elements.back().count > 0 && header.elements.back().properties.empty()) {
-    throw InputError(name, "PLY element '" + header.elements.back().name + "' has records but no properties");
+  if (!header.elements.empty() && header.elements.back().count > 0 &&
+      header.elements.back().properties.empty()) {
+    throw InputError(
+        name, "PLY element '" + header.elements.back().name + "' has records but no properties");
   }
   header.body = pos;
   return header;
@@ -172,7 +177,8 @@ Header parse_header(const std::string& bytes, const std::string& name) {
 // Reads the values of one element record, binary or ASCII, in declaration order.
 class RecordReader {
  public:
-  RecordReader(const std::string& bytes, std::size_t start, Encoding encoding, const std::string& name)
+  RecordReader(const std::string& bytes, std::size_t start, Encoding encoding,
+               const std::string& name)
       : bytes_(bytes), pos_(start), encoding_(encoding), name_(name) {}
 
   std::size_t remaining() const { return bytes_.size() - pos_; }
@@ -222,14 +228,22 @@ class RecordReader {
     }();
     if ((encoding_ == Encoding::binary_le) != little) std::reverse(raw, raw + n);
     switch (type) {
-      case Scalar::int8: return static_cast<double>(static_cast<std::int8_t>(raw[0]));
-      case Scalar::uint8: return static_cast<double>(raw[0]);
-      case Scalar::int16: return typed<std::int16_t>(raw);
-      case Scalar::uint16: return typed<std::uint16_t>(raw);
-      case Scalar::int32: return typed<std::int32_t>(raw);
-      case Scalar::uint32: return typed<std::uint32_t>(raw);
-      case Scalar::float32: return typed<float>(raw);
-      case Scalar::float64: return typed<double>(raw);
+      case Scalar::int8:
+        return static_cast<double>(static_cast<std::int8_t>(raw[0]));
+      case Scalar::uint8:
+        return static_cast<double>(raw[0]);
+      case Scalar::int16:
+        return typed<std::int16_t>(raw);
+      case Scalar::uint16:
+        return typed<std::uint16_t>(raw);
+      case Scalar::int32:
+        return typed<std::int32_t>(raw);
+      case Scalar::uint32:
+        return typed<std::uint32_t>(raw);
+      case Scalar::float32:
+        return typed<float>(raw);
+      case Scalar::float64:
+        return typed<double>(raw);
     }
     return 0.0;
   }
@@ -237,7 +251,9 @@ class RecordReader {
   // Values still to come in this record (ASCII), an upper bound on a list's length.
   std::size_t words_left() const { return words_.size() - word_; }
 
-  InputError error(const std::string& what) const { return InputError(name_, "PLY " + where_ + ": " + what); }
+  InputError error(const std::string& what) const {
+    return InputError(name_, "PLY " + where_ + ": " + what);
+  }
 
  private:
   template <typename T>
@@ -256,12 +272,18 @@ class RecordReader {
       const long long v = std::strtoll(w.c_str(), &end, 10);
       const bool fits = [&] {
         switch (type) {
-          case Scalar::int8: return v >= INT8_MIN && v <= INT8_MAX;
-          case Scalar::uint8: return v >= 0 && v <= UINT8_MAX;
-          case Scalar::int16: return v >= INT16_MIN && v <= INT16_MAX;
-          case Scalar::uint16: return v >= 0 && v <= UINT16_MAX;
-          case Scalar::int32: return v >= INT32_MIN && v <= INT32_MAX;
-          default: return v >= 0 && v <= static_cast<long long>(UINT32_MAX);
+          case Scalar::int8:
+            return v >= INT8_MIN && v <= INT8_MAX;
+          case Scalar::uint8:
+            return v >= 0 && v <= UINT8_MAX;
+          case Scalar::int16:
+            return v >= INT16_MIN && v <= INT16_MAX;
+          case Scalar::uint16:
+            return v >= 0 && v <= UINT16_MAX;
+          case Scalar::int32:
+            return v >= INT32_MIN && v <= INT32_MAX;
+          default:
+            return v >= 0 && v <= static_cast<long long>(UINT32_MAX);
         }
       }();
       if (end != w.c_str() + w.size() || errno == ERANGE || !fits) {
@@ -270,7 +292,8 @@ class RecordReader {
       return static_cast<double>(v);
     }
     const double v = std::strtod(w.c_str(), &end);
-    if (end != w.c_str() + w.size() || end == w.c_str()) throw error("'" + w.substr(0, 40) + "' is not a number");
+    if (end != w.c_str() + w.size() || end == w.c_str())
+      throw error("'" + w.substr(0, 40) + "' is not a number");
     return v;
   }
 
@@ -309,10 +332,11 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
   long long vertex_count = -1;
   for (const Element& e : header.elements) {
     const std::size_t min_bytes = min_record_bytes(e, header.encoding);
-    if (min_bytes > 0 && static_cast<unsigned long long>(e.count) > reader.remaining() / min_bytes + 1) {
+    if (min_bytes > 0 &&
+        static_cast<unsigned long long>(e.count) > reader.remaining() / min_bytes + 1) {
       throw InputError(name, "PLY header declares " + std::to_string(e.count) + " " + e.name +
-                                 " records, more than the file's " + std::to_string(reader.remaining()) +
-                                 " remaining bytes can hold");
+                                 " records, more than the file's " +
+                                 std::to_string(reader.remaining()) + " remaining bytes can hold");
     }
     const bool vertex = e.name == "vertex";
     const bool face = e.name == "face";
@@ -320,14 +344,16 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
     int list = -1;
     if (vertex) {
       if (vertex_count >= 0) throw InputError(name, "PLY header declares two vertex elements");
-      if (e.count > 0 && (x < 0 || y < 0 || z < 0)) throw InputError(name, "PLY vertices have no x, y, z properties");
+      if (e.count > 0 && (x < 0 || y < 0 || z < 0))
+        throw InputError(name, "PLY vertices have no x, y, z properties");
       vertex_count = e.count;
       out.vertices.reserve(static_cast<std::size_t>(e.count));
     }
     if (face) {
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
-        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) list = static_cast<int>(k);
+        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+          list = static_cast<int>(k);
       }
       if (e.count > 0 && list < 0) throw InputError(name, "PLY faces have no vertex_indices list");
       if (list >= 0 && !is_integral(e.properties[list].type)) {
@@ -343,7 +369,10 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
         const Property& p = e.properties[k];
         if (!p.is_list) {
           const double v = reader.read(p.type);
-          const int axis = static_cast<int>(k) == x ? 0 : static_cast<int>(k) == y ? 1 : static_cast<int>(k) == z ? 2 : -1;
+          const int axis = static_cast<int>(k) == x   ? 0
+                           : static_cast<int>(k) == y ? 1
+                           : static_cast<int>(k) == z ? 2
+                                                      : -1;
           if (vertex && axis >= 0) values[axis] = v;
           continue;
         }
@@ -353,7 +382,8 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
                                  ? static_cast<double>(reader.words_left())
                                  : static_cast<double>(reader.remaining() / size_of(p.type));
         if (length < 0.0 || length > bound) {
-          throw reader.error("list '" + p.name + "' declares " + std::to_string(static_cast<long long>(length)) +
+          throw reader.error("list '" + p.name + "' declares " +
+                             std::to_string(static_cast<long long>(length)) +
                              " values, more than the record holds");
         }
         const bool indices_list = face && static_cast<int>(k) == list;
@@ -364,7 +394,8 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
         }
         if (indices_list) {
           if (polygon.size() < 3) {
-            throw reader.error("a face needs at least 3 vertex indices, got " + std::to_string(polygon.size()));
+            throw reader.error("a face needs at least 3 vertex indices, got " +
+                               std::to_string(polygon.size()));
           }
           for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
             indices.insert(indices.end(), {polygon[0], polygon[i], polygon[i + 1]});
@@ -383,8 +414,9 @@ PlyContents parse_ply(const std::string& bytes, const std::string& name) {
   const long long vertices = std::max<long long>(vertex_count, 0);
   for (std::size_t i = 0; i < indices.size(); ++i) {
     if (indices[i] < 0 || indices[i] >= vertices) {
-      throw InputError(name, "PLY face " + std::to_string(i / 3) + " (after triangulation) has vertex index " +
-                                 std::to_string(indices[i]) + ", outside [0, " + std::to_string(vertices) + ")");
+      throw InputError(
+          name, "PLY face " + std::to_string(i / 3) + " (after triangulation) has vertex index " +
+                    std::to_string(indices[i]) + ", outside [0, " + std::to_string(vertices) + ")");
     }
   }
   out.triangles.reserve(indices.size() / 3);

@@ -11,7 +11,8 @@
 namespace posetriage::core {
 
 /// What a PLY file holds of interest here: vertex positions (any numeric type, rounded to single
-/// precision, non-finite values kept) and the faces, triangulated as fans. Other elements and properties are skipped.
+/// precision, non-finite values kept) and the faces, triangulated as fans. Other elements and
+/// properties are skipped.
 struct PlyContents {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;

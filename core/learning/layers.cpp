@@ -27,7 +27,8 @@ torch::Tensor knn(const torch::Tensor& x, int k) {
 
 torch::Tensor edge_features(const torch::Tensor& x, int k) {
   const std::int64_t B = x.size(0), C = x.size(1), N = x.size(2);
-  const torch::Tensor idx = (knn(x, k) + torch::arange(B, x.options().dtype(torch::kLong)).view({-1, 1, 1}) * N).view(-1);
+  const torch::Tensor idx =
+      (knn(x, k) + torch::arange(B, x.options().dtype(torch::kLong)).view({-1, 1, 1}) * N).view(-1);
   const torch::Tensor points = x.transpose(2, 1).contiguous();  // [B, N, C]
   const torch::Tensor neighbours = points.view({B * N, C}).index_select(0, idx).view({B, N, k, C});
   const torch::Tensor centre = points.view({B, N, 1, C}).expand({B, N, k, C});
@@ -54,7 +55,8 @@ torch::Tensor gather_points(const torch::Tensor& x, const torch::Tensor& idx) {
   const std::int64_t B = x.size(0), N = x.size(1), C = x.size(2);
   std::vector<std::int64_t> batch_shape(idx.dim(), 1);
   batch_shape[0] = B;
-  const torch::Tensor flat = (idx + torch::arange(B, idx.options()).view(batch_shape) * N).reshape(-1);
+  const torch::Tensor flat =
+      (idx + torch::arange(B, idx.options()).view(batch_shape) * N).reshape(-1);
   std::vector<std::int64_t> shape(idx.sizes().begin(), idx.sizes().end());
   shape.push_back(C);
   return x.reshape({B * N, C}).index_select(0, flat).view(shape);
@@ -81,13 +83,16 @@ Block::Block(int width, int heads, double drop) : heads(heads), drop(drop) {
   qkv = register_module("qkv", nn::Linear(width, 3 * width));
   proj = register_module("proj", nn::Linear(width, width));
   norm2 = register_module("norm2", nn::LayerNorm(nn::LayerNormOptions({width})));
-  mlp = register_module("mlp", nn::Sequential(nn::Linear(width, 2 * width), nn::GELU(), nn::Linear(2 * width, width)));
+  mlp = register_module("mlp", nn::Sequential(nn::Linear(width, 2 * width), nn::GELU(),
+                                              nn::Linear(2 * width, width)));
 }
 
 torch::Tensor Block::attention(const torch::Tensor& x) {
   const std::int64_t B = x.size(0), T = x.size(1), C = x.size(2), h = heads;
-  const torch::Tensor q = qkv->forward(x).view({B, T, 3, h, C / h}).permute({2, 0, 3, 1, 4});  // [3, B, h, T, d]
-  const torch::Tensor a = torch::softmax(torch::matmul(q[0], q[1].transpose(-2, -1)) / std::sqrt(double(C / h)), -1);
+  const torch::Tensor q =
+      qkv->forward(x).view({B, T, 3, h, C / h}).permute({2, 0, 3, 1, 4});  // [3, B, h, T, d]
+  const torch::Tensor a =
+      torch::softmax(torch::matmul(q[0], q[1].transpose(-2, -1)) / std::sqrt(double(C / h)), -1);
   return proj->forward(torch::matmul(a, q[2]).transpose(1, 2).reshape({B, T, C}));
 }
 
@@ -99,18 +104,20 @@ torch::Tensor Block::forward(torch::Tensor x) {
 nn::Sequential tokenizer_first() { return shared_mlp({3, 64, 128}); }
 
 nn::Sequential tokenizer_second(int width) {
-  return nn::Sequential(nn::Linear(256, 256), nn::BatchNorm1d(256), nn::ReLU(), nn::Linear(256, width));
+  return nn::Sequential(nn::Linear(256, 256), nn::BatchNorm1d(256), nn::ReLU(),
+                        nn::Linear(256, width));
 }
 
-torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size, nn::Sequential& first,
-                           nn::Sequential& second, torch::Tensor& centres) {
+torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size,
+                           nn::Sequential& first, nn::Sequential& second, torch::Tensor& centres) {
   const std::int64_t B = x.size(0), G = groups, K = group_size;
   // Groups: FPS centres, their K nearest points, in the centre's local frame.
-  centres = gather_points(x, farthest_points(x, groups));                              // [B, G, 3]
+  centres = gather_points(x, farthest_points(x, groups));                               // [B, G, 3]
   const torch::Tensor near = std::get<1>(torch::cdist(centres, x).topk(K, -1, false));  // [B, G, K]
-  const torch::Tensor local = gather_points(x, near) - centres.unsqueeze(2);            // [B, G, K, 3]
+  const torch::Tensor local = gather_points(x, near) - centres.unsqueeze(2);  // [B, G, K, 3]
   // Mini-PointNet per group: point features, the group's max joined to each, max again.
-  const torch::Tensor f = first->forward(local.reshape({B * G * K, 3})).view({B * G, K, -1});  // [BG, K, 128]
+  const torch::Tensor f =
+      first->forward(local.reshape({B * G * K, 3})).view({B * G, K, -1});  // [BG, K, 128]
   const torch::Tensor pooled = std::get<0>(f.max(1, true)).expand({-1, K, -1});
   const torch::Tensor joined = torch::cat({pooled, f}, 2).reshape({B * G * K, -1});
   return std::get<0>(second->forward(joined).view({B * G, K, -1}).max(1)).view({B, G, -1});

@@ -40,8 +40,8 @@ struct MlpNet : ClassifierNet {
 
 // ----- PointNet: shared MLP 64-64-128-1024, max-pool, 512-256 head ----------------------
 
-nn::Sequential classifier_head(std::int64_t in, const std::vector<std::int64_t>& hidden, double dropout, int classes,
-                               bool leaky) {
+nn::Sequential classifier_head(std::int64_t in, const std::vector<std::int64_t>& hidden,
+                               double dropout, int classes, bool leaky) {
   nn::Sequential s;
   for (const std::int64_t h : hidden) {
     s->push_back(nn::Linear(nn::LinearOptions(in, h).bias(false)));
@@ -60,13 +60,15 @@ nn::Sequential classifier_head(std::int64_t in, const std::vector<std::int64_t>&
 
 struct PointNetNet : ClassifierNet {
   PointNetNet(const Architecture& a, int classes)
-      : features(shared_mlp({3, 64, 64, 128, 1024})), head(classifier_head(1024, {512, 256}, a.dropout, classes, false)) {
+      : features(shared_mlp({3, 64, 64, 128, 1024})),
+        head(classifier_head(1024, {512, 256}, a.dropout, classes, false)) {
     register_module("features", features);
     register_module("head", head);
   }
   torch::Tensor forward(torch::Tensor x) override {
     const std::int64_t B = x.size(0), N = x.size(1);
-    const torch::Tensor f = features->forward(x.reshape({B * N, 3})).view({B, N, -1});  // [B, N, 1024]
+    const torch::Tensor f =
+        features->forward(x.reshape({B * N, 3})).view({B, N, -1});  // [B, N, 1024]
     return head->forward(std::get<0>(f.max(1)));
   }
   nn::Sequential features, head;
@@ -78,11 +80,13 @@ struct DgcnnNet : ClassifierNet {
   DgcnnNet(const Architecture& a, int classes) : k(a.knn) {
     const std::int64_t widths[] = {3, 64, 64, 128, 256};
     for (int i = 0; i < 4; ++i) {
-      edges.push_back(register_module("edge" + std::to_string(i), std::make_shared<EdgeConv>(widths[i], widths[i + 1])));
+      edges.push_back(register_module("edge" + std::to_string(i),
+                                      std::make_shared<EdgeConv>(widths[i], widths[i + 1])));
     }
-    embed = register_module("embed", nn::Sequential(nn::Conv1d(nn::Conv1dOptions(512, 1024, 1).bias(false)),
-                                                    nn::BatchNorm1d(1024),
-                                                    nn::LeakyReLU(nn::LeakyReLUOptions().negative_slope(0.2))));
+    embed = register_module(
+        "embed", nn::Sequential(nn::Conv1d(nn::Conv1dOptions(512, 1024, 1).bias(false)),
+                                nn::BatchNorm1d(1024),
+                                nn::LeakyReLU(nn::LeakyReLUOptions().negative_slope(0.2))));
     head = register_module("head", classifier_head(2048, {512, 256}, a.dropout, classes, true));
   }
   torch::Tensor forward(torch::Tensor x) override {
@@ -104,16 +108,19 @@ struct DgcnnNet : ClassifierNet {
 
 struct PointBertNet : ClassifierNet {
   PointBertNet(const Architecture& a, int classes) : groups(a.groups), group_size(a.group_size) {
-    if (a.width % a.heads != 0) throw InputError("architecture", "width must be a multiple of heads");
+    if (a.width % a.heads != 0)
+      throw InputError("architecture", "width must be a multiple of heads");
     // Mini-PointNet tokenizer (per group).
     first = register_module("first", tokenizer_first());
     second = register_module("second", tokenizer_second(a.width));
-    position = register_module("position", nn::Sequential(nn::Linear(3, 128), nn::GELU(), nn::Linear(128, a.width)));
+    position = register_module(
+        "position", nn::Sequential(nn::Linear(3, 128), nn::GELU(), nn::Linear(128, a.width)));
     cls_token = register_parameter("cls_token", torch::zeros({1, 1, a.width}));
     cls_position = register_parameter("cls_position", torch::randn({1, 1, a.width}) * 0.02);
     for (int i = 0; i < a.depth; ++i) {
       const double drop = a.depth > 1 ? a.drop_path * i / (a.depth - 1) : a.drop_path;
-      blocks.push_back(register_module("block" + std::to_string(i), std::make_shared<Block>(a.width, a.heads, drop)));
+      blocks.push_back(register_module("block" + std::to_string(i),
+                                       std::make_shared<Block>(a.width, a.heads, drop)));
     }
     norm = register_module("norm", nn::LayerNorm(nn::LayerNormOptions({a.width})));
     head = register_module("head", classifier_head(2 * a.width, {256}, 0.5, classes, false));
@@ -125,9 +132,11 @@ struct PointBertNet : ClassifierNet {
     const torch::Tensor pos = position->forward(centres);
     tokens = torch::cat({cls_token.expand({B, -1, -1}), tokens}, 1);
     const torch::Tensor positions = torch::cat({cls_position.expand({B, -1, -1}), pos}, 1);
-    for (auto& b : blocks) tokens = b->forward(tokens + positions);  // positions re-added at every block
+    for (auto& b : blocks)
+      tokens = b->forward(tokens + positions);  // positions re-added at every block
     tokens = norm->forward(tokens);
-    const torch::Tensor summary = torch::cat({tokens.select(1, 0), std::get<0>(tokens.slice(1, 1).max(1))}, 1);
+    const torch::Tensor summary =
+        torch::cat({tokens.select(1, 0), std::get<0>(tokens.slice(1, 1).max(1))}, 1);
     return head->forward(summary);
   }
   int groups, group_size;
@@ -138,9 +147,18 @@ struct PointBertNet : ClassifierNet {
 };
 
 nlohmann::json architecture_json(const Architecture& a) {
-  return {{"name", a.name}, {"hidden", a.hidden}, {"dropout", a.dropout}, {"knn", a.knn}, {"groups", a.groups},
-          {"group_size", a.group_size}, {"width", a.width}, {"depth", a.depth}, {"heads", a.heads},
-          {"drop_path", a.drop_path}, {"decoder_depth", a.decoder_depth}, {"proxies", a.proxies},
+  return {{"name", a.name},
+          {"hidden", a.hidden},
+          {"dropout", a.dropout},
+          {"knn", a.knn},
+          {"groups", a.groups},
+          {"group_size", a.group_size},
+          {"width", a.width},
+          {"depth", a.depth},
+          {"heads", a.heads},
+          {"drop_path", a.drop_path},
+          {"decoder_depth", a.decoder_depth},
+          {"proxies", a.proxies},
           {"propagation", a.propagation}};
 }
 
@@ -196,7 +214,9 @@ ModelMeta ModelMeta::from_json(const std::string& text) {
     for (const char* key : {"feature_mean", "feature_std", "threshold"}) {
       const nlohmann::json& v = j.at(key);
       for (const auto& x : v.is_array() ? v : nlohmann::json::array({v})) {
-        if (!x.is_number()) throw InputError("model file", std::string(key) + " holds a value that is not a finite number");
+        if (!x.is_number())
+          throw InputError("model file",
+                           std::string(key) + " holds a value that is not a finite number");
       }
     }
     m.feature_mean = j.at("feature_mean").get<std::vector<float>>();
@@ -232,10 +252,12 @@ Examples Examples::subset(const std::vector<std::int64_t>& rows) const {
   return out;
 }
 
-std::shared_ptr<ClassifierNet> make_net(const Architecture& a, const std::vector<std::int64_t>& shape, int classes) {
+std::shared_ptr<ClassifierNet> make_net(const Architecture& a,
+                                        const std::vector<std::int64_t>& shape, int classes) {
   if (classes < 2) throw InputError("architecture", "a classifier needs at least 2 classes");
   if (a.name == "mlp") {
-    if (shape.size() != 1 || shape[0] < 1) throw InputError("architecture", "mlp takes a feature vector [F]");
+    if (shape.size() != 1 || shape[0] < 1)
+      throw InputError("architecture", "mlp takes a feature vector [F]");
     return std::make_shared<MlpNet>(shape[0], a, classes);
   }
   if (shape.size() != 2 || shape[1] != 3 || shape[0] < 32) {
@@ -247,13 +269,15 @@ std::shared_ptr<ClassifierNet> make_net(const Architecture& a, const std::vector
     return std::make_shared<DgcnnNet>(a, classes);
   }
   if (a.name == "pointbert") {
-    if (a.groups < 2 || a.groups > shape[0] || a.group_size < 2 || a.group_size > shape[0] || a.depth < 1 ||
-        a.heads < 1 || a.width < 8) {
-      throw InputError("architecture", "pointbert needs 2 <= groups, group_size <= N, depth >= 1, heads >= 1");
+    if (a.groups < 2 || a.groups > shape[0] || a.group_size < 2 || a.group_size > shape[0] ||
+        a.depth < 1 || a.heads < 1 || a.width < 8) {
+      throw InputError("architecture",
+                       "pointbert needs 2 <= groups, group_size <= N, depth >= 1, heads >= 1");
     }
     return std::make_shared<PointBertNet>(a, classes);
   }
-  throw InputError("architecture.name", "must be mlp, pointnet, dgcnn or pointbert, got '" + a.name + "'");
+  throw InputError("architecture.name",
+                   "must be mlp, pointnet, dgcnn or pointbert, got '" + a.name + "'");
 }
 
 // Activations of point networks are tens to hundreds of MB. glibc serves such blocks with mmap and
@@ -265,8 +289,8 @@ void keep_large_blocks() {
   mallopt(M_TOP_PAD, 512 << 20);
 }
 
-Network::Network(const Architecture& architecture, const std::vector<std::int64_t>& input_shape, int classes,
-                 std::uint64_t seed)
+Network::Network(const Architecture& architecture, const std::vector<std::int64_t>& input_shape,
+                 int classes, std::uint64_t seed)
     : impl_(std::make_unique<Impl>()) {
   keep_large_blocks();
   torch::manual_seed(seed);
@@ -320,7 +344,8 @@ void write_model_archive(torch::nn::Module& net, const ModelMeta& meta, const st
   } catch (const c10::Error& e) {
     std::error_code ec;
     std::filesystem::remove(partial, ec);
-    throw InputError(path, std::string("cannot write the model: ") + std::string(e.what_without_backtrace()).substr(0, 200));
+    throw InputError(path, std::string("cannot write the model: ") +
+                               std::string(e.what_without_backtrace()).substr(0, 200));
   }
   std::error_code ec;
   std::filesystem::rename(partial, path, ec);
@@ -340,7 +365,8 @@ ModelMeta read_model_archive(const std::string& path, const std::string& expecte
       throw InputError(path, "is a LibTorch archive without a posetriage metadata record");
     }
   } catch (const c10::Error& e) {
-    throw InputError(path, "is not a posetriage model file (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+    throw InputError(path, "is not a posetriage model file (" +
+                               std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
   ModelMeta meta;
   try {
@@ -349,11 +375,12 @@ ModelMeta read_model_archive(const std::string& path, const std::string& expecte
     throw InputError(path, e.what());
   }
   if (meta.format_version != ModelMeta::kFormatVersion) {
-    throw InputError(path, "model format version " + std::to_string(meta.format_version) + ", this build reads " +
-                               std::to_string(ModelMeta::kFormatVersion));
+    throw InputError(path, "model format version " + std::to_string(meta.format_version) +
+                               ", this build reads " + std::to_string(ModelMeta::kFormatVersion));
   }
   if (meta.kind != expected_kind) {
-    throw InputError(path, "holds a " + meta.kind + " model, not the " + expected_kind + " asked for");
+    throw InputError(path,
+                     "holds a " + meta.kind + " model, not the " + expected_kind + " asked for");
   }
   // The normalisation and the decision threshold are used as they are: they must make sense.
   if (!(meta.threshold >= 0.0 && meta.threshold <= 1.0)) {
@@ -363,21 +390,26 @@ ModelMeta read_model_archive(const std::string& path, const std::string& expecte
     throw InputError(path, "feature_mean and feature_std have different lengths");
   }
   for (std::size_t k = 0; k < meta.feature_std.size(); ++k) {
-    if (!std::isfinite(meta.feature_mean[k]) || !(std::isfinite(meta.feature_std[k]) && meta.feature_std[k] > 0.0f)) {
-      throw InputError(path, "feature " + std::to_string(k) + ": the mean must be finite and the scale (feature_std) > 0");
+    if (!std::isfinite(meta.feature_mean[k]) ||
+        !(std::isfinite(meta.feature_std[k]) && meta.feature_std[k] > 0.0f)) {
+      throw InputError(path, "feature " + std::to_string(k) +
+                                 ": the mean must be finite and the scale (feature_std) > 0");
     }
   }
   for (const std::int64_t d : meta.input_shape) {
-    if (d < 1 || d > (1 << 20)) throw InputError(path, "its input shape has a size outside [1, 2^20]");
+    if (d < 1 || d > (1 << 20))
+      throw InputError(path, "its input shape has a size outside [1, 2^20]");
   }
   return meta;
 }
 
-void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path) {
+void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive,
+                        const std::string& path) {
   // LibTorch replaces each tensor by the stored one whatever its shape, so the shapes the
   // architecture declares are taken before loading and compared after.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> declared;
-  for (const auto& p : net.named_parameters()) declared.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& p : net.named_parameters())
+    declared.emplace_back(p.key(), p.value().sizes().vec());
   for (const auto& b : net.named_buffers()) declared.emplace_back(b.key(), b.value().sizes().vec());
   try {
     net.load(archive);
@@ -391,7 +423,8 @@ void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& 
   for (const auto& [name, shape] : declared) {
     const auto it = loaded.find(name);
     if (it == loaded.end() || it->second.sizes().vec() != shape) {
-      throw InputError(path, "weight '" + name + "' does not have the shape its architecture declares");
+      throw InputError(path,
+                       "weight '" + name + "' does not have the shape its architecture declares");
     }
     if (it->second.is_floating_point() && !torch::isfinite(it->second).all().item<bool>()) {
       throw InputError(path, "weight '" + name + "' holds NaN or infinite values");
@@ -401,14 +434,16 @@ void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& 
 }
 
 void Network::save(const std::string& path, const ModelMeta& meta) const {
-  if (static_cast<int>(meta.classes.size()) != impl_->classes || meta.input_shape != impl_->input_shape ||
+  if (static_cast<int>(meta.classes.size()) != impl_->classes ||
+      meta.input_shape != impl_->input_shape ||
       meta.architecture.name != impl_->architecture.name) {
     throw InputError(path, "the metadata does not describe this network");
   }
   write_model_archive(*impl_->net, meta, path);
 }
 
-Network Network::load(const std::string& path, const std::string& expected_kind, ModelMeta* meta_out) {
+Network Network::load(const std::string& path, const std::string& expected_kind,
+                      ModelMeta* meta_out) {
   torch::serialize::InputArchive archive;
   const ModelMeta meta = read_model_archive(path, expected_kind, archive);
   Network network(meta.architecture, meta.input_shape, static_cast<int>(meta.classes.size()), 0);

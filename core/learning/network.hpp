@@ -15,7 +15,7 @@ namespace posetriage::core::learning {
 
 /// Hyperparameters of one architecture; the model file stores them, so a file rebuilds its net.
 struct Architecture {
-  std::string name = "mlp";  ///< mlp, pointnet, dgcnn or pointbert
+  std::string name = "mlp";         ///< mlp, pointnet, dgcnn or pointbert
   std::vector<int> hidden{64, 64};  ///< mlp: widths of the hidden layers
   double dropout = 0.1;             ///< mlp, pointnet, dgcnn heads: before the last layer
   int knn = 20;                     ///< dgcnn: neighbours of EdgeConv
@@ -23,7 +23,8 @@ struct Architecture {
   int groups = 64, group_size = 32;
   int width = 128, depth = 4, heads = 4;
   double drop_path = 0.1;
-  // reconstructor (with groups, group_size, width, depth = encoder blocks, heads, knn on the model cloud):
+  // reconstructor (with groups, group_size, width, depth = encoder blocks, heads, knn on the model
+  // cloud):
   int decoder_depth = 2;  ///< transformer decoder blocks
   int proxies = 64;       ///< J model-cloud proxies picked by FPS
   int propagation = 3;    ///< K nearest centres whose displacements move a point
@@ -32,7 +33,7 @@ struct Architecture {
 /// What a model file says about itself; loading checks it against what the caller expects.
 struct ModelMeta {
   static constexpr int kFormatVersion = 1;
-  std::string kind;   ///< "detector", "attributor" or "reconstructor"
+  std::string kind;  ///< "detector", "attributor" or "reconstructor"
   int format_version = kFormatVersion;
   Architecture architecture;
   std::vector<std::string> classes;
@@ -44,7 +45,7 @@ struct ModelMeta {
   std::string training_config;                   ///< the training config, YAML
   std::string data_hash;                         ///< of the training data (dataset identities)
   std::string created_by;                        ///< revision of the code that trained it
-  std::string training_report;                   ///< JSON written by the trainer's caller (history, split)
+  std::string training_report;  ///< JSON written by the trainer's caller (history, split)
 
   std::string to_json() const;
   /// Throws core::InputError("model file", ...) for a record that does not parse.
@@ -67,8 +68,8 @@ class Network {
  public:
   /// A fresh network with weights drawn from `seed`. Throws core::InputError for an unknown
   /// architecture or an input shape it cannot take.
-  Network(const Architecture& architecture, const std::vector<std::int64_t>& input_shape, int classes,
-          std::uint64_t seed);
+  Network(const Architecture& architecture, const std::vector<std::int64_t>& input_shape,
+          int classes, std::uint64_t seed);
   ~Network();
   Network(Network&&) noexcept;
   Network& operator=(Network&&) noexcept;
@@ -104,7 +105,7 @@ struct EpochReport {
   double val_accuracy = 0.0;    ///< on the validation set
   double val_loss = 0.0;        ///< reconstructor: mean Chamfer distance on the validation set
   double seconds = 0.0;
-  bool best = false;            ///< the best validation accuracy so far: kept
+  bool best = false;  ///< the best validation accuracy so far: kept
 };
 
 struct TrainSettings {
@@ -112,9 +113,10 @@ struct TrainSettings {
   int batch_size = 64;
   double learning_rate = 1e-3;
   double weight_decay = 1e-4;
-  std::vector<float> class_weights;  ///< per class; empty: inverse class frequency of the training set
+  std::vector<float>
+      class_weights;  ///< per class; empty: inverse class frequency of the training set
   std::uint64_t seed = 1;
-  int threads = 0;                   ///< intra-op threads; 0 keeps LibTorch's default
+  int threads = 0;  ///< intra-op threads; 0 keeps LibTorch's default
   /// Changes training example `row` in place (a copy) before it is batched (augmentation).
   std::function<void(float* example, std::int64_t row, std::mt19937_64& rng)> augment;
   /// The training examples of epoch e (curriculum mixing); empty: all of `train` every epoch.
@@ -134,12 +136,14 @@ struct TrainResult {
 /// AdamW with cosine decay and class-weighted cross-entropy; after the last epoch `network`
 /// holds the weights of the epoch with the best validation accuracy. Deterministic for a seed
 /// and a thread count.
-TrainResult train(Network& network, const Examples& train, const Examples& validation, const TrainSettings& settings);
+TrainResult train(Network& network, const Examples& train, const Examples& validation,
+                  const TrainSettings& settings);
 
 /// LibTorch's intra-op threads for what follows (training, inference).
 void set_threads(int threads);
 
 /// Predicted classes of every example.
-std::vector<std::int64_t> predict(const Network& network, const Examples& examples, int batch_size = 64);
+std::vector<std::int64_t> predict(const Network& network, const Examples& examples,
+                                  int batch_size = 64);
 
 }  // namespace posetriage::core::learning

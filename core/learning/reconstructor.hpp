@@ -26,8 +26,8 @@ extern const char* const kReconstructionNormalisation;
 /// Pairs of clouds for training: distorted scene clouds, the model cloud placed by the
 /// hypothesis, and the clean cloud of the same view, all in the normalised frame.
 struct CloudPairs {
-  int points = 0;        ///< N per scene / clean cloud
-  int model_points = 0;  ///< M per model cloud
+  int points = 0;                          ///< N per scene / clean cloud
+  int model_points = 0;                    ///< M per model cloud
   std::vector<float> scene, model, clean;  ///< [n, N, 3], [n, M, 3], [n, N, 3]
   std::int64_t size() const;
   CloudPairs subset(const std::vector<std::int64_t>& rows) const;
@@ -50,9 +50,9 @@ class Reconstructor {
   /// One cloud in metres (scene frame). The network sees `network_input` (exactly N points, e.g.
   /// a farthest point sample of `scene`) and the model cloud placed in the scene frame (its first
   /// M points are used); its centre displacements move every point of `scene` (any number).
-  std::vector<Eigen::Vector3d> reconstruct(const std::vector<Eigen::Vector3d>& scene,
-                                           const std::vector<Eigen::Vector3d>& network_input,
-                                           const std::vector<Eigen::Vector3d>& model_in_scene) const;
+  std::vector<Eigen::Vector3d> reconstruct(
+      const std::vector<Eigen::Vector3d>& scene, const std::vector<Eigen::Vector3d>& network_input,
+      const std::vector<Eigen::Vector3d>& model_in_scene) const;
 
   int points() const;
   int model_points() const;
@@ -75,7 +75,8 @@ class Reconstructor {
 /// The paper's propagation: point p_n moves by sum_k alpha_nk / sum_k' alpha_nk' * d_k over its
 /// K nearest centres, alpha_nk = 1 / ||p_n - p_k||; a point that is a centre moves by its own d.
 /// points [P, 3], centres [I, 3], displacements [I, 3] -> moved points [P, 3].
-std::vector<float> propagate_displacements(const std::vector<float>& points, const std::vector<float>& centres,
+std::vector<float> propagate_displacements(const std::vector<float>& points,
+                                           const std::vector<float>& centres,
                                            const std::vector<float>& displacements, int k);
 
 /// Chamfer distance D(A -> B) + D(B -> A) (mean nearest-neighbour distances) of two clouds
@@ -86,7 +87,7 @@ double chamfer_distance(const std::vector<float>& a, const std::vector<float>& b
 /// epoch with the lowest validation Chamfer (EpochReport::val_loss). Settings: epochs,
 /// batch_size, learning_rate, weight_decay, seed, threads, on_batch, on_epoch, epoch_rows;
 /// on_epoch is first called with epoch 0: the untrained network (the identity) on validation.
-TrainResult train_reconstructor(Reconstructor& network, const CloudPairs& train, const CloudPairs& validation,
-                                const TrainSettings& settings);
+TrainResult train_reconstructor(Reconstructor& network, const CloudPairs& train,
+                                const CloudPairs& validation, const TrainSettings& settings);
 
 }  // namespace posetriage::core::learning

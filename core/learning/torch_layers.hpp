@@ -57,7 +57,8 @@ torch::nn::Sequential tokenizer_second(int width);
 /// Point-BERT's grouping and tokens: `groups` FPS centres of clouds x [B, N, 3] (written to
 /// `centres`, [B, G, 3]), each with its `group_size` nearest points in the centre's frame, one
 /// token [B, G, width] per group from the two halves above.
-torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size, torch::nn::Sequential& first,
-                           torch::nn::Sequential& second, torch::Tensor& centres);
+torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size,
+                           torch::nn::Sequential& first, torch::nn::Sequential& second,
+                           torch::Tensor& centres);
 
 }  // namespace posetriage::core::learning

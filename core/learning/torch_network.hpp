@@ -13,8 +13,8 @@ struct ClassifierNet : torch::nn::Module {
   virtual torch::Tensor forward(torch::Tensor x) = 0;
 };
 
-std::shared_ptr<ClassifierNet> make_net(const Architecture& architecture, const std::vector<std::int64_t>& input_shape,
-                                        int classes);
+std::shared_ptr<ClassifierNet> make_net(const Architecture& architecture,
+                                        const std::vector<std::int64_t>& input_shape, int classes);
 
 /// Keeps large allocations in the heap instead of mmap (called by every Network).
 void keep_large_blocks();
@@ -27,7 +27,8 @@ void write_model_archive(torch::nn::Module& net, const ModelMeta& meta, const st
 ModelMeta read_model_archive(const std::string& path, const std::string& expected_kind,
                              torch::serialize::InputArchive& archive);
 /// Loads the archive's weights into `net` (then evaluation mode); a mismatch names the file.
-void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive, const std::string& path);
+void load_model_weights(torch::nn::Module& net, torch::serialize::InputArchive& archive,
+                        const std::string& path);
 
 /// Copies of every parameter and buffer of `net` (a checkpoint kept in memory).
 std::vector<torch::Tensor> snapshot_state(torch::nn::Module& net);
@@ -36,8 +37,8 @@ void restore_state(torch::nn::Module& net, const std::vector<torch::Tensor>& sta
 
 /// Starts epoch `epoch` of a training run: sets the cosine-decayed learning rate on `optimizer`
 /// and returns the epoch's training rows (s.epoch_rows, or all `size`), shuffled with `rng`.
-std::vector<std::int64_t> begin_epoch(torch::optim::AdamW& optimizer, const TrainSettings& s, int epoch, std::int64_t size,
-                                      std::mt19937_64& rng);
+std::vector<std::int64_t> begin_epoch(torch::optim::AdamW& optimizer, const TrainSettings& s,
+                                      int epoch, std::int64_t size, std::mt19937_64& rng);
 
 struct Network::Impl {
   Architecture architecture;

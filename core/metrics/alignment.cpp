@@ -42,7 +42,7 @@ AlignmentMetrics alignment_metrics(const KdTree& model_tree,
   metrics.fitness_1 = within_1 / n_model;  // F_tau (Sec. III-B)
   metrics.fitness_2 = within_2 / n_model;
   metrics.rmse_inlier = within_3 ? std::sqrt(inlier_sq_sum / within_3) : 0.0;  // RMSE_inlier,tau
-  metrics.d_model_scene = model_distance_sum / n_model;                     // D(P_M -> P)
+  metrics.d_model_scene = model_distance_sum / n_model;                        // D(P_M -> P)
   metrics.d_scene_model = scene_distance_sum / static_cast<double>(scene.size());  // D(P -> P_M)
   metrics.chamfer = metrics.d_model_scene + metrics.d_scene_model;  // D_Chamfer (Sec. III-D)
   return metrics;

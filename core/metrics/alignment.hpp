@@ -21,9 +21,9 @@ struct AlignmentMetricsConfig {
 
 /// How well the model, placed at an estimate, explains the scene. Distances in metres.
 struct AlignmentMetrics {
-  double fitness_1 = 0.0;     ///< F_tau1: share of model points within tau_1 of a scene point
-  double fitness_2 = 0.0;     ///< F_tau2
-  double rmse_inlier = 0.0;   ///< RMSE_inlier,tau3 over model points within tau_3; 0 if none
+  double fitness_1 = 0.0;      ///< F_tau1: share of model points within tau_1 of a scene point
+  double fitness_2 = 0.0;      ///< F_tau2
+  double rmse_inlier = 0.0;    ///< RMSE_inlier,tau3 over model points within tau_3; 0 if none
   double d_model_scene = 0.0;  ///< D(P_M -> P): mean nearest-scene distance of model points
   double d_scene_model = 0.0;  ///< D(P -> P_M): mean nearest-model distance of scene points
   double chamfer = 0.0;        ///< D(P_M -> P) + D(P -> P_M)

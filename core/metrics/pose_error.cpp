@@ -26,7 +26,8 @@ double adds_error(const std::vector<Eigen::Vector3d>& model_points,
   const KdTree tree(model_points);
   const Eigen::Isometry3d T_model_estimate = T_truth.inverse() * T_estimate;
   double sum = 0.0;
-  for (const auto& p : model_points) sum += std::sqrt(tree.nearest(T_model_estimate * p).squared_distance);
+  for (const auto& p : model_points)
+    sum += std::sqrt(tree.nearest(T_model_estimate * p).squared_distance);
   return sum / static_cast<double>(model_points.size());
 }
 
@@ -43,7 +44,8 @@ double error_auc(const std::vector<double>& errors, double max_threshold) {
   if (errors.empty()) return 0.0;
   // Each error e contributes the length of thresholds [e, max] at which it counts as correct.
   double area = 0.0;
-  for (double e : errors) area += std::max(0.0, max_threshold - (std::isnan(e) ? max_threshold : e));
+  for (double e : errors)
+    area += std::max(0.0, max_threshold - (std::isnan(e) ? max_threshold : e));
   return area / (max_threshold * static_cast<double>(errors.size()));
 }
 

@@ -44,8 +44,12 @@ enum class Halt { none, target, stagnated, evaluations, own_evaluations, time, o
 // One BO-ICP run: the prepared scene, the scoring structures, the budget and every evaluation.
 class Search {
  public:
-  Search(const BoIcpConfig& config, const Input& input, const Budget& budget, Clock::time_point start)
-      : config_(config), input_(input), model_(*input.model), start_(start),
+  Search(const BoIcpConfig& config, const Input& input, const Budget& budget,
+         Clock::time_point start)
+      : config_(config),
+        input_(input),
+        model_(*input.model),
+        start_(start),
         scene_(input.scene, input.icp.voxel_size,
                input.icp.direction == CorrespondenceDirection::model_to_scene),
         scene_tree_(finite_points(input.scene)) {
@@ -54,16 +58,20 @@ class Search {
     inner_icp_.max_iterations = std::min(input.icp.max_iterations, config.inner_icp_iterations);
     // The score's model points: an even stride over the model cloud.
     const std::vector<Eigen::Vector3d>& model = model_.points();
-    const std::size_t wanted = config.score_model_points > 0 ? static_cast<std::size_t>(config.score_model_points)
-                                                             : model.size();
-    const std::size_t stride = std::max<std::size_t>(1, model.size() / std::max<std::size_t>(1, wanted));
+    const std::size_t wanted = config.score_model_points > 0
+                                   ? static_cast<std::size_t>(config.score_model_points)
+                                   : model.size();
+    const std::size_t stride =
+        std::max<std::size_t>(1, model.size() / std::max<std::size_t>(1, wanted));
     for (std::size_t i = 0; i < model.size(); i += stride) score_model_.push_back(model[i]);
     model_centroid_ = centroid(model);
     scene_centroid_ = centroid(scene_tree_.points());
     // Axes of the rotation offsets: z along the table normal.
-    const Eigen::Vector3d up = input.up_scene.norm() > 0.0 ? input.up_scene.normalized() : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up =
+        input.up_scene.norm() > 0.0 ? input.up_scene.normalized() : Eigen::Vector3d::UnitZ();
     R_up_ = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), up).toRotationMatrix();
-    // The ICP-run limit is the tighter of the budget's and the config's; one is kept for the final run.
+    // The ICP-run limit is the tighter of the budget's and the config's; one is kept for the final
+    // run.
     max_runs_ = std::numeric_limits<int>::max();
     if (budget.max_evaluations > 0) max_runs_ = budget.max_evaluations;
     if (config.max_evaluations > 0 && config.max_evaluations < max_runs_) {
@@ -88,7 +96,8 @@ class Search {
 
   // The start of ICP for a rotation offset and a centroid offset (see BoIcpConfig).
   Eigen::Isometry3d start_pose(const Eigen::Vector3d& rpy, const Eigen::Vector3d& xyz) const {
-    const Eigen::Matrix3d R_offset = pose_from_xyz_rpy(Eigen::Vector3d::Zero(), rpy[0], rpy[1], rpy[2]).linear();
+    const Eigen::Matrix3d R_offset =
+        pose_from_xyz_rpy(Eigen::Vector3d::Zero(), rpy[0], rpy[1], rpy[2]).linear();
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = R_up_ * R_offset * R_up_.transpose() * input_.T_scene_model.linear();
     T.translation() = scene_centroid_ + xyz - T.linear() * model_centroid_;
@@ -98,7 +107,8 @@ class Search {
   // The paper's objective on the score's model points against the whole scene.
   double search_score(const Eigen::Isometry3d& T_scene_model) const {
     const double tau1_sq = input_.metrics.fitness_threshold_1 * input_.metrics.fitness_threshold_1;
-    const double tau3_sq = input_.metrics.rmse_inlier_threshold * input_.metrics.rmse_inlier_threshold;
+    const double tau3_sq =
+        input_.metrics.rmse_inlier_threshold * input_.metrics.rmse_inlier_threshold;
     std::size_t within_1 = 0, within_3 = 0;
     double inlier_sq = 0.0;
     for (const Eigen::Vector3d& m : score_model_) {
@@ -171,7 +181,8 @@ class Search {
       const Eigen::AlignedBox3d box = bounds(scene_tree_.points());
       const Eigen::Vector3d half = 0.5 * box.sizes();
       for (int k = 0; k < 3; ++k) {
-        upper[k] = std::max(config_.translation_min_half_extent, config_.translation_extent_scale * half[k]);
+        upper[k] = std::max(config_.translation_min_half_extent,
+                            config_.translation_extent_scale * half[k]);
       }
     }
     lower = -upper;
@@ -198,7 +209,9 @@ class Search {
     }
     for (int i = 0; i < samples && may_run(); ++i) {
       Eigen::Vector3d u;
-      for (int k = 0; k < 3; ++k) u[k] = (strata[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] + unit(rng)) / samples;
+      for (int k = 0; k < 3; ++k)
+        u[k] = (strata[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] + unit(rng)) /
+               samples;
       const Eigen::Vector3d x = lower + u.cwiseProduct(upper - lower);
       X.push_back(x);
       y.push_back(run_at(x, std::string(name) + " sample " + std::to_string(i)));
@@ -213,8 +226,10 @@ class Search {
     GaussianProcess gp(lower, upper, gp_config);
     for (int it = 0; it < iterations && may_run(); ++it) {
       Eigen::MatrixXd Xm(static_cast<Eigen::Index>(X.size()), 3);
-      for (std::size_t i = 0; i < X.size(); ++i) Xm.row(static_cast<Eigen::Index>(i)) = X[i].transpose();
-      const Eigen::VectorXd ym = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
+      for (std::size_t i = 0; i < X.size(); ++i)
+        Xm.row(static_cast<Eigen::Index>(i)) = X[i].transpose();
+      const Eigen::VectorXd ym =
+          Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
       gp.set_data(Xm, ym);
       if (it % config_.refit_every == 0) gp.fit_hyperparameters();
       const double stage_best = ym.maxCoeff();
@@ -240,7 +255,8 @@ class Search {
     } state{&gp, best, config_.xi, -1.0, {0.5, 0.5, 0.5}};
     const auto objective = [](const std::vector<double>& u, std::vector<double>&, void* data) {
       State& s = *static_cast<State*>(data);
-      const double ei = s.gp->expected_improvement(s.gp->from_unit(Eigen::Vector3d(u[0], u[1], u[2])), s.best, s.xi);
+      const double ei = s.gp->expected_improvement(
+          s.gp->from_unit(Eigen::Vector3d(u[0], u[1], u[2])), s.best, s.xi);
       if (ei > s.best_ei) {
         s.best_ei = ei;
         s.best_u = u;
@@ -308,27 +324,32 @@ void validate(const BoIcpConfig& c) {
   require(c.rotation_samples >= 0, "rotation_samples", "must be >= 0", c.rotation_samples);
   require(c.rotation_iterations >= 0, "rotation_iterations", "must be >= 0", c.rotation_iterations);
   require(c.translation_samples >= 0, "translation_samples", "must be >= 0", c.translation_samples);
-  require(c.translation_iterations >= 0, "translation_iterations", "must be >= 0", c.translation_iterations);
+  require(c.translation_iterations >= 0, "translation_iterations", "must be >= 0",
+          c.translation_iterations);
   require(c.rotation_iterations == 0 || c.rotation_samples >= 1, "rotation_samples",
           "must be >= 1 when rotation_iterations > 0", c.rotation_samples);
   require(c.translation_iterations == 0 || c.translation_samples >= 1, "translation_samples",
           "must be >= 1 when translation_iterations > 0", c.translation_samples);
   // Angles up to pi; a rounded pi written in a file (3.1416) is accepted.
   const double max_angle = M_PI + 1e-5;
-  require(c.roll_range > 0.0 && c.roll_range <= max_angle, "roll_range", "must be in (0, pi] rad", c.roll_range);
-  require(c.pitch_range > 0.0 && c.pitch_range <= max_angle, "pitch_range", "must be in (0, pi] rad", c.pitch_range);
-  require(c.yaw_range > 0.0 && c.yaw_range <= max_angle, "yaw_range", "must be in (0, pi] rad", c.yaw_range);
+  require(c.roll_range > 0.0 && c.roll_range <= max_angle, "roll_range", "must be in (0, pi] rad",
+          c.roll_range);
+  require(c.pitch_range > 0.0 && c.pitch_range <= max_angle, "pitch_range",
+          "must be in (0, pi] rad", c.pitch_range);
+  require(c.yaw_range > 0.0 && c.yaw_range <= max_angle, "yaw_range", "must be in (0, pi] rad",
+          c.yaw_range);
   require(c.translation_min_half_extent > 0.0 && c.translation_min_half_extent <= 10.0,
           "translation_min_half_extent", "must be in (0, 10] m", c.translation_min_half_extent);
-  require(c.translation_extent_scale >= 0.0 && c.translation_extent_scale <= 100.0, "translation_extent_scale",
-          "must be in [0, 100]", c.translation_extent_scale);
+  require(c.translation_extent_scale >= 0.0 && c.translation_extent_scale <= 100.0,
+          "translation_extent_scale", "must be in [0, 100]", c.translation_extent_scale);
   require(std::isfinite(c.target_score), "target_score", "must be finite", c.target_score);
   require(c.patience >= 0, "patience", "must be >= 0 (0 = never)", c.patience);
-  require(c.min_improvement >= 0.0 && std::isfinite(c.min_improvement), "min_improvement", "must be >= 0",
-          c.min_improvement);
-  require(c.max_evaluations >= 0, "max_evaluations", "must be >= 0 (0 = stages only)", c.max_evaluations);
-  require(c.max_seconds >= 0.0 && std::isfinite(c.max_seconds), "max_seconds", "must be >= 0 s (0 = none)",
-          c.max_seconds);
+  require(c.min_improvement >= 0.0 && std::isfinite(c.min_improvement), "min_improvement",
+          "must be >= 0", c.min_improvement);
+  require(c.max_evaluations >= 0, "max_evaluations", "must be >= 0 (0 = stages only)",
+          c.max_evaluations);
+  require(c.max_seconds >= 0.0 && std::isfinite(c.max_seconds), "max_seconds",
+          "must be >= 0 s (0 = none)", c.max_seconds);
   require(c.xi >= 0.0 && std::isfinite(c.xi), "xi", "must be >= 0", c.xi);
   require(c.refit_every >= 1, "refit_every", "must be >= 1", c.refit_every);
   require(c.gp_restarts >= 0, "gp_restarts", "must be >= 0", c.gp_restarts);
@@ -337,8 +358,10 @@ void validate(const BoIcpConfig& c) {
           c.acquisition_global_evaluations);
   require(c.acquisition_local_evaluations >= 0, "acquisition_local_evaluations", "must be >= 0",
           c.acquisition_local_evaluations);
-  require(c.inner_icp_iterations >= 1, "inner_icp_iterations", "must be >= 1", c.inner_icp_iterations);
-  require(c.score_model_points >= 0, "score_model_points", "must be >= 0 (0 = all)", c.score_model_points);
+  require(c.inner_icp_iterations >= 1, "inner_icp_iterations", "must be >= 1",
+          c.inner_icp_iterations);
+  require(c.score_model_points >= 0, "score_model_points", "must be >= 0 (0 = all)",
+          c.score_model_points);
 }
 
 BoIcp::BoIcp(const BoIcpConfig& config) : config_(config) { validate(config_); }
@@ -356,7 +379,8 @@ Result BoIcp::run(const Input& input, const Budget& budget) {
   const std::size_t finite = Search::finite_points(input.scene).size();
   if (finite < 3) {
     result.stop = StopReason::not_applicable;
-    result.message = "the scene cloud has " + std::to_string(finite) + " finite points (needs >= 3)";
+    result.message =
+        "the scene cloud has " + std::to_string(finite) + " finite points (needs >= 3)";
     result.ms = ms_since(start);
     return result;
   }
@@ -368,7 +392,8 @@ Result BoIcp::run(const Input& input, const Budget& budget) {
     search.stage(true, config_.rotation_samples, config_.rotation_iterations, config_.seed);
   }
   if (config_.translation_samples + config_.translation_iterations > 0) {
-    search.stage(false, config_.translation_samples, config_.translation_iterations, config_.seed + 1);
+    search.stage(false, config_.translation_samples, config_.translation_iterations,
+                 config_.seed + 1);
   }
   const Candidate searched = search.best_;
   const Candidate polished = search.final_run();
@@ -410,7 +435,8 @@ Result BoIcp::run(const Input& input, const Budget& budget) {
       break;
     case Halt::stagnated:
       result.stop = StopReason::finished;
-      message << "no score gain of " << config_.min_improvement << " in " << config_.patience << " ICP runs";
+      message << "no score gain of " << config_.min_improvement << " in " << config_.patience
+              << " ICP runs";
       break;
     case Halt::evaluations:
       result.stop = StopReason::evaluations;

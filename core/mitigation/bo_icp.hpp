@@ -27,10 +27,11 @@ namespace posetriage::core::mitigation {
 /// roll in +-pi and pitch in +-pi/2 (the defaults) the Z-Y-X angles cover every rotation once.
 struct BoIcpConfig {
   // Search stages.
-  int rotation_samples = 20;       ///< random starts of the rotation stage
-  int rotation_iterations = 35;    ///< BO iterations of the rotation stage
-  int translation_samples = 20;    ///< random starts of the translation stage (0 with 0 iterations skips it)
-  int translation_iterations = 35; ///< BO iterations of the translation stage
+  int rotation_samples = 20;     ///< random starts of the rotation stage
+  int rotation_iterations = 35;  ///< BO iterations of the rotation stage
+  int translation_samples =
+      20;  ///< random starts of the translation stage (0 with 0 iterations skips it)
+  int translation_iterations = 35;  ///< BO iterations of the translation stage
   // Search bounds.
   double roll_range = M_PI;         ///< rad, roll offsets searched in [-range, range], <= pi
   double pitch_range = M_PI / 2.0;  ///< rad, pitch offsets searched in [-range, range], <= pi
@@ -50,16 +51,17 @@ struct BoIcpConfig {
   int max_evaluations = 0;   ///< ICP runs in all (final run included); 0 = only the stages limit
   double max_seconds = 0.0;  ///< s of wall time; 0 = no own limit
   // Gaussian process and acquisition.
-  double xi = 0.01;               ///< EI exploration margin, standardised score units, >= 0
-  int refit_every = 5;            ///< BO iterations between hyperparameter refits (>= 1)
-  int gp_restarts = 1;            ///< random restarts of each refit
-  int gp_fit_evaluations = 40;    ///< likelihood evaluations per refit start
+  double xi = 0.01;             ///< EI exploration margin, standardised score units, >= 0
+  int refit_every = 5;          ///< BO iterations between hyperparameter refits (>= 1)
+  int gp_restarts = 1;          ///< random restarts of each refit
+  int gp_fit_evaluations = 40;  ///< likelihood evaluations per refit start
   int acquisition_global_evaluations = 200;  ///< EI evaluations of the global search (DIRECT-L)
   int acquisition_local_evaluations = 40;    ///< EI evaluations of the local polish (BOBYQA)
   // ICP and scoring.
-  int inner_icp_iterations = 30;  ///< max ICP iterations of each candidate (the final run uses Input::icp)
-  int score_model_points = 512;   ///< model points (an even stride) the search score uses; 0 = all
-  std::uint64_t seed = 1;         ///< seed of the random samples and GP restarts
+  int inner_icp_iterations =
+      30;  ///< max ICP iterations of each candidate (the final run uses Input::icp)
+  int score_model_points = 512;  ///< model points (an even stride) the search score uses; 0 = all
+  std::uint64_t seed = 1;        ///< seed of the random samples and GP restarts
 };
 
 /// Throws core::InputError("bo_icp.<key>", ...) for the first value out of range.

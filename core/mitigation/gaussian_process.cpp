@@ -34,7 +34,8 @@ GpHyperparameters from_vector(const std::vector<double>& v) {
 }
 
 // Scaled distance r = || (a - b) / l || of the ARD kernel.
-double scaled_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& l) {
+double scaled_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& l) {
   return ((a - b).array() / l.array()).matrix().norm();
 }
 
@@ -53,7 +54,8 @@ Eigen::MatrixXd kernel_matrix(const Eigen::MatrixXd& U, const GpHyperparameters&
 
 // Cholesky of K + noise I, adding growing jitter until it succeeds; false if even the largest
 // jitter fails. `jitter` receives what was added beyond the noise.
-bool cholesky(const Eigen::MatrixXd& K, double noise, double signal, Eigen::MatrixXd& L, double& jitter) {
+bool cholesky(const Eigen::MatrixXd& K, double noise, double signal, Eigen::MatrixXd& L,
+              double& jitter) {
   const Eigen::Index n = K.rows();
   jitter = 0.0;
   for (int attempt = 0; attempt < 8; ++attempt) {
@@ -76,7 +78,8 @@ double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
 }  // namespace
 
-GaussianProcess::GaussianProcess(Eigen::VectorXd lower, Eigen::VectorXd upper, const GpConfig& config)
+GaussianProcess::GaussianProcess(Eigen::VectorXd lower, Eigen::VectorXd upper,
+                                 const GpConfig& config)
     : lower_(std::move(lower)), upper_(std::move(upper)), config_(config) {
   assert(lower_.size() == upper_.size() && lower_.size() > 0 && "GP bounds must have one size");
   assert(((upper_ - lower_).array() > 0.0).all() && "GP bounds must satisfy lower < upper");
@@ -122,10 +125,12 @@ void GaussianProcess::set_data(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
 void GaussianProcess::factorise() {
   const Eigen::MatrixXd K = kernel_matrix(U_, hyper_);
   cholesky(K, hyper_.noise_variance, hyper_.signal_variance, L_, jitter_);
-  alpha_ = L_.transpose().triangularView<Eigen::Upper>().solve(L_.triangularView<Eigen::Lower>().solve(z_));
+  alpha_ = L_.transpose().triangularView<Eigen::Upper>().solve(
+      L_.triangularView<Eigen::Lower>().solve(z_));
 }
 
-double GaussianProcess::log_marginal_likelihood(const GpHyperparameters& h, Eigen::VectorXd* gradient) const {
+double GaussianProcess::log_marginal_likelihood(const GpHyperparameters& h,
+                                                Eigen::VectorXd* gradient) const {
   const Eigen::Index n = U_.rows();
   const Eigen::Index d = U_.cols();
   const Eigen::MatrixXd K = kernel_matrix(U_, h);
@@ -135,14 +140,15 @@ double GaussianProcess::log_marginal_likelihood(const GpHyperparameters& h, Eige
     if (gradient) *gradient = Eigen::VectorXd::Zero(d + 2);
     return -1e10;
   }
-  const Eigen::VectorXd alpha =
-      L.transpose().triangularView<Eigen::Upper>().solve(L.triangularView<Eigen::Lower>().solve(z_));
+  const Eigen::VectorXd alpha = L.transpose().triangularView<Eigen::Upper>().solve(
+      L.triangularView<Eigen::Lower>().solve(z_));
   // log p(z) = -1/2 z^T alpha - sum log L_ii - n/2 log 2 pi (Rasmussen & Williams, Eq. 2.30).
   const double lml = -0.5 * z_.dot(alpha) - L.diagonal().array().log().sum() - 0.5 * n * kLog2Pi;
   if (!gradient) return lml;
 
   // dlog p / dtheta = 1/2 tr((alpha alpha^T - K^-1) dK/dtheta) (R&W Eq. 5.9).
-  const Eigen::MatrixXd Linv = L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::MatrixXd Linv =
+      L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
   const Eigen::MatrixXd W = alpha * alpha.transpose() - Linv.transpose() * Linv;
   gradient->setZero(d + 2);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -151,7 +157,8 @@ double GaussianProcess::log_marginal_likelihood(const GpHyperparameters& h, Eige
       const Eigen::VectorXd scaled_sq = (diff.array() / h.length_scales.array()).square().matrix();
       const double r = std::sqrt(scaled_sq.sum());
       // dk/dlog l_k = s^2 5/3 (1 + sqrt5 r) exp(-sqrt5 r) (d_k / l_k)^2; pairs count twice.
-      const double common = h.signal_variance * 5.0 / 3.0 * (1.0 + kSqrt5 * r) * std::exp(-kSqrt5 * r);
+      const double common =
+          h.signal_variance * 5.0 / 3.0 * (1.0 + kSqrt5 * r) * std::exp(-kSqrt5 * r);
       for (Eigen::Index k = 0; k < d; ++k) (*gradient)[k] += W(i, j) * common * scaled_sq[k];
     }
   }
@@ -197,7 +204,8 @@ double GaussianProcess::fit_hyperparameters() {
   for (int start = 0; start <= config_.restarts; ++start) {
     std::vector<double> x = to_vector(hyper_);
     for (std::size_t k = 0; k < x.size(); ++k) {
-      x[k] = start == 0 ? std::min(hi[k], std::max(lo[k], x[k])) : lo[k] + unit(rng) * (hi[k] - lo[k]);
+      x[k] =
+          start == 0 ? std::min(hi[k], std::max(lo[k], x[k])) : lo[k] + unit(rng) * (hi[k] - lo[k]);
     }
     nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
     opt.set_lower_bounds(lo);
@@ -230,7 +238,8 @@ GpPrediction GaussianProcess::predict(const Eigen::VectorXd& x) const {
   return p;
 }
 
-double GaussianProcess::expected_improvement(const Eigen::VectorXd& x, double best, double xi) const {
+double GaussianProcess::expected_improvement(const Eigen::VectorXd& x, double best,
+                                             double xi) const {
   const GpPrediction p = predict(x);
   if (!(p.variance > 0.0)) return 0.0;
   // EI = (mu - f* - xi) Phi(z) + sigma phi(z), z = (mu - f* - xi) / sigma, standardised units.

@@ -20,17 +20,17 @@ struct GpHyperparameters {
 
 /// How the GP is fitted.
 struct GpConfig {
-  double initial_length_scale = 0.3;   ///< unit-box units, start of the fit
-  double min_length_scale = 0.01;      ///< unit-box units
-  double max_length_scale = 5.0;       ///< unit-box units
-  double min_signal_variance = 0.05;   ///< of the standardised output
-  double max_signal_variance = 20.0;   ///< of the standardised output
+  double initial_length_scale = 0.3;     ///< unit-box units, start of the fit
+  double min_length_scale = 0.01;        ///< unit-box units
+  double max_length_scale = 5.0;         ///< unit-box units
+  double min_signal_variance = 0.05;     ///< of the standardised output
+  double max_signal_variance = 20.0;     ///< of the standardised output
   double initial_noise_variance = 1e-6;  ///< of the standardised output
-  double min_noise_variance = 1e-10;   ///< of the standardised output
-  double max_noise_variance = 0.1;     ///< of the standardised output
-  int restarts = 3;                    ///< random restarts of the fit besides the current values
-  int max_fit_evaluations = 60;        ///< likelihood evaluations per restart
-  std::uint64_t seed = 1;              ///< seed of the restarts' starting points
+  double min_noise_variance = 1e-10;     ///< of the standardised output
+  double max_noise_variance = 0.1;       ///< of the standardised output
+  int restarts = 3;                      ///< random restarts of the fit besides the current values
+  int max_fit_evaluations = 60;          ///< likelihood evaluations per restart
+  std::uint64_t seed = 1;                ///< seed of the restarts' starting points
 };
 
 /// The posterior at one input, in the caller's output units.
@@ -57,7 +57,8 @@ class GaussianProcess {
 
   /// Log marginal likelihood of the standardised training outputs under `h`, and its gradient
   /// with respect to (log l_1..log l_d, log s^2, log sigma_n^2) when `gradient` is not null.
-  double log_marginal_likelihood(const GpHyperparameters& h, Eigen::VectorXd* gradient = nullptr) const;
+  double log_marginal_likelihood(const GpHyperparameters& h,
+                                 Eigen::VectorXd* gradient = nullptr) const;
 
   /// Posterior of the latent function at `x` (bounds' units).
   GpPrediction predict(const Eigen::VectorXd& x) const;
@@ -67,7 +68,8 @@ class GaussianProcess {
   double expected_improvement(const Eigen::VectorXd& x, double best, double xi = 0.01) const;
 
   /// Kernel value between two inputs in unit-box coordinates under `h`.
-  static double kernel(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const GpHyperparameters& h);
+  static double kernel(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                       const GpHyperparameters& h);
 
   const GpHyperparameters& hyperparameters() const { return hyper_; }
   void set_hyperparameters(const GpHyperparameters& h);
@@ -85,11 +87,11 @@ class GaussianProcess {
   Eigen::VectorXd lower_, upper_;
   GpConfig config_;
   GpHyperparameters hyper_;
-  Eigen::MatrixXd U_;        // training inputs in the unit box, one per row
-  Eigen::VectorXd z_;        // standardised training outputs
+  Eigen::MatrixXd U_;  // training inputs in the unit box, one per row
+  Eigen::VectorXd z_;  // standardised training outputs
   double y_mean_ = 0.0, y_scale_ = 1.0;
-  Eigen::MatrixXd L_;        // Cholesky factor of K + (sigma_n^2 + jitter) I
-  Eigen::VectorXd alpha_;    // (K + sigma_n^2 I)^-1 z
+  Eigen::MatrixXd L_;      // Cholesky factor of K + (sigma_n^2 + jitter) I
+  Eigen::VectorXd alpha_;  // (K + sigma_n^2 I)^-1 z
   double jitter_ = 0.0;
 };
 

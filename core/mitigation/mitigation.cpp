@@ -4,12 +4,18 @@ namespace posetriage::core::mitigation {
 
 std::string_view to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::finished: return "finished";
-    case StopReason::evaluations: return "evaluation budget";
-    case StopReason::time: return "time budget";
-    case StopReason::views: return "view budget";
-    case StopReason::not_applicable: return "not applicable";
-    case StopReason::failed: return "failed";
+    case StopReason::finished:
+      return "finished";
+    case StopReason::evaluations:
+      return "evaluation budget";
+    case StopReason::time:
+      return "time budget";
+    case StopReason::views:
+      return "view budget";
+    case StopReason::not_applicable:
+      return "not applicable";
+    case StopReason::failed:
+      return "failed";
   }
   return "unknown";
 }
@@ -25,7 +31,8 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
 }  // namespace
 
 double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::Vector3d>& model,
-                     const std::vector<Eigen::Vector3d>& scene, const Eigen::Isometry3d& T_scene_model) {
+                     const std::vector<Eigen::Vector3d>& scene,
+                     const Eigen::Isometry3d& T_scene_model) {
   // Omega = F - RMSE_inlier where the aligned clouds overlap (paper Sec. III-C-2).
   if (metrics.fitness_1 > 0.0) return metrics.fitness_1 - metrics.rmse_inlier;
   // Omega_D- = -|| centroid(P_M,T) - centroid(P) || where they do not.

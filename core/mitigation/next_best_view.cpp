@@ -14,8 +14,10 @@ namespace posetriage::core::mitigation {
 
 std::string_view to_string(ViewPlanner planner) {
   switch (planner) {
-    case ViewPlanner::field: return "field";
-    case ViewPlanner::discrete: return "discrete";
+    case ViewPlanner::field:
+      return "field";
+    case ViewPlanner::discrete:
+      return "discrete";
   }
   return "unknown";
 }
@@ -26,15 +28,18 @@ std::optional<ViewPlanner> view_planner_from_string(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<Eigen::Vector3d> target_points(const std::vector<Eigen::Vector3d>& view_world, const TargetRegion& target,
-                                           const std::vector<Occluder>& solids, const NextBestViewConfig& config) {
+std::vector<Eigen::Vector3d> target_points(const std::vector<Eigen::Vector3d>& view_world,
+                                           const TargetRegion& target,
+                                           const std::vector<Occluder>& solids,
+                                           const NextBestViewConfig& config) {
   std::vector<Eigen::Vector3d> kept;
   const double reach = target.radius + config.crop_margin;
   for (const Eigen::Vector3d& p : view_world) {
     if (!p.allFinite() || (p - target.centre).squaredNorm() > reach * reach) continue;
     if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
-    const bool in_occluder = std::any_of(solids.begin(), solids.end(),
-                                         [&](const Occluder& o) { return o.contains(p, config.occluder_margin); });
+    const bool in_occluder = std::any_of(solids.begin(), solids.end(), [&](const Occluder& o) {
+      return o.contains(p, config.occluder_margin);
+    });
     if (!in_occluder) kept.push_back(p);
   }
   return kept;
@@ -46,7 +51,8 @@ using Clock = std::chrono::steady_clock;
 
 // The table's height along `up`: the most populated 2 mm layer of observed points around and
 // below the target (the support plane), or nullopt if none are there.
-std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed, const TargetRegion& t) {
+std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed,
+                                   const TargetRegion& t) {
   constexpr double kLayer = 0.002;
   std::unordered_map<long long, int> layers;
   for (const Eigen::Vector3d& p : observed) {
@@ -56,8 +62,9 @@ std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed,
     ++layers[static_cast<long long>(std::floor(h / kLayer))];
   }
   if (layers.empty()) return std::nullopt;
-  const auto best = std::max_element(layers.begin(), layers.end(),
-                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  const auto best =
+      std::max_element(layers.begin(), layers.end(),
+                       [](const auto& a, const auto& b) { return a.second < b.second; });
   return (static_cast<double>(best->first) + 0.5) * kLayer;
 }
 
@@ -79,33 +86,42 @@ TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_
   return t;
 }
 
-bool near_any(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& points, double distance) {
-  return std::any_of(points.begin(), points.end(), [&](const Eigen::Vector3d& q) { return (p - q).norm() < distance; });
+bool near_any(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& points,
+              double distance) {
+  return std::any_of(points.begin(), points.end(),
+                     [&](const Eigen::Vector3d& q) { return (p - q).norm() < distance; });
 }
 
 // Camera positions to ask for, best first, none within path_spacing of a `visited` one.
-std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config, const std::vector<Eigen::Vector3d>& observed,
+std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config,
+                                        const std::vector<Eigen::Vector3d>& observed,
                                         const Eigen::Vector3d& camera, const TargetRegion& target,
                                         const std::vector<Occluder>& occluders,
-                                        const std::vector<Eigen::Vector3d>& visited, std::string& note) {
+                                        const std::vector<Eigen::Vector3d>& visited,
+                                        std::string& note) {
   std::vector<Eigen::Vector3d> eyes;
   const auto add = [&](const Eigen::Vector3d& eye) {
-    if (near_any(eye, visited, config.path_spacing) || near_any(eye, eyes, config.path_spacing)) return;
+    if (near_any(eye, visited, config.path_spacing) || near_any(eye, eyes, config.path_spacing))
+      return;
     eyes.push_back(eye);
   };
   if (config.planner == ViewPlanner::field) {
     // The view where the field stagnates first.
-    const FieldPath path = integrate_field(camera, target.centre, occluder_points(occluders), target.up, config.field);
+    const FieldPath path =
+        integrate_field(camera, target.centre, occluder_points(occluders), target.up, config.field);
     note = "field " + std::string(path.stagnated ? "stagnated" : "ran out of steps") + " after " +
-           std::to_string(path.positions.size() - 1) + " steps, |v| " + std::to_string(path.final_speed);
+           std::to_string(path.positions.size() - 1) + " steps, |v| " +
+           std::to_string(path.final_speed);
     // Fallbacks spread evenly back along the whole path (a long path near the equator may end
     // out of reach, far from where it left reachable ground).
     double length = 0.0;
-    for (std::size_t k = 1; k < path.positions.size(); ++k) length += (path.positions[k] - path.positions[k - 1]).norm();
+    for (std::size_t k = 1; k < path.positions.size(); ++k)
+      length += (path.positions[k] - path.positions[k - 1]).norm();
     const double spacing = std::max(config.path_spacing, length / std::max(1, config.max_attempts));
     double since = spacing;  // arc length since the last position taken
     for (std::size_t k = path.positions.size(); k-- > 0;) {
-      if (k + 1 < path.positions.size()) since += (path.positions[k + 1] - path.positions[k]).norm();
+      if (k + 1 < path.positions.size())
+        since += (path.positions[k + 1] - path.positions[k]).norm();
       if (since + 1e-9 < spacing) continue;
       const std::size_t before = eyes.size();
       add(path.positions[k]);
@@ -117,7 +133,8 @@ std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config, const 
            (ranked.empty() ? std::string("-") : std::to_string(ranked.front().visible_fraction));
     for (const ViewCandidate& c : ranked) add(c.eye);
   }
-  if (static_cast<int>(eyes.size()) > config.max_attempts) eyes.resize(std::max(0, config.max_attempts));
+  if (static_cast<int>(eyes.size()) > config.max_attempts)
+    eyes.resize(std::max(0, config.max_attempts));
   return eyes;
 }
 
@@ -140,7 +157,8 @@ Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry
   for (const Eigen::Isometry3d& start : starts) {
     const IcpResult r = icp(*input.model, cloud, start, input.icp);
     ++best.evaluations;
-    const AlignmentMetrics m = alignment_metrics(input.model->tree(), cloud.points, r.T_scene_model, input.metrics);
+    const AlignmentMetrics m =
+        alignment_metrics(input.model->tree(), cloud.points, r.T_scene_model, input.metrics);
     const double score = overlap_score(m, model, cloud.points, r.T_scene_model);
     if (score > best_score) {
       best_score = score;
@@ -186,8 +204,8 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
 
   // What the planner knows: the target at the estimate, the observation in the world frame.
   TargetRegion target = target_region(input, input.T_scene_model);
-  const std::vector<Eigen::Vector3d> first_observation =
-      transformed(input.full_scene.empty() ? input.scene.points : input.full_scene.points, input.T_world_scene);
+  const std::vector<Eigen::Vector3d> first_observation = transformed(
+      input.full_scene.empty() ? input.scene.points : input.full_scene.points, input.T_world_scene);
   // The table as observed: an estimate sunk into it or tilted must not move the table.
   const std::optional<double> table = table_height(first_observation, target);
   target = target_region(input, input.T_scene_model, table);
@@ -228,7 +246,8 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     // Occluders between the last camera and the target; none left means the view is clear.
     const Clock::time_point plan_start = Clock::now();
     const Observation& last = observations.back();
-    const std::vector<Occluder> in_sight = extract_occluders(last.points, last.camera, target, config_.occluders);
+    const std::vector<Occluder> in_sight =
+        extract_occluders(last.points, last.camera, target, config_.occluders);
     if (in_sight.empty()) {
       if (result.views == 0) {
         return finish(StopReason::not_applicable, "no occluder between the camera and the target");
@@ -240,14 +259,17 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     const std::vector<Occluder> occluders = result.views == 0 ? in_sight : all_occluders(target);
     std::string note, sizes;
     for (const Occluder& o : in_sight) {
-      sizes += " " + std::to_string(o.points) + " pts at " + std::to_string((o.centre - target.centre).norm()) + " m,";
+      sizes += " " + std::to_string(o.points) + " pts at " +
+               std::to_string((o.centre - target.centre).norm()) + " m,";
     }
     std::string plan_note;
     const std::vector<Eigen::Vector3d> eyes =
         plan_views(config_, observed, last.camera, target, occluders, visited, plan_note);
-    note = "table at " + std::to_string(target.table_height) + " m, target radius " + std::to_string(target.radius) + "; ";
-    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " + std::to_string(in_sight.size()) +
-                                " occluder(s) in sight (" + sizes + "), " + note + plan_note,
+    note = "table at " + std::to_string(target.table_height) + " m, target radius " +
+           std::to_string(target.radius) + "; ";
+    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " +
+                                std::to_string(in_sight.size()) + " occluder(s) in sight (" +
+                                sizes + "), " + note + plan_note,
                             result.score, ms_since(plan_start), result.T_scene_model});
 
     // Ask for the planned views in order until one is reached.
@@ -263,15 +285,18 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
       visited.push_back(eye);
       if (!attempt.view) {
         skipped.push_back(attempt.reason);
-        result.trace.push_back({"view skipped: " + attempt.reason, result.score, ms_since(move_start), result.T_scene_model});
+        result.trace.push_back({"view skipped: " + attempt.reason, result.score,
+                                ms_since(move_start), result.T_scene_model});
         continue;
       }
       view = std::move(attempt.view);
       const Eigen::Vector3d reached = view->T_world_cam.translation() - target.centre;
-      const double elevation = std::asin(std::clamp(target.up.dot(reached.normalized()), -1.0, 1.0));
+      const double elevation =
+          std::asin(std::clamp(target.up.dot(reached.normalized()), -1.0, 1.0));
       result.trace.push_back({"view " + std::to_string(result.views + 1) + " captured at " +
-                                  std::to_string(reached.norm()) + " m, elevation " + std::to_string(elevation) +
-                                  " rad, " + std::to_string(view->points_world.size()) + " points",
+                                  std::to_string(reached.norm()) + " m, elevation " +
+                                  std::to_string(elevation) + " rad, " +
+                                  std::to_string(view->points_world.size()) + " points",
                               result.score, ms_since(move_start), result.T_scene_model});
       break;
     }
@@ -288,7 +313,8 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
     }
     ++result.views;
     observations.push_back({std::move(view->points_world.points), view->T_world_cam.translation()});
-    observed.insert(observed.end(), observations.back().points.begin(), observations.back().points.end());
+    observed.insert(observed.end(), observations.back().points.begin(),
+                    observations.back().points.end());
 
     // The target's points of the new views without the occluders' solids; ICP on them. Each
     // round re-finds the occluders (in every observation) around the improved estimate.
@@ -298,40 +324,47 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
       // estimate a new view's own target points could pass for occluders and be cut away.
       std::vector<Occluder> solids;
       const Observation& first = observations.front();
-      for (const Occluder& o : extract_occluders(first.points, first.camera, target, config_.occluders)) {
+      for (const Occluder& o :
+           extract_occluders(first.points, first.camera, target, config_.occluders)) {
         const Occluder whole = whole_occluder(o, first.points, target, config_.occluders);
-        solids.push_back(extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
+        solids.push_back(
+            extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
       }
       PointCloud cloud;
       if (config_.fuse) {
         // The input's cloud without what lies in the occluders, plus the new points.
-        cloud.points = transformed(
-            target_points(transformed(input.scene.points, input.T_world_scene), target, solids, config_),
-            T_scene_world);
+        cloud.points =
+            transformed(target_points(transformed(input.scene.points, input.T_world_scene), target,
+                                      solids, config_),
+                        T_scene_world);
       }
       for (std::size_t k = 1; k < observations.size(); ++k) {
-        const std::vector<Eigen::Vector3d> fresh =
-            transformed(target_points(observations[k].points, target, solids, config_), T_scene_world);
+        const std::vector<Eigen::Vector3d> fresh = transformed(
+            target_points(observations[k].points, target, solids, config_), T_scene_world);
         cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
       }
       if (static_cast<int>(cloud.size()) < config_.min_points) {
-        result.trace.push_back({"view " + std::to_string(result.views) + ": only " + std::to_string(cloud.size()) +
-                                    " target points, not used",
+        result.trace.push_back({"view " + std::to_string(result.views) + ": only " +
+                                    std::to_string(cloud.size()) + " target points, not used",
                                 result.score, ms_since(icp_start), result.T_scene_model});
         break;
       }
-      const Fit fit = fit_views(input, cloud, have_estimate ? result.T_scene_model : input.T_scene_model, config_);
+      const Fit fit = fit_views(
+          input, cloud, have_estimate ? result.T_scene_model : input.T_scene_model, config_);
       result.evaluations += fit.evaluations;
       result.icp = fit.icp;
       result.scene = fit.cloud;
       result.T_scene_model = fit.icp.T_scene_model;
-      result.metrics = alignment_metrics(input.model->tree(), result.scene.points, result.T_scene_model, input.metrics);
-      result.score = overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
+      result.metrics = alignment_metrics(input.model->tree(), result.scene.points,
+                                         result.T_scene_model, input.metrics);
+      result.score =
+          overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
       have_estimate = true;
       new_cloud = std::move(cloud);
-      result.trace.push_back({"icp on view " + std::to_string(result.views) + ", round " + std::to_string(round + 1) +
-                                  " (" + std::to_string(solids.size()) + " occluder solids, " +
-                                  std::to_string(new_cloud.size()) + " points, " + std::to_string(result.scene.size()) +
+      result.trace.push_back({"icp on view " + std::to_string(result.views) + ", round " +
+                                  std::to_string(round + 1) + " (" + std::to_string(solids.size()) +
+                                  " occluder solids, " + std::to_string(new_cloud.size()) +
+                                  " points, " + std::to_string(result.scene.size()) +
                                   " after trimming)",
                               result.score, ms_since(icp_start), result.T_scene_model});
       // Later rounds and views plan around the target where it now is.
@@ -346,14 +379,15 @@ Result NextBestView::run(const Input& input, const Budget& budget) {
                   "no usable view: " + message);
   }
   // Judged on the new evidence: keep the input's estimate if it explains the new cloud better.
-  const AlignmentMetrics before = alignment_metrics(input.model->tree(), new_cloud.points, input.T_scene_model,
-                                                    input.metrics);
+  const AlignmentMetrics before =
+      alignment_metrics(input.model->tree(), new_cloud.points, input.T_scene_model, input.metrics);
   const double before_score = overlap_score(before, model, new_cloud.points, input.T_scene_model);
-  const AlignmentMetrics after = alignment_metrics(input.model->tree(), new_cloud.points, result.T_scene_model,
-                                                   input.metrics);
+  const AlignmentMetrics after =
+      alignment_metrics(input.model->tree(), new_cloud.points, result.T_scene_model, input.metrics);
   if (before_score > overlap_score(after, model, new_cloud.points, result.T_scene_model)) {
     result.T_scene_model = input.T_scene_model;
-    result.metrics = alignment_metrics(input.model->tree(), result.scene.points, input.T_scene_model, input.metrics);
+    result.metrics = alignment_metrics(input.model->tree(), result.scene.points,
+                                       input.T_scene_model, input.metrics);
     result.score = overlap_score(result.metrics, model, result.scene.points, input.T_scene_model);
     message += "; the input's estimate fits the new cloud better and is kept";
   }

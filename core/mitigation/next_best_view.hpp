@@ -52,15 +52,16 @@ std::optional<ViewPlanner> view_planner_from_string(std::string_view name);
 /// Next-best-view settings.
 struct NextBestViewConfig {
   ViewPlanner planner = ViewPlanner::field;
-  int max_views = 2;            ///< captures at most (and at most Budget::max_views)
-  int max_attempts = 8;         ///< view poses asked for per capture (unreachable ones are skipped)
-  bool fuse = false;            ///< true: add the new target points to the input's; false: replace them
-  double crop_margin = 0.02;    ///< m, new target points lie within the model's sphere plus this
+  int max_views = 2;     ///< captures at most (and at most Budget::max_views)
+  int max_attempts = 8;  ///< view poses asked for per capture (unreachable ones are skipped)
+  bool fuse = false;     ///< true: add the new target points to the input's; false: replace them
+  double crop_margin = 0.02;       ///< m, new target points lie within the model's sphere plus this
   double table_clearance = 0.008;  ///< m, and at least this high above the table
   double occluder_depth = 0.03;    ///< m, an occluder's assumed solid depth behind its seen surface
   double occluder_margin = 0.005;  ///< m, points this close to an occluder's solid are dropped
-  int min_points = 100;         ///< a new view with fewer target points is not used
-  double path_spacing = 0.05;   ///< m, fallback views (along the field's path, or the next candidates) are this far apart
+  int min_points = 100;            ///< a new view with fewer target points is not used
+  double path_spacing = 0.05;      ///< m, fallback views (along the field's path, or the next
+                                   ///< candidates) are this far apart
   /// ICP on a new view also starts from Input::T_scene_model_init (the first ICP's hypothesis);
   /// the better fit of the new cloud wins.
   bool restart_from_hypothesis = true;
@@ -92,7 +93,8 @@ struct NextBestViewConfig {
 /// Estimate choice: the new view is the better evidence (the old cloud is the occluded one,
 /// with occluder points in it), so the final estimate and the input's are both scored with the
 /// overlap objective against the *new* target cloud and the better one is returned; Result::scene
-/// is the new cloud as the last ICP saw it (trimmed, see trim_distances) either way. Without a usable new view the input's estimate and cloud come back.
+/// is the new cloud as the last ICP saw it (trimmed, see trim_distances) either way. Without a
+/// usable new view the input's estimate and cloud come back.
 class NextBestView : public Mitigation {
  public:
   explicit NextBestView(ViewSource& source, NextBestViewConfig config = {});
@@ -112,7 +114,8 @@ class NextBestView : public Mitigation {
 /// centre, `table_clearance` above the table and outside every `solids` box grown by
 /// `occluder_margin`.
 std::vector<Eigen::Vector3d> target_points(const std::vector<Eigen::Vector3d>& view_world,
-                                           const TargetRegion& target, const std::vector<Occluder>& solids,
+                                           const TargetRegion& target,
+                                           const std::vector<Occluder>& solids,
                                            const NextBestViewConfig& config);
 
 }  // namespace posetriage::core::mitigation

@@ -27,7 +27,8 @@ struct ReconstructionConfig {
 /// and the model cloud placed by the initial hypothesis; every scene point is moved.
 class Reconstruction : public Mitigation {
  public:
-  Reconstruction(std::shared_ptr<const learning::Reconstructor> network, const ReconstructionConfig& config = {});
+  Reconstruction(std::shared_ptr<const learning::Reconstructor> network,
+                 const ReconstructionConfig& config = {});
   std::string_view name() const override { return "reconstruction"; }
   ErrorCase source() const override { return ErrorCase::noise; }
   /// One forward pass (one evaluation) and one ICP run, whatever the budget (it cannot do less);

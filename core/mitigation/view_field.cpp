@@ -55,7 +55,8 @@ Occluder box_of(const std::vector<Eigen::Vector3d>& points) {
 
 // Horizontal unit vector perpendicular to `up` (any one, stable).
 Eigen::Vector3d horizontal_axis(const Eigen::Vector3d& up) {
-  const Eigen::Vector3d ref = std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d ref =
+      std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   return unit_or_zero(ref - ref.dot(up) * up);
 }
 
@@ -69,8 +70,8 @@ bool Occluder::contains(const Eigen::Vector3d& p, double margin) const {
 namespace {
 
 // Euclidean clusters of `points` (region growing over neighbours within `distance`).
-std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points,
-                                                              double distance) {
+std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(
+    const std::vector<Eigen::Vector3d>& points, double distance) {
   std::vector<std::vector<Eigen::Vector3d>> clusters;
   if (points.empty()) return clusters;
   const KdTree tree(points);
@@ -99,8 +100,8 @@ std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(const std::vector<E
 // The model's nearest depth along rays from a camera, in angular bins of its view.
 class RayDepth {
  public:
-  RayDepth(const std::vector<Eigen::Vector3d>& surface, const Eigen::Vector3d& camera, const Eigen::Vector3d& axis,
-           double bin)
+  RayDepth(const std::vector<Eigen::Vector3d>& surface, const Eigen::Vector3d& camera,
+           const Eigen::Vector3d& axis, double bin)
       : camera_(camera), bin_(bin) {
     frame_ = look_at(camera, camera + axis).linear().transpose();
     for (const Eigen::Vector3d& p : surface) {
@@ -143,8 +144,8 @@ class RayDepth {
 }  // namespace
 
 std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scene_world,
-                                        const Eigen::Vector3d& camera_world, const TargetRegion& target,
-                                        const OccluderConfig& config) {
+                                        const Eigen::Vector3d& camera_world,
+                                        const TargetRegion& target, const OccluderConfig& config) {
   // The line of sight: from the camera to the target centre.
   const Eigen::Vector3d sight = target.centre - camera_world;
   const double length = sight.norm();
@@ -152,7 +153,8 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
   const Eigen::Vector3d axis = sight / length;
   const double reach = target.radius + config.cone_margin;  // cone half-width at the target
   std::optional<RayDepth> model_depth;
-  if (!target.surface.empty()) model_depth.emplace(target.surface, camera_world, axis, config.ray_bin);
+  if (!target.surface.empty())
+    model_depth.emplace(target.surface, camera_world, axis, config.ray_bin);
 
   // Points inside the cone and above the table that are nearer than the target on their ray.
   PointCloud hiding;
@@ -180,7 +182,8 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
     occluders.push_back(box_of(cluster));
     occluders.back().members = std::move(cluster);
   }
-  std::sort(occluders.begin(), occluders.end(), [](const Occluder& a, const Occluder& b) { return a.points > b.points; });
+  std::sort(occluders.begin(), occluders.end(),
+            [](const Occluder& a, const Occluder& b) { return a.points > b.points; });
   return occluders;
 }
 
@@ -197,7 +200,8 @@ Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vect
     const double depth = std::abs(occluding.axes.col(0).dot(p - occluding.centre));
     if (depth > occluding.half_extents.x() + config.grow_depth) continue;
     if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
-    if (surface && surface->nearest(p).squared_distance < config.grow_margin * config.grow_margin) continue;
+    if (surface && surface->nearest(p).squared_distance < config.grow_margin * config.grow_margin)
+      continue;
     near.points.push_back(p);
   }
   near.points.insert(near.points.end(), occluding.members.begin(), occluding.members.end());
@@ -249,8 +253,9 @@ Eigen::Vector3d view_field(const Eigen::Vector3d& camera, const Eigen::Vector3d&
   return v / 9.0;
 }
 
-Eigen::Vector3d field_step(const Eigen::Vector3d& camera, const Eigen::Vector3d& target, const Eigen::Vector3d& v,
-                           const Eigen::Vector3d& up, const ViewFieldConfig& config) {
+Eigen::Vector3d field_step(const Eigen::Vector3d& camera, const Eigen::Vector3d& target,
+                           const Eigen::Vector3d& v, const Eigen::Vector3d& up,
+                           const ViewFieldConfig& config) {
   const Eigen::Vector3d radial = unit_or_zero(camera - target);
   Eigen::Vector3d tangent = v - v.dot(radial) * radial;
   // Near the equator the camera may not move further down.
@@ -306,8 +311,8 @@ FieldPath integrate_field(const Eigen::Vector3d& start, const Eigen::Vector3d& t
   return path;
 }
 
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
-                          const Eigen::Vector3d& fallback_x) {
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up, const Eigen::Vector3d& fallback_x) {
   const Eigen::Vector3d z = unit_or_zero(target - eye);
   Eigen::Vector3d x = z.cross(up);
   if (x.norm() < 1e-6) x = fallback_x - fallback_x.dot(z) * z;
@@ -341,7 +346,8 @@ long long Occupancy::key(const Eigen::Vector3d& p) const {
 
 bool Occupancy::occupied(const Eigen::Vector3d& p) const { return cells_.count(key(p)) > 0; }
 
-bool Occupancy::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double stop_short) const {
+bool Occupancy::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                        double stop_short) const {
   const Eigen::Vector3d d = to - from;
   const double length = d.norm() - stop_short;
   if (length <= 0.0) return false;
@@ -366,7 +372,8 @@ std::vector<Eigen::Vector3d> outward_normals(const std::vector<Eigen::Vector3d>&
     Eigen::Vector3d local = Eigen::Vector3d::Zero();
     for (const KdTree::Neighbor& n : near) local += points[n.index];
     local /= static_cast<double>(near.size());
-    for (const KdTree::Neighbor& n : near) covariance += (points[n.index] - local) * (points[n.index] - local).transpose();
+    for (const KdTree::Neighbor& n : near)
+      covariance += (points[n.index] - local) * (points[n.index] - local).transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
     Eigen::Vector3d n = solver.eigenvectors().col(0);
     if (n.dot(points[i] - mean) < 0.0) n = -n;
@@ -375,9 +382,10 @@ std::vector<Eigen::Vector3d> outward_normals(const std::vector<Eigen::Vector3d>&
   return normals;
 }
 
-double expected_visible_fraction(const Occupancy& occupancy, const std::vector<Eigen::Vector3d>& model,
-                                 const std::vector<Eigen::Vector3d>& normals, const Eigen::Vector3d& eye,
-                                 double stop_short) {
+double expected_visible_fraction(const Occupancy& occupancy,
+                                 const std::vector<Eigen::Vector3d>& model,
+                                 const std::vector<Eigen::Vector3d>& normals,
+                                 const Eigen::Vector3d& eye, double stop_short) {
   if (model.empty()) return 0.0;
   std::size_t visible = 0;
   for (std::size_t i = 0; i < model.size(); ++i) {
@@ -388,19 +396,21 @@ double expected_visible_fraction(const Occupancy& occupancy, const std::vector<E
   return static_cast<double>(visible) / static_cast<double>(model.size());
 }
 
-std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observed_world, const TargetRegion& target,
+std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observed_world,
+                                      const TargetRegion& target,
                                       const DiscreteViewConfig& config) {
   // The model points that are ray-cast, evenly subsampled, with their outward normals.
   const std::vector<Eigen::Vector3d> all_normals = outward_normals(target.surface);
   std::vector<Eigen::Vector3d> model, normals;
-  const std::size_t stride =
-      std::max<std::size_t>(1, target.surface.size() / std::max<std::size_t>(1, config.model_points));
+  const std::size_t stride = std::max<std::size_t>(
+      1, target.surface.size() / std::max<std::size_t>(1, config.model_points));
   for (std::size_t i = 0; i < target.surface.size(); i += stride) {
     model.push_back(target.surface[i]);
     normals.push_back(all_normals[i]);
   }
 
-  // Occupancy of what was observed within the hemisphere, except the target's own points and the table.
+  // Occupancy of what was observed within the hemisphere, except the target's own points and the
+  // table.
   std::vector<bool> keep(observed_world.size(), false);
   std::optional<KdTree> surface;
   if (!target.surface.empty()) surface.emplace(target.surface);
@@ -408,7 +418,9 @@ std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observ
     const Eigen::Vector3d& p = observed_world[i];
     if (!p.allFinite() || (p - target.centre).norm() > config.radius) continue;
     if (target.up.dot(p) - target.table_height < config.table_clearance) continue;
-    if (surface && surface->nearest(p).squared_distance < config.surface_margin * config.surface_margin) continue;
+    if (surface &&
+        surface->nearest(p).squared_distance < config.surface_margin * config.surface_margin)
+      continue;
     keep[i] = true;
   }
   const Occupancy occupancy(observed_world, config.voxel_size, keep);
@@ -418,7 +430,8 @@ std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observ
   const Eigen::Vector3d ey = target.up.cross(ex);
   std::vector<std::pair<double, double>> angles;
   for (double elevation : config.elevations) {
-    for (int a = 0; a < config.azimuths; ++a) angles.emplace_back(elevation, 2.0 * M_PI * a / config.azimuths);
+    for (int a = 0; a < config.azimuths; ++a)
+      angles.emplace_back(elevation, 2.0 * M_PI * a / config.azimuths);
   }
   if (config.include_top) angles.emplace_back(M_PI / 2.0, 0.0);
   std::vector<ViewCandidate> views;
@@ -426,13 +439,16 @@ std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observ
     ViewCandidate c;
     c.elevation = elevation;
     c.azimuth = azimuth;
-    c.eye = target.centre + config.radius * (std::cos(elevation) * (std::cos(azimuth) * ex + std::sin(azimuth) * ey) +
+    c.eye = target.centre + config.radius * (std::cos(elevation) *
+                                                 (std::cos(azimuth) * ex + std::sin(azimuth) * ey) +
                                              std::sin(elevation) * target.up);
-    c.visible_fraction = expected_visible_fraction(occupancy, model, normals, c.eye, config.surface_margin);
+    c.visible_fraction =
+        expected_visible_fraction(occupancy, model, normals, c.eye, config.surface_margin);
     views.push_back(c);
   }
-  std::stable_sort(views.begin(), views.end(),
-                   [](const ViewCandidate& a, const ViewCandidate& b) { return a.visible_fraction > b.visible_fraction; });
+  std::stable_sort(views.begin(), views.end(), [](const ViewCandidate& a, const ViewCandidate& b) {
+    return a.visible_fraction > b.visible_fraction;
+  });
   return views;
 }
 

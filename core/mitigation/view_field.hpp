@@ -26,29 +26,30 @@ struct TargetRegion {
 
 /// What counts as an occluder and how its points are grouped.
 struct OccluderConfig {
-  double cone_margin = 0.03;      ///< m, the line-of-sight cone reaches this far beyond the target's sphere
+  double cone_margin =
+      0.03;  ///< m, the line-of-sight cone reaches this far beyond the target's sphere
   /// m, a point hides the target if it is this much nearer to the camera than the model surface
   /// (at the estimate) on its ray; this also absorbs the estimate's error.
   double depth_margin = 0.015;
-  double ray_bin = 0.012;         ///< rad, angular bins of the model's depth seen from the camera
-  double table_clearance = 0.01;  ///< m, points lower above the table are the table's
-  double voxel_size = 0.005;      ///< m, points are downsampled to this before clustering
+  double ray_bin = 0.012;           ///< rad, angular bins of the model's depth seen from the camera
+  double table_clearance = 0.01;    ///< m, points lower above the table are the table's
+  double voxel_size = 0.005;        ///< m, points are downsampled to this before clustering
   double cluster_distance = 0.015;  ///< m, neighbours nearer than this join one cluster
-  int min_cluster_points = 40;    ///< smaller clusters (after downsampling) are dropped as clutter
+  int min_cluster_points = 40;  ///< smaller clusters (after downsampling) are dropped as clutter
   /// m, growing an occluder to its whole (whole_occluder) stops at points this near the model
   double grow_margin = 0.012;
-  double grow_reach = 0.3;        ///< m, and this far beyond its occluding part
-  double grow_depth = 0.01;       ///< m, and this far off its slab along its thinnest axis
+  double grow_reach = 0.3;   ///< m, and this far beyond its occluding part
+  double grow_depth = 0.01;  ///< m, and this far off its slab along its thinnest axis
 };
 
 /// One occluding cluster: its oriented bounding box (principal axes of its points).
 struct Occluder {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< m, box centre, world
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< columns: the box's unit axes, world
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();        ///< m, box centre, world
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();      ///< columns: the box's unit axes, world
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< m, along `axes`
-  std::array<Eigen::Vector3d, 8> corners{};  ///< m, world
-  std::size_t points = 0;  ///< downsampled points in the cluster
-  std::vector<Eigen::Vector3d> members;  ///< those points (m, world)
+  std::array<Eigen::Vector3d, 8> corners{};                ///< m, world
+  std::size_t points = 0;                                  ///< downsampled points in the cluster
+  std::vector<Eigen::Vector3d> members;                    ///< those points (m, world)
 
   /// True if `p` (world, m) lies inside the box grown by `margin` m on every side.
   bool contains(const Eigen::Vector3d& p, double margin = 0.0) const;
@@ -61,7 +62,8 @@ struct Occluder {
 /// its sphere. Largest cluster first; each box spans only the part that hides the target.
 std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scene_world,
                                         const Eigen::Vector3d& camera_world,
-                                        const TargetRegion& target, const OccluderConfig& config = {});
+                                        const TargetRegion& target,
+                                        const OccluderConfig& config = {});
 
 /// The whole occluder of which `occluding` is the part that hides the target: its members grown
 /// through neighbouring `scene_world` points (cluster_distance) that are above the table, at
@@ -79,13 +81,13 @@ std::vector<Eigen::Vector3d> occluder_points(const std::vector<Occluder>& occlud
 
 /// The TGV velocity field and how the camera is integrated along it.
 struct ViewFieldConfig {
-  double radius = 0.4;          ///< m, hemisphere radius about the target centre
-  double min_elevation = 0.5;   ///< rad above the table plane the camera never goes below
-  double equator_band = 0.25;   ///< rad above min_elevation where downward motion is removed
-  double gain = 0.2;            ///< m of motion per step and unit field
-  double max_step = 0.02;       ///< m, longest step along the sphere
-  double stagnation = 0.01;     ///< the view is reached when |v| falls below this
-  int max_steps = 150;          ///< integration steps at most
+  double radius = 0.4;         ///< m, hemisphere radius about the target centre
+  double min_elevation = 0.5;  ///< rad above the table plane the camera never goes below
+  double equator_band = 0.25;  ///< rad above min_elevation where downward motion is removed
+  double gain = 0.2;           ///< m of motion per step and unit field
+  double max_step = 0.02;      ///< m, longest step along the sphere
+  double stagnation = 0.01;    ///< the view is reached when |v| falls below this
+  int max_steps = 150;         ///< integration steps at most
 };
 
 /// The TGV field v at the camera position `camera` (world, m) for the target centre P2 =
@@ -109,8 +111,8 @@ Eigen::Vector3d field_step(const Eigen::Vector3d& camera, const Eigen::Vector3d&
 /// The integration of the field from a start position.
 struct FieldPath {
   std::vector<Eigen::Vector3d> positions;  ///< m, world: start (on the sphere) first, view last
-  double final_speed = 0.0;  ///< |v| at the last position
-  bool stagnated = false;    ///< |v| < stagnation (else the step budget ran out)
+  double final_speed = 0.0;                ///< |v| at the last position
+  bool stagnated = false;                  ///< |v| < stagnation (else the step budget ran out)
 };
 
 /// Integrates the field from `start` (projected onto the sphere and above min_elevation first).
@@ -129,14 +131,14 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& tar
 
 /// Candidate views of the discrete baseline and how they are scored.
 struct DiscreteViewConfig {
-  double radius = 0.4;                 ///< m, hemisphere radius about the target centre
+  double radius = 0.4;  ///< m, hemisphere radius about the target centre
   std::vector<double> elevations{0.6, 0.85, 1.1, 1.35};  ///< rad above the table, one ring each
-  int azimuths = 12;                   ///< views per ring, evenly spaced
-  bool include_top = true;             ///< also the view straight down
-  double voxel_size = 0.01;            ///< m, occupancy voxels of the observation
-  double surface_margin = 0.012;       ///< m, observed points this near the model do not block
-  double table_clearance = 0.01;       ///< m, observed points lower above the table do not block
-  int model_points = 400;              ///< model points ray-cast per view (evenly subsampled)
+  int azimuths = 12;                                     ///< views per ring, evenly spaced
+  bool include_top = true;                               ///< also the view straight down
+  double voxel_size = 0.01;                              ///< m, occupancy voxels of the observation
+  double surface_margin = 0.012;  ///< m, observed points this near the model do not block
+  double table_clearance = 0.01;  ///< m, observed points lower above the table do not block
+  int model_points = 400;         ///< model points ray-cast per view (evenly subsampled)
 };
 
 /// One scored view on the hemisphere.
@@ -174,14 +176,16 @@ std::vector<Eigen::Vector3d> outward_normals(const std::vector<Eigen::Vector3d>&
 
 /// The expected visible fraction from `eye` (ViewCandidate::visible_fraction) of `model` points
 /// with `normals` (world) against `occupancy`.
-double expected_visible_fraction(const Occupancy& occupancy, const std::vector<Eigen::Vector3d>& model,
-                                 const std::vector<Eigen::Vector3d>& normals, const Eigen::Vector3d& eye,
-                                 double stop_short);
+double expected_visible_fraction(const Occupancy& occupancy,
+                                 const std::vector<Eigen::Vector3d>& model,
+                                 const std::vector<Eigen::Vector3d>& normals,
+                                 const Eigen::Vector3d& eye, double stop_short);
 
 /// Every candidate view of `config` scored against the observation `observed_world` (m), best
 /// first; observed points on the model (at the estimate, `target.surface`) or on the table do not
 /// block.
 std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observed_world,
-                                      const TargetRegion& target, const DiscreteViewConfig& config = {});
+                                      const TargetRegion& target,
+                                      const DiscreteViewConfig& config = {});
 
 }  // namespace posetriage::core::mitigation

@@ -26,7 +26,7 @@ DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen:
 
 /// How a workspace crop becomes the target cloud every stage works on.
 struct TargetCloudConfig {
-  std::size_t points = 2048;     ///< N: farthest point sampling to this many (all if fewer)
+  std::size_t points = 2048;       ///< N: farthest point sampling to this many (all if fewer)
   double isolated_radius = 0.005;  ///< m: points with fewer than isolated_neighbours others
   int isolated_neighbours = 6;     ///<   this close are dropped first (flying pixels, speckle)
 };
@@ -34,7 +34,8 @@ struct TargetCloudConfig {
 /// Drops isolated points, then keeps N in farthest-point order from the first point, so any
 /// prefix of the result is itself a farthest point sample. `kept` (optional) gets the number of
 /// points left after the first step.
-PointCloud target_cloud(const PointCloud& crop, const TargetCloudConfig& config, std::size_t* kept = nullptr);
+PointCloud target_cloud(const PointCloud& crop, const TargetCloudConfig& config,
+                        std::size_t* kept = nullptr);
 
 /// How attributor inputs are prepared, for model files and reports.
 extern const char* const kCloudNormalisation;

@@ -12,7 +12,8 @@ LearnedDetector::LearnedDetector(const std::string& path, double threshold_overr
   if (meta_.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
       meta_.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures) ||
       meta_.feature_std.size() != static_cast<std::size_t>(kDetectorFeatures)) {
-    throw InputError(path, "is not a detector of the " + std::to_string(kDetectorFeatures) + " alignment features");
+    throw InputError(path, "is not a detector of the " + std::to_string(kDetectorFeatures) +
+                               " alignment features");
   }
   const auto at = std::find(meta_.classes.begin(), meta_.classes.end(), "success");
   if (meta_.classes.size() != 2 || at == meta_.classes.end()) {
@@ -20,7 +21,8 @@ LearnedDetector::LearnedDetector(const std::string& path, double threshold_overr
   }
   success_class_ = static_cast<int>(at - meta_.classes.begin());
   threshold_ = threshold_override >= 0.0 ? threshold_override : meta_.threshold;
-  if (!(threshold_ >= 0.0 && threshold_ <= 1.0)) throw InputError(path, "its threshold is not in [0, 1]");
+  if (!(threshold_ >= 0.0 && threshold_ <= 1.0))
+    throw InputError(path, "its threshold is not in [0, 1]");
 }
 
 double LearnedDetector::success_probability(const DetectorFeatures& features) const {
@@ -45,8 +47,8 @@ LearnedAttributor::LearnedAttributor(const std::string& path)
     classes_.push_back(*c);
   }
   if (classes_.size() != static_cast<std::size_t>(network_.classes())) {
-    throw InputError(path, "names " + std::to_string(classes_.size()) + " classes for a network of " +
-                               std::to_string(network_.classes()));
+    throw InputError(path, "names " + std::to_string(classes_.size()) +
+                               " classes for a network of " + std::to_string(network_.classes()));
   }
 }
 
@@ -55,7 +57,8 @@ CaseProbabilities LearnedAttributor::probabilities(const PointCloud& scene) cons
   const std::vector<float> x = attributor_input(scene, points_);
   if (x.empty()) return out;  // nothing to judge: every probability 0 (the pipeline gives up)
   const std::vector<float> p = network_.probabilities(x.data(), 1);
-  for (std::size_t k = 0; k < classes_.size(); ++k) out[static_cast<std::size_t>(classes_[k])] += p[k];
+  for (std::size_t k = 0; k < classes_.size(); ++k)
+    out[static_cast<std::size_t>(classes_[k])] += p[k];
   return out;
 }
 

@@ -17,7 +17,8 @@ struct Cell {
 };
 struct CellHash {
   std::size_t operator()(const Cell& c) const {
-    return (static_cast<std::size_t>(c.x) * 73856093u) ^ (static_cast<std::size_t>(c.y) * 19349663u) ^
+    return (static_cast<std::size_t>(c.x) * 73856093u) ^
+           (static_cast<std::size_t>(c.y) * 19349663u) ^
            (static_cast<std::size_t>(c.z) * 83492791u);
   }
 };
@@ -60,29 +61,34 @@ bool support_plane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vect
     if (d < 0.0) n = -n, d = -d;  // the camera (origin) on the positive side
     if (n.dot(centre) + d < config.above_plane) continue;  // the object must stand on it
     std::size_t inliers = 0;
-    for (const Eigen::Vector3d* p : sample) inliers += std::abs(n.dot(*p) + d) < config.plane_threshold;
+    for (const Eigen::Vector3d* p : sample)
+      inliers += std::abs(n.dot(*p) + d) < config.plane_threshold;
     if (inliers > best) {
       best = inliers;
       *normal = n;
       *offset = d;
     }
   }
-  return best >= 3 && static_cast<double>(best) >= config.min_plane_fraction * static_cast<double>(sample.size());
+  return best >= 3 && static_cast<double>(best) >=
+                          config.min_plane_fraction * static_cast<double>(sample.size());
 }
 
 // The pixel stride that keeps `count` points (found at stride 1) under `max_points`.
 int stride_for(std::size_t count, std::size_t max_points) {
   if (max_points == 0 || count <= max_points) return 1;
-  return static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count) / static_cast<double>(max_points))));
+  return static_cast<int>(
+      std::ceil(std::sqrt(static_cast<double>(count) / static_cast<double>(max_points))));
 }
 
 }  // namespace
 
-PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera, const std::vector<std::uint8_t>& mask,
-                     std::size_t max_points) {
+PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera,
+                     const std::vector<std::uint8_t>& mask, std::size_t max_points) {
   PointCloud out;
   if (mask.size() != depth.depth.size()) return out;
-  const auto valid = [&](std::size_t i) { return mask[i] != 0 && depth.depth[i] > 0.0f && std::isfinite(depth.depth[i]); };
+  const auto valid = [&](std::size_t i) {
+    return mask[i] != 0 && depth.depth[i] > 0.0f && std::isfinite(depth.depth[i]);
+  };
   std::size_t count = 0;
   for (std::size_t i = 0; i < mask.size(); ++i) count += valid(i);
   const int stride = stride_for(count, max_points);
@@ -97,8 +103,9 @@ PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera, const
   return out;
 }
 
-HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCamera& camera, const Eigen::Vector3d& centre,
-                                      double radius, const std::vector<Eigen::Vector3d>& placed_model,
+HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCamera& camera,
+                                      const Eigen::Vector3d& centre, double radius,
+                                      const std::vector<Eigen::Vector3d>& placed_model,
                                       const HypothesisCropConfig& config) {
   HypothesisCrop out;
   if (!(radius > 0.0) || !centre.allFinite() || centre.z() <= 0.0) return out;
@@ -108,9 +115,12 @@ HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCame
   if (centre.z() - radius > 1e-3) {
     double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d c = centre + radius * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
-      umin = std::min(umin, camera.fx * c.x() / c.z() + camera.cx), umax = std::max(umax, camera.fx * c.x() / c.z() + camera.cx);
-      vmin = std::min(vmin, camera.fy * c.y() / c.z() + camera.cy), vmax = std::max(vmax, camera.fy * c.y() / c.z() + camera.cy);
+      const Eigen::Vector3d c =
+          centre + radius * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+      umin = std::min(umin, camera.fx * c.x() / c.z() + camera.cx),
+      umax = std::max(umax, camera.fx * c.x() / c.z() + camera.cx);
+      vmin = std::min(vmin, camera.fy * c.y() / c.z() + camera.cy),
+      vmax = std::max(vmax, camera.fy * c.y() / c.z() + camera.cy);
     }
     u0 = static_cast<int>(std::max(0.0, std::floor(umin)));
     u1 = static_cast<int>(std::min(static_cast<double>(depth.width - 1), std::ceil(umax)));
@@ -125,7 +135,8 @@ HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCame
       for (int u = u0; u <= u1; u += stride) {
         const double z = depth.depth[static_cast<std::size_t>(v) * depth.width + u];
         if (!(z > 0.0) || !std::isfinite(z)) continue;
-        const Eigen::Vector3d p((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z);
+        const Eigen::Vector3d p((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy,
+                                z);
         if ((p - centre).squaredNorm() <= r2) sphere.push_back(p);
       }
     }
@@ -141,7 +152,8 @@ HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCame
     out.plane_removed = true;
     out.up_cam = n;
     for (const Eigen::Vector3d& p : sphere) {
-      if (n.dot(p) + d >= config.plane_threshold) rest.push_back(p);  // below the table is not the object
+      if (n.dot(p) + d >= config.plane_threshold)
+        rest.push_back(p);  // below the table is not the object
     }
   } else {
     rest = std::move(sphere);
@@ -179,7 +191,8 @@ HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCame
     bool touches = false;
     for (int dx = -1; dx <= 1 && !touches; ++dx) {
       for (int dy = -1; dy <= 1 && !touches; ++dy) {
-        for (int dz = -1; dz <= 1 && !touches; ++dz) touches = model_cells.count({c.x + dx, c.y + dy, c.z + dz}) > 0;
+        for (int dz = -1; dz <= 1 && !touches; ++dz)
+          touches = model_cells.count({c.x + dx, c.y + dy, c.z + dz}) > 0;
       }
     }
     overlap[root] += touches;

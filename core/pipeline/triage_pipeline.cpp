@@ -11,9 +11,15 @@
 
 namespace posetriage::core::pipeline {
 
-std::string_view to_string(UncertainPolicy policy) { return policy == UncertainPolicy::top2 ? "top2" : "give_up"; }
-std::string_view to_string(ExhaustedPolicy policy) { return policy == ExhaustedPolicy::grasp ? "grasp" : "give_up"; }
-std::string_view to_string(Decision decision) { return decision == Decision::grasp ? "grasp" : "give_up"; }
+std::string_view to_string(UncertainPolicy policy) {
+  return policy == UncertainPolicy::top2 ? "top2" : "give_up";
+}
+std::string_view to_string(ExhaustedPolicy policy) {
+  return policy == ExhaustedPolicy::grasp ? "grasp" : "give_up";
+}
+std::string_view to_string(Decision decision) {
+  return decision == Decision::grasp ? "grasp" : "give_up";
+}
 
 ConfigProblem check(const PipelineConfig& config) {
   if (config.max_rounds < 0 || config.max_rounds > 16) {
@@ -34,7 +40,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-StageRecord record(std::string stage, int round, std::string decision = {}, std::string detail = {}) {
+StageRecord record(std::string stage, int round, std::string decision = {},
+                   std::string detail = {}) {
   StageRecord r;
   r.stage = std::move(stage);
   r.round = round;
@@ -69,8 +76,10 @@ class Run {
     const double icp_ms = ms_since(start);
     start = Clock::now();
     if (!e.scene.empty()) {
-      e.metrics = alignment_metrics(obs_.model->tree(), e.scene.points, e.icp.T_scene_model, config_.metrics);
-      e.score = mitigation::overlap_score(e.metrics, obs_.model->points(), e.scene.points, e.icp.T_scene_model);
+      e.metrics = alignment_metrics(obs_.model->tree(), e.scene.points, e.icp.T_scene_model,
+                                    config_.metrics);
+      e.score = mitigation::overlap_score(e.metrics, obs_.model->points(), e.scene.points,
+                                          e.icp.T_scene_model);
     } else {
       e.score = -std::numeric_limits<double>::infinity();
     }
@@ -78,8 +87,8 @@ class Run {
     result_.ms.estimate += icp_ms;
     result_.ms.metrics += metrics_ms;
     r.decision = std::string(to_string(e.icp.status));
-    r.detail = "ICP " + r.decision + " after " + std::to_string(e.icp.iterations) + " iterations on " +
-               std::to_string(e.scene.size()) + " points";
+    r.detail = "ICP " + r.decision + " after " + std::to_string(e.icp.iterations) +
+               " iterations on " + std::to_string(e.scene.size()) + " points";
     r.T_scene_model = e.icp.T_scene_model;
     r.metrics = e.metrics;
     r.score = e.score;
@@ -91,15 +100,19 @@ class Run {
   // The detector's verdict on an estimate.
   bool detect(const FailureDetector& detector, const Estimate& e, int round, double& p) {
     const Clock::time_point start = Clock::now();
-    p = e.scene.empty() ? 0.0 : detector.success_probability(detector_features(e.metrics, e.icp.T_scene_model, e.T_start));
+    p = e.scene.empty() ? 0.0
+                        : detector.success_probability(
+                              detector_features(e.metrics, e.icp.T_scene_model, e.T_start));
     // A broken model must not decide: a NaN compares false and would reject every round.
     if (!(p >= 0.0 && p <= 1.0)) {
-      throw InputError("detector", "returned P(success) = " + format_number(p) + ", not a probability (a broken model?)");
+      throw InputError("detector", "returned P(success) = " + format_number(p) +
+                                       ", not a probability (a broken model?)");
     }
     const bool accept = p >= detector.threshold();
     StageRecord r = record("detect", round, accept ? "accept" : "reject");
     r.p_success = p;
-    r.detail = "P(success) " + std::to_string(p) + " against threshold " + std::to_string(detector.threshold());
+    r.detail = "P(success) " + std::to_string(p) + " against threshold " +
+               std::to_string(detector.threshold());
     r.ms = ms_since(start);
     result_.ms.detect += r.ms;
     result_.trace.push_back(r);
@@ -107,7 +120,8 @@ class Run {
   }
 
   // Runs `m` from estimate `e` and estimates again from its result (on the cloud it returns).
-  Estimate mitigate(mitigation::Mitigation& m, const Estimate& e, ErrorCase source, const CaseProbabilities& p, int round) {
+  Estimate mitigate(mitigation::Mitigation& m, const Estimate& e, ErrorCase source,
+                    const CaseProbabilities& p, int round) {
     mitigation::Input input;
     input.model = obs_.model;
     input.scene = e.scene;
@@ -124,7 +138,8 @@ class Run {
     mitigation::Result out = m.run(input, config_.budget);
     StageRecord r = record("mitigate", round, std::string(m.name()));
     r.ms = ms_since(start);
-    r.detail = std::string(mitigation::to_string(out.stop)) + (out.message.empty() ? "" : ": " + out.message);
+    r.detail = std::string(mitigation::to_string(out.stop)) +
+               (out.message.empty() ? "" : ": " + out.message);
     r.T_scene_model = out.T_scene_model;
     r.score = out.score;
     r.evaluations = out.evaluations;
@@ -135,7 +150,8 @@ class Run {
     result_.views += out.views;
     result_.trace.push_back(r);
     // A mitigation that produced nothing leaves the estimate as it was.
-    if (out.stop == mitigation::StopReason::not_applicable || out.stop == mitigation::StopReason::failed || out.scene.empty()) {
+    if (out.stop == mitigation::StopReason::not_applicable ||
+        out.stop == mitigation::StopReason::failed || out.scene.empty()) {
       return e;
     }
     return estimate(std::move(out.scene), out.T_scene_model, round);
@@ -150,7 +166,8 @@ class Run {
     result_.score = e.score;
     result_.p_success = p;
     result_.accepted = accepted;
-    StageRecord r = record("decide", result_.rounds, std::string(to_string(decision)), result_.reason);
+    StageRecord r =
+        record("decide", result_.rounds, std::string(to_string(decision)), result_.reason);
     r.T_scene_model = e.icp.T_scene_model;
     result_.trace.push_back(r);
   }
@@ -169,7 +186,10 @@ void require_model(const Observation& observation) {
 
 TriagePipeline::TriagePipeline(const FailureDetector& detector, const ErrorAttributor& attributor,
                                Mitigations mitigations, PipelineConfig config)
-    : detector_(detector), attributor_(attributor), mitigations_(mitigations), config_(std::move(config)) {
+    : detector_(detector),
+      attributor_(attributor),
+      mitigations_(mitigations),
+      config_(std::move(config)) {
   validate(config_);
 }
 
@@ -188,9 +208,10 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
     result.ms.total = ms_since(start);
     return result;
   };
-  if (result.first_accepted) return done(Decision::grasp, "the detector accepts the ICP estimate", true);
+  if (result.first_accepted)
+    return done(Decision::grasp, "the detector accepts the ICP estimate", true);
 
-  std::deque<ErrorCase> pending;    // sources still to try from the last attribution
+  std::deque<ErrorCase> pending;      // sources still to try from the last attribution
   CaseProbabilities probabilities{};  // that attribution's, passed on to the mitigations
   for (int round = 1; round <= config_.max_rounds; ++round) {
     if (pending.empty()) {
@@ -198,11 +219,13 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
       probabilities = attributor_.probabilities(current.scene);
       for (const double q : probabilities) {
         if (!(q >= 0.0 && q <= 1.0 + 1e-6)) {
-          throw InputError(attributor_.name(), "returned a probability of " + format_number(q) + " (a broken model?)");
+          throw InputError(attributor_.name(),
+                           "returned a probability of " + format_number(q) + " (a broken model?)");
         }
       }
       std::array<int, 4> order{0, 1, 2, 3};
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return probabilities[a] > probabilities[b]; });
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int b) { return probabilities[a] > probabilities[b]; });
       const double top = probabilities[static_cast<std::size_t>(order[0])];
       StageRecord r = record("attribute", round, to_string(static_cast<ErrorCase>(order[0])));
       r.probabilities = probabilities;
@@ -213,48 +236,61 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
       } else if (config_.uncertain == UncertainPolicy::top2) {
         pending.push_back(static_cast<ErrorCase>(order[0]));
         pending.push_back(static_cast<ErrorCase>(order[1]));
-        r.detail += " (uncertain: trying " + r.decision + ", then " + to_string(static_cast<ErrorCase>(order[1])) + ")";
+        r.detail += " (uncertain: trying " + r.decision + ", then " +
+                    to_string(static_cast<ErrorCase>(order[1])) + ")";
       } else {
         r.detail += " (uncertain)";
       }
       r.ms = ms_since(t);
       result.ms.attribute += r.ms;
       result.trace.push_back(r);
-      if (top <= 0.0) return done(Decision::give_up, "the attributor cannot judge the cloud", false);
+      if (top <= 0.0)
+        return done(Decision::give_up, "the attributor cannot judge the cloud", false);
       if (uncertain && config_.uncertain == UncertainPolicy::give_up) {
-        return done(Decision::give_up, "uncertain attribution (top probability " + std::to_string(top) + " < " +
-                                           std::to_string(config_.min_attribution) + ")", false);
+        return done(Decision::give_up,
+                    "uncertain attribution (top probability " + std::to_string(top) + " < " +
+                        std::to_string(config_.min_attribution) + ")",
+                    false);
       }
     }
     const ErrorCase source = pending.front();
     pending.pop_front();
     if (source == ErrorCase::none) {
       // The attributor sees no error source: the detector's rejection stands alone.
-      return done(Decision::grasp, "the attributor finds no error source; grasping the estimate", false);
+      return done(Decision::grasp, "the attributor finds no error source; grasping the estimate",
+                  false);
     }
     result.rounds = round;
     result.attributed.push_back(source);
     mitigation::Mitigation* m = mitigations_[static_cast<std::size_t>(source)];
     if (m == nullptr) {
       // Without a camera to move (a recorded frame), an occlusion needs a view nobody can take.
-      result.trace.push_back(record("mitigate", round, "none",
-                                    source == ErrorCase::occlusion ? "occlusion needs a new view: no next-best-view without a robot"
-                                                                   : "no mitigation for " + to_string(source) + " is available"));
+      result.trace.push_back(
+          record("mitigate", round, "none",
+                 source == ErrorCase::occlusion
+                     ? "occlusion needs a new view: no next-best-view without a robot"
+                     : "no mitigation for " + to_string(source) + " is available"));
       continue;
     }
     current = run.mitigate(*m, current, source, probabilities, round);
     if (run.detect(detector_, current, round, p)) {
-      return done(Decision::grasp, "the detector accepts the estimate after " + std::string(m->name()), true);
+      return done(Decision::grasp,
+                  "the detector accepts the estimate after " + std::string(m->name()), true);
     }
   }
   if (config_.max_rounds == 0 || config_.exhausted == ExhaustedPolicy::give_up) {
-    return done(Decision::give_up, "still rejected after " + std::to_string(result.rounds) + " mitigation rounds", false);
+    return done(Decision::give_up,
+                "still rejected after " + std::to_string(result.rounds) + " mitigation rounds",
+                false);
   }
-  return done(Decision::grasp, "still rejected after " + std::to_string(result.rounds) + " mitigation rounds; grasping the last estimate",
+  return done(Decision::grasp,
+              "still rejected after " + std::to_string(result.rounds) +
+                  " mitigation rounds; grasping the last estimate",
               false);
 }
 
-TriageResult mitigate_all(const Observation& observation, const Mitigations& mitigations, const PipelineConfig& config) {
+TriageResult mitigate_all(const Observation& observation, const Mitigations& mitigations,
+                          const PipelineConfig& config) {
   require_model(observation);
   validate(config);
   const Clock::time_point start = Clock::now();
@@ -274,8 +310,8 @@ TriageResult mitigate_all(const Observation& observation, const Mitigations& mit
     if (e.score > best.score) best = std::move(e);
   }
   result.rounds = round;
-  run.finish(best, Decision::grasp, "the best of every mitigation by overlap score", std::numeric_limits<double>::quiet_NaN(),
-             false);
+  run.finish(best, Decision::grasp, "the best of every mitigation by overlap score",
+             std::numeric_limits<double>::quiet_NaN(), false);
   result.ms.total = ms_since(start);
   return result;
 }

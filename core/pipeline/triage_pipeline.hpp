@@ -39,13 +39,13 @@ std::string_view to_string(UncertainPolicy policy);
 std::string_view to_string(ExhaustedPolicy policy);
 
 struct PipelineConfig {
-  int max_rounds = 2;             ///< K: mitigation rounds at most (0: detect only, a rejection gives up)
-  double min_attribution = 0.5;   ///< a top probability below this is an uncertain attribution
+  int max_rounds = 2;  ///< K: mitigation rounds at most (0: detect only, a rejection gives up)
+  double min_attribution = 0.5;  ///< a top probability below this is an uncertain attribution
   UncertainPolicy uncertain = UncertainPolicy::top2;
   ExhaustedPolicy exhausted = ExhaustedPolicy::grasp;
-  IcpConfig icp;                  ///< every estimate (the first and each re-estimate)
+  IcpConfig icp;  ///< every estimate (the first and each re-estimate)
   AlignmentMetricsConfig metrics;
-  mitigation::Budget budget;      ///< per mitigation run
+  mitigation::Budget budget;  ///< per mitigation run
 };
 
 /// The first setting of a config out of range, by its key ("max_rounds", "min_attribution") and
@@ -62,11 +62,11 @@ void validate(const PipelineConfig& config);
 /// One capture of the target, as every stage sees it.
 struct Observation {
   const ModelIndex* model = nullptr;  ///< the target's model (required)
-  PointCloud scene;                   ///< the target cloud (target_cloud of the crop), scene frame, m
-  PointCloud full_scene;              ///< the whole capture (next-best-view looks for occluders in it)
+  PointCloud scene;       ///< the target cloud (target_cloud of the crop), scene frame, m
+  PointCloud full_scene;  ///< the whole capture (next-best-view looks for occluders in it)
   Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_scene_model_init = Eigen::Isometry3d::Identity();  ///< the initial hypothesis
-  Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();                   ///< table normal, scene frame
+  Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< table normal, scene frame
 };
 
 /// The mitigation per error case (index core::ErrorCase); nullptr where none is available (e.g.
@@ -80,13 +80,14 @@ struct StageRecord {
   std::string decision;  ///< detect: accept / reject; attribute: the source chosen; mitigate:
                          ///< its name; decide: grasp / give_up
   std::string detail;    ///< for people: ICP status, a mitigation's stop reason, why
-  double p_success = std::numeric_limits<double>::quiet_NaN();  ///< detect
-  CaseProbabilities probabilities{};                             ///< attribute
+  double p_success = std::numeric_limits<double>::quiet_NaN();      ///< detect
+  CaseProbabilities probabilities{};                                ///< attribute
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< estimate, mitigate
-  AlignmentMetrics metrics;                                          ///< estimate
-  double score = std::numeric_limits<double>::quiet_NaN();  ///< estimate, mitigate: the overlap score
-  int evaluations = 0, views = 0;                           ///< mitigate
-  std::vector<mitigation::Step> steps;                      ///< mitigate: its own trace
+  AlignmentMetrics metrics;                                         ///< estimate
+  double score =
+      std::numeric_limits<double>::quiet_NaN();  ///< estimate, mitigate: the overlap score
+  int evaluations = 0, views = 0;                ///< mitigate
+  std::vector<mitigation::Step> steps;           ///< mitigate: its own trace
   double ms = 0.0;
 };
 
@@ -101,7 +102,7 @@ struct StageTimes {
   /// Of `mitigate`: the robot's share, moving the camera and capturing (set by the caller whose
   /// view source measures it; in simulation: physics and rendering).
   double robot = 0.0;
-  double total = 0.0;     ///< the whole run
+  double total = 0.0;  ///< the whole run
 };
 
 enum class Decision { grasp, give_up };
@@ -109,14 +110,15 @@ std::string_view to_string(Decision decision);
 
 struct TriageResult {
   Decision decision = Decision::give_up;
-  std::string reason;   ///< why this decision
+  std::string reason;                                               ///< why this decision
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate to grasp with
-  PointCloud scene;     ///< the cloud it was fitted to
+  PointCloud scene;                                                 ///< the cloud it was fitted to
   AlignmentMetrics metrics;
-  double score = 0.0;   ///< its overlap score
+  double score = 0.0;      ///< its overlap score
   double p_success = 0.0;  ///< the detector's last verdict
   bool accepted = false;   ///< the detector accepted the final estimate
-  // The plain-ICP stage, for comparisons (the benchmark's "ICP alone" and the detector's confusion).
+  // The plain-ICP stage, for comparisons (the benchmark's "ICP alone" and the detector's
+  // confusion).
   Eigen::Isometry3d T_icp = Eigen::Isometry3d::Identity();
   double first_p_success = 0.0;
   bool first_accepted = false;
@@ -131,8 +133,8 @@ class TriagePipeline {
  public:
   /// The stages are borrowed and must outlive the pipeline. Throws core::InputError for a bad
   /// config.
-  TriagePipeline(const FailureDetector& detector, const ErrorAttributor& attributor, Mitigations mitigations,
-                 PipelineConfig config);
+  TriagePipeline(const FailureDetector& detector, const ErrorAttributor& attributor,
+                 Mitigations mitigations, PipelineConfig config);
   /// One triage of one observation. Throws core::InputError only for an observation without a
   /// model; a stage that cannot run says so in the trace.
   TriageResult run(const Observation& observation) const;
@@ -149,6 +151,7 @@ class TriagePipeline {
 /// The benchmark's "always mitigate": plain ICP, then every available mitigation from that
 /// estimate (each re-estimated by ICP), keeping the candidate with the highest overlap score on
 /// its own cloud. No detector or attributor runs; the decision is always grasp.
-TriageResult mitigate_all(const Observation& observation, const Mitigations& mitigations, const PipelineConfig& config);
+TriageResult mitigate_all(const Observation& observation, const Mitigations& mitigations,
+                          const PipelineConfig& config);
 
 }  // namespace posetriage::core::pipeline

@@ -21,10 +21,14 @@ namespace posetriage::core {
 
 std::string_view to_string(GlobalRegistrationStatus status) {
   switch (status) {
-    case GlobalRegistrationStatus::found: return "found";
-    case GlobalRegistrationStatus::too_few_points: return "too_few_points";
-    case GlobalRegistrationStatus::no_features: return "no_features";
-    case GlobalRegistrationStatus::no_hypothesis: return "no_hypothesis";
+    case GlobalRegistrationStatus::found:
+      return "found";
+    case GlobalRegistrationStatus::too_few_points:
+      return "too_few_points";
+    case GlobalRegistrationStatus::no_features:
+      return "no_features";
+    case GlobalRegistrationStatus::no_hypothesis:
+      return "no_hypothesis";
   }
   return "unknown";
 }
@@ -161,8 +165,8 @@ void validate(const GlobalRegistrationConfig& c) {
 }
 
 struct GlobalRegistration::Model {
-  Described described;         // downsampled model points with descriptors, object frame
-  Tree::Ptr tree{new Tree};    // over described.points, reused by every RANSAC run
+  Described described;       // downsampled model points with descriptors, object frame
+  Tree::Ptr tree{new Tree};  // over described.points, reused by every RANSAC run
 };
 
 namespace {
@@ -226,7 +230,8 @@ GlobalRegistration::GlobalRegistration(const std::vector<Eigen::Vector3d>& model
                      "only " + std::to_string(model_->described.points->size()) +
                          " model points got an FPFH descriptor (voxel_size " +
                          std::to_string(config_.voxel_size) + " m, normal_radius " +
-                         std::to_string(config_.normal_radius) + " m): the model is too sparse "
+                         std::to_string(config_.normal_radius) +
+                         " m): the model is too sparse "
                          "or too small for these radii");
   }
   model_->tree->setInputCloud(model_->described.points);
@@ -272,8 +277,7 @@ GlobalRegistrationResult GlobalRegistration::register_scene(const PointCloud& sc
   result.features_ms = ms_since(start);
   if (described.points->size() < config_.min_scene_points) {
     return finish(GlobalRegistrationStatus::no_features,
-                  std::to_string(described.points->size()) + " of " +
-                      std::to_string(down.size()) +
+                  std::to_string(described.points->size()) + " of " + std::to_string(down.size()) +
                       " scene points got a normal and an FPFH descriptor, need " +
                       std::to_string(config_.min_scene_points));
   }

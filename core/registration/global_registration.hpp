@@ -22,11 +22,11 @@ namespace posetriage::core {
 /// accurate RANSAC poses but cost about five times the time per hypothesis, and fewer are found
 /// within the same iterations; ICP refines the coarse pose anyway.
 struct GlobalRegistrationConfig {
-  double voxel_size = 0.01;        ///< m, voxel downsampling of model and scene before features
-  double normal_radius = 0.02;     ///< m, neighbourhood of the PCA normal estimate
-  double feature_radius = 0.04;    ///< m, neighbourhood of one FPFH descriptor
-  int max_iterations = 30000;      ///< RANSAC hypotheses drawn
-  int samples = 3;                 ///< point pairs per hypothesis (>= 3)
+  double voxel_size = 0.01;      ///< m, voxel downsampling of model and scene before features
+  double normal_radius = 0.02;   ///< m, neighbourhood of the PCA normal estimate
+  double feature_radius = 0.04;  ///< m, neighbourhood of one FPFH descriptor
+  int max_iterations = 30000;    ///< RANSAC hypotheses drawn
+  int samples = 3;               ///< point pairs per hypothesis (>= 3)
   /// A sample's partner is drawn at random from this many nearest model descriptors.
   int correspondence_randomness = 3;
   /// Polygon prerejection, in [0, 1): a hypothesis is dropped unless, for every edge between its
@@ -47,7 +47,7 @@ struct GlobalRegistrationConfig {
     IcpConfig c;
     c.max_correspondence_distance = 0.02;  // m, RANSAC leaves the pose within about a voxel
     return c;
-  }();  ///< our ICP from the RANSAC pose
+  }();                         ///< our ICP from the RANSAC pose
   bool refine_enabled = true;  ///< false returns the RANSAC pose unrefined
 };
 
@@ -57,10 +57,10 @@ void validate(const GlobalRegistrationConfig& config);
 
 /// Why a registration ended as it did.
 enum class GlobalRegistrationStatus {
-  found,            ///< RANSAC accepted a hypothesis (refined unless refine_enabled is false)
-  too_few_points,   ///< the scene had too few finite points after downsampling
-  no_features,      ///< too few scene points had a normal and an FPFH descriptor
-  no_hypothesis,    ///< no RANSAC hypothesis reached inlier_fraction
+  found,           ///< RANSAC accepted a hypothesis (refined unless refine_enabled is false)
+  too_few_points,  ///< the scene had too few finite points after downsampling
+  no_features,     ///< too few scene points had a normal and an FPFH descriptor
+  no_hypothesis,   ///< no RANSAC hypothesis reached inlier_fraction
 };
 
 std::string_view to_string(GlobalRegistrationStatus status);

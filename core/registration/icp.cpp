@@ -3,9 +3,9 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cassert>
-#include <cstdint>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/pose.hpp"
@@ -14,18 +14,24 @@ namespace posetriage::core {
 
 std::string_view to_string(CorrespondenceDirection direction) {
   switch (direction) {
-    case CorrespondenceDirection::scene_to_model: return "scene_to_model";
-    case CorrespondenceDirection::model_to_scene: return "model_to_scene";
+    case CorrespondenceDirection::scene_to_model:
+      return "scene_to_model";
+    case CorrespondenceDirection::model_to_scene:
+      return "model_to_scene";
   }
   return "unknown";
 }
 
 std::string_view to_string(IcpStatus status) {
   switch (status) {
-    case IcpStatus::converged: return "converged";
-    case IcpStatus::max_iterations: return "max_iterations";
-    case IcpStatus::too_few_points: return "too_few_points";
-    case IcpStatus::too_few_correspondences: return "too_few_correspondences";
+    case IcpStatus::converged:
+      return "converged";
+    case IcpStatus::max_iterations:
+      return "max_iterations";
+    case IcpStatus::too_few_points:
+      return "too_few_points";
+    case IcpStatus::too_few_correspondences:
+      return "too_few_correspondences";
   }
   return "unknown";
 }
@@ -127,7 +133,8 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
-  if (scene.points().size() < 3 || model.points().size() < 3) return finish(IcpStatus::too_few_points);
+  if (scene.points().size() < 3 || model.points().size() < 3)
+    return finish(IcpStatus::too_few_points);
 
   const double max_sq = config.max_correspondence_distance * config.max_correspondence_distance;
   const std::size_t min_pairs = std::max<std::size_t>(3, config.min_correspondences);
@@ -153,8 +160,9 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
     sums = pair(result.T_scene_model);
     const bool small_step =
         step.translation < config.translation_tolerance && step.angle < config.rotation_tolerance;
-    const bool steady_fit = sums.count >= min_pairs &&
-                            std::abs(sums.rmse() - rmse_before) < config.relative_rmse_tolerance * rmse_before;
+    const bool steady_fit =
+        sums.count >= min_pairs &&
+        std::abs(sums.rmse() - rmse_before) < config.relative_rmse_tolerance * rmse_before;
     if (small_step || steady_fit) {
       status = IcpStatus::converged;
       break;

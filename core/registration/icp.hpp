@@ -52,12 +52,12 @@ struct IcpResult {
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< model frame -> scene
   bool converged = false;
   IcpStatus status = IcpStatus::too_few_points;
-  int iterations = 0;          ///< update steps taken
-  std::size_t inliers = 0;     ///< pairs within max_correspondence_distance at T_scene_model
-  double rmse = 0.0;           ///< m, RMS distance of those pairs
+  int iterations = 0;              ///< update steps taken
+  std::size_t inliers = 0;         ///< pairs within max_correspondence_distance at T_scene_model
+  double rmse = 0.0;               ///< m, RMS distance of those pairs
   std::size_t scene_points = 0;    ///< scene points used, after dropping and downsampling
   std::size_t dropped_points = 0;  ///< NaN / Inf scene points removed
-  double time_ms = 0.0;  ///< wall time of icp() (see the overloads for what it covers)
+  double time_ms = 0.0;            ///< wall time of icp() (see the overloads for what it covers)
 };
 
 /// Aligns the model (prepared once in `model`) to one scene cloud, starting from T_init

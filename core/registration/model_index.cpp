@@ -61,7 +61,8 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
     for (int y = 0; y < dims_.y(); ++y) {
       for (int x = 0; x < dims_.x(); ++x) {
         Cell& cell = cells_[cell_id(x, y, z)];
-        const Eigen::Vector3d centre = origin + resolution_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+        const Eigen::Vector3d centre =
+            origin + resolution_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
         std::uint32_t ids[9];
         ids[0] = static_cast<std::uint32_t>(tree_.nearest(centre).index);
         int n = 1;
@@ -73,7 +74,8 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
         // Insertion sort of the (at most eight) corner answers by distance to the centre.
         for (int i = 2; i < n; ++i) {
           for (int j = i; j > 1 && (points[ids[j]] - centre).squaredNorm() <
-                                       (points[ids[j - 1]] - centre).squaredNorm(); --j) {
+                                       (points[ids[j - 1]] - centre).squaredNorm();
+               --j) {
             std::swap(ids[j], ids[j - 1]);
           }
         }

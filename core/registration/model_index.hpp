@@ -38,7 +38,7 @@ class ModelIndex {
 
   struct Match {
     std::uint32_t index = 0;
-    double squared_distance = 0.0;  ///< m^2 (single-precision arithmetic)
+    double squared_distance = 0.0;                    ///< m^2 (single-precision arithmetic)
     Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< the model point (float-rounded, m)
   };
 
@@ -83,10 +83,12 @@ class ModelIndex {
 
   std::size_t cell_id(int x, int y, int z) const {
     const std::size_t brick =
-        (static_cast<std::size_t>(z >> kBrickBits) * bricks_.y() + (y >> kBrickBits)) * bricks_.x() +
+        (static_cast<std::size_t>(z >> kBrickBits) * bricks_.y() + (y >> kBrickBits)) *
+            bricks_.x() +
         (x >> kBrickBits);
     return (brick << (3 * kBrickBits)) |
-           static_cast<std::size_t>((((z & kBrickMask) << kBrickBits) | (y & kBrickMask)) << kBrickBits |
+           static_cast<std::size_t>((((z & kBrickMask) << kBrickBits) | (y & kBrickMask))
+                                        << kBrickBits |
                                     (x & kBrickMask));
   }
 

@@ -33,7 +33,8 @@ namespace fs = std::filesystem;
 Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) m(r, c) = column[16 * i + 4 * static_cast<std::size_t>(r) + static_cast<std::size_t>(c)];
+    for (int c = 0; c < 4; ++c)
+      m(r, c) = column[16 * i + 4 * static_cast<std::size_t>(r) + static_cast<std::size_t>(c)];
   }
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.matrix() = m;
@@ -61,8 +62,9 @@ struct Model {
 };
 
 int run(const std::string& dir, int wanted, const std::string& config_file) {
-  const core::mitigation::BoIcpConfig config =
-      config_file.empty() ? core::mitigation::BoIcpConfig{} : experiments::load_bo_icp_config(config_file);
+  const core::mitigation::BoIcpConfig config = config_file.empty()
+                                                   ? core::mitigation::BoIcpConfig{}
+                                                   : experiments::load_bo_icp_config(config_file);
   std::cout << "# dataset " << dir << ", N = " << wanted << ", config "
             << (config_file.empty() ? "built-in defaults" : config_file) << "\n"
             << experiments::to_yaml(config);
@@ -89,7 +91,8 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       Model model;
       model.name = file.string_attribute(record, "name");
       const std::vector<float> xyz = file.read<float>(record);
-      for (std::size_t k = 0; k + 2 < xyz.size(); k += 3) model.points.emplace_back(xyz[k], xyz[k + 1], xyz[k + 2]);
+      for (std::size_t k = 0; k + 2 < xyz.size(); k += 3)
+        model.points.emplace_back(xyz[k], xyz[k + 1], xyz[k + 2]);
       model.index = std::make_unique<core::ModelIndex>(model.points);
       models[static_cast<int>(file.int_attribute(record, "obj_id"))] = std::move(model);
     }
@@ -99,7 +102,8 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       core::mitigation::Input input;
       input.model = model.index.get();
       const float* p = table.scene_points.data() + i * static_cast<std::size_t>(table.points) * 3;
-      for (int k = 0; k < table.points; ++k) input.scene.points.emplace_back(p[3 * k], p[3 * k + 1], p[3 * k + 2]);
+      for (int k = 0; k < table.points; ++k)
+        input.scene.points.emplace_back(p[3 * k], p[3 * k + 1], p[3 * k + 2]);
       input.T_scene_model_init = pose_at(table.T_cam_object_init, i);
       input.T_scene_model = pose_at(table.T_cam_object_icp, i);
       input.attribution = core::ErrorCase::bad_init;
@@ -111,16 +115,18 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       // What the objective says of the truth, and where ICP from the truth ends: a failure with
       // a truth score below the result's is the objective's, not the search's.
       const double truth_score = core::mitigation::overlap_score(
-          core::alignment_metrics(model.index->tree(), input.scene.points, T_truth, input.metrics), model.points,
-          input.scene.points, T_truth);
+          core::alignment_metrics(model.index->tree(), input.scene.points, T_truth, input.metrics),
+          model.points, input.scene.points, T_truth);
       const double from_truth = core::adds_error(
-          model.points, core::icp(*model.index, input.scene, T_truth, input.icp).T_scene_model, T_truth);
+          model.points, core::icp(*model.index, input.scene, T_truth, input.icp).T_scene_model,
+          T_truth);
       double search_ms = 0.0;
       // The first step whose ICP result is within 1 cm: how soon the search finds the basin.
       std::size_t first_good = r.trace.size();
       for (std::size_t k = 0; k < r.trace.size(); ++k) {
         search_ms += r.trace[k].ms;
-        if (first_good == r.trace.size() && core::adds_error(model.points, r.trace[k].T_scene_model, T_truth) < 0.01) {
+        if (first_good == r.trace.size() &&
+            core::adds_error(model.points, r.trace[k].T_scene_model, T_truth) < 0.01) {
           first_good = k;
         }
       }
@@ -134,19 +140,26 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       object.second += after < 0.01;
       ++done;
       from_truth_ok += from_truth < 0.01;
-      std::printf("sample %6llu %-22s adds %.4f -> %.4f m (icp from truth %.4f)  score %.3f (truth %.3f)  runs %3d (first < 1 cm at %3zu)  "
-                  "%6.1f ms (icp+score %.1f)  %s\n",
-                  static_cast<unsigned long long>(table.sample_index[i]), model.name.c_str(), before, after,
-                  from_truth, r.score, truth_score, r.evaluations, first_good, r.ms, search_ms, r.message.c_str());
+      std::printf(
+          "sample %6llu %-22s adds %.4f -> %.4f m (icp from truth %.4f)  score %.3f (truth %.3f)  "
+          "runs %3d (first < 1 cm at %3zu)  "
+          "%6.1f ms (icp+score %.1f)  %s\n",
+          static_cast<unsigned long long>(table.sample_index[i]), model.name.c_str(), before, after,
+          from_truth, r.score, truth_score, r.evaluations, first_good, r.ms, search_ms,
+          r.message.c_str());
     }
   }
 
-  std::printf("\n| N | ADD-S < 1 cm, plain ICP | after BO-ICP | made worse | ICP runs (mean) | ms median | ms p95 |\n");
+  std::printf(
+      "\n| N | ADD-S < 1 cm, plain ICP | after BO-ICP | made worse | ICP runs (mean) | ms median | "
+      "ms p95 |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
-  std::printf("| %d | %.1f %% | %.1f %% | %d | %.1f | %.1f | %.1f |\n", done, 100.0 * before_ok / std::max(1, done),
-              100.0 * after_ok / std::max(1, done), worse, mean(runs), percentile(ms, 0.5), percentile(ms, 0.95));
-  std::printf("\nICP started at the truth ends below 1 cm on %d / %d (the ceiling of any start search)\n",
-              from_truth_ok, done);
+  std::printf("| %d | %.1f %% | %.1f %% | %d | %.1f | %.1f | %.1f |\n", done,
+              100.0 * before_ok / std::max(1, done), 100.0 * after_ok / std::max(1, done), worse,
+              mean(runs), percentile(ms, 0.5), percentile(ms, 0.95));
+  std::printf(
+      "\nICP started at the truth ends below 1 cm on %d / %d (the ceiling of any start search)\n",
+      from_truth_ok, done);
   std::printf("\nper object (after BO-ICP):\n");
   for (const auto& [name, counts] : per_object) {
     std::printf("  %-22s %3d / %3d\n", name.c_str(), counts.second, counts.first);

@@ -22,9 +22,12 @@ namespace {
 using namespace posetriage;
 using Clock = std::chrono::steady_clock;
 
-double seconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
-double generate_seconds(const experiments::DatasetConfig& config, int num, int workers, const std::string& out) {
+double generate_seconds(const experiments::DatasetConfig& config, int num, int workers,
+                        const std::string& out) {
   std::filesystem::remove_all(out);
   experiments::GenerateOptions options;
   options.out = out;
@@ -51,7 +54,8 @@ int main(int argc, char** argv) {
   if (targets.empty()) targets.push_back(config.render.sample.scene.target);
 
   // Generation first: worker processes must be forked before this process renders.
-  const std::string out = (std::filesystem::temp_directory_path() / "posetriage_dataset_bench").string();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / "posetriage_dataset_bench").string();
   const double two = generate_seconds(config, num, 2, out);
   const double one = generate_seconds(config, num, 1, out);
   // Bare renders on settled scenes of the same objects (world set-up and physics not counted).
@@ -70,13 +74,17 @@ int main(int argc, char** argv) {
     render_s += seconds(start);
   }
   std::printf("posetriage_dataset_bench: %s, %d samples, %dx%d, N = %d\n", config_file.c_str(), num,
-              config.render.sample.scene.width, config.render.sample.scene.height, config.dataset.points);
+              config.render.sample.scene.width, config.render.sample.scene.height,
+              config.dataset.points);
   std::printf("| measure | samples/s | ms/sample |\n| --- | --- | --- |\n");
   std::printf("| bare renders (3 views) | %.2f | %.1f |\n", num / render_s, 1e3 * render_s / num);
-  std::printf("| world set-up + settle (not in the bare renders) | %.2f | %.1f |\n", num / setup_s, 1e3 * setup_s / num);
+  std::printf("| world set-up + settle (not in the bare renders) | %.2f | %.1f |\n", num / setup_s,
+              1e3 * setup_s / num);
   std::printf("| generate, 1 worker | %.2f | %.1f |\n", num / one, 1e3 * one / num);
   std::printf("| generate, 2 workers | %.2f | %.1f |\n", num / two, 1e3 * two / num);
-  std::printf("generation / bare render cost: %.2f (goal <= 1.5); scaling 1 -> 2 workers: %.0f %% of linear (goal >= 90 %%)\n",
-              one / render_s, 100.0 * one / two / 2.0);
+  std::printf(
+      "generation / bare render cost: %.2f (goal <= 1.5); scaling 1 -> 2 workers: %.0f %% of "
+      "linear (goal >= 90 %%)\n",
+      one / render_s, 100.0 * one / two / 2.0);
   return 0;
 }

@@ -37,20 +37,24 @@ int run(int argc, char** argv) {
       used = 0;
     }
     if (used != text.size() || scenes < 1)
-      throw core::InputError("scenes per object", "must be a whole number of at least 1, got '" + text + "'");
+      throw core::InputError("scenes per object",
+                             "must be a whole number of at least 1, got '" + text + "'");
   }
   const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
   std::vector<std::string> names(argv + std::min(argc, 3), argv + argc);
   if (names.empty()) {
     for (const scenes::ObjectSpec& o : catalog.objects) {
       // Mesh entries whose files are missing stay listed in the catalog; they are skipped here.
-      if (o.shape != scenes::ShapeKind::mesh || std::filesystem::exists(o.visual_mesh)) names.push_back(o.name);
+      if (o.shape != scenes::ShapeKind::mesh || std::filesystem::exists(o.visual_mesh))
+        names.push_back(o.name);
     }
   }
   for (const std::string& name : names) catalog.find(name);  // every name known before any output
   const robot::GraspConfig grasping = experiments::grasp_config(config.robot);
-  std::cout << "hand opening " << grasping.max_opening << " m, " << scenes << " scenes per object\n\n"
-            << "| object | success | other outcomes | ms per grasp (median / first) |\n| --- | --- | --- | --- |\n";
+  std::cout << "hand opening " << grasping.max_opening << " m, " << scenes
+            << " scenes per object\n\n"
+            << "| object | success | other outcomes | ms per grasp (median / first) |\n| --- | --- "
+               "| --- | --- |\n";
   int all = 0, total = 0;
   for (const std::string& name : names) {
     const scenes::ObjectSpec& object = catalog.find(name);
@@ -60,11 +64,15 @@ int run(int argc, char** argv) {
     for (int seed = 0; seed < scenes; ++seed) {
       sim::SceneGeneratorConfig scene = config.render.sample.scene;
       scene.target = name;
-      robot::SimRobot robot(sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed)),
-                            experiments::sim_robot_config(config.robot));
+      robot::SimRobot robot(
+          sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed)),
+          experiments::sim_robot_config(config.robot));
       const auto start = std::chrono::steady_clock::now();
-      const robot::GraspResult r = robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      const robot::GraspResult r =
+          robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping);
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
       if (r.outcome == robot::GraspOutcome::success) {
         ++successes;
       } else {
@@ -74,9 +82,11 @@ int run(int argc, char** argv) {
     const double first = ms.front();
     std::sort(ms.begin(), ms.end());
     std::string other;
-    for (const auto& [reason, n] : others) other += (other.empty() ? "" : ", ") + reason + " " + std::to_string(n);
-    std::cout << "| " << name << " | " << successes << " / " << scenes << " | " << (other.empty() ? "—" : other) << " | "
-              << static_cast<int>(ms[ms.size() / 2]) << " / " << static_cast<int>(first) << " |\n";
+    for (const auto& [reason, n] : others)
+      other += (other.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+    std::cout << "| " << name << " | " << successes << " / " << scenes << " | "
+              << (other.empty() ? "—" : other) << " | " << static_cast<int>(ms[ms.size() / 2])
+              << " / " << static_cast<int>(first) << " |\n";
     all += successes;
     total += scenes;
   }

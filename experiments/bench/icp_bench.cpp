@@ -82,7 +82,8 @@ Case make_case(const std::string& name, const posetriage::core::TriangleMesh& me
     const Eigen::Vector3d offset =
         Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * 0.02;
     const Eigen::Vector3d axis(gauss(rng), gauss(rng), gauss(rng));
-    t.T_init = t.T_truth * posetriage::core::pose_from_axis_angle(axis, 10.0 * M_PI / 180.0, offset);
+    t.T_init =
+        t.T_truth * posetriage::core::pose_from_axis_angle(axis, 10.0 * M_PI / 180.0, offset);
     c.trials.push_back(std::move(t));
   }
   return c;
@@ -103,7 +104,8 @@ void report_errors(benchmark::State& state, const Case& c,
   }
   state.counters["add_mm"] = add / kTrials * 1e3;
   // Spread of ADD over the trials (sample standard deviation).
-  state.counters["add_sd_mm"] = std::sqrt(std::max(0.0, (add_sq - add * add / kTrials) / (kTrials - 1))) * 1e3;
+  state.counters["add_sd_mm"] =
+      std::sqrt(std::max(0.0, (add_sq - add * add / kTrials) / (kTrials - 1))) * 1e3;
   state.counters["adds_mm"] = adds / kTrials * 1e3;
   state.counters["rot_deg"] = rot / kTrials * 180.0 / M_PI;
   state.counters["trans_mm"] = trans / kTrials * 1e3;
@@ -124,13 +126,15 @@ void bm_posetriage(benchmark::State& state, const Case& c,
   int k = 0;
   for (auto _ : state) {
     const Trial& t = c.trials[k];
-    const posetriage::core::IcpResult result = posetriage::core::icp(index, t.scene, t.T_init, config);
+    const posetriage::core::IcpResult result =
+        posetriage::core::icp(index, t.scene, t.T_init, config);
     if (result.iterations != kIterations) state.SkipWithError("ICP did not run 30 iterations");
     estimates[k] = result.T_scene_model;
     k = (k + 1) % kTrials;
   }
   for (int j = 0; j < kTrials; ++j) {
-    estimates[j] = posetriage::core::icp(index, c.trials[j].scene, c.trials[j].T_init, config).T_scene_model;
+    estimates[j] =
+        posetriage::core::icp(index, c.trials[j].scene, c.trials[j].T_init, config).T_scene_model;
   }
   report_errors(state, c, estimates);
   state.counters["prepare_ms"] = index.build_ms();
@@ -175,7 +179,8 @@ void bm_pcl(benchmark::State& state, const Case& c) {
     estimates[k] = pcl_icp(models[k], scenes[k], c.trials[k].T_init);
     k = (k + 1) % kTrials;
   }
-  for (int j = 0; j < kTrials; ++j) estimates[j] = pcl_icp(models[j], scenes[j], c.trials[j].T_init);
+  for (int j = 0; j < kTrials; ++j)
+    estimates[j] = pcl_icp(models[j], scenes[j], c.trials[j].T_init);
   report_errors(state, c, estimates);
 }
 
@@ -191,7 +196,8 @@ void bm_single_view_bias(benchmark::State& state, const Case& c,
   std::vector<PointCloud> views;
   std::vector<Eigen::Isometry3d> truths;
   for (int v = 0; v < 6; ++v) {
-    truths.push_back(posetriage::core::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v));
+    truths.push_back(
+        posetriage::core::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v));
     views.push_back(posetriage::core::back_project(
         posetriage::core::render_depth(c.mesh, truths.back(), camera), camera));
   }
@@ -261,14 +267,16 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("posetriage_model_to_scene/" + c.name).c_str(), bm_posetriage, c,
                                  posetriage::core::CorrespondenceDirection::model_to_scene)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("pcl/" + c.name).c_str(), bm_pcl, c)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("pcl/" + c.name).c_str(), bm_pcl, c)
+        ->Unit(benchmark::kMillisecond);
   }
   static const std::vector<Case> bias_cases = make_bias_cases(ycb_dir);
   for (const Case& c : bias_cases) {
     for (auto direction : {posetriage::core::CorrespondenceDirection::scene_to_model,
                            posetriage::core::CorrespondenceDirection::model_to_scene}) {
       benchmark::RegisterBenchmark(
-          ("single_view_bias_" + std::string(posetriage::core::to_string(direction)) + "/" + c.name).c_str(),
+          ("single_view_bias_" + std::string(posetriage::core::to_string(direction)) + "/" + c.name)
+              .c_str(),
           bm_single_view_bias, c, direction)
           ->Unit(benchmark::kMillisecond);
     }

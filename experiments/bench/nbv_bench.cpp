@@ -20,9 +20,9 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp.hpp"
-#include "experiments/io/statistics.hpp"
 #include "experiments/commands/backend.hpp"
 #include "experiments/config/nbv_config.hpp"
+#include "experiments/io/statistics.hpp"
 #include "robot/sim/panda_mjcf.hpp"
 #include "robot/sim/sim_backend.hpp"
 #include "robot/view_source.hpp"
@@ -41,7 +41,6 @@ struct Tally {
   std::vector<int> views;
   std::map<std::string, int> stops;
 };
-
 
 }  // namespace
 
@@ -63,10 +62,15 @@ int main(int argc, char** argv) {
 
     Tally before;
     std::map<mit::ViewPlanner, Tally> after;
-    std::map<std::string, std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>> models;
+    std::map<std::string,
+             std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>>
+        models;
     int rejected = 0;
-    std::printf("seed | object | visible | ADD-S mm | field: ADD-S mm, visible, views, s, stop | discrete: ...\n");
-    for (std::uint64_t seed = first_seed; seed < first_seed + static_cast<std::uint64_t>(scenes); ++seed) {
+    std::printf(
+        "seed | object | visible | ADD-S mm | field: ADD-S mm, visible, views, s, stop | discrete: "
+        "...\n");
+    for (std::uint64_t seed = first_seed; seed < first_seed + static_cast<std::uint64_t>(scenes);
+         ++seed) {
       // The scene and plain ICP on the scene camera's crop.
       robot::SceneInfo info;
       try {
@@ -79,10 +83,11 @@ int main(int argc, char** argv) {
       const scenes::ObjectSpec& target = catalog.find(info.object);
       auto& model = models[target.name];
       if (!model.second) {
-        model.first = core::sample_surface(scenes::surface_mesh(target),
-                                           static_cast<std::size_t>(config.registration.model.points),
-                                           config.registration.model.seed)
-                          .points;
+        model.first =
+            core::sample_surface(scenes::surface_mesh(target),
+                                 static_cast<std::size_t>(config.registration.model.points),
+                                 config.registration.model.seed)
+                .points;
         model.second = std::make_unique<core::ModelIndex>(model.first, config.registration.index);
       }
       const robot::Frame frame = backend.scene_camera()->capture();
@@ -91,15 +96,15 @@ int main(int argc, char** argv) {
       const core::PointCloud crop = sim::crop_to_region(full, frame.T_world_cam, region);
       const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
       const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
-      const core::IcpResult icp =
-          core::icp(*model.second, crop, T_cam_world * info.T_world_object_init, config.registration.icp);
+      const core::IcpResult icp = core::icp(
+          *model.second, crop, T_cam_world * info.T_world_object_init, config.registration.icp);
       const double adds_before = core::adds_error(model.first, icp.T_scene_model, T_cam_truth);
       ++before.scenes;
       before.success += adds_before < adds_threshold;
       before.visible += sample.visible_fraction;
       ++before.visible_count;
-      std::printf("%4llu | %s | %.2f | %6.1f", static_cast<unsigned long long>(seed), target.name.c_str(),
-                  sample.visible_fraction, 1e3 * adds_before);
+      std::printf("%4llu | %s | %.2f | %6.1f", static_cast<unsigned long long>(seed),
+                  target.name.c_str(), sample.visible_fraction, 1e3 * adds_before);
 
       for (mit::ViewPlanner planner : {mit::ViewPlanner::field, mit::ViewPlanner::discrete}) {
         // The same scene with the arm back in its ready pose.
@@ -129,9 +134,11 @@ int main(int argc, char** argv) {
         double visible = -1.0;
         if (r.views > 0 && source.last_frame() && !source.last_frame()->segmentation.empty()) {
           const auto& seg = source.last_frame()->segmentation;
-          const double seen = static_cast<double>(std::count(seg.begin(), seg.end(), info.object_id));
+          const double seen =
+              static_cast<double>(std::count(seg.begin(), seg.end(), info.object_id));
           const sim::LabeledView clear = backend.sim_robot().world().render_camera(
-              robot::kPandaWristCamera, source.last_frame()->K.width, source.last_frame()->K.height, false, false);
+              robot::kPandaWristCamera, source.last_frame()->K.width, source.last_frame()->K.height,
+              false, false);
           const double all = static_cast<double>(clear.pixels_of(info.object_id));
           if (all > 0.0) visible = seen / all;
         }
@@ -148,34 +155,42 @@ int main(int argc, char** argv) {
         std::printf(" | %6.1f %.2f %d %.2f %s", 1e3 * adds_after, visible, r.views, r.ms / 1e3,
                     std::string(mit::to_string(r.stop)).c_str());
         if (std::getenv("NBV_TRACE")) {
-          std::printf("\n      %s: %s", std::string(mit::to_string(planner)).c_str(), r.message.c_str());
-          for (const mit::Step& s : r.trace) std::printf("\n        %s (%.0f ms)", s.what.c_str(), s.ms);
+          std::printf("\n      %s: %s", std::string(mit::to_string(planner)).c_str(),
+                      r.message.c_str());
+          for (const mit::Step& s : r.trace)
+            std::printf("\n        %s (%.0f ms)", s.what.c_str(), s.ms);
           // How much of the cloud the estimate was fitted to lies on the target (truth).
           const core::KdTree truth_tree(core::transformed(model.first, T_cam_truth));
           std::size_t on = 0, board = 0, low = 0;
-          const Eigen::Isometry3d T_occ_world = sample.spec.occluders.empty() ? Eigen::Isometry3d::Identity()
-                                                                              : sample.spec.occluders[0].T_world_occluder.inverse();
-          const Eigen::Vector3d half = sample.spec.occluders.empty() ? Eigen::Vector3d::Zero()
-                                                                     : Eigen::Vector3d(sample.spec.occluders[0].size / 2.0);
+          const Eigen::Isometry3d T_occ_world =
+              sample.spec.occluders.empty() ? Eigen::Isometry3d::Identity()
+                                            : sample.spec.occluders[0].T_world_occluder.inverse();
+          const Eigen::Vector3d half = sample.spec.occluders.empty()
+                                           ? Eigen::Vector3d::Zero()
+                                           : Eigen::Vector3d(sample.spec.occluders[0].size / 2.0);
           for (const Eigen::Vector3d& p : r.scene.points) {
             on += truth_tree.nearest(p).squared_distance < 25e-6;
             const Eigen::Vector3d w = frame.T_world_cam * p;
             board += ((T_occ_world * w).cwiseAbs() - half).maxCoeff() < 0.005;
             low += w.z() < 0.01;
           }
-          std::printf("\n        board %zu, below 1 cm %zu; estimate ADD-S from init %.1f mm", board, low,
+          std::printf("\n        board %zu, below 1 cm %zu; estimate ADD-S from init %.1f mm",
+                      board, low,
                       1e3 * core::adds_error(model.first, input.T_scene_model_init, T_cam_truth));
-          std::printf("\n        cloud: %zu points, %.1f %% within 5 mm of the true surface", r.scene.size(),
-                      100.0 * on / std::max<std::size_t>(1, r.scene.size()));
+          std::printf("\n        cloud: %zu points, %.1f %% within 5 mm of the true surface",
+                      r.scene.size(), 100.0 * on / std::max<std::size_t>(1, r.scene.size()));
         }
       }
       std::printf("\n");
       std::fflush(stdout);
     }
 
-    std::printf("\n%d occlusion scenes (%d rejected by the generator), seeds %llu.., ADD-S < %.0f mm\n",
-                before.scenes, rejected, static_cast<unsigned long long>(first_seed), 1e3 * adds_threshold);
-    std::printf("| | ADD-S < 1 cm | visible fraction (mean) | views (mean) | s per mitigation (median / p95) | stops |\n");
+    std::printf(
+        "\n%d occlusion scenes (%d rejected by the generator), seeds %llu.., ADD-S < %.0f mm\n",
+        before.scenes, rejected, static_cast<unsigned long long>(first_seed), 1e3 * adds_threshold);
+    std::printf(
+        "| | ADD-S < 1 cm | visible fraction (mean) | views (mean) | s per mitigation (median / "
+        "p95) | stops |\n");
     std::printf("| --- | --- | --- | --- | --- | --- |\n");
     std::printf("| plain ICP (scene camera) | %.1f %% (%d/%d) | %.2f | - | - | - |\n",
                 100.0 * before.success / std::max(1, before.scenes), before.success, before.scenes,
@@ -184,11 +199,14 @@ int main(int argc, char** argv) {
       double views = 0.0;
       for (int v : t.views) views += v;
       std::string stops;
-      for (const auto& [name, n] : t.stops) stops += (stops.empty() ? "" : ", ") + name + " " + std::to_string(n);
+      for (const auto& [name, n] : t.stops)
+        stops += (stops.empty() ? "" : ", ") + name + " " + std::to_string(n);
       std::printf("| NBV %s | %.1f %% (%d/%d) | %.2f (%d views) | %.2f | %.2f / %.2f | %s |\n",
-                  std::string(mit::to_string(planner)).c_str(), 100.0 * t.success / std::max(1, t.scenes), t.success,
-                  t.scenes, t.visible / std::max(1, t.visible_count), t.visible_count, views / std::max(1, t.scenes),
-                  quantile(t.seconds, 0.5), quantile(t.seconds, 0.95), stops.c_str());
+                  std::string(mit::to_string(planner)).c_str(),
+                  100.0 * t.success / std::max(1, t.scenes), t.success, t.scenes,
+                  t.visible / std::max(1, t.visible_count), t.visible_count,
+                  views / std::max(1, t.scenes), quantile(t.seconds, 0.5),
+                  quantile(t.seconds, 0.95), stops.c_str());
     }
   } catch (const std::exception& e) {
     std::cerr << "posetriage_nbv_bench: " << e.what() << "\n";

@@ -34,7 +34,8 @@ scenes::ObjectCatalog catalog() {
 // One settled scene shared by every benchmark.
 sim::SimWorld& world() {
   static const std::unique_ptr<sim::SimWorld> w = [] {
-    auto created = std::make_unique<sim::SimWorld>(sim::generate_scene(catalog(), sim::SceneGeneratorConfig{}, 1, 0));
+    auto created = std::make_unique<sim::SimWorld>(
+        sim::generate_scene(catalog(), sim::SceneGeneratorConfig{}, 1, 0));
     created->settle(1.0);
     return created;
   }();
@@ -59,8 +60,8 @@ void bm_sensor(benchmark::State& state) {
   const sim::DepthSensorConfig config;
   std::uint64_t seed = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(
-        sim::apply_depth_sensor(camera.depth, camera.camera, &projector.depth, T_cam_projector, config, ++seed));
+    benchmark::DoNotOptimize(sim::apply_depth_sensor(camera.depth, camera.camera, &projector.depth,
+                                                     T_cam_projector, config, ++seed));
   }
 }
 
@@ -84,8 +85,8 @@ void bm_frame(benchmark::State& state) {
     const sim::LabeledView camera = world().render(true);
     const sim::LabeledView projector = world().render(false, true, true);
     const core::DepthImage depth = sim::apply_depth_sensor(
-        camera.depth, camera.camera, &projector.depth, camera.T_world_cam.inverse() * projector.T_world_cam,
-        config, ++seed);
+        camera.depth, camera.camera, &projector.depth,
+        camera.T_world_cam.inverse() * projector.T_world_cam, config, ++seed);
     sim::back_project_labeled(depth, camera.object_id, camera.camera, points, ids);
     benchmark::DoNotOptimize(points);
   }

@@ -34,7 +34,8 @@ Timing time_calls(int repetitions, const std::function<void(int)>& call) {
   for (int i = 1; i <= repetitions; ++i) {
     const auto start = std::chrono::steady_clock::now();
     call(i);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   std::sort(ms.begin(), ms.end());
   return {ms[ms.size() / 2], ms[std::min(ms.size() - 1, ms.size() * 9 / 10)]};
@@ -49,8 +50,8 @@ struct Server {
     if (pid == 0) {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
-      execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "robot-server", "--config", config.c_str(), "--bind",
-            "tcp://127.0.0.1:*", static_cast<char*>(nullptr));
+      execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "robot-server", "--config", config.c_str(),
+            "--bind", "tcp://127.0.0.1:*", static_cast<char*>(nullptr));
       _exit(127);
     }
     close(out[1]);
@@ -60,7 +61,8 @@ struct Server {
     while (poll(&p, 1, 30000) > 0 && read(out[0], &c, 1) == 1 && c != '\n') line += c;
     close(out[0]);
     const std::size_t at = line.rfind(' ');
-    if (line.find("serving") == std::string::npos) throw std::runtime_error("robot-server did not start: " + line);
+    if (line.find("serving") == std::string::npos)
+      throw std::runtime_error("robot-server did not start: " + line);
     endpoint = line.substr(at + 1);
   }
   ~Server() {
@@ -92,31 +94,48 @@ int main(int argc, char** argv) {
 
     std::printf("robot protocol latency over loopback (%s), %d calls each; ms, median / p90\n",
                 server.endpoint.c_str(), repetitions);
-    std::printf("| call | sim backend | remote backend | overhead (median) |\n| --- | --- | --- | --- |\n");
-    const auto row = [&](const char* name, const std::function<void(robot::Robot&, int)>& call, int reps) {
+    std::printf(
+        "| call | sim backend | remote backend | overhead (median) |\n| --- | --- | --- | --- |\n");
+    const auto row = [&](const char* name, const std::function<void(robot::Robot&, int)>& call,
+                         int reps) {
       const Timing a = time_calls(reps, [&](int i) { call(*direct, i); });
       const Timing b = time_calls(reps, [&](int i) { call(*remote, i); });
-      std::printf("| %s | %.3f / %.3f | %.3f / %.3f | %.3f |\n", name, a.median, a.p90, b.median, b.p90,
-                  b.median - a.median);
+      std::printf("| %s | %.3f / %.3f | %.3f / %.3f | %.3f |\n", name, a.median, a.p90, b.median,
+                  b.p90, b.median - a.median);
       std::fflush(stdout);
     };
-    row("prepare (render + arm scene)", [&](robot::Robot& r, int) { r.prepare(scene); }, std::max(5, repetitions / 5));
-    const Timing heartbeat = time_calls(repetitions, [&](int) { static_cast<robot::RemoteRobot&>(*remote).heartbeat(); });
-    std::printf("| heartbeat (transport only) | - | %.3f / %.3f | %.3f |\n", heartbeat.median, heartbeat.p90, heartbeat.median);
-    row("state", [](robot::Robot& r, int) { r.arm().state(); }, repetitions);
-    row("truth", [](robot::Robot& r, int) { r.truth()->T_world_object(1); }, repetitions);
-    row("capture scene 640x480 (depth, points, rgb, labels: 7.1 MB)",
+    row(
+        "prepare (render + arm scene)", [&](robot::Robot& r, int) { r.prepare(scene); },
+        std::max(5, repetitions / 5));
+    const Timing heartbeat = time_calls(
+        repetitions, [&](int) { static_cast<robot::RemoteRobot&>(*remote).heartbeat(); });
+    std::printf("| heartbeat (transport only) | - | %.3f / %.3f | %.3f |\n", heartbeat.median,
+                heartbeat.p90, heartbeat.median);
+    row(
+        "state", [](robot::Robot& r, int) { r.arm().state(); }, repetitions);
+    row(
+        "truth", [](robot::Robot& r, int) { r.truth()->T_world_object(1); }, repetitions);
+    row(
+        "capture scene 640x480 (depth, points, rgb, labels: 7.1 MB)",
         [](robot::Robot& r, int) { r.scene_camera()->capture(); }, repetitions);
-    row("capture wrist 640x480 (render)", [](robot::Robot& r, int) { r.wrist_camera().capture(); }, repetitions);
-    row("gripper open (0.6 s simulated)", [](robot::Robot& r, int) { r.gripper().open(); }, repetitions);
+    row(
+        "capture wrist 640x480 (render)", [](robot::Robot& r, int) { r.wrist_camera().capture(); },
+        repetitions);
+    row(
+        "gripper open (0.6 s simulated)", [](robot::Robot& r, int) { r.gripper().open(); },
+        repetitions);
     // Small straight lines back and forth (IK plan + 0.3 s of simulated settling each).
     const Eigen::Isometry3d home = direct->arm().state().T_world_ee;
-    row("move_to 2 cm", [&](robot::Robot& r, int i) {
-      Eigen::Isometry3d T = home;
-      T.translation().y() += (i % 2) ? 0.02 : 0.0;
-      r.arm().move_to(T, robot::MotionLimits{});
-    }, repetitions);
-    row("hold 0.1 s simulated", [](robot::Robot& r, int) { r.arm().hold(0.1); }, repetitions);
+    row(
+        "move_to 2 cm",
+        [&](robot::Robot& r, int i) {
+          Eigen::Isometry3d T = home;
+          T.translation().y() += (i % 2) ? 0.02 : 0.0;
+          r.arm().move_to(T, robot::MotionLimits{});
+        },
+        repetitions);
+    row(
+        "hold 0.1 s simulated", [](robot::Robot& r, int) { r.arm().hold(0.1); }, repetitions);
   } catch (const std::exception& e) {
     std::cerr << "posetriage_robot_bench: " << e.what() << "\n";
     return 1;

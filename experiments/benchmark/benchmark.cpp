@@ -60,10 +60,14 @@ struct ObjectModel {
 class Runner {
  public:
   Runner(const BenchmarkConfig& config, const BenchmarkOptions& options, BenchmarkRun& run)
-      : config_(config), options_(options), run_(run), scene_config_(load_dataset_config(config.scene_config)) {
+      : config_(config),
+        options_(options),
+        run_(run),
+        scene_config_(load_dataset_config(config.scene_config)) {
     if (!options.endpoint.empty()) scene_config_.robot.remote.endpoint = options.endpoint;
     catalog_ = std::make_unique<scenes::ObjectCatalog>(load_catalog(scene_config_.render));
-    for (const std::string& name : config.objects) catalog_->find(name);  // an unknown name fails before anything runs
+    for (const std::string& name : config.objects)
+      catalog_->find(name);  // an unknown name fails before anything runs
     methods_ = std::make_unique<LoopMethods>(config, config.methods, scene_config_);
     run_.detector_model = methods_->detector_description();
     run_.attributor_model = methods_->attributor_description();
@@ -74,17 +78,20 @@ class Runner {
 
   void run_all() {
     const int per_case = options_.scenes > 0 ? options_.scenes : config_.per_case;
-    Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress, "scenes");
+    Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress,
+                      "scenes");
     std::vector<std::size_t> successes(config_.methods.size(), 0);
     for (const core::ErrorCase c : config_.cases) {
       int attempt = 0;
       for (int j = 0; j < per_case; ++attempt) {
         if (attempt >= 10 * per_case + 10) {
-          throw core::InputError("scenes", "the backend could not build " + std::to_string(per_case) + " " +
-                                               core::to_string(c) + " scenes in " + std::to_string(attempt) + " seeds");
+          throw core::InputError("scenes", "the backend could not build " +
+                                               std::to_string(per_case) + " " + core::to_string(c) +
+                                               " scenes in " + std::to_string(attempt) + " seeds");
         }
         const std::uint64_t seed = config_.scene_seed(c, attempt);
-        const std::string& object = config_.objects[static_cast<std::size_t>(j) % config_.objects.size()];
+        const std::string& object =
+            config_.objects[static_cast<std::size_t>(j) % config_.objects.size()];
         const robot::SceneRequest request{object, core::to_string(c), seed};
         robot::SceneInfo info;
         try {
@@ -115,10 +122,11 @@ class Runner {
     ObjectModel& m = models_[name];
     if (!m.index) {
       m.spec = &catalog_->find(name);
-      m.points = core::sample_surface(scenes::surface_mesh(*m.spec),
-                                      static_cast<std::size_t>(scene_config_.registration.model.points),
-                                      scene_config_.registration.model.seed)
-                     .points;
+      m.points =
+          core::sample_surface(scenes::surface_mesh(*m.spec),
+                               static_cast<std::size_t>(scene_config_.registration.model.points),
+                               scene_config_.registration.model.seed)
+              .points;
       m.index = std::make_unique<core::ModelIndex>(m.points, scene_config_.registration.index);
     }
     return m;
@@ -129,16 +137,19 @@ class Runner {
     if (!dirty_) return;
     const robot::SceneInfo again = robot_->prepare(request);
     if (!again.T_world_object_truth.isApprox(info.T_world_object_truth, 1e-9)) {
-      throw std::runtime_error("backend " + options_.backend + ": seed " + std::to_string(request.seed) +
-                               " built a different scene the second time; the methods would not see the same scene");
+      throw std::runtime_error(
+          "backend " + options_.backend + ": seed " + std::to_string(request.seed) +
+          " built a different scene the second time; the methods would not see the same scene");
     }
     dirty_ = false;
   }
 
-  SceneOutcome run_scene(core::ErrorCase c, int j, const robot::SceneRequest& request, const robot::SceneInfo& info) {
+  SceneOutcome run_scene(core::ErrorCase c, int j, const robot::SceneRequest& request,
+                         const robot::SceneInfo& info) {
     dirty_ = false;
     if (!info.has_truth) {
-      throw core::InputError("--backend " + options_.backend, "gives no ground truth: the benchmark cannot score the estimates");
+      throw core::InputError("--backend " + options_.backend,
+                             "gives no ground truth: the benchmark cannot score the estimates");
     }
     ObjectModel& m = model(info.object);
     SceneOutcome s;
@@ -157,7 +168,8 @@ class Runner {
       out.method = method;
       const double joules = energy_.available() ? energy_.read() : 0.0;
       const Clock::time_point start = Clock::now();
-      const pl::TriageResult r = methods_->run(method, c, *robot_, request.seed, obs, *m.spec, dirty_);
+      const pl::TriageResult r =
+          methods_->run(method, c, *robot_, request.seed, obs, *m.spec, dirty_);
       out.ms = ms_since(start);
       if (energy_.available()) out.energy_j = energy_.read() - joules;
       out.grasped = r.decision == pl::Decision::grasp;
@@ -179,8 +191,8 @@ class Runner {
   }
 
   // Grasps every method's estimate; methods with the same estimate share one grasp.
-  void grasp_all(const robot::SceneRequest& request, const robot::SceneInfo& info, const scenes::ObjectSpec& target,
-                 SceneOutcome& s) {
+  void grasp_all(const robot::SceneRequest& request, const robot::SceneInfo& info,
+                 const scenes::ObjectSpec& target, SceneOutcome& s) {
     std::vector<std::pair<Eigen::Isometry3d, robot::GraspResult>> done;
     for (MethodOutcome& out : s.methods) {
       if (!out.grasped) continue;
@@ -192,7 +204,8 @@ class Runner {
         g = same->second;
       } else {
         reset(request, info);
-        g = robot::execute_grasp(*robot_, target, info.object_id, out.T_world_object, grasp_config(scene_config_.robot));
+        g = robot::execute_grasp(*robot_, target, info.object_id, out.T_world_object,
+                                 grasp_config(scene_config_.robot));
         dirty_ = true;
         done.emplace_back(out.T_world_object, g);
       }
@@ -218,22 +231,33 @@ class Runner {
 nlohmann::json trace_json(const pl::TriageResult& result) {
   nlohmann::json stages = nlohmann::json::array();
   for (const pl::StageRecord& r : result.trace) {
-    nlohmann::json j = {{"stage", r.stage}, {"round", r.round}, {"decision", r.decision}, {"detail", r.detail}, {"ms", r.ms}};
+    nlohmann::json j = {{"stage", r.stage},
+                        {"round", r.round},
+                        {"decision", r.decision},
+                        {"detail", r.detail},
+                        {"ms", r.ms}};
     if (r.stage == "detect") j["p_success"] = r.p_success;
     if (r.stage == "attribute") {
-      for (int c = 0; c < 4; ++c) j["probabilities"][core::to_string(static_cast<core::ErrorCase>(c))] = r.probabilities[c];
+      for (int c = 0; c < 4; ++c)
+        j["probabilities"][core::to_string(static_cast<core::ErrorCase>(c))] = r.probabilities[c];
     }
-    if (r.stage == "estimate" || r.stage == "mitigate" || r.stage == "decide") j["T_scene_object"] = matrix_json(r.T_scene_model);
+    if (r.stage == "estimate" || r.stage == "mitigate" || r.stage == "decide")
+      j["T_scene_object"] = matrix_json(r.T_scene_model);
     if (r.stage == "estimate") {
-      j["metrics"] = {{"fitness_1", r.metrics.fitness_1}, {"fitness_2", r.metrics.fitness_2}, {"rmse_inlier", r.metrics.rmse_inlier},
-                      {"d_model_scene", r.metrics.d_model_scene}, {"d_scene_model", r.metrics.d_scene_model}};
+      j["metrics"] = {{"fitness_1", r.metrics.fitness_1},
+                      {"fitness_2", r.metrics.fitness_2},
+                      {"rmse_inlier", r.metrics.rmse_inlier},
+                      {"d_model_scene", r.metrics.d_model_scene},
+                      {"d_scene_model", r.metrics.d_scene_model}};
     }
-    if (r.stage == "estimate" || r.stage == "mitigate") j["score"] = std::isfinite(r.score) ? nlohmann::json(r.score) : nlohmann::json();
+    if (r.stage == "estimate" || r.stage == "mitigate")
+      j["score"] = std::isfinite(r.score) ? nlohmann::json(r.score) : nlohmann::json();
     if (r.stage == "mitigate") {
       j["evaluations"] = r.evaluations;
       j["views"] = r.views;
       j["steps"] = nlohmann::json::array();
-      for (const auto& step : r.steps) j["steps"].push_back({{"what", step.what}, {"score", step.score}, {"ms", step.ms}});
+      for (const auto& step : r.steps)
+        j["steps"].push_back({{"what", step.what}, {"score", step.score}, {"ms", step.ms}});
     }
     stages.push_back(j);
   }
@@ -243,8 +267,13 @@ nlohmann::json trace_json(const pl::TriageResult& result) {
           {"accepted", result.accepted},
           {"p_success", result.p_success},
           {"T_scene_object", matrix_json(result.T_scene_model)},
-          {"ms", {{"estimate", result.ms.estimate}, {"metrics", result.ms.metrics}, {"detect", result.ms.detect},
-                  {"attribute", result.ms.attribute}, {"mitigate", result.ms.mitigate}, {"total", result.ms.total}}},
+          {"ms",
+           {{"estimate", result.ms.estimate},
+            {"metrics", result.ms.metrics},
+            {"detect", result.ms.detect},
+            {"attribute", result.ms.attribute},
+            {"mitigate", result.ms.mitigate},
+            {"total", result.ms.total}}},
           {"stages", stages}};
 }
 
@@ -264,7 +293,8 @@ BenchmarkRun run_benchmark(const BenchmarkConfig& config, const BenchmarkOptions
     throw core::InputError("--backend", "must be sim or remote, got '" + options.backend + "'");
   }
   if (options.scenes < 0) throw core::InputError("--scenes", "must be >= 1");
-  core::learning::set_threads(1);  // the latency figures are single-core ones (the goal's "one CPU core")
+  core::learning::set_threads(
+      1);  // the latency figures are single-core ones (the goal's "one CPU core")
   BenchmarkRun run;
   run.config = config;
   run.backend = options.backend;

@@ -20,17 +20,17 @@ namespace posetriage::experiments {
 /// One method on one scene.
 struct MethodOutcome {
   Method method = Method::icp;
-  bool grasped = false;   ///< a grasp was executed (not: gave up)
-  bool success = false;   ///< it lifted and held the object
-  std::string outcome;    ///< success, gave up, or the grasp's failure
-  std::string reason;     ///< the method's own account of its decision
+  bool grasped = false;  ///< a grasp was executed (not: gave up)
+  bool success = false;  ///< it lifted and held the object
+  std::string outcome;   ///< success, gave up, or the grasp's failure
+  std::string reason;    ///< the method's own account of its decision
   double adds = std::numeric_limits<double>::quiet_NaN();  ///< m, of the estimate against the truth
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();  ///< the estimate grasped with
-  double ms = 0.0;        ///< the whole estimate (capture and grasp excluded)
+  double ms = 0.0;  ///< the whole estimate (capture and grasp excluded)
   core::pipeline::StageTimes stages;
   int rounds = 0, evaluations = 0, views = 0;
-  bool first_accepted = false;                 ///< the detector on the plain-ICP estimate
-  std::vector<core::ErrorCase> attributed;     ///< the source mitigated per round
+  bool first_accepted = false;              ///< the detector on the plain-ICP estimate
+  std::vector<core::ErrorCase> attributed;  ///< the source mitigated per round
   double energy_j = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -43,22 +43,23 @@ struct SceneOutcome {
   std::size_t crop_points = 0, target_points = 0;
   double adds_hypothesis = 0.0;  ///< m, of the initial hypothesis itself
   std::vector<MethodOutcome> methods;
-  nlohmann::json trace;          ///< posetriage's trace (null if it did not run)
+  nlohmann::json trace;  ///< posetriage's trace (null if it did not run)
 };
 
 struct BenchmarkOptions {
   std::string backend = "sim";
-  std::string endpoint;   ///< remote: overrides robot.remote.endpoint
-  int scenes = 0;         ///< > 0: scenes per case instead of the config's
-  bool progress = true;   ///< a progress bar on stderr
+  std::string endpoint;  ///< remote: overrides robot.remote.endpoint
+  int scenes = 0;        ///< > 0: scenes per case instead of the config's
+  bool progress = true;  ///< a progress bar on stderr
 };
 
 struct BenchmarkRun {
   BenchmarkConfig config;
   std::string backend;
   std::vector<SceneOutcome> scenes;
-  std::vector<std::pair<std::uint64_t, std::string>> rejected;  ///< seeds the backend could not build, why
-  std::string energy;       ///< what the energy figures are, or why there are none
+  std::vector<std::pair<std::uint64_t, std::string>>
+      rejected;        ///< seeds the backend could not build, why
+  std::string energy;  ///< what the energy figures are, or why there are none
   bool energy_available = false;
   double seconds = 0.0;
   std::string detector_model, attributor_model;  ///< what the model files say about themselves

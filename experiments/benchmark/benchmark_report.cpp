@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -20,7 +20,8 @@ namespace posetriage::experiments {
 namespace {
 
 // "compute" is the whole estimate without the robot's camera moves and captures.
-constexpr const char* kStages[] = {"estimate", "metrics", "detect", "attribute", "mitigate", "registration", "robot", "compute", "total"};
+constexpr const char* kStages[] = {"estimate",     "metrics", "detect",  "attribute", "mitigate",
+                                   "registration", "robot",   "compute", "total"};
 
 double stage_ms(const MethodOutcome& m, const std::string& stage) {
   if (stage == "estimate") return m.stages.estimate;
@@ -71,7 +72,8 @@ const char* goal_of(const std::string& c) {
 }
 
 // success.png: grasp success (ADD-S success without grasps) per case per method.
-void write_success_plot(const std::string& path, const BenchmarkRun& run, const nlohmann::json& results) {
+void write_success_plot(const std::string& path, const BenchmarkRun& run,
+                        const nlohmann::json& results) {
   BarChart chart;
   const std::string key = run.config.grasp ? "grasp_success" : "adds_success";
   chart.title = run.config.grasp ? "Grasp success per error case" : "ADD-S success per error case";
@@ -83,7 +85,8 @@ void write_success_plot(const std::string& path, const BenchmarkRun& run, const 
   for (const Method m : run.config.methods) {
     chart.series.push_back(to_string(m));
     std::vector<double> v;
-    for (const std::string& c : chart.groups) v.push_back(100.0 * results["by_method"][to_string(m)]["cases"][c][key].get<double>());
+    for (const std::string& c : chart.groups)
+      v.push_back(100.0 * results["by_method"][to_string(m)]["cases"][c][key].get<double>());
     chart.values.push_back(v);
   }
   write_bar_chart(path, chart);
@@ -91,7 +94,8 @@ void write_success_plot(const std::string& path, const BenchmarkRun& run, const 
 
 // latency.png: mean ms per stage per method (log axis), the p95 as a whisker; a stage a method
 // does not run has no bar.
-void write_latency_plot(const std::string& path, const BenchmarkRun& run, const nlohmann::json& results) {
+void write_latency_plot(const std::string& path, const BenchmarkRun& run,
+                        const nlohmann::json& results) {
   BarChart chart;
   chart.title = "Time per stage (mean, whisker: p95)";
   chart.y_label = "ms";
@@ -127,14 +131,17 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
   j["auc_max"] = config.auc_max;
   j["grasps"] = config.grasp;
   j["models"] = {{"detector", run.detector_model}, {"attributor", run.attributor_model}};
-  j["pipeline"] = {{"max_rounds", config.pipeline.max_rounds},
-                   {"min_attribution", config.pipeline.min_attribution},
-                   {"uncertain", std::string(core::pipeline::to_string(config.pipeline.uncertain))},
-                   {"exhausted", std::string(core::pipeline::to_string(config.pipeline.exhausted))}};
+  j["pipeline"] = {
+      {"max_rounds", config.pipeline.max_rounds},
+      {"min_attribution", config.pipeline.min_attribution},
+      {"uncertain", std::string(core::pipeline::to_string(config.pipeline.uncertain))},
+      {"exhausted", std::string(core::pipeline::to_string(config.pipeline.exhausted))}};
   for (const Method m : config.methods) j["methods"].push_back(to_string(m));
-  for (const SceneOutcome& s : run.scenes) j["seeds"][core::to_string(s.error_case)].push_back(s.seed);
+  for (const SceneOutcome& s : run.scenes)
+    j["seeds"][core::to_string(s.error_case)].push_back(s.seed);
   j["rejected_seeds"] = nlohmann::json::array();
-  for (const auto& [seed, why] : run.rejected) j["rejected_seeds"].push_back({{"seed", seed}, {"why", why}});
+  for (const auto& [seed, why] : run.rejected)
+    j["rejected_seeds"].push_back({{"seed", seed}, {"why", why}});
 
   for (std::size_t k = 0; k < config.methods.size(); ++k) {
     const std::string name = to_string(config.methods[k]);
@@ -154,17 +161,18 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
         compute.push_back(o.ms - o.stages.robot);
       }
       const double n = static_cast<double>(scenes.size());
-      m["cases"][c] = {{"scenes", scenes.size()},
-                       {"grasp_success", config.grasp ? nlohmann::json(success / n) : nlohmann::json()},
-                       {"adds_success", within / n},
-                       {"adds_auc", adds_auc(adds, config.auc_max)},
-                       {"gave_up", gave_up / n},
-                       {"ms_mean", mean(total)},
-                       {"ms_p95", p95(total)},
-                       {"ms_max", *std::max_element(total.begin(), total.end())},
-                       {"compute_ms_mean", mean(compute)},
-                       {"compute_ms_p95", p95(compute)},
-                       {"compute_ms_max", *std::max_element(compute.begin(), compute.end())}};
+      m["cases"][c] = {
+          {"scenes", scenes.size()},
+          {"grasp_success", config.grasp ? nlohmann::json(success / n) : nlohmann::json()},
+          {"adds_success", within / n},
+          {"adds_auc", adds_auc(adds, config.auc_max)},
+          {"gave_up", gave_up / n},
+          {"ms_mean", mean(total)},
+          {"ms_p95", p95(total)},
+          {"ms_max", *std::max_element(total.begin(), total.end())},
+          {"compute_ms_mean", mean(compute)},
+          {"compute_ms_p95", p95(compute)},
+          {"compute_ms_max", *std::max_element(compute.begin(), compute.end())}};
     }
     std::map<int, std::size_t> rounds;
     std::vector<double> joules;
@@ -192,19 +200,23 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
     std::vector<std::vector<std::size_t>> attributor(4, std::vector<std::size_t>(4, 0));
     for (const SceneOutcome& s : run.scenes) {
       const MethodOutcome& l = s.methods[kl];
-      const bool truth = config.grasp ? s.methods[ki].success : s.methods[ki].adds < config.adds_threshold;
+      const bool truth =
+          config.grasp ? s.methods[ki].success : s.methods[ki].adds < config.adds_threshold;
       ++detector[truth ? 1 : 0][l.first_accepted ? 1 : 0];
       if (!l.first_accepted && !l.attributed.empty()) {
-        ++attributor[static_cast<std::size_t>(s.error_case)][static_cast<std::size_t>(l.attributed.front())];
+        ++attributor[static_cast<std::size_t>(s.error_case)]
+                    [static_cast<std::size_t>(l.attributed.front())];
       }
     }
-    j["detector_confusion"] = {{"rows", "truth: the plain-ICP estimate's " + std::string(config.grasp ? "grasp" : "ADD-S") +
-                                            " failed / succeeded"},
-                               {"columns", "the detector rejected / accepted it"},
-                               {"matrix", detector}};
-    j["attributor_confusion"] = {{"rows", "the scene's error case: none, noise, bad_init, occlusion"},
-                                 {"columns", "the first attribution of a rejected estimate"},
-                                 {"matrix", attributor}};
+    j["detector_confusion"] = {
+        {"rows", "truth: the plain-ICP estimate's " +
+                     std::string(config.grasp ? "grasp" : "ADD-S") + " failed / succeeded"},
+        {"columns", "the detector rejected / accepted it"},
+        {"matrix", detector}};
+    j["attributor_confusion"] = {
+        {"rows", "the scene's error case: none, noise, bad_init, occlusion"},
+        {"columns", "the first attribution of a rejected estimate"},
+        {"matrix", attributor}};
   }
   j["energy"] = {{"available", run.energy_available}, {"source", run.energy}};
   return j;
@@ -213,8 +225,9 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
 std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& results) {
   const BenchmarkConfig& config = run.config;
   const std::vector<std::string> cases = case_keys(run);
-  std::string md = "# posetriage benchmark\n\nrevision " + std::string(kGitRevision) + ", backend " + run.backend + ", " +
-                   std::to_string(run.scenes.size()) + " scenes (" + num(run.seconds / 60.0, "%.1f") + " min), objects " +
+  std::string md = "# posetriage benchmark\n\nrevision " + std::string(kGitRevision) +
+                   ", backend " + run.backend + ", " + std::to_string(run.scenes.size()) +
+                   " scenes (" + num(run.seconds / 60.0, "%.1f") + " min), objects " +
                    nlohmann::json(config.objects).dump() + "\n\n";
   const auto header = [&](bool goal) {
     std::string h = "| case | scenes |", rule = "| --- | --- |";
@@ -223,14 +236,19 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     return h + "\n" + rule + "\n";
   };
   const nlohmann::json& counts = results["by_method"][to_string(config.methods.front())]["cases"];
-  const auto table = [&](const std::string& title, const std::string& key, bool percent, bool goals) {
+  const auto table = [&](const std::string& title, const std::string& key, bool percent,
+                         bool goals) {
     std::string t = "## " + title + "\n\n" + header(goals);
     for (const std::string& c : cases) {
       if (!counts.contains(c)) continue;
       t += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
       for (const Method m : config.methods) {
         const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c][key];
-        t += " " + (v.is_null() ? std::string("—") : percent ? pct(v.get<double>()) : num(v.get<double>(), "%.3f")) + " |";
+        t += " " +
+             (v.is_null() ? std::string("—")
+              : percent   ? pct(v.get<double>())
+                          : num(v.get<double>(), "%.3f")) +
+             " |";
       }
       if (goals) t += std::string(" ") + goal_of(c) + " |";
       t += "\n";
@@ -238,8 +256,10 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     return t + "\n";
   };
   if (config.grasp) md += table("Grasp success (Table III layout)", "grasp_success", true, true);
-  md += table("ADD-S < " + num(100.0 * config.adds_threshold, "%.0f") + " cm", "adds_success", true, !config.grasp);
-  md += table("ADD-S AUC (0-" + num(100.0 * config.auc_max, "%.0f") + " cm)", "adds_auc", false, false);
+  md += table("ADD-S < " + num(100.0 * config.adds_threshold, "%.0f") + " cm", "adds_success", true,
+              !config.grasp);
+  md += table("ADD-S AUC (0-" + num(100.0 * config.auc_max, "%.0f") + " cm)", "adds_auc", false,
+              false);
   md += table("Gave up (no grasp)", "gave_up", true, false);
 
   const auto time_table = [&](const std::string& title, const std::string& prefix) {
@@ -249,16 +269,22 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
       t += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
       for (const Method m : config.methods) {
         const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c];
-        t += " " + num(v[prefix + "_mean"].get<double>(), "%.1f") + " / " + num(v[prefix + "_p95"].get<double>(), "%.1f") +
-             " / " + num(v[prefix + "_max"].get<double>(), "%.0f") + " |";
+        t += " " + num(v[prefix + "_mean"].get<double>(), "%.1f") + " / " +
+             num(v[prefix + "_p95"].get<double>(), "%.1f") + " / " +
+             num(v[prefix + "_max"].get<double>(), "%.0f") + " |";
       }
       t += "\n";
     }
     return t + "\n";
   };
-  md += time_table("Computation per estimate, ms (one core; without the robot's camera moves and captures)", "compute_ms");
-  md += time_table("Wall time per estimate, ms (with the camera moves and captures of next-best-view: simulated physics and "
-                   "rendering)", "ms");
+  md += time_table(
+      "Computation per estimate, ms (one core; without the robot's camera moves and captures)",
+      "compute_ms");
+  md += time_table(
+      "Wall time per estimate, ms (with the camera moves and captures of next-best-view: simulated "
+      "physics and "
+      "rendering)",
+      "ms");
   md += "Per stage over all scenes, ms (mean / p95):\n\n| method |";
   std::string rule = "| --- |";
   for (const char* stage : kStages) md += std::string(" ") + stage + " |", rule += " --- |";
@@ -267,21 +293,26 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     md += "| " + to_string(m) + " |";
     for (const char* stage : kStages) {
       const nlohmann::json& v = results["by_method"][to_string(m)]["latency_ms"][stage];
-      md += " " + num(v["mean"].get<double>(), "%.2f") + " / " + num(v["p95"].get<double>(), "%.2f") + " |";
+      md += " " + num(v["mean"].get<double>(), "%.2f") + " / " +
+            num(v["p95"].get<double>(), "%.2f") + " |";
     }
     md += "\n";
   }
   md += "\n## Mitigation rounds\n\n| method | rounds: scenes |\n| --- | --- |\n";
   for (const Method m : config.methods) {
-    md += "| " + to_string(m) + " | " + results["by_method"][to_string(m)]["rounds"].dump() + " |\n";
+    md +=
+        "| " + to_string(m) + " | " + results["by_method"][to_string(m)]["rounds"].dump() + " |\n";
   }
   if (results.contains("detector_confusion")) {
     const auto& d = results["detector_confusion"]["matrix"];
     md += "\n## The loop's decisions\n\nDetector on the plain-ICP estimate (rows: its " +
-          std::string(config.grasp ? "grasp" : "ADD-S") + " failed / succeeded; columns: rejected / accepted):\n\n"
+          std::string(config.grasp ? "grasp" : "ADD-S") +
+          " failed / succeeded; columns: rejected / accepted):\n\n"
           "| truth | rejected | accepted |\n| --- | --- | --- |\n"
-          "| failed | " + d[0][0].dump() + " | " + d[0][1].dump() + " |\n| succeeded | " + d[1][0].dump() + " | " +
-          d[1][1].dump() + " |\n\nFirst attribution of the rejected estimates (rows: the scene's case):\n\n"
+          "| failed | " +
+          d[0][0].dump() + " | " + d[0][1].dump() + " |\n| succeeded | " + d[1][0].dump() + " | " +
+          d[1][1].dump() +
+          " |\n\nFirst attribution of the rejected estimates (rows: the scene's case):\n\n"
           "| case | none | noise | bad_init | occlusion |\n| --- | --- | --- | --- | --- |\n";
     const auto& a = results["attributor_confusion"]["matrix"];
     for (int c = 0; c < 4; ++c) {
@@ -291,11 +322,14 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     }
   }
   md += "\n## Energy\n\n" + run.energy + "\n";
-  md += "\n## Setup\n\n- models: detector " + run.detector_model + "; attributor " + run.attributor_model +
-        "\n- pipeline: " + results["pipeline"].dump() + "\n- seeds: scene j of case c has seed " + std::to_string(config.seed) +
-        " + 10000 c + j (c: none 0, noise 1, bad_init 2, occlusion 3); " + std::to_string(run.rejected.size()) +
+  md += "\n## Setup\n\n- models: detector " + run.detector_model + "; attributor " +
+        run.attributor_model + "\n- pipeline: " + results["pipeline"].dump() +
+        "\n- seeds: scene j of case c has seed " + std::to_string(config.seed) +
+        " + 10000 c + j (c: none 0, noise 1, bad_init 2, occlusion 3); " +
+        std::to_string(run.rejected.size()) +
         " seeds could not be built and were replaced by the next (results.json lists them)\n"
-        "- files: results.json, scenes.csv (one row per scene and method), traces.jsonl (posetriage's trace per scene), "
+        "- files: results.json, scenes.csv (one row per scene and method), traces.jsonl "
+        "(posetriage's trace per scene), "
         "success.png, latency.png, config/\n";
   return md;
 }
@@ -313,26 +347,38 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
   };
   write(partial / "results.json", results.dump(2) + "\n");
   write(partial / "report.md", benchmark_markdown(run, results));
-  std::string csv = "case,index,seed,object,crop_points,target_points,adds_hypothesis,method,grasped,success,outcome,adds,ms,"
-                    "estimate_ms,metrics_ms,detect_ms,attribute_ms,mitigate_ms,rounds,evaluations,views,first_accepted,"
-                    "attributed,energy_j,reason\n";
+  std::string csv =
+      "case,index,seed,object,crop_points,target_points,adds_hypothesis,method,grasped,success,"
+      "outcome,adds,ms,"
+      "estimate_ms,metrics_ms,detect_ms,attribute_ms,mitigate_ms,rounds,evaluations,views,first_"
+      "accepted,"
+      "attributed,energy_j,reason\n";
   std::string traces;
   for (const SceneOutcome& s : run.scenes) {
     for (const MethodOutcome& m : s.methods) {
       std::string attributed;
-      for (const core::ErrorCase c : m.attributed) attributed += (attributed.empty() ? "" : "+") + core::to_string(c);
+      for (const core::ErrorCase c : m.attributed)
+        attributed += (attributed.empty() ? "" : "+") + core::to_string(c);
       std::string reason = m.reason;
       std::replace(reason.begin(), reason.end(), ',', ';');
       char row[512];
-      std::snprintf(row, sizeof(row), "%s,%d,%llu,%s,%zu,%zu,%.6f,%s,%d,%d,%s,%.6f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%d,%s,",
-                    core::to_string(s.error_case).c_str(), s.index, static_cast<unsigned long long>(s.seed), s.object.c_str(),
-                    s.crop_points, s.target_points, s.adds_hypothesis, to_string(m.method).c_str(), m.grasped, m.success,
-                    m.outcome.c_str(), m.adds, m.ms, m.stages.estimate, m.stages.metrics, m.stages.detect, m.stages.attribute,
-                    m.stages.mitigate, m.rounds, m.evaluations, m.views, m.first_accepted, attributed.c_str());
-      csv += row + (std::isfinite(m.energy_j) ? num(m.energy_j, "%.4f") : std::string()) + "," + reason + "\n";
+      std::snprintf(row, sizeof(row),
+                    "%s,%d,%llu,%s,%zu,%zu,%.6f,%s,%d,%d,%s,%.6f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%"
+                    "d,%d,%d,%s,",
+                    core::to_string(s.error_case).c_str(), s.index,
+                    static_cast<unsigned long long>(s.seed), s.object.c_str(), s.crop_points,
+                    s.target_points, s.adds_hypothesis, to_string(m.method).c_str(), m.grasped,
+                    m.success, m.outcome.c_str(), m.adds, m.ms, m.stages.estimate, m.stages.metrics,
+                    m.stages.detect, m.stages.attribute, m.stages.mitigate, m.rounds, m.evaluations,
+                    m.views, m.first_accepted, attributed.c_str());
+      csv += row + (std::isfinite(m.energy_j) ? num(m.energy_j, "%.4f") : std::string()) + "," +
+             reason + "\n";
     }
     if (!s.trace.is_null()) {
-      traces += nlohmann::json({{"case", core::to_string(s.error_case)}, {"seed", s.seed}, {"object", s.object}, {"trace", s.trace}})
+      traces += nlohmann::json({{"case", core::to_string(s.error_case)},
+                                {"seed", s.seed},
+                                {"object", s.object},
+                                {"trace", s.trace}})
                     .dump() +
                 "\n";
     }

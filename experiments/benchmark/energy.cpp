@@ -30,14 +30,17 @@ EnergyMeter::EnergyMeter(const std::string& root) {
     Domain d;
     d.energy_file = (entry.path() / "energy_uj").string();
     double uj = 0.0, range_uj = 0.0;
-    if (!read_number(d.energy_file, uj) || !read_number((entry.path() / "max_energy_range_uj").string(), range_uj)) continue;
+    if (!read_number(d.energy_file, uj) ||
+        !read_number((entry.path() / "max_energy_range_uj").string(), range_uj))
+      continue;
     d.range_j = range_uj * 1e-6;
     domains_.push_back(d);
     last_.push_back(uj * 1e-6);
     names += (names.empty() ? "" : ", ") + name;
   }
-  description_ = domains_.empty() ? "not available (no readable RAPL package domain under " + root + ")"
-                                  : "RAPL package energy (" + names + "), all processes on the package";
+  description_ = domains_.empty()
+                     ? "not available (no readable RAPL package domain under " + root + ")"
+                     : "RAPL package energy (" + names + "), all processes on the package";
 }
 
 double EnergyMeter::read() const {

@@ -5,11 +5,11 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "core/geometry/sampling.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/pipeline/features.hpp"
 #include "core/pipeline/learned_stages.hpp"
 #include "core/registration/global_registration.hpp"
-#include "core/geometry/sampling.hpp"
 #include "experiments/commands/backend.hpp"
 #include "experiments/commands/mitigations.hpp"
 #include "robot/view_source.hpp"
@@ -23,19 +23,23 @@ namespace mit = core::mitigation;
 /// The global-registration baseline per object, its model features computed once.
 class GlobalRegistrations {
  public:
-  explicit GlobalRegistrations(core::GlobalRegistrationConfig config) : config_(std::move(config)) {}
+  explicit GlobalRegistrations(core::GlobalRegistrationConfig config)
+      : config_(std::move(config)) {}
 
-  pl::TriageResult run(const pl::Observation& obs, const scenes::ObjectSpec& object, std::uint64_t seed) {
+  pl::TriageResult run(const pl::Observation& obs, const scenes::ObjectSpec& object,
+                       std::uint64_t seed) {
     auto& g = by_object_[object.name];
     if (!g) {
       // Dense enough for every voxel of the surface to hold several points, with face normals.
       const core::PointCloud model = core::sample_surface(scenes::surface_mesh(object), 8000, 1);
       g = std::make_unique<core::GlobalRegistration>(model.points, model.normals, config_);
     }
-    const core::GlobalRegistrationResult r = g->register_scene(obs.scene, static_cast<std::uint32_t>(seed));
+    const core::GlobalRegistrationResult r =
+        g->register_scene(obs.scene, static_cast<std::uint32_t>(seed));
     pl::TriageResult out;
     out.decision = r.found ? pl::Decision::grasp : pl::Decision::give_up;
-    out.reason = r.found ? "FPFH + RANSAC, inlier fraction " + std::to_string(r.inlier_fraction) + (r.refined ? ", refined by ICP" : "")
+    out.reason = r.found ? "FPFH + RANSAC, inlier fraction " + std::to_string(r.inlier_fraction) +
+                               (r.refined ? ", refined by ICP" : "")
                          : std::string(core::to_string(r.status)) + ": " + r.message;
     out.T_scene_model = r.T_scene_model;
     out.T_icp = r.T_scene_model;
@@ -61,7 +65,8 @@ class TimedViews : public mit::ViewSource {
   mit::ViewAttempt capture_from(const Eigen::Isometry3d& T_world_cam) override {
     const auto start = std::chrono::steady_clock::now();
     mit::ViewAttempt a = views_.capture_from(T_world_cam);
-    ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return a;
   }
   double ms = 0.0;
@@ -72,16 +77,19 @@ class TimedViews : public mit::ViewSource {
 
 }  // namespace
 
-pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const core::ModelIndex& model,
-                        const DatasetConfig& scene_config, std::size_t* crop_points) {
+pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info,
+                        const core::ModelIndex& model, const DatasetConfig& scene_config,
+                        std::size_t* crop_points) {
   robot::Sensor* camera = robot.scene_camera();
-  if (camera == nullptr) throw core::InputError("robot", "it has no scene camera to look at the table with");
+  if (camera == nullptr)
+    throw core::InputError("robot", "it has no scene camera to look at the table with");
   const robot::Frame frame = camera->capture();
   const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
   pl::Observation obs;
   obs.model = &model;
   obs.full_scene = robot::frame_points(frame);
-  const core::PointCloud crop = sim::crop_to_region(obs.full_scene, frame.T_world_cam, task_region(info));
+  const core::PointCloud crop =
+      sim::crop_to_region(obs.full_scene, frame.T_world_cam, task_region(info));
   if (crop_points != nullptr) *crop_points = crop.size();
   obs.scene = pl::target_cloud(crop, target_cloud_config(scene_config.dataset));
   obs.T_world_scene = frame.T_world_cam;
@@ -90,19 +98,24 @@ pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const
   return obs;
 }
 
-LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods, const DatasetConfig& scene_config)
+LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods,
+                         const DatasetConfig& scene_config)
     : config_(config), scene_config_(scene_config) {
   mitigation_config_ = load_mitigation_config(config.mitigation_config);
   pipeline_ = config.pipeline;
   pipeline_.icp = scene_config.registration.icp;
   pipeline_.metrics = scene_config.registration.metrics;
   pipeline_.budget = mitigation_config_.budget;
-  const auto uses = [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
-  if (uses(Method::global_registration)) global_ = std::make_unique<GlobalRegistrations>(config.global_registration);
+  const auto uses = [&](Method m) {
+    return std::find(methods.begin(), methods.end(), m) != methods.end();
+  };
+  if (uses(Method::global_registration))
+    global_ = std::make_unique<GlobalRegistrations>(config.global_registration);
   if (uses(Method::posetriage) || uses(Method::oracle)) {
     detector_ = std::make_unique<pl::LearnedDetector>(config.detector, config.detector_threshold);
   }
-  if (uses(Method::posetriage)) attributor_ = std::make_unique<pl::LearnedAttributor>(config.attributor);
+  if (uses(Method::posetriage))
+    attributor_ = std::make_unique<pl::LearnedAttributor>(config.attributor);
   if (uses(Method::posetriage) || uses(Method::oracle) || uses(Method::always_mitigate)) {
     reconstruction_ = make_mitigation(core::ErrorCase::noise, mitigation_config_);
     bo_icp_ = make_mitigation(core::ErrorCase::bad_init, mitigation_config_);
@@ -114,24 +127,28 @@ LoopMethods::~LoopMethods() = default;
 std::string LoopMethods::detector_description() const {
   if (!detector_) return "not used";
   const auto& m = detector_->meta();
-  return m.architecture.name + " (" + config_.detector + "), threshold " + std::to_string(detector_->threshold()) +
-         ", trained by revision " + m.created_by + " on data " + m.data_hash;
+  return m.architecture.name + " (" + config_.detector + "), threshold " +
+         std::to_string(detector_->threshold()) + ", trained by revision " + m.created_by +
+         " on data " + m.data_hash;
 }
 
 std::string LoopMethods::attributor_description() const {
   if (!attributor_) return "not used";
   const auto& m = attributor_->meta();
-  return m.architecture.name + " (" + config_.attributor + "), trained by revision " + m.created_by + " on data " + m.data_hash;
+  return m.architecture.name + " (" + config_.attributor + "), trained by revision " +
+         m.created_by + " on data " + m.data_hash;
 }
 
-pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::Robot& robot, std::uint64_t seed,
-                                  const pl::Observation& obs, const scenes::ObjectSpec& object, bool& moved_robot) {
+pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::Robot& robot,
+                                  std::uint64_t seed, const pl::Observation& obs,
+                                  const scenes::ObjectSpec& object, bool& moved_robot) {
   if (method == Method::icp) {
     pl::TriageResult r = pl::mitigate_all(obs, pl::Mitigations{}, pipeline_);
     r.reason = "plain ICP from the hypothesis";
     return r;
   }
-  if ((method == Method::global_registration && !global_) || (method == Method::posetriage && !attributor_) ||
+  if ((method == Method::global_registration && !global_) ||
+      (method == Method::posetriage && !attributor_) ||
       ((method == Method::posetriage || method == Method::oracle) && !detector_) ||
       (method != Method::global_registration && !bo_icp_)) {
     throw std::logic_error("LoopMethods: " + to_string(method) + " was not set up");
@@ -156,9 +173,10 @@ pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::R
     r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
   }
   r.ms.robot = views.ms;
-  moved_robot = moved_robot || std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
-                  return t.stage == "mitigate" && t.decision == "next_best_view";
-                });
+  moved_robot =
+      moved_robot || std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
+        return t.stage == "mitigate" && t.decision == "next_best_view";
+      });
   return r;
 }
 

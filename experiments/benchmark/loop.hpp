@@ -25,21 +25,25 @@ class GlobalRegistrations;
 
 /// One capture of the task: the scene camera's frame cut to the task's region and turned into
 /// the target cloud as the training data was (target_cloud_config of the scene config).
-core::pipeline::Observation observe(robot::Robot& robot, const robot::SceneInfo& info, const core::ModelIndex& model,
-                                    const DatasetConfig& scene_config, std::size_t* crop_points = nullptr);
+core::pipeline::Observation observe(robot::Robot& robot, const robot::SceneInfo& info,
+                                    const core::ModelIndex& model,
+                                    const DatasetConfig& scene_config,
+                                    std::size_t* crop_points = nullptr);
 
 class LoopMethods {
  public:
   /// Loads what `methods` need (models, mitigations); throws core::InputError naming a bad file.
-  LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods, const DatasetConfig& scene_config);
+  LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods,
+              const DatasetConfig& scene_config);
   ~LoopMethods();
 
   /// Runs `method` on one observation. `truth` is the scene's case (the oracle's attribution);
   /// next-best-view moves `robot`'s wrist camera, its noise drawn from `seed`. `moved_robot` is
   /// set when the arm may have moved.
-  core::pipeline::TriageResult run(Method method, core::ErrorCase truth, robot::Robot& robot, std::uint64_t seed,
-                                   const core::pipeline::Observation& observation, const scenes::ObjectSpec& object,
-                                   bool& moved_robot);
+  core::pipeline::TriageResult run(Method method, core::ErrorCase truth, robot::Robot& robot,
+                                   std::uint64_t seed,
+                                   const core::pipeline::Observation& observation,
+                                   const scenes::ObjectSpec& object, bool& moved_robot);
 
   std::string detector_description() const;
   std::string attributor_description() const;

@@ -58,7 +58,8 @@ class BopDataset {
  public:
   /// Opens DIR/models and DIR/SPLIT, reading every scene's scene_camera.json and, where present,
   /// scene_gt.json and scene_gt_info.json. Models are read when first asked for.
-  BopDataset(const std::string& dir, const std::string& split, const BopSelection& selection, int model_points);
+  BopDataset(const std::string& dir, const std::string& split, const BopSelection& selection,
+             int model_points);
 
   const std::vector<BopImage>& images() const { return images_; }
   bool has_truth() const { return has_truth_; }
@@ -67,7 +68,8 @@ class BopDataset {
   /// The depth image in metres (0: no measurement). Throws if it is not a 16-bit gray PNG.
   core::DepthImage depth(const BopImage& image) const;
   /// mask_visib/IMAGE_GTINDEX.png as 0/1 per pixel, the depth's size. Throws if missing.
-  std::vector<std::uint8_t> visible_mask(const BopImage& image, int gt_index, int width, int height) const;
+  std::vector<std::uint8_t> visible_mask(const BopImage& image, int gt_index, int width,
+                                         int height) const;
   /// The dataset's folder name ("ycbv").
   std::string name() const;
 
@@ -86,7 +88,7 @@ struct BopEstimate {
   int scene_id = 0, im_id = 0, obj_id = 0;
   double score = 1.0;
   Eigen::Isometry3d T_cam_object = Eigen::Isometry3d::Identity();  ///< m
-  double time = -1.0;  ///< s per image, -1 if unknown
+  double time = -1.0;                                              ///< s per image, -1 if unknown
 };
 
 /// Throws core::InputError naming the file and line for a wrong header, a wrong column count, a

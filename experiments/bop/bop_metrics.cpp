@@ -23,7 +23,8 @@ const std::vector<Eigen::Vector3d>& evaluation_vertices(const BopObject& object)
       v = object.vertices;
     } else {
       const std::size_t step = object.vertices.size() / kMaxVertices + 1;
-      for (std::size_t i = 0; i < object.vertices.size(); i += step) v.push_back(object.vertices[i]);
+      for (std::size_t i = 0; i < object.vertices.size(); i += step)
+        v.push_back(object.vertices[i]);
     }
   }
   return v;
@@ -38,8 +39,8 @@ double mean(const std::vector<double>& v) {
 
 }  // namespace
 
-PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera, const Eigen::Isometry3d& T_estimate,
-                       const Eigen::Isometry3d& T_truth) {
+PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera,
+                       const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
   PoseErrors e;
   e.add = core::add_error(object.points, T_estimate, T_truth);
   e.adds = core::adds_error(object.points, T_estimate, T_truth);
@@ -47,7 +48,8 @@ PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camer
   std::vector<Eigen::Vector3d> estimated(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i) estimated[i] = T_estimate * vertices[i];
   const auto project = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector2d(camera.fx * p.x() / p.z() + camera.cx, camera.fy * p.y() / p.z() + camera.cy);
+    return Eigen::Vector2d(camera.fx * p.x() / p.z() + camera.cx,
+                           camera.fy * p.y() / p.z() + camera.cy);
   };
   e.mssd = e.mspd = std::numeric_limits<double>::infinity();
   for (const Eigen::Isometry3d& S : object.symmetries) {
@@ -57,8 +59,9 @@ PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camer
       const Eigen::Vector3d truth = T * vertices[i];
       worst3 = std::max(worst3, (estimated[i] - truth).norm());
       // Points behind the camera have no projection: they count as far off.
-      const double d2 = estimated[i].z() > 1e-6 && truth.z() > 1e-6 ? (project(estimated[i]) - project(truth)).norm()
-                                                                    : std::numeric_limits<double>::infinity();
+      const double d2 = estimated[i].z() > 1e-6 && truth.z() > 1e-6
+                            ? (project(estimated[i]) - project(truth)).norm()
+                            : std::numeric_limits<double>::infinity();
       worst2 = std::max(worst2, d2);
     }
     e.mssd = std::min(e.mssd, worst3);
@@ -89,9 +92,11 @@ double mspd_recall(const std::vector<double>& errors, const std::vector<double>&
   return sum / 10.0;
 }
 
-void MetricsTable::add(const BopObject& object, const BopImage& image, int width, const std::string& method,
-                       const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
-  if (std::find(methods_.begin(), methods_.end(), method) == methods_.end()) methods_.push_back(method);
+void MetricsTable::add(const BopObject& object, const BopImage& image, int width,
+                       const std::string& method, const Eigen::Isometry3d& T_estimate,
+                       const Eigen::Isometry3d& T_truth) {
+  if (std::find(methods_.begin(), methods_.end(), method) == methods_.end())
+    methods_.push_back(method);
   const PoseErrors p = pose_errors(object, image.camera, T_estimate, T_truth);
   Errors& e = by_method_object_[method][object.obj_id];
   e.add.push_back(p.add);
@@ -102,14 +107,18 @@ void MetricsTable::add(const BopObject& object, const BopImage& image, int width
   e.width.push_back(width);
 }
 
-void MetricsTable::add_detection(bool accepted, bool icp_within_1cm) { ++detector_[accepted][icp_within_1cm]; }
+void MetricsTable::add_detection(bool accepted, bool icp_within_1cm) {
+  ++detector_[accepted][icp_within_1cm];
+}
 
 void MetricsTable::add_attribution(const std::string& source) { ++attributions_[source]; }
 
 nlohmann::json MetricsTable::summary(const Errors& e) const {
-  const auto below = [](const std::vector<double>& v, const std::vector<double>& limit, double scale) {
+  const auto below = [](const std::vector<double>& v, const std::vector<double>& limit,
+                        double scale) {
     std::size_t ok = 0;
-    for (std::size_t i = 0; i < v.size(); ++i) ok += v[i] < scale * (limit.empty() ? 1.0 : limit[i]);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      ok += v[i] < scale * (limit.empty() ? 1.0 : limit[i]);
     return v.empty() ? 0.0 : static_cast<double>(ok) / static_cast<double>(v.size());
   };
   return {{"n", e.adds.size()},
@@ -130,15 +139,21 @@ nlohmann::json MetricsTable::json_summary() const {
     nlohmann::json per_object = nlohmann::json::object();
     for (const auto& [obj_id, e] : by_method_object_.at(method)) {
       per_object[std::to_string(obj_id)] = summary(e);
-      for (auto [to, from] : {std::pair{&all.add, &e.add}, {&all.adds, &e.adds}, {&all.mssd, &e.mssd}, {&all.mspd, &e.mspd},
-                              {&all.diameter, &e.diameter}, {&all.width, &e.width}}) {
+      for (auto [to, from] : {std::pair{&all.add, &e.add},
+                              {&all.adds, &e.adds},
+                              {&all.mssd, &e.mssd},
+                              {&all.mspd, &e.mspd},
+                              {&all.diameter, &e.diameter},
+                              {&all.width, &e.width}}) {
         to->insert(to->end(), from->begin(), from->end());
       }
     }
     out["methods"][method] = {{"overall", summary(all)}, {"per_object", per_object}};
   }
-  out["detector"] = {{"accepted_good", detector_[1][1]}, {"accepted_bad", detector_[1][0]},
-                     {"rejected_good", detector_[0][1]}, {"rejected_bad", detector_[0][0]}};
+  out["detector"] = {{"accepted_good", detector_[1][1]},
+                     {"accepted_bad", detector_[1][0]},
+                     {"rejected_good", detector_[0][1]},
+                     {"rejected_bad", detector_[0][0]}};
   out["attributions"] = attributions_;
   return out;
 }
@@ -147,26 +162,41 @@ std::string MetricsTable::markdown(const std::string& title) const {
   const nlohmann::json j = json_summary();
   std::string md = title;
   char row[320];
-  const auto line = [&](const std::string& method, const std::string& object, const nlohmann::json& s) {
-    std::snprintf(row, sizeof(row), "| %s | %s | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.3f | %.3f | %.3f |\n",
-                  method.c_str(), object.c_str(), s["n"].get<int>(), 100 * s["add_1cm"].get<double>(),
-                  100 * s["add_10pct"].get<double>(), 100 * s["adds_1cm"].get<double>(), 100 * s["adds_10pct"].get<double>(),
-                  s["adds_auc"].get<double>(), s["mssd_recall"].get<double>(), s["mspd_recall"].get<double>());
+  const auto line = [&](const std::string& method, const std::string& object,
+                        const nlohmann::json& s) {
+    std::snprintf(row, sizeof(row),
+                  "| %s | %s | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.3f | %.3f | %.3f |\n",
+                  method.c_str(), object.c_str(), s["n"].get<int>(),
+                  100 * s["add_1cm"].get<double>(), 100 * s["add_10pct"].get<double>(),
+                  100 * s["adds_1cm"].get<double>(), 100 * s["adds_10pct"].get<double>(),
+                  s["adds_auc"].get<double>(), s["mssd_recall"].get<double>(),
+                  s["mspd_recall"].get<double>());
     md += row;
   };
-  md += "| method | object | n | ADD < 1 cm | ADD < 0.1 d | ADD-S < 1 cm | ADD-S < 0.1 d | ADD-S AUC | MSSD recall | MSPD recall |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md +=
+      "| method | object | n | ADD < 1 cm | ADD < 0.1 d | ADD-S < 1 cm | ADD-S < 0.1 d | ADD-S AUC "
+      "| MSSD recall | MSPD recall |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const std::string& method : methods_) line(method, "all", j["methods"][method]["overall"]);
-  md += "\nPer object:\n\n| method | object | n | ADD < 1 cm | ADD < 0.1 d | ADD-S < 1 cm | ADD-S < 0.1 d | ADD-S AUC | MSSD recall | MSPD recall |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md +=
+      "\nPer object:\n\n| method | object | n | ADD < 1 cm | ADD < 0.1 d | ADD-S < 1 cm | ADD-S < "
+      "0.1 d | ADD-S AUC | MSSD recall | MSPD recall |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const std::string& method : methods_) {
-    for (const auto& [obj, s] : j["methods"][method]["per_object"].items()) line(method, "obj_" + obj, s);
+    for (const auto& [obj, s] : j["methods"][method]["per_object"].items())
+      line(method, "obj_" + obj, s);
   }
   const auto& d = j["detector"];
-  if (d["accepted_good"].get<int>() + d["accepted_bad"].get<int>() + d["rejected_good"].get<int>() + d["rejected_bad"].get<int>() > 0) {
-    md += "\nDetector on the ICP estimates (against ADD-S < 1 cm):\n\n| | ICP within 1 cm | ICP beyond |\n| --- | --- | --- |\n";
-    md += "| accepted | " + std::to_string(d["accepted_good"].get<int>()) + " | " + std::to_string(d["accepted_bad"].get<int>()) + " |\n";
-    md += "| rejected | " + std::to_string(d["rejected_good"].get<int>()) + " | " + std::to_string(d["rejected_bad"].get<int>()) + " |\n";
+  if (d["accepted_good"].get<int>() + d["accepted_bad"].get<int>() + d["rejected_good"].get<int>() +
+          d["rejected_bad"].get<int>() >
+      0) {
+    md +=
+        "\nDetector on the ICP estimates (against ADD-S < 1 cm):\n\n| | ICP within 1 cm | ICP "
+        "beyond |\n| --- | --- | --- |\n";
+    md += "| accepted | " + std::to_string(d["accepted_good"].get<int>()) + " | " +
+          std::to_string(d["accepted_bad"].get<int>()) + " |\n";
+    md += "| rejected | " + std::to_string(d["rejected_good"].get<int>()) + " | " +
+          std::to_string(d["rejected_bad"].get<int>()) + " |\n";
     md += "\nFirst attribution: " + j["attributions"].dump() + "\n";
   }
   return md;

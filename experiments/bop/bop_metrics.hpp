@@ -22,8 +22,8 @@ struct PoseErrors {
 
 /// MSSD and MSPD take the minimum over the object's symmetries of the largest vertex distance
 /// (3-D, or after projection with `camera`).
-PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera, const Eigen::Isometry3d& T_estimate,
-                       const Eigen::Isometry3d& T_truth);
+PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera,
+                       const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth);
 
 /// BOP's recalls: the share of errors below each threshold, averaged over the thresholds
 /// (MSSD: 0.05 to 0.5 of the diameter; MSPD: 5 to 50 px at 640 px image width).
@@ -48,9 +48,9 @@ class MetricsTable {
     std::vector<double> add, adds, mssd, mspd, diameter, width;
   };
   nlohmann::json summary(const Errors& e) const;
-  std::vector<std::string> methods_;                                // in the order first added
-  std::map<std::string, std::map<int, Errors>> by_method_object_;   // method -> obj_id -> errors
-  int detector_[2][2] = {{0, 0}, {0, 0}};                           // [accepted][icp ok]
+  std::vector<std::string> methods_;                               // in the order first added
+  std::map<std::string, std::map<int, Errors>> by_method_object_;  // method -> obj_id -> errors
+  int detector_[2][2] = {{0, 0}, {0, 0}};                          // [accepted][icp ok]
   std::map<std::string, int> attributions_;
 };
 

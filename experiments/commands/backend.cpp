@@ -9,7 +9,8 @@ namespace posetriage::experiments {
 std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const DatasetConfig& config,
                                          const scenes::ObjectCatalog& catalog) {
   if (backend == "sim") {
-    return std::make_unique<robot::SimBackend>(catalog, config.render.sample, sim_robot_config(config.robot));
+    return std::make_unique<robot::SimBackend>(catalog, config.render.sample,
+                                               sim_robot_config(config.robot));
   }
   if (backend == "remote") return std::make_unique<robot::RemoteRobot>(config.robot.remote);
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");
@@ -24,13 +25,16 @@ sim::CropRegion task_region(const robot::SceneInfo& info) {
   return region;
 }
 
-robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request, const RobotSettings& settings) {
+robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request,
+                           const RobotSettings& settings) {
   try {
     return robot.prepare(request);
   } catch (const robot::UnsupportedError& e) {
     if (!settings.task) {
-      throw core::InputError("robot.task", std::string("the backend cannot build scenes (") + e.what() +
-                                               "): give the pick's object, region and hypothesis in the config's robot.task");
+      throw core::InputError(
+          "robot.task",
+          std::string("the backend cannot build scenes (") + e.what() +
+              "): give the pick's object, region and hypothesis in the config's robot.task");
     }
     robot::SceneInfo task = *settings.task;
     if (!request.object.empty()) task.object = request.object;

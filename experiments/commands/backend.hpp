@@ -19,7 +19,8 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const Datas
 /// backend cannot build scenes (a real robot), the config's robot.task (its object replaced by
 /// request.object when that is given). Throws core::InputError("robot.task", ...) when neither is
 /// possible.
-robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request, const RobotSettings& settings);
+robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request,
+                           const RobotSettings& settings);
 
 /// The workspace crop of the task a backend set: the cylinder over the target's footprint.
 sim::CropRegion task_region(const robot::SceneInfo& info);

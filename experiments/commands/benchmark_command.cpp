@@ -58,9 +58,12 @@ int benchmark(const BenchmarkCommandOptions& o) {
 }
 
 void add_options(CLI::App& app, BenchmarkCommandOptions& o) {
-  app.add_option("--backend", o.run.backend, "sim (MuJoCo in this process) or remote (a robot server)");
-  app.add_option("--endpoint", o.run.endpoint, "remote: the robot server (default: the scene config's robot.remote.endpoint)");
-  app.add_option("--scenes", o.run.scenes, "scenes per error case (default: the config's scenes.per_case)")
+  app.add_option("--backend", o.run.backend,
+                 "sim (MuJoCo in this process) or remote (a robot server)");
+  app.add_option("--endpoint", o.run.endpoint,
+                 "remote: the robot server (default: the scene config's robot.remote.endpoint)");
+  app.add_option("--scenes", o.run.scenes,
+                 "scenes per error case (default: the config's scenes.per_case)")
       ->check(whole_number(1));
   app.add_flag("--force", o.force, "replace an existing, non-empty report folder");
   app.add_flag("--quiet", o.quiet, "no progress bar");
@@ -71,7 +74,9 @@ void add_options(CLI::App& app, BenchmarkCommandOptions& o) {
 void add_benchmark_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<BenchmarkCommandOptions>();
   app.add_option("--config", o->config, "configs/benchmark.yaml")->required();
-  app.add_option("--out", o->out, "report folder: results.json, report.md, plots, scenes.csv, traces.jsonl, config/");
+  app.add_option(
+      "--out", o->out,
+      "report folder: results.json, report.md, plots, scenes.csv, traces.jsonl, config/");
   add_options(app, *o);
   app.callback([&run, o] { run = [o] { return benchmark(*o); }; });
 }

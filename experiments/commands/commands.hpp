@@ -18,11 +18,13 @@ using AddCommand = void (*)(CLI::App& app, std::function<int()>& run);
 inline CLI::Validator whole_number(long long min) {
   return CLI::Validator(
       [min](std::string& text) -> std::string {
-        const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
         errno = 0;
         const unsigned long long v = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
         if (!digits || errno == ERANGE || v < static_cast<unsigned long long>(min)) {
-          return "must be a whole number >= " + std::to_string(min) + ", got '" + text.substr(0, 40) + "'";
+          return "must be a whole number >= " + std::to_string(min) + ", got '" +
+                 text.substr(0, 40) + "'";
         }
         return "";
       },

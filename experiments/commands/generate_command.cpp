@@ -1,4 +1,5 @@
-// posetriage generate: training datasets (BOP images + HDF5 samples); posetriage dataset check|merge.
+// posetriage generate: training datasets (BOP images + HDF5 samples); posetriage dataset
+// check|merge.
 
 #include <iostream>
 #include <memory>
@@ -29,7 +30,8 @@ void parse_shard(const std::string& text, GenerateOptions& options) {
     if (slash == std::string::npos) throw std::invalid_argument("no slash");
     options.shard = std::stoi(text.substr(0, slash), &used_k);
     options.shards = std::stoi(text.substr(slash + 1), &used_m);
-    if (used_k != slash || used_m != text.size() - slash - 1) throw std::invalid_argument("trailing text");
+    if (used_k != slash || used_m != text.size() - slash - 1)
+      throw std::invalid_argument("trailing text");
   } catch (const std::exception&) {
     throw core::InputError("--shard", "must be K/M (e.g. 0/4), got '" + text + "'");
   }
@@ -42,14 +44,18 @@ void parse_shard(const std::string& text, GenerateOptions& options) {
 
 void add_generate_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<GenerateCommandOptions>();
-  app.add_option("--config", o->config, "dataset config (YAML), e.g. configs/dataset.yaml")->required();
+  app.add_option("--config", o->config, "dataset config (YAML), e.g. configs/dataset.yaml")
+      ->required();
   app.add_option("--out", o->run.out, "dataset folder (created; a rerun resumes it)")->required();
-  app.add_option("--num", o->run.num, "sample indices (default: the config's dataset.num_samples)")->check(whole_number(1));
+  app.add_option("--num", o->run.num, "sample indices (default: the config's dataset.num_samples)")
+      ->check(whole_number(1));
   app.add_option("--shard", o->shard, "K/M: this run takes every M-th sample index, starting at K");
   app.add_option("--seed", o->run.seed, "run seed")->check(whole_number(0));
   app.add_option("--workers", o->run.workers, "worker processes on this machine");
-  app.add_option("--sensor", o->sensor, "depth sensor model: parametric or stereo (overrides the config)");
-  app.add_flag("--grasp-labels", o->grasp_labels, "grasp with each plain-ICP estimate in the simulated arm, store the outcome");
+  app.add_option("--sensor", o->sensor,
+                 "depth sensor model: parametric or stereo (overrides the config)");
+  app.add_flag("--grasp-labels", o->grasp_labels,
+               "grasp with each plain-ICP estimate in the simulated arm, store the outcome");
   app.add_flag("--quiet", o->quiet, "no progress bar");
   app.callback([&run, o] {
     run = [o] {

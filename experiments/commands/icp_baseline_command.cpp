@@ -26,14 +26,17 @@ struct BaselineOptions {
 };
 
 int run_baseline(const BaselineOptions& options) {
-  const RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  const RenderConfig config =
+      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
   std::vector<sim::ErrorCase> cases;
   if (options.error_case == "all") {
-    cases = {sim::ErrorCase::none, sim::ErrorCase::noise, sim::ErrorCase::bad_init, sim::ErrorCase::occlusion};
+    cases = {sim::ErrorCase::none, sim::ErrorCase::noise, sim::ErrorCase::bad_init,
+             sim::ErrorCase::occlusion};
   } else if (const auto c = sim::error_case_from_string(options.error_case)) {
     cases = {*c};
   } else {
-    throw core::InputError("--case", "must be all, none, noise, bad_init or occlusion, got '" + options.error_case + "'");
+    throw core::InputError("--case", "must be all, none, noise, bad_init or occlusion, got '" +
+                                         options.error_case + "'");
   }
   if (options.scenes < 1) throw core::InputError("--scenes", "must be >= 1");
   const scenes::ObjectCatalog catalog = load_catalog(config);
@@ -44,17 +47,21 @@ int run_baseline(const BaselineOptions& options) {
   const core::ModelIndex index(core::sample_surface(mesh, 2048, 1).points);
   const std::vector<Eigen::Vector3d> dense = core::sample_surface(mesh, 20000, 2).points;
 
-  std::printf("posetriage icp-baseline (revision %s): target %s, %d scenes per case, seed %llu, "
-              "success = ADD-S < %.1f cm\n%s",
-              kGitRevision, target.name.c_str(), options.scenes,
-              static_cast<unsigned long long>(options.seed), options.threshold * 100, to_yaml(config).c_str());
-  std::printf("| case | scenes | ICP success | mean ADD-S | mean visible | render ms | sensor ms |\n");
+  std::printf(
+      "posetriage icp-baseline (revision %s): target %s, %d scenes per case, seed %llu, "
+      "success = ADD-S < %.1f cm\n%s",
+      kGitRevision, target.name.c_str(), options.scenes,
+      static_cast<unsigned long long>(options.seed), options.threshold * 100,
+      to_yaml(config).c_str());
+  std::printf(
+      "| case | scenes | ICP success | mean ADD-S | mean visible | render ms | sensor ms |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   for (sim::ErrorCase c : cases) {
     int good = 0;
     double adds_sum = 0.0, visible = 0.0, render = 0.0, sensor = 0.0;
     for (int i = 0; i < options.scenes; ++i) {
-      const sim::Sample s = sim::make_sample(catalog, config.sample, c, options.seed, static_cast<std::uint64_t>(i));
+      const sim::Sample s =
+          sim::make_sample(catalog, config.sample, c, options.seed, static_cast<std::uint64_t>(i));
       const core::IcpResult r = core::icp(index, s.target, s.T_cam_object_init);
       const double e = core::adds_error(dense, r.T_scene_model, s.T_cam_object);
       good += e < options.threshold;
@@ -65,7 +72,8 @@ int run_baseline(const BaselineOptions& options) {
     }
     const double n = options.scenes;
     std::printf("| %s | %d | %.1f %% | %.1f mm | %.2f | %.1f | %.1f |\n", sim::to_string(c).c_str(),
-                options.scenes, 100.0 * good / n, 1e3 * adds_sum / n, visible / n, render / n, sensor / n);
+                options.scenes, 100.0 * good / n, 1e3 * adds_sum / n, visible / n, render / n,
+                sensor / n);
     std::fflush(stdout);
   }
   return 0;
@@ -79,7 +87,8 @@ void add_icp_baseline_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--case", options->error_case, "all, none, noise, bad_init or occlusion");
   app.add_option("--scenes", options->scenes, "scenes per case")->check(whole_number(1));
   app.add_option("--seed", options->seed, "run seed")->check(whole_number(0));
-  app.add_option("--threshold", options->threshold, "ADD-S success threshold, m")->check(positive_number());
+  app.add_option("--threshold", options->threshold, "ADD-S success threshold, m")
+      ->check(positive_number());
   app.callback([&run, options] { run = [options] { return run_baseline(*options); }; });
 }
 

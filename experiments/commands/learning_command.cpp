@@ -1,6 +1,7 @@
 // posetriage train detector|attributor|reconstructor and posetriage eval ... (the reconstructor in
 // reconstructor_command.cpp).
 
+#include <unistd.h>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -14,7 +15,6 @@
 #include <optional>
 #include <random>
 #include <set>
-#include <unistd.h>
 
 #include "core/error.hpp"
 #include "core/learning/network.hpp"
@@ -58,7 +58,9 @@ Labelled label(const LearningData& d, const TrainConfig& c) {
       }
     }
     if (c.label_source == "grasp" && l.rows.empty()) {
-      throw core::InputError("--data", "no sample has a grasp label (generate with --grasp-labels, or use labels.source: adds)");
+      throw core::InputError(
+          "--data",
+          "no sample has a grasp label (generate with --grasp-labels, or use labels.source: adds)");
     }
   } else {
     l.classes = c.classes;
@@ -69,24 +71,28 @@ Labelled label(const LearningData& d, const TrainConfig& c) {
       l.y.push_back(at - c.classes.begin());
     }
   }
-  if (l.rows.empty()) throw core::InputError("--data", "no sample carries one of the task's labels");
+  if (l.rows.empty())
+    throw core::InputError("--data", "no sample carries one of the task's labels");
   return l;
 }
 
 Split split(const LearningData& d, const Labelled& l, const TrainConfig& c) {
-  return split_samples(d.object, d.dataset, d.sample_index, l.rows, c.validation, c.test, c.unseen_objects, c.split_seed);
+  return split_samples(d.object, d.dataset, d.sample_index, l.rows, c.validation, c.test,
+                       c.unseen_objects, c.split_seed);
 }
 
 // The examples at positions `set` (into l.rows): standardised features or clouds.
-learning::Examples examples(const LearningData& d, const Labelled& l, const std::vector<std::int64_t>& set,
-                            const std::string& kind, const std::vector<float>& mean, const std::vector<float>& std_dev) {
+learning::Examples examples(const LearningData& d, const Labelled& l,
+                            const std::vector<std::int64_t>& set, const std::string& kind,
+                            const std::vector<float>& mean, const std::vector<float>& std_dev) {
   learning::Examples e;
   if (kind == "detector") {
     e.shape = {kDetectorFeatures};
     for (const std::int64_t k : set) {
       const auto r = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(k)]);
       for (int f = 0; f < kDetectorFeatures; ++f) {
-        e.x.push_back((d.features[r * kDetectorFeatures + static_cast<std::size_t>(f)] - mean[static_cast<std::size_t>(f)]) /
+        e.x.push_back((d.features[r * kDetectorFeatures + static_cast<std::size_t>(f)] -
+                       mean[static_cast<std::size_t>(f)]) /
                       std_dev[static_cast<std::size_t>(f)]);
       }
       e.y.push_back(l.y[static_cast<std::size_t>(k)]);
@@ -106,7 +112,8 @@ learning::Examples examples(const LearningData& d, const Labelled& l, const std:
 
 // Predictions of a set: the detector accepts at P(success) >= threshold.
 std::vector<std::int64_t> predictions(const learning::Network& net, const learning::Examples& e,
-                                      const learning::ModelMeta& meta, std::vector<float>* p_success = nullptr) {
+                                      const learning::ModelMeta& meta,
+                                      std::vector<float>* p_success = nullptr) {
   if (meta.kind != "detector") return learning::predict(net, e);
   const std::vector<float> p = net.probabilities(e.x.data(), e.size());
   std::vector<std::int64_t> out;
@@ -118,10 +125,12 @@ std::vector<std::int64_t> predictions(const learning::Network& net, const learni
 }
 
 // The threshold on P(success) with the least cost on `e` (false accepts and false rejects).
-double choose_threshold(const learning::Network& net, const learning::Examples& e, const TrainConfig& c) {
+double choose_threshold(const learning::Network& net, const learning::Examples& e,
+                        const TrainConfig& c) {
   const std::vector<float> p = net.probabilities(e.x.data(), e.size());
   std::vector<float> candidates{0.5f};
-  for (std::int64_t i = 0; i < e.size(); ++i) candidates.push_back(p[static_cast<std::size_t>(2 * i + 1)]);
+  for (std::int64_t i = 0; i < e.size(); ++i)
+    candidates.push_back(p[static_cast<std::size_t>(2 * i + 1)]);
   std::sort(candidates.begin(), candidates.end());
   double best = 0.5, best_cost = std::numeric_limits<double>::infinity();
   for (const float t : candidates) {
@@ -142,7 +151,9 @@ void augment_cloud(float* x, int n, const float* up, const TrainConfig& c, std::
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double angle = (2.0 * unit(rng) - 1.0) * c.rotate;
   const double scale = 1.0 + (2.0 * unit(rng) - 1.0) * c.scale;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d(up[0], up[1], up[2]).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(angle, Eigen::Vector3d(up[0], up[1], up[2]).normalized())
+          .toRotationMatrix();
   std::normal_distribution<double> noise(0.0, c.jitter > 0.0 ? c.jitter : 1.0);
   for (int i = 0; i < n; ++i) {
     Eigen::Vector3d p(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
@@ -166,7 +177,10 @@ double latency_ms(const learning::Network& net, const learning::Examples& e) {
   for (int i = 0; i < 55; ++i) {
     const auto start = std::chrono::steady_clock::now();
     net.probabilities(e.x.data() + (i % e.size()) * e.width(), 1);
-    if (i >= 5) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (i >= 5)
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
   }
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
@@ -188,20 +202,27 @@ std::string percent(double v) {
 nlohmann::json metrics_json(const ClassificationMetrics& m) {
   nlohmann::json per_class = nlohmann::json::object();
   for (std::size_t c = 0; c < m.classes.size(); ++c) {
-    per_class[m.classes[c]] = {{"precision", m.precision[c]}, {"recall", m.recall[c]}, {"support", m.support[c]}};
+    per_class[m.classes[c]] = {
+        {"precision", m.precision[c]}, {"recall", m.recall[c]}, {"support", m.support[c]}};
   }
-  return {{"accuracy", m.accuracy}, {"n", m.n}, {"classes", m.classes}, {"per_class", per_class}, {"confusion", m.confusion}};
+  return {{"accuracy", m.accuracy},
+          {"n", m.n},
+          {"classes", m.classes},
+          {"per_class", per_class},
+          {"confusion", m.confusion}};
 }
 
 int train_model(const TrainOptions& o) {
   if (o.kind != "detector" && o.kind != "attributor" && o.kind != "reconstructor") {
-    throw core::InputError("train", "what to train: detector, attributor or reconstructor, got '" + o.kind + "'");
+    throw core::InputError(
+        "train", "what to train: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   check_output_file(o.out);  // before the training, not after it
   if (o.kind == "reconstructor") return train_reconstructor_model(o.data, o.config, o.out);
   const TrainConfig config = load_train_config(o.config, o.kind);
   if (!config.curriculum.empty() && config.curriculum.front().weights.size() != o.data.size()) {
-    throw core::InputError(o.config, "training.curriculum: one weight per --data folder (" + std::to_string(o.data.size()) + ")");
+    throw core::InputError(o.config, "training.curriculum: one weight per --data folder (" +
+                                         std::to_string(o.data.size()) + ")");
   }
   const LearningData data = load_learning_data(o.data, o.kind == "attributor" ? config.points : 0);
   const Labelled labelled = label(data, config);
@@ -213,17 +234,22 @@ int train_model(const TrainOptions& o) {
     for (int f = 0; f < kDetectorFeatures; ++f) {
       double sum = 0.0, sq = 0.0;
       for (const std::int64_t k : sets.train) {
-        const double v = data.features[static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(k)]) * kDetectorFeatures + static_cast<std::size_t>(f)];
+        const double v =
+            data.features[static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(k)]) *
+                              kDetectorFeatures +
+                          static_cast<std::size_t>(f)];
         sum += v;
         sq += v * v;
       }
       const double n = static_cast<double>(sets.train.size()), m = sum / n;
       mean[static_cast<std::size_t>(f)] = static_cast<float>(m);
-      std_dev[static_cast<std::size_t>(f)] = static_cast<float>(std::max(1e-6, std::sqrt(std::max(0.0, sq / n - m * m))));
+      std_dev[static_cast<std::size_t>(f)] =
+          static_cast<float>(std::max(1e-6, std::sqrt(std::max(0.0, sq / n - m * m))));
     }
   }
   const learning::Examples train_set = examples(data, labelled, sets.train, o.kind, mean, std_dev);
-  const learning::Examples validation = examples(data, labelled, sets.validation, o.kind, mean, std_dev);
+  const learning::Examples validation =
+      examples(data, labelled, sets.validation, o.kind, mean, std_dev);
 
   learning::TrainSettings s;
   s.epochs = config.epochs;
@@ -234,38 +260,49 @@ int train_model(const TrainOptions& o) {
   s.threads = config.threads;
   if (o.kind == "attributor") {
     s.augment = [&](float* x, std::int64_t row, std::mt19937_64& rng) {
-      const auto r = static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(sets.train[static_cast<std::size_t>(row)])]);
+      const auto r = static_cast<std::size_t>(
+          labelled.rows[static_cast<std::size_t>(sets.train[static_cast<std::size_t>(row)])]);
       augment_cloud(x, data.points, data.up.data() + 3 * r, config, rng);
     };
   }
   std::vector<std::vector<std::int64_t>> by_dataset(o.data.size());
   for (std::size_t i = 0; i < sets.train.size(); ++i) {
-    by_dataset[static_cast<std::size_t>(data.dataset[static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(sets.train[i])])])].push_back(static_cast<std::int64_t>(i));
+    by_dataset[static_cast<std::size_t>(data.dataset[static_cast<std::size_t>(
+                   labelled.rows[static_cast<std::size_t>(sets.train[i])])])]
+        .push_back(static_cast<std::int64_t>(i));
   }
   if (!config.curriculum.empty()) {
     s.epoch_rows = [&](int epoch, std::mt19937_64& rng) {
-      return curriculum_rows(epoch, rng, config.curriculum, config.epoch_size, by_dataset, sets.train.size());
+      return curriculum_rows(epoch, rng, config.curriculum, config.epoch_size, by_dataset,
+                             sets.train.size());
     };
   }
-  if (isatty(STDERR_FILENO)) {  // a live batch counter on terminals only; logs get one line per epoch
+  if (isatty(
+          STDERR_FILENO)) {  // a live batch counter on terminals only; logs get one line per epoch
     s.on_batch = [](int done, int total, double loss) {
-      std::cerr << "\r  batch " << done << "/" << total << "  loss " << loss << "      " << std::flush;
+      std::cerr << "\r  batch " << done << "/" << total << "  loss " << loss << "      "
+                << std::flush;
     };
   }
   s.on_epoch = [](const learning::EpochReport& e) {
     char line[160];
-    std::snprintf(line, sizeof(line), "\repoch %3d/%d  loss %.4f  train %6.2f %%  val %6.2f %%  %.1f s%s\n", e.epoch,
-                  e.epochs, e.loss, 100.0 * e.train_accuracy, 100.0 * e.val_accuracy, e.seconds, e.best ? "  best" : "");
+    std::snprintf(line, sizeof(line),
+                  "\repoch %3d/%d  loss %.4f  train %6.2f %%  val %6.2f %%  %.1f s%s\n", e.epoch,
+                  e.epochs, e.loss, 100.0 * e.train_accuracy, 100.0 * e.val_accuracy, e.seconds,
+                  e.best ? "  best" : "");
     std::cerr << line << std::flush;
   };
 
-  learning::Network network(config.architecture, train_set.shape, static_cast<int>(labelled.classes.size()), config.seed);
-  std::cerr << "train " << o.kind << " (" << config.architecture.name << ", " << network.parameters() << " parameters): "
-            << train_set.size() << " training, " << validation.size() << " validation, " << sets.test.size()
+  learning::Network network(config.architecture, train_set.shape,
+                            static_cast<int>(labelled.classes.size()), config.seed);
+  std::cerr << "train " << o.kind << " (" << config.architecture.name << ", "
+            << network.parameters() << " parameters): " << train_set.size() << " training, "
+            << validation.size() << " validation, " << sets.test.size()
             << " test samples of seen objects, " << sets.unseen.size() << " of unseen objects\n";
   const auto start = std::chrono::steady_clock::now();
   const learning::TrainResult result = learning::train(network, train_set, validation, s);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   learning::ModelMeta meta;
   meta.kind = o.kind;
@@ -277,7 +314,8 @@ int train_model(const TrainOptions& o) {
     meta.feature_std = std_dev;
     meta.normalisation = "features " + [] {
       std::string names;
-      for (const char* n : kDetectorFeatureNames) names += std::string(names.empty() ? "" : ", ") + n;
+      for (const char* n : kDetectorFeatureNames)
+        names += std::string(names.empty() ? "" : ", ") + n;
       return names;
     }() + "; standardised with feature_mean and feature_std of the training set";
     meta.label_source = config.label_source;
@@ -290,28 +328,39 @@ int train_model(const TrainOptions& o) {
   meta.created_by = kGitRevision;
   nlohmann::json history = nlohmann::json::array();
   for (const auto& e : result.epochs) {
-    history.push_back({{"epoch", e.epoch}, {"loss", e.loss}, {"train_accuracy", e.train_accuracy},
-                       {"val_accuracy", e.val_accuracy}, {"seconds", e.seconds}});
+    history.push_back({{"epoch", e.epoch},
+                       {"loss", e.loss},
+                       {"train_accuracy", e.train_accuracy},
+                       {"val_accuracy", e.val_accuracy},
+                       {"seconds", e.seconds}});
   }
   meta.training_report = nlohmann::json{{"history", history},
                                         {"best_epoch", result.best_epoch},
                                         {"best_val_accuracy", result.best_val_accuracy},
                                         {"train_seconds", seconds},
                                         {"data", folder_names(o.data)},
-                                        {"sets", {{"train", sets.train.size()}, {"validation", sets.validation.size()},
-                                                  {"test", sets.test.size()}, {"unseen", sets.unseen.size()}}}}
+                                        {"sets",
+                                         {{"train", sets.train.size()},
+                                          {"validation", sets.validation.size()},
+                                          {"test", sets.test.size()},
+                                          {"unseen", sets.unseen.size()}}}}
                              .dump();
   network.save(o.out, meta);
 
   // Held-out figures at once (eval gives the whole report).
-  std::cout << "trained " << o.kind << " " << config.architecture.name << " in " << seconds << " s, best epoch "
-            << result.best_epoch << " (validation " << percent(result.best_val_accuracy) << ")";
+  std::cout << "trained " << o.kind << " " << config.architecture.name << " in " << seconds
+            << " s, best epoch " << result.best_epoch << " (validation "
+            << percent(result.best_val_accuracy) << ")";
   if (o.kind == "detector") std::cout << ", threshold P(success) >= " << meta.threshold;
-  for (const auto& [name, set] : {std::pair<const char*, const std::vector<std::int64_t>*>{"test (seen objects)", &sets.test},
-                                  {"unseen objects", &sets.unseen}}) {
+  for (const auto& [name, set] :
+       {std::pair<const char*, const std::vector<std::int64_t>*>{"test (seen objects)", &sets.test},
+        {"unseen objects", &sets.unseen}}) {
     if (set->empty()) continue;
     const learning::Examples e = examples(data, labelled, *set, o.kind, mean, std_dev);
-    std::cout << "; " << name << " " << percent(classification_metrics(e.y, predictions(network, e, meta), labelled.classes).accuracy);
+    std::cout << "; " << name << " "
+              << percent(
+                     classification_metrics(e.y, predictions(network, e, meta), labelled.classes)
+                         .accuracy);
   }
   std::cout << "\nwrote " << o.out << "\n";
   return 0;
@@ -327,29 +376,36 @@ struct EvalOptions {
 
 int eval_model(const EvalOptions& o) {
   if (o.kind != "detector" && o.kind != "attributor" && o.kind != "reconstructor") {
-    throw core::InputError("eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
+    throw core::InputError(
+        "eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   // The report folder is checked before any work; it appears only when the report is whole.
   std::optional<OutputDir> out;
   if (!o.out.empty()) out.emplace(o.out, o.force);
-  if (o.kind == "reconstructor") return eval_reconstructor_model(o.data, o.model, out ? &*out : nullptr, 0.01);
+  if (o.kind == "reconstructor")
+    return eval_reconstructor_model(o.data, o.model, out ? &*out : nullptr, 0.01);
   // One thread throughout: LibTorch's default (every core) spins its workers against whatever else
   // runs on a shared machine, and the latency figures are single-thread ones anyway.
   learning::set_threads(1);
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
   // A detector built for other features would be fed (and normalised) out of bounds.
-  if (o.kind == "detector" && (meta.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
-                               meta.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures))) {
-    throw core::InputError(o.model, "takes inputs of shape " + nlohmann::json(meta.input_shape).dump() +
-                                        ", the detector's features are [" + std::to_string(kDetectorFeatures) + "]");
+  if (o.kind == "detector" &&
+      (meta.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
+       meta.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures))) {
+    throw core::InputError(
+        o.model, "takes inputs of shape " + nlohmann::json(meta.input_shape).dump() +
+                     ", the detector's features are [" + std::to_string(kDetectorFeatures) + "]");
   }
-  const TrainConfig config = parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
+  const TrainConfig config =
+      parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
   const int points = o.kind == "attributor" ? static_cast<int>(meta.input_shape.at(0)) : 0;
   const LearningData data = load_learning_data(o.data, points);
   const Labelled labelled = label(data, config);
-  if (labelled.classes != meta.classes) throw core::InputError(o.model, "its classes do not match its training config");
-  // On the training data the held-out sets are the training split's; on other data every sample counts.
+  if (labelled.classes != meta.classes)
+    throw core::InputError(o.model, "its classes do not match its training config");
+  // On the training data the held-out sets are the training split's; on other data every sample
+  // counts.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> evaluated;
   if (data.data_hash == meta.data_hash) {
     const Split sets = split(data, labelled, config);
@@ -364,21 +420,27 @@ int eval_model(const EvalOptions& o) {
   namespace fs = std::filesystem;
   const fs::path partial = to_disk ? out->dir() : fs::path();
   nlohmann::json sets = nlohmann::json::object();
-  std::string markdown = "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
-                         meta.architecture.name + ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
-                         "), evaluated on " + folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
+  std::string markdown = "# " + o.kind + " report\n\nmodel " +
+                         fs::path(o.model).filename().string() + " (" + meta.architecture.name +
+                         ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
+                         "), evaluated on " + folder_names(o.data).dump() + " (data " +
+                         data.data_hash + ")\n\n";
   double latency = 0.0;
   for (const auto& [name, set] : evaluated) {
-    const learning::Examples e = examples(data, labelled, set, o.kind, meta.feature_mean, meta.feature_std);
+    const learning::Examples e =
+        examples(data, labelled, set, o.kind, meta.feature_mean, meta.feature_std);
     if (e.size() == 0) continue;
     if (e.shape != network.input_shape()) {
-      throw core::InputError(o.model, "takes inputs of shape " + nlohmann::json(network.input_shape()).dump() +
+      throw core::InputError(o.model, "takes inputs of shape " +
+                                          nlohmann::json(network.input_shape()).dump() +
                                           ", the data gives " + nlohmann::json(e.shape).dump());
     }
-    const ClassificationMetrics m = classification_metrics(e.y, predictions(network, e, meta), meta.classes);
+    const ClassificationMetrics m =
+        classification_metrics(e.y, predictions(network, e, meta), meta.classes);
     sets[name] = metrics_json(m);
     markdown += "## " + name + "\n\n" + metrics_markdown(m) + "\n";
-    std::cout << name << ": " << percent(m.accuracy) << " of " << m.n << "\n" << metrics_markdown(m);
+    std::cout << name << ": " << percent(m.accuracy) << " of " << m.n << "\n"
+              << metrics_markdown(m);
     if (to_disk) write_confusion_png((partial / ("confusion_" + name + ".png")).string(), m);
     if (latency == 0.0) latency = latency_ms(network, e);
   }
@@ -389,9 +451,12 @@ int eval_model(const EvalOptions& o) {
   metrics["sets"] = sets;
   metrics["latency_ms"] = latency;
   metrics["threshold"] = meta.threshold;
-  metrics["model"] = {{"kind", meta.kind}, {"architecture", meta.architecture.name}, {"data_hash", meta.data_hash},
+  metrics["model"] = {{"kind", meta.kind},
+                      {"architecture", meta.architecture.name},
+                      {"data_hash", meta.data_hash},
                       {"parameters", network.parameters()}};
-  markdown += "latency per inference (one sample, one thread): " + std::to_string(latency) + " ms\n";
+  markdown +=
+      "latency per inference (one sample, one thread): " + std::to_string(latency) + " ms\n";
   std::cout << "latency " << latency << " ms per inference (one sample, one thread)\n";
   if (to_disk) {
     std::vector<learning::EpochReport> history;
@@ -406,7 +471,9 @@ int eval_model(const EvalOptions& o) {
         history.push_back(e);
       }
       write_curves_png((partial / "curves.png").string(), history);
-      markdown += "\ntraining curves: curves.png (loss left; accuracy right, training blue, validation red)\n";
+      markdown +=
+          "\ntraining curves: curves.png (loss left; accuracy right, training blue, validation "
+          "red)\n";
     }
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(partial / "report.md") << markdown;
@@ -421,8 +488,11 @@ int eval_model(const EvalOptions& o) {
 void add_train_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<TrainOptions>();
   app.add_option("what", o->kind, "detector, attributor or reconstructor")->required();
-  app.add_option("--data", o->data, "dataset folders (posetriage generate); several for a curriculum")->required();
-  app.add_option("--config", o->config, "configs/train_detector.yaml, train_attributor.yaml or train_reconstructor.yaml")
+  app.add_option("--data", o->data,
+                 "dataset folders (posetriage generate); several for a curriculum")
+      ->required();
+  app.add_option("--config", o->config,
+                 "configs/train_detector.yaml, train_attributor.yaml or train_reconstructor.yaml")
       ->required();
   app.add_option("--out", o->out, "the model file to write")->required();
   app.callback([&run, o] { run = [o] { return train_model(*o); }; });
@@ -433,7 +503,8 @@ void add_eval_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("what", o->kind, "detector, attributor or reconstructor")->required();
   app.add_option("--data", o->data, "dataset folders to evaluate on")->required();
   app.add_option("--model", o->model, "a model file written by posetriage train")->required();
-  app.add_option("--out", o->out, "report folder: metrics.json, report.md, confusion and curve PNGs");
+  app.add_option("--out", o->out,
+                 "report folder: metrics.json, report.md, confusion and curve PNGs");
   app.add_flag("--force", o->force, "replace an existing, non-empty report folder");
   app.callback([&run, o] { run = [o] { return eval_model(*o); }; });
 }

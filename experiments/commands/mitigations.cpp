@@ -7,7 +7,8 @@
 
 namespace posetriage::experiments {
 
-std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase error_case, const MitigationConfig& config) {
+std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase error_case,
+                                                              const MitigationConfig& config) {
   switch (error_case) {
     case core::ErrorCase::noise: {
       auto network = std::make_shared<const core::learning::Reconstructor>(

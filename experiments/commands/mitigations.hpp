@@ -11,6 +11,7 @@ namespace posetriage::experiments {
 /// The mitigation made for `error_case` as `config` sets it up (the explicit registry: noise ->
 /// reconstruction, bad_init -> BO-ICP). Throws core::InputError for a case without one here or
 /// a model file that does not load.
-std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase error_case, const MitigationConfig& config);
+std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase error_case,
+                                                              const MitigationConfig& config);
 
 }  // namespace posetriage::experiments

@@ -24,23 +24,27 @@ struct PreviewOptions {
 };
 
 // Paints `depth` into columns [x0, x0 + width) of `canvas` on one colour scale for all panels.
-void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, const core::DepthImage& depth, float lo,
-           float hi) {
+void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0,
+           const core::DepthImage& depth, float lo, float hi) {
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
-      colour_depth(depth.at(u, v), lo, hi, &canvas[(static_cast<std::size_t>(v) * canvas_width + x0 + u) * 3]);
+      colour_depth(depth.at(u, v), lo, hi,
+                   &canvas[(static_cast<std::size_t>(v) * canvas_width + x0 + u) * 3]);
     }
   }
 }
 
 int run_preview(const PreviewOptions& options) {
-  RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  RenderConfig config =
+      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
   const sim::ErrorCase error_case = parse_case_option(options.error_case);
   const scenes::ObjectCatalog catalog = load_catalog(config);
   config.sample.depth_model = sim::DepthModel::parametric;
-  const sim::Sample parametric = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
+  const sim::Sample parametric =
+      sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
   config.sample.depth_model = sim::DepthModel::stereo;
-  const sim::Sample stereo = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
+  const sim::Sample stereo =
+      sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
 
   // The colour scale spans the ideal depth, so that errors show as colour shifts.
   const core::DepthImage& ideal = parametric.clean.depth;
@@ -49,16 +53,17 @@ int run_preview(const PreviewOptions& options) {
   std::vector<std::uint8_t> canvas(static_cast<std::size_t>(canvas_width) * h * 3, 255);
   for (int v = 0; v < h; ++v) {
     for (int x = 0; x < 3; ++x) {
-      std::fill_n(&canvas[(static_cast<std::size_t>(v) * canvas_width + x * (w + 8)) * 3], w * 3, 0);
+      std::fill_n(&canvas[(static_cast<std::size_t>(v) * canvas_width + x * (w + 8)) * 3], w * 3,
+                  0);
     }
   }
   paint(canvas, canvas_width, 0, ideal, lo, hi);
   paint(canvas, canvas_width, w + 8, parametric.depth, lo, hi);
   paint(canvas, canvas_width, 2 * (w + 8), stereo.depth, lo, hi);
   write_png_rgb(options.out, canvas_width, h, canvas);
-  std::cout << "wrote " << options.out << ": ideal | parametric | stereo depth of the " << options.error_case
-            << " scene (seed " << options.seed << ", index " << options.index << "), colour scale " << lo << "-"
-            << hi << " m\n";
+  std::cout << "wrote " << options.out << ": ideal | parametric | stereo depth of the "
+            << options.error_case << " scene (seed " << options.seed << ", index " << options.index
+            << "), colour scale " << lo << "-" << hi << " m\n";
   return 0;
 }
 

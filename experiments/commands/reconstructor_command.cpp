@@ -1,10 +1,11 @@
 // posetriage train reconstructor and posetriage eval reconstructor.
 
-#include "experiments/io/statistics.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
+#include "experiments/io/statistics.hpp"
 
 #include "experiments/io/output_dir.hpp"
 
+#include <unistd.h>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -13,7 +14,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "core/error.hpp"
 #include "core/error_case.hpp"
@@ -36,26 +36,30 @@ namespace learning = core::learning;
 
 std::vector<int> case_labels(const std::vector<std::string>& cases) {
   std::vector<int> out;
-  for (const std::string& name : cases) out.push_back(static_cast<int>(*core::error_case_from_string(name)));
+  for (const std::string& name : cases)
+    out.push_back(static_cast<int>(*core::error_case_from_string(name)));
   return out;
 }
 
 Split split(const ReconstructionData& d, const TrainConfig& c) {
   std::vector<std::int64_t> rows(d.size());
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<std::int64_t>(i);
-  return split_samples(d.object, d.dataset, d.sample_index, rows, c.validation, c.test, c.unseen_objects, c.split_seed);
+  return split_samples(d.object, d.dataset, d.sample_index, rows, c.validation, c.test,
+                       c.unseen_objects, c.split_seed);
 }
 
 std::vector<Eigen::Vector3d> points_of(const float* p, std::size_t n) {
   std::vector<Eigen::Vector3d> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+  for (std::size_t i = 0; i < n; ++i)
+    out[i] = Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
   return out;
 }
 
 std::vector<float> floats_of(const std::vector<Eigen::Vector3d>& points) {
   std::vector<float> out;
   out.reserve(3 * points.size());
-  for (const Eigen::Vector3d& p : points) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
+  for (const Eigen::Vector3d& p : points)
+    out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
   return out;
 }
 
@@ -63,7 +67,7 @@ std::vector<float> floats_of(const std::vector<Eigen::Vector3d>& points) {
 // before and after the reconstruction (and ICP on the clean cloud, the bound), and the time.
 struct SetFigures {
   std::size_t n = 0;
-  double chamfer_before = 0.0, chamfer_after = 0.0;  // mean, m
+  double chamfer_before = 0.0, chamfer_after = 0.0;          // mean, m
   std::size_t icp_before = 0, icp_after = 0, icp_clean = 0;  // ADD-S below the threshold
   std::size_t hypothesis = 0;  // the initial hypothesis itself below the threshold (no ICP at all)
   std::vector<double> ms;
@@ -82,8 +86,8 @@ struct SetFigures {
   }
 };
 
-SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData& d, const std::vector<std::int64_t>& set,
-                    double threshold) {
+SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData& d,
+                    const std::vector<std::int64_t>& set, double threshold) {
   const int N = net.points(), M = net.model_points();
   const std::size_t stored = static_cast<std::size_t>(d.stored_points);
   std::vector<std::unique_ptr<core::ModelIndex>> indices(d.model_clouds.size());
@@ -91,19 +95,27 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
   for (const std::int64_t k : set) {
     const std::size_t i = static_cast<std::size_t>(k);
     const int m = d.model_of[i];
-    const std::vector<Eigen::Vector3d> model = points_of(d.model_clouds[static_cast<std::size_t>(m)].data(),
-                                                         d.model_clouds[static_cast<std::size_t>(m)].size() / 3);
-    if (!indices[static_cast<std::size_t>(m)]) indices[static_cast<std::size_t>(m)] = std::make_unique<core::ModelIndex>(model);
+    const std::vector<Eigen::Vector3d> model =
+        points_of(d.model_clouds[static_cast<std::size_t>(m)].data(),
+                  d.model_clouds[static_cast<std::size_t>(m)].size() / 3);
+    if (!indices[static_cast<std::size_t>(m)])
+      indices[static_cast<std::size_t>(m)] = std::make_unique<core::ModelIndex>(model);
     const core::ModelIndex& index = *indices[static_cast<std::size_t>(m)];
-    const std::vector<Eigen::Vector3d> scene = points_of(d.full_scene.data() + i * stored * 3, stored);
-    const std::vector<Eigen::Vector3d> clean = points_of(d.full_clean.data() + i * stored * 3, stored);
-    const Eigen::Isometry3d T_init = pose_at(d.T_cam_object_init, i), T_truth = pose_at(d.T_cam_object, i);
+    const std::vector<Eigen::Vector3d> scene =
+        points_of(d.full_scene.data() + i * stored * 3, stored);
+    const std::vector<Eigen::Vector3d> clean =
+        points_of(d.full_clean.data() + i * stored * 3, stored);
+    const Eigen::Isometry3d T_init = pose_at(d.T_cam_object_init, i),
+                            T_truth = pose_at(d.T_cam_object, i);
     // Reconstruct: the network sees the first N points (farthest-point order) and moves all.
     const auto start = std::chrono::steady_clock::now();
-    const std::vector<Eigen::Vector3d> placed = core::transformed(std::vector<Eigen::Vector3d>(model.begin(), model.begin() + M), T_init);
-    const std::vector<Eigen::Vector3d> rec =
-        net.reconstruct(scene, std::vector<Eigen::Vector3d>(scene.begin(), scene.begin() + N), placed);
-    f.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    const std::vector<Eigen::Vector3d> placed =
+        core::transformed(std::vector<Eigen::Vector3d>(model.begin(), model.begin() + M), T_init);
+    const std::vector<Eigen::Vector3d> rec = net.reconstruct(
+        scene, std::vector<Eigen::Vector3d>(scene.begin(), scene.begin() + N), placed);
+    f.ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     const std::vector<float> clean_f = floats_of(clean);
     f.chamfer_before += learning::chamfer_distance(floats_of(scene), clean_f);
     f.chamfer_after += learning::chamfer_distance(floats_of(rec), clean_f);
@@ -111,7 +123,8 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
     const auto success = [&](const std::vector<Eigen::Vector3d>& cloud) {
       core::PointCloud c;
       c.points = cloud;
-      return core::adds_error(model, core::icp(index, c, T_init).T_scene_model, T_truth) < threshold;
+      return core::adds_error(model, core::icp(index, c, T_init).T_scene_model, T_truth) <
+             threshold;
     };
     f.icp_before += success(scene);
     f.icp_after += success(rec);
@@ -124,10 +137,12 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
 
 }  // namespace
 
-int train_reconstructor_model(const std::vector<std::string>& dirs, const std::string& config_file, const std::string& out) {
+int train_reconstructor_model(const std::vector<std::string>& dirs, const std::string& config_file,
+                              const std::string& out) {
   const TrainConfig config = load_train_config(config_file, "reconstructor");
   if (out.empty()) throw core::InputError("--out", "name the model file to write");
-  const ReconstructionData data = load_reconstruction_data(dirs, case_labels(config.cases), config.points, config.model_points);
+  const ReconstructionData data =
+      load_reconstruction_data(dirs, case_labels(config.cases), config.points, config.model_points);
   const Split sets = split(data, config);
   const learning::CloudPairs train_set = data.pairs.subset(sets.train);
   const learning::CloudPairs validation = data.pairs.subset(sets.validation);
@@ -141,30 +156,36 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   s.threads = config.threads;
   if (isatty(STDERR_FILENO)) {
     s.on_batch = [](int done, int total, double loss) {
-      std::cerr << "\r  batch " << done << "/" << total << "  chamfer " << 1e3 * loss * learning::kReconstructionScale
-                << " mm      " << std::flush;
+      std::cerr << "\r  batch " << done << "/" << total << "  chamfer "
+                << 1e3 * loss * learning::kReconstructionScale << " mm      " << std::flush;
     };
   }
   s.on_epoch = [](const learning::EpochReport& e) {
     char line[160];
     if (e.epoch == 0) {
-      std::snprintf(line, sizeof(line), "epoch   0/%d  val %.3f mm (the untrained network: its input)\n", e.epochs,
+      std::snprintf(line, sizeof(line),
+                    "epoch   0/%d  val %.3f mm (the untrained network: its input)\n", e.epochs,
                     1e3 * e.val_loss * learning::kReconstructionScale);
       std::cerr << line << std::flush;
       return;
     }
-    std::snprintf(line, sizeof(line), "\repoch %3d/%d  chamfer train %.3f mm  val %.3f mm  %.1f s%s\n", e.epoch, e.epochs,
-                  1e3 * e.loss * learning::kReconstructionScale, 1e3 * e.val_loss * learning::kReconstructionScale,
-                  e.seconds, e.best ? "  best" : "");
+    std::snprintf(
+        line, sizeof(line), "\repoch %3d/%d  chamfer train %.3f mm  val %.3f mm  %.1f s%s\n",
+        e.epoch, e.epochs, 1e3 * e.loss * learning::kReconstructionScale,
+        1e3 * e.val_loss * learning::kReconstructionScale, e.seconds, e.best ? "  best" : "");
     std::cerr << line << std::flush;
   };
-  learning::Reconstructor network(config.architecture, config.points, config.model_points, config.seed);
-  std::cerr << "train reconstructor (" << network.parameters() << " parameters): " << train_set.size() << " training, "
-            << validation.size() << " validation, " << sets.test.size() << " test samples of seen objects, "
+  learning::Reconstructor network(config.architecture, config.points, config.model_points,
+                                  config.seed);
+  std::cerr << "train reconstructor (" << network.parameters()
+            << " parameters): " << train_set.size() << " training, " << validation.size()
+            << " validation, " << sets.test.size() << " test samples of seen objects, "
             << sets.unseen.size() << " of unseen objects\n";
   const auto start = std::chrono::steady_clock::now();
-  const learning::TrainResult result = learning::train_reconstructor(network, train_set, validation, s);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const learning::TrainResult result =
+      learning::train_reconstructor(network, train_set, validation, s);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   learning::ModelMeta meta;
   meta.kind = "reconstructor";
@@ -176,29 +197,39 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   meta.created_by = kGitRevision;
   nlohmann::json history = nlohmann::json::array();
   for (const auto& e : result.epochs) {
-    history.push_back({{"epoch", e.epoch}, {"loss", e.loss}, {"val_loss", e.val_loss}, {"seconds", e.seconds}});
+    history.push_back(
+        {{"epoch", e.epoch}, {"loss", e.loss}, {"val_loss", e.val_loss}, {"seconds", e.seconds}});
   }
   meta.training_report = nlohmann::json{{"history", history},
                                         {"best_epoch", result.best_epoch},
-                                        {"best_val_chamfer_mm", 1e3 * result.best_val_loss * learning::kReconstructionScale},
+                                        {"best_val_chamfer_mm", 1e3 * result.best_val_loss *
+                                                                    learning::kReconstructionScale},
                                         {"train_seconds", seconds},
                                         {"data", folder_names(dirs)},
-                                        {"sets", {{"train", sets.train.size()}, {"validation", sets.validation.size()},
-                                                  {"test", sets.test.size()}, {"unseen", sets.unseen.size()}}}}
+                                        {"sets",
+                                         {{"train", sets.train.size()},
+                                          {"validation", sets.validation.size()},
+                                          {"test", sets.test.size()},
+                                          {"unseen", sets.unseen.size()}}}}
                              .dump();
   network.save(out, meta);
-  std::cout << "trained reconstructor in " << seconds << " s, best epoch " << result.best_epoch << " (validation Chamfer "
-            << 1e3 * result.best_val_loss * learning::kReconstructionScale << " mm)\nwrote " << out << "\n";
+  std::cout << "trained reconstructor in " << seconds << " s, best epoch " << result.best_epoch
+            << " (validation Chamfer "
+            << 1e3 * result.best_val_loss * learning::kReconstructionScale << " mm)\nwrote " << out
+            << "\n";
   return 0;
 }
 
-int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model, OutputDir* out,
-                             double adds_threshold) {
+int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model,
+                             OutputDir* out, double adds_threshold) {
   learning::ModelMeta meta;
   const learning::Reconstructor network = learning::Reconstructor::load(model, &meta);
-  const TrainConfig config = parse_train_config(meta.training_config, model + " (training config)", "reconstructor");
-  const ReconstructionData data = load_reconstruction_data(dirs, case_labels(config.cases), network.points(), network.model_points());
-  // On the training data the held-out sets are the training split's; on other data every sample counts.
+  const TrainConfig config =
+      parse_train_config(meta.training_config, model + " (training config)", "reconstructor");
+  const ReconstructionData data = load_reconstruction_data(
+      dirs, case_labels(config.cases), network.points(), network.model_points());
+  // On the training data the held-out sets are the training split's; on other data every sample
+  // counts.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> evaluated;
   if (data.data_hash == meta.data_hash) {
     const Split sets = split(data, config);
@@ -212,23 +243,29 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
   namespace fs = std::filesystem;
   learning::set_threads(1);  // times are single-thread figures
   nlohmann::json sets = nlohmann::json::object();
-  std::string markdown = "# reconstructor report\n\nmodel " + fs::path(model).filename().string() + " (" +
-                         std::to_string(network.parameters()) + " parameters, trained by revision " + meta.created_by +
-                         " on data " + meta.data_hash + "), evaluated on " + folder_names(dirs).dump() + " (data " +
-                         data.data_hash + "), cases " + nlohmann::json(config.cases).dump() + "\n\n" +
-                         "| set | n | Chamfer to clean before / after | ICP ADD-S < " + std::to_string(adds_threshold * 100).substr(0, 4) +
-                         " cm before / after / on the clean cloud | the hypothesis alone | ms per reconstruction median / p95 (one thread) |\n" +
-                         "| --- | --- | --- | --- | --- | --- |\n";
+  std::string markdown =
+      "# reconstructor report\n\nmodel " + fs::path(model).filename().string() + " (" +
+      std::to_string(network.parameters()) + " parameters, trained by revision " + meta.created_by +
+      " on data " + meta.data_hash + "), evaluated on " + folder_names(dirs).dump() + " (data " +
+      data.data_hash + "), cases " + nlohmann::json(config.cases).dump() + "\n\n" +
+      "| set | n | Chamfer to clean before / after | ICP ADD-S < " +
+      std::to_string(adds_threshold * 100).substr(0, 4) +
+      " cm before / after / on the clean cloud | the hypothesis alone | ms per reconstruction "
+      "median / p95 (one thread) |\n" +
+      "| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& [name, set] : evaluated) {
     if (set.empty()) continue;
     const nlohmann::json j = evaluate(network, data, set, adds_threshold).json(adds_threshold);
     sets[name] = j;
     char row[320];
-    std::snprintf(row, sizeof(row), "| %s | %zu | %.2f / %.2f mm | %.1f / %.1f / %.1f %% | %.1f %% | %.1f / %.1f |\n",
+    std::snprintf(row, sizeof(row),
+                  "| %s | %zu | %.2f / %.2f mm | %.1f / %.1f / %.1f %% | %.1f %% | %.1f / %.1f |\n",
                   name.c_str(), j["n"].get<std::size_t>(), j["chamfer_before_mm"].get<double>(),
                   j["chamfer_after_mm"].get<double>(), 100 * j["icp_success_before"].get<double>(),
-                  100 * j["icp_success_after"].get<double>(), 100 * j["icp_success_clean"].get<double>(),
-                  100 * j["hypothesis_success"].get<double>(), j["ms_median"].get<double>(), j["ms_p95"].get<double>());
+                  100 * j["icp_success_after"].get<double>(),
+                  100 * j["icp_success_clean"].get<double>(),
+                  100 * j["hypothesis_success"].get<double>(), j["ms_median"].get<double>(),
+                  j["ms_p95"].get<double>());
     markdown += row;
     std::cout << name << ": " << row;
   }
@@ -237,7 +274,8 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
   metrics["set"] = evaluated.front().first;
   metrics["sets"] = sets;
   metrics["latency_ms"] = metrics["ms_median"];
-  metrics["model"] = {{"kind", meta.kind}, {"data_hash", meta.data_hash}, {"parameters", network.parameters()}};
+  metrics["model"] = {
+      {"kind", meta.kind}, {"data_hash", meta.data_hash}, {"parameters", network.parameters()}};
   if (out) {
     std::ofstream(out->dir() / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(out->dir() / "report.md") << markdown;

@@ -84,11 +84,11 @@ struct Hypothesis {
 
 // The ground truth moved by exactly `metres` in a random direction and turned by `degrees` about
 // a random axis through the object's origin; the draw depends only on (seed, scene, image, gt).
-Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double metres, double degrees, std::uint64_t seed, const BopImage& image,
-                            int gt_index) {
+Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double metres, double degrees,
+                            std::uint64_t seed, const BopImage& image, int gt_index) {
   std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                    static_cast<std::uint32_t>(image.scene_id), static_cast<std::uint32_t>(image.im_id),
-                    static_cast<std::uint32_t>(gt_index)};
+                    static_cast<std::uint32_t>(image.scene_id),
+                    static_cast<std::uint32_t>(image.im_id), static_cast<std::uint32_t>(gt_index)};
   std::mt19937_64 rng(seq);
   std::normal_distribution<double> normal;
   const auto direction = [&] {
@@ -105,19 +105,22 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double metres, double de
 }
 
 // The hypotheses of the run, each matched to a ground-truth instance where there is one.
-std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data, const BopSelection& selection) {
+std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data,
+                                        const BopSelection& selection) {
   std::vector<Hypothesis> out;
   const auto& images = data.images();
   if (!o.hypotheses.empty()) {
     std::map<std::pair<int, int>, std::size_t> index;
-    for (std::size_t i = 0; i < images.size(); ++i) index[{images[i].scene_id, images[i].im_id}] = i;
+    for (std::size_t i = 0; i < images.size(); ++i)
+      index[{images[i].scene_id, images[i].im_id}] = i;
     for (const BopEstimate& e : read_bop_results(o.hypotheses)) {
       if (!selection.scenes.empty() && !selection.scenes.count(e.scene_id)) continue;
       if (!selection.objects.empty() && !selection.objects.count(e.obj_id)) continue;
       const auto at = index.find({e.scene_id, e.im_id});
       if (at == index.end()) {
-        throw core::InputError(o.hypotheses, "scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) +
-                                                 " is not in " + o.bop + "/" + o.split);
+        throw core::InputError(o.hypotheses, "scene " + std::to_string(e.scene_id) + " image " +
+                                                 std::to_string(e.im_id) + " is not in " + o.bop +
+                                                 "/" + o.split);
       }
       Hypothesis h;
       h.image = at->second;
@@ -134,20 +137,24 @@ std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data
       out.push_back(h);
     }
   } else {
-    if (!data.has_truth()) throw core::InputError("--perturb", "needs scene_gt.json in the split (or give --hypotheses)");
+    if (!data.has_truth())
+      throw core::InputError("--perturb",
+                             "needs scene_gt.json in the split (or give --hypotheses)");
     for (std::size_t i = 0; i < images.size(); ++i) {
       for (const BopGroundTruth& t : images[i].truth) {
         Hypothesis h;
         h.image = i;
         h.obj_id = t.obj_id;
         h.truth = &t;
-        h.T_init = perturbed(t.T_cam_object, o.perturb[0], o.perturb[1], o.seed, images[i], t.gt_index);
+        h.T_init =
+            perturbed(t.T_cam_object, o.perturb[0], o.perturb[1], o.seed, images[i], t.gt_index);
         data.object(h.obj_id);
         out.push_back(h);
       }
     }
   }
-  if (o.limit > 0 && static_cast<int>(out.size()) > o.limit) out.resize(static_cast<std::size_t>(o.limit));
+  if (o.limit > 0 && static_cast<int>(out.size()) > o.limit)
+    out.resize(static_cast<std::size_t>(o.limit));
   return out;
 }
 
@@ -159,21 +166,25 @@ struct Refined {
   std::size_t crop_points = 0, target_points = 0;
   json trace;
   bool detected = false, detector_ran = false;  // the detector's first verdict on the ICP estimate
-  std::string attributed;                        // the first attribution, "" if none
+  std::string attributed;                       // the first attribution, "" if none
   std::string decision;
   int width = 640;  // of the image, pixels (MSPD)
-  json crop;         // what the hypothesis crop found
+  json crop;        // what the hypothesis crop found
 };
 
 int refine(const RefineOptions& o) {
   // Options first: nothing is read or written before they make sense.
-  if (o.method != "icp" && o.method != "posetriage") throw core::InputError("--method", "must be icp or posetriage, got '" + o.method + "'");
-  if (o.crop != "mask" && o.crop != "hypothesis") throw core::InputError("--crop", "must be mask or hypothesis, got '" + o.crop + "'");
+  if (o.method != "icp" && o.method != "posetriage")
+    throw core::InputError("--method", "must be icp or posetriage, got '" + o.method + "'");
+  if (o.crop != "mask" && o.crop != "hypothesis")
+    throw core::InputError("--crop", "must be mask or hypothesis, got '" + o.crop + "'");
   if (o.hypotheses.empty() == o.perturb.empty()) {
-    throw core::InputError("refine", "give either --hypotheses RESULTS.csv or --perturb METRES DEGREES");
+    throw core::InputError("refine",
+                           "give either --hypotheses RESULTS.csv or --perturb METRES DEGREES");
   }
-  if (!o.perturb.empty() && (o.perturb.size() != 2 || !(o.perturb[0] >= 0.0 && o.perturb[0] <= 1.0) ||
-                             !(o.perturb[1] >= 0.0 && o.perturb[1] <= 180.0))) {
+  if (!o.perturb.empty() &&
+      (o.perturb.size() != 2 || !(o.perturb[0] >= 0.0 && o.perturb[0] <= 1.0) ||
+       !(o.perturb[1] >= 0.0 && o.perturb[1] <= 180.0))) {
     throw core::InputError("--perturb", "needs METRES in [0, 1] and DEGREES in [0, 180]");
   }
   const BenchmarkConfig loop = load_benchmark_config(o.loop_config);
@@ -184,9 +195,11 @@ int refine(const RefineOptions& o) {
   if (!o.scenes.empty()) selection.scenes = id_list(o.scenes, "--scenes");
   if (!o.objects.empty()) selection.objects = id_list(o.objects, "--objects");
   BopDataset data(o.bop, o.split, selection, scene.registration.model.points);
-  if (o.crop == "mask" && !data.has_truth()) throw core::InputError("--crop", "mask needs scene_gt.json and mask_visib/");
+  if (o.crop == "mask" && !data.has_truth())
+    throw core::InputError("--crop", "mask needs scene_gt.json and mask_visib/");
   const std::vector<Hypothesis> hypotheses = make_hypotheses(o, data, selection);
-  if (hypotheses.empty()) throw core::InputError("refine", "no hypothesis to refine in the selection");
+  if (hypotheses.empty())
+    throw core::InputError("refine", "no hypothesis to refine in the selection");
 
   // The loop as the benchmark runs it: the scene config's ICP, metrics and target cloud; the
   // shipped models; the offline mitigations (next-best-view needs a robot: occlusion is
@@ -230,37 +243,45 @@ int refine(const RefineOptions& o) {
     obs.T_scene_model_init = h.T_init;
     core::PointCloud crop;
     if (o.crop == "mask") {
-      if (h.truth == nullptr) throw core::InputError(o.hypotheses, "--crop mask: a hypothesis matches no annotated instance");
-      crop = pl::crop_mask(depth, image.camera, data.visible_mask(image, h.truth->gt_index, depth.width, depth.height));
+      if (h.truth == nullptr)
+        throw core::InputError(o.hypotheses,
+                               "--crop mask: a hypothesis matches no annotated instance");
+      crop = pl::crop_mask(depth, image.camera,
+                           data.visible_mask(image, h.truth->gt_index, depth.width, depth.height));
     } else {
       std::vector<Eigen::Vector3d> placed;
       placed.reserve(object.points.size());
       for (const Eigen::Vector3d& p : object.points) placed.push_back(h.T_init * p);
-      const pl::HypothesisCrop c =
-          pl::crop_around_hypothesis(depth, image.camera, h.T_init * object.centre, 0.5 * object.diameter * 1.25, placed);
+      const pl::HypothesisCrop c = pl::crop_around_hypothesis(
+          depth, image.camera, h.T_init * object.centre, 0.5 * object.diameter * 1.25, placed);
       crop = c.cloud;
       obs.up_scene = c.up_cam;
-      r.crop = {{"sphere_points", c.sphere_points}, {"plane_removed", c.plane_removed}, {"components", c.components},
+      r.crop = {{"sphere_points", c.sphere_points},
+                {"plane_removed", c.plane_removed},
+                {"components", c.components},
                 {"overlapped", c.overlapped}};
     }
     r.crop_points = crop.size();
     obs.scene = pl::target_cloud(crop, target_cloud_config(scene.dataset));
     r.target_points = obs.scene.size();
-    r.crop_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    r.crop_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     pl::TriageResult result;
     if (o.method == "icp") {
       result = pl::mitigate_all(obs, pl::Mitigations{}, pipeline);
     } else {
       result = pl::TriagePipeline(*detector, *attributor, mitigations, pipeline).run(obs);
     }
-    r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    r.ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     r.icp_ms = result.ms.estimate + result.ms.metrics;
     r.T_icp = result.T_icp;
     r.T_final = result.T_scene_model;
     r.decision = std::string(pl::to_string(result.decision));
     r.trace = trace_json(result);
     for (const pl::StageRecord& s : result.trace) {
-      if (s.stage == "detect" && s.round == 0) r.detector_ran = true, r.detected = s.decision == "accept";
+      if (s.stage == "detect" && s.round == 0)
+        r.detector_ran = true, r.detected = s.decision == "accept";
       if (s.stage == "attribute" && r.attributed.empty()) r.attributed = s.decision;
     }
     results.push_back(std::move(r));
@@ -268,7 +289,8 @@ int refine(const RefineOptions& o) {
   }
   progress.finish();
 
-  // BOP results: the method's poses; time is per image (the sum over its hypotheses), as BOP has it.
+  // BOP results: the method's poses; time is per image (the sum over its hypotheses), as BOP has
+  // it.
   std::map<std::pair<int, int>, double> image_seconds;
   for (const Refined& r : results) {
     const BopImage& image = data.images()[r.h.image];
@@ -286,14 +308,23 @@ int refine(const RefineOptions& o) {
     e.T_cam_object = r.T_final;
     e.time = image_seconds[{image.scene_id, image.im_id}];
     estimates.push_back(e);
-    json line = {{"scene_id", image.scene_id}, {"im_id", image.im_id}, {"obj_id", r.h.obj_id},
-                 {"gt_index", r.h.truth ? r.h.truth->gt_index : -1}, {"T_init", matrix_json(r.h.T_init)},
-                 {"crop_points", r.crop_points}, {"crop", r.crop}, {"target_points", r.target_points}, {"crop_ms", r.crop_ms},
-                 {"ms", r.ms}, {"decision", r.decision}, {"trace", r.trace}};
+    json line = {{"scene_id", image.scene_id},
+                 {"im_id", image.im_id},
+                 {"obj_id", r.h.obj_id},
+                 {"gt_index", r.h.truth ? r.h.truth->gt_index : -1},
+                 {"T_init", matrix_json(r.h.T_init)},
+                 {"crop_points", r.crop_points},
+                 {"crop", r.crop},
+                 {"target_points", r.target_points},
+                 {"crop_ms", r.crop_ms},
+                 {"ms", r.ms},
+                 {"decision", r.decision},
+                 {"trace", r.trace}};
     traces += line.dump() + "\n";
   }
   const std::string method_name = o.method == "icp" ? "icp" : "posetriage";
-  write_file_atomic((out.dir() / ("posetriage_" + data.name() + "-" + o.split + ".csv")).string(), bop_results_csv(estimates));
+  write_file_atomic((out.dir() / ("posetriage_" + data.name() + "-" + o.split + ".csv")).string(),
+                    bop_results_csv(estimates));
   write_file_atomic((out.dir() / "traces.jsonl").string(), traces);
 
   // With ground truth: the pose metrics of the hypotheses, plain ICP and the method.
@@ -301,8 +332,8 @@ int refine(const RefineOptions& o) {
   for (const Refined& r : results) ms.push_back(r.ms);
   std::sort(ms.begin(), ms.end());
   const double median_ms = ms[ms.size() / 2];
-  std::cout << "refined " << results.size() << " hypotheses with " << method_name << ": median " << median_ms
-            << " ms per hypothesis (crop included)\n";
+  std::cout << "refined " << results.size() << " hypotheses with " << method_name << ": median "
+            << median_ms << " ms per hypothesis (crop included)\n";
   if (data.has_truth()) {
     MetricsTable table;
     for (const Refined& r : results) {
@@ -313,7 +344,8 @@ int refine(const RefineOptions& o) {
       table.add(object, image, r.width, "icp", r.T_icp, r.h.truth->T_cam_object);
       if (o.method == "posetriage") {
         table.add(object, image, r.width, "posetriage", r.T_final, r.h.truth->T_cam_object);
-        const bool icp_ok = core::adds_error(object.points, r.T_icp, r.h.truth->T_cam_object) < 0.01;
+        const bool icp_ok =
+            core::adds_error(object.points, r.T_icp, r.h.truth->T_cam_object) < 0.01;
         if (r.detector_ran) table.add_detection(r.detected, icp_ok);
         table.add_attribution(r.attributed.empty() ? "accepted" : r.attributed);
       }
@@ -323,18 +355,21 @@ int refine(const RefineOptions& o) {
     metrics["split"] = o.split;
     metrics["method"] = method_name;
     metrics["crop"] = o.crop;
-    metrics["hypotheses"] = o.hypotheses.empty() ? json{{"perturb_m", o.perturb[0]}, {"perturb_deg", o.perturb[1]}, {"seed", o.seed}}
-                                                  : json{{"results", o.hypotheses}};
+    metrics["hypotheses"] =
+        o.hypotheses.empty()
+            ? json{{"perturb_m", o.perturb[0]}, {"perturb_deg", o.perturb[1]}, {"seed", o.seed}}
+            : json{{"results", o.hypotheses}};
     metrics["ms_median"] = median_ms;
     metrics["revision"] = kGitRevision;
     write_file_atomic((out.dir() / "metrics.json").string(), metrics.dump(2) + "\n");
-    const std::string report = table.markdown("# posetriage refine on " + data.name() + "/" + o.split + "\n\n" +
-                                              std::to_string(results.size()) + " hypotheses, " +
-                                              (o.hypotheses.empty() ? "the ground truth moved by " + core::format_number(o.perturb[0]) +
-                                                                          " m and " + core::format_number(o.perturb[1]) + " deg"
-                                                                    : "from " + o.hypotheses) +
-                                              ", crop " + o.crop + ", median " + core::format_number(median_ms) +
-                                              " ms per hypothesis, revision " + kGitRevision + "\n\n");
+    const std::string report = table.markdown(
+        "# posetriage refine on " + data.name() + "/" + o.split + "\n\n" +
+        std::to_string(results.size()) + " hypotheses, " +
+        (o.hypotheses.empty() ? "the ground truth moved by " + core::format_number(o.perturb[0]) +
+                                    " m and " + core::format_number(o.perturb[1]) + " deg"
+                              : "from " + o.hypotheses) +
+        ", crop " + o.crop + ", median " + core::format_number(median_ms) +
+        " ms per hypothesis, revision " + kGitRevision + "\n\n");
     write_file_atomic((out.dir() / "report.md").string(), report);
     std::cout << report;
   }
@@ -349,15 +384,22 @@ void add_refine_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<RefineOptions>();
   app.add_option("--bop", o->bop, "BOP dataset folder (models/, SPLIT/SCENE/...)")->required();
   app.add_option("--split", o->split, "the split folder (test, val, train, ...)");
-  app.add_option("--out", o->out, "output folder: BOP results CSV, traces.jsonl, metrics.json, report.md")->required();
+  app.add_option("--out", o->out,
+                 "output folder: BOP results CSV, traces.jsonl, metrics.json, report.md")
+      ->required();
   app.add_flag("--force", o->force, "replace an existing, non-empty output folder");
-  app.add_option("--hypotheses", o->hypotheses, "a BOP results CSV of another estimator (scene_id,im_id,obj_id,score,R,t,time)");
-  app.add_option("--perturb", o->perturb, "the ground truth moved by METRES and turned by DEGREES (random directions)")
+  app.add_option("--hypotheses", o->hypotheses,
+                 "a BOP results CSV of another estimator (scene_id,im_id,obj_id,score,R,t,time)");
+  app.add_option("--perturb", o->perturb,
+                 "the ground truth moved by METRES and turned by DEGREES (random directions)")
       ->expected(2);
   app.add_option("--seed", o->seed, "--perturb: the offsets' seed")->check(whole_number(0));
-  app.add_option("--method", o->method, "icp or posetriage (the triage loop with the shipped models)");
-  app.add_option("--crop", o->crop, "hypothesis (points around it, support plane removed) or mask (mask_visib)");
-  app.add_option("--loop-config", o->loop_config, "benchmark config naming the scene config, models and mitigations");
+  app.add_option("--method", o->method,
+                 "icp or posetriage (the triage loop with the shipped models)");
+  app.add_option("--crop", o->crop,
+                 "hypothesis (points around it, support plane removed) or mask (mask_visib)");
+  app.add_option("--loop-config", o->loop_config,
+                 "benchmark config naming the scene config, models and mitigations");
   app.add_option("--scenes", o->scenes, "only these scene ids, e.g. 48,49");
   app.add_option("--objects", o->objects, "only these obj_ids, e.g. 1,5");
   app.add_option("--limit", o->limit, "at most this many hypotheses")->check(whole_number(1));

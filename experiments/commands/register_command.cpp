@@ -20,9 +20,9 @@
 #include "core/registration/model_index.hpp"
 #include "core/timing.hpp"
 #include "experiments/commands/commands.hpp"
-#include "experiments/io/json_pose.hpp"
 #include "experiments/config/pose_file.hpp"
 #include "experiments/config/register_config.hpp"
+#include "experiments/io/json_pose.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
@@ -79,8 +79,8 @@ Problem file_problem(const RegisterOptions& options, const RegisterConfig& confi
   for (const auto& q : p.scene.points) finite += q.allFinite();
   if (p.scene.empty()) throw core::InputError(options.scene, "point cloud is empty");
   if (finite == 0) {
-    throw core::InputError(options.scene, "all " + std::to_string(p.scene.size()) +
-                                              " points are NaN or infinite");
+    throw core::InputError(options.scene,
+                           "all " + std::to_string(p.scene.size()) + " points are NaN or infinite");
   }
   if (finite < 3) {
     throw core::InputError(options.scene, "point cloud has " + std::to_string(finite) +
@@ -152,17 +152,19 @@ int run_register(const RegisterOptions& options) {
   }
 
   const Eigen::Matrix4d& M = result.T_scene_model.matrix();
-  std::printf("\nstatus: %s after %d iterations (%zu of %zu scene points used, %zu NaN/Inf dropped)\n",
-              std::string(core::to_string(result.status)).c_str(), result.iterations,
-              result.scene_points, problem.scene.size(), result.dropped_points);
+  std::printf(
+      "\nstatus: %s after %d iterations (%zu of %zu scene points used, %zu NaN/Inf dropped)\n",
+      std::string(core::to_string(result.status)).c_str(), result.iterations, result.scene_points,
+      problem.scene.size(), result.dropped_points);
   std::printf("T_scene_model:\n");
   for (int r = 0; r < 4; ++r) {
     std::printf("  [% .6f % .6f % .6f % .6f]\n", M(r, 0), M(r, 1), M(r, 2), M(r, 3));
   }
-  std::printf("fitness@1cm %.3f  fitness@2cm %.3f  rmse_inlier %.2f mm  D(M->S) %.2f mm  "
-              "D(S->M) %.2f mm\n",
-              metrics.fitness_1, metrics.fitness_2, metrics.rmse_inlier * 1e3,
-              metrics.d_model_scene * 1e3, metrics.d_scene_model * 1e3);
+  std::printf(
+      "fitness@1cm %.3f  fitness@2cm %.3f  rmse_inlier %.2f mm  D(M->S) %.2f mm  "
+      "D(S->M) %.2f mm\n",
+      metrics.fitness_1, metrics.fitness_2, metrics.rmse_inlier * 1e3, metrics.d_model_scene * 1e3,
+      metrics.d_scene_model * 1e3);
   std::printf("time: prepare %.2f ms (per model), icp %.3f ms, metrics %.2f ms\n", prepare_ms,
               result.time_ms, metrics_ms);
   if (problem.T_truth) {

@@ -12,10 +12,10 @@
 #include "core/error.hpp"
 #include "core/io/cloud_io.hpp"
 #include "experiments/commands/commands.hpp"
-#include "experiments/io/json_pose.hpp"
-#include "experiments/io/output_dir.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/io/depth_colour.hpp"
+#include "experiments/io/json_pose.hpp"
+#include "experiments/io/output_dir.hpp"
 #include "experiments/io/png_writer.hpp"
 #include "experiments/revision.hpp"
 #include "sim/sample.hpp"
@@ -38,7 +38,8 @@ struct RenderOptions {
 std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
   std::vector<std::uint16_t> mm(depth.depth.size());
   for (std::size_t i = 0; i < mm.size(); ++i) {
-    mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.depth[i] * 1000.0), 0L, 65535L));
+    mm[i] =
+        static_cast<std::uint16_t>(std::clamp(std::lround(depth.depth[i] * 1000.0), 0L, 65535L));
   }
   return mm;
 }
@@ -47,7 +48,8 @@ std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
 std::vector<std::uint8_t> depth_preview(const core::DepthImage& depth) {
   const auto [lo, hi] = depth_range(depth);
   std::vector<std::uint8_t> rgb(depth.depth.size() * 3, 0);
-  for (std::size_t i = 0; i < depth.depth.size(); ++i) colour_depth(depth.depth[i], lo, hi, &rgb[3 * i]);
+  for (std::size_t i = 0; i < depth.depth.size(); ++i)
+    colour_depth(depth.depth[i], lo, hi, &rgb[3 * i]);
   return rgb;
 }
 
@@ -68,42 +70,54 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
   write_png_gray16(dir + "/seg.png", w, h, ids);
   if (!s.ir_left.pixels.empty()) {
     // The IR pair of the stereo model, for people to look at (grey as RGB).
-    for (const auto& [name, ir] : {std::pair{"ir_left.png", &s.ir_left}, {"ir_right.png", &s.ir_right}}) {
+    for (const auto& [name, ir] :
+         {std::pair{"ir_left.png", &s.ir_left}, {"ir_right.png", &s.ir_right}}) {
       std::vector<std::uint8_t> rgb(ir->pixels.size() * 3);
-      for (std::size_t i = 0; i < ir->pixels.size(); ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = ir->pixels[i];
+      for (std::size_t i = 0; i < ir->pixels.size(); ++i)
+        rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = ir->pixels[i];
       write_png_rgb(dir + "/" + name, ir->width, ir->height, rgb);
     }
   }
   core::write_point_cloud(dir + "/scene.ply", s.scene);
   core::write_point_cloud(dir + "/object.ply", s.target);
   const core::PinholeCamera& K = s.clean.camera;
-  write_json(dir + "/camera.json", {{"width", K.width}, {"height", K.height},
+  write_json(dir + "/camera.json", {{"width", K.width},
+                                    {"height", K.height},
                                     {"K", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},
-                                    {"depth_scale", 1.0}, {"depth_unit", "mm"},
+                                    {"depth_scale", 1.0},
+                                    {"depth_unit", "mm"},
                                     {"T_world_cam", matrix_json(s.T_world_cam)}});
-  write_json(dir + "/gt.json",
-             {{"case", sim::to_string(s.error_case)}, {"label", static_cast<int>(s.error_case)},
-              {"object", s.spec.objects.front().object.name}, {"object_id", 1},
-              {"T_cam_object", matrix_json(s.T_cam_object)},
-              {"T_cam_object_init", matrix_json(s.T_cam_object_init)},
-              {"visible_fraction", s.visible_fraction}, {"artifact_pixels", s.artifact_pixels},
-              {"shifted_points", s.shifted_points}, {"seed", options.seed}, {"index", options.index},
-              {"revision", kGitRevision}, {"config", to_yaml(config)}});
+  write_json(dir + "/gt.json", {{"case", sim::to_string(s.error_case)},
+                                {"label", static_cast<int>(s.error_case)},
+                                {"object", s.spec.objects.front().object.name},
+                                {"object_id", 1},
+                                {"T_cam_object", matrix_json(s.T_cam_object)},
+                                {"T_cam_object_init", matrix_json(s.T_cam_object_init)},
+                                {"visible_fraction", s.visible_fraction},
+                                {"artifact_pixels", s.artifact_pixels},
+                                {"shifted_points", s.shifted_points},
+                                {"seed", options.seed},
+                                {"index", options.index},
+                                {"revision", kGitRevision},
+                                {"config", to_yaml(config)}});
 }
 
 int run_render(const RenderOptions& options) {
-  RenderConfig config = options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  RenderConfig config =
+      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
   apply_sensor_option(options.sensor, config.sample);
   const sim::ErrorCase error_case = parse_case_option(options.error_case);
   OutputDir out(options.out, options.force);
   const scenes::ObjectCatalog catalog = load_catalog(config);
-  const sim::Sample sample = sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
+  const sim::Sample sample =
+      sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
   write_sample(out.dir().string(), sample, options, config);
   out.commit();
-  std::cout << "rendered " << sim::to_string(error_case) << " scene (seed " << options.seed << ", index "
-            << options.index << ") of '" << sample.spec.objects.front().object.name << "' to " << out.target().string()
-            << ": " << sample.target.size() << " target points, visible fraction " << sample.visible_fraction
-            << ", render " << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";
+  std::cout << "rendered " << sim::to_string(error_case) << " scene (seed " << options.seed
+            << ", index " << options.index << ") of '" << sample.spec.objects.front().object.name
+            << "' to " << out.target().string() << ": " << sample.target.size()
+            << " target points, visible fraction " << sample.visible_fraction << ", render "
+            << sample.render_ms << " ms, sensor " << sample.sensor_ms << " ms\n";
   return 0;
 }
 
@@ -115,8 +129,10 @@ void add_render_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--case", options->error_case, "error case: none, noise, bad_init or occlusion");
   app.add_option("--seed", options->seed, "run seed")->check(whole_number(0));
   app.add_option("--index", options->index, "sample index within the run")->check(whole_number(0));
-  app.add_option("--out", options->out, "output folder (must not exist, unless --force)")->required();
-  app.add_option("--sensor", options->sensor, "depth sensor model: parametric or stereo (overrides the config)");
+  app.add_option("--out", options->out, "output folder (must not exist, unless --force)")
+      ->required();
+  app.add_option("--sensor", options->sensor,
+                 "depth sensor model: parametric or stereo (overrides the config)");
   app.add_flag("--force", options->force, "replace an existing output folder");
   app.callback([&run, options] { run = [options] { return run_render(*options); }; });
 }

@@ -26,8 +26,9 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 int serve(const ServerOptions& o) {
   if (o.backend != "sim") {
-    throw core::InputError("--backend", "the server serves sim (a hardware driver speaks the protocol itself), got '" +
-                                            o.backend + "'");
+    throw core::InputError(
+        "--backend", "the server serves sim (a hardware driver speaks the protocol itself), got '" +
+                         o.backend + "'");
   }
   const DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
@@ -53,9 +54,11 @@ int serve(const ServerOptions& o) {
 
 void add_robot_server_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<ServerOptions>();
-  app.add_option("--config", o->config, "config with the render, register and robot sections (configs/run.yaml)");
+  app.add_option("--config", o->config,
+                 "config with the render, register and robot sections (configs/run.yaml)");
   app.add_option("--backend", o->backend, "what to serve: sim");
-  app.add_option("--bind", o->bind, "ZeroMQ endpoint to listen on (tcp://127.0.0.1:* picks a free port)");
+  app.add_option("--bind", o->bind,
+                 "ZeroMQ endpoint to listen on (tcp://127.0.0.1:* picks a free port)");
   app.add_flag("--verbose", o->verbose, "one line per request on stderr");
   app.callback([&run, o] { run = [o] { return serve(*o); }; });
 }

@@ -1,4 +1,5 @@
-// posetriage run: one pick — capture, estimate (the triage loop or another method), grasp — with its trace.
+// posetriage run: one pick — capture, estimate (the triage loop or another method), grasp — with
+// its trace.
 
 #include <chrono>
 #include <iostream>
@@ -12,16 +13,16 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "core/timing.hpp"
+#include "experiments/benchmark/benchmark.hpp"
+#include "experiments/benchmark/loop.hpp"
+#include "experiments/commands/backend.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/config/benchmark_config.hpp"
 #include "experiments/dataset/dataset_config.hpp"
 #include "experiments/io/json_pose.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/sim/sim_backend.hpp"
-#include "experiments/benchmark/benchmark.hpp"
-#include "experiments/benchmark/loop.hpp"
-#include "experiments/commands/backend.hpp"
-#include "experiments/config/benchmark_config.hpp"
 #include "sim/sample.hpp"
 
 namespace posetriage::experiments {
@@ -46,21 +47,28 @@ using core::ms_since;
 int run_pick(const RunOptions& o) {
   const sim::ErrorCase error_case = parse_case_option(o.error_case);
   std::optional<Method> parsed = method_from_string(o.method);
-  if (!parsed) throw core::InputError("--method", "'" + o.method + "' is not a method (" + method_names() + ")");
+  if (!parsed)
+    throw core::InputError("--method",
+                           "'" + o.method + "' is not a method (" + method_names() + ")");
   const Method method = *parsed;
   DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
   const BenchmarkConfig loop_config = load_benchmark_config(o.loop_config);
   LoopMethods methods(loop_config, {method}, config);
   if (!o.endpoint.empty()) config.robot.remote.endpoint = o.endpoint;
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
-  if (!o.object.empty()) catalog.find(o.object);  // an unknown name fails here, before anything starts
+  if (!o.object.empty())
+    catalog.find(o.object);  // an unknown name fails here, before anything starts
   const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, config, catalog);
-  nlohmann::json trace = {{"revision", kGitRevision}, {"backend", o.backend}, {"case", sim::to_string(error_case)},
-                          {"seed", o.seed}, {"dry_run", o.dry_run}};
+  nlohmann::json trace = {{"revision", kGitRevision},
+                          {"backend", o.backend},
+                          {"case", sim::to_string(error_case)},
+                          {"seed", o.seed},
+                          {"dry_run", o.dry_run}};
 
   auto start = std::chrono::steady_clock::now();
   // The scene (simulation: rendered for the case and seed; a real robot: the config's robot.task).
-  const robot::SceneInfo info = pick_task(*robot, {o.object, sim::to_string(error_case), o.seed}, config.robot);
+  const robot::SceneInfo info =
+      pick_task(*robot, {o.object, sim::to_string(error_case), o.seed}, config.robot);
   const scenes::ObjectSpec& target = catalog.find(info.object);
   trace["object"] = target.name;
   trace["prepare"] = {{"ms", ms_since(start)}};
@@ -69,27 +77,35 @@ int run_pick(const RunOptions& o) {
   start = std::chrono::steady_clock::now();
   const core::TriangleMesh mesh = scenes::surface_mesh(target);
   const std::vector<Eigen::Vector3d> model =
-      core::sample_surface(mesh, static_cast<std::size_t>(config.registration.model.points), config.registration.model.seed).points;
+      core::sample_surface(mesh, static_cast<std::size_t>(config.registration.model.points),
+                           config.registration.model.seed)
+          .points;
   const core::ModelIndex index(model, config.registration.index);
   std::size_t crop_points = 0;
   const core::pipeline::Observation obs = observe(*robot, info, index, config, &crop_points);
-  trace["capture"] = {{"ms", ms_since(start)}, {"scene_points", obs.full_scene.size()}, {"crop_points", crop_points},
+  trace["capture"] = {{"ms", ms_since(start)},
+                      {"scene_points", obs.full_scene.size()},
+                      {"crop_points", crop_points},
                       {"target_points", obs.scene.size()}};
 
   // Estimate: the method (the triage loop by default) from the scene's initial hypothesis.
   if (method == Method::oracle && !info.has_truth) {
-    throw core::InputError("--method", "oracle needs the scene's error case, which only a simulation knows");
+    throw core::InputError("--method",
+                           "oracle needs the scene's error case, which only a simulation knows");
   }
   start = std::chrono::steady_clock::now();
   bool moved = false;
-  const core::pipeline::TriageResult r = methods.run(method, error_case, *robot, o.seed, obs, target, moved);
+  const core::pipeline::TriageResult r =
+      methods.run(method, error_case, *robot, o.seed, obs, target, moved);
   trace["estimate"] = trace_json(r);
   trace["estimate"]["method"] = o.method;
   trace["estimate"]["wall_ms"] = ms_since(start);
   const Eigen::Isometry3d T_cam_world = obs.T_world_scene.inverse();
   if (info.has_truth) {
-    trace["estimate"]["adds"] = core::adds_error(model, r.T_scene_model, T_cam_world * info.T_world_object_truth);
-    trace["estimate"]["adds_icp"] = core::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
+    trace["estimate"]["adds"] =
+        core::adds_error(model, r.T_scene_model, T_cam_world * info.T_world_object_truth);
+    trace["estimate"]["adds_icp"] =
+        core::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
   }
   if (moved) {
     // Next-best-view moved the wrist camera: a simulation grasps from the scene as prepared (a
@@ -111,10 +127,13 @@ int run_pick(const RunOptions& o) {
     // first whose pre-grasp the arm itself (its own kinematics, here or behind the server) would
     // reach on a straight line from where it is.
     const robot::GraspConfig grasping = grasp_config(config.robot);
-    const robot::GraspPlan plan =
-        robot::plan_grasps(target, T_world_estimate, robot->arm().state().T_world_base.translation(), grasping);
-    grasp = {{"success", false}, {"reason", "dry run: nothing moved"}, {"candidates", plan.candidates.size()}};
-    if (plan.candidates.empty()) grasp["reason"] = "dry run: " + robot::to_string(plan.outcome) + ": " + plan.message;
+    const robot::GraspPlan plan = robot::plan_grasps(
+        target, T_world_estimate, robot->arm().state().T_world_base.translation(), grasping);
+    grasp = {{"success", false},
+             {"reason", "dry run: nothing moved"},
+             {"candidates", plan.candidates.size()}};
+    if (plan.candidates.empty())
+      grasp["reason"] = "dry run: " + robot::to_string(plan.outcome) + ": " + plan.message;
     robot::MotionLimits check = grasping.limits;
     check.plan_only = true;
     std::string refusal;
@@ -131,12 +150,16 @@ int run_pick(const RunOptions& o) {
     if (!plan.candidates.empty() && !grasp.contains("chosen"))
       grasp["reason"] = "dry run: no pre-grasp is reachable (first: " + refusal + ")";
   } else {
-    const robot::GraspResult g =
-        robot::execute_grasp(*robot, target, info.object_id, T_world_estimate, grasp_config(config.robot));
+    const robot::GraspResult g = robot::execute_grasp(*robot, target, info.object_id,
+                                                      T_world_estimate, grasp_config(config.robot));
     grasp = {{"success", g.outcome == robot::GraspOutcome::success},
-             {"reason", g.outcome == robot::GraspOutcome::success ? "" : robot::to_string(g.outcome) + ": " + g.message},
+             {"reason", g.outcome == robot::GraspOutcome::success
+                            ? ""
+                            : robot::to_string(g.outcome) + ": " + g.message},
              {"outcome", static_cast<int>(g.outcome)},
-             {"lift", g.lift}, {"width", g.width}, {"recentred", g.recentred}};
+             {"lift", g.lift},
+             {"width", g.width},
+             {"recentred", g.recentred}};
   }
   grasp["ms"] = ms_since(start);
   trace["grasp"] = grasp;
@@ -144,19 +167,25 @@ int run_pick(const RunOptions& o) {
   if (o.json) {
     std::cout << trace.dump() << "\n";
   } else {
-    std::cout << "posetriage run (revision " << kGitRevision << "): " << target.name << ", case " << o.error_case
-              << ", seed " << o.seed << ", backend " << o.backend << ", method " << o.method << (o.dry_run ? ", dry run" : "")
-              << "\n  capture : " << obs.scene.size() << " target points of " << crop_points << " in the crop, "
-              << obs.full_scene.size() << " in the image\n";
+    std::cout << "posetriage run (revision " << kGitRevision << "): " << target.name << ", case "
+              << o.error_case << ", seed " << o.seed << ", backend " << o.backend << ", method "
+              << o.method << (o.dry_run ? ", dry run" : "") << "\n  capture : " << obs.scene.size()
+              << " target points of " << crop_points << " in the crop, " << obs.full_scene.size()
+              << " in the image\n";
     for (const core::pipeline::StageRecord& stage : r.trace) {
       char line[160];
-      std::snprintf(line, sizeof(line), "  [%d] %-9s %-15s %8.2f ms  ", stage.round, stage.stage.c_str(), stage.decision.c_str(), stage.ms);
+      std::snprintf(line, sizeof(line), "  [%d] %-9s %-15s %8.2f ms  ", stage.round,
+                    stage.stage.c_str(), stage.decision.c_str(), stage.ms);
       std::cout << line << stage.detail << "\n";
     }
     std::cout << "  estimate: " << r.reason;
-    if (info.has_truth) std::cout << "; ADD-S " << 1e3 * trace["estimate"]["adds"].get<double>() << " mm (against the truth)";
+    if (info.has_truth)
+      std::cout << "; ADD-S " << 1e3 * trace["estimate"]["adds"].get<double>()
+                << " mm (against the truth)";
     std::cout << ", " << r.ms.total << " ms\n  grasp   : "
-              << (grasp["success"].get<bool>() ? "success" : "failed: " + grasp["reason"].get<std::string>()) << "\n";
+              << (grasp["success"].get<bool>() ? "success"
+                                               : "failed: " + grasp["reason"].get<std::string>())
+              << "\n";
   }
   return 0;
 }
@@ -165,14 +194,22 @@ int run_pick(const RunOptions& o) {
 
 void add_run_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<RunOptions>();
-  app.add_option("--config", o->config, "config with the render and register sections (configs/run.yaml)");
-  app.add_option("--backend", o->backend, "sim (MuJoCo in this process) or remote (a robot server)");
-  app.add_option("--endpoint", o->endpoint, "remote: the robot server, e.g. tcp://HOST:5555 (default: robot.remote.endpoint)");
-  app.add_option("--case", o->error_case, "error case of the simulated scene: none, noise, bad_init or occlusion");
-  app.add_option("--object", o->object, "catalog name of the target (default: the config's scene.target)");
+  app.add_option("--config", o->config,
+                 "config with the render and register sections (configs/run.yaml)");
+  app.add_option("--backend", o->backend,
+                 "sim (MuJoCo in this process) or remote (a robot server)");
+  app.add_option("--endpoint", o->endpoint,
+                 "remote: the robot server, e.g. tcp://HOST:5555 (default: robot.remote.endpoint)");
+  app.add_option("--case", o->error_case,
+                 "error case of the simulated scene: none, noise, bad_init or occlusion");
+  app.add_option("--object", o->object,
+                 "catalog name of the target (default: the config's scene.target)");
   app.add_option("--seed", o->seed, "scene seed")->check(whole_number(0));
-  app.add_option("--method", o->method, "posetriage (the triage loop), icp, global_registration, oracle or always_mitigate");
-  app.add_option("--loop-config", o->loop_config, "models, mitigations and loop settings (a benchmark config)");
+  app.add_option(
+      "--method", o->method,
+      "posetriage (the triage loop), icp, global_registration, oracle or always_mitigate");
+  app.add_option("--loop-config", o->loop_config,
+                 "models, mitigations and loop settings (a benchmark config)");
   app.add_flag("--json", o->json, "print the trace as one JSON object");
   app.add_flag("--dry-run", o->dry_run, "plan and print without moving");
   app.callback([&run, o] { run = [o] { return run_pick(*o); }; });

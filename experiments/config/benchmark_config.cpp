@@ -9,18 +9,23 @@ namespace posetriage::experiments {
 
 std::string to_string(Method method) {
   switch (method) {
-    case Method::icp: return "icp";
-    case Method::posetriage: return "posetriage";
-    case Method::global_registration: return "global_registration";
-    case Method::oracle: return "oracle";
-    case Method::always_mitigate: return "always_mitigate";
+    case Method::icp:
+      return "icp";
+    case Method::posetriage:
+      return "posetriage";
+    case Method::global_registration:
+      return "global_registration";
+    case Method::oracle:
+      return "oracle";
+    case Method::always_mitigate:
+      return "always_mitigate";
   }
   return "unknown";
 }
 
 namespace {
-constexpr Method kMethods[] = {Method::icp, Method::posetriage, Method::global_registration, Method::oracle,
-                               Method::always_mitigate};
+constexpr Method kMethods[] = {Method::icp, Method::posetriage, Method::global_registration,
+                               Method::oracle, Method::always_mitigate};
 }  // namespace
 
 std::optional<Method> method_from_string(const std::string& name) {
@@ -43,16 +48,22 @@ BenchmarkConfig read(YamlReader root) {
   {
     YamlReader s = root.section("scenes");
     std::vector<std::string> cases;
-    s.read("config", c.scene_config).read("per_case", c.per_case).read_list("cases", cases).read_list("objects", c.objects);
+    s.read("config", c.scene_config)
+        .read("per_case", c.per_case)
+        .read_list("cases", cases)
+        .read_list("objects", c.objects);
     s.read("seed", c.seed);
     if (c.scene_config.empty()) s.fail("config", "name the scene config (configs/run.yaml)");
-    if (c.per_case < 1 || c.per_case > 100000) s.fail("per_case", "must be 1..100000, got " + std::to_string(c.per_case));
+    if (c.per_case < 1 || c.per_case > 100000)
+      s.fail("per_case", "must be 1..100000, got " + std::to_string(c.per_case));
     if (!cases.empty()) {
       c.cases.clear();
       for (const std::string& name : cases) {
         const std::optional<core::ErrorCase> e = core::error_case_from_string(name);
-        if (!e) s.fail("cases", "'" + name + "' is not an error case (none, noise, bad_init, occlusion)");
-        if (std::find(c.cases.begin(), c.cases.end(), *e) != c.cases.end()) s.fail("cases", "names '" + name + "' twice");
+        if (!e)
+          s.fail("cases", "'" + name + "' is not an error case (none, noise, bad_init, occlusion)");
+        if (std::find(c.cases.begin(), c.cases.end(), *e) != c.cases.end())
+          s.fail("cases", "names '" + name + "' twice");
         c.cases.push_back(*e);
       }
     }
@@ -69,22 +80,27 @@ BenchmarkConfig read(YamlReader root) {
       const std::optional<Method> parsed = method_from_string(name);
       if (!parsed) root.fail("methods", "'" + name + "' is not a method (" + method_names() + ")");
       const Method m = *parsed;
-      if (std::find(c.methods.begin(), c.methods.end(), m) != c.methods.end()) root.fail("methods", "names '" + name + "' twice");
+      if (std::find(c.methods.begin(), c.methods.end(), m) != c.methods.end())
+        root.fail("methods", "names '" + name + "' twice");
       c.methods.push_back(m);
     }
   }
   {
     YamlReader m = root.section("models");
-    m.read("detector", c.detector).read("attributor", c.attributor).read("detector_threshold", c.detector_threshold);
+    m.read("detector", c.detector)
+        .read("attributor", c.attributor)
+        .read("detector_threshold", c.detector_threshold);
     if (c.detector.empty()) m.fail("detector", "name the detector model file");
     if (c.attributor.empty()) m.fail("attributor", "name the attributor model file");
-    if (!(c.detector_threshold <= 1.0)) m.fail("detector_threshold", "must be <= 1 (< 0: the model file's)");
+    if (!(c.detector_threshold <= 1.0))
+      m.fail("detector_threshold", "must be <= 1 (< 0: the model file's)");
     m.finish();
   }
   {
     YamlReader m = root.section("mitigation");
     m.read("config", c.mitigation_config);
-    if (c.mitigation_config.empty()) m.fail("config", "name the mitigation config (configs/mitigation.yaml)");
+    if (c.mitigation_config.empty())
+      m.fail("config", "name the mitigation config (configs/mitigation.yaml)");
     m.finish();
   }
   {
@@ -93,8 +109,9 @@ BenchmarkConfig read(YamlReader root) {
     p.read("max_rounds", c.pipeline.max_rounds).read("min_attribution", c.pipeline.min_attribution);
     p.read_choice("uncertain", c.pipeline.uncertain,
                   {{"top2", pl::UncertainPolicy::top2}, {"give_up", pl::UncertainPolicy::give_up}});
-    p.read_choice("exhausted", c.pipeline.exhausted,
-                  {{"grasp", pl::ExhaustedPolicy::grasp}, {"give_up", pl::ExhaustedPolicy::give_up}});
+    p.read_choice(
+        "exhausted", c.pipeline.exhausted,
+        {{"grasp", pl::ExhaustedPolicy::grasp}, {"give_up", pl::ExhaustedPolicy::give_up}});
     const pl::ConfigProblem problem = pl::check(c.pipeline);
     if (!problem.key.empty()) p.fail(problem.key, problem.message);
     p.finish();
@@ -102,10 +119,14 @@ BenchmarkConfig read(YamlReader root) {
   {
     YamlReader g = root.section("global_registration");
     core::GlobalRegistrationConfig& r = c.global_registration;
-    g.read("voxel_size", r.voxel_size).read("normal_radius", r.normal_radius).read("feature_radius", r.feature_radius);
+    g.read("voxel_size", r.voxel_size)
+        .read("normal_radius", r.normal_radius)
+        .read("feature_radius", r.feature_radius);
     g.read("max_iterations", r.max_iterations).read("samples", r.samples);
-    g.read("correspondence_randomness", r.correspondence_randomness).read("similarity_threshold", r.similarity_threshold);
-    g.read("max_correspondence_distance", r.max_correspondence_distance).read("inlier_fraction", r.inlier_fraction);
+    g.read("correspondence_randomness", r.correspondence_randomness)
+        .read("similarity_threshold", r.similarity_threshold);
+    g.read("max_correspondence_distance", r.max_correspondence_distance)
+        .read("inlier_fraction", r.inlier_fraction);
     g.read("min_scene_points", r.min_scene_points).read("refine", r.refine_enabled);
     g.read("refine_max_correspondence_distance", r.refine.max_correspondence_distance);
     try {
@@ -113,7 +134,8 @@ BenchmarkConfig read(YamlReader root) {
     } catch (const core::InputError& e) {
       // "GlobalRegistrationConfig.feature_radius" -> the key as the file spells it.
       std::string key = e.where().substr(e.where().rfind('.') + 1);
-      if (key == "max_correspondence_distance" && e.where().find("refine") != std::string::npos) key = "refine_max_correspondence_distance";
+      if (key == "max_correspondence_distance" && e.where().find("refine") != std::string::npos)
+        key = "refine_max_correspondence_distance";
       g.fail(key, std::string(e.what()).substr(e.where().size() + 2));
     }
     g.finish();
@@ -131,7 +153,9 @@ BenchmarkConfig read(YamlReader root) {
 
 }  // namespace
 
-BenchmarkConfig load_benchmark_config(const std::string& file) { return read(YamlReader::load_file(file)); }
+BenchmarkConfig load_benchmark_config(const std::string& file) {
+  return read(YamlReader::load_file(file));
+}
 
 BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::string& where) {
   return read(YamlReader::load_text(yaml, where));

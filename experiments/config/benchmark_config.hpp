@@ -29,27 +29,30 @@ std::string method_names();
 
 struct BenchmarkConfig {
   // scenes
-  std::string scene_config = "configs/run.yaml";  ///< scene, sensor, robot, registration, dataset sections
-  int per_case = 100;                             ///< scenes per error case (--scenes overrides)
-  std::vector<core::ErrorCase> cases{core::ErrorCase::none, core::ErrorCase::bad_init, core::ErrorCase::noise,
-                                     core::ErrorCase::occlusion};
+  std::string scene_config =
+      "configs/run.yaml";  ///< scene, sensor, robot, registration, dataset sections
+  int per_case = 100;      ///< scenes per error case (--scenes overrides)
+  std::vector<core::ErrorCase> cases{core::ErrorCase::none, core::ErrorCase::bad_init,
+                                     core::ErrorCase::noise, core::ErrorCase::occlusion};
   /// Targets, taken in turn (scene j uses objects[j % size]); catalog names.
-  std::vector<std::string> objects{"cracker_box", "sugar_box", "mustard_bottle", "tomato_soup_can",
-                                   "potted_meat_can", "gelatin_box", "foam_brick"};
+  std::vector<std::string> objects{"cracker_box",     "sugar_box",       "mustard_bottle",
+                                   "tomato_soup_can", "potted_meat_can", "gelatin_box",
+                                   "foam_brick"};
   std::uint64_t seed = 90000;  ///< scene j of case c has seed + 10000 * c + j
   // methods, models, mitigations
-  std::vector<Method> methods{Method::icp, Method::posetriage, Method::global_registration, Method::oracle,
-                              Method::always_mitigate};
-  std::string detector = "models/detector.pt";      ///< relative to the working directory
+  std::vector<Method> methods{Method::icp, Method::posetriage, Method::global_registration,
+                              Method::oracle, Method::always_mitigate};
+  std::string detector = "models/detector.pt";  ///< relative to the working directory
   std::string attributor = "models/attributor.pt";
-  double detector_threshold = -1.0;                 ///< < 0: the model file's
+  double detector_threshold = -1.0;  ///< < 0: the model file's
   std::string mitigation_config = "configs/mitigation.yaml";
-  core::pipeline::PipelineConfig pipeline;          ///< rounds and policies (icp, metrics, budget: from the other configs)
+  core::pipeline::PipelineConfig
+      pipeline;  ///< rounds and policies (icp, metrics, budget: from the other configs)
   core::GlobalRegistrationConfig global_registration;  ///< the FPFH + RANSAC baseline
   // scoring
   double adds_threshold = 0.01;  ///< m: an estimate "within ADD-S" (reported beside grasp success)
-  double auc_max = 0.10;         ///< m: the ADD-S accuracy curve's range for its AUC (PoseCNN's 10 cm)
-  bool grasp = true;             ///< execute grasps (false: pose figures only, much faster)
+  double auc_max = 0.10;  ///< m: the ADD-S accuracy curve's range for its AUC (PoseCNN's 10 cm)
+  bool grasp = true;      ///< execute grasps (false: pose figures only, much faster)
 
   /// The seed of scene j of case c.
   std::uint64_t scene_seed(core::ErrorCase c, int j) const {

@@ -9,9 +9,13 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
   read_register_sections(root, c.registration);
   {
     YamlReader b = root.section("budget");
-    b.read("max_evaluations", c.budget.max_evaluations).read("max_seconds", c.budget.max_seconds).read("max_views", c.budget.max_views);
-    if (c.budget.max_evaluations < 0) b.fail("max_evaluations", "must be >= 0 (0: the mitigation's own limit)");
-    if (!(c.budget.max_seconds >= 0.0)) b.fail("max_seconds", "must be >= 0 s (0: the mitigation's own limit)");
+    b.read("max_evaluations", c.budget.max_evaluations)
+        .read("max_seconds", c.budget.max_seconds)
+        .read("max_views", c.budget.max_views);
+    if (c.budget.max_evaluations < 0)
+      b.fail("max_evaluations", "must be >= 0 (0: the mitigation's own limit)");
+    if (!(c.budget.max_seconds >= 0.0))
+      b.fail("max_seconds", "must be >= 0 s (0: the mitigation's own limit)");
     if (c.budget.max_views < 0) b.fail("max_views", "must be >= 0 (0: the mitigation's own limit)");
     b.finish();
   }
@@ -25,7 +29,8 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
     namespace mit = core::mitigation;
     r.read("model", c.reconstruction_model).read("keep_better", c.reconstruction.keep_better);
     r.read_choice("start", c.reconstruction.start,
-                  {{"hypothesis", mit::ReconstructionStart::hypothesis}, {"estimate", mit::ReconstructionStart::estimate}});
+                  {{"hypothesis", mit::ReconstructionStart::hypothesis},
+                   {"estimate", mit::ReconstructionStart::estimate}});
     if (c.reconstruction_model.empty()) r.fail("model", "name the reconstructor model file");
     r.finish();
   }

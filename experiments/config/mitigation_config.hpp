@@ -12,12 +12,13 @@ namespace posetriage::experiments {
 
 /// configs/mitigation.yaml: how each mitigation runs and what it may spend.
 struct MitigationConfig {
-  RegisterConfig registration;              ///< ICP and metrics of every registration inside
-  core::mitigation::Budget budget;          ///< the limits every mitigation is run with
+  RegisterConfig registration;      ///< ICP and metrics of every registration inside
+  core::mitigation::Budget budget;  ///< the limits every mitigation is run with
   core::mitigation::BoIcpConfig bo_icp;
-  std::string reconstruction_model = "models/reconstructor.pt";  ///< relative to the working directory
+  std::string reconstruction_model =
+      "models/reconstructor.pt";  ///< relative to the working directory
   core::mitigation::ReconstructionConfig reconstruction;
-  NbvSettings next_best_view;               ///< the view planner and how the wrist camera moves
+  NbvSettings next_best_view;  ///< the view planner and how the wrist camera moves
 };
 
 /// Reads and validates a mitigation config; absent keys keep their defaults. Throws

@@ -49,7 +49,8 @@ void read_field(YamlReader r, core::mitigation::ViewFieldConfig& c) {
       .read("stagnation", c.stagnation)
       .read("max_steps", c.max_steps);
   require_positive(r, "radius", c.radius);
-  if (!(c.min_elevation >= 0.0 && c.min_elevation < M_PI / 2)) r.fail("min_elevation", "must lie in [0, pi/2) rad");
+  if (!(c.min_elevation >= 0.0 && c.min_elevation < M_PI / 2))
+    r.fail("min_elevation", "must lie in [0, pi/2) rad");
   require_non_negative(r, "equator_band", c.equator_band);
   require_positive(r, "gain", c.gain);
   require_positive(r, "max_step", c.max_step);
@@ -73,9 +74,11 @@ void read_discrete(YamlReader r, core::mitigation::DiscreteViewConfig& c) {
   require_non_negative(r, "surface_margin", c.surface_margin);
   require_positive(r, "model_points", c.model_points);
   for (double e : c.elevations) {
-    if (!(e > 0.0 && e < M_PI / 2)) r.fail("elevations", "every elevation must lie in (0, pi/2) rad");
+    if (!(e > 0.0 && e < M_PI / 2))
+      r.fail("elevations", "every elevation must lie in (0, pi/2) rad");
   }
-  if (c.elevations.empty() && !c.include_top) r.fail("elevations", "no candidate views (and include_top is off)");
+  if (c.elevations.empty() && !c.include_top)
+    r.fail("elevations", "no candidate views (and include_top is off)");
   r.finish();
 }
 

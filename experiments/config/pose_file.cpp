@@ -55,7 +55,8 @@ Eigen::Isometry3d read_pose(YamlReader& root) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (has_matrix) {
     const std::vector<double> v = read_numbers(root, "matrix", 16);
-    const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
+    const Eigen::Matrix4d M =
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
     if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
       root.fail("matrix", "last row must be 0 0 0 1");
     }

@@ -38,7 +38,8 @@ void read_register_sections(YamlReader& root, RegisterConfig& config) {
   require_non_negative(icp, "relative_rmse_tolerance", c.relative_rmse_tolerance);
   require_non_negative(icp, "voxel_size", c.voxel_size);
   if (c.voxel_size > 0.0 && c.voxel_size < 1e-4) {
-    icp.fail("voxel_size", "must be 0 (off) or >= 1e-4 m, got " + core::format_number(c.voxel_size));
+    icp.fail("voxel_size",
+             "must be 0 (off) or >= 1e-4 m, got " + core::format_number(c.voxel_size));
   }
   if (c.max_iterations > 100000) {
     icp.fail("max_iterations", "must be <= 100000, got " + std::to_string(c.max_iterations));
@@ -57,7 +58,8 @@ void read_register_sections(YamlReader& root, RegisterConfig& config) {
       .read("grid_margin", m.grid_margin)
       .read("max_grid_cells", max_cells);
   if (!(m.grid_resolution >= 1e-4)) {
-    index.fail("grid_resolution", "must be >= 1e-4 m, got " + core::format_number(m.grid_resolution));
+    index.fail("grid_resolution",
+               "must be >= 1e-4 m, got " + core::format_number(m.grid_resolution));
   }
   require_non_negative(index, "grid_margin", m.grid_margin);
   require_positive(index, "max_grid_cells", max_cells);

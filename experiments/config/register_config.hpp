@@ -11,8 +11,8 @@ namespace posetriage::experiments {
 
 /// How a mesh model becomes the model cloud P_M.
 struct ModelSamplingConfig {
-  int points = 2048;        ///< surface samples drawn from a mesh model (clouds are used as is)
-  std::uint64_t seed = 1;   ///< seed of the surface sampling
+  int points = 2048;       ///< surface samples drawn from a mesh model (clouds are used as is)
+  std::uint64_t seed = 1;  ///< seed of the surface sampling
 };
 
 /// Everything `posetriage register` is configured with (configs/icp.yaml).

@@ -29,16 +29,19 @@ void read_scene(YamlReader r, sim::SceneGeneratorConfig& c) {
     const YAML::Node list = r.take("distractors");
     if (!list.IsSequence()) r.fail("distractors", "must be a list of object names");
     c.distractors.clear();
-    for (const auto& item : list) c.distractors.push_back(r.convert<std::string>(item, "distractors"));
+    for (const auto& item : list)
+      c.distractors.push_back(r.convert<std::string>(item, "distractors"));
   }
   if (c.distractor_count < 0) r.fail("distractor_count", "must be >= 0");
-  if (c.distractor_count > 0 && c.distractors.empty()) r.fail("distractors", "must name objects when distractor_count > 0");
+  if (c.distractor_count > 0 && c.distractors.empty())
+    r.fail("distractors", "must name objects when distractor_count > 0");
   if (!(c.camera_distance_min > 0.0 && c.camera_distance_max >= c.camera_distance_min)) {
     r.fail("camera_distance_max", "must be >= camera_distance_min > 0");
   }
   if (!(c.camera_elevation_min > 0.0 && c.camera_elevation_max >= c.camera_elevation_min &&
         c.camera_elevation_max < 1.5708)) {
-    r.fail("camera_elevation_max", "must satisfy 0 < camera_elevation_min <= camera_elevation_max < pi/2");
+    r.fail("camera_elevation_max",
+           "must satisfy 0 < camera_elevation_min <= camera_elevation_max < pi/2");
   }
   if (!(c.fovy > 1.0 && c.fovy < 170.0)) r.fail("fovy", "must be in (1, 170) degrees");
   if (c.width < 16 || c.width > 4096) r.fail("width", "must be in [16, 4096]");
@@ -225,7 +228,8 @@ void read_catalog_objects(YamlReader& top, const std::string& where, const std::
           if (!size.IsSequence() || size.size() != 3) r.fail("size", "must be 3 edge lengths (m)");
           for (int k = 0; k < 3; ++k) o.size[k] = r.convert<double>(size[k], "size");
         } else if (shape == "cylinder" || shape == "open_cylinder") {
-          o.shape = shape == "cylinder" ? scenes::ShapeKind::cylinder : scenes::ShapeKind::open_cylinder;
+          o.shape =
+              shape == "cylinder" ? scenes::ShapeKind::cylinder : scenes::ShapeKind::open_cylinder;
           double diameter = 0.0, height = 0.0;
           r.read("diameter", diameter).read("height", height);
           o.size = Eigen::Vector3d(diameter, diameter, height);
@@ -249,12 +253,14 @@ void read_catalog_objects(YamlReader& top, const std::string& where, const std::
 
 }  // namespace
 
-scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir) {
+scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where,
+                                    const std::string& mesh_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw core::InputError(
+        where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   YamlReader top(root, where, "");
   scenes::ObjectCatalog catalog;
@@ -269,7 +275,8 @@ scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& 
 }
 
 scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
-  scenes::ObjectCatalog catalog = parse_catalog(kBuiltinCatalog, "scenes/objects.yaml (built in)", config.mesh_dir);
+  scenes::ObjectCatalog catalog =
+      parse_catalog(kBuiltinCatalog, "scenes/objects.yaml (built in)", config.mesh_dir);
   if (!config.catalog.empty()) {
     std::ifstream in(config.catalog);
     if (!in) throw core::InputError(config.catalog, "cannot read object catalog");
@@ -284,7 +291,9 @@ scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
 
 sim::ErrorCase parse_case_option(const std::string& text) {
   const auto error_case = sim::error_case_from_string(text);
-  if (!error_case) throw core::InputError("--case", "must be none, noise, bad_init or occlusion, got '" + text + "'");
+  if (!error_case)
+    throw core::InputError("--case",
+                           "must be none, noise, bad_init or occlusion, got '" + text + "'");
   return *error_case;
 }
 
@@ -311,10 +320,11 @@ std::string to_yaml(const RenderConfig& config) {
   os << "scene:\n  target: " << s.target << "\n  distractors: [" << distractors << "]\n"
      << "  distractor_count: " << s.distractor_count << "\n  position_jitter: " << s.position_jitter
      << "\n  yaw_jitter: " << s.yaw_jitter << "\n  camera_distance_min: " << s.camera_distance_min
-     << "\n  camera_distance_max: " << s.camera_distance_max << "\n  camera_elevation_min: "
-     << s.camera_elevation_min << "\n  camera_elevation_max: " << s.camera_elevation_max
-     << "\n  fovy: " << s.fovy << "\n  width: " << s.width << "\n  height: " << s.height
-     << "\n  baseline: " << s.baseline << "\n";
+     << "\n  camera_distance_max: " << s.camera_distance_max
+     << "\n  camera_elevation_min: " << s.camera_elevation_min
+     << "\n  camera_elevation_max: " << s.camera_elevation_max << "\n  fovy: " << s.fovy
+     << "\n  width: " << s.width << "\n  height: " << s.height << "\n  baseline: " << s.baseline
+     << "\n";
   const sim::StereoSensorConfig& st = config.sample.stereo;
   os << "stereo:\n  preset: " << config.sample.stereo_preset
      << "\n  pattern_density: " << st.pattern_density
@@ -330,7 +340,8 @@ std::string to_yaml(const RenderConfig& config) {
      << "\n  p2: " << st.matcher.p2 << "\n  uniqueness: " << st.matcher.uniqueness
      << "\n  lr_max_difference: " << st.matcher.lr_max_difference
      << "\n  median: " << st.matcher.median << "\n  threads: " << st.matcher.threads << "\n";
-  os << "sensor:\n  model: " << (config.sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric")
+  os << "sensor:\n  model: "
+     << (config.sample.depth_model == sim::DepthModel::stereo ? "stereo" : "parametric")
      << "\n  lateral_noise: " << d.lateral_noise << "\n  axial_noise: " << d.axial_noise
      << "\n  quantization: " << d.quantization << "\n  subpixel: " << d.subpixel
      << "\n  flying_pixels: " << d.flying_pixels << "\n  discontinuity: " << d.discontinuity
@@ -339,24 +350,32 @@ std::string to_yaml(const RenderConfig& config) {
      << "\n  dropout_grazing: " << d.dropout_grazing << "\n  stereo_shadow: " << d.stereo_shadow
      << "\n  shadow_tolerance: " << d.shadow_tolerance << "\n  min_range: " << d.min_range
      << "\n  max_range: " << d.max_range << "\n";
-  os << "cases:\n  nominal_translation: " << c.nominal_translation << "\n  nominal_rotation: "
-     << c.nominal_rotation << "\n  bad_init_translation_min: " << c.bad_init_translation_min
-     << "\n  bad_init_translation_max: " << c.bad_init_translation_max << "\n  bad_init_rotation_min: "
-     << c.bad_init_rotation_min << "\n  bad_init_rotation_max: " << c.bad_init_rotation_max
+  os << "cases:\n  nominal_translation: " << c.nominal_translation
+     << "\n  nominal_rotation: " << c.nominal_rotation
+     << "\n  bad_init_translation_min: " << c.bad_init_translation_min
+     << "\n  bad_init_translation_max: " << c.bad_init_translation_max
+     << "\n  bad_init_rotation_min: " << c.bad_init_rotation_min
+     << "\n  bad_init_rotation_max: " << c.bad_init_rotation_max
      << "\n  visible_min: " << c.visible_min << "\n  visible_max: " << c.visible_max
-     << "\n  occlusion_attempts: " << c.occlusion_attempts << "\n  noise:\n    patches_min: "
-     << n.patches_min << "\n    patches_max: " << n.patches_max << "\n    radius_min: " << n.radius_min
-     << "\n    radius_max: " << n.radius_max << "\n    displacement_min: " << n.displacement_min
-     << "\n    displacement_max: " << n.displacement_max << "\n    nearer_probability: "
-     << n.nearer_probability << "\n    hole_probability: " << n.hole_probability
-     << "\n    outlier_probability: " << n.outlier_probability << "\n    outlier_range: "
-     << n.outlier_range << "\n    shifted_patches_min: " << n.shifted_patches_min
-     << "\n    shifted_patches_max: " << n.shifted_patches_max << "\n    shift_radius_min: "
-     << n.shift_radius_min << "\n    shift_radius_max: " << n.shift_radius_max << "\n    shift_min: "
-     << n.shift_min << "\n    shift_max: " << n.shift_max << "\n";
-  os << "objects:\n  catalog: '" << config.catalog << "'\n  mesh_dir: '" << config.mesh_dir << "'\n";
-  os << "simulation:\n  settle_time: " << config.sample.settle_time << "\n  occluder_scale: "
-     << config.sample.occluder_scale << "\n  crop_margin: " << config.sample.crop_margin
+     << "\n  occlusion_attempts: " << c.occlusion_attempts
+     << "\n  noise:\n    patches_min: " << n.patches_min << "\n    patches_max: " << n.patches_max
+     << "\n    radius_min: " << n.radius_min << "\n    radius_max: " << n.radius_max
+     << "\n    displacement_min: " << n.displacement_min
+     << "\n    displacement_max: " << n.displacement_max
+     << "\n    nearer_probability: " << n.nearer_probability
+     << "\n    hole_probability: " << n.hole_probability
+     << "\n    outlier_probability: " << n.outlier_probability
+     << "\n    outlier_range: " << n.outlier_range
+     << "\n    shifted_patches_min: " << n.shifted_patches_min
+     << "\n    shifted_patches_max: " << n.shifted_patches_max
+     << "\n    shift_radius_min: " << n.shift_radius_min
+     << "\n    shift_radius_max: " << n.shift_radius_max << "\n    shift_min: " << n.shift_min
+     << "\n    shift_max: " << n.shift_max << "\n";
+  os << "objects:\n  catalog: '" << config.catalog << "'\n  mesh_dir: '" << config.mesh_dir
+     << "'\n";
+  os << "simulation:\n  settle_time: " << config.sample.settle_time
+     << "\n  occluder_scale: " << config.sample.occluder_scale
+     << "\n  crop_margin: " << config.sample.crop_margin
      << "\n  crop_floor: " << config.sample.crop_floor << "\n";
   return os.str();
 }

@@ -11,7 +11,8 @@ namespace posetriage::experiments {
 struct RenderConfig {
   sim::SampleConfig sample;
   std::string catalog;   ///< extra object catalog (YAML); empty: the built-in scenes/objects.yaml
-  std::string mesh_dir;  ///< folder of mesh objects (one sub-folder each); relative to the working directory
+  std::string mesh_dir;  ///< folder of mesh objects (one sub-folder each); relative to the working
+                         ///< directory
 };
 
 /// Reads and validates a render config; absent keys keep their defaults. Throws core::InputError
@@ -29,7 +30,8 @@ void read_render_sections(YamlReader& root, RenderConfig& config);
 scenes::ObjectCatalog load_catalog(const RenderConfig& config);
 
 /// Parses catalog YAML text (`where` names it in errors).
-scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where, const std::string& mesh_dir);
+scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where,
+                                    const std::string& mesh_dir);
 
 /// The --case option: none, noise, bad_init or occlusion; throws core::InputError("--case", ...).
 sim::ErrorCase parse_case_option(const std::string& text);

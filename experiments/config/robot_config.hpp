@@ -14,7 +14,7 @@ namespace posetriage::experiments {
 /// robot server.
 struct RobotSettings {
   robot::SafetyLimits safety;
-  robot::ExternalArm arm;      ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
+  robot::ExternalArm arm;  ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
   /// `robot.hand.max_opening`: m between the built-in hand's jaws fully open (the Panda hand's
   /// 0.08; wider for a hand like a 2F-140). The grasp planner takes it, or `robot.arm.max_opening`
   /// with an external arm; on the remote backend it must be the real gripper's.

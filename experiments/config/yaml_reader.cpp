@@ -14,9 +14,11 @@ YAML::Node load_root(const std::string& where, Load&& load) {
   try {
     root = load();
   } catch (const YAML::Exception& e) {
-    throw core::InputError(where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw core::InputError(
+        where, "invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  if (root && !root.IsNull() && !root.IsMap()) throw core::InputError(where, "top level must be a mapping");
+  if (root && !root.IsNull() && !root.IsMap())
+    throw core::InputError(where, "top level must be a mapping");
   return root.IsMap() ? root : YAML::Node();
 }
 

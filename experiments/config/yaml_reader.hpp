@@ -51,7 +51,8 @@ class YamlReader {
   /// Reads an optional name into one of the values `choices` pairs with names; any other name is
   /// an error listing them.
   template <class T>
-  YamlReader& read_choice(const std::string& key, T& value, const std::vector<std::pair<std::string, T>>& choices) {
+  YamlReader& read_choice(const std::string& key, T& value,
+                          const std::vector<std::pair<std::string, T>>& choices) {
     std::string name;
     for (const auto& [n, v] : choices) {
       if (v == value) name = n;
@@ -76,7 +77,8 @@ class YamlReader {
     try {
       return node.as<T>();
     } catch (const YAML::Exception&) {
-      fail(key, "holds '" + (node.IsScalar() ? node.Scalar() : std::string("a list")) + "', not " + type_name<T>());
+      fail(key, "holds '" + (node.IsScalar() ? node.Scalar() : std::string("a list")) + "', not " +
+                    type_name<T>());
     }
   }
 
@@ -97,10 +99,14 @@ class YamlReader {
  private:
   template <class T>
   static const char* type_name() {
-    if constexpr (std::is_same_v<T, bool>) return "true/false";
-    else if constexpr (std::is_integral_v<T>) return "an integer";
-    else if constexpr (std::is_floating_point_v<T>) return "a number";
-    else return "text";
+    if constexpr (std::is_same_v<T, bool>)
+      return "true/false";
+    else if constexpr (std::is_integral_v<T>)
+      return "an integer";
+    else if constexpr (std::is_floating_point_v<T>)
+      return "a number";
+    else
+      return "text";
   }
 
   YAML::Node node_;

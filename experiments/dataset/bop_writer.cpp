@@ -24,7 +24,8 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kPngCompression = 1;  // zlib's fastest level: PNG encoding is a large share of a sample's cost
+constexpr int kPngCompression =
+    1;  // zlib's fastest level: PNG encoding is a large share of a sample's cost
 
 json rotation_json(const Eigen::Matrix3d& R) {
   json r = json::array();
@@ -34,25 +35,31 @@ json rotation_json(const Eigen::Matrix3d& R) {
   return r;
 }
 
-json translation_mm(const Eigen::Vector3d& t) { return {1000.0 * t.x(), 1000.0 * t.y(), 1000.0 * t.z()}; }
+json translation_mm(const Eigen::Vector3d& t) {
+  return {1000.0 * t.x(), 1000.0 * t.y(), 1000.0 * t.z()};
+}
 
 // A 4 x 4 symmetry transformation, row-major, translation in mm (BOP's layout).
 json symmetry(const Eigen::Matrix3d& R) {
   json m = json::array();
   for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) m.push_back(i < 3 && j < 3 ? R(i, j) : (i == 3 && j == 3 ? 1.0 : 0.0));
+    for (int j = 0; j < 4; ++j)
+      m.push_back(i < 3 && j < 3 ? R(i, j) : (i == 3 && j == 3 ? 1.0 : 0.0));
   }
   return m;
 }
 
 // Binary PLY of the mesh scaled to millimetres.
 std::string ply_mm(const core::TriangleMesh& mesh) {
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment posetriage object model, millimetres\n";
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment posetriage object model, millimetres\n";
   out += "element vertex " + std::to_string(mesh.vertices.size()) +
          "\nproperty float x\nproperty float y\nproperty float z\n";
   out += "element face " + std::to_string(mesh.triangles.size()) +
          "\nproperty list uchar int vertex_indices\nend_header\n";
-  const auto put = [&out](const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); };
+  const auto put = [&out](const void* p, std::size_t n) {
+    out.append(static_cast<const char*>(p), n);
+  };
   for (const auto& v : mesh.vertices) {
     const float xyz[3] = {static_cast<float>(1000.0 * v.x()), static_cast<float>(1000.0 * v.y()),
                           static_cast<float>(1000.0 * v.z())};
@@ -73,12 +80,14 @@ double diameter_mm(const std::vector<Eigen::Vector3d>& vertices) {
   std::vector<Eigen::Vector3d> v = vertices;
   if (v.size() > 3000) {
     std::vector<Eigen::Vector3d> picked;
-    for (std::size_t i : core::farthest_point_sampling(vertices, 3000)) picked.push_back(vertices[i]);
+    for (std::size_t i : core::farthest_point_sampling(vertices, 3000))
+      picked.push_back(vertices[i]);
     v.swap(picked);
   }
   double best = 0.0;
   for (std::size_t i = 0; i < v.size(); ++i) {
-    for (std::size_t j = i + 1; j < v.size(); ++j) best = std::max(best, (v[i] - v[j]).squaredNorm());
+    for (std::size_t j = i + 1; j < v.size(); ++j)
+      best = std::max(best, (v[i] - v[j]).squaredNorm());
   }
   return 1000.0 * std::sqrt(best);
 }
@@ -89,7 +98,8 @@ void sync_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   const bool ok = fd >= 0 && ::fsync(fd) == 0;
   if (fd >= 0) ::close(fd);
-  if (!ok) throw core::InputError(path, "cannot flush to disk: " + std::string(std::strerror(errno)));
+  if (!ok)
+    throw core::InputError(path, "cannot flush to disk: " + std::string(std::strerror(errno)));
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {
@@ -120,15 +130,17 @@ void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& m
   for (const BopModel& m : models) {
     write_file_atomic((dir / ("obj_" + number6(m.obj_id) + ".ply")).string(), ply_mm(m.mesh));
     const Eigen::AlignedBox3d box = core::bounds(m.mesh.vertices);
-    json entry = {{"diameter", diameter_mm(m.mesh.vertices)},
-                  {"min_x", 1000.0 * box.min().x()}, {"min_y", 1000.0 * box.min().y()},
-                  {"min_z", 1000.0 * box.min().z()}, {"size_x", 1000.0 * box.sizes().x()},
-                  {"size_y", 1000.0 * box.sizes().y()}, {"size_z", 1000.0 * box.sizes().z()},
-                  {"name", m.spec->name}};
+    json entry = {{"diameter", diameter_mm(m.mesh.vertices)}, {"min_x", 1000.0 * box.min().x()},
+                  {"min_y", 1000.0 * box.min().y()},          {"min_z", 1000.0 * box.min().z()},
+                  {"size_x", 1000.0 * box.sizes().x()},       {"size_y", 1000.0 * box.sizes().y()},
+                  {"size_z", 1000.0 * box.sizes().z()},       {"name", m.spec->name}};
     // Symmetries of the untextured primitives (the object frame is centred, cylinder axis z).
-    const Eigen::Matrix3d flip_x = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const Eigen::Matrix3d flip_y = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    const Eigen::Matrix3d flip_z = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d flip_x =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d flip_y =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::Matrix3d flip_z =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     switch (m.spec->shape) {
       case scenes::ShapeKind::box:
         entry["symmetries_discrete"] = {symmetry(flip_x), symmetry(flip_y), symmetry(flip_z)};
@@ -148,10 +160,12 @@ void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& m
   write_file_atomic((dir / "models_info.json").string(), info.dump(2) + "\n");
 }
 
-void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& K, double depth_scale) {
+void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& K,
+                      double depth_scale) {
   fs::create_directories(bop_dir);
-  const json camera = {{"cx", K.cx}, {"cy", K.cy}, {"depth_scale", depth_scale}, {"fx", K.fx},
-                       {"fy", K.fy}, {"height", K.height}, {"width", K.width}};
+  const json camera = {{"cx", K.cx},      {"cy", K.cy}, {"depth_scale", depth_scale},
+                       {"fx", K.fx},      {"fy", K.fy}, {"height", K.height},
+                       {"width", K.width}};
   write_file_atomic((fs::path(bop_dir) / "camera.json").string(), camera.dump(2) + "\n");
 }
 
@@ -161,8 +175,12 @@ struct BopSceneWriter::Json {
 
 BopSceneWriter::BopSceneWriter(std::string folder, double depth_scale,
                                const std::map<std::string, const BopModel*>& models)
-    : folder_(std::move(folder)), depth_scale_(depth_scale), models_(models), json_(std::make_shared<Json>()) {
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) fs::create_directories(fs::path(folder_) / sub);
+    : folder_(std::move(folder)),
+      depth_scale_(depth_scale),
+      models_(models),
+      json_(std::make_shared<Json>()) {
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"})
+    fs::create_directories(fs::path(folder_) / sub);
 }
 
 void BopSceneWriter::add(int im_id, const sim::Sample& s) {
@@ -174,7 +192,9 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
   std::vector<std::uint16_t> depth(pixels);
   for (std::size_t i = 0; i < pixels; ++i) {
     const double units = s.depth.depth[i] * 1000.0 / depth_scale_;
-    depth[i] = std::isfinite(units) && units > 0.0 ? static_cast<std::uint16_t>(std::min(65535.0, std::round(units))) : 0;
+    depth[i] = std::isfinite(units) && units > 0.0
+                   ? static_cast<std::uint16_t>(std::min(65535.0, std::round(units)))
+                   : 0;
   }
   write_png_gray16(folder_ + "/depth/" + im + ".png", w, h, depth, kPngCompression);
 
@@ -188,7 +208,8 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
     const scenes::PlacedObject& placed = s.spec.objects[gt];
     const BopModel& model = *models_.at(placed.object.name);
     const Eigen::Isometry3d& T = s.T_cam_objects[gt];
-    gts.push_back({{"cam_R_m2c", rotation_json(T.linear())}, {"cam_t_m2c", translation_mm(T.translation())},
+    gts.push_back({{"cam_R_m2c", rotation_json(T.linear())},
+                   {"cam_t_m2c", translation_mm(T.translation())},
                    {"obj_id", model.obj_id}});
     // Masks: the whole object (occluders hidden) and its visible part, both from ideal labels.
     std::vector<std::uint8_t> full(pixels, 0), visible(pixels, 0);
@@ -216,15 +237,20 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
       const Eigen::Vector3d p = T * p_object;
       if (!(p.z() > 1e-6)) continue;
       const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
-      pu0 = std::min(pu0, u), pv0 = std::min(pv0, v), pu1 = std::max(pu1, u), pv1 = std::max(pv1, v);
+      pu0 = std::min(pu0, u), pv0 = std::min(pv0, v), pu1 = std::max(pu1, u),
+      pv1 = std::max(pv1, v);
     }
-    const json bbox_obj = pu1 >= pu0 ? json{std::lround(pu0), std::lround(pv0), std::lround(pu1 - pu0) + 1,
-                                            std::lround(pv1 - pv0) + 1}
+    const json bbox_obj = pu1 >= pu0 ? json{std::lround(pu0), std::lround(pv0),
+                                            std::lround(pu1 - pu0) + 1, std::lround(pv1 - pv0) + 1}
                                      : json{-1, -1, -1, -1};
     const json bbox_visib = u1 >= 0 ? json{u0, v0, u1 - u0 + 1, v1 - v0 + 1} : json{-1, -1, -1, -1};
-    infos.push_back({{"bbox_obj", bbox_obj}, {"bbox_visib", bbox_visib}, {"px_count_all", all},
-                     {"px_count_valid", valid}, {"px_count_visib", visib},
-                     {"visib_fract", all > 0 ? static_cast<double>(visib) / static_cast<double>(all) : 0.0}});
+    infos.push_back(
+        {{"bbox_obj", bbox_obj},
+         {"bbox_visib", bbox_visib},
+         {"px_count_all", all},
+         {"px_count_valid", valid},
+         {"px_count_visib", visib},
+         {"visib_fract", all > 0 ? static_cast<double>(visib) / static_cast<double>(all) : 0.0}});
   }
   json_->gt[std::to_string(im_id)] = gts;
   json_->info[std::to_string(im_id)] = infos;

@@ -26,7 +26,8 @@ struct BopModel {
 void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& models);
 
 /// Writes `camera.json` (intrinsics, depth_scale) under `bop_dir` atomically.
-void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& camera, double depth_scale);
+void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& camera,
+                      double depth_scale);
 
 /// One BOP scene folder being filled: rgb/, depth/ (uint16, value x depth_scale = mm), mask/,
 /// mask_visib/ and, on finish(), scene_camera.json, scene_gt.json and scene_gt_info.json.
@@ -34,7 +35,8 @@ void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& cam
 class BopSceneWriter {
  public:
   /// `folder` is created; `models` maps catalog object names to their models.
-  BopSceneWriter(std::string folder, double depth_scale, const std::map<std::string, const BopModel*>& models);
+  BopSceneWriter(std::string folder, double depth_scale,
+                 const std::map<std::string, const BopModel*>& models);
 
   /// Adds image `im_id` of a sample (every placed object is annotated, target first).
   void add(int im_id, const sim::Sample& sample);

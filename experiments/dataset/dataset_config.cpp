@@ -30,7 +30,8 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
     if (!list.IsSequence()) r.fail("objects", "must be a list of catalog object names");
     d.objects.clear();
     for (const auto& item : list) d.objects.push_back(r.convert<std::string>(item, "objects"));
-    if (d.objects.empty()) r.fail("objects", "is empty: name at least one object (or leave the key out)");
+    if (d.objects.empty())
+      r.fail("objects", "is empty: name at least one object (or leave the key out)");
   }
   YamlReader weights = r.section("case_weights");
   for (int c = 0; c < 4; ++c) weights.read(kCaseNames[c], d.case_weights[c]);
@@ -43,17 +44,22 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
   if (!(std::accumulate(d.case_weights.begin(), d.case_weights.end(), 0.0) > 0.0)) {
     r.fail("case_weights", "sum to 0: give at least one error case a positive weight");
   }
-  if (d.num_samples < 1) r.fail("num_samples", "must be >= 1, got " + std::to_string(d.num_samples));
-  if (d.points < 16 || d.points > 1'000'000) r.fail("points", "must be in [16, 1000000], got " + std::to_string(d.points));
+  if (d.num_samples < 1)
+    r.fail("num_samples", "must be >= 1, got " + std::to_string(d.num_samples));
+  if (d.points < 16 || d.points > 1'000'000)
+    r.fail("points", "must be in [16, 1000000], got " + std::to_string(d.points));
   if (d.model_points < 16 || d.model_points > 1'000'000) {
     r.fail("model_points", "must be in [16, 1000000], got " + std::to_string(d.model_points));
   }
   if (d.chunk_size < 1 || d.chunk_size > 100000) {
     r.fail("chunk_size", "must be in [1, 100000], got " + std::to_string(d.chunk_size));
   }
-  if (!(d.isolated_radius >= 0.0 && d.isolated_radius <= 0.1)) r.fail("isolated_radius", "must be in [0, 0.1] m");
-  if (d.isolated_neighbours < 1 || d.isolated_neighbours > 64) r.fail("isolated_neighbours", "must be in [1, 64]");
-  if (!(d.depth_scale > 0.0 && d.depth_scale <= 10.0)) r.fail("depth_scale", "must be in (0, 10] mm per unit");
+  if (!(d.isolated_radius >= 0.0 && d.isolated_radius <= 0.1))
+    r.fail("isolated_radius", "must be in [0, 0.1] m");
+  if (d.isolated_neighbours < 1 || d.isolated_neighbours > 64)
+    r.fail("isolated_neighbours", "must be in [1, 64]");
+  if (!(d.depth_scale > 0.0 && d.depth_scale <= 10.0))
+    r.fail("depth_scale", "must be in (0, 10] mm per unit");
   r.finish();
 }
 
@@ -78,7 +84,9 @@ DatasetConfig read_config(YamlReader root) {
 
 }  // namespace
 
-DatasetConfig load_dataset_config(const std::string& file) { return read_config(YamlReader::load_file(file)); }
+DatasetConfig load_dataset_config(const std::string& file) {
+  return read_config(YamlReader::load_file(file));
+}
 
 DatasetConfig parse_dataset_config(const std::string& yaml, const std::string& where) {
   return read_config(YamlReader::load_text(yaml, where));
@@ -92,8 +100,8 @@ std::string to_yaml(const DatasetConfig& config) {
   os << "dataset:\n  num_samples: " << d.num_samples << "\n  points: " << d.points
      << "\n  model_points: " << d.model_points << "\n  chunk_size: " << d.chunk_size
      << "\n  depth_scale: " << d.depth_scale << "\n  isolated_radius: " << d.isolated_radius
-     << "\n  isolated_neighbours: " << d.isolated_neighbours << "\n  grasp_labels: "
-     << (d.grasp_labels ? "true" : "false") << "\n";
+     << "\n  isolated_neighbours: " << d.isolated_neighbours
+     << "\n  grasp_labels: " << (d.grasp_labels ? "true" : "false") << "\n";
   if (!d.objects.empty()) {
     os << "  objects: [";
     for (std::size_t i = 0; i < d.objects.size(); ++i) os << (i ? ", " : "") << d.objects[i];
@@ -105,6 +113,8 @@ std::string to_yaml(const DatasetConfig& config) {
   return os.str();
 }
 
-std::string config_hash(const DatasetConfig& config) { return sha256_hex(to_yaml(config)).substr(0, 16); }
+std::string config_hash(const DatasetConfig& config) {
+  return sha256_hex(to_yaml(config)).substr(0, 16);
+}
 
 }  // namespace posetriage::experiments

@@ -14,10 +14,10 @@ namespace posetriage::experiments {
 
 /// What `posetriage generate` draws and writes besides the scene and sensor settings.
 struct DatasetSettings {
-  int num_samples = 1000;    ///< sample indices 0 .. num_samples - 1 (rejected ones are left out)
-  int points = 2048;         ///< N: scene and clean clouds are resampled to this many points (FPS)
-  int model_points = 2048;   ///< points of each object's model cloud (area-uniform surface samples)
-  int chunk_size = 20;       ///< samples committed together (one BOP scene folder, one file)
+  int num_samples = 1000;   ///< sample indices 0 .. num_samples - 1 (rejected ones are left out)
+  int points = 2048;        ///< N: scene and clean clouds are resampled to this many points (FPS)
+  int model_points = 2048;  ///< points of each object's model cloud (area-uniform surface samples)
+  int chunk_size = 20;      ///< samples committed together (one BOP scene folder, one file)
   std::vector<std::string> objects;  ///< targets, drawn uniformly; empty: scene.target only
   /// Weights of none, noise, bad_init, occlusion (the sim::ErrorCase order).
   std::array<double, 4> case_weights{1.0, 1.0, 1.0, 1.0};
@@ -29,7 +29,8 @@ struct DatasetSettings {
   double depth_scale = 0.1;
   /// Execute a grasp with each sample's plain-ICP estimate in the simulated arm and store its
   /// outcome (the failure detector's label); costs about one more simulation per sample.
-  bool grasp_labels = false;  ///< mm per unit of the BOP depth PNGs (0.1: 0.1 mm steps, up to 6.5 m)
+  bool grasp_labels =
+      false;  ///< mm per unit of the BOP depth PNGs (0.1: 0.1 mm steps, up to 6.5 m)
 };
 
 /// configs/dataset.yaml: the render sections (scene, sensor, stereo, cases, objects, simulation),

@@ -34,9 +34,15 @@ std::string number6(int id) {
 }
 
 fs::path DatasetLayout::scene(int scene_id) const { return scenes() / number6(scene_id); }
-fs::path DatasetLayout::shard_file(int k, int m) const { return root / "samples" / (shard_name(k, m) + ".h5"); }
-fs::path DatasetLayout::shard_record(int k, int m) const { return root / "shards" / (shard_name(k, m) + ".json"); }
-fs::path DatasetLayout::chunk_dir(int k, int m) const { return root / ".chunks" / shard_name(k, m); }
+fs::path DatasetLayout::shard_file(int k, int m) const {
+  return root / "samples" / (shard_name(k, m) + ".h5");
+}
+fs::path DatasetLayout::shard_record(int k, int m) const {
+  return root / "shards" / (shard_name(k, m) + ".json");
+}
+fs::path DatasetLayout::chunk_dir(int k, int m) const {
+  return root / ".chunks" / shard_name(k, m);
+}
 fs::path DatasetLayout::chunk_file(int k, int m, int chunk) const {
   return chunk_dir(k, m) / ("chunk-" + number6(chunk) + ".h5");
 }
@@ -52,15 +58,19 @@ json summarise_samples(const SampleTable& t, const std::map<int, std::string>& o
     const char* c = kCaseNames[std::clamp<int>(t.error_case[n], 0, 3)];
     cases[c] = cases[c].get<int>() + 1;
     const auto name = object_names.find(t.object_id[n]);
-    const std::string object = name != object_names.end() ? name->second : "obj_" + number6(t.object_id[n]);
+    const std::string object =
+        name != object_names.end() ? name->second : "obj_" + number6(t.object_id[n]);
     objects[object] = objects.value(object, 0) + 1;
   }
   for (std::int8_t r : t.rejected_reason) {
     const std::string reason = to_string(static_cast<RejectReason>(r));
     reasons[reason] = reasons.value(reason, 0) + 1;
   }
-  return {{"samples", t.size()}, {"rejected", t.rejected_index.size()}, {"per_case", cases},
-          {"per_object", objects}, {"rejected_by_reason", reasons}};
+  return {{"samples", t.size()},
+          {"rejected", t.rejected_index.size()},
+          {"per_case", cases},
+          {"per_object", objects},
+          {"rejected_by_reason", reasons}};
 }
 
 void write_shard_record(const DatasetLayout& layout, int k, int m, const SampleTable& table,
@@ -76,7 +86,8 @@ void write_shard_record(const DatasetLayout& layout, int k, int m, const SampleT
   write_file_atomic(layout.shard_record(k, m).string(), record.dump(2) + "\n");
 }
 
-void write_manifest(const DatasetLayout& layout, const json& identity, const std::string& config_yaml) {
+void write_manifest(const DatasetLayout& layout, const json& identity,
+                    const std::string& config_yaml) {
   // Shards finishing together take turns: each reads every record and writes the manifest.
   const std::string lock_path = (layout.root / ".manifest.lock").string();
   const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
@@ -92,7 +103,10 @@ void write_manifest(const DatasetLayout& layout, const json& identity, const std
   manifest["revision"] = kGitRevision;
   manifest["config"] = config_yaml;
   json shards = json::array();
-  json totals = {{"samples", 0}, {"rejected", 0}, {"per_case", json::object()}, {"per_object", json::object()},
+  json totals = {{"samples", 0},
+                 {"rejected", 0},
+                 {"per_case", json::object()},
+                 {"per_object", json::object()},
                  {"rejected_by_reason", json::object()}};
   for (int k = 0; k < shard_count; ++k) {
     const fs::path record = layout.shard_record(k, shard_count);
@@ -122,6 +136,5 @@ json read_json(const fs::path& path) {
     throw core::InputError(path.string(), std::string("is not valid JSON: ") + e.what());
   }
 }
-
 
 }  // namespace posetriage::experiments

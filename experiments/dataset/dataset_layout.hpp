@@ -39,17 +39,22 @@ std::string number6(int id);
 std::string shard_name(int shard, int shards);
 
 /// Sample indices of shard K/M among num: K, K + M, ...; their count.
-inline int shard_size(int num, int shard, int shards) { return shard < num ? (num - shard + shards - 1) / shards : 0; }
+inline int shard_size(int num, int shard, int shards) {
+  return shard < num ? (num - shard + shards - 1) / shards : 0;
+}
 
-/// Counts of a table: samples, rejected, per_case, per_object (names by obj_id), rejected_by_reason.
-nlohmann::json summarise_samples(const SampleTable& table, const std::map<int, std::string>& object_names);
+/// Counts of a table: samples, rejected, per_case, per_object (names by obj_id),
+/// rejected_by_reason.
+nlohmann::json summarise_samples(const SampleTable& table,
+                                 const std::map<int, std::string>& object_names);
 
 /// Writes shards/shard-K-of-M.json for the finished shard file (counts, sha256, revision).
-void write_shard_record(const DatasetLayout& layout, int shard, int shards, const SampleTable& table,
-                        const std::map<int, std::string>& object_names);
+void write_shard_record(const DatasetLayout& layout, int shard, int shards,
+                        const SampleTable& table, const std::map<int, std::string>& object_names);
 
 /// Rewrites manifest.json from the identity, the config text and every shard record present.
-void write_manifest(const DatasetLayout& layout, const nlohmann::json& identity, const std::string& config_yaml);
+void write_manifest(const DatasetLayout& layout, const nlohmann::json& identity,
+                    const std::string& config_yaml);
 
 /// A JSON file; throws core::InputError naming it if it cannot be read or parsed.
 nlohmann::json read_json(const std::filesystem::path& path);

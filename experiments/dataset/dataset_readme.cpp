@@ -42,7 +42,8 @@ bop_im_id) depends on the split.
 
 ## HDF5 layout (`samples/*.h5`)
 
-n samples, N = )" << n << R"( points. Points float32 in the camera frame (OpenCV: x right, y down, z
+n samples, N = )"
+     << n << R"( points. Points float32 in the camera frame (OpenCV: x right, y down, z
 forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame a.
 
 | dataset | type | shape | meaning |
@@ -73,7 +74,9 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /samples/grasp_lift | float64 | [n] | m the object rose in that grasp |
 | /rejected/sample_index | uint64 | [r] | indices without a sample |
 | /rejected/reason | int8 | [r] | attribute `labels` names the reasons |
-| /models/obj_XXXXXX | float32 | [)" << config.dataset.model_points << R"(, 3] | model cloud P_M (object frame, m); attributes name, obj_id |
+| /models/obj_XXXXXX | float32 | [)"
+     << config.dataset.model_points
+     << R"(, 3] | model cloud P_M (object frame, m); attributes name, obj_id |
 
 File attributes: format, version, config_hash, seed, shard, shards, num_samples.
 

@@ -7,20 +7,20 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <cerrno>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
 #include <set>
@@ -89,16 +89,18 @@ class Generation {
     std::vector<std::string> names = config_.dataset.objects;
     if (names.empty()) names.push_back(config_.render.sample.scene.target);
     std::set<std::string> all(names.begin(), names.end());
-    all.insert(config_.render.sample.scene.distractors.begin(), config_.render.sample.scene.distractors.end());
+    all.insert(config_.render.sample.scene.distractors.begin(),
+               config_.render.sample.scene.distractors.end());
     for (const std::string& name : all) {
       const scenes::ObjectSpec& spec = catalog_.find(name);
       auto m = std::make_unique<ObjectModel>();
       m->bop.obj_id = static_cast<int>(&spec - catalog_.objects.data()) + 1;
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
-      m->points = core::sample_surface(m->bop.mesh, static_cast<std::size_t>(config_.dataset.model_points),
-                                       config_.registration.model.seed)
-                      .points;
+      m->points =
+          core::sample_surface(m->bop.mesh, static_cast<std::size_t>(config_.dataset.model_points),
+                               config_.registration.model.seed)
+              .points;
       m->index = std::make_unique<core::ModelIndex>(m->points, config_.registration.index);
       m->tree = std::make_unique<core::KdTree>(m->points);
       by_name_[name] = &m->bop;
@@ -114,7 +116,8 @@ class Generation {
  private:
   void prepare_folder();
   std::vector<int> pending_chunks() const;
-  void run_chunks(const std::vector<int>& chunks, std::atomic<int>& next, const std::function<void(bool)>& tick);
+  void run_chunks(const std::vector<int>& chunks, std::atomic<int>& next,
+                  const std::function<void(bool)>& tick);
   void run_chunk(int chunk, const std::function<void(bool)>& tick);
   void produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table);
   void finalise_shard();
@@ -139,9 +142,13 @@ class Generation {
 };
 
 json Generation::identity() const {
-  return {{"format", kDatasetFormat}, {"version", kDatasetVersion}, {"config_hash", config_hash(config_)},
-          {"seed", options_.seed}, {"num_samples", config_.dataset.num_samples},
-          {"shards", options_.shards}, {"points", config_.dataset.points}};
+  return {{"format", kDatasetFormat},
+          {"version", kDatasetVersion},
+          {"config_hash", config_hash(config_)},
+          {"seed", options_.seed},
+          {"num_samples", config_.dataset.num_samples},
+          {"shards", options_.shards},
+          {"points", config_.dataset.points}};
 }
 
 void Generation::prepare_folder() {
@@ -154,9 +161,11 @@ void Generation::prepare_folder() {
       const std::string name = entry.path().filename().string();
       const bool ours = name.rfind("dataset.json", 0) == 0 || name.rfind("config.yaml", 0) == 0 ||
                         name.rfind("README.md", 0) == 0 || name.rfind("manifest.json", 0) == 0 ||
-                        name == "bop" || name == "samples" || name == "shards" || name == ".chunks" ||
-                        name == ".manifest.lock";
-      if (!ours) throw core::InputError(root.string(), "is not empty and holds no posetriage dataset (no dataset.json)");
+                        name == "bop" || name == "samples" || name == "shards" ||
+                        name == ".chunks" || name == ".manifest.lock";
+      if (!ours)
+        throw core::InputError(root.string(),
+                               "is not empty and holds no posetriage dataset (no dataset.json)");
     }
   }
   fs::create_directories(root, ec);
@@ -171,19 +180,22 @@ void Generation::prepare_folder() {
     const int error = errno;
     fs::remove(tmp, ec);
     if (linked != 0 && error != EEXIST) {
-      throw core::InputError(layout_.identity().string(), std::string("cannot create: ") + std::strerror(error));
+      throw core::InputError(layout_.identity().string(),
+                             std::string("cannot create: ") + std::strerror(error));
     }
   }
   const json theirs = read_json(layout_.identity());
   for (const auto& [key, value] : mine.items()) {
     if (!theirs.contains(key) || theirs[key] != value) {
-      throw core::InputError(root.string(), "holds a different dataset (" + key + " " +
-                                                (theirs.contains(key) ? theirs[key].dump() : "missing") +
-                                                ", this run " + value.dump() +
-                                                "): use another --out folder; datasets are never mixed");
+      throw core::InputError(root.string(),
+                             "holds a different dataset (" + key + " " +
+                                 (theirs.contains(key) ? theirs[key].dump() : "missing") +
+                                 ", this run " + value.dump() +
+                                 "): use another --out folder; datasets are never mixed");
     }
   }
-  for (const fs::path& sub : {layout_.scenes(), root / "samples", root / "shards", layout_.chunk_dir(options_.shard, options_.shards)}) {
+  for (const fs::path& sub : {layout_.scenes(), root / "samples", root / "shards",
+                              layout_.chunk_dir(options_.shard, options_.shards)}) {
     fs::create_directories(sub, ec);
     if (ec) throw core::InputError(sub.string(), "cannot create: " + ec.message());
   }
@@ -192,7 +204,8 @@ void Generation::prepare_folder() {
   const std::string lock = (layout_.chunk_dir(options_.shard, options_.shards) / ".lock").string();
   shard_lock_ = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
   if (shard_lock_ < 0 || ::flock(shard_lock_, LOCK_EX | LOCK_NB) != 0) {
-    throw core::InputError(root.string(), "another run of " + shard_name(options_.shard, options_.shards) +
+    throw core::InputError(root.string(), "another run of " +
+                                              shard_name(options_.shard, options_.shards) +
                                               " is writing into this folder");
   }
   // Every shard writes the same bytes here, so concurrent shards may race harmlessly.
@@ -252,14 +265,17 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   }
   const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
   std::size_t crop_points = 0;
-  const core::PointCloud scene = core::pipeline::target_cloud(s.target, target_cloud_config(config_.dataset), &crop_points);
+  const core::PointCloud scene =
+      core::pipeline::target_cloud(s.target, target_cloud_config(config_.dataset), &crop_points);
   if (scene.size() < n) return reject(RejectReason::few_points);
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
-  const core::PointCloud clean = core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
+  const core::PointCloud clean =
+      core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
   lap(timing_.clouds);
-  const core::IcpResult icp = core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
-  const core::AlignmentMetrics a =
-      core::alignment_metrics(*model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
+  const core::IcpResult icp =
+      core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
+  const core::AlignmentMetrics a = core::alignment_metrics(
+      *model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
   lap(timing_.icp);
   std::int8_t grasp_outcome = -1;
   double grasp_lift = 0.0;
@@ -267,8 +283,8 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     // The same objects at their settled poses, with the arm beside the table (occluders have
     // no contacts and stay out), picked with the plain-ICP estimate.
     robot::SimRobot arm(robot::settled_scene(s), sim_robot_config(config_.robot), 0.2);
-    const robot::GraspResult g =
-        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model, grasp_config(config_.robot));
+    const robot::GraspResult g = robot::execute_grasp(
+        arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model, grasp_config(config_.robot));
     grasp_outcome = static_cast<std::int8_t>(g.outcome);
     grasp_lift = g.lift;
     lap(timing_.grasp);
@@ -359,7 +375,8 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
     fs::remove(tmp, ec);
     fs::remove_all(partial, ec);
     fs::remove_all(scene, ec);
-    throw core::InputError(file.string(), std::string("cannot commit the chunk: ") + e.code().message());
+    throw core::InputError(file.string(),
+                           std::string("cannot commit the chunk: ") + e.code().message());
   } catch (...) {
     fs::remove(tmp, ec);
     fs::remove_all(partial, ec);
@@ -373,7 +390,8 @@ void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
 // still has a queue.
 void Generation::run_chunks(const std::vector<int>& chunks, std::atomic<int>& next,
                             const std::function<void(bool)>& tick) {
-  for (int n = next++; n < static_cast<int>(chunks.size()); n = next++) run_chunk(chunks[static_cast<std::size_t>(n)], tick);
+  for (int n = next++; n < static_cast<int>(chunks.size()); n = next++)
+    run_chunk(chunks[static_cast<std::size_t>(n)], tick);
 }
 
 void Generation::write_models(H5File& file) const {
@@ -395,7 +413,8 @@ void Generation::finalise_shard() {
   if (!fs::exists(file)) {
     SampleTable all;
     all.points = config_.dataset.points;
-    for (int j = 0; j < chunks_; ++j) all.append(SampleTable::read(H5File::open(layout_.chunk_file(k, m, j).string())));
+    for (int j = 0; j < chunks_; ++j)
+      all.append(SampleTable::read(H5File::open(layout_.chunk_file(k, m, j).string())));
     all.sort_by_index();
     const std::string tmp = file.string() + ".partial-" + std::to_string(::getpid());
     std::error_code ec;
@@ -431,11 +450,15 @@ void Generation::finalise_shard() {
 void Generation::run(std::ostream& report) {
   prepare_folder();
   const int k = options_.shard, m = options_.shards;
-  const std::vector<int> pending = fs::exists(layout_.shard_file(k, m)) ? std::vector<int>{} : pending_chunks();
+  const std::vector<int> pending =
+      fs::exists(layout_.shard_file(k, m)) ? std::vector<int>{} : pending_chunks();
   int pending_samples = 0;
-  for (int j : pending) pending_samples += std::min((j + 1) * config_.dataset.chunk_size, size_) - j * config_.dataset.chunk_size;
+  for (int j : pending)
+    pending_samples +=
+        std::min((j + 1) * config_.dataset.chunk_size, size_) - j * config_.dataset.chunk_size;
   Progress progress(size_, size_ - pending_samples, options_.progress);
-  const int workers = std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
+  const int workers =
+      std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
   if (workers == 1) {
     std::atomic<int> next{0};
     run_chunks(pending, next, [&progress](bool accepted) { progress.tick(accepted); });
@@ -443,10 +466,13 @@ void Generation::run(std::ostream& report) {
     // Worker processes, forked before any MuJoCo data or GL context exists; each reports every
     // finished sample as one byte on a pipe ('a' accepted, 'r' rejected).
     int fds[2];
-    if (::pipe(fds) != 0) throw core::InputError("--workers", "cannot create a pipe for the workers");
+    if (::pipe(fds) != 0)
+      throw core::InputError("--workers", "cannot create a pipe for the workers");
     // The chunk counter lives in memory shared with the forked workers.
-    void* shared = ::mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-    if (shared == MAP_FAILED) throw core::InputError("--workers", "cannot map memory shared with the workers");
+    void* shared = ::mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE,
+                          MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (shared == MAP_FAILED)
+      throw core::InputError("--workers", "cannot map memory shared with the workers");
     static_assert(std::atomic<int>::is_always_lock_free, "the shared counter must be lock-free");
     std::atomic<int>* next = new (shared) std::atomic<int>(0);
     std::cout.flush();
@@ -454,7 +480,8 @@ void Generation::run(std::ostream& report) {
     std::vector<pid_t> children;
     for (int w = 0; w < workers; ++w) {
       const pid_t pid = ::fork();
-      if (pid < 0) throw core::InputError("--workers", "cannot start worker process " + std::to_string(w));
+      if (pid < 0)
+        throw core::InputError("--workers", "cannot start worker process " + std::to_string(w));
       if (pid == 0) {
         ::close(fds[0]);
         int code = 0;
@@ -492,8 +519,10 @@ void Generation::run(std::ostream& report) {
     }
     if (failed > 0) {
       progress.finish();
-      throw core::InputError(options_.out, std::to_string(failed) + " worker process(es) failed (see above); "
-                                           "committed chunks are kept, run the same command again to resume");
+      throw core::InputError(options_.out,
+                             std::to_string(failed) +
+                                 " worker process(es) failed (see above); "
+                                 "committed chunks are kept, run the same command again to resume");
     }
   }
   progress.finish();
@@ -505,16 +534,19 @@ void Generation::run(std::ostream& report) {
          << options_.out << ", seed " << options_.seed << ", " << size_ << " sample indices, "
          << pending_samples << " generated now in " << std::fixed;
   report.precision(1);
-  report << progress.seconds() << " s (" << std::setprecision(2) << progress.rate() << " samples/s, "
-         << workers << " worker(s))\n";
+  report << progress.seconds() << " s (" << std::setprecision(2) << progress.rate()
+         << " samples/s, " << workers << " worker(s))\n";
   report << "samples: " << record["samples"] << ", rejected: " << record["rejected"] << "\n";
-  report << "per case: " << record["per_case"].dump() << "\nper object: " << record["per_object"].dump() << "\n";
-  if (!record["rejected_by_reason"].empty()) report << "rejected: " << record["rejected_by_reason"].dump() << "\n";
+  report << "per case: " << record["per_case"].dump()
+         << "\nper object: " << record["per_object"].dump() << "\n";
+  if (!record["rejected_by_reason"].empty())
+    report << "rejected: " << record["rejected_by_reason"].dump() << "\n";
   if (timing_.samples > 0) {
     const double n = timing_.samples;
-    report << "ms per sample: simulation " << timing_.sample / n << " (renders " << timing_.render / n
-           << ", sensor and crop " << timing_.sensor / n << "), isolated points + FPS " << timing_.clouds / n
-           << ", ICP + metrics " << timing_.icp / n << ", grasp " << timing_.grasp / n << ", BOP images "
+    report << "ms per sample: simulation " << timing_.sample / n << " (renders "
+           << timing_.render / n << ", sensor and crop " << timing_.sensor / n
+           << "), isolated points + FPS " << timing_.clouds / n << ", ICP + metrics "
+           << timing_.icp / n << ", grasp " << timing_.grasp / n << ", BOP images "
            << timing_.images / n << "\n";
   }
 }
@@ -525,14 +557,17 @@ void generate_dataset(DatasetConfig config, const GenerateOptions& options, std:
   if (options.out.empty()) throw core::InputError("--out", "must name a folder");
   if (options.shards < 1) throw core::InputError("--shard", "M of K/M must be >= 1");
   if (options.shard < 0 || options.shard >= options.shards) {
-    throw core::InputError("--shard", "K of K/M must satisfy 0 <= K < M, got " + std::to_string(options.shard) +
-                                          "/" + std::to_string(options.shards));
+    throw core::InputError("--shard", "K of K/M must satisfy 0 <= K < M, got " +
+                                          std::to_string(options.shard) + "/" +
+                                          std::to_string(options.shards));
   }
-  if (options.workers < 1 || options.workers > 256) throw core::InputError("--workers", "must be in [1, 256]");
+  if (options.workers < 1 || options.workers > 256)
+    throw core::InputError("--workers", "must be in [1, 256]");
   if (options.num < 0) throw core::InputError("--num", "must be >= 1");
   if (options.workers > 1 && sim::gl_started_in_this_process()) {
-    throw core::InputError("--workers", "worker processes must be started before this process renders "
-                                        "anything (run generation with workers first, or use one worker)");
+    throw core::InputError("--workers",
+                           "worker processes must be started before this process renders "
+                           "anything (run generation with workers first, or use one worker)");
   }
   if (options.num > 0) config.dataset.num_samples = options.num;
   // A file size limit (ulimit -f) then fails the write with a clean error instead of a signal.

@@ -70,12 +70,36 @@ class Handle {
 
 template <class T>
 struct H5Type;
-template <> struct H5Type<float> { static hid_t memory() { return H5T_NATIVE_FLOAT; } static hid_t file() { return H5T_IEEE_F32LE; } };
-template <> struct H5Type<double> { static hid_t memory() { return H5T_NATIVE_DOUBLE; } static hid_t file() { return H5T_IEEE_F64LE; } };
-template <> struct H5Type<std::int8_t> { static hid_t memory() { return H5T_NATIVE_INT8; } static hid_t file() { return H5T_STD_I8LE; } };
-template <> struct H5Type<std::int32_t> { static hid_t memory() { return H5T_NATIVE_INT32; } static hid_t file() { return H5T_STD_I32LE; } };
-template <> struct H5Type<std::uint8_t> { static hid_t memory() { return H5T_NATIVE_UINT8; } static hid_t file() { return H5T_STD_U8LE; } };
-template <> struct H5Type<std::uint64_t> { static hid_t memory() { return H5T_NATIVE_UINT64; } static hid_t file() { return H5T_STD_U64LE; } };
+template <>
+struct H5Type<float> {
+  static hid_t memory() { return H5T_NATIVE_FLOAT; }
+  static hid_t file() { return H5T_IEEE_F32LE; }
+};
+template <>
+struct H5Type<double> {
+  static hid_t memory() { return H5T_NATIVE_DOUBLE; }
+  static hid_t file() { return H5T_IEEE_F64LE; }
+};
+template <>
+struct H5Type<std::int8_t> {
+  static hid_t memory() { return H5T_NATIVE_INT8; }
+  static hid_t file() { return H5T_STD_I8LE; }
+};
+template <>
+struct H5Type<std::int32_t> {
+  static hid_t memory() { return H5T_NATIVE_INT32; }
+  static hid_t file() { return H5T_STD_I32LE; }
+};
+template <>
+struct H5Type<std::uint8_t> {
+  static hid_t memory() { return H5T_NATIVE_UINT8; }
+  static hid_t file() { return H5T_STD_U8LE; }
+};
+template <>
+struct H5Type<std::uint64_t> {
+  static hid_t memory() { return H5T_NATIVE_UINT64; }
+  static hid_t file() { return H5T_STD_U64LE; }
+};
 
 // Property list for new objects that records no times (reproducible bytes).
 Handle untimed(hid_t property_class) {
@@ -100,7 +124,9 @@ H5File H5File::open(const std::string& path) {
   return H5File(id, path);
 }
 
-H5File::H5File(H5File&& other) noexcept : id_(other.id_), path_(std::move(other.path_)) { other.id_ = -1; }
+H5File::H5File(H5File&& other) noexcept : id_(other.id_), path_(std::move(other.path_)) {
+  other.id_ = -1;
+}
 
 H5File& H5File::operator=(H5File&& other) noexcept {
   if (this != &other) {
@@ -121,33 +147,41 @@ void H5File::close() {
   const herr_t flushed = H5Fflush(id_, H5F_SCOPE_GLOBAL);
   const herr_t closed = H5Fclose(id_);
   id_ = -1;
-  if (flushed < 0 || closed < 0) throw core::InputError(path_, "HDF5 could not complete the file: " + hdf5_message());
+  if (flushed < 0 || closed < 0)
+    throw core::InputError(path_, "HDF5 could not complete the file: " + hdf5_message());
 }
 
 void H5File::ensure_groups(const std::string& name) {
-  for (std::size_t slash = name.find('/', 1); slash != std::string::npos; slash = name.find('/', slash + 1)) {
+  for (std::size_t slash = name.find('/', 1); slash != std::string::npos;
+       slash = name.find('/', slash + 1)) {
     const std::string group = name.substr(0, slash);
     if (group.empty() || exists(group)) continue;
     const Handle gcpl = untimed(H5P_GROUP_CREATE);
     const Handle g(H5Gcreate2(id_, group.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), &H5Gclose);
-    if (!g.ok()) throw core::InputError(path_, "cannot create group '" + group + "': " + hdf5_message());
+    if (!g.ok())
+      throw core::InputError(path_, "cannot create group '" + group + "': " + hdf5_message());
   }
 }
 
 template <class T>
-void H5File::write(const std::string& name, const std::vector<T>& data, const std::vector<std::size_t>& dims) {
-  const std::size_t count = std::accumulate(dims.begin(), dims.end(), std::size_t{1}, std::multiplies<>());
+void H5File::write(const std::string& name, const std::vector<T>& data,
+                   const std::vector<std::size_t>& dims) {
+  const std::size_t count =
+      std::accumulate(dims.begin(), dims.end(), std::size_t{1}, std::multiplies<>());
   if (count != data.size()) {
     throw core::InputError(path_, "dataset '" + name + "': " + std::to_string(data.size()) +
                                       " values for a shape of " + std::to_string(count));
   }
   ensure_groups(name);
   const std::vector<hsize_t> shape(dims.begin(), dims.end());
-  const Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), &H5Sclose);
+  const Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr),
+                     &H5Sclose);
   const Handle dcpl = untimed(H5P_DATASET_CREATE);
-  const Handle set(H5Dcreate2(id_, name.c_str(), H5Type<T>::file(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+  const Handle set(H5Dcreate2(id_, name.c_str(), H5Type<T>::file(), space.get(), H5P_DEFAULT,
+                              dcpl.get(), H5P_DEFAULT),
                    &H5Dclose);
-  if (!set.ok() || (count > 0 && H5Dwrite(set.get(), H5Type<T>::memory(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)) {
+  if (!set.ok() || (count > 0 && H5Dwrite(set.get(), H5Type<T>::memory(), H5S_ALL, H5S_ALL,
+                                          H5P_DEFAULT, data.data()) < 0)) {
     throw core::InputError(path_, "cannot write dataset '" + name + "': " + hdf5_message());
   }
 }
@@ -155,10 +189,12 @@ void H5File::write(const std::string& name, const std::vector<T>& data, const st
 template <class T>
 std::vector<T> H5File::read(const std::string& name, std::vector<std::size_t>* dims) const {
   const std::vector<std::size_t> s = shape(name);
-  const std::size_t count = std::accumulate(s.begin(), s.end(), std::size_t{1}, std::multiplies<>());
+  const std::size_t count =
+      std::accumulate(s.begin(), s.end(), std::size_t{1}, std::multiplies<>());
   std::vector<T> data(count);
   const Handle set(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), &H5Dclose);
-  if (!set.ok() || (count > 0 && H5Dread(set.get(), H5Type<T>::memory(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)) {
+  if (!set.ok() || (count > 0 && H5Dread(set.get(), H5Type<T>::memory(), H5S_ALL, H5S_ALL,
+                                         H5P_DEFAULT, data.data()) < 0)) {
     throw core::InputError(path_, "cannot read dataset '" + name + "': " + hdf5_message());
   }
   if (dims != nullptr) *dims = s;
@@ -180,7 +216,8 @@ bool H5File::exists(const std::string& name) const {
 std::vector<std::size_t> H5File::shape(const std::string& name) const {
   if (!exists(name)) throw core::InputError(path_, "has no dataset '" + name + "'");
   const Handle set(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), &H5Dclose);
-  if (!set.ok()) throw core::InputError(path_, "'" + name + "' is not a dataset: " + hdf5_message());
+  if (!set.ok())
+    throw core::InputError(path_, "'" + name + "' is not a dataset: " + hdf5_message());
   const Handle space(H5Dget_space(set.get()), &H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   if (rank < 0) throw core::InputError(path_, "cannot read the shape of '" + name + "'");
@@ -222,23 +259,25 @@ std::vector<std::string> H5File::members(const std::string& name) const {
 
 namespace {
 
-void write_attribute(hid_t file, const std::string& path, const std::string& object, const std::string& key,
-                     hid_t type, const void* value) {
+void write_attribute(hid_t file, const std::string& path, const std::string& object,
+                     const std::string& key, hid_t type, const void* value) {
   const Handle space(H5Screate(H5S_SCALAR), &H5Sclose);
   if (H5Aexists_by_name(file, object.c_str(), key.c_str(), H5P_DEFAULT) > 0) {
     H5Adelete_by_name(file, object.c_str(), key.c_str(), H5P_DEFAULT);
   }
-  const Handle a(H5Acreate_by_name(file, object.c_str(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                                   H5P_DEFAULT),
+  const Handle a(H5Acreate_by_name(file, object.c_str(), key.c_str(), type, space.get(),
+                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                  &H5Aclose);
   if (!a.ok() || H5Awrite(a.get(), type, value) < 0) {
-    throw core::InputError(path, "cannot write attribute '" + key + "' of '" + object + "': " + hdf5_message());
+    throw core::InputError(
+        path, "cannot write attribute '" + key + "' of '" + object + "': " + hdf5_message());
   }
 }
 
 }  // namespace
 
-void H5File::set_attribute(const std::string& object, const std::string& key, const std::string& value) {
+void H5File::set_attribute(const std::string& object, const std::string& key,
+                           const std::string& value) {
   const Handle type(H5Tcopy(H5T_C_S1), &H5Tclose);
   H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
   H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
@@ -252,12 +291,14 @@ void H5File::set_attribute(const std::string& object, const std::string& key, st
 
 namespace {
 
-Handle open_attribute(hid_t file, const std::string& path, const std::string& object, const std::string& key) {
+Handle open_attribute(hid_t file, const std::string& path, const std::string& object,
+                      const std::string& key) {
   if (H5Aexists_by_name(file, object.c_str(), key.c_str(), H5P_DEFAULT) <= 0) {
     H5Eclear2(H5E_DEFAULT);
     throw core::InputError(path, "'" + object + "' has no attribute '" + key + "'");
   }
-  return Handle(H5Aopen_by_name(file, object.c_str(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT), &H5Aclose);
+  return Handle(H5Aopen_by_name(file, object.c_str(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                &H5Aclose);
 }
 
 }  // namespace
@@ -266,7 +307,8 @@ std::string H5File::string_attribute(const std::string& object, const std::strin
   const Handle a = open_attribute(id_, path_, object, key);
   const Handle stored(H5Aget_type(a.get()), &H5Tclose);
   if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) > 0) {
-    throw core::InputError(path_, "attribute '" + key + "' of '" + object + "' is not a fixed-length string");
+    throw core::InputError(
+        path_, "attribute '" + key + "' of '" + object + "' is not a fixed-length string");
   }
   std::string value(H5Tget_size(stored.get()), '\0');
   if (H5Aread(a.get(), stored.get(), value.data()) < 0) {
@@ -285,8 +327,9 @@ std::int64_t H5File::int_attribute(const std::string& object, const std::string&
   return value;
 }
 
-#define POSETRIAGE_H5_INSTANTIATE(T)                                                                       \
-  template void H5File::write<T>(const std::string&, const std::vector<T>&, const std::vector<std::size_t>&); \
+#define POSETRIAGE_H5_INSTANTIATE(T)                                        \
+  template void H5File::write<T>(const std::string&, const std::vector<T>&, \
+                                 const std::vector<std::size_t>&);          \
   template std::vector<T> H5File::read<T>(const std::string&, std::vector<std::size_t>*) const;
 POSETRIAGE_H5_INSTANTIATE(float)
 POSETRIAGE_H5_INSTANTIATE(double)

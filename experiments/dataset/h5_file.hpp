@@ -29,7 +29,8 @@ class H5File {
   /// (data.size() must equal the product of dims). Supported element types: float, double,
   /// std::int8_t, std::int32_t, std::uint8_t, std::uint64_t.
   template <class T>
-  void write(const std::string& name, const std::vector<T>& data, const std::vector<std::size_t>& dims);
+  void write(const std::string& name, const std::vector<T>& data,
+             const std::vector<std::size_t>& dims);
 
   /// Reads dataset `name` whole, converted to T; `dims` receives its shape.
   template <class T>

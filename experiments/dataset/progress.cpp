@@ -9,7 +9,12 @@
 namespace posetriage::experiments {
 
 Progress::Progress(int total, int done, bool enabled, std::string unit)
-    : total_(total), done_(done), start_done_(done), enabled_(enabled), tty_(::isatty(2) != 0), unit_(std::move(unit)) {}
+    : total_(total),
+      done_(done),
+      start_done_(done),
+      enabled_(enabled),
+      tty_(::isatty(2) != 0),
+      unit_(std::move(unit)) {}
 
 double Progress::seconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -37,10 +42,11 @@ void Progress::draw(double now) {
   const double rate = (done_ - start_done_) / std::max(1e-9, now);
   const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
   const int width = 30, filled = total_ > 0 ? width * done_ / total_ : width;
-  std::fprintf(stderr, "%s[%s%s] %d/%d %s (%d rejected)  %.2f/s  ETA %dm%02ds%s%s%s", tty_ ? "\r" : "",
-               std::string(static_cast<std::size_t>(filled), '#').c_str(),
-               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done_, total_, unit_.c_str(), rejected_,
-               rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60, note_.empty() ? "" : "  ", note_.c_str(),
+  std::fprintf(stderr, "%s[%s%s] %d/%d %s (%d rejected)  %.2f/s  ETA %dm%02ds%s%s%s",
+               tty_ ? "\r" : "", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done_, total_,
+               unit_.c_str(), rejected_, rate, static_cast<int>(eta) / 60,
+               static_cast<int>(eta) % 60, note_.empty() ? "" : "  ", note_.c_str(),
                tty_ ? "" : "\n");
   std::fflush(stderr);
 }

@@ -56,27 +56,37 @@ void for_each_column(Table& t, F&& f) {
   f("grasp_lift", t.grasp_lift, 1);
 }
 
-std::vector<std::size_t> dims_of(const std::string& name, std::size_t n, std::size_t per_sample, int points) {
+std::vector<std::size_t> dims_of(const std::string& name, std::size_t n, std::size_t per_sample,
+                                 int points) {
   if (per_sample == 16) return {n, 4, 4};
-  if (name == "scene_points" || name == "clean_points") return {n, static_cast<std::size_t>(points), 3};
+  if (name == "scene_points" || name == "clean_points")
+    return {n, static_cast<std::size_t>(points), 3};
   return {n};
 }
 
 template <class T>
 const char* type_name() {
-  if constexpr (std::is_same_v<T, float>) return "float32";
-  else if constexpr (std::is_same_v<T, double>) return "float64";
-  else if constexpr (std::is_same_v<T, std::int8_t>) return "int8";
-  else if constexpr (std::is_same_v<T, std::int32_t>) return "int32";
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return "uint8";
-  else return "uint64";
+  if constexpr (std::is_same_v<T, float>)
+    return "float32";
+  else if constexpr (std::is_same_v<T, double>)
+    return "float64";
+  else if constexpr (std::is_same_v<T, std::int8_t>)
+    return "int8";
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return "int32";
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return "uint8";
+  else
+    return "uint64";
 }
 
 template <class T>
-void reorder(std::vector<T>& column, const std::vector<std::size_t>& order, std::size_t per_sample) {
+void reorder(std::vector<T>& column, const std::vector<std::size_t>& order,
+             std::size_t per_sample) {
   std::vector<T> sorted(column.size());
   for (std::size_t k = 0; k < order.size(); ++k) {
-    std::copy_n(column.begin() + order[k] * per_sample, per_sample, sorted.begin() + k * per_sample);
+    std::copy_n(column.begin() + order[k] * per_sample, per_sample,
+                sorted.begin() + k * per_sample);
   }
   column.swap(sorted);
 }
@@ -90,8 +100,11 @@ const std::vector<ColumnSpec>& sample_columns() {
     for_each_column(t, [&](const char* name, auto& column, std::size_t per_sample) {
       using T = typename std::decay_t<decltype(column)>::value_type;
       std::vector<int> shape;
-      if (per_sample == 16) shape = {4, 4};
-      else if (std::string(name).find("points") != std::string::npos && std::string(name) != "crop_points") shape = {0, 3};
+      if (per_sample == 16)
+        shape = {4, 4};
+      else if (std::string(name).find("points") != std::string::npos &&
+               std::string(name) != "crop_points")
+        shape = {0, 3};
       c.push_back({name, type_name<T>(), shape});
     });
     return c;
@@ -102,24 +115,32 @@ const std::vector<ColumnSpec>& sample_columns() {
 void SampleTable::append(const SampleTable& other) {
   if (other.size() == 0 && other.rejected_index.empty()) return;
   if (size() == 0 && rejected_index.empty()) points = other.points;
-  if (other.points != points) throw core::InputError("samples", "point counts differ between tables");
+  if (other.points != points)
+    throw core::InputError("samples", "point counts differ between tables");
   for_each_column(*this, [&](const char* name, auto& column, std::size_t) {
     // The same column of `other`, found by walking it in the same order.
     for_each_column(other, [&](const char* other_name, const auto& source, std::size_t) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(column)>, std::decay_t<decltype(source)>>) {
-        if (std::string(name) == other_name) column.insert(column.end(), source.begin(), source.end());
+      if constexpr (std::is_same_v<std::decay_t<decltype(column)>,
+                                   std::decay_t<decltype(source)>>) {
+        if (std::string(name) == other_name)
+          column.insert(column.end(), source.begin(), source.end());
       }
     });
   });
-  rejected_index.insert(rejected_index.end(), other.rejected_index.begin(), other.rejected_index.end());
-  rejected_reason.insert(rejected_reason.end(), other.rejected_reason.begin(), other.rejected_reason.end());
+  rejected_index.insert(rejected_index.end(), other.rejected_index.begin(),
+                        other.rejected_index.end());
+  rejected_reason.insert(rejected_reason.end(), other.rejected_reason.begin(),
+                         other.rejected_reason.end());
 }
 
 void SampleTable::sort_by_index() {
   std::vector<std::size_t> order(size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return sample_index[a] < sample_index[b]; });
-  for_each_column(*this, [&](const char*, auto& column, std::size_t per_sample) { reorder(column, order, per_sample); });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return sample_index[a] < sample_index[b]; });
+  for_each_column(*this, [&](const char*, auto& column, std::size_t per_sample) {
+    reorder(column, order, per_sample);
+  });
   std::vector<std::size_t> rejected(rejected_index.size());
   std::iota(rejected.begin(), rejected.end(), 0);
   std::sort(rejected.begin(), rejected.end(),
@@ -134,12 +155,14 @@ void SampleTable::write(H5File& file) const {
     file.write("/samples/" + std::string(name), column, dims_of(name, n, per_sample, points));
   });
   file.set_attribute("/samples", "points", static_cast<std::int64_t>(points));
-  file.set_attribute("/samples/error_case", "labels", std::string("0 none, 1 noise, 2 bad_init, 3 occlusion"));
+  file.set_attribute("/samples/error_case", "labels",
+                     std::string("0 none, 1 noise, 2 bad_init, 3 occlusion"));
   file.write("/rejected/sample_index", rejected_index, {rejected_index.size()});
   file.write("/rejected/reason", rejected_reason, {rejected_reason.size()});
   std::string reasons;
   for (int r = 1; r <= kRejectReasons; ++r) {
-    reasons += (r > 1 ? ", " : "") + std::to_string(r) + " " + to_string(static_cast<RejectReason>(r));
+    reasons +=
+        (r > 1 ? ", " : "") + std::to_string(r) + " " + to_string(static_cast<RejectReason>(r));
   }
   file.set_attribute("/rejected/reason", "labels", reasons);
 }
@@ -155,16 +178,19 @@ SampleTable SampleTable::read(const H5File& file) {
     std::vector<std::size_t> dims;
     column = file.read<T>(path, &dims);
     if (dims != dims_of(name, n, per_sample, t.points)) {
-      throw core::InputError(file.path(), path + " has a shape that does not fit " + std::to_string(n) + " samples");
+      throw core::InputError(
+          file.path(), path + " has a shape that does not fit " + std::to_string(n) + " samples");
     }
     if (file.type(path) != type_name<T>()) {
-      throw core::InputError(file.path(), path + " is " + file.type(path) + ", expected " + type_name<T>());
+      throw core::InputError(file.path(),
+                             path + " is " + file.type(path) + ", expected " + type_name<T>());
     }
   });
   t.rejected_index = file.read<std::uint64_t>("/rejected/sample_index");
   t.rejected_reason = file.read<std::int8_t>("/rejected/reason");
   if (t.rejected_index.size() != t.rejected_reason.size()) {
-    throw core::InputError(file.path(), "/rejected/sample_index and /rejected/reason differ in length");
+    throw core::InputError(file.path(),
+                           "/rejected/sample_index and /rejected/reason differ in length");
   }
   return t;
 }

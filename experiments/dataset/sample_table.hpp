@@ -11,10 +11,10 @@ class H5File;
 
 /// Why a sample index produced no sample.
 enum class RejectReason : std::int8_t {
-  not_in_view = 1,      ///< the camera does not see the target
-  occlusion_failed = 2, ///< no occluder placement reached the configured visible fraction
-  few_points = 3,       ///< the target crop has fewer than N measured points
-  few_clean_points = 4, ///< the crop of the ideal depth has fewer than N points
+  not_in_view = 1,       ///< the camera does not see the target
+  occlusion_failed = 2,  ///< no occluder placement reached the configured visible fraction
+  few_points = 3,        ///< the target crop has fewer than N measured points
+  few_clean_points = 4,  ///< the crop of the ideal depth has fewer than N points
 };
 std::string to_string(RejectReason reason);
 constexpr int kRejectReasons = 4;
@@ -34,8 +34,9 @@ struct SampleTable {
   std::vector<std::uint8_t> icp_converged;
   std::vector<std::int32_t> icp_iterations, crop_points, artifact_pixels;
   std::vector<std::int32_t> bop_scene_id, bop_im_id;
-  std::vector<std::int8_t> grasp_outcome;  ///< -1 not run, else robot::GraspOutcome (0 success, 1 no label)
-  std::vector<double> grasp_lift;          ///< m the object rose in that grasp (0 if not run)
+  std::vector<std::int8_t>
+      grasp_outcome;               ///< -1 not run, else robot::GraspOutcome (0 success, 1 no label)
+  std::vector<double> grasp_lift;  ///< m the object rose in that grasp (0 if not run)
   std::vector<std::uint64_t> rejected_index;
   std::vector<std::int8_t> rejected_reason;
 

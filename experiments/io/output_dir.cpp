@@ -14,7 +14,8 @@ namespace {
 fs::path normal_folder(const std::string& out, const std::string& option) {
   fs::path path = fs::path(out).lexically_normal();
   if (path.filename().empty()) path = path.parent_path();
-  if (path.empty() || path == ".") throw core::InputError(option, "must name a folder, got '" + out + "'");
+  if (path.empty() || path == ".")
+    throw core::InputError(option, "must name a folder, got '" + out + "'");
   return path;
 }
 
@@ -26,10 +27,12 @@ OutputDir::OutputDir(const std::string& out, bool force, const std::string& opti
   const fs::file_status status = fs::symlink_status(out_, ec);
   if (fs::exists(status)) {
     if (!fs::is_directory(fs::status(out_, ec))) {
-      throw core::InputError(out_.string(), "exists and is not a folder (" + option + " names a folder to create)");
+      throw core::InputError(
+          out_.string(), "exists and is not a folder (" + option + " names a folder to create)");
     }
     if (!fs::is_empty(out_, ec) && !force) {
-      throw core::InputError(out_.string(), "already exists and is not empty (remove it or pass --force)");
+      throw core::InputError(out_.string(),
+                             "already exists and is not empty (remove it or pass --force)");
     }
   }
   partial_ = out_.string() + ".partial-" + std::to_string(::getpid());
@@ -49,7 +52,8 @@ void OutputDir::commit() {
   std::error_code ec;
   if (fs::exists(out_, ec)) {
     fs::rename(out_, replaced, ec);
-    if (ec) throw core::InputError(out_.string(), "cannot move the old folder aside: " + ec.message());
+    if (ec)
+      throw core::InputError(out_.string(), "cannot move the old folder aside: " + ec.message());
   }
   fs::rename(partial_, out_, ec);
   if (ec) {
@@ -72,7 +76,8 @@ void check_output_file(const std::string& out, const std::string& option) {
   if (!parent.empty()) {
     fs::create_directories(parent, ec);
     if (ec || !fs::is_directory(parent, ec)) {
-      throw core::InputError(out, "cannot create its folder " + parent.string() + ": " + ec.message());
+      throw core::InputError(out,
+                             "cannot create its folder " + parent.string() + ": " + ec.message());
     }
   }
 }

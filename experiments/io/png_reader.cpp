@@ -41,10 +41,11 @@ bool decode(FILE* file, PngImage* image, std::int64_t max_pixels, ErrorText* err
   }
   png_init_io(png, file);
   png_read_info(png, info);
-  const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
+  const png_uint_32 width = png_get_image_width(png, info),
+                    height = png_get_image_height(png, info);
   if (static_cast<std::int64_t>(width) * static_cast<std::int64_t>(height) > max_pixels) {
-    std::snprintf(error->text, sizeof(error->text), "%u x %u pixels, more than the %lld accepted", width, height,
-                  static_cast<long long>(max_pixels));
+    std::snprintf(error->text, sizeof(error->text), "%u x %u pixels, more than the %lld accepted",
+                  width, height, static_cast<long long>(max_pixels));
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
@@ -54,7 +55,8 @@ bool decode(FILE* file, PngImage* image, std::int64_t max_pixels, ErrorText* err
     png_set_expand_gray_1_2_4_to_8(png);
   }
   if (png_get_bit_depth(png, info) == 16) png_set_swap(png);
-  const int passes = png_set_interlace_handling(png);  // interlaced images: every pass over every row
+  const int passes =
+      png_set_interlace_handling(png);  // interlaced images: every pass over every row
   png_read_update_info(png, info);
   image->width = static_cast<int>(width);
   image->height = static_cast<int>(height);
@@ -69,7 +71,8 @@ bool decode(FILE* file, PngImage* image, std::int64_t max_pixels, ErrorText* err
     image->data8.resize(static_cast<std::size_t>(width) * height * image->channels);
     base = image->data8.data();
   }
-  if (row_bytes * height != (image->bit_depth == 16 ? 2 : 1) * static_cast<std::size_t>(width) * height * image->channels) {
+  if (row_bytes * height != (image->bit_depth == 16 ? 2 : 1) * static_cast<std::size_t>(width) *
+                                height * image->channels) {
     std::snprintf(error->text, sizeof(error->text), "unexpected row layout");
     png_destroy_read_struct(&png, &info, nullptr);
     return false;

@@ -32,8 +32,9 @@ void write_png(const std::string& path, int width, int height, int channels, int
   }
   png_init_io(png, file.get());
   if (compression >= 0) png_set_compression_level(png, compression);
-  png_set_IHDR(png, info, width, height, bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, width, height, bit_depth,
+               channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   if (bit_depth == 16) png_set_swap(png);
   for (int v = 0; v < height; ++v) {
@@ -56,20 +57,21 @@ void check_size(const std::string& path, int width, int height, int channels, st
 
 }  // namespace
 
-void write_png_rgb(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb,
-                   int compression) {
+void write_png_rgb(const std::string& path, int width, int height,
+                   const std::vector<std::uint8_t>& rgb, int compression) {
   check_size(path, width, height, 3, rgb.size());
-  write_png(path, width, height, 3, 8, rgb.data(), static_cast<std::size_t>(width) * 3, compression);
+  write_png(path, width, height, 3, 8, rgb.data(), static_cast<std::size_t>(width) * 3,
+            compression);
 }
 
-void write_png_gray8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& gray,
-                     int compression) {
+void write_png_gray8(const std::string& path, int width, int height,
+                     const std::vector<std::uint8_t>& gray, int compression) {
   check_size(path, width, height, 1, gray.size());
   write_png(path, width, height, 1, 8, gray.data(), static_cast<std::size_t>(width), compression);
 }
 
-void write_png_gray16(const std::string& path, int width, int height, const std::vector<std::uint16_t>& gray,
-                      int compression) {
+void write_png_gray16(const std::string& path, int width, int height,
+                      const std::vector<std::uint16_t>& gray, int compression) {
   check_size(path, width, height, 1, gray.size());
   write_png(path, width, height, 1, 16, reinterpret_cast<const std::uint8_t*>(gray.data()),
             static_cast<std::size_t>(width) * 2, compression);

@@ -11,15 +11,15 @@ namespace posetriage::experiments {
 // size or the file cannot be written completely.
 
 /// An 8-bit RGB image, 3 bytes per pixel.
-void write_png_rgb(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb,
-                   int compression = -1);
+void write_png_rgb(const std::string& path, int width, int height,
+                   const std::vector<std::uint8_t>& rgb, int compression = -1);
 
 /// An 8-bit single-channel image (masks).
-void write_png_gray8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& gray,
-                     int compression = -1);
+void write_png_gray8(const std::string& path, int width, int height,
+                     const std::vector<std::uint8_t>& gray, int compression = -1);
 
 /// A 16-bit single-channel image (depth, ids).
-void write_png_gray16(const std::string& path, int width, int height, const std::vector<std::uint16_t>& gray,
-                      int compression = -1);
+void write_png_gray16(const std::string& path, int width, int height,
+                      const std::vector<std::uint16_t>& gray, int compression = -1);
 
 }  // namespace posetriage::experiments

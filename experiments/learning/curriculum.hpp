@@ -16,8 +16,10 @@ std::vector<double> curriculum_weights(int epoch, const std::vector<CurriculumPo
 /// The training examples of one epoch under a curriculum: `epoch_size` draws (0: `total`), each
 /// folder picked with its share, its examples taken in a shuffled order and reshuffled when used
 /// up. `by_dataset[d]` lists folder d's training examples. Deterministic for the state of `rng`.
-std::vector<std::int64_t> curriculum_rows(int epoch, std::mt19937_64& rng, const std::vector<CurriculumPoint>& curriculum,
-                                          int epoch_size, const std::vector<std::vector<std::int64_t>>& by_dataset,
+std::vector<std::int64_t> curriculum_rows(int epoch, std::mt19937_64& rng,
+                                          const std::vector<CurriculumPoint>& curriculum,
+                                          int epoch_size,
+                                          const std::vector<std::vector<std::int64_t>>& by_dataset,
                                           std::size_t total);
 
 }  // namespace posetriage::experiments

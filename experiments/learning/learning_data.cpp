@@ -25,7 +25,8 @@ class UpVectors {
  public:
   explicit UpVectors(std::filesystem::path dir) : dir_(std::move(dir)) {}
   Eigen::Vector3d operator()(int scene_id, int im_id) {
-    const std::filesystem::path path = dir_ / "bop" / "train" / number6(scene_id) / "scene_camera.json";
+    const std::filesystem::path path =
+        dir_ / "bop" / "train" / number6(scene_id) / "scene_camera.json";
     if (path != current_) {
       std::ifstream in(path);
       if (!in) throw core::InputError(path.string(), "cannot be read (the sample's camera)");
@@ -37,7 +38,8 @@ class UpVectors {
       current_ = path;
     }
     const auto camera = cameras_.find(std::to_string(im_id));
-    if (camera == cameras_.end() || !camera->contains("cam_R_w2c") || (*camera)["cam_R_w2c"].size() != 9) {
+    if (camera == cameras_.end() || !camera->contains("cam_R_w2c") ||
+        (*camera)["cam_R_w2c"].size() != 9) {
       throw core::InputError(path.string(), "has no cam_R_w2c for image " + std::to_string(im_id));
     }
     const auto& R = (*camera)["cam_R_w2c"];
@@ -60,15 +62,18 @@ std::string read_text(const std::filesystem::path& path) {
 
 Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i) {
   Eigen::Isometry3d T;
-  T.matrix() = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(column.data() + 16 * i);
+  T.matrix() =
+      Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(column.data() + 16 * i);
   return T;
 }
 
-std::vector<std::filesystem::path> dataset_shards(const std::string& dir_name, std::string& identities) {
+std::vector<std::filesystem::path> dataset_shards(const std::string& dir_name,
+                                                  std::string& identities) {
   namespace fs = std::filesystem;
   const fs::path dir(dir_name);
   if (!fs::is_regular_file(dir / "dataset.json")) {
-    throw core::InputError(dir_name, "is not a dataset folder (no dataset.json; see posetriage generate)");
+    throw core::InputError(dir_name,
+                           "is not a dataset folder (no dataset.json; see posetriage generate)");
   }
   identities += read_text(dir / "dataset.json");
   std::vector<fs::path> shards;
@@ -86,7 +91,8 @@ std::map<int, std::string> model_names(const H5File& file) {
   std::map<int, std::string> names;
   for (const std::string& m : file.members("/models")) {
     const std::string record = "/models/" + m;
-    names[static_cast<int>(file.int_attribute(record, "obj_id"))] = file.string_attribute(record, "name");
+    names[static_cast<int>(file.int_attribute(record, "obj_id"))] =
+        file.string_attribute(record, "name");
   }
   return names;
 }
@@ -113,27 +119,33 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
       }
       for (std::size_t i = 0; i < t.size(); ++i) {
         const auto fail = [&](const std::string& what) {
-          throw core::InputError(where, "sample " + std::to_string(t.sample_index[i]) + ": " + what);
+          throw core::InputError(where,
+                                 "sample " + std::to_string(t.sample_index[i]) + ": " + what);
         };
         const auto name = names.find(t.object_id[i]);
-        if (name == names.end()) fail("object_id " + std::to_string(t.object_id[i]) + " has no /models record");
+        if (name == names.end())
+          fail("object_id " + std::to_string(t.object_id[i]) + " has no /models record");
         core::AlignmentMetrics metrics;
         metrics.fitness_1 = t.fitness_1[i];
         metrics.fitness_2 = t.fitness_2[i];
         metrics.rmse_inlier = t.rmse_inlier[i];
         metrics.d_model_scene = t.d_model_scene[i];
         metrics.d_scene_model = t.d_scene_model[i];
-        const core::pipeline::DetectorFeatures f =
-            core::pipeline::detector_features(metrics, pose_at(t.T_cam_object_icp, i), pose_at(t.T_cam_object_init, i));
+        const core::pipeline::DetectorFeatures f = core::pipeline::detector_features(
+            metrics, pose_at(t.T_cam_object_icp, i), pose_at(t.T_cam_object_init, i));
         for (int k = 0; k < kDetectorFeatures; ++k) {
-          if (!std::isfinite(f[static_cast<std::size_t>(k)])) fail(std::string(kDetectorFeatureNames[static_cast<std::size_t>(k)]) + " is not finite");
+          if (!std::isfinite(f[static_cast<std::size_t>(k)]))
+            fail(std::string(kDetectorFeatureNames[static_cast<std::size_t>(k)]) +
+                 " is not finite");
         }
         if (!std::isfinite(t.adds[i])) fail("adds is not finite");
-        if (t.error_case[i] < 0 || t.error_case[i] > 3) fail("error_case " + std::to_string(t.error_case[i]) + " is not 0-3");
+        if (t.error_case[i] < 0 || t.error_case[i] > 3)
+          fail("error_case " + std::to_string(t.error_case[i]) + " is not 0-3");
         if (cloud_points > 0) {
           const std::size_t at = data.clouds.size();
           const float* src = t.scene_points.data() + i * static_cast<std::size_t>(t.points) * 3;
-          data.clouds.insert(data.clouds.end(), src, src + static_cast<std::size_t>(cloud_points) * 3);
+          data.clouds.insert(data.clouds.end(), src,
+                             src + static_cast<std::size_t>(cloud_points) * 3);
           for (std::size_t k = at; k < data.clouds.size(); ++k) {
             if (!std::isfinite(data.clouds[k])) fail("scene_points hold a non-finite value");
           }

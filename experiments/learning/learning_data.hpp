@@ -15,18 +15,18 @@ namespace posetriage::experiments {
 
 /// The samples of one or more generated datasets, as the learned models see them.
 struct LearningData {
-  std::vector<std::string> dirs;        ///< the dataset folders, in --data order
-  std::vector<int> dataset;             ///< per sample: index into dirs
+  std::vector<std::string> dirs;  ///< the dataset folders, in --data order
+  std::vector<int> dataset;       ///< per sample: index into dirs
   std::vector<std::uint64_t> sample_index;
-  std::vector<std::string> object;      ///< target name
-  std::vector<int> error_case;          ///< sim::ErrorCase
-  std::vector<int> grasp_outcome;       ///< -1 not run, else robot::GraspOutcome
-  std::vector<double> adds;             ///< m
-  std::vector<float> features;          ///< [n, kDetectorFeatures]
-  int points = 0;                       ///< N per cloud kept
-  std::vector<float> clouds;            ///< [n, N, 3] normalised scene clouds (empty if not loaded)
-  std::vector<float> up;                ///< [n, 3] the table normal in the camera frame (with clouds)
-  std::string data_hash;                ///< of the datasets' identities
+  std::vector<std::string> object;  ///< target name
+  std::vector<int> error_case;      ///< sim::ErrorCase
+  std::vector<int> grasp_outcome;   ///< -1 not run, else robot::GraspOutcome
+  std::vector<double> adds;         ///< m
+  std::vector<float> features;      ///< [n, kDetectorFeatures]
+  int points = 0;                   ///< N per cloud kept
+  std::vector<float> clouds;        ///< [n, N, 3] normalised scene clouds (empty if not loaded)
+  std::vector<float> up;            ///< [n, 3] the table normal in the camera frame (with clouds)
+  std::string data_hash;            ///< of the datasets' identities
 
   std::size_t size() const { return object.size(); }
 };

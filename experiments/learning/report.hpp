@@ -29,7 +29,8 @@ void write_confusion_png(const std::string& path, const ClassificationMetrics& m
 
 /// Training curves as a PNG: loss (left panel, black) and accuracy (right panel: training blue,
 /// validation red) over the epochs.
-void write_curves_png(const std::string& path, const std::vector<core::learning::EpochReport>& history);
+void write_curves_png(const std::string& path,
+                      const std::vector<core::learning::EpochReport>& history);
 
 /// The last component of each folder path: reports and model files travel, the paths they were
 /// made on do not.

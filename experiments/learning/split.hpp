@@ -17,7 +17,8 @@ struct Split {
 /// `object`, `dataset` and `sample_index` are per sample; `rows` index them. Throws
 /// core::InputError if an unseen object has no sample or too few seen rows remain.
 Split split_samples(const std::vector<std::string>& object, const std::vector<int>& dataset,
-                    const std::vector<std::uint64_t>& sample_index, const std::vector<std::int64_t>& rows,
-                    double validation, double test, const std::vector<std::string>& unseen_objects, std::uint64_t seed);
+                    const std::vector<std::uint64_t>& sample_index,
+                    const std::vector<std::int64_t>& rows, double validation, double test,
+                    const std::vector<std::string>& unseen_objects, std::uint64_t seed);
 
 }  // namespace posetriage::experiments

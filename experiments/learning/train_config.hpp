@@ -22,12 +22,13 @@ struct TrainConfig {
   // Labels.
   std::string label_source = "grasp";  ///< detector: grasp (outcome of the grasp) or adds
   double adds_threshold = 0.01;        ///< m, detector with adds: success below it
-  std::vector<std::string> classes{"noise", "bad_init", "occlusion"};  ///< attributor; add "none" for 4 classes
-  int points = 1024;                   ///< attributor, reconstructor: N of the input cloud
-  int model_points = 512;              ///< reconstructor: M of the model cloud
+  std::vector<std::string> classes{"noise", "bad_init",
+                                   "occlusion"};  ///< attributor; add "none" for 4 classes
+  int points = 1024;                        ///< attributor, reconstructor: N of the input cloud
+  int model_points = 512;                   ///< reconstructor: M of the model cloud
   std::vector<std::string> cases{"noise"};  ///< reconstructor: the error cases it learns from
   // Split.
-  double validation = 0.15, test = 0.15;  ///< shares of the seen objects' samples
+  double validation = 0.15, test = 0.15;    ///< shares of the seen objects' samples
   std::vector<std::string> unseen_objects;  ///< never trained on; evaluated on their own
   std::uint64_t split_seed = 1;
   // Training.
@@ -53,7 +54,8 @@ struct TrainConfig {
 /// Reads a training config for `kind`; throws core::InputError naming the file and key.
 TrainConfig load_train_config(const std::string& file, const std::string& kind);
 /// The same from YAML text (a model file's training config); `where` names it in errors.
-TrainConfig parse_train_config(const std::string& yaml, const std::string& where, const std::string& kind);
+TrainConfig parse_train_config(const std::string& yaml, const std::string& where,
+                               const std::string& kind);
 /// The effective config as YAML text.
 std::string to_yaml(const TrainConfig& config);
 

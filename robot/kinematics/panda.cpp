@@ -69,8 +69,8 @@ JointVector PandaKinematics::neutral() {
   return q;
 }
 
-IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp, const JointVector& q_start,
-                  const IkConfig& config) {
+IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp,
+                  const JointVector& q_start, const IkConfig& config) {
   IkResult best;
   best.position_error = best.rotation_error = std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(config.seed);
@@ -98,13 +98,15 @@ IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp,
       }
       if (p <= config.position_tolerance && r <= config.rotation_tolerance) {
         best.status = IkStatus::reached;
-        best.q = q, best.position_error = p, best.rotation_error = r;  // this iterate, within tolerance
+        best.q = q, best.position_error = p,
+        best.rotation_error = r;  // this iterate, within tolerance
         return best;
       }
       // Damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e, capped per step.
       const Eigen::Matrix<double, 6, 7> J = arm.jacobian(q);
       const Eigen::Matrix<double, 6, 6> A =
-          J * J.transpose() + config.damping * config.damping * Eigen::Matrix<double, 6, 6>::Identity();
+          J * J.transpose() +
+          config.damping * config.damping * Eigen::Matrix<double, 6, 6>::Identity();
       JointVector dq = J.transpose() * A.ldlt().solve(e);
       const double largest = dq.cwiseAbs().maxCoeff();
       if (largest > config.max_step) dq *= config.max_step / largest;

@@ -22,8 +22,10 @@ struct PandaKinematics : ArmKinematics {
                                                              {0.0, 0.0, M_PI / 2},
                                                              {0.088, 0.0, M_PI / 2}}};
   static constexpr double kFlange = 0.107;  ///< m, flange along joint 7's z
-  static constexpr std::array<double, 7> kLower{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
-  static constexpr std::array<double, 7> kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+  static constexpr std::array<double, 7> kLower{-2.8973, -1.7628, -2.8973, -3.0718,
+                                                -2.8973, -0.0175, -2.8973};
+  static constexpr std::array<double, 7> kUpper{2.8973, 1.7628, 2.8973, -0.0698,
+                                                2.8973, 3.7525, 2.8973};
   /// rad/s, Franka's joint speed limits.
   static constexpr std::array<double, 7> kMaxSpeed{2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
 
@@ -48,13 +50,13 @@ struct PandaKinematics : ArmKinematics {
 
 /// How inverse kinematics searches.
 struct IkConfig {
-  double position_tolerance = 0.001;     ///< m, success when the TCP is this close...
-  double rotation_tolerance = 0.01745;   ///< rad (1 deg), ...and turned at most this
-  int max_iterations = 200;              ///< damped least-squares steps per start
-  int restarts = 8;                      ///< random starts after the given seed fails
-  double damping = 0.05;                 ///< lambda of the damped least squares
-  double max_step = 0.2;                 ///< rad, largest joint change per step
-  std::uint64_t seed = 1;                ///< random restarts draw from this
+  double position_tolerance = 0.001;    ///< m, success when the TCP is this close...
+  double rotation_tolerance = 0.01745;  ///< rad (1 deg), ...and turned at most this
+  int max_iterations = 200;             ///< damped least-squares steps per start
+  int restarts = 8;                     ///< random starts after the given seed fails
+  double damping = 0.05;                ///< lambda of the damped least squares
+  double max_step = 0.2;                ///< rad, largest joint change per step
+  std::uint64_t seed = 1;               ///< random restarts draw from this
 };
 
 enum class IkStatus { reached, unreachable };
@@ -71,7 +73,7 @@ struct IkResult {
 /// Joint angles that put the TCP at T_base_tcp: damped least squares on the geometric Jacobian,
 /// steps clamped to the joint limits, from `q_start` and then from random starts. A target
 /// outside the arm's reach comes back as IkStatus::unreachable with the closest pose found.
-IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp, const JointVector& q_start,
-                  const IkConfig& config = {});
+IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp,
+                  const JointVector& q_start, const IkConfig& config = {});
 
 }  // namespace posetriage::robot

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <sstream>
 #include <zmq.hpp>
@@ -142,8 +142,9 @@ struct RemoteRobot::Impl {
     request.SerializeToString(&bytes);
     if (!link) {
       try {
-        link = std::make_unique<Link>(context, config.endpoint,
-                                      "inproc://posetriage-remote-monitor-" + std::to_string(++links));
+        link =
+            std::make_unique<Link>(context, config.endpoint,
+                                   "inproc://posetriage-remote-monitor-" + std::to_string(++links));
       } catch (const zmq::error_t& e) {
         link.reset();
         throw core::InputError(

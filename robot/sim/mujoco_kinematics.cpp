@@ -19,13 +19,18 @@ Eigen::Isometry3d pose_of(const mjtNum* pos, const mjtNum* mat) {
 
 }  // namespace
 
-MujocoKinematics::MujocoKinematics(const mjModel* model, const std::array<int, 7>& joints, int tcp_site,
-                                   int base_body, const JointVector& max_speed)
-    : model_(model), data_(mj_makeData(model)), site_(tcp_site), base_(base_body), max_speed_(max_speed) {
+MujocoKinematics::MujocoKinematics(const mjModel* model, const std::array<int, 7>& joints,
+                                   int tcp_site, int base_body, const JointVector& max_speed)
+    : model_(model),
+      data_(mj_makeData(model)),
+      site_(tcp_site),
+      base_(base_body),
+      max_speed_(max_speed) {
   for (int i = 0; i < 7; ++i) {
     const int j = joints[static_cast<std::size_t>(i)];
     if (model->jnt_type[j] != mjJNT_HINGE) {
-      throw core::InputError("robot.arm.joints", "joint " + std::to_string(i + 1) + " is not a hinge");
+      throw core::InputError("robot.arm.joints",
+                             "joint " + std::to_string(i + 1) + " is not a hinge");
     }
     qpos_[static_cast<std::size_t>(i)] = model->jnt_qposadr[j];
     dof_[static_cast<std::size_t>(i)] = model->jnt_dofadr[j];
@@ -46,7 +51,8 @@ void MujocoKinematics::pose(const JointVector& q) const {
 
 Eigen::Isometry3d MujocoKinematics::forward(const JointVector& q) const {
   pose(q);
-  return T_world_base_.inverse() * pose_of(data_->site_xpos + 3 * site_, data_->site_xmat + 9 * site_);
+  return T_world_base_.inverse() *
+         pose_of(data_->site_xpos + 3 * site_, data_->site_xmat + 9 * site_);
 }
 
 Eigen::Matrix<double, 6, 7> MujocoKinematics::jacobian(const JointVector& q) const {

@@ -18,8 +18,8 @@ class MujocoKinematics : public ArmKinematics {
  public:
   /// `joints`: the 7 hinge joints, base to flange; `tcp_site`, `base_body`: ids in `model`.
   /// `max_speed`: rad/s per joint (MuJoCo models carry none).
-  MujocoKinematics(const mjModel_* model, const std::array<int, 7>& joints, int tcp_site, int base_body,
-                   const JointVector& max_speed);
+  MujocoKinematics(const mjModel_* model, const std::array<int, 7>& joints, int tcp_site,
+                   int base_body, const JointVector& max_speed);
   ~MujocoKinematics() override;
 
   Eigen::Isometry3d forward(const JointVector& q) const override;

@@ -40,7 +40,8 @@ SceneInfo sample_scene_info(const sim::Sample& s) {
 }
 
 SceneInfo SimRobotView::prepare(const SceneRequest&) {
-  throw UnsupportedError("this simulated robot was built for a given scene; it cannot prepare another");
+  throw UnsupportedError(
+      "this simulated robot was built for a given scene; it cannot prepare another");
 }
 
 GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
@@ -58,8 +59,8 @@ class SimBackend::SceneCamera : public Sensor {
   Frame frame_;
 };
 
-SimBackend::SimBackend(scenes::ObjectCatalog catalog, sim::SampleConfig sample_config, SimRobotConfig robot_config,
-                       double settle)
+SimBackend::SimBackend(scenes::ObjectCatalog catalog, sim::SampleConfig sample_config,
+                       SimRobotConfig robot_config, double settle)
     : catalog_(std::move(catalog)),
       sample_config_(std::move(sample_config)),
       robot_config_(std::move(robot_config)),

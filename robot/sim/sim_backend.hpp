@@ -40,8 +40,8 @@ class SimRobotView : public Robot {
 /// std::runtime_error before one).
 class SimBackend : public Robot {
  public:
-  SimBackend(scenes::ObjectCatalog catalog, sim::SampleConfig sample_config, SimRobotConfig robot_config = {},
-             double settle = 0.2);
+  SimBackend(scenes::ObjectCatalog catalog, sim::SampleConfig sample_config,
+             SimRobotConfig robot_config = {}, double settle = 0.2);
   ~SimBackend() override;
 
   SceneInfo prepare(const SceneRequest& request) override;
@@ -64,7 +64,9 @@ class SimBackend : public Robot {
   class TruthLink : public Truth {
    public:
     explicit TruthLink(const SimBackend& backend) : backend_(backend) {}
-    Eigen::Isometry3d T_world_object(int id) const override { return backend_.robot().T_world_object(id); }
+    Eigen::Isometry3d T_world_object(int id) const override {
+      return backend_.robot().T_world_object(id);
+    }
     bool fingers_touch(int id) const override { return backend_.robot().fingers_touch(id); }
     bool has_object(int id) const override { return backend_.robot().has_object(id); }
 

@@ -20,7 +20,8 @@ scenes::SceneSpec settled_scene(const sim::Sample& sample) {
   return spec;
 }
 
-SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double settle) : config_(config) {
+SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double settle)
+    : config_(config) {
   const ExternalArm& ext = config_.external;
   const bool external = !ext.mjcf.empty();
   if (external) {
@@ -28,11 +29,14 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
     // virtual file system looks files up without their folders).
     namespace fs = std::filesystem;
     const fs::path file(ext.mjcf);
-    if (!fs::is_regular_file(file)) throw core::InputError("robot.arm.mjcf", "no such file: " + ext.mjcf);
+    if (!fs::is_regular_file(file))
+      throw core::InputError("robot.arm.mjcf", "no such file: " + ext.mjcf);
     std::size_t count = 0;
-    for (const auto& entry : fs::recursive_directory_iterator(file.parent_path().empty() ? "." : file.parent_path())) {
+    for (const auto& entry :
+         fs::recursive_directory_iterator(file.parent_path().empty() ? "." : file.parent_path())) {
       if (!entry.is_regular_file()) continue;
-      if (++count > 500) throw core::InputError("robot.arm.mjcf", "its folder holds more than 500 files");
+      if (++count > 500)
+        throw core::InputError("robot.arm.mjcf", "its folder holds more than 500 files");
       spec.extra_files.emplace(entry.path().filename().string(), entry.path().string());
     }
     spec.extra_top += "  <include file=\"" + file.filename().string() + "\"/>\n";
@@ -45,7 +49,8 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
   const mjModel* m = world_->model();
   const auto id = [&](mjtObj type, const std::string& name, const char* key) {
     const int i = mj_name2id(m, type, name.c_str());
-    if (i < 0) throw core::InputError(std::string("robot.arm.") + key, "the arm has no '" + name + "'");
+    if (i < 0)
+      throw core::InputError(std::string("robot.arm.") + key, "the arm has no '" + name + "'");
     return i;
   };
   std::array<int, 7> joint_ids{};
@@ -57,8 +62,10 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
     servo_[i] = id(mjOBJ_ACTUATOR, ext.servos[static_cast<std::size_t>(i)], "servos");
   }
   for (int f = 0; f < 2; ++f) {
-    finger_qpos_[f] = m->jnt_qposadr[id(mjOBJ_JOINT, ext.fingers[static_cast<std::size_t>(f)], "fingers")];
-    finger_motor_[f] = id(mjOBJ_ACTUATOR, ext.finger_motors[static_cast<std::size_t>(f)], "finger_motors");
+    finger_qpos_[f] =
+        m->jnt_qposadr[id(mjOBJ_JOINT, ext.fingers[static_cast<std::size_t>(f)], "fingers")];
+    finger_motor_[f] =
+        id(mjOBJ_ACTUATOR, ext.finger_motors[static_cast<std::size_t>(f)], "finger_motors");
     pad_geom_[f] = id(mjOBJ_GEOM, ext.pads[static_cast<std::size_t>(f)], "pads");
   }
   const int base = id(mjOBJ_BODY, ext.base_body, "base_body");
@@ -66,7 +73,8 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
   wrist_camera_ = ext.wrist_camera;
   max_opening_ = external ? ext.max_opening : config_.mount.max_opening;
   if (external) {
-    auto k = std::make_unique<MujocoKinematics>(m, joint_ids, id(mjOBJ_SITE, ext.tcp_site, "tcp_site"), base, ext.max_speed);
+    auto k = std::make_unique<MujocoKinematics>(
+        m, joint_ids, id(mjOBJ_SITE, ext.tcp_site, "tcp_site"), base, ext.max_speed);
     T_world_base_ = k->T_world_base();
     kinematics_ = std::move(k);
   } else {
@@ -129,13 +137,16 @@ std::string SimRobot::arm_contact(Eigen::Vector3d* where) const {
   const mjData* d = world_->data();
   for (int c = 0; c < d->ncon; ++c) {
     const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
-    const bool arm1 = arm_geom_[static_cast<std::size_t>(g1)], arm2 = arm_geom_[static_cast<std::size_t>(g2)];
+    const bool arm1 = arm_geom_[static_cast<std::size_t>(g1)],
+               arm2 = arm_geom_[static_cast<std::size_t>(g2)];
     if (arm1 == arm2) continue;
     const int arm = arm1 ? g1 : g2, other = arm1 ? g2 : g1;
     const char* arm_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[arm]);
     const char* other_name = mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[other]);
-    if (where) *where = Eigen::Vector3d(d->contact[c].pos[0], d->contact[c].pos[1], d->contact[c].pos[2]);
-    return std::string(arm_name ? arm_name : "arm") + " touches " + (other_name ? other_name : "the table");
+    if (where)
+      *where = Eigen::Vector3d(d->contact[c].pos[0], d->contact[c].pos[1], d->contact[c].pos[2]);
+    return std::string(arm_name ? arm_name : "arm") + " touches " +
+           (other_name ? other_name : "the table");
   }
   return "";
 }
@@ -149,7 +160,8 @@ bool SimRobot::has_object(int object_id) const {
 
 Eigen::Isometry3d SimRobot::T_world_object(int object_id) const {
   if (!has_object(object_id)) {
-    throw core::InputError("object id", "no object " + std::to_string(object_id) + " in scene '" + world_->spec().name + "'");
+    throw core::InputError("object id", "no object " + std::to_string(object_id) + " in scene '" +
+                                            world_->spec().name + "'");
   }
   return world_->T_world_object(object_id);
 }
@@ -157,7 +169,8 @@ Eigen::Isometry3d SimRobot::T_world_object(int object_id) const {
 bool SimRobot::fingers_touch(int object_id) const {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();
-  const int body = object_id < 0 ? -1 : mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
+  const int body =
+      object_id < 0 ? -1 : mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
   for (int c = 0; c < d->ncon; ++c) {
     const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
     for (int f = 0; f < 2; ++f) {
@@ -183,7 +196,8 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
   const double angle = Eigen::AngleAxisd(T_world_ee.linear() * start.linear().transpose()).angle();
   // The line's duration from the Cartesian limits, stretched if a joint would exceed its speed
   // limit (near singularities a slow TCP can need fast joints).
-  double duration = std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
+  double duration =
+      std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
   const Eigen::Quaterniond q0(start.linear()), q1(T_world_ee.linear());
   std::vector<JointVector> plan;
   for (int attempt = 0; attempt < 4; ++attempt) {
@@ -203,12 +217,14 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
       // A continuous line: no waypoint may jump far in joint space from the previous one.
       if (r.status != IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
         result.status = MotionStatus::unreachable;
-        result.message = "no joint path along the straight line (waypoint " + std::to_string(w) + " of " +
-                         std::to_string(waypoints) + ", " + std::to_string(1000.0 * r.position_error) + " mm off)";
+        result.message = "no joint path along the straight line (waypoint " + std::to_string(w) +
+                         " of " + std::to_string(waypoints) + ", " +
+                         std::to_string(1000.0 * r.position_error) + " mm off)";
         return result;
       }
       for (int i = 0; i < 7; ++i) {
-        worst = std::max(worst, std::abs(r.q[i] - seed[i]) / (config_.control_period * max_speed[i]));
+        worst =
+            std::max(worst, std::abs(r.q[i] - seed[i]) / (config_.control_period * max_speed[i]));
       }
       plan.push_back(r.q);
       seed = r.q;

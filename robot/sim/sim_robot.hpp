@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "robot/interfaces.hpp"
 #include "robot/kinematics/panda.hpp"
@@ -30,16 +30,17 @@ struct ExternalArm {
   std::string mjcf;  ///< path; empty: the built-in arm
   std::array<std::string, 7> joints{"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
                                     "panda_joint5", "panda_joint6", "panda_joint7"};
-  std::array<std::string, 7> servos{"panda_joint1_servo", "panda_joint2_servo", "panda_joint3_servo",
-                                    "panda_joint4_servo", "panda_joint5_servo", "panda_joint6_servo",
-                                    "panda_joint7_servo"};
+  std::array<std::string, 7> servos{
+      "panda_joint1_servo", "panda_joint2_servo", "panda_joint3_servo", "panda_joint4_servo",
+      "panda_joint5_servo", "panda_joint6_servo", "panda_joint7_servo"};
   std::array<std::string, 2> fingers{"panda_finger_left_joint", "panda_finger_right_joint"};
   std::array<std::string, 2> finger_motors{"panda_finger_left_force", "panda_finger_right_force"};
   std::array<std::string, 2> pads{"panda_finger_left_pad", "panda_finger_right_pad"};
   std::string tcp_site = kPandaTcpSite;
   std::string wrist_camera = kPandaWristCamera;
   std::string base_body = "panda_base";
-  JointVector ready = (JointVector() << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4).finished();
+  JointVector ready =
+      (JointVector() << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4).finished();
   JointVector max_speed = PandaKinematics{}.max_speed();  ///< rad/s
   double max_opening = kPandaMaxOpening;                  ///< m
 };
@@ -48,12 +49,13 @@ struct ExternalArm {
 struct SimRobotConfig {
   PandaMount mount = [] {
     PandaMount m;
-    m.T_world_base.translation() = Eigen::Vector3d(-0.5, 0.0, 0.0);  // beside the table's short edge
+    m.T_world_base.translation() =
+        Eigen::Vector3d(-0.5, 0.0, 0.0);  // beside the table's short edge
     return m;
   }();
-  double control_period = 0.01;  ///< s between servo set-points along a straight line
+  double control_period = 0.01;      ///< s between servo set-points along a straight line
   double settle_after_motion = 0.3;  ///< s the servos get to converge at the end of a motion
-  double gripper_time = 0.6;     ///< s an open or close takes
+  double gripper_time = 0.6;         ///< s an open or close takes
   IkConfig ik;
   SafetyLimits safety;
   ExternalArm external;  ///< used when external.mjcf names a file

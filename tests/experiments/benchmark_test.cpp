@@ -30,9 +30,11 @@ std::string read_file(const std::string& path) {
 }
 
 // The binary run from the source folder (the configs' relative paths point there).
-std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir, std::string* err = nullptr) {
-  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " + std::string(POSETRIAGE_BINARY) + " " +
-                              args + " > " + dir.file("out") + " 2> " + dir.file("err");
+std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir,
+                                       std::string* err = nullptr) {
+  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " +
+                              std::string(POSETRIAGE_BINARY) + " " + args + " > " +
+                              dir.file("out") + " 2> " + dir.file("err");
   const int status = std::system(command.c_str());
   if (err != nullptr) *err = read_file(dir.file("err"));
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir.file("out"))};
@@ -41,17 +43,20 @@ std::pair<int, std::string> run_binary(const std::string& args, const TempDir& d
 TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
   TempDir dir;
   std::string err;
-  const auto [code, out] = run_binary("demo --scenes 1 --quiet --out " + dir.file("demo"), dir, &err);
+  const auto [code, out] =
+      run_binary("demo --scenes 1 --quiet --out " + dir.file("demo"), dir, &err);
   ASSERT_EQ(code, 0) << err;
-  const std::vector<std::string> methods{"icp", "posetriage", "global_registration", "oracle", "always_mitigate"};
+  const std::vector<std::string> methods{"icp", "posetriage", "global_registration", "oracle",
+                                         "always_mitigate"};
   const std::vector<std::string> cases{"none", "bad_init", "noise", "occlusion", "overall"};
   // The tables, printed and in report.md.
   const std::string report = read_file(dir.file("demo/report.md"));
   for (const std::string& text : {out, report}) {
-    for (const char* heading : {"## Grasp success (Table III layout)", "## ADD-S < 1 cm", "## ADD-S AUC", "## Gave up",
-                                "## Computation per estimate", "## Wall time per estimate", "## Mitigation rounds",
-                                "Detector on the plain-ICP estimate", "First attribution of the rejected", "## Energy",
-                                "## Setup"}) {
+    for (const char* heading :
+         {"## Grasp success (Table III layout)", "## ADD-S < 1 cm", "## ADD-S AUC", "## Gave up",
+          "## Computation per estimate", "## Wall time per estimate", "## Mitigation rounds",
+          "Detector on the plain-ICP estimate", "First attribution of the rejected", "## Energy",
+          "## Setup"}) {
       EXPECT_NE(text.find(heading), std::string::npos) << heading;
     }
     for (const std::string& m : methods) EXPECT_NE(text.find(m), std::string::npos) << m;
@@ -68,10 +73,12 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
       }
       EXPECT_EQ(v["scenes"].get<int>(), c == "overall" ? 4 : 1);
     }
-    // The stages add up to no more than the whole, and the computation to no more than the wall time.
+    // The stages add up to no more than the whole, and the computation to no more than the wall
+    // time.
     const nlohmann::json& t = r["by_method"][m]["latency_ms"];
     double parts = 0.0;
-    for (const char* stage : {"estimate", "metrics", "detect", "attribute", "mitigate", "registration"}) {
+    for (const char* stage :
+         {"estimate", "metrics", "detect", "attribute", "mitigate", "registration"}) {
       EXPECT_GE(t[stage]["mean"].get<double>(), 0.0) << m << " " << stage;
       parts += t[stage]["mean"].get<double>();
     }
@@ -80,8 +87,11 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
   }
   EXPECT_GT(r["by_method"]["icp"]["latency_ms"]["estimate"]["mean"].get<double>(), 0.0);
   EXPECT_EQ(r["by_method"]["icp"]["latency_ms"]["mitigate"]["mean"].get<double>(), 0.0);
-  EXPECT_GT(r["by_method"]["global_registration"]["latency_ms"]["registration"]["mean"].get<double>(), 0.0);
-  for (const char* c : {"none", "noise", "bad_init", "occlusion"}) EXPECT_EQ(r["seeds"][c].size(), 1u) << c;
+  EXPECT_GT(
+      r["by_method"]["global_registration"]["latency_ms"]["registration"]["mean"].get<double>(),
+      0.0);
+  for (const char* c : {"none", "noise", "bad_init", "occlusion"})
+    EXPECT_EQ(r["seeds"][c].size(), 1u) << c;
   EXPECT_EQ(r["seeds"]["none"][0].get<std::uint64_t>(), 90000u);
   EXPECT_EQ(r["seeds"]["bad_init"][0].get<std::uint64_t>(), 110000u);
   // The detector's confusion counts every scene once; the loop mitigated the bad start.
@@ -92,7 +102,8 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
   EXPECT_EQ(judged, 4u);
   EXPECT_EQ(r["by_method"]["icp"]["cases"]["bad_init"]["adds_success"].get<double>(), 0.0);
   EXPECT_EQ(r["by_method"]["oracle"]["cases"]["bad_init"]["adds_success"].get<double>(), 1.0);
-  EXPECT_EQ(r["by_method"]["always_mitigate"]["rounds"]["3"].get<int>(), 4) << "every mitigation on every scene";
+  EXPECT_EQ(r["by_method"]["always_mitigate"]["rounds"]["3"].get<int>(), 4)
+      << "every mitigation on every scene";
   // One CSV row per scene and method; one trace per scene, each stage recorded.
   const std::string csv = read_file(dir.file("demo/scenes.csv"));
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 5);
@@ -132,7 +143,8 @@ TEST(Benchmark, BadInputExitsTwoWithOneMessageAndNoReport) {
   testing::write_text(dir.file("missing_model.yaml"), "models:\n  detector: nowhere.pt\n");
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"benchmark --config " + dir.file("absent.yaml"), "absent.yaml"},
-           {"benchmark --config configs/benchmark.yaml --backend tcp", "--backend: must be sim or remote"},
+           {"benchmark --config configs/benchmark.yaml --backend tcp",
+            "--backend: must be sim or remote"},
            {"benchmark --config configs/benchmark.yaml --scenes -1", "--scenes"},
            {"benchmark --config " + dir.file("unknown_object.yaml"), "teapot"},
            {"benchmark --config " + dir.file("missing_model.yaml"), "nowhere.pt"}}) {
@@ -153,9 +165,12 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
   EXPECT_EQ(d.cases.size(), 4u);
   EXPECT_EQ(d.scene_seed(core::ErrorCase::occlusion, 7), 90000u + 30007u);
   const BenchmarkConfig c = parse_benchmark_config(
-      "scenes:\n  per_case: 5\n  cases: [noise]\n  objects: [foam_brick]\n  seed: 7\nmethods: [oracle, icp]\n"
-      "pipeline:\n  max_rounds: 3\n  min_attribution: 0.6\n  uncertain: give_up\n  exhausted: give_up\n"
-      "global_registration:\n  voxel_size: 0.008\n  max_iterations: 500\nscoring:\n  grasp: false\n",
+      "scenes:\n  per_case: 5\n  cases: [noise]\n  objects: [foam_brick]\n  seed: 7\nmethods: "
+      "[oracle, icp]\n"
+      "pipeline:\n  max_rounds: 3\n  min_attribution: 0.6\n  uncertain: give_up\n  exhausted: "
+      "give_up\n"
+      "global_registration:\n  voxel_size: 0.008\n  max_iterations: 500\nscoring:\n  grasp: "
+      "false\n",
       "text");
   EXPECT_EQ(c.per_case, 5);
   EXPECT_EQ(c.cases, (std::vector<core::ErrorCase>{core::ErrorCase::noise}));
@@ -203,16 +218,19 @@ TEST(AddsAuc, KnownAnswers) {
   EXPECT_DOUBLE_EQ(adds_auc({std::nan("")}, 0.1), 0.0);  // a failed estimate scores nothing
   EXPECT_DOUBLE_EQ(adds_auc({}, 0.1), 0.0);
   // A smaller error never lowers the area.
-  for (double e = 0.0; e < 0.12; e += 0.01) EXPECT_GE(adds_auc({e}, 0.1), adds_auc({e + 0.005}, 0.1));
+  for (double e = 0.0; e < 0.12; e += 0.01)
+    EXPECT_GE(adds_auc({e}, 0.1), adds_auc({e + 0.005}, 0.1));
 }
 
 TEST(EnergyMeter, ReadsPackageDomainsAcrossAWrapAndSaysWhenAbsent) {
   TempDir dir;
   const fs::path root = dir.path() / "powercap";
   fs::create_directories(root / "intel-rapl:0");
-  fs::create_directories(root / "intel-rapl:0:0");  // a sub-domain: part of package 0, not added again
+  fs::create_directories(root /
+                         "intel-rapl:0:0");  // a sub-domain: part of package 0, not added again
   const auto set = [&](const std::string& domain, double uj) {
-    testing::write_text((root / domain / "energy_uj").string(), std::to_string(static_cast<long long>(uj)) + "\n");
+    testing::write_text((root / domain / "energy_uj").string(),
+                        std::to_string(static_cast<long long>(uj)) + "\n");
     testing::write_text((root / domain / "max_energy_range_uj").string(), "10000000\n");
   };
   set("intel-rapl:0", 9'000'000);

@@ -22,17 +22,18 @@ class CatalogGraspTest : public testing::MujocoTest {
  protected:
   // Grasps `o` with its true pose in `seeds` scenes on the robot `settings` describe; the count of
   // successes, and every other outcome with its message in `why`.
-  int grasp(const scenes::ObjectCatalog& objects, const scenes::ObjectSpec& o, const RobotSettings& settings,
-            int seeds, std::string& why) {
+  int grasp(const scenes::ObjectCatalog& objects, const scenes::ObjectSpec& o,
+            const RobotSettings& settings, int seeds, std::string& why) {
     int successes = 0;
     std::map<std::string, int> reasons;
     for (int seed = 0; seed < seeds; ++seed) {
       sim::SceneGeneratorConfig scene;
       scene.target = o.name;
-      robot::SimRobot robot(sim::generate_scene(objects, scene, 23, static_cast<std::uint64_t>(seed)),
-                            sim_robot_config(settings));
-      const robot::GraspResult r =
-          robot::execute_grasp(robot, o, 1, robot.world().T_world_object(1), grasp_config(settings));
+      robot::SimRobot robot(
+          sim::generate_scene(objects, scene, 23, static_cast<std::uint64_t>(seed)),
+          sim_robot_config(settings));
+      const robot::GraspResult r = robot::execute_grasp(
+          robot, o, 1, robot.world().T_world_object(1), grasp_config(settings));
       if (r.outcome == robot::GraspOutcome::success) {
         ++successes;
       } else {
@@ -63,7 +64,8 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
       EXPECT_EQ(grasp(objects, o, panda, 1, why), 0) << o.name;
       EXPECT_NE(why.find("no grasp fits"), std::string::npos) << o.name << ":" << why;
       why.clear();
-      EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds) << o.name << " in a 0.14 m hand:" << why;
+      EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds)
+          << o.name << " in a 0.14 m hand:" << why;
     } else {
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds) << o.name << ":" << why;
     }

@@ -37,8 +37,8 @@ struct RunResult {
 RunResult run(const std::string& args, const std::string& cwd) {
   TempDir dir;
   const std::string err_file = dir.file("stderr");
-  const std::string command =
-      (cwd.empty() ? "" : "cd " + cwd + " && ") + std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
+  const std::string command = (cwd.empty() ? "" : "cd " + cwd + " && ") +
+                              std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -66,11 +66,14 @@ class RegisterFiles : public ::testing::Test {
     const core::TriangleMesh box = core::make_box({0.060, 0.158, 0.210});
     std::ofstream obj(dir_.file("box.obj"));
     for (const auto& v : box.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const auto& t : box.triangles) obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    for (const auto& t : box.triangles)
+      obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
     obj.close();
     truth_ = core::pose_from_xyz_rpy({0.02, -0.01, 0.6}, 0.3, 0.2, -0.5);
-    core::write_point_cloud(dir_.file("scene.ply"), core::transformed(core::sample_surface(box, 5000, 7), truth_));
-    const Eigen::Isometry3d init = truth_ * core::pose_from_axis_angle({1, 1, 0}, 0.17, {0.02, 0, 0});
+    core::write_point_cloud(dir_.file("scene.ply"),
+                            core::transformed(core::sample_surface(box, 5000, 7), truth_));
+    const Eigen::Isometry3d init =
+        truth_ * core::pose_from_axis_angle({1, 1, 0}, 0.17, {0.02, 0, 0});
     std::ostringstream pose;
     pose.precision(17);
     pose << "matrix: [";
@@ -128,11 +131,12 @@ TEST(Cli, ExampleRecoversTheKnownOffset) {
 
 TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
   const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("scene.ply") +
-                    " --init " + file("init.yaml") + " --json");
+                          " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  for (const char* key : {"T_scene_model", "converged", "iterations", "fitness_1cm", "fitness_2cm",
-                          "rmse_inlier", "d_model_scene", "d_scene_model", "prepare_ms", "icp_ms"}) {
+  for (const char* key :
+       {"T_scene_model", "converged", "iterations", "fitness_1cm", "fitness_2cm", "rmse_inlier",
+        "d_model_scene", "d_scene_model", "prepare_ms", "icp_ms"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_TRUE(j.at("converged").get<bool>());
@@ -147,14 +151,15 @@ TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
   EXPECT_GT(j.at("icp_ms").get<double>(), 0.0);
   EXPECT_GT(j.at("prepare_ms").get<double>(), 0.0);
   // The effective config travels with the result.
-  EXPECT_NE(j.at("config").get<std::string>().find("max_correspondence_distance: 0.05"), std::string::npos);
+  EXPECT_NE(j.at("config").get<std::string>().find("max_correspondence_distance: 0.05"),
+            std::string::npos);
 }
 
 TEST_F(RegisterFiles, ModelMayBeAPointCloud) {
   core::write_point_cloud(file("model.pcd"),
                           core::sample_surface(core::make_box({0.060, 0.158, 0.210}), 2048, 1));
-  const RunResult r = run("register --model " + file("model.pcd") + " --scene " + file("scene.ply") +
-                    " --init " + file("init.yaml") + " --json");
+  const RunResult r = run("register --model " + file("model.pcd") + " --scene " +
+                          file("scene.ply") + " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out).at("converged").get<bool>());
 }
@@ -179,8 +184,9 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   expect_error("register" + model + " --scene " + file("two.ply"), "at least 3");
 
   expect_error("register --model " + file("nan.pcd") + scene, "at least 3");
-  write_text(file("uvw.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float u\nproperty float v\n"
-                              "property float w\nend_header\n1 2 3\n4 5 6\n7 8 9\n");
+  write_text(file("uvw.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float u\nproperty float v\n"
+             "property float w\nend_header\n1 2 3\n4 5 6\n7 8 9\n");
   expect_error("register --model " + file("uvw.ply") + scene, "no x, y, z");
   expect_error("register" + model + " --scene " + file("uvw.ply"), "no x, y, z");
 
@@ -197,9 +203,11 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   expect_error("register" + model + scene + " --init " + file("broken.yaml"), file("broken.yaml"));
 
   write_text(file("typo.yaml"), "icp:\n  max_iteratons: 10\n");
-  expect_error("register" + model + scene + " --config " + file("typo.yaml"), "icp.max_iteratons unknown key");
+  expect_error("register" + model + scene + " --config " + file("typo.yaml"),
+               "icp.max_iteratons unknown key");
 
-  expect_error("register" + model + scene + " --config " + file("absent.yaml"), file("absent.yaml"));
+  expect_error("register" + model + scene + " --config " + file("absent.yaml"),
+               file("absent.yaml"));
 }
 
 // `register --model` on malformed PLY meshes: each used to crash (SIGSEGV, or an abort inside
@@ -207,8 +215,10 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
 TEST_F(RegisterFiles, MalformedPlyModelsAreErrorsNotCrashes) {
   const std::string scene = " --scene " + file("scene.ply");
   const std::string head =
-      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n";
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float "
+      "z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 "
+      "0\n0 0 0.1\n";
   const std::pair<std::string, std::string> cases[] = {
       {head + "3 0 1 2\n3 0 1 9\n", "outside [0, 4)"},
       {head + "3 0 1 2\n3 0 1 -5\n", "outside [0, 4)"},
@@ -228,9 +238,10 @@ TEST_F(RegisterFiles, MalformedPlyModelsAreErrorsNotCrashes) {
     EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
   }
   // 10^8 binary vertices declared in a 1.3 KB file.
-  std::string big = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
-                    "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                    "end_header\n";
+  std::string big =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n";
   big.resize(1300, '\1');
   write_text(file("big.ply"), big);
   const RunResult r = run("register --model " + file("big.ply") + scene);
@@ -243,10 +254,12 @@ TEST_F(RegisterFiles, MalformedPlyModelsAreErrorsNotCrashes) {
 TEST(Cli, ZeroAndNegativeCountsAreRefused) {
   TempDir dir;
   const std::pair<std::string, std::string> cases[] = {
-      {"generate --config configs/dataset.yaml --num 0 --out " + dir.file("g"), "--num: must be a whole number >= 1, got '0'"},
+      {"generate --config configs/dataset.yaml --num 0 --out " + dir.file("g"),
+       "--num: must be a whole number >= 1, got '0'"},
       {"generate --config configs/dataset.yaml --num -1 --out " + dir.file("g"), "--num"},
       {"generate --config configs/dataset.yaml --workers 0 --out " + dir.file("g"), "--workers"},
-      {"generate --config configs/dataset.yaml --seed -1 --out " + dir.file("g"), "--seed: must be a whole number >= 0, got '-1'"},
+      {"generate --config configs/dataset.yaml --seed -1 --out " + dir.file("g"),
+       "--seed: must be a whole number >= 0, got '-1'"},
       {"benchmark --config configs/benchmark.yaml --scenes 0 --out " + dir.file("b"), "--scenes"},
       {"demo --scenes 0 --out " + dir.file("b"), "--scenes: must be a whole number >= 1"},
       {"render --seed -1 --out " + dir.file("r"), "--seed"},
@@ -256,7 +269,9 @@ TEST(Cli, ZeroAndNegativeCountsAreRefused) {
       {"mitigate --config configs/mitigation.yaml --case noise --data x --limit 0", "--limit"},
       {"icp-baseline --scenes 0", "--scenes"},
       {"icp-baseline --threshold 0", "--threshold: must be a finite number > 0"},
-      {"generate --config configs/dataset.yaml --num 99999999999999999999999 --out " + dir.file("g"), "--num"},
+      {"generate --config configs/dataset.yaml --num 99999999999999999999999 --out " +
+           dir.file("g"),
+       "--num"},
   };
   for (const auto& [args, what] : cases) {
     const RunResult r = run_in_source(args);
@@ -281,10 +296,12 @@ TEST(Cli, OutFoldersAreNeverDestroyed) {
         std::string("demo --scenes 1 --quiet"),
         std::string("mitigate --config configs/mitigation.yaml --case noise --scenes 1"),
         std::string("eval detector --data ") + dir.file("nodata") + " --model models/detector.pt",
-        std::string("eval reconstructor --data ") + dir.file("nodata") + " --model models/reconstructor.pt",
+        std::string("eval reconstructor --data ") + dir.file("nodata") +
+            " --model models/reconstructor.pt",
         std::string("render")}) {
-    for (const auto& [target, what] : {std::make_pair(dir.file("full"), std::string("already exists and is not empty")),
-                                       std::make_pair(dir.file("plain"), std::string("is not a folder"))}) {
+    for (const auto& [target, what] :
+         {std::make_pair(dir.file("full"), std::string("already exists and is not empty")),
+          std::make_pair(dir.file("plain"), std::string("is not a folder"))}) {
       const RunResult r = run_in_source(command + " --out " + target);
       EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.err;
       EXPECT_NE(r.err.find(what), std::string::npos) << command << "\n" << r.err;
@@ -319,15 +336,15 @@ TEST_F(RegisterFiles, FarAwayScenePointsAreHarmless) {
   scene.points.emplace_back(1e8, 0.0, 0.0);
   scene.points.emplace_back(-3e37, 1e30, 0.0);
   core::write_point_cloud(file("far_points.pcd"), scene);
-  const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("far_points.pcd") +
-                          " --init " + file("init.yaml") + " --json");
+  const RunResult r = run("register --model " + file("box.obj") + " --scene " +
+                          file("far_points.pcd") + " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out).at("converged").get<bool>());
 }
 
 // posetriage render: every case writes every file; bad input leaves nothing behind.
-const char* kRenderFiles[] = {"rgb.png", "depth.png", "depth_preview.png", "seg.png", "scene.ply",
-                              "object.ply", "camera.json", "gt.json"};
+const char* kRenderFiles[] = {"rgb.png",   "depth.png",  "depth_preview.png", "seg.png",
+                              "scene.ply", "object.ply", "camera.json",       "gt.json"};
 
 TEST(RenderCli, EveryCaseWritesEveryFile) {
   TempDir dir;
@@ -335,7 +352,8 @@ TEST(RenderCli, EveryCaseWritesEveryFile) {
     const std::string out = dir.file(c);
     const RunResult r = run(std::string("render --case ") + c + " --seed 3 --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
+    for (const char* f : kRenderFiles)
+      EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
     std::ifstream in(out + "/gt.json");
     const nlohmann::json gt = nlohmann::json::parse(in);
     EXPECT_EQ(gt.at("case").get<std::string>(), c);
@@ -375,7 +393,8 @@ TEST(RenderCli, StereoSensorWritesTheIrPair) {
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--sensor"), std::string::npos);
   write_text(dir.file("preset.yaml"), "sensor:\n  model: stereo\nstereo:\n  preset: kinect\n");
-  const RunResult preset = run("render --config " + dir.file("preset.yaml") + " --out " + dir.file("bad"));
+  const RunResult preset =
+      run("render --config " + dir.file("preset.yaml") + " --out " + dir.file("bad"));
   EXPECT_NE(preset.exit_code, 0);
   EXPECT_NE(preset.err.find("stereo.preset"), std::string::npos) << preset.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad")));
@@ -385,12 +404,15 @@ TEST(RenderCli, YcbMeshObjectRenders) {
   // Needs ../shared/ycb.
   testing::ycb_mesh_path("003_cracker_box");
   TempDir dir;
-  write_text(dir.file("ycb.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: " + testing::ycb_dir() + "\n");
+  write_text(dir.file("ycb.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: " +
+                                       testing::ycb_dir() + "\n");
   for (const char* c : {"none", "noise", "bad_init", "occlusion"}) {
     const std::string out = dir.file(c);
-    const RunResult r = run("render --config " + dir.file("ycb.yaml") + " --case " + c + " --out " + out);
+    const RunResult r =
+        run("render --config " + dir.file("ycb.yaml") + " --case " + c + " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* f : kRenderFiles) EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
+    for (const char* f : kRenderFiles)
+      EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << c << " " << f;
   }
 }
 
@@ -412,15 +434,20 @@ TEST(RenderCli, BadInputLeavesNoOutput) {
   expect_failure("render --config " + dir.file("range.yaml"), "sensor.max_range");
   write_text(dir.file("typo.yaml"), "sensr:\n  min_range: 2.0\n");
   expect_failure("render --config " + dir.file("typo.yaml"), "sensr unknown key");
-  write_text(dir.file("nomesh.yaml"), "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: /nonexistent\n");
-  expect_failure("render --config " + dir.file("nomesh.yaml"), "/nonexistent/003_cracker_box/visual.obj");
-  write_text(dir.file("far.yaml"), "scene:\n  camera_distance_min: 12\n  camera_distance_max: 12\n");
+  write_text(dir.file("nomesh.yaml"),
+             "scene:\n  target: ycb_cracker_box\nobjects:\n  mesh_dir: /nonexistent\n");
+  expect_failure("render --config " + dir.file("nomesh.yaml"),
+                 "/nonexistent/003_cracker_box/visual.obj");
+  write_text(dir.file("far.yaml"),
+             "scene:\n  camera_distance_min: 12\n  camera_distance_max: 12\n");
   expect_failure("render --config " + dir.file("far.yaml"), "does not see the target");
   // Occluder placement that cannot reach the visible range within the attempts.
-  write_text(dir.file("occl.yaml"), "cases:\n  visible_min: 0.001\n  visible_max: 0.002\n  occlusion_attempts: 3\n");
+  write_text(dir.file("occl.yaml"),
+             "cases:\n  visible_min: 0.001\n  visible_max: 0.002\n  occlusion_attempts: 3\n");
   expect_failure("render --case occlusion --config " + dir.file("occl.yaml"), "cases.visible_min");
   write_text(dir.file("badsize.yaml"), "objects:\n  catalog: " + dir.file("cat.yaml") + "\n");
-  write_text(dir.file("cat.yaml"), "builtin:\n  - {name: odd, shape: box, size: [0.1, wide, 0.1]}\n");
+  write_text(dir.file("cat.yaml"),
+             "builtin:\n  - {name: odd, shape: box, size: [0.1, wide, 0.1]}\n");
   expect_failure("render --config " + dir.file("badsize.yaml"), "builtin[0].size holds 'wide'");
   // An existing folder is kept unless --force.
   std::filesystem::create_directory(dir.file("kept"));
@@ -446,7 +473,7 @@ TEST_F(RegisterFiles, NotConvergingIsDataNotAnError) {
   // A start 1 m away: nothing is within reach, ICP reports it and the command succeeds.
   write_text(file("far.yaml"), "translation: [1.0, 0, 0.6]\nrotation_xyzw: [0, 0, 0, 1]\n");
   const RunResult r = run("register --model " + file("box.obj") + " --scene " + file("scene.ply") +
-                    " --init " + file("far.yaml") + " --json");
+                          " --init " + file("far.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j.at("converged").get<bool>());

@@ -53,11 +53,16 @@ std::string read_bytes(const fs::path& path) {
   return ss.str();
 }
 
-nlohmann::json read_json_file(const fs::path& path) { return nlohmann::json::parse(read_bytes(path)); }
+nlohmann::json read_json_file(const fs::path& path) {
+  return nlohmann::json::parse(read_bytes(path));
+}
 
-SampleTable read_table(const fs::path& file) { return SampleTable::read(H5File::open(file.string())); }
+SampleTable read_table(const fs::path& file) {
+  return SampleTable::read(H5File::open(file.string()));
+}
 
-void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64_t seed = 7, int workers = 1) {
+void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64_t seed = 7,
+              int workers = 1) {
   GenerateOptions o;
   o.out = out;
   o.shard = shard;
@@ -93,11 +98,12 @@ void expect_same_samples(const SampleTable& a, const SampleTable& b) {
 
 // Starts `posetriage generate --config config --out out --seed 7 --quiet` as a child process
 // and waits (up to 120 s) until `file` appears; returns the child's pid.
-pid_t spawn_generate_until(const std::string& config, const std::string& out, const fs::path& file) {
+pid_t spawn_generate_until(const std::string& config, const std::string& out,
+                           const fs::path& file) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out", out.c_str(),
-            "--seed", "7", "--quiet", static_cast<char*>(nullptr));
+    ::execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "generate", "--config", config.c_str(), "--out",
+            out.c_str(), "--seed", "7", "--quiet", static_cast<char*>(nullptr));
     std::_Exit(127);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -131,13 +137,16 @@ TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
   ASSERT_EQ(t.size() + t.rejected_index.size(), 12u);
   ASSERT_GE(t.size(), 10u);
   EXPECT_EQ(t.points, 256);
-  for (const ColumnSpec& c : sample_columns()) EXPECT_EQ(h5.type("/samples/" + std::string(c.name)), c.type) << c.name;
+  for (const ColumnSpec& c : sample_columns())
+    EXPECT_EQ(h5.type("/samples/" + std::string(c.name)), c.type) << c.name;
   EXPECT_EQ(h5.shape("/samples/scene_points"), (std::vector<std::size_t>{t.size(), 256, 3}));
   EXPECT_EQ(h5.shape("/samples/T_cam_object_icp"), (std::vector<std::size_t>{t.size(), 4, 4}));
-  EXPECT_EQ(h5.members("/models"), (std::vector<std::string>{"obj_000002", "obj_000003"}));  // catalog order
+  EXPECT_EQ(h5.members("/models"),
+            (std::vector<std::string>{"obj_000002", "obj_000003"}));  // catalog order
   EXPECT_EQ(h5.shape("/models/obj_000002"), (std::vector<std::size_t>{256, 3}));
   // Known answer for seed 7: every error case and both objects occur.
-  for (int c = 0; c < 4; ++c) EXPECT_NE(std::count(t.error_case.begin(), t.error_case.end(), c), 0) << "case " << c;
+  for (int c = 0; c < 4; ++c)
+    EXPECT_NE(std::count(t.error_case.begin(), t.error_case.end(), c), 0) << "case " << c;
   EXPECT_NE(std::count(t.object_id.begin(), t.object_id.end(), 2), 0);
   EXPECT_NE(std::count(t.object_id.begin(), t.object_id.end(), 3), 0);
   // Scene and clean clouds differ but share the surface: after isolated points are removed,
@@ -182,21 +191,23 @@ TEST_F(Dataset, BopFilesAgreeWithTheSamplesInMillimetres) {
   const nlohmann::json info = read_json_file(reference() / "bop" / "models" / "models_info.json");
   // The cracker box (obj 2) is 60 x 158 x 210 mm: size and diameter in millimetres.
   EXPECT_NEAR(info["2"]["size_z"].get<double>(), 210.0, 1e-6);
-  EXPECT_NEAR(info["2"]["diameter"].get<double>(), std::sqrt(60.0 * 60 + 158 * 158 + 210 * 210), 1e-3);
+  EXPECT_NEAR(info["2"]["diameter"].get<double>(), std::sqrt(60.0 * 60 + 158 * 158 + 210 * 210),
+              1e-3);
   EXPECT_EQ(info["2"]["symmetries_discrete"].size(), 3u);
   for (std::size_t n = 0; n < t.size(); ++n) {
     const fs::path scene = reference() / "bop" / "train" / ([&] {
-      char b[16];
-      std::snprintf(b, sizeof(b), "%06d", t.bop_scene_id[n]);
-      return std::string(b);
-    })();
+                             char b[16];
+                             std::snprintf(b, sizeof(b), "%06d", t.bop_scene_id[n]);
+                             return std::string(b);
+                           })();
     const std::string im = std::to_string(t.bop_im_id[n]);
     const nlohmann::json gt = read_json_file(scene / "scene_gt.json")[im][0];
     const nlohmann::json gi = read_json_file(scene / "scene_gt_info.json")[im][0];
     const nlohmann::json cam = read_json_file(scene / "scene_camera.json")[im];
     EXPECT_EQ(gt["obj_id"].get<int>(), t.object_id[n]);
     for (int r = 0; r < 3; ++r) {
-      EXPECT_NEAR(gt["cam_t_m2c"][r].get<double>(), 1000.0 * t.T_cam_object[n * 16 + 4 * r + 3], 1e-9);
+      EXPECT_NEAR(gt["cam_t_m2c"][r].get<double>(), 1000.0 * t.T_cam_object[n * 16 + 4 * r + 3],
+                  1e-9);
     }
     EXPECT_NEAR(gi["visib_fract"].get<double>(), t.visible_fraction[n], 1e-12);
     EXPECT_LE(gi["px_count_visib"].get<int>(), gi["px_count_all"].get<int>());
@@ -218,11 +229,13 @@ TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
   config.replace(config.find("chunk_size: 4"), 13, "chunk_size: 2");
   write_text(dir.file("chunk2.yaml"), config);
   for (int k = 0; k < 3; ++k) {
-    const std::string command = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --workers 2 --config " +
-                                dir.file("chunk2.yaml") + " --out " + split + " --shard " + std::to_string(k) +
-                                "/3 > " + dir.file("log") + " 2>&1";
+    const std::string command = std::string(POSETRIAGE_BINARY) +
+                                " generate --quiet --seed 7 --workers 2 --config " +
+                                dir.file("chunk2.yaml") + " --out " + split + " --shard " +
+                                std::to_string(k) + "/3 > " + dir.file("log") + " 2>&1";
     ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
-    EXPECT_NE(read_bytes(dir.file("log")).find("2 worker(s)"), std::string::npos) << read_bytes(dir.file("log"));
+    EXPECT_NE(read_bytes(dir.file("log")).find("2 worker(s)"), std::string::npos)
+        << read_bytes(dir.file("log"));
   }
   const std::string merged = (dir.path() / "merged").string();
   std::ostringstream report;
@@ -237,7 +250,8 @@ TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
     std::snprintf(sb, sizeof(sb), "%06d/depth/%06d.png", b.bop_scene_id[n], b.bop_im_id[n]);
     const std::string da = read_bytes(reference() / "bop" / "train" / sa);
     EXPECT_FALSE(da.empty());
-    EXPECT_EQ(da, read_bytes(fs::path(merged) / "bop" / "train" / sb)) << "sample " << a.sample_index[n];
+    EXPECT_EQ(da, read_bytes(fs::path(merged) / "bop" / "train" / sb))
+        << "sample " << a.sample_index[n];
   }
   EXPECT_EQ(check_dataset(merged, report), 0) << report.str();
   // The split folder itself checks too, and merging into an existing folder is refused.
@@ -261,11 +275,12 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
   ASSERT_FALSE(fs::exists(fs::path(out) / "samples" / "shard-0000-of-0001.h5"))
       << "the run finished before it was killed: nothing was resumed";
   // The same command again continues from the committed chunks.
-  const std::string command = std::string(POSETRIAGE_BINARY) + " generate --config " + config + " --out " + out +
-                              " --seed 7 --quiet > " + dir.file("log") + " 2>&1";
+  const std::string command = std::string(POSETRIAGE_BINARY) + " generate --config " + config +
+                              " --out " + out + " --seed 7 --quiet > " + dir.file("log") + " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
   EXPECT_NE(read_bytes(dir.file("log")).find("generated now"), std::string::npos);
-  expect_same_samples(read_table(reference_file()), read_table(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
+  expect_same_samples(read_table(reference_file()),
+                      read_table(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
   std::ostringstream report;
   EXPECT_EQ(check_dataset(out, report), 0) << report.str();
 }
@@ -280,15 +295,18 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
   std::uniform_int_distribution<int> moment_ms(300, 3500);  // a run takes about 2-4 s here
   int interrupted = 0;
   for (const int seed : {7, 8, 9}) {
-    const fs::path uninterrupted = seed == 7 ? reference() : dir.path() / ("ref" + std::to_string(seed));
+    const fs::path uninterrupted =
+        seed == 7 ? reference() : dir.path() / ("ref" + std::to_string(seed));
     if (seed != 7) generate(uninterrupted.string(), 0, 1, seed);
     const std::string out = (dir.path() / ("killed" + std::to_string(seed))).string();
     const fs::path shard = fs::path(out) / "samples" / "shard-0000-of-0001.h5";
-    const std::string args = " generate --quiet --config " + config + " --out " + out + " --seed " + std::to_string(seed);
+    const std::string args = " generate --quiet --config " + config + " --out " + out + " --seed " +
+                             std::to_string(seed);
     for (int kill = 0; kill < 2; ++kill) {
       const pid_t pid = ::fork();
       if (pid == 0) {
-        ::execl("/bin/sh", "sh", "-c", ("exec " + std::string(POSETRIAGE_BINARY) + args + " >/dev/null 2>&1").c_str(),
+        ::execl("/bin/sh", "sh", "-c",
+                ("exec " + std::string(POSETRIAGE_BINARY) + args + " >/dev/null 2>&1").c_str(),
                 static_cast<char*>(nullptr));
         std::_Exit(127);
       }
@@ -299,9 +317,11 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
       ::waitpid(pid, &status, 0);
       interrupted += WIFSIGNALED(status);
     }
-    const std::string command = std::string(POSETRIAGE_BINARY) + args + " > " + dir.file("log") + " 2>&1";
+    const std::string command =
+        std::string(POSETRIAGE_BINARY) + args + " > " + dir.file("log") + " 2>&1";
     ASSERT_EQ(std::system(command.c_str()), 0) << read_bytes(dir.file("log"));
-    EXPECT_EQ(read_bytes(shard), read_bytes(uninterrupted / "samples" / "shard-0000-of-0001.h5")) << "seed " << seed;
+    EXPECT_EQ(read_bytes(shard), read_bytes(uninterrupted / "samples" / "shard-0000-of-0001.h5"))
+        << "seed " << seed;
     std::ostringstream report;
     EXPECT_EQ(check_dataset(out, report), 0) << report.str();
   }
@@ -316,8 +336,9 @@ TEST_F(Dataset, AFullDiskFailsCleanlyAndResumesOnceSpaceIsFreed) {
   TempDir dir;
   write_text(dir.file("d.yaml"), kConfig);
   fs::create_directory(dir.path() / "mnt");
-  const std::string generate_command = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --config " +
-                                       dir.file("d.yaml") + " --out \"$M/out\"";
+  const std::string generate_command = std::string(POSETRIAGE_BINARY) +
+                                       " generate --quiet --seed 7 --config " + dir.file("d.yaml") +
+                                       " --out \"$M/out\"";
   const std::string script =
       "set -u; M=" + dir.file("mnt") + "; D=" + dir.path().string() + "; " +
       "mount -t tmpfs -o size=600k tmpfs \"$M\" || exit 90; " + generate_command +
@@ -326,31 +347,38 @@ TEST_F(Dataset, AFullDiskFailsCleanlyAndResumesOnceSpaceIsFreed) {
       " > \"$D/out2\" 2> \"$D/err2\"; echo $? > \"$D/rc2\"; cp -a \"$M/out\" \"$D/resumed\"";
   write_text(dir.file("full_disk.sh"), script);
   // Root mounts in a private namespace; otherwise an unprivileged user namespace is tried.
-  int status = std::system(("unshare -m bash " + dir.file("full_disk.sh") + " 2>/dev/null").c_str());
+  int status =
+      std::system(("unshare -m bash " + dir.file("full_disk.sh") + " 2>/dev/null").c_str());
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     status = std::system(("unshare -rm bash " + dir.file("full_disk.sh")).c_str());
   }
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-      << "this test needs a tmpfs mount in a private mount namespace (unshare -m as root, or unshare -rm)";
+      << "this test needs a tmpfs mount in a private mount namespace (unshare -m as root, or "
+         "unshare -rm)";
   // The full disk: exit 2, one message saying so.
   EXPECT_EQ(testing::read_text(dir.file("rc1")), "2\n") << testing::read_text(dir.file("err1"));
   const std::string err = testing::read_text(dir.file("err1"));
   EXPECT_EQ(err.rfind("posetriage: error: ", 0), 0u) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  EXPECT_TRUE(err.find("disk full") != std::string::npos || err.find("No space left") != std::string::npos) << err;
+  EXPECT_TRUE(err.find("disk full") != std::string::npos ||
+              err.find("No space left") != std::string::npos)
+      << err;
   // What the full disk holds: no shard, and every committed chunk reads whole.
   EXPECT_FALSE(fs::exists(dir.path() / "full" / "samples" / "shard-0000-of-0001.h5"));
   std::size_t chunks = 0;
   for (const auto& entry : fs::recursive_directory_iterator(dir.path() / "full")) {
     const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || name.rfind("chunk-", 0) != 0 || entry.path().extension() != ".h5") continue;
+    if (!entry.is_regular_file() || name.rfind("chunk-", 0) != 0 ||
+        entry.path().extension() != ".h5")
+      continue;
     EXPECT_NO_THROW(SampleTable::read(H5File::open(entry.path().string()))) << entry.path();
     ++chunks;
   }
   EXPECT_LT(chunks, 3u);  // the disk filled before the run could finish
   // Space freed: the same command finishes, byte-identical to the uninterrupted run.
   EXPECT_EQ(testing::read_text(dir.file("rc2")), "0\n") << testing::read_text(dir.file("err2"));
-  EXPECT_EQ(read_bytes(dir.path() / "resumed" / "samples" / "shard-0000-of-0001.h5"), read_bytes(reference_file()));
+  EXPECT_EQ(read_bytes(dir.path() / "resumed" / "samples" / "shard-0000-of-0001.h5"),
+            read_bytes(reference_file()));
   std::ostringstream report;
   EXPECT_EQ(check_dataset((dir.path() / "resumed").string(), report), 0) << report.str();
 }
@@ -360,10 +388,12 @@ TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
   const std::string out = (dir.path() / "busy").string();
   const std::string config = dir.file("dataset.yaml");
   write_text(config, kConfig);
-  const pid_t pid = spawn_generate_until(config, out, fs::path(out) / ".chunks" / "shard-0000-of-0001" / ".lock");
+  const pid_t pid =
+      spawn_generate_until(config, out, fs::path(out) / ".chunks" / "shard-0000-of-0001" / ".lock");
   ASSERT_GT(pid, 0);
-  const std::string second = std::string(POSETRIAGE_BINARY) + " generate --quiet --seed 7 --config " + config +
-                             " --out " + out + " > /dev/null 2> " + dir.file("err");
+  const std::string second = std::string(POSETRIAGE_BINARY) +
+                             " generate --quiet --seed 7 --config " + config + " --out " + out +
+                             " > /dev/null 2> " + dir.file("err");
   const int status = std::system(second.c_str());
   int first = 0;
   ::waitpid(pid, &first, 0);
@@ -373,7 +403,8 @@ TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
     SUCCEED();
   } else {
     EXPECT_EQ(WEXITSTATUS(status), 2);
-    EXPECT_NE(read_bytes(dir.file("err")).find("another run of shard-0000-of-0001"), std::string::npos)
+    EXPECT_NE(read_bytes(dir.file("err")).find("another run of shard-0000-of-0001"),
+              std::string::npos)
         << read_bytes(dir.file("err"));
   }
   std::ostringstream report;
@@ -388,7 +419,9 @@ TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
     generate(out, 0, 1, 6);  // another seed
     FAIL() << "mixed two datasets";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("holds a different dataset (seed 7, this run 6)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("holds a different dataset (seed 7, this run 6)"),
+              std::string::npos)
+        << e.what();
   }
   // A non-empty folder that is no dataset is refused too.
   fs::create_directories(dir.path() / "other");
@@ -396,7 +429,8 @@ TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
   EXPECT_THROW(generate(dir.file("other")), core::InputError);
   // A finished shard is not generated again.
   generate(out);
-  EXPECT_EQ(read_bytes(reference_file()), read_bytes(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
+  EXPECT_EQ(read_bytes(reference_file()),
+            read_bytes(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
 }
 
 TEST_F(Dataset, WorkersCannotForkFromAProcessThatRendered) {
@@ -410,7 +444,9 @@ TEST_F(Dataset, WorkersCannotForkFromAProcessThatRendered) {
     generate_dataset(parse_dataset_config(kConfig, "test config"), o, report);
     FAIL() << "forked workers after rendering";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("worker processes must be started before"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("worker processes must be started before"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_FALSE(fs::exists(dir.path() / "w"));
 }
@@ -428,7 +464,8 @@ TEST_F(Dataset, CheckFindsCorruption) {
   EXPECT_GE(check_dataset(copy.string(), report), 1);
   EXPECT_NE(report.str().find("differ from T_cam_object"), std::string::npos) << report.str();
   // A shard file whose bytes changed.
-  fs::copy(reference() / "bop", copy / "bop", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::copy(reference() / "bop", copy / "bop",
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   std::string bytes = read_bytes(copy / "samples" / "shard-0000-of-0001.h5");
   bytes[bytes.size() / 2] ^= 0x5a;
   write_text((copy / "samples" / "shard-0000-of-0001.h5").string(), bytes);
@@ -453,9 +490,11 @@ TEST_F(Dataset, CheckDecodesEveryImage) {
   write_text(depth.string(), noise);
   std::ostringstream report;
   EXPECT_GE(check_dataset(copy.string(), report), 1);
-  EXPECT_NE(report.str().find(depth.string() + ": is not a PNG image"), std::string::npos) << report.str();
+  EXPECT_NE(report.str().find(depth.string() + ": is not a PNG image"), std::string::npos)
+      << report.str();
   // The PNG signature kept, the data cut: found when the rows are read.
-  const std::string original = read_bytes(reference() / "bop" / "train" / "000000" / "depth" / "000000.png");
+  const std::string original =
+      read_bytes(reference() / "bop" / "train" / "000000" / "depth" / "000000.png");
   write_text(depth.string(), original.substr(0, original.size() / 2));
   std::ostringstream cut;
   EXPECT_GE(check_dataset(copy.string(), cut), 1);
@@ -482,7 +521,8 @@ TEST_F(Dataset, MergeRefusesCorruptAndConflictingShards) {
     merge_datasets({copy.string()}, dir.file("merged"), report);
     FAIL() << "merged a corrupt shard";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(shard.string() + ": sha256 differs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(shard.string() + ": sha256 differs"), std::string::npos)
+        << e.what();
   }
   EXPECT_FALSE(fs::exists(dir.file("merged")));
   // The same shard, both copies matching their own manifests, but different: refused.
@@ -531,7 +571,8 @@ TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {
   generate_dataset(parse_dataset_config(config, "stereo config"), o, report);
   const SampleTable t = read_table(dir.path() / "stereo" / "samples" / "shard-0000-of-0001.h5");
   EXPECT_EQ(t.size(), 2u) << report.str();
-  EXPECT_NE(read_bytes(dir.path() / "stereo" / "config.yaml").find("model: stereo"), std::string::npos);
+  EXPECT_NE(read_bytes(dir.path() / "stereo" / "config.yaml").find("model: stereo"),
+            std::string::npos);
   EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
 }
 
@@ -578,19 +619,25 @@ TEST(DatasetConfig, BadInputNamesTheKey) {
   EXPECT_EQ(error_of("dataset: {colour: 3}"), "cfg.yaml: dataset.colour unknown key");
   EXPECT_EQ(error_of("dataset: {objects: []}"),
             "cfg.yaml: dataset.objects is empty: name at least one object (or leave the key out)");
-  EXPECT_EQ(error_of("dataset: {case_weights: {none: 0, noise: 0, bad_init: 0, occlusion: 0}}"),
-            "cfg.yaml: dataset.case_weights sum to 0: give at least one error case a positive weight");
+  EXPECT_EQ(
+      error_of("dataset: {case_weights: {none: 0, noise: 0, bad_init: 0, occlusion: 0}}"),
+      "cfg.yaml: dataset.case_weights sum to 0: give at least one error case a positive weight");
   EXPECT_EQ(error_of("dataset: {case_weights: {noise: -1}}"),
             "cfg.yaml: dataset.case_weights.noise must be a finite weight >= 0");
-  EXPECT_EQ(error_of("dataset: {points: 8}"), "cfg.yaml: dataset.points must be in [16, 1000000], got 8");
-  EXPECT_EQ(error_of("dataset: {chunk_size: 0}"), "cfg.yaml: dataset.chunk_size must be in [1, 100000], got 0");
-  EXPECT_NE(error_of("dataset: {objects: [teapot]}").find("dataset.objects: object"), std::string::npos);
+  EXPECT_EQ(error_of("dataset: {points: 8}"),
+            "cfg.yaml: dataset.points must be in [16, 1000000], got 8");
+  EXPECT_EQ(error_of("dataset: {chunk_size: 0}"),
+            "cfg.yaml: dataset.chunk_size must be in [1, 100000], got 0");
+  EXPECT_NE(error_of("dataset: {objects: [teapot]}").find("dataset.objects: object"),
+            std::string::npos);
   EXPECT_EQ(error_of("scene: {width: 2}"), "cfg.yaml: scene.width must be in [16, 4096]");
-  EXPECT_EQ(error_of("icp: {max_iterations: -1}"), "cfg.yaml: icp.max_iterations must be >= 0, got -1");
+  EXPECT_EQ(error_of("icp: {max_iterations: -1}"),
+            "cfg.yaml: icp.max_iterations must be >= 0, got -1");
 }
 
 TEST(DatasetConfig, ShippedConfigRoundTripsThroughItsYaml) {
-  const DatasetConfig a = load_dataset_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
+  const DatasetConfig a =
+      load_dataset_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
   const DatasetConfig b = parse_dataset_config(to_yaml(a), "round trip");
   EXPECT_EQ(to_yaml(a), to_yaml(b));
   EXPECT_EQ(config_hash(a), config_hash(b));
@@ -609,14 +656,16 @@ namespace {
 // The binary with shell words `args`; exit code and stderr.
 std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir) {
   const std::string err = dir.file("stderr");
-  const int status = std::system((std::string(POSETRIAGE_BINARY) + " " + args + " > /dev/null 2> " + err).c_str());
+  const int status =
+      std::system((std::string(POSETRIAGE_BINARY) + " " + args + " > /dev/null 2> " + err).c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(err)};
 }
 
 TEST(GenerateCommand, BadShardsWorkersAndConfigsFailCleanly) {
   TempDir dir;
   write_text(dir.file("d.yaml"), kConfig);
-  const std::string base = "generate --quiet --config " + dir.file("d.yaml") + " --out " + dir.file("out");
+  const std::string base =
+      "generate --quiet --config " + dir.file("d.yaml") + " --out " + dir.file("out");
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {" --shard 3/3", "--shard: K/M needs 0 <= K < M, got '3/3'"},
            {" --shard 1", "--shard: must be K/M (e.g. 0/4), got '1'"},
@@ -629,12 +678,14 @@ TEST(GenerateCommand, BadShardsWorkersAndConfigsFailCleanly) {
     EXPECT_FALSE(fs::exists(dir.file("out"))) << args;
   }
   write_text(dir.file("bad.yaml"), "dataset: {points: 4}\n");
-  const auto [code, err] = run_binary("generate --config " + dir.file("bad.yaml") + " --out " + dir.file("out"), dir);
+  const auto [code, err] =
+      run_binary("generate --config " + dir.file("bad.yaml") + " --out " + dir.file("out"), dir);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("dataset.points must be in [16, 1000000], got 4"), std::string::npos) << err;
   // An output path under a regular file cannot be created.
   write_text(dir.file("file"), "x");
-  const auto [code2, err2] = run_binary(base.substr(0, base.find(" --out")) + " --out " + dir.file("file") + "/ds", dir);
+  const auto [code2, err2] =
+      run_binary(base.substr(0, base.find(" --out")) + " --out " + dir.file("file") + "/ds", dir);
   EXPECT_EQ(code2, 2);
   EXPECT_NE(err2.find("cannot create"), std::string::npos) << err2;
 }
@@ -645,8 +696,9 @@ TEST(GenerateCommand, AFullDiskFailsCleanlyAndCommitsNothing) {
   TempDir dir;
   write_text(dir.file("d.yaml"), kConfig);
   const std::string out = dir.file("out");
-  const std::string command = "ulimit -f 16; " + std::string(POSETRIAGE_BINARY) + " generate --quiet --config " +
-                              dir.file("d.yaml") + " --out " + out + " > /dev/null 2> " + dir.file("stderr");
+  const std::string command = "ulimit -f 16; " + std::string(POSETRIAGE_BINARY) +
+                              " generate --quiet --config " + dir.file("d.yaml") + " --out " + out +
+                              " > /dev/null 2> " + dir.file("stderr");
   const int status = std::system(("bash -c '" + command + "'").c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2) << read_bytes(dir.file("stderr"));
@@ -658,7 +710,8 @@ TEST(GenerateCommand, AFullDiskFailsCleanlyAndCommitsNothing) {
   for (const auto& entry : fs::recursive_directory_iterator(out)) {
     if (!entry.is_regular_file()) continue;
     const std::string name = entry.path().filename().string();
-    committed += name.rfind("chunk-", 0) == 0 || name.rfind("shard-", 0) == 0 || name.find("partial") != std::string::npos;
+    committed += name.rfind("chunk-", 0) == 0 || name.rfind("shard-", 0) == 0 ||
+                 name.find("partial") != std::string::npos;
   }
   EXPECT_EQ(committed, 0u);
   EXPECT_TRUE(fs::is_empty(fs::path(out) / "bop" / "train"));

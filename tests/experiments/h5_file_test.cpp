@@ -31,7 +31,8 @@ TEST(H5File, RoundTripsEveryTypeShapeAndAttribute) {
   }
   const H5File f = H5File::open(path);
   std::vector<std::size_t> dims;
-  EXPECT_EQ(f.read<float>("/a/points", &dims), (std::vector<float>{1.5f, -2.0f, 3.25f, 4.0f, 5.0f, 6.0f}));
+  EXPECT_EQ(f.read<float>("/a/points", &dims),
+            (std::vector<float>{1.5f, -2.0f, 3.25f, 4.0f, 5.0f, 6.0f}));
   EXPECT_EQ(dims, (std::vector<std::size_t>{1, 2, 3}));
   EXPECT_EQ(f.read<double>("/a/b/pose"), (std::vector<double>{0.1, 0.2}));
   EXPECT_EQ(f.read<std::int8_t>("/labels"), (std::vector<std::int8_t>{-1, 3}));
@@ -42,7 +43,8 @@ TEST(H5File, RoundTripsEveryTypeShapeAndAttribute) {
   EXPECT_EQ(f.type("/labels"), "int8");
   EXPECT_EQ(f.type("/flags"), "uint8");
   EXPECT_EQ(f.type("/big"), "uint64");
-  EXPECT_EQ(f.members("/"), (std::vector<std::string>{"a", "big", "empty", "flags", "ids", "labels"}));
+  EXPECT_EQ(f.members("/"),
+            (std::vector<std::string>{"a", "big", "empty", "flags", "ids", "labels"}));
   EXPECT_EQ(f.members("/a"), (std::vector<std::string>{"b", "points"}));
   EXPECT_EQ(f.string_attribute("/", "format"), "x y");
   EXPECT_EQ(f.string_attribute("/", "blank"), "");

@@ -30,8 +30,10 @@ std::string read(const std::string& path) {
   return ss.str();
 }
 
-int run(const std::string& args, const TempDir& dir, std::string* out = nullptr, std::string* err = nullptr) {
-  const std::string command = std::string(POSETRIAGE_BINARY) + " " + args + " > " + dir.file("stdout") + " 2> " + dir.file("stderr");
+int run(const std::string& args, const TempDir& dir, std::string* out = nullptr,
+        std::string* err = nullptr) {
+  const std::string command = std::string(POSETRIAGE_BINARY) + " " + args + " > " +
+                              dir.file("stdout") + " 2> " + dir.file("stderr");
   const int status = std::system(command.c_str());
   if (out) *out = read(dir.file("stdout"));
   if (err) *err = read(dir.file("stderr"));
@@ -43,11 +45,15 @@ class LearningCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    std::ofstream(dir_->file("data.yaml")) << "dataset:\n  num_samples: 72\n  chunk_size: 12\n  points: 128\n"
-                                              "  grasp_labels: true\n  objects: [cracker_box, sugar_box, gelatin_box]\n";
+    std::ofstream(dir_->file("data.yaml"))
+        << "dataset:\n  num_samples: 72\n  chunk_size: 12\n  points: 128\n"
+           "  grasp_labels: true\n  objects: [cracker_box, sugar_box, gelatin_box]\n";
     std::string err;
-    ASSERT_EQ(run("generate --config " + dir_->file("data.yaml") + " --out " + dir_->file("data") + " --workers 2", *dir_,
-                  nullptr, &err), 0) << err;
+    ASSERT_EQ(run("generate --config " + dir_->file("data.yaml") + " --out " + dir_->file("data") +
+                      " --workers 2",
+                  *dir_, nullptr, &err),
+              0)
+        << err;
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string data() { return dir_->file("data"); }
@@ -58,7 +64,8 @@ TempDir* LearningCommand::dir_ = nullptr;
 std::vector<double> epoch_losses(const std::string& log) {
   std::vector<double> losses;
   const std::regex line(R"(epoch +\d+/\d+ +loss ([0-9.]+))");
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator();
+       ++it) {
     losses.push_back(std::stod((*it)[1]));
   }
   return losses;
@@ -66,17 +73,24 @@ std::vector<double> epoch_losses(const std::string& log) {
 
 TEST_F(LearningCommand, TheDetectorTrainsAndEvalWritesItsReport) {
   TempDir dir;
-  std::ofstream(dir.file("det.yaml")) << "model:\n  hidden: [16, 16]\nsplit:\n  unseen_objects: [gelatin_box]\n"
-                                         "training:\n  epochs: 40\n  batch_size: 16\n  learning_rate: 0.01\n";
+  std::ofstream(dir.file("det.yaml"))
+      << "model:\n  hidden: [16, 16]\nsplit:\n  unseen_objects: [gelatin_box]\n"
+         "training:\n  epochs: 40\n  batch_size: 16\n  learning_rate: 0.01\n";
   std::string out, err;
-  ASSERT_EQ(run("train detector --data " + data() + " --config " + dir.file("det.yaml") + " --out " + dir.file("det.pt"), dir,
-                &out, &err), 0) << err;
+  ASSERT_EQ(run("train detector --data " + data() + " --config " + dir.file("det.yaml") +
+                    " --out " + dir.file("det.pt"),
+                dir, &out, &err),
+            0)
+      << err;
   const std::vector<double> losses = epoch_losses(err);
   ASSERT_EQ(losses.size(), 40u) << err;
   EXPECT_LT(losses.back(), losses.front());
   EXPECT_NE(out.find("threshold P(success) >= "), std::string::npos) << out;
-  ASSERT_EQ(run("eval detector --data " + data() + " --model " + dir.file("det.pt") + " --out " + dir.file("report"), dir,
-                &out, &err), 0) << err;
+  ASSERT_EQ(run("eval detector --data " + data() + " --model " + dir.file("det.pt") + " --out " +
+                    dir.file("report"),
+                dir, &out, &err),
+            0)
+      << err;
   const nlohmann::json m = nlohmann::json::parse(read(dir.file("report/metrics.json")));
   EXPECT_EQ(m["set"], "test_seen_objects");
   EXPECT_GE(m["accuracy"].get<double>(), 0.0);
@@ -90,22 +104,30 @@ TEST_F(LearningCommand, TheDetectorTrainsAndEvalWritesItsReport) {
   EXPECT_EQ(total, m["n"].get<std::size_t>());
   EXPECT_TRUE(m["per_class"].contains("success"));
   EXPECT_TRUE(m["sets"].contains("unseen_objects"));
-  for (const char* f : {"report.md", "curves.png", "confusion_test_seen_objects.png", "confusion_unseen_objects.png"}) {
+  for (const char* f : {"report.md", "curves.png", "confusion_test_seen_objects.png",
+                        "confusion_unseen_objects.png"}) {
     EXPECT_TRUE(fs::is_regular_file(dir.file("report/") + f)) << f;
   }
   EXPECT_FALSE(fs::exists(dir.file("report.partial")));
   // A model of the other kind is refused.
-  EXPECT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("det.pt"), dir, &out, &err), 2);
-  EXPECT_NE(err.find("holds a detector model, not the attributor asked for"), std::string::npos) << err;
+  EXPECT_EQ(
+      run("eval attributor --data " + data() + " --model " + dir.file("det.pt"), dir, &out, &err),
+      2);
+  EXPECT_NE(err.find("holds a detector model, not the attributor asked for"), std::string::npos)
+      << err;
 }
 
 TEST_F(LearningCommand, TheAttributorTrainsOnCloudsAndBeatsChanceOnItsTrainingData) {
   TempDir dir;
-  std::ofstream(dir.file("att.yaml")) << "model:\n  architecture: pointnet\n  dropout: 0.0\nlabels:\n  points: 64\n"
-                                         "training:\n  epochs: 6\n  batch_size: 8\n  learning_rate: 0.002\n";
+  std::ofstream(dir.file("att.yaml"))
+      << "model:\n  architecture: pointnet\n  dropout: 0.0\nlabels:\n  points: 64\n"
+         "training:\n  epochs: 6\n  batch_size: 8\n  learning_rate: 0.002\n";
   std::string out, err;
-  ASSERT_EQ(run("train attributor --data " + data() + " --config " + dir.file("att.yaml") + " --out " + dir.file("att.pt"), dir,
-                &out, &err), 0) << err;
+  ASSERT_EQ(run("train attributor --data " + data() + " --config " + dir.file("att.yaml") +
+                    " --out " + dir.file("att.pt"),
+                dir, &out, &err),
+            0)
+      << err;
   const std::vector<double> losses = epoch_losses(err);
   ASSERT_EQ(losses.size(), 6u) << err;
   EXPECT_LT(losses.back(), losses.front());
@@ -116,8 +138,11 @@ TEST_F(LearningCommand, TheAttributorTrainsOnCloudsAndBeatsChanceOnItsTrainingDa
   }();
   ASSERT_FALSE(best.empty()) << out;
   EXPECT_GT(std::stod(best[1]), 100.0 / 3 + 10.0) << out;  // three classes
-  ASSERT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("att.pt") + " --out " + dir.file("r"), dir, &out,
-                &err), 0) << err;
+  ASSERT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("att.pt") + " --out " +
+                    dir.file("r"),
+                dir, &out, &err),
+            0)
+      << err;
   const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
   EXPECT_EQ(m["confusion"].size(), 3u);
   EXPECT_EQ(m["classes"], nlohmann::json({"noise", "bad_init", "occlusion"}));
@@ -131,17 +156,23 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   EXPECT_EQ(run("train detector --data " + dir.file("nowhere") + det, dir, nullptr, &err), 2);
   EXPECT_NE(err.find("is not a dataset folder"), std::string::npos) << err;
   std::ofstream(dir.file("bad.yaml")) << "training:\n  epoch: 2\n";
-  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("bad.yaml") + " --out " + dir.file("m.pt"), dir,
-                nullptr, &err), 2);
+  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("bad.yaml") +
+                    " --out " + dir.file("m.pt"),
+                dir, nullptr, &err),
+            2);
   EXPECT_NE(err.find("training.epoch"), std::string::npos) << err;
   std::ofstream(dir.file("unseen.yaml")) << "split:\n  unseen_objects: [teapot]\n";
-  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("unseen.yaml") + " --out " + dir.file("m.pt"), dir,
-                nullptr, &err), 2);
+  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("unseen.yaml") +
+                    " --out " + dir.file("m.pt"),
+                dir, nullptr, &err),
+            2);
   EXPECT_NE(err.find("'teapot' has no sample"), std::string::npos) << err;
   EXPECT_EQ(run("train teapot --data " + data() + det, dir, nullptr, &err), 2);
   std::ofstream(dir.file("big.yaml")) << "labels:\n  points: 512\n";
-  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("big.yaml") + " --out " + dir.file("m.pt"), dir,
-                nullptr, &err), 2);
+  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("big.yaml") +
+                    " --out " + dir.file("m.pt"),
+                dir, nullptr, &err),
+            2);
   EXPECT_NE(err.find("holds clouds of 128 points, 512 asked for"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("m.pt")));
 
@@ -152,10 +183,12 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   SampleTable t = SampleTable::read(H5File::open(shard.string()));
   const H5File original = H5File::open(shard.string());
   std::vector<std::pair<std::string, std::vector<float>>> models;
-  for (const std::string& m : original.members("/models")) models.push_back({m, original.read<float>("/models/" + m)});
+  for (const std::string& m : original.members("/models"))
+    models.push_back({m, original.read<float>("/models/" + m)});
   std::vector<std::pair<std::string, std::int64_t>> ids;
   for (const std::string& m : original.members("/models")) {
-    ids.push_back({original.string_attribute("/models/" + m, "name"), original.int_attribute("/models/" + m, "obj_id")});
+    ids.push_back({original.string_attribute("/models/" + m, "name"),
+                   original.int_attribute("/models/" + m, "obj_id")});
   }
   const auto rewrite = [&](const SampleTable& table) {
     fs::remove(shard);
@@ -186,13 +219,16 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   EXPECT_NE(err.find("/samples/"), std::string::npos) << err;
   // Not a model file.
   std::ofstream(dir.file("x.pt")) << "weights";
-  EXPECT_EQ(run("eval detector --data " + data() + " --model " + dir.file("x.pt"), dir, nullptr, &err), 2);
+  EXPECT_EQ(
+      run("eval detector --data " + data() + " --model " + dir.file("x.pt"), dir, nullptr, &err),
+      2);
   EXPECT_NE(err.find("is not a posetriage model file"), std::string::npos) << err;
 }
 
 // A reconstructor small enough to train in seconds on the 128-point clouds.
 constexpr const char* kTinyReconstructor =
-    "model:\n  groups: 16\n  group_size: 8\n  width: 32\n  depth: 1\n  decoder_depth: 1\n  heads: 2\n  knn: 6\n"
+    "model:\n  groups: 16\n  group_size: 8\n  width: 32\n  depth: 1\n  decoder_depth: 1\n  heads: "
+    "2\n  knn: 6\n"
     "  proxies: 8\nlabels:\n  cases: [noise, none]\n  points: 64\n  model_points: 32\n"
     "split:\n  validation: 0.3\n  test: 0.2\ntraining:\n  epochs: 2\n  batch_size: 4\n";
 
@@ -200,12 +236,19 @@ TEST_F(LearningCommand, TheReconstructorTrainsAndEvalReportsChamferAndIcpBeforeA
   TempDir dir;
   std::ofstream(dir.file("rec.yaml")) << kTinyReconstructor;
   std::string out, err;
-  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") + " --out " + dir.file("rec.pt"),
-                dir, &out, &err), 0) << err;
-  EXPECT_NE(err.find("epoch   0/2  val"), std::string::npos) << err;  // the untrained network's anchor
+  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") +
+                    " --out " + dir.file("rec.pt"),
+                dir, &out, &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("epoch   0/2  val"), std::string::npos)
+      << err;  // the untrained network's anchor
   EXPECT_NE(err.find("epoch   2/2"), std::string::npos) << err;
-  ASSERT_EQ(run("eval reconstructor --data " + data() + " --model " + dir.file("rec.pt") + " --out " + dir.file("r"), dir,
-                &out, &err), 0) << err;
+  ASSERT_EQ(run("eval reconstructor --data " + data() + " --model " + dir.file("rec.pt") +
+                    " --out " + dir.file("r"),
+                dir, &out, &err),
+            0)
+      << err;
   const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
   EXPECT_EQ(m["set"], "test_seen_objects");
   EXPECT_GT(m["n"].get<int>(), 0);
@@ -218,7 +261,9 @@ TEST_F(LearningCommand, TheReconstructorTrainsAndEvalReportsChamferAndIcpBeforeA
   EXPECT_GT(m["latency_ms"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(dir.file("r/report.md")));
   // A reconstructor is not an attributor, and the other way round.
-  EXPECT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("rec.pt"), dir, nullptr, &err), 2);
+  EXPECT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("rec.pt"), dir, nullptr,
+                &err),
+            2);
   EXPECT_NE(err.find("holds a reconstructor model, not the attributor"), std::string::npos) << err;
 }
 
@@ -226,13 +271,20 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
   TempDir dir;
   std::ofstream(dir.file("rec.yaml")) << kTinyReconstructor;
   std::string out, err;
-  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") + " --out " + dir.file("rec.pt"),
-                dir, &out, &err), 0) << err;
+  ASSERT_EQ(run("train reconstructor --data " + data() + " --config " + dir.file("rec.yaml") +
+                    " --out " + dir.file("rec.pt"),
+                dir, &out, &err),
+            0)
+      << err;
   // A small search budget; the reconstruction model just trained.
-  std::ofstream(dir.file("mit.yaml")) << "budget:\n  max_evaluations: 12\nreconstruction:\n  model: " << dir.file("rec.pt")
-                                      << "\nbo_icp:\n  rotation_samples: 6\n  rotation_iterations: 4\n";
-  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case bad_init --limit 4 --out " +
-                    dir.file("b"), dir, &out, &err), 0) << err;
+  std::ofstream(dir.file("mit.yaml"))
+      << "budget:\n  max_evaluations: 12\nreconstruction:\n  model: " << dir.file("rec.pt")
+      << "\nbo_icp:\n  rotation_samples: 6\n  rotation_iterations: 4\n";
+  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() +
+                    " --case bad_init --limit 4 --out " + dir.file("b"),
+                dir, &out, &err),
+            0)
+      << err;
   nlohmann::json m = nlohmann::json::parse(read(dir.file("b/metrics.json")));
   EXPECT_EQ(m["mitigation"], "bo_icp");
   EXPECT_EQ(m["n"], 4);
@@ -243,23 +295,36 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
   int lines = 0;
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, 5);  // header + one row per sample
-  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case noise --out " + dir.file("n"), dir,
-                &out, &err), 0) << err;
+  ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() +
+                    " --case noise --out " + dir.file("n"),
+                dir, &out, &err),
+            0)
+      << err;
   m = nlohmann::json::parse(read(dir.file("n/metrics.json")));
   EXPECT_EQ(m["mitigation"], "reconstruction");
   EXPECT_DOUBLE_EQ(m["evaluations_mean"].get<double>(), 1.0);
 
   // Bad input: one message, exit 2, no report folder.
-  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case occlusion --out " + dir.file("x"),
-                dir, nullptr, &err), 2);
+  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() +
+                    " --case occlusion --out " + dir.file("x"),
+                dir, nullptr, &err),
+            2);
   EXPECT_NE(err.find("live scenes (--scenes)"), std::string::npos) << err;
-  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case none", dir, nullptr, &err), 2);
-  std::ofstream(dir.file("nomodel.yaml")) << "reconstruction:\n  model: " << dir.file("missing.pt") << "\n";
-  EXPECT_EQ(run("mitigate --config " + dir.file("nomodel.yaml") + " --data " + data() + " --case noise --out " + dir.file("x"),
-                dir, nullptr, &err), 2);
+  EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() + " --case none",
+                dir, nullptr, &err),
+            2);
+  std::ofstream(dir.file("nomodel.yaml"))
+      << "reconstruction:\n  model: " << dir.file("missing.pt") << "\n";
+  EXPECT_EQ(run("mitigate --config " + dir.file("nomodel.yaml") + " --data " + data() +
+                    " --case noise --out " + dir.file("x"),
+                dir, nullptr, &err),
+            2);
   EXPECT_NE(err.find("missing.pt: no such model file"), std::string::npos) << err;
   std::ofstream(dir.file("typo.yaml")) << "bo_icp:\n  rotation_sample: 3\n";
-  EXPECT_EQ(run("mitigate --config " + dir.file("typo.yaml") + " --data " + data() + " --case bad_init", dir, nullptr, &err), 2);
+  EXPECT_EQ(
+      run("mitigate --config " + dir.file("typo.yaml") + " --data " + data() + " --case bad_init",
+          dir, nullptr, &err),
+      2);
   EXPECT_NE(err.find("bo_icp.rotation_sample"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("x")));
 }
@@ -271,8 +336,11 @@ TEST_F(LearningCommand, FailedTrainAndEvalLeaveNothingAndNameTheFile) {
   TempDir dir;
   fs::create_directory(dir.file("taken"));
   std::string out, err;
-  EXPECT_EQ(run("train detector --data " + data() + " --config configs/train_detector.yaml --out " + dir.file("taken"),
-                dir, &out, &err), 2) << err;
+  EXPECT_EQ(run("train detector --data " + data() + " --config configs/train_detector.yaml --out " +
+                    dir.file("taken"),
+                dir, &out, &err),
+            2)
+      << err;
   EXPECT_NE(err.find(dir.file("taken") + ": is a folder"), std::string::npos) << err;
   // A detector of three features, where the pipeline's detector takes more.
   core::learning::Architecture mlp;
@@ -286,12 +354,17 @@ TEST_F(LearningCommand, FailedTrainAndEvalLeaveNothingAndNameTheFile) {
   meta.feature_std = {1, 1, 1};
   meta.training_config = "model:\n  hidden: [16, 16]\n";
   narrow.save(dir.file("narrow.pt"), meta);
-  EXPECT_EQ(run("eval detector --data " + data() + " --model " + dir.file("narrow.pt") + " --out " + dir.file("report"),
-                dir, &out, &err), 2) << err;
-  EXPECT_NE(err.find(dir.file("narrow.pt") + ": takes inputs of shape [3]"), std::string::npos) << err;
+  EXPECT_EQ(run("eval detector --data " + data() + " --model " + dir.file("narrow.pt") + " --out " +
+                    dir.file("report"),
+                dir, &out, &err),
+            2)
+      << err;
+  EXPECT_NE(err.find(dir.file("narrow.pt") + ": takes inputs of shape [3]"), std::string::npos)
+      << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir.path())) names.push_back(entry.path().filename().string());
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    names.push_back(entry.path().filename().string());
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"narrow.pt", "stderr", "stdout", "taken"}));
   EXPECT_TRUE(fs::is_empty(dir.file("taken")));

@@ -6,11 +6,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <chrono>
 #include <tuple>
 
 #include "tests/support/test_support.hpp"
@@ -20,10 +20,12 @@ namespace {
 
 using testing::TempDir;
 
-std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir, std::string* err = nullptr) {
+std::pair<int, std::string> run_binary(const std::string& args, const TempDir& dir,
+                                       std::string* err = nullptr) {
   // From the source folder, where the configs' relative paths (models/, configs/) point.
-  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " + std::string(POSETRIAGE_BINARY) + " " +
-                              args + " > " + dir.file("out") + " 2> " + dir.file("err");
+  const std::string command = "cd " + std::string(POSETRIAGE_SOURCE_DIR) + " && " +
+                              std::string(POSETRIAGE_BINARY) + " " + args + " > " +
+                              dir.file("out") + " 2> " + dir.file("err");
   const int status = std::system(command.c_str());
   const auto read = [](const std::string& path) {
     std::ifstream in(path);
@@ -51,7 +53,8 @@ TEST(RunCommand, PicksACleanSceneAndReportsTheTraceAsJson) {
 // The stages of a triage trace, as "stage:decision".
 std::vector<std::string> stages(const nlohmann::json& trace) {
   std::vector<std::string> out;
-  for (const auto& s : trace["estimate"]["stages"]) out.push_back(s["stage"].get<std::string>() + ":" + s["decision"].get<std::string>());
+  for (const auto& s : trace["estimate"]["stages"])
+    out.push_back(s["stage"].get<std::string>() + ":" + s["decision"].get<std::string>());
   return out;
 }
 
@@ -67,8 +70,10 @@ TEST(RunCommand, ABadInitialisationFailsPlainIcpAndTheLoopMitigatesIt) {
   const auto [loop_code, loop_out] = run_binary("run --case bad_init --seed 2 --json", dir);
   ASSERT_EQ(loop_code, 0) << loop_out;
   const nlohmann::json loop = nlohmann::json::parse(loop_out);
-  EXPECT_EQ(stages(loop), (std::vector<std::string>{"estimate:too_few_correspondences", "detect:reject", "attribute:bad_init", "mitigate:bo_icp",
-                                                    "estimate:converged", "detect:accept", "decide:grasp"}))
+  EXPECT_EQ(stages(loop),
+            (std::vector<std::string>{"estimate:too_few_correspondences", "detect:reject",
+                                      "attribute:bad_init", "mitigate:bo_icp", "estimate:converged",
+                                      "detect:accept", "decide:grasp"}))
       << loop_out;
   EXPECT_TRUE(loop["grasp"]["success"].get<bool>()) << loop_out;
   EXPECT_LT(loop["estimate"]["adds"].get<double>(), 0.01);
@@ -111,8 +116,8 @@ class ServerProcess {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
-      execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "robot-server", "--config", config.c_str(), "--bind",
-            "tcp://127.0.0.1:*", static_cast<char*>(nullptr));
+      execl(POSETRIAGE_BINARY, POSETRIAGE_BINARY, "robot-server", "--config", config.c_str(),
+            "--bind", "tcp://127.0.0.1:*", static_cast<char*>(nullptr));
       _exit(127);
     }
     close(out[1]);
@@ -178,14 +183,20 @@ TEST(RunCommand, TheRemoteBackendOverLoopbackGivesTheSimBackendsOutcomes) {
   const std::string config = std::string(POSETRIAGE_SOURCE_DIR) + "/configs/run.yaml";
   ServerProcess server(config);
   int successes = 0, mitigated = 0;
-  for (const auto& [error_case, seed, object, method] : std::vector<std::tuple<std::string, int, std::string, std::string>>{
-           {"none", 1, "cracker_box", "icp"}, {"noise", 1, "cracker_box", "icp"}, {"bad_init", 2, "cracker_box", "posetriage"},
-           {"occlusion", 1, "cracker_box", "posetriage"}, {"none", 3, "tomato_soup_can", "posetriage"},
+  for (const auto& [error_case, seed, object, method] :
+       std::vector<std::tuple<std::string, int, std::string, std::string>>{
+           {"none", 1, "cracker_box", "icp"},
+           {"noise", 1, "cracker_box", "icp"},
+           {"bad_init", 2, "cracker_box", "posetriage"},
+           {"occlusion", 1, "cracker_box", "posetriage"},
+           {"none", 3, "tomato_soup_can", "posetriage"},
            {"noise", 4, "gelatin_box", "icp"}}) {
-    const std::string args = "run --config " + config + " --case " + error_case + " --seed " + std::to_string(seed) +
-                             " --object " + object + " --method " + method + " --json";
+    const std::string args = "run --config " + config + " --case " + error_case + " --seed " +
+                             std::to_string(seed) + " --object " + object + " --method " + method +
+                             " --json";
     const auto [sim_code, sim_out] = run_binary(args + " --backend sim", dir);
-    const auto [remote_code, remote_out] = run_binary(args + " --backend remote --endpoint " + server.endpoint(), dir);
+    const auto [remote_code, remote_out] =
+        run_binary(args + " --backend remote --endpoint " + server.endpoint(), dir);
     ASSERT_EQ(sim_code, 0) << sim_out;
     ASSERT_EQ(remote_code, 0) << remote_out;
     nlohmann::json sim = nlohmann::json::parse(sim_out), remote = nlohmann::json::parse(remote_out);
@@ -199,7 +210,8 @@ TEST(RunCommand, TheRemoteBackendOverLoopbackGivesTheSimBackendsOutcomes) {
   }
   EXPECT_GE(successes, 2);  // both outcomes occur among the six
   EXPECT_LE(successes, 5);
-  EXPECT_GE(mitigated, 2);  // BO-ICP and next-best-view ran through the wire (the wrist camera moved)
+  EXPECT_GE(mitigated,
+            2);  // BO-ICP and next-best-view ran through the wire (the wrist camera moved)
   const auto [code, last] = server.stop();
   EXPECT_EQ(code, 0);
   EXPECT_NE(last.find("stopped after"), std::string::npos) << last;
@@ -211,9 +223,13 @@ TEST(Benchmark, TheRemoteBackendOverLoopbackReproducesTheSimBackendsNumbers) {
   TempDir dir;
   ServerProcess server(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/demo_scenes.yaml");
   std::string err;
-  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --out " + dir.file("sim"), dir, &err).first, 0) << err;
-  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --backend remote --endpoint " + server.endpoint() + " --out " + dir.file("remote"),
-                       dir, &err).first, 0)
+  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --out " + dir.file("sim"), dir, &err).first, 0)
+      << err;
+  ASSERT_EQ(run_binary("demo --scenes 1 --quiet --backend remote --endpoint " + server.endpoint() +
+                           " --out " + dir.file("remote"),
+                       dir, &err)
+                .first,
+            0)
       << err;
   const auto results = [&](const std::string& name) {
     std::ifstream in(dir.file(name + "/results.json"));
@@ -224,7 +240,8 @@ TEST(Benchmark, TheRemoteBackendOverLoopbackReproducesTheSimBackendsNumbers) {
   for (const auto& [method, figures] : sim["by_method"].items()) {
     for (const auto& [c, v] : figures["cases"].items()) {
       for (const char* key : {"scenes", "grasp_success", "adds_success", "adds_auc", "gave_up"}) {
-        EXPECT_EQ(v[key], remote["by_method"][method]["cases"][c][key]) << method << " " << c << " " << key;
+        EXPECT_EQ(v[key], remote["by_method"][method]["cases"][c][key])
+            << method << " " << c << " " << key;
         ++compared;
       }
     }
@@ -245,13 +262,16 @@ TEST(RunCommand, AnAbsentServerIsReportedWithinTheTimeout) {
   std::string err;
   const auto start = std::chrono::steady_clock::now();
   // Port 9 (discard) on loopback: nothing of ours listens there.
-  const auto [code, out] = run_binary("run --config " + config + " --backend remote --endpoint tcp://127.0.0.1:9", dir, &err);
+  const auto [code, out] = run_binary(
+      "run --config " + config + " --backend remote --endpoint tcp://127.0.0.1:9", dir, &err);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
   EXPECT_EQ(code, 4) << err;
-  EXPECT_NE(err.find("robot server tcp://127.0.0.1:9: no reply for 'prepare'"), std::string::npos) << err;
+  EXPECT_NE(err.find("robot server tcp://127.0.0.1:9: no reply for 'prepare'"), std::string::npos)
+      << err;
   EXPECT_TRUE(out.empty());
   std::ofstream(config) << "robot:\n  remote:\n    timeout: -1\n";
-  const auto [bad_code, bad_out] = run_binary("run --config " + config + " --backend remote", dir, &err);
+  const auto [bad_code, bad_out] =
+      run_binary("run --config " + config + " --backend remote", dir, &err);
   EXPECT_EQ(bad_code, 2);
   EXPECT_NE(err.find("robot.remote.timeout"), std::string::npos) << err;
   std::ofstream(config) << "robot:\n  safety:\n    workspace_min: [0, 0]\n";
@@ -267,9 +287,10 @@ TEST(MitigateCommand, LiveOcclusionScenesMoveTheWristCameraAndReportBeforeAndAft
   TempDir dir;
   const std::string source(POSETRIAGE_SOURCE_DIR);
   std::string err;
-  const auto [code, out] = run_binary("mitigate --config " + source + "/configs/mitigation.yaml --scene-config " + source +
-                                          "/configs/run.yaml --case occlusion --scenes 3 --out " + dir.file("r"),
-                                      dir, &err);
+  const auto [code, out] = run_binary(
+      "mitigate --config " + source + "/configs/mitigation.yaml --scene-config " + source +
+          "/configs/run.yaml --case occlusion --scenes 3 --out " + dir.file("r"),
+      dir, &err);
   ASSERT_EQ(code, 0) << err;
   std::ifstream in(dir.file("r/metrics.json"));
   const nlohmann::json m = nlohmann::json::parse(in);
@@ -280,9 +301,16 @@ TEST(MitigateCommand, LiveOcclusionScenesMoveTheWristCameraAndReportBeforeAndAft
   EXPECT_GE(m["success_after"].get<double>(), m["success_before"].get<double>());
   EXPECT_GE(m["success_after"].get<double>(), 2.0 / 3.0) << out;
   // Bad command lines: both sources, neither, live scenes without their config.
-  EXPECT_EQ(run_binary("mitigate --config " + source + "/configs/mitigation.yaml --case occlusion --scenes 1", dir, &err).first, 2);
+  EXPECT_EQ(run_binary("mitigate --config " + source +
+                           "/configs/mitigation.yaml --case occlusion --scenes 1",
+                       dir, &err)
+                .first,
+            2);
   EXPECT_NE(err.find("--scene-config"), std::string::npos) << err;
-  EXPECT_EQ(run_binary("mitigate --config " + source + "/configs/mitigation.yaml --case bad_init", dir, &err).first, 2);
+  EXPECT_EQ(run_binary("mitigate --config " + source + "/configs/mitigation.yaml --case bad_init",
+                       dir, &err)
+                .first,
+            2);
   EXPECT_NE(err.find("either --data"), std::string::npos) << err;
 }
 

@@ -25,7 +25,8 @@ struct ExternalArmFile {
     PandaMount mount;
     mount.T_world_base.translation() = Eigen::Vector3d(-0.6, 0.0, 0.0);
     std::string xml = panda_mjcf_document(mount);
-    for (std::size_t at = xml.find("panda_"); at != std::string::npos; at = xml.find("panda_", at)) {
+    for (std::size_t at = xml.find("panda_"); at != std::string::npos;
+         at = xml.find("panda_", at)) {
       xml.replace(at, 6, "ext_");
     }
     path = dir.file("arm.xml");
@@ -33,7 +34,8 @@ struct ExternalArmFile {
     config.external.mjcf = path;
     for (int i = 0; i < 7; ++i) {
       config.external.joints[static_cast<std::size_t>(i)] = "ext_joint" + std::to_string(i + 1);
-      config.external.servos[static_cast<std::size_t>(i)] = "ext_joint" + std::to_string(i + 1) + "_servo";
+      config.external.servos[static_cast<std::size_t>(i)] =
+          "ext_joint" + std::to_string(i + 1) + "_servo";
     }
     config.external.fingers = {"ext_finger_left_joint", "ext_finger_right_joint"};
     config.external.finger_motors = {"ext_finger_left_force", "ext_finger_right_force"};
@@ -78,8 +80,10 @@ TEST_F(ExternalArmTest, MujocoKinematicsAgreeWithTheDhModelOfTheSameArm) {
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 20; ++trial) {
     JointVector q;
-    for (int i = 0; i < 7; ++i) q[i] = std::uniform_real_distribution<double>(dh.lower()[i], dh.upper()[i])(rng);
-    EXPECT_LT((k.forward(q).matrix() - dh.forward(q).matrix()).cwiseAbs().maxCoeff(), 1e-6) << trial;
+    for (int i = 0; i < 7; ++i)
+      q[i] = std::uniform_real_distribution<double>(dh.lower()[i], dh.upper()[i])(rng);
+    EXPECT_LT((k.forward(q).matrix() - dh.forward(q).matrix()).cwiseAbs().maxCoeff(), 1e-6)
+        << trial;
     EXPECT_LT((k.jacobian(q) - dh.jacobian(q)).cwiseAbs().maxCoeff(), 1e-6) << trial;
   }
 }
@@ -94,7 +98,8 @@ TEST_F(ExternalArmTest, MovesAndGraspsLikeTheBuiltInArm) {
     ASSERT_EQ(m.status, MotionStatus::reached) << m.message;
     EXPECT_LT((robot.state().T_world_ee.translation() - target.translation()).norm(), 0.001);
     const GraspResult g = execute_grasp(robot, gelatin_box(), 1, robot.world().T_world_object(1));
-    EXPECT_EQ(g.outcome, GraspOutcome::success) << seed << ": " << to_string(g.outcome) << " " << g.message;
+    EXPECT_EQ(g.outcome, GraspOutcome::success)
+        << seed << ": " << to_string(g.outcome) << " " << g.message;
     EXPECT_FALSE(robot.capture().depth.depth.empty());
   }
 }
@@ -108,8 +113,9 @@ TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
   Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
   down.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   int reached = 0, unreachable = 0;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
-                                   Eigen::Vector3d(1.2, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.2)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
+        Eigen::Vector3d(1.2, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.2)}) {
     Eigen::Isometry3d target = down;
     target.translation() = p;
     const JointVector before = robot.state().q;
@@ -118,7 +124,8 @@ TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
     const MotionResult planned = robot.move_to(target, check);
     EXPECT_LT((robot.state().q - before).cwiseAbs().maxCoeff(), 1e-6) << p.transpose();
     const MotionResult moved = robot.move_to(target, MotionLimits{});
-    ASSERT_EQ(planned.status, moved.status) << p.transpose() << ": " << planned.message << " / " << moved.message;
+    ASSERT_EQ(planned.status, moved.status)
+        << p.transpose() << ": " << planned.message << " / " << moved.message;
     if (moved.status == MotionStatus::reached) {
       ++reached;
       EXPECT_NEAR(planned.duration + file.config.settle_after_motion, moved.duration, 1e-9);

@@ -45,9 +45,12 @@ scenes::ObjectSpec can(const std::string& name, double diameter, double height, 
 }
 
 scenes::ObjectCatalog catalog() {
-  return {{box("cracker_box", {0.060, 0.158, 0.210}, 0.411), box("sugar_box", {0.038, 0.089, 0.175}, 0.514),
-           can("tomato_soup_can", 0.066, 0.101, 0.349), box("gelatin_box", {0.028, 0.085, 0.073}, 0.097),
-           box("potted_meat_can", {0.050, 0.097, 0.082}, 0.370), box("foam_brick", {0.050, 0.075, 0.050}, 0.028)}};
+  return {{box("cracker_box", {0.060, 0.158, 0.210}, 0.411),
+           box("sugar_box", {0.038, 0.089, 0.175}, 0.514),
+           can("tomato_soup_can", 0.066, 0.101, 0.349),
+           box("gelatin_box", {0.028, 0.085, 0.073}, 0.097),
+           box("potted_meat_can", {0.050, 0.097, 0.082}, 0.370),
+           box("foam_brick", {0.050, 0.075, 0.050}, 0.028)}};
 }
 
 // The YCB meshes of ../shared/ycb with objects.yaml's masses and frictions.
@@ -84,7 +87,8 @@ TEST_F(GraspTest, GroundTruthGraspsOfThePrimitivesSucceed) {
       SimRobot robot(sim::generate_scene(objects, config, 11, static_cast<std::uint64_t>(seed)));
       const GraspResult r = execute_grasp(robot, o, 1, robot.world().T_world_object(1));
       successes[o.name] += r.outcome == GraspOutcome::success;
-      EXPECT_EQ(r.outcome, GraspOutcome::success) << o.name << " seed " << seed << ": " << r.message;
+      EXPECT_EQ(r.outcome, GraspOutcome::success)
+          << o.name << " seed " << seed << ": " << r.message;
       EXPECT_GT(r.lift, 0.05);
       EXPECT_NEAR(r.width, r.grasp.width, 0.006) << o.name;  // the jaws hold the object, not less
     }
@@ -133,14 +137,17 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
       config.target = name;
       SimRobot robot(sim::generate_scene(objects, config, 11, 3));
       // Half a turn about a horizontal axis through the middle of the scan's box.
-      const Eigen::Isometry3d flip =
-          Eigen::Translation3d(centre) * Eigen::AngleAxisd(M_PI, axis) * Eigen::Translation3d(-centre);
+      const Eigen::Isometry3d flip = Eigen::Translation3d(centre) * Eigen::AngleAxisd(M_PI, axis) *
+                                     Eigen::Translation3d(-centre);
       // ICP settles the turned model on the scan's own surface, as on a scene.
-      const std::vector<Eigen::Vector3d> model = core::sample_surface(scenes::surface_mesh(o), 3000, 5).points;
+      const std::vector<Eigen::Vector3d> model =
+          core::sample_surface(scenes::surface_mesh(o), 3000, 5).points;
       core::PointCloud scene;
-      for (const Eigen::Vector3d& p : model) scene.points.push_back(robot.world().T_world_object(1) * p);
+      for (const Eigen::Vector3d& p : model)
+        scene.points.push_back(robot.world().T_world_object(1) * p);
       const Eigen::Isometry3d estimate =
-          core::icp(core::ModelIndex(model), scene, robot.world().T_world_object(1) * flip).T_scene_model;
+          core::icp(core::ModelIndex(model), scene, robot.world().T_world_object(1) * flip)
+              .T_scene_model;
       const GraspPlan plan = plan_grasps(o, estimate, robot.state().T_world_base.translation());
       ASSERT_FALSE(plan.candidates.empty()) << name << ": " << plan.message;
       // What was the object's bottom is the estimate's top: those grasps come from below in
@@ -164,7 +171,8 @@ TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
   for (int k = 0; k < 8; ++k) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = (Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ()) *
-                  Eigen::AngleAxisd(k % 2 ? M_PI : 0.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+                  Eigen::AngleAxisd(k % 2 ? M_PI : 0.0, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
     T.translation() = Eigen::Vector3d(0.05 * k - 0.2, 0.1, 0.015);  // on the table, either way up
     const GraspPlan plan = plan_grasps(brick, T, base, config);
     ASSERT_EQ(plan.outcome, GraspOutcome::success) << plan.message;
@@ -181,7 +189,8 @@ TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
       for (const Eigen::Vector3d& p : corners) lowest = std::min(lowest, (c.T_world_tcp * p).z());
       EXPECT_GE(lowest, config.table_clearance - 1e-9);
       backed_off += lowest < config.table_clearance + 1e-6;
-      EXPECT_NEAR((c.T_world_tcp.translation() - c.T_world_pre.translation()).norm(), config.pre_grasp, 1e-9);
+      EXPECT_NEAR((c.T_world_tcp.translation() - c.T_world_pre.translation()).norm(),
+                  config.pre_grasp, 1e-9);
     }
   }
   EXPECT_GT(backed_off, 0);  // top-down at full depth the fingertips would touch the table
@@ -213,13 +222,15 @@ TEST(GraspPlan, AnOpenedCanIsTakenByItsRim) {
   ASSERT_EQ(rim.size(), walls.centres.size());
   for (std::size_t k = 0; k < rim.size(); ++k) {
     const Grasp& g = rim[k];
-    const Eigen::Vector3d radial = Eigen::Vector3d(walls.centres[k].x(), walls.centres[k].y(), 0.0).normalized();
+    const Eigen::Vector3d radial =
+        Eigen::Vector3d(walls.centres[k].x(), walls.centres[k].y(), 0.0).normalized();
     EXPECT_NEAR(g.width, can.wall, 1e-12);
     EXPECT_NEAR(g.T_object_tcp.linear().col(2).z(), -1.0, 1e-12);  // from the top
-    EXPECT_NEAR(std::abs(g.T_object_tcp.linear().col(1).dot(radial)), 1.0, 1e-12);  // across the wall
+    EXPECT_NEAR(std::abs(g.T_object_tcp.linear().col(1).dot(radial)), 1.0,
+                1e-12);  // across the wall
     const Eigen::Vector3d t = g.T_object_tcp.translation();
     EXPECT_NEAR(t.head<2>().norm(), 0.079 / 2 - can.wall / 2, 1e-12);  // on the wall's mid-line
-    EXPECT_NEAR(t.z(), 0.041 - 0.03, 1e-12);                             // 3 cm below the rim
+    EXPECT_NEAR(t.z(), 0.041 - 0.03, 1e-12);                           // 3 cm below the rim
     EXPECT_LT(g.quality, 0.0);  // gravity's lever arm: the rim's radius
   }
   // A 7.9 cm can with a 0.14 m hand: body grasps across it, and no rim grasp.
@@ -247,11 +258,13 @@ TEST_F(GraspTest, AJawLandingOnTheObjectRecentresTheGrasp) {
       Eigen::Isometry3d estimate = truth;
       const Eigen::Vector3d across = plan.candidates.front().T_world_tcp.linear().col(1);
       estimate.translation() += offset * across;
-      const GraspPlan shifted = plan_grasps(can, estimate, robot.state().T_world_base.translation());
+      const GraspPlan shifted =
+          plan_grasps(can, estimate, robot.state().T_world_base.translation());
       ASSERT_GT(std::abs(shifted.candidates.front().T_world_tcp.linear().col(1).dot(across)), 0.99);
       results[recentre] = execute_grasp(robot, can, 1, estimate, recentre ? GraspConfig{} : plain);
     }
-    EXPECT_EQ(results[0].outcome, GraspOutcome::collision_on_approach) << offset << ": " << results[0].message;
+    EXPECT_EQ(results[0].outcome, GraspOutcome::collision_on_approach)
+        << offset << ": " << results[0].message;
     EXPECT_EQ(results[0].recentred, 0);
     EXPECT_EQ(results[1].outcome, GraspOutcome::success) << offset << ": " << results[1].message;
     EXPECT_GE(results[1].recentred, 1);
@@ -263,8 +276,9 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   sim::SceneGeneratorConfig config;
   config.target = "foam_brick";
   SimRobot robot(sim::generate_scene(objects, config, 11, 0));
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
-                                   Eigen::Vector3d(0.15, 0.0, 0.4)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
+        Eigen::Vector3d(0.15, 0.0, 0.4)}) {
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     target.translation() = p;
@@ -273,10 +287,13 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
     ASSERT_EQ(m.status, MotionStatus::reached) << m.message;
     // No joint was asked to move faster than its limit.
     for (int i = 0; i < 7; ++i) {
-      EXPECT_LE(std::abs(robot.state().q[i] - q_before[i]) / PandaKinematics::kMaxSpeed[i], m.duration + 1e-9);
+      EXPECT_LE(std::abs(robot.state().q[i] - q_before[i]) / PandaKinematics::kMaxSpeed[i],
+                m.duration + 1e-9);
     }
     EXPECT_LT((robot.state().T_world_ee.translation() - p).norm(), 0.001);
-    EXPECT_LT(Eigen::AngleAxisd(robot.state().T_world_ee.linear() * target.linear().transpose()).angle(), 0.01745);
+    EXPECT_LT(
+        Eigen::AngleAxisd(robot.state().T_world_ee.linear() * target.linear().transpose()).angle(),
+        0.01745);
     EXPECT_GT(m.duration, 0.0);
   }
   const JointVector before = robot.state().q;
@@ -297,7 +314,8 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   Eigen::Isometry3d near = Eigen::Isometry3d::Identity();
   near.translation() = Eigen::Vector3d(0.1, 0.0, 0.3);
   for (const auto& [target, limits, reason] :
-       {std::tuple{far, MotionLimits{}, "outside the workspace"}, std::tuple{nan, MotionLimits{}, "not finite"},
+       {std::tuple{far, MotionLimits{}, "outside the workspace"},
+        std::tuple{nan, MotionLimits{}, "not finite"},
         std::tuple{near, fast, "exceeds the limit"}}) {
     const MotionResult r = robot.move_to(target, limits);
     EXPECT_EQ(r.status, MotionStatus::refused);
@@ -313,17 +331,20 @@ TEST_F(GraspTest, TheWristCameraSeesTheObjectFromAbove) {
   SimRobot robot(sim::generate_scene(objects, config, 11, 2));
   Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
   above.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  above.translation() = robot.world().T_world_object(1).translation() + Eigen::Vector3d(-0.06, 0.0, 0.45);
+  above.translation() =
+      robot.world().T_world_object(1).translation() + Eigen::Vector3d(-0.06, 0.0, 0.45);
   ASSERT_EQ(robot.move_to(above, MotionLimits{}).status, MotionStatus::reached);
   const Frame f = robot.capture();
   ASSERT_EQ(f.depth.width, 640);
-  const std::size_t target = static_cast<std::size_t>(std::count(f.segmentation.begin(), f.segmentation.end(), 1));
+  const std::size_t target =
+      static_cast<std::size_t>(std::count(f.segmentation.begin(), f.segmentation.end(), 1));
   EXPECT_GT(target, 5000u);  // the box's top fills a good part of the image
   // The camera looks down: its z axis points to the table.
   EXPECT_LT(f.T_world_cam.linear().col(2).z(), -0.9);
   // Depth at the box's pixels is the camera's height over the box's top.
   double sum = 0.0;
-  for (std::size_t i = 0; i < f.segmentation.size(); ++i) sum += f.segmentation[i] == 1 ? f.depth.depth[i] : 0.0;
+  for (std::size_t i = 0; i < f.segmentation.size(); ++i)
+    sum += f.segmentation[i] == 1 ? f.depth.depth[i] : 0.0;
   const double top = robot.world().T_world_object(1).translation().z() + 0.105;
   EXPECT_NEAR(sum / target, f.T_world_cam.translation().z() - top, 0.02);
 }
@@ -394,7 +415,8 @@ TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
   EXPECT_GT(from_the_side, 0);
   // Straight down, through the centre, the palm 4 mm above the top.
   const auto best = std::find_if(grasps.begin(), grasps.end(), [](const Grasp& g) {
-    return g.T_object_tcp.linear().col(2).z() < -0.999999 && std::abs(g.T_object_tcp.translation().y()) < 1e-6;
+    return g.T_object_tcp.linear().col(2).z() < -0.999999 &&
+           std::abs(g.T_object_tcp.translation().y()) < 1e-6;
   });
   ASSERT_NE(best, grasps.end());
   EXPECT_NEAR(best->quality, 0.0, 1e-6);

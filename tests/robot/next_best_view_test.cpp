@@ -82,7 +82,8 @@ Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner plan
   out.T_world_cam_end = source.current_view();
   if (source.last_frame()) {
     const auto& seg = source.last_frame()->segmentation;
-    out.target_pixels_wrist = static_cast<std::size_t>(std::count(seg.begin(), seg.end(), info.object_id));
+    out.target_pixels_wrist =
+        static_cast<std::size_t>(std::count(seg.begin(), seg.end(), info.object_id));
   }
   return out;
 }
@@ -104,16 +105,20 @@ TEST_F(RobotViewSourceTest, ReachesTheAskedCameraPoseAndSkipsPosesItCannotReach)
   EXPECT_EQ(source.captures(), 1);
   // The view's points are in the world: many lie on the target, above the table near its pose.
   EXPECT_GT(std::count_if(a.view->points_world.points.begin(), a.view->points_world.points.end(),
-                          [&](const Eigen::Vector3d& p) { return p.z() > 0.01 && (p - target).norm() < 0.15; }),
+                          [&](const Eigen::Vector3d& p) {
+                            return p.z() > 0.01 && (p - target).norm() < 0.15;
+                          }),
             2000);
   // Far outside the workspace: no motion, no capture, a reason.
-  const mit::ViewAttempt b = source.capture_from(mit::look_at(Eigen::Vector3d(1.5, 0.0, 0.5), target));
+  const mit::ViewAttempt b =
+      source.capture_from(mit::look_at(Eigen::Vector3d(1.5, 0.0, 0.5), target));
   EXPECT_FALSE(b.view.has_value());
   EXPECT_NE(b.reason.find("refused"), std::string::npos) << b.reason;
   EXPECT_EQ(source.captures(), 1);
 }
 
-class NextBestViewSim : public testing::MujocoTest, public ::testing::WithParamInterface<mit::ViewPlanner> {};
+class NextBestViewSim : public testing::MujocoTest,
+                        public ::testing::WithParamInterface<mit::ViewPlanner> {};
 
 TEST_P(NextBestViewSim, TheWristCameraSeesMoreOfTheTargetAndIcpLandsWithinOneCentimetre) {
   SimBackend backend(catalog(), sim::SampleConfig{});
@@ -134,11 +139,11 @@ TEST_P(NextBestViewSim, TheWristCameraSeesMoreOfTheTargetAndIcpLandsWithinOneCen
   EXPECT_GT(within, plain_within);
 }
 
-INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewSim, ::testing::Values(mit::ViewPlanner::field, mit::ViewPlanner::discrete),
+INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewSim,
+                         ::testing::Values(mit::ViewPlanner::field, mit::ViewPlanner::discrete),
                          [](const ::testing::TestParamInfo<mit::ViewPlanner>& info) {
                            return std::string(mit::to_string(info.param));
                          });
-
 
 }  // namespace
 }  // namespace posetriage::robot

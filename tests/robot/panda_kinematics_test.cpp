@@ -13,7 +13,8 @@ namespace {
 JointVector random_joints(std::mt19937_64& rng, double margin) {
   JointVector q;
   for (int i = 0; i < 7; ++i) {
-    std::uniform_real_distribution<double> u(PandaKinematics::kLower[i] + margin, PandaKinematics::kUpper[i] - margin);
+    std::uniform_real_distribution<double> u(PandaKinematics::kLower[i] + margin,
+                                             PandaKinematics::kUpper[i] - margin);
     q[i] = u(rng);
   }
   return q;

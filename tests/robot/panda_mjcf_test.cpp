@@ -39,13 +39,15 @@ TEST_F(PandaMjcfTest, MujocoForwardKinematicsMatchesTheDhTable) {
       ASSERT_GE(j, 0);
       EXPECT_DOUBLE_EQ(model->jnt_range[2 * j], PandaKinematics::kLower[i]);
       EXPECT_DOUBLE_EQ(model->jnt_range[2 * j + 1], PandaKinematics::kUpper[i]);
-      std::uniform_real_distribution<double> u(PandaKinematics::kLower[i], PandaKinematics::kUpper[i]);
+      std::uniform_real_distribution<double> u(PandaKinematics::kLower[i],
+                                               PandaKinematics::kUpper[i]);
       q[i] = u(rng);
       data->qpos[model->jnt_qposadr[j]] = q[i];
     }
     mj_kinematics(model.get(), data.get());
     const Eigen::Isometry3d expected = mount.T_world_base * kinematics.forward(q);
-    const Eigen::Vector3d p(data->site_xpos[3 * tcp], data->site_xpos[3 * tcp + 1], data->site_xpos[3 * tcp + 2]);
+    const Eigen::Vector3d p(data->site_xpos[3 * tcp], data->site_xpos[3 * tcp + 1],
+                            data->site_xpos[3 * tcp + 2]);
     Eigen::Matrix3d R;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) R(r, c) = data->site_xmat[9 * tcp + 3 * r + c];

@@ -143,7 +143,7 @@ TEST_F(RobotServerTest, BadBytesVersionsAndEmptyRequestsGetErrorRepliesAndServin
   EXPECT_EQ(old.status(), wire::WRONG_VERSION);
   EXPECT_NE(old.error().find("version 2"), std::string::npos) << old.error();
   EXPECT_EQ(answer(server, bytes_of(heartbeat, 1)).status(), wire::WRONG_VERSION);  // no plan_only
-  EXPECT_EQ(answer(server, bytes_of(wire::Request{})).status(), wire::MALFORMED);  // no call
+  EXPECT_EQ(answer(server, bytes_of(wire::Request{})).status(), wire::MALFORMED);   // no call
   EXPECT_EQ(robot.moves, 0);
   const wire::Reply ok = answer(server, bytes_of(heartbeat));
   EXPECT_EQ(ok.status(), wire::OK);
@@ -190,7 +190,9 @@ TEST(RobotServerSim, TruthQueriesForUnknownObjectsAreMalformed) {
   box.shape = scenes::ShapeKind::box;
   box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
   box.mass = 0.411;
-  SimRobot sim_robot(sim::generate_scene(scenes::ObjectCatalog{{box}}, sim::SceneGeneratorConfig{}, 11, 1), {}, 0.05);
+  SimRobot sim_robot(
+      sim::generate_scene(scenes::ObjectCatalog{{box}}, sim::SceneGeneratorConfig{}, 11, 1), {},
+      0.05);
   SimRobotView view(sim_robot);
   ServerConfig config;
   config.bind = "inproc://truth";
@@ -206,7 +208,8 @@ TEST(RobotServerSim, TruthQueriesForUnknownObjectsAreMalformed) {
   target.mutable_truth()->set_object_id(1);
   const wire::Reply r = answer(server, bytes_of(target));
   ASSERT_EQ(r.status(), wire::OK) << r.error();
-  EXPECT_TRUE(remote::get_pose(r.truth().t_world_object(), "t").isApprox(sim_robot.T_world_object(1), 0.0));
+  EXPECT_TRUE(
+      remote::get_pose(r.truth().t_world_object(), "t").isApprox(sim_robot.T_world_object(1), 0.0));
 }
 
 // Issue 19, defect 8: sizes from the network are bounded and echoed text is clipped.
@@ -265,9 +268,12 @@ TEST(SafetyLimits, HardPhysicalBoundsCannotBeRaised) {
   EXPECT_EQ(problem([](SafetyLimits& s) { s.max_grip_force = 71.0; }), "max_grip_force");
   EXPECT_EQ(problem([](SafetyLimits& s) { s.max_linear_speed = 1e9; }), "max_linear_speed");
   EXPECT_EQ(problem([](SafetyLimits& s) { s.max_angular_speed = 2.6; }), "max_angular_speed");
-  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_angular_speed = std::nan(""); }), "max_angular_speed");
-  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.min() = Eigen::Vector3d::Constant(-1e9); }), "workspace_min");
-  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.max() = Eigen::Vector3d(0.45, 0.45, 1e9); }), "workspace_max");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.max_angular_speed = std::nan(""); }),
+            "max_angular_speed");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.min() = Eigen::Vector3d::Constant(-1e9); }),
+            "workspace_min");
+  EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.max() = Eigen::Vector3d(0.45, 0.45, 1e9); }),
+            "workspace_max");
   EXPECT_EQ(problem([](SafetyLimits& s) { s.workspace.max().x() = -0.5; }), "workspace_max");
   // The server and the client refuse them at construction, naming the key.
   FakeRobot robot;
@@ -278,7 +284,8 @@ TEST(SafetyLimits, HardPhysicalBoundsCannotBeRaised) {
     RobotServer server(robot, server_config);
     FAIL() << "a 1e9 N grip force was taken";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("robot.safety.max_grip_force"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("robot.safety.max_grip_force"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("1e+09"), std::string::npos) << e.what();
   }
   RemoteConfig client;
@@ -299,15 +306,16 @@ TEST(SafetyLimits, HardPhysicalBoundsCannotBeRaised) {
 
 // Issue 19, defect 10: endpoints are tcp://HOST:PORT with a port in 1-65535.
 TEST(Endpoints, PortsAndSchemesAreChecked) {
-  for (const std::string ok : {"tcp://127.0.0.1:5555", "tcp://robot.local:1", "tcp://[::1]:65535", "ipc:///tmp/robot",
-                               "inproc://robot"}) {
+  for (const std::string ok : {"tcp://127.0.0.1:5555", "tcp://robot.local:1", "tcp://[::1]:65535",
+                               "ipc:///tmp/robot", "inproc://robot"}) {
     EXPECT_EQ(endpoint_problem(ok, false), "") << ok;
   }
   EXPECT_EQ(endpoint_problem("tcp://127.0.0.1:*", true), "");
   EXPECT_EQ(endpoint_problem("tcp://*:5555", true), "");
-  for (const std::string bad : {"tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "tcp://127.0.0.1:", "tcp://127.0.0.1",
-                                "tcp://:5555", "tcp://h:55a5", "tcp://h:-1", "tcp://127.0.0.1:*", "udp://h:1", "ipc://",
-                                "carrier-pigeon://roof"}) {
+  for (const std::string bad :
+       {"tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "tcp://127.0.0.1:", "tcp://127.0.0.1",
+        "tcp://:5555", "tcp://h:55a5", "tcp://h:-1", "tcp://127.0.0.1:*", "udp://h:1", "ipc://",
+        "carrier-pigeon://roof"}) {
     EXPECT_NE(endpoint_problem(bad, false), "") << bad;
   }
   RemoteConfig far;
@@ -370,7 +378,8 @@ TEST(RobotReplies, MalformedRepliesAreRemoteCallErrors) {
     EXPECT_LT(std::string(e.what()).size(), 2 * remote::kMaxErrorBytes);
   }
   const std::string none;
-  EXPECT_THROW(remote::parse_reply(none.data(), remote::kMaxReplyBytes + 1, where, "call"), RemoteCallError);
+  EXPECT_THROW(remote::parse_reply(none.data(), remote::kMaxReplyBytes + 1, where, "call"),
+               RemoteCallError);
   wire::Reply unversioned;
   EXPECT_THROW(parsed(unversioned), RemoteCallError);
 }
@@ -571,7 +580,9 @@ TEST(RemoteRobot, AnAbsentServerIsReportedWithinTheShortTimeoutForEveryCall) {
     remote.prepare({"cracker_box", "none", 1});
     FAIL() << "no error";
   } catch (const ConnectionError& e) {
-    EXPECT_NE(std::string(e.what()).find("no reply for 'prepare' (no connection within the timeout of 0.3 s)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(
+                  "no reply for 'prepare' (no connection within the timeout of 0.3 s)"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_THROW(remote.gripper().open(), ConnectionError);
@@ -588,7 +599,8 @@ TEST_F(LoopbackTest, ASilentServerTimesOutAndTheNextCallReconnects) {
     remote.arm().state();
     FAIL() << "no timeout";
   } catch (const ConnectionError& e) {
-    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     EXPECT_GT(waited, 0.45);
     EXPECT_LT(waited, 1.4);
     EXPECT_NE(std::string(e.what()).find("'state'"), std::string::npos) << e.what();

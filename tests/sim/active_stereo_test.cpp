@@ -211,12 +211,14 @@ TEST_F(ActiveStereoTest, BoxCastsAnInvalidBandOnTheSideAwayFromTheProjector) {
     for (int row = v - 10; row <= v + 10; ++row) {
       for (int u = u0; u < u1; ++u) {
         ++total;
-        invalid += frame.depth.depth[static_cast<std::size_t>(row) * ideal.camera.width + u] == 0.0f;
+        invalid +=
+            frame.depth.depth[static_cast<std::size_t>(row) * ideal.camera.width + u] == 0.0f;
       }
     }
     return static_cast<double>(invalid) / total;
   };
-  const double shadow = invalid_share(left - 10, left - 2), lit = invalid_share(right + 3, right + 11);
+  const double shadow = invalid_share(left - 10, left - 2),
+               lit = invalid_share(right + 3, right + 11);
   // Measured: shadow band 100 % invalid, lit band 0 %.
   RecordProperty("shadow_band_invalid", std::to_string(shadow));
   RecordProperty("lit_band_invalid", std::to_string(lit));
@@ -241,12 +243,14 @@ TEST_F(ActiveStereoTest, ReflectiveSurfaceLosesMostOfItsDepth) {
   SimWorld world(spec);
   const LabeledView ideal = world.render(false);
   const auto bad_share = [&](const std::function<int(const Eigen::Vector3d&)>& reflective) {
-    const StereoFrame frame = stereo_depth(world, ideal.camera, StereoSensorConfig{}, 5, reflective);
+    const StereoFrame frame =
+        stereo_depth(world, ideal.camera, StereoSensorConfig{}, 5, reflective);
     int bad = 0, total = 0;
     for (std::size_t i = 0; i < ideal.object_id.size(); ++i) {
       if (ideal.object_id[i] != 1 || !(ideal.depth.depth[i] > 0.0f)) continue;
       ++total;
-      bad += !(frame.depth.depth[i] > 0.0f) || std::abs(frame.depth.depth[i] - ideal.depth.depth[i]) > 0.01;
+      bad += !(frame.depth.depth[i] > 0.0f) ||
+             std::abs(frame.depth.depth[i] - ideal.depth.depth[i]) > 0.01;
     }
     return static_cast<double>(bad) / total;
   };

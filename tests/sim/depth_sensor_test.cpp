@@ -28,8 +28,8 @@ DepthSensorConfig only(bool DepthSensorConfig::*stage) {
 TEST(DepthSensor, AxialNoiseOnAFlatTargetAt1mMatchesTheFormula) {
   const core::PinholeCamera K;
   const core::DepthImage ideal = wall(K, 1.0f);
-  const core::DepthImage noisy =
-      apply_depth_sensor(ideal, K, nullptr, Eigen::Isometry3d::Identity(), only(&DepthSensorConfig::axial_noise), 3);
+  const core::DepthImage noisy = apply_depth_sensor(
+      ideal, K, nullptr, Eigen::Isometry3d::Identity(), only(&DepthSensorConfig::axial_noise), 3);
   // Central pixels (the estimated normal is exact there, theta ~ 0 for a fronto-parallel wall
   // only at the centre; use the formula at each pixel's true angle).
   double sum = 0.0, sum_sq = 0.0, expected_sq = 0.0;
@@ -57,7 +57,8 @@ TEST(DepthSensor, QuantisationPutsDisparityOnTheSubpixelGrid) {
   const core::PinholeCamera K;
   const DepthSensorConfig c = only(&DepthSensorConfig::quantization);
   for (float z : {0.5f, 0.8f, 1.3f, 2.0f}) {
-    const core::DepthImage q = apply_depth_sensor(wall(K, z), K, nullptr, Eigen::Isometry3d::Identity(), c, 1);
+    const core::DepthImage q =
+        apply_depth_sensor(wall(K, z), K, nullptr, Eigen::Isometry3d::Identity(), c, 1);
     const double d = K.fx * c.baseline / q.depth[1000];
     EXPECT_NEAR(d / c.subpixel, std::round(d / c.subpixel), 1e-3);
     // The depth error is at most half a disparity step: z^2 / (f b) * subpixel / 2.
@@ -69,9 +70,15 @@ TEST(DepthSensor, DropoutRemovesOutOfRangeAndGrazingPixels) {
   const core::PinholeCamera K;
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.dropout_base = 0.0;
-  EXPECT_EQ(apply_depth_sensor(wall(K, 0.1f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1).depth[5000], 0.0f);
-  EXPECT_EQ(apply_depth_sensor(wall(K, 5.0f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1).depth[5000], 0.0f);
-  EXPECT_EQ(apply_depth_sensor(wall(K, 1.0f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1).depth[5000], 1.0f);
+  EXPECT_EQ(apply_depth_sensor(wall(K, 0.1f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1)
+                .depth[5000],
+            0.0f);
+  EXPECT_EQ(apply_depth_sensor(wall(K, 5.0f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1)
+                .depth[5000],
+            0.0f);
+  EXPECT_EQ(apply_depth_sensor(wall(K, 1.0f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1)
+                .depth[5000],
+            1.0f);
 }
 
 TEST(DepthSensor, GrazingSurfacesDropOutFarMoreThanFrontalOnes) {
@@ -81,15 +88,18 @@ TEST(DepthSensor, GrazingSurfacesDropOutFarMoreThanFrontalOnes) {
   const double tilt = 80.0 * M_PI / 180.0;
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
-      // Plane through (0, 0, 1) with normal (0, -sin t, -cos t)... z = 1 / (1 + tan(t) (v - cy) / fy).
+      // Plane through (0, 0, 1) with normal (0, -sin t, -cos t)... z = 1 / (1 + tan(t) (v - cy) /
+      // fy).
       const double denom = 1.0 + std::tan(tilt) * (v - K.cy) / K.fy;
-      floor.depth[static_cast<std::size_t>(v) * K.width + u] = denom > 0.2 ? static_cast<float>(1.0 / denom) : 0.0f;
+      floor.depth[static_cast<std::size_t>(v) * K.width + u] =
+          denom > 0.2 ? static_cast<float>(1.0 / denom) : 0.0f;
     }
   }
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.max_range = 5.0;
   const auto missing = [&](const core::DepthImage& in) {
-    const core::DepthImage out = apply_depth_sensor(in, K, nullptr, Eigen::Isometry3d::Identity(), c, 2);
+    const core::DepthImage out =
+        apply_depth_sensor(in, K, nullptr, Eigen::Isometry3d::Identity(), c, 2);
     int lost = 0, total = 0;
     for (int v = 200; v < 280; ++v) {
       for (int u = 200; u < 440; ++u) {
@@ -129,7 +139,8 @@ TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
   core::DepthImage projector = wall(K, 1.0f);
   const int shift = static_cast<int>(std::round(K.fx * 0.05 / 0.5));
   for (int v = 200; v < 280; ++v) {
-    for (int u = 280 - shift; u < 360 - shift; ++u) projector.depth[static_cast<std::size_t>(v) * K.width + u] = 0.5f;
+    for (int u = 280 - shift; u < 360 - shift; ++u)
+      projector.depth[static_cast<std::size_t>(v) * K.width + u] = 0.5f;
   }
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.dropout_base = 0.0;
@@ -137,7 +148,8 @@ TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
   const core::DepthImage out = apply_depth_sensor(ideal, K, &projector, T_cam_projector, c, 1);
   // Wall pixels just left of the plate are in its shadow; far from it they are not.
   int shadowed = 0;
-  for (int u = 250; u < 280; ++u) shadowed += out.depth[static_cast<std::size_t>(240) * K.width + u] == 0.0f;
+  for (int u = 250; u < 280; ++u)
+    shadowed += out.depth[static_cast<std::size_t>(240) * K.width + u] == 0.0f;
   EXPECT_GT(shadowed, 15);
   EXPECT_GT(out.depth[static_cast<std::size_t>(240) * K.width + 100], 0.0f);
   EXPECT_GT(out.depth[static_cast<std::size_t>(240) * K.width + 320], 0.0f);  // the plate itself

@@ -10,7 +10,8 @@ namespace {
 
 TEST(MujocoError, RejectedModelCarriesMujocosMessageAndContext) {
   try {
-    load_model("<mujoco><worldbody><geom type='box' size='-1'/></worldbody></mujoco>", {}, "scene 'broken'");
+    load_model("<mujoco><worldbody><geom type='box' size='-1'/></worldbody></mujoco>", {},
+               "scene 'broken'");
     FAIL() << "expected MujocoError";
   } catch (const MujocoError& e) {
     const std::string message = e.what();
@@ -20,12 +21,14 @@ TEST(MujocoError, RejectedModelCarriesMujocosMessageAndContext) {
 }
 
 TEST(MujocoError, MissingMeshFileIsAnError) {
-  EXPECT_THROW(load_model("<mujoco/>", {{"mesh.obj", "/nonexistent/mesh.obj"}}, "scene"), MujocoError);
+  EXPECT_THROW(load_model("<mujoco/>", {{"mesh.obj", "/nonexistent/mesh.obj"}}, "scene"),
+               MujocoError);
 }
 
 TEST(MujocoError, WarningDuringSimulationThrowsWithContext) {
   const ModelPtr model = load_model(
-      "<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>", {}, "ball");
+      "<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>", {},
+      "ball");
   const DataPtr data = make_data(model.get());
   data->qvel[0] = 1e300;
   try {

@@ -61,7 +61,8 @@ TEST_F(RendererTest, PlaneAndBoxDepthAtKnownDistances) {
         EXPECT_NEAR(p_world.z(), 0.0, 1e-3);
         ++floor_pixels;
       }
-      if (view.geom[i] == cube && std::abs(p_world.x() - 0.15) < 0.045 && std::abs(p_world.y()) < 0.045) {
+      if (view.geom[i] == cube && std::abs(p_world.x() - 0.15) < 0.045 &&
+          std::abs(p_world.y()) < 0.045) {
         EXPECT_NEAR(z, 0.9, 1e-3) << u << "," << v;
         ++cube_pixels;
       }
@@ -110,7 +111,8 @@ TEST_F(RendererTest, ZBufferLinearisationRoundTrips) {
 TEST(Renderer, TooSmallOffscreenBufferIsAnError) {
   const ModelPtr model = load_model(
       "<mujoco><visual><global offwidth='64' offheight='48'/></visual><worldbody>"
-      "<camera name='c' pos='0 0 1'/></worldbody></mujoco>", {}, "small buffer scene");
+      "<camera name='c' pos='0 0 1'/></worldbody></mujoco>",
+      {}, "small buffer scene");
   EXPECT_THROW(Renderer(model.get(), 640, 480), MujocoError);
 }
 

@@ -32,7 +32,8 @@ class SampleTest : public testing::MujocoTest {};
 
 // Angle of the rotation between a sample's truth and its initial hypothesis.
 double rotation_angle(const Sample& s) {
-  return Eigen::AngleAxisd(s.T_cam_object.linear().transpose() * s.T_cam_object_init.linear()).angle();
+  return Eigen::AngleAxisd(s.T_cam_object.linear().transpose() * s.T_cam_object_init.linear())
+      .angle();
 }
 
 TEST_F(SampleTest, OccluderAndObjectsCarryTheirIdsInTheSegmentation) {
@@ -42,7 +43,8 @@ TEST_F(SampleTest, OccluderAndObjectsCarryTheirIdsInTheSegmentation) {
   occluder.size = Eigen::Vector3d(0.05, 0.05, 0.05);
   // Halfway between the camera and the target: it must show up with its own id.
   occluder.T_world_occluder.translation() =
-      0.5 * (spec.camera.T_world_cam.translation() + spec.objects.front().T_world_object.translation());
+      0.5 *
+      (spec.camera.T_world_cam.translation() + spec.objects.front().T_world_object.translation());
   spec.occluders.push_back(occluder);
   SimWorld world(spec);
   const LabeledView shown = world.render(false, true);
@@ -71,7 +73,9 @@ TEST_F(SampleTest, StereoSameSeedSameBytes) {
   const Sample b = make_sample(catalog(), config, ErrorCase::noise, 4, 1);
   EXPECT_EQ(a.depth.depth, b.depth.depth);
   EXPECT_EQ(a.ir_left.pixels, b.ir_left.pixels);
-  EXPECT_GT(std::count_if(a.depth.depth.begin(), a.depth.depth.end(), [](float z) { return z > 0.0f; }), 100000);
+  EXPECT_GT(
+      std::count_if(a.depth.depth.begin(), a.depth.depth.end(), [](float z) { return z > 0.0f; }),
+      100000);
 }
 
 TEST_F(SampleTest, BackProjectedTargetLiesOnTheBox) {
@@ -113,7 +117,8 @@ TEST_F(SampleTest, BadInitStartsFarAndNoneStartsNear) {
   const SampleConfig config;
   for (std::uint64_t i = 0; i < 3; ++i) {
     const Sample bad = make_sample(catalog(), config, ErrorCase::bad_init, 2, i);
-    const double off = (bad.T_cam_object_init.translation() - bad.T_cam_object.translation()).norm();
+    const double off =
+        (bad.T_cam_object_init.translation() - bad.T_cam_object.translation()).norm();
     EXPECT_GE(off, config.cases.bad_init_translation_min - 1e-9);
     EXPECT_LE(off, config.cases.bad_init_translation_max + 1e-9);
     const double turn = rotation_angle(bad);
@@ -157,7 +162,8 @@ TEST_F(SampleTest, OpenCanInteriorIsReflectiveAsAWhole) {
       const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
       const double z = s.clean.depth.depth[i];
       if (s.clean.object_id[i] != 1 || !(z > 0.0)) continue;
-      const Eigen::Vector3d p = T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
+      const Eigen::Vector3d p =
+          T_object_cam * Eigen::Vector3d((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
       interior += scenes::is_interior(open, p);
     }
   }

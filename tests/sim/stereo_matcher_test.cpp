@@ -24,7 +24,8 @@ Pair make_pair(int w, int h, const std::vector<float>& disparity, std::uint64_t 
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> grey(0, 255);
   // A texture twice as wide, sampled by both views at their own x.
-  std::vector<std::uint8_t> texture_far(static_cast<std::size_t>(w) * h), texture_near(texture_far.size());
+  std::vector<std::uint8_t> texture_far(static_cast<std::size_t>(w) * h),
+      texture_near(texture_far.size());
   for (auto& t : texture_far) t = static_cast<std::uint8_t>(grey(rng));
   for (auto& t : texture_near) t = static_cast<std::uint8_t>(grey(rng));
   Pair p;

@@ -49,7 +49,8 @@ std::string read_text(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-core::PointCloud single_view(const core::TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object) {
+core::PointCloud single_view(const core::TriangleMesh& mesh,
+                             const Eigen::Isometry3d& T_cam_object) {
   const core::PinholeCamera camera;
   return core::back_project(core::render_depth(mesh, T_cam_object, camera), camera);
 }

@@ -45,7 +45,8 @@ TEST(DepthRaster, BackProjectionLandsOnTheVisibleSurface) {
     const Eigen::Vector3d p = T_cam_box.inverse() * p_cam;
     int axis;
     EXPECT_NEAR(p.cwiseAbs().maxCoeff(&axis), 0.05, 1e-5);
-    const Eigen::Vector3d n_cam = T_cam_box.linear() * (Eigen::Vector3d::Unit(axis) * (p[axis] > 0 ? 1 : -1));
+    const Eigen::Vector3d n_cam =
+        T_cam_box.linear() * (Eigen::Vector3d::Unit(axis) * (p[axis] > 0 ? 1 : -1));
     EXPECT_LT(n_cam.dot(p_cam), 1e-9);
   }
 }

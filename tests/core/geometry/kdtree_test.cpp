@@ -17,7 +17,8 @@ TEST(KdTree, MatchesBruteForce) {
   for (int q = 0; q < 300; ++q) {
     const Eigen::Vector3d query(2 * u(rng), 2 * u(rng), 2 * u(rng));
     std::vector<std::pair<double, std::size_t>> all;
-    for (std::size_t i = 0; i < points.size(); ++i) all.emplace_back((points[i] - query).squaredNorm(), i);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      all.emplace_back((points[i] - query).squaredNorm(), i);
     std::sort(all.begin(), all.end());
     const KdTree::Neighbor n = tree.nearest(query);
     EXPECT_EQ(n.index, all[0].second);

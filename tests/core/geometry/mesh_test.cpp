@@ -48,13 +48,15 @@ TEST(Mesh, PrimitivesHaveTheirAreas) {
   EXPECT_NEAR(make_box(e).area(), 2 * (e.x() * e.y() + e.x() * e.z() + e.y() * e.z()), 1e-12);
   // A 256-gon cylinder is within 0.01 % of the smooth one.
   const double r = 0.0335, h = 0.102;
-  EXPECT_NEAR(make_cylinder(r, h, 256).area(), 2 * M_PI * r * (r + h), 2e-4 * 2 * M_PI * r * (r + h));
+  EXPECT_NEAR(make_cylinder(r, h, 256).area(), 2 * M_PI * r * (r + h),
+              2e-4 * 2 * M_PI * r * (r + h));
 }
 
 TEST(Mesh, PrimitiveNormalsPointOutwards) {
   for (const TriangleMesh& mesh : {make_box({0.1, 0.2, 0.3}), make_cylinder(0.05, 0.1, 16)}) {
     for (const auto& t : mesh.triangles) {
-      const Eigen::Vector3d a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+      const Eigen::Vector3d a = mesh.vertices[t[0]], b = mesh.vertices[t[1]],
+                            c = mesh.vertices[t[2]];
       const Eigen::Vector3d n = (b - a).cross(c - a);
       EXPECT_GT(n.dot((a + b + c) / 3.0), 0.0);
     }

@@ -40,7 +40,8 @@ TEST(Pose, QuaternionIsXyzwAndNormalised) {
 TEST(Pose, RotationAngleKnownAnswersAndPrecision) {
   for (double a : {1e-7, 1e-4, 0.3, 1.0, 2.5, M_PI - 1e-6}) {
     const Eigen::Isometry3d T = pose_from_axis_angle({1, -2, 0.5}, a, {0, 0, 0});
-    EXPECT_NEAR(rotation_angle_between(Eigen::Matrix3d::Identity(), T.linear()), a, 1e-12 + 1e-9 * a);
+    EXPECT_NEAR(rotation_angle_between(Eigen::Matrix3d::Identity(), T.linear()), a,
+                1e-12 + 1e-9 * a);
   }
 }
 
@@ -48,8 +49,8 @@ TEST(Pose, ComposedWithInverseIsIdentity) {
   std::mt19937_64 rng(2);
   std::normal_distribution<double> g(0.0, 1.0);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Isometry3d T = pose_from_axis_angle({g(rng), g(rng), g(rng)}, 3.0 * g(rng),
-                                                     {g(rng), g(rng), g(rng)});
+    const Eigen::Isometry3d T =
+        pose_from_axis_angle({g(rng), g(rng), g(rng)}, 3.0 * g(rng), {g(rng), g(rng), g(rng)});
     const PoseDelta d = pose_delta(T, T);
     EXPECT_LT(d.angle, 1e-7);
     EXPECT_LT(d.translation, 1e-12);

@@ -91,7 +91,8 @@ TEST(SurfaceSampling, SameSeedSamePoints) {
 double min_pair_distance(const std::vector<Eigen::Vector3d>& points) {
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    for (std::size_t j = i + 1; j < points.size(); ++j) best = std::min(best, (points[i] - points[j]).norm());
+    for (std::size_t j = i + 1; j < points.size(); ++j)
+      best = std::min(best, (points[i] - points[j]).norm());
   }
   return best;
 }
@@ -166,9 +167,11 @@ namespace {
 TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {
   PointCloud cloud;
   for (int i = 0; i < 40; ++i) {
-    for (int j = 0; j < 40; ++j) cloud.points.emplace_back(0.002 * i, 0.002 * j, 0.5);  // a 2 mm grid
+    for (int j = 0; j < 40; ++j)
+      cloud.points.emplace_back(0.002 * i, 0.002 * j, 0.5);  // a 2 mm grid
   }
-  for (int k = 0; k < 10; ++k) cloud.points.emplace_back(0.03 * k, 0.2, 0.5 + 0.02 * k);  // stray points
+  for (int k = 0; k < 10; ++k)
+    cloud.points.emplace_back(0.03 * k, 0.2, 0.5 + 0.02 * k);  // stray points
   const PointCloud kept = remove_isolated_points(cloud, 0.005, 6);
   EXPECT_EQ(kept.size(), 1600u);
   for (const auto& p : kept.points) EXPECT_LT(p.y(), 0.1);
@@ -193,9 +196,11 @@ TEST(FarthestPointSampling, EveryPickIsTheFarthestPoint) {
   std::normal_distribution<double> g(0.0, 0.1);
   for (std::size_t n : {1u, 63u, 64u, 65u, 1000u, 5000u}) {
     std::vector<Eigen::Vector3d> cloud;
-    for (std::size_t i = 0; i < n; ++i) cloud.emplace_back(g(rng), 0.3 * g(rng), i % 2 ? g(rng) : 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.emplace_back(g(rng), 0.3 * g(rng), i % 2 ? g(rng) : 0.0);
     const std::size_t first = n / 3;
-    const std::vector<std::size_t> idx = farthest_point_sampling(cloud, std::min<std::size_t>(n, 200), first);
+    const std::vector<std::size_t> idx =
+        farthest_point_sampling(cloud, std::min<std::size_t>(n, 200), first);
     ASSERT_EQ(idx.size(), std::min<std::size_t>(n, 200));
     EXPECT_EQ(idx.front(), first);
     std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
@@ -204,7 +209,8 @@ TEST(FarthestPointSampling, EveryPickIsTheFarthestPoint) {
         const double best = *std::max_element(nearest.begin(), nearest.end());
         EXPECT_NEAR(nearest[idx[k]], best, 1e-6 * best + 1e-12) << "n " << n << " pick " << k;
       }
-      for (std::size_t i = 0; i < n; ++i) nearest[i] = std::min(nearest[i], (cloud[i] - cloud[idx[k]]).squaredNorm());
+      for (std::size_t i = 0; i < n; ++i)
+        nearest[i] = std::min(nearest[i], (cloud[i] - cloud[idx[k]]).squaredNorm());
     }
     EXPECT_EQ(std::set<std::size_t>(idx.begin(), idx.end()).size(), idx.size());
   }
@@ -220,7 +226,8 @@ TEST(RemoveIsolatedPoints, MatchesABruteForceCount) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   PointCloud cloud;
-  for (int i = 0; i < 1500; ++i) cloud.points.emplace_back(u(rng), u(rng), 0.4 * u(rng) - 0.01);  // crosses 0
+  for (int i = 0; i < 1500; ++i)
+    cloud.points.emplace_back(u(rng), u(rng), 0.4 * u(rng) - 0.01);  // crosses 0
   for (int k : {1, 3, 6}) {
     const PointCloud kept = remove_isolated_points(cloud, 0.006, k);
     std::vector<Eigen::Vector3d> expected;

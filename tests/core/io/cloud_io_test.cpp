@@ -45,8 +45,10 @@ TEST_P(CloudRoundTrip, PointsSurviveWithFloatPrecision) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, CloudRoundTrip,
-                         ::testing::Values(std::make_pair("ply", false), std::make_pair("ply", true),
-                                           std::make_pair("pcd", false), std::make_pair("pcd", true),
+                         ::testing::Values(std::make_pair("ply", false),
+                                           std::make_pair("ply", true),
+                                           std::make_pair("pcd", false),
+                                           std::make_pair("pcd", true),
                                            std::make_pair("PLY", false)));
 
 TEST(CloudIo, EmptyCloudRoundTrips) {
@@ -75,7 +77,8 @@ TEST(CloudIo, UnsupportedExtension) {
 
 TEST(CloudIo, MalformedFilesAreErrors) {
   TempDir dir;
-  write_text(dir.file("bad.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
+  write_text(dir.file("bad.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
   write_text(dir.file("bad.pcd"), "this is no pcd\n");
   write_text(dir.file("empty.pcd"), "");
   // Whole files cut short, ASCII and binary.

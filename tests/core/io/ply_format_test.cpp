@@ -19,8 +19,10 @@ using testing::TempDir;
 using testing::write_text;
 
 const std::string kVertexHeader =
-    "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
-const std::string kFaceHeader = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float "
+    "z\n";
+const std::string kFaceHeader =
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
 const std::string kVertices = "0 0 0\n1 0 0\n1 2 0\n0 2 0\n";
 
 // The message of the InputError `parse_ply` throws for `bytes`, or "" if it does not throw.
@@ -34,7 +36,8 @@ std::string error_of(const std::string& bytes) {
 }
 
 TEST(PlyFormat, QuadIsTriangulatedAsAFan) {
-  const PlyContents ply = parse_ply(kVertexHeader + kFaceHeader + kVertices + "4 0 1 2 3\n", "quad.ply");
+  const PlyContents ply =
+      parse_ply(kVertexHeader + kFaceHeader + kVertices + "4 0 1 2 3\n", "quad.ply");
   ASSERT_EQ(ply.vertices.size(), 4u);
   ASSERT_EQ(ply.triangles.size(), 2u);
   EXPECT_EQ(ply.triangles[0], Eigen::Vector3i(0, 1, 2));
@@ -46,9 +49,9 @@ TEST(PlyFormat, QuadIsTriangulatedAsAFan) {
 TEST(PlyFormat, MalformedFacesAreErrorsNotCrashes) {
   const std::string head = kVertexHeader + kFaceHeader + kVertices;
   const std::pair<std::string, std::string> cases[] = {
-      {head + "3 0 1 4\n", "outside [0, 4)"},          // index equal to the vertex count
-      {head + "3 0 1 -1\n", "outside [0, 4)"},         // negative index
-      {head + "3 0 1 2000000000\n", "outside [0, 4)"},  // far out of range
+      {head + "3 0 1 4\n", "outside [0, 4)"},              // index equal to the vertex count
+      {head + "3 0 1 -1\n", "outside [0, 4)"},             // negative index
+      {head + "3 0 1 2000000000\n", "outside [0, 4)"},     // far out of range
       {head + "9 0 1 2\n", "more than the record holds"},  // list count larger than the line
       {head + "2 0 1\n", "at least 3"},
       {head + "3 0 1 2 3\n", "more values on the line"},
@@ -64,24 +67,29 @@ TEST(PlyFormat, MalformedFacesAreErrorsNotCrashes) {
 
 TEST(PlyFormat, DeclaredCountsAreCheckedAgainstTheFileSize) {
   // 2^32 + 1 vertices does not fit the index type; 10^8 vertices do not fit a 1.3 KB file.
-  const std::string huge = "ply\nformat binary_little_endian 1.0\nelement vertex 4294967297\nproperty float x\n"
-                           "property float y\nproperty float z\nend_header\n";
+  const std::string huge =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4294967297\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   EXPECT_NE(error_of(huge).find("count in [0,"), std::string::npos) << error_of(huge);
-  std::string big = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
-                    "property float y\nproperty float z\nend_header\n";
+  std::string big =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   big.resize(1300, '\0');
   EXPECT_NE(error_of(big).find("more than the file"), std::string::npos) << error_of(big);
-  std::string ascii = "ply\nformat ascii 1.0\nelement vertex 100000000\nproperty float x\n"
-                      "property float y\nproperty float z\nend_header\n";
+  std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 100000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   ascii.resize(1300, ' ');
   EXPECT_NE(error_of(ascii).find("more than the file"), std::string::npos) << error_of(ascii);
   // A face list claiming more indices than the binary body holds.
-  std::string faces = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
-                      "property float y\nproperty float z\nelement face 1\n"
-                      "property list uint int vertex_indices\nend_header\n";
+  std::string faces =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uint int vertex_indices\nend_header\n";
   const std::uint32_t count = 0xffffffffu;
   faces.append(reinterpret_cast<const char*>(&count), 4);
-  EXPECT_NE(error_of(faces).find("more than the record holds"), std::string::npos) << error_of(faces);
+  EXPECT_NE(error_of(faces).find("more than the record holds"), std::string::npos)
+      << error_of(faces);
 }
 
 TEST(PlyFormat, MalformedHeadersAreErrors) {
@@ -93,7 +101,8 @@ TEST(PlyFormat, MalformedHeadersAreErrors) {
       {"ply\nformat ascii 1.0\nproperty float x\nend_header\n", "before any element"},
       {"ply\nformat ascii 1.0\nelement vertex -3\nend_header\n", "count in [0,"},
       {"ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown type"},
-      {"ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\nend_header\n",
+      {"ply\nformat ascii 1.0\nelement face 1\nproperty list float int "
+       "vertex_indices\nend_header\n",
        "integer type"},
       {"ply\nformat ascii 1.0\nelement vertex 1\nend_header\n1\n", "no properties"},
       {"ply\nformat ascii 1.0\nbogus\nend_header\n", "unknown keyword"},
@@ -109,7 +118,8 @@ TEST(PlyFormat, MalformedHeadersAreErrors) {
 TEST(PlyFormat, BinaryEncodingsAndTypesMatchAscii) {
   const double xs[3][3] = {{0.5, -1.25, 2.0}, {1.0, 0.0, -0.125}, {3.0, 4.0, 5.5}};
   auto binary = [&](bool little) {
-    std::string s = std::string("ply\nformat ") + (little ? "binary_little_endian" : "binary_big_endian") +
+    std::string s = std::string("ply\nformat ") +
+                    (little ? "binary_little_endian" : "binary_big_endian") +
                     " 1.0\ncomment made by hand\nelement camera 1\nproperty uchar id\n"
                     "element vertex 3\nproperty double x\nproperty float y\nproperty short nx\n"
                     "property double z\nelement face 1\nproperty uchar flags\n"
@@ -136,8 +146,10 @@ TEST(PlyFormat, BinaryEncodingsAndTypesMatchAscii) {
     return s;
   };
   const std::string ascii =
-      "ply\nformat ascii 1.0\nelement camera 1\nproperty uchar id\nelement vertex 3\nproperty double x\n"
-      "property float y\nproperty short nx\nproperty double z\nelement face 1\nproperty uchar flags\n"
+      "ply\nformat ascii 1.0\nelement camera 1\nproperty uchar id\nelement vertex 3\nproperty "
+      "double x\n"
+      "property float y\nproperty short nx\nproperty double z\nelement face 1\nproperty uchar "
+      "flags\n"
       "property list ushort uint vertex_indices\nend_header\n7\r\n0.5 -1.25 -3 2.0\n1 0 -3 -0.125\n"
       "3 4 -3 5.5\n1 3 2 1 0\n";
   for (const std::string& bytes : {ascii, binary(true), binary(false)}) {

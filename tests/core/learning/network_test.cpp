@@ -25,7 +25,8 @@ Examples blobs(int n, std::uint64_t seed) {
   e.shape = {4};
   for (int i = 0; i < n; ++i) {
     const int y = i % 2;
-    for (int k = 0; k < 4; ++k) e.x.push_back((y ? 1.0f : -1.0f) * (k < 2 ? 1.0f : 0.0f) + noise(rng));
+    for (int k = 0; k < 4; ++k)
+      e.x.push_back((y ? 1.0f : -1.0f) * (k < 2 ? 1.0f : 0.0f) + noise(rng));
     e.y.push_back(y);
   }
   return e;
@@ -39,7 +40,10 @@ Examples shapes(int n, int points, std::uint64_t seed) {
   e.shape = {points, 3};
   for (int i = 0; i < n; ++i) {
     const int y = i % 3;
-    const Eigen::Matrix3f R = Eigen::AngleAxisf(3.0f * u(rng), Eigen::Vector3f(u(rng), u(rng), u(rng) + 2.0f).normalized()).toRotationMatrix();
+    const Eigen::Matrix3f R =
+        Eigen::AngleAxisf(3.0f * u(rng),
+                          Eigen::Vector3f(u(rng), u(rng), u(rng) + 2.0f).normalized())
+            .toRotationMatrix();
     for (int p = 0; p < points; ++p) {
       Eigen::Vector3f v(u(rng), u(rng), u(rng));
       if (y == 0) v.normalize();
@@ -78,7 +82,8 @@ TEST(Learning, TheDetectorMlpLearnsSeparableFeatures) {
   ASSERT_EQ(r.epochs.size(), 15u);
   EXPECT_LT(r.epochs.back().loss, 0.6 * r.epochs.front().loss);
   EXPECT_GT(accuracy(net, validation), 0.9);
-  EXPECT_DOUBLE_EQ(accuracy(net, validation), r.best_val_accuracy);  // the best epoch's weights are kept
+  EXPECT_DOUBLE_EQ(accuracy(net, validation),
+                   r.best_val_accuracy);  // the best epoch's weights are kept
 }
 
 class PointModels : public ::testing::TestWithParam<const char*> {};
@@ -111,7 +116,8 @@ TEST_P(PointModels, LearnToTellShapesApartBeyondChance) {
   EXPECT_GT(r.best_val_accuracy, 0.6) << GetParam();  // chance: 1/3
 }
 
-INSTANTIATE_TEST_SUITE_P(Architectures, PointModels, ::testing::Values("pointnet", "dgcnn", "pointbert"));
+INSTANTIATE_TEST_SUITE_P(Architectures, PointModels,
+                         ::testing::Values("pointnet", "dgcnn", "pointbert"));
 
 ModelMeta meta_of(const Network& net, const std::string& kind) {
   ModelMeta m;
@@ -153,7 +159,9 @@ TEST(Learning, ModelFilesRoundTripAndRefuseWhatTheyAreNot) {
     Network::load(path, "detector", nullptr);
     FAIL();
   } catch (const InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("holds a attributor model, not the detector asked for"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("holds a attributor model, not the detector asked for"),
+              std::string::npos)
+        << err.what();
   }
   ModelMeta future = meta_of(net, "attributor");
   future.format_version = ModelMeta::kFormatVersion + 1;

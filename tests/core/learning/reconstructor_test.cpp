@@ -44,7 +44,8 @@ TEST(Propagation, MatchesTheInverseDistanceFormula) {
       const Eigen::Vector3d q(points[3 * p], points[3 * p + 1], points[3 * p + 2]);
       // The k nearest centres by brute force, alpha = 1 / distance.
       std::vector<std::pair<double, int>> by_distance;
-      for (int c = 0; c < 3; ++c) by_distance.push_back({(q - Eigen::Vector3d(centres[3 * c], 0, 0)).norm(), c});
+      for (int c = 0; c < 3; ++c)
+        by_distance.push_back({(q - Eigen::Vector3d(centres[3 * c], 0, 0)).norm(), c});
       std::sort(by_distance.begin(), by_distance.end());
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       double total = 0.0;
@@ -54,7 +55,8 @@ TEST(Propagation, MatchesTheInverseDistanceFormula) {
         total += 1.0 / by_distance[j].first;
       }
       const Eigen::Vector3d expected = q + sum / total;
-      for (int i = 0; i < 3; ++i) EXPECT_NEAR(moved[3 * p + i], expected[i], 1e-5) << "k " << k << " point " << p;
+      for (int i = 0; i < 3; ++i)
+        EXPECT_NEAR(moved[3 * p + i], expected[i], 1e-5) << "k " << k << " point " << p;
     }
   }
 }
@@ -81,7 +83,8 @@ TEST(Chamfer, KnownAnswers) {
 }
 
 // Clouds on the faces of random boxes; the distorted cloud is the clean one moved by `shift`.
-CloudPairs boxes(int n, int points, int model_points, std::uint64_t seed, const Eigen::Vector3f& shift = {0, 0, 0.3f}) {
+CloudPairs boxes(int n, int points, int model_points, std::uint64_t seed,
+                 const Eigen::Vector3f& shift = {0, 0, 0.3f}) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   CloudPairs c;
@@ -115,8 +118,9 @@ double mean_chamfer(const CloudPairs& c, const std::vector<float>& clouds) {
   const std::size_t w = 3 * static_cast<std::size_t>(c.points);
   double sum = 0.0;
   for (std::int64_t i = 0; i < c.size(); ++i) {
-    sum += chamfer_distance(std::vector<float>(clouds.begin() + i * w, clouds.begin() + (i + 1) * w),
-                            std::vector<float>(c.clean.begin() + i * w, c.clean.begin() + (i + 1) * w));
+    sum += chamfer_distance(
+        std::vector<float>(clouds.begin() + i * w, clouds.begin() + (i + 1) * w),
+        std::vector<float>(c.clean.begin() + i * w, c.clean.begin() + (i + 1) * w));
   }
   return sum / static_cast<double>(c.size());
 }
@@ -128,7 +132,8 @@ TEST(Reconstructor, StartsAtTheIdentityAndTrainingLowersTheChamferDistance) {
   a.groups = 8;
   Reconstructor net(a, 64, 32, 7);
   // Zero-initialised displacement head: the untrained network returns its input.
-  const std::vector<float> out = net.reconstruct(validation.scene.data(), validation.model.data(), validation.size());
+  const std::vector<float> out =
+      net.reconstruct(validation.scene.data(), validation.model.data(), validation.size());
   for (std::size_t i = 0; i < out.size(); ++i) ASSERT_FLOAT_EQ(out[i], validation.scene[i]);
   const double before = mean_chamfer(validation, validation.scene);
   TrainSettings s;
@@ -139,7 +144,9 @@ TEST(Reconstructor, StartsAtTheIdentityAndTrainingLowersTheChamferDistance) {
   ASSERT_EQ(r.epochs.size(), 12u);
   EXPECT_LT(r.epochs.back().loss, 0.7 * r.epochs.front().loss);
   // The kept weights are the best epoch's, and they undo most of the shift on unseen clouds.
-  const double after = mean_chamfer(validation, net.reconstruct(validation.scene.data(), validation.model.data(), validation.size()));
+  const double after = mean_chamfer(
+      validation,
+      net.reconstruct(validation.scene.data(), validation.model.data(), validation.size()));
   EXPECT_NEAR(after, r.best_val_loss, 1e-5);
   EXPECT_LT(after, 0.5 * before) << "validation Chamfer of the input " << before;
 }
@@ -159,7 +166,8 @@ TEST(Reconstructor, FilesRoundTripAndForeignFilesAreRefused) {
   EXPECT_EQ(back.model_points(), 64);
   EXPECT_EQ(read.architecture.proxies, 8);
   const CloudPairs c = boxes(2, 128, 64, 5);
-  EXPECT_EQ(net.reconstruct(c.scene.data(), c.model.data(), 2), back.reconstruct(c.scene.data(), c.model.data(), 2));
+  EXPECT_EQ(net.reconstruct(c.scene.data(), c.model.data(), 2),
+            back.reconstruct(c.scene.data(), c.model.data(), 2));
   // A classifier file is not a reconstructor; metadata that does not describe it is not written.
   Network classifier(Architecture{}, {4}, 2, 1);
   ModelMeta cm;
@@ -177,12 +185,12 @@ TEST(Reconstructor, FilesRoundTripAndForeignFilesAreRefused) {
 
 TEST(Reconstructor, RefusesSizesItCannotTake) {
   Architecture a = small();
-  EXPECT_THROW(Reconstructor(a, 8, 64, 1), InputError);      // N < 32
+  EXPECT_THROW(Reconstructor(a, 8, 64, 1), InputError);  // N < 32
   a.groups = 500;
-  EXPECT_THROW(Reconstructor(a, 128, 64, 1), InputError);    // more centres than points
+  EXPECT_THROW(Reconstructor(a, 128, 64, 1), InputError);  // more centres than points
   a = small();
   a.proxies = 100;
-  EXPECT_THROW(Reconstructor(a, 128, 64, 1), InputError);    // more proxies than model points
+  EXPECT_THROW(Reconstructor(a, 128, 64, 1), InputError);  // more proxies than model points
   a = small();
   a.propagation = 0;
   EXPECT_THROW(Reconstructor(a, 128, 64, 1), InputError);
@@ -192,7 +200,9 @@ TEST(Reconstructor, RefusesSizesItCannotTake) {
   // The metric form: the network input must have exactly N points, the model at least M.
   const Reconstructor net(small(), 128, 64, 1);
   const std::vector<Eigen::Vector3d> cloud(128, Eigen::Vector3d(0.1, 0.2, 0.7));
-  EXPECT_THROW(net.reconstruct(cloud, std::vector<Eigen::Vector3d>(100), std::vector<Eigen::Vector3d>(64)), InputError);
+  EXPECT_THROW(
+      net.reconstruct(cloud, std::vector<Eigen::Vector3d>(100), std::vector<Eigen::Vector3d>(64)),
+      InputError);
   EXPECT_THROW(net.reconstruct(cloud, cloud, std::vector<Eigen::Vector3d>(10)), InputError);
 }
 

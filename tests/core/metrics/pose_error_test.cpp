@@ -20,9 +20,11 @@ TEST(PoseError, AddAndAddsMatchTheDefinitions) {
   std::vector<Eigen::Vector3d> model;
   for (int i = 0; i < 300; ++i) model.emplace_back(0.05 * g(rng), 0.03 * g(rng), 0.08 * g(rng));
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Isometry3d T_gt = pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, g(rng), g(rng), g(rng));
+    const Eigen::Isometry3d T_gt =
+        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, g(rng), g(rng), g(rng));
     const Eigen::Isometry3d T_est =
-        T_gt * pose_from_axis_angle({g(rng), g(rng), g(rng)}, 0.2 * g(rng), 0.02 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        T_gt * pose_from_axis_angle({g(rng), g(rng), g(rng)}, 0.2 * g(rng),
+                                    0.02 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
     double add = 0.0, adds = 0.0;
     for (const auto& p : model) {
       add += (T_est * p - T_gt * p).norm();
@@ -38,7 +40,8 @@ TEST(PoseError, AddAndAddsMatchTheDefinitions) {
 
 TEST(PoseError, AddsForgivesASymmetry) {
   // A cylinder turned about its own axis: ADD sees the turn, ADD-S hardly does.
-  const std::vector<Eigen::Vector3d> can = sample_surface(make_cylinder(0.0335, 0.102), 4000, 1).points;
+  const std::vector<Eigen::Vector3d> can =
+      sample_surface(make_cylinder(0.0335, 0.102), 4000, 1).points;
   const Eigen::Isometry3d T_gt = pose_from_xyz_rpy({0, 0, 0.6}, 0.2, 0.1, 0.0);
   const Eigen::Isometry3d T_est = T_gt * pose_from_axis_angle({0, 0, 1}, 1.0, {0, 0, 0});
   EXPECT_GT(add_error(can, T_est, T_gt), 0.02);
@@ -59,8 +62,10 @@ TEST(PoseError, RotationAndTranslationMatchTheDefinitionsOnRandomPoses) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> g(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Isometry3d A = pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
-    const Eigen::Isometry3d B = pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+    const Eigen::Isometry3d A =
+        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+    const Eigen::Isometry3d B =
+        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
     // Definition: arccos((trace(R_a^T R_b) - 1) / 2) and |t_a - t_b|.
     const double c = ((A.linear().transpose() * B.linear()).trace() - 1.0) / 2.0;
     EXPECT_NEAR(rotation_error(A, B), std::acos(std::clamp(c, -1.0, 1.0)), 1e-6);

@@ -23,8 +23,10 @@ TriangleMesh l_shape() {
   TriangleMesh mesh = make_box({0.16, 0.04, 0.04});
   TriangleMesh arm = make_box({0.04, 0.12, 0.04});
   const int offset = static_cast<int>(mesh.vertices.size());
-  for (const Eigen::Vector3d& v : arm.vertices) mesh.vertices.push_back(v + Eigen::Vector3d(-0.06, 0.08, 0.0));
-  for (const Eigen::Vector3i& t : arm.triangles) mesh.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  for (const Eigen::Vector3d& v : arm.vertices)
+    mesh.vertices.push_back(v + Eigen::Vector3d(-0.06, 0.08, 0.0));
+  for (const Eigen::Vector3i& t : arm.triangles)
+    mesh.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
   return mesh;
 }
 
@@ -45,8 +47,8 @@ Case make_case(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // The object 0.6 m in front of the camera, turned so that the view shows two or three faces.
-  c.T_truth = pose_from_xyz_rpy(Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.6), 0.6 + 0.3 * u(rng),
-                                0.5 + 0.3 * u(rng), M_PI * u(rng));
+  c.T_truth = pose_from_xyz_rpy(Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.6),
+                                0.6 + 0.3 * u(rng), 0.5 + 0.3 * u(rng), M_PI * u(rng));
   const PointCloud view = testing::single_view(mesh, c.T_truth);
   // 2048 points of the view with 1 mm noise.
   std::vector<std::size_t> order(view.size());
@@ -54,13 +56,15 @@ Case make_case(std::uint64_t seed) {
   std::shuffle(order.begin(), order.end(), rng);
   std::normal_distribution<double> noise(0.0, 0.001);
   for (std::size_t i = 0; i < std::min<std::size_t>(2048, order.size()); ++i) {
-    c.input.scene.points.push_back(view.points[order[i]] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    c.input.scene.points.push_back(view.points[order[i]] +
+                                   Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
   }
   // The bad start: 90 deg about a random axis, 15 cm in a random direction, about the object.
   const Eigen::Vector3d axis(u(rng), u(rng), u(rng));
   const Eigen::Vector3d shift = 0.15 * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
   Eigen::Isometry3d T_init = c.T_truth;
-  T_init.linear() = Eigen::AngleAxisd(90.0 * kDeg, axis.normalized()).toRotationMatrix() * c.T_truth.linear();
+  T_init.linear() =
+      Eigen::AngleAxisd(90.0 * kDeg, axis.normalized()).toRotationMatrix() * c.T_truth.linear();
   T_init.translation() += shift;
   c.input.model = c.model.get();
   c.input.T_scene_model_init = T_init;
@@ -71,7 +75,8 @@ Case make_case(std::uint64_t seed) {
 }
 
 double official_score(const Input& input, const Eigen::Isometry3d& T) {
-  const AlignmentMetrics m = alignment_metrics(input.model->tree(), input.scene.points, T, input.metrics);
+  const AlignmentMetrics m =
+      alignment_metrics(input.model->tree(), input.scene.points, T, input.metrics);
   return overlap_score(m, input.model->points(), input.scene.points, T);
 }
 
@@ -88,8 +93,8 @@ TEST(BoIcp, RecoversFromBadStartsThatPlainIcpCannotFix) {
     config.seed = seed;
     const Result r = BoIcp(config).run(c.input, {});
     const double after = adds_error(c.dense, r.T_scene_model, c.T_truth);
-    EXPECT_LT(after, 0.005) << "seed " << seed << ": plain ICP " << plain << " m, " << r.message << ", "
-                            << r.evaluations << " runs";
+    EXPECT_LT(after, 0.005) << "seed " << seed << ": plain ICP " << plain << " m, " << r.message
+                            << ", " << r.evaluations << " runs";
     EXPECT_GE(r.score, official_score(c.input, c.input.T_scene_model)) << "seed " << seed;
     EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(r.evaluations) + 1);
     EXPECT_EQ(r.stop, StopReason::finished) << r.message;

@@ -10,8 +10,8 @@ namespace {
 
 // A smooth test function on [-1, 1]^3 with its maximum 2.5 at (0.5, 0, 0).
 double bump(const Eigen::VectorXd& x) {
-  return 2.0 * std::exp(-4.0 * ((x[0] - 0.5) * (x[0] - 0.5) + x[1] * x[1])) + 0.25 * std::cos(2.0 * x[2]) -
-         0.25 * x[2] * x[2] + 0.25 * (1.0 - x[2] * x[2]);
+  return 2.0 * std::exp(-4.0 * ((x[0] - 0.5) * (x[0] - 0.5) + x[1] * x[1])) +
+         0.25 * std::cos(2.0 * x[2]) - 0.25 * x[2] * x[2] + 0.25 * (1.0 - x[2] * x[2]);
 }
 
 struct Data {
@@ -25,16 +25,21 @@ Data sample(int n, std::uint64_t seed, const std::vector<Eigen::Vector3d>& extra
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Data d;
   d.X.resize(n + static_cast<int>(extra.size()), 3);
-  for (std::size_t i = 0; i < extra.size(); ++i) d.X.row(static_cast<Eigen::Index>(i)) = extra[i].transpose();
-  for (int i = 0; i < n; ++i) d.X.row(static_cast<Eigen::Index>(extra.size()) + i) << u(rng), u(rng), u(rng);
+  for (std::size_t i = 0; i < extra.size(); ++i)
+    d.X.row(static_cast<Eigen::Index>(i)) = extra[i].transpose();
+  for (int i = 0; i < n; ++i)
+    d.X.row(static_cast<Eigen::Index>(extra.size()) + i) << u(rng), u(rng), u(rng);
   d.y.resize(d.X.rows());
   for (Eigen::Index i = 0; i < d.X.rows(); ++i) d.y[i] = bump(d.X.row(i).transpose());
   return d;
 }
 
-double stddev(const Eigen::VectorXd& y) { return std::sqrt((y.array() - y.mean()).square().mean()); }
+double stddev(const Eigen::VectorXd& y) {
+  return std::sqrt((y.array() - y.mean()).square().mean());
+}
 
-GaussianProcess make_gp(std::uint64_t seed, double max_noise_variance = GpConfig{}.max_noise_variance) {
+GaussianProcess make_gp(std::uint64_t seed,
+                        double max_noise_variance = GpConfig{}.max_noise_variance) {
   GpConfig config;
   config.seed = seed;
   config.max_noise_variance = max_noise_variance;
@@ -81,8 +86,8 @@ TEST_P(GaussianProcessSeeds, PredictsUnseenPointsOfASmoothFunction) {
     sq += e * e;
   }
   EXPECT_LT(std::sqrt(sq / test.X.rows()), 0.3)
-      << "l " << gp.hyperparameters().length_scales.transpose() << " s2 " << gp.hyperparameters().signal_variance
-      << " n2 " << gp.hyperparameters().noise_variance;
+      << "l " << gp.hyperparameters().length_scales.transpose() << " s2 "
+      << gp.hyperparameters().signal_variance << " n2 " << gp.hyperparameters().noise_variance;
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, GaussianProcessSeeds, ::testing::Values(1u, 2u, 3u, 4u));
@@ -103,13 +108,17 @@ TEST(GaussianProcess, LikelihoodGradientMatchesFiniteDifferences) {
   for (int k = 0; k < 5; ++k) {
     GpHyperparameters plus = h, minus = h;
     const auto nudge = [&](GpHyperparameters& g, double s) {
-      if (k < 3) g.length_scales[k] *= std::exp(s);
-      else if (k == 3) g.signal_variance *= std::exp(s);
-      else g.noise_variance *= std::exp(s);
+      if (k < 3)
+        g.length_scales[k] *= std::exp(s);
+      else if (k == 3)
+        g.signal_variance *= std::exp(s);
+      else
+        g.noise_variance *= std::exp(s);
     };
     nudge(plus, step);
     nudge(minus, -step);
-    const double numeric = (gp.log_marginal_likelihood(plus) - gp.log_marginal_likelihood(minus)) / (2.0 * step);
+    const double numeric =
+        (gp.log_marginal_likelihood(plus) - gp.log_marginal_likelihood(minus)) / (2.0 * step);
     EXPECT_NEAR(gradient[k], numeric, 1e-4 * std::max(1.0, std::abs(numeric))) << "parameter " << k;
   }
 }
@@ -129,12 +138,13 @@ TEST(GaussianProcess, ExpectedImprovementIsZeroAtTheSampledOptimumAndPositiveEls
   const double best = d.y.maxCoeff();
   ASSERT_DOUBLE_EQ(best, d.y[0]);
   EXPECT_LT(gp.expected_improvement(optimum, best, 0.01), 1e-12)
-      << "l " << gp.hyperparameters().length_scales.transpose() << " s2 " << gp.hyperparameters().signal_variance
-      << " n2 " << gp.hyperparameters().noise_variance << " mean " << gp.predict(optimum).mean << " var "
-      << gp.predict(optimum).variance << " best " << best;
+      << "l " << gp.hyperparameters().length_scales.transpose() << " s2 "
+      << gp.hyperparameters().signal_variance << " n2 " << gp.hyperparameters().noise_variance
+      << " mean " << gp.predict(optimum).mean << " var " << gp.predict(optimum).variance << " best "
+      << best;
   // Unexplored corners of the x0 > 0 half.
   for (const Eigen::Vector3d& x : {Eigen::Vector3d(1.0, 1.0, 1.0), Eigen::Vector3d(1.0, -1.0, -1.0),
-                                  Eigen::Vector3d(0.9, 0.9, -0.9)}) {
+                                   Eigen::Vector3d(0.9, 0.9, -0.9)}) {
     EXPECT_GT(gp.expected_improvement(x, best, 0.01), 1e-6) << x.transpose();
   }
 }

@@ -19,7 +19,8 @@ namespace posetriage::core::mitigation {
 namespace {
 
 // Points on the faces of a box (edges `size`, m) centred at `centre`, about `step` apart.
-std::vector<Eigen::Vector3d> box_surface(const Eigen::Vector3d& size, const Eigen::Vector3d& centre, double step) {
+std::vector<Eigen::Vector3d> box_surface(const Eigen::Vector3d& size, const Eigen::Vector3d& centre,
+                                         double step) {
   std::vector<Eigen::Vector3d> points;
   const Eigen::Vector3d h = size / 2.0;
   for (int axis = 0; axis < 3; ++axis) {
@@ -57,9 +58,10 @@ struct BoardScene {
   Eigen::Vector3d target_centre{0.0, 0.0, 0.075};
   Eigen::Vector3d board_size{0.02, 0.18, 0.22};
   Eigen::Vector3d board_centre{0.12, 0.0, 0.11};
-  Eigen::Vector3d camera = Eigen::Vector3d(0.0, 0.0, 0.075) +
-                           0.6 * Eigen::Vector3d(std::cos(0.7), 0.0, std::sin(0.7));
-  std::vector<Eigen::Vector3d> model = box_surface(target_size, Eigen::Vector3d::Zero(), 0.005);  // object frame
+  Eigen::Vector3d camera =
+      Eigen::Vector3d(0.0, 0.0, 0.075) + 0.6 * Eigen::Vector3d(std::cos(0.7), 0.0, std::sin(0.7));
+  std::vector<Eigen::Vector3d> model =
+      box_surface(target_size, Eigen::Vector3d::Zero(), 0.005);  // object frame
 
   TargetRegion target() const {
     TargetRegion t;
@@ -72,7 +74,8 @@ struct BoardScene {
     std::vector<Eigen::Vector3d> points = table_points();
     for (const Eigen::Vector3d& p : model) points.push_back(p + target_centre);
     if (with_board) {
-      for (const Eigen::Vector3d& p : box_surface(board_size, board_centre, 0.005)) points.push_back(p);
+      for (const Eigen::Vector3d& p : box_surface(board_size, board_centre, 0.005))
+        points.push_back(p);
     }
     return points;
   }
@@ -108,13 +111,16 @@ TEST_P(FieldAwayFromOccluder, EveryStepTurnsTheSightLineAwayFromTheOccluder) {
   config.equator_band = 0.0;
   const Eigen::Vector3d camera =
       target + config.radius * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
-                                               std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+                                               std::cos(elevation) * std::sin(azimuth),
+                                               std::sin(elevation));
   // A small box near the line of sight, off it sideways and up by the given amounts.
   const Eigen::Vector3d sight = (target - camera).normalized();
   const Eigen::Vector3d side = sight.cross(Eigen::Vector3d::UnitZ()).normalized();
   const Eigen::Vector3d lift = side.cross(sight);
-  const Eigen::Vector3d centre = camera + fraction * (target - camera) + sideways * side + upwards * lift;
-  const std::vector<Eigen::Vector3d> p1 = occluder_points({box_occluder(centre, Eigen::Vector3d::Constant(0.04))});
+  const Eigen::Vector3d centre =
+      camera + fraction * (target - camera) + sideways * side + upwards * lift;
+  const std::vector<Eigen::Vector3d> p1 =
+      occluder_points({box_occluder(centre, Eigen::Vector3d::Constant(0.04))});
 
   // Ten steps: the angle at the camera between the target and the occluder grows every time.
   Eigen::Vector3d eye = camera;
@@ -132,18 +138,23 @@ TEST_P(FieldAwayFromOccluder, EveryStepTurnsTheSightLineAwayFromTheOccluder) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Placements, FieldAwayFromOccluder,
-                         testing::Combine(testing::Values(0.5, 0.9, 1.2), testing::Values(0.0, 2.0, -2.5),
-                                          testing::Values(0.4, 0.7), testing::Values(-0.02, 0.0, 0.03),
+                         testing::Combine(testing::Values(0.5, 0.9, 1.2),
+                                          testing::Values(0.0, 2.0, -2.5),
+                                          testing::Values(0.4, 0.7),
+                                          testing::Values(-0.02, 0.0, 0.03),
                                           testing::Values(-0.03, 0.01)));
 
 TEST(ViewField, VanishesWhenNothingIsBetweenCameraAndTarget) {
   const BoardScene scene;
-  const std::vector<Occluder> occluders = extract_occluders(scene.cloud(false), scene.camera, scene.target());
+  const std::vector<Occluder> occluders =
+      extract_occluders(scene.cloud(false), scene.camera, scene.target());
   EXPECT_TRUE(occluders.empty());
   const ViewFieldConfig config;
-  const Eigen::Vector3d v = view_field(scene.camera, scene.target_centre, occluder_points(occluders));
+  const Eigen::Vector3d v =
+      view_field(scene.camera, scene.target_centre, occluder_points(occluders));
   EXPECT_LT(v.norm(), config.stagnation);
-  const FieldPath path = integrate_field(scene.camera, scene.target_centre, {}, Eigen::Vector3d::UnitZ(), config);
+  const FieldPath path =
+      integrate_field(scene.camera, scene.target_centre, {}, Eigen::Vector3d::UnitZ(), config);
   EXPECT_TRUE(path.stagnated);
   EXPECT_EQ(path.positions.size(), 1u);
 }
@@ -159,9 +170,10 @@ TEST(ViewField, StaysOnTheHemisphereAboveTheMinimumElevation) {
   const Eigen::Vector3d target(0.0, 0.0, 0.08);
   ViewFieldConfig config;
   // An occluder above the line of sight pushes the camera down: it stops at the floor.
-  const Eigen::Vector3d camera = target + config.radius * Eigen::Vector3d(std::cos(0.7), 0.0, std::sin(0.7));
-  const std::vector<Eigen::Vector3d> p1 =
-      occluder_points({box_occluder(0.5 * (camera + target) + Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d::Constant(0.04))});
+  const Eigen::Vector3d camera =
+      target + config.radius * Eigen::Vector3d(std::cos(0.7), 0.0, std::sin(0.7));
+  const std::vector<Eigen::Vector3d> p1 = occluder_points({box_occluder(
+      0.5 * (camera + target) + Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d::Constant(0.04))});
   const FieldPath path = integrate_field(camera, target, p1, Eigen::Vector3d::UnitZ(), config);
   for (const Eigen::Vector3d& p : path.positions) {
     EXPECT_NEAR((p - target).norm(), config.radius, 1e-9);
@@ -176,8 +188,9 @@ TEST(OccluderExtraction, FindsTheBoardAndIgnoresTableAndTarget) {
   ASSERT_EQ(occluders.size(), 1u);
   const Occluder& board = occluders.front();
   // Its box lies within the board (grown by a voxel) and is not a sliver of it.
-  const Eigen::AlignedBox3d truth(scene.board_centre - scene.board_size / 2 - Eigen::Vector3d::Constant(0.006),
-                                  scene.board_centre + scene.board_size / 2 + Eigen::Vector3d::Constant(0.006));
+  const Eigen::AlignedBox3d truth(
+      scene.board_centre - scene.board_size / 2 - Eigen::Vector3d::Constant(0.006),
+      scene.board_centre + scene.board_size / 2 + Eigen::Vector3d::Constant(0.006));
   for (const Eigen::Vector3d& c : board.corners) EXPECT_TRUE(truth.contains(c)) << c.transpose();
   EXPECT_GT(2.0 * board.half_extents.maxCoeff(), 0.1);
   // No target or table point is inside it.
@@ -204,19 +217,24 @@ TEST(DiscretePlanner, PicksAViewThatSeesMoreOfTheTargetThanTheStart) {
   const DiscreteViewConfig config;
   const std::vector<ViewCandidate> views = rank_views(scene.cloud(), target, config);
   ASSERT_FALSE(views.empty());
-  for (std::size_t i = 1; i < views.size(); ++i) EXPECT_GE(views[i - 1].visible_fraction, views[i].visible_fraction);
+  for (std::size_t i = 1; i < views.size(); ++i)
+    EXPECT_GE(views[i - 1].visible_fraction, views[i].visible_fraction);
   // The start, scored the same way on the same sphere.
-  const std::vector<Eigen::Vector3d> board = box_surface(scene.board_size, scene.board_centre, 0.005);
+  const std::vector<Eigen::Vector3d> board =
+      box_surface(scene.board_size, scene.board_centre, 0.005);
   const Occupancy occupancy(board, config.voxel_size);
   const std::vector<Eigen::Vector3d> normals = outward_normals(target.surface);
-  const Eigen::Vector3d start = scene.target_centre + config.radius * (scene.camera - scene.target_centre).normalized();
-  const double from_start = expected_visible_fraction(occupancy, target.surface, normals, start, config.surface_margin);
-  const double from_best = expected_visible_fraction(occupancy, target.surface, normals, views.front().eye,
-                                                     config.surface_margin);
+  const Eigen::Vector3d start =
+      scene.target_centre + config.radius * (scene.camera - scene.target_centre).normalized();
+  const double from_start =
+      expected_visible_fraction(occupancy, target.surface, normals, start, config.surface_margin);
+  const double from_best = expected_visible_fraction(occupancy, target.surface, normals,
+                                                     views.front().eye, config.surface_margin);
   EXPECT_GT(from_best, from_start + 0.1) << "start " << from_start << ", best " << from_best;
   // The unblocked model sees about half of a box from anywhere: the board blocks the start.
   const Occupancy empty({}, config.voxel_size);
-  EXPECT_GT(expected_visible_fraction(empty, target.surface, normals, start, config.surface_margin), from_start + 0.1);
+  EXPECT_GT(expected_visible_fraction(empty, target.surface, normals, start, config.surface_margin),
+            from_start + 0.1);
 }
 
 using WorldFn = std::function<std::vector<Eigen::Vector3d>(const Eigen::Isometry3d&)>;
@@ -225,8 +243,10 @@ using WorldFn = std::function<std::vector<Eigen::Vector3d>(const Eigen::Isometry
 // fixed points); views that `reachable` rejects (pose, request number) are unreachable.
 class FakeViewSource : public ViewSource {
  public:
-  FakeViewSource(std::vector<Eigen::Vector3d> world, std::function<bool(const Eigen::Isometry3d&, int)> reachable)
-      : world_([world](const Eigen::Isometry3d&) { return world; }), reachable_(std::move(reachable)) {}
+  FakeViewSource(std::vector<Eigen::Vector3d> world,
+                 std::function<bool(const Eigen::Isometry3d&, int)> reachable)
+      : world_([world](const Eigen::Isometry3d&) { return world; }),
+        reachable_(std::move(reachable)) {}
   FakeViewSource(WorldFn world, std::function<bool(const Eigen::Isometry3d&, int)> reachable)
       : world_(std::move(world)), reachable_(std::move(reachable)) {}
   Eigen::Isometry3d current_view() override { return Eigen::Isometry3d::Identity(); }
@@ -257,7 +277,8 @@ struct NbvCase {
   BoardScene scene;
   ModelIndex index{scene.model};
   Eigen::Isometry3d T_world_scene = look_at(scene.camera, scene.target_centre);
-  Eigen::Isometry3d T_world_truth = Eigen::Translation3d(scene.target_centre) * Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_world_truth =
+      Eigen::Translation3d(scene.target_centre) * Eigen::Isometry3d::Identity();
   Input input() const {
     Input in;
     in.model = &index;
@@ -285,9 +306,11 @@ TEST_P(NextBestViewBudget, CapturesNoMoreViewsThanTheBudgetAllows) {
     const WorldFn world = [&](const Eigen::Isometry3d& T_world_cam) {
       std::vector<Eigen::Vector3d> points = c.clear_view();
       // Half-way along the line of sight, 3 cm to the side of it.
-      const Eigen::Vector3d centre = c.scene.target_centre + 0.5 * (T_world_cam.translation() - c.scene.target_centre) +
+      const Eigen::Vector3d centre = c.scene.target_centre +
+                                     0.5 * (T_world_cam.translation() - c.scene.target_centre) +
                                      0.03 * T_world_cam.linear().col(0);
-      for (const Eigen::Vector3d& p : box_surface(Eigen::Vector3d::Constant(0.06), centre, 0.005)) points.push_back(p);
+      for (const Eigen::Vector3d& p : box_surface(Eigen::Vector3d::Constant(0.06), centre, 0.005))
+        points.push_back(p);
       return points;
     };
     FakeViewSource source(world, [](const Eigen::Isometry3d&, int) { return true; });
@@ -308,7 +331,8 @@ TEST_P(NextBestViewBudget, CapturesNoMoreViewsThanTheBudgetAllows) {
 TEST_P(NextBestViewBudget, SkipsUnreachableViewsAndSaysWhy) {
   const NbvCase c;
   // The first two requests fail; the third is reached.
-  FakeViewSource source(c.clear_view(), [](const Eigen::Isometry3d&, int request) { return request >= 2; });
+  FakeViewSource source(c.clear_view(),
+                        [](const Eigen::Isometry3d&, int request) { return request >= 2; });
   NextBestViewConfig config;
   config.planner = GetParam();
   NextBestView nbv(source, config);
@@ -316,7 +340,8 @@ TEST_P(NextBestViewBudget, SkipsUnreachableViewsAndSaysWhy) {
   EXPECT_EQ(source.requests_, 3);
   EXPECT_EQ(r.views, 1);
   int skipped = 0;
-  for (const Step& s : r.trace) skipped += s.what.find("view skipped: fake unreachable") != std::string::npos;
+  for (const Step& s : r.trace)
+    skipped += s.what.find("view skipped: fake unreachable") != std::string::npos;
   EXPECT_EQ(skipped, 2);
   EXPECT_EQ(r.stop, StopReason::finished) << r.message;
 }
@@ -375,8 +400,11 @@ TEST(NextBestView, IsNotApplicableWithoutAnOccluder) {
   EXPECT_EQ(nbv.source(), ErrorCase::occlusion);
 }
 
-INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewBudget, testing::Values(ViewPlanner::field, ViewPlanner::discrete),
-                         [](const testing::TestParamInfo<ViewPlanner>& info) { return std::string(to_string(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewBudget,
+                         testing::Values(ViewPlanner::field, ViewPlanner::discrete),
+                         [](const testing::TestParamInfo<ViewPlanner>& info) {
+                           return std::string(to_string(info.param));
+                         });
 
 }  // namespace
 }  // namespace posetriage::core::mitigation

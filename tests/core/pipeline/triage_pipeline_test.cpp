@@ -52,7 +52,9 @@ class FakeMitigation : public mitigation::Mitigation {
  public:
   FakeMitigation(ErrorCase source, Eigen::Isometry3d answer, PointCloud cloud)
       : source_(source), answer_(answer), cloud_(std::move(cloud)) {}
-  std::string_view name() const override { return "fake_" + std::string(source_ == ErrorCase::noise ? "noise" : "other"); }
+  std::string_view name() const override {
+    return "fake_" + std::string(source_ == ErrorCase::noise ? "noise" : "other");
+  }
   ErrorCase source() const override { return source_; }
   mitigation::Result run(const mitigation::Input& input, const mitigation::Budget&) override {
     inputs.push_back(input.attribution);
@@ -82,19 +84,22 @@ Scene make_scene() {
   Scene s;
   const TriangleMesh mesh = make_box(Eigen::Vector3d(0.06, 0.16, 0.21));
   s.model = std::make_unique<ModelIndex>(sample_surface(mesh, 2000, 1).points);
-  s.truth.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  s.truth.linear() =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   s.truth.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
   s.obs.model = s.model.get();
   s.obs.scene = select(testing::single_view(mesh, s.truth),
                        farthest_point_sampling(testing::single_view(mesh, s.truth).points, 1500));
   s.obs.T_scene_model_init = s.truth;
-  s.obs.T_scene_model_init.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix() * s.truth.linear();
+  s.obs.T_scene_model_init.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix() * s.truth.linear();
   return s;
 }
 
 std::vector<std::string> stages(const TriageResult& r) {
   std::vector<std::string> out;
-  for (const StageRecord& s : r.trace) out.push_back(s.stage + ":" + std::to_string(s.round) + ":" + s.decision);
+  for (const StageRecord& s : r.trace)
+    out.push_back(s.stage + ":" + std::to_string(s.round) + ":" + s.decision);
   return out;
 }
 
@@ -108,7 +113,8 @@ TEST(TriagePipeline, AnAcceptedEstimateIsGraspedWithoutAttribution) {
   EXPECT_TRUE(r.first_accepted);
   EXPECT_EQ(r.rounds, 0);
   EXPECT_EQ(attributor.calls, 0);
-  EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:accept", "decide:0:grasp"}));
+  EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:accept",
+                                                 "decide:0:grasp"}));
   EXPECT_LT(adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
   EXPECT_TRUE(r.T_scene_model.isApprox(r.T_icp));
   // Every stage's time is counted, and the total covers them.
@@ -123,8 +129,10 @@ TEST(TriagePipeline, TheDetectorSeesTheFeaturesOfTheIcpRun) {
   FixedAttributor attributor({0, 1, 0, 0});
   const TriageResult r = TriagePipeline(detector, attributor, {}, {}).run(s.obs);
   ASSERT_EQ(detector.seen.size(), 1u);
-  const DetectorFeatures expected = detector_features(r.trace[0].metrics, r.T_icp, s.obs.T_scene_model_init);
-  for (int k = 0; k < kDetectorFeatures; ++k) EXPECT_FLOAT_EQ(detector.seen[0][k], expected[k]) << kDetectorFeatureNames[k];
+  const DetectorFeatures expected =
+      detector_features(r.trace[0].metrics, r.T_icp, s.obs.T_scene_model_init);
+  for (int k = 0; k < kDetectorFeatures; ++k)
+    EXPECT_FLOAT_EQ(detector.seen[0][k], expected[k]) << kDetectorFeatureNames[k];
   // A good fit from the truth: the seen side of the model (a third or more) fits within 1 cm, a
   // millimetre inlier RMSE (the model is sampled) and a correction near the identity.
   EXPECT_GT(detector.seen[0][0], 0.3f);
@@ -138,7 +146,8 @@ TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
   ScriptedDetector detector({0.1, 0.8});
   FixedAttributor attributor({0.0, 0.1, 0.8, 0.1});
   FakeMitigation bo(ErrorCase::bad_init, s.truth, s.obs.scene);
-  const TriageResult r = TriagePipeline(detector, attributor, {nullptr, nullptr, &bo, nullptr}, {}).run(s.obs);
+  const TriageResult r =
+      TriagePipeline(detector, attributor, {nullptr, nullptr, &bo, nullptr}, {}).run(s.obs);
   EXPECT_EQ(r.decision, Decision::grasp);
   EXPECT_TRUE(r.accepted);
   EXPECT_FALSE(r.first_accepted);
@@ -146,12 +155,14 @@ TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
   EXPECT_EQ(r.attributed, (std::vector<ErrorCase>{ErrorCase::bad_init}));
   EXPECT_EQ(bo.inputs, (std::vector<ErrorCase>{ErrorCase::bad_init}));
   EXPECT_EQ(r.evaluations, 3);
-  EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:reject", "attribute:1:bad_init",
-                                                 "mitigate:1:fake_other", "estimate:1:converged", "detect:1:accept",
+  EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:reject",
+                                                 "attribute:1:bad_init", "mitigate:1:fake_other",
+                                                 "estimate:1:converged", "detect:1:accept",
                                                  "decide:1:grasp"}));
   // The re-estimate starts at the mitigation's answer (the truth) and stays there.
   EXPECT_LT(adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
-  EXPECT_GT(adds_error(s.model->points(), r.T_icp, s.truth), 0.01) << "the scene must defeat plain ICP";
+  EXPECT_GT(adds_error(s.model->points(), r.T_icp, s.truth), 0.01)
+      << "the scene must defeat plain ICP";
   // The second detection judges the re-estimate's own ICP run: a correction near the identity.
   ASSERT_EQ(detector.seen.size(), 2u);
   EXPECT_NEAR(detector.seen[1][5], 0.0f, 2e-3);
@@ -168,7 +179,9 @@ TEST(TriagePipeline, RoundsStopAtKThenTheExhaustedPolicyDecides) {
       PipelineConfig config;
       config.max_rounds = k;
       config.exhausted = policy;
-      const TriageResult r = TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, config).run(s.obs);
+      const TriageResult r =
+          TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, config)
+              .run(s.obs);
       EXPECT_EQ(r.rounds, k);
       EXPECT_EQ(static_cast<int>(noise.inputs.size()), k);
       EXPECT_EQ(attributor.calls, k);
@@ -191,7 +204,8 @@ TEST(TriagePipeline, AnUncertainAttributionTriesTheTopTwoInTurnOrGivesUp) {
     FakeMitigation bo(ErrorCase::bad_init, s.obs.T_scene_model_init, s.obs.scene);
     PipelineConfig config;
     config.max_rounds = 2;
-    const TriageResult r = TriagePipeline(detector, attributor, {nullptr, &noise, &bo, nullptr}, config).run(s.obs);
+    const TriageResult r =
+        TriagePipeline(detector, attributor, {nullptr, &noise, &bo, nullptr}, config).run(s.obs);
     EXPECT_EQ(r.attributed, (std::vector<ErrorCase>{ErrorCase::noise, ErrorCase::bad_init}));
     EXPECT_EQ(attributor.calls, 1) << "the second source comes from the same attribution";
     EXPECT_EQ(noise.inputs.size(), 1u);
@@ -203,7 +217,9 @@ TEST(TriagePipeline, AnUncertainAttributionTriesTheTopTwoInTurnOrGivesUp) {
     FakeMitigation noise(ErrorCase::noise, s.obs.T_scene_model_init, s.obs.scene);
     PipelineConfig config;
     config.uncertain = UncertainPolicy::give_up;
-    const TriageResult r = TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, config).run(s.obs);
+    const TriageResult r =
+        TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, config)
+            .run(s.obs);
     EXPECT_EQ(r.decision, Decision::give_up);
     EXPECT_TRUE(noise.inputs.empty());
     EXPECT_NE(r.reason.find("uncertain"), std::string::npos) << r.reason;
@@ -214,7 +230,8 @@ TEST(TriagePipeline, AnUncertainAttributionTriesTheTopTwoInTurnOrGivesUp) {
     FixedAttributor attributor({0.0, 0.7, 0.2, 0.1});
     FakeMitigation noise(ErrorCase::noise, s.obs.T_scene_model_init, s.obs.scene);
     FakeMitigation bo(ErrorCase::bad_init, s.obs.T_scene_model_init, s.obs.scene);
-    const TriageResult r = TriagePipeline(detector, attributor, {nullptr, &noise, &bo, nullptr}, {}).run(s.obs);
+    const TriageResult r =
+        TriagePipeline(detector, attributor, {nullptr, &noise, &bo, nullptr}, {}).run(s.obs);
     EXPECT_EQ(r.attributed, (std::vector<ErrorCase>{ErrorCase::noise}));
     EXPECT_TRUE(bo.inputs.empty());
   }
@@ -229,7 +246,8 @@ TEST(TriagePipeline, AMissingMitigationIsReportedAndItsRoundUsed) {
   const TriageResult r = TriagePipeline(detector, attributor, {}, config).run(s.obs);
   EXPECT_EQ(r.rounds, 1);
   bool reported = false;
-  for (const StageRecord& t : r.trace) reported |= t.stage == "mitigate" && t.detail.find("occlusion") != std::string::npos;
+  for (const StageRecord& t : r.trace)
+    reported |= t.stage == "mitigate" && t.detail.find("occlusion") != std::string::npos;
   EXPECT_TRUE(reported);
   EXPECT_TRUE(r.T_scene_model.isApprox(r.T_icp));
 }
@@ -258,14 +276,16 @@ TEST(TriagePipeline, AFailedMitigationLeavesTheEstimate) {
   FakeMitigation empty(ErrorCase::noise, s.truth, PointCloud{});  // returns no cloud
   PipelineConfig config;
   config.max_rounds = 1;
-  const TriageResult r = TriagePipeline(detector, attributor, {nullptr, &empty, nullptr, nullptr}, config).run(s.obs);
+  const TriageResult r =
+      TriagePipeline(detector, attributor, {nullptr, &empty, nullptr, nullptr}, config).run(s.obs);
   EXPECT_TRUE(r.T_scene_model.isApprox(r.T_icp));
 }
 
 TEST(MitigateAll, KeepsTheCandidateWithTheBestOverlapScore) {
   Scene s = make_scene();
-  FakeMitigation noise(ErrorCase::noise, s.obs.T_scene_model_init, s.obs.scene);  // back to the bad start
-  FakeMitigation bo(ErrorCase::bad_init, s.truth, s.obs.scene);                   // the truth
+  FakeMitigation noise(ErrorCase::noise, s.obs.T_scene_model_init,
+                       s.obs.scene);                             // back to the bad start
+  FakeMitigation bo(ErrorCase::bad_init, s.truth, s.obs.scene);  // the truth
   const TriageResult r = mitigate_all(s.obs, {nullptr, &noise, &bo, nullptr}, {});
   EXPECT_EQ(r.decision, Decision::grasp);
   EXPECT_EQ(r.rounds, 2);
@@ -307,7 +327,8 @@ TEST(Features, AttributorInputIsAFarthestPointPrefixInTheUnitSphere) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0.0, 0.05);
   PointCloud cloud;
-  for (int i = 0; i < 3000; ++i) cloud.points.emplace_back(0.3 + g(rng), -0.1 + g(rng), 0.7 + 0.3 * g(rng));
+  for (int i = 0; i < 3000; ++i)
+    cloud.points.emplace_back(0.3 + g(rng), -0.1 + g(rng), 0.7 + 0.3 * g(rng));
   const std::vector<float> x = attributor_input(cloud, 512);
   ASSERT_EQ(x.size(), 512u * 3);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();

@@ -60,12 +60,15 @@ TEST(IcpScene, PreparedOnceGivesTheSameResultAsTheOneShotCall) {
   const ModelIndex index(model.points);
   const Eigen::Isometry3d T_truth = pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.3, 0.2, 0.1);
   const PointCloud scene = transformed(sample_surface(box, 20000, 2), T_truth);
-  for (auto direction : {CorrespondenceDirection::scene_to_model, CorrespondenceDirection::model_to_scene}) {
+  for (auto direction :
+       {CorrespondenceDirection::scene_to_model, CorrespondenceDirection::model_to_scene}) {
     IcpConfig config;
     config.direction = direction;
-    const IcpScene prepared(scene, config.voxel_size, direction == CorrespondenceDirection::model_to_scene);
+    const IcpScene prepared(scene, config.voxel_size,
+                            direction == CorrespondenceDirection::model_to_scene);
     EXPECT_LT(prepared.points().size(), scene.size());
-    const Eigen::Isometry3d start = T_truth * pose_from_axis_angle({1, 0, 1}, 0.2, {0.01, 0.0, 0.0});
+    const Eigen::Isometry3d start =
+        T_truth * pose_from_axis_angle({1, 0, 1}, 0.2, {0.01, 0.0, 0.0});
     const IcpResult once = icp(index, scene, start, config);
     const IcpResult reused = icp(index, prepared, start, config);
     EXPECT_TRUE(once.T_scene_model.isApprox(reused.T_scene_model, 1e-12));

@@ -35,8 +35,8 @@ TriangleMesh ycb_potted_meat() { return load_mesh(testing::ycb_mesh_path("010_po
 const Shape kShapes[] = {
     {"box_cracker", false, &cracker_box},
     {"can_master_chef", true, &master_chef_can},
-    {"ycb_003_cracker_box", false, &ycb_cracker_box},  // needs ../shared/ycb
-    {"ycb_005_tomato_soup_can", true, &ycb_soup_can},  // needs ../shared/ycb
+    {"ycb_003_cracker_box", false, &ycb_cracker_box},      // needs ../shared/ycb
+    {"ycb_005_tomato_soup_can", true, &ycb_soup_can},      // needs ../shared/ycb
     {"ycb_010_potted_meat_can", false, &ycb_potted_meat},  // needs ../shared/ycb
 };
 
@@ -44,14 +44,16 @@ const Shape kShapes[] = {
 // along fixed spread-out axes. `inverse` applies each offset inverted (the other direction).
 std::vector<Eigen::Isometry3d> basin_offsets(double max_angle, double max_translation,
                                              bool inverse) {
-  const Eigen::Vector3d axes[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {-1, 2, 0.5}, {0.3, -1, 2}};
-  const Eigen::Vector3d shifts[] = {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}, {1, -1, 1}, {-2, 1, 1}, {0.5, 1, -1}};
+  const Eigen::Vector3d axes[] = {{1, 0, 0}, {0, 1, 0},    {0, 0, 1},
+                                  {1, 1, 1}, {-1, 2, 0.5}, {0.3, -1, 2}};
+  const Eigen::Vector3d shifts[] = {{1, 0, 0},  {0, -1, 0}, {0, 0, 1},
+                                    {1, -1, 1}, {-2, 1, 1}, {0.5, 1, -1}};
   std::vector<Eigen::Isometry3d> offsets;
   for (double a : {0.0, 0.5, 1.0}) {
     for (double t : {0.0, 0.5, 1.0}) {
       for (int k = 0; k < 6; ++k) {
-        const Eigen::Isometry3d d = pose_from_axis_angle(axes[k], a * max_angle,
-                                                         t * max_translation * shifts[k].normalized());
+        const Eigen::Isometry3d d = pose_from_axis_angle(
+            axes[k], a * max_angle, t * max_translation * shifts[k].normalized());
         offsets.push_back(inverse ? d.inverse() : d);
       }
     }
@@ -62,9 +64,8 @@ std::vector<Eigen::Isometry3d> basin_offsets(double max_angle, double max_transl
 // Registers from every start of the basin and returns the worst pose error (ADD, or ADD-S for
 // symmetric shapes), m.
 double worst_error(const Shape& shape, const TriangleMesh& mesh, const PointCloud& model,
-                   const PointCloud& scene,
-                   const Eigen::Isometry3d& T_truth, double max_angle, double max_translation,
-                   bool inverse) {
+                   const PointCloud& scene, const Eigen::Isometry3d& T_truth, double max_angle,
+                   double max_translation, bool inverse) {
   const ModelIndex index(model.points);
   // ADD-S against a dense sample: against the sparse model itself a turn about the symmetry
   // axis would score half the sample spacing.
@@ -132,22 +133,25 @@ TEST_P(IcpBasin, MostStartsWithin20DegAnd2cmRecoverInSingleViews) {
   EXPECT_GE(good, 0.9 * runs) << shape.name << ": " << good << " of " << runs;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, IcpBasin, ::testing::Combine(::testing::ValuesIn(kShapes), ::testing::Bool()),
-    [](const ::testing::TestParamInfo<IcpBasin::ParamType>& info) {
-      return std::get<0>(info.param).name + (std::get<1>(info.param) ? "_inverse" : "_forward");
-    });
+INSTANTIATE_TEST_SUITE_P(Shapes, IcpBasin,
+                         ::testing::Combine(::testing::ValuesIn(kShapes), ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<IcpBasin::ParamType>& info) {
+                           return std::get<0>(info.param).name +
+                                  (std::get<1>(info.param) ? "_inverse" : "_forward");
+                         });
 
 // A single view of a YCB mesh, started at the truth: how far each correspondence direction
 // pulls the estimate away (the bias of matching the whole model to a partial view).
 TEST(IcpBias, SceneToModelIsUnbiasedOnASingleView) {
-  const TriangleMesh mesh = load_mesh(testing::ycb_mesh_path("003_cracker_box"));  // needs ../shared/ycb
+  const TriangleMesh mesh =
+      load_mesh(testing::ycb_mesh_path("003_cracker_box"));  // needs ../shared/ycb
   const PointCloud model = sample_surface(mesh, 2048, 1);
   const ModelIndex index(model.points);
   double bias[2] = {0.0, 0.0};
   const int views = 6;
   for (int v = 0; v < views; ++v) {
-    const Eigen::Isometry3d T_truth = pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v);
+    const Eigen::Isometry3d T_truth =
+        pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v);
     const PointCloud scene = testing::single_view(mesh, T_truth);
     for (int d = 0; d < 2; ++d) {
       IcpConfig config;
@@ -169,7 +173,8 @@ TEST(Icp, ExactCopyConvergesToTheTruth) {
   const PointCloud scene = transformed(model, T_truth);
   IcpConfig config;
   config.voxel_size = 0.0;
-  const IcpResult r = icp(ModelIndex(model.points), scene, T_truth * pose_from_axis_angle({0, 1, 0}, 0.1, {0.01, 0, 0}), config);
+  const IcpResult r = icp(ModelIndex(model.points), scene,
+                          T_truth * pose_from_axis_angle({0, 1, 0}, 0.1, {0.01, 0, 0}), config);
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(r.status, IcpStatus::converged);
   EXPECT_LT(rotation_error(r.T_scene_model, T_truth), 1e-5);
@@ -184,7 +189,8 @@ TEST(Icp, NonFinitePointsAreDroppedAndCounted) {
   const PointCloud model = sample_surface(cracker_box(), 1000, 1);
   PointCloud scene = transformed(model, Eigen::Isometry3d::Identity());
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (int i = 0; i < 37; ++i) scene.points.emplace_back(nan, 0.0, std::numeric_limits<double>::infinity());
+  for (int i = 0; i < 37; ++i)
+    scene.points.emplace_back(nan, 0.0, std::numeric_limits<double>::infinity());
   IcpConfig config;
   config.voxel_size = 0.0;
   const IcpResult r = icp(ModelIndex(model.points), scene, Eigen::Isometry3d::Identity(), config);
@@ -218,7 +224,8 @@ TEST(Icp, TooFewPointsIsReportedNotThrown) {
   EXPECT_EQ(r.status, IcpStatus::too_few_points);
   EXPECT_EQ(r.dropped_points, 1u);
   EXPECT_TRUE(r.T_scene_model.isApprox(Eigen::Isometry3d::Identity()));
-  EXPECT_EQ(icp(index, PointCloud{}, Eigen::Isometry3d::Identity()).status, IcpStatus::too_few_points);
+  EXPECT_EQ(icp(index, PointCloud{}, Eigen::Isometry3d::Identity()).status,
+            IcpStatus::too_few_points);
 }
 
 TEST(Icp, SceneOutOfReachIsTooFewCorrespondences) {
@@ -236,7 +243,8 @@ TEST(Icp, IterationCapIsMaxIterations) {
   const Eigen::Isometry3d T_truth = pose_from_xyz_rpy({0.0, 0.0, 0.5}, 0.0, 0.0, 0.3);
   IcpConfig config;
   config.max_iterations = 2;
-  const IcpResult r = icp(ModelIndex(model.points), transformed(model, T_truth), Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)), config);
+  const IcpResult r = icp(ModelIndex(model.points), transformed(model, T_truth),
+                          Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)), config);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.status, IcpStatus::max_iterations);
   EXPECT_EQ(r.iterations, 2);
@@ -248,7 +256,8 @@ TEST(Icp, DenseSceneIsDownsampledToTheVoxelSize) {
   const PointCloud dense = transformed(sample_surface(cracker_box(), 40000, 2), T_truth);
   IcpConfig config;
   config.voxel_size = 0.005;
-  const IcpResult r = icp(ModelIndex(model.points), dense, T_truth * pose_from_axis_angle({1, 0, 0}, 0.1, {0, 0.01, 0}), config);
+  const IcpResult r = icp(ModelIndex(model.points), dense,
+                          T_truth * pose_from_axis_angle({1, 0, 0}, 0.1, {0, 0.01, 0}), config);
   EXPECT_TRUE(r.converged);
   EXPECT_LT(r.scene_points, 8000u);
   EXPECT_GT(r.scene_points, 2000u);

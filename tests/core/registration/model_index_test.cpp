@@ -39,15 +39,20 @@ void check_against_brute_force(const TriangleMesh& mesh, double resolution, doub
       exact += d - best < 1e-6;
       excess_sum += d - best;
     }
-    EXPECT_GE(exact, min_exact * surface.size()) << "spread " << spread << ", resolution " << resolution;
+    EXPECT_GE(exact, min_exact * surface.size())
+        << "spread " << spread << ", resolution " << resolution;
     // The misses are near-ties: on average far below the bound.
     EXPECT_LT(excess_sum / surface.size(), 0.02 * index.resolution()) << "spread " << spread;
   }
 }
 
-TEST(ModelIndex, BoxMatchesBruteForce) { check_against_brute_force(make_box({0.06, 0.158, 0.21}), 0.003, 0.98); }
+TEST(ModelIndex, BoxMatchesBruteForce) {
+  check_against_brute_force(make_box({0.06, 0.158, 0.21}), 0.003, 0.98);
+}
 
-TEST(ModelIndex, CoarseGridStillWithinBound) { check_against_brute_force(make_cylinder(0.05, 0.14), 0.006, 0.9); }
+TEST(ModelIndex, CoarseGridStillWithinBound) {
+  check_against_brute_force(make_cylinder(0.05, 0.14), 0.006, 0.9);
+}
 
 TEST(ModelIndex, YcbMeshMatchesBruteForce) {
   // Needs ../shared/ycb.
@@ -55,7 +60,8 @@ TEST(ModelIndex, YcbMeshMatchesBruteForce) {
 }
 
 TEST(ModelIndex, CellBudgetCoarsensTheGrid) {
-  const std::vector<Eigen::Vector3d> model = sample_surface(make_box({0.2, 0.2, 0.2}), 500, 1).points;
+  const std::vector<Eigen::Vector3d> model =
+      sample_surface(make_box({0.2, 0.2, 0.2}), 500, 1).points;
   ModelIndexConfig config;
   config.grid_resolution = 0.001;
   config.max_grid_cells = 20000;
@@ -64,8 +70,9 @@ TEST(ModelIndex, CellBudgetCoarsensTheGrid) {
   EXPECT_GT(index.resolution(), 0.001);
   // Far outside the grid (up to where float coordinates overflow) the answer is still a model
   // point, near the truth: every model point is almost equally far from there.
-  for (const Eigen::Vector3d& far : {Eigen::Vector3d(2.0, -1.0, 0.5), Eigen::Vector3d(1e7, 0, 0),
-                                    Eigen::Vector3d(-1e8, 3e8, -1e8), Eigen::Vector3d(0, 0, 1e39)}) {
+  for (const Eigen::Vector3d& far :
+       {Eigen::Vector3d(2.0, -1.0, 0.5), Eigen::Vector3d(1e7, 0, 0),
+        Eigen::Vector3d(-1e8, 3e8, -1e8), Eigen::Vector3d(0, 0, 1e39)}) {
     const ModelIndex::Match m = index.nearest(far);
     ASSERT_LT(m.index, model.size());
     double best = std::numeric_limits<double>::infinity();

@@ -25,12 +25,14 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(BoIcpConfig, ShippedFileEqualsTheBuiltInDefaults) {
-  const auto shipped = load_bo_icp_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation.yaml");
+  const auto shipped =
+      load_bo_icp_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation.yaml");
   EXPECT_EQ(to_yaml(shipped), to_yaml(core::mitigation::BoIcpConfig{}));
 }
 
 TEST(BoIcpConfig, ValuesAreRead) {
-  const auto c = read_text("bo_icp:\n  rotation_samples: 7\n  yaw_range: 1.5\n  target_score: 0.3\n  seed: 42\n");
+  const auto c = read_text(
+      "bo_icp:\n  rotation_samples: 7\n  yaw_range: 1.5\n  target_score: 0.3\n  seed: 42\n");
   EXPECT_EQ(c.rotation_samples, 7);
   EXPECT_DOUBLE_EQ(c.yaw_range, 1.5);
   EXPECT_DOUBLE_EQ(c.target_score, 0.3);

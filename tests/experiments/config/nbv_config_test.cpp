@@ -29,7 +29,8 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(NbvConfig, TheShippedFileStatesTheDefaults) {
-  const NbvSettings file = load_nbv_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation.yaml");
+  const NbvSettings file =
+      load_nbv_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation.yaml");
   const core::mitigation::NextBestViewConfig d;
   const core::mitigation::NextBestViewConfig& c = file.mitigation;
   EXPECT_EQ(c.planner, d.planner);
@@ -68,12 +69,15 @@ TEST(NbvConfig, ReadsValuesIntoTheStructs) {
 }
 
 TEST(NbvConfig, UnknownKeysAndBadValuesNameTheKey) {
-  EXPECT_NE(error_of("next_best_view:\n  max_view: 2\n").find("next_best_view.max_view"), std::string::npos)
+  EXPECT_NE(error_of("next_best_view:\n  max_view: 2\n").find("next_best_view.max_view"),
+            std::string::npos)
       << error_of("next_best_view:\n  max_view: 2\n");
-  EXPECT_NE(error_of("next_best_view:\n  field: {radius: 0.4, gian: 1}\n").find("gian"), std::string::npos);
+  EXPECT_NE(error_of("next_best_view:\n  field: {radius: 0.4, gian: 1}\n").find("gian"),
+            std::string::npos);
   EXPECT_NE(error_of("next_best_view:\n  planner: spiral\n").find("planner"), std::string::npos);
   EXPECT_NE(error_of("next_best_view:\n  field: {radius: -1}\n").find("radius"), std::string::npos);
-  EXPECT_NE(error_of("next_best_view:\n  discrete: {elevations: [2.0]}\n").find("elevations"), std::string::npos);
+  EXPECT_NE(error_of("next_best_view:\n  discrete: {elevations: [2.0]}\n").find("elevations"),
+            std::string::npos);
   EXPECT_NE(error_of("next_best_view:\n  camera: {rolls: []}\n").find("rolls"), std::string::npos);
 }
 

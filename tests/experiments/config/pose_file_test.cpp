@@ -33,17 +33,20 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(PoseFile, MatrixIsRowMajor) {
-  const Eigen::Isometry3d T = load("matrix: [0, -1, 0, 0.1,  1, 0, 0, 0.2,  0, 0, 1, 0.3,  0, 0, 0, 1]\n");
+  const Eigen::Isometry3d T =
+      load("matrix: [0, -1, 0, 0.1,  1, 0, 0, 0.2,  0, 0, 1, 0.3,  0, 0, 0, 1]\n");
   EXPECT_TRUE(T.translation().isApprox(Eigen::Vector3d(0.1, 0.2, 0.3)));
   EXPECT_TRUE((T.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
 }
 
 TEST(PoseFile, TranslationAndQuaternionRoundTripThroughTheMatrixForm) {
-  const Eigen::Isometry3d T = load("translation: [0.01, -0.02, 0.5]\nrotation_xyzw: [0.1, 0.2, 0.3, 0.9273618495495703]\n");
+  const Eigen::Isometry3d T =
+      load("translation: [0.01, -0.02, 0.5]\nrotation_xyzw: [0.1, 0.2, 0.3, 0.9273618495495703]\n");
   const Eigen::Matrix4d M = T.matrix();
   std::string text = "matrix: [";
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) text += std::to_string(M(r, c)) + ((r == 3 && c == 3) ? "]\n" : ", ");
+    for (int c = 0; c < 4; ++c)
+      text += std::to_string(M(r, c)) + ((r == 3 && c == 3) ? "]\n" : ", ");
   }
   const Eigen::Isometry3d back = load(text);
   EXPECT_LT(core::rotation_angle_between(T.linear(), back.linear()), 1e-5);
@@ -51,25 +54,34 @@ TEST(PoseFile, TranslationAndQuaternionRoundTripThroughTheMatrixForm) {
 }
 
 TEST(PoseFile, BadInputIsNamed) {
-  EXPECT_NE(error_of("matrix: [1, 0, 0]\n").find("matrix must be a list of 16 numbers"), std::string::npos);
+  EXPECT_NE(error_of("matrix: [1, 0, 0]\n").find("matrix must be a list of 16 numbers"),
+            std::string::npos);
   EXPECT_NE(error_of("matrix: [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n").find("not orthonormal"),
             std::string::npos);
   EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,-1,0, 0,0,0,1]\n").find("not orthonormal"),
             std::string::npos);
-  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 1,0,0,1]\n").find("last row"), std::string::npos);
+  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 1,0,0,1]\n").find("last row"),
+            std::string::npos);
   EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,x]\n").find("not a number"),
             std::string::npos);
-  EXPECT_NE(error_of("matrix: [1,0,0,.nan, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n").find("NaN"), std::string::npos);
-  EXPECT_NE(error_of("translation: [0, 0, 0]\nrotation_xyzw: [0, 0, 0, 0.5]\n").find("unit quaternion"),
+  EXPECT_NE(error_of("matrix: [1,0,0,.nan, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n").find("NaN"),
             std::string::npos);
-  EXPECT_NE(error_of("translation: [0, 0]\nrotation_xyzw: [0, 0, 0, 1]\n").find("translation must be a list of 3"),
+  EXPECT_NE(
+      error_of("translation: [0, 0, 0]\nrotation_xyzw: [0, 0, 0, 0.5]\n").find("unit quaternion"),
+      std::string::npos);
+  EXPECT_NE(error_of("translation: [0, 0]\nrotation_xyzw: [0, 0, 0, 1]\n")
+                .find("translation must be a list of 3"),
             std::string::npos);
-  EXPECT_NE(error_of("translation: [0, 0, 0]\n").find("rotation_xyzw is missing"), std::string::npos);
-  EXPECT_NE(error_of("rotation_xyzw: [0, 0, 0, 1]\n").find("translation is missing"), std::string::npos);
-  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\ntranslation: [0, 0, 0]\n").find("either"),
+  EXPECT_NE(error_of("translation: [0, 0, 0]\n").find("rotation_xyzw is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("rotation_xyzw: [0, 0, 0, 1]\n").find("translation is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\ntranslation: [0, 0, 0]\n")
+                .find("either"),
             std::string::npos);
   EXPECT_NE(error_of("rotation: [0, 0, 0, 1]\n").find("either"), std::string::npos);
-  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nframe: cam\n").find("frame unknown key"),
+  EXPECT_NE(error_of("matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nframe: cam\n")
+                .find("frame unknown key"),
             std::string::npos);
   EXPECT_NE(error_of("matrix: [1, 0\n").find("invalid YAML"), std::string::npos);
   EXPECT_THROW(load_pose_file("/nonexistent/pose.yaml"), core::InputError);

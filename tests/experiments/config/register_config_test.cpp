@@ -29,13 +29,15 @@ std::string error_of(const std::string& yaml) {
 
 TEST(RegisterConfig, ShippedFileEqualsTheBuiltInDefaults) {
   // configs/icp.yaml documents the defaults: loading it must change nothing.
-  const RegisterConfig shipped = load_register_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/icp.yaml");
+  const RegisterConfig shipped =
+      load_register_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/icp.yaml");
   EXPECT_EQ(to_yaml(shipped), to_yaml(RegisterConfig{}));
 }
 
 TEST(RenderConfig, ShippedFileEqualsTheBuiltInDefaults) {
   // configs/render.yaml documents the defaults; only the mesh folder is set.
-  const RenderConfig shipped = load_render_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/render.yaml");
+  const RenderConfig shipped =
+      load_render_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/render.yaml");
   RenderConfig defaults;
   defaults.mesh_dir = "../shared/ycb";
   EXPECT_EQ(to_yaml(shipped), to_yaml(defaults));
@@ -50,8 +52,9 @@ TEST(RenderConfig, ShippedFileEqualsTheBuiltInDefaults) {
 
 TEST(RenderConfig, BuiltInCatalogHasThePublishedObjects) {
   const scenes::ObjectCatalog catalog = load_catalog(RenderConfig{});
-  for (const char* name : {"master_chef_can", "cracker_box", "sugar_box", "tomato_soup_can", "mustard_bottle",
-                           "gelatin_box", "potted_meat_can", "foam_brick", "ycb_cracker_box"}) {
+  for (const char* name :
+       {"master_chef_can", "cracker_box", "sugar_box", "tomato_soup_can", "mustard_bottle",
+        "gelatin_box", "potted_meat_can", "foam_brick", "ycb_cracker_box"}) {
     EXPECT_NO_THROW(catalog.find(name)) << name;
   }
   EXPECT_EQ(catalog.find("cracker_box").size, Eigen::Vector3d(0.060, 0.158, 0.210));
@@ -65,12 +68,16 @@ TEST(RenderConfig, BadCatalogEntriesNameTheirPlace) {
     parse_catalog("builtin:\n  - {name: x, shape: sphere, size: [1, 1, 1]}\n", "cat.yaml", "");
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("builtin[0].shape must be box, cylinder or open_cylinder"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("builtin[0].shape must be box, cylinder or open_cylinder"),
+              std::string::npos)
+        << e.what();
   }
-  EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, -1, 1]}\n", "c", ""), core::InputError);
-  EXPECT_THROW(parse_catalog("mesh:\n  - {name: y, mass: 1}\n", "c", ""), core::InputError);
-  EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, 1, 1], colour: red}\n", "c", ""),
+  EXPECT_THROW(parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, -1, 1]}\n", "c", ""),
                core::InputError);
+  EXPECT_THROW(parse_catalog("mesh:\n  - {name: y, mass: 1}\n", "c", ""), core::InputError);
+  EXPECT_THROW(
+      parse_catalog("builtin:\n  - {name: x, shape: box, size: [1, 1, 1], colour: red}\n", "c", ""),
+      core::InputError);
 }
 
 TEST(RegisterConfig, ValuesAreRead) {
@@ -95,23 +102,31 @@ TEST(RegisterConfig, EmptyFileIsAllDefaults) {
 }
 
 TEST(RegisterConfig, BadInputNamesTheKey) {
-  EXPECT_NE(error_of("icp:\n  max_iteration: 5\n").find("icp.max_iteration unknown key"), std::string::npos);
+  EXPECT_NE(error_of("icp:\n  max_iteration: 5\n").find("icp.max_iteration unknown key"),
+            std::string::npos);
   EXPECT_NE(error_of("icpp:\n  max_iterations: 5\n").find("icpp unknown key"), std::string::npos);
   EXPECT_NE(error_of("icp:\n  max_correspondence_distance: -3\n")
                 .find("icp.max_correspondence_distance must be > 0, got -3"),
             std::string::npos);
-  EXPECT_NE(error_of("icp:\n  max_iterations: many\n").find("icp.max_iterations cannot read 'many'"),
+  EXPECT_NE(
+      error_of("icp:\n  max_iterations: many\n").find("icp.max_iterations cannot read 'many'"),
+      std::string::npos);
+  EXPECT_NE(error_of("icp:\n  direction: sideways\n").find("icp.direction must be"),
             std::string::npos);
-  EXPECT_NE(error_of("icp:\n  direction: sideways\n").find("icp.direction must be"), std::string::npos);
-  EXPECT_NE(error_of("icp:\n  min_correspondences: 2\n").find("icp.min_correspondences must be >= 3"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("icp:\n  min_correspondences: 2\n").find("icp.min_correspondences must be >= 3"),
+      std::string::npos);
   EXPECT_NE(error_of("icp: 5\n").find("icp must be a mapping"), std::string::npos);
-  EXPECT_NE(error_of("model:\n  points: 2\n").find("model.points must be in [3, 10000000]"), std::string::npos);
-  EXPECT_NE(error_of("model:\n  points: 2000000000\n").find("model.points must be in"), std::string::npos);
-  EXPECT_NE(error_of("model_index:\n  grid_resolution: 1.0e-12\n").find("model_index.grid_resolution must be >= 1e-4"),
+  EXPECT_NE(error_of("model:\n  points: 2\n").find("model.points must be in [3, 10000000]"),
             std::string::npos);
-  EXPECT_NE(error_of("icp:\n  voxel_size: 1.0e-12\n").find("icp.voxel_size must be 0 (off) or >= 1e-4"),
+  EXPECT_NE(error_of("model:\n  points: 2000000000\n").find("model.points must be in"),
             std::string::npos);
+  EXPECT_NE(error_of("model_index:\n  grid_resolution: 1.0e-12\n")
+                .find("model_index.grid_resolution must be >= 1e-4"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("icp:\n  voxel_size: 1.0e-12\n").find("icp.voxel_size must be 0 (off) or >= 1e-4"),
+      std::string::npos);
   EXPECT_NE(error_of("metrics:\n  fitness_threshold_1: 0\n").find("metrics.fitness_threshold_1"),
             std::string::npos);
   EXPECT_NE(error_of("icp:\n  max_iterations:\n").find("icp.max_iterations has no value"),

@@ -1,5 +1,6 @@
 // robot.task: the pick a real robot is given in the config, and pick_task's choice between it and
-// a scene the backend builds; robot.hand: the opening the built-in hand and the grasp planner share.
+// a scene the backend builds; robot.hand: the opening the built-in hand and the grasp planner
+// share.
 
 #include <gtest/gtest.h>
 
@@ -12,7 +13,8 @@ namespace {
 
 constexpr const char* kTask =
     "robot:\n  task:\n    object: sugar_box\n    object_id: 3\n    region_centre: [0.1, -0.05, 0]\n"
-    "    region_radius: 0.12\n    region_z: [0.0, 0.3, 0]\n    hypothesis:\n      translation: [0.1, -0.05, 0.09]\n"
+    "    region_radius: 0.12\n    region_z: [0.0, 0.3, 0]\n    hypothesis:\n      translation: "
+    "[0.1, -0.05, 0.09]\n"
     "      rotation_xyzw: [0, 0, 0.7071067811865476, 0.7071067811865476]\n";
 
 TEST(RobotTask, ReadsTheTaskAndRoundTripsIt) {
@@ -38,20 +40,31 @@ TEST(RobotTask, ReadsTheTaskAndRoundTripsIt) {
 
 TEST(RobotTask, BadTasksNameTheirKey) {
   const std::string head = "robot:\n  task:\n";
-  const std::string region = "    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n";
-  const std::string pose = "    hypothesis:\n      matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0.05, 0,0,0,1]\n";
+  const std::string region =
+      "    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n";
+  const std::string pose =
+      "    hypothesis:\n      matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0.05, 0,0,0,1]\n";
   for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
            {head + region + pose, "robot.task.object"},
-           {head + "    object: sugar_box\n" + pose + "    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n",
+           {head + "    object: sugar_box\n" + pose +
+                "    region_radius: 0.1\n    region_z: [0, 0.3, 0]\n",
             "robot.task.region_centre"},
-           {head + "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0\n    region_z: [0, 0.3, 0]\n" + pose,
+           {head +
+                "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0\n    "
+                "region_z: [0, 0.3, 0]\n" +
+                pose,
             "robot.task.region_radius"},
-           {head + "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    region_z: [0.3, 0, 0]\n" + pose,
+           {head +
+                "    object: sugar_box\n    region_centre: [0, 0, 0]\n    region_radius: 0.1\n    "
+                "region_z: [0.3, 0, 0]\n" +
+                pose,
             "robot.task.region_z"},
-           {head + "    object: sugar_box\n" + region + "    hypothesis:\n      matrix: [1,0,0,0, 0,2,0,0, 0,0,1,0, 0,0,0,1]\n",
+           {head + "    object: sugar_box\n" + region +
+                "    hypothesis:\n      matrix: [1,0,0,0, 0,2,0,0, 0,0,1,0, 0,0,0,1]\n",
             "robot.task.hypothesis.matrix"},
            {head + "    object: sugar_box\n" + region, "robot.task.hypothesis"},
-           {head + "    object: sugar_box\n" + region + pose + "    colour: red\n", "robot.task.colour"}}) {
+           {head + "    object: sugar_box\n" + region + pose + "    colour: red\n",
+            "robot.task.colour"}}) {
     try {
       parse_dataset_config(yaml, "run.yaml");
       ADD_FAILURE() << yaml << " was accepted";
@@ -64,7 +77,8 @@ TEST(RobotTask, BadTasksNameTheirKey) {
 TEST(RobotHand, TheOpeningReachesTheSimulatedHandAndThePlannerAndRoundTrips) {
   const DatasetConfig panda = parse_dataset_config("", "empty");
   EXPECT_DOUBLE_EQ(grasp_config(panda.robot).max_opening, 0.08);
-  const DatasetConfig c = parse_dataset_config("robot:\n  hand:\n    max_opening: 0.14\n", "run.yaml");
+  const DatasetConfig c =
+      parse_dataset_config("robot:\n  hand:\n    max_opening: 0.14\n", "run.yaml");
   EXPECT_DOUBLE_EQ(c.robot.hand_opening, 0.14);
   EXPECT_DOUBLE_EQ(sim_robot_config(c.robot).mount.max_opening, 0.14);
   EXPECT_DOUBLE_EQ(grasp_config(c.robot).max_opening, 0.14);
@@ -97,7 +111,8 @@ class FakeRobot : public robot::Robot {
  public:
   explicit FakeRobot(bool builds) : builds_(builds) {}
   robot::SceneInfo prepare(const robot::SceneRequest& request) override {
-    if (!builds_) throw robot::UnsupportedError("robot server: prepare is not offered by this robot");
+    if (!builds_)
+      throw robot::UnsupportedError("robot server: prepare is not offered by this robot");
     robot::SceneInfo info;
     info.object = request.object.empty() ? "cracker_box" : request.object;
     info.has_truth = true;
@@ -120,7 +135,8 @@ TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes)
   EXPECT_EQ(from_config.object, "sugar_box");
   EXPECT_FALSE(from_config.has_truth);
   EXPECT_DOUBLE_EQ(from_config.region_radius, 0.12);
-  EXPECT_EQ(pick_task(real, {"foam_brick", "none", 1}, with_task.robot).object, "foam_brick");  // --object wins
+  EXPECT_EQ(pick_task(real, {"foam_brick", "none", 1}, with_task.robot).object,
+            "foam_brick");  // --object wins
   const robot::SceneInfo built = pick_task(simulated, {"", "none", 1}, with_task.robot);
   EXPECT_EQ(built.object, "cracker_box");
   EXPECT_TRUE(built.has_truth);

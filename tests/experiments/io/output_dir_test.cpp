@@ -66,7 +66,8 @@ TEST(OutputDir, OthersFilesAreKept) {
     OutputDir out(dir.file("full"), false);
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("already exists and is not empty"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("already exists and is not empty"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
   }
   for (const bool force : {false, true}) {

@@ -35,7 +35,8 @@ TEST(Curriculum, WeightsInterpolateLinearlyAndHoldOutsideThePoints) {
 TEST(Curriculum, DrawnExamplesFollowTheSharesAndComeFromTheirFolders) {
   std::mt19937_64 rng(3);
   for (const int epoch : {0, 4, 10, 20}) {
-    const std::vector<std::int64_t> rows = curriculum_rows(epoch, rng, schedule(), 4000, folders(), 340);
+    const std::vector<std::int64_t> rows =
+        curriculum_rows(epoch, rng, schedule(), 4000, folders(), 340);
     ASSERT_EQ(rows.size(), 4000u);
     std::size_t second = 0;
     for (const std::int64_t r : rows) {
@@ -58,7 +59,8 @@ TEST(Curriculum, DrawnExamplesFollowTheSharesAndComeFromTheirFolders) {
 
 TEST(Curriculum, SameSeedSameEpoch) {
   std::mt19937_64 a(9), b(9);
-  EXPECT_EQ(curriculum_rows(5, a, schedule(), 500, folders(), 340), curriculum_rows(5, b, schedule(), 500, folders(), 340));
+  EXPECT_EQ(curriculum_rows(5, a, schedule(), 500, folders(), 340),
+            curriculum_rows(5, b, schedule(), 500, folders(), 340));
 }
 
 TEST(Curriculum, EmptyFoldersGetNothingAndBadSchedulesAreRefused) {
@@ -67,8 +69,10 @@ TEST(Curriculum, EmptyFoldersGetNothingAndBadSchedulesAreRefused) {
   std::mt19937_64 rng(1);
   for (const std::int64_t r : curriculum_rows(15, rng, schedule(), 1000, f, 300)) EXPECT_LT(r, 300);
   f[0].clear();
-  EXPECT_THROW(curriculum_rows(15, rng, schedule(), 1000, f, 0), core::InputError);  // no weighted folder has examples
-  EXPECT_THROW(curriculum_weights(0, {{0, {1.0, 0.0, 0.0}}}, folders()), core::InputError);  // three weights, two folders
+  EXPECT_THROW(curriculum_rows(15, rng, schedule(), 1000, f, 0),
+               core::InputError);  // no weighted folder has examples
+  EXPECT_THROW(curriculum_weights(0, {{0, {1.0, 0.0, 0.0}}}, folders()),
+               core::InputError);  // three weights, two folders
   EXPECT_THROW(curriculum_weights(0, {}, folders()), core::InputError);
 }
 
