@@ -4,6 +4,7 @@
 #   scripts/bootstrap.sh test   install + build + the whole test suite (ctest), and the sanitize job
 #   scripts/bootstrap.sh sanitize  install + the fast tests under ASan/UBSan + every fuzz target briefly
 #   scripts/bootstrap.sh build  install + build only
+#   scripts/bootstrap.sh format install + apply .clang-format to every C++ file (test checks it)
 # Idempotent: packages already installed are not fetched again, the build is incremental.
 set -euo pipefail
 
@@ -18,7 +19,7 @@ readonly packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libosmesa6-dev libtorch-dev
   libopenblas-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libpng-dev libhdf5-dev
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
-  clang libclang-rt-14-dev llvm-14
+  clang libclang-rt-14-dev llvm-14 clang-format-14
 )
 
 # The sanitize job (scripts/fuzz.sh builds them with clang, ASan and UBSan in build-fuzz/): the
@@ -33,8 +34,31 @@ readonly core_sanitized_filter='-*IcpBasin*'
 readonly fuzz_pending=()
 readonly fuzz_seconds="${POSETRIAGE_FUZZ_SECONDS:-20}"
 
+# Every C++ file of the repository (third_party holds CMake glue only), NUL-separated.
+cpp_sources() {
+  if ! git -C "$root" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+    echo "bootstrap.sh: ${root} is not a git checkout; the format check lists files with git" >&2
+    return 1
+  fi
+  git -C "$root" ls-files -z --full-name -- '*.cpp' '*.hpp' ':!third_party/**' |
+    sed -z "s|^|${root}/|"
+}
+
+# The checked-in .clang-format must stay applied: list the files it would change and fail.
+check_format() {
+  local unformatted
+  unformatted="$(cpp_sources | xargs -0 -n 50 clang-format-14 --style=file --dry-run 2>&1 |
+    sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: warning: code should be clang-formatted.*/\1/p' |
+    sort -u)"
+  if [[ -n "$unformatted" ]]; then
+    echo "these files are not formatted by .clang-format (scripts/bootstrap.sh format fixes it):" >&2
+    echo "$unformatted" | sed "s|^${root}/|  |" >&2
+    return 1
+  fi
+}
+
 usage() {
-  echo "usage: scripts/bootstrap.sh demo|test|sanitize|build" >&2
+  echo "usage: scripts/bootstrap.sh demo|test|sanitize|build|format" >&2
   exit 2
 }
 
@@ -91,6 +115,7 @@ case "$1" in
     ;;
   test)
     install_packages
+    check_format
     build
     sanitize
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 900
@@ -102,6 +127,10 @@ case "$1" in
   build)
     install_packages
     build
+    ;;
+  format)
+    install_packages
+    cpp_sources | xargs -0 clang-format-14 -i --style=file
     ;;
   *) usage ;;
 esac
