@@ -1,10 +1,15 @@
 #include "scenes/scene_spec.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scenes/collision_parts.hpp"
 
 namespace posetriage::scenes {
 
@@ -21,6 +26,43 @@ std::string camera_element(const std::string& name, const Eigen::Isometry3d& T_w
   return "    <camera name=\"" + name + "\" pos=\"" + vec(T_world_cam.translation()) +
          "\" xyaxes=\"" + vec(xyaxes) + "\" fovy=\"" + vec(Eigen::VectorXd::Constant(1, fovy)) +
          "\"/>\n";
+}
+
+// Points as MJCF text: x y z x y z ... (9 significant digits).
+std::string points(const std::vector<Eigen::Vector3d>& vertices) {
+  std::ostringstream os;
+  os.precision(9);
+  for (const auto& v : vertices) os << v.x() << " " << v.y() << " " << v.z() << " ";
+  return os.str();
+}
+
+// A mesh asset's vertex and face attributes.
+std::string inline_mesh(const core::TriangleMesh& mesh) {
+  std::ostringstream face;
+  for (const auto& f : mesh.triangles) face << f[0] << " " << f[1] << " " << f[2] << " ";
+  return "vertex=\"" + points(mesh.vertices) + "\" face=\"" + face.str() + "\"";
+}
+
+// True if an OBJ file has faces under more than one o / g group (once per file and process).
+bool multi_group_obj(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, bool> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto found = cache.find(path);
+  if (found != cache.end()) return found->second;
+  std::ifstream in(path);
+  std::string line;
+  int groups_with_faces = 0;
+  bool faces_in_group = false;
+  while (std::getline(in, line) && groups_with_faces < 2) {
+    if (line.size() > 1 && (line[0] == 'o' || line[0] == 'g') && std::isspace(line[1])) {
+      faces_in_group = false;
+    } else if (line.size() > 1 && line[0] == 'f' && std::isspace(line[1]) && !faces_in_group) {
+      faces_in_group = true;
+      ++groups_with_faces;
+    }
+  }
+  return cache[path] = groups_with_faces > 1;
 }
 
 }  // namespace
@@ -67,14 +109,8 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
       case ShapeKind::open_cylinder: {
         // Drawn as an inline mesh; MuJoCo would hull a mesh for contacts, so it collides as a
         // ring of wall boxes on a floor disc: a jaw can reach inside it and pinch the wall.
-        const core::TriangleMesh surface = surface_mesh(o);
-        std::ostringstream vertex, face;
-        vertex.precision(9);
-        for (const auto& v : surface.vertices)
-          vertex << v.x() << " " << v.y() << " " << v.z() << " ";
-        for (const auto& f : surface.triangles) face << f[0] << " " << f[1] << " " << f[2] << " ";
-        assets << "    <mesh name=\"" << body << "_visual\" vertex=\"" << vertex.str()
-               << "\" face=\"" << face.str() << "\"/>\n";
+        assets << "    <mesh name=\"" << body << "_visual\" " << inline_mesh(surface_mesh(o))
+               << "/>\n";
         world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
               << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
               << "\" " << common << "/>\n";
@@ -99,17 +135,36 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
         break;
       }
       case ShapeKind::mesh: {
-        const std::string visual = body + "_visual.obj", collision = body + "_collision.obj";
-        out.files[visual] = o.visual_mesh;
-        out.files[collision] = o.collision_mesh;
-        assets << "    <mesh name=\"" << body << "_visual\" file=\"" << visual << "\"/>\n"
-               << "    <mesh name=\"" << body << "_collision\" file=\"" << collision << "\"/>\n";
+        // Visual: the file as it is, unless it holds several groups with faces (MuJoCo 2.2.2
+        // reads only the first of them): then its merged surface inline.
+        if (multi_group_obj(o.visual_mesh)) {
+          assets << "    <mesh name=\"" << body << "_visual\" " << inline_mesh(surface_mesh(o))
+                 << "/>\n";
+        } else {
+          const std::string visual = body + "_visual.obj";
+          out.files[visual] = o.visual_mesh;
+          assets << "    <mesh name=\"" << body << "_visual\" file=\"" << visual << "\"/>\n";
+        }
         world << "      <geom name=\"" << body << "_surface\" type=\"mesh\" mesh=\"" << body
               << "_visual\" contype=\"0\" conaffinity=\"0\" density=\"0\" group=\"" << kVisualGroup
-              << "\" " << common << "/>\n"
-              << "      <geom name=\"" << body << "_collision\" type=\"mesh\" mesh=\"" << body
-              << "_collision\" mass=\"" << o.mass << "\" group=\"" << kCollisionGroup << "\" "
-              << common << "/>\n";
+              << "\" " << common << "/>\n";
+        // Contacts: one mesh geom per convex part (MuJoCo collides a mesh geom's hull, so one
+        // geom for a whole decomposition would be the hull of the object). Mass from the
+        // catalog, centre and inertia of the union of the parts (not of each hull on its own).
+        const CollisionGeometry& collision = collision_geometry(o);
+        const MassDistribution& m = collision.mass;
+        const Eigen::Matrix3d I = o.mass * m.inertia;
+        Eigen::VectorXd full(6);
+        full << I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2);
+        world << "      <inertial pos=\"" << vec(m.centre) << "\" mass=\"" << o.mass
+              << "\" fullinertia=\"" << vec(full) << "\"/>\n";
+        for (std::size_t k = 0; k < collision.parts.size(); ++k) {
+          const std::string part = body + "_collision" + std::to_string(k);
+          assets << "    <mesh name=\"" << part << "\" vertex=\""
+                 << points(collision.parts[k].mesh.vertices) << "\"/>\n";
+          world << "      <geom name=\"" << part << "\" type=\"mesh\" mesh=\"" << part
+                << "\" group=\"" << kCollisionGroup << "\" " << common << "/>\n";
+        }
         break;
       }
     }

@@ -3,7 +3,9 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cmath>
 
+#include "core/error.hpp"
 #include "sim/mujoco_error.hpp"
 
 namespace posetriage::sim {
@@ -39,10 +41,23 @@ SimWorld::SimWorld(const scenes::SceneSpec& spec) : spec_(spec) {
 SimWorld::~SimWorld() = default;
 
 void SimWorld::settle(double seconds) {
-  MujocoScope scope("settling scene '" + spec_.name + "'");
-  const int steps = static_cast<int>(seconds / model_->opt.timestep);
-  for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
-  mj_forward(model_.get(), data_.get());
+  // A scene that does not come to rest (MuJoCo's solver diverges on it) is a property of its
+  // seed, not a fault of the program: it is reported as "scene.settle", which callers that draw
+  // scenes (the benchmark) replace by the next seed.
+  try {
+    MujocoScope scope("settling scene '" + spec_.name + "'");
+    const int steps = static_cast<int>(seconds / model_->opt.timestep);
+    for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
+    mj_forward(model_.get(), data_.get());
+  } catch (const MujocoError& e) {
+    throw core::InputError(kSettleWhere, e.what());
+  }
+  for (int i = 0; i < model_->nq; ++i) {
+    if (!std::isfinite(data_->qpos[i])) {
+      throw core::InputError(kSettleWhere,
+                             "scene '" + spec_.name + "' did not settle: its state is not finite");
+    }
+  }
 }
 
 void SimWorld::step(int steps) {

@@ -15,6 +15,9 @@
 
 namespace posetriage::sim {
 
+/// Where a scene that did not settle is reported (core::InputError::where()).
+inline constexpr const char* kSettleWhere = "scene.settle";
+
 /// A rendered view labelled with object ids (0 = background, scenes::PlacedObject::id, or the
 /// occluders' ids) instead of geom ids.
 struct LabeledView {
@@ -35,7 +38,9 @@ class SimWorld {
   explicit SimWorld(const scenes::SceneSpec& spec);
   ~SimWorld();
 
-  /// Steps physics for `seconds` so that objects come to rest on the table.
+  /// Steps physics for `seconds` so that objects come to rest on the table. Throws
+  /// core::InputError(kSettleWhere, ...) if MuJoCo warns (the solver diverged) or the state is
+  /// not finite afterwards: the scene's seed gives a scene that cannot be simulated.
   void settle(double seconds);
   /// Steps physics `steps` times with the current controls (actuated scenes: the robot).
   void step(int steps);

@@ -62,6 +62,7 @@ gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_sim_tests
   sim/active_stereo_test.cpp
+  sim/collision_parts_test.cpp
   sim/depth_sensor_test.cpp
   sim/mujoco_error_test.cpp
   sim/renderer_test.cpp

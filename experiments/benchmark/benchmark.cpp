@@ -37,9 +37,10 @@ using Clock = std::chrono::steady_clock;
 using core::ms_since;
 
 // A scene the backend could not build for its seed (the target out of view, an occlusion that
-// could not be placed), which the benchmark replaces by the next seed; anything else is an error.
+// could not be placed, objects that did not settle), which the benchmark replaces by the next
+// seed; anything else is an error.
 bool unbuildable_scene(const std::exception& e) {
-  for (const char* where : {"scene.camera", "cases.visible_min"}) {
+  for (const char* where : {"scene.camera", "cases.visible_min", "scene.settle"}) {
     if (const auto* input = dynamic_cast<const core::InputError*>(&e)) {
       if (input->where() == where) return true;
     } else if (dynamic_cast<const robot::RemoteCallError*>(&e) != nullptr &&

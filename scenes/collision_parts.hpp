@@ -1,0 +1,61 @@
+#pragma once
+
+// A mesh object's collision geometry as the simulation sees it: one convex piece per part of its
+// collision file (MuJoCo collides the convex hull of every mesh geom, so a decomposition must be
+// one geom per part), and the mass distribution of the union of those pieces.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/geometry/mesh.hpp"
+
+namespace posetriage::scenes {
+
+struct ObjectSpec;
+
+/// One convex part (object frame): its vertices, the faces of their convex hull and the faces'
+/// outward planes.
+struct ConvexPart {
+  core::TriangleMesh mesh;  ///< the part's vertices and their hull's triangles, wound outward
+  /// Outward face planes (unit normal n, offset d): a point p is inside where n.p <= d for all.
+  std::vector<Eigen::Vector4d> planes;
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+
+  /// Signed distance of `p` past the part's faces: <= 0 inside (a lower bound of the depth).
+  double outside(const Eigen::Vector3d& p) const;
+};
+
+/// Mass distribution of a solid of uniform density, per unit mass (multiply by the mass).
+struct MassDistribution {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   ///< m, object frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< m^2, about the centre, object axes
+  double volume = 0.0;                                ///< m^3
+};
+
+/// A collision file split into convex parts with the union's mass distribution.
+struct CollisionGeometry {
+  std::vector<ConvexPart> parts;
+  MassDistribution mass;
+
+  /// True if `p` lies deeper than `margin` (m) inside some part.
+  bool inside(const Eigen::Vector3d& p, double margin = 0.0) const;
+};
+
+/// Splits a mesh into parts: by `triangle_part` (the OBJ's o / g groups) where it names more than
+/// one group with faces, else by connected components (shared vertices). Degenerate parts (no
+/// volume: fewer than four vertices off one plane) are dropped. Throws core::InputError naming
+/// `where` if no part is left.
+std::vector<ConvexPart> split_convex_parts(const core::TriangleMesh& mesh,
+                                           const std::vector<int>& triangle_part,
+                                           const std::string& where);
+
+/// Uniform-density mass distribution of the union of `parts`, integrated on a grid of about
+/// `cells` cells over their bounding box (overlaps count once).
+MassDistribution union_mass(const std::vector<ConvexPart>& parts, int cells = 150000);
+
+/// The collision geometry of a mesh object (its collision file, else its visual file), loaded
+/// once per file and process. Throws core::InputError naming the object and the file.
+const CollisionGeometry& collision_geometry(const ObjectSpec& object);
+
+}  // namespace posetriage::scenes
