@@ -6,6 +6,7 @@ add_library(posetriage_robot
   sim/mujoco_kinematics.cpp
   sim/sim_backend.cpp
   sim/sim_robot.cpp
+  sim/grasp_validation.cpp
   grasp.cpp
   antipodal_grasps.cpp
   view_source.cpp

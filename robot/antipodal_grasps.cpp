@@ -11,41 +11,6 @@ namespace posetriage::robot {
 
 namespace {
 
-// The contact surface: area-uniform samples with outward normals, plus the mesh's vertices
-// (where a convex surface attains its extremes) and the centre of mass.
-struct ContactSurface {
-  std::vector<Eigen::Vector3d> points;   // samples first, then the vertices
-  std::vector<Eigen::Vector3d> normals;  // of the samples only
-  Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();
-};
-
-ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples) {
-  ContactSurface s;
-  // Centre of mass of the solid at uniform density: tetrahedra from a reference point, signed
-  // by the winding (a cone sum that holds for any closed mesh).
-  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
-  for (const auto& v : mesh.vertices) reference += v;
-  reference /= static_cast<double>(mesh.vertices.size());
-  double volume = 0.0;
-  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
-    const double v = (a - reference).dot((b - reference).cross(c - reference)) / 6.0;
-    volume += v;
-    moment += v * (reference + a + b + c) / 4.0;
-  }
-  s.centre_of_mass = std::abs(volume) > 1e-12 ? Eigen::Vector3d(moment / volume) : reference;
-  // Outward normals: a mesh wound clockwise has a negative volume.
-  const core::PointCloud cloud = core::sample_surface(mesh, samples, 7);
-  s.points = cloud.points;
-  s.normals = cloud.normals;
-  if (volume < 0.0) {
-    for (auto& n : s.normals) n = -n;
-  }
-  s.points.insert(s.points.end(), mesh.vertices.begin(), mesh.vertices.end());
-  return s;
-}
-
 // Closing directions of antipodal contact pairs: a sample and the nearest sample across the
 // object whose normals both lie within the friction cone of the line joining them, at most
 // max_width apart. A pair's direction is the bisector of its two normals (a box's face normal,
@@ -89,6 +54,60 @@ std::vector<Eigen::Vector3d> closing_directions(const ContactSurface& s,
 }
 
 }  // namespace
+
+ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples) {
+  ContactSurface s;
+  // Centre of mass of the solid at uniform density: tetrahedra from a reference point, signed
+  // by the winding (a cone sum that holds for any closed mesh).
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  for (const auto& v : mesh.vertices) reference += v;
+  reference /= static_cast<double>(mesh.vertices.size());
+  double volume = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    const double v = (a - reference).dot((b - reference).cross(c - reference)) / 6.0;
+    volume += v;
+    moment += v * (reference + a + b + c) / 4.0;
+  }
+  s.centre_of_mass = std::abs(volume) > 1e-12 ? Eigen::Vector3d(moment / volume) : reference;
+  // Outward normals: a mesh wound clockwise has a negative volume.
+  const core::PointCloud cloud = core::sample_surface(mesh, samples, 7);
+  s.points = cloud.points;
+  s.normals = cloud.normals;
+  if (volume < 0.0) {
+    for (auto& n : s.normals) n = -n;
+  }
+  s.points.insert(s.points.end(), mesh.vertices.begin(), mesh.vertices.end());
+  return s;
+}
+
+ContactSurface contact_surface(const scenes::CollisionGeometry& geometry, std::size_t samples) {
+  ContactSurface s;
+  s.centre_of_mass = geometry.mass.centre;
+  // Samples spread over the parts by area; those inside another part are not on the union's
+  // outer surface (a jaw cannot touch them) and are dropped.
+  constexpr double kInside = 5e-4;  // m a sample must lie inside another part to be dropped
+  double total = 0.0;
+  for (const scenes::ConvexPart& part : geometry.parts) total += part.mesh.area();
+  std::vector<Eigen::Vector3d> extremes;
+  for (std::size_t k = 0; k < geometry.parts.size(); ++k) {
+    const scenes::ConvexPart& part = geometry.parts[k];
+    const auto count = static_cast<std::size_t>(
+        std::ceil(static_cast<double>(samples) * part.mesh.area() / total));
+    const core::PointCloud cloud = core::sample_surface(part.mesh, count, 7 + k);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (geometry.inside(cloud.points[i], kInside)) continue;
+      s.points.push_back(cloud.points[i]);
+      s.normals.push_back(cloud.normals[i]);
+    }
+    for (const auto& v : part.mesh.vertices) {
+      if (!geometry.inside(v, kInside)) extremes.push_back(v);
+    }
+  }
+  s.points.insert(s.points.end(), extremes.begin(), extremes.end());
+  return s;
+}
 
 std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& h) {
   std::vector<Eigen::Vector3d> corners;
@@ -224,7 +243,10 @@ Eigen::Vector3d squeezed(const ContactSurface& s, const Eigen::Vector3d& y,
 }  // namespace
 
 std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh, const AntipodalConfig& config) {
-  const ContactSurface s = contact_surface(mesh, config.samples);
+  return antipodal_grasps(contact_surface(mesh, config.samples), config);
+}
+
+std::vector<Grasp> antipodal_grasps(const ContactSurface& s, const AntipodalConfig& config) {
   std::vector<Grasp> grasps;
   for (const Eigen::Vector3d& axis : closing_directions(s, config)) {
     // Approaches perpendicular to the closing line all round it, the first the most nearly

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include "core/error.hpp"
 
@@ -48,40 +49,75 @@ Grasp make_grasp(const Eigen::Vector3d& approach, const Eigen::Vector3d& closing
   return g;
 }
 
-// The surface the simulation collides for a mesh object (its collision mesh; the visual scan
-// can lie a centimetre off it).
-core::TriangleMesh collision_mesh(const scenes::ObjectSpec& object) {
-  const std::string& file =
-      object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
-  try {
-    return core::load_mesh(file);
-  } catch (const core::InputError& e) {
-    throw core::InputError("object '" + object.name + "'", e.what());
-  }
+// Antipodal grasps of a mesh object on the surface the simulation collides (the outer surface
+// of its convex collision parts; the visual scan can lie a centimetre off it), computed once per
+// mesh file and width and process: dataset generation asks for them at every sample.
+std::mutex grasp_cache_mutex;
+std::map<std::pair<std::string, double>, std::vector<Grasp>> grasp_cache;
+
+std::pair<std::string, double> grasp_key(const scenes::ObjectSpec& object, double max_width) {
+  if (object.shape != scenes::ShapeKind::mesh) return {"builtin:" + object.name, max_width};
+  return {object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh, max_width};
 }
 
-// Antipodal grasps of a mesh object on the surface the simulation collides (its collision
-// mesh; the visual scan can lie a centimetre off it), computed once per mesh file and width
-// and process: dataset generation asks for them at every sample.
 std::vector<Grasp> mesh_grasps(const scenes::ObjectSpec& object, double max_width) {
-  static std::mutex mutex;
-  static std::map<std::pair<std::string, double>, std::vector<Grasp>> cache;
-  const std::string& file =
-      object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
+  auto& mutex = grasp_cache_mutex;
+  auto& cache = grasp_cache;
   const std::lock_guard<std::mutex> lock(mutex);
-  const auto key = std::make_pair(file, max_width);
+  const auto key = grasp_key(object, max_width);
   const auto found = cache.find(key);
   if (found != cache.end()) return found->second;
-  const core::TriangleMesh mesh = collision_mesh(object);
+  const scenes::CollisionGeometry& geometry = scenes::collision_geometry(object);
   AntipodalConfig config;
   config.max_width = max_width;
   config.hand.max_opening = max_width + 0.01;
-  return cache.emplace(key, antipodal_grasps(mesh, config)).first->second;
+  return cache.emplace(key, antipodal_grasps(contact_surface(geometry, config.samples), config))
+      .first->second;
 }
 
 }  // namespace
 
+void use_grasps(const scenes::ObjectSpec& object, double max_width, std::vector<Grasp> grasps) {
+  const std::lock_guard<std::mutex> lock(grasp_cache_mutex);
+  grasp_cache[grasp_key(object, max_width)] = std::move(grasps);
+}
+
+// The annotated grasps of a grasp file; one wider than the hand is an error naming the file.
+std::vector<Grasp> annotated_grasps(const scenes::ObjectSpec& object, double max_width) {
+  std::vector<Grasp> grasps;
+  for (std::size_t k = 0; k < object.grasps.size(); ++k) {
+    const scenes::AnnotatedGrasp& a = object.grasps[k];
+    if (a.width > max_width + 1e-9) {
+      throw core::InputError(object.grasp_file, "grasps[" + std::to_string(k) +
+                                                    "].width: " + std::to_string(a.width) +
+                                                    " m is beyond the hand's widest grasp of " +
+                                                    std::to_string(max_width) + " m");
+    }
+    Grasp g;
+    g.T_object_tcp = a.T_object_tcp;
+    g.width = a.width;
+    g.robustness = kAnnotatedRobustness;  // ahead of every sampled or validated grasp
+    grasps.push_back(g);
+  }
+  return grasps;
+}
+
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width, double depth) {
+  if (!object.grasps.empty()) {
+    // A grasp file: its grasps alone, or ahead of the others.
+    std::vector<Grasp> grasps = annotated_grasps(object, max_width);
+    if (object.grasps_replace) return grasps;
+    scenes::ObjectSpec plain = object;
+    plain.grasps.clear();
+    for (const Grasp& g : object_grasps(plain, max_width, depth)) grasps.push_back(g);
+    return grasps;
+  }
+  if (object.shape != scenes::ShapeKind::mesh) {
+    // A set installed with use_grasps replaces the analytic one.
+    const std::lock_guard<std::mutex> lock(grasp_cache_mutex);
+    const auto found = grasp_cache.find(grasp_key(object, max_width));
+    if (found != grasp_cache.end()) return found->second;
+  }
   std::vector<Grasp> grasps;
   const Eigen::Vector3d size = object.size;
   if (object.shape == scenes::ShapeKind::box) {
@@ -141,8 +177,14 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
 
 GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d& T_world_object,
                       const Eigen::Vector3d& base, const GraspConfig& config) {
+  return plan_grasps(object, object_grasps(object, config.max_opening - 0.01), T_world_object, base,
+                     config);
+}
+
+GraspPlan plan_grasps(const scenes::ObjectSpec& object, const std::vector<Grasp>& grasps,
+                      const Eigen::Isometry3d& T_world_object, const Eigen::Vector3d& base,
+                      const GraspConfig& config) {
   GraspPlan plan;
-  const std::vector<Grasp> grasps = object_grasps(object, config.max_opening - 0.01);
   if (grasps.empty()) {
     plan.outcome = GraspOutcome::no_grasp;
     plan.message = "no grasp of '" + object.name + "' fits the gripper";
@@ -173,7 +215,8 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
       c.T_world_pre.translation() -= config.pre_grasp * approach;
       // Prefer vertical approaches and hand x pointing away from the base (the wrist's comfort).
       const Eigen::Vector3d outward = (c.T_world_tcp.translation() - base).normalized();
-      c.score = down + 0.3 * c.T_world_tcp.linear().col(0).dot(outward) + 2.0 * g.quality;
+      c.score = 10.0 * g.robustness + down + 0.3 * c.T_world_tcp.linear().col(0).dot(outward) +
+                2.0 * g.quality;
       plan.candidates.push_back(c);
     }
   }
@@ -189,20 +232,13 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
   return plan;
 }
 
-GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,
-                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
+std::optional<GraspResult> try_grasp(Robot& robot, int object_id, const GraspCandidate& c,
+                                     const Eigen::Isometry3d& T_world_object,
+                                     const GraspConfig& config) {
   GraspResult result;
   Arm& arm = robot.arm();
   Gripper& gripper = robot.gripper();
   const Truth* truth = robot.truth();
-  const GraspPlan plan =
-      plan_grasps(object, T_world_object, arm.state().T_world_base.translation(), config);
-  if (plan.candidates.empty()) {
-    result.outcome = plan.outcome;
-    result.message = plan.message;
-    return result;
-  }
-
   // Success needs the object raised and still held. A simulation knows where the object is; on
   // hardware the lift is the hand's and "held" means the jaws stopped on something.
   const auto object_z = [&] {
@@ -213,79 +249,103 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
     return truth ? truth->fingers_touch(object_id) : g.in_contact && g.width >= config.min_width;
   };
   const double z0 = object_z();
-  gripper.open();
-  MotionLimits free = config.limits;
-  for (const GraspCandidate& c : plan.candidates) {
-    result.grasp = c.grasp;
-    MotionResult m = arm.move_to(c.T_world_pre, free);
-    // Unreachable or refused (outside the workspace): try the next grasp.
-    if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) continue;
-    if (m.status != MotionStatus::reached) {
-      result.outcome = GraspOutcome::collision_on_approach;
-      result.message = "moving to the pre-grasp: " + m.message;
-      return result;
-    }
-    m = arm.move_to(c.T_world_tcp, free);
-    // A jaw that lands on the object on the way in: the object lies further towards that jaw than
-    // the estimate says. Back out to the pre-grasp, move the grasp that way along the closing
-    // direction and approach again.
-    Eigen::Isometry3d target = c.T_world_tcp;
-    const Eigen::Vector3d approach = target.linear().col(2);
-    for (int attempt = 0;
-         attempt < config.recentre_attempts && m.status == MotionStatus::collision &&
-         m.contact_tcp && std::abs(m.contact_tcp->y()) > 0.25 * config.max_opening;
-         ++attempt) {
-      const double side = m.contact_tcp->y() > 0.0 ? 1.0 : -1.0;
-      MotionLimits leaving = free;
-      leaving.stop_on_contact = false;  // it starts in contact
-      Eigen::Isometry3d pre = target;
-      pre.translation() -= config.pre_grasp * approach;
-      if (arm.move_to(pre, leaving).status != MotionStatus::reached) break;
-      target.translation() += side * config.recentre_step * target.linear().col(1);
-      pre.translation() += side * config.recentre_step * target.linear().col(1);
-      m = arm.move_to(pre, free);
-      if (m.status == MotionStatus::reached) m = arm.move_to(target, free);
-      ++result.recentred;
-    }
-    result.grasp.T_object_tcp = T_world_object.inverse() * target;
-    if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) {
-      result.outcome = GraspOutcome::unreachable;
-      result.message = m.message;
-      return result;
-    }
-    if (m.status == MotionStatus::collision) {
-      result.outcome = GraspOutcome::collision_on_approach;
-      result.message = m.message;
-      return result;
-    }
-    const GraspState closed = gripper.close(config.force);
-    if (closed.width < config.min_width || !holding(closed)) {
-      result.outcome = GraspOutcome::empty_gripper;
-      result.width = closed.width;
-      result.message = "the jaws closed on nothing";
-      return result;
-    }
-    MotionLimits carrying = config.limits;
-    carrying.stop_on_contact = false;
-    Eigen::Isometry3d lifted = arm.state().T_world_ee;
-    lifted.translation().z() += config.lift;
-    const MotionResult lift = arm.move_to(lifted, carrying);
-    if (lift.status != MotionStatus::reached) {
-      result.outcome = GraspOutcome::unreachable;
-      result.message = "lifting: " + lift.message;
-      return result;
-    }
-    arm.hold(config.hold);
-    result.lift = object_z() - z0;
-    const GraspState held = gripper.close(config.force);
-    result.width = held.width;
-    if (result.lift >= config.min_lift && held.width >= config.min_width && holding(held)) {
-      result.outcome = GraspOutcome::success;
-    } else {
-      result.outcome = GraspOutcome::dropped;
-      result.message = "the object rose " + std::to_string(100.0 * result.lift) + " cm";
-    }
+  const MotionLimits free = config.limits;
+  result.grasp = c.grasp;
+  MotionResult m = arm.move_to(c.T_world_pre, free);
+  // Unreachable or refused (outside the workspace): the caller tries the next grasp.
+  if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) return {};
+  if (m.status != MotionStatus::reached) {
+    result.outcome = GraspOutcome::collision_on_approach;
+    result.message = "moving to the pre-grasp: " + m.message;
     return result;
+  }
+  m = arm.move_to(c.T_world_tcp, free);
+  // A jaw that lands on the object on the way in: the object lies further towards that jaw than
+  // the estimate says. Back out to the pre-grasp, move the grasp that way along the closing
+  // direction and approach again.
+  Eigen::Isometry3d target = c.T_world_tcp;
+  const Eigen::Vector3d approach = target.linear().col(2);
+  for (int attempt = 0; attempt < config.recentre_attempts && m.status == MotionStatus::collision &&
+                        m.contact_tcp && std::abs(m.contact_tcp->y()) > 0.25 * config.max_opening;
+       ++attempt) {
+    const double side = m.contact_tcp->y() > 0.0 ? 1.0 : -1.0;
+    MotionLimits leaving = free;
+    leaving.stop_on_contact = false;  // it starts in contact
+    Eigen::Isometry3d pre = target;
+    pre.translation() -= config.pre_grasp * approach;
+    if (arm.move_to(pre, leaving).status != MotionStatus::reached) break;
+    target.translation() += side * config.recentre_step * target.linear().col(1);
+    pre.translation() += side * config.recentre_step * target.linear().col(1);
+    m = arm.move_to(pre, free);
+    if (m.status == MotionStatus::reached) m = arm.move_to(target, free);
+    ++result.recentred;
+  }
+  result.grasp.T_object_tcp = T_world_object.inverse() * target;
+  if (m.status == MotionStatus::unreachable || m.status == MotionStatus::refused) {
+    result.outcome = GraspOutcome::unreachable;
+    result.message = m.message;
+    return result;
+  }
+  if (m.status == MotionStatus::collision) {
+    result.outcome = GraspOutcome::collision_on_approach;
+    result.message = m.message;
+    return result;
+  }
+  const GraspState closed = gripper.close(config.force);
+  if (closed.width < config.min_width || !holding(closed)) {
+    result.outcome = GraspOutcome::empty_gripper;
+    result.width = closed.width;
+    result.message = "the jaws closed on nothing";
+    return result;
+  }
+  MotionLimits carrying = config.limits;
+  carrying.stop_on_contact = false;
+  Eigen::Isometry3d lifted = arm.state().T_world_ee;
+  lifted.translation().z() += config.lift;
+  const MotionResult lift = arm.move_to(lifted, carrying);
+  if (lift.status != MotionStatus::reached) {
+    result.outcome = GraspOutcome::unreachable;
+    result.message = "lifting: " + lift.message;
+    return result;
+  }
+  arm.hold(config.hold);
+  // The shake: sideways across the jaws and back, then along them and back.
+  if (config.shake > 0.0) {
+    for (int axis = 0; axis < 2; ++axis) {
+      for (const double side : {1.0, -1.0, 0.0}) {
+        Eigen::Isometry3d shaken = lifted;
+        shaken.translation() += side * config.shake * lifted.linear().col(axis == 0 ? 1 : 0);
+        arm.move_to(shaken, carrying);
+      }
+    }
+  }
+  result.lift = object_z() - z0;
+  const GraspState held = gripper.close(config.force);
+  result.width = held.width;
+  if (result.lift >= config.min_lift && held.width >= config.min_width && holding(held)) {
+    result.outcome = GraspOutcome::success;
+  } else {
+    result.outcome = GraspOutcome::dropped;
+    result.message = "the object rose " + std::to_string(100.0 * result.lift) + " cm";
+  }
+  return result;
+}
+
+GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,
+                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
+  GraspResult result;
+  const GraspPlan plan =
+      plan_grasps(object, T_world_object, robot.arm().state().T_world_base.translation(), config);
+  if (plan.candidates.empty()) {
+    result.outcome = plan.outcome;
+    result.message = plan.message;
+    return result;
+  }
+  robot.gripper().open();
+  for (const GraspCandidate& c : plan.candidates) {
+    if (std::optional<GraspResult> tried = try_grasp(robot, object_id, c, T_world_object, config))
+      return *tried;
+    result.grasp = c.grasp;
   }
   result.outcome = GraspOutcome::unreachable;
   result.message = "no candidate grasp is reachable";

@@ -3,11 +3,13 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/geometry/mesh.hpp"
 #include "robot/interfaces.hpp"
+#include "scenes/collision_parts.hpp"
 #include "scenes/object_spec.hpp"
 
 namespace posetriage::robot {
@@ -23,7 +25,14 @@ struct Grasp {
   /// m the TCP may retreat along the approach (to clear the table) with the pads still
   /// kMinPadOverlap over both contact faces.
   double backoff = 0.0;
+  /// Fraction of the physics trials (true pose and offset poses) it held the object in; 0 for a
+  /// grasp not validated, kAnnotatedRobustness for a grasp file's. The planner puts robust
+  /// grasps first.
+  double robustness = 0.0;
 };
+
+/// The robustness an annotated grasp (a grasp file's) ranks with: ahead of every validated one.
+inline constexpr double kAnnotatedRobustness = 2.0;
 
 /// m of the pads' length that must stay over a contact face.
 inline constexpr double kMinPadOverlap = 0.01;
@@ -35,10 +44,16 @@ inline constexpr double kMinPadOverlap = 0.01;
 /// outside, pinching the wall), which fits however wide the can is. Meshes: antipodal_grasps
 /// of the collision mesh (the surface the simulation's contacts see), computed once per file
 /// and `max_width` and then served from memory. Empty if none fits `max_width` (e.g. the
-/// master chef can's 10.2 cm in a 0.08 m hand). Throws core::InputError naming the object if
-/// its collision mesh cannot be read.
+/// master chef can's 10.2 cm in a 0.08 m hand). An object with annotated grasps (a grasp file)
+/// gets those alone, or ahead of the others (ObjectSpec::grasps_replace). Throws
+/// core::InputError naming the object if its collision mesh cannot be read, or naming the grasp
+/// file if one of its grasps is wider than `max_width`.
 std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_width = 0.07,
                                  double depth = 0.03);
+
+/// Makes `grasps` the set object_grasps serves for `object` and this `max_width` from now on
+/// in this process (a validated set, or a grasp file's), in place of the sampled one.
+void use_grasps(const scenes::ObjectSpec& object, double max_width, std::vector<Grasp> grasps);
 
 /// The parallel-jaw hand as the grasp sampler sees it, in the TCP frame (z along the approach,
 /// y the closing direction). The defaults are the simulated hand of robot/sim/panda_mjcf.cpp.
@@ -69,6 +84,22 @@ struct AntipodalConfig {
   HandGeometry hand;
 };
 
+/// A surface the jaws can touch (object frame): area-uniform samples with outward normals, then
+/// points where the surface attains its extremes (vertices), and the centre of mass.
+struct ContactSurface {
+  std::vector<Eigen::Vector3d> points;   ///< samples first, then the extreme points
+  std::vector<Eigen::Vector3d> normals;  ///< of the samples only
+  Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();
+};
+
+/// A closed mesh's surface, with the centre of mass of the solid it bounds.
+ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples);
+
+/// The outer surface of the union of an object's convex collision parts (what the simulation's
+/// contacts see): samples on every part's faces except those inside another part, the parts'
+/// vertices likewise, and the union's centre of mass.
+ContactSurface contact_surface(const scenes::CollisionGeometry& geometry, std::size_t samples);
+
 /// The open hand's corners in the TCP frame: pads and palm.
 std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& hand);
 
@@ -81,6 +112,9 @@ std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& hand);
 /// open hand swept along the approach does not touch the surface. Quality: minus gravity's lever
 /// arm about the closing line with the mesh's z up, m. Deterministic; best first.
 std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh,
+                                    const AntipodalConfig& config = {});
+/// The same on a contact surface.
+std::vector<Grasp> antipodal_grasps(const ContactSurface& surface,
                                     const AntipodalConfig& config = {});
 
 /// Why a grasp failed, or success.
@@ -120,6 +154,9 @@ struct GraspConfig {
   /// grasp this far towards that jaw along the closing direction, at most this many times.
   int recentre_attempts = 2;
   double recentre_step = 0.008;  ///< m
+  /// m, after the hold the hand moves this far across the jaws and back, then along them and
+  /// back (0: no shake)
+  double shake = 0.0;
   MotionLimits limits;
 };
 
@@ -134,7 +171,8 @@ struct GraspCandidate {
 /// The grasps of `object` under its estimated pose T_world_object that approach from above
 /// (min_verticality) and whose open hand stays table_clearance above the table, backed off
 /// along the approach where that is needed and allowed; best first: most nearly top-down, the
-/// hand's x pointing away from the arm's base, then quality. A grasp and its twin turned half
+/// hand's x pointing away from the arm's base, then quality; a validated grasp (robustness)
+/// before every grasp less robust. A grasp and its twin turned half
 /// about the approach are both offered (the jaws are the same; the wrist turn is not).
 /// `outcome` is no_grasp if no grasp fits the hand, no_approach if none is left, else success.
 struct GraspPlan {
@@ -144,6 +182,10 @@ struct GraspPlan {
 };
 GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d& T_world_object,
                       const Eigen::Vector3d& base, const GraspConfig& config = {});
+/// The same over a given set of grasps of `object` (object frame) instead of object_grasps.
+GraspPlan plan_grasps(const scenes::ObjectSpec& object, const std::vector<Grasp>& grasps,
+                      const Eigen::Isometry3d& T_world_object, const Eigen::Vector3d& base,
+                      const GraspConfig& config = {});
 
 /// Picks object `object_id` with the grasp chosen for its *estimated* pose T_world_object (the
 /// first candidate of plan_grasps whose pre-grasp the arm reaches): open, pre-grasp, approach
@@ -153,6 +195,11 @@ GraspPlan plan_grasps(const scenes::ObjectSpec& object, const Eigen::Isometry3d&
 /// one (simulation); otherwise the hand's rise and the jaws' contact and width.
 GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,
                           const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
+/// One candidate of a plan, executed as execute_grasp does (the gripper already open); nothing
+/// if its pre-grasp is unreachable or refused (the arm has not moved).
+std::optional<GraspResult> try_grasp(Robot& robot, int object_id, const GraspCandidate& candidate,
+                                     const Eigen::Isometry3d& T_world_object,
+                                     const GraspConfig& config = {});
 /// The same on a simulated arm built for a given scene (defined with the sim backend).
 GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
                           const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});

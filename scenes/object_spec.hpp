@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,14 @@ namespace posetriage::scenes {
 
 /// How an object's geometry is given.
 enum class ShapeKind { box, cylinder, open_cylinder, mesh };
+
+/// A grasp given by hand for an object (a grasp file's), in the object's frame.
+struct AnnotatedGrasp {
+  /// The TCP: z along the approach, y the closing direction.
+  Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
+  double width = 0.0;       ///< m across the jaws where they close on the object
+  double robustness = 0.0;  ///< fraction of physics trials it held in (0: not validated)
+};
 
 /// One object of the catalog. The object frame is the geometry's own: a box or cylinder is
 /// centred on its origin (cylinder axis z); a mesh keeps its file's frame.
@@ -22,8 +31,11 @@ struct ObjectSpec {
   double mass = 0.1;            ///< kg
   double friction = 0.5;        ///< sliding friction coefficient
   Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
-  std::string visual_mesh;     ///< mesh only: surface for rendering and sampling (OBJ)
-  std::string collision_mesh;  ///< mesh only: convex parts for contacts (OBJ)
+  std::string visual_mesh;             ///< mesh only: surface for rendering and sampling (OBJ)
+  std::string collision_mesh;          ///< mesh only: convex parts for contacts (OBJ)
+  std::string grasp_file;              ///< the grasp file `grasps` came from ("" if none)
+  std::vector<AnnotatedGrasp> grasps;  ///< annotated grasps, best first
+  bool grasps_replace = true;  ///< they replace the sampled set (false: they rank ahead of it)
 };
 
 /// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects,

@@ -111,6 +111,7 @@ add_executable(posetriage_robot_tests
   robot/external_arm_test.cpp
   robot/panda_kinematics_test.cpp
   robot/grasp_test.cpp
+  robot/grasp_validation_test.cpp
   robot/panda_mjcf_test.cpp
 )
 target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage_sim posetriage_test_support mujoco::mujoco
