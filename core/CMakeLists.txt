@@ -4,6 +4,7 @@ add_library(posetriage_core
   geometry/depth_raster.cpp
   geometry/kdtree.cpp
   geometry/mesh.cpp
+  geometry/point_blocks.cpp
   geometry/point_cloud.cpp
   geometry/pose.cpp
   geometry/sampling.cpp
@@ -15,6 +16,7 @@ add_library(posetriage_core
   metrics/alignment.cpp
   metrics/pose_error.cpp
   registration/icp.cpp
+  registration/icp_pairs.cpp
   registration/icp_scene.cpp
   registration/model_index.cpp
 )

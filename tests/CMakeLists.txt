@@ -12,6 +12,7 @@ add_executable(posetriage_core_tests
   core/geometry/depth_raster_test.cpp
   core/geometry/kdtree_test.cpp
   core/geometry/mesh_test.cpp
+  core/geometry/point_blocks_test.cpp
   core/geometry/point_cloud_test.cpp
   core/geometry/pose_test.cpp
   core/geometry/sampling_test.cpp
@@ -21,6 +22,7 @@ add_executable(posetriage_core_tests
   core/io/ply_format_test.cpp
   core/metrics/alignment_test.cpp
   core/metrics/pose_error_test.cpp
+  core/registration/icp_pairs_test.cpp
   core/registration/icp_scene_test.cpp
   core/registration/icp_test.cpp
   core/registration/model_index_test.cpp

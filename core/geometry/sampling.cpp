@@ -157,10 +157,8 @@ VoxelKey voxel_of(const Eigen::Vector3d& p, double inv) {
   return f.cast<std::int64_t>();
 }
 
-}  // namespace
-
-PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size) {
-  if (voxel_size <= 0.0) return cloud;
+// The general case: any coordinates, voxels in a hash map.
+PointCloud voxel_downsample_hashed(const PointCloud& cloud, double voxel_size) {
   const bool with_normals = cloud.has_normals();
   const double inv = 1.0 / voxel_size;
   // Voxel -> slot in the output, in order of first occupancy, so the result is deterministic.
@@ -180,6 +178,73 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size) {
     sums[it->second] += p;
     if (with_normals) normal_sums[it->second] += cloud.normals[i];
     ++counts[it->second];
+  }
+  PointCloud out;
+  out.points.reserve(sums.size());
+  for (std::size_t s = 0; s < sums.size(); ++s) {
+    out.points.push_back(sums[s] / counts[s]);
+    if (with_normals) {
+      const double norm = normal_sums[s].norm();
+      out.normals.push_back(norm > 0.0 ? Eigen::Vector3d(normal_sums[s] / norm)
+                                       : Eigen::Vector3d::UnitZ());
+    }
+  }
+  return out;
+}
+
+// Voxel coordinates within +-2^20 pack into one 64-bit key (21 bits per axis, never 0), and the
+// voxels go into a flat open-addressing table: no allocation per voxel. Every point's voxel
+// must fit; otherwise false (the hash-map form then runs).
+bool pack_voxel_keys(const PointCloud& cloud, double inv, std::vector<std::uint64_t>& keys) {
+  constexpr double kHalf = 1 << 20;
+  keys.resize(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double v = cloud.points[i][a] * inv;
+      if (!(std::abs(v) < kHalf - 2)) return false;  // also NaN
+      // floor(v) without a library call: truncate, then step down for negative fractions.
+      std::int64_t f = static_cast<std::int64_t>(v);
+      f -= v < static_cast<double>(f);
+      key = (key << 21) | static_cast<std::uint64_t>(f + (1 << 20));
+    }
+    keys[i] = key;
+  }
+  return true;
+}
+
+}  // namespace
+
+PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size) {
+  if (voxel_size <= 0.0) return cloud;
+  std::vector<std::uint64_t> keys;
+  if (!pack_voxel_keys(cloud, 1.0 / voxel_size, keys))
+    return voxel_downsample_hashed(cloud, voxel_size);
+  const bool with_normals = cloud.has_normals();
+  // Voxel -> slot in the output, in order of first occupancy, so the result is deterministic
+  // (and the same as the hash-map form's: each voxel sums its points in input order).
+  std::size_t capacity = 16;
+  while (capacity < 2 * cloud.size()) capacity *= 2;
+  std::vector<std::uint64_t> table_key(capacity, 0);
+  std::vector<std::uint32_t> table_slot(capacity);
+  std::vector<Eigen::Vector3d> sums, normal_sums;
+  std::vector<int> counts;
+  sums.reserve(cloud.size()), normal_sums.reserve(cloud.size()), counts.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const std::uint64_t key = keys[i];
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
+    while (table_key[h] != 0 && table_key[h] != key) h = (h + 1) & (capacity - 1);
+    if (table_key[h] == 0) {
+      table_key[h] = key;
+      table_slot[h] = static_cast<std::uint32_t>(sums.size());
+      sums.push_back(Eigen::Vector3d::Zero());
+      normal_sums.push_back(Eigen::Vector3d::Zero());
+      counts.push_back(0);
+    }
+    const std::uint32_t s = table_slot[h];
+    sums[s] += cloud.points[i];
+    if (with_normals) normal_sums[s] += cloud.normals[i];
+    ++counts[s];
   }
   PointCloud out;
   out.points.reserve(sums.size());

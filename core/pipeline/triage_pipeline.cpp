@@ -76,7 +76,7 @@ class Run {
     const double icp_ms = ms_since(start);
     start = Clock::now();
     if (!e.scene.empty()) {
-      e.metrics = alignment_metrics(obs_.model->tree(), e.scene.points, e.icp.T_scene_model,
+      e.metrics = alignment_metrics(obs_.model->blocks(), e.scene.points, e.icp.T_scene_model,
                                     config_.metrics);
       e.score = mitigation::overlap_score(e.metrics, obs_.model->points(), e.scene.points,
                                           e.icp.T_scene_model);

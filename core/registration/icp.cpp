@@ -1,6 +1,5 @@
 #include "core/registration/icp.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cassert>
 #include <chrono>
@@ -9,6 +8,7 @@
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/pose.hpp"
+#include "core/registration/icp_pairs.hpp"
 
 namespace posetriage::core {
 
@@ -38,67 +38,18 @@ std::string_view to_string(IcpStatus status) {
 
 namespace {
 
-// Running sums over correspondence pairs (m in the model frame, s in the scene frame), enough
-// for the closed-form rigid fit and the pair RMSE.
-struct PairSums {
-  std::size_t count = 0;
-  Eigen::Vector3d sum_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum_s = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_m_sT = Eigen::Matrix3d::Zero();
-  double sum_squared_distance = 0.0;
-
-  void add(const Eigen::Vector3d& m, const Eigen::Vector3d& s, double squared_distance) {
-    ++count;
-    sum_m += m;
-    sum_s += s;
-    sum_m_sT.noalias() += m * s.transpose();
-    sum_squared_distance += squared_distance;
-  }
-
-  double rmse() const { return count ? std::sqrt(sum_squared_distance / count) : 0.0; }
-
-  // Besl-McKay / Umeyama closed form: the rotation from the SVD of the centred cross-covariance
-  // H = sum (m - m_bar)(s - s_bar)^T = U S V^T is R = V diag(1, 1, det(V U^T)) U^T, and
-  // t = s_bar - R m_bar; the result maps model points onto scene points (T_scene_model).
-  Eigen::Isometry3d fit() const {
-    const double n = static_cast<double>(count);
-    const Eigen::Vector3d m_bar = sum_m / n;
-    const Eigen::Vector3d s_bar = sum_s / n;
-    const Eigen::Matrix3d H = sum_m_sT - n * m_bar * s_bar.transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = svd.matrixV() * D * svd.matrixU().transpose();
-    T.translation() = s_bar - T.linear() * m_bar;
-    return T;
-  }
-};
-
-// Pairs each scene point with its nearest model point at the estimate T_scene_model.
-PairSums pair_scene_to_model(const ModelIndex& model, const IcpScene& scene,
-                             const Eigen::Isometry3d& T_scene_model, double max_sq) {
-  // T_model_scene with a zero last row: it maps (x, y, z, 1) to (x', y', z', 0).
-  Eigen::Matrix4f M = T_scene_model.inverse().matrix().cast<float>();
-  M.row(3).setZero();
-  const std::vector<Eigen::Vector3d>& points = scene.points();
-  const IcpScene::PackedPoints& packed = scene.packed();
-  PairSums sums;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const ModelIndex::Match match = model.nearest(Eigen::Vector4f(M * packed[i]));
-    if (match.squared_distance <= max_sq) sums.add(match.point, points[i], match.squared_distance);
-  }
-  return sums;
-}
-
 // Pairs each model point, placed by T_scene_model, with its nearest scene point.
-PairSums pair_model_to_scene(const ModelIndex& model, const KdTree& scene_tree,
+PairSums pair_model_to_scene(const ModelIndex& model, const IcpScene& scene,
                              const Eigen::Isometry3d& T_scene_model, double max_sq) {
-  const std::vector<Eigen::Vector3d>& scene = scene_tree.points();
+  const KdTree& scene_tree = *scene.tree();
+  const std::vector<Eigen::Vector3d>& points = scene_tree.points();
+  const Eigen::Vector3d& model_centre = model.local_grid().centre;
   PairSums sums;
   for (const Eigen::Vector3d& m : model.points()) {
     const KdTree::Neighbor n = scene_tree.nearest(T_scene_model * m);
-    if (n.squared_distance <= max_sq) sums.add(m, scene[n.index], n.squared_distance);
+    if (n.squared_distance <= max_sq) {
+      sums.add(m - model_centre, points[n.index] - scene.centre(), n.squared_distance);
+    }
   }
   return sums;
 }
@@ -138,10 +89,11 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
 
   const double max_sq = config.max_correspondence_distance * config.max_correspondence_distance;
   const std::size_t min_pairs = std::max<std::size_t>(3, config.min_correspondences);
+  const ModelIndex::LocalGrid grid = model.local_grid();
   const auto pair = [&](const Eigen::Isometry3d& T) {
     return config.direction == CorrespondenceDirection::scene_to_model
-               ? pair_scene_to_model(model, scene, T, max_sq)
-               : pair_model_to_scene(model, *scene.tree(), T, max_sq);
+               ? pair_scene_to_model(grid, scene, T, max_sq)
+               : pair_model_to_scene(model, scene, T, max_sq);
   };
 
   // Alternate pairing and the closed-form fit until a step falls below the tolerances.
@@ -152,7 +104,7 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
       status = IcpStatus::too_few_correspondences;
       break;
     }
-    const Eigen::Isometry3d T_next = sums.fit();
+    const Eigen::Isometry3d T_next = sums.fit(grid.centre, scene.centre());
     const PoseDelta step = pose_delta(result.T_scene_model, T_next);
     const double rmse_before = sums.rmse();
     result.T_scene_model = T_next;

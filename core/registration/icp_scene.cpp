@@ -27,22 +27,32 @@ std::uint32_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   return spread(x) | (spread(y) << 1) | (spread(z) << 2);
 }
 
-// Reorders points along a Z-order curve of kOrderCell voxels.
+// Reorders points along a Z-order curve of kOrderCell voxels (ties in input order): a stable
+// radix sort of the 30-bit codes, three passes of 10 bits.
 std::vector<Eigen::Vector3d> sorted_spatially(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return {};
   const Eigen::Vector3d lo = bounds(points).min();
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  const std::size_t n = points.size();
+  std::vector<std::uint32_t> code(n), order(n), next(n);
+  for (std::size_t i = 0; i < n; ++i) {
     // Only the low 10 bits enter the code; clamping keeps the cast defined for huge scenes.
     const Eigen::Vector3d v = ((points[i] - lo) / kOrderCell).array().min(1e9);
-    keys[i] = {morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
-                           static_cast<std::uint32_t>(v.z())),
-               static_cast<std::uint32_t>(i)};
+    code[i] = morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
+                          static_cast<std::uint32_t>(v.z()));
+    order[i] = static_cast<std::uint32_t>(i);
   }
-  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> start(1024);
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::fill(start.begin(), start.end(), 0u);
+    for (std::size_t i = 0; i < n; ++i) ++start[(code[i] >> shift) & 0x3ff];
+    std::uint32_t total = 0;
+    for (std::uint32_t& s : start) total += std::exchange(s, total);
+    for (const std::uint32_t i : order) next[start[(code[i] >> shift) & 0x3ff]++] = i;
+    order.swap(next);
+  }
   std::vector<Eigen::Vector3d> sorted;
-  sorted.reserve(points.size());
-  for (const auto& key : keys) sorted.push_back(points[key.second]);
+  sorted.reserve(n);
+  for (const std::uint32_t i : order) sorted.push_back(points[i]);
   return sorted;
 }
 
@@ -59,6 +69,24 @@ IcpScene::IcpScene(const PointCloud& scene, double voxel_size, bool with_tree) {
   points_ = sorted_spatially(voxel_downsample(finite, voxel_size).points);
   packed_.reserve(points_.size());
   for (const auto& p : points_) packed_.emplace_back(p.x(), p.y(), p.z(), 1.0);
+  if (!points_.empty()) {
+    // The local frame's origin: the per-axis median, which far outliers cannot drag away. Local
+    // coordinates are clamped to +-1e15 m (beyond any reach), so that no float overflows.
+    std::vector<double> axis(points_.size());
+    const std::size_t padded = (points_.size() + 3) / 4 * 4;
+    for (int a = 0; a < 3; ++a) {
+      for (std::size_t i = 0; i < points_.size(); ++i) axis[i] = points_[i][a];
+      std::nth_element(axis.begin(), axis.begin() + axis.size() / 2, axis.end());
+      centre_[a] = axis[axis.size() / 2];
+    }
+    for (int a = 0; a < 3; ++a) {
+      local_[a].resize(padded);
+      for (std::size_t i = 0; i < padded; ++i) {
+        const double v = points_[std::min(i, points_.size() - 1)][a] - centre_[a];
+        local_[a][i] = static_cast<float>(std::clamp(v, -1e15, 1e15));
+      }
+    }
+  }
   if (with_tree) tree_ = std::make_unique<KdTree>(points_);
   prepare_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

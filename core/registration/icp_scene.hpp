@@ -30,6 +30,11 @@ class IcpScene {
   const std::vector<Eigen::Vector3d>& points() const { return points_; }
   /// The same points as single-precision x, y, z, 1.
   const PackedPoints& packed() const { return packed_; }
+  /// Origin of the local frame: the per-axis median of the points, scene frame, m.
+  const Eigen::Vector3d& centre() const { return centre_; }
+  /// The points relative to centre() in single precision (clamped to +-1e15 m), one array per
+  /// axis (x, y, z), padded with copies of the last point to a multiple of 4 entries.
+  const float* local(int axis) const { return local_[axis].data(); }
   /// The kd-tree over points(); null unless built with `with_tree`.
   const KdTree* tree() const { return tree_.get(); }
   /// NaN / Inf points removed from the input.
@@ -40,6 +45,8 @@ class IcpScene {
  private:
   std::vector<Eigen::Vector3d> points_;
   PackedPoints packed_;
+  Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
+  std::vector<float, Eigen::aligned_allocator<float>> local_[3];
   std::unique_ptr<KdTree> tree_;
   std::size_t dropped_points_ = 0;
   double prepare_ms_ = 0.0;

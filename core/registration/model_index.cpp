@@ -10,7 +10,7 @@
 namespace posetriage::core {
 
 ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelIndexConfig& config)
-    : tree_(std::move(model_points)) {
+    : tree_(std::move(model_points)), blocks_(tree_.points()) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Eigen::Vector3d>& points = tree_.points();
   assert(!points.empty() && "ModelIndex over an empty model");
@@ -83,8 +83,42 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
       }
     }
   }
+  // The local frame: centred on the bounds, so that single-precision coordinates keep their
+  // resolution; and the cell index split into one table per axis (brick and in-brick bits).
+  centre_ = box.center();
+  local_.reserve(points.size());
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = p - centre_;
+    local_.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                        static_cast<float>(q.z()), 0.0f);
+  }
+  for (int a = 0; a < 3; ++a) {
+    axis_offset_[a].resize(static_cast<std::size_t>(dims_[a]));
+    std::size_t stride = 1;  // bricks per step along this axis
+    for (int b = 0; b < a; ++b) stride *= static_cast<std::size_t>(bricks_[b]);
+    for (int i = 0; i < dims_[a]; ++i) {
+      axis_offset_[a][static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(
+          ((static_cast<std::size_t>(i >> kBrickBits) * stride) << (3 * kBrickBits)) |
+          (static_cast<std::size_t>(i & kBrickMask) << (a * kBrickBits)));
+    }
+  }
   build_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+ModelIndex::LocalGrid ModelIndex::local_grid() const {
+  LocalGrid g;
+  g.centre = centre_;
+  g.points = local_.data()->data();
+  g.cells = cells_.data();
+  const Eigen::Vector3d origin = origin_.head<3>().cast<double>() - centre_;
+  for (int a = 0; a < 3; ++a) {
+    g.axis_offset[a] = axis_offset_[a].data();
+    g.origin[a] = static_cast<float>(origin[a]);
+    g.last[a] = static_cast<float>(dims_[a] - 1);
+  }
+  g.inv_resolution = inv_resolution_.x();
+  return g;
 }
 
 }  // namespace posetriage::core

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/geometry/kdtree.hpp"
+#include "core/geometry/point_blocks.hpp"
 
 namespace posetriage::core {
 
@@ -28,11 +29,12 @@ struct ModelIndexConfig {
 /// nearest point lies inside that point's region and the answer is exact; elsewhere it is exact
 /// for about 98 % of queries near the surface (measured in tests against brute force) and
 /// never farther than one cell diagonal beyond the true nearest distance (the centre's nearest
-/// point is always kept). Queries outside the grid use the closest boundary cell. tree()
-/// answers exactly where that matters (metrics).
+/// point is always kept). Queries outside the grid use the closest boundary cell. blocks() and
+/// tree() answer exactly where that matters (metrics).
 class ModelIndex {
  public:
   static constexpr int kCandidates = 4;
+  using Cell = std::array<std::uint32_t, kCandidates>;
 
   ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelIndexConfig& config = {});
 
@@ -64,8 +66,25 @@ class ModelIndex {
   }
 
   const std::vector<Eigen::Vector3d>& points() const { return tree_.points(); }
-  /// Exact kd-tree over the model points, for metrics that must be exact.
+  /// Exact kd-tree over the model points.
   const KdTree& tree() const { return tree_; }
+  /// Exact nearest-point search over the model points, for the alignment metrics.
+  const PointBlocks& blocks() const { return blocks_; }
+
+  /// The grid as ICP's correspondence pass reads it, in the model's local frame: the model frame
+  /// shifted by `centre` (single precision stays accurate near the object). The cell of a local
+  /// point q is axis_offset[0][ix] + axis_offset[1][iy] + axis_offset[2][iz] with
+  /// i = clamp((q - origin) * inv_resolution, 0, dims - 1), truncated.
+  struct LocalGrid {
+    Eigen::Vector3d centre;  ///< model frame, m: origin of the local frame
+    const float* points;     ///< x, y, z, 0 per model point, local frame, m (16-byte aligned)
+    const Cell* cells;       ///< candidates per cell
+    const std::uint32_t* axis_offset[3];  ///< per axis: its share of the cell index
+    float origin[3];                      ///< grid corner, local frame, m
+    float inv_resolution;                 ///< 1 / m
+    float last[3];                        ///< dims - 1 per axis, as floats
+  };
+  LocalGrid local_grid() const;
   /// Wall time spent building the index, ms.
   double build_ms() const { return build_ms_; }
   double resolution() const { return resolution_; }
@@ -74,8 +93,6 @@ class ModelIndex {
   }
 
  private:
-  using Cell = std::array<std::uint32_t, kCandidates>;
-
   // Cells are stored in bricks of 8 x 8 x 8 (8 KiB), so that a neighbourhood of space is a
   // neighbourhood of memory and queries along a surface stay within few pages.
   static constexpr int kBrickBits = 3;
@@ -103,6 +120,7 @@ class ModelIndex {
   }
 
   KdTree tree_;
+  PointBlocks blocks_;
   std::vector<Cell> cells_;
   // The model points as packed floats (w = 0), small enough to stay in cache.
   std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> packed_;
@@ -112,6 +130,10 @@ class ModelIndex {
   double resolution_ = 0.0;
   Eigen::Vector4f inv_resolution_ = Eigen::Vector4f::Zero();  // 1 / resolution (w = 0)
   double build_ms_ = 0.0;
+  // The local frame of local_grid().
+  Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> local_;
+  std::vector<std::uint32_t> axis_offset_[3];
 };
 
 }  // namespace posetriage::core

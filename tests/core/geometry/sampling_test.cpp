@@ -158,6 +158,37 @@ TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
   EXPECT_EQ(voxel_downsample(cloud, 0.0).size(), cloud.size());
 }
 
+TEST(VoxelDownsample, FarAwayAndNegativeCoordinatesGroupLikeNearOnes) {
+  // Voxel coordinates beyond +-2^20 take the general (hash map) path, the rest the packed one;
+  // both must group points by floor(p / voxel), negative coordinates included, and keep the
+  // order of first occupancy.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (const Eigen::Vector3d& offset :
+       {Eigen::Vector3d(-0.02, 0.0, 0.03), Eigen::Vector3d(3e4, -2e4, 5e3)}) {
+    PointCloud cloud;
+    for (int i = 0; i < 3000; ++i)
+      cloud.points.push_back(offset + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const double voxel = 0.01;
+    std::map<std::tuple<long, long, long>, int> first;  // voxel -> its order of first occupancy
+    std::vector<std::pair<Eigen::Vector3d, int>> groups;
+    for (const auto& p : cloud.points) {
+      const Eigen::Vector3d f = (p * (1.0 / voxel)).array().floor();
+      const auto [it, fresh] = first.try_emplace({long(f.x()), long(f.y()), long(f.z())},
+                                                 static_cast<int>(groups.size()));
+      if (fresh) groups.push_back({Eigen::Vector3d::Zero(), 0});
+      groups[static_cast<std::size_t>(it->second)].first += p;
+      ++groups[static_cast<std::size_t>(it->second)].second;
+    }
+    const PointCloud down = voxel_downsample(cloud, voxel);
+    ASSERT_EQ(down.size(), groups.size());
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      EXPECT_EQ(down.points[k], groups[k].first / groups[k].second)
+          << "offset " << offset.transpose();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace posetriage::core
 

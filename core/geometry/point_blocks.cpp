@@ -1,0 +1,186 @@
+#include "core/geometry/point_blocks.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace posetriage::core {
+
+namespace {
+
+// Coordinates of padding points: far from everything, yet their squares stay finite.
+constexpr float kFar = 1e18f;
+
+// Squared distance from q to the box (lo, hi) of entry i of a structure-of-arrays box list.
+inline float box_distance(const std::vector<float> (&box)[6], std::size_t i, const float q[3]) {
+  float sum = 0.0f;
+  for (int a = 0; a < 3; ++a) {
+    const float d = std::max(std::max(box[a][i] - q[a], q[a] - box[3 + a][i]), 0.0f);
+    sum += d * d;
+  }
+  return sum;
+}
+
+}  // namespace
+
+PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(points) {
+  const std::size_t n = points_.size();
+  if (n == 0) return;
+  // Z-order of a 1024^3 grid over the bounds: spatially compact leaves.
+  Eigen::Vector3d lo = points_[0], hi = points_[0];
+  for (const Eigen::Vector3d& p : points_) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  centre_ = 0.5 * (lo + hi);
+  const double extent = std::max((hi - lo).maxCoeff(), 1e-9);
+  const auto spread = [](std::uint64_t v) {
+    v &= 0x3ff;
+    v = (v | (v << 16)) & 0x030000ff;
+    v = (v | (v << 8)) & 0x0300f00f;
+    v = (v | (v << 4)) & 0x030c30c3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d f = ((points_[i] - lo) / extent * 1023.0).array().max(0.0).min(1023.0);
+    keys[i] = {static_cast<std::uint32_t>(spread(static_cast<std::uint64_t>(f.x())) |
+                                          (spread(static_cast<std::uint64_t>(f.y())) << 1) |
+                                          (spread(static_cast<std::uint64_t>(f.z())) << 2)),
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+
+  // Coordinates relative to the centre, padded to whole leaves with far-away points.
+  leaves_ = (n + kLeaf - 1) / kLeaf;
+  groups_ = (leaves_ + kGroup - 1) / kGroup;
+  const std::size_t padded = leaves_ * kLeaf;
+  index_.resize(n);
+  x_.assign(padded, kFar), y_.assign(padded, kFar), z_.assign(padded, kFar);
+  for (std::size_t k = 0; k < n; ++k) {
+    index_[k] = keys[k].second;
+    const Eigen::Vector3d p = points_[keys[k].second] - centre_;
+    x_[k] = static_cast<float>(p.x()), y_[k] = static_cast<float>(p.y()),
+    z_[k] = static_cast<float>(p.z());
+  }
+  // Boxes of the leaves (of their real points), then of the groups.
+  for (auto& b : leaf_box_) b.resize(leaves_);
+  for (auto& b : group_box_) b.resize(groups_);
+  const float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t g = 0; g < groups_; ++g) {
+    for (int a = 0; a < 3; ++a) group_box_[a][g] = inf, group_box_[3 + a][g] = -inf;
+  }
+  for (std::size_t l = 0; l < leaves_; ++l) {
+    float box[6] = {inf, inf, inf, -inf, -inf, -inf};
+    for (std::size_t k = l * kLeaf; k < std::min(n, (l + 1) * kLeaf); ++k) {
+      const float p[3] = {x_[k], y_[k], z_[k]};
+      for (int a = 0; a < 3; ++a)
+        box[a] = std::min(box[a], p[a]), box[3 + a] = std::max(box[3 + a], p[a]);
+    }
+    const std::size_t g = l / kGroup;
+    for (int a = 0; a < 3; ++a) {
+      leaf_box_[a][l] = box[a], leaf_box_[3 + a][l] = box[3 + a];
+      group_box_[a][g] = std::min(group_box_[a][g], box[a]);
+      group_box_[3 + a][g] = std::max(group_box_[3 + a][g], box[3 + a]);
+    }
+  }
+}
+
+std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
+  float best = bound;
+  std::ptrdiff_t best_k = -1;
+  // Scans leaf l: the first point (in Z-order) strictly nearer than `best`.
+  const auto scan_leaf = [&](std::size_t l) {
+    const std::size_t base = l * kLeaf;
+#if defined(__SSE2__)
+    const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
+    __m128 d[kLeaf / 4];
+    __m128 m = _mm_set1_ps(best);
+    for (std::size_t j = 0; j < kLeaf / 4; ++j) {
+      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(&x_[base + 4 * j]), qx);
+      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(&y_[base + 4 * j]), qy);
+      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(&z_[base + 4 * j]), qz);
+      d[j] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+      m = _mm_min_ps(m, d[j]);
+    }
+    m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+    m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+    const float leaf_min = _mm_cvtss_f32(m);
+    if (!(leaf_min < best)) return;
+    for (std::size_t j = 0; j < kLeaf / 4; ++j) {
+      const int mask = _mm_movemask_ps(_mm_cmpeq_ps(d[j], m));
+      if (mask != 0) {
+        best = leaf_min;
+        best_k = static_cast<std::ptrdiff_t>(base + 4 * j + __builtin_ctz(mask));
+        return;
+      }
+    }
+#else
+    for (std::size_t k = base; k < base + kLeaf; ++k) {
+      const float dx = x_[k] - q[0], dy = y_[k] - q[1], dz = z_[k] - q[2];
+      const float d = (dx * dx + dy * dy) + dz * dz;
+      if (d < best) best = d, best_k = static_cast<std::ptrdiff_t>(k);
+    }
+#endif
+  };
+  const auto scan_group = [&](std::size_t g) {
+    const std::size_t end = std::min(leaves_, (g + 1) * kGroup);
+    for (std::size_t l = g * kGroup; l < end; ++l) {
+      if (box_distance(leaf_box_, l, q) < best) scan_leaf(l);
+    }
+  };
+  // The group whose box is nearest first, then every other one still nearer than the best.
+  std::size_t first = 0;
+  float first_bound = std::numeric_limits<float>::infinity();
+  for (std::size_t g = 0; g < groups_; ++g) {
+    const float b = box_distance(group_box_, g, q);
+    if (b < first_bound) first_bound = b, first = g;
+  }
+  if (first_bound < best) scan_group(first);
+  for (std::size_t g = 0; g < groups_; ++g) {
+    if (g != first && box_distance(group_box_, g, q) < best) scan_group(g);
+  }
+  return best_k;
+}
+
+PointBlocks::Neighbor PointBlocks::nearest(const Eigen::Vector3d& query, double bound_sq) const {
+  assert(!points_.empty() && "nearest() on empty PointBlocks");
+  const Eigen::Vector3d r = query - centre_;
+  const float q[3] = {static_cast<float>(r.x()), static_cast<float>(r.y()),
+                      static_cast<float>(r.z())};
+  // A bound a little above the caller's, against float rounding; without a hit, no bound.
+  const float bound = bound_sq < 1e30 ? static_cast<float>(bound_sq * (1.0 + 1e-4) + 1e-12)
+                                      : std::numeric_limits<float>::infinity();
+  std::ptrdiff_t k = search(q, bound);
+  if (k < 0) k = search(q, std::numeric_limits<float>::infinity());
+  Neighbor n;
+  n.index = index_[static_cast<std::size_t>(k)];
+  n.squared_distance = (points_[n.index] - query).squaredNorm();
+  return n;
+}
+
+void PointBlocks::nearest_all(const std::vector<Eigen::Vector3d>& queries,
+                              const std::vector<std::uint32_t>& visit,
+                              std::vector<Neighbor>& out) const {
+  out.resize(queries.size());
+  const Eigen::Vector3d* previous = nullptr;
+  double previous_distance = 0.0;
+  for (const std::uint32_t i : visit) {
+    const Eigen::Vector3d& q = queries[i];
+    // Triangle inequality: the previous answer is at most this far from q.
+    double bound = kNoBound;
+    if (previous != nullptr) {
+      const double b = previous_distance + (q - *previous).norm();
+      bound = b * b;
+    }
+    out[i] = nearest(q, bound);
+    previous = &q;
+    previous_distance = std::sqrt(out[i].squared_distance);
+  }
+}
+
+}  // namespace posetriage::core
