@@ -1,6 +1,7 @@
 #include "core/geometry/sampling.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -8,6 +9,10 @@
 #include <limits>
 #include <random>
 #include <unordered_map>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace posetriage::core {
 
@@ -52,6 +57,61 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
   return cloud;
 }
 
+namespace {
+
+constexpr std::size_t kFpsBlock = 64;
+
+// One FPS block after a new pick c: each point's squared distance to the chosen set lowered to
+// its distance to c, then the farthest point of the block (equal distances: the lowest input
+// index) as its offset in `arg` and its distance returned.
+float update_block(const float* x, const float* y, const float* z, float* nearest,
+                   const std::uint32_t* index, const float c[3], std::size_t& arg) {
+  float best = -1.0f;
+#if defined(__SSE2__)
+  const __m128 cx = _mm_set1_ps(c[0]), cy = _mm_set1_ps(c[1]), cz = _mm_set1_ps(c[2]);
+  __m128 top = _mm_set1_ps(-1.0f);
+  for (std::size_t k = 0; k < kFpsBlock; k += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(x + k), cx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(y + k), cy);
+    const __m128 dz = _mm_sub_ps(_mm_loadu_ps(z + k), cz);
+    const __m128 d =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    // min(nearest, d) as std::min(nearest, d) has it: d only where it is smaller.
+    const __m128 old = _mm_loadu_ps(nearest + k);
+    const __m128 lowered = _mm_min_ps(d, old);
+    _mm_storeu_ps(nearest + k, lowered);
+    top = _mm_max_ps(top, lowered);
+  }
+  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(1, 0, 3, 2)));
+  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(2, 3, 0, 1)));
+  best = _mm_cvtss_f32(top);
+  // The lowest input index among the points at that distance.
+  arg = kFpsBlock;
+  for (std::size_t k = 0; k < kFpsBlock; k += 4) {
+    int mask = _mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(nearest + k), top));
+    while (mask != 0) {
+      const std::size_t j =
+          k + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask)));
+      if (arg == kFpsBlock || index[j] < index[arg]) arg = j;
+      mask &= mask - 1;
+    }
+  }
+#else
+  for (std::size_t k = 0; k < kFpsBlock; ++k) {
+    const float dx = x[k] - c[0], dy = y[k] - c[1], dz = z[k] - c[2];
+    nearest[k] = std::min(nearest[k], dx * dx + dy * dy + dz * dz);
+  }
+  arg = 0;
+  for (std::size_t k = 0; k < kFpsBlock; ++k) {
+    if (nearest[k] > best || (nearest[k] == best && index[k] < index[arg]))
+      best = nearest[k], arg = k;
+  }
+#endif
+  return best;
+}
+
+}  // namespace
+
 std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
                                                  std::size_t count, std::size_t first) {
   const std::size_t n = points.size();
@@ -61,11 +121,11 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
   // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
-  // spatially compact blocks (Morton order of a coarse grid, 64 points each) that keep their
-  // bounding box and the largest squared distance of their points to the chosen set. A new pick
-  // cannot bring a block's points closer if the block's box is at least that far from it, so the
-  // block is skipped; after the first picks most blocks are. Ties go to the lowest input index, as
-  // in the plain algorithm.
+  // spatially compact blocks (Morton order of a coarse grid, 64 points each) and groups of 8
+  // blocks, which keep their bounding box and the largest squared distance of their points to
+  // the chosen set. A new pick cannot bring a block's (a group's) points closer if its box is at
+  // least that far from it, so it is skipped; after the first picks most groups are. Ties go to
+  // the lowest input index, as in the plain algorithm.
   const Eigen::AlignedBox3d box = bounds(points);
   const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
@@ -81,10 +141,15 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     order[i] = {key, static_cast<std::uint32_t>(i)};
   }
   std::sort(order.begin(), order.end());
-  constexpr std::size_t kBlock = 64;
+  constexpr std::size_t kBlock = kFpsBlock, kGroup = 8;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<float> x(n), y(n), z(n), nearest(n, std::numeric_limits<float>::infinity());
-  std::vector<std::uint32_t> index(n);
+  const std::size_t groups = (blocks + kGroup - 1) / kGroup;
+  // Padded to whole blocks; a padding entry's distance stays -1, so it is never the farthest.
+  const std::size_t padded = blocks * kBlock;
+  std::vector<float> x(padded, 0.0f), y(padded, 0.0f), z(padded, 0.0f);
+  std::vector<float> nearest(padded, -1.0f);
+  std::fill(nearest.begin(), nearest.begin() + n, std::numeric_limits<float>::infinity());
+  std::vector<std::uint32_t> index(padded, std::numeric_limits<std::uint32_t>::max());
   const Eigen::Vector3d origin = points[first];
   for (std::size_t k = 0; k < n; ++k) {
     const Eigen::Vector3d p = points[order[k].second] - origin;
@@ -92,46 +157,68 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     z[k] = static_cast<float>(p.z());
     index[k] = order[k].second;
   }
-  std::vector<Eigen::Array3f> lo(blocks), hi(blocks);
-  std::vector<float> block_max(blocks, std::numeric_limits<float>::infinity());
-  std::vector<std::size_t> block_arg(
-      blocks);  // position (in `order`) of the block's farthest point
+  // Boxes (lo x, y, z, hi x, y, z) of the blocks and the groups; each one's farthest point
+  // (its squared distance and its position in `order`).
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<std::array<float, 6>> block_box(blocks), group_box(groups);
+  for (auto& b : group_box) b = {inf, inf, inf, -inf, -inf, -inf};
+  std::vector<float> block_max(blocks, inf), group_max(groups, inf);
+  std::vector<std::size_t> block_arg(blocks), group_arg(groups);
   for (std::size_t b = 0; b < blocks; ++b) {
-    lo[b] = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
-    hi[b] = -lo[b];
+    std::array<float, 6>& bb = block_box[b];
+    bb = {inf, inf, inf, -inf, -inf, -inf};
     for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k) {
-      const Eigen::Array3f p(x[k], y[k], z[k]);
-      lo[b] = lo[b].min(p), hi[b] = hi[b].max(p);
+      const float p[3] = {x[k], y[k], z[k]};
+      for (int a = 0; a < 3; ++a)
+        bb[a] = std::min(bb[a], p[a]), bb[3 + a] = std::max(bb[3 + a], p[a]);
     }
+    std::array<float, 6>& gb = group_box[b / kGroup];
+    for (int a = 0; a < 3; ++a)
+      gb[a] = std::min(gb[a], bb[a]), gb[3 + a] = std::max(gb[3 + a], bb[3 + a]);
     block_arg[b] = b * kBlock;
   }
-  std::size_t next = 0;
+  for (std::size_t g = 0; g < groups; ++g) group_arg[g] = g * kGroup * kBlock;
+  const auto gap = [](const std::array<float, 6>& b, const float c[3]) {
+    float sum = 0.0f;
+    for (int a = 0; a < 3; ++a) {
+      const float d = std::max(std::max(b[a] - c[a], c[a] - b[3 + a]), 0.0f);
+      sum += d * d;
+    }
+    return sum;
+  };
+  // (value, position) of the farther one; equal values: the lower input index.
+  const auto farther = [&](float v, std::size_t k, float best, std::size_t best_k) {
+    return v > best || (v == best && index[k] < index[best_k]);
+  };
+  std::size_t next = 0, arg_in_block = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (index[k] == first) next = k;
   }
   while (chosen.size() < count) {
     chosen.push_back(index[next]);
-    const Eigen::Array3f c(x[next], y[next], z[next]);
-    for (std::size_t b = 0; b < blocks; ++b) {
-      const float gap = (lo[b] - c).max(c - hi[b]).max(0.0f).matrix().squaredNorm();
-      if (gap >= block_max[b]) continue;  // no point of the block comes closer
-      const std::size_t end = std::min(n, (b + 1) * kBlock);
-      float best = -1.0f;
-      std::size_t arg = b * kBlock;
-      for (std::size_t k = b * kBlock; k < end; ++k) {
-        const float dx = x[k] - c.x(), dy = y[k] - c.y(), dz = z[k] - c.z();
-        const float d = std::min(nearest[k], dx * dx + dy * dy + dz * dz);
-        nearest[k] = d;
-        if (d > best || (d == best && index[k] < index[arg])) best = d, arg = k;
+    const float c[3] = {x[next], y[next], z[next]};
+    for (std::size_t g = 0; g < groups; ++g) {
+      if (gap(group_box[g], c) >= group_max[g]) continue;  // no point of the group comes closer
+      const std::size_t group_end = std::min(blocks, (g + 1) * kGroup);
+      for (std::size_t b = g * kGroup; b < group_end; ++b) {
+        if (gap(block_box[b], c) >= block_max[b]) continue;  // nor of the block
+        const std::size_t begin = b * kBlock;
+        block_max[b] = update_block(x.data() + begin, y.data() + begin, z.data() + begin,
+                                    nearest.data() + begin, index.data() + begin, c, arg_in_block);
+        const std::size_t arg = begin + arg_in_block;
+        block_arg[b] = arg;
       }
-      block_max[b] = best;
-      block_arg[b] = arg;
+      float best = -1.0f;
+      std::size_t arg = group_arg[g];
+      for (std::size_t b = g * kGroup; b < group_end; ++b) {
+        if (farther(block_max[b], block_arg[b], best, arg)) best = block_max[b], arg = block_arg[b];
+      }
+      group_max[g] = best;
+      group_arg[g] = arg;
     }
     float best = -1.0f;
-    for (std::size_t b = 0; b < blocks; ++b) {
-      const std::size_t k = block_arg[b];
-      if (block_max[b] > best || (block_max[b] == best && index[k] < index[next]))
-        best = block_max[b], next = k;
+    for (std::size_t g = 0; g < groups; ++g) {
+      if (farther(group_max[g], group_arg[g], best, next)) best = group_max[g], next = group_arg[g];
     }
   }
   return chosen;
@@ -292,11 +379,24 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   for (std::size_t i = 0; i < n; ++i)
     sorted[i] = {key_of(cell_of(cloud.points[i])), static_cast<std::uint32_t>(i)};
   std::sort(sorted.begin(), sorted.end());
-  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
+  // Occupied cell -> its range in `sorted`, in a flat open-addressing table (keys use 63 bits,
+  // so all ones marks an empty slot).
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::size_t capacity = 16;
+  while (capacity < 2 * n) capacity *= 2;
+  std::vector<std::uint64_t> cell_key(capacity, kEmpty);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> cell_range(capacity);
+  const auto slot_of = [&](std::uint64_t key) {
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
+    while (cell_key[h] != kEmpty && cell_key[h] != key) h = (h + 1) & (capacity - 1);
+    return h;
+  };
   for (std::size_t k = 0; k < n;) {
     std::size_t e = k;
     while (e < n && sorted[e].first == sorted[k].first) ++e;
-    cells[sorted[k].first] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(e)};
+    const std::size_t h = slot_of(sorted[k].first);
+    cell_key[h] = sorted[k].first;
+    cell_range[h] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(e)};
     k = e;
   }
   // Offsets with the point's own cell first, then faces, edges and corners.
@@ -311,23 +411,30 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
                      return a.cwiseAbs().sum() < b.cwiseAbs().sum();
                    });
   const double r2 = radius * radius;
-  std::vector<std::size_t> kept;
-  kept.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d& p = cloud.points[i];
+  // The points in cell order, so that a cell's neighbours are read from contiguous memory; each
+  // point visited in that order too (its own cell's range is hot), kept in input order.
+  std::vector<Eigen::Vector3d> in_cells(n);
+  for (std::size_t k = 0; k < n; ++k) in_cells[k] = cloud.points[sorted[k].second];
+  std::vector<bool> keep(n, false);
+  for (std::size_t at = 0; at < n; ++at) {
+    const Eigen::Vector3d& p = in_cells[at];
     const Eigen::Vector3i c = cell_of(p);
     int found = 0;
     for (const Eigen::Vector3i& o : offsets) {
-      const auto it = cells.find(key_of(c + o));
-      if (it == cells.end()) continue;
-      for (std::uint32_t k = it->second.first; k < it->second.second && found < min_neighbours;
-           ++k) {
-        const std::uint32_t j = sorted[k].second;
-        found += j != i && (cloud.points[j] - p).squaredNorm() <= r2;
+      const std::size_t h = slot_of(key_of(c + o));
+      if (cell_key[h] == kEmpty) continue;
+      for (std::uint32_t k = cell_range[h].first;
+           k < cell_range[h].second && found < min_neighbours; ++k) {
+        found += k != at && (in_cells[k] - p).squaredNorm() <= r2;
       }
       if (found >= min_neighbours) break;
     }
-    if (found >= min_neighbours) kept.push_back(i);
+    keep[sorted[at].second] = found >= min_neighbours;
+  }
+  std::vector<std::size_t> kept;
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (keep[i]) kept.push_back(i);
   }
   return select(cloud, kept);
 }

@@ -276,3 +276,115 @@ TEST(RemoveIsolatedPoints, MatchesABruteForceCount) {
 
 }  // namespace
 }  // namespace posetriage::core
+
+namespace posetriage::core {
+namespace {
+
+// The farthest point sampling as it was before the groups of blocks (one level of blocks, every
+// block tested per pick): the reference the faster one must reproduce index for index.
+std::vector<std::size_t> reference_fps(const std::vector<Eigen::Vector3d>& points,
+                                       std::size_t count, std::size_t first) {
+  const std::size_t n = points.size();
+  std::vector<std::size_t> chosen;
+  if (n == 0) return chosen;
+  count = std::min(count, n);
+  assert(first < n && "FPS start index out of range");
+  chosen.reserve(count);
+  // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
+  // spatially compact blocks (Morton order of a coarse grid, 64 points each) that keep their
+  // bounding box and the largest squared distance of their points to the chosen set. A new pick
+  // cannot bring a block's points closer if the block's box is at least that far from it, so the
+  // block is skipped; after the first picks most blocks are. Ties go to the lowest input index, as
+  // in the plain algorithm.
+  const Eigen::AlignedBox3d box = bounds(points);
+  const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = (points[i] - box.min()) / extent * 1023.0;
+    std::uint64_t key = 0;
+    for (int bit = 9; bit >= 0; --bit) {
+      for (int axis = 0; axis < 3; ++axis) {
+        key = (key << 1) |
+              ((static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)) >> bit) & 1u);
+      }
+    }
+    order[i] = {key, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
+  constexpr std::size_t kBlock = 64;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<float> x(n), y(n), z(n), nearest(n, std::numeric_limits<float>::infinity());
+  std::vector<std::uint32_t> index(n);
+  const Eigen::Vector3d origin = points[first];
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d p = points[order[k].second] - origin;
+    x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()),
+    z[k] = static_cast<float>(p.z());
+    index[k] = order[k].second;
+  }
+  std::vector<Eigen::Array3f> lo(blocks), hi(blocks);
+  std::vector<float> block_max(blocks, std::numeric_limits<float>::infinity());
+  std::vector<std::size_t> block_arg(
+      blocks);  // position (in `order`) of the block's farthest point
+  for (std::size_t b = 0; b < blocks; ++b) {
+    lo[b] = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
+    hi[b] = -lo[b];
+    for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k) {
+      const Eigen::Array3f p(x[k], y[k], z[k]);
+      lo[b] = lo[b].min(p), hi[b] = hi[b].max(p);
+    }
+    block_arg[b] = b * kBlock;
+  }
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (index[k] == first) next = k;
+  }
+  while (chosen.size() < count) {
+    chosen.push_back(index[next]);
+    const Eigen::Array3f c(x[next], y[next], z[next]);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const float gap = (lo[b] - c).max(c - hi[b]).max(0.0f).matrix().squaredNorm();
+      if (gap >= block_max[b]) continue;  // no point of the block comes closer
+      const std::size_t end = std::min(n, (b + 1) * kBlock);
+      float best = -1.0f;
+      std::size_t arg = b * kBlock;
+      for (std::size_t k = b * kBlock; k < end; ++k) {
+        const float dx = x[k] - c.x(), dy = y[k] - c.y(), dz = z[k] - c.z();
+        const float d = std::min(nearest[k], dx * dx + dy * dy + dz * dz);
+        nearest[k] = d;
+        if (d > best || (d == best && index[k] < index[arg])) best = d, arg = k;
+      }
+      block_max[b] = best;
+      block_arg[b] = arg;
+    }
+    float best = -1.0f;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t k = block_arg[b];
+      if (block_max[b] > best || (block_max[b] == best && index[k] < index[next]))
+        best = block_max[b], next = k;
+    }
+  }
+  return chosen;
+}
+
+TEST(FarthestPointSampling, SameIndicesAsTheOneLevelReference) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 0.1);
+  for (std::size_t n : {1u, 64u, 511u, 512u, 513u, 3000u, 16384u}) {
+    std::vector<Eigen::Vector3d> cloud;
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.emplace_back(g(rng), 0.3 * g(rng), i % 3 ? g(rng) : 0.0);
+    // Exact duplicates: ties must go the same way.
+    for (std::size_t i = 0; i + 7 < n; i += 7) cloud[i + 1] = cloud[i];
+    for (std::size_t count : {std::size_t{1}, std::size_t{100}, std::size_t{2048}}) {
+      EXPECT_EQ(farthest_point_sampling(cloud, count, n / 2), reference_fps(cloud, count, n / 2))
+          << "n " << n << " count " << count;
+    }
+  }
+  const std::vector<Eigen::Vector3d> box =
+      sample_surface(make_box({0.06, 0.158, 0.21}), 16000, 3).points;
+  EXPECT_EQ(farthest_point_sampling(box, 2048), reference_fps(box, 2048, 0));
+}
+
+}  // namespace
+}  // namespace posetriage::core
