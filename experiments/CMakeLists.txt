@@ -43,6 +43,8 @@ add_library(posetriage_experiments
   learning/train_config.cpp
   io/output_dir.cpp
   io/plot.cpp
+  io/plot_layout.cpp
+  io/plot_text.cpp
   io/png_reader.cpp
   io/png_writer.cpp
   io/sha256.cpp
@@ -61,7 +63,7 @@ target_include_directories(posetriage_experiments PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(posetriage_experiments
   PUBLIC posetriage_core posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_reconstruction posetriage_pipeline posetriage_pipeline_learned posetriage_global_registration yaml-cpp CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG posetriage_hdf5)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG PkgConfig::CAIRO posetriage_hdf5)
 posetriage_target_defaults(posetriage_experiments)
 
 add_executable(posetriage main.cpp)

@@ -101,11 +101,15 @@ add_dependencies(posetriage_experiments_tests posetriage)
 posetriage_target_defaults(posetriage_experiments_tests)
 gtest_discover_tests(posetriage_experiments_tests DISCOVERY_TIMEOUT 60)
 
-# Bar charts: plot.cpp and the PNG writer compiled in directly (they need only libpng), so the
-# chart tests build in seconds instead of after the whole LibTorch-backed experiments library.
+# Bar charts: the plot sources and the PNG writer compiled in directly (they need only libpng and
+# cairo), so the chart tests build in seconds instead of after the LibTorch-backed libraries.
 add_executable(posetriage_plot_tests experiments/plot_test.cpp
-  ${PROJECT_SOURCE_DIR}/experiments/io/plot.cpp ${PROJECT_SOURCE_DIR}/experiments/io/png_writer.cpp)
-target_link_libraries(posetriage_plot_tests PRIVATE posetriage_test_support PNG::PNG GTest::gtest_main)
+  ${PROJECT_SOURCE_DIR}/experiments/io/plot.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/io/plot_layout.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/io/plot_text.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/io/png_writer.cpp)
+target_link_libraries(posetriage_plot_tests PRIVATE posetriage_test_support PNG::PNG
+  PkgConfig::CAIRO GTest::gtest_main)
 posetriage_target_defaults(posetriage_plot_tests)
 gtest_discover_tests(posetriage_plot_tests DISCOVERY_TIMEOUT 60)
 

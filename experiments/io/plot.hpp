@@ -8,9 +8,9 @@
 
 namespace posetriage::experiments {
 
-// Grouped bar charts for benchmark reports, drawn into RGB pixels with a built-in bitmap font
-// (printable ASCII, 5 x 9 glyph cells; other bytes draw as '?') and written as PNG. No font or
-// plotting library is needed.
+// Grouped bar charts for benchmark reports, drawn with cairo: into RGB pixels, or written as PNG,
+// SVG or PDF. Text is UTF-8 set in the system's sans-serif face (fontconfig's "sans-serif");
+// bytes that are not valid UTF-8, control characters and noncharacters draw as '?'.
 
 /// One chart: bars for every (series, group), side by side within a group, one colour per series.
 struct BarChart {
@@ -29,9 +29,11 @@ struct BarChart {
   bool log_y = false;           ///< Log-10 y axis, ticks at decades; every value must be > 0.
   /// printf format for a value label: exactly one of %f %e %g (flags, width, precision allowed).
   std::string value_format = "%.1f";
-  bool label_values =
-      true;            ///< Print each value over its bar (skipped where labels would collide).
-  int text_scale = 0;  ///< Font scale, pixels per glyph dot (1-16); 0 = from the image size.
+  /// Print each value over its bar (skipped where labels would collide).
+  bool label_values = true;
+  /// Text size unit (1-16): tick, legend and y-label text has an em size of 10 * text_scale pixels,
+  /// the title one unit more; group and value labels shrink to fit. 0 = from the image size.
+  int text_scale = 0;
 };
 
 /// A half-open pixel rectangle: columns [x0, x1), rows [y0, y1), row 0 at the top.
@@ -48,10 +50,10 @@ struct PixelRect {
 /// on a linear axis and the same on log10 of each on a log axis; a bar spans the rows from its
 /// value to the baseline (0 clamped into the axis range, or the axis bottom on a log axis).
 struct BarChartLayout {
-  PixelRect title;              ///< The title's text box (empty rectangle when there is no title).
-  PixelRect plot;               ///< The data area, inside the axes.
+  PixelRect title;  ///< The title's ink across, its line down (empty when there is no title).
+  PixelRect plot;   ///< The data area, inside the axes.
   double y_min = 0, y_max = 0;  ///< The axis range drawn, in y units (after auto-ranging).
-  int text_scale = 1;           ///< The font scale used for tick, group and legend text.
+  int text_scale = 1;           ///< The text size unit used (em = 10 * text_scale pixels).
 };
 
 /// The colour of series `s` (0-7): the Okabe-Ito palette, distinguishable with colour blindness.
@@ -65,8 +67,10 @@ BarChartLayout layout_bar_chart(const BarChart& chart, int width, int height);
 /// layout_bar_chart does.
 std::vector<std::uint8_t> render_bar_chart(const BarChart& chart, int width, int height);
 
-/// Renders `chart` and writes it to `path` as PNG via a temporary file in the same folder that is
-/// then renamed, so a failure leaves no partial file; throws core::InputError naming `path`.
+/// Renders `chart` and writes it to `path` in the format its extension names: .png (the pixels of
+/// render_bar_chart), .svg or .pdf (vectors and text, `width` x `height` px or pt); any case. The
+/// file is written beside `path` and then renamed, so a failure leaves no partial file; throws
+/// core::InputError naming `path` (unknown extension, bad chart, failed write).
 void write_bar_chart(const std::string& path, const BarChart& chart, int width = 960,
                      int height = 540);
 

@@ -1,12 +1,16 @@
 // Bar charts: the image's size, bars at the rows and columns BarChartLayout documents, the log
-// axis, the built-in font, missing values, every bad-input error and the atomic PNG write.
+// axis, the text (any UTF-8), missing values, every bad-input error and the atomic PNG, SVG and
+// PDF writes. Bars and lines are whole pixels and compared exactly; text is anti-aliased and
+// compared loosely (darkness thresholds, a colour distance).
 
 #include "experiments/io/plot.hpp"
 
 #include <gtest/gtest.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -34,6 +38,24 @@ struct Image {
   bool dark(int x, int y) const {
     const Rgb c = at(x, y);
     return c[0] < 100 && c[1] < 100 && c[2] < 100;
+  }
+  // Within `tolerance` of `colour` in every channel (anti-aliased text is blended with white).
+  bool near(int x, int y, const Rgb& colour, int tolerance) const {
+    const Rgb c = at(x, y);
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(c[i] - colour[i]) > tolerance) return false;
+    }
+    return true;
+  }
+  // Anything drawn over the white background, however faint.
+  bool inked(int x, int y) const { return !near(x, y, {255, 255, 255}, 8); }
+  // How many pixels of the rectangle [x0, x1) x [y0, y1) are inked.
+  int ink(int x0, int y0, int x1, int y1) const {
+    int n = 0;
+    for (int y = std::max(y0, 0); y < std::min(y1, height); ++y) {
+      for (int x = std::max(x0, 0); x < std::min(x1, width); ++x) n += inked(x, y);
+    }
+    return n;
   }
   // The first row from `y0` down whose pixel in column x is `colour`, or -1.
   int first_row(int x, int y0, const Rgb& colour) const {
@@ -189,11 +211,11 @@ TEST(BarChart, WhiskerAndValueLabelAreDrawnAboveTheBar) {
   const auto dark_above = [&](const Image& im) {
     int n = 0;
     for (int y = layout.plot.y0 - layout.text_scale * 10; y < whisker_top - 1; ++y) {
-      for (int dx = -8; dx <= 8; ++dx) n += im.dark(x + dx, y);
+      for (int dx = -8; dx <= 8; ++dx) n += im.near(x + dx, y, {50, 50, 50}, 120);  // not grid
     }
     return n;
   };
-  EXPECT_GT(dark_above(image), 0);
+  EXPECT_GT(dark_above(image), 5);
   chart.label_values = false;
   EXPECT_EQ(dark_above(render(chart)), 0);
 }
@@ -208,34 +230,152 @@ TEST(BarChart, TitleTextIsDarkInsideItsBoxOnly) {
   for (int y = t.y0; y < t.y1; ++y) {
     for (int x = 0; x < image.width; ++x) {
       const bool in = x >= t.x0 && x < t.x1;
-      (in ? inside : beside) += image.dark(x, y);
+      if (in)
+        inside += image.dark(x, y);
+      else
+        beside += image.inked(x, y);
     }
   }
   EXPECT_GT(inside, 50);
   EXPECT_EQ(beside, 0);
 }
 
-TEST(BarChart, EveryPrintableCharacterHasItsOwnGlyph) {
-  // A one-character title per printable character: each draws something, and no two alike.
-  std::set<std::vector<bool>> glyphs;
+TEST(BarChart, EveryPrintableCharacterDrawsInk) {
+  // A one-character title per printable character: each inks its box, and (in any real font)
+  // they do not all look alike.
+  std::set<std::vector<bool>> looks;
   BarChart chart = success_chart();
   for (char c = '!'; c <= '~'; ++c) {
     chart.title = std::string(1, c);
     const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
     const Image image = render(chart, 200, 150);
+    const PixelRect& t = layout.title;
+    EXPECT_GT(image.ink(t.x0, t.y0, t.x1, t.y1), 0) << "'" << c << "'";
     std::vector<bool> bits;
-    for (int y = layout.title.y0; y < layout.title.y1; ++y) {
-      for (int x = layout.title.x0; x < layout.title.x1; ++x) bits.push_back(image.dark(x, y));
+    for (int y = t.y0; y < t.y1; ++y) {
+      for (int x = t.x0; x < t.x1; ++x) bits.push_back(image.dark(x, y));
     }
-    EXPECT_NE(std::count(bits.begin(), bits.end(), true), 0) << "'" << c << "'";
-    EXPECT_TRUE(glyphs.insert(bits).second) << "'" << c << "' looks like an earlier character";
+    looks.insert(bits);
   }
+  EXPECT_GT(looks.size(), 80u);
   // A space draws nothing.
   chart.title = " ";
   const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
-  const Image image = render(chart, 200, 150);
-  for (int y = layout.title.y0; y < layout.title.y1; ++y) {
-    for (int x = layout.title.x0; x < layout.title.x1; ++x) EXPECT_FALSE(image.dark(x, y));
+  EXPECT_EQ(render(chart, 200, 150).ink(0, layout.title.y0, 200, layout.title.y1), 0);
+}
+
+TEST(BarChart, TextChangesThePixelsOnlyWhereItIsDrawn) {
+  BarChart a = success_chart(), b = success_chart();
+  b.title = "Grasp successes";
+  EXPECT_FALSE(render(a).rgb == render(b).rgb);
+  // Another y label: only the columns left of the tick labels change.
+  b = success_chart();
+  b.y_label = "rate (%)";
+  const BarChartLayout layout = layout_bar_chart(a, 640, 400);
+  const Image ia = render(a), ib = render(b);
+  int changed_left = 0, changed_right = 0;
+  for (int y = 0; y < ia.height; ++y) {
+    for (int x = 0; x < ia.width; ++x) {
+      (x < layout.plot.x0 - 20 ? changed_left : changed_right) += ia.at(x, y) != ib.at(x, y);
+    }
+  }
+  EXPECT_GT(changed_left, 10);
+  EXPECT_EQ(changed_right, 0);
+}
+
+TEST(BarChart, LabelsAndLegendAreDrawnWhereTheyBelong) {
+  BarChart chart = success_chart();
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const PixelRect& p = layout.plot;
+  const Image image = render(chart);
+  // The y label, reading upwards, left of the tick labels and beside the plot.
+  EXPECT_GT(image.ink(0, p.y0, 16 * layout.text_scale, p.y1), 20);  // margin + one line
+  // Each group's label under its group, and the legend at the bottom with both series' colours.
+  for (int g = 0; g < 3; ++g) {
+    const int centre = p.x0 + (2 * g + 1) * (p.x1 - p.x0) / 6;
+    EXPECT_GT(image.ink(centre - 30, p.y1 + 2, centre + 30, p.y1 + 20), 10) << "group " << g;
+  }
+  int swatches[2] = {0, 0};
+  for (int y = p.y1 + 20; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      for (int s = 0; s < 2; ++s) swatches[s] += image.at(x, y) == series_colour(s);
+    }
+  }
+  EXPECT_GE(swatches[0], 25);
+  EXPECT_GE(swatches[1], 25);
+  // Without a y label or title, the plot takes their room.
+  chart.y_label.clear();
+  chart.title.clear();
+  const BarChartLayout bare = layout_bar_chart(chart, 640, 400);
+  EXPECT_EQ(bare.title.x1 - bare.title.x0, 0);
+  EXPECT_LT(bare.plot.x0, p.x0);
+  EXPECT_LT(bare.plot.y0, p.y0);
+}
+
+TEST(BarChart, NonAsciiTextIsDrawn) {
+  BarChart chart = success_chart();
+  chart.title = "Erfolgsquote \u2013 Gr\u00f6\u00dfe \u00b5s \u03c3 \u65e5\u672c";
+  chart.y_label = "\u0394t (\u00b5s)";
+  chart.groups = {"\u00e9chec", "na\u00efve", "\u2714"};
+  chart.series = {"\u03b1", "\u00df"};
+  chart.value_format = "%.0f \u00b0";
+  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const Image image = render(chart);
+  const PixelRect& t = layout.title;
+  EXPECT_GT(image.ink(t.x0, t.y0, t.x1, t.y1), 100);
+  EXPECT_GT(image.count(centre_column(layout, chart, 1, 2), layout.plot.y0, layout.plot.y1,
+                        series_colour(1)),
+            0);
+}
+
+TEST(BarChart, InvalidUtf8AndControlCharactersDrawAsQuestionMarks) {
+  // Broken sequences (a stray continuation byte, a cut sequence, an overlong form, a surrogate,
+  // past U+10FFFF), noncharacters and control characters: the chart looks as with '?' in their
+  // place, and the rest of it (drawn after the text) is still there.
+  BarChart bad = success_chart(), good = success_chart();
+  bad.title =
+      "a\x80"
+      "b\xc3"
+      "c\xc0\xaf"
+      "d\xed\xa0\x80"
+      "e\xf4\x90\x80\x80"
+      "f\ng\x7f";
+  good.title = "a?b?c??d???e????f?g?";
+  bad.groups[0] =
+      "cl\x01"
+      "ean\xff";
+  good.groups[0] = "cl?ean?";
+  bad.series[1] = "learned\xe2\x82";
+  good.series[1] = "learned??";
+  bad.y_label = "\xef\xbf\xbf \xef\xb7\x90 \xc2\x85";  // noncharacters, a C1 control
+  good.y_label = "??? ??? ??";
+  const Image image = render(bad);
+  EXPECT_TRUE(image.rgb == render(good).rgb);
+  const BarChartLayout layout = layout_bar_chart(bad, 640, 400);
+  EXPECT_GT(image.count(centre_column(layout, bad, 1, 2), layout.plot.y0, layout.plot.y1,
+                        series_colour(1)),
+            0);
+  // Valid multi-byte text is not touched.
+  good.title = "\u00e4\u20ac\U0001F600";
+  bad.title = good.title;
+  EXPECT_TRUE(render(bad).rgb == render(good).rgb);
+  good.title = "???";
+  EXPECT_FALSE(render(bad).rgb == render(good).rgb);
+}
+
+TEST(BarChart, LongTextIsCutToTheImage) {
+  BarChart chart = success_chart();
+  chart.title = std::string(300, 'W');
+  chart.y_label = std::string(300, 'y');
+  chart.groups = {std::string(200, 'g'), "a b c d e f g h i j k l m n o p q r s t u v w x y z", ""};
+  chart.series = {std::string(200, 's'), "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"};
+  for (const auto& [w, h] : {std::pair{200, 150}, std::pair{640, 400}}) {
+    const BarChartLayout layout = layout_bar_chart(chart, w, h);
+    EXPECT_GE(layout.title.x0, 0);
+    EXPECT_LE(layout.title.x1, w);
+    EXPECT_GT(layout.title.x1 - layout.title.x0, w / 2);
+    const Image image = render(chart, w, h);
+    EXPECT_GT(image.ink(layout.title.x0, layout.title.y0, layout.title.x1, layout.title.y1), 50);
   }
 }
 
@@ -249,9 +389,9 @@ TEST(BarChart, MissingValuesDrawNoBarButAMark) {
   // A grey "n/a" just above the axis, within the bar's columns.
   int grey = 0;
   for (int y = layout.plot.y1 - 40; y < layout.plot.y1; ++y) {
-    for (int dx = -10; dx <= 10; ++dx) grey += image.at(x + dx, y) == Rgb{150, 150, 150};
+    for (int dx = -10; dx <= 10; ++dx) grey += image.near(x + dx, y, Rgb{150, 150, 150}, 40);
   }
-  EXPECT_GT(grey, 0);
+  EXPECT_GT(grey, 3);
   EXPECT_GT(image.count(centre_column(layout, chart, 0, 0), layout.plot.y0, layout.plot.y1,
                         series_colour(0)),
             0);
@@ -434,15 +574,39 @@ TEST(WriteBarChart, RoundTripsThroughPng) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // no leftovers
 }
 
-TEST(WriteBarChart, AFailedWriteLeavesNoFile) {
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Every file format: its extension (any case) and how its files begin.
+struct Format {
+  std::string extension;
+  std::string magic;
+};
+
+class WriteFormat : public ::testing::TestWithParam<Format> {};
+
+TEST_P(WriteFormat, WritesTheFormatTheExtensionNames) {
   TempDir dir;
-  const std::string path = dir.file("chart.png");
+  const std::string path = dir.file("chart" + GetParam().extension);
+  BarChart chart = success_chart();
+  chart.whiskers = {{95, 70, NAN}, {85, NAN, 60}};
+  chart.values[1][1] = NAN;
+  chart.title = "Grasp success \u2013 \u00b5";
+  write_bar_chart(path, chart, 700, 420);
+  const std::string bytes = file_bytes(path);
+  EXPECT_EQ(bytes.substr(0, GetParam().magic.size()), GetParam().magic);
+  EXPECT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // no leftovers
+}
+
+TEST_P(WriteFormat, AFailedWriteLeavesNoFile) {
+  TempDir dir;
+  const std::string name = "chart" + GetParam().extension;
+  const std::string path = dir.file(name);
   write_bar_chart(path, success_chart());
-  const auto bytes = [&] {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  const std::string before = bytes();
+  const std::string before = file_bytes(path);
   // A bad chart: the earlier file stays as it was.
   BarChart bad = success_chart();
   bad.values[0].pop_back();
@@ -452,17 +616,65 @@ TEST(WriteBarChart, AFailedWriteLeavesNoFile) {
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), path);
   }
-  EXPECT_EQ(bytes(), before);
+  EXPECT_EQ(file_bytes(path), before);
   // A folder that does not exist, and a target that is a folder: no file, no partial file.
-  EXPECT_THROW(write_bar_chart(dir.file("no/such/chart.png"), success_chart()), core::InputError);
-  std::filesystem::create_directory(dir.file("taken.png"));
-  std::filesystem::create_directory(dir.file("taken.png/inside"));
-  EXPECT_THROW(write_bar_chart(dir.file("taken.png"), success_chart()), core::InputError);
-  EXPECT_TRUE(std::filesystem::is_directory(dir.file("taken.png")));
+  const std::string missing = dir.file("no/such/" + name);
+  try {
+    write_bar_chart(missing, success_chart());
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.where(), missing);
+    EXPECT_NE(std::string(e.what()).find("cannot write"), std::string::npos) << e.what();
+  }
+  const std::string taken = dir.file("taken" + GetParam().extension);
+  std::filesystem::create_directory(taken);
+  std::filesystem::create_directory(taken + "/inside");
+  EXPECT_THROW(write_bar_chart(taken, success_chart()), core::InputError);
+  EXPECT_TRUE(std::filesystem::is_directory(taken));
   std::set<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
     names.insert(entry.path().filename());
-  EXPECT_EQ(names, (std::set<std::string>{"chart.png", "taken.png"}));
+  EXPECT_EQ(names, (std::set<std::string>{name, "taken" + GetParam().extension}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, WriteFormat,
+                         ::testing::Values(Format{".png", "\x89PNG\r\n\x1a\n"},
+                                           Format{".svg", "<?xml"}, Format{".pdf", "%PDF-"},
+                                           Format{".SVG", "<?xml"}, Format{".Pdf", "%PDF-"}),
+                         [](const ::testing::TestParamInfo<Format>& info) {
+                           return info.param.extension.substr(1);
+                         });
+
+TEST(WriteBarChart, SvgIsAnImageOfTheRequestedSize) {
+  TempDir dir;
+  write_bar_chart(dir.file("chart.svg"), success_chart(), 640, 400);
+  const std::string svg = file_bytes(dir.file("chart.svg"));
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("viewBox=\"0 0 640 400\""), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+}
+
+TEST(WriteBarChart, PdfIsCompleteAndEmbedsItsFont) {
+  TempDir dir;
+  write_bar_chart(dir.file("chart.pdf"), success_chart());
+  const std::string pdf = file_bytes(dir.file("chart.pdf"));
+  EXPECT_NE(pdf.find("/BaseFont"), std::string::npos);  // text, not outlines
+  EXPECT_NE(pdf.find("%%EOF", pdf.size() - 16), std::string::npos);
+}
+
+TEST(WriteBarChart, AnUnknownExtensionIsAnInputErrorNamingThePath) {
+  TempDir dir;
+  for (const std::string name : {"chart.jpg", "chart", "chart.png.tmp", "chart.svgz"}) {
+    const std::string path = dir.file(name);
+    try {
+      write_bar_chart(path, success_chart());
+      ADD_FAILURE() << "no error for " << name;
+    } catch (const core::InputError& e) {
+      EXPECT_EQ(e.where(), path);
+      EXPECT_NE(std::string(e.what()).find(".png, .svg or .pdf"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
 }
 
 }  // namespace
