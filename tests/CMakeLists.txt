@@ -50,7 +50,8 @@ target_link_libraries(posetriage_mitigation_tests PRIVATE posetriage_mitigation 
 posetriage_target_defaults(posetriage_mitigation_tests)
 gtest_discover_tests(posetriage_mitigation_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(posetriage_pipeline_tests core/pipeline/triage_pipeline_test.cpp)
+add_executable(posetriage_pipeline_tests core/pipeline/scene_crop_test.cpp
+  core/pipeline/triage_pipeline_test.cpp)
 target_link_libraries(posetriage_pipeline_tests PRIVATE posetriage_pipeline posetriage_test_support GTest::gtest_main)
 posetriage_target_defaults(posetriage_pipeline_tests)
 gtest_discover_tests(posetriage_pipeline_tests DISCOVERY_TIMEOUT 60)

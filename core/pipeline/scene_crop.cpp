@@ -86,19 +86,27 @@ PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera,
                      const std::vector<std::uint8_t>& mask, std::size_t max_points) {
   PointCloud out;
   if (mask.size() != depth.depth.size()) return out;
-  const auto valid = [&](std::size_t i) {
-    return mask[i] != 0 && depth.depth[i] > 0.0f && std::isfinite(depth.depth[i]);
-  };
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < mask.size(); ++i) count += valid(i);
-  const int stride = stride_for(count, max_points);
-  for (int v = 0; v < depth.height; v += stride) {
-    for (int u = 0; u < depth.width; u += stride) {
+  // One pass over the image: every valid pixel, back-projected, with its pixel; above
+  // max_points the ones on every k-th row and column are kept afterwards (the same points, in
+  // the same order, as a second pass at that stride).
+  std::vector<std::pair<int, int>> pixels;
+  for (int v = 0; v < depth.height; ++v) {
+    for (int u = 0; u < depth.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * depth.width + u;
-      if (!valid(i)) continue;
+      if (mask[i] == 0 || !(depth.depth[i] > 0.0f) || !std::isfinite(depth.depth[i])) continue;
       const double z = depth.depth[i];
       out.points.emplace_back((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z);
+      pixels.emplace_back(u, v);
     }
+  }
+  const int stride = stride_for(out.points.size(), max_points);
+  if (stride > 1) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+      if (pixels[k].first % stride == 0 && pixels[k].second % stride == 0)
+        out.points[kept++] = out.points[k];
+    }
+    out.points.resize(kept);
   }
   return out;
 }
