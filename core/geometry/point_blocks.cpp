@@ -68,11 +68,13 @@ PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(p
     z_[k] = static_cast<float>(p.z());
   }
   // Boxes of the leaves (of their real points), then of the groups.
-  for (auto& b : leaf_box_) b.resize(leaves_);
-  for (auto& b : group_box_) b.resize(groups_);
+  // Box arrays padded (leaves to whole groups, groups to a multiple of 4) with empty boxes,
+  // whose distance is infinite.
   const float inf = std::numeric_limits<float>::infinity();
-  for (std::size_t g = 0; g < groups_; ++g) {
-    for (int a = 0; a < 3; ++a) group_box_[a][g] = inf, group_box_[3 + a][g] = -inf;
+  for (int a = 0; a < 3; ++a) {
+    leaf_box_[a].assign(groups_ * kGroup, inf), leaf_box_[3 + a].assign(groups_ * kGroup, -inf);
+    group_box_[a].assign((groups_ + 3) / 4 * 4, inf);
+    group_box_[3 + a].assign((groups_ + 3) / 4 * 4, -inf);
   }
   for (std::size_t l = 0; l < leaves_; ++l) {
     float box[6] = {inf, inf, inf, -inf, -inf, -inf};
@@ -89,6 +91,24 @@ PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(p
     }
   }
 }
+
+#if defined(__SSE2__)
+namespace {
+
+// Squared distances from q to four boxes of a structure-of-arrays box list, from entry i.
+inline __m128 box_distance4(const std::vector<float> (&box)[6], std::size_t i, const __m128 q[3]) {
+  __m128 sum = _mm_setzero_ps();
+  for (int a = 0; a < 3; ++a) {
+    const __m128 d = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_loadu_ps(&box[a][i]), q[a]),
+                                           _mm_sub_ps(q[a], _mm_loadu_ps(&box[3 + a][i]))),
+                                _mm_setzero_ps());
+    sum = _mm_add_ps(sum, _mm_mul_ps(d, d));
+  }
+  return sum;
+}
+
+}  // namespace
+#endif
 
 std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
   float best = bound;
@@ -127,24 +147,57 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
     }
 #endif
   };
+  // Lower bounds of every group, then of the leaves of the groups visited; both visited nearest
+  // first, until the nearest left is no nearer than the best point found.
+  constexpr std::size_t kMaxGroups = 256;
+  float group_bound[kMaxGroups];
+  const std::size_t groups = (groups_ + 3) / 4 * 4;
+  const bool bounded = groups <= kMaxGroups;
+  if (bounded) {
+#if defined(__SSE2__)
+    const __m128 q4[3] = {_mm_set1_ps(q[0]), _mm_set1_ps(q[1]), _mm_set1_ps(q[2])};
+    for (std::size_t g = 0; g < groups; g += 4)
+      _mm_storeu_ps(group_bound + g, box_distance4(group_box_, g, q4));
+#else
+    for (std::size_t g = 0; g < groups; ++g) group_bound[g] = box_distance(group_box_, g, q);
+#endif
+  }
   const auto scan_group = [&](std::size_t g) {
-    const std::size_t end = std::min(leaves_, (g + 1) * kGroup);
-    for (std::size_t l = g * kGroup; l < end; ++l) {
-      if (box_distance(leaf_box_, l, q) < best) scan_leaf(l);
+    float leaf_bound[kGroup];
+#if defined(__SSE2__)
+    const __m128 q4[3] = {_mm_set1_ps(q[0]), _mm_set1_ps(q[1]), _mm_set1_ps(q[2])};
+    for (std::size_t l = 0; l < kGroup; l += 4) {
+      _mm_storeu_ps(leaf_bound + l, box_distance4(leaf_box_, g * kGroup + l, q4));
+    }
+#else
+    for (std::size_t l = 0; l < kGroup; ++l)
+      leaf_bound[l] = box_distance(leaf_box_, g * kGroup + l, q);
+#endif
+    for (;;) {
+      std::size_t nearest = 0;
+      for (std::size_t l = 1; l < kGroup; ++l) {
+        if (leaf_bound[l] < leaf_bound[nearest]) nearest = l;
+      }
+      if (!(leaf_bound[nearest] < best)) return;
+      leaf_bound[nearest] = std::numeric_limits<float>::infinity();
+      scan_leaf(g * kGroup + nearest);
     }
   };
-  // The group whose box is nearest first, then every other one still nearer than the best.
-  std::size_t first = 0;
-  float first_bound = std::numeric_limits<float>::infinity();
-  for (std::size_t g = 0; g < groups_; ++g) {
-    const float b = box_distance(group_box_, g, q);
-    if (b < first_bound) first_bound = b, first = g;
+  if (!bounded) {
+    for (std::size_t g = 0; g < groups_; ++g) {
+      if (box_distance(group_box_, g, q) < best) scan_group(g);
+    }
+    return best_k;
   }
-  if (first_bound < best) scan_group(first);
-  for (std::size_t g = 0; g < groups_; ++g) {
-    if (g != first && box_distance(group_box_, g, q) < best) scan_group(g);
+  for (;;) {
+    std::size_t nearest = 0;
+    for (std::size_t g = 1; g < groups; ++g) {
+      if (group_bound[g] < group_bound[nearest]) nearest = g;
+    }
+    if (!(group_bound[nearest] < best)) return best_k;
+    group_bound[nearest] = std::numeric_limits<float>::infinity();
+    scan_group(nearest);
   }
-  return best_k;
 }
 
 PointBlocks::Neighbor PointBlocks::nearest(const Eigen::Vector3d& query, double bound_sq) const {
