@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/geometry/point_cloud.hpp"
+
 namespace posetriage::sim {
 
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
@@ -20,6 +22,11 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index, std::uint64_t
 Eigen::Isometry3d nominal_target_pose(const scenes::ObjectSpec& target) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(0.0, 0.0, scenes::resting_half_height(target));
+  // A mesh whose origin is off its middle: its footprint's centre at the table centre.
+  if (target.shape == scenes::ShapeKind::mesh) {
+    const Eigen::AlignedBox3d box = core::bounds(scenes::surface_mesh(target).vertices);
+    T.translation().head<2>() = -box.center().head<2>();
+  }
   return T;
 }
 
@@ -58,7 +65,9 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
   target.T_world_object.linear() =
       Eigen::AngleAxisd(uniform(-1, 1) * config.yaw_jitter, Eigen::Vector3d::UnitZ())
           .toRotationMatrix();
-  const Eigen::Vector3d centre = target.T_world_object.translation();
+  // The camera looks at the middle of the target's bounding box (a mesh's origin can be off it).
+  const Eigen::Vector3d centre =
+      target.T_world_object * core::bounds(scenes::surface_mesh(target.object).vertices).center();
   spec.objects.push_back(target);
 
   // Camera on the spherical band round the target.

@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
@@ -48,6 +49,12 @@ void SimWorld::settle(double seconds) {
     MujocoScope scope("settling scene '" + spec_.name + "'");
     const int steps = static_cast<int>(seconds / model_->opt.timestep);
     for (int i = 0; i < steps; ++i) mj_step(model_.get(), data_.get());
+    // Then on until the objects rest (a long or round one may still tip or roll), at most
+    // kExtraSettle more.
+    const int chunk = std::max(1, static_cast<int>(0.1 / model_->opt.timestep));
+    for (double extra = 0.0; seconds > 0.0 && extra < kExtraSettle && moving(); extra += 0.1) {
+      for (int i = 0; i < chunk; ++i) mj_step(model_.get(), data_.get());
+    }
     mj_forward(model_.get(), data_.get());
   } catch (const MujocoError& e) {
     throw core::InputError(kSettleWhere, e.what());
@@ -58,6 +65,16 @@ void SimWorld::settle(double seconds) {
                              "scene '" + spec_.name + "' did not settle: its state is not finite");
     }
   }
+}
+
+bool SimWorld::moving() const {
+  // Free joints: 3 linear then 3 angular velocities.
+  for (int j = 0; j < model_->njnt; ++j) {
+    if (model_->jnt_type[j] != mjJNT_FREE) continue;
+    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> v(data_->qvel + model_->jnt_dofadr[j]);
+    if (v.head<3>().norm() > kRestSpeed || v.tail<3>().norm() > kRestTurn) return true;
+  }
+  return false;
 }
 
 void SimWorld::step(int steps) {

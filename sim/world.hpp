@@ -38,10 +38,17 @@ class SimWorld {
   explicit SimWorld(const scenes::SceneSpec& spec);
   ~SimWorld();
 
-  /// Steps physics for `seconds` so that objects come to rest on the table. Throws
+  /// Steps physics for `seconds` so that objects come to rest on the table, and on in steps of
+  /// 0.1 s while an object still moves faster than kRestSpeed / kRestTurn (a long object tipping,
+  /// a round one rolling), at most kExtraSettle more. Throws
   /// core::InputError(kSettleWhere, ...) if MuJoCo warns (the solver diverged) or the state is
   /// not finite afterwards: the scene's seed gives a scene that cannot be simulated.
   void settle(double seconds);
+  /// True while a free body moves faster than kRestSpeed or turns faster than kRestTurn.
+  bool moving() const;
+  static constexpr double kRestSpeed = 0.005;  ///< m/s
+  static constexpr double kRestTurn = 0.05;    ///< rad/s
+  static constexpr double kExtraSettle = 2.0;  ///< s
   /// Steps physics `steps` times with the current controls (actuated scenes: the robot).
   void step(int steps);
 

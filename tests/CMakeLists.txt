@@ -68,6 +68,7 @@ add_executable(posetriage_sim_tests
   sim/collision_parts_test.cpp
   sim/depth_sensor_test.cpp
   sim/mujoco_error_test.cpp
+  sim/placement_test.cpp
   sim/renderer_test.cpp
   sim/sample_test.cpp
   sim/stereo_matcher_test.cpp

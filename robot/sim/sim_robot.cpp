@@ -98,6 +98,11 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
   for (int f = 0; f < 2; ++f) d->qpos[finger_qpos_[f]] = max_opening_ / 2;
   mj_forward(m, d);
   step(settle);
+  // Objects that still tip or roll get up to 2 s more to come to rest (as SimWorld::settle).
+  for (double extra = 0.0; settle > 0.0 && extra < sim::SimWorld::kExtraSettle && world_->moving();
+       extra += 0.1) {
+    step(0.1);
+  }
 }
 
 JointVector SimRobot::joints() const {

@@ -108,7 +108,7 @@ TEST_F(CollisionPartsTest, ProbeFallsIntoTheConcavityTheHullWouldClose) {
   }
   EXPECT_EQ(collision_geoms, 3);
   EXPECT_NEAR(m->body_mass[body], 0.2, 1e-9);
-  world.settle(1.0);
+  world.step(500);  // 1 s (not settle(): the ball would roll on out of the U's open ends)
   const int probe = mj_name2id(m, mjOBJ_BODY, "probe");
   const double z = world.data()->xpos[3 * probe + 2];
   EXPECT_GT(z, 0.015);
