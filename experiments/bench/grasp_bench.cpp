@@ -1,13 +1,16 @@
 // Ground-truth grasp success per catalog object: scenes of each object (the config's scene
-// generator, seeds 0..N-1), the arm and hand of the config's robot section, the grasp planned
-// for the true pose and executed in simulation. The grasp layer's own failure rate, the floor
-// under every pose estimate's label:
+// generator, seeds 0..N-1), the arm and hand of the config's robot section, and for mesh objects
+// the grasp set validated in physics (robot/sim/grasp_validation.hpp). Each scene is grasped
+// twice on a fresh arm: planned from the true pose, and planned from the true pose moved by the
+// validation's robustness offset (4 mm on the table plane, in direction k / N of a turn for scene
+// k, and 2 degrees about the horizontal axis across it). The grasp layer's own failure rate, the
+// floor under every pose estimate's label:
 //   build/posetriage_grasp_bench configs/run.yaml [scenes per object] [object ...]
-// Prints one Markdown row per object: successes, the other outcomes with their counts, and the
-// wall time of a grasp (median; the first includes computing a mesh's grasps).
+//       [--cache DIR] [--why]
+// Prints one Markdown row per object: the set's size (validated / sampled), the time to compute
+// it, and for each pose the successes and the other outcomes with their counts.
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -18,18 +21,59 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/dataset/dataset_config.hpp"
 #include "robot/grasp.hpp"
+#include "robot/sim/grasp_validation.hpp"
 #include "robot/sim/sim_robot.hpp"
+#include "scenes/collision_parts.hpp"
 #include "sim/scene_generator.hpp"
 
 namespace {
 
 using namespace posetriage;
 
-int run(int argc, char** argv) {
-  const experiments::DatasetConfig config = experiments::load_dataset_config(argv[1]);
+// Successes and the other outcomes of one pose's trials.
+struct Tally {
+  int successes = 0;
+  std::map<std::string, int> others;
+
+  void add(const robot::GraspResult& r, bool why) {
+    if (r.outcome == robot::GraspOutcome::success) {
+      ++successes;
+    } else {
+      ++others[robot::to_string(r.outcome)];
+      if (why) {
+        std::cerr << "  " << robot::to_string(r.outcome) << ": " << r.message << " (width "
+                  << r.width << " m, grasp width " << r.grasp.width << " m, lift " << r.lift
+                  << " m, tcp in object " << r.grasp.T_object_tcp.translation().transpose()
+                  << ", approach " << r.grasp.T_object_tcp.linear().col(2).transpose() << ")\n";
+      }
+    }
+  }
+  std::string outcomes() const {
+    std::string text;
+    for (const auto& [reason, n] : others)
+      text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+    return text.empty() ? "—" : text;
+  }
+};
+
+int run(const std::vector<std::string>& args) {
+  std::vector<std::string> positional;
+  robot::GraspValidationConfig validation;
+  bool why = false;  // every failure's reason on stderr
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--why") {
+      why = true;
+    } else if (args[i] == "--cache") {
+      if (i + 1 >= args.size()) throw core::InputError("--cache", "needs a folder");
+      validation.cache_dir = args[++i];
+    } else {
+      positional.push_back(args[i]);
+    }
+  }
+  const experiments::DatasetConfig config = experiments::load_dataset_config(positional.at(0));
   int scenes = 20;
-  if (argc > 2) {
-    const std::string text = argv[2];
+  if (positional.size() > 1) {
+    const std::string& text = positional[1];
     std::size_t used = 0;
     try {
       scenes = std::stoi(text, &used);
@@ -41,7 +85,8 @@ int run(int argc, char** argv) {
                              "must be a whole number of at least 1, got '" + text + "'");
   }
   const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
-  std::vector<std::string> names(argv + std::min(argc, 3), argv + argc);
+  std::vector<std::string> names(positional.begin() + std::min<std::size_t>(2, positional.size()),
+                                 positional.end());
   if (names.empty()) {
     for (const scenes::ObjectSpec& o : catalog.objects) {
       // Mesh entries whose files are missing stay listed in the catalog; they are skipped here.
@@ -51,46 +96,61 @@ int run(int argc, char** argv) {
   }
   for (const std::string& name : names) catalog.find(name);  // every name known before any output
   const robot::GraspConfig grasping = experiments::grasp_config(config.robot);
+  const robot::SimRobotConfig robot_config = experiments::sim_robot_config(config.robot);
   std::cout << "hand opening " << grasping.max_opening << " m, " << scenes
-            << " scenes per object\n\n"
-            << "| object | success | other outcomes | ms per grasp (median / first) |\n| --- | --- "
-               "| --- | --- |\n";
-  int all = 0, total = 0;
+            << " scenes per object, offset " << 1000.0 * validation.offset_translation << " mm + "
+            << validation.offset_rotation * 180.0 / M_PI << " deg\n\n"
+            << "| object | grasps (validated / sampled) | s to compute | true pose | outcomes | "
+               "offset pose | outcomes |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  int all_true = 0, all_offset = 0, total = 0;
   for (const std::string& name : names) {
     const scenes::ObjectSpec& object = catalog.find(name);
-    int successes = 0;
-    std::map<std::string, int> others;
-    std::vector<double> ms;
+    std::string set_size = "analytic", seconds = "—";
+    if (object.shape == scenes::ShapeKind::mesh) {
+      const robot::GraspSet set =
+          robot::validated_grasps(object, grasping, robot_config, validation);
+      set_size = std::to_string(set.grasps.size()) + " / " + std::to_string(set.candidates);
+      seconds = set.loaded ? "cached" : std::to_string(set.seconds).substr(0, 5);
+      if (why) {
+        std::cerr << name << ": " << set.executed << " trials:";
+        for (const auto& [outcome, n] : set.outcomes) std::cerr << " " << outcome << " " << n;
+        std::cerr << "\n";
+      }
+      // No grasp held in physics: the sampled set stays (the planner then has nothing better).
+      if (!set.grasps.empty()) robot::use_grasps(object, grasping.max_opening - 0.01, set.grasps);
+    }
+    Tally true_pose, offset_pose;
+    robot::GraspValidationConfig spread = validation;
+    spread.offset_trials = scenes;
     for (int seed = 0; seed < scenes; ++seed) {
       sim::SceneGeneratorConfig scene = config.render.sample.scene;
       scene.target = name;
-      robot::SimRobot robot(
-          sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed)),
-          experiments::sim_robot_config(config.robot));
-      const auto start = std::chrono::steady_clock::now();
-      const robot::GraspResult r =
-          robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping);
-      ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count());
-      if (r.outcome == robot::GraspOutcome::success) {
-        ++successes;
-      } else {
-        ++others[robot::to_string(r.outcome)];
+      const scenes::SceneSpec spec =
+          sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed));
+      {
+        robot::SimRobot robot(spec, robot_config);
+        true_pose.add(
+            robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping), why);
       }
+      robot::SimRobot robot(spec, robot_config);
+      const Eigen::Isometry3d T_true = robot.world().T_world_object(1);
+      const Eigen::Vector3d centre =
+          object.shape == scenes::ShapeKind::mesh
+              ? Eigen::Vector3d(T_true * scenes::collision_geometry(object).mass.centre)
+              : T_true.translation();
+      const Eigen::Isometry3d T_estimate = robot::validation_offset(spread, seed, centre) * T_true;
+      offset_pose.add(robot::execute_grasp(robot, object, 1, T_estimate, grasping), why);
     }
-    const double first = ms.front();
-    std::sort(ms.begin(), ms.end());
-    std::string other;
-    for (const auto& [reason, n] : others)
-      other += (other.empty() ? "" : ", ") + reason + " " + std::to_string(n);
-    std::cout << "| " << name << " | " << successes << " / " << scenes << " | "
-              << (other.empty() ? "—" : other) << " | " << static_cast<int>(ms[ms.size() / 2])
-              << " / " << static_cast<int>(first) << " |\n";
-    all += successes;
+    std::cout << "| " << name << " | " << set_size << " | " << seconds << " | "
+              << true_pose.successes << " / " << scenes << " | " << true_pose.outcomes() << " | "
+              << offset_pose.successes << " / " << scenes << " | " << offset_pose.outcomes() << " |"
+              << std::endl;
+    all_true += true_pose.successes;
+    all_offset += offset_pose.successes;
     total += scenes;
   }
-  std::cout << "\nall: " << all << " / " << total << "\n";
+  std::cout << "\nall: true pose " << all_true << " / " << total << ", offset pose " << all_offset
+            << " / " << total << "\n";
   return 0;
 }
 
@@ -98,11 +158,12 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: posetriage_grasp_bench CONFIG [scenes per object] [object ...]\n";
+    std::cerr << "usage: posetriage_grasp_bench CONFIG [scenes per object] [object ...] "
+                 "[--cache DIR] [--why]\n";
     return 2;
   }
   try {
-    return run(argc, argv);
+    return run(std::vector<std::string>(argv + 1, argv + argc));
   } catch (const std::exception& e) {
     std::cerr << "posetriage_grasp_bench: " << e.what() << "\n";
     return 2;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -90,13 +91,16 @@ bool read_set(const std::string& path, GraspSet& set) {
   return true;
 }
 
-// One trial: a fresh arm beside the object at rest, the candidate executed with the shake.
+// One trial: a fresh arm beside the object at rest, the candidate executed with the shake. Its
+// outcome is counted in `outcomes` (an unreachable pre-grasp as "unreachable").
 bool trial(const scenes::SceneSpec& rest, const SimRobotConfig& robot, const GraspCandidate& c,
-           const Eigen::Isometry3d& T_world_estimate, const GraspConfig& grasping) {
+           const Eigen::Isometry3d& T_world_estimate, const GraspConfig& grasping,
+           std::map<std::string, int>& outcomes) {
   SimRobot arm(rest, robot, 0.2);
   SimRobotView view(arm);
   view.gripper().open();
   const std::optional<GraspResult> r = try_grasp(view, 1, c, T_world_estimate, grasping);
+  ++outcomes[to_string(r ? r->outcome : GraspOutcome::unreachable)];
   return r && r->outcome == GraspOutcome::success;
 }
 
@@ -166,7 +170,7 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
     if (tried >= config.candidates || perfect >= config.enough) break;
     ++tried;
     ++set.executed;
-    if (!trial(rest, robot, c, T_rest, trial_config)) continue;
+    if (!trial(rest, robot, c, T_rest, trial_config, set.outcomes)) continue;
     // Held from the true pose: the same grasp planned from poses a little off.
     int held = 1;
     for (int k = 0; k < config.offset_trials; ++k) {
@@ -177,7 +181,7 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
       off.T_world_pre = off.T_world_tcp;
       off.T_world_pre.translation() -= grasping.pre_grasp * off.T_world_tcp.linear().col(2);
       ++set.executed;
-      held += trial(rest, robot, off, T_estimate, trial_config) ? 1 : 0;
+      held += trial(rest, robot, off, T_estimate, trial_config, set.outcomes) ? 1 : 0;
     }
     Grasp g = c.grasp;
     g.robustness = static_cast<double>(held) / (1 + config.offset_trials);

@@ -8,6 +8,7 @@
 // file contents, hand, validation settings) and kept on disk.
 
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,9 +38,10 @@ struct GraspSet {
   std::vector<Grasp> grasps;  ///< held from the true pose, most robust first (Grasp::robustness)
   int candidates = 0;         ///< sampled grasps of the object
   int executed = 0;           ///< physics trials run (0 when loaded)
-  double seconds = 0.0;       ///< wall time to compute it (0 when loaded)
-  bool loaded = false;        ///< read from the cache folder
-  std::string file;           ///< its cache file ("" without a cache folder)
+  std::map<std::string, int> outcomes;  ///< of the trials, by to_string(GraspOutcome)
+  double seconds = 0.0;                 ///< wall time to compute it (0 when loaded)
+  bool loaded = false;                  ///< read from the cache folder
+  std::string file;                     ///< its cache file ("" without a cache folder)
 };
 
 /// The validated grasps of mesh object `object` for this hand (grasping.max_opening) and arm:
