@@ -110,7 +110,7 @@ inline __m128 box_distance4(const std::vector<float> (&box)[6], std::size_t i, c
 }  // namespace
 #endif
 
-std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
+std::ptrdiff_t PointBlocks::search(const float q[3], float bound, std::size_t hint) const {
   float best = bound;
   std::ptrdiff_t best_k = -1;
   // Scans leaf l: the first point (in Z-order) strictly nearer than `best`.
@@ -147,6 +147,7 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
     }
 #endif
   };
+  if (hint < leaves_) scan_leaf(hint);
   // Lower bounds of every group, then of the leaves of the groups visited; both visited nearest
   // first, until the nearest left is no nearer than the best point found.
   constexpr std::size_t kMaxGroups = 256;
@@ -189,18 +190,27 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound) const {
     }
     return best_k;
   }
-  for (;;) {
-    std::size_t nearest = 0;
-    for (std::size_t g = 1; g < groups; ++g) {
-      if (group_bound[g] < group_bound[nearest]) nearest = g;
-    }
-    if (!(group_bound[nearest] < best)) return best_k;
-    group_bound[nearest] = std::numeric_limits<float>::infinity();
-    scan_group(nearest);
+  // Only the groups nearer than the bound can matter: usually a few.
+  std::uint32_t candidate[kMaxGroups];
+  std::size_t candidates = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    if (group_bound[g] < best) candidate[candidates++] = static_cast<std::uint32_t>(g);
   }
+  while (candidates > 0) {
+    std::size_t nearest = 0;
+    for (std::size_t c = 1; c < candidates; ++c) {
+      if (group_bound[candidate[c]] < group_bound[candidate[nearest]]) nearest = c;
+    }
+    const std::uint32_t g = candidate[nearest];
+    if (!(group_bound[g] < best)) break;
+    candidate[nearest] = candidate[--candidates];
+    scan_group(g);
+  }
+  return best_k;
 }
 
-PointBlocks::Neighbor PointBlocks::nearest(const Eigen::Vector3d& query, double bound_sq) const {
+std::size_t PointBlocks::find(const Eigen::Vector3d& query, double bound_sq,
+                              std::size_t hint) const {
   assert(!points_.empty() && "nearest() on empty PointBlocks");
   const Eigen::Vector3d r = query - centre_;
   const float q[3] = {static_cast<float>(r.x()), static_cast<float>(r.y()),
@@ -208,10 +218,14 @@ PointBlocks::Neighbor PointBlocks::nearest(const Eigen::Vector3d& query, double 
   // A bound a little above the caller's, against float rounding; without a hit, no bound.
   const float bound = bound_sq < 1e30 ? static_cast<float>(bound_sq * (1.0 + 1e-4) + 1e-12)
                                       : std::numeric_limits<float>::infinity();
-  std::ptrdiff_t k = search(q, bound);
-  if (k < 0) k = search(q, std::numeric_limits<float>::infinity());
+  std::ptrdiff_t k = search(q, bound, hint);
+  if (k < 0) k = search(q, std::numeric_limits<float>::infinity(), hint);
+  return static_cast<std::size_t>(k);
+}
+
+PointBlocks::Neighbor PointBlocks::nearest(const Eigen::Vector3d& query, double bound_sq) const {
   Neighbor n;
-  n.index = index_[static_cast<std::size_t>(k)];
+  n.index = index_[find(query, bound_sq, leaves_)];
   n.squared_distance = (points_[n.index] - query).squaredNorm();
   return n;
 }
@@ -220,19 +234,15 @@ void PointBlocks::nearest_all(const std::vector<Eigen::Vector3d>& queries,
                               const std::vector<std::uint32_t>& visit,
                               std::vector<Neighbor>& out) const {
   out.resize(queries.size());
-  const Eigen::Vector3d* previous = nullptr;
-  double previous_distance = 0.0;
+  std::size_t previous = index_.size();  // Z-order position of the previous answer
   for (const std::uint32_t i : visit) {
     const Eigen::Vector3d& q = queries[i];
-    // Triangle inequality: the previous answer is at most this far from q.
-    double bound = kNoBound;
-    if (previous != nullptr) {
-      const double b = previous_distance + (q - *previous).norm();
-      bound = b * b;
-    }
-    out[i] = nearest(q, bound);
-    previous = &q;
-    previous_distance = std::sqrt(out[i].squared_distance);
+    // The previous answer is a point of the cloud: no farther than it.
+    const bool first = previous == index_.size();
+    const double bound = first ? kNoBound : (points_[index_[previous]] - q).squaredNorm();
+    previous = find(q, bound, first ? leaves_ : previous / kLeaf);
+    out[i].index = index_[previous];
+    out[i].squared_distance = (points_[out[i].index] - q).squaredNorm();
   }
 }
 

@@ -33,8 +33,9 @@ class PointBlocks {
   Neighbor nearest(const Eigen::Vector3d& query, double bound_sq = kNoBound) const;
 
   /// Nearest neighbours of many queries, answered in the order given by `visit` (indices into
-  /// `queries`, best spatially coherent), each search bounded by the previous answer through
-  /// the triangle inequality. `out` gets one answer per query, at the query's index.
+  /// `queries`, best spatially coherent), each search starting in the previous answer's leaf and
+  /// bounded by the distance to the previous answer. `out` gets one answer per query, at the
+  /// query's index.
   void nearest_all(const std::vector<Eigen::Vector3d>& queries,
                    const std::vector<std::uint32_t>& visit, std::vector<Neighbor>& out) const;
 
@@ -47,8 +48,11 @@ class PointBlocks {
 
  private:
   // The index (into Z-order) of the nearest point to q (relative to centre_, float), searching
-  // below bound (squared); -1 if nothing is nearer than the bound.
-  std::ptrdiff_t search(const float q[3], float bound) const;
+  // below bound (squared), leaf `hint` first if it is one; -1 if nothing is nearer than the bound.
+  std::ptrdiff_t search(const float q[3], float bound, std::size_t hint) const;
+  // The Z-order position of the nearest point to `query`, with an upper bound on its squared
+  // distance (kNoBound: none) and a leaf to look in first.
+  std::size_t find(const Eigen::Vector3d& query, double bound_sq, std::size_t hint) const;
 
   std::vector<Eigen::Vector3d> points_;
   Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
