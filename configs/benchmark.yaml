@@ -1,5 +1,7 @@
 # posetriage benchmark: the closed loop against the alternatives on the very same scenes (the
 # paper's Table III). Every value here is the built-in default; a file may set any subset.
+# The initial hypotheses follow the scene config's cases.hypothesis (the default protocol: they
+# need estimating); configs/benchmark_near.yaml is the near protocol of the paper's setup.
 #   build/posetriage benchmark --config configs/benchmark.yaml --out BENCH_DIR [--scenes N] [--backend remote]
 
 scenes:
@@ -10,10 +12,13 @@ scenes:
   # (no grasp of the 8 cm hand fits it) and the opened cans (not in the models' training data).
   objects: [cracker_box, sugar_box, mustard_bottle, tomato_soup_can, potted_meat_can, gelatin_box, foam_brick]
   seed: 90000                  # scene j of case c: seed + 10000 c + j (none 0, noise 1, bad_init 2, occlusion 3)
+  # hypothesis:                # the initial hypotheses' offsets per case, as cases.hypothesis of the
+  #                            # scene config (its values when absent; configs/benchmark_near.yaml)
 
-# Compared on every scene, in this order: plain ICP; the full loop; FPFH + RANSAC refined by ICP;
-# the loop with ground-truth attribution; every mitigation, the best by overlap score.
-methods: [icp, posetriage, global_registration, oracle, always_mitigate]
+# Compared on every scene, in this order: the initial hypothesis itself (no estimation); plain
+# ICP; the full loop; FPFH + RANSAC refined by ICP; the loop with ground-truth attribution; every
+# mitigation, the best by overlap score.
+methods: [hypothesis, icp, posetriage, global_registration, oracle, always_mitigate]
 
 models:
   detector: models/detector.pt       # relative to the working directory

@@ -6,10 +6,13 @@
 objects:
   mesh_dir: ../shared/ycb        # folder of mesh objects, relative to the working directory
 
+model:                           # the model cloud P_M of every object, for the data and the loop alike
+  points: 2048                   # area-uniform surface samples of each object's mesh
+  seed: 1
+
 dataset:
   num_samples: 1000              # sample indices 0 .. num_samples - 1 (--num overrides)
   points: 2048                   # N: scene and clean clouds resampled to this many points (FPS)
-  model_points: 2048             # points of each object's model cloud P_M
   chunk_size: 20                 # samples committed together (one BOP scene folder each)
   depth_scale: 0.1               # mm per unit of the BOP depth PNGs
   isolated_radius: 0.005         # m: scene points with fewer than isolated_neighbours others this close are dropped

@@ -1,7 +1,7 @@
 # posetriage mitigate (and the triage pipeline): how each error case's mitigation runs and what it
 # may spend. Every value here is the built-in default; a file may set any subset. Units: metres,
-# radians, seconds. The icp, model_index, metrics and model sections of configs/icp.yaml may be
-# added to change the registrations inside (their defaults otherwise).
+# radians, seconds. The registrations inside (ICP, model index, metrics) are those of the scene
+# config (live scenes: --scene-config; recorded samples: the dataset's own config.yaml).
 #   build/posetriage mitigate --config configs/mitigation.yaml --data DATA --case bad_init --out REPORT_DIR
 
 budget:                              # limits every mitigation is run with (0: its own limits only)

@@ -60,12 +60,16 @@ stereo:                          # the active-stereo model: dot projector, IR pa
   threads: 1                     # threads per frame for matching and IR synthesis (same result for any count)
 
 cases:
-  nominal_translation: 0.01      # m, none / noise / occlusion start at most this far off
-  nominal_rotation: 0.1745       # rad (10 deg), ... and at most this turned
-  bad_init_translation_min: 0.15 # m, bad_init start offset
-  bad_init_translation_max: 0.30 # m
-  bad_init_rotation_min: 1.571   # rad (90 deg)
-  bad_init_rotation_max: 3.1416  # rad (180 deg)
+  # The initial hypothesis per case: the true pose turned about the object's centre by an angle
+  # drawn uniformly in rotation [min, max] (rad) about a random axis and moved by a distance drawn
+  # uniformly in translation [min, max] (m) in a random direction. The default protocol starts
+  # none / noise / occlusion far enough that grasping at the hypothesis mostly fails, yet inside
+  # ICP's basin on clean data; configs/benchmark_near.yaml has the near protocol (<= 1 cm, 10 deg).
+  hypothesis:
+    none:      {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}   # 1.5-3 cm, 10-25 deg
+    noise:     {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}
+    occlusion: {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}
+    bad_init:  {translation: [0.15, 0.30], rotation: [1.571, 3.1416]}     # 15-30 cm, 90-180 deg
   visible_min: 0.15              # occlusion: visible fraction of the target, lowest
   visible_max: 0.60              # occlusion: highest
   occlusion_attempts: 40         # occluder placements tried before giving up

@@ -7,6 +7,7 @@ add_library(posetriage_core
   geometry/point_blocks.cpp
   geometry/point_cloud.cpp
   geometry/pose.cpp
+  geometry/region_crop.cpp
   geometry/sampling.cpp
   io/cloud_io.cpp
   io/obj_format.cpp

@@ -9,18 +9,33 @@
 
 namespace posetriage::sim {
 
+std::array<HypothesisOffset, 4> default_hypothesis_offsets() {
+  const HypothesisOffset nominal{0.015, 0.03, 0.1745, 0.4363};
+  const HypothesisOffset far{0.15, 0.30, 1.571, 3.1416};
+  return {nominal, nominal, far, nominal};
+}
+
+std::array<HypothesisOffset, 4> near_hypothesis_offsets() {
+  const HypothesisOffset nominal{0.0, 0.01, 0.0, 0.1745};
+  const HypothesisOffset far{0.15, 0.30, 1.571, 3.1416};
+  return {nominal, nominal, far, nominal};
+}
+
 void validate(const ErrorCaseConfig& c) {
   const auto require = [](bool ok, const std::string& key, const std::string& message) {
     if (!ok) throw core::InputError("cases." + key, message);
   };
-  require(c.nominal_translation >= 0, "nominal_translation", "must be >= 0");
-  require(c.nominal_rotation >= 0, "nominal_rotation", "must be >= 0");
-  require(
-      c.bad_init_translation_min >= 0 && c.bad_init_translation_max >= c.bad_init_translation_min,
-      "bad_init_translation_max", "must be >= bad_init_translation_min >= 0");
-  require(c.bad_init_rotation_min >= 0 && c.bad_init_rotation_max >= c.bad_init_rotation_min &&
-              c.bad_init_rotation_max <= M_PI + 1e-3,
-          "bad_init_rotation_max", "must be in [bad_init_rotation_min, pi]");
+  for (int k = 0; k < 4; ++k) {
+    const HypothesisOffset& h = c.hypothesis[static_cast<std::size_t>(k)];
+    const std::string key = "hypothesis." + to_string(static_cast<ErrorCase>(k));
+    require(std::isfinite(h.translation_min) && std::isfinite(h.translation_max) &&
+                h.translation_min >= 0 && h.translation_max >= h.translation_min &&
+                h.translation_max <= 1.0,
+            key + ".translation", "must be [min, max] with 0 <= min <= max <= 1 m");
+    require(std::isfinite(h.rotation_min) && std::isfinite(h.rotation_max) && h.rotation_min >= 0 &&
+                h.rotation_max >= h.rotation_min && h.rotation_max <= M_PI + 1e-3,
+            key + ".rotation", "must be [min, max] with 0 <= min <= max <= pi rad");
+  }
   require(c.visible_min > 0 && c.visible_max > c.visible_min && c.visible_max < 1, "visible_max",
           "must satisfy 0 < visible_min < visible_max < 1");
   require(c.occlusion_attempts >= 1, "occlusion_attempts", "must be >= 1");
@@ -34,16 +49,10 @@ Eigen::Isometry3d initial_hypothesis(ErrorCase error_case, const Eigen::Isometry
   std::normal_distribution<double> g(0.0, 1.0);
   const Eigen::Vector3d direction = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
   const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-  double translation, angle;
-  if (error_case == ErrorCase::bad_init) {
-    translation = config.bad_init_translation_min +
-                  (config.bad_init_translation_max - config.bad_init_translation_min) * unit(rng);
-    angle = config.bad_init_rotation_min +
-            (config.bad_init_rotation_max - config.bad_init_rotation_min) * unit(rng);
-  } else {
-    translation = config.nominal_translation * unit(rng);
-    angle = config.nominal_rotation * unit(rng);
-  }
+  const HypothesisOffset& h = config.hypothesis[static_cast<std::size_t>(error_case)];
+  const double translation =
+      h.translation_min + (h.translation_max - h.translation_min) * unit(rng);
+  const double angle = h.rotation_min + (h.rotation_max - h.rotation_min) * unit(rng);
   // The offset turns the object about its own centre and moves it in the camera frame.
   Eigen::Isometry3d T_init = T_cam_object;
   T_init.linear() = T_cam_object.linear() * Eigen::AngleAxisd(angle, axis).toRotationMatrix();

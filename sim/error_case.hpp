@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -17,25 +18,39 @@ using core::error_case_from_string;
 using core::ErrorCase;
 using core::to_string;
 
+/// How far an error case's initial hypothesis starts from the truth: turned about the object's
+/// centre by an angle drawn uniformly in [rotation_min, rotation_max] about a random axis, and
+/// moved by a distance drawn uniformly in [translation_min, translation_max] in a random
+/// direction.
+struct HypothesisOffset {
+  double translation_min = 0.0, translation_max = 0.0;  ///< m
+  double rotation_min = 0.0, rotation_max = 0.0;        ///< rad, <= pi
+};
+
+/// The hypothesis offsets of the default protocol, per case (none, noise, bad_init, occlusion):
+/// none, noise and occlusion start 1.5-3 cm and 10-25 deg off, far enough that grasping at the
+/// hypothesis itself mostly fails, yet inside ICP's basin on clean data; bad_init 15-30 cm and
+/// 90-180 deg off, beyond it.
+std::array<HypothesisOffset, 4> default_hypothesis_offsets();
+/// The near protocol (the paper's setup: objects placed near fixed hypotheses): none, noise and
+/// occlusion at most 1 cm and 10 deg off; bad_init as in the default.
+std::array<HypothesisOffset, 4> near_hypothesis_offsets();
+
 /// How each error case is injected.
 struct ErrorCaseConfig {
-  double nominal_translation = 0.01;       ///< m, at most this far off for none / noise / occlusion
-  double nominal_rotation = 0.1745;        ///< rad (10 deg), at most this turned
-  double bad_init_translation_min = 0.15;  ///< m
-  double bad_init_translation_max = 0.30;  ///< m
-  double bad_init_rotation_min = 1.571;    ///< rad (90 deg)
-  double bad_init_rotation_max = 3.1416;   ///< rad (180 deg)
-  double visible_min = 0.15;               ///< occlusion: smallest visible fraction of the target
-  double visible_max = 0.60;               ///< occlusion: largest visible fraction of the target
-  int occlusion_attempts = 40;             ///< occluder placements tried before giving up
-  ReflectiveConfig noise;                  ///< the noise case's structural artifacts
+  /// The initial hypothesis's offset per case, indexed by ErrorCase.
+  std::array<HypothesisOffset, 4> hypothesis = default_hypothesis_offsets();
+  double visible_min = 0.15;    ///< occlusion: smallest visible fraction of the target
+  double visible_max = 0.60;    ///< occlusion: largest visible fraction of the target
+  int occlusion_attempts = 40;  ///< occluder placements tried before giving up
+  ReflectiveConfig noise;       ///< the noise case's structural artifacts
 };
 
 /// Checks the configuration; throws core::InputError("cases.<key>", ...).
 void validate(const ErrorCaseConfig& config);
 
-/// The initial pose hypothesis T_cam_object_init for the true pose: a small offset for every
-/// case but bad_init, which is offset far (translation and rotation in the configured ranges).
+/// The initial pose hypothesis T_cam_object_init for the true pose: the truth moved by an offset
+/// drawn from the case's configured ranges (config.hypothesis), reproducibly by `seed`.
 Eigen::Isometry3d initial_hypothesis(ErrorCase error_case, const Eigen::Isometry3d& T_cam_object,
                                      const ErrorCaseConfig& config, std::uint64_t seed);
 

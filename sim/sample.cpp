@@ -38,19 +38,6 @@ void back_project_labeled(const core::DepthImage& depth, const std::vector<std::
   }
 }
 
-core::PointCloud crop_to_region(const core::PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
-                                const CropRegion& region) {
-  core::PointCloud cropped;
-  for (const auto& p_cam : cloud.points) {
-    const Eigen::Vector3d p = T_world_cam * p_cam;
-    if (p.z() > region.z_min && p.z() < region.z_max &&
-        std::hypot(p.x() - region.centre.x(), p.y() - region.centre.y()) < region.radius) {
-      cropped.points.push_back(p_cam);
-    }
-  }
-  return cropped;
-}
-
 Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& config,
                    ErrorCase error_case, std::uint64_t seed, std::uint64_t index) {
   Sample s;
@@ -161,13 +148,13 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   s.crop.radius = bounds.radius + config.crop_margin;
   s.crop.z_min = config.crop_floor;
   s.crop.z_max = bounds.top + config.crop_margin;
-  s.target = crop_to_region(s.scene, s.T_world_cam, s.crop);
+  s.target = core::crop_to_region(s.scene, s.T_world_cam, s.crop);
   s.sensor_ms = ms_since(start);
   // The reconstruction target: the same crop of the ideal depth of the same view.
   core::PointCloud clean_scene;
   std::vector<std::int32_t> clean_ids;
   back_project_labeled(s.clean.depth, s.clean.object_id, s.clean.camera, clean_scene, clean_ids);
-  s.clean_target = crop_to_region(clean_scene, s.T_world_cam, s.crop);
+  s.clean_target = core::crop_to_region(clean_scene, s.T_world_cam, s.crop);
   s.T_cam_object_init = initial_hypothesis(error_case, s.T_cam_object, config.cases,
                                            stream_seed(seed, index, kHypothesis));
   return s;

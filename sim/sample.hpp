@@ -6,6 +6,7 @@
 
 #include "core/geometry/camera.hpp"
 #include "core/geometry/point_cloud.hpp"
+#include "core/geometry/region_crop.hpp"
 #include "scenes/object_spec.hpp"
 #include "scenes/scene_spec.hpp"
 #include "sim/active_stereo.hpp"
@@ -32,17 +33,6 @@ struct SampleConfig {
   double crop_floor = 0.004;    ///< m, target crop: lowest height above the table
 };
 
-/// A workspace crop: a vertical cylinder (world frame) over an object's footprint with a margin.
-struct CropRegion {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  double radius = 0.0;
-  double z_min = 0.0, z_max = 0.0;
-};
-
-/// The points (camera frame) of `cloud` that lie in `region`, in order.
-core::PointCloud crop_to_region(const core::PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
-                                const CropRegion& region);
-
 /// One labelled sample of an error case: images, clouds, poses and what was injected.
 struct Sample {
   ErrorCase error_case = ErrorCase::none;
@@ -54,7 +44,7 @@ struct Sample {
   core::PointCloud scene;               ///< measured depth back-projected, camera frame
   std::vector<std::int32_t> scene_ids;  ///< object id per scene point
   core::PointCloud target;              ///< workspace crop round the target, camera frame
-  CropRegion crop;                      ///< the crop it was cut with
+  core::CropRegion crop;                ///< the crop it was cut with
   core::PointCloud clean_target;  ///< the same crop of the ideal depth (no sensor, no artifacts)
   std::vector<std::int32_t> unoccluded_ids;      ///< object id per pixel with every occluder hidden
   std::vector<Eigen::Isometry3d> T_cam_objects;  ///< settled pose of every spec.objects entry

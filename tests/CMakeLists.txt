@@ -67,6 +67,7 @@ add_executable(posetriage_sim_tests
   sim/active_stereo_test.cpp
   sim/collision_parts_test.cpp
   sim/depth_sensor_test.cpp
+  sim/error_case_test.cpp
   sim/mujoco_error_test.cpp
   sim/placement_test.cpp
   sim/renderer_test.cpp
@@ -83,6 +84,7 @@ add_executable(posetriage_experiments_tests
   experiments/catalog_grasp_test.cpp
   experiments/cli_test.cpp
   experiments/config/bo_icp_config_test.cpp
+  experiments/config/hypothesis_config_test.cpp
   experiments/config/pose_file_test.cpp
   experiments/config/robot_task_test.cpp
   experiments/config/yaml_reader_test.cpp
@@ -90,7 +92,8 @@ add_executable(posetriage_experiments_tests
   experiments/dataset_test.cpp
   experiments/h5_file_test.cpp
   experiments/io/output_dir_test.cpp
-  experiments/learning/curriculum_test.cpp
+  experiments/io/sha256_test.cpp
+  experiments/training/curriculum_test.cpp
   experiments/learning_command_test.cpp
   experiments/refine_command_test.cpp
   experiments/run_command_test.cpp

@@ -184,214 +184,278 @@ Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry
 
 }  // namespace
 
-NextBestView::NextBestView(ViewSource& source, NextBestViewConfig config)
-    : source_(source), config_(std::move(config)) {}
+namespace {
 
-Result NextBestView::run(const Input& input, const Budget& budget) {
-  const Clock::time_point start = Clock::now();
-  if (input.model == nullptr) throw InputError("next_best_view", "the input has no model");
-  Result result;
-  result.T_scene_model = input.T_scene_model;
-  result.scene = input.scene;
-  const auto finish = [&](StopReason stop, std::string message) {
-    result.stop = stop;
-    result.message = std::move(message);
-    result.ms = ms_since(start);
-    return result;
-  };
-  const std::vector<Eigen::Vector3d>& model = input.model->points();
-  if (model.empty()) return finish(StopReason::not_applicable, "the model has no points");
+// One run of next-best-view: the observations so far (the input's first) with the cameras that
+// took them, the views asked for, and the estimate fitted to the new views.
+class ViewSession {
+ public:
+  ViewSession(const NextBestViewConfig& config, ViewSource& source, const Input& input,
+              const Budget& budget)
+      : config_(config), source_(source), input_(input), budget_(budget) {}
 
-  // What the planner knows: the target at the estimate, the observation in the world frame.
-  TargetRegion target = target_region(input, input.T_scene_model);
-  const std::vector<Eigen::Vector3d> first_observation = transformed(
-      input.full_scene.empty() ? input.scene.points : input.full_scene.points, input.T_world_scene);
-  // The table as observed: an estimate sunk into it or tilted must not move the table.
-  const std::optional<double> table = table_height(first_observation, target);
-  target = target_region(input, input.T_scene_model, table);
-  const Eigen::Isometry3d T_scene_world = input.T_world_scene.inverse();
-  int view_limit = std::max(0, config_.max_views);
-  if (budget.max_views > 0) view_limit = std::min(view_limit, budget.max_views);
+  Result run();
 
-  // Every observation so far (the input's first) with the camera that took it.
+ private:
   struct Observation {
-    std::vector<Eigen::Vector3d> points;
+    std::vector<Eigen::Vector3d> points;  // world frame
     Eigen::Vector3d camera;
   };
-  std::vector<Observation> observations{{first_observation, input.T_world_scene.translation()}};
-  std::vector<Eigen::Vector3d> observed = first_observation;  // all their points, for ray-casting
-  std::vector<Eigen::Vector3d> visited{observations.front().camera};
-  std::vector<std::string> skipped;
-  PointCloud new_cloud;  // the new views' target points before trimming
-  bool have_estimate = false;
-  StopReason stop = StopReason::finished;
-  std::string message;
-  // The occluders every observation shows for the target where it is believed to be.
-  const auto all_occluders = [&](const TargetRegion& t) {
-    std::vector<Occluder> found;
-    for (const Observation& o : observations) {
-      for (Occluder& occluder : extract_occluders(o.points, o.camera, t, config_.occluders)) {
-        found.push_back(std::move(occluder));
-      }
-    }
-    return found;
+  // Where the new view's camera stands, if one was reached.
+  struct Capture {
+    std::optional<View> view;
+    bool out_of_time = false;
   };
 
+  Result finish(StopReason stop, std::string message);
+  std::vector<Occluder> all_occluders() const;
+  std::vector<Eigen::Vector3d> plan(const std::vector<Occluder>& in_sight);
+  Capture capture_first_reachable(const std::vector<Eigen::Vector3d>& eyes);
+  void fit_new_views();
+  Result conclude();
+
+  const NextBestViewConfig& config_;
+  ViewSource& source_;
+  const Input& input_;
+  const Budget& budget_;
+  const Clock::time_point start_ = Clock::now();
+  Result result_;
+  TargetRegion target_;
+  std::optional<double> table_;
+  Eigen::Isometry3d T_scene_world_ = Eigen::Isometry3d::Identity();
+  std::vector<Observation> observations_;
+  std::vector<Eigen::Vector3d> observed_;  // all their points, for ray-casting
+  std::vector<Eigen::Vector3d> visited_;
+  std::vector<std::string> skipped_;
+  PointCloud new_cloud_;  // the new views' target points before trimming
+  bool have_estimate_ = false;
+  StopReason stop_ = StopReason::finished;
+  std::string message_;
+};
+
+Result ViewSession::finish(StopReason stop, std::string message) {
+  result_.stop = stop;
+  result_.message = std::move(message);
+  result_.ms = ms_since(start_);
+  return result_;
+}
+
+// The occluders every observation shows for the target where it is believed to be.
+std::vector<Occluder> ViewSession::all_occluders() const {
+  std::vector<Occluder> found;
+  for (const Observation& o : observations_) {
+    for (Occluder& occluder : extract_occluders(o.points, o.camera, target_, config_.occluders))
+      found.push_back(std::move(occluder));
+  }
+  return found;
+}
+
+// The next views to ask for, best first; the plan avoids every occluder seen so far, from the
+// last camera.
+std::vector<Eigen::Vector3d> ViewSession::plan(const std::vector<Occluder>& in_sight) {
+  const Clock::time_point plan_start = Clock::now();
+  const std::vector<Occluder> occluders = result_.views == 0 ? in_sight : all_occluders();
+  std::string sizes;
+  for (const Occluder& o : in_sight) {
+    sizes += " " + std::to_string(o.points) + " pts at " +
+             std::to_string((o.centre - target_.centre).norm()) + " m,";
+  }
+  std::string plan_note;
+  const std::vector<Eigen::Vector3d> eyes = plan_views(
+      config_, observed_, observations_.back().camera, target_, occluders, visited_, plan_note);
+  const std::string note = "table at " + std::to_string(target_.table_height) +
+                           " m, target radius " + std::to_string(target_.radius) + "; ";
+  result_.trace.push_back({"plan " + std::to_string(result_.views + 1) + ": " +
+                               std::to_string(in_sight.size()) + " occluder(s) in sight (" + sizes +
+                               "), " + note + plan_note,
+                           result_.score, ms_since(plan_start), result_.T_scene_model});
+  return eyes;
+}
+
+// Asks for the planned views in order until one is reached.
+ViewSession::Capture ViewSession::capture_first_reachable(
+    const std::vector<Eigen::Vector3d>& eyes) {
+  Capture c;
+  for (const Eigen::Vector3d& eye : eyes) {
+    if (budget_.max_seconds > 0.0 && ms_since(start_) > 1e3 * budget_.max_seconds) {
+      c.out_of_time = true;
+      return c;
+    }
+    const Clock::time_point move_start = Clock::now();
+    ViewAttempt attempt = source_.capture_from(look_at(eye, target_.centre, target_.up));
+    visited_.push_back(eye);
+    if (!attempt.view) {
+      skipped_.push_back(attempt.reason);
+      result_.trace.push_back({"view skipped: " + attempt.reason, result_.score,
+                               ms_since(move_start), result_.T_scene_model});
+      continue;
+    }
+    c.view = std::move(attempt.view);
+    const Eigen::Vector3d reached = c.view->T_world_cam.translation() - target_.centre;
+    const double elevation = std::asin(std::clamp(target_.up.dot(reached.normalized()), -1.0, 1.0));
+    result_.trace.push_back({"view " + std::to_string(result_.views + 1) + " captured at " +
+                                 std::to_string(reached.norm()) + " m, elevation " +
+                                 std::to_string(elevation) + " rad, " +
+                                 std::to_string(c.view->points_world.size()) + " points",
+                             result_.score, ms_since(move_start), result_.T_scene_model});
+    return c;
+  }
+  return c;
+}
+
+// The target's points of the new views without the occluders' solids; ICP on them. Each round
+// re-finds the occluders (in every observation) around the improved estimate.
+void ViewSession::fit_new_views() {
+  const Clock::time_point icp_start = Clock::now();
+  const std::vector<Eigen::Vector3d>& model = input_.model->points();
+  for (int round = 0; round < std::max(1, config_.refine_rounds); ++round) {
+    // Solids from the input's observation only, where the occlusion was diagnosed: with a poor
+    // estimate a new view's own target points could pass for occluders and be cut away.
+    std::vector<Occluder> solids;
+    const Observation& first = observations_.front();
+    for (const Occluder& o :
+         extract_occluders(first.points, first.camera, target_, config_.occluders)) {
+      const Occluder whole = whole_occluder(o, first.points, target_, config_.occluders);
+      solids.push_back(
+          extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
+    }
+    PointCloud cloud;
+    if (config_.fuse) {
+      // The input's cloud without what lies in the occluders, plus the new points.
+      cloud.points =
+          transformed(target_points(transformed(input_.scene.points, input_.T_world_scene), target_,
+                                    solids, config_),
+                      T_scene_world_);
+    }
+    for (std::size_t k = 1; k < observations_.size(); ++k) {
+      const std::vector<Eigen::Vector3d> fresh = transformed(
+          target_points(observations_[k].points, target_, solids, config_), T_scene_world_);
+      cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
+    }
+    if (static_cast<int>(cloud.size()) < config_.min_points) {
+      result_.trace.push_back({"view " + std::to_string(result_.views) + ": only " +
+                                   std::to_string(cloud.size()) + " target points, not used",
+                               result_.score, ms_since(icp_start), result_.T_scene_model});
+      return;
+    }
+    const Fit fit = fit_views(
+        input_, cloud, have_estimate_ ? result_.T_scene_model : input_.T_scene_model, config_);
+    result_.evaluations += fit.evaluations;
+    result_.icp = fit.icp;
+    result_.scene = fit.cloud;
+    result_.T_scene_model = fit.icp.T_scene_model;
+    result_.metrics = alignment_metrics(input_.model->tree(), result_.scene.points,
+                                        result_.T_scene_model, input_.metrics);
+    result_.score =
+        overlap_score(result_.metrics, model, result_.scene.points, result_.T_scene_model);
+    have_estimate_ = true;
+    new_cloud_ = std::move(cloud);
+    result_.trace.push_back({"icp on view " + std::to_string(result_.views) + ", round " +
+                                 std::to_string(round + 1) + " (" + std::to_string(solids.size()) +
+                                 " occluder solids, " + std::to_string(new_cloud_.size()) +
+                                 " points, " + std::to_string(result_.scene.size()) +
+                                 " after trimming)",
+                             result_.score, ms_since(icp_start), result_.T_scene_model});
+    // Later rounds and views plan around the target where it now is.
+    target_ = target_region(input_, result_.T_scene_model, table_);
+  }
+}
+
+// The result once no more views are taken: the input's estimate if no view gave a usable cloud
+// or if it explains the new cloud better.
+Result ViewSession::conclude() {
+  if (!have_estimate_) {
+    result_.T_scene_model = input_.T_scene_model;
+    result_.scene = input_.scene;
+    return finish(stop_ == StopReason::finished ? StopReason::failed : stop_,
+                  "no usable view: " + message_);
+  }
+  const std::vector<Eigen::Vector3d>& model = input_.model->points();
+  const AlignmentMetrics before = alignment_metrics(input_.model->tree(), new_cloud_.points,
+                                                    input_.T_scene_model, input_.metrics);
+  const double before_score = overlap_score(before, model, new_cloud_.points, input_.T_scene_model);
+  const AlignmentMetrics after = alignment_metrics(input_.model->tree(), new_cloud_.points,
+                                                   result_.T_scene_model, input_.metrics);
+  if (before_score > overlap_score(after, model, new_cloud_.points, result_.T_scene_model)) {
+    result_.T_scene_model = input_.T_scene_model;
+    result_.metrics = alignment_metrics(input_.model->tree(), result_.scene.points,
+                                        input_.T_scene_model, input_.metrics);
+    result_.score =
+        overlap_score(result_.metrics, model, result_.scene.points, input_.T_scene_model);
+    message_ += "; the input's estimate fits the new cloud better and is kept";
+  }
+  return finish(stop_, message_);
+}
+
+Result ViewSession::run() {
+  result_.T_scene_model = input_.T_scene_model;
+  result_.scene = input_.scene;
+  if (input_.model->points().empty())
+    return finish(StopReason::not_applicable, "the model has no points");
+
+  // What the planner knows: the target at the estimate, the observation in the world frame.
+  target_ = target_region(input_, input_.T_scene_model);
+  std::vector<Eigen::Vector3d> first_observation =
+      transformed(input_.full_scene.empty() ? input_.scene.points : input_.full_scene.points,
+                  input_.T_world_scene);
+  // The table as observed: an estimate sunk into it or tilted must not move the table.
+  table_ = table_height(first_observation, target_);
+  target_ = target_region(input_, input_.T_scene_model, table_);
+  T_scene_world_ = input_.T_world_scene.inverse();
+  int view_limit = std::max(0, config_.max_views);
+  if (budget_.max_views > 0) view_limit = std::min(view_limit, budget_.max_views);
+  observed_ = first_observation;
+  observations_.push_back({std::move(first_observation), input_.T_world_scene.translation()});
+  visited_.push_back(observations_.front().camera);
+
   while (true) {
-    if (result.views >= view_limit) {
-      stop = StopReason::views;
-      message = "view budget of " + std::to_string(view_limit) + " reached";
+    if (result_.views >= view_limit) {
+      stop_ = StopReason::views;
+      message_ = "view budget of " + std::to_string(view_limit) + " reached";
       break;
     }
     // Occluders between the last camera and the target; none left means the view is clear.
-    const Clock::time_point plan_start = Clock::now();
-    const Observation& last = observations.back();
+    const Observation& last = observations_.back();
     const std::vector<Occluder> in_sight =
-        extract_occluders(last.points, last.camera, target, config_.occluders);
+        extract_occluders(last.points, last.camera, target_, config_.occluders);
     if (in_sight.empty()) {
-      if (result.views == 0) {
+      if (result_.views == 0)
         return finish(StopReason::not_applicable, "no occluder between the camera and the target");
-      }
-      message = "no occluder left between view " + std::to_string(result.views) + " and the target";
+      message_ =
+          "no occluder left between view " + std::to_string(result_.views) + " and the target";
       break;
     }
-    // The plan avoids every occluder seen so far, from the last camera.
-    const std::vector<Occluder> occluders = result.views == 0 ? in_sight : all_occluders(target);
-    std::string note, sizes;
-    for (const Occluder& o : in_sight) {
-      sizes += " " + std::to_string(o.points) + " pts at " +
-               std::to_string((o.centre - target.centre).norm()) + " m,";
-    }
-    std::string plan_note;
-    const std::vector<Eigen::Vector3d> eyes =
-        plan_views(config_, observed, last.camera, target, occluders, visited, plan_note);
-    note = "table at " + std::to_string(target.table_height) + " m, target radius " +
-           std::to_string(target.radius) + "; ";
-    result.trace.push_back({"plan " + std::to_string(result.views + 1) + ": " +
-                                std::to_string(in_sight.size()) + " occluder(s) in sight (" +
-                                sizes + "), " + note + plan_note,
-                            result.score, ms_since(plan_start), result.T_scene_model});
-
-    // Ask for the planned views in order until one is reached.
-    std::optional<View> view;
-    bool out_of_time = false;
-    for (const Eigen::Vector3d& eye : eyes) {
-      if (budget.max_seconds > 0.0 && ms_since(start) > 1e3 * budget.max_seconds) {
-        out_of_time = true;
-        break;
-      }
-      const Clock::time_point move_start = Clock::now();
-      ViewAttempt attempt = source_.capture_from(look_at(eye, target.centre, target.up));
-      visited.push_back(eye);
-      if (!attempt.view) {
-        skipped.push_back(attempt.reason);
-        result.trace.push_back({"view skipped: " + attempt.reason, result.score,
-                                ms_since(move_start), result.T_scene_model});
-        continue;
-      }
-      view = std::move(attempt.view);
-      const Eigen::Vector3d reached = view->T_world_cam.translation() - target.centre;
-      const double elevation =
-          std::asin(std::clamp(target.up.dot(reached.normalized()), -1.0, 1.0));
-      result.trace.push_back({"view " + std::to_string(result.views + 1) + " captured at " +
-                                  std::to_string(reached.norm()) + " m, elevation " +
-                                  std::to_string(elevation) + " rad, " +
-                                  std::to_string(view->points_world.size()) + " points",
-                              result.score, ms_since(move_start), result.T_scene_model});
+    const std::vector<Eigen::Vector3d> eyes = plan(in_sight);
+    Capture capture = capture_first_reachable(eyes);
+    if (capture.out_of_time) {
+      stop_ = StopReason::time;
+      message_ = "time budget reached";
       break;
     }
-    if (out_of_time) {
-      stop = StopReason::time;
-      message = "time budget reached";
+    if (!capture.view) {
+      stop_ = have_estimate_ ? StopReason::finished : StopReason::failed;
+      message_ = "none of " + std::to_string(eyes.size()) + " planned views was reachable" +
+                 (skipped_.empty() ? std::string() : " (last: " + skipped_.back() + ")");
       break;
     }
-    if (!view) {
-      stop = have_estimate ? StopReason::finished : StopReason::failed;
-      message = "none of " + std::to_string(eyes.size()) + " planned views was reachable" +
-                (skipped.empty() ? std::string() : " (last: " + skipped.back() + ")");
-      break;
-    }
-    ++result.views;
-    observations.push_back({std::move(view->points_world.points), view->T_world_cam.translation()});
-    observed.insert(observed.end(), observations.back().points.begin(),
-                    observations.back().points.end());
-
-    // The target's points of the new views without the occluders' solids; ICP on them. Each
-    // round re-finds the occluders (in every observation) around the improved estimate.
-    const Clock::time_point icp_start = Clock::now();
-    for (int round = 0; round < std::max(1, config_.refine_rounds); ++round) {
-      // Solids from the input's observation only, where the occlusion was diagnosed: with a poor
-      // estimate a new view's own target points could pass for occluders and be cut away.
-      std::vector<Occluder> solids;
-      const Observation& first = observations.front();
-      for (const Occluder& o :
-           extract_occluders(first.points, first.camera, target, config_.occluders)) {
-        const Occluder whole = whole_occluder(o, first.points, target, config_.occluders);
-        solids.push_back(
-            extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
-      }
-      PointCloud cloud;
-      if (config_.fuse) {
-        // The input's cloud without what lies in the occluders, plus the new points.
-        cloud.points =
-            transformed(target_points(transformed(input.scene.points, input.T_world_scene), target,
-                                      solids, config_),
-                        T_scene_world);
-      }
-      for (std::size_t k = 1; k < observations.size(); ++k) {
-        const std::vector<Eigen::Vector3d> fresh = transformed(
-            target_points(observations[k].points, target, solids, config_), T_scene_world);
-        cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
-      }
-      if (static_cast<int>(cloud.size()) < config_.min_points) {
-        result.trace.push_back({"view " + std::to_string(result.views) + ": only " +
-                                    std::to_string(cloud.size()) + " target points, not used",
-                                result.score, ms_since(icp_start), result.T_scene_model});
-        break;
-      }
-      const Fit fit = fit_views(
-          input, cloud, have_estimate ? result.T_scene_model : input.T_scene_model, config_);
-      result.evaluations += fit.evaluations;
-      result.icp = fit.icp;
-      result.scene = fit.cloud;
-      result.T_scene_model = fit.icp.T_scene_model;
-      result.metrics = alignment_metrics(input.model->tree(), result.scene.points,
-                                         result.T_scene_model, input.metrics);
-      result.score =
-          overlap_score(result.metrics, model, result.scene.points, result.T_scene_model);
-      have_estimate = true;
-      new_cloud = std::move(cloud);
-      result.trace.push_back({"icp on view " + std::to_string(result.views) + ", round " +
-                                  std::to_string(round + 1) + " (" + std::to_string(solids.size()) +
-                                  " occluder solids, " + std::to_string(new_cloud.size()) +
-                                  " points, " + std::to_string(result.scene.size()) +
-                                  " after trimming)",
-                              result.score, ms_since(icp_start), result.T_scene_model});
-      // Later rounds and views plan around the target where it now is.
-      target = target_region(input, result.T_scene_model, table);
-    }
+    ++result_.views;
+    observations_.push_back(
+        {std::move(capture.view->points_world.points), capture.view->T_world_cam.translation()});
+    observed_.insert(observed_.end(), observations_.back().points.begin(),
+                     observations_.back().points.end());
+    fit_new_views();
   }
-
-  if (!have_estimate) {
-    result.T_scene_model = input.T_scene_model;
-    result.scene = input.scene;
-    return finish(stop == StopReason::finished ? StopReason::failed : stop,
-                  "no usable view: " + message);
-  }
-  // Judged on the new evidence: keep the input's estimate if it explains the new cloud better.
-  const AlignmentMetrics before =
-      alignment_metrics(input.model->tree(), new_cloud.points, input.T_scene_model, input.metrics);
-  const double before_score = overlap_score(before, model, new_cloud.points, input.T_scene_model);
-  const AlignmentMetrics after =
-      alignment_metrics(input.model->tree(), new_cloud.points, result.T_scene_model, input.metrics);
-  if (before_score > overlap_score(after, model, new_cloud.points, result.T_scene_model)) {
-    result.T_scene_model = input.T_scene_model;
-    result.metrics = alignment_metrics(input.model->tree(), result.scene.points,
-                                       input.T_scene_model, input.metrics);
-    result.score = overlap_score(result.metrics, model, result.scene.points, input.T_scene_model);
-    message += "; the input's estimate fits the new cloud better and is kept";
-  }
-  return finish(stop, message);
+  return conclude();
 }
+
+}  // namespace
+
+Result NextBestView::run(const Input& input, const Budget& budget) {
+  if (input.model == nullptr) throw InputError("next_best_view", "the input has no model");
+  return ViewSession(config_, source_, input, budget).run();
+}
+
+NextBestView::NextBestView(ViewSource& source, NextBestViewConfig config)
+    : source_(source), config_(std::move(config)) {}
 
 }  // namespace posetriage::core::mitigation

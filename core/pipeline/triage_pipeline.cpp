@@ -17,6 +17,22 @@ std::string_view to_string(UncertainPolicy policy) {
 std::string_view to_string(ExhaustedPolicy policy) {
   return policy == ExhaustedPolicy::grasp ? "grasp" : "give_up";
 }
+std::string_view to_string(Stage stage) {
+  switch (stage) {
+    case Stage::estimate:
+      return "estimate";
+    case Stage::detect:
+      return "detect";
+    case Stage::attribute:
+      return "attribute";
+    case Stage::mitigate:
+      return "mitigate";
+    case Stage::decide:
+      return "decide";
+  }
+  return "?";
+}
+
 std::string_view to_string(Decision decision) {
   return decision == Decision::grasp ? "grasp" : "give_up";
 }
@@ -40,10 +56,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-StageRecord record(std::string stage, int round, std::string decision = {},
-                   std::string detail = {}) {
+StageRecord record(Stage stage, int round, std::string decision = {}, std::string detail = {}) {
   StageRecord r;
-  r.stage = std::move(stage);
+  r.stage = stage;
   r.round = round;
   r.decision = std::move(decision);
   r.detail = std::move(detail);
@@ -70,7 +85,7 @@ class Run {
     Estimate e;
     e.scene = std::move(scene);
     e.T_start = T_start;
-    StageRecord r = record("estimate", round);
+    StageRecord r = record(Stage::estimate, round);
     Clock::time_point start = Clock::now();
     e.icp = icp(*obs_.model, e.scene, T_start, config_.icp);
     const double icp_ms = ms_since(start);
@@ -109,7 +124,7 @@ class Run {
                                        ", not a probability (a broken model?)");
     }
     const bool accept = p >= detector.threshold();
-    StageRecord r = record("detect", round, accept ? "accept" : "reject");
+    StageRecord r = record(Stage::detect, round, accept ? "accept" : "reject");
     r.p_success = p;
     r.detail = "P(success) " + std::to_string(p) + " against threshold " +
                std::to_string(detector.threshold());
@@ -136,7 +151,8 @@ class Run {
     input.metrics = config_.metrics;
     const Clock::time_point start = Clock::now();
     mitigation::Result out = m.run(input, config_.budget);
-    StageRecord r = record("mitigate", round, std::string(m.name()));
+    StageRecord r = record(Stage::mitigate, round, std::string(m.name()));
+    r.mitigated = m.source();
     r.ms = ms_since(start);
     r.detail = std::string(mitigation::to_string(out.stop)) +
                (out.message.empty() ? "" : ": " + out.message);
@@ -167,7 +183,7 @@ class Run {
     result_.p_success = p;
     result_.accepted = accepted;
     StageRecord r =
-        record("decide", result_.rounds, std::string(to_string(decision)), result_.reason);
+        record(Stage::decide, result_.rounds, std::string(to_string(decision)), result_.reason);
     r.T_scene_model = e.icp.T_scene_model;
     result_.trace.push_back(r);
   }
@@ -227,7 +243,7 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
       std::stable_sort(order.begin(), order.end(),
                        [&](int a, int b) { return probabilities[a] > probabilities[b]; });
       const double top = probabilities[static_cast<std::size_t>(order[0])];
-      StageRecord r = record("attribute", round, to_string(static_cast<ErrorCase>(order[0])));
+      StageRecord r = record(Stage::attribute, round, to_string(static_cast<ErrorCase>(order[0])));
       r.probabilities = probabilities;
       r.detail = attributor_.name() + ": top probability " + std::to_string(top);
       const bool uncertain = top < config_.min_attribution;
@@ -266,7 +282,7 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
     if (m == nullptr) {
       // Without a camera to move (a recorded frame), an occlusion needs a view nobody can take.
       result.trace.push_back(
-          record("mitigate", round, "none",
+          record(Stage::mitigate, round, "none",
                  source == ErrorCase::occlusion
                      ? "occlusion needs a new view: no next-best-view without a robot"
                      : "no mitigation for " + to_string(source) + " is available"));

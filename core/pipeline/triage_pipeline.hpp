@@ -73,9 +73,13 @@ struct Observation {
 /// next-best-view without a robot), which the pipeline reports and skips.
 using Mitigations = std::array<mitigation::Mitigation*, 4>;
 
+/// The kinds of stage a triage runs, in their order within a round.
+enum class Stage { estimate, detect, attribute, mitigate, decide };
+std::string_view to_string(Stage stage);
+
 /// One stage of one round.
 struct StageRecord {
-  std::string stage;     ///< estimate, detect, attribute, mitigate, decide
+  Stage stage = Stage::estimate;
   int round = 0;         ///< 0: the first estimate; r >= 1: mitigation round r
   std::string decision;  ///< detect: accept / reject; attribute: the source chosen; mitigate:
                          ///< its name; decide: grasp / give_up
@@ -87,7 +91,9 @@ struct StageRecord {
   double score =
       std::numeric_limits<double>::quiet_NaN();  ///< estimate, mitigate: the overlap score
   int evaluations = 0, views = 0;                ///< mitigate
-  std::vector<mitigation::Step> steps;           ///< mitigate: its own trace
+  /// mitigate: the error case of the mitigation that ran (none: none was available)
+  ErrorCase mitigated = ErrorCase::none;
+  std::vector<mitigation::Step> steps;  ///< mitigate: its own trace
   double ms = 0.0;
 };
 

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/dataset/generator.hpp"
 #include "sim/scene_generator.hpp"
 #include "sim/world.hpp"
@@ -26,7 +26,7 @@ double seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-double generate_seconds(const experiments::DatasetConfig& config, int num, int workers,
+double generate_seconds(const experiments::SceneConfig& config, int num, int workers,
                         const std::string& out) {
   std::filesystem::remove_all(out);
   experiments::GenerateOptions options;
@@ -47,7 +47,7 @@ double generate_seconds(const experiments::DatasetConfig& config, int num, int w
 int main(int argc, char** argv) {
   const std::string config_file = argc > 1 ? argv[1] : "configs/dataset.yaml";
   const int num = argc > 2 ? std::stoi(argv[2]) : 40;
-  experiments::DatasetConfig config = experiments::load_dataset_config(config_file);
+  experiments::SceneConfig config = experiments::load_scene_config(config_file);
   config.dataset.chunk_size = 5;  // enough chunks for two workers to stay busy to the end
   const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
   std::vector<std::string> targets = config.dataset.objects;

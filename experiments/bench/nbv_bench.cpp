@@ -20,9 +20,12 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp.hpp"
-#include "experiments/commands/backend.hpp"
 #include "experiments/config/nbv_config.hpp"
 #include "experiments/io/statistics.hpp"
+#include "experiments/loop/mitigations.hpp"
+#include "experiments/loop/object_models.hpp"
+#include "experiments/loop/pick.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "robot/sim/panda_mjcf.hpp"
 #include "robot/sim/sim_backend.hpp"
 #include "robot/view_source.hpp"
@@ -50,7 +53,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const experiments::DatasetConfig config = experiments::load_dataset_config(argv[1]);
+    const experiments::SceneConfig config = experiments::load_scene_config(argv[1]);
     const int scenes = argc > 2 ? std::max(1, std::atoi(argv[2])) : 30;
     const experiments::NbvSettings settings =
         argc > 3 ? experiments::load_nbv_config(argv[3]) : experiments::NbvSettings{};
@@ -62,9 +65,9 @@ int main(int argc, char** argv) {
 
     Tally before;
     std::map<mit::ViewPlanner, Tally> after;
-    std::map<std::string,
-             std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>>
-        models;
+    experiments::ObjectModels models(catalog, config.registration);
+    experiments::MitigationConfig mitigation_config;
+    mitigation_config.next_best_view = settings;
     int rejected = 0;
     std::printf(
         "seed | object | visible | ADD-S mm | field: ADD-S mm, visible, views, s, stop | discrete: "
@@ -81,24 +84,14 @@ int main(int argc, char** argv) {
       }
       const sim::Sample sample = backend.sample();
       const scenes::ObjectSpec& target = catalog.find(info.object);
-      auto& model = models[target.name];
-      if (!model.second) {
-        model.first =
-            core::sample_surface(scenes::surface_mesh(target),
-                                 static_cast<std::size_t>(config.registration.model.points),
-                                 config.registration.model.seed)
-                .points;
-        model.second = std::make_unique<core::ModelIndex>(model.first, config.registration.index);
-      }
-      const robot::Frame frame = backend.scene_camera()->capture();
-      const core::PointCloud full = robot::frame_points(frame);
-      const sim::CropRegion region = experiments::task_region(info);
-      const core::PointCloud crop = sim::crop_to_region(full, frame.T_world_cam, region);
-      const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
+      const experiments::ObjectModel& model = models.get(info.object);
+      const experiments::Capture capture = experiments::capture_task(backend, info);
+      const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
       const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
-      const core::IcpResult icp = core::icp(
-          *model.second, crop, T_cam_world * info.T_world_object_init, config.registration.icp);
-      const double adds_before = core::adds_error(model.first, icp.T_scene_model, T_cam_truth);
+      const core::IcpResult icp =
+          core::icp(*model.index, capture.crop, T_cam_world * info.T_world_object_init,
+                    config.registration.icp);
+      const double adds_before = core::adds_error(model.points, icp.T_scene_model, T_cam_truth);
       ++before.scenes;
       before.success += adds_before < adds_threshold;
       before.visible += sample.visible_fraction;
@@ -109,36 +102,28 @@ int main(int argc, char** argv) {
       for (mit::ViewPlanner planner : {mit::ViewPlanner::field, mit::ViewPlanner::discrete}) {
         // The same scene with the arm back in its ready pose.
         if (planner != mit::ViewPlanner::field) backend.adopt(sample);
-        robot::RobotViewSourceConfig camera = settings.camera;
-        camera.sensor = config.render.sample.sensor;
-        camera.seed = seed;
-        robot::RobotViewSource source(backend, camera);
-        mit::NextBestViewConfig nbv_config = settings.mitigation;
-        nbv_config.planner = planner;
-        mit::NextBestView nbv(source, nbv_config);
-        mit::Input input;
-        input.model = model.second.get();
-        input.scene = crop;
-        input.full_scene = full;
-        input.T_world_scene = frame.T_world_cam;
-        input.T_scene_model_init = T_cam_world * info.T_world_object_init;
+        const std::unique_ptr<robot::RobotViewSource> source =
+            experiments::wrist_views(backend, mitigation_config, config.render.sample.sensor, seed);
+        mitigation_config.next_best_view.mitigation.planner = planner;
+        const std::unique_ptr<mit::Mitigation> nbv = experiments::make_mitigation(
+            core::ErrorCase::occlusion, mitigation_config, {source.get()});
+        mit::Input input = experiments::mitigation_input(capture, info, *model.index);
         input.T_scene_model = icp.T_scene_model;
-        input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
         input.attribution = core::ErrorCase::occlusion;
         input.icp = config.registration.icp;
         input.metrics = config.registration.metrics;
-        const mit::Result r = nbv.run(input, mit::Budget{});
-        const double adds_after = core::adds_error(model.first, r.T_scene_model, T_cam_truth);
+        const mit::Result r = nbv->run(input, mit::Budget{});
+        const double adds_after = core::adds_error(model.points, r.T_scene_model, T_cam_truth);
 
         // Visible fraction in the final wrist view: target pixels over those without the board.
         double visible = -1.0;
-        if (r.views > 0 && source.last_frame() && !source.last_frame()->segmentation.empty()) {
-          const auto& seg = source.last_frame()->segmentation;
+        if (r.views > 0 && source->last_frame() && !source->last_frame()->segmentation.empty()) {
+          const auto& seg = source->last_frame()->segmentation;
           const double seen =
               static_cast<double>(std::count(seg.begin(), seg.end(), info.object_id));
           const sim::LabeledView clear = backend.sim_robot().world().render_camera(
-              robot::kPandaWristCamera, source.last_frame()->K.width, source.last_frame()->K.height,
-              false, false);
+              robot::kPandaWristCamera, source->last_frame()->K.width,
+              source->last_frame()->K.height, false, false);
           const double all = static_cast<double>(clear.pixels_of(info.object_id));
           if (all > 0.0) visible = seen / all;
         }
@@ -160,7 +145,7 @@ int main(int argc, char** argv) {
           for (const mit::Step& s : r.trace)
             std::printf("\n        %s (%.0f ms)", s.what.c_str(), s.ms);
           // How much of the cloud the estimate was fitted to lies on the target (truth).
-          const core::KdTree truth_tree(core::transformed(model.first, T_cam_truth));
+          const core::KdTree truth_tree(core::transformed(model.points, T_cam_truth));
           std::size_t on = 0, board = 0, low = 0;
           const Eigen::Isometry3d T_occ_world =
               sample.spec.occluders.empty() ? Eigen::Isometry3d::Identity()
@@ -170,13 +155,13 @@ int main(int argc, char** argv) {
                                            : Eigen::Vector3d(sample.spec.occluders[0].size / 2.0);
           for (const Eigen::Vector3d& p : r.scene.points) {
             on += truth_tree.nearest(p).squared_distance < 25e-6;
-            const Eigen::Vector3d w = frame.T_world_cam * p;
+            const Eigen::Vector3d w = capture.T_world_cam * p;
             board += ((T_occ_world * w).cwiseAbs() - half).maxCoeff() < 0.005;
             low += w.z() < 0.01;
           }
           std::printf("\n        board %zu, below 1 cm %zu; estimate ADD-S from init %.1f mm",
                       board, low,
-                      1e3 * core::adds_error(model.first, input.T_scene_model_init, T_cam_truth));
+                      1e3 * core::adds_error(model.points, input.T_scene_model_init, T_cam_truth));
           std::printf("\n        cloud: %zu points, %.1f %% within 5 mm of the true surface",
                       r.scene.size(), 100.0 * on / std::max<std::size_t>(1, r.scene.size()));
         }

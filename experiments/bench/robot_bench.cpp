@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/commands/backend.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "robot/remote/remote_robot.hpp"
 
 namespace {
@@ -83,10 +83,10 @@ int main(int argc, char** argv) {
   const std::string config_file = argv[1];
   const int repetitions = argc > 2 ? std::max(5, std::atoi(argv[2])) : 30;
   try {
-    const experiments::DatasetConfig config = experiments::load_dataset_config(config_file);
+    const experiments::SceneConfig config = experiments::load_scene_config(config_file);
     const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
     Server server(config_file);
-    experiments::DatasetConfig remote_config = config;
+    experiments::SceneConfig remote_config = config;
     remote_config.robot.remote.endpoint = server.endpoint;
     const auto direct = experiments::make_robot("sim", config, catalog);
     const auto remote = experiments::make_robot("remote", remote_config, catalog);

@@ -12,16 +12,16 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "core/geometry/sampling.hpp"
 #include "core/metrics/pose_error.hpp"
-#include "core/registration/model_index.hpp"
 #include "core/timing.hpp"
 #include "experiments/benchmark/energy.hpp"
-#include "experiments/benchmark/loop.hpp"
-#include "experiments/commands/backend.hpp"
-#include "experiments/dataset/dataset_config.hpp"
-#include "experiments/dataset/progress.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/io/json_pose.hpp"
+#include "experiments/io/progress.hpp"
+#include "experiments/loop/methods.hpp"
+#include "experiments/loop/object_models.hpp"
+#include "experiments/loop/pick.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/remote/remote_robot.hpp"
@@ -51,21 +51,22 @@ bool unbuildable_scene(const std::exception& e) {
   return false;
 }
 
-// One object's model as every method needs it, built once.
-struct ObjectModel {
-  const scenes::ObjectSpec* spec = nullptr;
-  std::vector<Eigen::Vector3d> points;
-  std::unique_ptr<core::ModelIndex> index;
-};
-
 class Runner {
  public:
   Runner(const BenchmarkConfig& config, const BenchmarkOptions& options, BenchmarkRun& run)
       : config_(config),
         options_(options),
         run_(run),
-        scene_config_(load_dataset_config(config.scene_config)) {
+        scene_config_(load_scene_config(config.scene_config)) {
     if (!options.endpoint.empty()) scene_config_.robot.remote.endpoint = options.endpoint;
+    if (config.hypothesis) {
+      if (options.backend != "sim") {
+        throw core::InputError("scenes.hypothesis",
+                               "a remote backend builds its scenes with the robot server's config: "
+                               "set cases.hypothesis there instead");
+      }
+      scene_config_.render.sample.cases.hypothesis = *config.hypothesis;
+    }
     catalog_ = std::make_unique<scenes::ObjectCatalog>(load_catalog(scene_config_.render));
     for (const std::string& name : config.objects)
       catalog_->find(name);  // an unknown name fails before anything runs
@@ -73,6 +74,7 @@ class Runner {
     run_.detector_model = methods_->detector_description();
     run_.attributor_model = methods_->attributor_description();
     robot_ = make_robot(options.backend, scene_config_, *catalog_);
+    models_ = std::make_unique<ObjectModels>(*catalog_, scene_config_.registration);
     run_.energy_available = energy_.available();
     run_.energy = energy_.description();
   }
@@ -119,42 +121,17 @@ class Runner {
   }
 
  private:
-  ObjectModel& model(const std::string& name) {
-    ObjectModel& m = models_[name];
-    if (!m.index) {
-      m.spec = &catalog_->find(name);
-      m.points =
-          core::sample_surface(scenes::surface_mesh(*m.spec),
-                               static_cast<std::size_t>(scene_config_.registration.model.points),
-                               scene_config_.registration.model.seed)
-              .points;
-      m.index = std::make_unique<core::ModelIndex>(m.points, scene_config_.registration.index);
-    }
-    return m;
-  }
-
-  // Back to the scene as prepared (the arm at its start) after a camera move or a grasp.
-  void reset(const robot::SceneRequest& request, const robot::SceneInfo& info) {
-    if (!dirty_) return;
-    const robot::SceneInfo again = robot_->prepare(request);
-    if (!again.T_world_object_truth.isApprox(info.T_world_object_truth, 1e-9)) {
-      throw std::runtime_error(
-          "backend " + options_.backend + ": seed " + std::to_string(request.seed) +
-          " built a different scene the second time; the methods would not see the same scene");
-    }
-    dirty_ = false;
-  }
-
   SceneOutcome run_scene(core::ErrorCase c, int j, const robot::SceneRequest& request,
                          const robot::SceneInfo& info) {
-    dirty_ = false;
     if (!info.has_truth) {
       throw core::InputError("--backend " + options_.backend,
                              "gives no ground truth: the benchmark cannot score the estimates");
     }
-    ObjectModel& m = model(info.object);
+    Pick pick(*robot_, request, info, models_->get(info.object), scene_config_);
+    const ObjectModel& m = pick.model();
+    const pl::Observation& obs = pick.observation();
     SceneOutcome s;
-    const pl::Observation obs = observe(*robot_, info, *m.index, scene_config_, &s.crop_points);
+    s.crop_points = pick.crop_points();
     const Eigen::Isometry3d T_cam_world = obs.T_world_scene.inverse();
     const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
     s.error_case = c;
@@ -164,13 +141,11 @@ class Runner {
     s.target_points = obs.scene.size();
     s.adds_hypothesis = core::adds_error(m.points, obs.T_scene_model_init, T_cam_truth);
     for (const Method method : config_.methods) {
-      if (method != Method::icp && method != Method::global_registration) reset(request, info);
       MethodOutcome out;
       out.method = method;
       const double joules = energy_.available() ? energy_.read() : 0.0;
       const Clock::time_point start = Clock::now();
-      const pl::TriageResult r =
-          methods_->run(method, c, *robot_, request.seed, obs, *m.spec, dirty_);
+      const pl::TriageResult r = pick.estimate(*methods_, method, c);
       out.ms = ms_since(start);
       if (energy_.available()) out.energy_j = energy_.read() - joules;
       out.grasped = r.decision == pl::Decision::grasp;
@@ -187,13 +162,12 @@ class Runner {
       if (method == Method::posetriage) s.trace = trace_json(r);
       s.methods.push_back(std::move(out));
     }
-    if (config_.grasp) grasp_all(request, info, *m.spec, s);
+    if (config_.grasp) grasp_all(pick, s);
     return s;
   }
 
   // Grasps every method's estimate; methods with the same estimate share one grasp.
-  void grasp_all(const robot::SceneRequest& request, const robot::SceneInfo& info,
-                 const scenes::ObjectSpec& target, SceneOutcome& s) {
+  void grasp_all(Pick& pick, SceneOutcome& s) {
     std::vector<std::pair<Eigen::Isometry3d, robot::GraspResult>> done;
     for (MethodOutcome& out : s.methods) {
       if (!out.grasped) continue;
@@ -204,10 +178,7 @@ class Runner {
       if (same != done.end()) {
         g = same->second;
       } else {
-        reset(request, info);
-        g = robot::execute_grasp(*robot_, target, info.object_id, out.T_world_object,
-                                 grasp_config(scene_config_.robot));
-        dirty_ = true;
+        g = pick.grasp(out.T_world_object);
         done.emplace_back(out.T_world_object, g);
       }
       out.success = g.outcome == robot::GraspOutcome::success;
@@ -218,13 +189,12 @@ class Runner {
   const BenchmarkConfig& config_;
   const BenchmarkOptions& options_;
   BenchmarkRun& run_;
-  DatasetConfig scene_config_;
+  SceneConfig scene_config_;
   std::unique_ptr<scenes::ObjectCatalog> catalog_;
   std::unique_ptr<LoopMethods> methods_;
   std::unique_ptr<robot::Robot> robot_;
-  std::map<std::string, ObjectModel> models_;
+  std::unique_ptr<ObjectModels> models_;
   EnergyMeter energy_;
-  bool dirty_ = false;
 };
 
 }  // namespace
@@ -232,28 +202,29 @@ class Runner {
 nlohmann::json trace_json(const pl::TriageResult& result) {
   nlohmann::json stages = nlohmann::json::array();
   for (const pl::StageRecord& r : result.trace) {
-    nlohmann::json j = {{"stage", r.stage},
+    nlohmann::json j = {{"stage", std::string(pl::to_string(r.stage))},
                         {"round", r.round},
                         {"decision", r.decision},
                         {"detail", r.detail},
                         {"ms", r.ms}};
-    if (r.stage == "detect") j["p_success"] = r.p_success;
-    if (r.stage == "attribute") {
+    if (r.stage == pl::Stage::detect) j["p_success"] = r.p_success;
+    if (r.stage == pl::Stage::attribute) {
       for (int c = 0; c < 4; ++c)
         j["probabilities"][core::to_string(static_cast<core::ErrorCase>(c))] = r.probabilities[c];
     }
-    if (r.stage == "estimate" || r.stage == "mitigate" || r.stage == "decide")
+    if (r.stage == pl::Stage::estimate || r.stage == pl::Stage::mitigate ||
+        r.stage == pl::Stage::decide)
       j["T_scene_object"] = matrix_json(r.T_scene_model);
-    if (r.stage == "estimate") {
+    if (r.stage == pl::Stage::estimate) {
       j["metrics"] = {{"fitness_1", r.metrics.fitness_1},
                       {"fitness_2", r.metrics.fitness_2},
                       {"rmse_inlier", r.metrics.rmse_inlier},
                       {"d_model_scene", r.metrics.d_model_scene},
                       {"d_scene_model", r.metrics.d_scene_model}};
     }
-    if (r.stage == "estimate" || r.stage == "mitigate")
+    if (r.stage == pl::Stage::estimate || r.stage == pl::Stage::mitigate)
       j["score"] = std::isfinite(r.score) ? nlohmann::json(r.score) : nlohmann::json();
-    if (r.stage == "mitigate") {
+    if (r.stage == pl::Stage::mitigate) {
       j["evaluations"] = r.evaluations;
       j["views"] = r.views;
       j["steps"] = nlohmann::json::array();

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/config/render_config.hpp"
+#include "experiments/dataset/dataset_check.hpp"
 #include "experiments/dataset/generator.hpp"
 
 namespace posetriage::experiments {
@@ -61,7 +62,7 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
     run = [o] {
       parse_shard(o->shard, o->run);
       o->run.progress = !o->quiet;
-      DatasetConfig config = load_dataset_config(o->config);
+      SceneConfig config = load_scene_config(o->config);
       apply_sensor_option(o->sensor, config.render.sample);
       if (o->grasp_labels) config.dataset.grasp_labels = true;
       generate_dataset(std::move(config), o->run, std::cout);

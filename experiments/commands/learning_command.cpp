@@ -20,12 +20,13 @@
 #include "core/learning/network.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
+#include "experiments/config/train_config.hpp"
 #include "experiments/io/output_dir.hpp"
-#include "experiments/learning/curriculum.hpp"
-#include "experiments/learning/learning_data.hpp"
-#include "experiments/learning/report.hpp"
-#include "experiments/learning/split.hpp"
-#include "experiments/learning/train_config.hpp"
+#include "experiments/io/progress.hpp"
+#include "experiments/training/curriculum.hpp"
+#include "experiments/training/learning_data.hpp"
+#include "experiments/training/report.hpp"
+#include "experiments/training/split.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
@@ -277,14 +278,13 @@ int train_model(const TrainOptions& o) {
                              sets.train.size());
     };
   }
-  if (isatty(
-          STDERR_FILENO)) {  // a live batch counter on terminals only; logs get one line per epoch
-    s.on_batch = [](int done, int total, double loss) {
-      std::cerr << "\r  batch " << done << "/" << total << "  loss " << loss << "      "
-                << std::flush;
-    };
-  }
-  s.on_epoch = [](const learning::EpochReport& e) {
+  // A live batch counter on terminals only; logs get one line per epoch.
+  auto batches = std::make_shared<EpochBatches>(isatty(STDERR_FILENO) != 0);
+  s.on_batch = [batches](int done, int total, double loss) {
+    batches->batch(done, total, "loss " + core::format_number(loss));
+  };
+  s.on_epoch = [batches](const learning::EpochReport& e) {
+    batches->clear();
     char line[160];
     std::snprintf(line, sizeof(line),
                   "\repoch %3d/%d  loss %.4f  train %6.2f %%  val %6.2f %%  %.1f s%s\n", e.epoch,

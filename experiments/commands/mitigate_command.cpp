@@ -23,18 +23,20 @@
 #include "core/mitigation/reconstruction.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
-#include "experiments/commands/backend.hpp"
 #include "experiments/commands/commands.hpp"
-#include "experiments/commands/mitigations.hpp"
 #include "experiments/config/mitigation_config.hpp"
 #include "experiments/io/output_dir.hpp"
+#include "experiments/io/progress.hpp"
 #include "experiments/io/statistics.hpp"
-#include "experiments/learning/learning_data.hpp"
-#include "experiments/learning/reconstruction_data.hpp"
-#include "experiments/learning/report.hpp"
+#include "experiments/training/learning_data.hpp"
+#include "experiments/training/reconstruction_data.hpp"
+#include "experiments/training/report.hpp"
+#include "experiments/loop/mitigations.hpp"
+#include "experiments/loop/object_models.hpp"
+#include "experiments/loop/pick.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/view_source.hpp"
-#include "sim/sample.hpp"
 
 namespace posetriage::experiments {
 
@@ -76,77 +78,65 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
   if (o.scene_config.empty())
     throw core::InputError("--scene-config",
                            "live scenes need the scene and robot config (configs/run.yaml)");
-  DatasetConfig scene_config = load_dataset_config(o.scene_config);
+  SceneConfig scene_config = load_scene_config(o.scene_config);
   const scenes::ObjectCatalog catalog = load_catalog(scene_config.render);
   if (!o.object.empty())
     catalog.find(o.object);  // an unknown name fails here, before anything starts
   if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
   const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, scene_config, catalog);
   std::unique_ptr<robot::RobotViewSource> view_source;
-  std::unique_ptr<mit::Mitigation> mitigation;
-  if (error_case == core::ErrorCase::occlusion) {
-    robot::RobotViewSourceConfig camera = config.next_best_view.camera;
-    camera.sensor = scene_config.render.sample.sensor;
-    view_source = std::make_unique<robot::RobotViewSource>(*robot, camera);
-    mitigation =
-        std::make_unique<mit::NextBestView>(*view_source, config.next_best_view.mitigation);
-  } else {
-    mitigation = make_mitigation(error_case, config);
-  }
-  std::map<std::string, std::pair<std::vector<Eigen::Vector3d>, std::unique_ptr<core::ModelIndex>>>
-      models;
+  if (error_case == core::ErrorCase::occlusion)
+    view_source = wrist_views(*robot, config, scene_config.render.sample.sensor, 1);
+  const std::unique_ptr<mit::Mitigation> mitigation =
+      make_mitigation(error_case, config, {view_source.get()});
+  ObjectModels models(catalog, scene_config.registration);
+  Progress progress(o.scenes, 0, true, std::string(mitigation->name()) + " scenes");
   std::vector<Outcome> outcomes;
   for (std::uint64_t seed = o.seed; seed < o.seed + static_cast<std::uint64_t>(o.scenes); ++seed) {
     const robot::SceneInfo info = robot->prepare({o.object, core::to_string(error_case), seed});
     if (!info.has_truth)
       throw core::InputError("--backend " + o.backend,
                              "gives no ground truth to score the estimates with");
-    const scenes::ObjectSpec& target = catalog.find(info.object);
-    auto& model = models[target.name];
-    if (!model.second) {
-      model.first =
-          core::sample_surface(scenes::surface_mesh(target),
-                               static_cast<std::size_t>(scene_config.registration.model.points),
-                               scene_config.registration.model.seed)
-              .points;
-      model.second = std::make_unique<core::ModelIndex>(model.first, config.registration.index);
-    }
-    robot::Sensor* camera = robot->scene_camera();
-    if (camera == nullptr)
-      throw core::InputError("--backend " + o.backend, "the robot has no scene camera");
-    const robot::Frame frame = camera->capture();
-    const sim::CropRegion region = task_region(info);
-    const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
-    mit::Input input;
-    input.model = model.second.get();
-    input.full_scene = robot::frame_points(frame);
-    input.scene = sim::crop_to_region(input.full_scene, frame.T_world_cam, region);
-    input.T_world_scene = frame.T_world_cam;
-    input.T_scene_model_init = T_cam_world * info.T_world_object_init;
-    input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+    const ObjectModel& model = models.get(info.object);
+    const Capture capture = capture_task(*robot, info);
+    mit::Input input = mitigation_input(capture, info, *model.index);
+    const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
     input.attribution = error_case;
     input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
-    input.icp = config.registration.icp;
-    input.metrics = config.registration.metrics;
+    input.icp = scene_config.registration.icp;
+    input.metrics = scene_config.registration.metrics;
     input.T_scene_model =
         core::icp(*input.model, input.scene, input.T_scene_model_init, input.icp).T_scene_model;
     const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
     Outcome out;
     out.id = "seed " + std::to_string(seed);
-    out.object = target.name;
+    out.object = model.spec->name;
     const core::AlignmentMetrics a = core::alignment_metrics(
         input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
-    out.score_before = mit::overlap_score(a, model.first, input.scene.points, input.T_scene_model);
-    out.adds_before = core::adds_error(model.first, input.T_scene_model, T_cam_truth);
-    out.adds_hypothesis = core::adds_error(model.first, input.T_scene_model_init, T_cam_truth);
+    out.score_before = mit::overlap_score(a, model.points, input.scene.points, input.T_scene_model);
+    out.adds_before = core::adds_error(model.points, input.T_scene_model, T_cam_truth);
+    out.adds_hypothesis = core::adds_error(model.points, input.T_scene_model_init, T_cam_truth);
     out.result = mitigation->run(input, config.budget);
-    out.adds_after = core::adds_error(model.first, out.result.T_scene_model, T_cam_truth);
+    out.adds_after = core::adds_error(model.points, out.result.T_scene_model, T_cam_truth);
     outcomes.push_back(std::move(out));
-    std::cerr << "\r" << mitigation->name() << ": " << outcomes.size() << "/" << o.scenes
-              << " scenes      " << std::flush;
+    progress.tick();
   }
-  std::cerr << "\n";
+  progress.finish();
   return outcomes;
+}
+
+// The registrations of recorded samples: those of --scene-config if given, else those the first
+// dataset was generated with (its config.yaml), so the mitigation's ICP is the data's.
+RegisterConfig recorded_registration(const MitigateOptions& o) {
+  if (!o.scene_config.empty()) return load_scene_config(o.scene_config).registration;
+  if (o.data.empty()) throw core::InputError("--data", "name at least one dataset folder");
+  const std::filesystem::path generated = std::filesystem::path(o.data.front()) / "config.yaml";
+  if (!std::filesystem::is_regular_file(generated)) {
+    throw core::InputError(generated.string(),
+                           "missing: not a dataset folder, or give the registrations with "
+                           "--scene-config");
+  }
+  return load_scene_config(generated.string()).registration;
 }
 
 // The samples of recorded datasets: plain ICP from the stored hypothesis, then the mitigation.
@@ -157,12 +147,14 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
                            "occlusion moves the camera, which recorded samples cannot: run it on "
                            "live scenes (--scenes)");
   }
+  const RegisterConfig registration = recorded_registration(o);
   const std::unique_ptr<mit::Mitigation> mitigation = make_mitigation(error_case, config);
   const ReconstructionData data =
       load_reconstruction_data(o.data, {static_cast<int>(error_case)}, 32, 16);
   data_hash = data.data_hash;
   const std::size_t n = o.limit > 0 ? std::min(o.limit, data.size()) : data.size();
   std::vector<std::unique_ptr<core::ModelIndex>> indices(data.model_clouds.size());
+  Progress progress(static_cast<int>(n), 0, true, std::string(mitigation->name()) + " samples");
   std::vector<Outcome> outcomes;
   for (std::size_t i = 0; i < n; ++i) {
     // The sample: its model, scene cloud, hypothesis and truth.
@@ -173,7 +165,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
       model[p] = Eigen::Vector3d(cloud[3 * p], cloud[3 * p + 1], cloud[3 * p + 2]);
     if (!indices[static_cast<std::size_t>(m)]) {
       indices[static_cast<std::size_t>(m)] =
-          std::make_unique<core::ModelIndex>(model, config.registration.index);
+          std::make_unique<core::ModelIndex>(model, registration.index);
     }
     mit::Input input;
     input.model = indices[static_cast<std::size_t>(m)].get();
@@ -202,8 +194,8 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
     }
     input.attribution = error_case;
     input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
-    input.icp = config.registration.icp;
-    input.metrics = config.registration.metrics;
+    input.icp = registration.icp;
+    input.metrics = registration.metrics;
     const Eigen::Isometry3d T_truth = pose_at(data.T_cam_object, i);
     // Plain ICP from the hypothesis (the estimate that failed), then the mitigation.
     input.T_scene_model =
@@ -219,10 +211,9 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
     out.result = mitigation->run(input, config.budget);
     out.adds_after = core::adds_error(model, out.result.T_scene_model, T_truth);
     outcomes.push_back(std::move(out));
-    std::cerr << "\r" << mitigation->name() << ": " << i + 1 << "/" << n << " samples      "
-              << std::flush;
+    progress.tick();
   }
-  std::cerr << "\n";
+  progress.finish();
   return outcomes;
 }
 
@@ -338,7 +329,8 @@ void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
                  "live scenes: this many, prepared by the backend (seeds --seed, --seed + 1, ...)")
       ->check(whole_number(1));
   app.add_option("--scene-config", o->scene_config,
-                 "live scenes: the scene and robot config (configs/run.yaml)");
+                 "the scene config: live scenes, with the robot (configs/run.yaml); recorded "
+                 "samples, their registrations (default: the first dataset's config.yaml)");
   app.add_option("--backend", o->backend, "live scenes: sim or remote");
   app.add_option("--endpoint", o->endpoint,
                  "live scenes, remote: the robot server (default: robot.remote.endpoint)");

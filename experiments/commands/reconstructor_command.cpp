@@ -4,6 +4,7 @@
 #include "experiments/io/statistics.hpp"
 
 #include "experiments/io/output_dir.hpp"
+#include "experiments/io/progress.hpp"
 
 #include <unistd.h>
 #include <Eigen/Geometry>
@@ -21,11 +22,11 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
-#include "experiments/learning/learning_data.hpp"
-#include "experiments/learning/reconstruction_data.hpp"
-#include "experiments/learning/report.hpp"
-#include "experiments/learning/split.hpp"
-#include "experiments/learning/train_config.hpp"
+#include "experiments/config/train_config.hpp"
+#include "experiments/training/learning_data.hpp"
+#include "experiments/training/reconstruction_data.hpp"
+#include "experiments/training/report.hpp"
+#include "experiments/training/split.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
@@ -154,13 +155,14 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   s.weight_decay = config.weight_decay;
   s.seed = config.seed;
   s.threads = config.threads;
-  if (isatty(STDERR_FILENO)) {
-    s.on_batch = [](int done, int total, double loss) {
-      std::cerr << "\r  batch " << done << "/" << total << "  chamfer "
-                << 1e3 * loss * learning::kReconstructionScale << " mm      " << std::flush;
-    };
-  }
-  s.on_epoch = [](const learning::EpochReport& e) {
+  auto batches = std::make_shared<EpochBatches>(isatty(STDERR_FILENO) != 0);
+  s.on_batch = [batches](int done, int total, double loss) {
+    batches->batch(
+        done, total,
+        "chamfer " + core::format_number(1e3 * loss * learning::kReconstructionScale) + " mm");
+  };
+  s.on_epoch = [batches](const learning::EpochReport& e) {
+    batches->clear();
     char line[160];
     if (e.epoch == 0) {
       std::snprintf(line, sizeof(line),

@@ -17,9 +17,7 @@
 
 #include "core/error.hpp"
 #include "core/metrics/pose_error.hpp"
-#include "core/mitigation/mitigation.hpp"
 #include "core/pipeline/features.hpp"
-#include "core/pipeline/learned_stages.hpp"
 #include "core/pipeline/scene_crop.hpp"
 #include "core/pipeline/triage_pipeline.hpp"
 #include "core/registration/model_index.hpp"
@@ -27,14 +25,14 @@
 #include "experiments/bop/bop_dataset.hpp"
 #include "experiments/bop/bop_metrics.hpp"
 #include "experiments/commands/commands.hpp"
-#include "experiments/commands/mitigations.hpp"
 #include "experiments/config/benchmark_config.hpp"
 #include "experiments/config/mitigation_config.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/dataset/bop_writer.hpp"
-#include "experiments/dataset/dataset_config.hpp"
-#include "experiments/dataset/progress.hpp"
 #include "experiments/io/json_pose.hpp"
 #include "experiments/io/output_dir.hpp"
+#include "experiments/io/progress.hpp"
+#include "experiments/loop/methods.hpp"
 #include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
@@ -188,8 +186,7 @@ int refine(const RefineOptions& o) {
     throw core::InputError("--perturb", "needs METRES in [0, 1] and DEGREES in [0, 180]");
   }
   const BenchmarkConfig loop = load_benchmark_config(o.loop_config);
-  const DatasetConfig scene = load_dataset_config(loop.scene_config);
-  const MitigationConfig mitigation = load_mitigation_config(loop.mitigation_config);
+  const SceneConfig scene = load_scene_config(loop.scene_config);
   OutputDir out(o.out, o.force);
   BopSelection selection;
   if (!o.scenes.empty()) selection.scenes = id_list(o.scenes, "--scenes");
@@ -204,20 +201,8 @@ int refine(const RefineOptions& o) {
   // The loop as the benchmark runs it: the scene config's ICP, metrics and target cloud; the
   // shipped models; the offline mitigations (next-best-view needs a robot: occlusion is
   // reported as needing a new view and the pipeline's policy goes on).
-  pl::PipelineConfig pipeline = loop.pipeline;
-  pipeline.icp = scene.registration.icp;
-  pipeline.metrics = scene.registration.metrics;
-  pipeline.budget = mitigation.budget;
-  std::unique_ptr<pl::LearnedDetector> detector;
-  std::unique_ptr<pl::LearnedAttributor> attributor;
-  std::unique_ptr<core::mitigation::Mitigation> reconstruction, bo_icp;
-  if (o.method == "posetriage") {
-    detector = std::make_unique<pl::LearnedDetector>(loop.detector, loop.detector_threshold);
-    attributor = std::make_unique<pl::LearnedAttributor>(loop.attributor);
-    reconstruction = make_mitigation(core::ErrorCase::noise, mitigation);
-    bo_icp = make_mitigation(core::ErrorCase::bad_init, mitigation);
-  }
-  const pl::Mitigations mitigations{nullptr, reconstruction.get(), bo_icp.get(), nullptr};
+  const Method method = o.method == "icp" ? Method::icp : Method::posetriage;
+  LoopMethods methods(loop, {method}, scene);
   std::map<int, std::unique_ptr<core::ModelIndex>> indices;
 
   std::vector<Refined> results;
@@ -266,12 +251,8 @@ int refine(const RefineOptions& o) {
     r.target_points = obs.scene.size();
     r.crop_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    pl::TriageResult result;
-    if (o.method == "icp") {
-      result = pl::mitigate_all(obs, pl::Mitigations{}, pipeline);
-    } else {
-      result = pl::TriagePipeline(*detector, *attributor, mitigations, pipeline).run(obs);
-    }
+    MethodScene recorded;  // no robot, no truth: what a recorded frame has
+    const pl::TriageResult result = methods.run(method, obs, recorded);
     r.ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     r.icp_ms = result.ms.estimate + result.ms.metrics;
@@ -280,9 +261,9 @@ int refine(const RefineOptions& o) {
     r.decision = std::string(pl::to_string(result.decision));
     r.trace = trace_json(result);
     for (const pl::StageRecord& s : result.trace) {
-      if (s.stage == "detect" && s.round == 0)
+      if (s.stage == pl::Stage::detect && s.round == 0)
         r.detector_ran = true, r.detected = s.decision == "accept";
-      if (s.stage == "attribute" && r.attributed.empty()) r.attributed = s.decision;
+      if (s.stage == pl::Stage::attribute && r.attributed.empty()) r.attributed = s.decision;
     }
     results.push_back(std::move(r));
     progress.tick(true);

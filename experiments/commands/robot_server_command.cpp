@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "core/error.hpp"
-#include "experiments/commands/backend.hpp"
 #include "experiments/commands/commands.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "robot/remote/robot_server.hpp"
 
 namespace posetriage::experiments {
@@ -30,7 +30,7 @@ int serve(const ServerOptions& o) {
         "--backend", "the server serves sim (a hardware driver speaks the protocol itself), got '" +
                          o.backend + "'");
   }
-  const DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
+  const SceneConfig config = o.config.empty() ? SceneConfig{} : load_scene_config(o.config);
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
   const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, config, catalog);
   robot::ServerConfig server_config;

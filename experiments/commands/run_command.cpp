@@ -7,23 +7,21 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
-#include "core/geometry/sampling.hpp"
-#include "core/metrics/alignment.hpp"
 #include "core/metrics/pose_error.hpp"
-#include "core/registration/icp.hpp"
-#include "core/registration/model_index.hpp"
 #include "core/timing.hpp"
 #include "experiments/benchmark/benchmark.hpp"
-#include "experiments/benchmark/loop.hpp"
-#include "experiments/commands/backend.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/config/benchmark_config.hpp"
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/io/json_pose.hpp"
+#include "experiments/loop/methods.hpp"
+#include "experiments/loop/object_models.hpp"
+#include "experiments/loop/pick.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/sim/sim_backend.hpp"
-#include "sim/sample.hpp"
+#include "sim/error_case.hpp"
 
 namespace posetriage::experiments {
 
@@ -51,7 +49,7 @@ int run_pick(const RunOptions& o) {
     throw core::InputError("--method",
                            "'" + o.method + "' is not a method (" + method_names() + ")");
   const Method method = *parsed;
-  DatasetConfig config = o.config.empty() ? DatasetConfig{} : load_dataset_config(o.config);
+  SceneConfig config = o.config.empty() ? SceneConfig{} : load_scene_config(o.config);
   const BenchmarkConfig loop_config = load_benchmark_config(o.loop_config);
   LoopMethods methods(loop_config, {method}, config);
   if (!o.endpoint.empty()) config.robot.remote.endpoint = o.endpoint;
@@ -67,22 +65,19 @@ int run_pick(const RunOptions& o) {
 
   auto start = std::chrono::steady_clock::now();
   // The scene (simulation: rendered for the case and seed; a real robot: the config's robot.task).
-  const robot::SceneInfo info =
-      pick_task(*robot, {o.object, sim::to_string(error_case), o.seed}, config.robot);
+  const robot::SceneRequest request{o.object, sim::to_string(error_case), o.seed};
+  const robot::SceneInfo info = pick_task(*robot, request, config.robot);
   const scenes::ObjectSpec& target = catalog.find(info.object);
   trace["object"] = target.name;
   trace["prepare"] = {{"ms", ms_since(start)}};
 
   // Capture: the scene camera's depth, cut to the target's region and made the target cloud.
   start = std::chrono::steady_clock::now();
-  const core::TriangleMesh mesh = scenes::surface_mesh(target);
-  const std::vector<Eigen::Vector3d> model =
-      core::sample_surface(mesh, static_cast<std::size_t>(config.registration.model.points),
-                           config.registration.model.seed)
-          .points;
-  const core::ModelIndex index(model, config.registration.index);
-  std::size_t crop_points = 0;
-  const core::pipeline::Observation obs = observe(*robot, info, index, config, &crop_points);
+  ObjectModels models(catalog, config.registration);
+  Pick pick(*robot, request, info, models.get(target.name), config);
+  const core::pipeline::Observation& obs = pick.observation();
+  const std::vector<Eigen::Vector3d>& model = pick.model().points;
+  const std::size_t crop_points = pick.crop_points();
   trace["capture"] = {{"ms", ms_since(start)},
                       {"scene_points", obs.full_scene.size()},
                       {"crop_points", crop_points},
@@ -94,9 +89,7 @@ int run_pick(const RunOptions& o) {
                            "oracle needs the scene's error case, which only a simulation knows");
   }
   start = std::chrono::steady_clock::now();
-  bool moved = false;
-  const core::pipeline::TriageResult r =
-      methods.run(method, error_case, *robot, o.seed, obs, target, moved);
+  const core::pipeline::TriageResult r = pick.estimate(methods, method, error_case);
   trace["estimate"] = trace_json(r);
   trace["estimate"]["method"] = o.method;
   trace["estimate"]["wall_ms"] = ms_since(start);
@@ -107,14 +100,9 @@ int run_pick(const RunOptions& o) {
     trace["estimate"]["adds_icp"] =
         core::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
   }
-  if (moved) {
-    // Next-best-view moved the wrist camera: a simulation grasps from the scene as prepared (a
-    // real arm simply starts from where the camera ended).
-    try {
-      robot->prepare({o.object, sim::to_string(error_case), o.seed});
-    } catch (const robot::UnsupportedError&) {
-    }
-  }
+  // Next-best-view may have moved the wrist camera: a simulation grasps from the scene as
+  // prepared (a real arm simply starts from where the camera ended).
+  pick.restore();
 
   // Grasp with the estimate.
   start = std::chrono::steady_clock::now();
@@ -150,8 +138,7 @@ int run_pick(const RunOptions& o) {
     if (!plan.candidates.empty() && !grasp.contains("chosen"))
       grasp["reason"] = "dry run: no pre-grasp is reachable (first: " + refusal + ")";
   } else {
-    const robot::GraspResult g = robot::execute_grasp(*robot, target, info.object_id,
-                                                      T_world_estimate, grasp_config(config.robot));
+    const robot::GraspResult g = pick.grasp(T_world_estimate);
     grasp = {{"success", g.outcome == robot::GraspOutcome::success},
              {"reason", g.outcome == robot::GraspOutcome::success
                             ? ""
@@ -175,7 +162,8 @@ int run_pick(const RunOptions& o) {
     for (const core::pipeline::StageRecord& stage : r.trace) {
       char line[160];
       std::snprintf(line, sizeof(line), "  [%d] %-9s %-15s %8.2f ms  ", stage.round,
-                    stage.stage.c_str(), stage.decision.c_str(), stage.ms);
+                    std::string(core::pipeline::to_string(stage.stage)).c_str(),
+                    stage.decision.c_str(), stage.ms);
       std::cout << line << stage.detail << "\n";
     }
     std::cout << "  estimate: " << r.reason;
@@ -207,7 +195,8 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   app.add_option("--seed", o->seed, "scene seed")->check(whole_number(0));
   app.add_option(
       "--method", o->method,
-      "posetriage (the triage loop), icp, global_registration, oracle or always_mitigate");
+      "posetriage (the triage loop), hypothesis (no estimation), icp, global_registration, oracle "
+      "or always_mitigate");
   app.add_option("--loop-config", o->loop_config,
                  "models, mitigations and loop settings (a benchmark config)");
   app.add_flag("--json", o->json, "print the trace as one JSON object");

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <set>
 
+#include "experiments/config/render_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
 namespace posetriage::experiments {
 
 std::string to_string(Method method) {
   switch (method) {
+    case Method::hypothesis:
+      return "hypothesis";
     case Method::icp:
       return "icp";
     case Method::posetriage:
@@ -24,8 +27,9 @@ std::string to_string(Method method) {
 }
 
 namespace {
-constexpr Method kMethods[] = {Method::icp, Method::posetriage, Method::global_registration,
-                               Method::oracle, Method::always_mitigate};
+constexpr Method kMethods[] = {Method::hypothesis, Method::icp,
+                               Method::posetriage, Method::global_registration,
+                               Method::oracle,     Method::always_mitigate};
 }  // namespace
 
 std::optional<Method> method_from_string(const std::string& name) {
@@ -53,6 +57,13 @@ BenchmarkConfig read(YamlReader root) {
         .read_list("cases", cases)
         .read_list("objects", c.objects);
     s.read("seed", c.seed);
+    if (s.has("hypothesis")) {
+      std::array<sim::HypothesisOffset, 4> offsets = sim::default_hypothesis_offsets();
+      YamlReader h = s.section("hypothesis");
+      read_hypothesis_offsets(h, offsets);
+      h.finish();
+      c.hypothesis = offsets;
+    }
     if (c.scene_config.empty()) s.fail("config", "name the scene config (configs/run.yaml)");
     if (c.per_case < 1 || c.per_case > 100000)
       s.fail("per_case", "must be 1..100000, got " + std::to_string(c.per_case));

@@ -3,6 +3,7 @@
 // configs/benchmark.yaml: which scenes the closed-loop benchmark builds, which methods it runs
 // on each, with which models and mitigations, and how it scores them.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -11,11 +12,13 @@
 #include "core/error_case.hpp"
 #include "core/pipeline/triage_pipeline.hpp"
 #include "core/registration/global_registration.hpp"
+#include "sim/error_case.hpp"
 
 namespace posetriage::experiments {
 
 /// The methods compared on the very same scenes.
 enum class Method {
+  hypothesis,           ///< the initial hypothesis itself, no estimation: what the start is worth
   icp,                  ///< plain ICP from the hypothesis (the paper's "ICP success")
   posetriage,           ///< the full loop: detector, attributor, mitigation, K rounds
   global_registration,  ///< FPFH + RANSAC (PCL SampleConsensusPrerejective), refined by ICP
@@ -39,9 +42,12 @@ struct BenchmarkConfig {
                                    "tomato_soup_can", "potted_meat_can", "gelatin_box",
                                    "foam_brick"};
   std::uint64_t seed = 90000;  ///< scene j of case c has seed + 10000 * c + j
+  /// The initial hypotheses' offsets per case for these scenes; unset: the scene config's
+  /// cases.hypothesis (a simulating backend in this process only).
+  std::optional<std::array<sim::HypothesisOffset, 4>> hypothesis;
   // methods, models, mitigations
-  std::vector<Method> methods{Method::icp, Method::posetriage, Method::global_registration,
-                              Method::oracle, Method::always_mitigate};
+  std::vector<Method> methods{Method::hypothesis,          Method::icp,    Method::posetriage,
+                              Method::global_registration, Method::oracle, Method::always_mitigate};
   std::string detector = "models/detector.pt";  ///< relative to the working directory
   std::string attributor = "models/attributor.pt";
   double detector_threshold = -1.0;  ///< < 0: the model file's

@@ -6,7 +6,13 @@
 namespace posetriage::experiments {
 
 void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
-  read_register_sections(root, c.registration);
+  for (const char* section : {"icp", "model_index", "metrics", "model"}) {
+    if (root.has(section)) {
+      root.fail(section,
+                "the registrations are configured once, in the scene config (configs/dataset.yaml, "
+                "configs/run.yaml): remove this section here");
+    }
+  }
   {
     YamlReader b = root.section("budget");
     b.read("max_evaluations", c.budget.max_evaluations)

@@ -6,13 +6,12 @@
 #include "core/mitigation/mitigation.hpp"
 #include "core/mitigation/reconstruction.hpp"
 #include "experiments/config/nbv_config.hpp"
-#include "experiments/config/register_config.hpp"
 
 namespace posetriage::experiments {
 
-/// configs/mitigation.yaml: how each mitigation runs and what it may spend.
+/// configs/mitigation.yaml: how each mitigation runs and what it may spend. The registrations
+/// inside (ICP, model index, metrics) are the scene config's: they have one owner.
 struct MitigationConfig {
-  RegisterConfig registration;      ///< ICP and metrics of every registration inside
   core::mitigation::Budget budget;  ///< the limits every mitigation is run with
   core::mitigation::BoIcpConfig bo_icp;
   std::string reconstruction_model =

@@ -1,11 +1,13 @@
 #include "experiments/config/render_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "experiments/config/builtin_catalog.hpp"
+#include "experiments/config/grasp_file.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
 namespace posetriage::experiments {
@@ -118,13 +120,21 @@ void read_sensor(YamlReader r, sim::SampleConfig& sample) {
 }
 
 void read_cases(YamlReader r, sim::ErrorCaseConfig& c) {
-  r.read("nominal_translation", c.nominal_translation)
-      .read("nominal_rotation", c.nominal_rotation)
-      .read("bad_init_translation_min", c.bad_init_translation_min)
-      .read("bad_init_translation_max", c.bad_init_translation_max)
-      .read("bad_init_rotation_min", c.bad_init_rotation_min)
-      .read("bad_init_rotation_max", c.bad_init_rotation_max)
-      .read("visible_min", c.visible_min)
+  for (const char* old :
+       {"nominal_translation", "nominal_rotation", "bad_init_translation_min",
+        "bad_init_translation_max", "bad_init_rotation_min", "bad_init_rotation_max"}) {
+    if (r.has(old)) {
+      r.fail(old,
+             "the hypothesis offsets are per case now: cases.hypothesis.<case>.translation "
+             "and .rotation, [min, max] each (configs/render.yaml)");
+    }
+  }
+  if (r.has("hypothesis")) {
+    YamlReader h = r.section("hypothesis");
+    read_hypothesis_offsets(h, c.hypothesis);
+    h.finish();
+  }
+  r.read("visible_min", c.visible_min)
       .read("visible_max", c.visible_max)
       .read("occlusion_attempts", c.occlusion_attempts);
   YamlReader n = r.section("noise");
@@ -164,6 +174,51 @@ Eigen::Vector4d read_rgba(YamlReader& r) {
 }
 
 }  // namespace
+
+namespace {
+
+// One [min, max] pair of a hypothesis offset, within [0, limit].
+void read_range(YamlReader& r, const std::string& key, double& min, double& max, double limit,
+                const char* unit) {
+  if (!r.has(key)) return;
+  std::vector<double> range;
+  r.read_list(key, range);
+  if (range.size() != 2 || !std::isfinite(range[0]) || !std::isfinite(range[1]) || range[0] < 0 ||
+      range[1] < range[0] || range[1] > limit) {
+    r.fail(key,
+           "must be [min, max] with 0 <= min <= max <= " + core::format_number(limit) + " " + unit);
+  }
+  min = range[0];
+  max = range[1];
+}
+
+}  // namespace
+
+void read_hypothesis_offsets(YamlReader& section, std::array<sim::HypothesisOffset, 4>& offsets) {
+  for (int k = 0; k < 4; ++k) {
+    const std::string name = sim::to_string(static_cast<sim::ErrorCase>(k));
+    if (!section.has(name)) continue;
+    YamlReader c = section.section(name);
+    sim::HypothesisOffset& h = offsets[static_cast<std::size_t>(k)];
+    read_range(c, "translation", h.translation_min, h.translation_max, 1.0, "m");
+    read_range(c, "rotation", h.rotation_min, h.rotation_max, M_PI + 1e-3, "rad");
+    c.finish();
+  }
+}
+
+std::string hypothesis_offsets_yaml(const std::array<sim::HypothesisOffset, 4>& offsets,
+                                    const std::string& indent) {
+  std::ostringstream os;
+  os.precision(8);
+  for (int k = 0; k < 4; ++k) {
+    const sim::HypothesisOffset& h = offsets[static_cast<std::size_t>(k)];
+    os << "\n"
+       << indent << sim::to_string(static_cast<sim::ErrorCase>(k)) << ": {translation: ["
+       << h.translation_min << ", " << h.translation_max << "], rotation: [" << h.rotation_min
+       << ", " << h.rotation_max << "]}";
+  }
+  return os.str();
+}
 
 void read_render_sections(YamlReader& root, RenderConfig& config) {
   read_scene(root.section("scene"), config.sample.scene);
@@ -209,7 +264,11 @@ void read_catalog_objects(YamlReader& top, const std::string& where, const std::
       YamlReader r(list[i], where, std::string(group) + "[" + std::to_string(i) + "].");
       scenes::ObjectSpec o;
       std::string shape = group == std::string("mesh") ? "mesh" : "box", mesh;
-      r.read("name", o.name).read("mass", o.mass).read("friction", o.friction);
+      std::string grasps;  // a grasp file (experiments/config/grasp_file.hpp)
+      r.read("name", o.name)
+          .read("mass", o.mass)
+          .read("friction", o.friction)
+          .read("grasps", grasps);
       o.rgba = read_rgba(r);
       if (o.name.empty()) r.fail("name", "is missing");
       if (!(o.mass > 0.0)) r.fail("mass", "must be > 0");
@@ -245,6 +304,7 @@ void read_catalog_objects(YamlReader& top, const std::string& where, const std::
         if (!(o.size.array() > 0.0).all()) r.fail("size", "must be positive");
       }
       r.finish();
+      if (!grasps.empty()) attach_grasp_file(grasps, o);
       catalog.objects.push_back(o);
     }
   }
@@ -350,12 +410,7 @@ std::string to_yaml(const RenderConfig& config) {
      << "\n  dropout_grazing: " << d.dropout_grazing << "\n  stereo_shadow: " << d.stereo_shadow
      << "\n  shadow_tolerance: " << d.shadow_tolerance << "\n  min_range: " << d.min_range
      << "\n  max_range: " << d.max_range << "\n";
-  os << "cases:\n  nominal_translation: " << c.nominal_translation
-     << "\n  nominal_rotation: " << c.nominal_rotation
-     << "\n  bad_init_translation_min: " << c.bad_init_translation_min
-     << "\n  bad_init_translation_max: " << c.bad_init_translation_max
-     << "\n  bad_init_rotation_min: " << c.bad_init_rotation_min
-     << "\n  bad_init_rotation_max: " << c.bad_init_rotation_max
+  os << "cases:\n  hypothesis:" << hypothesis_offsets_yaml(c.hypothesis, "    ")
      << "\n  visible_min: " << c.visible_min << "\n  visible_max: " << c.visible_max
      << "\n  occlusion_attempts: " << c.occlusion_attempts
      << "\n  noise:\n    patches_min: " << n.patches_min << "\n    patches_max: " << n.patches_max

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "scenes/object_spec.hpp"
@@ -23,6 +24,15 @@ class YamlReader;
 /// Reads the sections scene, sensor, stereo, cases, objects and simulation of an open config
 /// (for configs that hold more sections); the caller finishes `root`.
 void read_render_sections(YamlReader& root, RenderConfig& config);
+
+/// Reads a hypothesis section (`none`, `noise`, `bad_init`, `occlusion`, each with `translation`
+/// and `rotation` as [min, max] in m and rad; absent cases and keys keep `offsets`' values) and
+/// validates every range; the caller finishes `section`. Bad values fail naming the key.
+void read_hypothesis_offsets(YamlReader& section, std::array<sim::HypothesisOffset, 4>& offsets);
+
+/// The offsets as the YAML lines of a hypothesis section, each line starting with `indent`.
+std::string hypothesis_offsets_yaml(const std::array<sim::HypothesisOffset, 4>& offsets,
+                                    const std::string& indent);
 
 /// The object catalog: the built-in one (scenes/objects.yaml, compiled in) plus `config.catalog`.
 /// Mesh entries resolve against config.mesh_dir; one whose files are missing stays listed but

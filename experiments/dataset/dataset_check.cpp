@@ -13,9 +13,10 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/dataset/bop_writer.hpp"
+#include "experiments/dataset/dataset_check.hpp"
 #include "experiments/dataset/dataset_layout.hpp"
-#include "experiments/dataset/generator.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/io/png_reader.hpp"
@@ -144,8 +145,9 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
       }
     }
     const std::vector<double> scalars = {
-        t.fitness_1[n], t.fitness_2[n], t.rmse_inlier[n], t.d_model_scene[n],   t.d_scene_model[n],
-        t.chamfer[n],   t.add[n],       t.adds[n],        t.visible_fraction[n]};
+        t.fitness_1[n],        t.fitness_2[n],      t.rmse_inlier[n], t.d_model_scene[n],
+        t.d_scene_model[n],    t.chamfer[n],        t.add[n],         t.adds[n],
+        t.visible_fraction[n], t.adds_hypothesis[n]};
     if (!finite(scalars)) problems.add(s, "non-finite metric");
     if (t.fitness_1[n] < 0 || t.fitness_1[n] > 1 || t.fitness_2[n] < t.fitness_1[n] - 1e-12 ||
         t.fitness_2[n] > 1) {
@@ -154,8 +156,8 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
     if (t.grasp_outcome[n] < -1 || t.grasp_outcome[n] > 6)
       problems.add(s, "grasp_outcome outside -1..6");
     if (t.visible_fraction[n] < 0 || t.visible_fraction[n] > 1 || t.adds[n] < 0 ||
-        t.add[n] < t.adds[n] - 1e-9) {
-      problems.add(s, "visible_fraction outside [0, 1] or ADD < ADD-S");
+        t.adds_hypothesis[n] < 0 || t.add[n] < t.adds[n] - 1e-9) {
+      problems.add(s, "visible_fraction outside [0, 1], a negative ADD-S or ADD < ADD-S");
     }
     // BOP cross-references: images present, gt 0 is the target at the same pose in mm.
     const int scene = t.bop_scene_id[n], im = t.bop_im_id[n];
@@ -248,8 +250,8 @@ int check_dataset(const std::string& dir, std::ostream& report) {
                                                            std::to_string(kDatasetVersion));
   }
   try {
-    const DatasetConfig config =
-        parse_dataset_config(read_text(layout.config()), layout.config().string());
+    const SceneConfig config =
+        parse_scene_config(read_text(layout.config()), layout.config().string());
     if (config_hash(config) != identity["config_hash"].get<std::string>()) {
       problems.add(layout.config().string(), "its hash differs from dataset.json's config_hash");
     }

@@ -13,7 +13,7 @@ namespace posetriage::experiments {
 class SampleTable;
 
 constexpr const char* kDatasetFormat = "posetriage-dataset";
-constexpr int kDatasetVersion = 2;  // 2: grasp_outcome and grasp_lift columns
+constexpr int kDatasetVersion = 3;  // 2: grasp_outcome and grasp_lift; 3: adds_hypothesis
 
 /// Where each part of a dataset lives under its folder.
 struct DatasetLayout {

@@ -4,7 +4,7 @@
 
 namespace posetriage::experiments {
 
-std::string dataset_readme(const DatasetConfig& config) {
+std::string dataset_readme(const SceneConfig& config) {
   const int n = config.dataset.points;
   std::ostringstream os;
   os << R"(# posetriage dataset
@@ -64,6 +64,7 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /samples/metrics/d_scene_model | float64 | [n] | D(P -> P_M), m |
 | /samples/metrics/chamfer | float64 | [n] | their sum, m |
 | /samples/add, /samples/adds | float64 | [n] | ADD and ADD-S of the ICP estimate, m |
+| /samples/adds_hypothesis | float64 | [n] | ADD-S of the initial hypothesis itself (no estimation), m |
 | /samples/visible_fraction | float64 | [n] | target pixels visible / target pixels with occluders hidden |
 | /samples/icp_converged | uint8 | [n] | 1 if ICP met its tolerances |
 | /samples/icp_iterations | int32 | [n] | ICP update steps |
@@ -75,7 +76,7 @@ forward), metres; poses float64 4 x 4 row-major, `T_a_b` maps frame b into frame
 | /rejected/sample_index | uint64 | [r] | indices without a sample |
 | /rejected/reason | int8 | [r] | attribute `labels` names the reasons |
 | /models/obj_XXXXXX | float32 | [)"
-     << config.dataset.model_points
+     << config.registration.model.points
      << R"(, 3] | model cloud P_M (object frame, m); attributes name, obj_id |
 
 File attributes: format, version, config_hash, seed, shard, shards, num_samples.

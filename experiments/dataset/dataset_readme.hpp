@@ -2,11 +2,11 @@
 
 #include <string>
 
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 
 namespace posetriage::experiments {
 
 /// The README.md `posetriage generate` writes into a dataset folder: its layout and every field.
-std::string dataset_readme(const DatasetConfig& config);
+std::string dataset_readme(const SceneConfig& config);
 
 }  // namespace posetriage::experiments

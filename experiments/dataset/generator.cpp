@@ -1,25 +1,18 @@
 #include "experiments/dataset/generator.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/mman.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <new>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
@@ -35,12 +28,15 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "experiments/dataset/bop_writer.hpp"
+#include "experiments/dataset/dataset_folder.hpp"
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/dataset/dataset_readme.hpp"
 #include "experiments/dataset/h5_file.hpp"
-#include "experiments/dataset/progress.hpp"
 #include "experiments/dataset/sample_table.hpp"
+#include "experiments/dataset/worker_pool.hpp"
+#include "experiments/io/progress.hpp"
 #include "experiments/io/sha256.hpp"
+#include "experiments/loop/object_models.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/sim/sim_robot.hpp"
@@ -83,7 +79,7 @@ std::pair<sim::ErrorCase, std::size_t> draw_sample(const DatasetSettings& d, std
 
 class Generation {
  public:
-  Generation(DatasetConfig config, const GenerateOptions& options)
+  Generation(SceneConfig config, const GenerateOptions& options)
       : config_(std::move(config)), options_(options), layout_{fs::path(options.out)} {
     catalog_ = load_catalog(config_.render);
     std::vector<std::string> names = config_.dataset.objects;
@@ -97,10 +93,7 @@ class Generation {
       m->bop.obj_id = static_cast<int>(&spec - catalog_.objects.data()) + 1;
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
-      m->points =
-          core::sample_surface(m->bop.mesh, static_cast<std::size_t>(config_.dataset.model_points),
-                               config_.registration.model.seed)
-              .points;
+      m->points = model_cloud(m->bop.mesh, config_.registration.model);
       m->index = std::make_unique<core::ModelIndex>(m->points, config_.registration.index);
       m->tree = std::make_unique<core::KdTree>(m->points);
       by_name_[name] = &m->bop;
@@ -116,15 +109,14 @@ class Generation {
  private:
   void prepare_folder();
   std::vector<int> pending_chunks() const;
-  void run_chunks(const std::vector<int>& chunks, std::atomic<int>& next,
-                  const std::function<void(bool)>& tick);
+  void run_chunks(const std::vector<int>& chunks, std::atomic<int>& next, const SampleTick& tick);
   void run_chunk(int chunk, const std::function<void(bool)>& tick);
   void produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table);
   void finalise_shard();
   void write_models(H5File& file) const;
   json identity() const;
 
-  DatasetConfig config_;
+  SceneConfig config_;
   GenerateOptions options_;
   DatasetLayout layout_;
   scenes::ObjectCatalog catalog_;
@@ -133,7 +125,7 @@ class Generation {
   std::vector<const ObjectModel*> targets_;
   int size_ = 0, chunks_ = 0;
   bool camera_written_ = false;
-  int shard_lock_ = -1;  // flock on the shard's chunk folder, held for the run
+  std::unique_ptr<ShardClaim> claim_;  // the shard's lock, held for the run
   // Mean cost per accepted sample, ms (in this process: one worker only).
   struct {
     double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, grasp = 0, images = 0;
@@ -152,62 +144,7 @@ json Generation::identity() const {
 }
 
 void Generation::prepare_folder() {
-  const fs::path root = layout_.root;
-  const json mine = identity();
-  std::error_code ec;
-  if (!fs::exists(layout_.identity()) && fs::is_directory(root)) {
-    // Without an identity the folder may only hold what another shard starting right now writes.
-    for (const auto& entry : fs::directory_iterator(root)) {
-      const std::string name = entry.path().filename().string();
-      const bool ours = name.rfind("dataset.json", 0) == 0 || name.rfind("config.yaml", 0) == 0 ||
-                        name.rfind("README.md", 0) == 0 || name.rfind("manifest.json", 0) == 0 ||
-                        name == "bop" || name == "samples" || name == "shards" ||
-                        name == ".chunks" || name == ".manifest.lock";
-      if (!ours)
-        throw core::InputError(root.string(),
-                               "is not empty and holds no posetriage dataset (no dataset.json)");
-    }
-  }
-  fs::create_directories(root, ec);
-  if (ec) throw core::InputError(root.string(), "cannot create the folder: " + ec.message());
-  if (::access(root.c_str(), W_OK) != 0) throw core::InputError(root.string(), "is not writable");
-  // The identity comes first and is created only if absent (link() fails if it exists), so
-  // shards starting together into one folder agree on it or refuse.
-  if (!fs::exists(layout_.identity())) {
-    const std::string tmp = layout_.identity().string() + ".tmp-" + std::to_string(::getpid());
-    write_file_atomic(tmp, mine.dump(2) + "\n");
-    const int linked = ::link(tmp.c_str(), layout_.identity().c_str());
-    const int error = errno;
-    fs::remove(tmp, ec);
-    if (linked != 0 && error != EEXIST) {
-      throw core::InputError(layout_.identity().string(),
-                             std::string("cannot create: ") + std::strerror(error));
-    }
-  }
-  const json theirs = read_json(layout_.identity());
-  for (const auto& [key, value] : mine.items()) {
-    if (!theirs.contains(key) || theirs[key] != value) {
-      throw core::InputError(root.string(),
-                             "holds a different dataset (" + key + " " +
-                                 (theirs.contains(key) ? theirs[key].dump() : "missing") +
-                                 ", this run " + value.dump() +
-                                 "): use another --out folder; datasets are never mixed");
-    }
-  }
-  for (const fs::path& sub : {layout_.scenes(), root / "samples", root / "shards",
-                              layout_.chunk_dir(options_.shard, options_.shards)}) {
-    fs::create_directories(sub, ec);
-    if (ec) throw core::InputError(sub.string(), "cannot create: " + ec.message());
-  }
-  // One run per shard at a time: a second one (e.g. a requeued job) would delete the first's
-  // chunk in progress. The lock goes with the process.
-  const std::string lock = (layout_.chunk_dir(options_.shard, options_.shards) / ".lock").string();
-  shard_lock_ = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-  if (shard_lock_ < 0 || ::flock(shard_lock_, LOCK_EX | LOCK_NB) != 0) {
-    throw core::InputError(root.string(), "another run of " +
-                                              shard_name(options_.shard, options_.shards) +
-                                              " is writing into this folder");
-  }
+  claim_ = std::make_unique<ShardClaim>(layout_, identity(), options_.shard, options_.shards);
   // Every shard writes the same bytes here, so concurrent shards may race harmlessly.
   write_file_atomic(layout_.config().string(), to_yaml(config_));
   write_file_atomic(layout_.readme().string(), dataset_readme(config_));
@@ -320,6 +257,8 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   table.chamfer.push_back(a.chamfer);
   table.add.push_back(core::add_error(model.points, icp.T_scene_model, s.T_cam_object));
   table.adds.push_back(core::adds_error(model.points, icp.T_scene_model, s.T_cam_object));
+  table.adds_hypothesis.push_back(
+      core::adds_error(model.points, s.T_cam_object_init, s.T_cam_object));
   table.visible_fraction.push_back(s.visible_fraction);
   table.icp_converged.push_back(icp.converged ? 1 : 0);
   table.icp_iterations.push_back(icp.iterations);
@@ -459,71 +398,14 @@ void Generation::run(std::ostream& report) {
   Progress progress(size_, size_ - pending_samples, options_.progress);
   const int workers =
       std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
-  if (workers == 1) {
-    std::atomic<int> next{0};
-    run_chunks(pending, next, [&progress](bool accepted) { progress.tick(accepted); });
-  } else {
-    // Worker processes, forked before any MuJoCo data or GL context exists; each reports every
-    // finished sample as one byte on a pipe ('a' accepted, 'r' rejected).
-    int fds[2];
-    if (::pipe(fds) != 0)
-      throw core::InputError("--workers", "cannot create a pipe for the workers");
-    // The chunk counter lives in memory shared with the forked workers.
-    void* shared = ::mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE,
-                          MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-    if (shared == MAP_FAILED)
-      throw core::InputError("--workers", "cannot map memory shared with the workers");
-    static_assert(std::atomic<int>::is_always_lock_free, "the shared counter must be lock-free");
-    std::atomic<int>* next = new (shared) std::atomic<int>(0);
-    std::cout.flush();
-    std::fflush(nullptr);
-    std::vector<pid_t> children;
-    for (int w = 0; w < workers; ++w) {
-      const pid_t pid = ::fork();
-      if (pid < 0)
-        throw core::InputError("--workers", "cannot start worker process " + std::to_string(w));
-      if (pid == 0) {
-        ::close(fds[0]);
-        int code = 0;
-        try {
-          run_chunks(pending, *next, [fd = fds[1]](bool accepted) {
-            const char byte = accepted ? 'a' : 'r';
-            if (::write(fd, &byte, 1) != 1) std::_Exit(4);
-          });
-        } catch (const core::InputError& e) {
-          std::fprintf(stderr, "\nposetriage: error (worker %d): %s\n", w, e.what());
-          code = 2;
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "\nposetriage: internal error (worker %d): %s\n", w, e.what());
-          code = 3;
-        }
-        std::fflush(stderr);
-        std::_Exit(code);
-      }
-      children.push_back(pid);
-    }
-    ::close(fds[1]);
-    char bytes[64];
-    ssize_t got;
-    while ((got = ::read(fds[0], bytes, sizeof(bytes))) > 0 || (got < 0 && errno == EINTR)) {
-      for (ssize_t b = 0; b < got; ++b) progress.tick(bytes[b] == 'a');
-    }
-    ::close(fds[0]);
-    ::munmap(shared, sizeof(std::atomic<int>));
-    int failed = 0;
-    for (pid_t pid : children) {
-      int status = 0;
-      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-    }
-    if (failed > 0) {
-      progress.finish();
-      throw core::InputError(options_.out,
-                             std::to_string(failed) +
-                                 " worker process(es) failed (see above); "
-                                 "committed chunks are kept, run the same command again to resume");
-    }
+  try {
+    run_workers(
+        workers,
+        [&](std::atomic<int>& next, const SampleTick& tick) { run_chunks(pending, next, tick); },
+        [&progress](bool accepted) { progress.tick(accepted); }, options_.out);
+  } catch (...) {
+    progress.finish();
+    throw;
   }
   progress.finish();
   finalise_shard();
@@ -553,7 +435,7 @@ void Generation::run(std::ostream& report) {
 
 }  // namespace
 
-void generate_dataset(DatasetConfig config, const GenerateOptions& options, std::ostream& report) {
+void generate_dataset(SceneConfig config, const GenerateOptions& options, std::ostream& report) {
   if (options.out.empty()) throw core::InputError("--out", "must name a folder");
   if (options.shards < 1) throw core::InputError("--shard", "M of K/M must be >= 1");
   if (options.shard < 0 || options.shard >= options.shards) {

@@ -4,7 +4,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 
 namespace posetriage::experiments {
 
@@ -25,16 +25,6 @@ struct GenerateOptions {
 /// a killed run continues where it stopped when started again with the same arguments. Prints the
 /// summary to `report`. Throws core::InputError for bad options, a folder holding another
 /// dataset, or a failed write (the chunk in progress is not committed).
-void generate_dataset(DatasetConfig config, const GenerateOptions& options, std::ostream& report);
-
-/// `posetriage dataset check`: validates schema, shapes, finite values, labels, checksums and BOP
-/// cross-references of a dataset folder; prints a summary to `report` and returns the number of
-/// problems found (each printed).
-int check_dataset(const std::string& dir, std::ostream& report);
-
-/// `posetriage dataset merge`: joins the shards found in `inputs` (folders of one dataset: same
-/// config, seed and split) into a new folder `out` holding one shard of every sample.
-void merge_datasets(const std::vector<std::string>& inputs, const std::string& out,
-                    std::ostream& report);
+void generate_dataset(SceneConfig config, const GenerateOptions& options, std::ostream& report);
 
 }  // namespace posetriage::experiments

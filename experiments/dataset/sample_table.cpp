@@ -1,6 +1,7 @@
 #include "experiments/dataset/sample_table.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -45,6 +46,7 @@ void for_each_column(Table& t, F&& f) {
   f("metrics/chamfer", t.chamfer, 1);
   f("add", t.add, 1);
   f("adds", t.adds, 1);
+  f("adds_hypothesis", t.adds_hypothesis, 1);
   f("visible_fraction", t.visible_fraction, 1);
   f("icp_converged", t.icp_converged, 1);
   f("icp_iterations", t.icp_iterations, 1);
@@ -175,6 +177,13 @@ SampleTable SampleTable::read(const H5File& file) {
   for_each_column(t, [&](const char* name, auto& column, std::size_t per_sample) {
     using T = typename std::decay_t<decltype(column)>::value_type;
     const std::string path = "/samples/" + std::string(name);
+    if constexpr (std::is_same_v<T, double>) {
+      // Written since dataset version 3; older samples read with the column unknown (NaN).
+      if (std::string(name) == "adds_hypothesis" && !file.exists(path)) {
+        column.assign(n, std::numeric_limits<double>::quiet_NaN());
+        return;
+      }
+    }
     std::vector<std::size_t> dims;
     column = file.read<T>(path, &dims);
     if (dims != dims_of(name, n, per_sample, t.points)) {

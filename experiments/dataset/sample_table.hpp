@@ -31,6 +31,7 @@ struct SampleTable {
   std::vector<double> T_cam_object, T_cam_object_init, T_cam_object_icp;
   std::vector<double> fitness_1, fitness_2, rmse_inlier, d_model_scene, d_scene_model, chamfer;
   std::vector<double> add, adds, visible_fraction;
+  std::vector<double> adds_hypothesis;  ///< ADD-S of the initial hypothesis itself, m
   std::vector<std::uint8_t> icp_converged;
   std::vector<std::int32_t> icp_iterations, crop_points, artifact_pixels;
   std::vector<std::int32_t> bop_scene_id, bop_im_id;

@@ -1,26 +1,28 @@
 #pragma once
 
+// SHA-256 digests (OpenSSL's EVP) of the files and identities the datasets and models record.
+
 #include <cstddef>
-#include <cstdint>
+#include <memory>
 #include <string>
 
 namespace posetriage::experiments {
 
-/// SHA-256 (FIPS 180-4), fed in pieces; the digests match `sha256sum`.
+/// SHA-256, fed in pieces; the digests match `sha256sum`.
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
+
   void update(const void* data, std::size_t size);
   /// The digest as 64 lowercase hex digits; the object is spent afterwards.
   std::string hex_digest();
 
  private:
-  void block(const std::uint8_t* p);
-
-  std::uint32_t state_[8];
-  std::uint8_t buffer_[64];
-  std::size_t buffered_ = 0;
-  std::uint64_t length_ = 0;
+  struct Context;
+  std::unique_ptr<Context> context_;
 };
 
 /// Digest of a string.

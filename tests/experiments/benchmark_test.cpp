@@ -46,8 +46,8 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
   const auto [code, out] =
       run_binary("demo --scenes 1 --quiet --out " + dir.file("demo"), dir, &err);
   ASSERT_EQ(code, 0) << err;
-  const std::vector<std::string> methods{"icp", "posetriage", "global_registration", "oracle",
-                                         "always_mitigate"};
+  const std::vector<std::string> methods{"hypothesis",          "icp",    "posetriage",
+                                         "global_registration", "oracle", "always_mitigate"};
   const std::vector<std::string> cases{"none", "bad_init", "noise", "occlusion", "overall"};
   // The tables, printed and in report.md.
   const std::string report = read_file(dir.file("demo/report.md"));
@@ -106,7 +106,25 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
       << "every mitigation on every scene";
   // One CSV row per scene and method; one trace per scene, each stage recorded.
   const std::string csv = read_file(dir.file("demo/scenes.csv"));
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 5);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 6);
+  // The hypothesis method grasps exactly at the hypothesis: its ADD-S is the hypothesis's.
+  {
+    std::istringstream rows(csv);
+    std::string row;
+    std::getline(rows, row);  // the header
+    int hypothesis_rows = 0;
+    while (std::getline(rows, row)) {
+      std::vector<std::string> cells;
+      std::stringstream cell_stream(row);
+      for (std::string cell; std::getline(cell_stream, cell, ',');) cells.push_back(cell);
+      ASSERT_GT(cells.size(), 11u) << row;
+      if (cells[7] != "hypothesis") continue;
+      ++hypothesis_rows;
+      EXPECT_EQ(cells[11], cells[6]) << row;  // adds == adds_hypothesis
+      EXPECT_EQ(cells[8], "1") << row;        // grasped, always
+    }
+    EXPECT_EQ(hypothesis_rows, 4);
+  }
   std::ifstream traces(dir.file("demo/traces.jsonl"));
   std::string line;
   int n = 0;
@@ -161,7 +179,7 @@ TEST(Benchmark, BadInputExitsTwoWithOneMessageAndNoReport) {
 TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
   const BenchmarkConfig d = parse_benchmark_config("", "empty");
   EXPECT_EQ(d.per_case, 100);
-  EXPECT_EQ(d.methods.size(), 5u);
+  EXPECT_EQ(d.methods.size(), 6u);
   EXPECT_EQ(d.cases.size(), 4u);
   EXPECT_EQ(d.scene_seed(core::ErrorCase::occlusion, 7), 90000u + 30007u);
   const BenchmarkConfig c = parse_benchmark_config(

@@ -19,7 +19,8 @@
 
 #include "core/error.hpp"
 #include "core/geometry/kdtree.hpp"
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
+#include "experiments/dataset/dataset_check.hpp"
 #include "experiments/dataset/generator.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
@@ -38,10 +39,11 @@ constexpr const char* kConfig = R"(
 scene:
   width: 320
   height: 240
+model:
+  points: 256
 dataset:
   num_samples: 12
   points: 256
-  model_points: 256
   chunk_size: 4
   objects: [cracker_box, sugar_box]
 )";
@@ -71,7 +73,7 @@ void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64
   o.workers = workers;
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_dataset_config(kConfig, "test config"), o, report);
+  generate_dataset(parse_scene_config(kConfig, "test config"), o, report);
 }
 
 // Every column but the BOP location, which depends on the split by design.
@@ -441,7 +443,7 @@ TEST_F(Dataset, WorkersCannotForkFromAProcessThatRendered) {
     o.workers = 2;
     o.progress = false;
     std::ostringstream report;
-    generate_dataset(parse_dataset_config(kConfig, "test config"), o, report);
+    generate_dataset(parse_scene_config(kConfig, "test config"), o, report);
     FAIL() << "forked workers after rendering";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("worker processes must be started before"),
@@ -568,7 +570,7 @@ TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {
   o.out = (dir.path() / "stereo").string();
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_dataset_config(config, "stereo config"), o, report);
+  generate_dataset(parse_scene_config(config, "stereo config"), o, report);
   const SampleTable t = read_table(dir.path() / "stereo" / "samples" / "shard-0000-of-0001.h5");
   EXPECT_EQ(t.size(), 2u) << report.str();
   EXPECT_NE(read_bytes(dir.path() / "stereo" / "config.yaml").find("model: stereo"),
@@ -586,7 +588,7 @@ TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
   o.seed = 7;
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_dataset_config(config, "grasp config"), o, report);
+  generate_dataset(parse_scene_config(config, "grasp config"), o, report);
   const SampleTable t = read_table(dir.path() / "grasp" / "samples" / "shard-0000-of-0001.h5");
   ASSERT_EQ(t.size(), 8u);
   int none = 0;
@@ -607,10 +609,10 @@ TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
   EXPECT_NE(report.str().find("grasp success"), std::string::npos) << report.str();
 }
 
-TEST(DatasetConfig, BadInputNamesTheKey) {
+TEST(SceneConfig, BadInputNamesTheKey) {
   const auto error_of = [](const std::string& yaml) {
     try {
-      parse_dataset_config(yaml, "cfg.yaml");
+      parse_scene_config(yaml, "cfg.yaml");
     } catch (const core::InputError& e) {
       return std::string(e.what());
     }
@@ -635,14 +637,14 @@ TEST(DatasetConfig, BadInputNamesTheKey) {
             "cfg.yaml: icp.max_iterations must be >= 0, got -1");
 }
 
-TEST(DatasetConfig, ShippedConfigRoundTripsThroughItsYaml) {
-  const DatasetConfig a =
-      load_dataset_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
-  const DatasetConfig b = parse_dataset_config(to_yaml(a), "round trip");
+TEST(SceneConfig, ShippedConfigRoundTripsThroughItsYaml) {
+  const SceneConfig a =
+      load_scene_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
+  const SceneConfig b = parse_scene_config(to_yaml(a), "round trip");
   EXPECT_EQ(to_yaml(a), to_yaml(b));
   EXPECT_EQ(config_hash(a), config_hash(b));
   EXPECT_EQ(a.dataset.objects.size(), 6u);
-  DatasetConfig c = a;
+  SceneConfig c = a;
   c.dataset.case_weights[2] = 2.0;
   EXPECT_NE(config_hash(a), config_hash(c));
 }

@@ -247,7 +247,7 @@ TEST(Benchmark, TheRemoteBackendOverLoopbackReproducesTheSimBackendsNumbers) {
     }
     EXPECT_EQ(figures["rounds"], remote["by_method"][method]["rounds"]) << method;
   }
-  EXPECT_EQ(compared, 5 * 5 * 5);
+  EXPECT_EQ(compared, 6 * 5 * 5);  // methods x (four cases and overall) x figures
   EXPECT_EQ(sim["detector_confusion"], remote["detector_confusion"]);
   EXPECT_EQ(sim["attributor_confusion"], remote["attributor_confusion"]);
   EXPECT_EQ(sim["seeds"], remote["seeds"]);

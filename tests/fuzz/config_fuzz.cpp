@@ -2,7 +2,7 @@
 // the render, register and robot sections' readers (what `render`, `register`, `run` and
 // `robot-server` read). Properties: no crash or sanitizer report; a bad config is a
 // core::InputError; an accepted one prints as YAML. (Text, not a file: the readers' file entry
-// point adds only the read; parse_dataset_config is left out because it opens the catalog file
+// point adds only the read; parse_scene_config is left out because it opens the catalog file
 // a config names. Object catalogs: catalog_fuzz.cpp.)
 
 #include "core/error.hpp"

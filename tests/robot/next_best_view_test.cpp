@@ -47,12 +47,12 @@ Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner plan
   // Plain ICP on the scene camera's crop, as `posetriage run` does.
   const Frame frame = backend.scene_camera()->capture();
   const core::PointCloud full = frame_points(frame);
-  sim::CropRegion region;
+  core::CropRegion region;
   region.centre = info.region_centre;
   region.radius = info.region_radius;
   region.z_min = info.region_z_min;
   region.z_max = info.region_z_max;
-  const core::PointCloud crop = sim::crop_to_region(full, frame.T_world_cam, region);
+  const core::PointCloud crop = core::crop_to_region(full, frame.T_world_cam, region);
   const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
   const core::IcpResult icp = core::icp(index, crop, T_cam_world * info.T_world_object_init);
   const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;

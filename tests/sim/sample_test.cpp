@@ -119,15 +119,20 @@ TEST_F(SampleTest, BadInitStartsFarAndNoneStartsNear) {
     const Sample bad = make_sample(catalog(), config, ErrorCase::bad_init, 2, i);
     const double off =
         (bad.T_cam_object_init.translation() - bad.T_cam_object.translation()).norm();
-    EXPECT_GE(off, config.cases.bad_init_translation_min - 1e-9);
-    EXPECT_LE(off, config.cases.bad_init_translation_max + 1e-9);
+    const HypothesisOffset& far = config.cases.hypothesis[static_cast<int>(ErrorCase::bad_init)];
+    EXPECT_GE(off, far.translation_min - 1e-9);
+    EXPECT_LE(off, far.translation_max + 1e-9);
     const double turn = rotation_angle(bad);
-    EXPECT_GE(turn, config.cases.bad_init_rotation_min - 1e-6);
-    EXPECT_LE(turn, config.cases.bad_init_rotation_max + 1e-6);
+    EXPECT_GE(turn, far.rotation_min - 1e-6);
+    EXPECT_LE(turn, far.rotation_max + 1e-6);
+    const HypothesisOffset& near = config.cases.hypothesis[static_cast<int>(ErrorCase::none)];
     const Sample none = make_sample(catalog(), config, ErrorCase::none, 2, i);
-    EXPECT_LE(rotation_angle(none), config.cases.nominal_rotation + 1e-6);
-    EXPECT_LE((none.T_cam_object_init.translation() - none.T_cam_object.translation()).norm(),
-              config.cases.nominal_translation + 1e-9);
+    EXPECT_GE(rotation_angle(none), near.rotation_min - 1e-6);
+    EXPECT_LE(rotation_angle(none), near.rotation_max + 1e-6);
+    const double none_off =
+        (none.T_cam_object_init.translation() - none.T_cam_object.translation()).norm();
+    EXPECT_GE(none_off, near.translation_min - 1e-9);
+    EXPECT_LE(none_off, near.translation_max + 1e-9);
   }
 }
 

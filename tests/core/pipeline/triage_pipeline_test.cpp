@@ -99,7 +99,8 @@ Scene make_scene() {
 std::vector<std::string> stages(const TriageResult& r) {
   std::vector<std::string> out;
   for (const StageRecord& s : r.trace)
-    out.push_back(s.stage + ":" + std::to_string(s.round) + ":" + s.decision);
+    out.push_back(std::string(to_string(s.stage)) + ":" + std::to_string(s.round) + ":" +
+                  s.decision);
   return out;
 }
 
@@ -189,7 +190,7 @@ TEST(TriagePipeline, RoundsStopAtKThenTheExhaustedPolicyDecides) {
       EXPECT_FALSE(r.accepted);
       const bool grasp = k > 0 && policy == ExhaustedPolicy::grasp;
       EXPECT_EQ(r.decision, grasp ? Decision::grasp : Decision::give_up) << "K " << k;
-      EXPECT_EQ(r.trace.back().stage, "decide");
+      EXPECT_EQ(r.trace.back().stage, Stage::decide);
     }
   }
 }
@@ -247,7 +248,7 @@ TEST(TriagePipeline, AMissingMitigationIsReportedAndItsRoundUsed) {
   EXPECT_EQ(r.rounds, 1);
   bool reported = false;
   for (const StageRecord& t : r.trace)
-    reported |= t.stage == "mitigate" && t.detail.find("occlusion") != std::string::npos;
+    reported |= t.stage == Stage::mitigate && t.detail.find("occlusion") != std::string::npos;
   EXPECT_TRUE(reported);
   EXPECT_TRUE(r.T_scene_model.isApprox(r.T_icp));
 }

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "experiments/commands/backend.hpp"
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
+#include "experiments/loop/robot_setup.hpp"
 
 namespace posetriage::experiments {
 namespace {
@@ -18,7 +18,7 @@ constexpr const char* kTask =
     "      rotation_xyzw: [0, 0, 0.7071067811865476, 0.7071067811865476]\n";
 
 TEST(RobotTask, ReadsTheTaskAndRoundTripsIt) {
-  const DatasetConfig c = parse_dataset_config(kTask, "run.yaml");
+  const SceneConfig c = parse_scene_config(kTask, "run.yaml");
   ASSERT_TRUE(c.robot.task.has_value());
   const robot::SceneInfo& t = *c.robot.task;
   EXPECT_EQ(t.object, "sugar_box");
@@ -31,11 +31,11 @@ TEST(RobotTask, ReadsTheTaskAndRoundTripsIt) {
   EXPECT_TRUE(t.T_world_object_init.translation().isApprox(Eigen::Vector3d(0.1, -0.05, 0.09)));
   EXPECT_NEAR(t.T_world_object_init.linear()(1, 0), 1.0, 1e-12);  // a quarter turn about z
   // The effective config as text parses back to the same task.
-  const DatasetConfig again = parse_dataset_config(to_yaml(c), "effective");
+  const SceneConfig again = parse_scene_config(to_yaml(c), "effective");
   ASSERT_TRUE(again.robot.task.has_value());
   EXPECT_TRUE(again.robot.task->T_world_object_init.isApprox(t.T_world_object_init, 1e-9));
   EXPECT_EQ(config_hash(again), config_hash(c));
-  EXPECT_FALSE(parse_dataset_config("", "empty").robot.task.has_value());
+  EXPECT_FALSE(parse_scene_config("", "empty").robot.task.has_value());
 }
 
 TEST(RobotTask, BadTasksNameTheirKey) {
@@ -66,7 +66,7 @@ TEST(RobotTask, BadTasksNameTheirKey) {
            {head + "    object: sugar_box\n" + region + pose + "    colour: red\n",
             "robot.task.colour"}}) {
     try {
-      parse_dataset_config(yaml, "run.yaml");
+      parse_scene_config(yaml, "run.yaml");
       ADD_FAILURE() << yaml << " was accepted";
     } catch (const core::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << yaml << "\n" << e.what();
@@ -75,14 +75,13 @@ TEST(RobotTask, BadTasksNameTheirKey) {
 }
 
 TEST(RobotHand, TheOpeningReachesTheSimulatedHandAndThePlannerAndRoundTrips) {
-  const DatasetConfig panda = parse_dataset_config("", "empty");
+  const SceneConfig panda = parse_scene_config("", "empty");
   EXPECT_DOUBLE_EQ(grasp_config(panda.robot).max_opening, 0.08);
-  const DatasetConfig c =
-      parse_dataset_config("robot:\n  hand:\n    max_opening: 0.14\n", "run.yaml");
+  const SceneConfig c = parse_scene_config("robot:\n  hand:\n    max_opening: 0.14\n", "run.yaml");
   EXPECT_DOUBLE_EQ(c.robot.hand_opening, 0.14);
   EXPECT_DOUBLE_EQ(sim_robot_config(c.robot).mount.max_opening, 0.14);
   EXPECT_DOUBLE_EQ(grasp_config(c.robot).max_opening, 0.14);
-  const DatasetConfig again = parse_dataset_config(to_yaml(c), "effective");
+  const SceneConfig again = parse_scene_config(to_yaml(c), "effective");
   EXPECT_DOUBLE_EQ(again.robot.hand_opening, 0.14);
   EXPECT_EQ(config_hash(again), config_hash(c));
   EXPECT_NE(config_hash(panda), config_hash(c));
@@ -98,7 +97,7 @@ TEST(RobotHand, TheOpeningReachesTheSimulatedHandAndThePlannerAndRoundTrips) {
            {"robot:\n  hand:\n    fingers: 3\n", "robot.hand.fingers"},
            {"robot:\n  arm:\n    max_opening: 0.015\n", "robot.arm.max_opening"}}) {
     try {
-      parse_dataset_config(yaml, "run.yaml");
+      parse_scene_config(yaml, "run.yaml");
       ADD_FAILURE() << yaml << " was accepted";
     } catch (const core::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << yaml << "\n" << e.what();
@@ -129,7 +128,7 @@ class FakeRobot : public robot::Robot {
 };
 
 TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes) {
-  const DatasetConfig with_task = parse_dataset_config(kTask, "run.yaml");
+  const SceneConfig with_task = parse_scene_config(kTask, "run.yaml");
   FakeRobot real(false), simulated(true);
   const robot::SceneInfo from_config = pick_task(real, {"", "none", 1}, with_task.robot);
   EXPECT_EQ(from_config.object, "sugar_box");
@@ -141,7 +140,7 @@ TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes)
   EXPECT_EQ(built.object, "cracker_box");
   EXPECT_TRUE(built.has_truth);
   try {
-    pick_task(real, {"", "none", 1}, DatasetConfig{}.robot);
+    pick_task(real, {"", "none", 1}, SceneConfig{}.robot);
     ADD_FAILURE() << "a robot without scenes and a config without a task was accepted";
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), "robot.task");

@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "experiments/learning/train_config.hpp"
+#include "experiments/config/train_config.hpp"
 
 namespace posetriage::experiments {
 

@@ -1,4 +1,4 @@
-#include "experiments/learning/learning_data.hpp"
+#include "experiments/training/learning_data.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

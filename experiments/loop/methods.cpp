@@ -1,4 +1,4 @@
-#include "experiments/benchmark/loop.hpp"
+#include "experiments/loop/methods.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,10 +10,8 @@
 #include "core/pipeline/features.hpp"
 #include "core/pipeline/learned_stages.hpp"
 #include "core/registration/global_registration.hpp"
-#include "experiments/commands/backend.hpp"
-#include "experiments/commands/mitigations.hpp"
+#include "experiments/loop/mitigations.hpp"
 #include "robot/view_source.hpp"
-#include "sim/sample.hpp"
 
 namespace posetriage::experiments {
 
@@ -77,29 +75,8 @@ class TimedViews : public mit::ViewSource {
 
 }  // namespace
 
-pl::Observation observe(robot::Robot& robot, const robot::SceneInfo& info,
-                        const core::ModelIndex& model, const DatasetConfig& scene_config,
-                        std::size_t* crop_points) {
-  robot::Sensor* camera = robot.scene_camera();
-  if (camera == nullptr)
-    throw core::InputError("robot", "it has no scene camera to look at the table with");
-  const robot::Frame frame = camera->capture();
-  const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
-  pl::Observation obs;
-  obs.model = &model;
-  obs.full_scene = robot::frame_points(frame);
-  const core::PointCloud crop =
-      sim::crop_to_region(obs.full_scene, frame.T_world_cam, task_region(info));
-  if (crop_points != nullptr) *crop_points = crop.size();
-  obs.scene = pl::target_cloud(crop, target_cloud_config(scene_config.dataset));
-  obs.T_world_scene = frame.T_world_cam;
-  obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
-  obs.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
-  return obs;
-}
-
 LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods,
-                         const DatasetConfig& scene_config)
+                         const SceneConfig& scene_config)
     : config_(config), scene_config_(scene_config) {
   mitigation_config_ = load_mitigation_config(config.mitigation_config);
   pipeline_ = config.pipeline;
@@ -139,9 +116,16 @@ std::string LoopMethods::attributor_description() const {
          m.created_by + " on data " + m.data_hash;
 }
 
-pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::Robot& robot,
-                                  std::uint64_t seed, const pl::Observation& obs,
-                                  const scenes::ObjectSpec& object, bool& moved_robot) {
+pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, MethodScene& scene) {
+  if (method == Method::hypothesis) {
+    // The start itself: what grasping without any estimation would do.
+    pl::TriageResult r;
+    r.decision = pl::Decision::grasp;
+    r.reason = "the initial hypothesis, no estimation";
+    r.T_scene_model = obs.T_scene_model_init;
+    r.T_icp = obs.T_scene_model_init;
+    return r;
+  }
   if (method == Method::icp) {
     pl::TriageResult r = pl::mitigate_all(obs, pl::Mitigations{}, pipeline_);
     r.reason = "plain ICP from the hypothesis";
@@ -150,32 +134,37 @@ pl::TriageResult LoopMethods::run(Method method, core::ErrorCase truth, robot::R
   if ((method == Method::global_registration && !global_) ||
       (method == Method::posetriage && !attributor_) ||
       ((method == Method::posetriage || method == Method::oracle) && !detector_) ||
-      (method != Method::global_registration && !bo_icp_)) {
+      (method != Method::global_registration && !bo_icp_) ||
+      (method == Method::global_registration && scene.object == nullptr)) {
     throw std::logic_error("LoopMethods: " + to_string(method) + " was not set up");
   }
-  if (method == Method::global_registration) return global_->run(obs, object, seed);
+  if (method == Method::global_registration) return global_->run(obs, *scene.object, scene.seed);
   // A fresh next-best-view on a fresh view source: its noise draws from the scene's seed, so
   // every method that moves the camera sees the same wrist captures.
-  robot::RobotViewSourceConfig camera = mitigation_config_.next_best_view.camera;
-  camera.sensor = scene_config_.render.sample.sensor;
-  camera.seed = seed;
-  robot::RobotViewSource robot_views(robot, camera);
-  TimedViews views(robot_views);
-  mit::NextBestView nbv(views, mitigation_config_.next_best_view.mitigation);
-  const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), &nbv};
+  std::unique_ptr<robot::RobotViewSource> robot_views;
+  std::unique_ptr<TimedViews> views;
+  std::unique_ptr<mit::Mitigation> nbv;
+  if (scene.robot != nullptr) {
+    robot_views = wrist_views(*scene.robot, mitigation_config_, scene_config_.render.sample.sensor,
+                              scene.seed);
+    views = std::make_unique<TimedViews>(*robot_views);
+    nbv = make_mitigation(core::ErrorCase::occlusion, mitigation_config_, {views.get()});
+  }
+  const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), nbv.get()};
   pl::TriageResult r;
   if (method == Method::always_mitigate) {
     r = pl::mitigate_all(obs, mitigations, pipeline_);
   } else {
-    const pl::OracleAttributor oracle(truth);
+    const pl::OracleAttributor oracle(scene.truth);
     const pl::ErrorAttributor& attributor =
         method == Method::oracle ? static_cast<const pl::ErrorAttributor&>(oracle) : *attributor_;
     r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
   }
-  r.ms.robot = views.ms;
-  moved_robot =
-      moved_robot || std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
-        return t.stage == "mitigate" && t.decision == "next_best_view";
+  r.ms.robot = views ? views->ms : 0.0;
+  scene.moved_robot =
+      scene.moved_robot ||
+      std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
+        return t.stage == pl::Stage::mitigate && t.mitigated == core::ErrorCase::occlusion;
       });
   return r;
 }

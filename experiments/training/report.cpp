@@ -1,4 +1,4 @@
-#include "experiments/learning/report.hpp"
+#include "experiments/training/report.hpp"
 
 #include <algorithm>
 #include <array>

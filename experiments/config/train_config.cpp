@@ -1,4 +1,4 @@
-#include "experiments/learning/train_config.hpp"
+#include "experiments/config/train_config.hpp"
 
 #include <cmath>
 #include <sstream>

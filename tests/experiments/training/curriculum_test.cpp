@@ -2,7 +2,7 @@
 // configured points, the drawn examples follow them, empty folders get none, bad schedules are
 // refused.
 
-#include "experiments/learning/curriculum.hpp"
+#include "experiments/training/curriculum.hpp"
 
 #include <gtest/gtest.h>
 

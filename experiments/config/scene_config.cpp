@@ -1,4 +1,4 @@
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -17,9 +17,13 @@ namespace {
 constexpr const char* kCaseNames[] = {"none", "noise", "bad_init", "occlusion"};
 
 void read_dataset(YamlReader r, DatasetSettings& d) {
+  if (r.has("model_points")) {
+    r.fail("model_points",
+           "is model.points now: the model cloud of the training data and of the loop is one "
+           "setting (the model section)");
+  }
   r.read("num_samples", d.num_samples)
       .read("points", d.points)
-      .read("model_points", d.model_points)
       .read("chunk_size", d.chunk_size)
       .read("depth_scale", d.depth_scale)
       .read("isolated_radius", d.isolated_radius)
@@ -48,9 +52,6 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
     r.fail("num_samples", "must be >= 1, got " + std::to_string(d.num_samples));
   if (d.points < 16 || d.points > 1'000'000)
     r.fail("points", "must be in [16, 1000000], got " + std::to_string(d.points));
-  if (d.model_points < 16 || d.model_points > 1'000'000) {
-    r.fail("model_points", "must be in [16, 1000000], got " + std::to_string(d.model_points));
-  }
   if (d.chunk_size < 1 || d.chunk_size > 100000) {
     r.fail("chunk_size", "must be in [1, 100000], got " + std::to_string(d.chunk_size));
   }
@@ -63,8 +64,8 @@ void read_dataset(YamlReader r, DatasetSettings& d) {
   r.finish();
 }
 
-DatasetConfig read_config(YamlReader root) {
-  DatasetConfig config;
+SceneConfig read_config(YamlReader root) {
+  SceneConfig config;
   read_render_sections(root, config.render);
   read_register_sections(root, config.registration);
   read_dataset(root.section("dataset"), config.dataset);
@@ -84,22 +85,22 @@ DatasetConfig read_config(YamlReader root) {
 
 }  // namespace
 
-DatasetConfig load_dataset_config(const std::string& file) {
+SceneConfig load_scene_config(const std::string& file) {
   return read_config(YamlReader::load_file(file));
 }
 
-DatasetConfig parse_dataset_config(const std::string& yaml, const std::string& where) {
+SceneConfig parse_scene_config(const std::string& yaml, const std::string& where) {
   return read_config(YamlReader::load_text(yaml, where));
 }
 
-std::string to_yaml(const DatasetConfig& config) {
+std::string to_yaml(const SceneConfig& config) {
   const DatasetSettings& d = config.dataset;
   std::ostringstream os;
   os.precision(10);
   os << to_yaml(config.render) << to_yaml(config.registration);
   os << "dataset:\n  num_samples: " << d.num_samples << "\n  points: " << d.points
-     << "\n  model_points: " << d.model_points << "\n  chunk_size: " << d.chunk_size
-     << "\n  depth_scale: " << d.depth_scale << "\n  isolated_radius: " << d.isolated_radius
+     << "\n  chunk_size: " << d.chunk_size << "\n  depth_scale: " << d.depth_scale
+     << "\n  isolated_radius: " << d.isolated_radius
      << "\n  isolated_neighbours: " << d.isolated_neighbours
      << "\n  grasp_labels: " << (d.grasp_labels ? "true" : "false") << "\n";
   if (!d.objects.empty()) {
@@ -113,7 +114,7 @@ std::string to_yaml(const DatasetConfig& config) {
   return os.str();
 }
 
-std::string config_hash(const DatasetConfig& config) {
+std::string config_hash(const SceneConfig& config) {
   return sha256_hex(to_yaml(config)).substr(0, 16);
 }
 

@@ -1,4 +1,4 @@
-#include "experiments/learning/split.hpp"
+#include "experiments/training/split.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "experiments/commands/backend.hpp"
+#include "experiments/loop/robot_setup.hpp"
 
 #include "core/error.hpp"
 #include "robot/remote/remote_robot.hpp"
@@ -6,7 +6,7 @@
 
 namespace posetriage::experiments {
 
-std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const DatasetConfig& config,
+std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const SceneConfig& config,
                                          const scenes::ObjectCatalog& catalog) {
   if (backend == "sim") {
     return std::make_unique<robot::SimBackend>(catalog, config.render.sample,
@@ -16,8 +16,8 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const Datas
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");
 }
 
-sim::CropRegion task_region(const robot::SceneInfo& info) {
-  sim::CropRegion region;
+core::CropRegion task_region(const robot::SceneInfo& info) {
+  core::CropRegion region;
   region.centre = info.region_centre;
   region.radius = info.region_radius;
   region.z_min = info.region_z_min;

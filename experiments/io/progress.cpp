@@ -1,4 +1,4 @@
-#include "experiments/dataset/progress.hpp"
+#include "experiments/io/progress.hpp"
 
 #include <unistd.h>
 
@@ -36,16 +36,23 @@ void Progress::finish() {
   if (enabled_ && tty_ && drawn_) std::fprintf(stderr, "\n");
 }
 
+void Progress::clear() {
+  if (enabled_ && tty_ && drawn_) std::fprintf(stderr, "\r%*s\r", 110, "");
+  drawn_ = false;
+}
+
 void Progress::draw(double now) {
   if (!enabled_) return;
   drawn_ = true;
   const double rate = (done_ - start_done_) / std::max(1e-9, now);
   const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
   const int width = 30, filled = total_ > 0 ? width * done_ / total_ : width;
-  std::fprintf(stderr, "%s[%s%s] %d/%d %s (%d rejected)  %.2f/s  ETA %dm%02ds%s%s%s",
-               tty_ ? "\r" : "", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+  const std::string rejected =
+      rejected_ > 0 ? " (" + std::to_string(rejected_) + " rejected)" : std::string();
+  std::fprintf(stderr, "%s[%s%s] %d/%d %s%s  %.2f/s  ETA %dm%02ds%s%s%s", tty_ ? "\r" : "",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
                std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done_, total_,
-               unit_.c_str(), rejected_, rate, static_cast<int>(eta) / 60,
+               unit_.c_str(), rejected.c_str(), rate, static_cast<int>(eta) / 60,
                static_cast<int>(eta) % 60, note_.empty() ? "" : "  ", note_.c_str(),
                tty_ ? "" : "\n");
   std::fflush(stderr);

@@ -1,4 +1,4 @@
-#include "experiments/learning/reconstruction_data.hpp"
+#include "experiments/training/reconstruction_data.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,7 +9,7 @@
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/io/sha256.hpp"
-#include "experiments/learning/learning_data.hpp"
+#include "experiments/training/learning_data.hpp"
 
 namespace posetriage::experiments {
 

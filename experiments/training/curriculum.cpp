@@ -1,4 +1,4 @@
-#include "experiments/learning/curriculum.hpp"
+#include "experiments/training/curriculum.hpp"
 
 #include <algorithm>
 

@@ -1,0 +1,20 @@
+#include "core/geometry/region_crop.hpp"
+
+#include <cmath>
+
+namespace posetriage::core {
+
+PointCloud crop_to_region(const PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
+                          const CropRegion& region) {
+  PointCloud cropped;
+  for (const Eigen::Vector3d& p_cam : cloud.points) {
+    const Eigen::Vector3d p = T_world_cam * p_cam;
+    if (p.z() > region.z_min && p.z() < region.z_max &&
+        std::hypot(p.x() - region.centre.x(), p.y() - region.centre.y()) < region.radius) {
+      cropped.points.push_back(p_cam);
+    }
+  }
+  return cropped;
+}
+
+}  // namespace posetriage::core

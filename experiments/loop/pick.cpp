@@ -1,0 +1,100 @@
+#include "experiments/loop/pick.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+#include "core/pipeline/features.hpp"
+#include "experiments/loop/robot_setup.hpp"
+
+namespace posetriage::experiments {
+
+namespace pl = core::pipeline;
+
+Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
+  robot::Sensor* camera = robot.scene_camera();
+  if (camera == nullptr)
+    throw core::InputError("robot", "it has no scene camera to look at the table with");
+  const robot::Frame frame = camera->capture();
+  Capture c;
+  c.full_scene = robot::frame_points(frame);
+  c.T_world_cam = frame.T_world_cam;
+  c.crop = core::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
+  return c;
+}
+
+pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
+                        const core::ModelIndex& model, const SceneConfig& scene_config) {
+  const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
+  pl::Observation obs;
+  obs.model = &model;
+  obs.full_scene = capture.full_scene;
+  obs.scene = pl::target_cloud(capture.crop, target_cloud_config(scene_config.dataset));
+  obs.T_world_scene = capture.T_world_cam;
+  obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
+  obs.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+  return obs;
+}
+
+core::mitigation::Input mitigation_input(const Capture& capture, const robot::SceneInfo& info,
+                                         const core::ModelIndex& model) {
+  const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
+  core::mitigation::Input input;
+  input.model = &model;
+  input.scene = capture.crop;
+  input.full_scene = capture.full_scene;
+  input.T_world_scene = capture.T_world_cam;
+  input.T_scene_model_init = T_cam_world * info.T_world_object_init;
+  input.T_scene_model = input.T_scene_model_init;
+  input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+  return input;
+}
+
+Pick::Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo info,
+           const ObjectModel& model, const SceneConfig& scene_config)
+    : robot_(robot),
+      request_(std::move(request)),
+      info_(std::move(info)),
+      model_(model),
+      scene_config_(scene_config) {
+  const Capture capture = capture_task(robot_, info_);
+  crop_points_ = capture.crop.size();
+  observation_ = observe(capture, info_, *model_.index, scene_config_);
+}
+
+pl::TriageResult Pick::estimate(LoopMethods& methods, Method method, core::ErrorCase truth) {
+  if (method != Method::hypothesis && method != Method::icp &&
+      method != Method::global_registration) {
+    restore();
+  }
+  MethodScene scene{truth, &robot_, request_.seed, model_.spec};
+  pl::TriageResult r = methods.run(method, observation_, scene);
+  dirty_ = dirty_ || scene.moved_robot;
+  return r;
+}
+
+robot::GraspResult Pick::grasp(const Eigen::Isometry3d& T_world_object) {
+  restore();
+  dirty_ = true;
+  return robot::execute_grasp(robot_, *model_.spec, info_.object_id, T_world_object,
+                              grasp_config(scene_config_.robot));
+}
+
+void Pick::restore() {
+  if (!dirty_) return;
+  robot::SceneInfo again;
+  try {
+    again = robot_.prepare(request_);
+  } catch (const robot::UnsupportedError&) {
+    dirty_ = false;  // a real arm: it goes on from where it is
+    return;
+  }
+  if (info_.has_truth && !again.T_world_object_truth.isApprox(info_.T_world_object_truth, 1e-9)) {
+    throw std::runtime_error(
+        "seed " + std::to_string(request_.seed) +
+        " built a different scene the second time; the methods would not see the same scene");
+  }
+  dirty_ = false;
+}
+
+}  // namespace posetriage::experiments
