@@ -28,6 +28,7 @@ add_library(posetriage_experiments_config
   ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp
   config/benchmark_config.cpp
   config/bo_icp_config.cpp
+  config/grasp_file.cpp
   config/mitigation_config.cpp
   config/nbv_config.cpp
   config/pose_file.cpp
@@ -117,6 +118,7 @@ posetriage_target_defaults(posetriage_experiments_benchmark)
 add_library(posetriage_experiments_commands
   commands/benchmark_command.cpp
   commands/generate_command.cpp
+  commands/grasps_command.cpp
   commands/icp_baseline_command.cpp
   commands/learning_command.cpp
   commands/mitigate_command.cpp

@@ -49,6 +49,10 @@ constexpr CommandEntry kCommands[] = {
      "Refine and triage pose hypotheses on recorded depth in the BOP layout (another estimator's "
      "CSV or perturbed truth)",
      &posetriage::experiments::add_refine_command},
+    {"grasps",
+     "Compute an object's grasp set, validate it in physics and write it (YAML + PNG) to edit "
+     "and reuse",
+     &posetriage::experiments::add_grasps_command},
     {"benchmark",
      "Run every method on the same simulated scenes per error case, grasp, and report Table III",
      &posetriage::experiments::add_benchmark_command},

@@ -1,7 +1,9 @@
 # posetriage's object catalog: YCB objects with their published sizes and masses (Calli et al.,
 # "The YCB object and model set", 2015). Built-in shapes need no download; `mesh` entries name a
 # folder of the configured mesh directory holding visual.obj and collision.obj (../shared/ycb).
-# size: box edge lengths x y z, or cylinder diameter and height (m). mass in kg.
+# size: box edge lengths x y z, or cylinder diameter and height (m). mass in kg. grasps (any
+# entry, optional): a grasp file (relative to the working directory) whose grasps replace or rank
+# ahead of the object's own; `posetriage grasps` writes one (docs/grasps.md).
 
 builtin:
   - {name: master_chef_can,  shape: cylinder, diameter: 0.102, height: 0.139, mass: 0.414, friction: 0.5, rgba: [0.15, 0.30, 0.65, 1]}
@@ -25,3 +27,10 @@ mesh:
   - {name: ycb_gelatin_box,      mesh: 009_gelatin_box,      mass: 0.097, friction: 0.3, rgba: [0.90, 0.45, 0.55, 1]}
   - {name: ycb_potted_meat_can,  mesh: 010_potted_meat_can,  mass: 0.370, friction: 0.6, rgba: [0.25, 0.35, 0.75, 1]}
   - {name: ycb_foam_brick,       mesh: 061_foam_brick,       mass: 0.028, friction: 0.5, rgba: [0.80, 0.20, 0.20, 1]}
+  # Other shapes, in a coarse form (visual.obj is the convex decomposition; origins off-centre).
+  - {name: ycb_chips_can,        mesh: 001_chips_can,        mass: 0.205, friction: 0.5, rgba: [0.85, 0.75, 0.20, 1]}
+  - {name: ycb_strawberry,       mesh: 012_strawberry,       mass: 0.018, friction: 0.5, rgba: [0.85, 0.10, 0.15, 1]}
+  - {name: ycb_pear,             mesh: 016_pear,             mass: 0.049, friction: 0.6, rgba: [0.75, 0.80, 0.25, 1]}
+  - {name: ycb_hammer,           mesh: 048_hammer,           mass: 0.665, friction: 1.0, rgba: [0.45, 0.35, 0.30, 1]}
+  - {name: ycb_medium_clamp,     mesh: 050_medium_clamp,     mass: 0.059, friction: 0.6, rgba: [0.90, 0.50, 0.10, 1]}
+  - {name: ycb_tennis_ball,      mesh: 056_tennis_ball,      mass: 0.058, friction: 0.8, rgba: [0.80, 0.90, 0.20, 1]}

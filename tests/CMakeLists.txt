@@ -84,6 +84,7 @@ add_executable(posetriage_experiments_tests
   experiments/catalog_grasp_test.cpp
   experiments/cli_test.cpp
   experiments/config/bo_icp_config_test.cpp
+  experiments/config/grasp_file_test.cpp
   experiments/config/hypothesis_config_test.cpp
   experiments/config/pose_file_test.cpp
   experiments/config/robot_task_test.cpp

@@ -56,6 +56,7 @@ void add_robot_server_command(CLI::App& app, std::function<int()>& run);
 void add_train_command(CLI::App& app, std::function<int()>& run);
 void add_eval_command(CLI::App& app, std::function<int()>& run);
 void add_mitigate_command(CLI::App& app, std::function<int()>& run);
+void add_grasps_command(CLI::App& app, std::function<int()>& run);
 void add_benchmark_command(CLI::App& app, std::function<int()>& run);
 void add_demo_command(CLI::App& app, std::function<int()>& run);
 void add_refine_command(CLI::App& app, std::function<int()>& run);
