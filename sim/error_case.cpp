@@ -10,7 +10,7 @@
 namespace posetriage::sim {
 
 std::array<HypothesisOffset, 4> default_hypothesis_offsets() {
-  const HypothesisOffset nominal{0.015, 0.03, 0.1745, 0.4363};
+  const HypothesisOffset nominal{0.03, 0.05, 0.349, 0.611};
   const HypothesisOffset far{0.15, 0.30, 1.571, 3.1416};
   return {nominal, nominal, far, nominal};
 }

@@ -28,9 +28,9 @@ struct HypothesisOffset {
 };
 
 /// The hypothesis offsets of the default protocol, per case (none, noise, bad_init, occlusion):
-/// none, noise and occlusion start 1.5-3 cm and 10-25 deg off, far enough that grasping at the
+/// none, noise and occlusion start 3-5 cm and 20-35 deg off, far enough that grasping at the
 /// hypothesis itself mostly fails, yet inside ICP's basin on clean data; bad_init 15-30 cm and
-/// 90-180 deg off, beyond it.
+/// 90-180 deg off, beyond it (docs/benchmark.md has the measurements they were chosen on).
 std::array<HypothesisOffset, 4> default_hypothesis_offsets();
 /// The near protocol (the paper's setup: objects placed near fixed hypotheses): none, noise and
 /// occlusion at most 1 cm and 10 deg off; bad_init as in the default.

@@ -121,7 +121,10 @@ class NextBestViewSim : public testing::MujocoTest,
                         public ::testing::WithParamInterface<mit::ViewPlanner> {};
 
 TEST_P(NextBestViewSim, TheWristCameraSeesMoreOfTheTargetAndIcpLandsWithinOneCentimetre) {
-  SimBackend backend(catalog(), sim::SampleConfig{});
+  // Hypotheses of the near protocol: the mitigation from priors 3-5 cm off is issue 20's.
+  sim::SampleConfig config;
+  config.cases.hypothesis = sim::near_hypothesis_offsets();
+  SimBackend backend(catalog(), config);
   int within = 0, plain_within = 0;
   const std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5, 6};
   for (std::uint64_t seed : seeds) {

@@ -66,9 +66,9 @@ cases:
   # none / noise / occlusion far enough that grasping at the hypothesis mostly fails, yet inside
   # ICP's basin on clean data; configs/benchmark_near.yaml has the near protocol (<= 1 cm, 10 deg).
   hypothesis:
-    none:      {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}   # 1.5-3 cm, 10-25 deg
-    noise:     {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}
-    occlusion: {translation: [0.015, 0.03], rotation: [0.1745, 0.4363]}
+    none:      {translation: [0.03, 0.05], rotation: [0.349, 0.611]}      # 3-5 cm, 20-35 deg
+    noise:     {translation: [0.03, 0.05], rotation: [0.349, 0.611]}
+    occlusion: {translation: [0.03, 0.05], rotation: [0.349, 0.611]}
     bad_init:  {translation: [0.15, 0.30], rotation: [1.571, 3.1416]}     # 15-30 cm, 90-180 deg
   visible_min: 0.15              # occlusion: visible fraction of the target, lowest
   visible_max: 0.60              # occlusion: highest
