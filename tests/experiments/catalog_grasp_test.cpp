@@ -10,6 +10,7 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
 #include "robot/grasp.hpp"
+#include "robot/sim/grasp_validation.hpp"
 #include "robot/sim/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
@@ -62,6 +63,18 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
     // Not grasped yet (docs/grasps.md: the jaws end closed on nothing); issue 18 stays open.
     if (o.name == "ycb_strawberry" || o.name == "ycb_hammer" || o.name == "ycb_medium_clamp")
       continue;
+    // The round coarse meshes with their set validated in physics, as the grasp bench plans them
+    // (of the pear's sampled grasps, one in five drops it).
+    if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball") {
+      robot::GraspValidationConfig validation;
+      validation.candidates = 4;
+      validation.offset_trials = 1;
+      const robot::GraspConfig grasping = grasp_config(panda);
+      const robot::GraspSet set =
+          robot::validated_grasps(o, grasping, sim_robot_config(panda), validation);
+      ASSERT_FALSE(set.grasps.empty()) << o.name;
+      robot::use_grasps(o, grasping.max_opening - 0.01, set.grasps);
+    }
     if (o.name.find("master_chef_can") != std::string::npos ||
         o.name.find("chips_can") != std::string::npos) {
       // 10.2 and 7.9 cm across: no grasp fits the Panda hand's widest grasp, 7 cm; a wider hand
