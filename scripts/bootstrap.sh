@@ -18,7 +18,7 @@ readonly packages=(
   libeigen3-dev libpcl-dev libnanoflann-dev libassimp-dev libnlopt-cxx-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libosmesa6-dev libtorch-dev
   libopenblas-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libpng-dev libhdf5-dev libssl-dev
-  libcairo2-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libcairo2-dev libqhull-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   clang libclang-rt-14-dev llvm-14 clang-format-14
 )
 

@@ -19,7 +19,7 @@
 
 #include "core/error.hpp"
 #include "experiments/config/render_config.hpp"
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "robot/grasp.hpp"
 #include "robot/sim/grasp_validation.hpp"
 #include "robot/sim/sim_robot.hpp"
@@ -70,7 +70,7 @@ int run(const std::vector<std::string>& args) {
       positional.push_back(args[i]);
     }
   }
-  const experiments::DatasetConfig config = experiments::load_dataset_config(positional.at(0));
+  const experiments::SceneConfig config = experiments::load_scene_config(positional.at(0));
   int scenes = 20;
   if (positional.size() > 1) {
     const std::string& text = positional[1];

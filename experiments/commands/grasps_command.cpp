@@ -13,7 +13,7 @@
 #include "experiments/config/grasp_file.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
-#include "experiments/dataset/dataset_config.hpp"
+#include "experiments/config/scene_config.hpp"
 #include "experiments/io/output_dir.hpp"
 #include "experiments/io/png_writer.hpp"
 #include "robot/sim/grasp_validation.hpp"
@@ -106,7 +106,7 @@ void write_picture(const std::string& path, const scenes::ObjectSpec& object,
 }
 
 int run_grasps(const GraspsOptions& options) {
-  const DatasetConfig config = load_dataset_config(options.config);
+  const SceneConfig config = load_scene_config(options.config);
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
   const scenes::ObjectSpec& object = catalog.find(options.object);
   OutputDir out(options.out, options.force);
