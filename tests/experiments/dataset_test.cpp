@@ -583,6 +583,9 @@ TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
   std::string config = kConfig;
   config.replace(config.find("num_samples: 12"), 15, "num_samples: 8");
   config += "  grasp_labels: true\n";
+  // Clean scenes start near the truth (the near protocol): the assertion below is about labels
+  // of estimates that converged, not about ICP's basin from the default protocol's far starts.
+  config += "cases:\n  hypothesis:\n    none: {translation: [0, 0.01], rotation: [0, 0.1745]}\n";
   GenerateOptions o;
   o.out = (dir.path() / "grasp").string();
   o.seed = 7;
