@@ -23,11 +23,11 @@
 #include "experiments/config/train_config.hpp"
 #include "experiments/io/output_dir.hpp"
 #include "experiments/io/progress.hpp"
+#include "experiments/revision.hpp"
 #include "experiments/training/curriculum.hpp"
 #include "experiments/training/learning_data.hpp"
 #include "experiments/training/report.hpp"
 #include "experiments/training/split.hpp"
-#include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
 

@@ -28,14 +28,14 @@
 #include "experiments/io/output_dir.hpp"
 #include "experiments/io/progress.hpp"
 #include "experiments/io/statistics.hpp"
-#include "experiments/training/learning_data.hpp"
-#include "experiments/training/reconstruction_data.hpp"
-#include "experiments/training/report.hpp"
 #include "experiments/loop/mitigations.hpp"
 #include "experiments/loop/object_models.hpp"
 #include "experiments/loop/pick.hpp"
 #include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
+#include "experiments/training/learning_data.hpp"
+#include "experiments/training/reconstruction_data.hpp"
+#include "experiments/training/report.hpp"
 #include "robot/view_source.hpp"
 
 namespace posetriage::experiments {

@@ -23,11 +23,11 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "experiments/config/train_config.hpp"
+#include "experiments/revision.hpp"
 #include "experiments/training/learning_data.hpp"
 #include "experiments/training/reconstruction_data.hpp"
 #include "experiments/training/report.hpp"
 #include "experiments/training/split.hpp"
-#include "experiments/revision.hpp"
 
 namespace posetriage::experiments {
 
