@@ -1,6 +1,7 @@
 add_library(posetriage_scenes
   collision_parts.cpp
   object_spec.cpp
+  procedural.cpp
   scene_mjcf.cpp
 )
 target_include_directories(posetriage_scenes PUBLIC ${PROJECT_SOURCE_DIR})

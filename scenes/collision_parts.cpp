@@ -121,6 +121,131 @@ bool make_part(const core::TriangleMesh& mesh, const std::vector<std::size_t>& t
 
 }  // namespace
 
+core::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points) {
+  ConvexPart part;
+  if (points.size() < 4 || !convex_hull(points, part)) return {};
+  // Only the vertices the hull's triangles use, in the order of their first use.
+  core::TriangleMesh mesh;
+  std::map<int, int> index;
+  for (const Eigen::Vector3i& t : part.mesh.triangles) {
+    Eigen::Vector3i f;
+    for (int k = 0; k < 3; ++k) {
+      const auto [at, added] = index.emplace(t[k], static_cast<int>(mesh.vertices.size()));
+      if (added) mesh.vertices.push_back(points[static_cast<std::size_t>(t[k])]);
+      f[k] = at->second;
+    }
+    mesh.triangles.push_back(f);
+  }
+  return mesh;
+}
+
+namespace {
+
+using Polygon = std::vector<Eigen::Vector3d>;
+
+// Splits the convex polygon `poly` by h(p) = n.p - d: the piece where h > 0 into `out`, the rest
+// into `in` (Sutherland-Hodgman for one plane).
+void split(const Polygon& poly, const Eigen::Vector3d& n, double d, Polygon& in, Polygon& out) {
+  in.clear();
+  out.clear();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector3d &a = poly[i], &b = poly[(i + 1) % poly.size()];
+    const double ha = n.dot(a) - d, hb = n.dot(b) - d;
+    (ha > 0.0 ? out : in).push_back(a);
+    if ((ha > 0.0) != (hb > 0.0)) {
+      const Eigen::Vector3d p = a + (b - a) * (ha / (ha - hb));
+      in.push_back(p);
+      out.push_back(p);
+    }
+  }
+  if (in.size() < 3) in.clear();
+  if (out.size() < 3) out.clear();
+}
+
+// The pieces of `poly` (on a face of a part with unit normal `normal`) outside `part`, appended
+// to `pieces`. `part_owns`: a coincident face of `part` facing the same way owns the overlap.
+void subtract(const Polygon& poly, const Eigen::Vector3d& normal, const ConvexPart& part,
+              bool part_owns, double tolerance, std::vector<Polygon>& pieces) {
+  Polygon rest = poly, in, out;
+  for (const Eigen::Vector4d& plane : part.planes) {
+    const Eigen::Vector3d n = plane.head<3>();
+    // A polygon in the plane of this face: outside unless the faces oppose or the part owns it.
+    bool coplanar = true;
+    for (const auto& p : rest) coplanar = coplanar && std::abs(n.dot(p) - plane[3]) <= tolerance;
+    if (coplanar) {
+      const double facing = n.dot(normal);
+      if (facing < -0.999 || (facing > 0.999 && part_owns)) continue;
+      pieces.push_back(rest);
+      return;
+    }
+    split(rest, n, plane[3] + tolerance, in, out);
+    if (!out.empty()) pieces.push_back(out);
+    if (in.empty()) return;
+    rest.swap(in);
+  }
+  // What is left lies inside the part.
+}
+
+}  // namespace
+
+std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
+                                                const std::vector<int>& triangle_part,
+                                                double tolerance) {
+  if (triangle_part.size() != mesh.triangles.size()) return std::nullopt;
+  std::map<int, std::vector<std::size_t>> groups;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) groups[triangle_part[t]].push_back(t);
+  if (groups.size() < 2) return std::nullopt;
+  // Every group must be a convex part: its vertices on its hull.
+  std::vector<ConvexPart> parts;
+  std::vector<int> part_of(mesh.triangles.size(), -1);
+  for (const auto& [group, triangles] : groups) {
+    ConvexPart part;
+    if (!make_part(mesh, triangles, part)) continue;  // no volume: left as it is
+    for (const auto& v : part.mesh.vertices)
+      if (part.outside(v) < -tolerance) return std::nullopt;
+    for (const std::size_t t : triangles) part_of[t] = static_cast<int>(parts.size());
+    parts.push_back(std::move(part));
+  }
+  core::TriangleMesh surface;
+  std::map<std::array<double, 3>, int> index;
+  const auto vertex = [&](const Eigen::Vector3d& p) {
+    const auto [at, added] =
+        index.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, surface.vertices.size());
+    if (added) surface.vertices.push_back(p);
+    return at->second;
+  };
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3i& f = mesh.triangles[t];
+    std::vector<Polygon> pieces{{mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]}};
+    const Eigen::Vector3d cross = (pieces[0][1] - pieces[0][0]).cross(pieces[0][2] - pieces[0][0]);
+    if (!(cross.norm() > 0.0)) continue;
+    const Eigen::Vector3d normal = cross.normalized();
+    Eigen::AlignedBox3d box;
+    for (const auto& p : pieces[0]) box.extend(p);
+    const int own = part_of[t];
+    for (std::size_t j = 0; j < parts.size() && !pieces.empty(); ++j) {
+      if (static_cast<int>(j) == own) continue;
+      const ConvexPart& other = parts[j];
+      if ((box.min().array() > other.box_max.array() + tolerance).any() ||
+          (box.max().array() < other.box_min.array() - tolerance).any())
+        continue;
+      std::vector<Polygon> kept;
+      for (const Polygon& piece : pieces)
+        subtract(piece, normal, other, own < 0 || static_cast<int>(j) < own, tolerance, kept);
+      pieces.swap(kept);
+    }
+    // Fan triangles of the pieces, wound as the original triangle.
+    for (const Polygon& piece : pieces) {
+      const int a = vertex(piece[0]);
+      for (std::size_t k = 1; k + 1 < piece.size(); ++k) {
+        if (!((piece[k] - piece[0]).cross(piece[k + 1] - piece[0]).norm() > 1e-14)) continue;
+        surface.triangles.emplace_back(a, vertex(piece[k]), vertex(piece[k + 1]));
+      }
+    }
+  }
+  return surface;
+}
+
 std::vector<ConvexPart> split_convex_parts(const core::TriangleMesh& mesh,
                                            const std::vector<int>& triangle_part,
                                            const std::string& where) {

@@ -5,6 +5,7 @@
 // one geom per part), and the mass distribution of the union of those pieces.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,20 @@ struct CollisionGeometry {
 std::vector<ConvexPart> split_convex_parts(const core::TriangleMesh& mesh,
                                            const std::vector<int>& triangle_part,
                                            const std::string& where);
+
+/// The convex hull of `points` as a closed mesh wound outward that holds only the hull's own
+/// vertices (points inside it or on a face between its vertices are left out); empty if the
+/// points span no volume.
+core::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points);
+
+/// The outer surface of a mesh made of overlapping convex parts (`triangle_part`: each triangle's
+/// group): every triangle with its pieces inside another part cut away, and of two coincident
+/// faces one (facing the same way: the part listed first keeps it; facing each other: neither,
+/// they are internal). Nullopt for a mesh whose groups are not all convex (a vertex deeper than
+/// `tolerance` inside its group's hull) or that has fewer than two groups.
+std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
+                                                const std::vector<int>& triangle_part,
+                                                double tolerance = 1e-5);
 
 /// Uniform-density mass distribution of the union of `parts`, integrated on a grid of about
 /// `cells` cells over their bounding box (overlaps count once).

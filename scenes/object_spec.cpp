@@ -1,13 +1,38 @@
 #include "scenes/object_spec.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <mutex>
 
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
+#include "core/io/obj_format.hpp"
+#include "scenes/collision_parts.hpp"
+#include "scenes/procedural.hpp"
 
 namespace posetriage::scenes {
+
+namespace {
+
+// A visual file's surface: an OBJ of several convex groups that overlap (the coarse YCB meshes,
+// procedural objects) loses the faces inside other groups, so that samples of it lie on the
+// object's outside; any other file as it is.
+core::TriangleMesh load_surface(const std::string& file) {
+  std::string extension = file.size() >= 4 ? file.substr(file.size() - 4) : "";
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".obj") {
+    try {
+      const core::ObjContents obj = core::read_obj(file);
+      if (auto outer = outer_surface(obj.mesh, obj.triangle_part)) return std::move(*outer);
+    } catch (const core::InputError&) {
+      // Beyond the strict reader (assimp reads more of the format): as a single surface.
+    }
+  }
+  return core::load_mesh(file);
+}
+
+}  // namespace
 
 core::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
@@ -25,7 +50,7 @@ core::TriangleMesh surface_mesh(const ObjectSpec& object) {
       const auto found = cache.find(object.visual_mesh);
       if (found != cache.end()) return found->second;
       try {
-        return cache.emplace(object.visual_mesh, core::load_mesh(object.visual_mesh)).first->second;
+        return cache.emplace(object.visual_mesh, load_surface(object.visual_mesh)).first->second;
       } catch (const core::InputError& e) {
         throw core::InputError("object '" + object.name + "'", e.what());
       }
@@ -64,11 +89,16 @@ double resting_half_height(const ObjectSpec& object) {
 }
 
 const ObjectSpec& ObjectCatalog::find(const std::string& name) const {
+  for (const ObjectSpec& o : objects)
+    if (o.name == name) return o;
+  if (const auto seed = parse_procedural_name(name))
+    return procedural_object(*seed, procedural_cache);
+  // Unknown: the listed names, procedural ones (thousands of them) as one pattern.
   std::string known;
   for (const ObjectSpec& o : objects) {
-    if (o.name == name) return o;
-    known += (known.empty() ? "" : ", ") + o.name;
+    if (!parse_procedural_name(o.name)) known += (known.empty() ? "" : ", ") + o.name;
   }
+  known += (known.empty() ? "" : ", ") + std::string("procedural/<seed>");
   throw core::InputError("object", "unknown object '" + name + "' (known: " + known + ")");
 }
 

@@ -64,8 +64,13 @@ double resting_half_height(const ObjectSpec& object);
 /// A set of objects by name.
 struct ObjectCatalog {
   std::vector<ObjectSpec> objects;
+  /// Folder that procedural objects not listed in `objects` are generated into on demand
+  /// ("": the default of scenes/procedural.hpp).
+  std::string procedural_cache;
 
-  /// The object called `name`; throws core::InputError("object", ...) listing the known names.
+  /// The object called `name`: a listed one, else a procedural object `procedural/<seed>`
+  /// (scenes/procedural.hpp; generated once per process, the reference stays valid). Throws
+  /// core::InputError("object", ...) listing the known names for any other.
   const ObjectSpec& find(const std::string& name) const;
 };
 

@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
   experiments::SceneConfig config = experiments::load_scene_config(config_file);
   config.dataset.chunk_size = 5;  // enough chunks for two workers to stay busy to the end
   const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
-  std::vector<std::string> targets = config.dataset.objects;
+  std::vector<std::string> targets =
+      experiments::expand_object_names(config.dataset.objects, catalog, "dataset.objects");
   if (targets.empty()) targets.push_back(config.render.sample.scene.target);
 
   // Generation first: worker processes must be forked before this process renders.

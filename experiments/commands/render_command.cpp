@@ -31,6 +31,7 @@ struct RenderOptions {
   std::uint64_t index = 0;
   std::string out;
   std::string sensor;
+  std::string object;  ///< the target, overriding scene.target ("" keeps the config's)
   bool force = false;
 };
 
@@ -107,8 +108,14 @@ int run_render(const RenderOptions& options) {
       options.config.empty() ? RenderConfig{} : load_render_config(options.config);
   apply_sensor_option(options.sensor, config.sample);
   const sim::ErrorCase error_case = parse_case_option(options.error_case);
-  OutputDir out(options.out, options.force);
+  if (!options.object.empty()) config.sample.scene.target = options.object;
   const scenes::ObjectCatalog catalog = load_catalog(config);
+  try {
+    catalog.find(config.sample.scene.target);
+  } catch (const core::InputError& e) {
+    throw core::InputError(options.object.empty() ? "scene.target" : "--object", e.what());
+  }
+  OutputDir out(options.out, options.force);
   const sim::Sample sample =
       sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
   write_sample(out.dir().string(), sample, options, config);
@@ -133,6 +140,8 @@ void add_render_command(CLI::App& app, std::function<int()>& run) {
       ->required();
   app.add_option("--sensor", options->sensor,
                  "depth sensor model: parametric or stereo (overrides the config)");
+  app.add_option("--object", options->object,
+                 "target object (catalog name, e.g. procedural/7; overrides scene.target)");
   app.add_flag("--force", options->force, "replace an existing output folder");
   app.callback([&run, options] { run = [options] { return run_render(*options); }; });
 }

@@ -1,5 +1,6 @@
 #include "experiments/config/render_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -192,6 +193,33 @@ void read_range(YamlReader& r, const std::string& key, double& min, double& max,
   max = range[1];
 }
 
+// objects.procedural: how many procedural objects the catalog lists, from which seed, of which
+// families, generated into which folder.
+void read_procedural(YamlReader r, scenes::ProceduralConfig& c) {
+  long long seed = static_cast<long long>(c.seed);
+  r.read("count", c.count).read("seed", seed).read("cache_dir", c.cache_dir);
+  if (c.count < 0 || c.count > 1'000'000)
+    r.fail("count", "must be in [0, 1000000], got " + std::to_string(c.count));
+  if (seed < 0) r.fail("seed", "must be >= 0, got " + std::to_string(seed));
+  c.seed = static_cast<std::uint64_t>(seed);
+  std::vector<std::string> families;
+  r.read_list("families", families);
+  if (!families.empty()) {
+    c.families.clear();
+    for (const std::string& name : families) {
+      const auto family = scenes::procedural_family_from_string(name);
+      if (!family) {
+        r.fail("families",
+               "must list superquadric, polytope, composite or extrusion, got '" + name + "'");
+      }
+      if (std::find(c.families.begin(), c.families.end(), *family) != c.families.end())
+        r.fail("families", "lists '" + name + "' twice");
+      c.families.push_back(*family);
+    }
+  }
+  r.finish();
+}
+
 }  // namespace
 
 void read_hypothesis_offsets(YamlReader& section, std::array<sim::HypothesisOffset, 4>& offsets) {
@@ -227,6 +255,7 @@ void read_render_sections(YamlReader& root, RenderConfig& config) {
   read_cases(root.section("cases"), config.sample.cases);
   YamlReader objects = root.section("objects");
   objects.read("catalog", config.catalog).read("mesh_dir", config.mesh_dir);
+  read_procedural(objects.section("procedural"), config.procedural);
   objects.finish();
   YamlReader sim = root.section("simulation");
   sim.read("settle_time", config.sample.settle_time)
@@ -337,6 +366,11 @@ scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& 
 scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
   scenes::ObjectCatalog catalog =
       parse_catalog(kBuiltinCatalog, "scenes/objects.yaml (built in)", config.mesh_dir);
+  // The configured procedural objects (generated into the cache folder on first use); any other
+  // procedural/<seed> resolves on demand through find().
+  catalog.procedural_cache = config.procedural.cache_dir;
+  for (const std::uint64_t seed : scenes::procedural_seeds(config.procedural))
+    catalog.objects.push_back(scenes::procedural_object(seed, config.procedural.cache_dir));
   if (!config.catalog.empty()) {
     std::ifstream in(config.catalog);
     if (!in) throw core::InputError(config.catalog, "cannot read object catalog");
@@ -347,6 +381,27 @@ scenes::ObjectCatalog load_catalog(const RenderConfig& config) {
     }
   }
   return catalog;
+}
+
+std::vector<std::string> expand_object_names(const std::vector<std::string>& names,
+                                             const scenes::ObjectCatalog& catalog,
+                                             const std::string& where) {
+  std::vector<std::string> expanded;
+  for (const std::string& name : names) {
+    if (name != "procedural") {
+      expanded.push_back(name);
+      continue;
+    }
+    const std::size_t before = expanded.size();
+    for (const scenes::ObjectSpec& o : catalog.objects)
+      if (scenes::parse_procedural_name(o.name)) expanded.push_back(o.name);
+    if (expanded.size() == before) {
+      throw core::InputError(where,
+                             "'procedural' stands for the configured procedural objects, "
+                             "but objects.procedural.count is 0");
+    }
+  }
+  return expanded;
 }
 
 sim::ErrorCase parse_case_option(const std::string& text) {
@@ -428,6 +483,16 @@ std::string to_yaml(const RenderConfig& config) {
      << "\n    shift_max: " << n.shift_max << "\n";
   os << "objects:\n  catalog: '" << config.catalog << "'\n  mesh_dir: '" << config.mesh_dir
      << "'\n";
+  // The procedural block only where it differs from the default (the hash of older configs stays).
+  const scenes::ProceduralConfig& p = config.procedural;
+  if (p.count > 0 || p.seed != 0 || !p.cache_dir.empty() ||
+      p.families != scenes::ProceduralConfig{}.families) {
+    std::string families;
+    for (const auto f : p.families)
+      families += (families.empty() ? "" : ", ") + scenes::to_string(f);
+    os << "  procedural:\n    count: " << p.count << "\n    seed: " << p.seed << "\n    families: ["
+       << families << "]\n    cache_dir: '" << p.cache_dir << "'\n";
+  }
   os << "simulation:\n  settle_time: " << config.sample.settle_time
      << "\n  occluder_scale: " << config.sample.occluder_scale
      << "\n  crop_margin: " << config.sample.crop_margin

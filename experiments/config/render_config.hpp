@@ -4,6 +4,7 @@
 #include <string>
 
 #include "scenes/object_spec.hpp"
+#include "scenes/procedural.hpp"
 #include "sim/sample.hpp"
 
 namespace posetriage::experiments {
@@ -14,6 +15,8 @@ struct RenderConfig {
   std::string catalog;   ///< extra object catalog (YAML); empty: the built-in scenes/objects.yaml
   std::string mesh_dir;  ///< folder of mesh objects (one sub-folder each); relative to the working
                          ///< directory
+  scenes::ProceduralConfig
+      procedural;  ///< procedural objects the catalog lists (objects.procedural)
 };
 
 /// Reads and validates a render config; absent keys keep their defaults. Throws core::InputError
@@ -38,6 +41,13 @@ std::string hypothesis_offsets_yaml(const std::array<sim::HypothesisOffset, 4>& 
 /// Mesh entries resolve against config.mesh_dir; one whose files are missing stays listed but
 /// fails with a clear message when used.
 scenes::ObjectCatalog load_catalog(const RenderConfig& config);
+
+/// `names` (dataset.objects and the like) with the entry `procedural` replaced by every
+/// procedural object the catalog lists, in seed order; `where` names the list in errors (the
+/// entry with no configured procedural objects is an error).
+std::vector<std::string> expand_object_names(const std::vector<std::string>& names,
+                                             const scenes::ObjectCatalog& catalog,
+                                             const std::string& where);
 
 /// Parses catalog YAML text (`where` names it in errors).
 scenes::ObjectCatalog parse_catalog(const std::string& yaml, const std::string& where,

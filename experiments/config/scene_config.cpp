@@ -73,7 +73,8 @@ SceneConfig read_config(YamlReader root) {
   root.finish();
   // Every named object must be in the catalog (mesh files are checked when the run starts).
   const scenes::ObjectCatalog catalog = load_catalog(config.render);
-  for (const std::string& name : config.dataset.objects) {
+  for (const std::string& name :
+       expand_object_names(config.dataset.objects, catalog, root.file() + ": dataset.objects")) {
     try {
       catalog.find(name);
     } catch (const core::InputError& e) {

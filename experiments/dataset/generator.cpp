@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -82,15 +83,22 @@ class Generation {
   Generation(SceneConfig config, const GenerateOptions& options)
       : config_(std::move(config)), options_(options), layout_{fs::path(options.out)} {
     catalog_ = load_catalog(config_.render);
-    std::vector<std::string> names = config_.dataset.objects;
+    std::vector<std::string> names =
+        expand_object_names(config_.dataset.objects, catalog_, "dataset.objects");
     if (names.empty()) names.push_back(config_.render.sample.scene.target);
     std::set<std::string> all(names.begin(), names.end());
     all.insert(config_.render.sample.scene.distractors.begin(),
                config_.render.sample.scene.distractors.end());
+    int unlisted = 0;
     for (const std::string& name : all) {
       const scenes::ObjectSpec& spec = catalog_.find(name);
       auto m = std::make_unique<ObjectModel>();
-      m->bop.obj_id = static_cast<int>(&spec - catalog_.objects.data()) + 1;
+      // BOP ids: the catalog's order, then procedural objects it does not list in name order.
+      const auto listed = std::find_if(catalog_.objects.begin(), catalog_.objects.end(),
+                                       [&](const scenes::ObjectSpec& o) { return &o == &spec; });
+      m->bop.obj_id = listed != catalog_.objects.end()
+                          ? static_cast<int>(listed - catalog_.objects.begin()) + 1
+                          : static_cast<int>(catalog_.objects.size()) + ++unlisted;
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
       m->points = model_cloud(m->bop.mesh, config_.registration.model);

@@ -124,10 +124,12 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
   const auto start = std::chrono::steady_clock::now();
   const scenes::CollisionGeometry& geometry = scenes::collision_geometry(object);
   if (!config.cache_dir.empty()) {
-    const std::string file =
-        (std::filesystem::path(config.cache_dir) /
-         (object.name + "_" + set_key(object, grasping, robot, config) + ".grasps"))
-            .string();
+    // One file per object in the folder: a name's '/' (procedural/<seed>) becomes '_'.
+    std::string stem = object.name;
+    std::replace(stem.begin(), stem.end(), '/', '_');
+    const std::string file = (std::filesystem::path(config.cache_dir) /
+                              (stem + "_" + set_key(object, grasping, robot, config) + ".grasps"))
+                                 .string();
     GraspSet cached;
     if (read_set(file, cached)) {
       cached.loaded = true;
