@@ -50,16 +50,18 @@ target_link_libraries(posetriage_mitigation_tests PRIVATE posetriage_mitigation 
 posetriage_target_defaults(posetriage_mitigation_tests)
 gtest_discover_tests(posetriage_mitigation_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(posetriage_pipeline_tests core/pipeline/scene_crop_test.cpp
-  core/pipeline/triage_pipeline_test.cpp)
+add_executable(posetriage_pipeline_tests core/pipeline/features_test.cpp
+  core/pipeline/scene_crop_test.cpp core/pipeline/triage_pipeline_test.cpp)
 target_link_libraries(posetriage_pipeline_tests PRIVATE posetriage_pipeline posetriage_test_support GTest::gtest_main)
 posetriage_target_defaults(posetriage_pipeline_tests)
 gtest_discover_tests(posetriage_pipeline_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp)
+# With the learned stages (model files of every input kind behind the stage interfaces).
+add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp
+  core/pipeline/learned_stages_test.cpp)
 # The model-file tests write broken archives through LibTorch itself.
-target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_test_support GTest::gtest_main
-  ${TORCH_LIBRARIES})
+target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_pipeline_learned
+  posetriage_test_support GTest::gtest_main ${TORCH_LIBRARIES})
 posetriage_target_defaults(posetriage_learning_tests)
 gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)
 

@@ -101,7 +101,7 @@ torch::Tensor Block::forward(torch::Tensor x) {
   return x + drop_path(mlp->forward(norm2->forward(x)), drop, is_training());
 }
 
-nn::Sequential tokenizer_first() { return shared_mlp({3, 64, 128}); }
+nn::Sequential tokenizer_first(std::int64_t channels) { return shared_mlp({channels, 64, 128}); }
 
 nn::Sequential tokenizer_second(int width) {
   return nn::Sequential(nn::Linear(256, 256), nn::BatchNorm1d(256), nn::ReLU(),
@@ -110,14 +110,20 @@ nn::Sequential tokenizer_second(int width) {
 
 torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size,
                            nn::Sequential& first, nn::Sequential& second, torch::Tensor& centres) {
-  const std::int64_t B = x.size(0), G = groups, K = group_size;
-  // Groups: FPS centres, their K nearest points, in the centre's local frame.
-  centres = gather_points(x, farthest_points(x, groups));                               // [B, G, 3]
-  const torch::Tensor near = std::get<1>(torch::cdist(centres, x).topk(K, -1, false));  // [B, G, K]
-  const torch::Tensor local = gather_points(x, near) - centres.unsqueeze(2);  // [B, G, K, 3]
+  const std::int64_t B = x.size(0), G = groups, K = group_size, C = x.size(2);
+  // Groups: FPS centres of the x, y, z, their K nearest points, in the centre's local frame.
+  const torch::Tensor xyz = C == 3 ? x : x.slice(2, 0, 3).contiguous();
+  centres = gather_points(xyz, farthest_points(xyz, groups));  // [B, G, 3]
+  const torch::Tensor near = std::get<1>(torch::cdist(centres, xyz).topk(K, -1, false));  // [B,G,K]
+  torch::Tensor local = gather_points(x, near);  // [B, G, K, C]
+  if (C == 3) {
+    local = local - centres.unsqueeze(2);
+  } else {
+    local = torch::cat({local.slice(3, 0, 3) - centres.unsqueeze(2), local.slice(3, 3)}, 3);
+  }
   // Mini-PointNet per group: point features, the group's max joined to each, max again.
   const torch::Tensor f =
-      first->forward(local.reshape({B * G * K, 3})).view({B * G, K, -1});  // [BG, K, 128]
+      first->forward(local.reshape({B * G * K, C})).view({B * G, K, -1});  // [BG, K, 128]
   const torch::Tensor pooled = std::get<0>(f.max(1, true)).expand({-1, K, -1});
   const torch::Tensor joined = torch::cat({pooled, f}, 2).reshape({B * G * K, -1});
   return std::get<0>(second->forward(joined).view({B * G, K, -1}).max(1)).view({B, G, -1});

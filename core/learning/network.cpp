@@ -1,4 +1,5 @@
-// The networks (LibTorch). Point-cloud inputs are [B, N, 3]; feature inputs [B, F].
+// The networks (LibTorch). Point-cloud inputs are [B, N, C] (x, y, z, then C - 3 features per
+// point); feature inputs [B, F].
 
 #include "core/learning/network.hpp"
 
@@ -19,6 +20,9 @@ namespace posetriage::core::learning {
 namespace {
 
 namespace nn = torch::nn;
+
+// Floats per point a cloud network takes at most (x, y, z and per-point features).
+constexpr std::int64_t kMaxPointChannels = 16;
 
 // ----- failure detector -----------------------------------------------------------------
 
@@ -59,16 +63,16 @@ nn::Sequential classifier_head(std::int64_t in, const std::vector<std::int64_t>&
 }
 
 struct PointNetNet : ClassifierNet {
-  PointNetNet(const Architecture& a, int classes)
-      : features(shared_mlp({3, 64, 64, 128, 1024})),
+  PointNetNet(const Architecture& a, std::int64_t channels, int classes)
+      : features(shared_mlp({channels, 64, 64, 128, 1024})),
         head(classifier_head(1024, {512, 256}, a.dropout, classes, false)) {
     register_module("features", features);
     register_module("head", head);
   }
   torch::Tensor forward(torch::Tensor x) override {
-    const std::int64_t B = x.size(0), N = x.size(1);
+    const std::int64_t B = x.size(0), N = x.size(1), C = x.size(2);
     const torch::Tensor f =
-        features->forward(x.reshape({B * N, 3})).view({B, N, -1});  // [B, N, 1024]
+        features->forward(x.reshape({B * N, C})).view({B, N, -1});  // [B, N, 1024]
     return head->forward(std::get<0>(f.max(1)));
   }
   nn::Sequential features, head;
@@ -77,8 +81,8 @@ struct PointNetNet : ClassifierNet {
 // ----- DGCNN: EdgeConv 64-64-128-256 on kNN graphs recomputed per layer, 1024-d embedding ---
 
 struct DgcnnNet : ClassifierNet {
-  DgcnnNet(const Architecture& a, int classes) : k(a.knn) {
-    const std::int64_t widths[] = {3, 64, 64, 128, 256};
+  DgcnnNet(const Architecture& a, std::int64_t channels, int classes) : k(a.knn) {
+    const std::int64_t widths[] = {channels, 64, 64, 128, 256};
     for (int i = 0; i < 4; ++i) {
       edges.push_back(register_module("edge" + std::to_string(i),
                                       std::make_shared<EdgeConv>(widths[i], widths[i + 1])));
@@ -107,11 +111,12 @@ struct DgcnnNet : ClassifierNet {
 // ----- PointBERT-style transformer ------------------------------------------------------
 
 struct PointBertNet : ClassifierNet {
-  PointBertNet(const Architecture& a, int classes) : groups(a.groups), group_size(a.group_size) {
+  PointBertNet(const Architecture& a, std::int64_t channels, int classes)
+      : groups(a.groups), group_size(a.group_size) {
     if (a.width % a.heads != 0)
       throw InputError("architecture", "width must be a multiple of heads");
-    // Mini-PointNet tokenizer (per group).
-    first = register_module("first", tokenizer_first());
+    // Mini-PointNet tokenizer (per group), on the local x, y, z and the point's other channels.
+    first = register_module("first", tokenizer_first(channels));
     second = register_module("second", tokenizer_second(a.width));
     position = register_module(
         "position", nn::Sequential(nn::Linear(3, 128), nn::GELU(), nn::Linear(128, a.width)));
@@ -189,6 +194,7 @@ std::string ModelMeta::to_json() const {
                         {"architecture", architecture_json(architecture)},
                         {"classes", classes},
                         {"input_shape", input_shape},
+                        {"input", input},
                         {"feature_mean", feature_mean},
                         {"feature_std", feature_std},
                         {"normalisation", normalisation},
@@ -210,6 +216,8 @@ ModelMeta ModelMeta::from_json(const std::string& text) {
     m.architecture = architecture_from(j.at("architecture"));
     m.classes = j.at("classes").get<std::vector<std::string>>();
     m.input_shape = j.at("input_shape").get<std::vector<std::int64_t>>();
+    // Recorded since the residual input; files written before it take the scene cloud alone.
+    m.input = j.value("input", std::string("cloud"));
     // JSON has no NaN or infinity: they were written as null.
     for (const char* key : {"feature_mean", "feature_std", "threshold"}) {
       const nlohmann::json& v = j.at(key);
@@ -260,13 +268,15 @@ std::shared_ptr<ClassifierNet> make_net(const Architecture& a,
       throw InputError("architecture", "mlp takes a feature vector [F]");
     return std::make_shared<MlpNet>(shape[0], a, classes);
   }
-  if (shape.size() != 2 || shape[1] != 3 || shape[0] < 32) {
-    throw InputError("architecture", a.name + " takes a cloud [N, 3] with N >= 32");
+  if (shape.size() != 2 || shape[1] < 3 || shape[1] > kMaxPointChannels || shape[0] < 32) {
+    throw InputError("architecture", a.name + " takes a cloud [N, C] with N >= 32 and 3 <= C <= " +
+                                         std::to_string(kMaxPointChannels));
   }
-  if (a.name == "pointnet") return std::make_shared<PointNetNet>(a, classes);
+  const std::int64_t channels = shape[1];
+  if (a.name == "pointnet") return std::make_shared<PointNetNet>(a, channels, classes);
   if (a.name == "dgcnn") {
     if (a.knn < 2 || a.knn >= shape[0]) throw InputError("architecture.knn", "must be in [2, N)");
-    return std::make_shared<DgcnnNet>(a, classes);
+    return std::make_shared<DgcnnNet>(a, channels, classes);
   }
   if (a.name == "pointbert") {
     if (a.groups < 2 || a.groups > shape[0] || a.group_size < 2 || a.group_size > shape[0] ||
@@ -274,7 +284,7 @@ std::shared_ptr<ClassifierNet> make_net(const Architecture& a,
       throw InputError("architecture",
                        "pointbert needs 2 <= groups, group_size <= N, depth >= 1, heads >= 1");
     }
-    return std::make_shared<PointBertNet>(a, classes);
+    return std::make_shared<PointBertNet>(a, channels, classes);
   }
   throw InputError("architecture.name",
                    "must be mlp, pointnet, dgcnn or pointbert, got '" + a.name + "'");

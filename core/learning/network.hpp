@@ -2,7 +2,8 @@
 
 // Learned models without LibTorch in the header: the failure detector (an MLP on alignment
 // features) and the error-source attributors (PointNet, DGCNN, a PointBERT-style transformer) on
-// scene clouds. Only network.cpp and trainer.cpp include LibTorch.
+// scene clouds of C floats per point (x, y, z first). Only network.cpp and trainer.cpp include
+// LibTorch.
 
 #include <cstdint>
 #include <functional>
@@ -37,7 +38,10 @@ struct ModelMeta {
   int format_version = kFormatVersion;
   Architecture architecture;
   std::vector<std::string> classes;
-  std::vector<std::int64_t> input_shape;         ///< one example: [F] features or [N, 3] points
+  std::vector<std::int64_t> input_shape;  ///< one example: [F] features or [N, C] points
+  /// attributor: what each point carries (core/pipeline AttributorInput: "cloud" = x, y, z;
+  /// "cloud_residual" = x, y, z, residual); files written before it was recorded are "cloud"
+  std::string input = "cloud";
   std::vector<float> feature_mean, feature_std;  ///< detector: standardisation of the features
   std::string normalisation;                     ///< how inputs are prepared (documented text)
   double threshold = 0.5;                        ///< detector: accept when P(success) >= threshold

@@ -1,7 +1,7 @@
 #pragma once
 
 // Building blocks shared by the LibTorch networks (classifiers and the reconstructor); included
-// by the core/learning .cpp files only. Point clouds are [B, N, 3].
+// by the core/learning .cpp files only. Point clouds are [B, N, 3] (or [B, N, C], x, y, z first).
 
 #include <torch/torch.h>
 
@@ -49,14 +49,16 @@ struct Block : torch::nn::Module {
   torch::nn::Sequential mlp{nullptr};
 };
 
-/// Point-BERT's tokenizer, first half: a shared MLP 3-64-128 over the points of every group.
-torch::nn::Sequential tokenizer_first();
+/// Point-BERT's tokenizer, first half: a shared MLP C-64-128 over the points of every group (their
+/// x, y, z in the centre's frame, then their C - 3 other channels).
+torch::nn::Sequential tokenizer_first(std::int64_t channels = 3);
 /// Second half: over [group max, point feature] (256) -> 256 -> width, then max over the group.
 torch::nn::Sequential tokenizer_second(int width);
 
-/// Point-BERT's grouping and tokens: `groups` FPS centres of clouds x [B, N, 3] (written to
-/// `centres`, [B, G, 3]), each with its `group_size` nearest points in the centre's frame, one
-/// token [B, G, width] per group from the two halves above.
+/// Point-BERT's grouping and tokens: `groups` FPS centres of clouds x [B, N, C] (by their x, y, z;
+/// written to `centres`, [B, G, 3]), each with its `group_size` nearest points in the centre's
+/// frame (other channels as they are), one token [B, G, width] per group from the two halves
+/// above.
 torch::Tensor group_tokens(const torch::Tensor& x, int groups, int group_size,
                            torch::nn::Sequential& first, torch::nn::Sequential& second,
                            torch::Tensor& centres);

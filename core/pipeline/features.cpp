@@ -1,8 +1,10 @@
 #include "core/pipeline/features.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
+#include "core/geometry/kdtree.hpp"
 #include "core/geometry/sampling.hpp"
 
 namespace posetriage::core::pipeline {
@@ -59,18 +61,81 @@ void normalise_cloud(float* cloud, int points) {
   }
 }
 
-std::vector<float> attributor_input(const PointCloud& cloud, int points) {
+std::string_view to_string(AttributorInput input) {
+  return input == AttributorInput::cloud ? "cloud" : "cloud_residual";
+}
+
+std::optional<AttributorInput> attributor_input_from_string(std::string_view name) {
+  if (name == "cloud") return AttributorInput::cloud;
+  if (name == "cloud_residual") return AttributorInput::cloud_residual;
+  return std::nullopt;
+}
+
+int attributor_channels(AttributorInput input) { return input == AttributorInput::cloud ? 3 : 4; }
+
+const char* const kAttributorInputNames = "cloud or cloud_residual";
+
+const char* const kResidualNormalisation =
+    "4th channel: each scene point's distance to the nearest point of the model cloud placed at "
+    "the ICP estimate, divided by the model cloud's diameter, clipped at 0.25";
+
+double model_diameter(const std::vector<Eigen::Vector3d>& model_points) {
+  double best = 0.0;
+  for (std::size_t i = 0; i < model_points.size(); ++i) {
+    for (std::size_t j = i + 1; j < model_points.size(); ++j)
+      best = std::max(best, (model_points[i] - model_points[j]).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+std::vector<float> model_residuals(const std::vector<Eigen::Vector3d>& scene_points,
+                                   const ModelPlacement& placement) {
+  assert(placement.model != nullptr && placement.model->size() > 0 && placement.diameter > 0.0 &&
+         "model_residuals needs a model cloud and its diameter");
+  // Scene points into the model frame, then the exact nearest model point of each.
+  const Eigen::Isometry3d T_model_scene = placement.T_scene_model.inverse();
+  std::vector<float> r;
+  r.reserve(scene_points.size());
+  for (const Eigen::Vector3d& p : scene_points) {
+    const double d = std::sqrt(placement.model->nearest(T_model_scene * p).squared_distance);
+    r.push_back(static_cast<float>(std::min(d / placement.diameter, kResidualClip)));
+  }
+  return r;
+}
+
+std::vector<float> attributor_features(const std::vector<Eigen::Vector3d>& ordered,
+                                       AttributorInput input, const ModelPlacement* placement) {
+  const int n = static_cast<int>(ordered.size());
+  // x, y, z normalised into the unit sphere.
+  std::vector<float> xyz;
+  xyz.reserve(3 * ordered.size());
+  for (const Eigen::Vector3d& p : ordered) {
+    for (int k = 0; k < 3; ++k) xyz.push_back(static_cast<float>(p[k]));
+  }
+  normalise_cloud(xyz.data(), n);
+  if (input == AttributorInput::cloud) return xyz;
+  // Then each point's residual to the placed model, in the point's fourth float.
+  assert(placement != nullptr && "cloud_residual needs the model placed at the estimate");
+  const std::vector<float> r = model_residuals(ordered, *placement);
+  std::vector<float> x;
+  x.reserve(4 * ordered.size());
+  for (int i = 0; i < n; ++i) {
+    x.insert(x.end(), xyz.begin() + 3 * i, xyz.begin() + 3 * i + 3);
+    x.push_back(r[static_cast<std::size_t>(i)]);
+  }
+  return x;
+}
+
+std::vector<float> attributor_input(const PointCloud& cloud, int points, AttributorInput input,
+                                    const ModelPlacement* placement) {
   if (cloud.empty() || points <= 0) return {};
   const std::vector<std::size_t> order =
       farthest_point_sampling(cloud.points, static_cast<std::size_t>(points));
-  std::vector<float> x;
-  x.reserve(static_cast<std::size_t>(points) * 3);
-  for (int i = 0; i < points; ++i) {
-    const Eigen::Vector3d& p = cloud.points[order[static_cast<std::size_t>(i) % order.size()]];
-    for (int k = 0; k < 3; ++k) x.push_back(static_cast<float>(p[k]));
-  }
-  normalise_cloud(x.data(), points);
-  return x;
+  std::vector<Eigen::Vector3d> ordered;
+  ordered.reserve(static_cast<std::size_t>(points));
+  for (int i = 0; i < points; ++i)
+    ordered.push_back(cloud.points[order[static_cast<std::size_t>(i) % order.size()]]);
+  return attributor_features(ordered, input, placement);
 }
 
 }  // namespace posetriage::core::pipeline

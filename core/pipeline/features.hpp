@@ -7,10 +7,17 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/geometry/point_cloud.hpp"
 #include "core/metrics/alignment.hpp"
+
+namespace posetriage::core {
+class KdTree;
+}
 
 namespace posetriage::core::pipeline {
 
@@ -43,9 +50,55 @@ extern const char* const kCloudNormalisation;
 /// Centres `cloud` (points x 3 floats) on its centroid and scales it into the unit sphere.
 void normalise_cloud(float* cloud, int points);
 
+/// What the attributor takes per point (recorded in its model file as `input`).
+enum class AttributorInput {
+  cloud,           ///< the paper's: x, y, z of the normalised scene cloud
+  cloud_residual,  ///< x, y, z, then the point's residual to the model placed at the estimate
+};
+std::string_view to_string(AttributorInput input);
+/// The kind named `name` ("cloud", "cloud_residual"); nullopt for any other name.
+std::optional<AttributorInput> attributor_input_from_string(std::string_view name);
+/// Floats per point of `input`: 3 or 4.
+int attributor_channels(AttributorInput input);
+/// The kinds' names as a user reads them ("cloud or cloud_residual").
+extern const char* const kAttributorInputNames;
+
+/// Residuals above this share of the object's diameter are clipped to it (a point that far from
+/// the model says "off" whatever its distance).
+constexpr double kResidualClip = 0.25;
+
+/// How the residual channel is computed, for model files and reports.
+extern const char* const kResidualNormalisation;
+
+/// The diameter of a model cloud: the largest distance between two of its points (m; 0 for fewer
+/// than two points). Exact, O(M^2): compute once per model.
+double model_diameter(const std::vector<Eigen::Vector3d>& model_points);
+
+/// The target's model as the estimate places it: what the residual channel needs.
+struct ModelPlacement {
+  const KdTree* model = nullptr;  ///< model cloud P_M, object frame, m
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate judged
+  double diameter = 0.0;  ///< m, model_diameter of P_M (> 0)
+};
+
+/// r_i = min(min_{p_m in P_M} ||T_scene_model^-1 p_i - p_m|| / diameter,
+/// kResidualClip) for every scene point p_i (scene frame, m). Unitless, in [0, kResidualClip].
+std::vector<float> model_residuals(const std::vector<Eigen::Vector3d>& scene_points,
+                                   const ModelPlacement& placement);
+
+/// The attributor's input from scene points already in attributor order (the first N of the
+/// farthest-point order; scene frame, m): per point x, y, z normalised (normalise_cloud), then for
+/// cloud_residual the model residual; points x attributor_channels(input) floats. `placement` is
+/// required for cloud_residual (asserted) and ignored for cloud. Training and the live loop both
+/// come here.
+std::vector<float> attributor_features(const std::vector<Eigen::Vector3d>& ordered,
+                                       AttributorInput input, const ModelPlacement* placement);
+
 /// The attributor's input from a scene cloud: the first `points` of its farthest-point order
-/// (from its first point), normalised, as points x 3 floats. Fewer points than asked are
-/// repeated cyclically (the network takes a fixed size). Empty for an empty cloud.
-std::vector<float> attributor_input(const PointCloud& cloud, int points);
+/// (from its first point), as attributor_features. Fewer points than asked are repeated
+/// cyclically (the network takes a fixed size). Empty for an empty cloud.
+std::vector<float> attributor_input(const PointCloud& cloud, int points,
+                                    AttributorInput input = AttributorInput::cloud,
+                                    const ModelPlacement* placement = nullptr);
 
 }  // namespace posetriage::core::pipeline

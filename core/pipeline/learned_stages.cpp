@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/registration/model_index.hpp"
 
 namespace posetriage::core::pipeline {
 
@@ -35,11 +36,23 @@ double LearnedDetector::success_probability(const DetectorFeatures& features) co
   return network_.probabilities(x.data(), 1)[static_cast<std::size_t>(success_class_)];
 }
 
-LearnedAttributor::LearnedAttributor(const std::string& path)
-    : network_(learning::Network::load(path, "attributor", &meta_)) {
-  if (meta_.input_shape.size() != 2 || meta_.input_shape[1] != 3 || meta_.input_shape[0] <= 0) {
-    throw InputError(path, "an attributor's input must be [N, 3] points");
+AttributorInput attributor_input_of(const learning::ModelMeta& meta, const std::string& path) {
+  const std::optional<AttributorInput> input = attributor_input_from_string(meta.input);
+  if (!input) {
+    throw InputError(path, "takes attributor input '" + meta.input +
+                               "', which this build does not know (" + kAttributorInputNames + ")");
   }
+  const int channels = attributor_channels(*input);
+  if (meta.input_shape.size() != 2 || meta.input_shape[0] <= 0 || meta.input_shape[1] != channels) {
+    throw InputError(path, "an attributor of input " + meta.input + " takes [N, " +
+                               std::to_string(channels) + "] points");
+  }
+  return *input;
+}
+
+LearnedAttributor::LearnedAttributor(const std::string& path)
+    : path_(path), network_(learning::Network::load(path, "attributor", &meta_)) {
+  input_ = attributor_input_of(meta_, path);
   points_ = static_cast<int>(meta_.input_shape[0]);
   for (const std::string& name : meta_.classes) {
     const std::optional<ErrorCase> c = error_case_from_string(name);
@@ -52,10 +65,27 @@ LearnedAttributor::LearnedAttributor(const std::string& path)
   }
 }
 
-CaseProbabilities LearnedAttributor::probabilities(const PointCloud& scene) const {
+CaseProbabilities LearnedAttributor::probabilities(const PointCloud& scene,
+                                                   const JudgedEstimate& estimate) const {
   CaseProbabilities out{};
-  const std::vector<float> x = attributor_input(scene, points_);
-  if (x.empty()) return out;  // nothing to judge: every probability 0 (the pipeline gives up)
+  if (scene.empty()) return out;  // nothing to judge: every probability 0 (the pipeline gives up)
+  // The residual channel needs the model placed at the estimate.
+  ModelPlacement placement;
+  if (input_ == AttributorInput::cloud_residual) {
+    if (estimate.model == nullptr || estimate.model->points().empty() ||
+        !estimate.T_scene_model.matrix().allFinite()) {
+      throw InputError(path_,
+                       "takes input cloud_residual (the scene's residuals to the model at "
+                       "the estimate) and was given no model or no finite estimate");
+    }
+    placement.model = &estimate.model->tree();
+    placement.T_scene_model = estimate.T_scene_model;
+    placement.diameter =
+        estimate.diameter > 0.0 ? estimate.diameter : model_diameter(estimate.model->points());
+    if (!(placement.diameter > 0.0))
+      throw InputError(path_, "takes input cloud_residual; the model has no extent");
+  }
+  const std::vector<float> x = attributor_input(scene, points_, input_, &placement);
   const std::vector<float> p = network_.probabilities(x.data(), 1);
   for (std::size_t k = 0; k < classes_.size(); ++k)
     out[static_cast<std::size_t>(classes_[k])] += p[k];

@@ -30,21 +30,32 @@ class LearnedDetector : public FailureDetector {
 };
 
 /// A point-cloud attributor (PointBERT-style, PointNet or DGCNN): its input is the first N of
-/// the cloud's farthest-point order, normalised (attributor_input), N from the model file.
+/// the cloud's farthest-point order, normalised, with the channels of the input kind its model
+/// file records (attributor_input; files without one are `cloud`), N from the model file.
 class LearnedAttributor : public ErrorAttributor {
  public:
-  /// Throws core::InputError naming the file if it is not an attributor model of this build or
-  /// names a class that is not an error case.
+  /// Throws core::InputError naming the file if it is not an attributor model of this build,
+  /// names a class that is not an error case, or an input kind this build does not know.
   explicit LearnedAttributor(const std::string& path);
-  CaseProbabilities probabilities(const PointCloud& scene) const override;
+  /// Throws core::InputError naming the file and its input kind if that kind needs the model
+  /// and `estimate` has none.
+  CaseProbabilities probabilities(const PointCloud& scene,
+                                  const JudgedEstimate& estimate) const override;
   std::string name() const override { return meta_.architecture.name; }
   const learning::ModelMeta& meta() const { return meta_; }
+  AttributorInput input() const { return input_; }
 
  private:
+  std::string path_;
   learning::ModelMeta meta_;  // before network_: the load fills it
   learning::Network network_;
   std::vector<ErrorCase> classes_;  ///< the model's outputs, in order
   int points_ = 0;
+  AttributorInput input_ = AttributorInput::cloud;
 };
+
+/// The input kind a model file's metadata records; throws core::InputError naming `path` and
+/// the kind for one this build does not know, or an input shape [N, C] whose C is not the kind's.
+AttributorInput attributor_input_of(const learning::ModelMeta& meta, const std::string& path);
 
 }  // namespace posetriage::core::pipeline

@@ -4,13 +4,17 @@
 // benchmark's oracle run without LibTorch: a failure detector on the alignment features of an
 // estimate, and an error-source attributor on the cloud it was fitted to.
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <string>
 
 #include "core/error_case.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "core/pipeline/features.hpp"
+
+namespace posetriage::core {
+class ModelIndex;
+}
 
 namespace posetriage::core::pipeline {
 
@@ -27,13 +31,22 @@ class FailureDetector {
 /// Class probabilities indexed by core::ErrorCase (none, noise, bad_init, occlusion).
 using CaseProbabilities = std::array<double, 4>;
 
+/// The estimate an attributor judges: the target's model and where ICP placed it.
+struct JudgedEstimate {
+  const ModelIndex* model = nullptr;  ///< the target's model (nullptr: not known)
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate
+  double diameter = 0.0;  ///< m, model_diameter of the model's points (0: computed when needed)
+};
+
 /// Says why an estimate failed.
 class ErrorAttributor {
  public:
   virtual ~ErrorAttributor() = default;
-  /// Probabilities of the error sources for the target cloud `scene` (scene frame, m). A model
-  /// without a class leaves its probability 0.
-  virtual CaseProbabilities probabilities(const PointCloud& scene) const = 0;
+  /// Probabilities of the error sources for the target cloud `scene` (scene frame, m) and the
+  /// estimate fitted to it. A model without a class leaves its probability 0. An attributor whose
+  /// input needs the model throws core::InputError when `estimate` has none.
+  virtual CaseProbabilities probabilities(const PointCloud& scene,
+                                          const JudgedEstimate& estimate) const = 0;
   virtual std::string name() const = 0;
 };
 
@@ -41,7 +54,7 @@ class ErrorAttributor {
 class OracleAttributor : public ErrorAttributor {
  public:
   explicit OracleAttributor(ErrorCase truth) : truth_(truth) {}
-  CaseProbabilities probabilities(const PointCloud&) const override {
+  CaseProbabilities probabilities(const PointCloud&, const JudgedEstimate&) const override {
     CaseProbabilities p{};
     p[static_cast<std::size_t>(truth_)] = 1.0;
     return p;

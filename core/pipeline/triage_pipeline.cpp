@@ -232,7 +232,10 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
   for (int round = 1; round <= config_.max_rounds; ++round) {
     if (pending.empty()) {
       const Clock::time_point t = Clock::now();
-      probabilities = attributor_.probabilities(current.scene);
+      JudgedEstimate judged;
+      judged.model = observation.model;
+      judged.T_scene_model = current.icp.T_scene_model;
+      probabilities = attributor_.probabilities(current.scene, judged);
       for (const double q : probabilities) {
         if (!(q >= 0.0 && q <= 1.0 + 1e-6)) {
           throw InputError(attributor_.name(),

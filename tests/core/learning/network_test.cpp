@@ -116,6 +116,54 @@ TEST_P(PointModels, LearnToTellShapesApartBeyondChance) {
   EXPECT_GT(r.best_val_accuracy, 0.6) << GetParam();  // chance: 1/3
 }
 
+// Clouds of the same random blob whose 4th channel (a per-point residual) is near 0 (class 0),
+// near 0.1 (1) or near 0.2 (2): only that channel tells them apart.
+Examples residual_clouds(int n, int points, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), r(0.0f, 0.03f);
+  Examples e;
+  e.shape = {points, 4};
+  for (int i = 0; i < n; ++i) {
+    const int y = i % 3;
+    for (int p = 0; p < points; ++p) {
+      for (int k = 0; k < 3; ++k) e.x.push_back(u(rng));
+      e.x.push_back(0.1f * static_cast<float>(y) + r(rng));
+    }
+    e.y.push_back(y);
+  }
+  return e;
+}
+
+TEST_P(PointModels, TakeFourChannelsAndLearnFromTheFourth) {
+  Architecture a;
+  a.name = GetParam();
+  a.knn = 8;
+  a.groups = 16;
+  a.group_size = 8;
+  a.width = 32;
+  a.depth = 2;
+  a.heads = 2;
+  a.dropout = 0.0;
+  Network net(a, {32, 4}, 3, 9);
+  EXPECT_EQ(net.input_shape(), (std::vector<std::int64_t>{32, 4}));
+  // A forward pass: finite logits, and the 4th channel is an input (changing it changes them).
+  Examples e = residual_clouds(6, 32, 10);
+  const std::vector<float> before = net.logits(e.x.data(), 6);
+  ASSERT_EQ(before.size(), 6u * 3);
+  for (const float v : before) EXPECT_TRUE(std::isfinite(v));
+  for (std::size_t i = 3; i < e.x.size(); i += 4) e.x[i] += 0.5f;
+  EXPECT_NE(net.logits(e.x.data(), 6), before) << GetParam();
+  // A tiny training on the 4th channel alone beats chance.
+  const Examples train_set = residual_clouds(90, 32, 11), validation = residual_clouds(45, 32, 12);
+  TrainSettings s;
+  s.epochs = 8;
+  s.batch_size = 16;
+  s.learning_rate = 0.003;
+  s.threads = 1;
+  const TrainResult r = train(net, train_set, validation, s);
+  EXPECT_GT(r.best_val_accuracy, 0.6) << GetParam();  // chance: 1/3
+}
+
 INSTANTIATE_TEST_SUITE_P(Architectures, PointModels,
                          ::testing::Values("pointnet", "dgcnn", "pointbert"));
 
@@ -153,6 +201,7 @@ TEST(Learning, ModelFilesRoundTripAndRefuseWhatTheyAreNot) {
   EXPECT_EQ(meta.threshold, 0.37);
   EXPECT_EQ(meta.feature_std, (std::vector<float>{0.5f, 0.25f}));
   EXPECT_EQ(meta.architecture.groups, 8);
+  EXPECT_EQ(meta.input, "cloud");
   EXPECT_EQ(back.parameters(), net.parameters());
   // The wrong kind, another format version, not a model, a truncated file, no file.
   try {
@@ -182,12 +231,36 @@ TEST(Learning, ModelFilesRoundTripAndRefuseWhatTheyAreNot) {
   EXPECT_THROW(net.save(dir.file("wrong.pt"), wrong), InputError);
 }
 
+TEST(Learning, ModelFilesKeepTheirInputKindAndOlderFilesAreCloud) {
+  testing::TempDir dir;
+  Architecture a;
+  a.name = "pointnet";
+  const Network net(a, {64, 4}, 3, 7);
+  ModelMeta written = meta_of(net, "attributor");
+  written.input = "cloud_residual";
+  net.save(dir.file("residual.pt"), written);
+  ModelMeta meta;
+  const Network back = Network::load(dir.file("residual.pt"), "attributor", &meta);
+  EXPECT_EQ(meta.input, "cloud_residual");
+  EXPECT_EQ(meta.input_shape, (std::vector<std::int64_t>{64, 4}));
+  EXPECT_EQ(back.input_shape(), (std::vector<std::int64_t>{64, 4}));
+  // A record written before the input kind was: the scene cloud alone.
+  {
+    std::string json = written.to_json();
+    const std::size_t at = json.find("\"input\": \"cloud_residual\",");
+    ASSERT_NE(at, std::string::npos) << json;
+    json.erase(at, std::string("\"input\": \"cloud_residual\",").size());
+    EXPECT_EQ(ModelMeta::from_json(json).input, "cloud");
+  }
+}
+
 TEST(Learning, ShapesLabelsAndValuesAreChecked) {
   Architecture mlp;
   EXPECT_THROW(Network(mlp, {4, 3}, 2, 1), InputError);  // an mlp takes a vector
   Architecture cloud;
   cloud.name = "pointnet";
-  EXPECT_THROW(Network(cloud, {64, 2}, 2, 1), InputError);  // points are 3-d
+  EXPECT_THROW(Network(cloud, {64, 2}, 2, 1), InputError);   // points are at least 3-d
+  EXPECT_THROW(Network(cloud, {64, 17}, 2, 1), InputError);  // and carry at most 16 floats
   cloud.name = "transformer";
   EXPECT_THROW(Network(cloud, {64, 3}, 2, 1), InputError);
   Network net(mlp, {4}, 2, 1);

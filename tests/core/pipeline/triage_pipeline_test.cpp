@@ -34,14 +34,17 @@ class ScriptedDetector : public FailureDetector {
 class FixedAttributor : public ErrorAttributor {
  public:
   explicit FixedAttributor(CaseProbabilities p) : p_(p) {}
-  CaseProbabilities probabilities(const PointCloud& scene) const override {
+  CaseProbabilities probabilities(const PointCloud& scene,
+                                  const JudgedEstimate& estimate) const override {
     ++calls;
     sizes.push_back(scene.size());
+    judged.push_back(estimate);
     return p_;
   }
   std::string name() const override { return "fixed"; }
   mutable int calls = 0;
   mutable std::vector<std::size_t> sizes;
+  mutable std::vector<JudgedEstimate> judged;  ///< what the pipeline passed with each cloud
 
  private:
   CaseProbabilities p_;
@@ -155,6 +158,10 @@ TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
   EXPECT_EQ(r.rounds, 1);
   EXPECT_EQ(r.attributed, (std::vector<ErrorCase>{ErrorCase::bad_init}));
   EXPECT_EQ(bo.inputs, (std::vector<ErrorCase>{ErrorCase::bad_init}));
+  // The attributor judged the first ICP estimate of the observation's model.
+  ASSERT_EQ(attributor.judged.size(), 1u);
+  EXPECT_EQ(attributor.judged[0].model, s.obs.model);
+  EXPECT_TRUE(attributor.judged[0].T_scene_model.isApprox(r.T_icp));
   EXPECT_EQ(r.evaluations, 3);
   EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:reject",
                                                  "attribute:1:bad_init", "mitigate:1:fake_other",
