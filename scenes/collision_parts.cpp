@@ -35,7 +35,15 @@ bool CollisionGeometry::inside(const Eigen::Vector3d& p, double margin) const {
   for (const ConvexPart& part : parts) {
     if ((p.array() < part.box_min.array()).any() || (p.array() > part.box_max.array()).any())
       continue;
-    if (part.outside(p) < -margin) return true;
+    // Inside where deeper than `margin` behind every face (the first face it is not: outside).
+    bool inside = true;
+    for (const Eigen::Vector4d& plane : part.planes) {
+      if (!(plane.head<3>().dot(p) - plane[3] < -margin)) {
+        inside = false;
+        break;
+      }
+    }
+    if (inside) return true;
   }
   return false;
 }
@@ -178,7 +186,7 @@ void subtract(const Polygon& poly, const Eigen::Vector3d& normal, const ConvexPa
       pieces.push_back(rest);
       return;
     }
-    split(rest, n, plane[3] + tolerance, in, out);
+    split(rest, n, plane[3], in, out);
     if (!out.empty()) pieces.push_back(out);
     if (in.empty()) return;
     rest.swap(in);

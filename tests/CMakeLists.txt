@@ -66,6 +66,7 @@ posetriage_target_defaults(posetriage_learning_tests)
 gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_sim_tests
+  scenes/procedural_test.cpp
   sim/active_stereo_test.cpp
   sim/collision_parts_test.cpp
   sim/depth_sensor_test.cpp
