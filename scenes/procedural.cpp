@@ -417,10 +417,14 @@ void write_atomically(const fs::path& file, const std::string& text) {
 // The volume recorded in a cached object.txt (0 if absent or unreadable).
 double cached_volume(const fs::path& file) {
   std::ifstream in(file);
-  std::string key;
-  double value = 0.0;
-  while (in >> key >> value) {
-    if (key == "volume:") return value;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("volume: ", 0) != 0) continue;
+    try {
+      return std::stod(line.substr(8));
+    } catch (const std::exception&) {
+      return 0.0;
+    }
   }
   return 0.0;
 }
