@@ -90,6 +90,7 @@ add_executable(posetriage_experiments_tests
   experiments/config/grasp_file_test.cpp
   experiments/config/hypothesis_config_test.cpp
   experiments/config/pose_file_test.cpp
+  experiments/config/procedural_config_test.cpp
   experiments/config/robot_task_test.cpp
   experiments/config/yaml_reader_test.cpp
   experiments/config/register_config_test.cpp

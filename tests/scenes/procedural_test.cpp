@@ -168,6 +168,18 @@ TEST(Procedural, SameSeedSameBytesOtherSeedOtherBytes) {
   EXPECT_EQ(files.size(), 30u) << "two seeds gave the same object";
 }
 
+TEST(Procedural, ASecondProcessReadsTheCachedFiles) {
+  // The folder copied with another volume recorded: the entry's mass comes from the record.
+  const std::string a = fresh_cache("reuse_a"), b = fresh_cache("reuse_b");
+  const ObjectSpec& first = procedural_object(5, a);
+  fs::copy(fs::path(a), fs::path(b), fs::copy_options::recursive);
+  const fs::path record = fs::path(b) / "v1" / "5" / "object.txt";
+  testing::write_text(record.string(), "family: x\nvolume: 0.001\n");
+  const ObjectSpec& second = procedural_object(5, b);
+  EXPECT_NEAR(second.mass, generate_procedural(5).density * 0.001, 1e-9);
+  EXPECT_NE(second.mass, first.mass);
+}
+
 TEST(Procedural, CollisionFileHasOneGroupPerPart) {
   const ObjectSpec& o = procedural_object(2, fresh_cache("groups"));
   const core::ObjContents obj = core::read_obj(o.collision_mesh);
