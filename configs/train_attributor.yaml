@@ -17,6 +17,9 @@ model:
 labels:
   classes: [noise, bad_init, occlusion]   # add none for the 4-class variant
   points: 512                    # N: the first N of the stored 2,048 (farthest-point order)
+  input: cloud                   # cloud: x, y, z (the paper's); cloud_residual: also each point's
+                                 #   distance to the model at the ICP estimate / its diameter
+                                 #   (clipped at 0.25), from the stored ICP poses and model clouds
 
 split:
   validation: 0.15

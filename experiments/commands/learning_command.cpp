@@ -18,6 +18,7 @@
 
 #include "core/error.hpp"
 #include "core/learning/network.hpp"
+#include "core/pipeline/learned_stages.hpp"
 #include "experiments/commands/commands.hpp"
 #include "experiments/commands/reconstructor_command.hpp"
 #include "experiments/config/train_config.hpp"
@@ -99,8 +100,8 @@ learning::Examples examples(const LearningData& d, const Labelled& l,
       e.y.push_back(l.y[static_cast<std::size_t>(k)]);
     }
   } else {
-    e.shape = {d.points, 3};
-    const std::size_t w = static_cast<std::size_t>(d.points) * 3;
+    e.shape = {d.points, d.channels};
+    const std::size_t w = static_cast<std::size_t>(d.points) * static_cast<std::size_t>(d.channels);
     for (const std::int64_t k : set) {
       const auto r = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(k)]);
       e.x.insert(e.x.end(), d.clouds.begin() + static_cast<std::ptrdiff_t>(r * w),
@@ -147,8 +148,14 @@ double choose_threshold(const learning::Network& net, const learning::Examples& 
   return best;
 }
 
-// Augmentation of a normalised cloud: a turn about the table normal, a scale, jitter, dropout.
-void augment_cloud(float* x, int n, const float* up, const TrainConfig& c, std::mt19937_64& rng) {
+// Augmentation of a normalised cloud of `channels` floats per point (x, y, z first): a turn about
+// the table normal, a scale, jitter, dropout. The other channels (the model residual) stay as they
+// are: turning and scaling the scene with the model placed in it leaves every point's distance to
+// the model over the model's diameter unchanged; jitter (sigma 0.01 of the cloud's radius, about a
+// millimetre on these objects) stands for noise the stored residual already measured, so it moves
+// the points only; a dropped point becomes a whole copy of point 0, residual included.
+void augment_cloud(float* x, int n, int channels, const float* up, const TrainConfig& c,
+                   std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double angle = (2.0 * unit(rng) - 1.0) * c.rotate;
   const double scale = 1.0 + (2.0 * unit(rng) - 1.0) * c.scale;
@@ -157,17 +164,18 @@ void augment_cloud(float* x, int n, const float* up, const TrainConfig& c, std::
           .toRotationMatrix();
   std::normal_distribution<double> noise(0.0, c.jitter > 0.0 ? c.jitter : 1.0);
   for (int i = 0; i < n; ++i) {
-    Eigen::Vector3d p(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    float* q = x + channels * i;
+    Eigen::Vector3d p(q[0], q[1], q[2]);
     p = scale * (R * p);
     for (int k = 0; k < 3; ++k) {
       if (c.jitter > 0.0) p[k] += std::clamp(noise(rng), -3.0 * c.jitter, 3.0 * c.jitter);
-      x[3 * i + k] = static_cast<float>(p[k]);
+      q[k] = static_cast<float>(p[k]);
     }
   }
   // Dropout: up to c.dropout of the points become copies of point 0 (the cloud keeps its size).
   const double share = unit(rng) * c.dropout;
   for (int i = 1; i < n; ++i) {
-    if (unit(rng) < share) std::copy(x, x + 3, x + 3 * i);
+    if (unit(rng) < share) std::copy(x, x + channels, x + channels * i);
   }
 }
 
@@ -225,7 +233,8 @@ int train_model(const TrainOptions& o) {
     throw core::InputError(o.config, "training.curriculum: one weight per --data folder (" +
                                          std::to_string(o.data.size()) + ")");
   }
-  const LearningData data = load_learning_data(o.data, o.kind == "attributor" ? config.points : 0);
+  const LearningData data =
+      load_learning_data(o.data, o.kind == "attributor" ? config.points : 0, config.input);
   const Labelled labelled = label(data, config);
   const Split sets = split(data, labelled, config);
 
@@ -263,7 +272,7 @@ int train_model(const TrainOptions& o) {
     s.augment = [&](float* x, std::int64_t row, std::mt19937_64& rng) {
       const auto r = static_cast<std::size_t>(
           labelled.rows[static_cast<std::size_t>(sets.train[static_cast<std::size_t>(row)])]);
-      augment_cloud(x, data.points, data.up.data() + 3 * r, config, rng);
+      augment_cloud(x, data.points, data.channels, data.up.data() + 3 * r, config, rng);
     };
   }
   std::vector<std::vector<std::int64_t>> by_dataset(o.data.size());
@@ -321,7 +330,10 @@ int train_model(const TrainOptions& o) {
     meta.label_source = config.label_source;
     meta.threshold = choose_threshold(network, validation, config);
   } else {
+    meta.input = std::string(core::pipeline::to_string(config.input));
     meta.normalisation = kCloudNormalisation;
+    if (config.input == core::pipeline::AttributorInput::cloud_residual)
+      meta.normalisation += std::string("; ") + core::pipeline::kResidualNormalisation;
   }
   meta.training_config = config.yaml;
   meta.data_hash = data.data_hash;
@@ -399,8 +411,12 @@ int eval_model(const EvalOptions& o) {
   }
   const TrainConfig config =
       parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
+  // An attributor is fed the input kind its file records (unknown kinds are refused here).
+  const core::pipeline::AttributorInput input =
+      o.kind == "attributor" ? core::pipeline::attributor_input_of(meta, o.model)
+                             : core::pipeline::AttributorInput::cloud;
   const int points = o.kind == "attributor" ? static_cast<int>(meta.input_shape.at(0)) : 0;
-  const LearningData data = load_learning_data(o.data, points);
+  const LearningData data = load_learning_data(o.data, points, input);
   const Labelled labelled = label(data, config);
   if (labelled.classes != meta.classes)
     throw core::InputError(o.model, "its classes do not match its training config");
@@ -420,11 +436,11 @@ int eval_model(const EvalOptions& o) {
   namespace fs = std::filesystem;
   const fs::path partial = to_disk ? out->dir() : fs::path();
   nlohmann::json sets = nlohmann::json::object();
-  std::string markdown = "# " + o.kind + " report\n\nmodel " +
-                         fs::path(o.model).filename().string() + " (" + meta.architecture.name +
-                         ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
-                         "), evaluated on " + folder_names(o.data).dump() + " (data " +
-                         data.data_hash + ")\n\n";
+  std::string markdown =
+      "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
+      meta.architecture.name + (o.kind == "attributor" ? ", input " + meta.input : std::string()) +
+      ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
+      "), evaluated on " + folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
   double latency = 0.0;
   for (const auto& [name, set] : evaluated) {
     const learning::Examples e =
@@ -455,6 +471,7 @@ int eval_model(const EvalOptions& o) {
                       {"architecture", meta.architecture.name},
                       {"data_hash", meta.data_hash},
                       {"parameters", network.parameters()}};
+  if (o.kind == "attributor") metrics["model"]["input"] = meta.input;
   markdown +=
       "latency per inference (one sample, one thread): " + std::to_string(latency) + " ms\n";
   std::cout << "latency " << latency << " ms per inference (one sample, one thread)\n";

@@ -103,6 +103,12 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
         .read("adds_threshold", c.adds_threshold)
         .read("points", c.points);
     l.read("model_points", c.model_points);
+    using core::pipeline::AttributorInput;
+    l.read_choice<AttributorInput>(
+        "input", c.input,
+        {{"cloud", AttributorInput::cloud}, {"cloud_residual", AttributorInput::cloud_residual}});
+    if (kind != "attributor" && c.input != core::pipeline::AttributorInput::cloud)
+      l.fail("input", "is an attributor setting");
     c.classes = read_list(l, "classes", c.classes);
     c.cases = read_list(l, "cases", c.cases);
     if (c.model_points < 16 || c.model_points > 100000)
@@ -216,7 +222,8 @@ std::string to_yaml(const TrainConfig& c) {
      << "\n  propagation: " << a.propagation << "\n";
   os << "labels:\n  source: " << c.label_source << "\n  adds_threshold: " << c.adds_threshold
      << "\n  classes: " << list_text(c.classes) << "\n  points: " << c.points
-     << "\n  model_points: " << c.model_points << "\n  cases: " << list_text(c.cases) << "\n";
+     << "\n  model_points: " << c.model_points << "\n  cases: " << list_text(c.cases)
+     << "\n  input: " << core::pipeline::to_string(c.input) << "\n";
   os << "split:\n  validation: " << c.validation << "\n  test: " << c.test
      << "\n  unseen_objects: " << list_text(c.unseen_objects) << "\n  seed: " << c.split_seed
      << "\n";

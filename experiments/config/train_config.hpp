@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/learning/network.hpp"
+#include "core/pipeline/features.hpp"
 
 namespace posetriage::experiments {
 
@@ -24,7 +25,10 @@ struct TrainConfig {
   double adds_threshold = 0.01;        ///< m, detector with adds: success below it
   std::vector<std::string> classes{"noise", "bad_init",
                                    "occlusion"};  ///< attributor; add "none" for 4 classes
-  int points = 1024;                        ///< attributor, reconstructor: N of the input cloud
+  int points = 1024;  ///< attributor, reconstructor: N of the input cloud
+  /// attributor (labels.input): the scene cloud alone (the paper's) or with each point's residual
+  /// to the model at the ICP estimate
+  core::pipeline::AttributorInput input = core::pipeline::AttributorInput::cloud;
   int model_points = 512;                   ///< reconstructor: M of the model cloud
   std::vector<std::string> cases{"noise"};  ///< reconstructor: the error cases it learns from
   // Split.

@@ -112,8 +112,8 @@ std::string LoopMethods::detector_description() const {
 std::string LoopMethods::attributor_description() const {
   if (!attributor_) return "not used";
   const auto& m = attributor_->meta();
-  return m.architecture.name + " (" + config_.attributor + "), trained by revision " +
-         m.created_by + " on data " + m.data_hash;
+  return m.architecture.name + " (" + config_.attributor + ", input " + m.input +
+         "), trained by revision " + m.created_by + " on data " + m.data_hash;
 }
 
 pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, MethodScene& scene) {

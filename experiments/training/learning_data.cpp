@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/geometry/kdtree.hpp"
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
@@ -50,6 +52,35 @@ class UpVectors {
   std::filesystem::path dir_, current_;
   nlohmann::json cameras_;
 };
+
+// A stored model cloud P_M (/models/obj_XXXXXX, object frame) as the residual channel uses it.
+struct StoredModel {
+  std::unique_ptr<core::KdTree> tree;
+  double diameter = 0.0;  // m
+};
+
+// The model of `object_id` (named `name`) from `file`, read the first time the object is seen.
+template <typename Fail>
+const StoredModel& stored_model(std::map<std::string, StoredModel>& models, const H5File& file,
+                                int object_id, const std::string& name, const Fail& fail) {
+  const auto known = models.find(name);
+  if (known != models.end()) return known->second;
+  char record[32];
+  std::snprintf(record, sizeof(record), "/models/obj_%06d", object_id);
+  const std::vector<float> cloud = file.read<float>(record);
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t p = 0; p + 2 < cloud.size(); p += 3) {
+    points.emplace_back(cloud[p], cloud[p + 1], cloud[p + 2]);
+    if (!points.back().allFinite()) fail(std::string(record) + " holds a non-finite value");
+  }
+  if (cloud.size() % 3 != 0 || points.size() < 2)
+    fail(std::string(record) + " is not a model cloud of at least 2 points [M, 3]");
+  StoredModel m;
+  m.diameter = core::pipeline::model_diameter(points);
+  if (!(m.diameter > 0.0)) fail(std::string(record) + ": the model cloud has no extent");
+  m.tree = std::make_unique<core::KdTree>(std::move(points));
+  return models.emplace(name, std::move(m)).first->second;
+}
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -97,17 +128,24 @@ std::map<int, std::string> model_names(const H5File& file) {
   return names;
 }
 
-LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points) {
+LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points,
+                                core::pipeline::AttributorInput input) {
   namespace fs = std::filesystem;
+  namespace pl = core::pipeline;
   if (dirs.empty()) throw core::InputError("--data", "name at least one dataset folder");
   LearningData data;
   data.dirs = dirs;
   data.points = cloud_points;
+  data.input = input;
+  data.channels = pl::attributor_channels(input);
+  const bool residual = cloud_points > 0 && input == pl::AttributorInput::cloud_residual;
   std::string identities;
   for (std::size_t d = 0; d < dirs.size(); ++d) {
     const fs::path dir(dirs[d]);
     const std::vector<fs::path> shards = dataset_shards(dirs[d], identities);
     UpVectors up(dir);
+    // The model clouds of this dataset's objects, read once each (cloud_residual only).
+    std::map<std::string, StoredModel> models;
     for (const fs::path& path : shards) {
       const std::string where = path.string();
       const H5File file = H5File::open(where);
@@ -142,14 +180,26 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
         if (t.error_case[i] < 0 || t.error_case[i] > 3)
           fail("error_case " + std::to_string(t.error_case[i]) + " is not 0-3");
         if (cloud_points > 0) {
-          const std::size_t at = data.clouds.size();
           const float* src = t.scene_points.data() + i * static_cast<std::size_t>(t.points) * 3;
-          data.clouds.insert(data.clouds.end(), src,
-                             src + static_cast<std::size_t>(cloud_points) * 3);
-          for (std::size_t k = at; k < data.clouds.size(); ++k) {
-            if (!std::isfinite(data.clouds[k])) fail("scene_points hold a non-finite value");
+          std::vector<Eigen::Vector3d> ordered;
+          for (int p = 0; p < cloud_points; ++p) {
+            const Eigen::Vector3d v(src[3 * p], src[3 * p + 1], src[3 * p + 2]);
+            if (!v.allFinite()) fail("scene_points hold a non-finite value");
+            ordered.push_back(v);
           }
-          normalise_cloud(data.clouds.data() + at, cloud_points);
+          pl::ModelPlacement placement;
+          if (residual) {
+            // The model cloud placed at the sample's ICP estimate, as the live loop judges it.
+            const StoredModel& m = stored_model(models, file, t.object_id[i], name->second, fail);
+            placement.model = m.tree.get();
+            placement.diameter = m.diameter;
+            placement.T_scene_model = pose_at(t.T_cam_object_icp, i);
+            if (!placement.T_scene_model.matrix().allFinite())
+              fail("T_cam_object_icp is not finite");
+          }
+          const std::vector<float> x =
+              pl::attributor_features(ordered, input, residual ? &placement : nullptr);
+          data.clouds.insert(data.clouds.end(), x.begin(), x.end());
           const Eigen::Vector3d u = up(t.bop_scene_id[i], t.bop_im_id[i]);
           if (!u.allFinite()) fail("its camera rotation is not finite");
           for (int k = 0; k < 3; ++k) data.up.push_back(static_cast<float>(u[k]));

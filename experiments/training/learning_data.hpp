@@ -24,9 +24,12 @@ struct LearningData {
   std::vector<double> adds;         ///< m
   std::vector<float> features;      ///< [n, kDetectorFeatures]
   int points = 0;                   ///< N per cloud kept
-  std::vector<float> clouds;        ///< [n, N, 3] normalised scene clouds (empty if not loaded)
-  std::vector<float> up;            ///< [n, 3] the table normal in the camera frame (with clouds)
-  std::string data_hash;            ///< of the datasets' identities
+  /// What each point of `clouds` carries; channels = attributor_channels(input) floats.
+  core::pipeline::AttributorInput input = core::pipeline::AttributorInput::cloud;
+  int channels = 3;
+  std::vector<float> clouds;  ///< [n, N, channels] attributor inputs (empty if not loaded)
+  std::vector<float> up;      ///< [n, 3] the table normal in the camera frame (with clouds)
+  std::string data_hash;      ///< of the datasets' identities
 
   std::size_t size() const { return object.size(); }
 };
@@ -40,9 +43,13 @@ using core::pipeline::normalise_cloud;
 
 /// Reads every shard of every folder. `cloud_points` > 0 also keeps the first cloud_points of
 /// each stored scene cloud (the stored order is farthest-point order, so a prefix is itself a
-/// farthest point sample), normalised. Throws core::InputError naming the file and dataset for a
-/// missing folder, a missing or misshapen dataset, or non-finite values.
-LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_points);
+/// farthest point sample) as the attributor's input of kind `input`
+/// (core::pipeline::attributor_features, as the live loop; cloud_residual from the sample's stored
+/// ICP pose and its object's stored model cloud). Throws core::InputError naming the file and
+/// dataset for a missing folder, a missing or misshapen dataset, or non-finite values.
+LearningData load_learning_data(
+    const std::vector<std::string>& dirs, int cloud_points,
+    core::pipeline::AttributorInput input = core::pipeline::AttributorInput::cloud);
 
 class H5File;
 

@@ -15,6 +15,7 @@
 #include "core/learning/network.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
+#include "experiments/training/learning_data.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace posetriage::experiments {
@@ -146,6 +147,74 @@ TEST_F(LearningCommand, TheAttributorTrainsOnCloudsAndBeatsChanceOnItsTrainingDa
   const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
   EXPECT_EQ(m["confusion"].size(), 3u);
   EXPECT_EQ(m["classes"], nlohmann::json({"noise", "bad_init", "occlusion"}));
+}
+
+// The residual input (labels.input: cloud_residual) from the stored ICP poses and model clouds:
+// the model file records it, training beats chance and eval feeds the model what it takes.
+TEST_F(LearningCommand, TheAttributorTrainsOnCloudsWithResidualsAndEvalFeedsThem) {
+  TempDir dir;
+  std::ofstream(dir.file("att.yaml"))
+      << "model:\n  architecture: pointnet\n  dropout: 0.0\nlabels:\n  points: 64\n"
+         "  input: cloud_residual\ntraining:\n  epochs: 6\n  batch_size: 8\n"
+         "  learning_rate: 0.002\n";
+  std::string out, err;
+  ASSERT_EQ(run("train attributor --data " + data() + " --config " + dir.file("att.yaml") +
+                    " --out " + dir.file("att.pt"),
+                dir, &out, &err),
+            0)
+      << err;
+  std::smatch best;
+  ASSERT_TRUE(std::regex_search(out, best, std::regex(R"(validation ([0-9.]+) %)"))) << out;
+  EXPECT_GT(std::stod(best[1]), 100.0 / 3 + 10.0) << out;  // three classes
+  core::learning::ModelMeta meta;
+  core::learning::Network::load(dir.file("att.pt"), "attributor", &meta);
+  EXPECT_EQ(meta.input, "cloud_residual");
+  EXPECT_EQ(meta.input_shape, (std::vector<std::int64_t>{64, 4}));
+  EXPECT_NE(meta.normalisation.find("diameter"), std::string::npos) << meta.normalisation;
+  EXPECT_NE(meta.training_config.find("input: cloud_residual"), std::string::npos);
+  ASSERT_EQ(run("eval attributor --data " + data() + " --model " + dir.file("att.pt") + " --out " +
+                    dir.file("r"),
+                dir, &out, &err),
+            0)
+      << err;
+  const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
+  EXPECT_EQ(m["confusion"].size(), 3u);
+  EXPECT_GT(m["n"].get<int>(), 0);
+  // A misspelt kind names the key.
+  std::ofstream(dir.file("bad.yaml")) << "labels:\n  input: voxels\n";
+  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("bad.yaml") +
+                    " --out " + dir.file("bad.pt"),
+                dir, nullptr, &err),
+            2);
+  EXPECT_NE(err.find("labels.input"), std::string::npos) << err;
+  EXPECT_NE(err.find("must be cloud or cloud_residual, got 'voxels'"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir.file("bad.pt")));
+}
+
+// The residual channel from the stored ICP poses and model clouds is in the right frames: estimates
+// within ADD-S 5 mm read a few per cent of the diameter, those 3 cm or more off read more.
+TEST_F(LearningCommand, StoredResidualsAreSmallForGoodEstimatesAndLargerForBadOnes) {
+  const LearningData d =
+      load_learning_data({data()}, 64, core::pipeline::AttributorInput::cloud_residual);
+  ASSERT_EQ(d.channels, 4);
+  ASSERT_EQ(d.clouds.size(), d.size() * 64 * 4);
+  double good = 0.0, bad = 0.0;
+  int goods = 0, bads = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    double mean = 0.0;
+    for (int p = 0; p < 64; ++p) {
+      const float r = d.clouds[(i * 64 + static_cast<std::size_t>(p)) * 4 + 3];
+      ASSERT_GE(r, 0.0f);
+      ASSERT_LE(r, static_cast<float>(core::pipeline::kResidualClip));
+      mean += r / 64.0;
+    }
+    if (d.adds[i] < 0.005) good += mean, ++goods;
+    if (d.adds[i] > 0.03) bad += mean, ++bads;
+  }
+  ASSERT_GT(goods, 0);
+  ASSERT_GT(bads, 0);
+  EXPECT_LT(good / goods, 0.03);
+  EXPECT_GT(bad / bads, 1.5 * good / goods);
 }
 
 TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
