@@ -58,9 +58,9 @@ gtest_discover_tests(posetriage_pipeline_tests DISCOVERY_TIMEOUT 60)
 
 # With the learned stages (model files of every input kind behind the stage interfaces).
 add_executable(posetriage_learning_tests core/learning/network_test.cpp core/learning/reconstructor_test.cpp
-  core/pipeline/learned_stages_test.cpp)
+  core/pipeline/learned_stages_test.cpp core/mitigation/reconstruction_test.cpp)
 # The model-file tests write broken archives through LibTorch itself.
-target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_pipeline_learned
+target_link_libraries(posetriage_learning_tests PRIVATE posetriage_learning posetriage_pipeline_learned posetriage_reconstruction
   posetriage_test_support GTest::gtest_main ${TORCH_LIBRARIES})
 posetriage_target_defaults(posetriage_learning_tests)
 gtest_discover_tests(posetriage_learning_tests DISCOVERY_TIMEOUT 60)
@@ -151,10 +151,13 @@ posetriage_target_defaults(posetriage_robot_config_tests)
 gtest_discover_tests(posetriage_robot_config_tests DISCOVERY_TIMEOUT 60)
 
 # Next-best-view: the planners and the mitigation on synthetic scenes (core), its config section
-# (experiments), and on simulated occlusion scenes with the arm's wrist camera (robot).
+# with the mitigation and training configs (experiments), and on simulated occlusion scenes with the arm's
+# wrist camera (robot).
 add_executable(posetriage_nbv_tests
   core/mitigation/view_field_test.cpp
+  experiments/config/mitigation_config_test.cpp
   experiments/config/nbv_config_test.cpp
+  experiments/config/train_config_test.cpp
   robot/next_best_view_test.cpp
 )
 target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_robot posetriage_sim

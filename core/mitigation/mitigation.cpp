@@ -1,5 +1,7 @@
 #include "core/mitigation/mitigation.hpp"
 
+#include <cmath>
+
 namespace posetriage::core::mitigation {
 
 std::string_view to_string(StopReason reason) {
@@ -37,6 +39,22 @@ double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::V
   if (metrics.fitness_1 > 0.0) return metrics.fitness_1 - metrics.rmse_inlier;
   // Omega_D- = -|| centroid(P_M,T) - centroid(P) || where they do not.
   return -(T_scene_model * centroid(model) - centroid(scene)).norm();
+}
+
+std::vector<Eigen::Isometry3d> centroid_starts(const Eigen::Vector3d& model_centroid,
+                                               const std::vector<Eigen::Vector3d>& cloud,
+                                               const Eigen::Matrix3d& R, const Eigen::Vector3d& up,
+                                               int turns) {
+  std::vector<Eigen::Isometry3d> starts;
+  if (cloud.empty() || turns < 1) return starts;
+  const Eigen::Vector3d c = centroid(cloud), axis = up.normalized();
+  for (int k = 0; k < turns; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(2.0 * M_PI * k / turns, axis).toRotationMatrix() * R;
+    T.translation() = c - T.linear() * model_centroid;
+    starts.push_back(T);
+  }
+  return starts;
 }
 
 }  // namespace posetriage::core::mitigation

@@ -105,4 +105,13 @@ double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::V
                      const std::vector<Eigen::Vector3d>& scene,
                      const Eigen::Isometry3d& T_scene_model);
 
+/// ICP starts seeded from the data instead of a prior: the model's centroid (object frame) moved
+/// onto the centroid of `cloud` (scene frame) under rotation R, then turned about `up` (the
+/// table normal, through that centroid) by every 360/turns degrees; `turns` starts (none for an
+/// empty cloud or turns < 1).
+std::vector<Eigen::Isometry3d> centroid_starts(const Eigen::Vector3d& model_centroid,
+                                               const std::vector<Eigen::Vector3d>& cloud,
+                                               const Eigen::Matrix3d& R, const Eigen::Vector3d& up,
+                                               int turns);
+
 }  // namespace posetriage::core::mitigation

@@ -65,8 +65,12 @@ struct NextBestViewConfig {
   /// ICP on a new view also starts from Input::T_scene_model_init (the first ICP's hypothesis);
   /// the better fit of the new cloud wins.
   bool restart_from_hypothesis = true;
+  /// ICP on a new view also starts from its own data: the model centroid on the new cloud's
+  /// centroid with the estimate's rotation, turned about the table normal into this many starts
+  /// (0: none); the best fit by the overlap objective wins.
+  int centroid_starts = 0;
   /// Crop and ICP rounds per view: each re-finds the occluders around the improved estimate.
-  int refine_rounds = 1;
+  int refine_rounds = 3;
   /// m, then ICP again on the new points within each of these distances of the model at the
   /// estimate, in turn (occluder remnants near the target stop pulling); empty: no trimming.
   std::vector<double> trim_distances{0.02, 0.01};

@@ -179,6 +179,23 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   };
   learning::Reconstructor network(config.architecture, config.points, config.model_points,
                                   config.seed);
+  if (!config.init.empty()) {
+    // Fine-tuning: the weights of a reconstructor of the same architecture and input sizes.
+    learning::ModelMeta init_meta;
+    learning::Reconstructor init = learning::Reconstructor::load(config.init, &init_meta);
+    if (init.points() != config.points || init.model_points() != config.model_points ||
+        init.parameters() != network.parameters()) {
+      throw core::InputError(
+          config.init, "training.init: the model takes " + std::to_string(init.points()) +
+                           " scene and " + std::to_string(init.model_points()) + " model points (" +
+                           std::to_string(init.parameters()) + " parameters), the config " +
+                           std::to_string(config.points) + " and " +
+                           std::to_string(config.model_points) + " (" +
+                           std::to_string(network.parameters()) + ")");
+    }
+    network = std::move(init);
+    std::cerr << "fine-tuning from " << config.init << "\n";
+  }
   std::cerr << "train reconstructor (" << network.parameters()
             << " parameters): " << train_set.size() << " training, " << validation.size()
             << " validation, " << sets.test.size() << " test samples of seen objects, "

@@ -33,11 +33,25 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
   {
     YamlReader r = root.section("reconstruction");
     namespace mit = core::mitigation;
-    r.read("model", c.reconstruction_model).read("keep_better", c.reconstruction.keep_better);
+    mit::ReconstructionConfig& rc = c.reconstruction;
+    r.read("model", c.reconstruction_model)
+        .read("keep_better", rc.keep_better)
+        .read("rounds", rc.rounds)
+        .read("data_starts", rc.data_starts)
+        .read("yaw_starts", rc.yaw_starts)
+        .read("converged_translation", rc.converged_translation)
+        .read("converged_rotation", rc.converged_rotation)
+        .read("max_scene_distance", rc.max_scene_distance);
     r.read_choice("start", c.reconstruction.start,
                   {{"hypothesis", mit::ReconstructionStart::hypothesis},
                    {"estimate", mit::ReconstructionStart::estimate}});
     if (c.reconstruction_model.empty()) r.fail("model", "name the reconstructor model file");
+    if (rc.rounds < 1 || rc.rounds > 20) r.fail("rounds", "must be in [1, 20]");
+    if (rc.yaw_starts < 1 || rc.yaw_starts > 36) r.fail("yaw_starts", "must be in [1, 36]");
+    if (!(rc.converged_translation >= 0.0)) r.fail("converged_translation", "must be >= 0 m");
+    if (!(rc.converged_rotation >= 0.0)) r.fail("converged_rotation", "must be >= 0 rad");
+    if (!(rc.max_scene_distance >= 0.0))
+      r.fail("max_scene_distance", "must be >= 0 m (0: never report failure)");
     r.finish();
   }
 }

@@ -111,6 +111,7 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
       .read("min_points", c.min_points)
       .read("path_spacing", c.path_spacing)
       .read("restart_from_hypothesis", c.restart_from_hypothesis)
+      .read("centroid_starts", c.centroid_starts)
       .read("refine_rounds", c.refine_rounds);
   read_numbers(r, "trim_distances", c.trim_distances);
   for (double d : c.trim_distances) {
@@ -119,6 +120,8 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
   const auto parsed = core::mitigation::view_planner_from_string(planner);
   if (!parsed) r.fail("planner", "must be field or discrete, got '" + planner + "'");
   c.planner = *parsed;
+  if (c.centroid_starts < 0 || c.centroid_starts > 36)
+    r.fail("centroid_starts", "must be in [0, 36] (0: none)");
   require_positive(r, "max_views", c.max_views);
   require_positive(r, "max_attempts", c.max_attempts);
   require_non_negative(r, "crop_margin", c.crop_margin);

@@ -148,7 +148,8 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
         .read("weight_decay", c.weight_decay)
         .read("seed", c.seed)
         .read("threads", c.threads)
-        .read("epoch_size", c.epoch_size);
+        .read("epoch_size", c.epoch_size)
+        .read("init", c.init);
     if (c.epochs < 1 || c.epochs > 10000) t.fail("epochs", "must be in [1, 10000]");
     if (c.batch_size < 2 || c.batch_size > 4096) t.fail("batch_size", "must be in [2, 4096]");
     if (!(c.learning_rate > 0.0 && c.learning_rate < 1.0))
@@ -157,6 +158,8 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
     if (c.threads < 0 || c.threads > 256)
       t.fail("threads", "must be in [0, 256] (0: LibTorch's default)");
     if (c.epoch_size < 0) t.fail("epoch_size", "must be >= 0");
+    if (!c.init.empty() && kind != "reconstructor")
+      t.fail("init", "fine-tuning from a model file is supported for the reconstructor only");
     if (t.has("curriculum")) {
       const YAML::Node list = t.take("curriculum");
       if (!list.IsSequence() || list.size() == 0)

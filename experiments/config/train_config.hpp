@@ -40,6 +40,9 @@ struct TrainConfig {
   double learning_rate = 1e-3, weight_decay = 1e-4;
   std::uint64_t seed = 1;
   int threads = 1;
+  /// A model file of the same kind and shape whose weights training starts from (fine-tuning;
+  /// relative to the working directory); empty: from the seeded initialisation.
+  std::string init;
   // Augmentation (attributor): rotation about the table normal, scale, jitter, point dropout.
   double rotate = 3.14159265358979;  ///< rad, uniform in [-rotate, rotate]
   double scale = 0.1;                ///< uniform factor in [1 - scale, 1 + scale]

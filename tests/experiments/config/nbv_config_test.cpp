@@ -41,6 +41,8 @@ TEST(NbvConfig, TheShippedFileStatesTheDefaults) {
   EXPECT_EQ(c.occluder_depth, d.occluder_depth);
   EXPECT_EQ(c.trim_distances, d.trim_distances);
   EXPECT_EQ(c.refine_rounds, d.refine_rounds);
+  EXPECT_EQ(c.centroid_starts, d.centroid_starts);
+  EXPECT_EQ(c.restart_from_hypothesis, d.restart_from_hypothesis);
   EXPECT_EQ(c.occluders.depth_margin, d.occluders.depth_margin);
   EXPECT_EQ(c.occluders.min_cluster_points, d.occluders.min_cluster_points);
   EXPECT_EQ(c.field.radius, d.field.radius);
@@ -79,6 +81,9 @@ TEST(NbvConfig, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(error_of("next_best_view:\n  discrete: {elevations: [2.0]}\n").find("elevations"),
             std::string::npos);
   EXPECT_NE(error_of("next_best_view:\n  camera: {rolls: []}\n").find("rolls"), std::string::npos);
+  EXPECT_NE(error_of("next_best_view:\n  centroid_starts: -1\n").find("centroid_starts"),
+            std::string::npos);
+  EXPECT_EQ(parse("next_best_view:\n  centroid_starts: 6\n").mitigation.centroid_starts, 6);
 }
 
 }  // namespace
