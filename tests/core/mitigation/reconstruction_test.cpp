@@ -12,26 +12,13 @@
 #include "core/error.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
+#include "tests/support/small_reconstructor.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace posetriage::core::mitigation {
 namespace {
 
-learning::Architecture small() {
-  learning::Architecture a;
-  a.name = "reconstructor";
-  a.groups = 16;
-  a.group_size = 8;
-  a.width = 32;
-  a.depth = 1;
-  a.decoder_depth = 1;
-  a.heads = 2;
-  a.knn = 6;
-  a.proxies = 8;
-  a.propagation = 3;
-  a.drop_path = 0.0;
-  return a;
-}
+learning::Architecture small() { return testing::small_reconstructor(); }
 
 struct Scene {
   std::unique_ptr<ModelIndex> model;
