@@ -2,6 +2,7 @@ add_library(posetriage_core
   error_case.cpp
   geometry/camera.cpp
   geometry/depth_raster.cpp
+  geometry/diameter.cpp
   geometry/kdtree.cpp
   geometry/mesh.cpp
   geometry/point_blocks.cpp

@@ -10,6 +10,7 @@ posetriage_target_defaults(posetriage_test_support)
 
 add_executable(posetriage_core_tests
   core/geometry/depth_raster_test.cpp
+  core/geometry/diameter_test.cpp
   core/geometry/kdtree_test.cpp
   core/geometry/mesh_test.cpp
   core/geometry/point_blocks_test.cpp

@@ -79,15 +79,6 @@ const char* const kResidualNormalisation =
     "4th channel: each scene point's distance to the nearest point of the model cloud placed at "
     "the ICP estimate, divided by the model cloud's diameter, clipped at 0.25";
 
-double model_diameter(const std::vector<Eigen::Vector3d>& model_points) {
-  double best = 0.0;
-  for (std::size_t i = 0; i < model_points.size(); ++i) {
-    for (std::size_t j = i + 1; j < model_points.size(); ++j)
-      best = std::max(best, (model_points[i] - model_points[j]).squaredNorm());
-  }
-  return std::sqrt(best);
-}
-
 std::vector<float> model_residuals(const std::vector<Eigen::Vector3d>& scene_points,
                                    const ModelPlacement& placement) {
   assert(placement.model != nullptr && placement.model->size() > 0 && placement.diameter > 0.0 &&

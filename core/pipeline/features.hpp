@@ -70,15 +70,11 @@ constexpr double kResidualClip = 0.25;
 /// How the residual channel is computed, for model files and reports.
 extern const char* const kResidualNormalisation;
 
-/// The diameter of a model cloud: the largest distance between two of its points (m; 0 for fewer
-/// than two points). Exact, O(M^2): compute once per model.
-double model_diameter(const std::vector<Eigen::Vector3d>& model_points);
-
 /// The target's model as the estimate places it: what the residual channel needs.
 struct ModelPlacement {
   const KdTree* model = nullptr;  ///< model cloud P_M, object frame, m
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate judged
-  double diameter = 0.0;  ///< m, model_diameter of P_M (> 0)
+  double diameter = 0.0;  ///< m, point_set_diameter of P_M (> 0)
 };
 
 /// r_i = min(min_{p_m in P_M} ||T_scene_model^-1 p_i - p_m|| / diameter,

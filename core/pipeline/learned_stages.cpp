@@ -80,8 +80,7 @@ CaseProbabilities LearnedAttributor::probabilities(const PointCloud& scene,
     }
     placement.model = &estimate.model->tree();
     placement.T_scene_model = estimate.T_scene_model;
-    placement.diameter =
-        estimate.diameter > 0.0 ? estimate.diameter : model_diameter(estimate.model->points());
+    placement.diameter = estimate.diameter > 0.0 ? estimate.diameter : estimate.model->diameter();
     if (!(placement.diameter > 0.0))
       throw InputError(path_, "takes input cloud_residual; the model has no extent");
   }

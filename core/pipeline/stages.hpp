@@ -35,7 +35,7 @@ using CaseProbabilities = std::array<double, 4>;
 struct JudgedEstimate {
   const ModelIndex* model = nullptr;  ///< the target's model (nullptr: not known)
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate
-  double diameter = 0.0;  ///< m, model_diameter of the model's points (0: computed when needed)
+  double diameter = 0.0;  ///< m, the model's diameter (0: model->diameter())
 };
 
 /// Says why an estimate failed.

@@ -15,6 +15,7 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
   const std::vector<Eigen::Vector3d>& points = tree_.points();
   assert(!points.empty() && "ModelIndex over an empty model");
   assert(config.grid_resolution > 0.0 && config.max_grid_cells > 0);
+  diameter_ = point_set_diameter(points);
 
   // Grid over the padded bounds, coarsened until it fits the cell budget.
   const Eigen::AlignedBox3d box = bounds(points);

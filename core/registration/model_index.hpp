@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/geometry/diameter.hpp"
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_blocks.hpp"
 
@@ -66,6 +67,8 @@ class ModelIndex {
   }
 
   const std::vector<Eigen::Vector3d>& points() const { return tree_.points(); }
+  /// The model cloud's diameter, point_set_diameter of points() (m), computed at construction.
+  double diameter() const { return diameter_; }
   /// Exact kd-tree over the model points.
   const KdTree& tree() const { return tree_; }
   /// Exact nearest-point search over the model points, for the alignment metrics.
@@ -130,6 +133,7 @@ class ModelIndex {
   double resolution_ = 0.0;
   Eigen::Vector4f inv_resolution_ = Eigen::Vector4f::Zero();  // 1 / resolution (w = 0)
   double build_ms_ = 0.0;
+  double diameter_ = 0.0;  // m
   // The local frame of local_grid().
   Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> local_;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/geometry/diameter.hpp"
 #include "core/geometry/kdtree.hpp"
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/dataset/h5_file.hpp"
@@ -76,7 +77,7 @@ const StoredModel& stored_model(std::map<std::string, StoredModel>& models, cons
   if (cloud.size() % 3 != 0 || points.size() < 2)
     fail(std::string(record) + " is not a model cloud of at least 2 points [M, 3]");
   StoredModel m;
-  m.diameter = core::pipeline::model_diameter(points);
+  m.diameter = core::point_set_diameter(points);
   if (!(m.diameter > 0.0)) fail(std::string(record) + ": the model cloud has no extent");
   m.tree = std::make_unique<core::KdTree>(std::move(points));
   return models.emplace(name, std::move(m)).first->second;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/geometry/diameter.hpp"
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
@@ -35,12 +36,6 @@ Eigen::Isometry3d random_pose(std::mt19937_64& rng) {
   return T;
 }
 
-TEST(Features, ModelDiameterIsTheLargestDistanceBetweenTwoPoints) {
-  EXPECT_DOUBLE_EQ(model_diameter({{0, 0, 0}, {0.1, 0, 0}, {0.3, 0.4, 0}}), 0.5);
-  EXPECT_NEAR(model_diameter(plane_model()), 0.1 * std::sqrt(2.0), 1e-12);
-  EXPECT_EQ(model_diameter({{1, 2, 3}}), 0.0);
-}
-
 TEST(Features, InputKindsHaveNamesAndChannels) {
   for (const AttributorInput k : {AttributorInput::cloud, AttributorInput::cloud_residual})
     EXPECT_EQ(attributor_input_from_string(to_string(k)), k);
@@ -59,7 +54,7 @@ TEST(Features, ResidualsOfTheModelAtTheEstimateAreZero) {
   std::vector<Eigen::Vector3d> scene;
   for (std::size_t i = 0; i < model.size(); i += 3) scene.push_back(T_scene_model * model[i]);
   const std::vector<float> r =
-      model_residuals(scene, {&tree, T_scene_model, model_diameter(model)});
+      model_residuals(scene, {&tree, T_scene_model, point_set_diameter(model)});
   ASSERT_EQ(r.size(), scene.size());
   for (const float v : r) EXPECT_NEAR(v, 0.0f, 1e-6f);
 }
@@ -67,7 +62,7 @@ TEST(Features, ResidualsOfTheModelAtTheEstimateAreZero) {
 TEST(Features, AnOffsetAlongThePlaneNormalReadsAsTheOffsetOverTheDiameter) {
   const std::vector<Eigen::Vector3d> model = plane_model();
   const KdTree tree(model);
-  const double diameter = model_diameter(model);
+  const double diameter = point_set_diameter(model);
   std::mt19937_64 rng(6);
   const Eigen::Isometry3d T_scene_model = random_pose(rng);
   const Eigen::Vector3d normal_scene = T_scene_model.linear() * Eigen::Vector3d::UnitZ();
@@ -88,7 +83,7 @@ TEST(Features, ResidualsDoNotChangeWhenTheSceneMovesWithItsEstimate) {
   const std::vector<Eigen::Vector3d> model =
       sample_surface(make_box(Eigen::Vector3d(0.05, 0.08, 0.12)), 1000, 3).points;
   const KdTree tree(model);
-  const double diameter = model_diameter(model);
+  const double diameter = point_set_diameter(model);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.004);
   // A noisy view of the model at a slightly wrong estimate: residuals of a few millimetres.
@@ -120,7 +115,7 @@ TEST(Features, TheResidualInputIsTheCloudInputWithTheResidualAsFourthChannel) {
   PointCloud cloud;
   for (const auto& p : model)
     cloud.points.push_back(T_scene_model * p + Eigen::Vector3d(noise(rng), 0.0, noise(rng)));
-  const ModelPlacement placement{&tree, T_scene_model, model_diameter(model)};
+  const ModelPlacement placement{&tree, T_scene_model, point_set_diameter(model)};
   const std::vector<float> xyz = attributor_input(cloud, 256);
   const std::vector<float> x =
       attributor_input(cloud, 256, AttributorInput::cloud_residual, &placement);
