@@ -451,10 +451,28 @@ int eval_model(const EvalOptions& o) {
                                           nlohmann::json(network.input_shape()).dump() +
                                           ", the data gives " + nlohmann::json(e.shape).dump());
     }
-    const ClassificationMetrics m =
-        classification_metrics(e.y, predictions(network, e, meta), meta.classes);
+    const std::vector<std::int64_t> predicted = predictions(network, e, meta);
+    const ClassificationMetrics m = classification_metrics(e.y, predicted, meta.classes);
     sets[name] = metrics_json(m);
-    markdown += "## " + name + "\n\n" + metrics_markdown(m) + "\n";
+    // Accuracy per target object (each object's own samples of the set), in name order.
+    std::map<std::string, std::pair<int, int>> by_object;  // name -> (correct, n)
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const auto r = static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(set[k])]);
+      auto& [correct, n] = by_object[data.object[r]];
+      correct += predicted[k] == e.y[k];
+      ++n;
+    }
+    nlohmann::json per_object = nlohmann::json::object();
+    std::string object_table = "| object | samples | accuracy |\n| --- | --- | --- |\n";
+    for (const auto& [object, counts] : by_object) {
+      const double accuracy = static_cast<double>(counts.first) / counts.second;
+      per_object[object] = {{"n", counts.second}, {"accuracy", accuracy}};
+      object_table += "| " + object + " | " + std::to_string(counts.second) + " | " +
+                      percent(accuracy) + " |\n";
+    }
+    sets[name]["per_object"] = per_object;
+    markdown +=
+        "## " + name + "\n\n" + metrics_markdown(m) + "\nper object:\n\n" + object_table + "\n";
     std::cout << name << ": " << percent(m.accuracy) << " of " << m.n << "\n"
               << metrics_markdown(m);
     if (to_disk) write_confusion_png((partial / ("confusion_" + name + ".png")).string(), m);

@@ -105,6 +105,18 @@ TEST_F(LearningCommand, TheDetectorTrainsAndEvalWritesItsReport) {
   EXPECT_EQ(total, m["n"].get<std::size_t>());
   EXPECT_TRUE(m["per_class"].contains("success"));
   EXPECT_TRUE(m["sets"].contains("unseen_objects"));
+  // Per object: the held-out object alone in its set, and the counts add up to the set's.
+  const nlohmann::json& unseen = m["sets"]["unseen_objects"]["per_object"];
+  ASSERT_EQ(unseen.size(), 1u) << unseen.dump();
+  EXPECT_EQ(unseen["gelatin_box"]["n"], m["sets"]["unseen_objects"]["n"]);
+  EXPECT_NEAR(unseen["gelatin_box"]["accuracy"].get<double>(),
+              m["sets"]["unseen_objects"]["accuracy"].get<double>(), 1e-12);
+  std::size_t per_object = 0;
+  for (const auto& [object, o] : m["per_object"].items()) {
+    EXPECT_NE(object, "gelatin_box");
+    per_object += o["n"].get<std::size_t>();
+  }
+  EXPECT_EQ(per_object, m["n"].get<std::size_t>());
   for (const char* f : {"report.md", "curves.png", "confusion_test_seen_objects.png",
                         "confusion_unseen_objects.png"}) {
     EXPECT_TRUE(fs::is_regular_file(dir.file("report/") + f)) << f;
