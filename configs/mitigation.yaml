@@ -11,7 +11,7 @@ budget:                              # limits every mitigation is run with (0: i
 
 reconstruction:                      # the learned reconstruction for structural noise (paper Sec. III-C-1)
   model: models/reconstructor.pt     # trained by posetriage train reconstructor; relative to the working directory
-  start: hypothesis                  # ICP on the reconstruction starts from: hypothesis (as the first ICP) or estimate
+  start: hypothesis                  # the first round's model prior and ICP start: hypothesis (as the first ICP) or estimate
   keep_better: false                 # keep the failed estimate if it scores higher on the reconstruction
   rounds: 1                          # reconstruct -> register rounds; later rounds condition on the last estimate
   data_starts: false                 # ICP on each reconstruction also from its centroid (yaw_starts turns), the estimate and the hypothesis

@@ -105,14 +105,11 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
 
     // ICP on the reconstruction from every start; the best by the overlap objective.
     step_start = std::chrono::steady_clock::now();
-    const Eigen::Isometry3d first_start =
-        round == 0 && config_.start == ReconstructionStart::hypothesis ? input.T_scene_model_init
-                                                                       : prior;
     double best = -std::numeric_limits<double>::infinity();
     IcpResult best_icp;
     AlignmentMetrics best_metrics;
     for (const Eigen::Isometry3d& T :
-         icp_starts(input, config_, first_start, cloud.points, model_centroid)) {
+         icp_starts(input, config_, prior, cloud.points, model_centroid)) {
       const IcpResult fit = icp(*input.model, cloud, T, input.icp);
       const AlignmentMetrics m =
           alignment_metrics(input.model->tree(), cloud.points, fit.T_scene_model, input.metrics);
