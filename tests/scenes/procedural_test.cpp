@@ -24,9 +24,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A cache folder of its own for each test (removed first: every test generates its files).
+// A cache folder of its own for each test (removed first: every test generates its files),
+// inside a folder of this process's own: ctest runs the seeds' tests as parallel processes.
 std::string fresh_cache(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("posetriage_procedural_test_" + name);
+  static const testing::TempDir root;
+  const fs::path dir = root.path() / ("procedural_" + name);
   fs::remove_all(dir);
   return dir.string();
 }
