@@ -154,10 +154,12 @@ Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry
   double best_score = -std::numeric_limits<double>::infinity();
   std::vector<Eigen::Isometry3d> starts{T_scene_model};
   if (config.restart_from_hypothesis) starts.push_back(input.T_scene_model_init);
-  for (const Eigen::Isometry3d& T :
-       centroid_starts(centroid(model), cloud.points, T_scene_model.linear(), input.up_scene,
-                       config.centroid_starts))
-    starts.push_back(T);
+  if (config.centroid_starts > 0) {
+    for (const Eigen::Isometry3d& T :
+         centroid_starts(centroid(model), cloud.points, T_scene_model.linear(), input.up_scene,
+                         config.centroid_starts))
+      starts.push_back(T);
+  }
   for (const Eigen::Isometry3d& start : starts) {
     const IcpResult r = icp(*input.model, cloud, start, input.icp);
     ++best.evaluations;

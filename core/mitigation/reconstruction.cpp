@@ -24,8 +24,10 @@ std::vector<Eigen::Isometry3d> icp_starts(const Input& input, const Reconstructi
   for (const Eigen::Isometry3d& T :
        centroid_starts(model_centroid, cloud, prior.linear(), input.up_scene, config.yaw_starts))
     starts.push_back(T);
-  starts.push_back(input.T_scene_model);
-  starts.push_back(input.T_scene_model_init);
+  // The estimate and the hypothesis, unless one is the prior (an ICP run from it is already in).
+  for (const Eigen::Isometry3d& T : {input.T_scene_model, input.T_scene_model_init}) {
+    if (!T.isApprox(prior, 1e-12)) starts.push_back(T);
+  }
   return starts;
 }
 
@@ -74,7 +76,8 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
   std::vector<Eigen::Vector3d> model_sample;
   model_sample.reserve(M);
   for (std::size_t k = 0; k < M; ++k) model_sample.push_back(model[k * model.size() / M]);
-  const Eigen::Vector3d model_centroid = centroid(model);
+  const Eigen::Vector3d model_centroid =
+      config_.data_starts ? centroid(model) : Eigen::Vector3d::Zero();  // only data starts use it
 
   Eigen::Isometry3d prior = config_.start == ReconstructionStart::hypothesis
                                 ? input.T_scene_model_init
