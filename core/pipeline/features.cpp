@@ -9,9 +9,27 @@
 
 namespace posetriage::core::pipeline {
 
-const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames{
-    "fitness_1", "fitness_2", "rmse_inlier", "d_model_scene", "d_scene_model", "dt_x", "dt_y",
-    "dt_z",      "r11",       "r21",         "r31",           "r12",           "r22",  "r32"};
+const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames{"fitness_1",
+                                                                       "fitness_2",
+                                                                       "rmse_inlier",
+                                                                       "d_model_scene",
+                                                                       "d_scene_model",
+                                                                       "dt_x",
+                                                                       "dt_y",
+                                                                       "dt_z",
+                                                                       "r11",
+                                                                       "r21",
+                                                                       "r31",
+                                                                       "r12",
+                                                                       "r22",
+                                                                       "r32",
+                                                                       "diameter",
+                                                                       "rmse_inlier_rel",
+                                                                       "d_model_scene_rel",
+                                                                       "d_scene_model_rel",
+                                                                       "dt_x_rel",
+                                                                       "dt_y_rel",
+                                                                       "dt_z_rel"};
 
 const char* const kCloudNormalisation =
     "scene cloud in the camera frame, the first N points of the stored farthest-point order, "
@@ -19,7 +37,7 @@ const char* const kCloudNormalisation =
     "centroid and scaled so that the farthest point lies at radius 1";
 
 DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen::Isometry3d& T_icp,
-                                   const Eigen::Isometry3d& T_init) {
+                                   const Eigen::Isometry3d& T_init, double diameter) {
   const Eigen::Isometry3d correction = T_icp * T_init.inverse();
   DetectorFeatures f{};
   const double m[5] = {metrics.fitness_1, metrics.fitness_2, metrics.rmse_inlier,
@@ -31,7 +49,54 @@ DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen:
     for (int r = 0; r < 3; ++r)
       f[static_cast<std::size_t>(8 + 3 * c + r)] = static_cast<float>(correction.linear()(r, c));
   }
+  f[14] = static_cast<float>(diameter);
+  const double scale = diameter > 0.0 ? 1.0 / diameter : 0.0;
+  for (int k = 0; k < 3; ++k)
+    f[static_cast<std::size_t>(15 + k)] = static_cast<float>(m[2 + k] * scale);
+  for (int k = 0; k < 3; ++k) {
+    f[static_cast<std::size_t>(18 + k)] = static_cast<float>(correction.translation()[k] * scale);
+  }
   return f;
+}
+
+std::string_view to_string(DetectorInput input) {
+  switch (input) {
+    case DetectorInput::metrics:
+      return "metrics";
+    case DetectorInput::scale_free:
+      return "scale_free";
+    case DetectorInput::metrics_scale:
+      break;
+  }
+  return "metrics_scale";
+}
+
+std::optional<DetectorInput> detector_input_from_string(std::string_view name) {
+  if (name == "metrics") return DetectorInput::metrics;
+  if (name == "scale_free") return DetectorInput::scale_free;
+  if (name == "metrics_scale") return DetectorInput::metrics_scale;
+  return std::nullopt;
+}
+
+const char* const kDetectorInputNames = "metrics, scale_free or metrics_scale";
+
+const std::vector<int>& detector_feature_indices(DetectorInput input) {
+  static const std::vector<int> metrics{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13};
+  static const std::vector<int> scale_free{0, 1, 15, 16, 17, 18, 19, 20, 8, 9, 10, 11, 12, 13};
+  static const std::vector<int> all = [] {
+    std::vector<int> v(kDetectorFeatures);
+    for (int k = 0; k < kDetectorFeatures; ++k) v[static_cast<std::size_t>(k)] = k;
+    return v;
+  }();
+  switch (input) {
+    case DetectorInput::metrics:
+      return metrics;
+    case DetectorInput::scale_free:
+      return scale_free;
+    case DetectorInput::metrics_scale:
+      break;
+  }
+  return all;
 }
 
 PointCloud target_cloud(const PointCloud& crop, const TargetCloudConfig& config,

@@ -21,15 +21,33 @@ class KdTree;
 
 namespace posetriage::core::pipeline {
 
-/// F@1cm, F@2cm, RMSE_inlier, D(P_M->P), D(P->P_M), then the ICP correction
-/// T_icp * T_init^-1 (scene frame): translation (m) and the first two columns of its rotation.
-constexpr int kDetectorFeatures = 14;
+/// Every feature an ICP estimate offers the failure detector, in this order: F@1cm, F@2cm,
+/// RMSE_inlier, D(P_M->P), D(P->P_M), the ICP correction T_icp * T_init^-1 (scene frame):
+/// translation (m) and the first two columns of its rotation (the paper's 14); then the model's
+/// diameter (m) and the lengths among them divided by it (RMSE_inlier, the two mean distances,
+/// the correction's translation x, y, z). A detector takes the subset of its input kind.
+constexpr int kDetectorFeatures = 21;
 using DetectorFeatures = std::array<float, kDetectorFeatures>;
 extern const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames;
 
-/// The features of an ICP run that started at T_init and ended at T_icp with `metrics`.
+/// The features of an ICP run that started at T_init and ended at T_icp with `metrics`, on a
+/// model of diameter `diameter` (m, > 0; the relative features are 0 otherwise).
 DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen::Isometry3d& T_icp,
-                                   const Eigen::Isometry3d& T_init);
+                                   const Eigen::Isometry3d& T_init, double diameter);
+
+/// Which features a detector takes (recorded in its model file as `input`).
+enum class DetectorInput {
+  metrics,        ///< the paper's 14: metrics and correction, absolute (m)
+  scale_free,     ///< the fitness shares, the lengths divided by the diameter, the rotation: 14
+  metrics_scale,  ///< all 21: the paper's, the diameter and the relative lengths
+};
+std::string_view to_string(DetectorInput input);
+/// The kind named `name`; nullopt for any other name.
+std::optional<DetectorInput> detector_input_from_string(std::string_view name);
+/// The kinds' names as a user reads them ("metrics, scale_free or metrics_scale").
+extern const char* const kDetectorInputNames;
+/// Positions into DetectorFeatures of the features `input` takes, in the order it takes them.
+const std::vector<int>& detector_feature_indices(DetectorInput input);
 
 /// How a workspace crop becomes the target cloud every stage works on.
 struct TargetCloudConfig {

@@ -8,14 +8,29 @@
 
 namespace posetriage::core::pipeline {
 
+DetectorInput detector_input_of(const learning::ModelMeta& meta, const std::string& path) {
+  // Files written before the input kinds record none (the loader reads "cloud"): the paper's 14.
+  const bool unnamed = meta.input.empty() || meta.input == "cloud";
+  const std::optional<DetectorInput> input =
+      unnamed ? std::optional<DetectorInput>(DetectorInput::metrics)
+              : detector_input_from_string(meta.input);
+  if (!input) {
+    throw InputError(path, "takes detector input '" + meta.input +
+                               "', which this build does not know (" + kDetectorInputNames + ")");
+  }
+  const auto count = static_cast<std::int64_t>(detector_feature_indices(*input).size());
+  if (meta.input_shape != std::vector<std::int64_t>{count} ||
+      meta.feature_mean.size() != static_cast<std::size_t>(count) ||
+      meta.feature_std.size() != static_cast<std::size_t>(count)) {
+    throw InputError(path, "is not a detector of the " + std::to_string(count) + " features of " +
+                               std::string(to_string(*input)));
+  }
+  return *input;
+}
+
 LearnedDetector::LearnedDetector(const std::string& path, double threshold_override)
     : network_(learning::Network::load(path, "detector", &meta_)) {
-  if (meta_.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
-      meta_.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures) ||
-      meta_.feature_std.size() != static_cast<std::size_t>(kDetectorFeatures)) {
-    throw InputError(path, "is not a detector of the " + std::to_string(kDetectorFeatures) +
-                               " alignment features");
-  }
+  input_ = detector_input_of(meta_, path);
   const auto at = std::find(meta_.classes.begin(), meta_.classes.end(), "success");
   if (meta_.classes.size() != 2 || at == meta_.classes.end()) {
     throw InputError(path, "a detector's classes must be fail and success");
@@ -27,11 +42,13 @@ LearnedDetector::LearnedDetector(const std::string& path, double threshold_overr
 }
 
 double LearnedDetector::success_probability(const DetectorFeatures& features) const {
+  const std::vector<int>& take = detector_feature_indices(input_);
   std::array<float, kDetectorFeatures> x{};
-  for (std::size_t k = 0; k < x.size(); ++k) {
+  for (std::size_t k = 0; k < take.size(); ++k) {
+    const float v = features[static_cast<std::size_t>(take[k])];
     // A non-finite feature (an estimate that broke) is no evidence of success.
-    if (!std::isfinite(features[k])) return 0.0;
-    x[k] = (features[k] - meta_.feature_mean[k]) / meta_.feature_std[k];
+    if (!std::isfinite(v)) return 0.0;
+    x[k] = (v - meta_.feature_mean[k]) / meta_.feature_std[k];
   }
   return network_.probabilities(x.data(), 1)[static_cast<std::size_t>(success_class_)];
 }

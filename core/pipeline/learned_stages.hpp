@@ -21,10 +21,12 @@ class LearnedDetector : public FailureDetector {
   double success_probability(const DetectorFeatures& features) const override;
   double threshold() const override { return threshold_; }
   const learning::ModelMeta& meta() const { return meta_; }
+  DetectorInput input() const { return input_; }
 
  private:
   learning::ModelMeta meta_;  // before network_: the load fills it
   learning::Network network_;
+  DetectorInput input_ = DetectorInput::metrics;
   double threshold_ = 0.5;
   int success_class_ = 1;
 };
@@ -53,6 +55,11 @@ class LearnedAttributor : public ErrorAttributor {
   int points_ = 0;
   AttributorInput input_ = AttributorInput::cloud;
 };
+
+/// The detector input kind a model file's metadata records (files without one take `metrics`);
+/// throws core::InputError naming `path` for a kind this build does not know or an input shape
+/// or standardisation that is not the kind's.
+DetectorInput detector_input_of(const learning::ModelMeta& meta, const std::string& path);
 
 /// The input kind a model file's metadata records; throws core::InputError naming `path` and
 /// the kind for one this build does not know, or an input shape [N, C] whose C is not the kind's.

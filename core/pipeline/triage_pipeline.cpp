@@ -116,8 +116,8 @@ class Run {
   bool detect(const FailureDetector& detector, const Estimate& e, int round, double& p) {
     const Clock::time_point start = Clock::now();
     p = e.scene.empty() ? 0.0
-                        : detector.success_probability(
-                              detector_features(e.metrics, e.icp.T_scene_model, e.T_start));
+                        : detector.success_probability(detector_features(
+                              e.metrics, e.icp.T_scene_model, e.T_start, obs_.model->diameter()));
     // A broken model must not decide: a NaN compares false and would reject every round.
     if (!(p >= 0.0 && p <= 1.0)) {
       throw InputError("detector", "returned P(success) = " + format_number(p) +

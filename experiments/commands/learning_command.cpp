@@ -84,18 +84,21 @@ Split split(const LearningData& d, const Labelled& l, const TrainConfig& c) {
 }
 
 // The examples at positions `set` (into l.rows): standardised features or clouds.
+// A detector takes the features of `features` (positions into the stored kDetectorFeatures).
 learning::Examples examples(const LearningData& d, const Labelled& l,
                             const std::vector<std::int64_t>& set, const std::string& kind,
-                            const std::vector<float>& mean, const std::vector<float>& std_dev) {
+                            const std::vector<float>& mean, const std::vector<float>& std_dev,
+                            core::pipeline::DetectorInput features) {
   learning::Examples e;
   if (kind == "detector") {
-    e.shape = {kDetectorFeatures};
+    const std::vector<int>& take = core::pipeline::detector_feature_indices(features);
+    e.shape = {static_cast<std::int64_t>(take.size())};
     for (const std::int64_t k : set) {
       const auto r = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(k)]);
-      for (int f = 0; f < kDetectorFeatures; ++f) {
-        e.x.push_back((d.features[r * kDetectorFeatures + static_cast<std::size_t>(f)] -
-                       mean[static_cast<std::size_t>(f)]) /
-                      std_dev[static_cast<std::size_t>(f)]);
+      for (std::size_t f = 0; f < take.size(); ++f) {
+        e.x.push_back(
+            (d.features[r * kDetectorFeatures + static_cast<std::size_t>(take[f])] - mean[f]) /
+            std_dev[f]);
       }
       e.y.push_back(l.y[static_cast<std::size_t>(k)]);
     }
@@ -239,27 +242,28 @@ int train_model(const TrainOptions& o) {
   const Split sets = split(data, labelled, config);
 
   // Standardisation of the detector's features from the training set.
-  std::vector<float> mean(kDetectorFeatures, 0.0f), std_dev(kDetectorFeatures, 1.0f);
+  const std::vector<int>& take = core::pipeline::detector_feature_indices(config.features);
+  std::vector<float> mean(take.size(), 0.0f), std_dev(take.size(), 1.0f);
   if (o.kind == "detector") {
-    for (int f = 0; f < kDetectorFeatures; ++f) {
+    for (std::size_t f = 0; f < take.size(); ++f) {
       double sum = 0.0, sq = 0.0;
       for (const std::int64_t k : sets.train) {
         const double v =
             data.features[static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(k)]) *
                               kDetectorFeatures +
-                          static_cast<std::size_t>(f)];
+                          static_cast<std::size_t>(take[f])];
         sum += v;
         sq += v * v;
       }
       const double n = static_cast<double>(sets.train.size()), m = sum / n;
-      mean[static_cast<std::size_t>(f)] = static_cast<float>(m);
-      std_dev[static_cast<std::size_t>(f)] =
-          static_cast<float>(std::max(1e-6, std::sqrt(std::max(0.0, sq / n - m * m))));
+      mean[f] = static_cast<float>(m);
+      std_dev[f] = static_cast<float>(std::max(1e-6, std::sqrt(std::max(0.0, sq / n - m * m))));
     }
   }
-  const learning::Examples train_set = examples(data, labelled, sets.train, o.kind, mean, std_dev);
+  const learning::Examples train_set =
+      examples(data, labelled, sets.train, o.kind, mean, std_dev, config.features);
   const learning::Examples validation =
-      examples(data, labelled, sets.validation, o.kind, mean, std_dev);
+      examples(data, labelled, sets.validation, o.kind, mean, std_dev, config.features);
 
   learning::TrainSettings s;
   s.epochs = config.epochs;
@@ -321,10 +325,12 @@ int train_model(const TrainOptions& o) {
   if (o.kind == "detector") {
     meta.feature_mean = mean;
     meta.feature_std = std_dev;
-    meta.normalisation = "features " + [] {
+    meta.input = std::string(core::pipeline::to_string(config.features));
+    meta.normalisation = "features " + [&] {
       std::string names;
-      for (const char* n : kDetectorFeatureNames)
-        names += std::string(names.empty() ? "" : ", ") + n;
+      for (const int f : take)
+        names += std::string(names.empty() ? "" : ", ") +
+                 kDetectorFeatureNames[static_cast<std::size_t>(f)];
       return names;
     }() + "; standardised with feature_mean and feature_std of the training set";
     meta.label_source = config.label_source;
@@ -368,7 +374,8 @@ int train_model(const TrainOptions& o) {
        {std::pair<const char*, const std::vector<std::int64_t>*>{"test (seen objects)", &sets.test},
         {"unseen objects", &sets.unseen}}) {
     if (set->empty()) continue;
-    const learning::Examples e = examples(data, labelled, *set, o.kind, mean, std_dev);
+    const learning::Examples e =
+        examples(data, labelled, *set, o.kind, mean, std_dev, config.features);
     std::cout << "; " << name << " "
               << percent(
                      classification_metrics(e.y, predictions(network, e, meta), labelled.classes)
@@ -402,13 +409,9 @@ int eval_model(const EvalOptions& o) {
   learning::ModelMeta meta;
   const learning::Network network = learning::Network::load(o.model, o.kind, &meta);
   // A detector built for other features would be fed (and normalised) out of bounds.
-  if (o.kind == "detector" &&
-      (meta.input_shape != std::vector<std::int64_t>{kDetectorFeatures} ||
-       meta.feature_mean.size() != static_cast<std::size_t>(kDetectorFeatures))) {
-    throw core::InputError(
-        o.model, "takes inputs of shape " + nlohmann::json(meta.input_shape).dump() +
-                     ", the detector's features are [" + std::to_string(kDetectorFeatures) + "]");
-  }
+  const core::pipeline::DetectorInput features =
+      o.kind == "detector" ? core::pipeline::detector_input_of(meta, o.model)
+                           : core::pipeline::DetectorInput::metrics;
   const TrainConfig config =
       parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
   // An attributor is fed the input kind its file records (unknown kinds are refused here).
@@ -438,13 +441,14 @@ int eval_model(const EvalOptions& o) {
   nlohmann::json sets = nlohmann::json::object();
   std::string markdown =
       "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
-      meta.architecture.name + (o.kind == "attributor" ? ", input " + meta.input : std::string()) +
+      meta.architecture.name + ", input " +
+      (o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input) +
       ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
       "), evaluated on " + folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
   double latency = 0.0;
   for (const auto& [name, set] : evaluated) {
     const learning::Examples e =
-        examples(data, labelled, set, o.kind, meta.feature_mean, meta.feature_std);
+        examples(data, labelled, set, o.kind, meta.feature_mean, meta.feature_std, features);
     if (e.size() == 0) continue;
     if (e.shape != network.input_shape()) {
       throw core::InputError(o.model, "takes inputs of shape " +
@@ -489,7 +493,8 @@ int eval_model(const EvalOptions& o) {
                       {"architecture", meta.architecture.name},
                       {"data_hash", meta.data_hash},
                       {"parameters", network.parameters()}};
-  if (o.kind == "attributor") metrics["model"]["input"] = meta.input;
+  metrics["model"]["input"] =
+      o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input;
   markdown +=
       "latency per inference (one sample, one thread): " + std::to_string(latency) + " ms\n";
   std::cout << "latency " << latency << " ms per inference (one sample, one thread)\n";

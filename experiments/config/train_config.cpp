@@ -109,6 +109,13 @@ TrainConfig read_train_config(YamlReader root, const std::string& kind) {
         {{"cloud", AttributorInput::cloud}, {"cloud_residual", AttributorInput::cloud_residual}});
     if (kind != "attributor" && c.input != core::pipeline::AttributorInput::cloud)
       l.fail("input", "is an attributor setting");
+    using core::pipeline::DetectorInput;
+    l.read_choice<DetectorInput>("features", c.features,
+                                 {{"metrics", DetectorInput::metrics},
+                                  {"scale_free", DetectorInput::scale_free},
+                                  {"metrics_scale", DetectorInput::metrics_scale}});
+    if (kind != "detector" && c.features != DetectorInput::metrics)
+      l.fail("features", "is a detector setting");
     c.classes = read_list(l, "classes", c.classes);
     c.cases = read_list(l, "cases", c.cases);
     if (c.model_points < 16 || c.model_points > 100000)
@@ -226,7 +233,8 @@ std::string to_yaml(const TrainConfig& c) {
   os << "labels:\n  source: " << c.label_source << "\n  adds_threshold: " << c.adds_threshold
      << "\n  classes: " << list_text(c.classes) << "\n  points: " << c.points
      << "\n  model_points: " << c.model_points << "\n  cases: " << list_text(c.cases)
-     << "\n  input: " << core::pipeline::to_string(c.input) << "\n";
+     << "\n  input: " << core::pipeline::to_string(c.input)
+     << "\n  features: " << core::pipeline::to_string(c.features) << "\n";
   os << "split:\n  validation: " << c.validation << "\n  test: " << c.test
      << "\n  unseen_objects: " << list_text(c.unseen_objects) << "\n  seed: " << c.split_seed
      << "\n";

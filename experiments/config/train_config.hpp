@@ -29,6 +29,9 @@ struct TrainConfig {
   /// attributor (labels.input): the scene cloud alone (the paper's) or with each point's residual
   /// to the model at the ICP estimate
   core::pipeline::AttributorInput input = core::pipeline::AttributorInput::cloud;
+  /// detector (labels.features): the paper's absolute metrics, the scale-free ones, or both with
+  /// the object's diameter
+  core::pipeline::DetectorInput features = core::pipeline::DetectorInput::metrics;
   int model_points = 512;                   ///< reconstructor: M of the model cloud
   std::vector<std::string> cases{"noise"};  ///< reconstructor: the error cases it learns from
   // Split.

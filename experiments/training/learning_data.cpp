@@ -145,7 +145,8 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
     const fs::path dir(dirs[d]);
     const std::vector<fs::path> shards = dataset_shards(dirs[d], identities);
     UpVectors up(dir);
-    // The model clouds of this dataset's objects, read once each (cloud_residual only).
+    // The model clouds of this dataset's objects, read once each (their diameters for the
+    // detector's relative features; the clouds for cloud_residual).
     std::map<std::string, StoredModel> models;
     for (const fs::path& path : shards) {
       const std::string where = path.string();
@@ -170,8 +171,10 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
         metrics.rmse_inlier = t.rmse_inlier[i];
         metrics.d_model_scene = t.d_model_scene[i];
         metrics.d_scene_model = t.d_scene_model[i];
-        const core::pipeline::DetectorFeatures f = core::pipeline::detector_features(
-            metrics, pose_at(t.T_cam_object_icp, i), pose_at(t.T_cam_object_init, i));
+        const StoredModel& model = stored_model(models, file, t.object_id[i], name->second, fail);
+        const core::pipeline::DetectorFeatures f =
+            core::pipeline::detector_features(metrics, pose_at(t.T_cam_object_icp, i),
+                                              pose_at(t.T_cam_object_init, i), model.diameter);
         for (int k = 0; k < kDetectorFeatures; ++k) {
           if (!std::isfinite(f[static_cast<std::size_t>(k)]))
             fail(std::string(kDetectorFeatureNames[static_cast<std::size_t>(k)]) +
@@ -191,9 +194,8 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
           pl::ModelPlacement placement;
           if (residual) {
             // The model cloud placed at the sample's ICP estimate, as the live loop judges it.
-            const StoredModel& m = stored_model(models, file, t.object_id[i], name->second, fail);
-            placement.model = m.tree.get();
-            placement.diameter = m.diameter;
+            placement.model = model.tree.get();
+            placement.diameter = model.diameter;
             placement.T_scene_model = pose_at(t.T_cam_object_icp, i);
             if (!placement.T_scene_model.matrix().allFinite())
               fail("T_cam_object_icp is not finite");

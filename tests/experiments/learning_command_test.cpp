@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/learning/network.hpp"
+#include "core/pipeline/learned_stages.hpp"
 #include "experiments/dataset/h5_file.hpp"
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/training/learning_data.hpp"
@@ -104,6 +105,7 @@ TEST_F(LearningCommand, TheDetectorTrainsAndEvalWritesItsReport) {
   }
   EXPECT_EQ(total, m["n"].get<std::size_t>());
   EXPECT_TRUE(m["per_class"].contains("success"));
+  EXPECT_EQ(m["model"]["input"], "metrics");  // the paper's features by default
   EXPECT_TRUE(m["sets"].contains("unseen_objects"));
   // Per object: the held-out object alone in its set, and the counts add up to the set's.
   const nlohmann::json& unseen = m["sets"]["unseen_objects"]["per_object"];
@@ -227,6 +229,50 @@ TEST_F(LearningCommand, StoredResidualsAreSmallForGoodEstimatesAndLargerForBadOn
   ASSERT_GT(bads, 0);
   EXPECT_LT(good / goods, 0.03);
   EXPECT_GT(bad / bads, 1.5 * good / goods);
+}
+
+TEST_F(LearningCommand, EachDetectorFeatureKindTrainsAndEvalFeedsItsFeatures) {
+  TempDir dir;
+  for (const std::string kind : {"scale_free", "metrics_scale"}) {
+    std::ofstream(dir.file(kind + ".yaml"))
+        << "model:\n  hidden: [16, 16]\nlabels:\n  features: " << kind
+        << "\ntraining:\n  epochs: 30\n  batch_size: 16\n  learning_rate: 0.01\n";
+    std::string out, err;
+    ASSERT_EQ(run("train detector --data " + data() + " --config " + dir.file(kind + ".yaml") +
+                      " --out " + dir.file(kind + ".pt"),
+                  dir, &out, &err),
+              0)
+        << err;
+    const core::pipeline::LearnedDetector detector(dir.file(kind + ".pt"));
+    EXPECT_EQ(core::pipeline::to_string(detector.input()), kind);
+    EXPECT_EQ(detector.meta().input_shape.at(0), kind == "scale_free" ? 14 : 21);
+    EXPECT_NE(detector.meta().normalisation.find(kind == "scale_free" ? "dt_x_rel" : "diameter"),
+              std::string::npos)
+        << detector.meta().normalisation;
+    ASSERT_EQ(run("eval detector --data " + data() + " --model " + dir.file(kind + ".pt") +
+                      " --out " + dir.file(kind),
+                  dir, &out, &err),
+              0)
+        << err;
+    const nlohmann::json m = nlohmann::json::parse(read(dir.file(kind + "/metrics.json")));
+    EXPECT_EQ(m["model"]["input"], kind);
+    EXPECT_GT(m["n"].get<int>(), 0);
+  }
+  // A kind this build does not know, and a detector setting given to the attributor.
+  std::string err;
+  std::ofstream(dir.file("voxels.yaml")) << "labels:\n  features: voxels\n";
+  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("voxels.yaml") +
+                    " --out " + dir.file("m.pt"),
+                dir, nullptr, &err),
+            2);
+  EXPECT_NE(err.find("labels.features"), std::string::npos) << err;
+  std::ofstream(dir.file("attr.yaml")) << "labels:\n  features: scale_free\n";
+  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("attr.yaml") +
+                    " --out " + dir.file("m.pt"),
+                dir, nullptr, &err),
+            2);
+  EXPECT_NE(err.find("is a detector setting"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir.file("m.pt")));
 }
 
 TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
@@ -440,7 +486,8 @@ TEST_F(LearningCommand, FailedTrainAndEvalLeaveNothingAndNameTheFile) {
                 dir, &out, &err),
             2)
       << err;
-  EXPECT_NE(err.find(dir.file("narrow.pt") + ": takes inputs of shape [3]"), std::string::npos)
+  EXPECT_NE(err.find(dir.file("narrow.pt") + ": is not a detector of the 14 features of metrics"),
+            std::string::npos)
       << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   std::vector<std::string> names;

@@ -45,6 +45,56 @@ TEST(Features, InputKindsHaveNamesAndChannels) {
   EXPECT_EQ(attributor_channels(AttributorInput::cloud_residual), 4);
 }
 
+TEST(Features, DetectorKindsHaveNamesAndTakeTheirFeatures) {
+  for (const DetectorInput k :
+       {DetectorInput::metrics, DetectorInput::scale_free, DetectorInput::metrics_scale})
+    EXPECT_EQ(detector_input_from_string(to_string(k)), k);
+  EXPECT_FALSE(detector_input_from_string("cloud").has_value());
+  EXPECT_EQ(detector_feature_indices(DetectorInput::metrics).size(), 14u);
+  EXPECT_EQ(detector_feature_indices(DetectorInput::scale_free).size(), 14u);
+  EXPECT_EQ(detector_feature_indices(DetectorInput::metrics_scale).size(),
+            static_cast<std::size_t>(kDetectorFeatures));
+  // The scale-free kind takes no length in metres and not the diameter.
+  for (const int k : detector_feature_indices(DetectorInput::scale_free)) {
+    const std::string name = kDetectorFeatureNames[static_cast<std::size_t>(k)];
+    const bool length = name == "rmse_inlier" || name == "d_model_scene" ||
+                        name == "d_scene_model" || name == "dt_x" || name == "dt_y" ||
+                        name == "dt_z" || name == "diameter";
+    EXPECT_FALSE(length) << name;
+  }
+}
+
+TEST(Features, TheRelativeDetectorFeaturesAreTheLengthsOverTheDiameter) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.05);
+  for (int trial = 0; trial < 20; ++trial) {
+    AlignmentMetrics m;
+    m.fitness_1 = 0.5;
+    m.fitness_2 = 0.7;
+    m.rmse_inlier = u(rng);
+    m.d_model_scene = u(rng);
+    m.d_scene_model = u(rng);
+    const Eigen::Isometry3d T_init = random_pose(rng), T_icp = random_pose(rng);
+    const double diameter = 0.03 + 4.0 * u(rng);
+    const DetectorFeatures f = detector_features(m, T_icp, T_init, diameter);
+    EXPECT_FLOAT_EQ(f[14], static_cast<float>(diameter));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(f[static_cast<std::size_t>(15 + k)],
+                  f[static_cast<std::size_t>(2 + k)] / diameter, 1e-5);
+      EXPECT_NEAR(f[static_cast<std::size_t>(18 + k)],
+                  f[static_cast<std::size_t>(5 + k)] / diameter, 1e-5);
+    }
+    // The correction is T_icp * T_init^-1: its translation and rotation columns.
+    const Eigen::Isometry3d c = T_icp * T_init.inverse();
+    EXPECT_NEAR(f[5], c.translation().x(), 1e-5);
+    EXPECT_NEAR(f[12], c.linear()(1, 1), 1e-5);
+  }
+  // Without an extent the relative features are 0, not infinite.
+  const DetectorFeatures f = detector_features(AlignmentMetrics{}, Eigen::Isometry3d::Identity(),
+                                               Eigen::Isometry3d::Identity(), 0.0);
+  for (int k = 15; k < kDetectorFeatures; ++k) EXPECT_EQ(f[static_cast<std::size_t>(k)], 0.0f);
+}
+
 TEST(Features, ResidualsOfTheModelAtTheEstimateAreZero) {
   const std::vector<Eigen::Vector3d> model =
       sample_surface(make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), 1500, 2).points;

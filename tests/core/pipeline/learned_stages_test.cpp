@@ -1,11 +1,14 @@
-// The learned attributor behind the stage interface: its model file says which input it takes,
-// the shipped (cloud) models still load, and a model asked to run without what its input needs,
-// or of a kind this build does not know, is refused with one message naming the file and kind.
+// The learned attributor and detector behind the stage interfaces: their model files say which
+// input they take, the shipped models load, a detector reads only its kind's features (and a
+// scale-free one answers alike for an object and its scaled copy), and a model asked to run
+// without what its input needs, or of a kind or shape this build does not know, is refused with
+// one message naming the file and kind.
 
 #include "core/pipeline/learned_stages.hpp"
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -30,6 +33,27 @@ void write_attributor(const std::string& path, const std::string& input, int sha
   meta.classes = {"noise", "bad_init", "occlusion"};
   meta.input_shape = {64, shape_channels};
   meta.input = input;
+  net.save(path, meta);
+}
+
+// A small untrained MLP detector of `input` taking `features` features, with a made-up
+// standardisation, written to `path`.
+void write_detector(const std::string& path, const std::string& input, int features) {
+  learning::Architecture a;
+  a.name = "mlp";
+  a.hidden = {16};
+  const learning::Network net(a, {features}, 2, 3);
+  learning::ModelMeta meta;
+  meta.kind = "detector";
+  meta.architecture = a;
+  meta.classes = {"fail", "success"};
+  meta.input_shape = {features};
+  meta.input = input;
+  for (int f = 0; f < features; ++f) {
+    meta.feature_mean.push_back(0.01f * static_cast<float>(f));
+    meta.feature_std.push_back(0.5f + 0.1f * static_cast<float>(f));
+  }
+  meta.threshold = 0.5;
   net.save(path, meta);
 }
 
@@ -95,6 +119,75 @@ TEST(LearnedAttributor, UnknownKindsAndShapesThatDoNotFitTheKindAreRefused) {
   write_attributor(dir.file("narrow.pt"), "cloud_residual", 3);
   message = refusal([&] { LearnedAttributor a(dir.file("narrow.pt")); });
   EXPECT_NE(message.find("input cloud_residual takes [N, 4]"), std::string::npos) << message;
+}
+
+// The features of a made-up ICP run on an object of diameter `diameter`, every length scaled with
+// it.
+DetectorFeatures features_at_scale(double diameter) {
+  AlignmentMetrics m;
+  m.fitness_1 = 0.6;
+  m.fitness_2 = 0.8;
+  const double s = diameter / 0.2;
+  m.rmse_inlier = 0.003 * s;
+  m.d_model_scene = 0.012 * s;
+  m.d_scene_model = 0.004 * s;
+  Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
+  T_init.translation() = Eigen::Vector3d(0.05, -0.02, 0.7);
+  Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+  correction.linear() =
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1.0, 0.1).normalized()).toRotationMatrix();
+  correction.translation() = Eigen::Vector3d(0.01, 0.015, -0.02) * s;
+  return detector_features(m, correction * T_init, T_init, diameter);
+}
+
+TEST(LearnedDetector, EachKindReadsOnlyItsFeatures) {
+  testing::TempDir dir;
+  const DetectorFeatures small = features_at_scale(0.1), large = features_at_scale(0.3);
+  // The paper's kind takes the first 14: moving the diameter and relative features changes nothing.
+  write_detector(dir.file("metrics.pt"), "metrics", 14);
+  const LearnedDetector metrics(dir.file("metrics.pt"));
+  EXPECT_EQ(metrics.input(), DetectorInput::metrics);
+  DetectorFeatures moved = small;
+  for (int k = 14; k < kDetectorFeatures; ++k) moved[static_cast<std::size_t>(k)] += 1.0f;
+  EXPECT_DOUBLE_EQ(metrics.success_probability(small), metrics.success_probability(moved));
+  EXPECT_NE(metrics.success_probability(small), metrics.success_probability(large));
+  // A scale-free one answers alike for an object and its copy three times the size.
+  write_detector(dir.file("scale_free.pt"), "scale_free", 14);
+  const LearnedDetector scale_free(dir.file("scale_free.pt"));
+  EXPECT_EQ(scale_free.input(), DetectorInput::scale_free);
+  EXPECT_NEAR(scale_free.success_probability(small), scale_free.success_probability(large), 1e-5);
+  // All features: the diameter alone moves it.
+  write_detector(dir.file("all.pt"), "metrics_scale", kDetectorFeatures);
+  const LearnedDetector all(dir.file("all.pt"));
+  moved = small;
+  moved[14] *= 2.0f;
+  EXPECT_NE(all.success_probability(small), all.success_probability(moved));
+  // A broken estimate is no evidence of success, whichever feature broke.
+  for (const LearnedDetector* d : {&metrics, &scale_free, &all}) {
+    for (const int k : detector_feature_indices(d->input())) {
+      DetectorFeatures broken = small;
+      broken[static_cast<std::size_t>(k)] = std::numeric_limits<float>::quiet_NaN();
+      EXPECT_EQ(d->success_probability(broken), 0.0)
+          << kDetectorFeatureNames[static_cast<std::size_t>(k)];
+    }
+  }
+}
+
+TEST(LearnedDetector, FilesWithoutAKindTakeThePapersFeaturesAndWrongShapesAreRefused) {
+  testing::TempDir dir;
+  write_detector(dir.file("old.pt"), "cloud", 14);  // what files before the kinds record
+  EXPECT_EQ(LearnedDetector(dir.file("old.pt")).input(), DetectorInput::metrics);
+  write_detector(dir.file("voxels.pt"), "voxels", 14);
+  std::string message = refusal([&] { LearnedDetector d(dir.file("voxels.pt")); });
+  EXPECT_NE(message.find(dir.file("voxels.pt")), std::string::npos) << message;
+  EXPECT_NE(message.find("'voxels'"), std::string::npos) << message;
+  write_detector(dir.file("wide.pt"), "scale_free", kDetectorFeatures);
+  message = refusal([&] { LearnedDetector d(dir.file("wide.pt")); });
+  EXPECT_NE(message.find("14 features of scale_free"), std::string::npos) << message;
+  write_detector(dir.file("narrow.pt"), "metrics_scale", 14);
+  message = refusal([&] { LearnedDetector d(dir.file("narrow.pt")); });
+  EXPECT_NE(message.find("21 features of metrics_scale"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
 }  // namespace

@@ -133,8 +133,8 @@ TEST(TriagePipeline, TheDetectorSeesTheFeaturesOfTheIcpRun) {
   FixedAttributor attributor({0, 1, 0, 0});
   const TriageResult r = TriagePipeline(detector, attributor, {}, {}).run(s.obs);
   ASSERT_EQ(detector.seen.size(), 1u);
-  const DetectorFeatures expected =
-      detector_features(r.trace[0].metrics, r.T_icp, s.obs.T_scene_model_init);
+  const DetectorFeatures expected = detector_features(
+      r.trace[0].metrics, r.T_icp, s.obs.T_scene_model_init, s.obs.model->diameter());
   for (int k = 0; k < kDetectorFeatures; ++k)
     EXPECT_FLOAT_EQ(detector.seen[0][k], expected[k]) << kDetectorFeatureNames[k];
   // A good fit from the truth: the seen side of the model (a third or more) fits within 1 cm, a
@@ -143,6 +143,8 @@ TEST(TriagePipeline, TheDetectorSeesTheFeaturesOfTheIcpRun) {
   EXPECT_LT(detector.seen[0][2], 4e-3f);
   EXPECT_NEAR(detector.seen[0][8], 1.0f, 1e-3);
   EXPECT_NEAR(detector.seen[0][12], 1.0f, 1e-3);
+  EXPECT_FLOAT_EQ(detector.seen[0][14], static_cast<float>(s.obs.model->diameter()));
+  EXPECT_GT(detector.seen[0][14], 0.0f);
 }
 
 TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
