@@ -27,7 +27,7 @@ methods: [hypothesis, icp, posetriage, global_registration, oracle, always_mitig
 models:
   detector: models/detector.pt       # relative to the working directory
   attributor: models/attributor.pt
-  detector_threshold: 0.7            # accept at P(success) >= this (< 0: the model file's 0.5); chosen on seeds 50000+
+  detector_threshold: 0.9            # accept at P(success) >= this (< 0: the model file's own); chosen on seeds 50000+
 
 mitigation:
   config: configs/mitigation.yaml    # reconstruction, BO-ICP, next-best-view and their budget

@@ -1,7 +1,7 @@
 # posetriage benchmark on five YCB meshes (read from configs/run.yaml's objects.mesh_dir,
 # ../shared/ycb); the other keys as in configs/benchmark.yaml. The cracker box, tomato soup can
-# and potted meat can meshes were in the models' training data; the gelatin box and foam brick
-# meshes were not.
+# and gelatin box meshes are in the shipped models' training data (configs/train_data.yaml); the
+# potted meat can and foam brick meshes are not (configs/benchmark_unseen.yaml has every unseen one).
 #   build/posetriage benchmark --config configs/benchmark_ycb.yaml --out BENCH_DIR
 
 scenes:
@@ -10,4 +10,4 @@ scenes:
   seed: 190000
 
 models:
-  detector_threshold: 0.7
+  detector_threshold: 0.9

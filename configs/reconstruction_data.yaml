@@ -2,7 +2,7 @@
 #   build/posetriage generate --config configs/reconstruction_data.yaml --out DATA --seed 2 --workers 2
 # The noise case only (structural artifacts of the depth sensor), every sample with its clean
 # cloud of the same view (the ideal depth, the reconstruction target); the same objects as
-# configs/train_data.yaml, whose three YCB meshes the training config holds out. No grasps are run.
+# configs/train_data_builtin.yaml, whose three YCB meshes the training config holds out. No grasps are run.
 # Absent keys keep the built-in defaults (configs/dataset.yaml lists them).
 
 objects:

@@ -1,6 +1,9 @@
-# posetriage train attributor: the error-source classifier on the scene cloud (PointBERT-style;
-# architecture pointnet or dgcnn trains the baselines on the same split).
-#   build/posetriage train attributor --data DATA --config configs/train_attributor.yaml --out models/attributor.pt
+# posetriage train attributor: the shipped error-source classifier (PointBERT-style) with the
+# residual input (beyond the paper): the scene cloud plus each point's residual to the model at the
+# ICP estimate; configs/train_attributor_cloud.yaml is the paper's input (the cloud alone), the
+# pointnet and dgcnn configs the baselines on the same split. The data: configs/train_data.yaml's
+# four folders.
+#   build/posetriage train attributor --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_attributor.yaml --out models/attributor.pt
 # Absent keys keep these defaults.
 
 model:
@@ -17,18 +20,18 @@ model:
 labels:
   classes: [noise, bad_init, occlusion]   # add none for the 4-class variant
   points: 512                    # N: the first N of the stored 2,048 (farthest-point order)
-  input: cloud                   # cloud: x, y, z (the paper's); cloud_residual: also each point's
+  input: cloud_residual          # cloud: x, y, z (the paper's); cloud_residual: also each point's
                                  #   distance to the model at the ICP estimate / its diameter
                                  #   (clipped at 0.25), from the stored ICP poses and model clouds
 
 split:
   validation: 0.15
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:
-  epochs: 30
+  epochs: 10
   batch_size: 32
   learning_rate: 0.001
   weight_decay: 0.05

@@ -1,5 +1,5 @@
 # posetriage train attributor, 4-class variant: none, noise, bad_init, occlusion (the 3-class model
-# attributes predicted failures only); otherwise as configs/train_attributor.yaml, 10 epochs.
+# attributes predicted failures only); otherwise as configs/train_attributor_cloud.yaml (the cloud input).
 #   build/posetriage train attributor --data DATA --config configs/train_attributor_4class.yaml --out OUT
 
 model:
@@ -20,7 +20,7 @@ labels:
 split:
   validation: 0.15
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:

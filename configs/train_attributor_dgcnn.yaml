@@ -1,6 +1,7 @@
-# posetriage train attributor: the DGCNN baseline (same data and split as configs/train_attributor.yaml;
-# 8 epochs: one costs about 7 of the PointBERT-style model's on this CPU).
-#   build/posetriage train attributor --data DATA --config configs/train_attributor_dgcnn.yaml --out OUT
+# posetriage train attributor: the DGCNN baseline (same data, split and input as
+# configs/train_attributor.yaml; 3 epochs: one costs about 7 of the PointBERT-style model's on
+# this CPU, and 3 keep it within the 30 min budget per model).
+#   build/posetriage train attributor --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_attributor_dgcnn.yaml --out OUT
 
 model:
   architecture: dgcnn
@@ -15,16 +16,17 @@ model:
 
 labels:
   classes: [noise, bad_init, occlusion]   # add none for the 4-class variant
-  points: 512                    # N: the first N of the stored 2,048 (farthest-point order)
+  points: 512                    # N: the first N of the stored farthest-point order
+  input: cloud_residual          # as the shipped attributor
 
 split:
   validation: 0.15
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:
-  epochs: 8
+  epochs: 3
   batch_size: 32
   learning_rate: 0.001
   weight_decay: 0.05

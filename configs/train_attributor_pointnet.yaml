@@ -1,6 +1,6 @@
-# posetriage train attributor: the PointNet baseline (same data, split and schedule as
+# posetriage train attributor: the PointNet baseline (same data, split, input and schedule as
 # configs/train_attributor.yaml).
-#   build/posetriage train attributor --data DATA --config configs/train_attributor_pointnet.yaml --out OUT
+#   build/posetriage train attributor --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_attributor_pointnet.yaml --out OUT
 
 model:
   architecture: pointnet
@@ -15,16 +15,17 @@ model:
 
 labels:
   classes: [noise, bad_init, occlusion]   # add none for the 4-class variant
-  points: 512                    # N: the first N of the stored 2,048 (farthest-point order)
+  points: 512                    # N: the first N of the stored farthest-point order
+  input: cloud_residual          # as the shipped attributor
 
 split:
   validation: 0.15
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:
-  epochs: 30
+  epochs: 10
   batch_size: 32
   learning_rate: 0.001
   weight_decay: 0.05

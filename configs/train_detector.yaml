@@ -1,22 +1,27 @@
-# posetriage train detector: the failure detector, an MLP on the alignment metrics and the ICP
-# correction (14 features, standardised with the training set's statistics).
-#   build/posetriage train detector --data DATA --config configs/train_detector.yaml --out models/detector.pt
+# posetriage train detector: the shipped failure detector, an MLP on the alignment metrics, the ICP
+# correction, the model's diameter and the lengths relative to it (21 features, standardised with
+# the training set's statistics), with ADD-S labels (success: ADD-S below adds_threshold), since
+# the shape distribution's data has no grasp outcomes (configs/train_detector_grasp.yaml learns
+# the grasp outcome instead). The data: configs/train_data.yaml's four folders.
+#   build/posetriage train detector --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_detector.yaml --out models/detector.pt
 # Absent keys keep these defaults.
 
 model:
   architecture: mlp
-  hidden: [32, 32]               # widths of the hidden layers (ReLU)
+  hidden: [64, 64]               # widths of the hidden layers (ReLU)
   dropout: 0.1                   # before the last layer
 
 labels:
-  source: grasp                  # grasp: the outcome of the grasp with the ICP estimate (generate --grasp-labels);
+  source: adds                   # grasp: the outcome of the grasp with the ICP estimate (generate --grasp-labels);
                                  # adds: ADD-S below adds_threshold
   adds_threshold: 0.01           # m
+  features: metrics_scale        # metrics: the paper's 14 (absolute); scale_free: the lengths over
+                                 #   the model's diameter instead; metrics_scale: both, with the diameter
 
 split:
   validation: 0.15               # shares of the seen objects' samples
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]  # never trained on
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:

@@ -1,6 +1,6 @@
 // The learned attributor and detector behind the stage interfaces: their model files say which
-// input they take, the shipped models load, a detector reads only its kind's features (and a
-// scale-free one answers alike for an object and its scaled copy), and a model asked to run
+// input they take, the shipped models load with theirs, a detector reads only its kind's features
+// (and a scale-free one answers alike for an object and its scaled copy), and a model asked to run
 // without what its input needs, or of a kind or shape this build does not know, is refused with
 // one message naming the file and kind.
 
@@ -66,19 +66,31 @@ std::string refusal(const std::function<void()>& f) {
   return "(no error)";
 }
 
-TEST(LearnedAttributor, TheShippedModelsLoadAsCloudModels) {
-  const LearnedAttributor attributor(std::string(POSETRIAGE_SOURCE_DIR) + "/models/attributor.pt");
-  EXPECT_EQ(attributor.input(), AttributorInput::cloud);
-  EXPECT_EQ(attributor.meta().input, "cloud");
-  EXPECT_EQ(attributor.meta().input_shape.at(1), 3);
-  // A cloud model needs no estimate.
+TEST(LearnedAttributor, TheShippedModelsLoadWithTheirInputKinds) {
+  const std::string attributor_path = std::string(POSETRIAGE_SOURCE_DIR) + "/models/attributor.pt";
+  const LearnedAttributor attributor(attributor_path);
+  EXPECT_EQ(attributor.input(), AttributorInput::cloud_residual);
+  EXPECT_EQ(attributor.meta().input, "cloud_residual");
+  EXPECT_EQ(attributor.meta().input_shape.at(1), 4);
+  // It judges a cloud with the estimate's model, and refuses without it.
+  const ModelIndex model(sample_surface(make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();
+  T_scene_model.translation() = Eigen::Vector3d(0.0, 0.0, 0.6);
   PointCloud cloud;
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> g(0.0, 0.03);
-  for (int i = 0; i < 600; ++i) cloud.points.emplace_back(g(rng), g(rng), 0.6 + g(rng));
-  const CaseProbabilities p = attributor.probabilities(cloud, JudgedEstimate{});
+  for (std::size_t i = 0; i < model.points().size(); i += 2)
+    cloud.points.push_back(T_scene_model * model.points()[i]);
+  JudgedEstimate estimate;
+  estimate.model = &model;
+  estimate.T_scene_model = T_scene_model;
+  const CaseProbabilities p = attributor.probabilities(cloud, estimate);
   EXPECT_NEAR(std::accumulate(p.begin(), p.end(), 0.0), 1.0, 1e-5);
-  EXPECT_NO_THROW(LearnedDetector(std::string(POSETRIAGE_SOURCE_DIR) + "/models/detector.pt"));
+  EXPECT_NE(
+      refusal([&] { attributor.probabilities(cloud, JudgedEstimate{}); }).find(attributor_path),
+      std::string::npos);
+  const LearnedDetector detector(std::string(POSETRIAGE_SOURCE_DIR) + "/models/detector.pt");
+  EXPECT_EQ(detector.input(), DetectorInput::metrics_scale);
+  EXPECT_GT(detector.threshold(), 0.0);
+  EXPECT_LT(detector.threshold(), 1.0);
 }
 
 TEST(LearnedAttributor, AResidualModelRunsWithTheEstimateAndRefusesWithoutIt) {

@@ -1,6 +1,8 @@
-# posetriage train detector with ADD-S labels (success: ADD-S below adds_threshold), the label
-# source for data without grasp outcomes; otherwise as configs/train_detector.yaml.
-#   build/posetriage train detector --data DATA --config configs/train_detector_adds.yaml --out OUT
+# posetriage train detector on grasp outcomes: the failure detector of the models shipped before
+# the shape distribution, an MLP on the alignment metrics and the ICP correction (the paper's 14
+# features, standardised with the training set's statistics), on configs/train_data_builtin.yaml.
+#   build/posetriage train detector --data DATA --config configs/train_detector_grasp.yaml --out DETECTOR
+# Absent keys keep these defaults.
 
 model:
   architecture: mlp
@@ -8,7 +10,7 @@ model:
   dropout: 0.1                   # before the last layer
 
 labels:
-  source: adds                   # grasp: the outcome of the grasp with the ICP estimate (generate --grasp-labels);
+  source: grasp                  # grasp: the outcome of the grasp with the ICP estimate (generate --grasp-labels);
                                  # adds: ADD-S below adds_threshold
   adds_threshold: 0.01           # m
 

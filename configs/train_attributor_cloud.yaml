@@ -1,6 +1,6 @@
-# posetriage train attributor with the residual input (beyond the paper): the scene cloud plus each
-# point's residual to the model at the ICP estimate; otherwise as configs/train_attributor.yaml.
-#   build/posetriage train attributor --data DATA --config configs/train_attributor_residual.yaml --out OUT
+# posetriage train attributor with the paper's input, the scene cloud alone (PointBERT-style); the
+# ablation beside the shipped residual input of configs/train_attributor.yaml, on the same data.
+#   build/posetriage train attributor --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_attributor_cloud.yaml --out A.pt
 # Absent keys keep these defaults.
 
 model:
@@ -17,18 +17,18 @@ model:
 labels:
   classes: [noise, bad_init, occlusion]   # add none for the 4-class variant
   points: 512                    # N: the first N of the stored 2,048 (farthest-point order)
-  input: cloud_residual          # cloud: x, y, z (the paper's); cloud_residual: also each point's
+  input: cloud                   # cloud: x, y, z (the paper's); cloud_residual: also each point's
                                  #   distance to the model at the ICP estimate / its diameter
                                  #   (clipped at 0.25), from the stored ICP poses and model clouds
 
 split:
   validation: 0.15
   test: 0.15
-  unseen_objects: [ycb_cracker_box, ycb_tomato_soup_can, ycb_potted_meat_can]
+  unseen_objects: []             # none: the data configs keep the unseen objects out of the data
   seed: 1
 
 training:
-  epochs: 30
+  epochs: 10
   batch_size: 32
   learning_rate: 0.001
   weight_decay: 0.05
