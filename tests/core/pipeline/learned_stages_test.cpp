@@ -66,27 +66,34 @@ std::string refusal(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// `attributor` judges a box's cloud with the box's model at the estimate (probabilities summing
+// to 1) and refuses without the model, in one message naming `path` and the input kind.
+void expect_runs_with_the_estimate_only(const LearnedAttributor& attributor,
+                                        const std::string& path) {
+  const ModelIndex model(sample_surface(make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
+  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();
+  T_scene_model.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
+  PointCloud scene;
+  for (std::size_t i = 0; i < model.points().size(); i += 4)
+    scene.points.push_back(T_scene_model * model.points()[i]);
+  JudgedEstimate estimate;
+  estimate.model = &model;
+  estimate.T_scene_model = T_scene_model;
+  const CaseProbabilities p = attributor.probabilities(scene, estimate);
+  EXPECT_NEAR(std::accumulate(p.begin(), p.end(), 0.0), 1.0, 1e-5);
+  const std::string message = refusal([&] { attributor.probabilities(scene, JudgedEstimate{}); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("cloud_residual"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
 TEST(LearnedAttributor, TheShippedModelsLoadWithTheirInputKinds) {
   const std::string attributor_path = std::string(POSETRIAGE_SOURCE_DIR) + "/models/attributor.pt";
   const LearnedAttributor attributor(attributor_path);
   EXPECT_EQ(attributor.input(), AttributorInput::cloud_residual);
   EXPECT_EQ(attributor.meta().input, "cloud_residual");
   EXPECT_EQ(attributor.meta().input_shape.at(1), 4);
-  // It judges a cloud with the estimate's model, and refuses without it.
-  const ModelIndex model(sample_surface(make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
-  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();
-  T_scene_model.translation() = Eigen::Vector3d(0.0, 0.0, 0.6);
-  PointCloud cloud;
-  for (std::size_t i = 0; i < model.points().size(); i += 2)
-    cloud.points.push_back(T_scene_model * model.points()[i]);
-  JudgedEstimate estimate;
-  estimate.model = &model;
-  estimate.T_scene_model = T_scene_model;
-  const CaseProbabilities p = attributor.probabilities(cloud, estimate);
-  EXPECT_NEAR(std::accumulate(p.begin(), p.end(), 0.0), 1.0, 1e-5);
-  EXPECT_NE(
-      refusal([&] { attributor.probabilities(cloud, JudgedEstimate{}); }).find(attributor_path),
-      std::string::npos);
+  expect_runs_with_the_estimate_only(attributor, attributor_path);
   const LearnedDetector detector(std::string(POSETRIAGE_SOURCE_DIR) + "/models/detector.pt");
   EXPECT_EQ(detector.input(), DetectorInput::metrics_scale);
   EXPECT_GT(detector.threshold(), 0.0);
@@ -99,23 +106,7 @@ TEST(LearnedAttributor, AResidualModelRunsWithTheEstimateAndRefusesWithoutIt) {
   write_attributor(path, "cloud_residual", 4);
   const LearnedAttributor attributor(path);
   EXPECT_EQ(attributor.input(), AttributorInput::cloud_residual);
-  // The model and the estimate it judges.
-  const ModelIndex model(sample_surface(make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
-  Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();
-  T_scene_model.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
-  PointCloud scene;
-  for (std::size_t i = 0; i < model.points().size(); i += 4)
-    scene.points.push_back(T_scene_model * model.points()[i]);
-  JudgedEstimate estimate;
-  estimate.model = &model;
-  estimate.T_scene_model = T_scene_model;
-  const CaseProbabilities p = attributor.probabilities(scene, estimate);
-  EXPECT_NEAR(std::accumulate(p.begin(), p.end(), 0.0), 1.0, 1e-5);
-  // Without the model: one message naming the file and the kind.
-  const std::string message = refusal([&] { attributor.probabilities(scene, JudgedEstimate{}); });
-  EXPECT_NE(message.find(path), std::string::npos) << message;
-  EXPECT_NE(message.find("cloud_residual"), std::string::npos) << message;
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  expect_runs_with_the_estimate_only(attributor, path);
 }
 
 TEST(LearnedAttributor, UnknownKindsAndShapesThatDoNotFitTheKindAreRefused) {
