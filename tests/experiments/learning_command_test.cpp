@@ -205,6 +205,48 @@ TEST_F(LearningCommand, TheAttributorTrainsOnCloudsWithResidualsAndEvalFeedsThem
   EXPECT_FALSE(fs::exists(dir.file("bad.pt")));
 }
 
+// A tiny training over procedural objects (seeds 0-11) with the residual input beats chance on
+// procedural objects it never saw (seeds 500-511): the shape distribution's point.
+TEST_F(LearningCommand, ATinyTrainingOnProceduralObjectsBeatsChanceOnUnseenOnes) {
+  TempDir dir;
+  const auto data_config = [&](const std::string& name, int seed, int samples) {
+    std::ofstream(dir.file(name + ".yaml"))
+        << "objects:\n  procedural:\n    count: 12\n    seed: " << seed
+        << "\n    cache_dir: " << dir.file("objects") << "\ndataset:\n  num_samples: " << samples
+        << "\n  chunk_size: 24\n  points: 128\n  objects: [procedural]\n"
+           "  case_weights: {none: 0, noise: 1, bad_init: 1, occlusion: 1}\n";
+    std::string err;
+    EXPECT_EQ(run("generate --config " + dir.file(name + ".yaml") + " --out " + dir.file(name) +
+                      " --seed 5 --workers 2",
+                  dir, nullptr, &err),
+              0)
+        << err;
+  };
+  data_config("train", 0, 120);
+  data_config("unseen", 500, 48);
+  std::ofstream(dir.file("att.yaml"))
+      << "model:\n  architecture: pointnet\n  dropout: 0.0\nlabels:\n  points: 64\n"
+         "  input: cloud_residual\ntraining:\n  epochs: 8\n  batch_size: 8\n"
+         "  learning_rate: 0.002\n";
+  std::string out, err;
+  ASSERT_EQ(run("train attributor --data " + dir.file("train") + " --config " +
+                    dir.file("att.yaml") + " --out " + dir.file("att.pt"),
+                dir, &out, &err),
+            0)
+      << err;
+  ASSERT_EQ(run("eval attributor --data " + dir.file("unseen") + " --model " + dir.file("att.pt") +
+                    " --out " + dir.file("r"),
+                dir, &out, &err),
+            0)
+      << err;
+  const nlohmann::json m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
+  EXPECT_EQ(m["set"], "all");
+  EXPECT_GE(m["n"].get<int>(), 20);
+  EXPECT_GT(m["accuracy"].get<double>(), 1.0 / 3 + 0.15) << m.dump();  // three classes
+  for (const auto& [object, o] : m["per_object"].items())
+    EXPECT_EQ(object.rfind("procedural/5", 0), 0u) << object;  // only the unseen seeds
+}
+
 // The residual channel from the stored ICP poses and model clouds is in the right frames: estimates
 // within ADD-S 5 mm read a few per cent of the diameter, those 3 cm or more off read more.
 TEST_F(LearningCommand, StoredResidualsAreSmallForGoodEstimatesAndLargerForBadOnes) {
