@@ -1,8 +1,8 @@
 # posetriage train attributor: the shipped error-source classifier (PointBERT-style) with the
 # residual input (beyond the paper): the scene cloud plus each point's residual to the model at the
 # ICP estimate; configs/train_attributor_cloud.yaml is the paper's input (the cloud alone), the
-# pointnet and dgcnn configs the baselines on the same split. The data: configs/train_data.yaml's
-# four folders.
+# pointnet and dgcnn configs the baselines on the same split. The data: the four folders listed in
+# configs/train_data.yaml.
 #   build/posetriage train attributor --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_attributor.yaml --out models/attributor.pt
 # Absent keys keep these defaults.
 

@@ -2,7 +2,7 @@
 # correction, the model's diameter and the lengths relative to it (21 features, standardised with
 # the training set's statistics), with ADD-S labels (success: ADD-S below adds_threshold), since
 # the shape distribution's data has no grasp outcomes (configs/train_detector_grasp.yaml learns
-# the grasp outcome instead). The data: configs/train_data.yaml's four folders.
+# the grasp outcome instead). The data: the four folders listed in configs/train_data.yaml.
 #   build/posetriage train detector --data PROC_A --data SEEN_A --data PROC_B --data SEEN_B --config configs/train_detector.yaml --out models/detector.pt
 # Absent keys keep these defaults.
 
