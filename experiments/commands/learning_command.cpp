@@ -412,6 +412,9 @@ int eval_model(const EvalOptions& o) {
   const core::pipeline::DetectorInput features =
       o.kind == "detector" ? core::pipeline::detector_input_of(meta, o.model)
                            : core::pipeline::DetectorInput::metrics;
+  // The input kind as reports name it (a detector's features, an attributor's cloud input).
+  const std::string input_kind =
+      o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input;
   const TrainConfig config =
       parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
   // An attributor is fed the input kind its file records (unknown kinds are refused here).
@@ -439,12 +442,11 @@ int eval_model(const EvalOptions& o) {
   namespace fs = std::filesystem;
   const fs::path partial = to_disk ? out->dir() : fs::path();
   nlohmann::json sets = nlohmann::json::object();
-  std::string markdown =
-      "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
-      meta.architecture.name + ", input " +
-      (o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input) +
-      ", trained by revision " + meta.created_by + " on data " + meta.data_hash +
-      "), evaluated on " + folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
+  std::string markdown = "# " + o.kind + " report\n\nmodel " +
+                         fs::path(o.model).filename().string() + " (" + meta.architecture.name +
+                         ", input " + input_kind + ", trained by revision " + meta.created_by +
+                         " on data " + meta.data_hash + "), evaluated on " +
+                         folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
   double latency = 0.0;
   for (const auto& [name, set] : evaluated) {
     const learning::Examples e =
@@ -493,8 +495,7 @@ int eval_model(const EvalOptions& o) {
                       {"architecture", meta.architecture.name},
                       {"data_hash", meta.data_hash},
                       {"parameters", network.parameters()}};
-  metrics["model"]["input"] =
-      o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input;
+  metrics["model"]["input"] = input_kind;
   markdown +=
       "latency per inference (one sample, one thread): " + std::to_string(latency) + " ms\n";
   std::cout << "latency " << latency << " ms per inference (one sample, one thread)\n";

@@ -58,10 +58,22 @@ class LearningCommand : public ::testing::Test {
         << err;
   }
   static void TearDownTestSuite() { delete dir_; }
-  static std::string data() { return dir_->file("data"); }
   static TempDir* dir_;
+
+ public:
+  static std::string data() { return dir_->file("data"); }
 };
 TempDir* LearningCommand::dir_ = nullptr;
+
+// `train KIND` on the shared data with a config of `yaml` (written to DIR/NAME.yaml), its model
+// to DIR/m.pt: the exit status, the error output in `err`.
+int train_with_config(const std::string& kind, const std::string& name, const std::string& yaml,
+                      const TempDir& dir, std::string* err) {
+  std::ofstream(dir.file(name + ".yaml")) << yaml;
+  return run("train " + kind + " --data " + LearningCommand::data() + " --config " +
+                 dir.file(name + ".yaml") + " --out " + dir.file("m.pt"),
+             dir, nullptr, err);
+}
 
 std::vector<double> epoch_losses(const std::string& log) {
   std::vector<double> losses;
@@ -302,16 +314,9 @@ TEST_F(LearningCommand, EachDetectorFeatureKindTrainsAndEvalFeedsItsFeatures) {
   }
   // A kind this build does not know, and a detector setting given to the attributor.
   std::string err;
-  std::ofstream(dir.file("voxels.yaml")) << "labels:\n  features: voxels\n";
-  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("voxels.yaml") +
-                    " --out " + dir.file("m.pt"),
-                dir, nullptr, &err),
-            2);
+  EXPECT_EQ(train_with_config("detector", "voxels", "labels:\n  features: voxels\n", dir, &err), 2);
   EXPECT_NE(err.find("labels.features"), std::string::npos) << err;
-  std::ofstream(dir.file("attr.yaml")) << "labels:\n  features: scale_free\n";
-  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("attr.yaml") +
-                    " --out " + dir.file("m.pt"),
-                dir, nullptr, &err),
+  EXPECT_EQ(train_with_config("attributor", "attr", "labels:\n  features: scale_free\n", dir, &err),
             2);
   EXPECT_NE(err.find("is a detector setting"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("m.pt")));
@@ -324,24 +329,14 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   const std::string det = " --config " + dir.file("det.yaml") + " --out " + dir.file("m.pt");
   EXPECT_EQ(run("train detector --data " + dir.file("nowhere") + det, dir, nullptr, &err), 2);
   EXPECT_NE(err.find("is not a dataset folder"), std::string::npos) << err;
-  std::ofstream(dir.file("bad.yaml")) << "training:\n  epoch: 2\n";
-  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("bad.yaml") +
-                    " --out " + dir.file("m.pt"),
-                dir, nullptr, &err),
-            2);
+  EXPECT_EQ(train_with_config("detector", "bad", "training:\n  epoch: 2\n", dir, &err), 2);
   EXPECT_NE(err.find("training.epoch"), std::string::npos) << err;
-  std::ofstream(dir.file("unseen.yaml")) << "split:\n  unseen_objects: [teapot]\n";
-  EXPECT_EQ(run("train detector --data " + data() + " --config " + dir.file("unseen.yaml") +
-                    " --out " + dir.file("m.pt"),
-                dir, nullptr, &err),
-            2);
+  EXPECT_EQ(
+      train_with_config("detector", "unseen", "split:\n  unseen_objects: [teapot]\n", dir, &err),
+      2);
   EXPECT_NE(err.find("'teapot' has no sample"), std::string::npos) << err;
   EXPECT_EQ(run("train teapot --data " + data() + det, dir, nullptr, &err), 2);
-  std::ofstream(dir.file("big.yaml")) << "labels:\n  points: 512\n";
-  EXPECT_EQ(run("train attributor --data " + data() + " --config " + dir.file("big.yaml") +
-                    " --out " + dir.file("m.pt"),
-                dir, nullptr, &err),
-            2);
+  EXPECT_EQ(train_with_config("attributor", "big", "labels:\n  points: 512\n", dir, &err), 2);
   EXPECT_NE(err.find("holds clouds of 128 points, 512 asked for"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("m.pt")));
 
