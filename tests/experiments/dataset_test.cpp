@@ -288,13 +288,15 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
 }
 
 // Killed at random moments, twice per seed, then resumed: the shard file is byte-identical to
-// the uninterrupted run of the same seed, and the folder passes its check.
+// the uninterrupted run of the same seed, and the folder passes its check. A kill that comes after
+// the run has finished interrupts nothing, so that seed starts again from an empty folder with an
+// earlier window: every one of the six kills lands inside a run, however fast the machine is.
 TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
   TempDir dir;
   const std::string config = dir.file("dataset.yaml");
   write_text(config, kConfig);
   std::mt19937 rng(20261217);
-  std::uniform_int_distribution<int> moment_ms(300, 3500);  // a run takes about 2-4 s here
+  int latest_ms = 3500;  // a run takes about 2-4 s on a loaded machine
   int interrupted = 0;
   for (const int seed : {7, 8, 9}) {
     const fs::path uninterrupted =
@@ -304,7 +306,9 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
     const fs::path shard = fs::path(out) / "samples" / "shard-0000-of-0001.h5";
     const std::string args = " generate --quiet --config " + config + " --out " + out + " --seed " +
                              std::to_string(seed);
-    for (int kill = 0; kill < 2; ++kill) {
+    for (int kill = 0, draws = 0; kill < 2 && draws < 12; ++draws) {
+      const int moment =
+          std::uniform_int_distribution<int>(std::min(300, latest_ms / 2), latest_ms)(rng);
       const pid_t pid = ::fork();
       if (pid == 0) {
         ::execl("/bin/sh", "sh", "-c",
@@ -313,11 +317,18 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
         std::_Exit(127);
       }
       ASSERT_GT(pid, 0);
-      std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(rng)));
+      std::this_thread::sleep_for(std::chrono::milliseconds(moment));
       ::kill(pid, SIGKILL);
       int status = 0;
       ::waitpid(pid, &status, 0);
-      interrupted += WIFSIGNALED(status);
+      if (WIFSIGNALED(status)) {
+        ++interrupted;
+        ++kill;
+      } else {
+        // It had finished: start that seed again from nothing, and kill earlier.
+        fs::remove_all(out);
+        latest_ms = std::max(20, moment * 2 / 3);
+      }
     }
     const std::string command =
         std::string(POSETRIAGE_BINARY) + args + " > " + dir.file("log") + " 2>&1";
@@ -327,8 +338,7 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
     std::ostringstream report;
     EXPECT_EQ(check_dataset(out, report), 0) << report.str();
   }
-  // Most of the six kills landed inside a run (the rest after it had finished).
-  EXPECT_GE(interrupted, 3);
+  EXPECT_EQ(interrupted, 6);
 }
 
 // A disk that fills up (a tmpfs of 600 KiB in a private mount namespace, for a dataset of about
