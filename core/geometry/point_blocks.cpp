@@ -174,14 +174,13 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound, std::size_t hi
     for (std::size_t l = 0; l < kGroup; ++l)
       leaf_bound[l] = box_distance(leaf_box_, g * kGroup + l, q);
 #endif
-    for (;;) {
-      std::size_t nearest = 0;
-      for (std::size_t l = 1; l < kGroup; ++l) {
-        if (leaf_bound[l] < leaf_bound[nearest]) nearest = l;
-      }
-      if (!(leaf_bound[nearest] < best)) return;
-      leaf_bound[nearest] = std::numeric_limits<float>::infinity();
-      scan_leaf(g * kGroup + nearest);
+    // The leaves nearer than the best point, in order; the bound shrinks as they are scanned.
+    unsigned todo = 0;
+    for (std::size_t l = 0; l < kGroup; ++l)
+      todo |= static_cast<unsigned>(leaf_bound[l] < best) << l;
+    for (; todo != 0; todo &= todo - 1) {
+      const std::size_t l = static_cast<std::size_t>(__builtin_ctz(todo));
+      if (leaf_bound[l] < best) scan_leaf(g * kGroup + l);
     }
   };
   if (!bounded) {
@@ -190,21 +189,13 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound, std::size_t hi
     }
     return best_k;
   }
-  // Only the groups nearer than the bound can matter: usually a few.
-  std::uint32_t candidate[kMaxGroups];
-  std::size_t candidates = 0;
+  // Only the groups nearer than the bound can matter: usually a few. The group of the hint leaf
+  // first (its nearest points are likely there), then the others in order while still nearer
+  // than the best point.
+  const std::size_t hint_group = hint < leaves_ ? hint / kGroup : groups;
+  if (hint_group < groups && group_bound[hint_group] < best) scan_group(hint_group);
   for (std::size_t g = 0; g < groups; ++g) {
-    if (group_bound[g] < best) candidate[candidates++] = static_cast<std::uint32_t>(g);
-  }
-  while (candidates > 0) {
-    std::size_t nearest = 0;
-    for (std::size_t c = 1; c < candidates; ++c) {
-      if (group_bound[candidate[c]] < group_bound[candidate[nearest]]) nearest = c;
-    }
-    const std::uint32_t g = candidate[nearest];
-    if (!(group_bound[g] < best)) break;
-    candidate[nearest] = candidate[--candidates];
-    scan_group(g);
+    if (g != hint_group && group_bound[g] < best) scan_group(g);
   }
   return best_k;
 }

@@ -61,12 +61,76 @@ namespace {
 
 constexpr std::size_t kFpsBlock = 64;
 
+// The 10 low bits of v spread to every third bit (bit k to bit 3k): one axis of a Morton key.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x3ff;
+  v = (v | (v << 16)) & 0x030000ff;
+  v = (v | (v << 8)) & 0x0300f00f;
+  v = (v | (v << 4)) & 0x030c30c3;
+  v = (v | (v << 2)) & 0x09249249;
+  return v;
+}
+
+// Axis-aligned boxes in structure-of-arrays form (lo x, y, z, hi x, y, z), empty until
+// extended, for testing a point against four boxes at once.
+class BoxList {
+ public:
+  explicit BoxList(std::size_t slots) {
+    for (int a = 0; a < 3; ++a) {
+      bound_[a].assign(slots, std::numeric_limits<float>::infinity());
+      bound_[3 + a].assign(slots, -std::numeric_limits<float>::infinity());
+    }
+  }
+  void extend(std::size_t i, float px, float py, float pz) {
+    const float p[3] = {px, py, pz};
+    for (int a = 0; a < 3; ++a) {
+      bound_[a][i] = std::min(bound_[a][i], p[a]);
+      bound_[3 + a][i] = std::max(bound_[3 + a][i], p[a]);
+    }
+  }
+  void extend(std::size_t i, const BoxList& other, std::size_t j) {
+    for (int a = 0; a < 3; ++a) {
+      bound_[a][i] = std::min(bound_[a][i], other.bound_[a][j]);
+      bound_[3 + a][i] = std::max(bound_[3 + a][i], other.bound_[3 + a][j]);
+    }
+  }
+  // Bit j set where box i + j is strictly nearer to c (squared gap) than limit[i + j]: the boxes
+  // whose points a new pick at c can bring closer. An empty box is never nearer.
+  unsigned nearer4(std::size_t i, const float c[3], const float* limit) const {
+#if defined(__SSE2__)
+    __m128 sum = _mm_setzero_ps();
+    for (int a = 0; a < 3; ++a) {
+      const __m128 q = _mm_set1_ps(c[a]);
+      const __m128 d = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_loadu_ps(&bound_[a][i]), q),
+                                             _mm_sub_ps(q, _mm_loadu_ps(&bound_[3 + a][i]))),
+                                  _mm_setzero_ps());
+      sum = _mm_add_ps(sum, _mm_mul_ps(d, d));
+    }
+    return static_cast<unsigned>(_mm_movemask_ps(_mm_cmplt_ps(sum, _mm_loadu_ps(limit + i))));
+#else
+    unsigned mask = 0;
+    for (std::size_t j = 0; j < 4; ++j) {
+      float sum = 0.0f;
+      for (int a = 0; a < 3; ++a) {
+        const float d =
+            std::max(std::max(bound_[a][i + j] - c[a], c[a] - bound_[3 + a][i + j]), 0.0f);
+        sum += d * d;
+      }
+      mask |= static_cast<unsigned>(sum < limit[i + j]) << j;
+    }
+    return mask;
+#endif
+  }
+
+ private:
+  std::vector<float> bound_[6];
+};
+
 // One FPS block after a new pick c: each point's squared distance to the chosen set lowered to
-// its distance to c, then the farthest point of the block (equal distances: the lowest input
-// index) as its offset in `arg` and its distance returned.
+// its distance to c; returns the largest of them (the block's farthest point is found only when
+// it is the farthest of all, see farthest_point_sampling).
 float update_block(const float* x, const float* y, const float* z, float* nearest,
-                   const std::uint32_t* index, const float c[3], std::size_t& arg) {
-  float best = -1.0f;
+                   const float c[3]) {
 #if defined(__SSE2__)
   const __m128 cx = _mm_set1_ps(c[0]), cy = _mm_set1_ps(c[1]), cz = _mm_set1_ps(c[2]);
   __m128 top = _mm_set1_ps(-1.0f);
@@ -84,30 +148,16 @@ float update_block(const float* x, const float* y, const float* z, float* neares
   }
   top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(1, 0, 3, 2)));
   top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(2, 3, 0, 1)));
-  best = _mm_cvtss_f32(top);
-  // The lowest input index among the points at that distance.
-  arg = kFpsBlock;
-  for (std::size_t k = 0; k < kFpsBlock; k += 4) {
-    int mask = _mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(nearest + k), top));
-    while (mask != 0) {
-      const std::size_t j =
-          k + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask)));
-      if (arg == kFpsBlock || index[j] < index[arg]) arg = j;
-      mask &= mask - 1;
-    }
-  }
+  return _mm_cvtss_f32(top);
 #else
+  float best = -1.0f;
   for (std::size_t k = 0; k < kFpsBlock; ++k) {
     const float dx = x[k] - c[0], dy = y[k] - c[1], dz = z[k] - c[2];
-    nearest[k] = std::min(nearest[k], dx * dx + dy * dy + dz * dz);
+    nearest[k] = std::min(nearest[k], (dx * dx + dy * dy) + dz * dz);
+    best = std::max(best, nearest[k]);
   }
-  arg = 0;
-  for (std::size_t k = 0; k < kFpsBlock; ++k) {
-    if (nearest[k] > best || (nearest[k] == best && index[k] < index[arg]))
-      best = nearest[k], arg = k;
-  }
-#endif
   return best;
+#endif
 }
 
 }  // namespace
@@ -132,12 +182,9 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d q = (points[i] - box.min()) / extent * 1023.0;
     std::uint64_t key = 0;
-    for (int bit = 9; bit >= 0; --bit) {
-      for (int axis = 0; axis < 3; ++axis) {
-        key = (key << 1) |
-              ((static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)) >> bit) & 1u);
-      }
-    }
+    for (int axis = 0; axis < 3; ++axis)
+      key |= spread_bits(static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)))
+             << (2 - axis);
     order[i] = {key, static_cast<std::uint32_t>(i)};
   }
   std::sort(order.begin(), order.end());
@@ -157,68 +204,59 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     z[k] = static_cast<float>(p.z());
     index[k] = order[k].second;
   }
-  // Boxes (lo x, y, z, hi x, y, z) of the blocks and the groups; each one's farthest point
-  // (its squared distance and its position in `order`).
+  // Boxes of the blocks and the groups, structure of arrays (lo x, y, z, hi x, y, z), padded
+  // with empty boxes (blocks to whole groups, groups to a multiple of 4) whose gap to any point
+  // is infinite; each box's farthest point (its squared distance and its position in `order`).
   const float inf = std::numeric_limits<float>::infinity();
-  std::vector<std::array<float, 6>> block_box(blocks), group_box(groups);
-  for (auto& b : group_box) b = {inf, inf, inf, -inf, -inf, -inf};
-  std::vector<float> block_max(blocks, inf), group_max(groups, inf);
-  std::vector<std::size_t> block_arg(blocks), group_arg(groups);
+  const std::size_t block_slots = groups * kGroup, group_slots = (groups + 3) / 4 * 4;
+  BoxList block_box(block_slots), group_box(group_slots);
+  std::vector<float> block_max(block_slots, -1.0f), group_max(group_slots, -1.0f);
+  std::fill(block_max.begin(), block_max.begin() + blocks, inf);
+  std::fill(group_max.begin(), group_max.begin() + groups, inf);
   for (std::size_t b = 0; b < blocks; ++b) {
-    std::array<float, 6>& bb = block_box[b];
-    bb = {inf, inf, inf, -inf, -inf, -inf};
-    for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k) {
-      const float p[3] = {x[k], y[k], z[k]};
-      for (int a = 0; a < 3; ++a)
-        bb[a] = std::min(bb[a], p[a]), bb[3 + a] = std::max(bb[3 + a], p[a]);
-    }
-    std::array<float, 6>& gb = group_box[b / kGroup];
-    for (int a = 0; a < 3; ++a)
-      gb[a] = std::min(gb[a], bb[a]), gb[3 + a] = std::max(gb[3 + a], bb[3 + a]);
-    block_arg[b] = b * kBlock;
+    for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k)
+      block_box.extend(b, x[k], y[k], z[k]);
+    group_box.extend(b / kGroup, block_box, b);
   }
-  for (std::size_t g = 0; g < groups; ++g) group_arg[g] = g * kGroup * kBlock;
-  const auto gap = [](const std::array<float, 6>& b, const float c[3]) {
-    float sum = 0.0f;
-    for (int a = 0; a < 3; ++a) {
-      const float d = std::max(std::max(b[a] - c[a], c[a] - b[3 + a]), 0.0f);
-      sum += d * d;
-    }
-    return sum;
-  };
-  // (value, position) of the farther one; equal values: the lower input index.
-  const auto farther = [&](float v, std::size_t k, float best, std::size_t best_k) {
-    return v > best || (v == best && index[k] < index[best_k]);
-  };
-  std::size_t next = 0, arg_in_block = 0;
+  std::size_t next = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (index[k] == first) next = k;
   }
   while (chosen.size() < count) {
     chosen.push_back(index[next]);
     const float c[3] = {x[next], y[next], z[next]};
-    for (std::size_t g = 0; g < groups; ++g) {
-      if (gap(group_box[g], c) >= group_max[g]) continue;  // no point of the group comes closer
-      const std::size_t group_end = std::min(blocks, (g + 1) * kGroup);
-      for (std::size_t b = g * kGroup; b < group_end; ++b) {
-        if (gap(block_box[b], c) >= block_max[b]) continue;  // nor of the block
-        const std::size_t begin = b * kBlock;
-        block_max[b] = update_block(x.data() + begin, y.data() + begin, z.data() + begin,
-                                    nearest.data() + begin, index.data() + begin, c, arg_in_block);
-        const std::size_t arg = begin + arg_in_block;
-        block_arg[b] = arg;
+    // Groups (then blocks) whose box is nearer to the pick than their farthest point: only
+    // their points can come closer.
+    for (std::size_t g0 = 0; g0 < groups; g0 += 4) {
+      for (unsigned todo = group_box.nearer4(g0, c, group_max.data()); todo != 0;
+           todo &= todo - 1) {
+        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctz(todo));
+        const std::size_t first_block = g * kGroup;
+        for (std::size_t b0 = first_block; b0 < first_block + kGroup; b0 += 4) {
+          for (unsigned near = block_box.nearer4(b0, c, block_max.data()); near != 0;
+               near &= near - 1) {
+            const std::size_t b = b0 + static_cast<std::size_t>(__builtin_ctz(near));
+            const std::size_t begin = b * kBlock;
+            block_max[b] = update_block(x.data() + begin, y.data() + begin, z.data() + begin,
+                                        nearest.data() + begin, c);
+          }
+        }
+        group_max[g] = *std::max_element(block_max.begin() + first_block,
+                                         block_max.begin() + first_block + kGroup);
       }
-      float best = -1.0f;
-      std::size_t arg = group_arg[g];
-      for (std::size_t b = g * kGroup; b < group_end; ++b) {
-        if (farther(block_max[b], block_arg[b], best, arg)) best = block_max[b], arg = block_arg[b];
-      }
-      group_max[g] = best;
-      group_arg[g] = arg;
     }
-    float best = -1.0f;
+    // The farthest point: the largest distance, and of the points at it the lowest input index
+    // (found in the groups and blocks at that distance only).
+    const float best = *std::max_element(group_max.begin(), group_max.end());
+    std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max();
     for (std::size_t g = 0; g < groups; ++g) {
-      if (farther(group_max[g], group_arg[g], best, next)) best = group_max[g], next = group_arg[g];
+      if (group_max[g] != best) continue;
+      for (std::size_t b = g * kGroup; b < (g + 1) * kGroup; ++b) {
+        if (block_max[b] != best) continue;
+        for (std::size_t k = b * kBlock; k < (b + 1) * kBlock; ++k) {
+          if (nearest[k] == best && index[k] < lowest) lowest = index[k], next = k;
+        }
+      }
     }
   }
   return chosen;
@@ -361,41 +399,77 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   if (!(radius > 0.0) || min_neighbours < 1) return cloud;
   const std::size_t n = cloud.points.size();
   if (n <= static_cast<std::size_t>(min_neighbours)) return PointCloud{};
-  // A hash grid of cells `radius` wide: the neighbours of a point lie in its cell and the 26
-  // around it. Points are sorted by cell so that each cell is one contiguous range; the search
-  // stops as soon as enough neighbours are found (its own cell first), so dense surfaces cost
-  // little.
-  const auto cell_of = [radius](const Eigen::Vector3d& p) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)),
-                           static_cast<int>(std::floor(p.y() / radius)),
-                           static_cast<int>(std::floor(p.z() / radius)));
+  // A grid of cells `radius` wide over the finite points' bounds: the neighbours of a point lie
+  // in its cell and the 26 around it. The points are sorted by cell number (a radix sort), so a
+  // cell is one contiguous range; each cell's neighbour ranges are looked up once for all its
+  // points, and a point's search stops as soon as enough neighbours are found (its own cell
+  // first). Non-finite points are nobody's neighbours and are dropped.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  std::vector<std::uint32_t> finite;
+  finite.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = cloud.points[i];
+    if (!p.allFinite()) continue;
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    finite.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (finite.size() <= static_cast<std::size_t>(min_neighbours)) return PointCloud{};
+  // Cells per axis, at most 2^21; beyond that a coordinate wraps (distant cells share a number,
+  // which costs distance tests, never correctness).
+  constexpr std::int64_t kAxisCells = std::int64_t{1} << 21;
+  const double inv = 1.0 / radius;
+  std::int64_t dims[3];
+  for (int a = 0; a < 3; ++a) {
+    const double span = std::floor((hi[a] - lo[a]) * inv) + 1.0;
+    dims[a] = span < static_cast<double>(kAxisCells) ? static_cast<std::int64_t>(span) : kAxisCells;
+  }
+  const auto cell_of = [&](const Eigen::Vector3d& p, std::int64_t c[3]) {
+    for (int a = 0; a < 3; ++a) {
+      const double f = std::min(std::floor((p[a] - lo[a]) * inv), 9.0e18);
+      c[a] = static_cast<std::int64_t>(f) & (kAxisCells - 1);
+    }
   };
-  const auto key_of = [](const Eigen::Vector3i& c) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
-           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
-           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff));
+  const auto number_of = [&](const std::int64_t c[3]) {
+    return static_cast<std::uint64_t>((c[0] * dims[1] + c[1]) * dims[2] + c[2]);
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);
-  for (std::size_t i = 0; i < n; ++i)
-    sorted[i] = {key_of(cell_of(cloud.points[i])), static_cast<std::uint32_t>(i)};
-  std::sort(sorted.begin(), sorted.end());
-  // Occupied cell -> its range in `sorted`, in a flat open-addressing table (keys use 63 bits,
-  // so all ones marks an empty slot).
+  // (cell number, point) pairs, radix-sorted by cell number, 11 bits per pass.
+  const std::size_t m = finite.size();
+  std::vector<std::uint64_t> key(m), key_tmp(m);
+  std::vector<std::uint32_t> point(m), point_tmp(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    std::int64_t c[3];
+    cell_of(cloud.points[finite[k]], c);
+    key[k] = number_of(c), point[k] = finite[k];
+  }
+  const std::uint64_t cells = static_cast<std::uint64_t>(dims[0] * dims[1] * dims[2]);
+  for (int shift = 0; shift < 64 && (cells - 1) >> shift != 0; shift += 11) {
+    std::uint32_t count[2049] = {};
+    for (std::size_t k = 0; k < m; ++k) ++count[((key[k] >> shift) & 2047) + 1];
+    for (int d = 0; d < 2048; ++d) count[d + 1] += count[d];
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t to = count[(key[k] >> shift) & 2047]++;
+      key_tmp[to] = key[k], point_tmp[to] = point[k];
+    }
+    key.swap(key_tmp), point.swap(point_tmp);
+  }
+  // Occupied cell -> its range in the sorted order, in a flat open-addressing table (cell
+  // numbers are below 2^63, so all ones marks an empty slot).
   constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   std::size_t capacity = 16;
-  while (capacity < 2 * n) capacity *= 2;
+  while (capacity < 2 * m) capacity *= 2;
   std::vector<std::uint64_t> cell_key(capacity, kEmpty);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cell_range(capacity);
-  const auto slot_of = [&](std::uint64_t key) {
-    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
-    while (cell_key[h] != kEmpty && cell_key[h] != key) h = (h + 1) & (capacity - 1);
+  const auto slot_of = [&](std::uint64_t k) {
+    std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
+    while (cell_key[h] != kEmpty && cell_key[h] != k) h = (h + 1) & (capacity - 1);
     return h;
   };
-  for (std::size_t k = 0; k < n;) {
+  for (std::size_t k = 0; k < m;) {
     std::size_t e = k;
-    while (e < n && sorted[e].first == sorted[k].first) ++e;
-    const std::size_t h = slot_of(sorted[k].first);
-    cell_key[h] = sorted[k].first;
+    while (e < m && key[e] == key[k]) ++e;
+    const std::size_t h = slot_of(key[k]);
+    cell_key[h] = key[k];
     cell_range[h] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(e)};
     k = e;
   }
@@ -411,25 +485,52 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
                      return a.cwiseAbs().sum() < b.cwiseAbs().sum();
                    });
   const double r2 = radius * radius;
-  // The points in cell order, so that a cell's neighbours are read from contiguous memory; each
-  // point visited in that order too (its own cell's range is hot), kept in input order.
-  std::vector<Eigen::Vector3d> in_cells(n);
-  for (std::size_t k = 0; k < n; ++k) in_cells[k] = cloud.points[sorted[k].second];
+  // The points in cell order, so that a cell's neighbours are read from contiguous memory.
+  std::vector<Eigen::Vector3d> in_cells(m);
+  for (std::size_t k = 0; k < m; ++k) in_cells[k] = cloud.points[point[k]];
   std::vector<bool> keep(n, false);
-  for (std::size_t at = 0; at < n; ++at) {
-    const Eigen::Vector3d& p = in_cells[at];
-    const Eigen::Vector3i c = cell_of(p);
-    int found = 0;
-    for (const Eigen::Vector3i& o : offsets) {
-      const std::size_t h = slot_of(key_of(c + o));
-      if (cell_key[h] == kEmpty) continue;
-      for (std::uint32_t k = cell_range[h].first;
-           k < cell_range[h].second && found < min_neighbours; ++k) {
-        found += k != at && (in_cells[k] - p).squaredNorm() <= r2;
+  std::pair<std::uint32_t, std::uint32_t> range[27];
+  for (std::size_t begin = 0; begin < m;) {
+    std::size_t end = begin;
+    while (end < m && key[end] == key[begin]) ++end;
+    std::int64_t c[3];
+    cell_of(in_cells[begin], c);
+    // The neighbour cells' ranges, looked up when a point of this cell first needs them.
+    std::size_t fetched = 0;
+    const auto neighbour = [&](std::size_t o) {
+      while (fetched <= o) {
+        std::pair<std::uint32_t, std::uint32_t>& r = range[fetched];
+        r = {0, 0};
+        std::int64_t at[3];
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          at[a] = c[a] + offsets[fetched][a];
+          if (dims[a] == kAxisCells) {
+            at[a] &= kAxisCells - 1;
+          } else {
+            inside = inside && at[a] >= 0 && at[a] < dims[a];
+          }
+        }
+        if (inside) {
+          const std::size_t h = slot_of(number_of(at));
+          if (cell_key[h] != kEmpty) r = cell_range[h];
+        }
+        ++fetched;
       }
-      if (found >= min_neighbours) break;
+      return range[o];
+    };
+    for (std::size_t at = begin; at < end; ++at) {
+      const Eigen::Vector3d& p = in_cells[at];
+      int found = 0;
+      for (std::size_t o = 0; o < offsets.size() && found < min_neighbours; ++o) {
+        const auto [first, last] = neighbour(o);
+        for (std::uint32_t k = first; k < last && found < min_neighbours; ++k) {
+          found += k != at && (in_cells[k] - p).squaredNorm() <= r2;
+        }
+      }
+      keep[point[at]] = found >= min_neighbours;
     }
-    keep[sorted[at].second] = found >= min_neighbours;
+    begin = end;
   }
   std::vector<std::size_t> kept;
   kept.reserve(n);

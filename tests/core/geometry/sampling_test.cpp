@@ -130,6 +130,55 @@ TEST(FarthestPointSampling, KnownAnswerOnALine) {
   EXPECT_TRUE(farthest_point_sampling({}, 5).empty());
 }
 
+// The plain O(n k) algorithm with the documented arithmetic: float32 squared distances of
+// coordinates relative to the first point, ties to the lowest index.
+std::vector<std::size_t> plain_fps(const std::vector<Eigen::Vector3d>& points, std::size_t count,
+                                   std::size_t first) {
+  const std::size_t n = points.size();
+  std::vector<float> x(n), y(n), z(n), nearest(n, std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = points[i] - points[first];
+    x[i] = static_cast<float>(p.x()), y[i] = static_cast<float>(p.y()),
+    z[i] = static_cast<float>(p.z());
+  }
+  std::vector<std::size_t> chosen;
+  std::size_t next = first;
+  while (chosen.size() < std::min(count, n)) {
+    chosen.push_back(next);
+    const float cx = x[next], cy = y[next], cz = z[next];
+    float best = -1.0f;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float dx = x[i] - cx, dy = y[i] - cy, dz = z[i] - cz;
+      nearest[i] = std::min(nearest[i], (dx * dx + dy * dy) + dz * dz);
+      if (nearest[i] > best) best = nearest[i], next = i;
+    }
+  }
+  return chosen;
+}
+
+TEST(FarthestPointSampling, EqualsThePlainAlgorithmIncludingTies) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<Eigen::Vector3d> points;
+    const std::size_t n = 50 + 400 * static_cast<std::size_t>(trial);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (trial % 3 == 0) {
+        // A coarse lattice: many equal distances, so the tie rule decides.
+        points.emplace_back(0.01 * static_cast<int>(rng() % 12), 0.01 * static_cast<int>(rng() % 7),
+                            0.02 * static_cast<int>(rng() % 3));
+      } else {
+        points.emplace_back(u(rng), u(rng), 0.3 * u(rng));
+      }
+    }
+    const std::size_t first = rng() % n;
+    for (const std::size_t count : {std::size_t{1}, n / 7, n / 2, n}) {
+      EXPECT_EQ(farthest_point_sampling(points, count, first), plain_fps(points, count, first))
+          << "trial " << trial << ", " << count << " of " << n;
+    }
+  }
+}
+
 TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -194,6 +243,53 @@ TEST(VoxelDownsample, FarAwayAndNegativeCoordinatesGroupLikeNearOnes) {
 
 namespace posetriage::core {
 namespace {
+
+// The definition, by brute force: kept if at least min_neighbours others lie within radius.
+std::vector<Eigen::Vector3d> isolated_removed_brute_force(
+    const std::vector<Eigen::Vector3d>& points, double radius, int min_neighbours) {
+  std::vector<Eigen::Vector3d> kept;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    int found = 0;
+    for (std::size_t j = 0; j < points.size(); ++j)
+      found += j != i && (points[j] - points[i]).squaredNorm() <= radius * radius;
+    if (found >= min_neighbours) kept.push_back(points[i]);
+  }
+  return kept;
+}
+
+TEST(RemoveIsolatedPoints, EqualsTheDefinitionOverDensitiesRadiiAndSpreads) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int trial = 0; trial < 16; ++trial) {
+    // Clusters of different spread and a few strays, once with points kilometres apart (the
+    // grid's coordinates wrap there) and once with non-finite points.
+    PointCloud cloud;
+    const double spread = trial == 7 ? 2000.0 : 0.2;
+    for (int c = 0; c < 6; ++c) {
+      const Eigen::Vector3d centre(spread * gauss(rng), spread * gauss(rng), spread * gauss(rng));
+      const double sigma = 0.001 * (1 + trial % 5) * (1 + c);
+      for (int k = 0; k < 150; ++k)
+        cloud.points.push_back(centre +
+                               sigma * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
+    }
+    for (int k = 0; k < 10; ++k)
+      cloud.points.emplace_back(3 * spread * gauss(rng), 3 * spread * gauss(rng), spread + k);
+    if (trial == 9) {
+      cloud.points[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      cloud.points[4] = Eigen::Vector3d(std::numeric_limits<double>::infinity(), 0, 0);
+    }
+    const double radius = 0.002 * (1 + trial % 4);
+    const int min_neighbours = 1 + trial % 8;
+    const PointCloud kept = remove_isolated_points(cloud, radius, min_neighbours);
+    const std::vector<Eigen::Vector3d> expected =
+        isolated_removed_brute_force(cloud.points, radius, min_neighbours);
+    ASSERT_EQ(kept.size(), expected.size()) << "trial " << trial;
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      ASSERT_EQ(kept.points[i], expected[i]) << "trial " << trial << ", point " << i;
+    EXPECT_GT(kept.size(), 0u) << "trial " << trial;
+    EXPECT_LT(kept.size(), cloud.size()) << "trial " << trial << " removes nothing";
+  }
+}
 
 TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {
   PointCloud cloud;
