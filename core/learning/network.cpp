@@ -6,6 +6,8 @@
 #include <torch/torch.h>
 
 #include <malloc.h>
+
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -340,6 +342,60 @@ std::int64_t Network::parameters() const {
   for (const auto& p : impl_->net->parameters()) n += p.numel();
   return n;
 }
+std::vector<DenseLayer> Network::dense_layers() const {
+  std::vector<DenseLayer> layers;
+  const auto* mlp = dynamic_cast<const MlpNet*>(impl_->net.get());
+  if (mlp == nullptr) return layers;
+  for (const auto& module : mlp->layers->children()) {
+    const auto* linear = module->as<nn::Linear>();
+    if (linear == nullptr) continue;
+    DenseLayer d;
+    const torch::Tensor w = linear->weight.detach().contiguous();
+    const torch::Tensor b = linear->bias.detach().contiguous();
+    d.outputs = static_cast<int>(w.size(0));
+    d.inputs = static_cast<int>(w.size(1));
+    d.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+    d.bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+    layers.push_back(std::move(d));
+  }
+  return layers;
+}
+
+MlpForward::MlpForward(std::vector<DenseLayer> layers) : layers_(std::move(layers)) {
+  if (layers_.empty()) throw InputError("mlp", "has no layers");
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    const DenseLayer& l = layers_[i];
+    if (l.inputs < 1 || l.outputs < 1 ||
+        l.weight.size() != static_cast<std::size_t>(l.inputs) * l.outputs ||
+        l.bias.size() != static_cast<std::size_t>(l.outputs) ||
+        (i > 0 && l.inputs != layers_[i - 1].outputs)) {
+      throw InputError("mlp", "layer " + std::to_string(i) + " does not fit its neighbours");
+    }
+    widest_ = std::max({widest_, l.inputs, l.outputs});
+  }
+}
+
+void MlpForward::probabilities(const float* x, float* out) const {
+  std::vector<float> a(x, x + inputs()), b(static_cast<std::size_t>(widest_));
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    const DenseLayer& l = layers_[i];
+    const bool last = i + 1 == layers_.size();
+    for (int o = 0; o < l.outputs; ++o) {
+      const float* w = l.weight.data() + static_cast<std::size_t>(o) * l.inputs;
+      float sum = l.bias[static_cast<std::size_t>(o)];
+      for (int k = 0; k < l.inputs; ++k) sum += w[k] * a[static_cast<std::size_t>(k)];
+      b[static_cast<std::size_t>(o)] = last ? sum : std::max(sum, 0.0f);
+    }
+    a.assign(b.begin(), b.begin() + l.outputs);
+  }
+  // Softmax, shifted by the largest logit.
+  const float top = *std::max_element(a.begin(), a.end());
+  float total = 0.0f;
+  for (int c = 0; c < classes(); ++c)
+    total += out[c] = std::exp(a[static_cast<std::size_t>(c)] - top);
+  for (int c = 0; c < classes(); ++c) out[c] /= total;
+}
+
 int Network::classes() const { return impl_->classes; }
 const std::vector<std::int64_t>& Network::input_shape() const { return impl_->input_shape; }
 const Architecture& Network::architecture() const { return impl_->architecture; }

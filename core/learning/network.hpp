@@ -67,6 +67,30 @@ struct Examples {
   Examples subset(const std::vector<std::int64_t>& rows) const;
 };
 
+/// One dense layer: y = W x + b, W row-major [outputs x inputs].
+struct DenseLayer {
+  int inputs = 0, outputs = 0;
+  std::vector<float> weight, bias;
+};
+
+/// The evaluation-mode forward pass of an `mlp` network in plain C++: ReLU after every layer but
+/// the last (dropout is the identity there), then the softmax. For one example of a few dozen
+/// features it costs about a microsecond, where a LibTorch call costs a fifth of a millisecond;
+/// it computes what the LibTorch module does up to float rounding.
+class MlpForward {
+ public:
+  /// Throws core::InputError("mlp", ...) for no layers or layers whose sizes do not chain.
+  explicit MlpForward(std::vector<DenseLayer> layers);
+  /// Class probabilities of one example of inputs() floats into `out` (classes() floats).
+  void probabilities(const float* x, float* out) const;
+  int inputs() const { return layers_.front().inputs; }
+  int classes() const { return layers_.back().outputs; }
+
+ private:
+  std::vector<DenseLayer> layers_;
+  int widest_ = 0;
+};
+
 /// A classifier network of one architecture.
 class Network {
  public:
@@ -83,6 +107,8 @@ class Network {
   /// Class probabilities [n, classes].
   std::vector<float> probabilities(const float* x, std::int64_t n) const;
   std::int64_t parameters() const;
+  /// An `mlp` network's dense layers in order (for MlpForward); empty for other architectures.
+  std::vector<DenseLayer> dense_layers() const;
   int classes() const;
   const std::vector<std::int64_t>& input_shape() const;
   const Architecture& architecture() const;

@@ -1,6 +1,7 @@
 #include "core/pipeline/learned_stages.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -39,6 +40,9 @@ LearnedDetector::LearnedDetector(const std::string& path, double threshold_overr
   threshold_ = threshold_override >= 0.0 ? threshold_override : meta_.threshold;
   if (!(threshold_ >= 0.0 && threshold_ <= 1.0))
     throw InputError(path, "its threshold is not in [0, 1]");
+  // An MLP (every shipped detector) runs in plain C++: one example costs microseconds.
+  std::vector<learning::DenseLayer> layers = network_.dense_layers();
+  if (!layers.empty()) forward_.emplace(std::move(layers));
 }
 
 double LearnedDetector::success_probability(const DetectorFeatures& features) const {
@@ -49,6 +53,11 @@ double LearnedDetector::success_probability(const DetectorFeatures& features) co
     // A non-finite feature (an estimate that broke) is no evidence of success.
     if (!std::isfinite(v)) return 0.0;
     x[k] = (v - meta_.feature_mean[k]) / meta_.feature_std[k];
+  }
+  if (forward_) {
+    std::array<float, 2> p{};
+    forward_->probabilities(x.data(), p.data());
+    return p[static_cast<std::size_t>(success_class_)];
   }
   return network_.probabilities(x.data(), 1)[static_cast<std::size_t>(success_class_)];
 }

@@ -4,6 +4,7 @@
 // networks stay behind core/learning/network.hpp, so this header pulls in no LibTorch.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ class LearnedDetector : public FailureDetector {
  private:
   learning::ModelMeta meta_;  // before network_: the load fills it
   learning::Network network_;
+  std::optional<learning::MlpForward> forward_;  // the same net without LibTorch, if an MLP
   DetectorInput input_ = DetectorInput::metrics;
   double threshold_ = 0.5;
   int success_class_ = 1;

@@ -99,6 +99,9 @@ struct StageRecord {
 
 /// Wall time per stage kind, summed over the rounds.
 struct StageTimes {
+  /// The target cloud from the frame (crop to the task's region, isolated returns, sampling):
+  /// set by the caller that made it (the pipeline starts from the observation).
+  double crop = 0.0;
   double estimate = 0.0;  ///< ICP (with its scene preparation)
   double metrics = 0.0;   ///< alignment metrics and the overlap score
   double detect = 0.0;

@@ -147,12 +147,17 @@ class Runner {
       const Clock::time_point start = Clock::now();
       const pl::TriageResult r = pick.estimate(*methods_, method, c);
       out.ms = ms_since(start);
+      out.stages = r.ms;
+      // Every method but the hypothesis looks at the scene, through the target cloud made once.
+      if (method != Method::hypothesis) {
+        out.stages.crop = pick.crop_ms();
+        out.ms += pick.crop_ms();
+      }
       if (energy_.available()) out.energy_j = energy_.read() - joules;
       out.grasped = r.decision == pl::Decision::grasp;
       out.reason = r.reason;
       out.T_world_object = obs.T_world_scene * r.T_scene_model;
       out.adds = core::adds_error(m.points, r.T_scene_model, T_cam_truth);
-      out.stages = r.ms;
       out.rounds = r.rounds;
       out.evaluations = r.evaluations;
       out.views = r.views;

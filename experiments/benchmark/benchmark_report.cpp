@@ -20,10 +20,13 @@ namespace posetriage::experiments {
 namespace {
 
 // "compute" is the whole estimate without the robot's camera moves and captures.
-constexpr const char* kStages[] = {"estimate",     "metrics", "detect",  "attribute", "mitigate",
-                                   "registration", "robot",   "compute", "total"};
+// "crop" is the target cloud made from the frame, once per scene, counted for every method that
+// looks at it.
+constexpr const char* kStages[] = {"crop",     "estimate",     "metrics", "detect",  "attribute",
+                                   "mitigate", "registration", "robot",   "compute", "total"};
 
 double stage_ms(const MethodOutcome& m, const std::string& stage) {
+  if (stage == "crop") return m.stages.crop;
   if (stage == "estimate") return m.stages.estimate;
   if (stage == "metrics") return m.stages.metrics;
   if (stage == "detect") return m.stages.detect;
@@ -349,7 +352,7 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
   write(partial / "report.md", benchmark_markdown(run, results));
   std::string csv =
       "case,index,seed,object,crop_points,target_points,adds_hypothesis,method,grasped,success,"
-      "outcome,adds,ms,"
+      "outcome,adds,ms,crop_ms,"
       "estimate_ms,metrics_ms,detect_ms,attribute_ms,mitigate_ms,rounds,evaluations,views,first_"
       "accepted,"
       "attributed,energy_j,reason\n";
@@ -362,15 +365,16 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
       std::string reason = m.reason;
       std::replace(reason.begin(), reason.end(), ',', ';');
       char row[512];
-      std::snprintf(row, sizeof(row),
-                    "%s,%d,%llu,%s,%zu,%zu,%.6f,%s,%d,%d,%s,%.6f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%"
-                    "d,%d,%d,%s,",
-                    core::to_string(s.error_case).c_str(), s.index,
-                    static_cast<unsigned long long>(s.seed), s.object.c_str(), s.crop_points,
-                    s.target_points, s.adds_hypothesis, to_string(m.method).c_str(), m.grasped,
-                    m.success, m.outcome.c_str(), m.adds, m.ms, m.stages.estimate, m.stages.metrics,
-                    m.stages.detect, m.stages.attribute, m.stages.mitigate, m.rounds, m.evaluations,
-                    m.views, m.first_accepted, attributed.c_str());
+      std::snprintf(
+          row, sizeof(row),
+          "%s,%d,%llu,%s,%zu,%zu,%.6f,%s,%d,%d,%s,%.6f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%"
+          "d,%d,%d,%s,",
+          core::to_string(s.error_case).c_str(), s.index, static_cast<unsigned long long>(s.seed),
+          s.object.c_str(), s.crop_points, s.target_points, s.adds_hypothesis,
+          to_string(m.method).c_str(), m.grasped, m.success, m.outcome.c_str(), m.adds, m.ms,
+          m.stages.crop, m.stages.estimate, m.stages.metrics, m.stages.detect, m.stages.attribute,
+          m.stages.mitigate, m.rounds, m.evaluations, m.views, m.first_accepted,
+          attributed.c_str());
       csv += row + (std::isfinite(m.energy_j) ? num(m.energy_j, "%.4f") : std::string()) + "," +
              reason + "\n";
     }

@@ -1,10 +1,12 @@
 #include "experiments/loop/pick.hpp"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
 #include "core/error.hpp"
 #include "core/pipeline/features.hpp"
+#include "core/timing.hpp"
 #include "experiments/loop/robot_setup.hpp"
 
 namespace posetriage::experiments {
@@ -19,17 +21,22 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   Capture c;
   c.full_scene = robot::frame_points(frame);
   c.T_world_cam = frame.T_world_cam;
+  const auto start = std::chrono::steady_clock::now();
   c.crop = core::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
+  c.crop_ms = core::ms_since(start);
   return c;
 }
 
 pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
-                        const core::ModelIndex& model, const SceneConfig& scene_config) {
+                        const core::ModelIndex& model, const SceneConfig& scene_config,
+                        double* target_cloud_ms) {
   const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
   pl::Observation obs;
   obs.model = &model;
   obs.full_scene = capture.full_scene;
+  const auto start = std::chrono::steady_clock::now();
   obs.scene = pl::target_cloud(capture.crop, target_cloud_config(scene_config.dataset));
+  if (target_cloud_ms != nullptr) *target_cloud_ms = core::ms_since(start);
   obs.T_world_scene = capture.T_world_cam;
   obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
   obs.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
@@ -59,7 +66,9 @@ Pick::Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo in
       scene_config_(scene_config) {
   const Capture capture = capture_task(robot_, info_);
   crop_points_ = capture.crop.size();
-  observation_ = observe(capture, info_, *model_.index, scene_config_);
+  double target_cloud_ms = 0.0;
+  observation_ = observe(capture, info_, *model_.index, scene_config_, &target_cloud_ms);
+  crop_ms_ = capture.crop_ms + target_cloud_ms;
 }
 
 pl::TriageResult Pick::estimate(LoopMethods& methods, Method method, core::ErrorCase truth) {

@@ -23,6 +23,7 @@ struct Capture {
   core::PointCloud full_scene;  ///< every valid pixel, back-projected
   core::PointCloud crop;        ///< the points inside the task's region (task_region)
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  double crop_ms = 0.0;  ///< computation of `crop` from the frame (not the capture itself)
 };
 
 /// Captures the scene camera's frame and cuts it to the task's region. Throws core::InputError
@@ -31,8 +32,10 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info);
 
 /// The observation the methods start from: the crop turned into the target cloud as the training
 /// data was (target_cloud_config of the scene config), the task's hypothesis in the camera frame.
+/// `target_cloud_ms` (optional) gets the computation time of the target cloud.
 core::pipeline::Observation observe(const Capture& capture, const robot::SceneInfo& info,
-                                    const core::ModelIndex& model, const SceneConfig& scene_config);
+                                    const core::ModelIndex& model, const SceneConfig& scene_config,
+                                    double* target_cloud_ms = nullptr);
 
 /// A mitigation's input on the raw crop of `capture` (no resampling), the estimate still the
 /// hypothesis and no attribution: the caller sets those.
@@ -51,6 +54,10 @@ class Pick {
   const ObjectModel& model() const { return model_; }
   const core::pipeline::Observation& observation() const { return observation_; }
   std::size_t crop_points() const { return crop_points_; }
+  /// ms of computation from the frame to the target cloud: the crop to the task's region and
+  /// target_cloud (isolated returns dropped, farthest point sampling). Every method that looks at
+  /// the scene pays it once.
+  double crop_ms() const { return crop_ms_; }
 
   /// `method`'s estimate from the observation; `truth` is the scene's case (the oracle's
   /// attribution). Methods that may move the camera run on the scene as prepared.
@@ -72,6 +79,7 @@ class Pick {
   const SceneConfig& scene_config_;
   core::pipeline::Observation observation_;
   std::size_t crop_points_ = 0;
+  double crop_ms_ = 0.0;
   bool dirty_ = false;
 };
 

@@ -78,7 +78,7 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
     const nlohmann::json& t = r["by_method"][m]["latency_ms"];
     double parts = 0.0;
     for (const char* stage :
-         {"estimate", "metrics", "detect", "attribute", "mitigate", "registration"}) {
+         {"crop", "estimate", "metrics", "detect", "attribute", "mitigate", "registration"}) {
       EXPECT_GE(t[stage]["mean"].get<double>(), 0.0) << m << " " << stage;
       parts += t[stage]["mean"].get<double>();
     }
@@ -86,6 +86,15 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
     EXPECT_LE(t["compute"]["mean"].get<double>(), t["total"]["mean"].get<double>() * 1.0001) << m;
   }
   EXPECT_GT(r["by_method"]["icp"]["latency_ms"]["estimate"]["mean"].get<double>(), 0.0);
+  // Every method that looks at the scene pays for the target cloud, the same for each; the
+  // hypothesis does not look.
+  const double crop = r["by_method"]["icp"]["latency_ms"]["crop"]["mean"].get<double>();
+  EXPECT_GT(crop, 0.0);
+  for (const std::string& m : methods) {
+    EXPECT_EQ(r["by_method"][m]["latency_ms"]["crop"]["mean"].get<double>(),
+              m == "hypothesis" ? 0.0 : crop)
+        << m;
+  }
   EXPECT_EQ(r["by_method"]["icp"]["latency_ms"]["mitigate"]["mean"].get<double>(), 0.0);
   EXPECT_GT(
       r["by_method"]["global_registration"]["latency_ms"]["registration"]["mean"].get<double>(),

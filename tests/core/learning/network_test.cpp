@@ -86,6 +86,53 @@ TEST(Learning, TheDetectorMlpLearnsSeparableFeatures) {
                    r.best_val_accuracy);  // the best epoch's weights are kept
 }
 
+// The plain C++ forward pass of an MLP gives LibTorch's probabilities, for trained and fresh
+// nets of several depths and widths, with and without dropout, on inputs over a wide range.
+TEST(Learning, MlpForwardEqualsTheLibTorchModule) {
+  const Examples train_set = blobs(200, 1), validation = blobs(50, 2);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<float> wide(0.0f, 5.0f);
+  for (const std::vector<int>& hidden : {std::vector<int>{}, {16}, {64, 64}, {7, 33, 5}}) {
+    for (const double dropout : {0.0, 0.1}) {
+      Architecture a;
+      a.hidden = hidden;
+      a.dropout = dropout;
+      Network net(a, {4}, 3, 5);
+      if (hidden.size() == 2) {
+        TrainSettings s;
+        s.epochs = 3;
+        s.threads = 1;
+        Examples three = train_set;
+        for (std::size_t i = 0; i < three.y.size(); i += 5) three.y[i] = 2;
+        train(net, three, validation, s);
+      }
+      const MlpForward forward(net.dense_layers());
+      ASSERT_EQ(forward.inputs(), 4);
+      ASSERT_EQ(forward.classes(), 3);
+      for (int trial = 0; trial < 50; ++trial) {
+        const float x[4] = {wide(rng), wide(rng), wide(rng), wide(rng)};
+        float p[3];
+        forward.probabilities(x, p);
+        const std::vector<float> expected = net.probabilities(x, 1);
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(p[c], expected[static_cast<std::size_t>(c)], 1e-6) << hidden.size();
+      }
+    }
+  }
+  // Point networks have no dense layers to run this way; layers that do not chain are refused.
+  Architecture pointnet;
+  pointnet.name = "pointnet";
+  EXPECT_TRUE(Network(pointnet, {64, 3}, 3, 1).dense_layers().empty());
+  EXPECT_THROW(MlpForward({}), InputError);
+  std::vector<DenseLayer> layers = Network(Architecture{}, {4}, 2, 1).dense_layers();
+  ASSERT_EQ(layers.size(), 3u);
+  layers[1].inputs = 65;
+  EXPECT_THROW(MlpForward{layers}, InputError);
+  layers = Network(Architecture{}, {4}, 2, 1).dense_layers();
+  layers[2].bias.pop_back();
+  EXPECT_THROW(MlpForward{layers}, InputError);
+}
+
 class PointModels : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PointModels, LearnToTellShapesApartBeyondChance) {
