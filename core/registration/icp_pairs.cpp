@@ -144,9 +144,10 @@ PairSums pass_scalar(const ModelIndex::LocalGrid& g, const IcpScene& scene, cons
 }
 
 #if defined(__SSE2__)
-// Four scene points placed in the model's local frame: x, y, z, 0 each, and their cells.
+// Four scene points placed in the model's local frame (x, y and z of the four, structure of
+// arrays), and their cells.
 struct Placed {
-  __m128 q[4];
+  __m128 q[3];
   std::uint32_t cell[4];
 };
 
@@ -184,13 +185,15 @@ PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const 
       _mm_store_si128(reinterpret_cast<__m128i*>(cell[r]),
                       _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(f, zero), last[r])));
     }
-    out.q[3] = zero;
-    _MM_TRANSPOSE4_PS(out.q[0], out.q[1], out.q[2], out.q[3]);  // out.q[j]: point j
     for (int j = 0; j < 4; ++j) {
       const int at[3] = {cell[0][j], cell[1][j], cell[2][j]};
       out.cell[j] = cell_index(g, at);
       _mm_prefetch(reinterpret_cast<const char*>(&g.cells[out.cell[j]]), _MM_HINT_T0);
     }
+  };
+  // a where mask is set, b elsewhere.
+  const auto select = [](__m128 mask, __m128 a, __m128 b) {
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
   };
 
   LaneSums lanes;
@@ -202,31 +205,32 @@ PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const 
   for (std::size_t group = 0; group < groups; ++group) {
     const Placed placed = ring[group % kAhead];
     if (group + kAhead < groups) place(group + kAhead, ring[group % kAhead]);
-    // Per point, the four candidates at once: distances, the first minimum.
-    __m128 chosen[4];
-    alignas(16) float chosen_sq[4];
-    for (int j = 0; j < 4; ++j) {
-      const ModelIndex::Cell& c = g.cells[placed.cell[j]];
-      __m128 cand[4], d[4];
-      for (int k = 0; k < 4; ++k) {
-        cand[k] = _mm_load_ps(g.points + 4 * static_cast<std::size_t>(c[k]));
-        const __m128 diff = _mm_sub_ps(cand[k], placed.q[j]);
-        d[k] = _mm_mul_ps(diff, diff);
+    // Candidate k of the four points at once: its distances, and the nearest so far (a later
+    // candidate only where strictly nearer: the first of equals).
+    const ModelIndex::Cell* cells[4] = {&g.cells[placed.cell[0]], &g.cells[placed.cell[1]],
+                                        &g.cells[placed.cell[2]], &g.cells[placed.cell[3]]};
+    __m128 chosen[3], sq;
+    for (int k = 0; k < ModelIndex::kCandidates; ++k) {
+      __m128 m[4];
+      for (int j = 0; j < 4; ++j)
+        m[j] = _mm_load_ps(g.points + 4 * static_cast<std::size_t>((*cells[j])[k]));
+      _MM_TRANSPOSE4_PS(m[0], m[1], m[2], m[3]);  // x, y, z (and 0) of the four candidates
+      const __m128 dx = _mm_sub_ps(m[0], placed.q[0]), dy = _mm_sub_ps(m[1], placed.q[1]),
+                   dz = _mm_sub_ps(m[2], placed.q[2]);
+      const __m128 d =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+      if (k == 0) {
+        sq = d, chosen[0] = m[0], chosen[1] = m[1], chosen[2] = m[2];
+      } else {
+        const __m128 nearer = _mm_cmplt_ps(d, sq);
+        sq = select(nearer, d, sq);
+        for (int a = 0; a < 3; ++a) chosen[a] = select(nearer, m[a], chosen[a]);
       }
-      _MM_TRANSPOSE4_PS(d[0], d[1], d[2], d[3]);
-      const __m128 dist = _mm_add_ps(_mm_add_ps(d[0], d[1]), d[2]);
-      __m128 lo = _mm_min_ps(dist, _mm_shuffle_ps(dist, dist, _MM_SHUFFLE(1, 0, 3, 2)));
-      lo = _mm_min_ps(lo, _mm_shuffle_ps(lo, lo, _MM_SHUFFLE(2, 3, 0, 1)));
-      const int k = __builtin_ctz(static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(dist, lo))));
-      chosen[j] = cand[k];
-      chosen_sq[j] = _mm_cvtss_f32(lo);
     }
-    _MM_TRANSPOSE4_PS(chosen[0], chosen[1], chosen[2], chosen[3]);  // x, y, z of the 4 points
     // The pairs' shares of the sums, zero for points out of reach or of the padding.
     const std::size_t i0 = 4 * group;
     const __m128 s[3] = {_mm_loadu_ps(sx[0] + i0), _mm_loadu_ps(sx[1] + i0),
                          _mm_loadu_ps(sx[2] + i0)};
-    const __m128 sq = _mm_load_ps(chosen_sq);
     const __m128 index = _mm_add_ps(_mm_set1_ps(static_cast<float>(i0)), lane);
     const __m128 in = _mm_and_ps(_mm_cmple_ps(sq, max_sq), _mm_cmplt_ps(index, n_f));
     static constexpr std::uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
