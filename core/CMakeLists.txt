@@ -5,6 +5,7 @@ add_library(posetriage_core
   geometry/diameter.cpp
   geometry/kdtree.cpp
   geometry/mesh.cpp
+  geometry/morton.cpp
   geometry/point_blocks.cpp
   geometry/point_cloud.cpp
   geometry/pose.cpp

@@ -13,6 +13,7 @@ add_executable(posetriage_core_tests
   core/geometry/diameter_test.cpp
   core/geometry/kdtree_test.cpp
   core/geometry/mesh_test.cpp
+  core/geometry/morton_test.cpp
   core/geometry/point_blocks_test.cpp
   core/geometry/point_cloud_test.cpp
   core/geometry/pose_test.cpp

@@ -1,5 +1,7 @@
 #include "core/geometry/point_blocks.hpp"
 
+#include "core/geometry/morton.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -37,23 +39,13 @@ PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(p
   for (const Eigen::Vector3d& p : points_) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   centre_ = 0.5 * (lo + hi);
   const double extent = std::max((hi - lo).maxCoeff(), 1e-9);
-  const auto spread = [](std::uint64_t v) {
-    v &= 0x3ff;
-    v = (v | (v << 16)) & 0x030000ff;
-    v = (v | (v << 8)) & 0x0300f00f;
-    v = (v | (v << 4)) & 0x030c30c3;
-    v = (v | (v << 2)) & 0x09249249;
-    return v;
-  };
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(n);
+  std::vector<std::uint32_t> codes(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d f = ((points_[i] - lo) / extent * 1023.0).array().max(0.0).min(1023.0);
-    keys[i] = {static_cast<std::uint32_t>(spread(static_cast<std::uint64_t>(f.x())) |
-                                          (spread(static_cast<std::uint64_t>(f.y())) << 1) |
-                                          (spread(static_cast<std::uint64_t>(f.z())) << 2)),
-               static_cast<std::uint32_t>(i)};
+    codes[i] = morton_code(static_cast<std::uint32_t>(f.x()), static_cast<std::uint32_t>(f.y()),
+                           static_cast<std::uint32_t>(f.z()));
   }
-  std::sort(keys.begin(), keys.end());
+  const std::vector<std::uint32_t> sorted = morton_order(codes);
 
   // Coordinates relative to the centre, padded to whole leaves with far-away points.
   leaves_ = (n + kLeaf - 1) / kLeaf;
@@ -62,8 +54,8 @@ PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(p
   index_.resize(n);
   x_.assign(padded, kFar), y_.assign(padded, kFar), z_.assign(padded, kFar);
   for (std::size_t k = 0; k < n; ++k) {
-    index_[k] = keys[k].second;
-    const Eigen::Vector3d p = points_[keys[k].second] - centre_;
+    index_[k] = sorted[k];
+    const Eigen::Vector3d p = points_[sorted[k]] - centre_;
     x_[k] = static_cast<float>(p.x()), y_[k] = static_cast<float>(p.y()),
     z_[k] = static_cast<float>(p.z());
   }

@@ -14,6 +14,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "core/geometry/morton.hpp"
+
 namespace posetriage::core {
 
 PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint64_t seed) {
@@ -60,16 +62,6 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
 namespace {
 
 constexpr std::size_t kFpsBlock = 64;
-
-// The 10 low bits of v spread to every third bit (bit k to bit 3k): one axis of a Morton key.
-std::uint64_t spread_bits(std::uint64_t v) {
-  v &= 0x3ff;
-  v = (v | (v << 16)) & 0x030000ff;
-  v = (v | (v << 8)) & 0x0300f00f;
-  v = (v | (v << 4)) & 0x030c30c3;
-  v = (v | (v << 2)) & 0x09249249;
-  return v;
-}
 
 // Axis-aligned boxes in structure-of-arrays form (lo x, y, z, hi x, y, z), empty until
 // extended, for testing a point against four boxes at once.
@@ -178,16 +170,15 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   // the lowest input index, as in the plain algorithm.
   const Eigen::AlignedBox3d box = bounds(points);
   const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+  std::vector<std::uint32_t> codes(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d q = (points[i] - box.min()) / extent * 1023.0;
-    std::uint64_t key = 0;
-    for (int axis = 0; axis < 3; ++axis)
-      key |= spread_bits(static_cast<std::uint64_t>(std::clamp(q[axis], 0.0, 1023.0)))
-             << (2 - axis);
-    order[i] = {key, static_cast<std::uint32_t>(i)};
+    const Eigen::Vector3d q =
+        ((points[i] - box.min()) / extent * 1023.0).array().max(0.0).min(1023.0);
+    // The first axis in the highest bit of each triple.
+    codes[i] = morton_code(static_cast<std::uint32_t>(q.z()), static_cast<std::uint32_t>(q.y()),
+                           static_cast<std::uint32_t>(q.x()));
   }
-  std::sort(order.begin(), order.end());
+  const std::vector<std::uint32_t> order = morton_order(codes);
   constexpr std::size_t kBlock = kFpsBlock, kGroup = 8;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const std::size_t groups = (blocks + kGroup - 1) / kGroup;
@@ -199,10 +190,10 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   std::vector<std::uint32_t> index(padded, std::numeric_limits<std::uint32_t>::max());
   const Eigen::Vector3d origin = points[first];
   for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d p = points[order[k].second] - origin;
+    const Eigen::Vector3d p = points[order[k]] - origin;
     x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()),
     z[k] = static_cast<float>(p.z());
-    index[k] = order[k].second;
+    index[k] = order[k];
   }
   // Boxes of the blocks and the groups, structure of arrays (lo x, y, z, hi x, y, z), padded
   // with empty boxes (blocks to whole groups, groups to a multiple of 4) whose gap to any point

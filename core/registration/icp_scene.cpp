@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <utility>
 
+#include "core/geometry/morton.hpp"
 #include "core/geometry/sampling.hpp"
 
 namespace posetriage::core {
@@ -14,42 +15,20 @@ namespace {
 // Edge of the Z-order voxels, m: about the size of a few model-index cells.
 constexpr double kOrderCell = 0.01;
 
-// Interleaves the low 10 bits of x, y and z (a Morton / Z-order code).
-std::uint32_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  const auto spread = [](std::uint32_t v) {
-    v &= 0x3ff;
-    v = (v | (v << 16)) & 0x030000ff;
-    v = (v | (v << 8)) & 0x0300f00f;
-    v = (v | (v << 4)) & 0x030c30c3;
-    v = (v | (v << 2)) & 0x09249249;
-    return v;
-  };
-  return spread(x) | (spread(y) << 1) | (spread(z) << 2);
-}
-
 // Reorders points along a Z-order curve of kOrderCell voxels (ties in input order): a stable
 // radix sort of the 30-bit codes, three passes of 10 bits.
 std::vector<Eigen::Vector3d> sorted_spatially(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return {};
   const Eigen::Vector3d lo = bounds(points).min();
   const std::size_t n = points.size();
-  std::vector<std::uint32_t> code(n), order(n), next(n);
+  std::vector<std::uint32_t> code(n);
   for (std::size_t i = 0; i < n; ++i) {
     // Only the low 10 bits enter the code; clamping keeps the cast defined for huge scenes.
     const Eigen::Vector3d v = ((points[i] - lo) / kOrderCell).array().min(1e9);
     code[i] = morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
                           static_cast<std::uint32_t>(v.z()));
-    order[i] = static_cast<std::uint32_t>(i);
   }
-  std::vector<std::uint32_t> start(1024);
-  for (int shift = 0; shift < 30; shift += 10) {
-    std::fill(start.begin(), start.end(), 0u);
-    for (std::size_t i = 0; i < n; ++i) ++start[(code[i] >> shift) & 0x3ff];
-    std::uint32_t total = 0;
-    for (std::uint32_t& s : start) total += std::exchange(s, total);
-    for (const std::uint32_t i : order) next[start[(code[i] >> shift) & 0x3ff]++] = i;
-    order.swap(next);
-  }
+  const std::vector<std::uint32_t> order = morton_order(code);
   std::vector<Eigen::Vector3d> sorted;
   sorted.reserve(n);
   for (const std::uint32_t i : order) sorted.push_back(points[i]);
