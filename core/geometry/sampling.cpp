@@ -152,6 +152,29 @@ float update_block(const float* x, const float* y, const float* z, float* neares
 #endif
 }
 
+// Of the block's points at squared distance `value`, the one with the lowest input index below
+// `below`: its offset, or kFpsBlock if there is none.
+std::size_t at_distance(const float* nearest, const std::uint32_t* index, float value,
+                        std::uint32_t below) {
+  std::size_t at = kFpsBlock;
+#if defined(__SSE2__)
+  const __m128 v = _mm_set1_ps(value);
+  for (std::size_t k = 0; k < kFpsBlock; k += 4) {
+    for (unsigned mask =
+             static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(nearest + k), v)));
+         mask != 0; mask &= mask - 1) {
+      const std::size_t j = k + static_cast<std::size_t>(__builtin_ctz(mask));
+      if (index[j] < below) below = index[j], at = j;
+    }
+  }
+#else
+  for (std::size_t k = 0; k < kFpsBlock; ++k) {
+    if (nearest[k] == value && index[k] < below) below = index[k], at = k;
+  }
+#endif
+  return at;
+}
+
 }  // namespace
 
 std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
@@ -244,9 +267,9 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
       if (group_max[g] != best) continue;
       for (std::size_t b = g * kGroup; b < (g + 1) * kGroup; ++b) {
         if (block_max[b] != best) continue;
-        for (std::size_t k = b * kBlock; k < (b + 1) * kBlock; ++k) {
-          if (nearest[k] == best && index[k] < lowest) lowest = index[k], next = k;
-        }
+        const std::size_t at =
+            at_distance(nearest.data() + b * kBlock, index.data() + b * kBlock, best, lowest);
+        if (at < kBlock) next = b * kBlock + at, lowest = index[next];
       }
     }
   }
