@@ -15,6 +15,7 @@ add_executable(posetriage_core_tests
   core/geometry/mesh_test.cpp
   core/geometry/morton_test.cpp
   core/geometry/point_blocks_test.cpp
+  core/geometry/region_crop_test.cpp
   core/geometry/point_cloud_test.cpp
   core/geometry/pose_test.cpp
   core/geometry/sampling_test.cpp
