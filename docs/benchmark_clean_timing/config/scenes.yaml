@@ -15,6 +15,8 @@ robot:
     max_linear_speed: 0.5        # m/s of the TCP
     max_angular_speed: 2.0       # rad/s of the TCP
     max_grip_force: 70           # N
+  hand:                          # the built-in arm's parallel-jaw hand; remote: the real gripper's
+    max_opening: 0.08            # m between the jaws fully open (the Panda hand's); the widest grasp is 1 cm less
   # arm:                         # an arm from an MJCF file instead of the built-in one
   #   mjcf: path/to/arm.xml      # a <mujoco> document; the files of its folder are loaded with it
   #   joints: [j1, j2, j3, j4, j5, j6, j7]            # hinge joints, base to flange
@@ -27,7 +29,16 @@ robot:
   #   base_body: base            # the arm's root body (its geoms and all below are the arm's)
   #   ready: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]  # rad, the start pose
   #   max_speed: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]  # rad/s per joint
-  #   max_opening: 0.08          # m
+  #   max_opening: 0.08          # m (the planner's, instead of robot.hand's)
+  # task:                        # a real robot (its server answers prepare with UNSUPPORTED): the pick
+  #   object: cracker_box        # catalog name of the target (--object overrides)
+  #   object_id: 1
+  #   region_centre: [0.0, 0.0, 0]   # m, world: the vertical cylinder the crop keeps (z ignored)
+  #   region_radius: 0.15        # m
+  #   region_z: [0.0, 0.35, 0]   # m, world: its bottom and top (third number ignored)
+  #   hypothesis:                # the initial pose of the object in the world (matrix: or translation: + rotation_xyzw:)
+  #     translation: [0.0, 0.0, 0.105]
+  #     rotation_xyzw: [0, 0, 0, 1]
   remote:                        # --backend remote
     endpoint: tcp://127.0.0.1:5555   # the robot server (--endpoint overrides)
     timeout: 10                  # s for a reply to a call that does not move
