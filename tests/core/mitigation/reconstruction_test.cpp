@@ -159,7 +159,9 @@ TEST(CentroidStarts, PutTheModelCentroidOnTheCloudsAndTurnAboutUp) {
     const Eigen::Matrix3d turn = starts[k].linear() * R.transpose();
     const Eigen::AngleAxisd aa(turn);
     EXPECT_NEAR(aa.angle(), k == 3 ? M_PI / 2 : k * M_PI / 2, 1e-9);
-    if (k > 0) EXPECT_NEAR(std::abs(aa.axis().dot(up)), 1.0, 1e-9);
+    if (k > 0) {
+      EXPECT_NEAR(std::abs(aa.axis().dot(up)), 1.0, 1e-9);
+    }
   }
   EXPECT_TRUE(centroid_starts(model_centroid, {}, R, up, 4).empty());
   EXPECT_TRUE(centroid_starts(model_centroid, cloud, R, up, 0).empty());
