@@ -1,7 +1,5 @@
 #include "core/geometry/point_blocks.hpp"
 
-#include "core/geometry/morton.hpp"
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -11,6 +9,8 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+
+#include "core/geometry/morton.hpp"
 
 namespace posetriage::core {
 
