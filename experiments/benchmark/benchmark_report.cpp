@@ -301,6 +301,10 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     }
     md += "\n";
   }
+  md +=
+      "\ncrop: the target cloud made from the frame once per scene (the region crop, isolated "
+      "returns dropped, farthest point sampling), counted for every method that looks at the "
+      "scene; compute and total include it.\n";
   md += "\n## Mitigation rounds\n\n| method | rounds: scenes |\n| --- | --- |\n";
   for (const Method m : config.methods) {
     md +=
