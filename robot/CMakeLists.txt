@@ -2,11 +2,11 @@
 add_library(posetriage_robot
   interfaces.cpp
   kinematics/panda.cpp
-  sim/panda_mjcf.cpp
-  sim/mujoco_kinematics.cpp
-  sim/sim_backend.cpp
-  sim/sim_robot.cpp
-  sim/grasp_validation.cpp
+  mujoco/panda_mjcf.cpp
+  mujoco/mujoco_kinematics.cpp
+  mujoco/sim_backend.cpp
+  mujoco/sim_robot.cpp
+  mujoco/grasp_validation.cpp
   grasp.cpp
   antipodal_grasps.cpp
   view_source.cpp

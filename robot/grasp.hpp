@@ -56,7 +56,7 @@ std::vector<Grasp> object_grasps(const scenes::ObjectSpec& object, double max_wi
 void use_grasps(const scenes::ObjectSpec& object, double max_width, std::vector<Grasp> grasps);
 
 /// The parallel-jaw hand as the grasp sampler sees it, in the TCP frame (z along the approach,
-/// y the closing direction). The defaults are the simulated hand of robot/sim/panda_mjcf.cpp.
+/// y the closing direction). The defaults are the simulated hand of robot/mujoco/panda_mjcf.cpp.
 struct HandGeometry {
   double max_opening = 0.08;       ///< m between the pads' inner faces, fully open
   double pad_half_width = 0.01;    ///< m, pad half extent along x

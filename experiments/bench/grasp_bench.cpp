@@ -1,6 +1,6 @@
 // Ground-truth grasp success per catalog object: scenes of each object (the config's scene
 // generator, seeds 0..N-1), the arm and hand of the config's robot section, and for mesh objects
-// the grasp set validated in physics (robot/sim/grasp_validation.hpp). Each scene is grasped
+// the grasp set validated in physics (robot/mujoco/grasp_validation.hpp). Each scene is grasped
 // twice on a fresh arm: planned from the true pose, and planned from the true pose moved by the
 // validation's robustness offset (4 mm on the table plane, in direction k / N of a turn for scene
 // k, and 2 degrees about the horizontal axis across it). The grasp layer's own failure rate, the
@@ -21,8 +21,8 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/scene_config.hpp"
 #include "robot/grasp.hpp"
-#include "robot/sim/grasp_validation.hpp"
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "scenes/collision_parts.hpp"
 #include "sim/scene_generator.hpp"
 

@@ -26,8 +26,8 @@
 #include "experiments/loop/object_models.hpp"
 #include "experiments/loop/pick.hpp"
 #include "experiments/loop/robot_setup.hpp"
-#include "robot/sim/panda_mjcf.hpp"
-#include "robot/sim/sim_backend.hpp"
+#include "robot/mujoco/panda_mjcf.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/view_source.hpp"
 
 namespace {

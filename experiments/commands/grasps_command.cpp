@@ -16,7 +16,7 @@
 #include "experiments/config/scene_config.hpp"
 #include "experiments/io/output_dir.hpp"
 #include "experiments/io/png_writer.hpp"
-#include "robot/sim/grasp_validation.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
 #include "scenes/scene_spec.hpp"
 #include "sim/scene_generator.hpp"
 #include "sim/world.hpp"

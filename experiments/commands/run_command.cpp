@@ -20,7 +20,7 @@
 #include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
-#include "robot/sim/sim_backend.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "sim/error_case.hpp"
 
 namespace posetriage::experiments {

@@ -5,8 +5,8 @@
 
 #include "robot/grasp.hpp"
 #include "robot/interfaces.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "robot/remote/remote_robot.hpp"
-#include "robot/sim/sim_robot.hpp"
 
 namespace posetriage::experiments {
 

@@ -40,7 +40,7 @@
 #include "experiments/loop/object_models.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "sim/renderer.hpp"
 #include "sim/sample.hpp"
 #include "sim/scene_generator.hpp"

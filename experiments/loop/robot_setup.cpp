@@ -1,8 +1,8 @@
 #include "experiments/loop/robot_setup.hpp"
 
 #include "core/error.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/remote/remote_robot.hpp"
-#include "robot/sim/sim_backend.hpp"
 
 namespace posetriage::experiments {
 

@@ -8,9 +8,9 @@
 
 #include "core/error.hpp"
 #include "robot/grasp.hpp"
-#include "robot/sim/mujoco_kinematics.hpp"
-#include "robot/sim/panda_mjcf.hpp"
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/mujoco_kinematics.hpp"
+#include "robot/mujoco/panda_mjcf.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
 #include "tests/support/test_support.hpp"

@@ -1,14 +1,14 @@
 // Physics-validated grasp sets: deterministic, cached on disk, and an object no grasp fits
 // reports so without the arm moving.
 
-#include "robot/sim/grasp_validation.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <sstream>
 
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
 #include "tests/support/test_support.hpp"

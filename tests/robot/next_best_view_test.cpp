@@ -12,7 +12,7 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp.hpp"
-#include "robot/sim/sim_backend.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "tests/support/mujoco_test.hpp"
 
 namespace posetriage::robot {

@@ -1,7 +1,7 @@
 // The MJCF arm against PandaKinematics: the same TCP pose for the same joint angles, limits and
 // actuators as documented, and a model MuJoCo compiles without warnings.
 
-#include "robot/sim/panda_mjcf.hpp"
+#include "robot/mujoco/panda_mjcf.hpp"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>

@@ -12,12 +12,12 @@
 #include <zmq.hpp>
 
 #include "core/error.hpp"
+#include "robot/mujoco/sim_backend.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "robot/remote/remote_robot.hpp"
 #include "robot/remote/replies.hpp"
 #include "robot/remote/robot_server.hpp"
 #include "robot/remote/wire.hpp"
-#include "robot/sim/sim_backend.hpp"
-#include "robot/sim/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/robot/fake_robot.hpp"
 

@@ -1,4 +1,4 @@
-#include "robot/sim/sim_backend.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 
 #include <limits>
 

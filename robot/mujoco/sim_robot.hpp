@@ -8,7 +8,7 @@
 
 #include "robot/interfaces.hpp"
 #include "robot/kinematics/panda.hpp"
-#include "robot/sim/panda_mjcf.hpp"
+#include "robot/mujoco/panda_mjcf.hpp"
 #include "scenes/scene_spec.hpp"
 #include "sim/sample.hpp"
 #include "sim/world.hpp"

@@ -1,4 +1,4 @@
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 
 #include <mujoco/mujoco.h>
 
@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
-#include "robot/sim/mujoco_kinematics.hpp"
+#include "robot/mujoco/mujoco_kinematics.hpp"
 
 namespace posetriage::robot {
 

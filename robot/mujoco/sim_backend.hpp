@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "robot/interfaces.hpp"
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "scenes/object_spec.hpp"
 #include "sim/sample.hpp"
 

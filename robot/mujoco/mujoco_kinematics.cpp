@@ -1,4 +1,4 @@
-#include "robot/sim/mujoco_kinematics.hpp"
+#include "robot/mujoco/mujoco_kinematics.hpp"
 
 #include <mujoco/mujoco.h>
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "robot/grasp.hpp"
-#include "robot/sim/sim_robot.hpp"
+#include "robot/mujoco/sim_robot.hpp"
 #include "scenes/object_spec.hpp"
 
 namespace posetriage::robot {

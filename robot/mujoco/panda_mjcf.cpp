@@ -1,4 +1,4 @@
-#include "robot/sim/panda_mjcf.hpp"
+#include "robot/mujoco/panda_mjcf.hpp"
 
 #include <sstream>
 

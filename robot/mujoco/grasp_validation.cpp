@@ -1,4 +1,4 @@
-#include "robot/sim/grasp_validation.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "robot/sim/sim_backend.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "scenes/collision_parts.hpp"
 #include "sim/scene_generator.hpp"
 
