@@ -116,8 +116,8 @@ int run(const std::vector<std::string>& args) {
         for (const auto& [outcome, n] : set.outcomes) std::cerr << " " << outcome << " " << n;
         std::cerr << "\n";
       }
-      // No grasp held in physics: the sampled set stays (the planner then has nothing better).
-      if (!set.grasps.empty()) robot::use_grasps(object, grasping.max_opening - 0.01, set.grasps);
+      // The validated grasps first, then those no trial executed.
+      robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
     }
     Tally true_pose, offset_pose;
     robot::GraspValidationConfig spread = validation;

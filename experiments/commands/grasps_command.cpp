@@ -122,7 +122,9 @@ int run_grasps(const GraspsOptions& options) {
     std::ostringstream os;
     os << grasps.size() << " grasps held in physics of " << set.candidates << " sampled ("
        << set.executed << " trials, "
-       << (set.loaded ? std::string("read from ") + set.file : std::to_string(set.seconds) + " s")
+       << (set.loaded ? std::string("read from ") + set.file
+                      : std::to_string(set.rests) + " resting poses, " +
+                            std::to_string(set.seconds) + " s")
        << ")";
     summary = os.str();
   } else {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -18,7 +19,9 @@ namespace posetriage::robot {
 
 namespace {
 
-constexpr const char* kHeader = "posetriage validated grasps 1";
+// Version 2: resting poses from several drops, the untested grasps kept, pad contacts that take
+// the pads' stiffness (sets of version 1 were validated with softer contacts and are recomputed).
+constexpr const char* kHeader = "posetriage validated grasps 2";
 
 // FNV-1a, 64 bits: a stable hash of the bytes that decide a set.
 std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 0xcbf29ce484222325ULL) {
@@ -43,9 +46,10 @@ std::string set_key(const scenes::ObjectSpec& object, const GraspConfig& g,
   os.precision(17);
   os << kHeader << " " << object.mass << " " << object.friction << " " << g.max_opening << " "
      << g.force << " " << g.lift << " " << g.hold << " " << g.min_lift << " " << g.pre_grasp << " "
-     << c.candidates << " " << c.enough << " " << c.offset_trials << " " << c.offset_translation
-     << " " << c.offset_rotation << " " << c.shake << " " << c.settle << " "
-     << robot.mount.T_world_base.translation().transpose() << " " << robot.external.mjcf;
+     << c.candidates << " " << c.enough << " " << c.rest_drops << " " << c.distinct_rest << " "
+     << c.offset_trials << " " << c.offset_translation << " " << c.offset_rotation << " " << c.shake
+     << " " << c.settle << " " << robot.mount.T_world_base.translation().transpose() << " "
+     << robot.external.mjcf;
   const std::string& file =
       object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
   std::ostringstream hex;
@@ -58,13 +62,17 @@ void write_set(const std::string& path, const GraspSet& set, const std::string& 
   {
     std::ofstream out(partial);
     out.precision(17);
-    out << kHeader << "\n" << name << "\n" << set.grasps.size() << " " << set.candidates << "\n";
-    for (const Grasp& g : set.grasps) {
-      out << g.robustness << " " << g.quality << " " << g.width << " " << g.backoff;
-      for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 4; ++k) out << " " << g.T_object_tcp.matrix()(r, k);
+    out << kHeader << "\n"
+        << name << "\n"
+        << set.grasps.size() << " " << set.untested.size() << " " << set.candidates << "\n";
+    for (const std::vector<Grasp>* list : {&set.grasps, &set.untested}) {
+      for (const Grasp& g : *list) {
+        out << g.robustness << " " << g.quality << " " << g.width << " " << g.backoff;
+        for (int r = 0; r < 3; ++r) {
+          for (int k = 0; k < 4; ++k) out << " " << g.T_object_tcp.matrix()(r, k);
+        }
+        out << "\n";
       }
-      out << "\n";
     }
     if (!out) throw core::InputError(path, "cannot write the validated grasp set");
   }
@@ -76,17 +84,21 @@ bool read_set(const std::string& path, GraspSet& set) {
   std::ifstream in(path);
   std::string header, name;
   if (!std::getline(in, header) || header != kHeader || !std::getline(in, name)) return false;
-  std::size_t count = 0;
-  if (!(in >> count >> set.candidates) || count > 100000) return false;
+  std::size_t count = 0, untested = 0;
+  if (!(in >> count >> untested >> set.candidates) || count > 100000 || untested > 100000)
+    return false;
   set.grasps.assign(count, Grasp{});
-  for (Grasp& g : set.grasps) {
-    if (!(in >> g.robustness >> g.quality >> g.width >> g.backoff)) return false;
-    for (int r = 0; r < 3; ++r) {
-      for (int k = 0; k < 4; ++k) {
-        if (!(in >> g.T_object_tcp.matrix()(r, k))) return false;
+  set.untested.assign(untested, Grasp{});
+  for (std::vector<Grasp>* list : {&set.grasps, &set.untested}) {
+    for (Grasp& g : *list) {
+      if (!(in >> g.robustness >> g.quality >> g.width >> g.backoff)) return false;
+      for (int r = 0; r < 3; ++r) {
+        for (int k = 0; k < 4; ++k) {
+          if (!(in >> g.T_object_tcp.matrix()(r, k))) return false;
+        }
       }
+      if (!g.T_object_tcp.matrix().allFinite()) return false;
     }
-    if (!g.T_object_tcp.matrix().allFinite()) return false;
   }
   return true;
 }
@@ -105,6 +117,12 @@ bool trial(const scenes::SceneSpec& rest, const SimRobotConfig& robot, const Gra
 }
 
 }  // namespace
+
+std::vector<Grasp> planner_grasps(const GraspSet& set) {
+  std::vector<Grasp> grasps = set.grasps;
+  grasps.insert(grasps.end(), set.untested.begin(), set.untested.end());
+  return grasps;
+}
 
 Eigen::Isometry3d validation_offset(const GraspValidationConfig& config, int k,
                                     const Eigen::Vector3d& centre) {
@@ -147,48 +165,96 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
       antipodal_grasps(contact_surface(geometry, sampling.samples), sampling);
   set.candidates = static_cast<int>(sampled.size());
 
-  // The object dropped at the table centre; where it comes to rest is the true pose.
-  scenes::SceneSpec rest;
-  rest.name = "validation_" + object.name;
-  scenes::PlacedObject placed;
-  placed.object = object;
-  placed.T_world_object = sim::nominal_target_pose(object);
-  placed.T_world_object.translation().z() += 0.005;
-  rest.objects.push_back(placed);
-  Eigen::Isometry3d T_rest;
-  {
-    SimRobot settling(rest, robot, config.settle);
-    T_rest = settling.T_world_object(1);
-  }
-  rest.objects.front().T_world_object = T_rest;
-
-  const GraspPlan plan =
-      plan_grasps(object, sampled, T_rest, robot.mount.T_world_base.translation(), grasping);
+  // The object dropped at the table centre in each drop orientation; where it comes to rest is
+  // a true pose. Drops that end on the same side up are one resting pose.
+  const std::vector<Eigen::Matrix3d> drops{
+      Eigen::Matrix3d::Identity(),
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix()};
+  std::vector<Eigen::Vector3d> ups;  // the table normal in the object frame, per resting pose
   GraspConfig trial_config = grasping;
   trial_config.shake = config.shake;
   std::vector<Grasp> kept;
-  int perfect = 0, tried = 0;
-  for (const GraspCandidate& c : plan.candidates) {
-    if (tried >= config.candidates || perfect >= config.enough) break;
-    ++tried;
-    ++set.executed;
-    if (!trial(rest, robot, c, T_rest, trial_config, set.outcomes)) continue;
-    // Held from the true pose: the same grasp planned from poses a little off.
-    int held = 1;
-    for (int k = 0; k < config.offset_trials; ++k) {
-      const Eigen::Isometry3d T_estimate =
-          validation_offset(config, k, T_rest * geometry.mass.centre) * T_rest;
-      GraspCandidate off = c;
-      off.T_world_tcp = T_estimate * c.grasp.T_object_tcp;
-      off.T_world_pre = off.T_world_tcp;
-      off.T_world_pre.translation() -= grasping.pre_grasp * off.T_world_tcp.linear().col(2);
-      ++set.executed;
-      held += trial(rest, robot, off, T_estimate, trial_config, set.outcomes) ? 1 : 0;
+  std::vector<char> tried_grasp(sampled.size(), 0);
+  const Eigen::Vector3d centre = geometry.mass.centre;
+  for (int d = 0; d < std::min<int>(config.rest_drops, static_cast<int>(drops.size())); ++d) {
+    scenes::SceneSpec rest;
+    rest.name = "validation_" + object.name;
+    scenes::PlacedObject placed;
+    placed.object = object;
+    placed.T_world_object = sim::nominal_target_pose(object);
+    if (d > 0) {
+      // Turned about the centre of mass, then raised so its lowest point is 5 mm above the table.
+      Eigen::Isometry3d turned = Eigen::Isometry3d::Identity();
+      turned.linear() = drops[static_cast<std::size_t>(d)];
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const scenes::ConvexPart& part : geometry.parts) {
+        for (const Eigen::Vector3d& v : part.mesh.vertices)
+          lowest = std::min(lowest, (turned * (v - centre)).z());
+      }
+      turned.translation() = Eigen::Vector3d(0.0, 0.0, -lowest) - turned.linear() * centre;
+      placed.T_world_object = turned;
     }
-    Grasp g = c.grasp;
-    g.robustness = static_cast<double>(held) / (1 + config.offset_trials);
-    perfect += held == 1 + config.offset_trials ? 1 : 0;
-    kept.push_back(g);
+    placed.T_world_object.translation().z() += 0.005;
+    rest.objects.push_back(placed);
+    Eigen::Isometry3d T_rest;
+    {
+      SimRobot settling(rest, robot, config.settle);
+      T_rest = settling.T_world_object(1);
+    }
+    const Eigen::Vector3d up = T_rest.linear().transpose() * Eigen::Vector3d::UnitZ();
+    if (std::any_of(ups.begin(), ups.end(), [&](const Eigen::Vector3d& u) {
+          return u.dot(up) > std::cos(config.distinct_rest);
+        }))
+      continue;
+    ups.push_back(up);
+    rest.objects.front().T_world_object = T_rest;
+
+    // The sampled grasps planned at this resting pose, best first, each knowing its source.
+    struct Planned {
+      GraspCandidate candidate;
+      std::size_t source;
+    };
+    std::vector<Planned> planned;
+    for (std::size_t i = 0; i < sampled.size(); ++i) {
+      const GraspPlan one = plan_grasps(object, {sampled[i]}, T_rest,
+                                        robot.mount.T_world_base.translation(), grasping);
+      for (const GraspCandidate& c : one.candidates) planned.push_back({c, i});
+    }
+    std::stable_sort(planned.begin(), planned.end(), [](const Planned& a, const Planned& b) {
+      return a.candidate.score > b.candidate.score;
+    });
+    int perfect = 0, tried = 0;
+    for (const Planned& p : planned) {
+      if (tried >= config.candidates || perfect >= config.enough) break;
+      const GraspCandidate& c = p.candidate;
+      ++tried;
+      ++set.executed;
+      tried_grasp[p.source] = 1;
+      if (!trial(rest, robot, c, T_rest, trial_config, set.outcomes)) continue;
+      // Held from the true pose: the same grasp planned from poses a little off.
+      int held = 1;
+      for (int k = 0; k < config.offset_trials; ++k) {
+        const Eigen::Isometry3d T_estimate = validation_offset(config, k, T_rest * centre) * T_rest;
+        GraspCandidate off = c;
+        off.T_world_tcp = T_estimate * c.grasp.T_object_tcp;
+        off.T_world_pre = off.T_world_tcp;
+        off.T_world_pre.translation() -= grasping.pre_grasp * off.T_world_tcp.linear().col(2);
+        ++set.executed;
+        held += trial(rest, robot, off, T_estimate, trial_config, set.outcomes) ? 1 : 0;
+      }
+      Grasp g = c.grasp;
+      g.robustness = static_cast<double>(held) / (1 + config.offset_trials);
+      perfect += held == 1 + config.offset_trials ? 1 : 0;
+      kept.push_back(g);
+    }
+  }
+  set.rests = static_cast<int>(ups.size());
+  for (std::size_t i = 0; i < sampled.size(); ++i) {
+    if (!tried_grasp[i]) set.untested.push_back(sampled[i]);
   }
   std::stable_sort(kept.begin(), kept.end(),
                    [](const Grasp& a, const Grasp& b) { return a.robustness > b.robustness; });

@@ -77,6 +77,10 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
     << "\"/>\n";
   // Finger damping 100 N s/m: the 35 N a finger gets at most moves it at 0.35 m/s, 0.7 mm per
   // 2 ms step, so a pad cannot step through a can's 4 mm wall (at 10 N s/m it did).
+  // The pads' priority makes their stiff contact parameters those of every pad contact. Mixed
+  // with an object's default (softer) ones, a light object squeezed by 20 N let the pads sink
+  // 5-10 mm into it, the contact normal turned towards the pad's centre and the object was
+  // pushed out of the jaws (the 18 g strawberry: empty gripper in every trial).
   for (const auto& [name, side] :
        {std::pair{kPandaLeftFinger, 1.0}, std::pair{kPandaRightFinger, -1.0}}) {
     b << h << "<body name=\"" << name << "\" pos=\"0 0 " << palm << "\">\n"
@@ -87,7 +91,8 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
       << h << "  <geom name=\"" << name << "_pad\" type=\"box\" size=\"0.01 0.006 "
       << finger_length / 2 << "\" pos=\"0 " << side * 0.006 << " " << finger_length / 2
       << "\" friction=\"" << mount.finger_friction
-      << " 0.01 0.0001\" rgba=\"0.1 0.1 0.1 1\" condim=\"4\" solref=\"0.004 1\" solimp=\"0.95 0.99 "
+      << " 0.01 0.0001\" rgba=\"0.1 0.1 0.1 1\" condim=\"4\" priority=\"1\" solref=\"0.004 1\" "
+         "solimp=\"0.95 0.99 "
          "0.001\""
       << kArmContacts << "/>\n"
       << h << "</body>\n";

@@ -43,13 +43,18 @@ GraspValidationConfig quick() {
   return c;
 }
 
-void expect_same(const GraspSet& a, const GraspSet& b) {
-  ASSERT_EQ(a.grasps.size(), b.grasps.size());
-  for (std::size_t i = 0; i < a.grasps.size(); ++i) {
-    EXPECT_TRUE(a.grasps[i].T_object_tcp.isApprox(b.grasps[i].T_object_tcp, 1e-12)) << i;
-    EXPECT_EQ(a.grasps[i].robustness, b.grasps[i].robustness) << i;
-    EXPECT_EQ(a.grasps[i].width, b.grasps[i].width) << i;
+void expect_same(const std::vector<Grasp>& a, const std::vector<Grasp>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i].T_object_tcp.isApprox(b[i].T_object_tcp, 1e-12)) << i;
+    EXPECT_EQ(a[i].robustness, b[i].robustness) << i;
+    EXPECT_EQ(a[i].width, b[i].width) << i;
   }
+}
+
+void expect_same(const GraspSet& a, const GraspSet& b) {
+  expect_same(a.grasps, b.grasps);
+  expect_same(a.untested, b.untested);
 }
 
 class GraspValidationTest : public testing::MujocoTest {};
@@ -86,6 +91,54 @@ TEST_F(GraspValidationTest, SetIsDeterministicAndCached) {
   const GraspSet other = validated_grasps(cube, narrow, robot, none);
   EXPECT_FALSE(other.loaded);
   EXPECT_NE(other.file, written.file);
+}
+
+// A 3 x 5 x 6 cm box rests on any of its six faces. Every drop's resting pose is validated, so
+// the set holds grasps from above for each of them; the sampled grasps no trial executed stay
+// behind them (robustness 0), and none that failed is among them.
+TEST_F(GraspValidationTest, EveryRestingPoseHasGraspsFromAbove) {
+  testing::TempDir dir;
+  const core::TriangleMesh mesh = core::make_box(Eigen::Vector3d(0.03, 0.05, 0.06));
+  std::ostringstream os;
+  for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const auto& t : mesh.triangles)
+    os << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  scenes::ObjectSpec box;
+  box.name = "box356";
+  box.shape = scenes::ShapeKind::mesh;
+  box.visual_mesh = box.collision_mesh = dir.file("box356.obj");
+  testing::write_text(box.visual_mesh, os.str());
+  box.mass = 0.08;
+  const GraspConfig grasping;
+  const SimRobotConfig robot;
+  const GraspSet set = validated_grasps(box, grasping, robot, quick());
+  EXPECT_EQ(set.rests, 6) << "a box has six faces to rest on";
+  ASSERT_FALSE(set.grasps.empty());
+  for (const Grasp& g : set.grasps) EXPECT_GT(g.robustness, 0.0);
+  for (const Grasp& g : set.untested) EXPECT_EQ(g.robustness, 0.0);
+  const std::vector<Grasp> all = planner_grasps(set);
+  ASSERT_EQ(all.size(), set.grasps.size() + set.untested.size());
+  EXPECT_LE(static_cast<int>(all.size()), set.candidates + static_cast<int>(set.grasps.size()));
+  // Lying on each face (turned about x and y): the best planned grasp is validated.
+  const Eigen::Vector3d base = robot.mount.T_world_base.translation();
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+    for (const double angle : {0.0, M_PI / 2, -M_PI / 2, M_PI}) {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+      T.translation().z() = 0.5 * (T.linear() * Eigen::Vector3d(0.03, 0.05, 0.06)).cwiseAbs().z();
+      const GraspPlan plan = plan_grasps(box, all, T, base, grasping);
+      ASSERT_FALSE(plan.candidates.empty()) << angle;
+      EXPECT_GT(plan.candidates.front().grasp.robustness, 0.0)
+          << "turned " << angle << " about " << axis.transpose();
+    }
+  }
+  // The cache keeps both lists.
+  GraspValidationConfig cached = quick();
+  cached.cache_dir = dir.file("cache");
+  validated_grasps(box, grasping, robot, cached);
+  const GraspSet loaded = validated_grasps(box, grasping, robot, cached);
+  ASSERT_TRUE(loaded.loaded);
+  expect_same(set, loaded);
 }
 
 TEST_F(GraspValidationTest, NoGraspFitsWithoutMoving) {
