@@ -8,9 +8,12 @@
 //   build/posetriage_grasp_bench configs/run.yaml [scenes per object] [object ...]
 //       [--cache DIR] [--why]
 // Prints one Markdown row per object: the set's size (validated / sampled), the time to compute
-// it, and for each pose the successes and the other outcomes with their counts.
+// it, the median time to plan from the set (plan_grasps at the true pose, all candidates ranked),
+// and for each pose the successes and the other outcomes with their counts.
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -97,11 +100,13 @@ int run(const std::vector<std::string>& args) {
   for (const std::string& name : names) catalog.find(name);  // every name known before any output
   const robot::GraspConfig grasping = experiments::grasp_config(config.robot);
   const robot::SimRobotConfig robot_config = experiments::sim_robot_config(config.robot);
-  std::cout << "hand opening " << grasping.max_opening << " m, " << scenes
-            << " scenes per object, offset " << 1000.0 * validation.offset_translation << " mm + "
-            << validation.offset_rotation * 180.0 / M_PI << " deg\n\n"
-            << "| object | grasps (validated / sampled) | s to compute | true pose | outcomes | "
-               "offset pose | outcomes |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  std::cout
+      << "hand opening " << grasping.max_opening << " m, " << scenes
+      << " scenes per object, offset " << 1000.0 * validation.offset_translation << " mm + "
+      << validation.offset_rotation * 180.0 / M_PI << " deg\n\n"
+      << "| object | grasps (validated / sampled) | s to compute | ms to plan | true pose | "
+         "outcomes | offset pose | outcomes |\n| --- | --- | --- | --- | --- | --- | --- | --- "
+         "|\n";
   int all_true = 0, all_offset = 0, total = 0;
   for (const std::string& name : names) {
     const scenes::ObjectSpec& object = catalog.find(name);
@@ -120,6 +125,7 @@ int run(const std::vector<std::string>& args) {
       robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
     }
     Tally true_pose, offset_pose;
+    std::vector<double> plan_ms;
     robot::GraspValidationConfig spread = validation;
     spread.offset_trials = scenes;
     for (int seed = 0; seed < scenes; ++seed) {
@@ -129,6 +135,12 @@ int run(const std::vector<std::string>& args) {
           sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed));
       {
         robot::SimRobot robot(spec, robot_config);
+        const auto start = std::chrono::steady_clock::now();
+        robot::plan_grasps(object, robot.world().T_world_object(1),
+                           robot.state().T_world_base.translation(), grasping);
+        plan_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count());
         true_pose.add(
             robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping), why);
       }
@@ -141,7 +153,10 @@ int run(const std::vector<std::string>& args) {
       const Eigen::Isometry3d T_estimate = robot::validation_offset(spread, seed, centre) * T_true;
       offset_pose.add(robot::execute_grasp(robot, object, 1, T_estimate, grasping), why);
     }
-    std::cout << "| " << name << " | " << set_size << " | " << seconds << " | "
+    std::sort(plan_ms.begin(), plan_ms.end());
+    char plan[32];
+    std::snprintf(plan, sizeof plan, "%.2f", plan_ms[plan_ms.size() / 2]);
+    std::cout << "| " << name << " | " << set_size << " | " << seconds << " | " << plan << " | "
               << true_pose.successes << " / " << scenes << " | " << true_pose.outcomes() << " | "
               << offset_pose.successes << " / " << scenes << " | " << offset_pose.outcomes() << " |"
               << std::endl;

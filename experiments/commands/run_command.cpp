@@ -115,6 +115,7 @@ int run_pick(const RunOptions& o) {
     // first whose pre-grasp the arm itself (its own kinematics, here or behind the server) would
     // reach on a straight line from where it is.
     const robot::GraspConfig grasping = grasp_config(config.robot);
+    use_validated_grasps(target, config.robot);
     const robot::GraspPlan plan = robot::plan_grasps(
         target, T_world_estimate, robot->arm().state().T_world_base.translation(), grasping);
     grasp = {{"success", false},

@@ -128,6 +128,11 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
     t.finish();
     s.task = task;
   }
+  if (r.has("grasps")) {
+    YamlReader g = r.section("grasps");
+    g.read("validate", s.validate_grasps).read("cache_dir", s.grasp_cache_dir);
+    g.finish();
+  }
   r.finish();
   s.remote.safety = s.safety;
 }
@@ -146,6 +151,12 @@ robot::GraspConfig grasp_config(const RobotSettings& settings) {
   return config;
 }
 
+robot::GraspValidationConfig grasp_validation_config(const RobotSettings& settings) {
+  robot::GraspValidationConfig config;
+  config.cache_dir = settings.grasp_cache_dir;
+  return config;
+}
+
 std::string to_yaml(const RobotSettings& s) {
   std::ostringstream os;
   os.precision(10);
@@ -161,6 +172,11 @@ std::string to_yaml(const RobotSettings& s) {
      << "\n  remote:\n    endpoint: " << s.remote.endpoint << "\n    timeout: " << s.remote.timeout
      << "\n    motion_timeout: " << s.remote.motion_timeout
      << "\n  hand:\n    max_opening: " << s.hand_opening << "\n";
+  // Only when set: the defaults leave the text (and the hash of configs written before) as is.
+  if (!s.validate_grasps || !s.grasp_cache_dir.empty()) {
+    os << "  grasps:\n    validate: " << (s.validate_grasps ? "true" : "false")
+       << "\n    cache_dir: \"" << s.grasp_cache_dir << "\"\n";
+  }
   if (s.task) {
     const robot::SceneInfo& t = *s.task;
     const Eigen::Matrix4d M = t.T_world_object_init.matrix();

@@ -5,6 +5,7 @@
 
 #include "robot/grasp.hpp"
 #include "robot/interfaces.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "robot/remote/remote_robot.hpp"
 
@@ -24,6 +25,11 @@ struct RobotSettings {
   /// behind the robot server answers `prepare` with UNSUPPORTED): the object, its region on the
   /// table and the initial hypothesis. Unset: the backend must build the scene.
   std::optional<robot::SceneInfo> task;
+  /// `robot.grasps`: a mesh object's grasps are validated in physics with this hand before the
+  /// first pick (`validate`), and the sets kept in `cache_dir` (relative to the working
+  /// directory; empty: in memory, computed again by every process).
+  bool validate_grasps = true;
+  std::string grasp_cache_dir;
 };
 
 class YamlReader;
@@ -35,6 +41,9 @@ robot::SimRobotConfig sim_robot_config(const RobotSettings& settings);
 
 /// How grasps are planned and executed for this robot: the widest grasp follows its hand.
 robot::GraspConfig grasp_config(const RobotSettings& settings);
+
+/// How this robot's grasp sets are validated (its cache folder included).
+robot::GraspValidationConfig grasp_validation_config(const RobotSettings& settings);
 
 /// The section as YAML text (indented under `robot:`).
 std::string to_yaml(const RobotSettings& settings);

@@ -38,6 +38,7 @@
 #include "experiments/io/progress.hpp"
 #include "experiments/io/sha256.hpp"
 #include "experiments/loop/object_models.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
 #include "robot/mujoco/sim_robot.hpp"
@@ -227,6 +228,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   if (config_.dataset.grasp_labels) {
     // The same objects at their settled poses, with the arm beside the table (occluders have
     // no contacts and stay out), picked with the plain-ICP estimate.
+    use_validated_grasps(*model.bop.spec, config_.robot);
     robot::SimRobot arm(robot::settled_scene(s), sim_robot_config(config_.robot), 0.2);
     const robot::GraspResult g = robot::execute_grasp(
         arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model, grasp_config(config_.robot));

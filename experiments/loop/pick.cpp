@@ -64,6 +64,9 @@ Pick::Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo in
       info_(std::move(info)),
       model_(model),
       scene_config_(scene_config) {
+  // Before anything is timed: the first pick of a mesh object validates its grasps (or reads
+  // them from the cache folder).
+  use_validated_grasps(*model_.spec, scene_config_.robot);
   const Capture capture = capture_task(robot_, info_);
   crop_points_ = capture.crop.size();
   double target_cloud_ms = 0.0;

@@ -1,10 +1,31 @@
 #include "experiments/loop/robot_setup.hpp"
 
+#include <mutex>
+#include <set>
+
 #include "core/error.hpp"
+#include "robot/mujoco/grasp_validation.hpp"
 #include "robot/mujoco/sim_backend.hpp"
 #include "robot/remote/remote_robot.hpp"
 
 namespace posetriage::experiments {
+
+void use_validated_grasps(const scenes::ObjectSpec& object, const RobotSettings& settings) {
+  if (!settings.validate_grasps || object.shape != scenes::ShapeKind::mesh ||
+      !object.grasps.empty())
+    return;
+  static std::mutex mutex;
+  static std::set<std::string> done;
+  const robot::GraspConfig grasping = grasp_config(settings);
+  const std::string key = object.name + "|" + std::to_string(grasping.max_opening) + "|" +
+                          settings.grasp_cache_dir + "|" + settings.arm.mjcf;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (done.count(key) != 0) return;
+  const robot::GraspSet set = robot::validated_grasps(object, grasping, sim_robot_config(settings),
+                                                      grasp_validation_config(settings));
+  robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
+  done.insert(key);
+}
 
 std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const SceneConfig& config,
                                          const scenes::ObjectCatalog& catalog) {

@@ -26,6 +26,13 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const Scene
 robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request,
                            const RobotSettings& settings);
 
+/// Makes the grasp planner use `object`'s physics-validated grasps for this robot's hand
+/// (robot.grasps; robot/mujoco/grasp_validation): the validated ones first, then the sampled ones
+/// no trial executed, without those that failed. A mesh object only, once per process per object
+/// and hand, and not for an object with a grasp file (its file decides) or with
+/// robot.grasps.validate off. Thread-safe; throws core::InputError as validated_grasps does.
+void use_validated_grasps(const scenes::ObjectSpec& object, const RobotSettings& settings);
+
 /// The workspace crop of the task a backend set: the cylinder over the target's footprint.
 core::CropRegion task_region(const robot::SceneInfo& info);
 

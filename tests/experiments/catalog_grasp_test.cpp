@@ -9,6 +9,7 @@
 
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
+#include "experiments/loop/robot_setup.hpp"
 #include "robot/grasp.hpp"
 #include "robot/mujoco/grasp_validation.hpp"
 #include "robot/mujoco/sim_robot.hpp"
@@ -60,21 +61,12 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
   wide.hand_opening = 0.14;  // a hand like a 2F-140
   for (const scenes::ObjectSpec& o : objects.objects) {
     std::string why;
-    // Not grasped yet (docs/grasps.md: the jaws end closed on nothing); issue 18 stays open.
-    if (o.name == "ycb_strawberry" || o.name == "ycb_hammer" || o.name == "ycb_medium_clamp")
-      continue;
-    // The round coarse meshes with their set validated in physics, as the grasp bench plans them
+    // Not grasped yet lying flat (docs/grasps.md: the pads slide off); issue 18 stays open.
+    if (o.name == "ycb_hammer" || o.name == "ycb_medium_clamp") continue;
+    // The round coarse meshes with their set validated in physics, as run and benchmark plan them
     // (of the pear's sampled grasps, one in five drops it).
-    if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball") {
-      robot::GraspValidationConfig validation;
-      validation.candidates = 4;
-      validation.offset_trials = 1;
-      const robot::GraspConfig grasping = grasp_config(panda);
-      const robot::GraspSet set =
-          robot::validated_grasps(o, grasping, sim_robot_config(panda), validation);
-      ASSERT_FALSE(set.grasps.empty()) << o.name;
-      robot::use_grasps(o, grasping.max_opening - 0.01, set.grasps);
-    }
+    if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry")
+      use_validated_grasps(o, panda);
     if (o.name.find("master_chef_can") != std::string::npos ||
         o.name.find("chips_can") != std::string::npos) {
       // 10.2 and 7.9 cm across: no grasp fits the Panda hand's widest grasp, 7 cm; a wider hand
@@ -84,6 +76,10 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
       why.clear();
       EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds)
           << o.name << " in a 0.14 m hand:" << why;
+    } else if (o.name == "ycb_strawberry") {
+      // 18 g and round: 19 of 20 in the grasp bench (docs/grasps.md), so one drop in five seeds
+      // is allowed; before the pads' contact priority it was 0 of 20.
+      EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds - 1) << o.name << ":" << why;
     } else {
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds) << o.name << ":" << why;
     }

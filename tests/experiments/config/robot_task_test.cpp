@@ -105,6 +105,35 @@ TEST(RobotHand, TheOpeningReachesTheSimulatedHandAndThePlannerAndRoundTrips) {
   }
 }
 
+// robot.grasps: read, kept out of the text (and the hash) at its defaults, round-tripped when set,
+// and a bad key named.
+TEST(RobotGrasps, ValidationSettingsAreReadAndRoundTrip) {
+  const SceneConfig defaults = parse_scene_config("", "empty");
+  EXPECT_TRUE(defaults.robot.validate_grasps);
+  EXPECT_TRUE(defaults.robot.grasp_cache_dir.empty());
+  EXPECT_EQ(to_yaml(defaults).find("grasps:"), std::string::npos);
+  const SceneConfig c = parse_scene_config(
+      "robot:\n  grasps:\n    validate: false\n    cache_dir: build/grasp_sets\n", "run.yaml");
+  EXPECT_FALSE(c.robot.validate_grasps);
+  EXPECT_EQ(c.robot.grasp_cache_dir, "build/grasp_sets");
+  EXPECT_EQ(grasp_validation_config(c.robot).cache_dir, "build/grasp_sets");
+  const SceneConfig again = parse_scene_config(to_yaml(c), "effective");
+  EXPECT_FALSE(again.robot.validate_grasps);
+  EXPECT_EQ(again.robot.grasp_cache_dir, "build/grasp_sets");
+  EXPECT_EQ(config_hash(again), config_hash(c));
+  EXPECT_NE(config_hash(defaults), config_hash(c));
+  for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
+           {"robot:\n  grasps:\n    validate: maybe\n", "robot.grasps.validate"},
+           {"robot:\n  grasps:\n    cache: x\n", "robot.grasps.cache"}}) {
+    try {
+      parse_scene_config(yaml, "run.yaml");
+      ADD_FAILURE() << yaml << " was accepted";
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << yaml << "\n" << e.what();
+    }
+  }
+}
+
 // A robot that cannot build scenes (as a real one behind the robot server), or one that can.
 class FakeRobot : public robot::Robot {
  public:
