@@ -205,6 +205,13 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
       SimRobot settling(rest, robot, config.settle);
       T_rest = settling.T_world_object(1);
     }
+    // A drop that did not come to rest on the table (it fell off, or through it) is no
+    // resting pose.
+    const Eigen::Vector3d rested = T_rest * centre;
+    if (!T_rest.matrix().allFinite() || rested.z() < 0.0 ||
+        std::abs(rested.x()) > 0.5 * rest.table_size.x() ||
+        std::abs(rested.y()) > 0.5 * rest.table_size.y())
+      continue;
     const Eigen::Vector3d up = T_rest.linear().transpose() * Eigen::Vector3d::UnitZ();
     if (std::any_of(ups.begin(), ups.end(), [&](const Eigen::Vector3d& u) {
           return u.dot(up) > std::cos(config.distinct_rest);
