@@ -1,7 +1,7 @@
 # posetriage mitigate (and the triage pipeline): how each error case's mitigation runs and what it
 # may spend. Every value here is the built-in default; a file may set any subset. Units: metres,
-# radians, seconds. The icp, model_index, metrics and model sections of configs/icp.yaml may be
-# added to change the registrations inside (their defaults otherwise).
+# radians, seconds. The registrations inside (ICP, model index, metrics) are those of the scene
+# config (live scenes: --scene-config; recorded samples: the dataset's own config.yaml).
 #   build/posetriage mitigate --config configs/mitigation.yaml --data DATA --case bad_init --out REPORT_DIR
 
 budget:                              # limits every mitigation is run with (0: its own limits only)
@@ -11,8 +11,14 @@ budget:                              # limits every mitigation is run with (0: i
 
 reconstruction:                      # the learned reconstruction for structural noise (paper Sec. III-C-1)
   model: models/reconstructor.pt     # trained by posetriage train reconstructor; relative to the working directory
-  start: hypothesis                  # ICP on the reconstruction starts from: hypothesis (as the first ICP) or estimate
+  start: hypothesis                  # the first round's model prior and ICP start: hypothesis (as the first ICP) or estimate
   keep_better: false                 # keep the failed estimate if it scores higher on the reconstruction
+  rounds: 1                          # reconstruct -> register rounds; later rounds condition on the last estimate
+  data_starts: false                 # ICP on each reconstruction also from its centroid (yaw_starts turns), the estimate and the hypothesis
+  yaw_starts: 4                      # turns about the table normal of the centroid starts
+  converged_translation: 0.001       # m, rounds stop once the estimate moves less than this ...
+  converged_rotation: 0.00873        # rad, ... and this between two rounds
+  max_scene_distance: 0              # m, report failed (estimate unchanged) when D(P -> P_M) on the reconstruction is above; 0 never
 
 bo_icp:                              # BO-ICP for a bad initial hypothesis (paper Sec. III-C-2)
   # Stages: rotation of the start first (model centroid on the scene centroid), then its
@@ -57,8 +63,9 @@ next_best_view:
   min_points: 100            # a view with fewer target points is not used; default 100
   path_spacing: 0.05         # m, fallback views (along the field's path, or the next candidates) are this far apart; default 0.05
   restart_from_hypothesis: true  # ICP on a new view also starts from the first ICP's hypothesis; the better fit wins; default true
+  centroid_starts: 0         # ICP on a new view also starts from its centroid (the estimate's rotation, this many turns about the table normal); default 0
   trim_distances: [0.02, 0.01]   # m, then ICP again on the new points within each distance of the model, in turn; default [0.02, 0.01]
-  refine_rounds: 1           # crop + ICP rounds per view, each re-finding the occluders around the improved estimate; default 1 (2: same success on 30 tuning scenes, 2.8x the p95 time)
+  refine_rounds: 3           # crop + ICP rounds per view, each re-finding the occluders around the improved estimate; default 3 (from 3-5 cm hypotheses: 91 % -> 95 % ADD-S < 1 cm on 80 scenes of four objects, about 2.5x the ICP runs; 1 was enough from near hypotheses)
   occluders:                 # what counts as an occluder in a cloud
     cone_margin: 0.03        # m, the line-of-sight cone reaches this far beyond the target's bounding sphere; default 0.03
     depth_margin: 0.015      # m, a point hides the target if this much nearer than the model on its ray; default 0.015
