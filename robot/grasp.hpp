@@ -140,16 +140,18 @@ struct GraspResult {
 };
 
 struct GraspConfig {
-  double pre_grasp = 0.10;        ///< m back along the approach
-  double lift = 0.10;             ///< m up after closing
-  double hold = 1.0;              ///< s held in the air
-  double force = 40.0;            ///< N grip force
-  double min_lift = 0.05;         ///< m the object must rise for success
-  double min_verticality = 0.7;   ///< cos of the largest tilt of the approach from straight down
-  double min_width = 0.002;       ///< m, jaws closer than this hold nothing
-  double max_opening = 0.08;      ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
-  double table_z = 0.0;           ///< m, world z of the surface the objects stand on
-  double table_clearance = 0.01;  ///< m kept between the open hand and that surface
+  double pre_grasp = 0.10;       ///< m back along the approach
+  double lift = 0.10;            ///< m up after closing
+  double hold = 1.0;             ///< s held in the air
+  double force = 40.0;           ///< N grip force
+  double min_lift = 0.05;        ///< m the object must rise for success
+  double min_verticality = 0.7;  ///< cos of the largest tilt of the approach from straight down
+  double min_width = 0.002;      ///< m, jaws closer than this hold nothing
+  double max_opening = 0.08;     ///< m, the hand's jaws fully open; the widest grasp is 1 cm less
+  double table_z = 0.0;          ///< m, world z of the surface the objects stand on
+  /// m kept between the open hand and that surface (1 cm left a flat object's top-down grasp
+  /// too shallow: the pads met the rounded upper edge of a 2.9 cm clamp and it slid out)
+  double table_clearance = 0.004;
   /// A jaw that touches the object on the approach (the robot says where): back out and move the
   /// grasp this far towards that jaw along the closing direction, at most this many times.
   int recentre_attempts = 2;

@@ -46,10 +46,10 @@ std::string set_key(const scenes::ObjectSpec& object, const GraspConfig& g,
   os.precision(17);
   os << kHeader << " " << object.mass << " " << object.friction << " " << g.max_opening << " "
      << g.force << " " << g.lift << " " << g.hold << " " << g.min_lift << " " << g.pre_grasp << " "
-     << c.candidates << " " << c.enough << " " << c.rest_drops << " " << c.distinct_rest << " "
-     << c.offset_trials << " " << c.offset_translation << " " << c.offset_rotation << " " << c.shake
-     << " " << c.settle << " " << robot.mount.T_world_base.translation().transpose() << " "
-     << robot.external.mjcf;
+     << g.table_clearance << " " << g.min_verticality << " " << c.candidates << " " << c.enough
+     << " " << c.rest_drops << " " << c.distinct_rest << " " << c.offset_trials << " "
+     << c.offset_translation << " " << c.offset_rotation << " " << c.shake << " " << c.settle << " "
+     << robot.mount.T_world_base.translation().transpose() << " " << robot.external.mjcf;
   const std::string& file =
       object.collision_mesh.empty() ? object.visual_mesh : object.collision_mesh;
   std::ostringstream hex;

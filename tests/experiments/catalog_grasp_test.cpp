@@ -62,10 +62,11 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
   for (const scenes::ObjectSpec& o : objects.objects) {
     std::string why;
     // Not grasped yet lying flat (docs/grasps.md: the pads slide off); issue 18 stays open.
-    if (o.name == "ycb_hammer" || o.name == "ycb_medium_clamp") continue;
-    // The round coarse meshes with their set validated in physics, as run and benchmark plan them
-    // (of the pear's sampled grasps, one in five drops it).
-    if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry")
+    if (o.name == "ycb_hammer") continue;
+    // The round and the multi-part coarse meshes with their set validated in physics, as run and
+    // benchmark plan them (of the pear's sampled grasps, one in five drops it).
+    if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry" ||
+        o.name == "ycb_medium_clamp")
       use_validated_grasps(o, panda);
     if (o.name.find("master_chef_can") != std::string::npos ||
         o.name.find("chips_can") != std::string::npos) {
