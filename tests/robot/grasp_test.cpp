@@ -163,7 +163,7 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
 // Planning in the world: every candidate approaches from above and keeps its open hand clear of
 // the table, backing off along the approach within what the grasp allows; a flat box needs it.
 TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
-  const scenes::ObjectSpec brick = box("flat_box", {0.050, 0.075, 0.030}, 0.05);
+  const scenes::ObjectSpec brick = box("flat_box", {0.050, 0.075, 0.020}, 0.05);
   const GraspConfig config;
   const std::vector<Eigen::Vector3d> corners = hand_corners(HandGeometry{});
   const Eigen::Vector3d base(-0.5, 0.0, 0.0);
@@ -173,7 +173,7 @@ TEST(GraspPlan, CandidatesComeFromAboveAndClearTheTable) {
     T.linear() = (Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ()) *
                   Eigen::AngleAxisd(k % 2 ? M_PI : 0.0, Eigen::Vector3d::UnitX()))
                      .toRotationMatrix();
-    T.translation() = Eigen::Vector3d(0.05 * k - 0.2, 0.1, 0.015);  // on the table, either way up
+    T.translation() = Eigen::Vector3d(0.05 * k - 0.2, 0.1, 0.010);  // on the table, either way up
     const GraspPlan plan = plan_grasps(brick, T, base, config);
     ASSERT_EQ(plan.outcome, GraspOutcome::success) << plan.message;
     ASSERT_FALSE(plan.candidates.empty());

@@ -121,7 +121,8 @@ TEST_F(GraspValidationTest, EveryRestingPoseHasGraspsFromAbove) {
   EXPECT_LE(static_cast<int>(all.size()), set.candidates + static_cast<int>(set.grasps.size()));
   // Lying on each face (turned about x and y): the best planned grasp is validated.
   const Eigen::Vector3d base = robot.mount.T_world_base.translation();
-  for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(a);
     for (const double angle : {0.0, M_PI / 2, -M_PI / 2, M_PI}) {
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
