@@ -22,7 +22,7 @@ scenes:
 # Compared on every scene, in this order: the initial hypothesis itself (no estimation); plain
 # ICP; the full loop; FPFH + RANSAC refined by ICP; the loop with ground-truth attribution; every
 # mitigation, the best by overlap score.
-methods: [hypothesis, icp, posetriage, oracle]
+methods: [hypothesis, icp, posetriage, global_registration, oracle, always_mitigate]
 
 models:
   detector: models/detector.pt       # relative to the working directory
