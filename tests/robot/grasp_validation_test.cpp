@@ -16,10 +16,10 @@
 namespace posetriage::robot {
 namespace {
 
-// A cube of edge `edge` as an OBJ mesh object (its collision file is its visual file).
-scenes::ObjectSpec cube_mesh(const testing::TempDir& dir, const std::string& name, double edge,
-                             double mass) {
-  const core::TriangleMesh mesh = core::make_box(Eigen::Vector3d::Constant(edge));
+// A box of `size` as an OBJ mesh object (its collision file is its visual file).
+scenes::ObjectSpec box_mesh(const testing::TempDir& dir, const std::string& name,
+                            const Eigen::Vector3d& size, double mass) {
+  const core::TriangleMesh mesh = core::make_box(size);
   std::ostringstream os;
   for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
   for (const auto& t : mesh.triangles)
@@ -31,6 +31,12 @@ scenes::ObjectSpec cube_mesh(const testing::TempDir& dir, const std::string& nam
   testing::write_text(o.visual_mesh, os.str());
   o.mass = mass;
   return o;
+}
+
+// A cube of edge `edge`.
+scenes::ObjectSpec cube_mesh(const testing::TempDir& dir, const std::string& name, double edge,
+                             double mass) {
+  return box_mesh(dir, name, Eigen::Vector3d::Constant(edge), mass);
 }
 
 // A small validation: two candidates, one offset trial each.
@@ -98,17 +104,7 @@ TEST_F(GraspValidationTest, SetIsDeterministicAndCached) {
 // behind them (robustness 0), and none that failed is among them.
 TEST_F(GraspValidationTest, EveryRestingPoseHasGraspsFromAbove) {
   testing::TempDir dir;
-  const core::TriangleMesh mesh = core::make_box(Eigen::Vector3d(0.03, 0.05, 0.06));
-  std::ostringstream os;
-  for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-  for (const auto& t : mesh.triangles)
-    os << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-  scenes::ObjectSpec box;
-  box.name = "box356";
-  box.shape = scenes::ShapeKind::mesh;
-  box.visual_mesh = box.collision_mesh = dir.file("box356.obj");
-  testing::write_text(box.visual_mesh, os.str());
-  box.mass = 0.08;
+  const scenes::ObjectSpec box = box_mesh(dir, "box356", Eigen::Vector3d(0.03, 0.05, 0.06), 0.08);
   const GraspConfig grasping;
   const SimRobotConfig robot;
   const GraspSet set = validated_grasps(box, grasping, robot, quick());
