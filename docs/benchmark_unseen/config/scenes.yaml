@@ -17,6 +17,9 @@ robot:
     max_grip_force: 70           # N
   hand:                          # the built-in arm's parallel-jaw hand; remote: the real gripper's
     max_opening: 0.08            # m between the jaws fully open (the Panda hand's); the widest grasp is 1 cm less
+  grasps:                        # a mesh object's grasps, validated in physics before its first pick (docs/grasps.md)
+    validate: true               # false: plan from the sampled antipodal grasps as they are
+    cache_dir: build/grasp_sets  # validated sets kept here, relative to the working directory ("": in memory only)
   # arm:                         # an arm from an MJCF file instead of the built-in one
   #   mjcf: path/to/arm.xml      # a <mujoco> document; the files of its folder are loaded with it
   #   joints: [j1, j2, j3, j4, j5, j6, j7]            # hinge joints, base to flange
