@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
+#include <sstream>
 #include <string>
 
+#include "core/geometry/mesh.hpp"
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
 #include "experiments/loop/robot_setup.hpp"
@@ -85,6 +88,51 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds) << o.name << ":" << why;
     }
   }
+}
+
+// robot.grasps: with validation on, the planner's first candidate for a mesh is one that held in
+// physics (and its set is written to the cache folder); with it off, or for an object with a grasp
+// file, the planner keeps what it had. Needs no YCB mesh: a 5 cm cube written as an OBJ.
+TEST_F(CatalogGraspTest, ValidatedGraspsLeadThePlanUnlessTurnedOff) {
+  testing::TempDir dir;
+  const core::TriangleMesh mesh = core::make_box(Eigen::Vector3d::Constant(0.05));
+  std::ostringstream os;
+  for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const auto& t : mesh.triangles)
+    os << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  scenes::ObjectSpec cube;
+  cube.name = "cube5";
+  cube.shape = scenes::ShapeKind::mesh;
+  cube.visual_mesh = cube.collision_mesh = dir.file("cube5.obj");
+  testing::write_text(cube.visual_mesh, os.str());
+  cube.mass = 0.1;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.0, 0.0, 0.025);
+  const Eigen::Vector3d base(-0.5, 0.0, 0.0);
+  const auto best_robustness = [&](const RobotSettings& settings) {
+    const robot::GraspPlan plan = robot::plan_grasps(cube, T, base, grasp_config(settings));
+    EXPECT_FALSE(plan.candidates.empty());
+    return plan.candidates.empty() ? -1.0 : plan.candidates.front().grasp.robustness;
+  };
+  RobotSettings off;
+  off.validate_grasps = false;
+  off.grasp_cache_dir = dir.file("off");
+  use_validated_grasps(cube, off);
+  EXPECT_EQ(best_robustness(off), 0.0) << "validation off: the sampled grasps as they are";
+  EXPECT_FALSE(std::filesystem::exists(dir.file("off")));
+
+  // An object with a grasp file keeps its file's grasps: nothing is validated for it.
+  scenes::ObjectSpec annotated = cube;
+  annotated.grasps.push_back({Eigen::Isometry3d::Identity(), 0.05, 1.0});
+  RobotSettings on;
+  on.grasp_cache_dir = dir.file("sets");
+  use_validated_grasps(annotated, on);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("sets")));
+
+  use_validated_grasps(cube, on);
+  EXPECT_GT(best_robustness(on), 0.0) << "validation on: a grasp that held comes first";
+  ASSERT_TRUE(std::filesystem::is_directory(dir.file("sets")));
+  EXPECT_FALSE(std::filesystem::is_empty(dir.file("sets")));
 }
 
 }  // namespace
