@@ -81,8 +81,8 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
       EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds)
           << o.name << " in a 0.14 m hand:" << why;
     } else if (o.name == "ycb_strawberry") {
-      // 18 g and round: 19 of 20 in the grasp bench (docs/grasps.md), so one drop in five seeds
-      // is allowed; before the pads' contact priority it was 0 of 20.
+      // 18 g and round: 20 / 20 and 19 / 20 in the grasp bench (docs/grasps.md), so one drop in
+      // five seeds is allowed; before the pads' contact priority it was 0 of 20.
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds - 1) << o.name << ":" << why;
     } else {
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds) << o.name << ":" << why;
