@@ -198,7 +198,11 @@ SceneMjcf build_mjcf(const SceneSpec& spec) {
   std::ostringstream xml;
   xml << "<mujoco model=\"" << spec.name << "\">\n"
       << "  <compiler angle=\"radian\"/>\n"
-      << "  <option timestep=\"0.002\">\n"
+      // MuJoCo's friction is soft: under a steady load below the friction limit a contact still
+      // creeps. A 665 g hammer held through its centre of mass turned 20-30 deg in the jaws while
+      // being lifted and fell out. The no-slip pass after each step removes that creep (elliptic
+      // cones with impratio 10 did less well in the grasp bench: 375 against 380 of 440).
+      << "  <option timestep=\"0.002\" noslip_iterations=\"5\">\n"
       // Several contact points per convex pair (MuJoCo's default is one): a mesh resting on the
       // table or held between the pads touches along a face, not at a single point.
       << "    <flag multiccd=\"enable\"/>\n  </option>\n"

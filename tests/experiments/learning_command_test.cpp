@@ -176,12 +176,14 @@ TEST_F(LearningCommand, TheAttributorTrainsOnCloudsAndBeatsChanceOnItsTrainingDa
 }
 
 // The residual input (labels.input: cloud_residual) from the stored ICP poses and model clouds:
-// the model file records it, training beats chance and eval feeds the model what it takes.
+// the model file records it, training beats chance and eval feeds the model what it takes. On
+// this tiny set (8 validation samples) 6 epochs were too few once the scenes settled with the
+// no-slip pass (validation 12.5 %, best at epoch 1); 8 epochs gave 62.5 %, 10-15 gave 100 %.
 TEST_F(LearningCommand, TheAttributorTrainsOnCloudsWithResidualsAndEvalFeedsThem) {
   TempDir dir;
   std::ofstream(dir.file("att.yaml"))
       << "model:\n  architecture: pointnet\n  dropout: 0.0\nlabels:\n  points: 64\n"
-         "  input: cloud_residual\ntraining:\n  epochs: 6\n  batch_size: 8\n"
+         "  input: cloud_residual\ntraining:\n  epochs: 12\n  batch_size: 8\n"
          "  learning_rate: 0.002\n";
   std::string out, err;
   ASSERT_EQ(run("train attributor --data " + data() + " --config " + dir.file("att.yaml") +

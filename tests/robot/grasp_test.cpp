@@ -16,6 +16,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/registration/icp.hpp"
 #include "robot/mujoco/panda_mjcf.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/mujoco_model.hpp"
 #include "sim/scene_generator.hpp"
@@ -268,6 +269,51 @@ TEST_F(GraspTest, AJawLandingOnTheObjectRecentresTheGrasp) {
     EXPECT_EQ(results[0].recentred, 0);
     EXPECT_EQ(results[1].outcome, GraspOutcome::success) << offset << ": " << results[1].message;
     EXPECT_GE(results[1].recentred, 1);
+  }
+}
+
+// A long, heavy rod lying on its side, taken from above across its 3.4 cm diameter 1.5 cm from its
+// centre of mass: each pad meets it along a line, so only friction holds the gravity torque about
+// the closing axis (0.1 N m). It must be lifted, held for 2 s and not turn in the jaws by more than
+// 5 deg. With MuJoCo's soft friction alone (no no-slip pass) it turned 13-14 deg and fell out;
+// with the pass, 3-3.6 deg.
+TEST_F(GraspTest, AHeldRodDoesNotTurnInTheJaws) {
+  scenes::ObjectSpec rod = can("rod", 0.034, 0.30, 0.665);
+  rod.friction = 1.0;
+  scenes::SceneSpec spec;
+  spec.name = "rod";
+  scenes::PlacedObject placed;
+  placed.object = rod;
+  // Its axis along the world's y, 2 mm above the table.
+  placed.T_world_object.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  placed.T_world_object.translation() = Eigen::Vector3d(0.0, 0.0, 0.017 + 0.002);
+  spec.objects.push_back(placed);
+  for (const double along : {0.015, -0.015}) {
+    SimRobot robot(spec);
+    const Eigen::Isometry3d truth = robot.world().T_world_object(1);
+    GraspCandidate c;
+    c.T_world_tcp.setIdentity();
+    // The TCP's z down (the approach), y across the rod (the closing direction).
+    c.T_world_tcp.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+    c.T_world_tcp.translation() = truth.translation() + Eigen::Vector3d(0.0, along, 0.003);
+    c.T_world_pre = c.T_world_tcp;
+    c.T_world_pre.translation().z() += 0.1;
+    c.grasp.T_object_tcp = truth.inverse() * c.T_world_tcp;
+    c.grasp.width = 0.034;
+    GraspConfig config;
+    config.hold = 2.0;
+    SimRobotView view(robot);
+    view.gripper().open();
+    const std::optional<GraspResult> r = try_grasp(view, 1, c, truth, config);
+    ASSERT_TRUE(r.has_value()) << along;
+    EXPECT_EQ(r->outcome, GraspOutcome::success) << along << ": " << r->message;
+    // The rod's axis in the hand's frame (its spin about that axis does not matter).
+    const Eigen::Vector3d before = c.T_world_tcp.linear().transpose() * truth.linear().col(2);
+    const Eigen::Vector3d after = robot.state().T_world_ee.linear().transpose() *
+                                  robot.world().T_world_object(1).linear().col(2);
+    EXPECT_LT(std::acos(std::min(1.0, std::abs(before.dot(after)))), 5.0 * M_PI / 180)
+        << along << ": the rod turned in the jaws";
   }
 }
 
