@@ -138,7 +138,8 @@ class Truth {
   virtual ~Truth() = default;
   /// World pose of object `object_id` now.
   virtual Eigen::Isometry3d T_world_object(int object_id) const = 0;
-  /// True if a finger pad touches object `object_id` (anything, for a negative id).
+  /// True if a finger pad touches object `object_id` (anything, for a negative id). A simulation
+  /// may count a touch of the last few milliseconds: a held object's contacts can flicker.
   virtual bool fingers_touch(int object_id) const = 0;
   /// True if `object_id` names an object of the scene: the ids T_world_object accepts (a
   /// request from the network is checked against this first).

@@ -132,6 +132,7 @@ void SimRobot::step(double seconds) {
     }
     for (int f = 0; f < 2; ++f) d->ctrl[finger_motor_[f]] = finger_force_;
     world_->step(1);
+    note_pad_contacts();
   }
 }
 
@@ -171,20 +172,30 @@ Eigen::Isometry3d SimRobot::T_world_object(int object_id) const {
   return world_->T_world_object(object_id);
 }
 
-bool SimRobot::fingers_touch(int object_id) const {
+void SimRobot::note_pad_contacts() {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();
-  const int body =
-      object_id < 0 ? -1 : mj_name2id(m, mjOBJ_BODY, scenes::body_name(object_id).c_str());
+  if (touch_age_.empty()) touch_age_.assign(static_cast<std::size_t>(m->nbody) + 1, kTouchSteps);
+  for (int& age : touch_age_) age = std::min(age + 1, kTouchSteps);
   for (int c = 0; c < d->ncon; ++c) {
     const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
     for (int f = 0; f < 2; ++f) {
-      // The other geom of a pad contact: the object's (or, with object_id < 0, anything's).
       const int other = g1 == pad_geom_[f] ? g2 : g2 == pad_geom_[f] ? g1 : -1;
-      if (other >= 0 && (object_id < 0 || m->geom_bodyid[other] == body)) return true;
+      if (other < 0) continue;
+      touch_age_[static_cast<std::size_t>(m->geom_bodyid[other])] = 0;
+      touch_age_.back() = 0;
     }
   }
-  return false;
+}
+
+bool SimRobot::fingers_touch(int object_id) const {
+  // A touch in the last kTouchSteps steps: a held object's contacts flicker. A can held by 20 N per
+  // pad lost every pad contact for one 2 ms step in 18, and a grasp read at such a step was an
+  // empty gripper.
+  if (touch_age_.empty()) return false;
+  if (object_id < 0) return touch_age_.back() < kTouchSteps;
+  const int body = mj_name2id(world_->model(), mjOBJ_BODY, scenes::body_name(object_id).c_str());
+  return body >= 0 && touch_age_[static_cast<std::size_t>(body)] < kTouchSteps;
 }
 
 MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const MotionLimits& limits) {

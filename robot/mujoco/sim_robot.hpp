@@ -93,6 +93,9 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
 
  private:
   void step(double seconds);
+  /// After each step: which bodies a pad touches (touch_age_).
+  void note_pad_contacts();
+  static constexpr int kTouchSteps = 10;  ///< a touch counts this many steps (20 ms)
   /// "" or a description of the first arm-world contact; `where` gets its point (world).
   std::string arm_contact(Eigen::Vector3d* where = nullptr) const;
   JointVector joints() const;
@@ -106,6 +109,8 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   double max_opening_ = kPandaMaxOpening;
   int qpos_[7], dof_[7], servo_[7], finger_qpos_[2], finger_motor_[2], pad_geom_[2];
   std::vector<bool> arm_geom_;  // geoms of the arm's bodies (base and every descendant)
+  // Steps since a pad last touched each body (index nbody: anything), counted in step().
+  std::vector<int> touch_age_;
   JointVector set_point_;
   double finger_force_ = -10.0;  // N per finger, negative opens
 };
