@@ -20,8 +20,9 @@ namespace posetriage::robot {
 namespace {
 
 // Version 2: resting poses from several drops, the untested grasps kept, pad contacts that take
-// the pads' stiffness (sets of version 1 were validated with softer contacts and are recomputed).
-constexpr const char* kHeader = "posetriage validated grasps 2";
+// the pads' stiffness. Version 3: the no-slip pass (a held object no longer creeps out of the
+// jaws), each grasp listed once. Sets of older versions are recomputed.
+constexpr const char* kHeader = "posetriage validated grasps 3";
 
 // FNV-1a, 64 bits: a stable hash of the bytes that decide a set.
 std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 0xcbf29ce484222325ULL) {
@@ -177,7 +178,7 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
   std::vector<Eigen::Vector3d> ups;  // the table normal in the object frame, per resting pose
   GraspConfig trial_config = grasping;
   trial_config.shake = config.shake;
-  std::vector<Grasp> kept;
+  std::vector<std::pair<Grasp, std::size_t>> kept;  // with the sampled grasp it came from
   std::vector<char> tried_grasp(sampled.size(), 0);
   const Eigen::Vector3d centre = geometry.mass.centre;
   for (int d = 0; d < std::min<int>(config.rest_drops, static_cast<int>(drops.size())); ++d) {
@@ -256,16 +257,22 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
       Grasp g = c.grasp;
       g.robustness = static_cast<double>(held) / (1 + config.offset_trials);
       perfect += held == 1 + config.offset_trials ? 1 : 0;
-      kept.push_back(g);
+      kept.emplace_back(g, p.source);
     }
   }
   set.rests = static_cast<int>(ups.size());
   for (std::size_t i = 0; i < sampled.size(); ++i) {
     if (!tried_grasp[i]) set.untested.push_back(sampled[i]);
   }
-  std::stable_sort(kept.begin(), kept.end(),
-                   [](const Grasp& a, const Grasp& b) { return a.robustness > b.robustness; });
-  set.grasps = std::move(kept);
+  // Most robust first; a grasp validated at several resting poses is listed once, at its best.
+  std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
+    return a.first.robustness > b.first.robustness;
+  });
+  std::vector<char> listed(sampled.size(), 0);
+  for (const auto& [g, source] : kept) {
+    if (!listed[source]) set.grasps.push_back(g);
+    listed[source] = 1;
+  }
   set.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!set.file.empty()) {
     std::error_code ec;
