@@ -6,7 +6,6 @@
 
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <string>
 
 #include "core/geometry/mesh.hpp"
@@ -64,12 +63,11 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
   wide.hand_opening = 0.14;  // a hand like a 2F-140
   for (const scenes::ObjectSpec& o : objects.objects) {
     std::string why;
-    // Not grasped yet lying flat (docs/grasps.md: the pads slide off); issue 18 stays open.
-    if (o.name == "ycb_hammer") continue;
     // The round and the multi-part coarse meshes with their set validated in physics, as run and
-    // benchmark plan them (of the pear's sampled grasps, one in five drops it).
+    // benchmark plan them (of the pear's sampled grasps, one in five drops it; the 665 g hammer,
+    // 33 cm long, is held only through its centre of mass).
     if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry" ||
-        o.name == "ycb_medium_clamp")
+        o.name == "ycb_medium_clamp" || o.name == "ycb_hammer")
       use_validated_grasps(o, panda);
     if (o.name.find("master_chef_can") != std::string::npos ||
         o.name.find("chips_can") != std::string::npos) {
@@ -81,7 +79,8 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
       EXPECT_GE(grasp(objects, o, wide, kSeeds, why), kSeeds)
           << o.name << " in a 0.14 m hand:" << why;
     } else if (o.name == "ycb_strawberry") {
-      // 18 g and round: 20 / 20 and 19 / 20 in the grasp bench (docs/grasps.md), so one drop in
+      // 18 g and round: 20 / 20 from the true and the offset pose in the grasp bench
+      // (docs/grasps.md), but 19 / 20 from the offset pose before the no-slip pass, so one drop in
       // five seeds is allowed; before the pads' contact priority it was 0 of 20.
       EXPECT_GE(grasp(objects, o, panda, kSeeds, why), kSeeds - 1) << o.name << ":" << why;
     } else {
@@ -95,16 +94,11 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
 // file, the planner keeps what it had. Needs no YCB mesh: a 5 cm cube written as an OBJ.
 TEST_F(CatalogGraspTest, ValidatedGraspsLeadThePlanUnlessTurnedOff) {
   testing::TempDir dir;
-  const core::TriangleMesh mesh = core::make_box(Eigen::Vector3d::Constant(0.05));
-  std::ostringstream os;
-  for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-  for (const auto& t : mesh.triangles)
-    os << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
   scenes::ObjectSpec cube;
   cube.name = "cube5";
   cube.shape = scenes::ShapeKind::mesh;
   cube.visual_mesh = cube.collision_mesh = dir.file("cube5.obj");
-  testing::write_text(cube.visual_mesh, os.str());
+  testing::write_obj(cube.visual_mesh, core::make_box(Eigen::Vector3d::Constant(0.05)));
   cube.mass = 0.1;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(0.0, 0.0, 0.025);

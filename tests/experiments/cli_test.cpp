@@ -64,11 +64,7 @@ class RegisterFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     const core::TriangleMesh box = core::make_box({0.060, 0.158, 0.210});
-    std::ofstream obj(dir_.file("box.obj"));
-    for (const auto& v : box.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const auto& t : box.triangles)
-      obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-    obj.close();
+    testing::write_obj(dir_.file("box.obj"), box);
     truth_ = core::pose_from_xyz_rpy({0.02, -0.01, 0.6}, 0.3, 0.2, -0.5);
     core::write_point_cloud(dir_.file("scene.ply"),
                             core::transformed(core::sample_surface(box, 5000, 7), truth_));

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <sstream>
 
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
@@ -19,16 +18,11 @@ namespace {
 // A box of `size` as an OBJ mesh object (its collision file is its visual file).
 scenes::ObjectSpec box_mesh(const testing::TempDir& dir, const std::string& name,
                             const Eigen::Vector3d& size, double mass) {
-  const core::TriangleMesh mesh = core::make_box(size);
-  std::ostringstream os;
-  for (const auto& v : mesh.vertices) os << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-  for (const auto& t : mesh.triangles)
-    os << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
   scenes::ObjectSpec o;
   o.name = name;
   o.shape = scenes::ShapeKind::mesh;
   o.visual_mesh = o.collision_mesh = dir.file(name + ".obj");
-  testing::write_text(o.visual_mesh, os.str());
+  testing::write_obj(o.visual_mesh, core::make_box(size));
   o.mass = mass;
   return o;
 }

@@ -44,6 +44,13 @@ void write_text(const std::string& path, const std::string& text) {
   out << text;
 }
 
+void write_obj(const std::string& path, const core::TriangleMesh& mesh) {
+  std::ofstream out(path);
+  for (const auto& v : mesh.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const auto& t : mesh.triangles)
+    out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -34,6 +34,9 @@ std::string ycb_mesh_path(const std::string& object);
 /// Writes `text` to `path`.
 void write_text(const std::string& path, const std::string& text);
 
+/// Writes `mesh` to `path` as a Wavefront OBJ (vertices and triangles, no groups).
+void write_obj(const std::string& path, const core::TriangleMesh& mesh);
+
 /// The whole contents of `path` ("" if it cannot be read).
 std::string read_text(const std::string& path);
 
