@@ -65,7 +65,7 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
     std::string why;
     // The round and the multi-part coarse meshes with their set validated in physics, as run and
     // benchmark plan them (of the pear's sampled grasps, one in five drops it; the 665 g hammer,
-    // 33 cm long, is held only through its centre of mass).
+    // 33 cm long, is held by 13 of its 216 sampled grasps).
     if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry" ||
         o.name == "ycb_medium_clamp" || o.name == "ycb_hammer")
       use_validated_grasps(o, panda);
