@@ -331,6 +331,24 @@ std::optional<GraspResult> try_grasp(Robot& robot, int object_id, const GraspCan
   return result;
 }
 
+PickPlan plan_pick(Robot& robot, const scenes::ObjectSpec& object,
+                   const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
+  PickPlan pick;
+  pick.plan =
+      plan_grasps(object, T_world_object, robot.arm().state().T_world_base.translation(), config);
+  MotionLimits check = config.limits;
+  check.plan_only = true;
+  for (std::size_t k = 0; k < pick.plan.candidates.size(); ++k) {
+    const MotionResult m = robot.arm().move_to(pick.plan.candidates[k].T_world_pre, check);
+    if (m.status == MotionStatus::reached) {
+      pick.chosen = k;
+      return pick;
+    }
+    if (pick.refusal.empty()) pick.refusal = to_string(m.status) + ": " + m.message;
+  }
+  return pick;
+}
+
 GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int object_id,
                           const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
   GraspResult result;

@@ -202,6 +202,17 @@ GraspResult execute_grasp(Robot& robot, const scenes::ObjectSpec& object, int ob
 std::optional<GraspResult> try_grasp(Robot& robot, int object_id, const GraspCandidate& candidate,
                                      const Eigen::Isometry3d& T_world_object,
                                      const GraspConfig& config = {});
+/// A pick planned and not executed: the plan execute_grasp would follow, and the first candidate
+/// whose pre-grasp the arm itself reaches on a straight line from where it stands, checked with
+/// plan-only motions (nothing moves). `chosen` is empty if no candidate is reachable; `refusal`
+/// is then why the first one was not ("" if the plan has no candidate).
+struct PickPlan {
+  GraspPlan plan;
+  std::optional<std::size_t> chosen;
+  std::string refusal;
+};
+PickPlan plan_pick(Robot& robot, const scenes::ObjectSpec& object,
+                   const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
 /// The same on a simulated arm built for a given scene (defined with the sim backend).
 GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
                           const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});

@@ -114,30 +114,23 @@ int run_pick(const RunOptions& o) {
     // Plan only: the grasps the estimate offers, in the order execute_grasp tries them, and the
     // first whose pre-grasp the arm itself (its own kinematics, here or behind the server) would
     // reach on a straight line from where it is.
-    const robot::GraspConfig grasping = grasp_config(config.robot);
     use_validated_grasps(target, config.robot);
-    const robot::GraspPlan plan = robot::plan_grasps(
-        target, T_world_estimate, robot->arm().state().T_world_base.translation(), grasping);
+    const robot::PickPlan pick_plan =
+        robot::plan_pick(*robot, target, T_world_estimate, grasp_config(config.robot));
+    const robot::GraspPlan& plan = pick_plan.plan;
     grasp = {{"success", false},
              {"reason", "dry run: nothing moved"},
              {"candidates", plan.candidates.size()}};
-    if (plan.candidates.empty())
+    if (plan.candidates.empty()) {
       grasp["reason"] = "dry run: " + robot::to_string(plan.outcome) + ": " + plan.message;
-    robot::MotionLimits check = grasping.limits;
-    check.plan_only = true;
-    std::string refusal;
-    for (std::size_t k = 0; k < plan.candidates.size(); ++k) {
-      const robot::MotionResult m = robot->arm().move_to(plan.candidates[k].T_world_pre, check);
-      if (m.status == robot::MotionStatus::reached) {
-        grasp["chosen"] = k;
-        grasp["T_world_tcp"] = matrix_json(plan.candidates[k].T_world_tcp);
-        grasp["T_world_pre_grasp"] = matrix_json(plan.candidates[k].T_world_pre);
-        break;
-      }
-      if (refusal.empty()) refusal = robot::to_string(m.status) + ": " + m.message;
+    } else if (!pick_plan.chosen) {
+      grasp["reason"] = "dry run: no pre-grasp is reachable (first: " + pick_plan.refusal + ")";
+    } else {
+      const robot::GraspCandidate& c = plan.candidates[*pick_plan.chosen];
+      grasp["chosen"] = *pick_plan.chosen;
+      grasp["T_world_tcp"] = matrix_json(c.T_world_tcp);
+      grasp["T_world_pre_grasp"] = matrix_json(c.T_world_pre);
     }
-    if (!plan.candidates.empty() && !grasp.contains("chosen"))
-      grasp["reason"] = "dry run: no pre-grasp is reachable (first: " + refusal + ")";
   } else {
     const robot::GraspResult g = pick.grasp(T_world_estimate);
     grasp = {{"success", g.outcome == robot::GraspOutcome::success},

@@ -317,6 +317,37 @@ TEST_F(GraspTest, AHeldRodDoesNotTurnInTheJaws) {
   }
 }
 
+// plan_pick: the plan execute_grasp follows and the first candidate whose pre-grasp the arm
+// reaches, found with plan-only motions: the arm and the object do not move. An estimate out of
+// the arm's reach leaves no candidate chosen and says why the first was refused.
+TEST_F(GraspTest, APlannedPickChoosesAReachablePreGraspAndMovesNothing) {
+  const scenes::ObjectCatalog objects = catalog();
+  const scenes::ObjectSpec& box = objects.find("cracker_box");
+  sim::SceneGeneratorConfig config;
+  config.target = box.name;
+  SimRobot robot(sim::generate_scene(objects, config, 11, 3));
+  SimRobotView view(robot);
+  const Eigen::Isometry3d truth = robot.world().T_world_object(1);
+  const ArmState before = robot.state();
+  const PickPlan pick = plan_pick(view, box, truth);
+  ASSERT_FALSE(pick.plan.candidates.empty());
+  ASSERT_TRUE(pick.chosen.has_value()) << pick.refusal;
+  EXPECT_LT(*pick.chosen, pick.plan.candidates.size());
+  EXPECT_TRUE(robot.state().q.isApprox(before.q, 1e-12)) << "a plan-only check moved the arm";
+  EXPECT_TRUE(robot.world().T_world_object(1).isApprox(truth, 1e-12));
+  // The chosen pre-grasp is really reachable: moving there reaches it.
+  MotionLimits limits = GraspConfig{}.limits;
+  EXPECT_EQ(robot.move_to(pick.plan.candidates[*pick.chosen].T_world_pre, limits).status,
+            MotionStatus::reached);
+
+  Eigen::Isometry3d far = truth;
+  far.translation().x() += 3.0;  // 3 m beyond the table: planned, but out of the arm's reach
+  const PickPlan none = plan_pick(view, box, far);
+  ASSERT_FALSE(none.plan.candidates.empty());
+  EXPECT_FALSE(none.chosen.has_value());
+  EXPECT_FALSE(none.refusal.empty());
+}
+
 TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;
