@@ -68,6 +68,7 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
         id(mjOBJ_ACTUATOR, ext.finger_motors[static_cast<std::size_t>(f)], "finger_motors");
     pad_geom_[f] = id(mjOBJ_GEOM, ext.pads[static_cast<std::size_t>(f)], "pads");
   }
+  touch_age_.assign(static_cast<std::size_t>(m->nbody) + 1, kTouchSteps);
   const int base = id(mjOBJ_BODY, ext.base_body, "base_body");
   id(mjOBJ_CAMERA, ext.wrist_camera, "wrist_camera");
   wrist_camera_ = ext.wrist_camera;
@@ -175,7 +176,6 @@ Eigen::Isometry3d SimRobot::T_world_object(int object_id) const {
 void SimRobot::note_pad_contacts() {
   const mjModel* m = world_->model();
   const mjData* d = world_->data();
-  if (touch_age_.empty()) touch_age_.assign(static_cast<std::size_t>(m->nbody) + 1, kTouchSteps);
   for (int& age : touch_age_) age = std::min(age + 1, kTouchSteps);
   for (int c = 0; c < d->ncon; ++c) {
     const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
@@ -192,7 +192,6 @@ bool SimRobot::fingers_touch(int object_id) const {
   // A touch in the last kTouchSteps steps: a held object's contacts flicker. A can held by 20 N per
   // pad lost every pad contact for one 2 ms step in 18, and a grasp read at such a step was an
   // empty gripper.
-  if (touch_age_.empty()) return false;
   if (object_id < 0) return touch_age_.back() < kTouchSteps;
   const int body = mj_name2id(world_->model(), mjOBJ_BODY, scenes::body_name(object_id).c_str());
   return body >= 0 && touch_age_[static_cast<std::size_t>(body)] < kTouchSteps;
