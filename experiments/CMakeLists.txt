@@ -8,9 +8,11 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 # The program's files and displays: PNG, plots, digests, output folders, progress.
 add_library(posetriage_experiments_io
+  io/figures.cpp
   io/output_dir.cpp
   io/plot.cpp
   io/plot_layout.cpp
+  io/plot_surface.cpp
   io/plot_text.cpp
   io/png_reader.cpp
   io/png_writer.cpp

@@ -116,9 +116,11 @@ gtest_discover_tests(posetriage_experiments_tests DISCOVERY_TIMEOUT 60)
 
 # Bar charts: the plot sources and the PNG writer compiled in directly (they need only libpng and
 # cairo), so the chart tests build in seconds instead of after the LibTorch-backed libraries.
-add_executable(posetriage_plot_tests experiments/plot_test.cpp
+add_executable(posetriage_plot_tests experiments/plot_test.cpp experiments/figures_test.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/io/figures.cpp
   ${PROJECT_SOURCE_DIR}/experiments/io/plot.cpp
   ${PROJECT_SOURCE_DIR}/experiments/io/plot_layout.cpp
+  ${PROJECT_SOURCE_DIR}/experiments/io/plot_surface.cpp
   ${PROJECT_SOURCE_DIR}/experiments/io/plot_text.cpp
   ${PROJECT_SOURCE_DIR}/experiments/io/png_writer.cpp)
 target_link_libraries(posetriage_plot_tests PRIVATE posetriage_test_support PNG::PNG

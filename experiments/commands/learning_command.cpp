@@ -502,7 +502,7 @@ int eval_model(const EvalOptions& o) {
   if (to_disk) {
     std::vector<learning::EpochReport> history;
     const nlohmann::json report = nlohmann::json::parse(meta.training_report, nullptr, false);
-    if (report.is_object() && report.contains("history")) {
+    if (report.is_object() && report.contains("history") && !report["history"].empty()) {
       for (const auto& h : report["history"]) {
         learning::EpochReport e;
         e.epoch = h.value("epoch", 0);
@@ -514,7 +514,7 @@ int eval_model(const EvalOptions& o) {
       write_curves_png((partial / "curves.png").string(), history);
       markdown +=
           "\ntraining curves: curves.png (loss left; accuracy right, training blue, validation "
-          "red)\n";
+          "orange)\n";
     }
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(partial / "report.md") << markdown;

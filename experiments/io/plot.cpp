@@ -1,7 +1,5 @@
 #include "experiments/io/plot.hpp"
 
-#include <cairo-pdf.h>
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -17,8 +15,8 @@
 
 #include "core/error.hpp"
 #include "experiments/io/plot_layout.hpp"
+#include "experiments/io/plot_surface.hpp"
 #include "experiments/io/plot_text.hpp"
-#include "experiments/io/png_writer.hpp"
 
 namespace posetriage::experiments {
 
@@ -26,16 +24,14 @@ namespace {
 
 using plot_detail::Axis;
 using plot_detail::bar_columns;
-using plot_detail::clean_utf8;
-using plot_detail::Context;
 using plot_detail::fail;
+using plot_detail::fill;
 using plot_detail::kMaxSeries;
 using plot_detail::Pen;
 using plot_detail::Plan;
 using plot_detail::plan_chart;
 using plot_detail::Rgb;
 using plot_detail::row_of;
-using plot_detail::Surface;
 
 constexpr Rgb kWhite = {255, 255, 255};
 constexpr Rgb kInk = {20, 20, 20};         // title, axes
@@ -56,18 +52,6 @@ constexpr std::array<Rgb, 8> kPalette = {{
     {0, 0, 0},        // black
 }};
 static_assert(kPalette.size() == kMaxSeries);
-
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-
-// Fills columns [x0, x1) of rows [y0, y1): whole pixels, so edges are sharp and colours exact.
-void fill(cairo_t* cr, int x0, int y0, int x1, int y1, const Rgb& colour) {
-  if (x1 <= x0 || y1 <= y0) return;
-  cairo_set_source_rgb(cr, colour[0] / 255.0, colour[1] / 255.0, colour[2] / 255.0);
-  cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
-  cairo_fill(cr);
-}
 
 // Draws the planned chart onto any cairo surface of `width` x `height` units.
 void draw_chart(cairo_t* cr, const BarChart& chart, const Plan& plan, int width, int height) {
@@ -182,52 +166,9 @@ void draw_chart(cairo_t* cr, const BarChart& chart, const Plan& plan, int width,
   }
 }
 
-enum class FileFormat { kPng, kSvg, kPdf };
-
-// The format a chart file's extension names (any case); throws core::InputError naming `path`.
-FileFormat file_format(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (extension == ".png") return FileFormat::kPng;
-  if (extension == ".svg") return FileFormat::kSvg;
-  if (extension == ".pdf") return FileFormat::kPdf;
-  throw core::InputError(path, "a chart file's name must end in .png, .svg or .pdf, got '" +
-                                   std::filesystem::path(path).extension().string() + "'");
-}
-
-// Appends cairo's output to an open file; a short write fails the surface.
-cairo_status_t append_to_file(void* file, const unsigned char* data, unsigned int length) {
-  return std::fwrite(data, 1, length, static_cast<std::FILE*>(file)) == length
-             ? CAIRO_STATUS_SUCCESS
-             : CAIRO_STATUS_WRITE_ERROR;
-}
-
-// Draws the chart as SVG or PDF into a new file at `file_path`; returns "" or what went wrong.
-std::string write_vector(const std::string& file_path, FileFormat format, const BarChart& chart,
-                         const Plan& plan, int width, int height) {
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(file_path.c_str(), "wb"));
-  if (!file) return std::strerror(errno);
-  Surface surface(
-      format == FileFormat::kSvg
-          ? cairo_svg_surface_create_for_stream(append_to_file, file.get(), width, height)
-          : cairo_pdf_surface_create_for_stream(append_to_file, file.get(), width, height));
-  if (format == FileFormat::kSvg) {
-    cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
-  } else if (!plan.title.empty()) {
-    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE,
-                                   clean_utf8(chart.title).c_str());
-  }
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  {
-    const Context cr(cairo_create(surface.get()));
-    draw_chart(cr.get(), chart, plan, width, height);
-    status = cairo_status(cr.get());
-  }
-  cairo_surface_finish(surface.get());
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface.get());
-  if (status != CAIRO_STATUS_SUCCESS) return cairo_status_to_string(status);
-  if (std::fclose(file.release()) != 0) return std::strerror(errno);
-  return "";
+// The name messages give the chart: its title, quoted.
+std::string chart_name(const BarChart& chart) {
+  return chart.title.empty() ? "bar chart" : "bar chart '" + chart.title + "'";
 }
 
 }  // namespace
@@ -244,75 +185,21 @@ BarChartLayout layout_bar_chart(const BarChart& chart, int width, int height) {
 
 std::vector<std::uint8_t> render_bar_chart(const BarChart& chart, int width, int height) {
   const Plan plan = plan_chart(chart, width, height);
-  const Surface surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height));
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
-    fail(chart, "image size",
-         std::to_string(width) + " x " + std::to_string(height) + " cannot be allocated: " +
-             cairo_status_to_string(cairo_surface_status(surface.get())));
-  }
-  {
-    const Context cr(cairo_create(surface.get()));
-    draw_chart(cr.get(), chart, plan, width, height);
-    // Every string was cleaned for cairo, so only a lack of memory can fail it.
-    const cairo_status_t status = cairo_status(cr.get());
-    if (status != CAIRO_STATUS_SUCCESS)
-      fail(chart, "drawing", std::string("cairo failed: ") + cairo_status_to_string(status));
-  }
-  cairo_surface_flush(surface.get());
-
-  // Cairo's RGB24 pixels are native-endian 32-bit words 0xXXRRGGBB, rows `stride` bytes apart.
-  const unsigned char* data = cairo_image_surface_get_data(surface.get());
-  const int stride = cairo_image_surface_get_stride(surface.get());
-  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
-  for (int y = 0; y < height; ++y) {
-    const auto* words =
-        reinterpret_cast<const std::uint32_t*>(data + static_cast<std::size_t>(y) * stride);
-    std::uint8_t* out = &rgb[static_cast<std::size_t>(y) * width * 3];
-    for (int x = 0; x < width; ++x) {
-      *out++ = static_cast<std::uint8_t>(words[x] >> 16);
-      *out++ = static_cast<std::uint8_t>(words[x] >> 8);
-      *out++ = static_cast<std::uint8_t>(words[x]);
-    }
-  }
-  return rgb;
+  return plot_detail::draw_rgb(chart_name(chart), width, height,
+                               [&](cairo_t* cr) { draw_chart(cr, chart, plan, width, height); });
 }
 
 void write_bar_chart(const std::string& path, const BarChart& chart, int width, int height) {
-  const FileFormat format = file_format(path);
+  plot_detail::file_format(path);  // an unknown extension is named before the chart is checked
   Plan plan;
-  std::vector<std::uint8_t> rgb;
   try {
-    if (format == FileFormat::kPng)
-      rgb = render_bar_chart(chart, width, height);
-    else
-      plan = plan_chart(chart, width, height);
+    plan = plan_chart(chart, width, height);
   } catch (const core::InputError& e) {
     throw core::InputError(path, e.what());
   }
-  // Written beside the target, then renamed over it: no reader sees a partial file.
-  const std::string partial = path + ".partial";
-  std::error_code ignored;
-  std::string failure;
-  if (format == FileFormat::kPng) {
-    try {
-      write_png_rgb(partial, width, height, rgb);
-    } catch (const core::InputError& e) {
-      failure = e.what();
-    }
-  } else {
-    failure = write_vector(partial, format, chart, plan, width, height);
-    if (!failure.empty()) failure = partial + ": " + failure;
-  }
-  if (!failure.empty()) {
-    std::filesystem::remove(partial, ignored);
-    throw core::InputError(path, "cannot write: " + failure);
-  }
-  std::error_code error;
-  std::filesystem::rename(partial, path, error);
-  if (error) {
-    std::filesystem::remove(partial, ignored);
-    throw core::InputError(path, "cannot move the written file into place: " + error.message());
-  }
+  plot_detail::write_figure(path, width, height, chart_name(chart),
+                            plan.title.empty() ? "" : chart.title,
+                            [&](cairo_t* cr) { draw_chart(cr, chart, plan, width, height); });
 }
 
 }  // namespace posetriage::experiments

@@ -24,11 +24,12 @@ ClassificationMetrics classification_metrics(const std::vector<std::int64_t>& tr
                                              const std::vector<std::int64_t>& predicted,
                                              const std::vector<std::string>& classes);
 
-/// The confusion matrix as a PNG: cells shaded by the row share, counts written in them.
+/// The confusion matrix as a PNG (experiments/io/figures.hpp): cells shaded by the row share,
+/// counts written in them, the class names on both axes.
 void write_confusion_png(const std::string& path, const ClassificationMetrics& metrics);
 
-/// Training curves as a PNG: loss (left panel, black) and accuracy (right panel: training blue,
-/// validation red) over the epochs.
+/// Training curves as a PNG: the loss (left panel) and the training and validation accuracy (right
+/// panel, grid lines at 50, 90 and 100 %) over the epochs. An empty history is refused.
 void write_curves_png(const std::string& path,
                       const std::vector<core::learning::EpochReport>& history);
 

@@ -1,0 +1,40 @@
+#pragma once
+
+// Where a figure is drawn (experiments/io/plot.cpp, figures.cpp): cairo surfaces for RGB pixels,
+// PNG, SVG and PDF files, written beside their path and renamed into place. Internal to those.
+
+#include <cairo.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace posetriage::experiments::plot_detail {
+
+/// Draws a whole figure onto a cairo context of the figure's size in surface units.
+using Draw = std::function<void(cairo_t*)>;
+
+enum class FileFormat { kPng, kSvg, kPdf };
+
+/// The format a figure file's extension names (any case); throws core::InputError naming `path`.
+FileFormat file_format(const std::string& path);
+
+/// The drawing as 8-bit RGB, row-major, top row first (width * height * 3 bytes); throws
+/// core::InputError naming `what` when the surface cannot be made or cairo fails.
+std::vector<std::uint8_t> draw_rgb(const std::string& what, int width, int height,
+                                   const Draw& draw);
+
+/// Writes the drawing to `path` in the format its extension names: .png (the pixels of draw_rgb),
+/// .svg or .pdf (vectors and text, `width` x `height` px or pt), with `title` as the PDF's title
+/// metadata when not empty; `what` names the figure in messages (as draw_rgb). The file is written
+/// beside `path` and then renamed, so a failure leaves no partial file; throws core::InputError
+/// naming `path`.
+void write_figure(const std::string& path, int width, int height, const std::string& what,
+                  const std::string& title, const Draw& draw);
+
+/// Fills columns [x0, x1) of rows [y0, y1): whole pixels, so edges are sharp and colours exact.
+void fill(cairo_t* cr, int x0, int y0, int x1, int y1, const std::array<std::uint8_t, 3>& colour);
+
+}  // namespace posetriage::experiments::plot_detail
