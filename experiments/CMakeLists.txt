@@ -148,5 +148,5 @@ set_target_properties(posetriage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 posetriage_target_defaults(posetriage)
 
 if(POSETRIAGE_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
+  add_subdirectory(component_bench)
 endif()

@@ -1,4 +1,5 @@
-# Benchmarks are built with the project and run by hand (see README), never as tests.
+# Component benchmarks: each program measures one part (ICP, rendering, datasets, the robot,
+# grasps, BO-ICP, next-best-view) on its own. Built with the project, run by hand, never as tests.
 add_executable(posetriage_icp_bench icp_bench.cpp)
 target_link_libraries(posetriage_icp_bench PRIVATE posetriage_core posetriage_pcl benchmark::benchmark)
 set_target_properties(posetriage_icp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
