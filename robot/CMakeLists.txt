@@ -12,7 +12,7 @@ add_library(posetriage_robot
   view_source.cpp
 )
 target_include_directories(posetriage_robot PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_scenes posetriage_mitigation posetriage_core
+target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_scenes posetriage_mitigation posetriage_geometry
   PRIVATE mujoco::mujoco)
 posetriage_target_defaults(posetriage_robot)
 

@@ -55,7 +55,7 @@ std::vector<Eigen::Vector3d> closing_directions(const ContactSurface& s,
 
 }  // namespace
 
-ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples) {
+ContactSurface contact_surface(const core::geometry::TriangleMesh& mesh, std::size_t samples) {
   ContactSurface s;
   // Centre of mass of the solid at uniform density: tetrahedra from a reference point, signed
   // by the winding (a cone sum that holds for any closed mesh).
@@ -72,7 +72,7 @@ ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t sampl
   }
   s.centre_of_mass = std::abs(volume) > 1e-12 ? Eigen::Vector3d(moment / volume) : reference;
   // Outward normals: a mesh wound clockwise has a negative volume.
-  const core::PointCloud cloud = core::sample_surface(mesh, samples, 7);
+  const core::geometry::PointCloud cloud = core::geometry::sample_surface(mesh, samples, 7);
   s.points = cloud.points;
   s.normals = cloud.normals;
   if (volume < 0.0) {
@@ -95,7 +95,8 @@ ContactSurface contact_surface(const scenes::CollisionGeometry& geometry, std::s
     const scenes::ConvexPart& part = geometry.parts[k];
     const auto count = static_cast<std::size_t>(
         std::ceil(static_cast<double>(samples) * part.mesh.area() / total));
-    const core::PointCloud cloud = core::sample_surface(part.mesh, count, 7 + k);
+    const core::geometry::PointCloud cloud =
+        core::geometry::sample_surface(part.mesh, count, 7 + k);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       if (geometry.inside(cloud.points[i], kInside)) continue;
       s.points.push_back(cloud.points[i]);
@@ -242,7 +243,8 @@ Eigen::Vector3d squeezed(const ContactSurface& s, const Eigen::Vector3d& y,
 
 }  // namespace
 
-std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh, const AntipodalConfig& config) {
+std::vector<Grasp> antipodal_grasps(const core::geometry::TriangleMesh& mesh,
+                                    const AntipodalConfig& config) {
   return antipodal_grasps(contact_surface(mesh, config.samples), config);
 }
 

@@ -93,7 +93,7 @@ struct ContactSurface {
 };
 
 /// A closed mesh's surface, with the centre of mass of the solid it bounds.
-ContactSurface contact_surface(const core::TriangleMesh& mesh, std::size_t samples);
+ContactSurface contact_surface(const core::geometry::TriangleMesh& mesh, std::size_t samples);
 
 /// The outer surface of the union of an object's convex collision parts (what the simulation's
 /// contacts see): samples on every part's faces except those inside another part, the parts'
@@ -111,7 +111,7 @@ std::vector<Eigen::Vector3d> hand_corners(const HandGeometry& hand);
 /// both pads meet a flat patch facing them within the cone, at most max_width apart, and the
 /// open hand swept along the approach does not touch the surface. Quality: minus gravity's lever
 /// arm about the closing line with the mesh's z up, m. Deterministic; best first.
-std::vector<Grasp> antipodal_grasps(const core::TriangleMesh& mesh,
+std::vector<Grasp> antipodal_grasps(const core::geometry::TriangleMesh& mesh,
                                     const AntipodalConfig& config = {});
 /// The same on a contact surface.
 std::vector<Grasp> antipodal_grasps(const ContactSurface& surface,

@@ -90,9 +90,9 @@ std::string safety_violation(const Eigen::Isometry3d& T_world_ee, const MotionLi
   return "";
 }
 
-core::PointCloud frame_points(const Frame& frame) {
-  if (frame.xyz.empty()) return core::back_project(frame.depth, frame.K);
-  core::PointCloud cloud;
+core::geometry::PointCloud frame_points(const Frame& frame) {
+  if (frame.xyz.empty()) return core::geometry::back_project(frame.depth, frame.K);
+  core::geometry::PointCloud cloud;
   for (std::size_t i = 0; i + 2 < frame.xyz.size(); i += 3) {
     const Eigen::Vector3d p(frame.xyz[i], frame.xyz[i + 1], frame.xyz[i + 2]);
     if (p.allFinite()) cloud.points.push_back(p);

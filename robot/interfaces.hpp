@@ -14,21 +14,21 @@ namespace posetriage::robot {
 
 /// One camera image as a Sensor delivers it.
 struct Frame {
-  core::DepthImage depth;                  ///< metres, 0 = no measurement
+  core::geometry::DepthImage depth;        ///< metres, 0 = no measurement
   std::vector<std::uint8_t> rgb;           ///< optional, 3 bytes per pixel
   std::vector<std::int32_t> segmentation;  ///< optional (simulation only): object id per pixel
   /// Optional organised cloud, camera frame, 3 floats per pixel (NaN where depth is 0): for
   /// sensors that deliver points rather than depth along the ray (and the simulated sensor,
   /// whose noise case displaces points sideways).
   std::vector<float> xyz;
-  core::PinholeCamera K;
+  core::geometry::PinholeCamera K;
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV convention
   double stamp = 0.0;                                             ///< s, the backend's clock
 };
 
 /// The frame's points (camera frame) in pixel order: its organised cloud where it has one, else
 /// the depth back-projected through K.
-core::PointCloud frame_points(const Frame& frame);
+core::geometry::PointCloud frame_points(const Frame& frame);
 
 /// A depth camera (the wrist camera or a fixed scene camera).
 class Sensor {

@@ -7,5 +7,5 @@ add_library(posetriage_scenes
 target_include_directories(posetriage_scenes PUBLIC ${PROJECT_SOURCE_DIR})
 # Qhull: the convex hull of every collision part, as MuJoCo collides it.
 find_package(Qhull CONFIG REQUIRED)
-target_link_libraries(posetriage_scenes PUBLIC posetriage_core PRIVATE Qhull::qhull_r)
+target_link_libraries(posetriage_scenes PUBLIC posetriage_io PRIVATE Qhull::qhull_r)
 posetriage_target_defaults(posetriage_scenes)

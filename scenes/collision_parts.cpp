@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/io/mesh_io.hpp"
 #include "core/io/obj_format.hpp"
 #include "scenes/object_spec.hpp"
 
@@ -96,7 +97,7 @@ bool convex_hull(const std::vector<Eigen::Vector3d>& points, ConvexPart& part) {
 
 // One part from the triangles `triangles` of `mesh`: the convex hull of their vertices. Returns
 // false if it has no volume.
-bool make_part(const core::TriangleMesh& mesh, const std::vector<std::size_t>& triangles,
+bool make_part(const core::geometry::TriangleMesh& mesh, const std::vector<std::size_t>& triangles,
                ConvexPart& part) {
   std::map<int, int> index;
   std::vector<Eigen::Vector3d> points;
@@ -129,11 +130,11 @@ bool make_part(const core::TriangleMesh& mesh, const std::vector<std::size_t>& t
 
 }  // namespace
 
-core::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points) {
+core::geometry::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points) {
   ConvexPart part;
   if (points.size() < 4 || !convex_hull(points, part)) return {};
   // Only the vertices the hull's triangles use, in the order of their first use.
-  core::TriangleMesh mesh;
+  core::geometry::TriangleMesh mesh;
   std::map<int, int> index;
   for (const Eigen::Vector3i& t : part.mesh.triangles) {
     Eigen::Vector3i f;
@@ -196,9 +197,9 @@ void subtract(const Polygon& poly, const Eigen::Vector3d& normal, const ConvexPa
 
 }  // namespace
 
-std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
-                                                const std::vector<int>& triangle_part,
-                                                double tolerance) {
+std::optional<core::geometry::TriangleMesh> outer_surface(const core::geometry::TriangleMesh& mesh,
+                                                          const std::vector<int>& triangle_part,
+                                                          double tolerance) {
   if (triangle_part.size() != mesh.triangles.size()) return std::nullopt;
   std::map<int, std::vector<std::size_t>> groups;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) groups[triangle_part[t]].push_back(t);
@@ -214,7 +215,7 @@ std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
     for (const std::size_t t : triangles) part_of[t] = static_cast<int>(parts.size());
     parts.push_back(std::move(part));
   }
-  core::TriangleMesh surface;
+  core::geometry::TriangleMesh surface;
   std::map<std::array<double, 3>, int> index;
   const auto vertex = [&](const Eigen::Vector3d& p) {
     const auto [at, added] =
@@ -254,7 +255,7 @@ std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
   return surface;
 }
 
-std::vector<ConvexPart> split_convex_parts(const core::TriangleMesh& mesh,
+std::vector<ConvexPart> split_convex_parts(const core::geometry::TriangleMesh& mesh,
                                            const std::vector<int>& triangle_part,
                                            const std::string& where) {
   const std::size_t n = mesh.triangles.size();
@@ -358,14 +359,14 @@ const CollisionGeometry& collision_geometry(const ObjectSpec& object) {
     // OBJ files name their parts; other formats are split into connected components.
     std::string extension = file.size() >= 4 ? file.substr(file.size() - 4) : "";
     for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    core::TriangleMesh mesh;
+    core::geometry::TriangleMesh mesh;
     std::vector<int> triangle_part;
     if (extension == ".obj") {
-      core::ObjContents obj = core::read_obj(file);
+      core::io::ObjContents obj = core::io::read_obj(file);
       mesh = std::move(obj.mesh);
       triangle_part = std::move(obj.triangle_part);
     } else {
-      mesh = core::load_mesh(file);
+      mesh = core::io::load_mesh(file);
     }
     auto geometry = std::make_unique<CollisionGeometry>();
     geometry->parts = split_convex_parts(mesh, triangle_part, file);

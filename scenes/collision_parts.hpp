@@ -18,7 +18,8 @@ struct ObjectSpec;
 /// One convex part (object frame): its vertices, the faces of their convex hull and the faces'
 /// outward planes.
 struct ConvexPart {
-  core::TriangleMesh mesh;  ///< the part's vertices and their hull's triangles, wound outward
+  core::geometry::TriangleMesh
+      mesh;  ///< the part's vertices and their hull's triangles, wound outward
   /// Outward face planes (unit normal n, offset d): a point p is inside where n.p <= d for all.
   std::vector<Eigen::Vector4d> planes;
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
@@ -47,23 +48,23 @@ struct CollisionGeometry {
 /// one group with faces, else by connected components (shared vertices). Degenerate parts (no
 /// volume: fewer than four vertices off one plane) are dropped. Throws core::InputError naming
 /// `where` if no part is left.
-std::vector<ConvexPart> split_convex_parts(const core::TriangleMesh& mesh,
+std::vector<ConvexPart> split_convex_parts(const core::geometry::TriangleMesh& mesh,
                                            const std::vector<int>& triangle_part,
                                            const std::string& where);
 
 /// The convex hull of `points` as a closed mesh wound outward that holds only the hull's own
 /// vertices (points inside it or on a face between its vertices are left out); empty if the
 /// points span no volume.
-core::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points);
+core::geometry::TriangleMesh hull_mesh(const std::vector<Eigen::Vector3d>& points);
 
 /// The outer surface of a mesh made of overlapping convex parts (`triangle_part`: each triangle's
 /// group): every triangle with its pieces inside another part cut away, and of two coincident
 /// faces one (facing the same way: the part listed first keeps it; facing each other: neither,
 /// they are internal). Nullopt for a mesh whose groups are not all convex (a vertex deeper than
 /// `tolerance` inside its group's hull) or that has fewer than two groups.
-std::optional<core::TriangleMesh> outer_surface(const core::TriangleMesh& mesh,
-                                                const std::vector<int>& triangle_part,
-                                                double tolerance = 1e-5);
+std::optional<core::geometry::TriangleMesh> outer_surface(const core::geometry::TriangleMesh& mesh,
+                                                          const std::vector<int>& triangle_part,
+                                                          double tolerance = 1e-5);
 
 /// Uniform-density mass distribution of the union of `parts`, integrated on a grid of about
 /// `cells` cells over their bounding box (overlaps count once).

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
+#include "core/io/mesh_io.hpp"
 #include "core/io/obj_format.hpp"
 #include "scenes/collision_parts.hpp"
 #include "scenes/procedural.hpp"
@@ -18,34 +19,35 @@ namespace {
 // A visual file's surface: an OBJ of several convex groups that overlap (the coarse YCB meshes,
 // procedural objects) loses the faces inside other groups, so that samples of it lie on the
 // object's outside; any other file as it is.
-core::TriangleMesh load_surface(const std::string& file) {
+core::geometry::TriangleMesh load_surface(const std::string& file) {
   std::string extension = file.size() >= 4 ? file.substr(file.size() - 4) : "";
   for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (extension == ".obj") {
     try {
-      const core::ObjContents obj = core::read_obj(file);
+      const core::io::ObjContents obj = core::io::read_obj(file);
       if (auto outer = outer_surface(obj.mesh, obj.triangle_part)) return std::move(*outer);
     } catch (const core::InputError&) {
       // Beyond the strict reader (assimp reads more of the format): as a single surface.
     }
   }
-  return core::load_mesh(file);
+  return core::io::load_mesh(file);
 }
 
 }  // namespace
 
-core::TriangleMesh surface_mesh(const ObjectSpec& object) {
+core::geometry::TriangleMesh surface_mesh(const ObjectSpec& object) {
   switch (object.shape) {
     case ShapeKind::box:
-      return core::make_box(object.size);
+      return core::geometry::make_box(object.size);
     case ShapeKind::cylinder:
-      return core::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
+      return core::geometry::make_cylinder(object.size.x() / 2.0, object.size.z(), 64);
     case ShapeKind::open_cylinder:
-      return core::make_open_cylinder(object.size.x() / 2.0, object.size.z(), object.wall, 64);
+      return core::geometry::make_open_cylinder(object.size.x() / 2.0, object.size.z(), object.wall,
+                                                64);
     case ShapeKind::mesh: {
       // Loaded once per file and process: scenes ask for the same meshes again and again.
       static std::mutex mutex;
-      static std::map<std::string, core::TriangleMesh> cache;
+      static std::map<std::string, core::geometry::TriangleMesh> cache;
       const std::lock_guard<std::mutex> lock(mutex);
       const auto found = cache.find(object.visual_mesh);
       if (found != cache.end()) return found->second;
@@ -85,7 +87,7 @@ OpenCanCollision open_can_collision(const ObjectSpec& object, int segments) {
 double resting_half_height(const ObjectSpec& object) {
   if (object.shape != ShapeKind::mesh) return object.size.z() / 2.0;
   // Meshes: the lowest vertex below the frame origin.
-  return -core::bounds(surface_mesh(object).vertices).min().z();
+  return -core::geometry::bounds(surface_mesh(object).vertices).min().z();
 }
 
 const ObjectSpec& ObjectCatalog::find(const std::string& name) const {

@@ -40,7 +40,7 @@ struct ObjectSpec {
 
 /// The object's surface as a triangle mesh in its frame (loads the visual mesh for mesh objects,
 /// once per file and process; throws core::InputError naming the object if it cannot).
-core::TriangleMesh surface_mesh(const ObjectSpec& object);
+core::geometry::TriangleMesh surface_mesh(const ObjectSpec& object);
 
 /// True for surface points (object frame) inside an opened can: its inner wall and floor, the
 /// metal interior that depth cameras see worst. False for every other shape.

@@ -349,7 +349,7 @@ ProceduralShape generate_procedural(std::uint64_t seed) {
     }
   }
   for (const auto& part : parts) {
-    core::TriangleMesh hull = hull_mesh(part);
+    core::geometry::TriangleMesh hull = hull_mesh(part);
     if (!hull.triangles.empty()) shape.parts.push_back(std::move(hull));
   }
   return shape;
@@ -361,7 +361,7 @@ std::string procedural_obj(const ProceduralShape& shape) {
   char line[128];
   int base = 1;
   for (std::size_t k = 0; k < shape.parts.size(); ++k) {
-    const core::TriangleMesh& m = shape.parts[k];
+    const core::geometry::TriangleMesh& m = shape.parts[k];
     text += "o part" + std::to_string(k) + "\n";
     for (const auto& v : m.vertices) {
       std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", v.x(), v.y(), v.z());
@@ -455,7 +455,7 @@ const ObjectSpec& procedural_object(std::uint64_t seed, const std::string& cache
   const ProceduralShape shape = volume > 0.0 ? material : generate_procedural(seed);
   if (!(volume > 0.0)) {
     // Not cached yet: the parts, their union's volume, the files (object.txt last).
-    core::TriangleMesh merged;
+    core::geometry::TriangleMesh merged;
     std::vector<int> part_of;
     for (std::size_t k = 0; k < shape.parts.size(); ++k) {
       const int base = static_cast<int>(merged.vertices.size());

@@ -40,9 +40,10 @@ struct ProceduralConfig {
 struct ProceduralShape {
   std::uint64_t seed = 0;
   ProceduralFamily family = ProceduralFamily::superquadric;
-  std::vector<core::TriangleMesh> parts;  ///< closed convex meshes wound outward (their hulls)
-  double density = 0.0;                   ///< kg/m^3, drawn from [kDensityMin, kDensityMax]
-  double friction = 0.5;                  ///< sliding friction coefficient
+  std::vector<core::geometry::TriangleMesh>
+      parts;              ///< closed convex meshes wound outward (their hulls)
+  double density = 0.0;   ///< kg/m^3, drawn from [kDensityMin, kDensityMax]
+  double friction = 0.5;  ///< sliding friction coefficient
   Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
 };
 

@@ -37,7 +37,7 @@ std::string points(const std::vector<Eigen::Vector3d>& vertices) {
 }
 
 // A mesh asset's vertex and face attributes.
-std::string inline_mesh(const core::TriangleMesh& mesh) {
+std::string inline_mesh(const core::geometry::TriangleMesh& mesh) {
   std::ostringstream face;
   for (const auto& f : mesh.triangles) face << f[0] << " " << f[1] << " " << f[2] << " ";
   return "vertex=\"" + points(mesh.vertices) + "\" face=\"" + face.str() + "\"";

@@ -14,7 +14,7 @@ add_library(posetriage_sim
   world.cpp
 )
 target_include_directories(posetriage_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_sim PUBLIC posetriage_core posetriage_scenes PRIVATE mujoco::mujoco ${OSMESA_LIBRARY}
+target_link_libraries(posetriage_sim PUBLIC posetriage_geometry posetriage_scenes PRIVATE mujoco::mujoco ${OSMESA_LIBRARY}
   Threads::Threads)
 target_include_directories(posetriage_sim PRIVATE ${OSMESA_INCLUDE_DIR})
 posetriage_target_defaults(posetriage_sim)

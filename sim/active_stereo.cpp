@@ -59,10 +59,10 @@ const std::vector<float>& dot_pattern(int width, int height, double density) {
 }
 
 // The residual of the last unit and IR camera asked for on this thread: it is fixed per unit.
-const RectificationResidual& unit_residual(const core::PinholeCamera& K,
+const RectificationResidual& unit_residual(const core::geometry::PinholeCamera& K,
                                            const StereoSensorConfig& config) {
   struct Cached {
-    core::PinholeCamera K;
+    core::geometry::PinholeCamera K;
     double rms_x = -1.0, rms_y = -1.0;
     std::uint64_t unit = 0;
     RectificationResidual residual;
@@ -114,7 +114,7 @@ GrayImage infrared(const LabeledView& view, const LabeledView& projector,
                    const std::vector<float>& pattern, const StereoSensorConfig& config,
                    PixelRng& rng, const std::function<int(const Eigen::Vector3d&)>& reflective,
                    const Eigen::Isometry3d& T_object_view, const RectificationResidual* residual) {
-  const core::PinholeCamera& K = view.camera;
+  const core::geometry::PinholeCamera& K = view.camera;
   const Eigen::Isometry3d T_projector_view = projector.T_world_cam.inverse() * view.T_world_cam;
   const std::vector<float> cos_view = incidence_cosines(view.depth, K);
   const bool speckled = config.speckle_sigma > 0.0;
@@ -196,7 +196,7 @@ StereoPreset stereo_preset(const std::string& name) {
   throw core::InputError("stereo.preset", "must be fast, d415 or d435, got '" + name + "'");
 }
 
-StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera,
+StereoFrame stereo_depth(SimWorld& world, const core::geometry::PinholeCamera& camera,
                          const StereoSensorConfig& config, std::uint64_t seed,
                          const std::function<int(const Eigen::Vector3d&)>& reflective) {
   StereoFrame frame;
@@ -270,7 +270,7 @@ StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera,
 
   // Depth z = f b / d in the left IR camera, then resampled into the depth camera: both share
   // the optical centre and orientation, so each depth pixel's ray meets one IR pixel.
-  const core::PinholeCamera& K_ir = left.camera;
+  const core::geometry::PinholeCamera& K_ir = left.camera;
   frame.depth.width = camera.width;
   frame.depth.height = camera.height;
   frame.depth.depth.assign(static_cast<std::size_t>(camera.width) * camera.height, 0.0f);

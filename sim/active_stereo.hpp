@@ -54,11 +54,11 @@ StereoPreset stereo_preset(const std::string& name);
 struct StereoFrame {
   GrayImage left;
   GrayImage right;
-  core::DepthImage depth;    ///< in the depth camera's frame and resolution (`camera`)
-  double render_ms = 0.0;    ///< ideal depth of both IR cameras and the projector
-  double infrared_ms = 0.0;  ///< pattern lighting and sensor noise of the IR pair
-  double match_ms = 0.0;     ///< semi-global matching
-  double depth_ms = 0.0;     ///< signal mask, z = f b / d and reprojection
+  core::geometry::DepthImage depth;  ///< in the depth camera's frame and resolution (`camera`)
+  double render_ms = 0.0;            ///< ideal depth of both IR cameras and the projector
+  double infrared_ms = 0.0;          ///< pattern lighting and sensor noise of the IR pair
+  double match_ms = 0.0;             ///< semi-global matching
+  double depth_ms = 0.0;             ///< signal mask, z = f b / d and reprojection
 };
 
 /// Renders the IR pair of `world` (ideal depth of both cameras and the projector), lights it
@@ -69,7 +69,7 @@ struct StereoFrame {
 /// thread between frames.
 /// `reflective` (may be empty) marks the target's reflective surface (object frame, target id 1;
 /// see reflective_region): there the pattern is lost (1) or saturates (2) in the IR images.
-StereoFrame stereo_depth(SimWorld& world, const core::PinholeCamera& camera,
+StereoFrame stereo_depth(SimWorld& world, const core::geometry::PinholeCamera& camera,
                          const StereoSensorConfig& config, std::uint64_t seed,
                          const std::function<int(const Eigen::Vector3d&)>& reflective = {});
 

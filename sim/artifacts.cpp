@@ -74,9 +74,9 @@ std::vector<Patch> draw_patches(const std::vector<Eigen::Vector3d>& surface,
 }
 
 // The target's surface points (object frame) of every target pixel with ideal depth.
-std::vector<Eigen::Vector3d> target_surface(const core::DepthImage& ideal,
+std::vector<Eigen::Vector3d> target_surface(const core::geometry::DepthImage& ideal,
                                             const std::vector<std::int32_t>& object_id,
-                                            int target_id, const core::PinholeCamera& K,
+                                            int target_id, const core::geometry::PinholeCamera& K,
                                             const Eigen::Isometry3d& T_cam_object,
                                             std::vector<std::size_t>* pixels) {
   const Eigen::Isometry3d T_object_cam = T_cam_object.inverse();
@@ -119,9 +119,10 @@ void validate(const ReflectiveConfig& c) {
   require(c.shift_max >= c.shift_min && c.shift_min >= 0, "shift_max", "must be >= shift_min >= 0");
 }
 
-std::size_t apply_reflective_patches(core::DepthImage& measured, const core::DepthImage& ideal,
+std::size_t apply_reflective_patches(core::geometry::DepthImage& measured,
+                                     const core::geometry::DepthImage& ideal,
                                      const std::vector<std::int32_t>& object_id, int target_id,
-                                     const core::PinholeCamera& K,
+                                     const core::geometry::PinholeCamera& K,
                                      const Eigen::Isometry3d& T_cam_object,
                                      const ReflectiveConfig& config, std::uint64_t seed,
                                      const std::function<bool(const Eigen::Vector3d&)>& interior) {
@@ -168,8 +169,8 @@ std::size_t apply_reflective_patches(core::DepthImage& measured, const core::Dep
 }
 
 std::function<int(const Eigen::Vector3d&)> reflective_region(
-    const core::DepthImage& ideal, const std::vector<std::int32_t>& object_id, int target_id,
-    const core::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
+    const core::geometry::DepthImage& ideal, const std::vector<std::int32_t>& object_id,
+    int target_id, const core::geometry::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
     const ReflectiveConfig& config, std::uint64_t seed) {
   const std::vector<Eigen::Vector3d> surface =
       target_surface(ideal, object_id, target_id, K, T_cam_object, nullptr);

@@ -40,9 +40,10 @@ void validate(const ReflectiveConfig& config);
 /// `interior` (may be empty) marks surface points (object frame) that are reflective as a whole,
 /// such as an opened can's metal inside; they get one coherent displacement of their own.
 std::size_t apply_reflective_patches(
-    core::DepthImage& measured, const core::DepthImage& ideal,
-    const std::vector<std::int32_t>& object_id, int target_id, const core::PinholeCamera& camera,
-    const Eigen::Isometry3d& T_cam_object, const ReflectiveConfig& config, std::uint64_t seed,
+    core::geometry::DepthImage& measured, const core::geometry::DepthImage& ideal,
+    const std::vector<std::int32_t>& object_id, int target_id,
+    const core::geometry::PinholeCamera& camera, const Eigen::Isometry3d& T_cam_object,
+    const ReflectiveConfig& config, std::uint64_t seed,
     const std::function<bool(const Eigen::Vector3d&)>& interior = {});
 
 /// The reflective patches of apply_reflective_patches with the same inputs and seed, as a
@@ -50,9 +51,9 @@ std::size_t apply_reflective_patches(
 /// projected pattern, 2 where it mirrors the projector into the camera (saturation). The stereo
 /// sensor renders them into its infrared images.
 std::function<int(const Eigen::Vector3d&)> reflective_region(
-    const core::DepthImage& ideal, const std::vector<std::int32_t>& object_id, int target_id,
-    const core::PinholeCamera& camera, const Eigen::Isometry3d& T_cam_object,
-    const ReflectiveConfig& config, std::uint64_t seed);
+    const core::geometry::DepthImage& ideal, const std::vector<std::int32_t>& object_id,
+    int target_id, const core::geometry::PinholeCamera& camera,
+    const Eigen::Isometry3d& T_cam_object, const ReflectiveConfig& config, std::uint64_t seed);
 
 /// The paper's augmentation: randomly shaped patches of the points translated by random
 /// vectors. Returns the number of moved points.

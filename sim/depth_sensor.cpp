@@ -68,8 +68,8 @@ namespace {
 
 // Calls store(pixel index, cos(incidence angle)) for every pixel with a surface normal.
 template <typename Store>
-void for_each_incidence_cosine(const core::DepthImage& depth, const core::PinholeCamera& K,
-                               Store&& store) {
+void for_each_incidence_cosine(const core::geometry::DepthImage& depth,
+                               const core::geometry::PinholeCamera& K, Store&& store) {
   const int w = depth.width, h = depth.height;
   const auto point = [&](int u, int v) {
     const double z = depth.at(u, v);
@@ -107,28 +107,31 @@ void for_each_incidence_cosine(const core::DepthImage& depth, const core::Pinhol
 
 }  // namespace
 
-std::vector<float> incidence_angles(const core::DepthImage& depth, const core::PinholeCamera& K) {
+std::vector<float> incidence_angles(const core::geometry::DepthImage& depth,
+                                    const core::geometry::PinholeCamera& K) {
   std::vector<float> theta(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
   for_each_incidence_cosine(
       depth, K, [&](std::size_t i, double c) { theta[i] = static_cast<float>(std::acos(c)); });
   return theta;
 }
 
-std::vector<float> incidence_cosines(const core::DepthImage& depth, const core::PinholeCamera& K) {
+std::vector<float> incidence_cosines(const core::geometry::DepthImage& depth,
+                                     const core::geometry::PinholeCamera& K) {
   std::vector<float> cosine(depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
   for_each_incidence_cosine(depth, K,
                             [&](std::size_t i, double c) { cosine[i] = static_cast<float>(c); });
   return cosine;
 }
 
-core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::PinholeCamera& K,
-                                    const core::DepthImage* projector_depth,
-                                    const Eigen::Isometry3d& T_cam_projector,
-                                    const DepthSensorConfig& config, std::uint64_t seed) {
+core::geometry::DepthImage apply_depth_sensor(const core::geometry::DepthImage& ideal,
+                                              const core::geometry::PinholeCamera& K,
+                                              const core::geometry::DepthImage* projector_depth,
+                                              const Eigen::Isometry3d& T_cam_projector,
+                                              const DepthSensorConfig& config, std::uint64_t seed) {
   const int w = ideal.width, h = ideal.height;
   const std::vector<float> theta = incidence_angles(ideal, K);
   const auto at = [w](int u, int v) { return static_cast<std::size_t>(v) * w + u; };
-  core::DepthImage out = ideal;
+  core::geometry::DepthImage out = ideal;
 
   // Lateral noise: each pixel reads the ideal depth at a position jittered by sigma_L pixels.
   if (config.lateral_noise) {
@@ -165,7 +168,7 @@ core::DepthImage apply_depth_sensor(const core::DepthImage& ideal, const core::P
   // Flying pixels: at a depth edge, a pixel takes a depth between the two sides.
   if (config.flying_pixels) {
     PixelRng rng = stage_rng(seed, kFlying);
-    const core::DepthImage before = out;
+    const core::geometry::DepthImage before = out;
     for (int v = 1; v + 1 < h; ++v) {
       for (int u = 1; u + 1 < w; ++u) {
         const float z = before.depth[at(u, v)];

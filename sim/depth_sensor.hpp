@@ -35,20 +35,20 @@ void validate(const DepthSensorConfig& config);
 /// Incidence angle (rad) of every pixel: between the viewing ray and the surface normal
 /// estimated from the depth image (central differences, one-sided at borders and depth edges);
 /// NaN where no normal can be estimated, and the angle-dependent terms are then left out.
-std::vector<float> incidence_angles(const core::DepthImage& depth,
-                                    const core::PinholeCamera& camera);
+std::vector<float> incidence_angles(const core::geometry::DepthImage& depth,
+                                    const core::geometry::PinholeCamera& camera);
 
 /// The cosines of the same angles, NaN where there are none (no arc cosine taken).
-std::vector<float> incidence_cosines(const core::DepthImage& depth,
-                                     const core::PinholeCamera& camera);
+std::vector<float> incidence_cosines(const core::geometry::DepthImage& depth,
+                                     const core::geometry::PinholeCamera& camera);
 
 /// Applies the sensor to ideal depth. `projector_depth` (ideal depth seen from the projector,
 /// same intrinsics, pose T_cam_projector) is needed for the stereo shadow; pass null to skip it.
-core::DepthImage apply_depth_sensor(const core::DepthImage& ideal,
-                                    const core::PinholeCamera& camera,
-                                    const core::DepthImage* projector_depth,
-                                    const Eigen::Isometry3d& T_cam_projector,
-                                    const DepthSensorConfig& config, std::uint64_t seed);
+core::geometry::DepthImage apply_depth_sensor(const core::geometry::DepthImage& ideal,
+                                              const core::geometry::PinholeCamera& camera,
+                                              const core::geometry::DepthImage* projector_depth,
+                                              const Eigen::Isometry3d& T_cam_projector,
+                                              const DepthSensorConfig& config, std::uint64_t seed);
 
 /// The axial noise formula (m) at depth z (m) and incidence angle theta (rad).
 double axial_sigma(double z, double theta);

@@ -146,8 +146,9 @@ RenderedView Renderer::render(const mjModel* model, mjData* data, int camera_id,
   return view;
 }
 
-core::PinholeCamera camera_intrinsics(const mjModel* model, int camera_id, int width, int height) {
-  core::PinholeCamera camera;
+core::geometry::PinholeCamera camera_intrinsics(const mjModel* model, int camera_id, int width,
+                                                int height) {
+  core::geometry::PinholeCamera camera;
   camera.width = width;
   camera.height = height;
   const double fovy = model->cam_fovy[camera_id] * M_PI / 180.0;

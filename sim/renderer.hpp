@@ -14,10 +14,10 @@ namespace posetriage::sim {
 
 /// One rendered view. Images are row-major, row 0 at the top (OpenCV convention).
 struct RenderedView {
-  core::PinholeCamera camera;                                     ///< intrinsics K of the view
+  core::geometry::PinholeCamera camera;                           ///< intrinsics K of the view
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< OpenCV camera frame
-  std::vector<std::uint8_t> rgb;   ///< 3 bytes per pixel; empty unless asked for
-  core::DepthImage depth;          ///< metric depth along the optical axis, 0 = nothing
+  std::vector<std::uint8_t> rgb;     ///< 3 bytes per pixel; empty unless asked for
+  core::geometry::DepthImage depth;  ///< metric depth along the optical axis, 0 = nothing
   std::vector<std::int32_t> geom;  ///< MuJoCo geom id per pixel, -1 = none; empty unless asked for
 };
 
@@ -55,7 +55,8 @@ bool gl_started_in_this_process();
 
 /// Intrinsics of model camera `camera_id` at a resolution: square pixels, fy from the vertical
 /// field of view, principal point at the image centre.
-core::PinholeCamera camera_intrinsics(const mjModel_* model, int camera_id, int width, int height);
+core::geometry::PinholeCamera camera_intrinsics(const mjModel_* model, int camera_id, int width,
+                                                int height);
 
 /// Pose of model camera `camera_id` in the current state, in the OpenCV convention (x right,
 /// y down, z forward); MuJoCo's cameras look along -z with y up. The one place that converts.

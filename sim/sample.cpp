@@ -21,9 +21,10 @@ using core::ms_since;
 
 }  // namespace
 
-void back_project_labeled(const core::DepthImage& depth, const std::vector<std::int32_t>& object_id,
-                          const core::PinholeCamera& K, core::PointCloud& points,
-                          std::vector<std::int32_t>& ids) {
+void back_project_labeled(const core::geometry::DepthImage& depth,
+                          const std::vector<std::int32_t>& object_id,
+                          const core::geometry::PinholeCamera& K,
+                          core::geometry::PointCloud& points, std::vector<std::int32_t>& ids) {
   points.points.clear();
   points.normals.clear();
   ids.clear();
@@ -77,7 +78,8 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   }
   if (error_case == ErrorCase::occlusion) {
     const Eigen::Vector3d extent =
-        core::bounds(scenes::surface_mesh(s.spec.objects.front().object).vertices).sizes();
+        core::geometry::bounds(scenes::surface_mesh(s.spec.objects.front().object).vertices)
+            .sizes();
     place_occluder(world, kTargetId, kOccluderId,
                    config.occluder_scale * extent.head<2>().maxCoeff(), config.cases,
                    stream_seed(seed, index, kOcclusion));
@@ -148,13 +150,13 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
   s.crop.radius = bounds.radius + config.crop_margin;
   s.crop.z_min = config.crop_floor;
   s.crop.z_max = bounds.top + config.crop_margin;
-  s.target = core::crop_to_region(s.scene, s.T_world_cam, s.crop);
+  s.target = core::geometry::crop_to_region(s.scene, s.T_world_cam, s.crop);
   s.sensor_ms = ms_since(start);
   // The reconstruction target: the same crop of the ideal depth of the same view.
-  core::PointCloud clean_scene;
+  core::geometry::PointCloud clean_scene;
   std::vector<std::int32_t> clean_ids;
   back_project_labeled(s.clean.depth, s.clean.object_id, s.clean.camera, clean_scene, clean_ids);
-  s.clean_target = core::crop_to_region(clean_scene, s.T_world_cam, s.crop);
+  s.clean_target = core::geometry::crop_to_region(clean_scene, s.T_world_cam, s.crop);
   s.T_cam_object_init = initial_hypothesis(error_case, s.T_cam_object, config.cases,
                                            stream_seed(seed, index, kHypothesis));
   return s;

@@ -37,15 +37,16 @@ struct SampleConfig {
 struct Sample {
   ErrorCase error_case = ErrorCase::none;
   scenes::SceneSpec spec;
-  LabeledView clean;       ///< RGB, ideal depth, object ids
-  core::DepthImage depth;  ///< the sensor's depth (with artifacts for noise)
-  GrayImage ir_left;       ///< stereo model: the IR pair it matched
+  LabeledView clean;                 ///< RGB, ideal depth, object ids
+  core::geometry::DepthImage depth;  ///< the sensor's depth (with artifacts for noise)
+  GrayImage ir_left;                 ///< stereo model: the IR pair it matched
   GrayImage ir_right;
-  core::PointCloud scene;               ///< measured depth back-projected, camera frame
+  core::geometry::PointCloud scene;     ///< measured depth back-projected, camera frame
   std::vector<std::int32_t> scene_ids;  ///< object id per scene point
-  core::PointCloud target;              ///< workspace crop round the target, camera frame
-  core::CropRegion crop;                ///< the crop it was cut with
-  core::PointCloud clean_target;  ///< the same crop of the ideal depth (no sensor, no artifacts)
+  core::geometry::PointCloud target;    ///< workspace crop round the target, camera frame
+  core::geometry::CropRegion crop;      ///< the crop it was cut with
+  core::geometry::PointCloud
+      clean_target;  ///< the same crop of the ideal depth (no sensor, no artifacts)
   std::vector<std::int32_t> unoccluded_ids;      ///< object id per pixel with every occluder hidden
   std::vector<Eigen::Isometry3d> T_cam_objects;  ///< settled pose of every spec.objects entry
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
@@ -65,8 +66,9 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
                    ErrorCase error_case, std::uint64_t seed, std::uint64_t index);
 
 /// Points (camera frame) and object ids of every pixel with depth.
-void back_project_labeled(const core::DepthImage& depth, const std::vector<std::int32_t>& object_id,
-                          const core::PinholeCamera& camera, core::PointCloud& points,
-                          std::vector<std::int32_t>& ids);
+void back_project_labeled(const core::geometry::DepthImage& depth,
+                          const std::vector<std::int32_t>& object_id,
+                          const core::geometry::PinholeCamera& camera,
+                          core::geometry::PointCloud& points, std::vector<std::int32_t>& ids);
 
 }  // namespace posetriage::sim

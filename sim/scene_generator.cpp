@@ -24,7 +24,7 @@ Eigen::Isometry3d nominal_target_pose(const scenes::ObjectSpec& target) {
   T.translation() = Eigen::Vector3d(0.0, 0.0, scenes::resting_half_height(target));
   // A mesh whose origin is off its middle: its footprint's centre at the table centre.
   if (target.shape == scenes::ShapeKind::mesh) {
-    const Eigen::AlignedBox3d box = core::bounds(scenes::surface_mesh(target).vertices);
+    const Eigen::AlignedBox3d box = core::geometry::bounds(scenes::surface_mesh(target).vertices);
     T.translation().head<2>() = -box.center().head<2>();
   }
   return T;
@@ -67,7 +67,8 @@ scenes::SceneSpec generate_scene(const scenes::ObjectCatalog& catalog,
           .toRotationMatrix();
   // The camera looks at the middle of the target's bounding box (a mesh's origin can be off it).
   const Eigen::Vector3d centre =
-      target.T_world_object * core::bounds(scenes::surface_mesh(target.object).vertices).center();
+      target.T_world_object *
+      core::geometry::bounds(scenes::surface_mesh(target.object).vertices).center();
   spec.objects.push_back(target);
 
   // Camera on the spherical band round the target.

@@ -38,8 +38,8 @@ std::array<double, 2> basis(int parameter, double x, double y) {
 
 }  // namespace
 
-RectificationResidual rectification_residual(const core::PinholeCamera& camera, double rms_x,
-                                             double rms_y, std::uint64_t unit_seed) {
+RectificationResidual rectification_residual(const core::geometry::PinholeCamera& camera,
+                                             double rms_x, double rms_y, std::uint64_t unit_seed) {
   RectificationResidual field;
   if (!(rms_x > 0.0) && !(rms_y > 0.0)) return field;
   const int w = camera.width, h = camera.height;

@@ -27,7 +27,7 @@ struct RectificationResidual {
 /// The residual of camera unit `unit_seed` for the right IR camera `camera`: RMS over the whole
 /// image `rms_x` (horizontal) and `rms_y` (vertical), px. Empty when both are 0. Depends only on
 /// its arguments.
-RectificationResidual rectification_residual(const core::PinholeCamera& camera, double rms_x,
-                                             double rms_y, std::uint64_t unit_seed);
+RectificationResidual rectification_residual(const core::geometry::PinholeCamera& camera,
+                                             double rms_x, double rms_y, std::uint64_t unit_seed);
 
 }  // namespace posetriage::sim

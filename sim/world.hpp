@@ -21,10 +21,10 @@ inline constexpr const char* kSettleWhere = "scene.settle";
 /// A rendered view labelled with object ids (0 = background, scenes::PlacedObject::id, or the
 /// occluders' ids) instead of geom ids.
 struct LabeledView {
-  core::PinholeCamera camera;
+  core::geometry::PinholeCamera camera;
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   std::vector<std::uint8_t> rgb;
-  core::DepthImage depth;
+  core::geometry::DepthImage depth;
   std::vector<std::int32_t> object_id;
 
   /// Number of pixels showing object `id`.

@@ -2,7 +2,7 @@ include(GoogleTest)
 
 # Shared test helpers: temporary directories, YCB location, scene construction.
 add_library(posetriage_test_support STATIC support/test_support.cpp)
-target_link_libraries(posetriage_test_support PUBLIC posetriage_core GTest::gtest)
+target_link_libraries(posetriage_test_support PUBLIC posetriage_io posetriage_metrics posetriage_registration GTest::gtest)
 target_compile_definitions(posetriage_test_support PUBLIC
   POSETRIAGE_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/ycb"
   POSETRIAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,7 +2,7 @@
 
 #include <cassert>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 PointCloud back_project(const DepthImage& image, const PinholeCamera& camera, int stride) {
   assert(stride >= 1 && image.width == camera.width && image.height == camera.height);
@@ -18,4 +18,4 @@ PointCloud back_project(const DepthImage& image, const PinholeCamera& camera, in
   return cloud;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

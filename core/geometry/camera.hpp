@@ -5,7 +5,7 @@
 
 #include "core/geometry/point_cloud.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// Pinhole intrinsics in the OpenCV convention (x right, y down, z forward), pixels.
 struct PinholeCamera {
@@ -35,4 +35,4 @@ struct DepthImage {
 /// Points (camera frame) of every valid pixel, taking every `stride`-th row and column.
 PointCloud back_project(const DepthImage& image, const PinholeCamera& camera, int stride = 1);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

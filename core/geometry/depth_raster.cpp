@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 DepthImage render_depth(const TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_mesh,
                         const PinholeCamera& camera, double near) {
@@ -56,4 +56,4 @@ DepthImage render_depth(const TriangleMesh& mesh, const Eigen::Isometry3d& T_cam
   return image;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 double point_set_diameter(const std::vector<Eigen::Vector3d>& points) {
   const std::size_t n = points.size();
@@ -37,4 +37,4 @@ double point_set_diameter(const std::vector<Eigen::Vector3d>& points) {
   return std::sqrt(best);
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

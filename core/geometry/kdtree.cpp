@@ -4,7 +4,7 @@
 
 #include <cassert>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 namespace {
 
@@ -60,4 +60,4 @@ std::vector<KdTree::Neighbor> KdTree::knn(const Eigen::Vector3d& query, std::siz
 
 const std::vector<Eigen::Vector3d>& KdTree::points() const { return impl_->data.points; }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// Exact nearest-neighbour search over a fixed set of 3-D points (nanoflann kd-tree). The tree
 /// keeps its own copy of the points.
@@ -35,4 +35,4 @@ class KdTree {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// A triangle mesh in its own frame, metres; triangles index `vertices` counter-clockwise
 /// seen from outside.
@@ -16,11 +16,6 @@ struct TriangleMesh {
   double area() const;
 };
 
-/// Loads a mesh (OBJ, PLY, STL, or anything else assimp reads) with all its parts merged into
-/// one. Throws InputError naming the file if it is missing, unreadable, has no triangles or
-/// holds non-finite vertices.
-TriangleMesh load_mesh(const std::string& path);
-
 /// A closed box centred on the origin with the given edge lengths (m).
 TriangleMesh make_box(const Eigen::Vector3d& extent);
 
@@ -31,4 +26,4 @@ TriangleMesh make_cylinder(double radius, double height, int segments = 64);
 /// the top and the inner wall and floor (normals point out of the material).
 TriangleMesh make_open_cylinder(double radius, double height, double wall, int segments = 64);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <utility>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 std::vector<std::uint32_t> morton_order(const std::vector<std::uint32_t>& codes) {
   const std::size_t n = codes.size();
@@ -20,4 +20,4 @@ std::vector<std::uint32_t> morton_order(const std::vector<std::uint32_t>& codes)
   return order;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

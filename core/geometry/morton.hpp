@@ -1,13 +1,13 @@
 #pragma once
 
 // Z-order (Morton) codes of 10 bits per axis and the stable sort of points by them, shared by
-// every structure that lays points out in spatial order (IcpScene, PointBlocks, farthest point
-// sampling).
+// every structure that lays points out in spatial order (registration::IcpScene, PointBlocks,
+// farthest point sampling).
 
 #include <cstdint>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// The 10 low bits of v spread to every third bit (bit k to bit 3k).
 inline std::uint32_t spread_bits(std::uint32_t v) {
@@ -29,4 +29,4 @@ inline std::uint32_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t
 /// sort in three passes of 10 bits.
 std::vector<std::uint32_t> morton_order(const std::vector<std::uint32_t>& codes);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -12,7 +12,7 @@
 
 #include "core/geometry/morton.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 namespace {
 
@@ -229,4 +229,4 @@ void PointBlocks::nearest_all(const std::vector<Eigen::Vector3d>& queries,
   }
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

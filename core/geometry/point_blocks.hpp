@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// Exact nearest-neighbour search over a fixed set of 3-D points, built in one sort: the points
 /// in Z-order, cut into leaves of kLeaf points and groups of kGroup leaves, each with its bounding
@@ -63,4 +63,4 @@ class PointBlocks {
   std::size_t leaves_ = 0, groups_ = 0;
 };
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -2,7 +2,7 @@
 
 #include <cassert>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 PointCloud transformed(const PointCloud& cloud_a, const Eigen::Isometry3d& T_b_a) {
   PointCloud cloud_b;
@@ -49,4 +49,4 @@ Eigen::AlignedBox3d bounds(const std::vector<Eigen::Vector3d>& points) {
   return box;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

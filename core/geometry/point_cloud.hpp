@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// A set of 3-D points in one frame, metres. `normals` is empty or holds one unit normal per
 /// point.
@@ -34,4 +34,4 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points);
 /// Axis-aligned bounds of a non-empty point set.
 Eigen::AlignedBox3d bounds(const std::vector<Eigen::Vector3d>& points);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& translation, double roll, double pitch,
                                     double yaw) {
@@ -60,4 +60,4 @@ PoseDelta pose_delta(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b)
           delta.translation().norm()};
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

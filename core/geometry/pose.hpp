@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// Pose from a translation (m) and roll, pitch, yaw (rad; R = Rz(yaw) Ry(pitch) Rx(roll)).
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& translation, double roll, double pitch,
@@ -33,4 +33,4 @@ struct PoseDelta {
 };
 PoseDelta pose_delta(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 PointCloud crop_to_region(const PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
                           const CropRegion& region) {
@@ -23,4 +23,4 @@ PointCloud crop_to_region(const PointCloud& cloud, const Eigen::Isometry3d& T_wo
   return cropped;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -9,7 +9,7 @@
 
 #include "core/geometry/point_cloud.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// A vertical cylinder in the world frame (z up, the table at z = 0): the target's footprint
 /// with a margin, from just above the table to above the target's top.
@@ -24,4 +24,4 @@ struct CropRegion {
 PointCloud crop_to_region(const PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
                           const CropRegion& region);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

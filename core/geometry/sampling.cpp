@@ -16,7 +16,7 @@
 
 #include "core/geometry/morton.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint64_t seed) {
   assert(!mesh.triangles.empty() && "sampling a mesh without triangles");
@@ -554,4 +554,4 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   return select(cloud, kept);
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -7,7 +7,7 @@
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/point_cloud.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 
 /// `count` points drawn uniformly by area over the mesh surface, with the face normals; the
 /// same seed gives the same points.
@@ -31,4 +31,4 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
 /// Copy of the cloud keeping only the points at `indices`.
 PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indices);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -17,7 +17,7 @@
 #include "core/io/pcd_format.hpp"
 #include "core/io/ply_format.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 namespace {
 
@@ -49,17 +49,17 @@ void write_empty(const std::string& path, CloudFormat format) {
 
 }  // namespace
 
-PointCloud read_point_cloud(const std::string& path) {
+geometry::PointCloud read_point_cloud(const std::string& path) {
   const CloudFormat format = format_of(path);
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such point cloud file");
   // Both formats through the project's strict readers (PCL's overflow on some malformed files).
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   cloud.points =
       format == CloudFormat::ply ? read_ply(path).vertices : parse_pcd(read_file_bytes(path), path);
   return cloud;
 }
 
-void write_point_cloud(const std::string& path, const PointCloud& cloud, bool ascii) {
+void write_point_cloud(const std::string& path, const geometry::PointCloud& cloud, bool ascii) {
   const CloudFormat format = format_of(path);
   quiet_pcl();
   pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
@@ -114,4 +114,4 @@ bool ply_has_faces(const std::string& path) {
   }
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -6,22 +6,23 @@
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
 #include "core/io/cloud_io.hpp"
+#include "core/io/mesh_io.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 bool is_point_cloud_file(const std::string& path) {
   const std::string ext = lowercase_extension(path);
   return ext == ".pcd" || (ext == ".ply" && !ply_has_faces(path));
 }
 
-PointCloud load_model_points(const std::string& path, int points, std::uint64_t seed) {
+geometry::PointCloud load_model_points(const std::string& path, int points, std::uint64_t seed) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such model file");
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   if (is_point_cloud_file(path)) {
     cloud = read_point_cloud(path);
-    drop_non_finite(cloud);
+    geometry::drop_non_finite(cloud);
   } else {
-    cloud = sample_surface(load_mesh(path), static_cast<std::size_t>(points), seed);
+    cloud = geometry::sample_surface(load_mesh(path), static_cast<std::size_t>(points), seed);
   }
   if (cloud.size() < 3) {
     throw InputError(path, "model has " + std::to_string(cloud.size()) +
@@ -30,4 +31,4 @@ PointCloud load_model_points(const std::string& path, int points, std::uint64_t 
   return cloud;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

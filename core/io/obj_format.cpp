@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "core/io/ply_format.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 namespace {
 
@@ -114,4 +114,4 @@ ObjContents parse_obj(const std::string& text, const std::string& name) {
 
 ObjContents read_obj(const std::string& path) { return parse_obj(read_file_bytes(path), path); }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -10,11 +10,11 @@
 
 #include "core/geometry/mesh.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 /// An OBJ file's surface, with the group (part) each triangle was declared in.
 struct ObjContents {
-  TriangleMesh mesh;
+  geometry::TriangleMesh mesh;
   /// Names of the `o` / `g` groups in file order; "" for faces before any group line.
   std::vector<std::string> part_names;
   /// For each triangle of `mesh`, its index into `part_names`.
@@ -27,4 +27,4 @@ ObjContents parse_obj(const std::string& text, const std::string& name);
 /// Reads and parses an OBJ file. Throws InputError naming the file.
 ObjContents read_obj(const std::string& path);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -10,7 +10,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 namespace {
 
@@ -267,4 +267,4 @@ std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::stri
   return out;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 /// The x, y, z of every point of a PCD file's bytes (NaN and Inf kept, in file order); `name`
 /// (a path) is named in every error. Throws InputError.
 std::vector<Eigen::Vector3d> parse_pcd(const std::string& bytes, const std::string& name);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

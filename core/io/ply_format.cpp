@@ -13,7 +13,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 namespace {
 
@@ -459,4 +459,4 @@ long long ply_declared_faces(const std::string& path) {
   return faces;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 
 /// What a PLY file holds of interest here: vertex positions (any numeric type, rounded to single
 /// precision, non-finite values kept) and the faces, triangulated as fans. Other elements and
@@ -32,4 +32,4 @@ long long ply_declared_faces(const std::string& path);
 /// Reads a whole file into memory; throws InputError naming it if it cannot be read.
 std::string read_file_bytes(const std::string& path);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -3,7 +3,7 @@
 #include <cassert>
 #include <cmath>
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 
 namespace {
 
@@ -52,13 +52,13 @@ class MetricsSums {
 
 }  // namespace
 
-AlignmentMetrics alignment_metrics(const KdTree& model_tree,
+AlignmentMetrics alignment_metrics(const geometry::KdTree& model_tree,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config) {
   const std::vector<Eigen::Vector3d>& model = model_tree.points();
   assert(!model.empty() && !scene.empty() && "alignment metrics need two non-empty clouds");
-  const KdTree scene_tree(scene);
+  const geometry::KdTree scene_tree(scene);
   MetricsSums sums(config);
   // Model -> scene: fitness counts, inlier RMSE and D(P_M -> P) from one nearest-neighbour pass.
   for (const auto& m : model)
@@ -70,26 +70,26 @@ AlignmentMetrics alignment_metrics(const KdTree& model_tree,
   return sums.metrics();
 }
 
-AlignmentMetrics alignment_metrics(const PointBlocks& model_blocks,
+AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config) {
   const std::vector<Eigen::Vector3d>& model = model_blocks.points();
   assert(!model.empty() && !scene.empty() && "alignment metrics need two non-empty clouds");
-  const PointBlocks scene_blocks(scene);
+  const geometry::PointBlocks scene_blocks(scene);
   MetricsSums sums(config);
   // Model -> scene, the model points placed in the scene and visited in their spatial order.
   std::vector<Eigen::Vector3d> placed(model.size());
   for (std::size_t i = 0; i < model.size(); ++i) placed[i] = T_scene_model * model[i];
-  std::vector<PointBlocks::Neighbor> nearest;
+  std::vector<geometry::PointBlocks::Neighbor> nearest;
   scene_blocks.nearest_all(placed, model_blocks.order(), nearest);
-  for (const PointBlocks::Neighbor& n : nearest) sums.add_model(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : nearest) sums.add_model(n.squared_distance);
   // Scene -> model in the model frame, the scene points in their spatial order.
   const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
   std::vector<Eigen::Vector3d> in_model(scene.size());
   for (std::size_t i = 0; i < scene.size(); ++i) in_model[i] = T_model_scene * scene[i];
   model_blocks.nearest_all(in_model, scene_blocks.order(), nearest);
-  for (const PointBlocks::Neighbor& n : nearest) sums.add_scene(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : nearest) sums.add_scene(n.squared_distance);
   return sums.metrics();
 }
 
@@ -97,7 +97,7 @@ AlignmentMetrics alignment_metrics(const std::vector<Eigen::Vector3d>& model,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config) {
-  return alignment_metrics(KdTree(model), scene, T_scene_model, config);
+  return alignment_metrics(geometry::KdTree(model), scene, T_scene_model, config);
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

@@ -7,7 +7,7 @@
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_blocks.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 
 /// Thresholds of the alignment metrics (paper Sec. III-B).
 struct AlignmentMetricsConfig {
@@ -32,16 +32,16 @@ struct AlignmentMetrics {
 
 /// The paper's metrics for model points (in the model frame, indexed by `model_tree`) placed in
 /// the scene by T_scene_model, against the scene points. Both clouds must be non-empty.
-AlignmentMetrics alignment_metrics(const KdTree& model_tree,
+AlignmentMetrics alignment_metrics(const geometry::KdTree& model_tree,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config = {});
 
-/// The same metrics with the model's exact search structure built once (ModelIndex::blocks())
-/// and one over the scene built per call instead of kd-trees: the same numbers (up to float
-/// near-ties, see PointBlocks) at a fraction of the cost. Queries run in spatial order, each
-/// bounded by the previous answer.
-AlignmentMetrics alignment_metrics(const PointBlocks& model_blocks,
+/// The same metrics with the model's exact search structure built once
+/// (registration::ModelIndex::blocks()) and one over the scene built per call instead of kd-trees:
+/// the same numbers (up to float near-ties, see geometry::PointBlocks) at a fraction of the cost.
+/// Queries run in spatial order, each bounded by the previous answer.
+AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config = {});
@@ -52,4 +52,4 @@ AlignmentMetrics alignment_metrics(const std::vector<Eigen::Vector3d>& model,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config = {});
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

@@ -8,7 +8,7 @@
 #include "core/geometry/point_cloud.hpp"
 #include "core/geometry/pose.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 
 double add_error(const std::vector<Eigen::Vector3d>& model_points,
                  const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
@@ -23,7 +23,7 @@ double adds_error(const std::vector<Eigen::Vector3d>& model_points,
   assert(!model_points.empty());
   // The truth-placed model in the model frame is the model itself: query the estimate-placed
   // points mapped back by T_truth^-1.
-  const KdTree tree(model_points);
+  const geometry::KdTree tree(model_points);
   const Eigen::Isometry3d T_model_estimate = T_truth.inverse() * T_estimate;
   double sum = 0.0;
   for (const auto& p : model_points)
@@ -32,7 +32,7 @@ double adds_error(const std::vector<Eigen::Vector3d>& model_points,
 }
 
 double rotation_error(const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
-  return rotation_angle_between(T_estimate.linear(), T_truth.linear());
+  return geometry::rotation_angle_between(T_estimate.linear(), T_truth.linear());
 }
 
 double translation_error(const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
@@ -49,4 +49,4 @@ double error_auc(const std::vector<double>& errors, double max_threshold) {
   return area / (max_threshold * static_cast<double>(errors.size()));
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

@@ -4,7 +4,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 
 /// ADD (Hinterstoisser et al. 2012): mean distance (m) between each model point placed by the
 /// ground truth and by the estimate.
@@ -28,4 +28,4 @@ double translation_error(const Eigen::Isometry3d& T_estimate, const Eigen::Isome
 /// An empty set gives 0.
 double error_auc(const std::vector<double>& errors, double max_threshold = 0.1);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

@@ -33,7 +33,7 @@ void require(bool ok, const char* key, const std::string& what, double value) {
 struct Candidate {
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // rotation offset of the start, rad
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();  // centroid offset of the start, m
-  IcpResult icp;
+  registration::IcpResult icp;
   double score = -std::numeric_limits<double>::infinity();
   bool searched = false;  // a search run (not the incoming estimate)
 };
@@ -51,7 +51,7 @@ class Search {
         model_(*input.model),
         start_(start),
         scene_(input.scene, input.icp.voxel_size,
-               input.icp.direction == CorrespondenceDirection::model_to_scene),
+               input.icp.direction == registration::CorrespondenceDirection::model_to_scene),
         scene_tree_(finite_points(input.scene)) {
     // The inner ICP runs are the configured ICP, shortened.
     inner_icp_ = input.icp;
@@ -64,8 +64,8 @@ class Search {
     const std::size_t stride =
         std::max<std::size_t>(1, model.size() / std::max<std::size_t>(1, wanted));
     for (std::size_t i = 0; i < model.size(); i += stride) score_model_.push_back(model[i]);
-    model_centroid_ = centroid(model);
-    scene_centroid_ = centroid(scene_tree_.points());
+    model_centroid_ = geometry::centroid(model);
+    scene_centroid_ = geometry::centroid(scene_tree_.points());
     // Axes of the rotation offsets: z along the table normal.
     const Eigen::Vector3d up =
         input.up_scene.norm() > 0.0 ? input.up_scene.normalized() : Eigen::Vector3d::UnitZ();
@@ -86,7 +86,7 @@ class Search {
     }
   }
 
-  static std::vector<Eigen::Vector3d> finite_points(const PointCloud& cloud) {
+  static std::vector<Eigen::Vector3d> finite_points(const geometry::PointCloud& cloud) {
     std::vector<Eigen::Vector3d> points;
     for (const Eigen::Vector3d& p : cloud.points) {
       if (p.allFinite()) points.push_back(p);
@@ -97,7 +97,7 @@ class Search {
   // The start of ICP for a rotation offset and a centroid offset (see BoIcpConfig).
   Eigen::Isometry3d start_pose(const Eigen::Vector3d& rpy, const Eigen::Vector3d& xyz) const {
     const Eigen::Matrix3d R_offset =
-        pose_from_xyz_rpy(Eigen::Vector3d::Zero(), rpy[0], rpy[1], rpy[2]).linear();
+        geometry::pose_from_xyz_rpy(Eigen::Vector3d::Zero(), rpy[0], rpy[1], rpy[2]).linear();
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = R_up_ * R_offset * R_up_.transpose() * input_.T_scene_model.linear();
     T.translation() = scene_centroid_ + xyz - T.linear() * model_centroid_;
@@ -119,7 +119,7 @@ class Search {
         inlier_sq += sq;
       }
     }
-    AlignmentMetrics metrics;
+    metrics::AlignmentMetrics metrics;
     metrics.fitness_1 = static_cast<double>(within_1) / static_cast<double>(score_model_.size());
     metrics.rmse_inlier = within_3 ? std::sqrt(inlier_sq / static_cast<double>(within_3)) : 0.0;
     return overlap_score(metrics, score_model_, scene_tree_.points(), T_scene_model);
@@ -129,7 +129,7 @@ class Search {
   void score_incoming() {
     const Clock::time_point t0 = Clock::now();
     incoming_.icp.T_scene_model = input_.T_scene_model;
-    incoming_.icp.status = IcpStatus::converged;
+    incoming_.icp.status = registration::IcpStatus::converged;
     incoming_.score = search_score(input_.T_scene_model);
     best_ = incoming_;
     trace_.push_back({"incoming estimate", incoming_.score, ms_since(t0), input_.T_scene_model});
@@ -178,7 +178,7 @@ class Search {
     if (rotation) {
       upper << config_.roll_range, config_.pitch_range, config_.yaw_range;
     } else {
-      const Eigen::AlignedBox3d box = bounds(scene_tree_.points());
+      const Eigen::AlignedBox3d box = geometry::bounds(scene_tree_.points());
       const Eigen::Vector3d half = 0.5 * box.sizes();
       for (int k = 0; k < 3; ++k) {
         upper[k] = std::max(config_.translation_min_half_extent,
@@ -299,11 +299,11 @@ class Search {
 
   const BoIcpConfig& config_;
   const Input& input_;
-  const ModelIndex& model_;
+  const registration::ModelIndex& model_;
   Clock::time_point start_;
-  IcpScene scene_;
-  KdTree scene_tree_;
-  IcpConfig inner_icp_;
+  registration::IcpScene scene_;
+  geometry::KdTree scene_tree_;
+  registration::IcpConfig inner_icp_;
   std::vector<Eigen::Vector3d> score_model_;
   Eigen::Vector3d model_centroid_, scene_centroid_;
   Eigen::Matrix3d R_up_;
@@ -402,11 +402,11 @@ Result BoIcp::run(const Input& input, const Budget& budget) {
   // estimate, the best search run and its polish, so the estimate never gets worse.
   const std::vector<Eigen::Vector3d>& model = input.model->points();
   const std::vector<Eigen::Vector3d>& scene = search.scene_tree_.points();
-  const auto official = [&](const Eigen::Isometry3d& T, AlignmentMetrics& m) {
-    m = alignment_metrics(input.model->tree(), scene, T, input.metrics);
+  const auto official = [&](const Eigen::Isometry3d& T, metrics::AlignmentMetrics& m) {
+    m = metrics::alignment_metrics(input.model->tree(), scene, T, input.metrics);
     return overlap_score(m, model, scene, T);
   };
-  AlignmentMetrics m_in, m_searched, m_polished;
+  metrics::AlignmentMetrics m_in, m_searched, m_polished;
   const double s_in = official(input.T_scene_model, m_in);
   const double s_searched = official(searched.icp.T_scene_model, m_searched);
   const double s_polished = official(polished.icp.T_scene_model, m_polished);

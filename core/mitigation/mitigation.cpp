@@ -32,7 +32,8 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
 
 }  // namespace
 
-double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::Vector3d>& model,
+double overlap_score(const metrics::AlignmentMetrics& metrics,
+                     const std::vector<Eigen::Vector3d>& model,
                      const std::vector<Eigen::Vector3d>& scene,
                      const Eigen::Isometry3d& T_scene_model) {
   // Omega = F - RMSE_inlier where the aligned clouds overlap (paper Sec. III-C-2).

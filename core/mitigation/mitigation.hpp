@@ -44,11 +44,12 @@ std::string_view to_string(StopReason reason);
 /// Everything a mitigation sees. The scene frame is the frame of `scene` (the capturing
 /// camera's, OpenCV convention); estimates map model points into it.
 struct Input {
-  const ModelIndex* model = nullptr;  ///< the target's model cloud, object frame (required)
-  PointCloud scene;                   ///< P: the target's cropped cloud, scene frame, m
+  const registration::ModelIndex* model =
+      nullptr;                 ///< the target's model cloud, object frame (required)
+  geometry::PointCloud scene;  ///< P: the target's cropped cloud, scene frame, m
   /// Optional: the whole captured cloud (scene frame, m) the crop was cut from; next-best-view
   /// looks for occluders in it (and in `scene` when it is empty).
-  PointCloud full_scene;
+  geometry::PointCloud full_scene;
   Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();  ///< where the scene frame is
   Eigen::Isometry3d T_scene_model_init =
       Eigen::Isometry3d::Identity();                                ///< hypothesis of the first ICP
@@ -56,8 +57,8 @@ struct Input {
   Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< the table normal in the scene frame
   ErrorCase attribution = ErrorCase::none;              ///< what the attributor said
   std::array<double, 4> probabilities{};  ///< its class probabilities (none..occlusion)
-  IcpConfig icp;                          ///< how every ICP run inside the mitigation is configured
-  AlignmentMetricsConfig metrics;         ///< thresholds of the scores it reports
+  registration::IcpConfig icp;            ///< how every ICP run inside the mitigation is configured
+  metrics::AlignmentMetricsConfig metrics;  ///< thresholds of the scores it reports
 };
 
 /// One step of a mitigation, for the trace (printed by `run`, saved by the benchmark).
@@ -73,10 +74,10 @@ struct Result {
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the new estimate
   /// The cloud the new estimate was fitted to, scene frame: the input's (BO-ICP), the
   /// reconstruction, or the fused/replaced observation after a camera move.
-  PointCloud scene;
-  IcpResult icp;             ///< the final ICP run
-  AlignmentMetrics metrics;  ///< of the new estimate against `scene`
-  double score = 0.0;        ///< the mitigation's objective of the new estimate
+  geometry::PointCloud scene;
+  registration::IcpResult icp;        ///< the final ICP run
+  metrics::AlignmentMetrics metrics;  ///< of the new estimate against `scene`
+  double score = 0.0;                 ///< the mitigation's objective of the new estimate
   StopReason stop = StopReason::finished;
   std::string message;  ///< why it stopped, for people
   int evaluations = 0;  ///< ICP runs / forward passes used
@@ -101,7 +102,8 @@ class Mitigation {
 /// The paper's overlap objective of BO-ICP (Sec. III-C-2) for model points placed by
 /// T_scene_model: Omega = F - RMSE_inlier when F > 0, else Omega_D- = -||centroid(P_M,T) -
 /// centroid(P)||. F is F_tau1 and RMSE_inlier uses tau_3 of `config`; distances in metres.
-double overlap_score(const AlignmentMetrics& metrics, const std::vector<Eigen::Vector3d>& model,
+double overlap_score(const metrics::AlignmentMetrics& metrics,
+                     const std::vector<Eigen::Vector3d>& model,
                      const std::vector<Eigen::Vector3d>& scene,
                      const Eigen::Isometry3d& T_scene_model);
 

@@ -73,8 +73,8 @@ std::optional<double> table_height(const std::vector<Eigen::Vector3d>& observed,
 TargetRegion target_region(const Input& input, const Eigen::Isometry3d& T_scene_model,
                            std::optional<double> table = std::nullopt) {
   TargetRegion t;
-  t.surface = transformed(input.model->points(), input.T_world_scene * T_scene_model);
-  t.centre = centroid(t.surface);
+  t.surface = geometry::transformed(input.model->points(), input.T_world_scene * T_scene_model);
+  t.centre = geometry::centroid(t.surface);
   t.up = (input.T_world_scene.linear() * input.up_scene).normalized();
   t.radius = 0.0;
   t.table_height = std::numeric_limits<double>::infinity();
@@ -142,13 +142,13 @@ std::vector<Eigen::Vector3d> plan_views(const NextBestViewConfig& config,
 // by the overlap objective on the whole new cloud, then refined on the points within each
 // trim distance of the model at the estimate (occluder remnants farther off stop pulling).
 struct Fit {
-  IcpResult icp;
-  PointCloud cloud;  // what the last ICP ran on
+  registration::IcpResult icp;
+  geometry::PointCloud cloud;  // what the last ICP ran on
   int evaluations = 0;
 };
 
-Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry3d& T_scene_model,
-              const NextBestViewConfig& config) {
+Fit fit_views(const Input& input, const geometry::PointCloud& cloud,
+              const Eigen::Isometry3d& T_scene_model, const NextBestViewConfig& config) {
   const std::vector<Eigen::Vector3d>& model = input.model->points();
   Fit best;
   double best_score = -std::numeric_limits<double>::infinity();
@@ -156,15 +156,15 @@ Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry
   if (config.restart_from_hypothesis) starts.push_back(input.T_scene_model_init);
   if (config.centroid_starts > 0) {
     for (const Eigen::Isometry3d& T :
-         centroid_starts(centroid(model), cloud.points, T_scene_model.linear(), input.up_scene,
-                         config.centroid_starts))
+         centroid_starts(geometry::centroid(model), cloud.points, T_scene_model.linear(),
+                         input.up_scene, config.centroid_starts))
       starts.push_back(T);
   }
   for (const Eigen::Isometry3d& start : starts) {
-    const IcpResult r = icp(*input.model, cloud, start, input.icp);
+    const registration::IcpResult r = icp(*input.model, cloud, start, input.icp);
     ++best.evaluations;
-    const AlignmentMetrics m =
-        alignment_metrics(input.model->tree(), cloud.points, r.T_scene_model, input.metrics);
+    const metrics::AlignmentMetrics m = metrics::alignment_metrics(
+        input.model->tree(), cloud.points, r.T_scene_model, input.metrics);
     const double score = overlap_score(m, model, cloud.points, r.T_scene_model);
     if (score > best_score) {
       best_score = score;
@@ -173,7 +173,7 @@ Fit fit_views(const Input& input, const PointCloud& cloud, const Eigen::Isometry
   }
   best.cloud = cloud;
   for (double distance : config.trim_distances) {
-    PointCloud trimmed;
+    geometry::PointCloud trimmed;
     const Eigen::Isometry3d T_model_scene = best.icp.T_scene_model.inverse();
     for (const Eigen::Vector3d& p : cloud.points) {
       if (input.model->tree().nearest(T_model_scene * p).squared_distance < distance * distance) {
@@ -233,7 +233,7 @@ class ViewSession {
   std::vector<Eigen::Vector3d> observed_;  // all their points, for ray-casting
   std::vector<Eigen::Vector3d> visited_;
   std::vector<std::string> skipped_;
-  PointCloud new_cloud_;  // the new views' target points before trimming
+  geometry::PointCloud new_cloud_;  // the new views' target points before trimming
   bool have_estimate_ = false;
   StopReason stop_ = StopReason::finished;
   std::string message_;
@@ -325,16 +325,16 @@ void ViewSession::fit_new_views() {
       solids.push_back(
           extruded(whole, (whole.centre - first.camera).normalized(), config_.occluder_depth));
     }
-    PointCloud cloud;
+    geometry::PointCloud cloud;
     if (config_.fuse) {
       // The input's cloud without what lies in the occluders, plus the new points.
-      cloud.points =
-          transformed(target_points(transformed(input_.scene.points, input_.T_world_scene), target_,
-                                    solids, config_),
-                      T_scene_world_);
+      cloud.points = geometry::transformed(
+          target_points(geometry::transformed(input_.scene.points, input_.T_world_scene), target_,
+                        solids, config_),
+          T_scene_world_);
     }
     for (std::size_t k = 1; k < observations_.size(); ++k) {
-      const std::vector<Eigen::Vector3d> fresh = transformed(
+      const std::vector<Eigen::Vector3d> fresh = geometry::transformed(
           target_points(observations_[k].points, target_, solids, config_), T_scene_world_);
       cloud.points.insert(cloud.points.end(), fresh.begin(), fresh.end());
     }
@@ -350,8 +350,8 @@ void ViewSession::fit_new_views() {
     result_.icp = fit.icp;
     result_.scene = fit.cloud;
     result_.T_scene_model = fit.icp.T_scene_model;
-    result_.metrics = alignment_metrics(input_.model->tree(), result_.scene.points,
-                                        result_.T_scene_model, input_.metrics);
+    result_.metrics = metrics::alignment_metrics(input_.model->tree(), result_.scene.points,
+                                                 result_.T_scene_model, input_.metrics);
     result_.score =
         overlap_score(result_.metrics, model, result_.scene.points, result_.T_scene_model);
     have_estimate_ = true;
@@ -377,15 +377,15 @@ Result ViewSession::conclude() {
                   "no usable view: " + message_);
   }
   const std::vector<Eigen::Vector3d>& model = input_.model->points();
-  const AlignmentMetrics before = alignment_metrics(input_.model->tree(), new_cloud_.points,
-                                                    input_.T_scene_model, input_.metrics);
+  const metrics::AlignmentMetrics before = metrics::alignment_metrics(
+      input_.model->tree(), new_cloud_.points, input_.T_scene_model, input_.metrics);
   const double before_score = overlap_score(before, model, new_cloud_.points, input_.T_scene_model);
-  const AlignmentMetrics after = alignment_metrics(input_.model->tree(), new_cloud_.points,
-                                                   result_.T_scene_model, input_.metrics);
+  const metrics::AlignmentMetrics after = metrics::alignment_metrics(
+      input_.model->tree(), new_cloud_.points, result_.T_scene_model, input_.metrics);
   if (before_score > overlap_score(after, model, new_cloud_.points, result_.T_scene_model)) {
     result_.T_scene_model = input_.T_scene_model;
-    result_.metrics = alignment_metrics(input_.model->tree(), result_.scene.points,
-                                        input_.T_scene_model, input_.metrics);
+    result_.metrics = metrics::alignment_metrics(input_.model->tree(), result_.scene.points,
+                                                 input_.T_scene_model, input_.metrics);
     result_.score =
         overlap_score(result_.metrics, model, result_.scene.points, input_.T_scene_model);
     message_ += "; the input's estimate fits the new cloud better and is kept";
@@ -401,9 +401,9 @@ Result ViewSession::run() {
 
   // What the planner knows: the target at the estimate, the observation in the world frame.
   target_ = target_region(input_, input_.T_scene_model);
-  std::vector<Eigen::Vector3d> first_observation =
-      transformed(input_.full_scene.empty() ? input_.scene.points : input_.full_scene.points,
-                  input_.T_world_scene);
+  std::vector<Eigen::Vector3d> first_observation = geometry::transformed(
+      input_.full_scene.empty() ? input_.scene.points : input_.full_scene.points,
+      input_.T_world_scene);
   // The table as observed: an estimate sunk into it or tilted must not move the table.
   table_ = table_height(first_observation, target_);
   target_ = target_region(input_, input_.T_scene_model, table_);

@@ -18,7 +18,7 @@ namespace posetriage::core::mitigation {
 
 /// One capture from a new viewpoint.
 struct View {
-  PointCloud points_world;  ///< everything the camera measured, world frame, m
+  geometry::PointCloud points_world;  ///< everything the camera measured, world frame, m
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< where it was taken (OpenCV)
 };
 

@@ -71,13 +71,14 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
   // points (evenly strided, so the model's stored order does not matter) placed by the prior.
   std::vector<Eigen::Vector3d> sample;
   sample.reserve(N);
-  for (const std::size_t i : farthest_point_sampling(input.scene.points, N))
+  for (const std::size_t i : geometry::farthest_point_sampling(input.scene.points, N))
     sample.push_back(input.scene.points[i]);
   std::vector<Eigen::Vector3d> model_sample;
   model_sample.reserve(M);
   for (std::size_t k = 0; k < M; ++k) model_sample.push_back(model[k * model.size() / M]);
-  const Eigen::Vector3d model_centroid =
-      config_.data_starts ? centroid(model) : Eigen::Vector3d::Zero();  // only data starts use it
+  const Eigen::Vector3d model_centroid = config_.data_starts
+                                             ? geometry::centroid(model)
+                                             : Eigen::Vector3d::Zero();  // only data starts use it
 
   Eigen::Isometry3d prior = config_.start == ReconstructionStart::hypothesis
                                 ? input.T_scene_model_init
@@ -99,7 +100,7 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
     std::vector<Eigen::Vector3d> placed;
     placed.reserve(M);
     for (const Eigen::Vector3d& p : model_sample) placed.push_back(prior * p);
-    PointCloud cloud;
+    geometry::PointCloud cloud;
     cloud.points = network_->reconstruct(input.scene.points, sample, placed);
     ++r.evaluations;
     ++rounds;
@@ -109,13 +110,13 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
     // ICP on the reconstruction from every start; the best by the overlap objective.
     step_start = std::chrono::steady_clock::now();
     double best = -std::numeric_limits<double>::infinity();
-    IcpResult best_icp;
-    AlignmentMetrics best_metrics;
+    registration::IcpResult best_icp;
+    metrics::AlignmentMetrics best_metrics;
     for (const Eigen::Isometry3d& T :
          icp_starts(input, config_, prior, cloud.points, model_centroid)) {
-      const IcpResult fit = icp(*input.model, cloud, T, input.icp);
-      const AlignmentMetrics m =
-          alignment_metrics(input.model->tree(), cloud.points, fit.T_scene_model, input.metrics);
+      const registration::IcpResult fit = icp(*input.model, cloud, T, input.icp);
+      const metrics::AlignmentMetrics m = metrics::alignment_metrics(
+          input.model->tree(), cloud.points, fit.T_scene_model, input.metrics);
       const double score = overlap_score(m, model, cloud.points, fit.T_scene_model);
       if (score > best) {
         best = score;
@@ -137,8 +138,8 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
   }
   r.T_scene_model = r.icp.T_scene_model;
   if (config_.keep_better) {
-    const AlignmentMetrics before =
-        alignment_metrics(input.model->tree(), r.scene.points, input.T_scene_model, input.metrics);
+    const metrics::AlignmentMetrics before = metrics::alignment_metrics(
+        input.model->tree(), r.scene.points, input.T_scene_model, input.metrics);
     const double before_score = overlap_score(before, model, r.scene.points, input.T_scene_model);
     if (before_score > r.score) {
       r.T_scene_model = input.T_scene_model;

@@ -31,7 +31,7 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 Occluder box_of(const std::vector<Eigen::Vector3d>& points) {
   Occluder o;
   o.points = points.size();
-  const Eigen::Vector3d mean = centroid(points);
+  const Eigen::Vector3d mean = geometry::centroid(points);
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& p : points) covariance += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
@@ -74,7 +74,7 @@ std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(
     const std::vector<Eigen::Vector3d>& points, double distance) {
   std::vector<std::vector<Eigen::Vector3d>> clusters;
   if (points.empty()) return clusters;
-  const KdTree tree(points);
+  const geometry::KdTree tree(points);
   const double max_sq = distance * distance;
   std::vector<int> label(points.size(), -1);
   for (std::size_t seed = 0; seed < points.size(); ++seed) {
@@ -87,7 +87,7 @@ std::vector<std::vector<Eigen::Vector3d>> euclidean_clusters(
       const std::size_t i = frontier.back();
       frontier.pop_back();
       clusters[id].push_back(points[i]);
-      for (const KdTree::Neighbor& n : tree.knn(points[i], 16)) {
+      for (const geometry::KdTree::Neighbor& n : tree.knn(points[i], 16)) {
         if (n.squared_distance > max_sq || label[n.index] >= 0) continue;
         label[n.index] = id;
         frontier.push_back(n.index);
@@ -157,7 +157,7 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
     model_depth.emplace(target.surface, camera_world, axis, config.ray_bin);
 
   // Points inside the cone and above the table that are nearer than the target on their ray.
-  PointCloud hiding;
+  geometry::PointCloud hiding;
   for (const Eigen::Vector3d& p : scene_world) {
     if (!p.allFinite()) continue;
     const Eigen::Vector3d v = p - camera_world;
@@ -173,7 +173,7 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
     }
     hiding.points.push_back(p);
   }
-  const PointCloud sparse = voxel_downsample(hiding, config.voxel_size);
+  const geometry::PointCloud sparse = geometry::voxel_downsample(hiding, config.voxel_size);
 
   // One box per cluster large enough to matter, largest first.
   std::vector<Occluder> occluders;
@@ -190,9 +190,9 @@ std::vector<Occluder> extract_occluders(const std::vector<Eigen::Vector3d>& scen
 Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vector3d>& scene_world,
                         const TargetRegion& target, const OccluderConfig& config) {
   // Candidates: near the occluding part, above the table, off the model surface.
-  std::optional<KdTree> surface;
+  std::optional<geometry::KdTree> surface;
   if (!target.surface.empty()) surface.emplace(target.surface);
-  PointCloud near;
+  geometry::PointCloud near;
   for (const Eigen::Vector3d& p : scene_world) {
     if (!p.allFinite() || !occluding.contains(p, config.grow_reach)) continue;
     // Sideways only: within grow_depth of the part's slab along its thinnest axis (what lies
@@ -205,7 +205,7 @@ Occluder whole_occluder(const Occluder& occluding, const std::vector<Eigen::Vect
     near.points.push_back(p);
   }
   near.points.insert(near.points.end(), occluding.members.begin(), occluding.members.end());
-  const PointCloud sparse = voxel_downsample(near, config.voxel_size);
+  const geometry::PointCloud sparse = geometry::voxel_downsample(near, config.voxel_size);
   // The clusters that hold a member of the occluding part make up the whole.
   std::vector<Eigen::Vector3d> whole;
   for (auto& cluster : euclidean_clusters(sparse.points, config.cluster_distance)) {
@@ -363,16 +363,16 @@ bool Occupancy::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
 std::vector<Eigen::Vector3d> outward_normals(const std::vector<Eigen::Vector3d>& points) {
   std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::UnitZ());
   if (points.size() < 3) return normals;
-  const KdTree tree(points);
-  const Eigen::Vector3d mean = centroid(points);
+  const geometry::KdTree tree(points);
+  const Eigen::Vector3d mean = geometry::centroid(points);
   for (std::size_t i = 0; i < points.size(); ++i) {
     // Smallest principal direction of the neighbourhood, turned away from the centroid.
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    const std::vector<KdTree::Neighbor> near = tree.knn(points[i], 12);
+    const std::vector<geometry::KdTree::Neighbor> near = tree.knn(points[i], 12);
     Eigen::Vector3d local = Eigen::Vector3d::Zero();
-    for (const KdTree::Neighbor& n : near) local += points[n.index];
+    for (const geometry::KdTree::Neighbor& n : near) local += points[n.index];
     local /= static_cast<double>(near.size());
-    for (const KdTree::Neighbor& n : near)
+    for (const geometry::KdTree::Neighbor& n : near)
       covariance += (points[n.index] - local) * (points[n.index] - local).transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
     Eigen::Vector3d n = solver.eigenvectors().col(0);
@@ -412,7 +412,7 @@ std::vector<ViewCandidate> rank_views(const std::vector<Eigen::Vector3d>& observ
   // Occupancy of what was observed within the hemisphere, except the target's own points and the
   // table.
   std::vector<bool> keep(observed_world.size(), false);
-  std::optional<KdTree> surface;
+  std::optional<geometry::KdTree> surface;
   if (!target.surface.empty()) surface.emplace(target.surface);
   for (std::size_t i = 0; i < observed_world.size(); ++i) {
     const Eigen::Vector3d& p = observed_world[i];

@@ -36,8 +36,9 @@ const char* const kCloudNormalisation =
     "centred on their "
     "centroid and scaled so that the farthest point lies at radius 1";
 
-DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen::Isometry3d& T_icp,
-                                   const Eigen::Isometry3d& T_init, double diameter) {
+DetectorFeatures detector_features(const metrics::AlignmentMetrics& metrics,
+                                   const Eigen::Isometry3d& T_icp, const Eigen::Isometry3d& T_init,
+                                   double diameter) {
   const Eigen::Isometry3d correction = T_icp * T_init.inverse();
   DetectorFeatures f{};
   const double m[5] = {metrics.fitness_1, metrics.fitness_2, metrics.rmse_inlier,
@@ -99,12 +100,12 @@ const std::vector<int>& detector_feature_indices(DetectorInput input) {
   return all;
 }
 
-PointCloud target_cloud(const PointCloud& crop, const TargetCloudConfig& config,
-                        std::size_t* kept) {
-  const PointCloud dense =
-      remove_isolated_points(crop, config.isolated_radius, config.isolated_neighbours);
+geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const TargetCloudConfig& config,
+                                  std::size_t* kept) {
+  const geometry::PointCloud dense =
+      geometry::remove_isolated_points(crop, config.isolated_radius, config.isolated_neighbours);
   if (kept != nullptr) *kept = dense.size();
-  return select(dense, farthest_point_sampling(dense.points, config.points));
+  return select(dense, geometry::farthest_point_sampling(dense.points, config.points));
 }
 
 void normalise_cloud(float* cloud, int points) {
@@ -182,11 +183,11 @@ std::vector<float> attributor_features(const std::vector<Eigen::Vector3d>& order
   return x;
 }
 
-std::vector<float> attributor_input(const PointCloud& cloud, int points, AttributorInput input,
-                                    const ModelPlacement* placement) {
+std::vector<float> attributor_input(const geometry::PointCloud& cloud, int points,
+                                    AttributorInput input, const ModelPlacement* placement) {
   if (cloud.empty() || points <= 0) return {};
   const std::vector<std::size_t> order =
-      farthest_point_sampling(cloud.points, static_cast<std::size_t>(points));
+      geometry::farthest_point_sampling(cloud.points, static_cast<std::size_t>(points));
   std::vector<Eigen::Vector3d> ordered;
   ordered.reserve(static_cast<std::size_t>(points));
   for (int i = 0; i < points; ++i)

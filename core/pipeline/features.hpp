@@ -15,7 +15,7 @@
 #include "core/geometry/point_cloud.hpp"
 #include "core/metrics/alignment.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 class KdTree;
 }
 
@@ -32,8 +32,9 @@ extern const std::array<const char*, kDetectorFeatures> kDetectorFeatureNames;
 
 /// The features of an ICP run that started at T_init and ended at T_icp with `metrics`, on a
 /// model of diameter `diameter` (m, > 0; the relative features are 0 otherwise).
-DetectorFeatures detector_features(const AlignmentMetrics& metrics, const Eigen::Isometry3d& T_icp,
-                                   const Eigen::Isometry3d& T_init, double diameter);
+DetectorFeatures detector_features(const metrics::AlignmentMetrics& metrics,
+                                   const Eigen::Isometry3d& T_icp, const Eigen::Isometry3d& T_init,
+                                   double diameter);
 
 /// Which features a detector takes (recorded in its model file as `input`).
 enum class DetectorInput {
@@ -59,8 +60,8 @@ struct TargetCloudConfig {
 /// Drops isolated points, then keeps N in farthest-point order from the first point, so any
 /// prefix of the result is itself a farthest point sample. `kept` (optional) gets the number of
 /// points left after the first step.
-PointCloud target_cloud(const PointCloud& crop, const TargetCloudConfig& config,
-                        std::size_t* kept = nullptr);
+geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const TargetCloudConfig& config,
+                                  std::size_t* kept = nullptr);
 
 /// How attributor inputs are prepared, for model files and reports.
 extern const char* const kCloudNormalisation;
@@ -90,9 +91,9 @@ extern const char* const kResidualNormalisation;
 
 /// The target's model as the estimate places it: what the residual channel needs.
 struct ModelPlacement {
-  const KdTree* model = nullptr;  ///< model cloud P_M, object frame, m
+  const geometry::KdTree* model = nullptr;  ///< model cloud P_M, object frame, m
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate judged
-  double diameter = 0.0;  ///< m, point_set_diameter of P_M (> 0)
+  double diameter = 0.0;  ///< m, geometry::point_set_diameter of P_M (> 0)
 };
 
 /// r_i = min(min_{p_m in P_M} ||T_scene_model^-1 p_i - p_m|| / diameter,
@@ -111,7 +112,7 @@ std::vector<float> attributor_features(const std::vector<Eigen::Vector3d>& order
 /// The attributor's input from a scene cloud: the first `points` of its farthest-point order
 /// (from its first point), as attributor_features. Fewer points than asked are repeated
 /// cyclically (the network takes a fixed size). Empty for an empty cloud.
-std::vector<float> attributor_input(const PointCloud& cloud, int points,
+std::vector<float> attributor_input(const geometry::PointCloud& cloud, int points,
                                     AttributorInput input = AttributorInput::cloud,
                                     const ModelPlacement* placement = nullptr);
 

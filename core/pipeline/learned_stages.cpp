@@ -91,7 +91,7 @@ LearnedAttributor::LearnedAttributor(const std::string& path)
   }
 }
 
-CaseProbabilities LearnedAttributor::probabilities(const PointCloud& scene,
+CaseProbabilities LearnedAttributor::probabilities(const geometry::PointCloud& scene,
                                                    const JudgedEstimate& estimate) const {
   CaseProbabilities out{};
   if (scene.empty()) return out;  // nothing to judge: every probability 0 (the pipeline gives up)

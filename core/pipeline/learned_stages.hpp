@@ -43,7 +43,7 @@ class LearnedAttributor : public ErrorAttributor {
   explicit LearnedAttributor(const std::string& path);
   /// Throws core::InputError naming the file and its input kind if that kind needs the model
   /// and `estimate` has none.
-  CaseProbabilities probabilities(const PointCloud& scene,
+  CaseProbabilities probabilities(const geometry::PointCloud& scene,
                                   const JudgedEstimate& estimate) const override;
   std::string name() const override { return meta_.architecture.name; }
   const learning::ModelMeta& meta() const { return meta_; }

@@ -82,9 +82,10 @@ int stride_for(std::size_t count, std::size_t max_points) {
 
 }  // namespace
 
-PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera,
-                     const std::vector<std::uint8_t>& mask, std::size_t max_points) {
-  PointCloud out;
+geometry::PointCloud crop_mask(const geometry::DepthImage& depth,
+                               const geometry::PinholeCamera& camera,
+                               const std::vector<std::uint8_t>& mask, std::size_t max_points) {
+  geometry::PointCloud out;
   if (mask.size() != depth.depth.size()) return out;
   // One pass over the image: every valid pixel, back-projected, with its pixel; above
   // max_points the ones on every k-th row and column are kept afterwards (the same points, in
@@ -111,7 +112,8 @@ PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera,
   return out;
 }
 
-HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCamera& camera,
+HypothesisCrop crop_around_hypothesis(const geometry::DepthImage& depth,
+                                      const geometry::PinholeCamera& camera,
                                       const Eigen::Vector3d& centre, double radius,
                                       const std::vector<Eigen::Vector3d>& placed_model,
                                       const HypothesisCropConfig& config) {

@@ -30,7 +30,7 @@ struct HypothesisCropConfig {
 
 /// What the hypothesis crop found.
 struct HypothesisCrop {
-  PointCloud cloud;                                    ///< camera frame, m
+  geometry::PointCloud cloud;                          ///< camera frame, m
   std::size_t sphere_points = 0;                       ///< valid points inside the sphere
   bool plane_removed = false;                          ///< a support plane was found and removed
   Eigen::Vector3d up_cam = Eigen::Vector3d(0, -1, 0);  ///< the plane normal towards the camera
@@ -41,14 +41,17 @@ struct HypothesisCrop {
 
 /// Back-projects the pixels where `mask` (width x height, non-zero = target) has a depth; above
 /// `max_points` pixels, every k-th pixel row and column as in HypothesisCropConfig.
-PointCloud crop_mask(const DepthImage& depth, const PinholeCamera& camera,
-                     const std::vector<std::uint8_t>& mask, std::size_t max_points = 16384);
+geometry::PointCloud crop_mask(const geometry::DepthImage& depth,
+                               const geometry::PinholeCamera& camera,
+                               const std::vector<std::uint8_t>& mask,
+                               std::size_t max_points = 16384);
 
 /// The points of `depth` within `radius` (m) of `centre` (camera frame), less the support plane
 /// (the largest plane that the centre lies above, seen from the camera), reduced to the connected
 /// component with the most points near `placed_model` (the model cloud placed by the hypothesis,
 /// camera frame), or the one nearest `centre` if none touches it.
-HypothesisCrop crop_around_hypothesis(const DepthImage& depth, const PinholeCamera& camera,
+HypothesisCrop crop_around_hypothesis(const geometry::DepthImage& depth,
+                                      const geometry::PinholeCamera& camera,
                                       const Eigen::Vector3d& centre, double radius,
                                       const std::vector<Eigen::Vector3d>& placed_model,
                                       const HypothesisCropConfig& config = {});

@@ -12,7 +12,7 @@
 #include "core/geometry/point_cloud.hpp"
 #include "core/pipeline/features.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 class ModelIndex;
 }
 
@@ -33,7 +33,7 @@ using CaseProbabilities = std::array<double, 4>;
 
 /// The estimate an attributor judges: the target's model and where ICP placed it.
 struct JudgedEstimate {
-  const ModelIndex* model = nullptr;  ///< the target's model (nullptr: not known)
+  const registration::ModelIndex* model = nullptr;  ///< the target's model (nullptr: not known)
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate
   double diameter = 0.0;  ///< m, the model's diameter (0: model->diameter())
 };
@@ -45,7 +45,7 @@ class ErrorAttributor {
   /// Probabilities of the error sources for the target cloud `scene` (scene frame, m) and the
   /// estimate fitted to it. A model without a class leaves its probability 0. An attributor whose
   /// input needs the model throws core::InputError when `estimate` has none.
-  virtual CaseProbabilities probabilities(const PointCloud& scene,
+  virtual CaseProbabilities probabilities(const geometry::PointCloud& scene,
                                           const JudgedEstimate& estimate) const = 0;
   virtual std::string name() const = 0;
 };
@@ -54,7 +54,8 @@ class ErrorAttributor {
 class OracleAttributor : public ErrorAttributor {
  public:
   explicit OracleAttributor(ErrorCase truth) : truth_(truth) {}
-  CaseProbabilities probabilities(const PointCloud&, const JudgedEstimate&) const override {
+  CaseProbabilities probabilities(const geometry::PointCloud&,
+                                  const JudgedEstimate&) const override {
     CaseProbabilities p{};
     p[static_cast<std::size_t>(truth_)] = 1.0;
     return p;

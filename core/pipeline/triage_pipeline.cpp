@@ -67,10 +67,10 @@ StageRecord record(Stage stage, int round, std::string decision = {}, std::strin
 
 // An estimate with what the detector needs: the ICP run (and where it started) on a cloud.
 struct Estimate {
-  PointCloud scene;
+  geometry::PointCloud scene;
   Eigen::Isometry3d T_start = Eigen::Isometry3d::Identity();
-  IcpResult icp;
-  AlignmentMetrics metrics;
+  registration::IcpResult icp;
+  metrics::AlignmentMetrics metrics;
   double score = 0.0;
 };
 
@@ -81,7 +81,7 @@ class Run {
       : obs_(observation), config_(config), result_(result) {}
 
   // ICP from T_start on `scene`, then the metrics and the overlap score.
-  Estimate estimate(PointCloud scene, const Eigen::Isometry3d& T_start, int round) {
+  Estimate estimate(geometry::PointCloud scene, const Eigen::Isometry3d& T_start, int round) {
     Estimate e;
     e.scene = std::move(scene);
     e.T_start = T_start;
@@ -91,8 +91,8 @@ class Run {
     const double icp_ms = ms_since(start);
     start = Clock::now();
     if (!e.scene.empty()) {
-      e.metrics = alignment_metrics(obs_.model->blocks(), e.scene.points, e.icp.T_scene_model,
-                                    config_.metrics);
+      e.metrics = metrics::alignment_metrics(obs_.model->blocks(), e.scene.points,
+                                             e.icp.T_scene_model, config_.metrics);
       e.score = mitigation::overlap_score(e.metrics, obs_.model->points(), e.scene.points,
                                           e.icp.T_scene_model);
     } else {

@@ -43,8 +43,8 @@ struct PipelineConfig {
   double min_attribution = 0.5;  ///< a top probability below this is an uncertain attribution
   UncertainPolicy uncertain = UncertainPolicy::top2;
   ExhaustedPolicy exhausted = ExhaustedPolicy::grasp;
-  IcpConfig icp;  ///< every estimate (the first and each re-estimate)
-  AlignmentMetricsConfig metrics;
+  registration::IcpConfig icp;  ///< every estimate (the first and each re-estimate)
+  metrics::AlignmentMetricsConfig metrics;
   mitigation::Budget budget;  ///< per mitigation run
 };
 
@@ -61,9 +61,10 @@ void validate(const PipelineConfig& config);
 
 /// One capture of the target, as every stage sees it.
 struct Observation {
-  const ModelIndex* model = nullptr;  ///< the target's model (required)
-  PointCloud scene;       ///< the target cloud (target_cloud of the crop), scene frame, m
-  PointCloud full_scene;  ///< the whole capture (next-best-view looks for occluders in it)
+  const registration::ModelIndex* model = nullptr;  ///< the target's model (required)
+  geometry::PointCloud scene;  ///< the target cloud (target_cloud of the crop), scene frame, m
+  geometry::PointCloud
+      full_scene;  ///< the whole capture (next-best-view looks for occluders in it)
   Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_scene_model_init = Eigen::Isometry3d::Identity();  ///< the initial hypothesis
   Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< table normal, scene frame
@@ -87,7 +88,7 @@ struct StageRecord {
   double p_success = std::numeric_limits<double>::quiet_NaN();      ///< detect
   CaseProbabilities probabilities{};                                ///< attribute
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< estimate, mitigate
-  AlignmentMetrics metrics;                                         ///< estimate
+  metrics::AlignmentMetrics metrics;                                ///< estimate
   double score =
       std::numeric_limits<double>::quiet_NaN();  ///< estimate, mitigate: the overlap score
   int evaluations = 0, views = 0;                ///< mitigate
@@ -121,8 +122,8 @@ struct TriageResult {
   Decision decision = Decision::give_up;
   std::string reason;                                               ///< why this decision
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the estimate to grasp with
-  PointCloud scene;                                                 ///< the cloud it was fitted to
-  AlignmentMetrics metrics;
+  geometry::PointCloud scene;                                       ///< the cloud it was fitted to
+  metrics::AlignmentMetrics metrics;
   double score = 0.0;      ///< its overlap score
   double p_success = 0.0;  ///< the detector's last verdict
   bool accepted = false;   ///< the detector accepted the final estimate

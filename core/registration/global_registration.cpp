@@ -17,7 +17,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/timing.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 std::string_view to_string(GlobalRegistrationStatus status) {
   switch (status) {
@@ -67,7 +67,7 @@ struct Described {
   Features::Ptr features{new Features};
 };
 
-Cloud::Ptr to_pcl(const PointCloud& cloud) {
+Cloud::Ptr to_pcl(const geometry::PointCloud& cloud) {
   Cloud::Ptr out(new Cloud);
   out->reserve(cloud.size());
   for (const Eigen::Vector3d& p : cloud.points) {
@@ -204,8 +204,8 @@ GlobalRegistration::GlobalRegistration(const std::vector<Eigen::Vector3d>& model
   const auto start = Clock::now();
   // Downsample; given normals are averaged per voxel, missing ones estimated and turned away
   // from the centroid (PCL turns them towards a viewpoint: flip them).
-  PointCloud input{model_points, model_normals};
-  const PointCloud down = voxel_downsample(input, config_.voxel_size);
+  geometry::PointCloud input{model_points, model_normals};
+  const geometry::PointCloud down = geometry::voxel_downsample(input, config_.voxel_size);
   const Cloud::Ptr cloud = to_pcl(down);
   Normals::Ptr normals;
   if (down.has_normals()) {
@@ -215,7 +215,7 @@ GlobalRegistration::GlobalRegistration(const std::vector<Eigen::Vector3d>& model
                                      static_cast<float>(n.z())));
     }
   } else {
-    const Eigen::Vector3d c = centroid(down.points);
+    const Eigen::Vector3d c = geometry::centroid(down.points);
     normals = estimate_normals(cloud, config_.normal_radius, c.cast<float>());
     for (pcl::Normal& n : *normals) {
       n.normal_x = -n.normal_x;
@@ -246,8 +246,8 @@ std::size_t GlobalRegistration::model_feature_points() const {
   return model_->described.points->size();
 }
 
-GlobalRegistrationResult GlobalRegistration::register_scene(const PointCloud& scene_camera_frame,
-                                                            std::uint32_t seed) const {
+GlobalRegistrationResult GlobalRegistration::register_scene(
+    const geometry::PointCloud& scene_camera_frame, std::uint32_t seed) const {
   const auto start = Clock::now();
   GlobalRegistrationResult result;
   const auto finish = [&](GlobalRegistrationStatus status, std::string message) {
@@ -259,9 +259,9 @@ GlobalRegistrationResult GlobalRegistration::register_scene(const PointCloud& sc
   };
 
   // Scene features: finite points, downsampled, normals facing the camera, FPFH.
-  PointCloud scene{scene_camera_frame.points, {}};
-  drop_non_finite(scene);
-  const PointCloud down = voxel_downsample(scene, config_.voxel_size);
+  geometry::PointCloud scene{scene_camera_frame.points, {}};
+  geometry::drop_non_finite(scene);
+  const geometry::PointCloud down = geometry::voxel_downsample(scene, config_.voxel_size);
   if (down.size() < config_.min_scene_points) {
     result.features_ms = ms_since(start);
     return finish(GlobalRegistrationStatus::too_few_points,
@@ -327,4 +327,4 @@ GlobalRegistrationResult GlobalRegistration::register_scene(const PointCloud& sc
   return finish(GlobalRegistrationStatus::found, "");
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -12,7 +12,7 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 /// Settings of the classical global-registration baseline: FPFH features (Rusu et al. 2009)
 /// matched by prerejective RANSAC (Buch et al. 2013, PCL's SampleConsensusPrerejective), then
@@ -98,11 +98,11 @@ struct GlobalRegistrationResult {
 class GlobalRegistration {
  public:
   /// `model_points` in the object frame, m, dense enough to fill every voxel of the surface
-  /// (e.g. sample_surface with about 4 points per voxel_size^2 of area). `model_normals` is
-  /// empty or one outward unit normal per point (sample_surface gives face normals); if empty,
-  /// normals are estimated within normal_radius and turned away from the model's centroid,
-  /// which is only right for shapes that are star-shaped about it. Throws InputError for a bad
-  /// config, fewer than `samples` finite model points, normals of the wrong count, or a model
+  /// (e.g. geometry::sample_surface with about 4 points per voxel_size^2 of area). `model_normals`
+  /// is empty or one outward unit normal per point (geometry::sample_surface gives face normals);
+  /// if empty, normals are estimated within normal_radius and turned away from the model's
+  /// centroid, which is only right for shapes that are star-shaped about it. Throws InputError for
+  /// a bad config, fewer than `samples` finite model points, normals of the wrong count, or a model
   /// without features.
   GlobalRegistration(const std::vector<Eigen::Vector3d>& model_points,
                      const std::vector<Eigen::Vector3d>& model_normals,
@@ -116,10 +116,10 @@ class GlobalRegistration {
   /// towards which scene normals are turned), segmented to the object or nearly so. Non-finite
   /// points are dropped. RANSAC is seeded with `seed`: the same scene and seed give the same
   /// result.
-  GlobalRegistrationResult register_scene(const PointCloud& scene_camera_frame,
+  GlobalRegistrationResult register_scene(const geometry::PointCloud& scene_camera_frame,
                                           std::uint32_t seed) const;
   /// The same, seeded with config().seed.
-  GlobalRegistrationResult register_scene(const PointCloud& scene_camera_frame) const {
+  GlobalRegistrationResult register_scene(const geometry::PointCloud& scene_camera_frame) const {
     return register_scene(scene_camera_frame, config_.seed);
   }
 
@@ -140,4 +140,4 @@ class GlobalRegistration {
   double prepare_ms_ = 0.0;
 };
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -10,7 +10,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/registration/icp_pairs.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 std::string_view to_string(CorrespondenceDirection direction) {
   switch (direction) {
@@ -41,12 +41,12 @@ namespace {
 // Pairs each model point, placed by T_scene_model, with its nearest scene point.
 PairSums pair_model_to_scene(const ModelIndex& model, const IcpScene& scene,
                              const Eigen::Isometry3d& T_scene_model, double max_sq) {
-  const KdTree& scene_tree = *scene.tree();
+  const geometry::KdTree& scene_tree = *scene.tree();
   const std::vector<Eigen::Vector3d>& points = scene_tree.points();
   const Eigen::Vector3d& model_centre = model.local_grid().centre;
   PairSums sums;
   for (const Eigen::Vector3d& m : model.points()) {
-    const KdTree::Neighbor n = scene_tree.nearest(T_scene_model * m);
+    const geometry::KdTree::Neighbor n = scene_tree.nearest(T_scene_model * m);
     if (n.squared_distance <= max_sq) {
       sums.add(m - model_centre, points[n.index] - scene.centre(), n.squared_distance);
     }
@@ -56,7 +56,7 @@ PairSums pair_model_to_scene(const ModelIndex& model, const IcpScene& scene,
 
 }  // namespace
 
-IcpResult icp(const ModelIndex& model, const PointCloud& scene,
+IcpResult icp(const ModelIndex& model, const geometry::PointCloud& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config) {
   const auto start = std::chrono::steady_clock::now();
   const IcpScene prepared(scene, config.voxel_size,
@@ -105,7 +105,7 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
       break;
     }
     const Eigen::Isometry3d T_next = sums.fit(grid.centre, scene.centre());
-    const PoseDelta step = pose_delta(result.T_scene_model, T_next);
+    const geometry::PoseDelta step = geometry::pose_delta(result.T_scene_model, T_next);
     const double rmse_before = sums.rmse();
     result.T_scene_model = T_next;
     ++result.iterations;
@@ -129,4 +129,4 @@ IcpResult icp(const ModelIndex& model, const IcpScene& scene,
   return finish(status);
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

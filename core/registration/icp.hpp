@@ -9,7 +9,7 @@
 #include "core/registration/icp_scene.hpp"
 #include "core/registration/model_index.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 /// Which cloud's points look for partners in the other.
 enum class CorrespondenceDirection {
@@ -64,7 +64,7 @@ struct IcpResult {
 /// (T_scene_model): prepares the scene (IcpScene with config.voxel_size) and runs the
 /// iterations; time_ms covers both. Single-threaded; `model` is only read, so threads may
 /// share it.
-IcpResult icp(const ModelIndex& model, const PointCloud& scene,
+IcpResult icp(const ModelIndex& model, const geometry::PointCloud& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config = {});
 
 /// The same on a scene prepared once for many runs; time_ms covers the iterations only and
@@ -72,4 +72,4 @@ IcpResult icp(const ModelIndex& model, const PointCloud& scene,
 IcpResult icp(const ModelIndex& model, const IcpScene& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config = {});
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -17,7 +17,7 @@
 #define POSETRIAGE_NO_CONTRACT
 #endif
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 double PairSums::rmse() const {
   return count ? std::sqrt(sum_squared_distance / static_cast<double>(count)) : 0.0;
@@ -270,4 +270,4 @@ PairSums pair_scene_to_model(const ModelIndex::LocalGrid& grid, const IcpScene& 
   return pass_scalar(grid, scene, p);
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

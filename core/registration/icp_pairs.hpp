@@ -13,7 +13,7 @@
 #include "core/registration/icp_scene.hpp"
 #include "core/registration/model_index.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 /// Sums over correspondence pairs, m a model point relative to the model's local centre
 /// (ModelIndex::LocalGrid::centre, model frame) and s a scene point relative to the scene's
@@ -54,4 +54,4 @@ PairSums pair_scene_to_model(const ModelIndex::LocalGrid& grid, const IcpScene& 
                              const Eigen::Isometry3d& T_scene_model, double max_sq,
                              PairPath path = PairPath::simd);
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -8,7 +8,7 @@
 #include "core/geometry/morton.hpp"
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 namespace {
 
@@ -19,16 +19,17 @@ constexpr double kOrderCell = 0.01;
 // radix sort of the 30-bit codes, three passes of 10 bits.
 std::vector<Eigen::Vector3d> sorted_spatially(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return {};
-  const Eigen::Vector3d lo = bounds(points).min();
+  const Eigen::Vector3d lo = geometry::bounds(points).min();
   const std::size_t n = points.size();
   std::vector<std::uint32_t> code(n);
   for (std::size_t i = 0; i < n; ++i) {
     // Only the low 10 bits enter the code; clamping keeps the cast defined for huge scenes.
     const Eigen::Vector3d v = ((points[i] - lo) / kOrderCell).array().min(1e9);
-    code[i] = morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
-                          static_cast<std::uint32_t>(v.z()));
+    code[i] =
+        geometry::morton_code(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
+                              static_cast<std::uint32_t>(v.z()));
   }
-  const std::vector<std::uint32_t> order = morton_order(code);
+  const std::vector<std::uint32_t> order = geometry::morton_order(code);
   std::vector<Eigen::Vector3d> sorted;
   sorted.reserve(n);
   for (const std::uint32_t i : order) sorted.push_back(points[i]);
@@ -37,15 +38,15 @@ std::vector<Eigen::Vector3d> sorted_spatially(const std::vector<Eigen::Vector3d>
 
 }  // namespace
 
-IcpScene::IcpScene(const PointCloud& scene, double voxel_size, bool with_tree) {
+IcpScene::IcpScene(const geometry::PointCloud& scene, double voxel_size, bool with_tree) {
   const auto start = std::chrono::steady_clock::now();
-  PointCloud finite;
+  geometry::PointCloud finite;
   finite.points.reserve(scene.size());
   for (const auto& p : scene.points) {
     if (p.allFinite()) finite.points.push_back(p);
   }
   dropped_points_ = scene.size() - finite.size();
-  points_ = sorted_spatially(voxel_downsample(finite, voxel_size).points);
+  points_ = sorted_spatially(geometry::voxel_downsample(finite, voxel_size).points);
   packed_.reserve(points_.size());
   for (const auto& p : points_) packed_.emplace_back(p.x(), p.y(), p.z(), 1.0);
   if (!points_.empty()) {
@@ -66,7 +67,7 @@ IcpScene::IcpScene(const PointCloud& scene, double voxel_size, bool with_tree) {
       }
     }
   }
-  if (with_tree) tree_ = std::make_unique<KdTree>(points_);
+  if (with_tree) tree_ = std::make_unique<geometry::KdTree>(points_);
   prepare_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -75,4 +76,4 @@ IcpScene::~IcpScene() = default;
 IcpScene::IcpScene(IcpScene&&) noexcept = default;
 IcpScene& IcpScene::operator=(IcpScene&&) noexcept = default;
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

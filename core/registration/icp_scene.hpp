@@ -9,7 +9,7 @@
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_cloud.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 /// One scene cloud made ready for registration: NaN / Inf points dropped, voxel-downsampled,
 /// reordered along a Z-order curve (so consecutive nearest-point queries stay in cache) and
@@ -21,7 +21,7 @@ class IcpScene {
 
   /// `voxel_size` (m) <= 0 keeps every finite point. `with_tree` also builds a kd-tree over the
   /// points, which model-to-scene correspondences need.
-  IcpScene(const PointCloud& scene, double voxel_size, bool with_tree = false);
+  IcpScene(const geometry::PointCloud& scene, double voxel_size, bool with_tree = false);
   ~IcpScene();
   IcpScene(IcpScene&&) noexcept;
   IcpScene& operator=(IcpScene&&) noexcept;
@@ -36,7 +36,7 @@ class IcpScene {
   /// axis (x, y, z), padded with copies of the last point to a multiple of 4 entries.
   const float* local(int axis) const { return local_[axis].data(); }
   /// The kd-tree over points(); null unless built with `with_tree`.
-  const KdTree* tree() const { return tree_.get(); }
+  const geometry::KdTree* tree() const { return tree_.get(); }
   /// NaN / Inf points removed from the input.
   std::size_t dropped_points() const { return dropped_points_; }
   /// Wall time of the preparation, ms.
@@ -47,9 +47,9 @@ class IcpScene {
   PackedPoints packed_;
   Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
   std::vector<float, Eigen::aligned_allocator<float>> local_[3];
-  std::unique_ptr<KdTree> tree_;
+  std::unique_ptr<geometry::KdTree> tree_;
   std::size_t dropped_points_ = 0;
   double prepare_ms_ = 0.0;
 };
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

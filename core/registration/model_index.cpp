@@ -7,7 +7,7 @@
 
 #include "core/geometry/point_cloud.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelIndexConfig& config)
     : tree_(std::move(model_points)), blocks_(tree_.points()) {
@@ -15,10 +15,10 @@ ModelIndex::ModelIndex(std::vector<Eigen::Vector3d> model_points, const ModelInd
   const std::vector<Eigen::Vector3d>& points = tree_.points();
   assert(!points.empty() && "ModelIndex over an empty model");
   assert(config.grid_resolution > 0.0 && config.max_grid_cells > 0);
-  diameter_ = point_set_diameter(points);
+  diameter_ = geometry::point_set_diameter(points);
 
   // Grid over the padded bounds, coarsened until it fits the cell budget.
-  const Eigen::AlignedBox3d box = bounds(points);
+  const Eigen::AlignedBox3d box = geometry::bounds(points);
   const Eigen::Vector3d size = box.sizes().array() + 2.0 * config.grid_margin;
   const Eigen::Vector3d origin = box.min().array() - config.grid_margin;
   origin_ << origin.cast<float>(), 0.0f;
@@ -122,4 +122,4 @@ ModelIndex::LocalGrid ModelIndex::local_grid() const {
   return g;
 }
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -11,7 +11,7 @@
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_blocks.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 
 /// How the per-object nearest-point structure is laid out.
 struct ModelIndexConfig {
@@ -67,12 +67,13 @@ class ModelIndex {
   }
 
   const std::vector<Eigen::Vector3d>& points() const { return tree_.points(); }
-  /// The model cloud's diameter, point_set_diameter of points() (m), computed at construction.
+  /// The model cloud's diameter, geometry::point_set_diameter of points() (m), computed at
+  /// construction.
   double diameter() const { return diameter_; }
   /// Exact kd-tree over the model points.
-  const KdTree& tree() const { return tree_; }
+  const geometry::KdTree& tree() const { return tree_; }
   /// Exact nearest-point search over the model points, for the alignment metrics.
-  const PointBlocks& blocks() const { return blocks_; }
+  const geometry::PointBlocks& blocks() const { return blocks_; }
 
   /// The grid as ICP's correspondence pass reads it, in the model's local frame: the model frame
   /// shifted by `centre` (single precision stays accurate near the object). The cell of a local
@@ -122,8 +123,8 @@ class ModelIndex {
     return cell_id(clamp(f.x(), dims_.x()), clamp(f.y(), dims_.y()), clamp(f.z(), dims_.z()));
   }
 
-  KdTree tree_;
-  PointBlocks blocks_;
+  geometry::KdTree tree_;
+  geometry::PointBlocks blocks_;
   std::vector<Cell> cells_;
   // The model points as packed floats (w = 0), small enough to stay in cache.
   std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> packed_;
@@ -140,4 +141,4 @@ class ModelIndex {
   std::vector<std::uint32_t> axis_offset_[3];
 };
 
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -139,7 +139,7 @@ class Runner {
     s.seed = request.seed;
     s.object = info.object;
     s.target_points = obs.scene.size();
-    s.adds_hypothesis = core::adds_error(m.points, obs.T_scene_model_init, T_cam_truth);
+    s.adds_hypothesis = core::metrics::adds_error(m.points, obs.T_scene_model_init, T_cam_truth);
     for (const Method method : config_.methods) {
       MethodOutcome out;
       out.method = method;
@@ -157,7 +157,7 @@ class Runner {
       out.grasped = r.decision == pl::Decision::grasp;
       out.reason = r.reason;
       out.T_world_object = obs.T_world_scene * r.T_scene_model;
-      out.adds = core::adds_error(m.points, r.T_scene_model, T_cam_truth);
+      out.adds = core::metrics::adds_error(m.points, r.T_scene_model, T_cam_truth);
       out.rounds = r.rounds;
       out.evaluations = r.evaluations;
       out.views = r.views;

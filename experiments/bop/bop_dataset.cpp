@@ -186,7 +186,7 @@ const BopObject& BopDataset::object(int obj_id) {
   if (!fs::exists(file))
     throw core::InputError(file.string(),
                            "is missing: obj_id " + std::to_string(obj_id) + " has no model");
-  core::PlyContents ply = core::read_ply(file.string());
+  core::io::PlyContents ply = core::io::read_ply(file.string());
   BopObject o;
   o.obj_id = obj_id;
   for (Eigen::Vector3d& v : ply.vertices) {
@@ -197,18 +197,19 @@ const BopObject& BopDataset::object(int obj_id) {
   o.vertices = ply.vertices;
   o.is_mesh = !ply.triangles.empty();
   if (o.is_mesh) {
-    const core::TriangleMesh mesh{ply.vertices, ply.triangles};
+    const core::geometry::TriangleMesh mesh{ply.vertices, ply.triangles};
     if (!(mesh.area() > 0.0)) throw core::InputError(file.string(), "mesh has zero surface area");
-    o.points = core::sample_surface(mesh, static_cast<std::size_t>(model_points_), 1).points;
+    o.points =
+        core::geometry::sample_surface(mesh, static_cast<std::size_t>(model_points_), 1).points;
   } else if (static_cast<int>(ply.vertices.size()) > model_points_) {
-    for (const std::size_t i :
-         core::farthest_point_sampling(ply.vertices, static_cast<std::size_t>(model_points_))) {
+    for (const std::size_t i : core::geometry::farthest_point_sampling(
+             ply.vertices, static_cast<std::size_t>(model_points_))) {
       o.points.push_back(ply.vertices[i]);
     }
   } else {
     o.points = ply.vertices;
   }
-  const Eigen::AlignedBox3d box = core::bounds(o.vertices);
+  const Eigen::AlignedBox3d box = core::geometry::bounds(o.vertices);
   o.centre = box.center();
   o.symmetries.push_back(Eigen::Isometry3d::Identity());
   const std::string info_where =
@@ -270,7 +271,7 @@ const BopObject& BopDataset::object(int obj_id) {
   return objects_.emplace(obj_id, std::move(o)).first->second;
 }
 
-core::DepthImage BopDataset::depth(const BopImage& image) const {
+core::geometry::DepthImage BopDataset::depth(const BopImage& image) const {
   const PngImage png = read_png(image.depth_file.string());
   if (png.bit_depth != 16 || png.channels != 1) {
     throw core::InputError(image.depth_file.string(), "is not a 16-bit single-channel depth PNG (" +
@@ -278,7 +279,7 @@ core::DepthImage BopDataset::depth(const BopImage& image) const {
                                                           " channel(s) of " +
                                                           std::to_string(png.bit_depth) + " bits)");
   }
-  core::DepthImage d;
+  core::geometry::DepthImage d;
   d.width = png.width;
   d.height = png.height;
   d.depth.resize(png.data16.size());

@@ -41,7 +41,7 @@ struct BopGroundTruth {
 struct BopImage {
   int scene_id = 0;
   int im_id = 0;
-  core::PinholeCamera camera;
+  core::geometry::PinholeCamera camera;
   double depth_scale = 1.0;  ///< mm per depth unit
   std::filesystem::path depth_file;
   std::filesystem::path scene_dir;
@@ -66,7 +66,7 @@ class BopDataset {
   /// The model of `obj_id` (models/obj_XXXXXX.ply, millimetres). Throws if it has none.
   const BopObject& object(int obj_id);
   /// The depth image in metres (0: no measurement). Throws if it is not a 16-bit gray PNG.
-  core::DepthImage depth(const BopImage& image) const;
+  core::geometry::DepthImage depth(const BopImage& image) const;
   /// mask_visib/IMAGE_GTINDEX.png as 0/1 per pixel, the depth's size. Throws if missing.
   std::vector<std::uint8_t> visible_mask(const BopImage& image, int gt_index, int width,
                                          int height) const;

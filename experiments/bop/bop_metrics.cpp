@@ -39,11 +39,11 @@ double mean(const std::vector<double>& v) {
 
 }  // namespace
 
-PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera,
+PoseErrors pose_errors(const BopObject& object, const core::geometry::PinholeCamera& camera,
                        const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth) {
   PoseErrors e;
-  e.add = core::add_error(object.points, T_estimate, T_truth);
-  e.adds = core::adds_error(object.points, T_estimate, T_truth);
+  e.add = core::metrics::add_error(object.points, T_estimate, T_truth);
+  e.adds = core::metrics::adds_error(object.points, T_estimate, T_truth);
   const std::vector<Eigen::Vector3d>& vertices = evaluation_vertices(object);
   std::vector<Eigen::Vector3d> estimated(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i) estimated[i] = T_estimate * vertices[i];
@@ -126,7 +126,7 @@ nlohmann::json MetricsTable::summary(const Errors& e) const {
           {"add_10pct", below(e.add, e.diameter, 0.1)},
           {"adds_1cm", below(e.adds, {}, 0.01)},
           {"adds_10pct", below(e.adds, e.diameter, 0.1)},
-          {"adds_auc", core::error_auc(e.adds, 0.1)},
+          {"adds_auc", core::metrics::error_auc(e.adds, 0.1)},
           {"mssd_recall", mssd_recall(e.mssd, e.diameter)},
           {"mspd_recall", mspd_recall(e.mspd, e.width)},
           {"adds_mean_mm", 1000.0 * mean(e.adds)}};

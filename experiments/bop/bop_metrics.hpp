@@ -22,7 +22,7 @@ struct PoseErrors {
 
 /// MSSD and MSPD take the minimum over the object's symmetries of the largest vertex distance
 /// (3-D, or after projection with `camera`).
-PoseErrors pose_errors(const BopObject& object, const core::PinholeCamera& camera,
+PoseErrors pose_errors(const BopObject& object, const core::geometry::PinholeCamera& camera,
                        const Eigen::Isometry3d& T_estimate, const Eigen::Isometry3d& T_truth);
 
 /// BOP's recalls: the share of errors below each threshold, averaged over the thresholds

@@ -48,7 +48,7 @@ scenes::SceneSpec picture_scene(const scenes::ObjectSpec& object,
   placed.object = object;
   placed.T_world_object = sim::nominal_target_pose(object);
   spec.objects.push_back(placed);
-  const Eigen::AlignedBox3d box = core::bounds(scenes::surface_mesh(object).vertices);
+  const Eigen::AlignedBox3d box = core::geometry::bounds(scenes::surface_mesh(object).vertices);
   const Eigen::Vector3d centre = placed.T_world_object * box.center();
   std::ostringstream geoms;
   geoms.precision(6);

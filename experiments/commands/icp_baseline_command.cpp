@@ -43,9 +43,9 @@ int run_baseline(const BaselineOptions& options) {
   const scenes::ObjectSpec& target = catalog.find(config.sample.scene.target);
 
   // The model as ICP sees it; ADD-S is measured against a dense sample of the same surface.
-  const core::TriangleMesh mesh = scenes::surface_mesh(target);
-  const core::ModelIndex index(core::sample_surface(mesh, 2048, 1).points);
-  const std::vector<Eigen::Vector3d> dense = core::sample_surface(mesh, 20000, 2).points;
+  const core::geometry::TriangleMesh mesh = scenes::surface_mesh(target);
+  const core::registration::ModelIndex index(core::geometry::sample_surface(mesh, 2048, 1).points);
+  const std::vector<Eigen::Vector3d> dense = core::geometry::sample_surface(mesh, 20000, 2).points;
 
   std::printf(
       "posetriage icp-baseline (revision %s): target %s, %d scenes per case, seed %llu, "
@@ -62,8 +62,9 @@ int run_baseline(const BaselineOptions& options) {
     for (int i = 0; i < options.scenes; ++i) {
       const sim::Sample s =
           sim::make_sample(catalog, config.sample, c, options.seed, static_cast<std::uint64_t>(i));
-      const core::IcpResult r = core::icp(index, s.target, s.T_cam_object_init);
-      const double e = core::adds_error(dense, r.T_scene_model, s.T_cam_object);
+      const core::registration::IcpResult r =
+          core::registration::icp(index, s.target, s.T_cam_object_init);
+      const double e = core::metrics::adds_error(dense, r.T_scene_model, s.T_cam_object);
       good += e < options.threshold;
       adds_sum += e;
       visible += s.visible_fraction;

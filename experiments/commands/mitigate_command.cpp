@@ -106,18 +106,20 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
     input.icp = scene_config.registration.icp;
     input.metrics = scene_config.registration.metrics;
     input.T_scene_model =
-        core::icp(*input.model, input.scene, input.T_scene_model_init, input.icp).T_scene_model;
+        core::registration::icp(*input.model, input.scene, input.T_scene_model_init, input.icp)
+            .T_scene_model;
     const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
     Outcome out;
     out.id = "seed " + std::to_string(seed);
     out.object = model.spec->name;
-    const core::AlignmentMetrics a = core::alignment_metrics(
+    const core::metrics::AlignmentMetrics a = core::metrics::alignment_metrics(
         input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
     out.score_before = mit::overlap_score(a, model.points, input.scene.points, input.T_scene_model);
-    out.adds_before = core::adds_error(model.points, input.T_scene_model, T_cam_truth);
-    out.adds_hypothesis = core::adds_error(model.points, input.T_scene_model_init, T_cam_truth);
+    out.adds_before = core::metrics::adds_error(model.points, input.T_scene_model, T_cam_truth);
+    out.adds_hypothesis =
+        core::metrics::adds_error(model.points, input.T_scene_model_init, T_cam_truth);
     out.result = mitigation->run(input, config.budget);
-    out.adds_after = core::adds_error(model.points, out.result.T_scene_model, T_cam_truth);
+    out.adds_after = core::metrics::adds_error(model.points, out.result.T_scene_model, T_cam_truth);
     outcomes.push_back(std::move(out));
     progress.tick();
   }
@@ -153,7 +155,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
       load_reconstruction_data(o.data, {static_cast<int>(error_case)}, 32, 16);
   data_hash = data.data_hash;
   const std::size_t n = o.limit > 0 ? std::min(o.limit, data.size()) : data.size();
-  std::vector<std::unique_ptr<core::ModelIndex>> indices(data.model_clouds.size());
+  std::vector<std::unique_ptr<core::registration::ModelIndex>> indices(data.model_clouds.size());
   Progress progress(static_cast<int>(n), 0, true, std::string(mitigation->name()) + " samples");
   std::vector<Outcome> outcomes;
   for (std::size_t i = 0; i < n; ++i) {
@@ -165,7 +167,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
       model[p] = Eigen::Vector3d(cloud[3 * p], cloud[3 * p + 1], cloud[3 * p + 2]);
     if (!indices[static_cast<std::size_t>(m)]) {
       indices[static_cast<std::size_t>(m)] =
-          std::make_unique<core::ModelIndex>(model, registration.index);
+          std::make_unique<core::registration::ModelIndex>(model, registration.index);
     }
     mit::Input input;
     input.model = indices[static_cast<std::size_t>(m)].get();
@@ -199,17 +201,18 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
     const Eigen::Isometry3d T_truth = pose_at(data.T_cam_object, i);
     // Plain ICP from the hypothesis (the estimate that failed), then the mitigation.
     input.T_scene_model =
-        core::icp(*input.model, input.scene, input.T_scene_model_init, input.icp).T_scene_model;
+        core::registration::icp(*input.model, input.scene, input.T_scene_model_init, input.icp)
+            .T_scene_model;
     Outcome out;
     out.id = std::to_string(data.dataset[i]) + "/" + std::to_string(data.sample_index[i]);
     out.object = data.object[i];
-    const core::AlignmentMetrics a = core::alignment_metrics(
+    const core::metrics::AlignmentMetrics a = core::metrics::alignment_metrics(
         input.model->tree(), input.scene.points, input.T_scene_model, input.metrics);
     out.score_before = mit::overlap_score(a, model, input.scene.points, input.T_scene_model);
-    out.adds_before = core::adds_error(model, input.T_scene_model, T_truth);
-    out.adds_hypothesis = core::adds_error(model, input.T_scene_model_init, T_truth);
+    out.adds_before = core::metrics::adds_error(model, input.T_scene_model, T_truth);
+    out.adds_hypothesis = core::metrics::adds_error(model, input.T_scene_model_init, T_truth);
     out.result = mitigation->run(input, config.budget);
-    out.adds_after = core::adds_error(model, out.result.T_scene_model, T_truth);
+    out.adds_after = core::metrics::adds_error(model, out.result.T_scene_model, T_truth);
     outcomes.push_back(std::move(out));
     progress.tick();
   }

@@ -31,7 +31,7 @@ struct PreviewOptions {
 // Paints `depth` into columns [x0, x0 + width) from row y0 of `canvas` on one colour scale for
 // all panels of a row.
 void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, int y0,
-           const core::DepthImage& depth, float lo, float hi) {
+           const core::geometry::DepthImage& depth, float lo, float hi) {
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
       colour_depth(depth.at(u, v), lo, hi,
@@ -69,7 +69,7 @@ int run_preview(const PreviewOptions& options) {
     const sim::Sample stereo =
         sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
     // The colour scale spans the ideal depth, so that errors show as colour shifts.
-    const core::DepthImage& ideal = parametric.clean.depth;
+    const core::geometry::DepthImage& ideal = parametric.clean.depth;
     const auto [lo, hi] = depth_range(ideal);
     const int y0 = row * (h + gap);
     for (int v = 0; v < h; ++v) {

@@ -91,7 +91,7 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
                     const std::vector<std::int64_t>& set, double threshold) {
   const int N = net.points(), M = net.model_points();
   const std::size_t stored = static_cast<std::size_t>(d.stored_points);
-  std::vector<std::unique_ptr<core::ModelIndex>> indices(d.model_clouds.size());
+  std::vector<std::unique_ptr<core::registration::ModelIndex>> indices(d.model_clouds.size());
   SetFigures f;
   for (const std::int64_t k : set) {
     const std::size_t i = static_cast<std::size_t>(k);
@@ -100,8 +100,9 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
         points_of(d.model_clouds[static_cast<std::size_t>(m)].data(),
                   d.model_clouds[static_cast<std::size_t>(m)].size() / 3);
     if (!indices[static_cast<std::size_t>(m)])
-      indices[static_cast<std::size_t>(m)] = std::make_unique<core::ModelIndex>(model);
-    const core::ModelIndex& index = *indices[static_cast<std::size_t>(m)];
+      indices[static_cast<std::size_t>(m)] =
+          std::make_unique<core::registration::ModelIndex>(model);
+    const core::registration::ModelIndex& index = *indices[static_cast<std::size_t>(m)];
     const std::vector<Eigen::Vector3d> scene =
         points_of(d.full_scene.data() + i * stored * 3, stored);
     const std::vector<Eigen::Vector3d> clean =
@@ -110,8 +111,8 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
                             T_truth = pose_at(d.T_cam_object, i);
     // Reconstruct: the network sees the first N points (farthest-point order) and moves all.
     const auto start = std::chrono::steady_clock::now();
-    const std::vector<Eigen::Vector3d> placed =
-        core::transformed(std::vector<Eigen::Vector3d>(model.begin(), model.begin() + M), T_init);
+    const std::vector<Eigen::Vector3d> placed = core::geometry::transformed(
+        std::vector<Eigen::Vector3d>(model.begin(), model.begin() + M), T_init);
     const std::vector<Eigen::Vector3d> rec = net.reconstruct(
         scene, std::vector<Eigen::Vector3d>(scene.begin(), scene.begin() + N), placed);
     f.ms.push_back(
@@ -122,15 +123,16 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
     f.chamfer_after += learning::chamfer_distance(floats_of(rec), clean_f);
     // ICP from the hypothesis on each cloud.
     const auto success = [&](const std::vector<Eigen::Vector3d>& cloud) {
-      core::PointCloud c;
+      core::geometry::PointCloud c;
       c.points = cloud;
-      return core::adds_error(model, core::icp(index, c, T_init).T_scene_model, T_truth) <
-             threshold;
+      return core::metrics::adds_error(model,
+                                       core::registration::icp(index, c, T_init).T_scene_model,
+                                       T_truth) < threshold;
     };
     f.icp_before += success(scene);
     f.icp_after += success(rec);
     f.icp_clean += success(clean);
-    f.hypothesis += core::adds_error(model, T_init, T_truth) < threshold;
+    f.hypothesis += core::metrics::adds_error(model, T_init, T_truth) < threshold;
     ++f.n;
   }
   return f;

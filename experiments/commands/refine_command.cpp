@@ -203,12 +203,12 @@ int refine(const RefineOptions& o) {
   // reported as needing a new view and the pipeline's policy goes on).
   const Method method = o.method == "icp" ? Method::icp : Method::posetriage;
   LoopMethods methods(loop, {method}, scene);
-  std::map<int, std::unique_ptr<core::ModelIndex>> indices;
+  std::map<int, std::unique_ptr<core::registration::ModelIndex>> indices;
 
   std::vector<Refined> results;
   Progress progress(static_cast<int>(hypotheses.size()), 0, !o.quiet, "hypotheses");
   std::size_t loaded = static_cast<std::size_t>(-1);
-  core::DepthImage depth;
+  core::geometry::DepthImage depth;
   for (const Hypothesis& h : hypotheses) {
     const BopImage& image = data.images()[h.image];
     if (h.image != loaded) {
@@ -217,7 +217,9 @@ int refine(const RefineOptions& o) {
     }
     const BopObject& object = data.object(h.obj_id);
     auto& index = indices[h.obj_id];
-    if (!index) index = std::make_unique<core::ModelIndex>(object.points, scene.registration.index);
+    if (!index)
+      index =
+          std::make_unique<core::registration::ModelIndex>(object.points, scene.registration.index);
     Refined r;
     r.h = h;
     r.width = depth.width;
@@ -226,7 +228,7 @@ int refine(const RefineOptions& o) {
     pl::Observation obs;
     obs.model = index.get();
     obs.T_scene_model_init = h.T_init;
-    core::PointCloud crop;
+    core::geometry::PointCloud crop;
     if (o.crop == "mask") {
       if (h.truth == nullptr)
         throw core::InputError(o.hypotheses,
@@ -326,7 +328,7 @@ int refine(const RefineOptions& o) {
       if (o.method == "posetriage") {
         table.add(object, image, r.width, "posetriage", r.T_final, r.h.truth->T_cam_object);
         const bool icp_ok =
-            core::adds_error(object.points, r.T_icp, r.h.truth->T_cam_object) < 0.01;
+            core::metrics::adds_error(object.points, r.T_icp, r.h.truth->T_cam_object) < 0.01;
         if (r.detector_ran) table.add_detection(r.detected, icp_ok);
         table.add_attribution(r.attributed.empty() ? "accepted" : r.attributed);
       }

@@ -42,8 +42,8 @@ struct RegisterOptions {
 struct Problem {
   std::string model_label;
   std::string scene_label;
-  core::PointCloud model;
-  core::PointCloud scene;
+  core::geometry::PointCloud model;
+  core::geometry::PointCloud scene;
   Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
   std::optional<Eigen::Isometry3d> T_truth;
 };
@@ -51,14 +51,15 @@ struct Problem {
 // The built-in example: a YCB cracker box (0.060 x 0.158 x 0.210 m) sampled twice with different
 // seeds, the second copy moved by a known offset (2 cm, 10 degrees) and given 1 mm noise.
 Problem example_problem(const RegisterConfig& config) {
-  const core::TriangleMesh box = core::make_box({0.060, 0.158, 0.210});
+  const core::geometry::TriangleMesh box = core::geometry::make_box({0.060, 0.158, 0.210});
   Problem p;
   p.model_label = "built-in cracker box 0.060 x 0.158 x 0.210 m";
   p.scene_label = "the same box resampled, moved 2 cm / 10 deg, 1 mm noise";
-  p.model = core::sample_surface(box, config.model.points, config.model.seed);
-  const Eigen::Isometry3d T_truth = core::pose_from_axis_angle(
+  p.model = core::geometry::sample_surface(box, config.model.points, config.model.seed);
+  const Eigen::Isometry3d T_truth = core::geometry::pose_from_axis_angle(
       {1.0, 2.0, 3.0}, 10.0 * M_PI / 180.0, Eigen::Vector3d(0.012, -0.010, 0.012));
-  const core::PointCloud resampled = core::sample_surface(box, 2048, config.model.seed + 1);
+  const core::geometry::PointCloud resampled =
+      core::geometry::sample_surface(box, 2048, config.model.seed + 1);
   std::mt19937_64 rng(config.model.seed + 2);
   std::normal_distribution<double> noise(0.0, 0.001);
   for (const auto& q : resampled.points) {
@@ -72,8 +73,8 @@ Problem file_problem(const RegisterOptions& options, const RegisterConfig& confi
   Problem p;
   p.model_label = options.model;
   p.scene_label = options.scene;
-  p.model = core::load_model_points(options.model, config.model.points, config.model.seed);
-  p.scene = core::read_point_cloud(options.scene);
+  p.model = core::io::load_model_points(options.model, config.model.points, config.model.seed);
+  p.scene = core::io::read_point_cloud(options.scene);
   // The scene must keep at least 3 finite points; NaN / Inf ones are dropped by ICP and counted.
   std::size_t finite = 0;
   for (const auto& q : p.scene.points) finite += q.allFinite();
@@ -109,23 +110,24 @@ int run_register(const RegisterOptions& options) {
 
   // Per-model work (cacheable across frames), then the per-frame registration and its metrics.
   const auto prepare_start = std::chrono::steady_clock::now();
-  const core::ModelIndex index(problem.model.points, config.index);
+  const core::registration::ModelIndex index(problem.model.points, config.index);
   const double prepare_ms = ms_since(prepare_start);
-  const core::IcpResult result = core::icp(index, problem.scene, problem.T_init, config.icp);
+  const core::registration::IcpResult result =
+      core::registration::icp(index, problem.scene, problem.T_init, config.icp);
   const auto metrics_start = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> finite_scene;
   for (const auto& q : problem.scene.points) {
     if (q.allFinite()) finite_scene.push_back(q);
   }
-  const core::AlignmentMetrics metrics =
-      core::alignment_metrics(index.tree(), finite_scene, result.T_scene_model, config.metrics);
+  const core::metrics::AlignmentMetrics metrics = core::metrics::alignment_metrics(
+      index.tree(), finite_scene, result.T_scene_model, config.metrics);
   const double metrics_ms = ms_since(metrics_start);
 
   if (options.json) {
     nlohmann::json out = {
         {"T_scene_model", matrix_json(result.T_scene_model)},
         {"converged", result.converged},
-        {"status", std::string(core::to_string(result.status))},
+        {"status", std::string(core::registration::to_string(result.status))},
         {"iterations", result.iterations},
         {"inliers", result.inliers},
         {"rmse", result.rmse},
@@ -145,7 +147,8 @@ int run_register(const RegisterOptions& options) {
     };
     if (problem.T_truth) {
       out["T_truth"] = matrix_json(*problem.T_truth);
-      out["add"] = core::add_error(problem.model.points, result.T_scene_model, *problem.T_truth);
+      out["add"] =
+          core::metrics::add_error(problem.model.points, result.T_scene_model, *problem.T_truth);
     }
     std::cout << out.dump() << "\n";
     return 0;
@@ -154,8 +157,8 @@ int run_register(const RegisterOptions& options) {
   const Eigen::Matrix4d& M = result.T_scene_model.matrix();
   std::printf(
       "\nstatus: %s after %d iterations (%zu of %zu scene points used, %zu NaN/Inf dropped)\n",
-      std::string(core::to_string(result.status)).c_str(), result.iterations, result.scene_points,
-      problem.scene.size(), result.dropped_points);
+      std::string(core::registration::to_string(result.status)).c_str(), result.iterations,
+      result.scene_points, problem.scene.size(), result.dropped_points);
   std::printf("T_scene_model:\n");
   for (int r = 0; r < 4; ++r) {
     std::printf("  [% .6f % .6f % .6f % .6f]\n", M(r, 0), M(r, 1), M(r, 2), M(r, 3));
@@ -170,9 +173,9 @@ int run_register(const RegisterOptions& options) {
   if (problem.T_truth) {
     const Eigen::Isometry3d& T = *problem.T_truth;
     std::printf("error vs known offset: rotation %.3f deg, translation %.3f mm, ADD %.3f mm\n",
-                core::rotation_error(result.T_scene_model, T) * 180.0 / M_PI,
-                core::translation_error(result.T_scene_model, T) * 1e3,
-                core::add_error(problem.model.points, result.T_scene_model, T) * 1e3);
+                core::metrics::rotation_error(result.T_scene_model, T) * 180.0 / M_PI,
+                core::metrics::translation_error(result.T_scene_model, T) * 1e3,
+                core::metrics::add_error(problem.model.points, result.T_scene_model, T) * 1e3);
   }
   return 0;
 }

@@ -36,7 +36,7 @@ struct RenderOptions {
 };
 
 // Depth in millimetres as uint16 (0 = no measurement), as BOP stores it with depth_scale 1.
-std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
+std::vector<std::uint16_t> depth_mm(const core::geometry::DepthImage& depth) {
   std::vector<std::uint16_t> mm(depth.depth.size());
   for (std::size_t i = 0; i < mm.size(); ++i) {
     mm[i] =
@@ -46,7 +46,7 @@ std::vector<std::uint16_t> depth_mm(const core::DepthImage& depth) {
 }
 
 // A colour-mapped preview for people (missing depth is black).
-std::vector<std::uint8_t> depth_preview(const core::DepthImage& depth) {
+std::vector<std::uint8_t> depth_preview(const core::geometry::DepthImage& depth) {
   const auto [lo, hi] = depth_range(depth);
   std::vector<std::uint8_t> rgb(depth.depth.size() * 3, 0);
   for (std::size_t i = 0; i < depth.depth.size(); ++i)
@@ -79,9 +79,9 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
       write_png_rgb(dir + "/" + name, ir->width, ir->height, rgb);
     }
   }
-  core::write_point_cloud(dir + "/scene.ply", s.scene);
-  core::write_point_cloud(dir + "/object.ply", s.target);
-  const core::PinholeCamera& K = s.clean.camera;
+  core::io::write_point_cloud(dir + "/scene.ply", s.scene);
+  core::io::write_point_cloud(dir + "/object.ply", s.target);
+  const core::geometry::PinholeCamera& K = s.clean.camera;
   write_json(dir + "/camera.json", {{"width", K.width},
                                     {"height", K.height},
                                     {"K", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},

@@ -96,9 +96,9 @@ int run_pick(const RunOptions& o) {
   const Eigen::Isometry3d T_cam_world = obs.T_world_scene.inverse();
   if (info.has_truth) {
     trace["estimate"]["adds"] =
-        core::adds_error(model, r.T_scene_model, T_cam_world * info.T_world_object_truth);
+        core::metrics::adds_error(model, r.T_scene_model, T_cam_world * info.T_world_object_truth);
     trace["estimate"]["adds_icp"] =
-        core::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
+        core::metrics::adds_error(model, r.T_icp, T_cam_world * info.T_world_object_truth);
   }
   // Next-best-view may have moved the wrist camera: a simulation grasps from the scene as
   // prepared (a real arm simply starts from where the camera ended).

@@ -1,7 +1,7 @@
 # Component benchmarks: each program measures one part (ICP, rendering, datasets, the robot,
 # grasps, BO-ICP, next-best-view) on its own. Built with the project, run by hand, never as tests.
 add_executable(posetriage_icp_bench icp_bench.cpp)
-target_link_libraries(posetriage_icp_bench PRIVATE posetriage_core posetriage_pcl benchmark::benchmark)
+target_link_libraries(posetriage_icp_bench PRIVATE posetriage_io posetriage_metrics posetriage_registration posetriage_pcl benchmark::benchmark)
 set_target_properties(posetriage_icp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 posetriage_target_defaults(posetriage_icp_bench)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as instantiated by PCL's ICP.

@@ -58,7 +58,7 @@ double mean(const std::vector<double>& values) {
 struct Model {
   std::string name;
   std::vector<Eigen::Vector3d> points;
-  std::unique_ptr<core::ModelIndex> index;
+  std::unique_ptr<core::registration::ModelIndex> index;
 };
 
 int run(const std::string& dir, int wanted, const std::string& config_file) {
@@ -93,7 +93,7 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       const std::vector<float> xyz = file.read<float>(record);
       for (std::size_t k = 0; k + 2 < xyz.size(); k += 3)
         model.points.emplace_back(xyz[k], xyz[k + 1], xyz[k + 2]);
-      model.index = std::make_unique<core::ModelIndex>(model.points);
+      model.index = std::make_unique<core::registration::ModelIndex>(model.points);
       models[static_cast<int>(file.int_attribute(record, "obj_id"))] = std::move(model);
     }
     for (std::size_t i = 0; i < table.size() && done < wanted; ++i) {
@@ -110,15 +110,17 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       const Eigen::Isometry3d T_truth = pose_at(table.T_cam_object, i);
 
       const core::mitigation::Result r = bo.run(input, {});
-      const double before = core::adds_error(model.points, input.T_scene_model, T_truth);
-      const double after = core::adds_error(model.points, r.T_scene_model, T_truth);
+      const double before = core::metrics::adds_error(model.points, input.T_scene_model, T_truth);
+      const double after = core::metrics::adds_error(model.points, r.T_scene_model, T_truth);
       // What the objective says of the truth, and where ICP from the truth ends: a failure with
       // a truth score below the result's is the objective's, not the search's.
       const double truth_score = core::mitigation::overlap_score(
-          core::alignment_metrics(model.index->tree(), input.scene.points, T_truth, input.metrics),
+          core::metrics::alignment_metrics(model.index->tree(), input.scene.points, T_truth,
+                                           input.metrics),
           model.points, input.scene.points, T_truth);
-      const double from_truth = core::adds_error(
-          model.points, core::icp(*model.index, input.scene, T_truth, input.icp).T_scene_model,
+      const double from_truth = core::metrics::adds_error(
+          model.points,
+          core::registration::icp(*model.index, input.scene, T_truth, input.icp).T_scene_model,
           T_truth);
       double search_ms = 0.0;
       // The first step whose ICP result is within 1 cm: how soon the search finds the basin.
@@ -126,7 +128,7 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
       for (std::size_t k = 0; k < r.trace.size(); ++k) {
         search_ms += r.trace[k].ms;
         if (first_good == r.trace.size() &&
-            core::adds_error(model.points, r.trace[k].T_scene_model, T_truth) < 0.01) {
+            core::metrics::adds_error(model.points, r.trace[k].T_scene_model, T_truth) < 0.01) {
           first_good = k;
         }
       }

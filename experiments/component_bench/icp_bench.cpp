@@ -30,13 +30,14 @@
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
+#include "core/io/mesh_io.hpp"
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 
 namespace {
 
-using posetriage::core::PointCloud;
+using posetriage::core::geometry::PointCloud;
 
 constexpr int kPoints = 2048;
 constexpr int kIterations = 30;
@@ -54,27 +55,27 @@ struct Trial {
 // One benchmark case: a shape's model cloud and kTrials scenes with their starts.
 struct Case {
   std::string name;
-  posetriage::core::TriangleMesh mesh;
+  posetriage::core::geometry::TriangleMesh mesh;
   PointCloud model;
   PointCloud dense;  // 20,000 surface points for ADD-S
   std::vector<Trial> trials;
 };
 
-Case make_case(const std::string& name, const posetriage::core::TriangleMesh& mesh) {
+Case make_case(const std::string& name, const posetriage::core::geometry::TriangleMesh& mesh) {
   Case c;
   c.name = name;
   c.mesh = mesh;
-  c.model = posetriage::core::sample_surface(mesh, kPoints, 1);
-  c.dense = posetriage::core::sample_surface(mesh, 20000, 9);
+  c.model = posetriage::core::geometry::sample_surface(mesh, kPoints, 1);
+  c.dense = posetriage::core::geometry::sample_surface(mesh, 20000, 9);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int k = 0; k < kTrials; ++k) {
     // A fresh surface sample at a random orientation 0.6 m in front of the camera, 1 mm noise;
     // the start is 2 cm and 10 deg off along random directions.
     Trial t;
-    const PointCloud resampled = posetriage::core::sample_surface(mesh, kPoints, 100 + k);
-    t.T_truth = posetriage::core::pose_from_xyz_rpy({0.05, -0.02, 0.6}, 3.0 * gauss(rng),
-                                                    3.0 * gauss(rng), 3.0 * gauss(rng));
+    const PointCloud resampled = posetriage::core::geometry::sample_surface(mesh, kPoints, 100 + k);
+    t.T_truth = posetriage::core::geometry::pose_from_xyz_rpy({0.05, -0.02, 0.6}, 3.0 * gauss(rng),
+                                                              3.0 * gauss(rng), 3.0 * gauss(rng));
     for (const auto& p : resampled.points) {
       t.scene.points.push_back(t.T_truth * p +
                                0.001 * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
@@ -82,8 +83,8 @@ Case make_case(const std::string& name, const posetriage::core::TriangleMesh& me
     const Eigen::Vector3d offset =
         Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * 0.02;
     const Eigen::Vector3d axis(gauss(rng), gauss(rng), gauss(rng));
-    t.T_init =
-        t.T_truth * posetriage::core::pose_from_axis_angle(axis, 10.0 * M_PI / 180.0, offset);
+    t.T_init = t.T_truth *
+               posetriage::core::geometry::pose_from_axis_angle(axis, 10.0 * M_PI / 180.0, offset);
     c.trials.push_back(std::move(t));
   }
   return c;
@@ -95,12 +96,12 @@ void report_errors(benchmark::State& state, const Case& c,
   double add = 0.0, add_sq = 0.0, adds = 0.0, rot = 0.0, trans = 0.0;
   for (int k = 0; k < kTrials; ++k) {
     const Eigen::Isometry3d& truth = c.trials[k].T_truth;
-    const double e = posetriage::core::add_error(c.model.points, estimates[k], truth);
+    const double e = posetriage::core::metrics::add_error(c.model.points, estimates[k], truth);
     add += e;
     add_sq += e * e;
-    adds += posetriage::core::adds_error(c.dense.points, estimates[k], truth);
-    rot += posetriage::core::rotation_error(estimates[k], truth);
-    trans += posetriage::core::translation_error(estimates[k], truth);
+    adds += posetriage::core::metrics::adds_error(c.dense.points, estimates[k], truth);
+    rot += posetriage::core::metrics::rotation_error(estimates[k], truth);
+    trans += posetriage::core::metrics::translation_error(estimates[k], truth);
   }
   state.counters["add_mm"] = add / kTrials * 1e3;
   // Spread of ADD over the trials (sample standard deviation).
@@ -112,9 +113,9 @@ void report_errors(benchmark::State& state, const Case& c,
 }
 
 void bm_posetriage(benchmark::State& state, const Case& c,
-                   posetriage::core::CorrespondenceDirection direction) {
-  const posetriage::core::ModelIndex index(c.model.points);
-  posetriage::core::IcpConfig config;
+                   posetriage::core::registration::CorrespondenceDirection direction) {
+  const posetriage::core::registration::ModelIndex index(c.model.points);
+  posetriage::core::registration::IcpConfig config;
   config.max_iterations = kIterations;
   config.translation_tolerance = 0.0;
   config.rotation_tolerance = 0.0;
@@ -126,15 +127,16 @@ void bm_posetriage(benchmark::State& state, const Case& c,
   int k = 0;
   for (auto _ : state) {
     const Trial& t = c.trials[k];
-    const posetriage::core::IcpResult result =
-        posetriage::core::icp(index, t.scene, t.T_init, config);
+    const posetriage::core::registration::IcpResult result =
+        posetriage::core::registration::icp(index, t.scene, t.T_init, config);
     if (result.iterations != kIterations) state.SkipWithError("ICP did not run 30 iterations");
     estimates[k] = result.T_scene_model;
     k = (k + 1) % kTrials;
   }
   for (int j = 0; j < kTrials; ++j) {
     estimates[j] =
-        posetriage::core::icp(index, c.trials[j].scene, c.trials[j].T_init, config).T_scene_model;
+        posetriage::core::registration::icp(index, c.trials[j].scene, c.trials[j].T_init, config)
+            .T_scene_model;
   }
   report_errors(state, c, estimates);
   state.counters["prepare_ms"] = index.build_ms();
@@ -170,7 +172,7 @@ Eigen::Isometry3d pcl_icp(const pcl::PointCloud<pcl::PointXYZ>::Ptr& model_at_in
 void bm_pcl(benchmark::State& state, const Case& c) {
   std::vector<pcl::PointCloud<pcl::PointXYZ>::Ptr> models, scenes;
   for (const Trial& t : c.trials) {
-    models.push_back(to_pcl(posetriage::core::transformed(c.model.points, t.T_init)));
+    models.push_back(to_pcl(posetriage::core::geometry::transformed(c.model.points, t.T_init)));
     scenes.push_back(to_pcl(t.scene.points));
   }
   std::vector<Eigen::Isometry3d> estimates(kTrials);
@@ -188,29 +190,30 @@ void bm_pcl(benchmark::State& state, const Case& c) {
 // pixel), ICP started at the truth with the default settings; how far the estimate wanders off
 // is the bias of the correspondence direction. Mean over six viewpoints.
 void bm_single_view_bias(benchmark::State& state, const Case& c,
-                         posetriage::core::CorrespondenceDirection direction) {
-  const posetriage::core::ModelIndex index(c.model.points);
-  posetriage::core::IcpConfig config;
+                         posetriage::core::registration::CorrespondenceDirection direction) {
+  const posetriage::core::registration::ModelIndex index(c.model.points);
+  posetriage::core::registration::IcpConfig config;
   config.direction = direction;
-  const posetriage::core::PinholeCamera camera;
+  const posetriage::core::geometry::PinholeCamera camera;
   std::vector<PointCloud> views;
   std::vector<Eigen::Isometry3d> truths;
   for (int v = 0; v < 6; ++v) {
-    truths.push_back(
-        posetriage::core::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v, 0.3 + 0.2 * v, 1.0 * v));
-    views.push_back(posetriage::core::back_project(
-        posetriage::core::render_depth(c.mesh, truths.back(), camera), camera));
+    truths.push_back(posetriage::core::geometry::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.5 * v,
+                                                                   0.3 + 0.2 * v, 1.0 * v));
+    views.push_back(posetriage::core::geometry::back_project(
+        posetriage::core::geometry::render_depth(c.mesh, truths.back(), camera), camera));
   }
   double trans = 0.0, adds = 0.0;
   int k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(posetriage::core::icp(index, views[k], truths[k], config));
+    benchmark::DoNotOptimize(
+        posetriage::core::registration::icp(index, views[k], truths[k], config));
     k = (k + 1) % 6;
   }
   for (int v = 0; v < 6; ++v) {
-    const auto r = posetriage::core::icp(index, views[v], truths[v], config);
-    trans += posetriage::core::translation_error(r.T_scene_model, truths[v]) / 6.0;
-    adds += posetriage::core::adds_error(c.dense.points, r.T_scene_model, truths[v]) / 6.0;
+    const auto r = posetriage::core::registration::icp(index, views[v], truths[v], config);
+    trans += posetriage::core::metrics::translation_error(r.T_scene_model, truths[v]) / 6.0;
+    adds += posetriage::core::metrics::adds_error(c.dense.points, r.T_scene_model, truths[v]) / 6.0;
   }
   state.counters["trans_mm"] = trans * 1e3;
   state.counters["adds_mm"] = adds * 1e3;
@@ -218,14 +221,15 @@ void bm_single_view_bias(benchmark::State& state, const Case& c,
 
 std::vector<Case> make_cases(const std::string& ycb_dir) {
   std::vector<Case> cases;
-  cases.push_back(make_case("box_cracker", posetriage::core::make_box({0.060, 0.158, 0.210})));
+  cases.push_back(
+      make_case("box_cracker", posetriage::core::geometry::make_box({0.060, 0.158, 0.210})));
   if (!std::filesystem::is_directory(ycb_dir)) {
     std::fprintf(stderr, "icp_bench: %s not found; YCB mesh cases skipped\n", ycb_dir.c_str());
     return cases;
   }
   for (const char* object : {"003_cracker_box", "005_tomato_soup_can"}) {
     const std::string path = ycb_dir + "/" + object + "/visual.obj";
-    cases.push_back(make_case(std::string("ycb_") + object, posetriage::core::load_mesh(path)));
+    cases.push_back(make_case(std::string("ycb_") + object, posetriage::core::io::load_mesh(path)));
   }
   return cases;
 }
@@ -238,9 +242,9 @@ std::vector<Case> make_bias_cases(const std::string& ycb_dir) {
                              "009_gelatin_box", "010_potted_meat_can", "061_foam_brick"}) {
     Case c;
     c.name = object;
-    c.mesh = posetriage::core::load_mesh(ycb_dir + "/" + object + "/visual.obj");
-    c.model = posetriage::core::sample_surface(c.mesh, kPoints, 1);
-    c.dense = posetriage::core::sample_surface(c.mesh, 20000, 9);
+    c.mesh = posetriage::core::io::load_mesh(ycb_dir + "/" + object + "/visual.obj");
+    c.model = posetriage::core::geometry::sample_surface(c.mesh, kPoints, 1);
+    c.dense = posetriage::core::geometry::sample_surface(c.mesh, 20000, 9);
     cases.push_back(std::move(c));
   }
   return cases;
@@ -261,21 +265,25 @@ int main(int argc, char** argv) {
   }
   static const std::vector<Case> cases = make_cases(ycb_dir);
   for (const Case& c : cases) {
-    benchmark::RegisterBenchmark(("posetriage_scene_to_model/" + c.name).c_str(), bm_posetriage, c,
-                                 posetriage::core::CorrespondenceDirection::scene_to_model)
+    benchmark::RegisterBenchmark(
+        ("posetriage_scene_to_model/" + c.name).c_str(), bm_posetriage, c,
+        posetriage::core::registration::CorrespondenceDirection::scene_to_model)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("posetriage_model_to_scene/" + c.name).c_str(), bm_posetriage, c,
-                                 posetriage::core::CorrespondenceDirection::model_to_scene)
+    benchmark::RegisterBenchmark(
+        ("posetriage_model_to_scene/" + c.name).c_str(), bm_posetriage, c,
+        posetriage::core::registration::CorrespondenceDirection::model_to_scene)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("pcl/" + c.name).c_str(), bm_pcl, c)
         ->Unit(benchmark::kMillisecond);
   }
   static const std::vector<Case> bias_cases = make_bias_cases(ycb_dir);
   for (const Case& c : bias_cases) {
-    for (auto direction : {posetriage::core::CorrespondenceDirection::scene_to_model,
-                           posetriage::core::CorrespondenceDirection::model_to_scene}) {
+    for (auto direction :
+         {posetriage::core::registration::CorrespondenceDirection::scene_to_model,
+          posetriage::core::registration::CorrespondenceDirection::model_to_scene}) {
       benchmark::RegisterBenchmark(
-          ("single_view_bias_" + std::string(posetriage::core::to_string(direction)) + "/" + c.name)
+          ("single_view_bias_" + std::string(posetriage::core::registration::to_string(direction)) +
+           "/" + c.name)
               .c_str(),
           bm_single_view_bias, c, direction)
           ->Unit(benchmark::kMillisecond);

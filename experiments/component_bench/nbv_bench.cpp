@@ -88,10 +88,11 @@ int main(int argc, char** argv) {
       const experiments::Capture capture = experiments::capture_task(backend, info);
       const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
       const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
-      const core::IcpResult icp =
-          core::icp(*model.index, capture.crop, T_cam_world * info.T_world_object_init,
-                    config.registration.icp);
-      const double adds_before = core::adds_error(model.points, icp.T_scene_model, T_cam_truth);
+      const core::registration::IcpResult icp =
+          core::registration::icp(*model.index, capture.crop,
+                                  T_cam_world * info.T_world_object_init, config.registration.icp);
+      const double adds_before =
+          core::metrics::adds_error(model.points, icp.T_scene_model, T_cam_truth);
       ++before.scenes;
       before.success += adds_before < adds_threshold;
       before.visible += sample.visible_fraction;
@@ -113,7 +114,8 @@ int main(int argc, char** argv) {
         input.icp = config.registration.icp;
         input.metrics = config.registration.metrics;
         const mit::Result r = nbv->run(input, mit::Budget{});
-        const double adds_after = core::adds_error(model.points, r.T_scene_model, T_cam_truth);
+        const double adds_after =
+            core::metrics::adds_error(model.points, r.T_scene_model, T_cam_truth);
 
         // Visible fraction in the final wrist view: target pixels over those without the board.
         double visible = -1.0;
@@ -145,7 +147,8 @@ int main(int argc, char** argv) {
           for (const mit::Step& s : r.trace)
             std::printf("\n        %s (%.0f ms)", s.what.c_str(), s.ms);
           // How much of the cloud the estimate was fitted to lies on the target (truth).
-          const core::KdTree truth_tree(core::transformed(model.points, T_cam_truth));
+          const core::geometry::KdTree truth_tree(
+              core::geometry::transformed(model.points, T_cam_truth));
           std::size_t on = 0, board = 0, low = 0;
           const Eigen::Isometry3d T_occ_world =
               sample.spec.occluders.empty() ? Eigen::Isometry3d::Identity()
@@ -159,9 +162,9 @@ int main(int argc, char** argv) {
             board += ((T_occ_world * w).cwiseAbs() - half).maxCoeff() < 0.005;
             low += w.z() < 0.01;
           }
-          std::printf("\n        board %zu, below 1 cm %zu; estimate ADD-S from init %.1f mm",
-                      board, low,
-                      1e3 * core::adds_error(model.points, input.T_scene_model_init, T_cam_truth));
+          std::printf(
+              "\n        board %zu, below 1 cm %zu; estimate ADD-S from init %.1f mm", board, low,
+              1e3 * core::metrics::adds_error(model.points, input.T_scene_model_init, T_cam_truth));
           std::printf("\n        cloud: %zu points, %.1f %% within 5 mm of the true surface",
                       r.scene.size(), 100.0 * on / std::max<std::size_t>(1, r.scene.size()));
         }

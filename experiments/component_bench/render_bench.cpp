@@ -67,7 +67,7 @@ void bm_sensor(benchmark::State& state) {
 
 void bm_back_projection(benchmark::State& state) {
   const sim::LabeledView camera = world().render(false);
-  core::PointCloud points;
+  core::geometry::PointCloud points;
   std::vector<std::int32_t> ids;
   for (auto _ : state) {
     sim::back_project_labeled(camera.depth, camera.object_id, camera.camera, points, ids);
@@ -78,13 +78,13 @@ void bm_back_projection(benchmark::State& state) {
 // The whole frame: camera (RGB + depth + ids) and projector views, sensor, back-projection.
 void bm_frame(benchmark::State& state) {
   const sim::DepthSensorConfig config;
-  core::PointCloud points;
+  core::geometry::PointCloud points;
   std::vector<std::int32_t> ids;
   std::uint64_t seed = 0;
   for (auto _ : state) {
     const sim::LabeledView camera = world().render(true);
     const sim::LabeledView projector = world().render(false, true, true);
-    const core::DepthImage depth = sim::apply_depth_sensor(
+    const core::geometry::DepthImage depth = sim::apply_depth_sensor(
         camera.depth, camera.camera, &projector.depth,
         camera.T_world_cam.inverse() * projector.T_world_cam, config, ++seed);
     sim::back_project_labeled(depth, camera.object_id, camera.camera, points, ids);
@@ -104,7 +104,7 @@ void bm_stereo(benchmark::State& state, const std::string& preset_name) {
   spec.camera.ir_baseline = preset.baseline;
   sim::SimWorld stereo_world(spec);
   stereo_world.settle(1.0);
-  const core::PinholeCamera camera = stereo_world.render(false).camera;
+  const core::geometry::PinholeCamera camera = stereo_world.render(false).camera;
   sim::StereoSensorConfig config;
   config.matcher.threads = static_cast<int>(state.range(0));
   // One frame first: the IR renderer's context and the matcher's working memory are made once

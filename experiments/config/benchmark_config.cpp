@@ -129,7 +129,7 @@ BenchmarkConfig read(YamlReader root) {
   }
   {
     YamlReader g = root.section("global_registration");
-    core::GlobalRegistrationConfig& r = c.global_registration;
+    core::registration::GlobalRegistrationConfig& r = c.global_registration;
     g.read("voxel_size", r.voxel_size)
         .read("normal_radius", r.normal_radius)
         .read("feature_radius", r.feature_radius);
@@ -141,7 +141,7 @@ BenchmarkConfig read(YamlReader root) {
     g.read("min_scene_points", r.min_scene_points).read("refine", r.refine_enabled);
     g.read("refine_max_correspondence_distance", r.refine.max_correspondence_distance);
     try {
-      core::validate(r);
+      core::registration::validate(r);
     } catch (const core::InputError& e) {
       // "GlobalRegistrationConfig.feature_radius" -> the key as the file spells it.
       std::string key = e.where().substr(e.where().rfind('.') + 1);

@@ -54,7 +54,7 @@ struct BenchmarkConfig {
   std::string mitigation_config = "configs/mitigation.yaml";
   core::pipeline::PipelineConfig
       pipeline;  ///< rounds and policies (icp, metrics, budget: from the other configs)
-  core::GlobalRegistrationConfig global_registration;  ///< the FPFH + RANSAC baseline
+  core::registration::GlobalRegistrationConfig global_registration;  ///< the FPFH + RANSAC baseline
   // scoring
   double adds_threshold = 0.01;  ///< m: an estimate "within ADD-S" (reported beside grasp success)
   double auc_max = 0.10;  ///< m: the ADD-S accuracy curve's range for its AUC (PoseCNN's 10 cm)

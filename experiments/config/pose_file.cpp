@@ -61,7 +61,7 @@ Eigen::Isometry3d read_pose(YamlReader& root) {
       root.fail("matrix", "last row must be 0 0 0 1");
     }
     const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-    if (!core::is_rotation(R, kRotationTolerance)) {
+    if (!core::geometry::is_rotation(R, kRotationTolerance)) {
       std::ostringstream os;
       os << "rotation part is not orthonormal with det +1 (|R^T R - I| = "
          << (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff()
@@ -82,7 +82,7 @@ Eigen::Isometry3d read_pose(YamlReader& root) {
       os << "must be a unit quaternion, its norm is " << q_xyzw.norm();
       root.fail("rotation_xyzw", os.str());
     }
-    T = core::pose_from_translation_quaternion(Eigen::Vector3d(t[0], t[1], t[2]), q_xyzw);
+    T = core::geometry::pose_from_translation_quaternion(Eigen::Vector3d(t[0], t[1], t[2]), q_xyzw);
   }
   return T;
 }

@@ -8,10 +8,11 @@ namespace posetriage::experiments {
 
 namespace {
 
-core::CorrespondenceDirection parse_direction(YamlReader& r, const std::string& text) {
-  for (auto d : {core::CorrespondenceDirection::scene_to_model,
-                 core::CorrespondenceDirection::model_to_scene}) {
-    if (text == core::to_string(d)) return d;
+core::registration::CorrespondenceDirection parse_direction(YamlReader& r,
+                                                            const std::string& text) {
+  for (auto d : {core::registration::CorrespondenceDirection::scene_to_model,
+                 core::registration::CorrespondenceDirection::model_to_scene}) {
+    if (text == core::registration::to_string(d)) return d;
   }
   r.fail("direction", "must be scene_to_model or model_to_scene, got '" + text + "'");
 }
@@ -20,9 +21,9 @@ core::CorrespondenceDirection parse_direction(YamlReader& r, const std::string& 
 
 void read_register_sections(YamlReader& root, RegisterConfig& config) {
   YamlReader icp = root.section("icp");
-  core::IcpConfig& c = config.icp;
+  core::registration::IcpConfig& c = config.icp;
   int min_correspondences = static_cast<int>(c.min_correspondences);
-  std::string direction(core::to_string(c.direction));
+  std::string direction(core::registration::to_string(c.direction));
   icp.read("max_correspondence_distance", c.max_correspondence_distance)
       .read("max_iterations", c.max_iterations)
       .read("translation_tolerance", c.translation_tolerance)
@@ -52,7 +53,7 @@ void read_register_sections(YamlReader& root, RegisterConfig& config) {
   icp.finish();
 
   YamlReader index = root.section("model_index");
-  core::ModelIndexConfig& m = config.index;
+  core::registration::ModelIndexConfig& m = config.index;
   int max_cells = static_cast<int>(m.max_grid_cells);
   index.read("grid_resolution", m.grid_resolution)
       .read("grid_margin", m.grid_margin)
@@ -67,7 +68,7 @@ void read_register_sections(YamlReader& root, RegisterConfig& config) {
   index.finish();
 
   YamlReader metrics = root.section("metrics");
-  core::AlignmentMetricsConfig& a = config.metrics;
+  core::metrics::AlignmentMetricsConfig& a = config.metrics;
   metrics.read("fitness_threshold_1", a.fitness_threshold_1)
       .read("fitness_threshold_2", a.fitness_threshold_2)
       .read("rmse_inlier_threshold", a.rmse_inlier_threshold);
@@ -98,7 +99,7 @@ RegisterConfig load_register_config(const std::string& file) {
 std::string to_yaml(const RegisterConfig& config) {
   std::ostringstream os;
   os.precision(10);
-  const core::IcpConfig& c = config.icp;
+  const core::registration::IcpConfig& c = config.icp;
   os << "icp:\n"
      << "  max_correspondence_distance: " << c.max_correspondence_distance << "\n"
      << "  max_iterations: " << c.max_iterations << "\n"
@@ -107,13 +108,13 @@ std::string to_yaml(const RegisterConfig& config) {
      << "  relative_rmse_tolerance: " << c.relative_rmse_tolerance << "\n"
      << "  voxel_size: " << c.voxel_size << "\n"
      << "  min_correspondences: " << c.min_correspondences << "\n"
-     << "  direction: " << core::to_string(c.direction) << "\n";
-  const core::ModelIndexConfig& m = config.index;
+     << "  direction: " << core::registration::to_string(c.direction) << "\n";
+  const core::registration::ModelIndexConfig& m = config.index;
   os << "model_index:\n"
      << "  grid_resolution: " << m.grid_resolution << "\n"
      << "  grid_margin: " << m.grid_margin << "\n"
      << "  max_grid_cells: " << m.max_grid_cells << "\n";
-  const core::AlignmentMetricsConfig& a = config.metrics;
+  const core::metrics::AlignmentMetricsConfig& a = config.metrics;
   os << "metrics:\n"
      << "  fitness_threshold_1: " << a.fitness_threshold_1 << "\n"
      << "  fitness_threshold_2: " << a.fitness_threshold_2 << "\n"

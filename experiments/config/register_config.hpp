@@ -17,9 +17,9 @@ struct ModelSamplingConfig {
 
 /// Everything `posetriage register` is configured with (configs/icp.yaml).
 struct RegisterConfig {
-  core::IcpConfig icp;
-  core::ModelIndexConfig index;
-  core::AlignmentMetricsConfig metrics;
+  core::registration::IcpConfig icp;
+  core::registration::ModelIndexConfig index;
+  core::metrics::AlignmentMetricsConfig metrics;
   ModelSamplingConfig model;
 };
 

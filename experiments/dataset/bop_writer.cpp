@@ -50,7 +50,7 @@ json symmetry(const Eigen::Matrix3d& R) {
 }
 
 // Binary PLY of the mesh scaled to millimetres.
-std::string ply_mm(const core::TriangleMesh& mesh) {
+std::string ply_mm(const core::geometry::TriangleMesh& mesh) {
   std::string out =
       "ply\nformat binary_little_endian 1.0\ncomment posetriage object model, millimetres\n";
   out += "element vertex " + std::to_string(mesh.vertices.size()) +
@@ -80,7 +80,7 @@ double diameter_mm(const std::vector<Eigen::Vector3d>& vertices) {
   std::vector<Eigen::Vector3d> v = vertices;
   if (v.size() > 3000) {
     std::vector<Eigen::Vector3d> picked;
-    for (std::size_t i : core::farthest_point_sampling(vertices, 3000))
+    for (std::size_t i : core::geometry::farthest_point_sampling(vertices, 3000))
       picked.push_back(vertices[i]);
     v.swap(picked);
   }
@@ -129,7 +129,7 @@ void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& m
   json info = json::object();
   for (const BopModel& m : models) {
     write_file_atomic((dir / ("obj_" + number6(m.obj_id) + ".ply")).string(), ply_mm(m.mesh));
-    const Eigen::AlignedBox3d box = core::bounds(m.mesh.vertices);
+    const Eigen::AlignedBox3d box = core::geometry::bounds(m.mesh.vertices);
     json entry = {{"diameter", diameter_mm(m.mesh.vertices)}, {"min_x", 1000.0 * box.min().x()},
                   {"min_y", 1000.0 * box.min().y()},          {"min_z", 1000.0 * box.min().z()},
                   {"size_x", 1000.0 * box.sizes().x()},       {"size_y", 1000.0 * box.sizes().y()},
@@ -160,7 +160,7 @@ void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& m
   write_file_atomic((dir / "models_info.json").string(), info.dump(2) + "\n");
 }
 
-void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& K,
+void write_bop_camera(const std::string& bop_dir, const core::geometry::PinholeCamera& K,
                       double depth_scale) {
   fs::create_directories(bop_dir);
   const json camera = {{"cx", K.cx},      {"cy", K.cy}, {"depth_scale", depth_scale},
@@ -184,7 +184,7 @@ BopSceneWriter::BopSceneWriter(std::string folder, double depth_scale,
 }
 
 void BopSceneWriter::add(int im_id, const sim::Sample& s) {
-  const core::PinholeCamera& K = s.clean.camera;
+  const core::geometry::PinholeCamera& K = s.clean.camera;
   const int w = K.width, h = K.height;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
   const std::string im = number6(im_id);

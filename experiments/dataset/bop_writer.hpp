@@ -18,7 +18,7 @@ namespace posetriage::experiments {
 struct BopModel {
   int obj_id = 0;
   const scenes::ObjectSpec* spec = nullptr;
-  core::TriangleMesh mesh;
+  core::geometry::TriangleMesh mesh;
 };
 
 /// Writes `models/obj_XXXXXX.ply` (millimetres) and `models/models_info.json` (diameter, min and
@@ -26,7 +26,7 @@ struct BopModel {
 void write_bop_models(const std::string& bop_dir, const std::vector<BopModel>& models);
 
 /// Writes `camera.json` (intrinsics, depth_scale) under `bop_dir` atomically.
-void write_bop_camera(const std::string& bop_dir, const core::PinholeCamera& camera,
+void write_bop_camera(const std::string& bop_dir, const core::geometry::PinholeCamera& camera,
                       double depth_scale);
 
 /// One BOP scene folder being filled: rgb/, depth/ (uint16, value x depth_scale = mm), mask/,

@@ -61,8 +61,8 @@ constexpr std::uint64_t kDrawStream = 16;  // sample.cpp's streams are 0-5
 struct ObjectModel {
   BopModel bop;
   std::vector<Eigen::Vector3d> points;  // model cloud P_M (object frame)
-  std::unique_ptr<core::ModelIndex> index;
-  std::unique_ptr<core::KdTree> tree;
+  std::unique_ptr<core::registration::ModelIndex> index;
+  std::unique_ptr<core::geometry::KdTree> tree;
 };
 
 // Case and target of sample i, from its own stream (independent of the split).
@@ -103,8 +103,9 @@ class Generation {
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
       m->points = model_cloud(m->bop.mesh, config_.registration.model);
-      m->index = std::make_unique<core::ModelIndex>(m->points, config_.registration.index);
-      m->tree = std::make_unique<core::KdTree>(m->points);
+      m->index =
+          std::make_unique<core::registration::ModelIndex>(m->points, config_.registration.index);
+      m->tree = std::make_unique<core::geometry::KdTree>(m->points);
       by_name_[name] = &m->bop;
       models_[name] = std::move(m);
     }
@@ -211,16 +212,16 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   }
   const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
   std::size_t crop_points = 0;
-  const core::PointCloud scene =
+  const core::geometry::PointCloud scene =
       core::pipeline::target_cloud(s.target, target_cloud_config(config_.dataset), &crop_points);
   if (scene.size() < n) return reject(RejectReason::few_points);
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
-  const core::PointCloud clean =
-      core::select(s.clean_target, core::farthest_point_sampling(s.clean_target.points, n));
+  const core::geometry::PointCloud clean = core::geometry::select(
+      s.clean_target, core::geometry::farthest_point_sampling(s.clean_target.points, n));
   lap(timing_.clouds);
-  const core::IcpResult icp =
-      core::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
-  const core::AlignmentMetrics a = core::alignment_metrics(
+  const core::registration::IcpResult icp =
+      core::registration::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
+  const core::metrics::AlignmentMetrics a = core::metrics::alignment_metrics(
       *model.tree, scene.points, icp.T_scene_model, config_.registration.metrics);
   lap(timing_.icp);
   std::int8_t grasp_outcome = -1;
@@ -240,7 +241,7 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   lap(timing_.images);
   ++timing_.samples;
 
-  const auto put_cloud = [](std::vector<float>& column, const core::PointCloud& cloud) {
+  const auto put_cloud = [](std::vector<float>& column, const core::geometry::PointCloud& cloud) {
     for (const auto& p : cloud.points) {
       for (int k = 0; k < 3; ++k) column.push_back(static_cast<float>(p[k]));
     }
@@ -265,10 +266,10 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   table.d_model_scene.push_back(a.d_model_scene);
   table.d_scene_model.push_back(a.d_scene_model);
   table.chamfer.push_back(a.chamfer);
-  table.add.push_back(core::add_error(model.points, icp.T_scene_model, s.T_cam_object));
-  table.adds.push_back(core::adds_error(model.points, icp.T_scene_model, s.T_cam_object));
+  table.add.push_back(core::metrics::add_error(model.points, icp.T_scene_model, s.T_cam_object));
+  table.adds.push_back(core::metrics::adds_error(model.points, icp.T_scene_model, s.T_cam_object));
   table.adds_hypothesis.push_back(
-      core::adds_error(model.points, s.T_cam_object_init, s.T_cam_object));
+      core::metrics::adds_error(model.points, s.T_cam_object_init, s.T_cam_object));
   table.visible_fraction.push_back(s.visible_fraction);
   table.icp_converged.push_back(icp.converged ? 1 : 0);
   table.icp_iterations.push_back(icp.iterations);

@@ -9,7 +9,7 @@
 namespace posetriage::experiments {
 
 /// Smallest and largest valid depth of an image (m); (1e9, 0) if it has none.
-inline std::pair<float, float> depth_range(const core::DepthImage& depth) {
+inline std::pair<float, float> depth_range(const core::geometry::DepthImage& depth) {
   float lo = 1e9f, hi = 0.0f;
   for (float z : depth.depth) {
     if (z > 0.0f) lo = std::min(lo, z), hi = std::max(hi, z);

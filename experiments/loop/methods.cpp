@@ -21,7 +21,7 @@ namespace mit = core::mitigation;
 /// The global-registration baseline per object, its model features computed once.
 class GlobalRegistrations {
  public:
-  explicit GlobalRegistrations(core::GlobalRegistrationConfig config)
+  explicit GlobalRegistrations(core::registration::GlobalRegistrationConfig config)
       : config_(std::move(config)) {}
 
   pl::TriageResult run(const pl::Observation& obs, const scenes::ObjectSpec& object,
@@ -29,16 +29,18 @@ class GlobalRegistrations {
     auto& g = by_object_[object.name];
     if (!g) {
       // Dense enough for every voxel of the surface to hold several points, with face normals.
-      const core::PointCloud model = core::sample_surface(scenes::surface_mesh(object), 8000, 1);
-      g = std::make_unique<core::GlobalRegistration>(model.points, model.normals, config_);
+      const core::geometry::PointCloud model =
+          core::geometry::sample_surface(scenes::surface_mesh(object), 8000, 1);
+      g = std::make_unique<core::registration::GlobalRegistration>(model.points, model.normals,
+                                                                   config_);
     }
-    const core::GlobalRegistrationResult r =
+    const core::registration::GlobalRegistrationResult r =
         g->register_scene(obs.scene, static_cast<std::uint32_t>(seed));
     pl::TriageResult out;
     out.decision = r.found ? pl::Decision::grasp : pl::Decision::give_up;
     out.reason = r.found ? "FPFH + RANSAC, inlier fraction " + std::to_string(r.inlier_fraction) +
                                (r.refined ? ", refined by ICP" : "")
-                         : std::string(core::to_string(r.status)) + ": " + r.message;
+                         : std::string(core::registration::to_string(r.status)) + ": " + r.message;
     out.T_scene_model = r.T_scene_model;
     out.T_icp = r.T_scene_model;
     out.ms.registration = r.features_ms + r.ransac_ms;
@@ -48,8 +50,8 @@ class GlobalRegistrations {
   }
 
  private:
-  core::GlobalRegistrationConfig config_;
-  std::map<std::string, std::unique_ptr<core::GlobalRegistration>> by_object_;
+  core::registration::GlobalRegistrationConfig config_;
+  std::map<std::string, std::unique_ptr<core::registration::GlobalRegistration>> by_object_;
 };
 
 namespace {

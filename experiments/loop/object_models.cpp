@@ -4,9 +4,10 @@
 
 namespace posetriage::experiments {
 
-std::vector<Eigen::Vector3d> model_cloud(const core::TriangleMesh& mesh,
+std::vector<Eigen::Vector3d> model_cloud(const core::geometry::TriangleMesh& mesh,
                                          const ModelSamplingConfig& sampling) {
-  return core::sample_surface(mesh, static_cast<std::size_t>(sampling.points), sampling.seed)
+  return core::geometry::sample_surface(mesh, static_cast<std::size_t>(sampling.points),
+                                        sampling.seed)
       .points;
 }
 
@@ -18,7 +19,7 @@ const ObjectModel& ObjectModels::get(const std::string& name) {
   if (!m.index) {
     m.spec = &catalog_.find(name);
     m.points = model_cloud(scenes::surface_mesh(*m.spec), sampling_);
-    m.index = std::make_unique<core::ModelIndex>(m.points, index_);
+    m.index = std::make_unique<core::registration::ModelIndex>(m.points, index_);
   }
   return m;
 }

@@ -18,14 +18,14 @@ namespace posetriage::experiments {
 
 /// The model cloud of a mesh: `sampling.points` area-uniform surface samples drawn with
 /// `sampling.seed`, the same points for the training data and for serving.
-std::vector<Eigen::Vector3d> model_cloud(const core::TriangleMesh& mesh,
+std::vector<Eigen::Vector3d> model_cloud(const core::geometry::TriangleMesh& mesh,
                                          const ModelSamplingConfig& sampling);
 
 /// One object's model cloud and its index.
 struct ObjectModel {
   const scenes::ObjectSpec* spec = nullptr;
   std::vector<Eigen::Vector3d> points;
-  std::unique_ptr<core::ModelIndex> index;
+  std::unique_ptr<core::registration::ModelIndex> index;
 };
 
 /// The models of a catalog's objects, each built the first time it is asked for.
@@ -40,7 +40,7 @@ class ObjectModels {
  private:
   const scenes::ObjectCatalog& catalog_;
   ModelSamplingConfig sampling_;
-  core::ModelIndexConfig index_;
+  core::registration::ModelIndexConfig index_;
   std::map<std::string, ObjectModel> models_;
 };
 

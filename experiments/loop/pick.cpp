@@ -22,14 +22,14 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   c.full_scene = robot::frame_points(frame);
   c.T_world_cam = frame.T_world_cam;
   const auto start = std::chrono::steady_clock::now();
-  c.crop = core::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
+  c.crop = core::geometry::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
   c.crop_ms = core::ms_since(start);
   return c;
 }
 
 pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
-                        const core::ModelIndex& model, const SceneConfig& scene_config,
-                        double* target_cloud_ms) {
+                        const core::registration::ModelIndex& model,
+                        const SceneConfig& scene_config, double* target_cloud_ms) {
   const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
   pl::Observation obs;
   obs.model = &model;
@@ -44,7 +44,7 @@ pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
 }
 
 core::mitigation::Input mitigation_input(const Capture& capture, const robot::SceneInfo& info,
-                                         const core::ModelIndex& model) {
+                                         const core::registration::ModelIndex& model) {
   const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
   core::mitigation::Input input;
   input.model = &model;

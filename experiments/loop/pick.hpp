@@ -20,8 +20,8 @@ namespace posetriage::experiments {
 
 /// One frame of the scene camera for a task (scene frame = the camera's).
 struct Capture {
-  core::PointCloud full_scene;  ///< every valid pixel, back-projected
-  core::PointCloud crop;        ///< the points inside the task's region (task_region)
+  core::geometry::PointCloud full_scene;  ///< every valid pixel, back-projected
+  core::geometry::PointCloud crop;        ///< the points inside the task's region (task_region)
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   double crop_ms = 0.0;  ///< computation of `crop` from the frame (not the capture itself)
 };
@@ -34,13 +34,14 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info);
 /// data was (target_cloud_config of the scene config), the task's hypothesis in the camera frame.
 /// `target_cloud_ms` (optional) gets the computation time of the target cloud.
 core::pipeline::Observation observe(const Capture& capture, const robot::SceneInfo& info,
-                                    const core::ModelIndex& model, const SceneConfig& scene_config,
+                                    const core::registration::ModelIndex& model,
+                                    const SceneConfig& scene_config,
                                     double* target_cloud_ms = nullptr);
 
 /// A mitigation's input on the raw crop of `capture` (no resampling), the estimate still the
 /// hypothesis and no attribution: the caller sets those.
 core::mitigation::Input mitigation_input(const Capture& capture, const robot::SceneInfo& info,
-                                         const core::ModelIndex& model);
+                                         const core::registration::ModelIndex& model);
 
 /// One pick on a robot: built (prepared) by the caller, captured here.
 class Pick {

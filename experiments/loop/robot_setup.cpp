@@ -37,8 +37,8 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const Scene
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");
 }
 
-core::CropRegion task_region(const robot::SceneInfo& info) {
-  core::CropRegion region;
+core::geometry::CropRegion task_region(const robot::SceneInfo& info) {
+  core::geometry::CropRegion region;
   region.centre = info.region_centre;
   region.radius = info.region_radius;
   region.z_min = info.region_z_min;

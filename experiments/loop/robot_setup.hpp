@@ -34,6 +34,6 @@ robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& reque
 void use_validated_grasps(const scenes::ObjectSpec& object, const RobotSettings& settings);
 
 /// The workspace crop of the task a backend set: the cylinder over the target's footprint.
-core::CropRegion task_region(const robot::SceneInfo& info);
+core::geometry::CropRegion task_region(const robot::SceneInfo& info);
 
 }  // namespace posetriage::experiments

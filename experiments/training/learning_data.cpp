@@ -56,7 +56,7 @@ class UpVectors {
 
 // A stored model cloud P_M (/models/obj_XXXXXX, object frame) as the residual channel uses it.
 struct StoredModel {
-  std::unique_ptr<core::KdTree> tree;
+  std::unique_ptr<core::geometry::KdTree> tree;
   double diameter = 0.0;  // m
 };
 
@@ -77,9 +77,9 @@ const StoredModel& stored_model(std::map<std::string, StoredModel>& models, cons
   if (cloud.size() % 3 != 0 || points.size() < 2)
     fail(std::string(record) + " is not a model cloud of at least 2 points [M, 3]");
   StoredModel m;
-  m.diameter = core::point_set_diameter(points);
+  m.diameter = core::geometry::point_set_diameter(points);
   if (!(m.diameter > 0.0)) fail(std::string(record) + ": the model cloud has no extent");
-  m.tree = std::make_unique<core::KdTree>(std::move(points));
+  m.tree = std::make_unique<core::geometry::KdTree>(std::move(points));
   return models.emplace(name, std::move(m)).first->second;
 }
 
@@ -165,7 +165,7 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
         const auto name = names.find(t.object_id[i]);
         if (name == names.end())
           fail("object_id " + std::to_string(t.object_id[i]) + " has no /models record");
-        core::AlignmentMetrics metrics;
+        core::metrics::AlignmentMetrics metrics;
         metrics.fitness_1 = t.fitness_1[i];
         metrics.fitness_2 = t.fitness_2[i];
         metrics.rmse_inlier = t.rmse_inlier[i];

@@ -98,7 +98,7 @@ TEST_F(CatalogGraspTest, ValidatedGraspsLeadThePlanUnlessTurnedOff) {
   cube.name = "cube5";
   cube.shape = scenes::ShapeKind::mesh;
   cube.visual_mesh = cube.collision_mesh = dir.file("cube5.obj");
-  testing::write_obj(cube.visual_mesh, core::make_box(Eigen::Vector3d::Constant(0.05)));
+  testing::write_obj(cube.visual_mesh, core::geometry::make_box(Eigen::Vector3d::Constant(0.05)));
   cube.mass = 0.1;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(0.0, 0.0, 0.025);

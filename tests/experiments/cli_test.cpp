@@ -63,13 +63,14 @@ RunResult run_in_source(const std::string& args) { return run(args, POSETRIAGE_S
 class RegisterFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    const core::TriangleMesh box = core::make_box({0.060, 0.158, 0.210});
+    const core::geometry::TriangleMesh box = core::geometry::make_box({0.060, 0.158, 0.210});
     testing::write_obj(dir_.file("box.obj"), box);
-    truth_ = core::pose_from_xyz_rpy({0.02, -0.01, 0.6}, 0.3, 0.2, -0.5);
-    core::write_point_cloud(dir_.file("scene.ply"),
-                            core::transformed(core::sample_surface(box, 5000, 7), truth_));
+    truth_ = core::geometry::pose_from_xyz_rpy({0.02, -0.01, 0.6}, 0.3, 0.2, -0.5);
+    core::io::write_point_cloud(
+        dir_.file("scene.ply"),
+        core::geometry::transformed(core::geometry::sample_surface(box, 5000, 7), truth_));
     const Eigen::Isometry3d init =
-        truth_ * core::pose_from_axis_angle({1, 1, 0}, 0.17, {0.02, 0, 0});
+        truth_ * core::geometry::pose_from_axis_angle({1, 1, 0}, 0.17, {0.02, 0, 0});
     std::ostringstream pose;
     pose.precision(17);
     pose << "matrix: [";
@@ -141,7 +142,7 @@ TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
     for (int c = 0; c < 4; ++c) M(row, c) = j.at("T_scene_model").at(row).at(c).get<double>();
   }
   const Eigen::Isometry3d T(M);
-  EXPECT_LT(core::rotation_angle_between(T.linear(), truth_.linear()), 0.01);
+  EXPECT_LT(core::geometry::rotation_angle_between(T.linear(), truth_.linear()), 0.01);
   EXPECT_LT((T.translation() - truth_.translation()).norm(), 0.002);
   EXPECT_GT(j.at("fitness_1cm").get<double>(), 0.95);
   EXPECT_GT(j.at("icp_ms").get<double>(), 0.0);
@@ -152,8 +153,9 @@ TEST_F(RegisterFiles, JsonHasEveryFieldAndTheRightPose) {
 }
 
 TEST_F(RegisterFiles, ModelMayBeAPointCloud) {
-  core::write_point_cloud(file("model.pcd"),
-                          core::sample_surface(core::make_box({0.060, 0.158, 0.210}), 2048, 1));
+  core::io::write_point_cloud(
+      file("model.pcd"),
+      core::geometry::sample_surface(core::geometry::make_box({0.060, 0.158, 0.210}), 2048, 1));
   const RunResult r = run("register --model " + file("model.pcd") + " --scene " +
                           file("scene.ply") + " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -166,17 +168,17 @@ TEST_F(RegisterFiles, BadInputsGiveOneClearMessage) {
   expect_error("register --model " + file("absent.obj") + scene, file("absent.obj"));
   expect_error("register" + model + " --scene " + file("absent.ply"), file("absent.ply"));
 
-  core::write_point_cloud(file("empty.ply"), core::PointCloud{});
+  core::io::write_point_cloud(file("empty.ply"), core::geometry::PointCloud{});
   expect_error("register" + model + " --scene " + file("empty.ply"), "empty");
 
-  core::PointCloud nan_cloud;
+  core::geometry::PointCloud nan_cloud;
   nan_cloud.points.assign(10, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-  core::write_point_cloud(file("nan.pcd"), nan_cloud);
+  core::io::write_point_cloud(file("nan.pcd"), nan_cloud);
   expect_error("register" + model + " --scene " + file("nan.pcd"), "all 10 points are NaN");
 
-  core::PointCloud two;
+  core::geometry::PointCloud two;
   two.points = {{0, 0, 0}, {0.1, 0, 0}};
-  core::write_point_cloud(file("two.ply"), two);
+  core::io::write_point_cloud(file("two.ply"), two);
   expect_error("register" + model + " --scene " + file("two.ply"), "at least 3");
 
   expect_error("register --model " + file("nan.pcd") + scene, "at least 3");
@@ -328,10 +330,10 @@ TEST(Cli, MessagesShowTheRealValueAndCause) {
 }
 
 TEST_F(RegisterFiles, FarAwayScenePointsAreHarmless) {
-  core::PointCloud scene = core::read_point_cloud(file("scene.ply"));
+  core::geometry::PointCloud scene = core::io::read_point_cloud(file("scene.ply"));
   scene.points.emplace_back(1e8, 0.0, 0.0);
   scene.points.emplace_back(-3e37, 1e30, 0.0);
-  core::write_point_cloud(file("far_points.pcd"), scene);
+  core::io::write_point_cloud(file("far_points.pcd"), scene);
   const RunResult r = run("register --model " + file("box.obj") + " --scene " +
                           file("far_points.pcd") + " --init " + file("init.yaml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -354,7 +356,7 @@ TEST(RenderCli, EveryCaseWritesEveryFile) {
     const nlohmann::json gt = nlohmann::json::parse(in);
     EXPECT_EQ(gt.at("case").get<std::string>(), c);
     EXPECT_EQ(gt.at("T_cam_object").size(), 4u);
-    EXPECT_GT(core::read_point_cloud(out + "/object.ply").size(), 1000u);
+    EXPECT_GT(core::io::read_point_cloud(out + "/object.ply").size(), 1000u);
   }
 }
 
@@ -384,7 +386,7 @@ TEST(RenderCli, StereoSensorWritesTheIrPair) {
   for (const char* f : {"ir_left.png", "ir_right.png", "depth.png", "object.ply", "gt.json"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(dir.file("stereo") + "/" + f)) << f;
   }
-  EXPECT_GT(core::read_point_cloud(dir.file("stereo") + "/object.ply").size(), 1000u);
+  EXPECT_GT(core::io::read_point_cloud(dir.file("stereo") + "/object.ply").size(), 1000u);
   const RunResult bad = run("render --sensor lidar --out " + dir.file("bad"));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--sensor"), std::string::npos);

@@ -162,7 +162,7 @@ TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
       scene.emplace_back(t.scene_points[o], t.scene_points[o + 1], t.scene_points[o + 2]);
       clean.emplace_back(t.clean_points[o], t.clean_points[o + 1], t.clean_points[o + 2]);
     }
-    const core::KdTree tree(clean);
+    const core::geometry::KdTree tree(clean);
     int near = 0;
     for (const auto& p : scene) near += tree.nearest(p).squared_distance < 0.01 * 0.01;
     EXPECT_GT(clean.front().z(), 0.3);

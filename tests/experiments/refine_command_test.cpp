@@ -166,8 +166,8 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
   const fs::path root = dir.path() / "hand";
   fs::create_directories(root / "models");
   fs::create_directories(root / "test" / "000001" / "depth");
-  const core::TriangleMesh box1 = core::make_box({0.06, 0.10, 0.14}),
-                           box2 = core::make_box({0.05, 0.05, 0.09});
+  const core::geometry::TriangleMesh box1 = core::geometry::make_box({0.06, 0.10, 0.14}),
+                                     box2 = core::geometry::make_box({0.05, 0.05, 0.09});
   // Models in mm: a mesh, and the vertices of a dense sample only.
   {
     std::ostringstream ply;
@@ -178,7 +178,7 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
       ply << 1000 * v.x() << " " << 1000 * v.y() << " " << 1000 * v.z() << "\n";
     for (const auto& t : box1.triangles) ply << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
     write_text((root / "models" / "obj_000001.ply").string(), ply.str());
-    const core::PointCloud cloud = core::sample_surface(box2, 3000, 2);
+    const core::geometry::PointCloud cloud = core::geometry::sample_surface(box2, 3000, 2);
     std::ostringstream pc;
     pc << "ply\nformat ascii 1.0\nelement vertex " << cloud.size()
        << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
@@ -189,12 +189,14 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
   write_text((root / "models" / "models_info.json").string(),
              "{\"1\": {\"diameter\": 182.8}, \"2\": {\"diameter\": 114.9}}");
   // One image: both boxes standing apart on a table plane, seen from 0.7 m, depth_scale 0.1.
-  core::PinholeCamera camera;
-  const Eigen::Isometry3d T_cam_table = core::pose_from_xyz_rpy({0, 0.05, 0.75}, 2.2, 0, 0);
-  const Eigen::Isometry3d T1 = T_cam_table * core::pose_from_xyz_rpy({-0.08, 0, 0.07}, 0, 0, 0.3);
+  core::geometry::PinholeCamera camera;
+  const Eigen::Isometry3d T_cam_table =
+      core::geometry::pose_from_xyz_rpy({0, 0.05, 0.75}, 2.2, 0, 0);
+  const Eigen::Isometry3d T1 =
+      T_cam_table * core::geometry::pose_from_xyz_rpy({-0.08, 0, 0.07}, 0, 0, 0.3);
   const Eigen::Isometry3d T2 =
-      T_cam_table * core::pose_from_xyz_rpy({0.09, 0.02, 0.045}, 0, 0, -0.5);
-  core::TriangleMesh scene = core::make_box({0.6, 0.6, 0.002});
+      T_cam_table * core::geometry::pose_from_xyz_rpy({0.09, 0.02, 0.045}, 0, 0, -0.5);
+  core::geometry::TriangleMesh scene = core::geometry::make_box({0.6, 0.6, 0.002});
   for (auto& v : scene.vertices) v = T_cam_table * v;
   for (const auto& [mesh, T] : {std::pair{&box1, T1}, std::pair{&box2, T2}}) {
     const int offset = static_cast<int>(scene.vertices.size());
@@ -202,7 +204,8 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
     for (const auto& t : mesh->triangles)
       scene.triangles.emplace_back(t + Eigen::Vector3i::Constant(offset));
   }
-  const core::DepthImage depth = core::render_depth(scene, Eigen::Isometry3d::Identity(), camera);
+  const core::geometry::DepthImage depth =
+      core::geometry::render_depth(scene, Eigen::Isometry3d::Identity(), camera);
   std::vector<std::uint16_t> units(depth.depth.size());
   for (std::size_t i = 0; i < units.size(); ++i)
     units[i] = static_cast<std::uint16_t>(std::lround(depth.depth[i] * 1000.0 / 0.1));
@@ -240,14 +243,14 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
 // MSSD over the symmetries: a box turned by its symmetry is no error; turned otherwise it is.
 TEST(BopMetrics, SymmetriesAndRecalls) {
   BopObject box;
-  box.vertices = core::make_box({0.1, 0.2, 0.3}).vertices;
+  box.vertices = core::geometry::make_box({0.1, 0.2, 0.3}).vertices;
   box.points = box.vertices;
   box.diameter = std::sqrt(0.01 + 0.04 + 0.09);
   Eigen::Isometry3d flip = Eigen::Isometry3d::Identity();
   flip.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   box.symmetries = {Eigen::Isometry3d::Identity(), flip};
-  core::PinholeCamera camera;
-  const Eigen::Isometry3d truth = core::pose_from_xyz_rpy({0, 0, 0.8}, 0.1, 0.2, 0.3);
+  core::geometry::PinholeCamera camera;
+  const Eigen::Isometry3d truth = core::geometry::pose_from_xyz_rpy({0, 0, 0.8}, 0.1, 0.2, 0.3);
   EXPECT_NEAR(pose_errors(box, camera, truth * flip, truth).mssd, 0.0, 1e-9);
   EXPECT_NEAR(pose_errors(box, camera, truth * flip, truth).mspd, 0.0, 1e-6);
   const Eigen::Isometry3d shifted = Eigen::Translation3d(0.01, 0, 0) * truth;

@@ -19,7 +19,7 @@ target_link_libraries(fuzz_robot_client PRIVATE posetriage_robot_remote)
 
 # The config readers, compiled in directly (no LibTorch-backed experiments library).
 posetriage_fuzz_target(fuzz_pose_file pose_file_fuzz.cpp ${CONFIG_DIR}/pose_file.cpp ${CONFIG_DIR}/yaml_reader.cpp)
-target_link_libraries(fuzz_pose_file PRIVATE posetriage_core yaml-cpp)
+target_link_libraries(fuzz_pose_file PRIVATE posetriage_geometry yaml-cpp)
 posetriage_fuzz_target(fuzz_config config_fuzz.cpp ${CONFIG_DIR}/yaml_reader.cpp ${CONFIG_DIR}/pose_file.cpp
   ${CONFIG_DIR}/register_config.cpp ${CONFIG_DIR}/render_config.cpp ${CONFIG_DIR}/robot_config.cpp
   ${CONFIG_DIR}/grasp_file.cpp ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp)
@@ -30,8 +30,8 @@ target_link_libraries(fuzz_catalog PRIVATE posetriage_sim posetriage_scenes yaml
 
 # Point clouds and meshes through the public file-based readers.
 posetriage_fuzz_target(fuzz_point_cloud point_cloud_fuzz.cpp)
-target_link_libraries(fuzz_point_cloud PRIVATE posetriage_core)
+target_link_libraries(fuzz_point_cloud PRIVATE posetriage_io)
 posetriage_fuzz_target(fuzz_mesh mesh_fuzz.cpp)
-target_link_libraries(fuzz_mesh PRIVATE posetriage_core)
+target_link_libraries(fuzz_mesh PRIVATE posetriage_io)
 posetriage_fuzz_target(fuzz_model_points model_points_fuzz.cpp)
-target_link_libraries(fuzz_model_points PRIVATE posetriage_core)
+target_link_libraries(fuzz_model_points PRIVATE posetriage_io)

@@ -1,4 +1,4 @@
-// core::load_model_points (register --model) on any bytes written as an .obj, .ply, .pcd or
+// core::io::load_model_points (register --model) on any bytes written as an .obj, .ply, .pcd or
 // .stl file (by the first bytes, see fuzz::sniff_extension). Properties: no crash or sanitizer
 // report; a bad file is a core::InputError; an accepted model has at least 3 finite points.
 
@@ -12,7 +12,7 @@ using namespace posetriage;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const core::PointCloud model = core::load_model_points(
+    const core::geometry::PointCloud model = core::io::load_model_points(
         fuzz::write_input(data, size, fuzz::sniff_extension(fuzz::text(data, size))), 64, 1);
     if (model.points.size() < 3) std::abort();
     for (const Eigen::Vector3d& p : model.points) {

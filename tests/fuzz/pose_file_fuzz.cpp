@@ -15,7 +15,7 @@ using namespace posetriage;
 namespace {
 
 void check(const Eigen::Isometry3d& T) {
-  if (!T.matrix().allFinite() || !core::is_rotation(T.linear(), 1e-6)) std::abort();
+  if (!T.matrix().allFinite() || !core::geometry::is_rotation(T.linear(), 1e-6)) std::abort();
 }
 
 }  // namespace

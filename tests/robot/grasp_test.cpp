@@ -132,7 +132,8 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
   ASSERT_FALSE(HasFailure()) << "the YCB meshes are missing";
   for (const char* name : {"ycb_gelatin_box", "ycb_foam_brick"}) {
     const scenes::ObjectSpec& o = objects.find(name);
-    const Eigen::Vector3d centre = core::bounds(scenes::surface_mesh(o).vertices).center();
+    const Eigen::Vector3d centre =
+        core::geometry::bounds(scenes::surface_mesh(o).vertices).center();
     for (const Eigen::Vector3d& axis : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}) {
       sim::SceneGeneratorConfig config;
       config.target = name;
@@ -142,12 +143,13 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
                                      Eigen::Translation3d(-centre);
       // ICP settles the turned model on the scan's own surface, as on a scene.
       const std::vector<Eigen::Vector3d> model =
-          core::sample_surface(scenes::surface_mesh(o), 3000, 5).points;
-      core::PointCloud scene;
+          core::geometry::sample_surface(scenes::surface_mesh(o), 3000, 5).points;
+      core::geometry::PointCloud scene;
       for (const Eigen::Vector3d& p : model)
         scene.points.push_back(robot.world().T_world_object(1) * p);
       const Eigen::Isometry3d estimate =
-          core::icp(core::ModelIndex(model), scene, robot.world().T_world_object(1) * flip)
+          core::registration::icp(core::registration::ModelIndex(model), scene,
+                                  robot.world().T_world_object(1) * flip)
               .T_scene_model;
       const GraspPlan plan = plan_grasps(o, estimate, robot.state().T_world_base.translation());
       ASSERT_FALSE(plan.candidates.empty()) << name << ": " << plan.message;
@@ -455,7 +457,7 @@ namespace {
 // approaches come from all round, and one comes straight down through the centre of mass.
 TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
   const Eigen::Vector3d size(0.05, 0.12, 0.2);
-  const std::vector<Grasp> grasps = antipodal_grasps(core::make_box(size));
+  const std::vector<Grasp> grasps = antipodal_grasps(core::geometry::make_box(size));
   ASSERT_FALSE(grasps.empty());
   const HandGeometry hand;
   const double palm_face = hand.pad_length - hand.pad_tip;  // behind the TCP
@@ -498,7 +500,8 @@ TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
   ASSERT_NE(best, grasps.end());
   EXPECT_NEAR(best->quality, 0.0, 1e-6);
   EXPECT_NEAR(best->T_object_tcp.translation().z(), size.z() / 2 + 0.004 - palm_face, 1e-4);
-  EXPECT_TRUE(antipodal_grasps(core::make_box({0.09, 0.12, 0.2})).empty());  // nothing fits
+  EXPECT_TRUE(
+      antipodal_grasps(core::geometry::make_box({0.09, 0.12, 0.2})).empty());  // nothing fits
 }
 
 // The sampler's hand is the simulated one.

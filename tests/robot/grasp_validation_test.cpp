@@ -22,7 +22,7 @@ scenes::ObjectSpec box_mesh(const testing::TempDir& dir, const std::string& name
   o.name = name;
   o.shape = scenes::ShapeKind::mesh;
   o.visual_mesh = o.collision_mesh = dir.file(name + ".obj");
-  testing::write_obj(o.visual_mesh, core::make_box(size));
+  testing::write_obj(o.visual_mesh, core::geometry::make_box(size));
   o.mass = mass;
   return o;
 }

@@ -42,21 +42,24 @@ Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner plan
   Outcome out;
   const SceneInfo info = backend.prepare({"", "occlusion", seed});
   const std::vector<Eigen::Vector3d> model =
-      core::sample_surface(scenes::surface_mesh(catalog().find(info.object)), 2048, 1).points;
-  const core::ModelIndex index(model);
+      core::geometry::sample_surface(scenes::surface_mesh(catalog().find(info.object)), 2048, 1)
+          .points;
+  const core::registration::ModelIndex index(model);
   // Plain ICP on the scene camera's crop, as `posetriage run` does.
   const Frame frame = backend.scene_camera()->capture();
-  const core::PointCloud full = frame_points(frame);
-  core::CropRegion region;
+  const core::geometry::PointCloud full = frame_points(frame);
+  core::geometry::CropRegion region;
   region.centre = info.region_centre;
   region.radius = info.region_radius;
   region.z_min = info.region_z_min;
   region.z_max = info.region_z_max;
-  const core::PointCloud crop = core::crop_to_region(full, frame.T_world_cam, region);
+  const core::geometry::PointCloud crop =
+      core::geometry::crop_to_region(full, frame.T_world_cam, region);
   const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
-  const core::IcpResult icp = core::icp(index, crop, T_cam_world * info.T_world_object_init);
+  const core::registration::IcpResult icp =
+      core::registration::icp(index, crop, T_cam_world * info.T_world_object_init);
   const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
-  out.adds_before = core::adds_error(model, icp.T_scene_model, T_cam_truth);
+  out.adds_before = core::metrics::adds_error(model, icp.T_scene_model, T_cam_truth);
   out.target_pixels_scene = static_cast<std::size_t>(
       std::count(frame.segmentation.begin(), frame.segmentation.end(), info.object_id));
 
@@ -78,7 +81,7 @@ Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner plan
   input.T_scene_model = icp.T_scene_model;
   input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
   out.result = nbv.run(input, mit::Budget{});
-  out.adds_after = core::adds_error(model, out.result.T_scene_model, T_cam_truth);
+  out.adds_after = core::metrics::adds_error(model, out.result.T_scene_model, T_cam_truth);
   out.T_world_cam_end = source.current_view();
   if (source.last_frame()) {
     const auto& seg = source.last_frame()->segmentation;

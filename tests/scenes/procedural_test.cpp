@@ -34,7 +34,7 @@ std::string fresh_cache(const std::string& name) {
 }
 
 // Signed volume of a closed mesh (divergence theorem), m^3.
-double signed_volume(const core::TriangleMesh& m) {
+double signed_volume(const core::geometry::TriangleMesh& m) {
   double v = 0.0;
   for (const auto& t : m.triangles) {
     v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]])) / 6.0;
@@ -49,7 +49,7 @@ TEST_P(ProceduralSeeds, PartsAreClosedConvexAndOutward) {
   ASSERT_GE(shape.parts.size(), 1u);
   ASSERT_LE(shape.parts.size(), 5u);
   for (std::size_t k = 0; k < shape.parts.size(); ++k) {
-    const core::TriangleMesh& m = shape.parts[k];
+    const core::geometry::TriangleMesh& m = shape.parts[k];
     // Closed and consistently wound: every directed edge once, its reverse once.
     std::map<std::pair<int, int>, int> directed;
     for (const auto& t : m.triangles)
@@ -184,7 +184,7 @@ TEST(Procedural, ASecondProcessReadsTheCachedFiles) {
 
 TEST(Procedural, CollisionFileHasOneGroupPerPart) {
   const ObjectSpec& o = procedural_object(2, fresh_cache("groups"));
-  const core::ObjContents obj = core::read_obj(o.collision_mesh);
+  const core::io::ObjContents obj = core::io::read_obj(o.collision_mesh);
   EXPECT_EQ(obj.part_names.size(), generate_procedural(2).parts.size());
 }
 
@@ -223,11 +223,11 @@ TEST(Procedural, NamesParseAndTheCatalogResolvesAnySeed) {
 }
 
 // Two unit-scale cubes (edge 2 cm) as groups of one mesh, overlapping by `overlap` along x.
-std::pair<core::TriangleMesh, std::vector<int>> two_cubes(double overlap) {
-  core::TriangleMesh mesh;
+std::pair<core::geometry::TriangleMesh, std::vector<int>> two_cubes(double overlap) {
+  core::geometry::TriangleMesh mesh;
   std::vector<int> part;
   for (int k = 0; k < 2; ++k) {
-    core::TriangleMesh cube = core::make_box(Eigen::Vector3d::Constant(0.02));
+    core::geometry::TriangleMesh cube = core::geometry::make_box(Eigen::Vector3d::Constant(0.02));
     const int base = static_cast<int>(mesh.vertices.size());
     for (auto v : cube.vertices)
       mesh.vertices.push_back(v + Eigen::Vector3d(k * (0.02 - overlap), 0, 0));
@@ -261,7 +261,7 @@ TEST(OuterSurface, ModelCloudsOfProceduralObjectsLieOnTheOutside) {
     const ObjectSpec& o = catalog.find(procedural_name(seed));
     const CollisionGeometry& g = collision_geometry(o);
     int inside = 0;
-    for (const auto& p : core::sample_surface(surface_mesh(o), 2000, 1).points)
+    for (const auto& p : core::geometry::sample_surface(surface_mesh(o), 2000, 1).points)
       inside += g.inside(p, 2e-4) ? 1 : 0;
     EXPECT_EQ(inside, 0) << o.name << ": model points inside the object";
   }

@@ -33,15 +33,16 @@ PlaneErrors plane_at(double z, const StereoSensorConfig& config = {}, std::uint6
   spec.camera.T_world_cam = look_at({0.0, 0.0, z}, {0.0, 0.0, 0.0});
   SimWorld world(spec);
   const LabeledView ideal = world.render(false);
-  const core::PinholeCamera K_ir = world
-                                       .render_camera(scenes::kIrRightName, spec.camera.ir_width,
-                                                      spec.camera.ir_height, false, true, false)
-                                       .camera;
+  const core::geometry::PinholeCamera K_ir =
+      world
+          .render_camera(scenes::kIrRightName, spec.camera.ir_width, spec.camera.ir_height, false,
+                         true, false)
+          .camera;
   const RectificationResidual residual = rectification_residual(
       K_ir, config.rectification_x, config.rectification_y, config.unit_seed);
   const StereoFrame frame = stereo_depth(world, ideal.camera, config, seed);
   const double fb = spec.camera.ir_focal * spec.camera.ir_baseline;
-  const core::PinholeCamera& K = ideal.camera;
+  const core::geometry::PinholeCamera& K = ideal.camera;
   std::vector<double> errors, biases;
   int total = 0;
   for (int v = 140; v < 340; ++v) {
@@ -131,7 +132,7 @@ TEST_F(ActiveStereoTest, HorizontalResidualBiasesDepthAndVerticalResidualMakesIt
 }
 
 TEST(ActiveStereo, RectificationResidualIsSmoothFixedPerUnitAndOfTheConfiguredSize) {
-  core::PinholeCamera K;
+  core::geometry::PinholeCamera K;
   K.width = 640;
   K.height = 360;
   K.fx = K.fy = 460.0;
@@ -170,7 +171,7 @@ TEST_F(ActiveStereoTest, SameSeedSameBytesForEveryThreadCount) {
   spec.table_size = Eigen::Vector3d(2.0, 2.0, 0.04);
   spec.camera.T_world_cam = look_at({0.0, 0.1, 0.8}, {0.0, 0.0, 0.0});
   SimWorld world(spec);
-  const core::PinholeCamera camera = world.render(false).camera;
+  const core::geometry::PinholeCamera camera = world.render(false).camera;
   StereoSensorConfig config;
   const StereoFrame a = stereo_depth(world, camera, config, 9);
   for (const int threads : {2, 3}) {

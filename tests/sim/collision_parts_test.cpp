@@ -132,7 +132,7 @@ TEST_F(CollisionPartsTest, MultiPartYcbMeshesSettle) {
     scenes::SceneSpec spec;
     scenes::PlacedObject placed;
     placed.object = o;
-    const double bottom = -core::bounds(scenes::surface_mesh(o).vertices).min().z();
+    const double bottom = -core::geometry::bounds(scenes::surface_mesh(o).vertices).min().z();
     placed.T_world_object.translation() = Eigen::Vector3d(0.0, 0.0, bottom + 0.005);
     spec.objects.push_back(placed);
     SimWorld world(spec);

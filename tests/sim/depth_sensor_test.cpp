@@ -10,8 +10,8 @@ namespace posetriage::sim {
 namespace {
 
 // A flat wall facing the camera at distance z: incidence angle 0 everywhere.
-core::DepthImage wall(const core::PinholeCamera& K, float z) {
-  core::DepthImage d;
+core::geometry::DepthImage wall(const core::geometry::PinholeCamera& K, float z) {
+  core::geometry::DepthImage d;
   d.width = K.width;
   d.height = K.height;
   d.depth.assign(static_cast<std::size_t>(K.width) * K.height, z);
@@ -26,9 +26,9 @@ DepthSensorConfig only(bool DepthSensorConfig::*stage) {
 }
 
 TEST(DepthSensor, AxialNoiseOnAFlatTargetAt1mMatchesTheFormula) {
-  const core::PinholeCamera K;
-  const core::DepthImage ideal = wall(K, 1.0f);
-  const core::DepthImage noisy = apply_depth_sensor(
+  const core::geometry::PinholeCamera K;
+  const core::geometry::DepthImage ideal = wall(K, 1.0f);
+  const core::geometry::DepthImage noisy = apply_depth_sensor(
       ideal, K, nullptr, Eigen::Isometry3d::Identity(), only(&DepthSensorConfig::axial_noise), 3);
   // Central pixels (the estimated normal is exact there, theta ~ 0 for a fronto-parallel wall
   // only at the centre; use the formula at each pixel's true angle).
@@ -54,10 +54,10 @@ TEST(DepthSensor, AxialNoiseOnAFlatTargetAt1mMatchesTheFormula) {
 }
 
 TEST(DepthSensor, QuantisationPutsDisparityOnTheSubpixelGrid) {
-  const core::PinholeCamera K;
+  const core::geometry::PinholeCamera K;
   const DepthSensorConfig c = only(&DepthSensorConfig::quantization);
   for (float z : {0.5f, 0.8f, 1.3f, 2.0f}) {
-    const core::DepthImage q =
+    const core::geometry::DepthImage q =
         apply_depth_sensor(wall(K, z), K, nullptr, Eigen::Isometry3d::Identity(), c, 1);
     const double d = K.fx * c.baseline / q.depth[1000];
     EXPECT_NEAR(d / c.subpixel, std::round(d / c.subpixel), 1e-3);
@@ -67,7 +67,7 @@ TEST(DepthSensor, QuantisationPutsDisparityOnTheSubpixelGrid) {
 }
 
 TEST(DepthSensor, DropoutRemovesOutOfRangeAndGrazingPixels) {
-  const core::PinholeCamera K;
+  const core::geometry::PinholeCamera K;
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.dropout_base = 0.0;
   EXPECT_EQ(apply_depth_sensor(wall(K, 0.1f), K, nullptr, Eigen::Isometry3d::Identity(), c, 1)
@@ -83,8 +83,8 @@ TEST(DepthSensor, DropoutRemovesOutOfRangeAndGrazingPixels) {
 
 TEST(DepthSensor, GrazingSurfacesDropOutFarMoreThanFrontalOnes) {
   // A floor seen at about 80 degrees incidence against a wall seen head-on.
-  const core::PinholeCamera K;
-  core::DepthImage floor = wall(K, 1.0f);
+  const core::geometry::PinholeCamera K;
+  core::geometry::DepthImage floor = wall(K, 1.0f);
   const double tilt = 80.0 * M_PI / 180.0;
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
@@ -97,8 +97,8 @@ TEST(DepthSensor, GrazingSurfacesDropOutFarMoreThanFrontalOnes) {
   }
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.max_range = 5.0;
-  const auto missing = [&](const core::DepthImage& in) {
-    const core::DepthImage out =
+  const auto missing = [&](const core::geometry::DepthImage& in) {
+    const core::geometry::DepthImage out =
         apply_depth_sensor(in, K, nullptr, Eigen::Isometry3d::Identity(), c, 2);
     int lost = 0, total = 0;
     for (int v = 200; v < 280; ++v) {
@@ -128,15 +128,15 @@ TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
   // A near plate in the middle of a far wall; the projector 5 cm to the right sees the wall
   // behind the plate's right edge... the camera's pixels whose points the plate hides from the
   // projector are dropped.
-  const core::PinholeCamera K;
-  core::DepthImage ideal = wall(K, 1.0f);
+  const core::geometry::PinholeCamera K;
+  core::geometry::DepthImage ideal = wall(K, 1.0f);
   for (int v = 200; v < 280; ++v) {
     for (int u = 280; u < 360; ++u) ideal.depth[static_cast<std::size_t>(v) * K.width + u] = 0.5f;
   }
   Eigen::Isometry3d T_cam_projector = Eigen::Isometry3d::Identity();
   T_cam_projector.translation().x() = 0.05;
   // The projector's view of the same scene: the plate shifts left by f b (1/z_plate) in pixels.
-  core::DepthImage projector = wall(K, 1.0f);
+  core::geometry::DepthImage projector = wall(K, 1.0f);
   const int shift = static_cast<int>(std::round(K.fx * 0.05 / 0.5));
   for (int v = 200; v < 280; ++v) {
     for (int u = 280 - shift; u < 360 - shift; ++u)
@@ -145,7 +145,8 @@ TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
   DepthSensorConfig c = only(&DepthSensorConfig::dropout);
   c.dropout_base = 0.0;
   c.stereo_shadow = true;
-  const core::DepthImage out = apply_depth_sensor(ideal, K, &projector, T_cam_projector, c, 1);
+  const core::geometry::DepthImage out =
+      apply_depth_sensor(ideal, K, &projector, T_cam_projector, c, 1);
   // Wall pixels just left of the plate are in its shadow; far from it they are not.
   int shadowed = 0;
   for (int u = 250; u < 280; ++u)
@@ -156,8 +157,8 @@ TEST(DepthSensor, StereoShadowDropsWhatTheProjectorCannotSee) {
 }
 
 TEST(DepthSensor, SameSeedSameBytesOtherSeedDiffers) {
-  const core::PinholeCamera K;
-  const core::DepthImage ideal = wall(K, 0.8f);
+  const core::geometry::PinholeCamera K;
+  const core::geometry::DepthImage ideal = wall(K, 0.8f);
   const DepthSensorConfig c;
   const auto a = apply_depth_sensor(ideal, K, nullptr, Eigen::Isometry3d::Identity(), c, 5);
   const auto b = apply_depth_sensor(ideal, K, nullptr, Eigen::Isometry3d::Identity(), c, 5);

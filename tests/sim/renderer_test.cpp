@@ -44,7 +44,7 @@ class RendererTest : public testing::MujocoTest {
 TEST_F(RendererTest, PlaneAndBoxDepthAtKnownDistances) {
   Renderer renderer(model_.get(), 320, 240);
   const RenderedView view = renderer.render(model_.get(), data_.get(), 0, true, true);
-  const core::PinholeCamera& K = view.camera;
+  const core::geometry::PinholeCamera& K = view.camera;
   // The camera looks down -z_world: the floor is 1 m away, the cube's top 0.9 m.
   int floor_pixels = 0, cube_pixels = 0;
   const int cube = mj_name2id(model_.get(), mjOBJ_GEOM, "cube");
@@ -74,7 +74,7 @@ TEST_F(RendererTest, PlaneAndBoxDepthAtKnownDistances) {
 }
 
 TEST_F(RendererTest, IntrinsicsFollowFovyAndOpenCvFrame) {
-  const core::PinholeCamera K = camera_intrinsics(model_.get(), 0, 320, 240);
+  const core::geometry::PinholeCamera K = camera_intrinsics(model_.get(), 0, 320, 240);
   EXPECT_NEAR(K.fy, 120.0 / std::tan(M_PI / 6.0), 1e-9);
   EXPECT_EQ(K.fx, K.fy);
   EXPECT_DOUBLE_EQ(K.cx, 159.5);

@@ -160,7 +160,7 @@ TEST_F(SampleTest, OpenCanInteriorIsReflectiveAsAWhole) {
   EXPECT_GT(s.artifact_pixels, 200u);
   // Every damaged pixel is on the inside: count target pixels whose ideal point is interior.
   const Eigen::Isometry3d T_object_cam = s.T_cam_object.inverse();
-  const core::PinholeCamera& K = s.clean.camera;
+  const core::geometry::PinholeCamera& K = s.clean.camera;
   std::size_t interior = 0;
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {

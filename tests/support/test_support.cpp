@@ -44,7 +44,7 @@ void write_text(const std::string& path, const std::string& text) {
   out << text;
 }
 
-void write_obj(const std::string& path, const core::TriangleMesh& mesh) {
+void write_obj(const std::string& path, const core::geometry::TriangleMesh& mesh) {
   std::ofstream out(path);
   for (const auto& v : mesh.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
   for (const auto& t : mesh.triangles)
@@ -56,10 +56,11 @@ std::string read_text(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-core::PointCloud single_view(const core::TriangleMesh& mesh,
-                             const Eigen::Isometry3d& T_cam_object) {
-  const core::PinholeCamera camera;
-  return core::back_project(core::render_depth(mesh, T_cam_object, camera), camera);
+core::geometry::PointCloud single_view(const core::geometry::TriangleMesh& mesh,
+                                       const Eigen::Isometry3d& T_cam_object) {
+  const core::geometry::PinholeCamera camera;
+  return core::geometry::back_project(core::geometry::render_depth(mesh, T_cam_object, camera),
+                                      camera);
 }
 
 }  // namespace posetriage::testing

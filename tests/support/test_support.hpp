@@ -35,13 +35,14 @@ std::string ycb_mesh_path(const std::string& object);
 void write_text(const std::string& path, const std::string& text);
 
 /// Writes `mesh` to `path` as a Wavefront OBJ (vertices and triangles, no groups).
-void write_obj(const std::string& path, const core::TriangleMesh& mesh);
+void write_obj(const std::string& path, const core::geometry::TriangleMesh& mesh);
 
 /// The whole contents of `path` ("" if it cannot be read).
 std::string read_text(const std::string& path);
 
 /// The points of `mesh`, placed by T_cam_object, that a 640 x 480 camera at the origin sees
 /// (every pixel back-projected, OpenCV frame): a noise-free single view.
-core::PointCloud single_view(const core::TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object);
+core::geometry::PointCloud single_view(const core::geometry::TriangleMesh& mesh,
+                                       const Eigen::Isometry3d& T_cam_object);
 
 }  // namespace posetriage::testing

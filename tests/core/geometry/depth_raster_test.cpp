@@ -4,7 +4,7 @@
 
 #include "core/geometry/pose.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(DepthRaster, BoxFaceIsAPlaneAtItsDistance) {
@@ -52,4 +52,4 @@ TEST(DepthRaster, BackProjectionLandsOnTheVisibleSurface) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -12,7 +12,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/registration/model_index.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // The largest distance over every pair, the definition itself.
@@ -65,11 +65,11 @@ TEST(Diameter, EqualsBruteForceExactly) {
 TEST(Diameter, ModelIndexHoldsTheDiameterOfItsPoints) {
   const Eigen::Vector3d extent(0.05, 0.07, 0.12);
   const std::vector<Eigen::Vector3d> points = sample_surface(make_box(extent), 2048, 9).points;
-  const ModelIndex index(points);
+  const registration::ModelIndex index(points);
   EXPECT_EQ(index.diameter(), point_set_diameter(points));
   EXPECT_EQ(index.diameter(), brute_force_diameter(index.points()));
   EXPECT_NEAR(index.diameter(), extent.norm(), 0.05 * extent.norm());
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

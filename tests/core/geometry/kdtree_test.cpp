@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(KdTree, MatchesBruteForce) {
@@ -31,4 +31,4 @@ TEST(KdTree, MatchesBruteForce) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

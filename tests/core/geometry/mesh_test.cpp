@@ -1,4 +1,5 @@
 #include "core/geometry/mesh.hpp"
+#include "core/io/mesh_io.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +10,7 @@
 #include "core/geometry/point_cloud.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 using testing::TempDir;
@@ -32,7 +33,7 @@ TEST_P(MeshFormats, LoadsTrianglesAndArea) {
   TempDir dir;
   const std::string path = dir.file(std::string("rect.") + GetParam().first);
   write_text(path, GetParam().second);
-  const TriangleMesh mesh = load_mesh(path);
+  const TriangleMesh mesh = io::load_mesh(path);
   EXPECT_EQ(mesh.triangles.size(), 2u);  // the PLY quad is triangulated
   EXPECT_NEAR(mesh.area(), 2.0, 1e-9);
   const Eigen::AlignedBox3d box = bounds(mesh.vertices);
@@ -84,7 +85,7 @@ TEST(Mesh, OpenCylinderIsAClosedShellWithAnInside) {
 
 TEST(Mesh, MissingFileNamesThePath) {
   try {
-    load_mesh("/nonexistent/dir/model.obj");
+    io::load_mesh("/nonexistent/dir/model.obj");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/model.obj"), std::string::npos);
@@ -96,7 +97,7 @@ TEST(Mesh, NoFacesIsAnError) {
   const std::string path = dir.file("points.obj");
   write_text(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
   try {
-    load_mesh(path);
+    io::load_mesh(path);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
@@ -108,12 +109,12 @@ TEST(Mesh, GarbageIsAnError) {
   TempDir dir;
   const std::string path = dir.file("garbage.stl");
   write_text(path, "this is not a mesh\x01\x02\x03");
-  EXPECT_THROW(load_mesh(path), InputError);
+  EXPECT_THROW(io::load_mesh(path), InputError);
 }
 
 TEST(Mesh, LoadsYcbMeshWithItsPublishedExtent) {
   // Needs ../shared/ycb.
-  const TriangleMesh mesh = load_mesh(testing::ycb_mesh_path("003_cracker_box"));
+  const TriangleMesh mesh = io::load_mesh(testing::ycb_mesh_path("003_cracker_box"));
   EXPECT_GT(mesh.triangles.size(), 10000u);
   const Eigen::Vector3d size = bounds(mesh.vertices).sizes();
   EXPECT_NEAR(size.x(), 0.072, 0.002);
@@ -122,4 +123,4 @@ TEST(Mesh, LoadsYcbMeshWithItsPublishedExtent) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

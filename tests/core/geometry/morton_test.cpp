@@ -6,7 +6,7 @@
 #include <numeric>
 #include <random>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(Morton, CodesInterleaveTheAxesBits) {
@@ -40,4 +40,4 @@ TEST(Morton, OrderIsTheStableSortOfTheCodes) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -9,7 +9,7 @@
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 double brute_force_sq(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& q) {
@@ -97,4 +97,4 @@ TEST(PointBlocks, NearestAllAnswersEveryQueryAtItsIndex) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -7,7 +7,7 @@
 
 #include "core/geometry/pose.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(PointCloud, TransformThenInverseIsIdentity) {
@@ -51,4 +51,4 @@ TEST(PointCloud, CentroidAndBounds) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(Pose, RollPitchYawRoundTripOverRange) {
@@ -79,4 +79,4 @@ TEST(Pose, IsRotationRejects) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

@@ -7,7 +7,7 @@
 
 #include "core/geometry/pose.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // Over random camera poses and clouds around the cylinder: exactly the points strictly inside
@@ -45,4 +45,4 @@ TEST(RegionCrop, KeepsExactlyThePointsInsideTheCylinderInOrder) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

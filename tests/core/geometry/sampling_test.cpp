@@ -8,7 +8,7 @@
 #include <random>
 #include <set>
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // Pearson's chi-square statistic of observed counts against expected probabilities.
@@ -239,9 +239,9 @@ TEST(VoxelDownsample, FarAwayAndNegativeCoordinatesGroupLikeNearOnes) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // The definition, by brute force: kept if at least min_neighbours others lie within radius.
@@ -311,9 +311,9 @@ TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // Every pick of the pruned FPS is the point farthest from the picks before it, checked by brute
@@ -344,9 +344,9 @@ TEST(FarthestPointSampling, EveryPickIsTheFarthestPoint) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 TEST(RemoveIsolatedPoints, MatchesABruteForceCount) {
@@ -371,9 +371,9 @@ TEST(RemoveIsolatedPoints, MatchesABruteForceCount) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry
 
-namespace posetriage::core {
+namespace posetriage::core::geometry {
 namespace {
 
 // The farthest point sampling as it was before the groups of blocks (one level of blocks, every
@@ -483,4 +483,4 @@ TEST(FarthestPointSampling, SameIndicesAsTheOneLevelReference) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::geometry

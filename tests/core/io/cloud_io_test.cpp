@@ -9,14 +9,14 @@
 #include "core/error.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 namespace {
 
 using testing::TempDir;
 using testing::write_text;
 
-PointCloud example_cloud() {
-  PointCloud cloud;
+geometry::PointCloud example_cloud() {
+  geometry::PointCloud cloud;
   for (int i = 0; i < 200; ++i) cloud.points.emplace_back(0.001 * i, -0.5 + 0.003 * i, 0.75);
   cloud.points[17] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   return cloud;
@@ -27,10 +27,10 @@ class CloudRoundTrip : public ::testing::TestWithParam<std::pair<const char*, bo
 TEST_P(CloudRoundTrip, PointsSurviveWithFloatPrecision) {
   TempDir dir;
   const std::string path = dir.file(std::string("cloud.") + GetParam().first);
-  const PointCloud cloud = example_cloud();
+  const geometry::PointCloud cloud = example_cloud();
   write_point_cloud(path, cloud, GetParam().second);
   EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
-  const PointCloud back = read_point_cloud(path);
+  const geometry::PointCloud back = read_point_cloud(path);
   ASSERT_EQ(back.size(), cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (i == 17) {
@@ -54,7 +54,7 @@ INSTANTIATE_TEST_SUITE_P(Formats, CloudRoundTrip,
 TEST(CloudIo, EmptyCloudRoundTrips) {
   TempDir dir;
   for (const char* name : {"empty.ply", "empty.pcd"}) {
-    write_point_cloud(dir.file(name), PointCloud{});
+    write_point_cloud(dir.file(name), geometry::PointCloud{});
     EXPECT_TRUE(read_point_cloud(dir.file(name)).empty()) << name;
   }
 }
@@ -83,7 +83,7 @@ TEST(CloudIo, MalformedFilesAreErrors) {
   write_text(dir.file("empty.pcd"), "");
   // Whole files cut short, ASCII and binary.
   for (const char* name : {"cut_ascii.ply", "cut_binary.ply", "cut_ascii.pcd", "cut_binary.pcd"}) {
-    PointCloud cloud;
+    geometry::PointCloud cloud;
     for (int i = 0; i < 1000; ++i) cloud.points.emplace_back(i, 0.5, -i);
     write_point_cloud(dir.file(name), cloud, std::string(name).find("ascii") != std::string::npos);
     std::filesystem::resize_file(dir.file(name), 300);
@@ -149,4 +149,4 @@ TEST(CloudIo, PlyHeaderWithFacesIsAMesh) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

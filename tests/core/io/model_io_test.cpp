@@ -8,7 +8,7 @@
 #include "core/io/cloud_io.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 namespace {
 
 using testing::TempDir;
@@ -17,7 +17,7 @@ using testing::write_text;
 TEST(ModelIo, MeshIsSampledToTheRequestedCount) {
   TempDir dir;
   write_text(dir.file("tri.obj"), "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n");
-  const PointCloud a = load_model_points(dir.file("tri.obj"), 333, 5);
+  const geometry::PointCloud a = load_model_points(dir.file("tri.obj"), 333, 5);
   EXPECT_EQ(a.size(), 333u);
   EXPECT_EQ(load_model_points(dir.file("tri.obj"), 333, 5).points, a.points);
   EXPECT_FALSE(is_point_cloud_file(dir.file("tri.obj")));
@@ -25,7 +25,7 @@ TEST(ModelIo, MeshIsSampledToTheRequestedCount) {
 
 TEST(ModelIo, CloudIsUsedAsIsWithoutNonFinitePoints) {
   TempDir dir;
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   cloud.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, std::numeric_limits<double>::infinity()}};
   write_point_cloud(dir.file("model.pcd"), cloud);
   write_point_cloud(dir.file("model.ply"), cloud);
@@ -37,7 +37,7 @@ TEST(ModelIo, CloudIsUsedAsIsWithoutNonFinitePoints) {
 
 TEST(ModelIo, TooFewPointsIsAnError) {
   TempDir dir;
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   cloud.points = {{0, 0, 0}, {1, 0, 0}};
   write_point_cloud(dir.file("two.ply"), cloud);
   try {
@@ -51,4 +51,4 @@ TEST(ModelIo, TooFewPointsIsAnError) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

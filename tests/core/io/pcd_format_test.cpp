@@ -6,7 +6,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 namespace {
 
 const std::string kHeader =
@@ -127,4 +127,4 @@ TEST(PcdFormat, MalformedFilesAreErrorsNotCrashes) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

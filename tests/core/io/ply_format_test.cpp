@@ -8,11 +8,12 @@
 #include "core/error.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/io/cloud_io.hpp"
+#include "core/io/mesh_io.hpp"
 #include "core/io/model_io.hpp"
 #include "core/io/obj_format.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::io {
 namespace {
 
 using testing::TempDir;
@@ -234,4 +235,4 @@ TEST(ObjFormat, BadReferencesAreErrorsNamingTheLine) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::io

@@ -10,7 +10,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 namespace {
 
 double nearest_distance(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& cloud) {
@@ -60,7 +60,7 @@ TEST_P(AlignmentMetricsRandom, MatchesTheDefinitions) {
       scene.push_back(model[i] + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)));
     }
     // Place the model by a pose; the scene lives in the placed frame.
-    const Eigen::Isometry3d T = pose_from_xyz_rpy({0.1, -0.3, 0.8}, 0.3, 0.2, -1.0);
+    const Eigen::Isometry3d T = geometry::pose_from_xyz_rpy({0.1, -0.3, 0.8}, 0.3, 0.2, -1.0);
     std::vector<Eigen::Vector3d> placed, scene_placed;
     for (const auto& p : model) placed.push_back(T * p);
     for (const auto& p : scene) scene_placed.push_back(T * p);
@@ -73,8 +73,9 @@ TEST_P(AlignmentMetricsRandom, MatchesTheDefinitions) {
     EXPECT_NEAR(got.d_model_scene, expected.d_model_scene, 1e-9);
     EXPECT_NEAR(got.d_scene_model, expected.d_scene_model, 1e-9);
     EXPECT_NEAR(got.chamfer, expected.chamfer, 1e-9);
-    // The form on PointBlocks gives the same numbers.
-    const AlignmentMetrics blocks = alignment_metrics(PointBlocks(model), scene_placed, T, config);
+    // The form on geometry::PointBlocks gives the same numbers.
+    const AlignmentMetrics blocks =
+        alignment_metrics(geometry::PointBlocks(model), scene_placed, T, config);
     EXPECT_NEAR(blocks.fitness_1, expected.fitness_1, 1e-12);
     EXPECT_NEAR(blocks.fitness_2, expected.fitness_2, 1e-12);
     EXPECT_NEAR(blocks.rmse_inlier, expected.rmse_inlier, 1e-9);
@@ -84,22 +85,22 @@ TEST_P(AlignmentMetricsRandom, MatchesTheDefinitions) {
   }
 }
 
-// The kd-tree form (the reference: how the metrics were computed before PointBlocks) and the
-// PointBlocks form on what the pipeline sees: a 2,048-point model, a single view of it with
-// 1 mm noise, estimates from exact to 5 cm / 40 degrees off. Same numbers within 1e-9 m.
+// The kd-tree form (the reference: how the metrics were computed before geometry::PointBlocks) and
+// the geometry::PointBlocks form on what the pipeline sees: a 2,048-point model, a single view of
+// it with 1 mm noise, estimates from exact to 5 cm / 40 degrees off. Same numbers within 1e-9 m.
 TEST(AlignmentMetrics, PointBlocksFormEqualsTheKdTreeForm) {
-  const TriangleMesh box = make_box({0.06, 0.158, 0.21});
-  const std::vector<Eigen::Vector3d> model = sample_surface(box, 2048, 1).points;
-  const PointBlocks model_blocks(model);
-  const KdTree model_tree(model);
+  const geometry::TriangleMesh box = geometry::make_box({0.06, 0.158, 0.21});
+  const std::vector<Eigen::Vector3d> model = geometry::sample_surface(box, 2048, 1).points;
+  const geometry::PointBlocks model_blocks(model);
+  const geometry::KdTree model_tree(model);
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g(0.0, 1.0);
   for (int trial = 0; trial < 12; ++trial) {
     const Eigen::Isometry3d T_truth =
-        pose_from_xyz_rpy({0.05 * g(rng), 0.05 * g(rng), 0.6}, g(rng), g(rng), g(rng));
+        geometry::pose_from_xyz_rpy({0.05 * g(rng), 0.05 * g(rng), 0.6}, g(rng), g(rng), g(rng));
     // The camera-facing half of a fresh sample (a partial view), with noise.
     std::vector<Eigen::Vector3d> scene;
-    for (const auto& p : sample_surface(box, 4000, 100 + trial).points) {
+    for (const auto& p : geometry::sample_surface(box, 4000, 100 + trial).points) {
       const Eigen::Vector3d q = T_truth * p;
       if ((q - T_truth.translation()).dot(q) < 0.0) {
         scene.push_back(q + 0.001 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
@@ -107,9 +108,9 @@ TEST(AlignmentMetrics, PointBlocksFormEqualsTheKdTreeForm) {
     }
     const double off = trial / 11.0;
     const Eigen::Isometry3d T =
-        T_truth *
-        pose_from_axis_angle({g(rng), g(rng), g(rng)}, off * 0.7,
-                             off * 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized());
+        T_truth * geometry::pose_from_axis_angle(
+                      {g(rng), g(rng), g(rng)}, off * 0.7,
+                      off * 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized());
     const AlignmentMetrics want = alignment_metrics(model_tree, scene, T);
     const AlignmentMetrics got = alignment_metrics(model_blocks, scene, T);
     EXPECT_EQ(got.fitness_1, want.fitness_1);
@@ -146,7 +147,7 @@ TEST(AlignmentMetrics, KnownAnswers) {
 TEST(AlignmentMetrics, PerfectAlignmentIsPerfect) {
   std::vector<Eigen::Vector3d> model;
   for (int i = 0; i < 100; ++i) model.emplace_back(0.001 * i, std::sin(i), 0.0);
-  const Eigen::Isometry3d T = pose_from_xyz_rpy({1, 2, 3}, 0.1, 0.2, 0.3);
+  const Eigen::Isometry3d T = geometry::pose_from_xyz_rpy({1, 2, 3}, 0.1, 0.2, 0.3);
   std::vector<Eigen::Vector3d> scene;
   for (const auto& p : model) scene.push_back(T * p);
   const AlignmentMetrics m = alignment_metrics(model, scene, T);
@@ -156,4 +157,4 @@ TEST(AlignmentMetrics, PerfectAlignmentIsPerfect) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

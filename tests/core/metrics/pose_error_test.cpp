@@ -11,7 +11,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::metrics {
 namespace {
 
 TEST(PoseError, AddAndAddsMatchTheDefinitions) {
@@ -21,10 +21,10 @@ TEST(PoseError, AddAndAddsMatchTheDefinitions) {
   for (int i = 0; i < 300; ++i) model.emplace_back(0.05 * g(rng), 0.03 * g(rng), 0.08 * g(rng));
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Isometry3d T_gt =
-        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, g(rng), g(rng), g(rng));
+        geometry::pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, g(rng), g(rng), g(rng));
     const Eigen::Isometry3d T_est =
-        T_gt * pose_from_axis_angle({g(rng), g(rng), g(rng)}, 0.2 * g(rng),
-                                    0.02 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        T_gt * geometry::pose_from_axis_angle({g(rng), g(rng), g(rng)}, 0.2 * g(rng),
+                                              0.02 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
     double add = 0.0, adds = 0.0;
     for (const auto& p : model) {
       add += (T_est * p - T_gt * p).norm();
@@ -41,16 +41,16 @@ TEST(PoseError, AddAndAddsMatchTheDefinitions) {
 TEST(PoseError, AddsForgivesASymmetry) {
   // A cylinder turned about its own axis: ADD sees the turn, ADD-S hardly does.
   const std::vector<Eigen::Vector3d> can =
-      sample_surface(make_cylinder(0.0335, 0.102), 4000, 1).points;
-  const Eigen::Isometry3d T_gt = pose_from_xyz_rpy({0, 0, 0.6}, 0.2, 0.1, 0.0);
-  const Eigen::Isometry3d T_est = T_gt * pose_from_axis_angle({0, 0, 1}, 1.0, {0, 0, 0});
+      geometry::sample_surface(geometry::make_cylinder(0.0335, 0.102), 4000, 1).points;
+  const Eigen::Isometry3d T_gt = geometry::pose_from_xyz_rpy({0, 0, 0.6}, 0.2, 0.1, 0.0);
+  const Eigen::Isometry3d T_est = T_gt * geometry::pose_from_axis_angle({0, 0, 1}, 1.0, {0, 0, 0});
   EXPECT_GT(add_error(can, T_est, T_gt), 0.02);
   EXPECT_LT(adds_error(can, T_est, T_gt), 0.003);
 }
 
 TEST(PoseError, RotationAndTranslationKnownAnswers) {
-  const Eigen::Isometry3d A = pose_from_xyz_rpy({0.1, 0.2, 0.3}, 0.3, -0.1, 0.7);
-  const Eigen::Isometry3d B = A * pose_from_axis_angle({1, 1, 0}, 0.4, {0, 0, 0});
+  const Eigen::Isometry3d A = geometry::pose_from_xyz_rpy({0.1, 0.2, 0.3}, 0.3, -0.1, 0.7);
+  const Eigen::Isometry3d B = A * geometry::pose_from_axis_angle({1, 1, 0}, 0.4, {0, 0, 0});
   EXPECT_NEAR(rotation_error(B, A), 0.4, 1e-12);
   Eigen::Isometry3d C = A;
   C.translation() += Eigen::Vector3d(0.03, 0.0, -0.04);
@@ -63,9 +63,9 @@ TEST(PoseError, RotationAndTranslationMatchTheDefinitionsOnRandomPoses) {
   std::normal_distribution<double> g(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
     const Eigen::Isometry3d A =
-        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+        geometry::pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
     const Eigen::Isometry3d B =
-        pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
+        geometry::pose_from_xyz_rpy({g(rng), g(rng), g(rng)}, 3 * g(rng), g(rng), 3 * g(rng));
     // Definition: arccos((trace(R_a^T R_b) - 1) / 2) and |t_a - t_b|.
     const double c = ((A.linear().transpose() * B.linear()).trace() - 1.0) / 2.0;
     EXPECT_NEAR(rotation_error(A, B), std::acos(std::clamp(c, -1.0, 1.0)), 1e-6);
@@ -101,4 +101,4 @@ TEST(PoseError, AucKnownAnswers) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::metrics

@@ -19,9 +19,9 @@ constexpr double kDeg = M_PI / 180.0;
 
 // An L-shaped block (two boxes, 16 cm and 12 cm arms, 4 cm thick): no symmetry, so a wrong
 // local minimum of ICP shows in ADD-S.
-TriangleMesh l_shape() {
-  TriangleMesh mesh = make_box({0.16, 0.04, 0.04});
-  TriangleMesh arm = make_box({0.04, 0.12, 0.04});
+geometry::TriangleMesh l_shape() {
+  geometry::TriangleMesh mesh = geometry::make_box({0.16, 0.04, 0.04});
+  geometry::TriangleMesh arm = geometry::make_box({0.04, 0.12, 0.04});
   const int offset = static_cast<int>(mesh.vertices.size());
   for (const Eigen::Vector3d& v : arm.vertices)
     mesh.vertices.push_back(v + Eigen::Vector3d(-0.06, 0.08, 0.0));
@@ -34,22 +34,23 @@ TriangleMesh l_shape() {
 // ICP's estimate from a start 90 deg and 15 cm off.
 struct Case {
   std::vector<Eigen::Vector3d> dense;  // for ADD-S
-  std::unique_ptr<ModelIndex> model;
+  std::unique_ptr<registration::ModelIndex> model;
   Input input;
   Eigen::Isometry3d T_truth;
 };
 
 Case make_case(std::uint64_t seed) {
-  static const TriangleMesh mesh = l_shape();
+  static const geometry::TriangleMesh mesh = l_shape();
   Case c;
-  c.dense = sample_surface(mesh, 20000, 9).points;
-  c.model = std::make_unique<ModelIndex>(sample_surface(mesh, 2048, 3).points);
+  c.dense = geometry::sample_surface(mesh, 20000, 9).points;
+  c.model =
+      std::make_unique<registration::ModelIndex>(geometry::sample_surface(mesh, 2048, 3).points);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // The object 0.6 m in front of the camera, turned so that the view shows two or three faces.
-  c.T_truth = pose_from_xyz_rpy(Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.6),
-                                0.6 + 0.3 * u(rng), 0.5 + 0.3 * u(rng), M_PI * u(rng));
-  const PointCloud view = testing::single_view(mesh, c.T_truth);
+  c.T_truth = geometry::pose_from_xyz_rpy(Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.6),
+                                          0.6 + 0.3 * u(rng), 0.5 + 0.3 * u(rng), M_PI * u(rng));
+  const geometry::PointCloud view = testing::single_view(mesh, c.T_truth);
   // 2048 points of the view with 1 mm noise.
   std::vector<std::size_t> order(view.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -75,8 +76,8 @@ Case make_case(std::uint64_t seed) {
 }
 
 double official_score(const Input& input, const Eigen::Isometry3d& T) {
-  const AlignmentMetrics m =
-      alignment_metrics(input.model->tree(), input.scene.points, T, input.metrics);
+  const metrics::AlignmentMetrics m =
+      metrics::alignment_metrics(input.model->tree(), input.scene.points, T, input.metrics);
   return overlap_score(m, input.model->points(), input.scene.points, T);
 }
 
@@ -86,13 +87,13 @@ TEST(BoIcp, RecoversFromBadStartsThatPlainIcpCannotFix) {
   int plain_failures = 0;
   for (std::uint64_t seed = 1; seed <= 16; ++seed) {
     const Case c = make_case(seed);
-    const double plain = adds_error(c.dense, c.input.T_scene_model, c.T_truth);
+    const double plain = metrics::adds_error(c.dense, c.input.T_scene_model, c.T_truth);
     if (plain <= 0.02) continue;
     ++plain_failures;
     BoIcpConfig config;
     config.seed = seed;
     const Result r = BoIcp(config).run(c.input, {});
-    const double after = adds_error(c.dense, r.T_scene_model, c.T_truth);
+    const double after = metrics::adds_error(c.dense, r.T_scene_model, c.T_truth);
     EXPECT_LT(after, 0.005) << "seed " << seed << ": plain ICP " << plain << " m, " << r.message
                             << ", " << r.evaluations << " runs";
     EXPECT_GE(r.score, official_score(c.input, c.input.T_scene_model)) << "seed " << seed;

@@ -21,7 +21,7 @@ namespace {
 learning::Architecture small() { return testing::small_reconstructor(); }
 
 struct Scene {
-  std::unique_ptr<ModelIndex> model;
+  std::unique_ptr<registration::ModelIndex> model;
   Input input;
 };
 
@@ -29,8 +29,9 @@ struct Scene {
 // 3 cm and 20 degrees off, the estimate 1 cm off.
 Scene box_scene() {
   Scene s;
-  const TriangleMesh mesh = make_box(Eigen::Vector3d(0.06, 0.10, 0.14));
-  s.model = std::make_unique<ModelIndex>(sample_surface(mesh, 2000, 1).points);
+  const geometry::TriangleMesh mesh = geometry::make_box(Eigen::Vector3d(0.06, 0.10, 0.14));
+  s.model =
+      std::make_unique<registration::ModelIndex>(geometry::sample_surface(mesh, 2000, 1).points);
   Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
   T_true.linear() =
       Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();

@@ -275,7 +275,7 @@ class FakeViewSource : public ViewSource {
 // target) and an estimate 2 cm and 2 deg off.
 struct NbvCase {
   BoardScene scene;
-  ModelIndex index{scene.model};
+  registration::ModelIndex index{scene.model};
   Eigen::Isometry3d T_world_scene = look_at(scene.camera, scene.target_centre);
   Eigen::Isometry3d T_world_truth =
       Eigen::Translation3d(scene.target_centre) * Eigen::Isometry3d::Identity();
@@ -284,7 +284,7 @@ struct NbvCase {
     in.model = &index;
     const Eigen::Isometry3d T_scene_world = T_world_scene.inverse();
     in.T_world_scene = T_world_scene;
-    in.full_scene.points = transformed(scene.cloud(), T_scene_world);
+    in.full_scene.points = geometry::transformed(scene.cloud(), T_scene_world);
     in.scene = in.full_scene;
     Eigen::Isometry3d off = T_world_truth;
     off.translation() += Eigen::Vector3d(0.012, -0.015, 0.006);
@@ -374,8 +374,8 @@ TEST_P(NextBestViewBudget, ReestimatesFromTheClearViewInTheInputsSceneFrame) {
   EXPECT_EQ(r.views, 1) << r.message;
   EXPECT_EQ(r.stop, StopReason::finished) << r.message;
   const Eigen::Isometry3d T_scene_truth = c.T_world_scene.inverse() * c.T_world_truth;
-  const double before = adds_error(c.scene.model, in.T_scene_model, T_scene_truth);
-  const double after = adds_error(c.scene.model, r.T_scene_model, T_scene_truth);
+  const double before = metrics::adds_error(c.scene.model, in.T_scene_model, T_scene_truth);
+  const double after = metrics::adds_error(c.scene.model, r.T_scene_model, T_scene_truth);
   EXPECT_GT(before, 0.005);
   EXPECT_LT(after, 0.004) << r.message;
   EXPECT_LT(after, 0.5 * before);
@@ -389,7 +389,7 @@ TEST_P(NextBestViewBudget, ReestimatesFromTheClearViewInTheInputsSceneFrame) {
 TEST(NextBestView, IsNotApplicableWithoutAnOccluder) {
   NbvCase c;
   Input in = c.input();
-  in.full_scene.points = transformed(c.clear_view(), c.T_world_scene.inverse());
+  in.full_scene.points = geometry::transformed(c.clear_view(), c.T_world_scene.inverse());
   in.scene = in.full_scene;
   FakeViewSource source(c.clear_view(), [](const Eigen::Isometry3d&, int) { return true; });
   NextBestView nbv(source);

@@ -68,7 +68,7 @@ TEST(Features, TheRelativeDetectorFeaturesAreTheLengthsOverTheDiameter) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 0.05);
   for (int trial = 0; trial < 20; ++trial) {
-    AlignmentMetrics m;
+    metrics::AlignmentMetrics m;
     m.fitness_1 = 0.5;
     m.fitness_2 = 0.7;
     m.rmse_inlier = u(rng);
@@ -90,29 +90,31 @@ TEST(Features, TheRelativeDetectorFeaturesAreTheLengthsOverTheDiameter) {
     EXPECT_NEAR(f[12], c.linear()(1, 1), 1e-5);
   }
   // Without an extent the relative features are 0, not infinite.
-  const DetectorFeatures f = detector_features(AlignmentMetrics{}, Eigen::Isometry3d::Identity(),
-                                               Eigen::Isometry3d::Identity(), 0.0);
+  const DetectorFeatures f =
+      detector_features(metrics::AlignmentMetrics{}, Eigen::Isometry3d::Identity(),
+                        Eigen::Isometry3d::Identity(), 0.0);
   for (int k = 15; k < kDetectorFeatures; ++k) EXPECT_EQ(f[static_cast<std::size_t>(k)], 0.0f);
 }
 
 TEST(Features, ResidualsOfTheModelAtTheEstimateAreZero) {
   const std::vector<Eigen::Vector3d> model =
-      sample_surface(make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), 1500, 2).points;
-  const KdTree tree(model);
+      geometry::sample_surface(geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), 1500, 2)
+          .points;
+  const geometry::KdTree tree(model);
   std::mt19937_64 rng(5);
   const Eigen::Isometry3d T_scene_model = random_pose(rng);
   std::vector<Eigen::Vector3d> scene;
   for (std::size_t i = 0; i < model.size(); i += 3) scene.push_back(T_scene_model * model[i]);
   const std::vector<float> r =
-      model_residuals(scene, {&tree, T_scene_model, point_set_diameter(model)});
+      model_residuals(scene, {&tree, T_scene_model, geometry::point_set_diameter(model)});
   ASSERT_EQ(r.size(), scene.size());
   for (const float v : r) EXPECT_NEAR(v, 0.0f, 1e-6f);
 }
 
 TEST(Features, AnOffsetAlongThePlaneNormalReadsAsTheOffsetOverTheDiameter) {
   const std::vector<Eigen::Vector3d> model = plane_model();
-  const KdTree tree(model);
-  const double diameter = point_set_diameter(model);
+  const geometry::KdTree tree(model);
+  const double diameter = geometry::point_set_diameter(model);
   std::mt19937_64 rng(6);
   const Eigen::Isometry3d T_scene_model = random_pose(rng);
   const Eigen::Vector3d normal_scene = T_scene_model.linear() * Eigen::Vector3d::UnitZ();
@@ -131,9 +133,10 @@ TEST(Features, AnOffsetAlongThePlaneNormalReadsAsTheOffsetOverTheDiameter) {
 
 TEST(Features, ResidualsDoNotChangeWhenTheSceneMovesWithItsEstimate) {
   const std::vector<Eigen::Vector3d> model =
-      sample_surface(make_box(Eigen::Vector3d(0.05, 0.08, 0.12)), 1000, 3).points;
-  const KdTree tree(model);
-  const double diameter = point_set_diameter(model);
+      geometry::sample_surface(geometry::make_box(Eigen::Vector3d(0.05, 0.08, 0.12)), 1000, 3)
+          .points;
+  const geometry::KdTree tree(model);
+  const double diameter = geometry::point_set_diameter(model);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.004);
   // A noisy view of the model at a slightly wrong estimate: residuals of a few millimetres.
@@ -157,21 +160,22 @@ TEST(Features, ResidualsDoNotChangeWhenTheSceneMovesWithItsEstimate) {
 
 TEST(Features, TheResidualInputIsTheCloudInputWithTheResidualAsFourthChannel) {
   const std::vector<Eigen::Vector3d> model =
-      sample_surface(make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), 1500, 4).points;
-  const KdTree tree(model);
+      geometry::sample_surface(geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), 1500, 4)
+          .points;
+  const geometry::KdTree tree(model);
   std::mt19937_64 rng(8);
   const Eigen::Isometry3d T_scene_model = random_pose(rng);
   std::normal_distribution<double> noise(0.0, 0.003);
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   for (const auto& p : model)
     cloud.points.push_back(T_scene_model * p + Eigen::Vector3d(noise(rng), 0.0, noise(rng)));
-  const ModelPlacement placement{&tree, T_scene_model, point_set_diameter(model)};
+  const ModelPlacement placement{&tree, T_scene_model, geometry::point_set_diameter(model)};
   const std::vector<float> xyz = attributor_input(cloud, 256);
   const std::vector<float> x =
       attributor_input(cloud, 256, AttributorInput::cloud_residual, &placement);
   ASSERT_EQ(x.size(), 256u * 4);
   // The residuals of the points in attributor order (the first 256 of farthest-point order).
-  const std::vector<std::size_t> order = farthest_point_sampling(cloud.points, 256);
+  const std::vector<std::size_t> order = geometry::farthest_point_sampling(cloud.points, 256);
   std::vector<Eigen::Vector3d> ordered;
   for (const std::size_t i : order) ordered.push_back(cloud.points[i]);
   const std::vector<float> r = model_residuals(ordered, placement);

@@ -70,10 +70,11 @@ std::string refusal(const std::function<void()>& f) {
 // to 1) and refuses without the model, in one message naming `path` and the input kind.
 void expect_runs_with_the_estimate_only(const LearnedAttributor& attributor,
                                         const std::string& path) {
-  const ModelIndex model(sample_surface(make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
+  const registration::ModelIndex model(
+      geometry::sample_surface(geometry::make_box(Eigen::Vector3d(0.06, 0.1, 0.2)), 800, 1).points);
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();
   T_scene_model.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
-  PointCloud scene;
+  geometry::PointCloud scene;
   for (std::size_t i = 0; i < model.points().size(); i += 4)
     scene.points.push_back(T_scene_model * model.points()[i]);
   JudgedEstimate estimate;
@@ -127,7 +128,7 @@ TEST(LearnedAttributor, UnknownKindsAndShapesThatDoNotFitTheKindAreRefused) {
 // The features of a made-up ICP run on an object of diameter `diameter`, every length scaled with
 // it.
 DetectorFeatures features_at_scale(double diameter) {
-  AlignmentMetrics m;
+  metrics::AlignmentMetrics m;
   m.fitness_1 = 0.6;
   m.fitness_2 = 0.8;
   const double s = diameter / 0.2;

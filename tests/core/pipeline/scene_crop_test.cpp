@@ -11,8 +11,10 @@ namespace {
 
 // crop_mask as it was, in two passes: count the valid mask pixels, then back-project those on
 // every k-th row and column (k from the count).
-PointCloud reference_crop_mask(const DepthImage& depth, const PinholeCamera& camera,
-                               const std::vector<std::uint8_t>& mask, std::size_t max_points) {
+geometry::PointCloud reference_crop_mask(const geometry::DepthImage& depth,
+                                         const geometry::PinholeCamera& camera,
+                                         const std::vector<std::uint8_t>& mask,
+                                         std::size_t max_points) {
   const auto valid = [&](std::size_t i) {
     return mask[i] != 0 && depth.depth[i] > 0.0f && std::isfinite(depth.depth[i]);
   };
@@ -22,7 +24,7 @@ PointCloud reference_crop_mask(const DepthImage& depth, const PinholeCamera& cam
       max_points == 0 || count <= max_points
           ? 1
           : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count) / max_points)));
-  PointCloud out;
+  geometry::PointCloud out;
   for (int v = 0; v < depth.height; v += stride) {
     for (int u = 0; u < depth.width; u += stride) {
       const std::size_t i = static_cast<std::size_t>(v) * depth.width + u;
@@ -37,8 +39,8 @@ PointCloud reference_crop_mask(const DepthImage& depth, const PinholeCamera& cam
 // A 640 x 480 image with a disc-shaped mask of the given radius (pixels), depth holes, NaNs and
 // zeros inside it: the one-pass crop gives the two-pass reference's points, in the same order.
 TEST(CropMask, SameAsTheTwoPassReferenceAtEveryStride) {
-  const PinholeCamera camera;
-  DepthImage depth;
+  const geometry::PinholeCamera camera;
+  geometry::DepthImage depth;
   depth.width = camera.width;
   depth.height = camera.height;
   depth.depth.assign(static_cast<std::size_t>(depth.width) * depth.height, 0.0f);
@@ -57,8 +59,8 @@ TEST(CropMask, SameAsTheTwoPassReferenceAtEveryStride) {
       }
     }
     for (std::size_t max_points : {std::size_t{0}, std::size_t{500}, std::size_t{16384}}) {
-      const PointCloud got = crop_mask(depth, camera, mask, max_points);
-      const PointCloud want = reference_crop_mask(depth, camera, mask, max_points);
+      const geometry::PointCloud got = crop_mask(depth, camera, mask, max_points);
+      const geometry::PointCloud want = reference_crop_mask(depth, camera, mask, max_points);
       ASSERT_EQ(got.size(), want.size()) << "radius " << radius << " max " << max_points;
       for (std::size_t k = 0; k < got.size(); ++k) {
         EXPECT_EQ(got.points[k], want.points[k]);

@@ -34,7 +34,7 @@ class ScriptedDetector : public FailureDetector {
 class FixedAttributor : public ErrorAttributor {
  public:
   explicit FixedAttributor(CaseProbabilities p) : p_(p) {}
-  CaseProbabilities probabilities(const PointCloud& scene,
+  CaseProbabilities probabilities(const geometry::PointCloud& scene,
                                   const JudgedEstimate& estimate) const override {
     ++calls;
     sizes.push_back(scene.size());
@@ -53,7 +53,7 @@ class FixedAttributor : public ErrorAttributor {
 // A mitigation that answers with a given pose and cloud, and records what it was given.
 class FakeMitigation : public mitigation::Mitigation {
  public:
-  FakeMitigation(ErrorCase source, Eigen::Isometry3d answer, PointCloud cloud)
+  FakeMitigation(ErrorCase source, Eigen::Isometry3d answer, geometry::PointCloud cloud)
       : source_(source), answer_(answer), cloud_(std::move(cloud)) {}
   std::string_view name() const override {
     return "fake_" + std::string(source_ == ErrorCase::noise ? "noise" : "other");
@@ -73,26 +73,28 @@ class FakeMitigation : public mitigation::Mitigation {
  private:
   ErrorCase source_;
   Eigen::Isometry3d answer_;
-  PointCloud cloud_;
+  geometry::PointCloud cloud_;
 };
 
 // A box seen from a camera 0.6 m away, its model, the truth and a hypothesis 40 degrees off.
 struct Scene {
-  std::unique_ptr<ModelIndex> model;
+  std::unique_ptr<registration::ModelIndex> model;
   Observation obs;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
 };
 
 Scene make_scene() {
   Scene s;
-  const TriangleMesh mesh = make_box(Eigen::Vector3d(0.06, 0.16, 0.21));
-  s.model = std::make_unique<ModelIndex>(sample_surface(mesh, 2000, 1).points);
+  const geometry::TriangleMesh mesh = geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21));
+  s.model =
+      std::make_unique<registration::ModelIndex>(geometry::sample_surface(mesh, 2000, 1).points);
   s.truth.linear() =
       Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   s.truth.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
   s.obs.model = s.model.get();
-  s.obs.scene = select(testing::single_view(mesh, s.truth),
-                       farthest_point_sampling(testing::single_view(mesh, s.truth).points, 1500));
+  s.obs.scene =
+      select(testing::single_view(mesh, s.truth),
+             geometry::farthest_point_sampling(testing::single_view(mesh, s.truth).points, 1500));
   s.obs.T_scene_model_init = s.truth;
   s.obs.T_scene_model_init.linear() =
       Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix() * s.truth.linear();
@@ -119,7 +121,7 @@ TEST(TriagePipeline, AnAcceptedEstimateIsGraspedWithoutAttribution) {
   EXPECT_EQ(attributor.calls, 0);
   EXPECT_EQ(stages(r), (std::vector<std::string>{"estimate:0:converged", "detect:0:accept",
                                                  "decide:0:grasp"}));
-  EXPECT_LT(adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
+  EXPECT_LT(metrics::adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
   EXPECT_TRUE(r.T_scene_model.isApprox(r.T_icp));
   // Every stage's time is counted, and the total covers them.
   EXPECT_GT(r.ms.estimate, 0.0);
@@ -170,8 +172,8 @@ TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
                                                  "estimate:1:converged", "detect:1:accept",
                                                  "decide:1:grasp"}));
   // The re-estimate starts at the mitigation's answer (the truth) and stays there.
-  EXPECT_LT(adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
-  EXPECT_GT(adds_error(s.model->points(), r.T_icp, s.truth), 0.01)
+  EXPECT_LT(metrics::adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
+  EXPECT_GT(metrics::adds_error(s.model->points(), r.T_icp, s.truth), 0.01)
       << "the scene must defeat plain ICP";
   // The second detection judges the re-estimate's own ICP run: a correction near the identity.
   ASSERT_EQ(detector.seen.size(), 2u);
@@ -283,7 +285,7 @@ TEST(TriagePipeline, AFailedMitigationLeavesTheEstimate) {
   Scene s = make_scene();
   ScriptedDetector detector({0.1});
   FixedAttributor attributor({0.0, 1.0, 0.0, 0.0});
-  FakeMitigation empty(ErrorCase::noise, s.truth, PointCloud{});  // returns no cloud
+  FakeMitigation empty(ErrorCase::noise, s.truth, geometry::PointCloud{});  // returns no cloud
   PipelineConfig config;
   config.max_rounds = 1;
   const TriageResult r =
@@ -301,7 +303,7 @@ TEST(MitigateAll, KeepsTheCandidateWithTheBestOverlapScore) {
   EXPECT_EQ(r.rounds, 2);
   EXPECT_EQ(noise.inputs.size(), 1u);
   EXPECT_EQ(bo.inputs.size(), 1u);
-  EXPECT_LT(adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
+  EXPECT_LT(metrics::adds_error(s.model->points(), r.T_scene_model, s.truth), 0.002);
   // Without mitigations it is plain ICP.
   const TriageResult plain = mitigate_all(s.obs, {}, {});
   EXPECT_TRUE(plain.T_scene_model.isApprox(plain.T_icp));
@@ -323,7 +325,7 @@ TEST(TriagePipeline, BadConfigsAndObservationsAreRefused) {
 
 TEST(TriagePipeline, AnEmptySceneIsRejectedNotThrown) {
   Scene s = make_scene();
-  s.obs.scene = PointCloud{};
+  s.obs.scene = geometry::PointCloud{};
   ScriptedDetector detector({0.9});
   FixedAttributor attributor({0, 1, 0, 0});
   PipelineConfig config;
@@ -336,7 +338,7 @@ TEST(TriagePipeline, AnEmptySceneIsRejectedNotThrown) {
 TEST(Features, AttributorInputIsAFarthestPointPrefixInTheUnitSphere) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0.0, 0.05);
-  PointCloud cloud;
+  geometry::PointCloud cloud;
   for (int i = 0; i < 3000; ++i)
     cloud.points.emplace_back(0.3 + g(rng), -0.1 + g(rng), 0.7 + 0.3 * g(rng));
   const std::vector<float> x = attributor_input(cloud, 512);
@@ -351,22 +353,23 @@ TEST(Features, AttributorInputIsAFarthestPointPrefixInTheUnitSphere) {
   EXPECT_LT(c.norm(), 1e-5);
   EXPECT_NEAR(radius, 1.0, 1e-5);
   // The first 512 of a 2,048-point farthest point sample give the same input (what training saw).
-  const PointCloud stored = select(cloud, farthest_point_sampling(cloud.points, 2048));
+  const geometry::PointCloud stored =
+      select(cloud, geometry::farthest_point_sampling(cloud.points, 2048));
   EXPECT_EQ(attributor_input(stored, 512), x);
   // A cloud smaller than the input is repeated; an empty one gives nothing.
-  PointCloud small;
+  geometry::PointCloud small;
   for (int i = 0; i < 10; ++i) small.points.emplace_back(i * 0.01, 0.0, 0.5);
   EXPECT_EQ(attributor_input(small, 512).size(), 512u * 3);
-  EXPECT_TRUE(attributor_input(PointCloud{}, 512).empty());
+  EXPECT_TRUE(attributor_input(geometry::PointCloud{}, 512).empty());
 }
 
 TEST(Features, TargetCloudDropsIsolatedPointsAndKeepsN) {
-  PointCloud crop;
+  geometry::PointCloud crop;
   for (int i = 0; i < 40; ++i) {
     for (int j = 0; j < 40; ++j) crop.points.emplace_back(0.002 * i, 0.002 * j, 0.6);
   }
   crop.points.emplace_back(0.5, 0.5, 0.1);  // a flying pixel
-  const PointCloud t = target_cloud(crop, {500, 0.005, 6});
+  const geometry::PointCloud t = target_cloud(crop, {500, 0.005, 6});
   EXPECT_EQ(t.size(), 500u);
   for (const Eigen::Vector3d& p : t.points) EXPECT_LT(p.x(), 0.1);
   EXPECT_EQ(target_cloud(crop, {5000, 0.005, 6}).size(), 1600u);

@@ -17,22 +17,24 @@
 #include "core/metrics/pose_error.hpp"
 #include "core/registration/icp.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
 // A cracker-box-sized box, 16 x 8 x 22 cm.
-TriangleMesh test_box() { return make_box({0.16, 0.08, 0.22}); }
+geometry::TriangleMesh test_box() { return geometry::make_box({0.16, 0.08, 0.22}); }
 
 // What a depth camera at the origin sees of the convex `mesh` placed by T_cam_object: surface
 // samples whose face looks towards the camera, with Gaussian noise of `sigma` (m) per axis.
-PointCloud camera_view(const TriangleMesh& mesh, const Eigen::Isometry3d& T_cam_object,
-                       std::size_t surface_samples, double sigma, std::uint64_t seed) {
-  const PointCloud surface = transformed(sample_surface(mesh, surface_samples, seed), T_cam_object);
+geometry::PointCloud camera_view(const geometry::TriangleMesh& mesh,
+                                 const Eigen::Isometry3d& T_cam_object, std::size_t surface_samples,
+                                 double sigma, std::uint64_t seed) {
+  const geometry::PointCloud surface =
+      transformed(geometry::sample_surface(mesh, surface_samples, seed), T_cam_object);
   std::mt19937_64 rng(seed + 1000);
   std::normal_distribution<double> noise(0.0, sigma);
-  PointCloud view;
+  geometry::PointCloud view;
   for (std::size_t i = 0; i < surface.size(); ++i) {
     if (surface.normals[i].dot(surface.points[i]) >= 0.0) continue;
     view.points.push_back(surface.points[i] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
@@ -67,18 +69,20 @@ std::vector<Eigen::Isometry3d> test_poses(int count, std::uint64_t seed) {
   while (static_cast<int>(poses.size()) < count) {
     const Eigen::Vector4d q_xyzw = Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized();
     const Eigen::Vector3d t(0.03 * g(rng), 0.03 * g(rng), 0.6 + 0.03 * g(rng));
-    const Eigen::Isometry3d T = pose_from_translation_quaternion(t, q_xyzw);
+    const Eigen::Isometry3d T = geometry::pose_from_translation_quaternion(t, q_xyzw);
     if (angle_to_nearest_symmetry(T.linear()) >= 80 * kDeg) poses.push_back(T);
   }
   return poses;
 }
 
 // The model as a registration would get it: a dense surface sample with face normals.
-PointCloud dense_model(const TriangleMesh& mesh) { return sample_surface(mesh, 20000, 7); }
+geometry::PointCloud dense_model(const geometry::TriangleMesh& mesh) {
+  return geometry::sample_surface(mesh, 20000, 7);
+}
 
 // One prepared registration per model variant, shared by the tests (preparing takes a second).
 const GlobalRegistration& box_registration(bool with_normals) {
-  static const PointCloud model = dense_model(test_box());
+  static const geometry::PointCloud model = dense_model(test_box());
   static const GlobalRegistration given(model.points, model.normals);
   static const GlobalRegistration estimated(model.points, {});
   return with_normals ? given : estimated;
@@ -93,8 +97,8 @@ class GlobalRegistrationRecovery : public ::testing::TestWithParam<bool> {};
 // normals for the model.
 TEST_P(GlobalRegistrationRecovery, RecoversLargeRotationsWhereIcpFromIdentityFails) {
   const bool with_normals = GetParam();
-  const TriangleMesh mesh = test_box();
-  const std::vector<Eigen::Vector3d> metric_points = sample_surface(mesh, 5000, 9).points;
+  const geometry::TriangleMesh mesh = test_box();
+  const std::vector<Eigen::Vector3d> metric_points = geometry::sample_surface(mesh, 5000, 9).points;
   const GlobalRegistration& registration = box_registration(with_normals);
 
   constexpr int kPoses = 20;
@@ -104,29 +108,29 @@ TEST_P(GlobalRegistrationRecovery, RecoversLargeRotationsWhereIcpFromIdentityFai
   std::size_t total_points = 0;
   for (int k = 0; k < kPoses; ++k) {
     const Eigen::Isometry3d& T_truth = poses[k];
-    const PointCloud scene = camera_view(mesh, T_truth, 4000, 0.001, 10 + k);
+    const geometry::PointCloud scene = camera_view(mesh, T_truth, 4000, 0.001, 10 + k);
     total_points += scene.size();
     const double angle = Eigen::AngleAxisd(T_truth.linear()).angle();
     beyond_90 += angle > 90 * kDeg;
 
     const GlobalRegistrationResult r = registration.register_scene(scene);
-    const double e = r.found ? adds_error(metric_points, r.T_scene_model, T_truth)
+    const double e = r.found ? metrics::adds_error(metric_points, r.T_scene_model, T_truth)
                              : std::numeric_limits<double>::infinity();
     global_ok += e < 0.01;
     total_ms += r.time_ms;
 
     // Plain ICP: the model's own orientation at the scene's centroid.
     Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
-    T_init.translation() = centroid(scene.points);
+    T_init.translation() = geometry::centroid(scene.points);
     const IcpResult plain = icp(registration.model_index(), scene, T_init);
-    const double e_icp = adds_error(metric_points, plain.T_scene_model, T_truth);
+    const double e_icp = metrics::adds_error(metric_points, plain.T_scene_model, T_truth);
     icp_ok += e_icp < 0.01;
     rescued += e < 0.01 && e_icp >= 0.01;
 
     std::cout << "pose " << k << ": " << angle / kDeg << " deg, " << scene.size() << " points ("
               << r.scene_points << " described), " << to_string(r.status) << ", inliers "
               << r.inlier_fraction << ", ADD-S RANSAC "
-              << adds_error(metric_points, r.T_scene_model_ransac, T_truth) * 1000
+              << metrics::adds_error(metric_points, r.T_scene_model_ransac, T_truth) * 1000
               << " mm, refined " << e * 1000 << " mm (plain ICP " << e_icp * 1000 << " mm); "
               << r.features_ms << " + " << r.ransac_ms << " + " << r.refine_ms << " ms\n";
   }
@@ -145,10 +149,10 @@ INSTANTIATE_TEST_SUITE_P(ModelNormals, GlobalRegistrationRecovery, ::testing::Bo
 // The same scene and seed give the same pose, bit for bit, also after other seeds ran (the
 // reseed makes RANSAC independent of what drew from std::rand before).
 TEST(GlobalRegistration, SameSeedGivesTheSameResult) {
-  const TriangleMesh mesh = test_box();
+  const geometry::TriangleMesh mesh = test_box();
   const GlobalRegistration& registration = box_registration(true);
   const Eigen::Isometry3d T_truth = test_poses(1, 5).front();
-  const PointCloud scene = camera_view(mesh, T_truth, 4000, 0.001, 77);
+  const geometry::PointCloud scene = camera_view(mesh, T_truth, 4000, 0.001, 77);
 
   const GlobalRegistrationResult a = registration.register_scene(scene, 42);
   const GlobalRegistrationResult other = registration.register_scene(scene, 43);
@@ -167,12 +171,12 @@ TEST(GlobalRegistration, SameSeedGivesTheSameResult) {
 // With refinement off the RANSAC pose is returned as it is, and it is the pose that the
 // refinement starts from with the same seed.
 TEST(GlobalRegistration, RefinementOffReturnsTheRansacPose) {
-  const TriangleMesh mesh = test_box();
-  const PointCloud model = dense_model(mesh);
+  const geometry::TriangleMesh mesh = test_box();
+  const geometry::PointCloud model = dense_model(mesh);
   GlobalRegistrationConfig config;
   config.refine_enabled = false;
   const GlobalRegistration unrefined(model.points, model.normals, config);
-  const PointCloud scene = camera_view(mesh, test_poses(1, 5).front(), 4000, 0.001, 77);
+  const geometry::PointCloud scene = camera_view(mesh, test_poses(1, 5).front(), 4000, 0.001, 77);
   const GlobalRegistrationResult r = unrefined.register_scene(scene, 42);
   const GlobalRegistrationResult refined = box_registration(true).register_scene(scene, 42);
   ASSERT_TRUE(r.found) << r.message;
@@ -190,8 +194,8 @@ TEST(GlobalRegistration, RefinementOffReturnsTheRansacPose) {
 // Scenes that cannot be registered come back as found = false with a reason, never a throw.
 TEST(GlobalRegistration, UnusableScenesAreReportedNotThrown) {
   const GlobalRegistration& registration = box_registration(true);
-  const auto expect_not_found = [&](const PointCloud& scene, GlobalRegistrationStatus status,
-                                    const std::string& what) {
+  const auto expect_not_found = [&](const geometry::PointCloud& scene,
+                                    GlobalRegistrationStatus status, const std::string& what) {
     GlobalRegistrationResult r;
     ASSERT_NO_THROW(r = registration.register_scene(scene)) << what;
     EXPECT_FALSE(r.found) << what;
@@ -202,24 +206,24 @@ TEST(GlobalRegistration, UnusableScenesAreReportedNotThrown) {
 
   expect_not_found({}, GlobalRegistrationStatus::too_few_points, "empty scene");
 
-  PointCloud tiny;
+  geometry::PointCloud tiny;
   for (int i = 0; i < 10; ++i) tiny.points.emplace_back(0.01 * i, 0.0, 0.6);
   expect_not_found(tiny, GlobalRegistrationStatus::too_few_points, "ten points");
 
-  PointCloud non_finite;
+  geometry::PointCloud non_finite;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < 500; ++i) non_finite.points.emplace_back(nan, 0.01 * i, 0.6);
   expect_not_found(non_finite, GlobalRegistrationStatus::too_few_points, "NaN points");
 
   // Points 5 cm apart: each is alone within the normal radius, so none gets a normal.
-  PointCloud sparse;
+  geometry::PointCloud sparse;
   for (int i = 0; i < 10; ++i) {
     for (int j = 0; j < 10; ++j) sparse.points.emplace_back(0.05 * i, 0.05 * j, 0.6);
   }
   expect_not_found(sparse, GlobalRegistrationStatus::no_features, "isolated points");
 
   // A flat patch has features but no pose of the box explains it with few enough misses.
-  PointCloud wave;
+  geometry::PointCloud wave;
   for (int i = 0; i < 60; ++i) {
     for (int j = 0; j < 60; ++j) {
       const double x = 0.005 * i, y = 0.005 * j;
@@ -243,7 +247,7 @@ TEST_P(GlobalRegistrationBadConfig, ThrowsInputErrorNamingTheField) {
   const BadConfig& bad = GetParam();
   GlobalRegistrationConfig config;
   bad.spoil(config);
-  const PointCloud model = sample_surface(test_box(), 2000, 1);
+  const geometry::PointCloud model = geometry::sample_surface(test_box(), 2000, 1);
   try {
     const GlobalRegistration registration(model.points, model.normals, config);
     FAIL() << "no InputError for " << bad.field;
@@ -284,7 +288,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(GlobalRegistration, ThrowsInputErrorForAnUnusableModel) {
-  const PointCloud model = sample_surface(test_box(), 2000, 1);
+  const geometry::PointCloud model = geometry::sample_surface(test_box(), 2000, 1);
   EXPECT_THROW(GlobalRegistration({}, {}), InputError);
   EXPECT_THROW(GlobalRegistration(model.points, {model.normals.begin(), model.normals.end() - 1}),
                InputError);
@@ -298,4 +302,4 @@ TEST(GlobalRegistration, ThrowsInputErrorForAnUnusableModel) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

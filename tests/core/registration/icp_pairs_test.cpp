@@ -9,7 +9,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 namespace {
 
 // The correspondence pass as it was before the single-precision local frames: every scene
@@ -29,27 +29,28 @@ PairSums reference_pass(const ModelIndex& model, const IcpScene& scene,
 }
 
 struct Problem {
-  PointCloud model, scene;
+  geometry::PointCloud model, scene;
   Eigen::Isometry3d T_truth, T_start;
 };
 
 // A box seen whole with 1 mm noise, `count` scene points, the start `angle` rad off, plus a few
 // points far out of the grid.
 Problem make_problem(std::size_t count, double angle, std::uint64_t seed) {
-  const TriangleMesh box = make_box({0.06, 0.158, 0.21});
+  const geometry::TriangleMesh box = geometry::make_box({0.06, 0.158, 0.21});
   Problem p;
-  p.model = sample_surface(box, 2048, 1);
-  p.T_truth = pose_from_xyz_rpy({0.05, -0.02, 0.6}, 0.4, -1.1, 2.0);
+  p.model = geometry::sample_surface(box, 2048, 1);
+  p.T_truth = geometry::pose_from_xyz_rpy({0.05, -0.02, 0.6}, 0.4, -1.1, 2.0);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 0.001);
-  for (const auto& q : sample_surface(box, count, seed + 10).points) {
+  for (const auto& q : geometry::sample_surface(box, count, seed + 10).points) {
     p.scene.points.push_back(p.T_truth * q + Eigen::Vector3d(g(rng), g(rng), g(rng)));
   }
   if (count > 8) {
     for (int k = 0; k < 3; ++k)
       p.scene.points[static_cast<std::size_t>(k)] += Eigen::Vector3d(0.4, -0.3, 0.2);
   }
-  p.T_start = p.T_truth * pose_from_axis_angle({1.0, 2.0, -0.5}, angle, {0.01, -0.015, 0.008});
+  p.T_start =
+      p.T_truth * geometry::pose_from_axis_angle({1.0, 2.0, -0.5}, angle, {0.01, -0.015, 0.008});
   return p;
 }
 
@@ -108,7 +109,7 @@ TEST_P(IcpPairsSizes, MatchesThePerPointReference) {
       EXPECT_LT((got.sum_m_sT - want.sum_m_sT).norm() / n, 2e-6);
       const Eigen::Isometry3d Tg = got.fit(index.local_grid().centre, scene.centre());
       const Eigen::Isometry3d Tw = want.fit(index.local_grid().centre, scene.centre());
-      const PoseDelta d = pose_delta(Tg, Tw);
+      const geometry::PoseDelta d = geometry::pose_delta(Tg, Tw);
       EXPECT_LT(d.translation, 2e-5);
       EXPECT_LT(d.angle, 2e-4);
     }
@@ -135,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(Sizes, IcpPairsSizes,
                          ::testing::Values(1u, 3u, 4u, 5u, 63u, 64u, 65u, 1023u, 2048u));
 
 TEST(PairSums, FitRecoversAKnownTransformFromExactPairs) {
-  const Eigen::Isometry3d T = pose_from_xyz_rpy({0.3, -0.2, 0.9}, 2.5, 0.7, -1.2);
+  const Eigen::Isometry3d T = geometry::pose_from_xyz_rpy({0.3, -0.2, 0.9}, 2.5, 0.7, -1.2);
   const Eigen::Vector3d model_centre(0.01, 0.02, -0.03), scene_centre(0.3, -0.1, 0.8);
   std::mt19937_64 rng(9);
   std::normal_distribution<double> g(0.0, 0.05);
@@ -144,11 +145,11 @@ TEST(PairSums, FitRecoversAKnownTransformFromExactPairs) {
     const Eigen::Vector3d m(g(rng), g(rng), g(rng));
     sums.add(m - model_centre, T * m - scene_centre, 0.0);
   }
-  const PoseDelta d = pose_delta(sums.fit(model_centre, scene_centre), T);
+  const geometry::PoseDelta d = geometry::pose_delta(sums.fit(model_centre, scene_centre), T);
   EXPECT_LT(d.translation, 1e-12);
   EXPECT_LT(d.angle, 1e-12);
   EXPECT_EQ(sums.rmse(), 0.0);
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

@@ -11,7 +11,7 @@
 #include "core/geometry/sampling.hpp"
 #include "core/registration/icp.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 namespace {
 
 bool lexicographic(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -19,7 +19,8 @@ bool lexicographic(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 TEST(IcpScene, KeepsEveryFinitePointWithoutDownsampling) {
-  PointCloud cloud = sample_surface(make_box({0.1, 0.2, 0.3}), 3000, 1);
+  geometry::PointCloud cloud =
+      geometry::sample_surface(geometry::make_box({0.1, 0.2, 0.3}), 3000, 1);
   cloud.points[10] = Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 0);
   cloud.points[20] = Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0);
   const IcpScene scene(cloud, 0.0);
@@ -44,7 +45,8 @@ TEST(IcpScene, KeepsEveryFinitePointWithoutDownsampling) {
 
 TEST(IcpScene, ConsecutivePointsAreNeighbours) {
   // Z-order keeps consecutive points close: far closer on average than the input's random order.
-  const PointCloud cloud = sample_surface(make_box({0.06, 0.158, 0.21}), 4000, 2);
+  const geometry::PointCloud cloud =
+      geometry::sample_surface(geometry::make_box({0.06, 0.158, 0.21}), 4000, 2);
   const IcpScene scene(cloud, 0.0);
   double input_gap = 0.0, ordered_gap = 0.0;
   for (std::size_t i = 1; i < cloud.size(); ++i) {
@@ -55,11 +57,11 @@ TEST(IcpScene, ConsecutivePointsAreNeighbours) {
 }
 
 TEST(IcpScene, PreparedOnceGivesTheSameResultAsTheOneShotCall) {
-  const TriangleMesh box = make_box({0.06, 0.158, 0.21});
-  const PointCloud model = sample_surface(box, 2048, 1);
+  const geometry::TriangleMesh box = geometry::make_box({0.06, 0.158, 0.21});
+  const geometry::PointCloud model = geometry::sample_surface(box, 2048, 1);
   const ModelIndex index(model.points);
-  const Eigen::Isometry3d T_truth = pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.3, 0.2, 0.1);
-  const PointCloud scene = transformed(sample_surface(box, 20000, 2), T_truth);
+  const Eigen::Isometry3d T_truth = geometry::pose_from_xyz_rpy({0.0, 0.0, 0.6}, 0.3, 0.2, 0.1);
+  const geometry::PointCloud scene = transformed(geometry::sample_surface(box, 20000, 2), T_truth);
   for (auto direction :
        {CorrespondenceDirection::scene_to_model, CorrespondenceDirection::model_to_scene}) {
     IcpConfig config;
@@ -68,7 +70,7 @@ TEST(IcpScene, PreparedOnceGivesTheSameResultAsTheOneShotCall) {
                             direction == CorrespondenceDirection::model_to_scene);
     EXPECT_LT(prepared.points().size(), scene.size());
     const Eigen::Isometry3d start =
-        T_truth * pose_from_axis_angle({1, 0, 1}, 0.2, {0.01, 0.0, 0.0});
+        T_truth * geometry::pose_from_axis_angle({1, 0, 1}, 0.2, {0.01, 0.0, 0.0});
     const IcpResult once = icp(index, scene, start, config);
     const IcpResult reused = icp(index, prepared, start, config);
     EXPECT_TRUE(once.T_scene_model.isApprox(reused.T_scene_model, 1e-12));
@@ -79,4 +81,4 @@ TEST(IcpScene, PreparedOnceGivesTheSameResultAsTheOneShotCall) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

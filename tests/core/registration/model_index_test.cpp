@@ -8,20 +8,22 @@
 
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
+#include "core/io/mesh_io.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::core {
+namespace posetriage::core::registration {
 namespace {
 
 // Queries near the surface against brute force: the answer's distance is the true distance to
 // the returned point, at most one cell diagonal above the nearest distance, and exact for at
 // least `min_exact` of the queries, with a mean excess far below the bound.
-void check_against_brute_force(const TriangleMesh& mesh, double resolution, double min_exact) {
-  const std::vector<Eigen::Vector3d> model = sample_surface(mesh, 2048, 1).points;
+void check_against_brute_force(const geometry::TriangleMesh& mesh, double resolution,
+                               double min_exact) {
+  const std::vector<Eigen::Vector3d> model = geometry::sample_surface(mesh, 2048, 1).points;
   ModelIndexConfig config;
   config.grid_resolution = resolution;
   const ModelIndex index(model, config);
-  const std::vector<Eigen::Vector3d> surface = sample_surface(mesh, 1500, 2).points;
+  const std::vector<Eigen::Vector3d> surface = geometry::sample_surface(mesh, 1500, 2).points;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0.0, 1.0);
   for (double spread : {0.001, 0.003, 0.008}) {
@@ -47,21 +49,22 @@ void check_against_brute_force(const TriangleMesh& mesh, double resolution, doub
 }
 
 TEST(ModelIndex, BoxMatchesBruteForce) {
-  check_against_brute_force(make_box({0.06, 0.158, 0.21}), 0.003, 0.98);
+  check_against_brute_force(geometry::make_box({0.06, 0.158, 0.21}), 0.003, 0.98);
 }
 
 TEST(ModelIndex, CoarseGridStillWithinBound) {
-  check_against_brute_force(make_cylinder(0.05, 0.14), 0.006, 0.9);
+  check_against_brute_force(geometry::make_cylinder(0.05, 0.14), 0.006, 0.9);
 }
 
 TEST(ModelIndex, YcbMeshMatchesBruteForce) {
   // Needs ../shared/ycb.
-  check_against_brute_force(load_mesh(testing::ycb_mesh_path("010_potted_meat_can")), 0.003, 0.975);
+  check_against_brute_force(io::load_mesh(testing::ycb_mesh_path("010_potted_meat_can")), 0.003,
+                            0.975);
 }
 
 TEST(ModelIndex, CellBudgetCoarsensTheGrid) {
   const std::vector<Eigen::Vector3d> model =
-      sample_surface(make_box({0.2, 0.2, 0.2}), 500, 1).points;
+      geometry::sample_surface(geometry::make_box({0.2, 0.2, 0.2}), 500, 1).points;
   ModelIndexConfig config;
   config.grid_resolution = 0.001;
   config.max_grid_cells = 20000;
@@ -89,4 +92,4 @@ TEST(ModelIndex, SinglePointModel) {
 }
 
 }  // namespace
-}  // namespace posetriage::core
+}  // namespace posetriage::core::registration

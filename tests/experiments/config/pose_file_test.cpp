@@ -49,7 +49,7 @@ TEST(PoseFile, TranslationAndQuaternionRoundTripThroughTheMatrixForm) {
       text += std::to_string(M(r, c)) + ((r == 3 && c == 3) ? "]\n" : ", ");
   }
   const Eigen::Isometry3d back = load(text);
-  EXPECT_LT(core::rotation_angle_between(T.linear(), back.linear()), 1e-5);
+  EXPECT_LT(core::geometry::rotation_angle_between(T.linear(), back.linear()), 1e-5);
   EXPECT_LT((T.translation() - back.translation()).norm(), 1e-6);
 }
 

@@ -87,12 +87,13 @@ TEST(RegisterConfig, ValuesAreRead) {
              "metrics:\n  rmse_inlier_threshold: 0.004\nmodel:\n  points: 512\n  seed: 9\n");
   const RegisterConfig c = load_register_config(dir.file("c.yaml"));
   EXPECT_EQ(c.icp.max_iterations, 7);
-  EXPECT_EQ(c.icp.direction, core::CorrespondenceDirection::model_to_scene);
+  EXPECT_EQ(c.icp.direction, core::registration::CorrespondenceDirection::model_to_scene);
   EXPECT_EQ(c.icp.voxel_size, 0.0);
   EXPECT_EQ(c.metrics.rmse_inlier_threshold, 0.004);
   EXPECT_EQ(c.model.points, 512);
   EXPECT_EQ(c.model.seed, 9u);
-  EXPECT_EQ(c.icp.max_correspondence_distance, core::IcpConfig{}.max_correspondence_distance);
+  EXPECT_EQ(c.icp.max_correspondence_distance,
+            core::registration::IcpConfig{}.max_correspondence_distance);
 }
 
 TEST(RegisterConfig, EmptyFileIsAllDefaults) {
