@@ -15,53 +15,53 @@ namespace {
 struct CommandEntry {
   const char* name;
   const char* description;
-  posetriage::experiments::AddCommand add;
+  posetriage::experiments::commands::AddCommand add;
 };
 
 constexpr CommandEntry kCommands[] = {
     {"register", "Estimate an object's pose in a scene cloud with point-to-point ICP",
-     &posetriage::experiments::add_register_command},
+     &posetriage::experiments::commands::add_register_command},
     {"render", "Render one simulated scene of an error case to images, clouds and labels",
-     &posetriage::experiments::add_render_command},
+     &posetriage::experiments::commands::add_render_command},
     {"icp-baseline", "Measure plain ICP on simulated scenes of every error case",
-     &posetriage::experiments::add_icp_baseline_command},
+     &posetriage::experiments::commands::add_icp_baseline_command},
     {"preview", "Write ideal, parametric and stereo depth of one scene side by side (PNG)",
-     &posetriage::experiments::add_preview_command},
+     &posetriage::experiments::commands::add_preview_command},
     {"generate", "Generate a training dataset: BOP images and HDF5 samples, sharded and resumable",
-     &posetriage::experiments::add_generate_command},
+     &posetriage::experiments::commands::add_generate_command},
     {"dataset", "Check a dataset folder or merge the shards of one",
-     &posetriage::experiments::add_dataset_command},
+     &posetriage::experiments::commands::add_dataset_command},
     {"run",
      "Pick one object (--backend sim|remote): capture, estimate with ICP, grasp; prints the trace",
-     &posetriage::experiments::add_run_command},
+     &posetriage::experiments::commands::add_run_command},
     {"train",
      "Train the failure detector, the error-source attributor or the reconstructor on generated "
      "datasets",
-     &posetriage::experiments::add_train_command},
+     &posetriage::experiments::commands::add_train_command},
     {"eval",
      "Evaluate a trained detector, attributor or reconstructor: accuracy or Chamfer, latency, "
      "report folder",
-     &posetriage::experiments::add_eval_command},
+     &posetriage::experiments::commands::add_eval_command},
     {"mitigate",
      "Run one error case's mitigation on recorded samples: ADD-S success before/after, cost",
-     &posetriage::experiments::add_mitigate_command},
+     &posetriage::experiments::commands::add_mitigate_command},
     {"refine",
      "Refine and triage pose hypotheses on recorded depth in the BOP layout (another estimator's "
      "CSV or perturbed truth)",
-     &posetriage::experiments::add_refine_command},
+     &posetriage::experiments::commands::add_refine_command},
     {"grasps",
      "Compute an object's grasp set, validate it in physics and write it (YAML + PNG) to edit "
      "and reuse",
-     &posetriage::experiments::add_grasps_command},
+     &posetriage::experiments::commands::add_grasps_command},
     {"benchmark",
      "Run every method on the same simulated scenes per error case, grasp, and report Table III",
-     &posetriage::experiments::add_benchmark_command},
+     &posetriage::experiments::commands::add_benchmark_command},
     {"demo",
      "A short benchmark (a few scenes per case, built-in objects, shipped models) that prints the "
      "table",
-     &posetriage::experiments::add_demo_command},
+     &posetriage::experiments::commands::add_demo_command},
     {"robot-server", "Serve the simulated robot over the robot protocol (ZeroMQ + protobuf)",
-     &posetriage::experiments::add_robot_server_command},
+     &posetriage::experiments::commands::add_robot_server_command},
 };
 
 }  // namespace

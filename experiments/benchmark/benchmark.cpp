@@ -26,7 +26,7 @@
 #include "robot/grasp.hpp"
 #include "robot/remote/remote_robot.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::benchmark {
 
 namespace pl = core::pipeline;
 
@@ -53,11 +53,11 @@ bool unbuildable_scene(const std::exception& e) {
 
 class Runner {
  public:
-  Runner(const BenchmarkConfig& config, const BenchmarkOptions& options, BenchmarkRun& run)
+  Runner(const config::BenchmarkConfig& config, const BenchmarkOptions& options, BenchmarkRun& run)
       : config_(config),
         options_(options),
         run_(run),
-        scene_config_(load_scene_config(config.scene_config)) {
+        scene_config_(config::load_scene_config(config.scene_config)) {
     if (!options.endpoint.empty()) scene_config_.robot.remote.endpoint = options.endpoint;
     if (config.hypothesis) {
       if (options.backend != "sim") {
@@ -67,22 +67,22 @@ class Runner {
       }
       scene_config_.render.sample.cases.hypothesis = *config.hypothesis;
     }
-    catalog_ = std::make_unique<scenes::ObjectCatalog>(load_catalog(scene_config_.render));
+    catalog_ = std::make_unique<scenes::ObjectCatalog>(config::load_catalog(scene_config_.render));
     for (const std::string& name : config.objects)
       catalog_->find(name);  // an unknown name fails before anything runs
-    methods_ = std::make_unique<LoopMethods>(config, config.methods, scene_config_);
+    methods_ = std::make_unique<loop::LoopMethods>(config, config.methods, scene_config_);
     run_.detector_model = methods_->detector_description();
     run_.attributor_model = methods_->attributor_description();
-    robot_ = make_robot(options.backend, scene_config_, *catalog_);
-    models_ = std::make_unique<ObjectModels>(*catalog_, scene_config_.registration);
+    robot_ = loop::make_robot(options.backend, scene_config_, *catalog_);
+    models_ = std::make_unique<loop::ObjectModels>(*catalog_, scene_config_.registration);
     run_.energy_available = energy_.available();
     run_.energy = energy_.description();
   }
 
   void run_all() {
     const int per_case = options_.scenes > 0 ? options_.scenes : config_.per_case;
-    Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress,
-                      "scenes");
+    io::Progress progress(per_case * static_cast<int>(config_.cases.size()), 0, options_.progress,
+                          "scenes");
     std::vector<std::size_t> successes(config_.methods.size(), 0);
     for (const core::ErrorCase c : config_.cases) {
       int attempt = 0;
@@ -127,8 +127,8 @@ class Runner {
       throw core::InputError("--backend " + options_.backend,
                              "gives no ground truth: the benchmark cannot score the estimates");
     }
-    Pick pick(*robot_, request, info, models_->get(info.object), scene_config_);
-    const ObjectModel& m = pick.model();
+    loop::Pick pick(*robot_, request, info, models_->get(info.object), scene_config_);
+    const loop::ObjectModel& m = pick.model();
     const pl::Observation& obs = pick.observation();
     SceneOutcome s;
     s.crop_points = pick.crop_points();
@@ -140,7 +140,7 @@ class Runner {
     s.object = info.object;
     s.target_points = obs.scene.size();
     s.adds_hypothesis = core::metrics::adds_error(m.points, obs.T_scene_model_init, T_cam_truth);
-    for (const Method method : config_.methods) {
+    for (const config::Method method : config_.methods) {
       MethodOutcome out;
       out.method = method;
       const double joules = energy_.available() ? energy_.read() : 0.0;
@@ -149,7 +149,7 @@ class Runner {
       out.ms = ms_since(start);
       out.stages = r.ms;
       // Every method but the hypothesis looks at the scene, through the target cloud made once.
-      if (method != Method::hypothesis) {
+      if (method != config::Method::hypothesis) {
         out.stages.crop = pick.crop_ms();
         out.ms += pick.crop_ms();
       }
@@ -164,7 +164,7 @@ class Runner {
       out.first_accepted = r.first_accepted;
       out.attributed = r.attributed;
       if (!out.grasped) out.outcome = "gave up";
-      if (method == Method::posetriage) s.trace = trace_json(r);
+      if (method == config::Method::posetriage) s.trace = trace_json(r);
       s.methods.push_back(std::move(out));
     }
     if (config_.grasp) grasp_all(pick, s);
@@ -172,7 +172,7 @@ class Runner {
   }
 
   // Grasps every method's estimate; methods with the same estimate share one grasp.
-  void grasp_all(Pick& pick, SceneOutcome& s) {
+  void grasp_all(loop::Pick& pick, SceneOutcome& s) {
     std::vector<std::pair<Eigen::Isometry3d, robot::GraspResult>> done;
     for (MethodOutcome& out : s.methods) {
       if (!out.grasped) continue;
@@ -191,14 +191,14 @@ class Runner {
     }
   }
 
-  const BenchmarkConfig& config_;
+  const config::BenchmarkConfig& config_;
   const BenchmarkOptions& options_;
   BenchmarkRun& run_;
-  SceneConfig scene_config_;
+  config::SceneConfig scene_config_;
   std::unique_ptr<scenes::ObjectCatalog> catalog_;
-  std::unique_ptr<LoopMethods> methods_;
+  std::unique_ptr<loop::LoopMethods> methods_;
   std::unique_ptr<robot::Robot> robot_;
-  std::unique_ptr<ObjectModels> models_;
+  std::unique_ptr<loop::ObjectModels> models_;
   EnergyMeter energy_;
 };
 
@@ -219,7 +219,7 @@ nlohmann::json trace_json(const pl::TriageResult& result) {
     }
     if (r.stage == pl::Stage::estimate || r.stage == pl::Stage::mitigate ||
         r.stage == pl::Stage::decide)
-      j["T_scene_object"] = matrix_json(r.T_scene_model);
+      j["T_scene_object"] = io::matrix_json(r.T_scene_model);
     if (r.stage == pl::Stage::estimate) {
       j["metrics"] = {{"fitness_1", r.metrics.fitness_1},
                       {"fitness_2", r.metrics.fitness_2},
@@ -243,7 +243,7 @@ nlohmann::json trace_json(const pl::TriageResult& result) {
           {"rounds", result.rounds},
           {"accepted", result.accepted},
           {"p_success", result.p_success},
-          {"T_scene_object", matrix_json(result.T_scene_model)},
+          {"T_scene_object", io::matrix_json(result.T_scene_model)},
           {"ms",
            {{"estimate", result.ms.estimate},
             {"metrics", result.ms.metrics},
@@ -265,7 +265,7 @@ double adds_auc(const std::vector<double>& errors, double max) {
   return sum / static_cast<double>(errors.size());
 }
 
-BenchmarkRun run_benchmark(const BenchmarkConfig& config, const BenchmarkOptions& options) {
+BenchmarkRun run_benchmark(const config::BenchmarkConfig& config, const BenchmarkOptions& options) {
   if (options.backend != "sim" && options.backend != "remote") {
     throw core::InputError("--backend", "must be sim or remote, got '" + options.backend + "'");
   }
@@ -282,4 +282,4 @@ BenchmarkRun run_benchmark(const BenchmarkConfig& config, const BenchmarkOptions
   return run;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::benchmark

@@ -15,11 +15,11 @@
 #include "core/pipeline/triage_pipeline.hpp"
 #include "experiments/config/benchmark_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::benchmark {
 
 /// One method on one scene.
 struct MethodOutcome {
-  Method method = Method::icp;
+  config::Method method = config::Method::icp;
   bool grasped = false;  ///< a grasp was executed (not: gave up)
   bool success = false;  ///< it lifted and held the object
   std::string outcome;   ///< success, gave up, or the grasp's failure
@@ -54,7 +54,7 @@ struct BenchmarkOptions {
 };
 
 struct BenchmarkRun {
-  BenchmarkConfig config;
+  config::BenchmarkConfig config;
   std::string backend;
   std::vector<SceneOutcome> scenes;
   std::vector<std::pair<std::uint64_t, std::string>>
@@ -66,7 +66,7 @@ struct BenchmarkRun {
 };
 
 /// Runs the benchmark. Throws core::InputError for bad configs, model files or options.
-BenchmarkRun run_benchmark(const BenchmarkConfig& config, const BenchmarkOptions& options);
+BenchmarkRun run_benchmark(const config::BenchmarkConfig& config, const BenchmarkOptions& options);
 
 /// results.json: per method, per case and overall: grasp success, ADD-S success and AUC, ms per
 /// stage (mean, p95), rounds; the detector's and attributor's confusion; seeds.
@@ -87,4 +87,4 @@ double adds_auc(const std::vector<double>& errors, double max);
 /// The trace of a triage run as JSON (printed by run, saved by the benchmark).
 nlohmann::json trace_json(const core::pipeline::TriageResult& result);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::benchmark

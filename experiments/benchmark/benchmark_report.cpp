@@ -15,7 +15,7 @@
 #include "experiments/io/statistics.hpp"
 #include "experiments/revision.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::benchmark {
 
 namespace {
 
@@ -38,7 +38,7 @@ double stage_ms(const MethodOutcome& m, const std::string& stage) {
   return m.ms;
 }
 
-double p95(const std::vector<double>& v) { return quantile(v, 0.95); }
+double p95(const std::vector<double>& v) { return io::quantile(v, 0.95); }
 
 std::string pct(double share) {
   char text[32];
@@ -77,7 +77,7 @@ const char* goal_of(const std::string& c) {
 // success.png: grasp success (ADD-S success without grasps) per case per method.
 void write_success_plot(const std::string& path, const BenchmarkRun& run,
                         const nlohmann::json& results) {
-  BarChart chart;
+  io::BarChart chart;
   const std::string key = run.config.grasp ? "grasp_success" : "adds_success";
   chart.title = run.config.grasp ? "Grasp success per error case" : "ADD-S success per error case";
   chart.y_label = "success (%)";
@@ -85,28 +85,28 @@ void write_success_plot(const std::string& path, const BenchmarkRun& run,
   chart.y_min = 0.0;
   chart.y_max = 100.0;
   chart.value_format = "%.0f";
-  for (const Method m : run.config.methods) {
+  for (const config::Method m : run.config.methods) {
     chart.series.push_back(to_string(m));
     std::vector<double> v;
     for (const std::string& c : chart.groups)
       v.push_back(100.0 * results["by_method"][to_string(m)]["cases"][c][key].get<double>());
     chart.values.push_back(v);
   }
-  write_bar_chart(path, chart);
+  io::write_bar_chart(path, chart);
 }
 
 // latency.png: mean ms per stage per method (log axis), the p95 as a whisker; a stage a method
 // does not run has no bar.
 void write_latency_plot(const std::string& path, const BenchmarkRun& run,
                         const nlohmann::json& results) {
-  BarChart chart;
+  io::BarChart chart;
   chart.title = "Time per stage (mean, whisker: p95)";
   chart.y_label = "ms";
   chart.log_y = true;
   chart.value_format = "%.2g";
   for (const char* stage : kStages) chart.groups.push_back(stage);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const Method m : run.config.methods) {
+  for (const config::Method m : run.config.methods) {
     chart.series.push_back(to_string(m));
     std::vector<double> mean, p95;
     for (const char* stage : kStages) {
@@ -118,13 +118,13 @@ void write_latency_plot(const std::string& path, const BenchmarkRun& run,
     chart.values.push_back(mean);
     chart.whiskers.push_back(p95);
   }
-  write_bar_chart(path, chart);
+  io::write_bar_chart(path, chart);
 }
 
 }  // namespace
 
 nlohmann::json benchmark_results(const BenchmarkRun& run) {
-  const BenchmarkConfig& config = run.config;
+  const config::BenchmarkConfig& config = run.config;
   nlohmann::json j;
   j["revision"] = kGitRevision;
   j["backend"] = run.backend;
@@ -139,7 +139,7 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
       {"min_attribution", config.pipeline.min_attribution},
       {"uncertain", std::string(core::pipeline::to_string(config.pipeline.uncertain))},
       {"exhausted", std::string(core::pipeline::to_string(config.pipeline.exhausted))}};
-  for (const Method m : config.methods) j["methods"].push_back(to_string(m));
+  for (const config::Method m : config.methods) j["methods"].push_back(to_string(m));
   for (const SceneOutcome& s : run.scenes)
     j["seeds"][core::to_string(s.error_case)].push_back(s.seed);
   j["rejected_seeds"] = nlohmann::json::array();
@@ -170,10 +170,10 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
           {"adds_success", within / n},
           {"adds_auc", adds_auc(adds, config.auc_max)},
           {"gave_up", gave_up / n},
-          {"ms_mean", mean(total)},
+          {"ms_mean", io::mean(total)},
           {"ms_p95", p95(total)},
           {"ms_max", *std::max_element(total.begin(), total.end())},
-          {"compute_ms_mean", mean(compute)},
+          {"compute_ms_mean", io::mean(compute)},
           {"compute_ms_p95", p95(compute)},
           {"compute_ms_max", *std::max_element(compute.begin(), compute.end())}};
     }
@@ -182,20 +182,21 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
     for (const char* stage : kStages) {
       std::vector<double> v;
       for (const SceneOutcome& s : run.scenes) v.push_back(stage_ms(s.methods[k], stage));
-      m["latency_ms"][stage] = {{"mean", mean(v)}, {"p95", p95(v)}};
+      m["latency_ms"][stage] = {{"mean", io::mean(v)}, {"p95", p95(v)}};
     }
     for (const SceneOutcome& s : run.scenes) {
       ++rounds[s.methods[k].rounds];
       if (std::isfinite(s.methods[k].energy_j)) joules.push_back(s.methods[k].energy_j);
     }
     for (const auto& [r, count] : rounds) m["rounds"][std::to_string(r)] = count;
-    m["energy_j_mean"] = joules.empty() ? nlohmann::json() : nlohmann::json(mean(joules));
+    m["energy_j_mean"] = joules.empty() ? nlohmann::json() : nlohmann::json(io::mean(joules));
   }
 
   // The loop's own decisions: the detector on the plain-ICP estimate against that estimate's
   // grasp (or ADD-S without grasps), and the first attribution of every rejected scene.
-  const auto loop = std::find(config.methods.begin(), config.methods.end(), Method::posetriage);
-  const auto icp = std::find(config.methods.begin(), config.methods.end(), Method::icp);
+  const auto loop =
+      std::find(config.methods.begin(), config.methods.end(), config::Method::posetriage);
+  const auto icp = std::find(config.methods.begin(), config.methods.end(), config::Method::icp);
   if (loop != config.methods.end() && icp != config.methods.end()) {
     const std::size_t kl = static_cast<std::size_t>(loop - config.methods.begin());
     const std::size_t ki = static_cast<std::size_t>(icp - config.methods.begin());
@@ -226,7 +227,7 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
 }
 
 std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& results) {
-  const BenchmarkConfig& config = run.config;
+  const config::BenchmarkConfig& config = run.config;
   const std::vector<std::string> cases = case_keys(run);
   std::string md = "# posetriage benchmark\n\nrevision " + std::string(kGitRevision) +
                    ", backend " + run.backend + ", " + std::to_string(run.scenes.size()) +
@@ -234,7 +235,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
                    nlohmann::json(config.objects).dump() + "\n\n";
   const auto header = [&](bool goal) {
     std::string h = "| case | scenes |", rule = "| --- | --- |";
-    for (const Method m : config.methods) h += " " + to_string(m) + " |", rule += " --- |";
+    for (const config::Method m : config.methods) h += " " + to_string(m) + " |", rule += " --- |";
     if (goal) h += " goal |", rule += " --- |";
     return h + "\n" + rule + "\n";
   };
@@ -245,7 +246,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     for (const std::string& c : cases) {
       if (!counts.contains(c)) continue;
       t += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
-      for (const Method m : config.methods) {
+      for (const config::Method m : config.methods) {
         const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c][key];
         t += " " +
              (v.is_null() ? std::string("—")
@@ -270,7 +271,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     for (const std::string& c : cases) {
       if (!counts.contains(c)) continue;
       t += "| " + c + " | " + std::to_string(counts[c]["scenes"].get<std::size_t>()) + " |";
-      for (const Method m : config.methods) {
+      for (const config::Method m : config.methods) {
         const nlohmann::json& v = results["by_method"][to_string(m)]["cases"][c];
         t += " " + num(v[prefix + "_mean"].get<double>(), "%.1f") + " / " +
              num(v[prefix + "_p95"].get<double>(), "%.1f") + " / " +
@@ -292,7 +293,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
   std::string rule = "| --- |";
   for (const char* stage : kStages) md += std::string(" ") + stage + " |", rule += " --- |";
   md += "\n" + rule + "\n";
-  for (const Method m : config.methods) {
+  for (const config::Method m : config.methods) {
     md += "| " + to_string(m) + " |";
     for (const char* stage : kStages) {
       const nlohmann::json& v = results["by_method"][to_string(m)]["latency_ms"][stage];
@@ -306,7 +307,7 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
       "returns dropped, farthest point sampling), counted for every method that looks at the "
       "scene; compute and total include it.\n";
   md += "\n## Mitigation rounds\n\n| method | rounds: scenes |\n| --- | --- |\n";
-  for (const Method m : config.methods) {
+  for (const config::Method m : config.methods) {
     md +=
         "| " + to_string(m) + " | " + results["by_method"][to_string(m)]["rounds"].dump() + " |\n";
   }
@@ -398,4 +399,4 @@ void write_benchmark_report(const BenchmarkRun& run, const std::string& out_dir,
   for (const auto& [name, text] : configs) write(partial / "config" / name, text);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::benchmark

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::benchmark {
 
 namespace {
 
@@ -56,4 +56,4 @@ double EnergyMeter::read() const {
   return total_;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::benchmark

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::benchmark {
 
 class EnergyMeter {
  public:
@@ -32,4 +32,4 @@ class EnergyMeter {
   mutable double total_ = 0.0;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::benchmark

@@ -17,7 +17,7 @@
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/io/png_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::bop {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -80,7 +80,7 @@ BopDataset::BopDataset(const std::string& dir, const std::string& split,
   if (split.empty() || !fs::is_directory(split_dir))
     throw core::InputError(split_dir.string(), "no such folder (the split)");
   if (fs::exists(root_ / "models" / "models_info.json")) {
-    const json info = read_json(root_ / "models" / "models_info.json");
+    const json info = dataset::read_json(root_ / "models" / "models_info.json");
     if (!info.is_object())
       throw core::InputError((root_ / "models" / "models_info.json").string(),
                              "must map obj_id to an entry");
@@ -102,14 +102,14 @@ BopDataset::BopDataset(const std::string& dir, const std::string& split,
     throw core::InputError(split_dir.string(),
                            "holds no scene folder (000000, 000001, ...) selected");
   for (const int scene_id : scene_ids) {
-    const fs::path scene_dir = split_dir / number6(scene_id);
+    const fs::path scene_dir = split_dir / dataset::number6(scene_id);
     const fs::path camera_file = scene_dir / "scene_camera.json";
     if (!fs::exists(camera_file)) throw core::InputError(camera_file.string(), "is missing");
-    const json cameras = read_json(camera_file);
+    const json cameras = dataset::read_json(camera_file);
     const fs::path gt_file = scene_dir / "scene_gt.json",
                    info_file = scene_dir / "scene_gt_info.json";
-    const json gt = fs::exists(gt_file) ? read_json(gt_file) : json::object();
-    const json gt_info = fs::exists(info_file) ? read_json(info_file) : json::object();
+    const json gt = fs::exists(gt_file) ? dataset::read_json(gt_file) : json::object();
+    const json gt_info = fs::exists(info_file) ? dataset::read_json(info_file) : json::object();
     has_truth_ = has_truth_ || fs::exists(gt_file);
     if (!cameras.is_object() || !gt.is_object() || !gt_info.is_object()) {
       throw core::InputError(
@@ -143,7 +143,7 @@ BopDataset::BopDataset(const std::string& dir, const std::string& split,
       if (!(image.camera.fx > 0.0 && image.camera.fy > 0.0 && image.depth_scale > 0.0)) {
         throw core::InputError(where, "fx, fy and depth_scale must be > 0");
       }
-      image.depth_file = scene_dir / "depth" / (number6(image.im_id) + ".png");
+      image.depth_file = scene_dir / "depth" / (dataset::number6(image.im_id) + ".png");
       if (!fs::exists(image.depth_file))
         throw core::InputError(image.depth_file.string(), "is missing");
       if (gt.contains(key)) {
@@ -182,7 +182,7 @@ std::string BopDataset::name() const { return root_.filename().string(); }
 const BopObject& BopDataset::object(int obj_id) {
   const auto found = objects_.find(obj_id);
   if (found != objects_.end()) return found->second;
-  const fs::path file = root_ / "models" / ("obj_" + number6(obj_id) + ".ply");
+  const fs::path file = root_ / "models" / ("obj_" + dataset::number6(obj_id) + ".ply");
   if (!fs::exists(file))
     throw core::InputError(file.string(),
                            "is missing: obj_id " + std::to_string(obj_id) + " has no model");
@@ -272,7 +272,7 @@ const BopObject& BopDataset::object(int obj_id) {
 }
 
 core::geometry::DepthImage BopDataset::depth(const BopImage& image) const {
-  const PngImage png = read_png(image.depth_file.string());
+  const io::PngImage png = io::read_png(image.depth_file.string());
   if (png.bit_depth != 16 || png.channels != 1) {
     throw core::InputError(image.depth_file.string(), "is not a 16-bit single-channel depth PNG (" +
                                                           std::to_string(png.channels) +
@@ -291,11 +291,11 @@ core::geometry::DepthImage BopDataset::depth(const BopImage& image) const {
 
 std::vector<std::uint8_t> BopDataset::visible_mask(const BopImage& image, int gt_index, int width,
                                                    int height) const {
-  const fs::path file =
-      image.scene_dir / "mask_visib" / (number6(image.im_id) + "_" + number6(gt_index) + ".png");
+  const fs::path file = image.scene_dir / "mask_visib" /
+                        (dataset::number6(image.im_id) + "_" + dataset::number6(gt_index) + ".png");
   if (!fs::exists(file))
     throw core::InputError(file.string(), "is missing (--crop mask needs mask_visib)");
-  const PngImage png = read_png(file.string());
+  const io::PngImage png = io::read_png(file.string());
   if (png.width != width || png.height != height || png.bit_depth != 8 || png.channels != 1) {
     throw core::InputError(file.string(),
                            "is not an 8-bit single-channel mask of the depth image's size");
@@ -381,4 +381,4 @@ std::string bop_results_csv(const std::vector<BopEstimate>& estimates) {
   return out;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::bop

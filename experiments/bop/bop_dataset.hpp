@@ -15,7 +15,7 @@
 
 #include "core/geometry/camera.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::bop {
 
 /// One object model, in metres.
 struct BopObject {
@@ -98,4 +98,4 @@ std::vector<BopEstimate> read_bop_results(const std::string& path);
 /// Writes estimates in the same format (loadable by bop_toolkit's inout.load_bop_results).
 std::string bop_results_csv(const std::vector<BopEstimate>& estimates);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::bop

@@ -7,7 +7,7 @@
 
 #include "core/metrics/pose_error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::bop {
 
 namespace {
 
@@ -202,4 +202,4 @@ std::string MetricsTable::markdown(const std::string& title) const {
   return md;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::bop

@@ -13,7 +13,7 @@
 #include "core/geometry/camera.hpp"
 #include "experiments/bop/bop_dataset.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::bop {
 
 /// The errors of one estimate against its ground truth (m; MSPD in pixels).
 struct PoseErrors {
@@ -54,4 +54,4 @@ class MetricsTable {
   std::map<std::string, int> attributions_;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::bop

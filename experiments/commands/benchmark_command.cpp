@@ -14,13 +14,13 @@
 #include "experiments/config/benchmark_config.hpp"
 #include "experiments/io/output_dir.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
 struct BenchmarkCommandOptions {
   std::string config;
-  BenchmarkOptions run;
+  benchmark::BenchmarkOptions run;
   std::string out;
   bool force = false;
   bool quiet = false;
@@ -35,22 +35,22 @@ std::string file_text(const std::string& path) {
 }
 
 int benchmark(const BenchmarkCommandOptions& o) {
-  const BenchmarkConfig config = load_benchmark_config(o.config);
+  const config::BenchmarkConfig config = config::load_benchmark_config(o.config);
   // The report folder is checked before any scene runs; it appears only when the report is whole.
-  std::optional<OutputDir> out;
+  std::optional<io::OutputDir> out;
   if (!o.out.empty()) out.emplace(o.out, o.force);
   // The configs as they were when the run started, for the report.
   const std::vector<std::pair<std::string, std::string>> configs{
       {"benchmark.yaml", file_text(o.config)},
       {"scenes.yaml", file_text(config.scene_config)},
       {"mitigation.yaml", file_text(config.mitigation_config)}};
-  BenchmarkOptions options = o.run;
+  benchmark::BenchmarkOptions options = o.run;
   options.progress = !o.quiet;
-  const BenchmarkRun run = run_benchmark(config, options);
-  const nlohmann::json results = benchmark_results(run);
-  std::cout << benchmark_markdown(run, results);
+  const benchmark::BenchmarkRun run = benchmark::run_benchmark(config, options);
+  const nlohmann::json results = benchmark::benchmark_results(run);
+  std::cout << benchmark::benchmark_markdown(run, results);
   if (out) {
-    write_benchmark_report(run, out->dir().string(), configs);
+    benchmark::write_benchmark_report(run, out->dir().string(), configs);
     out->commit();
     std::cout << "wrote " << out->target().string() << "/\n";
   }
@@ -91,4 +91,4 @@ void add_demo_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return benchmark(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

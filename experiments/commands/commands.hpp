@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 /// A subcommand adds its options to `app` and sets `run` to the job it performs once the
 /// command line is parsed; the job returns the process exit code.
@@ -61,4 +61,4 @@ void add_benchmark_command(CLI::App& app, std::function<int()>& run);
 void add_demo_command(CLI::App& app, std::function<int()>& run);
 void add_refine_command(CLI::App& app, std::function<int()>& run);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -10,21 +10,21 @@
 #include "experiments/dataset/dataset_check.hpp"
 #include "experiments/dataset/generator.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
 struct GenerateCommandOptions {
   std::string config;
   std::string shard = "0/1";
-  GenerateOptions run;
+  dataset::GenerateOptions run;
   std::string sensor;
   bool grasp_labels = false;
   bool quiet = false;
 };
 
 // "K/M" with 0 <= K < M.
-void parse_shard(const std::string& text, GenerateOptions& options) {
+void parse_shard(const std::string& text, dataset::GenerateOptions& options) {
   const auto slash = text.find('/');
   try {
     std::size_t used_k = 0, used_m = 0;
@@ -62,10 +62,10 @@ void add_generate_command(CLI::App& app, std::function<int()>& run) {
     run = [o] {
       parse_shard(o->shard, o->run);
       o->run.progress = !o->quiet;
-      SceneConfig config = load_scene_config(o->config);
-      apply_sensor_option(o->sensor, config.render.sample);
+      config::SceneConfig config = config::load_scene_config(o->config);
+      config::apply_sensor_option(o->sensor, config.render.sample);
       if (o->grasp_labels) config.dataset.grasp_labels = true;
-      generate_dataset(std::move(config), o->run, std::cout);
+      dataset::generate_dataset(std::move(config), o->run, std::cout);
       return 0;
     };
   });
@@ -77,7 +77,7 @@ void add_dataset_command(CLI::App& app, std::function<int()>& run) {
   CLI::App* check = app.add_subcommand("check", "Validate a dataset folder and print its summary");
   check->add_option("dir", *check_dir, "dataset folder")->required();
   check->callback([&run, check_dir] {
-    run = [check_dir] { return check_dataset(*check_dir, std::cout) == 0 ? 0 : 1; };
+    run = [check_dir] { return dataset::check_dataset(*check_dir, std::cout) == 0 ? 0 : 1; };
   });
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
@@ -86,10 +86,10 @@ void add_dataset_command(CLI::App& app, std::function<int()>& run) {
   merge->add_option("--out", *out, "new folder for the merged dataset")->required();
   merge->callback([&run, inputs, out] {
     run = [inputs, out] {
-      merge_datasets(*inputs, *out, std::cout);
+      dataset::merge_datasets(*inputs, *out, std::cout);
       return 0;
     };
   });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -21,7 +21,7 @@
 #include "sim/scene_generator.hpp"
 #include "sim/world.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -102,22 +102,22 @@ void write_picture(const std::string& path, const scenes::ObjectSpec& object,
                   rgb.begin() + (static_cast<std::ptrdiff_t>(y) * 2 * kWidth + view * kWidth) * 3);
     }
   }
-  write_png_rgb(path, 2 * kWidth, kHeight, rgb);
+  io::write_png_rgb(path, 2 * kWidth, kHeight, rgb);
 }
 
 int run_grasps(const GraspsOptions& options) {
-  const SceneConfig config = load_scene_config(options.config);
-  const scenes::ObjectCatalog catalog = load_catalog(config.render);
+  const config::SceneConfig config = config::load_scene_config(options.config);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config.render);
   const scenes::ObjectSpec& object = catalog.find(options.object);
-  OutputDir out(options.out, options.force);
-  const robot::GraspConfig grasping = grasp_config(config.robot);
+  io::OutputDir out(options.out, options.force);
+  const robot::GraspConfig grasping = config::grasp_config(config.robot);
   std::vector<robot::Grasp> grasps;
   std::string summary;
   if (object.shape == scenes::ShapeKind::mesh) {
     robot::GraspValidationConfig validation;
     validation.cache_dir = options.cache;
-    const robot::GraspSet set =
-        robot::validated_grasps(object, grasping, sim_robot_config(config.robot), validation);
+    const robot::GraspSet set = robot::validated_grasps(
+        object, grasping, config::sim_robot_config(config.robot), validation);
     grasps = set.grasps;
     std::ostringstream os;
     os << grasps.size() << " grasps held in physics of " << set.candidates << " sampled ("
@@ -141,7 +141,7 @@ int run_grasps(const GraspsOptions& options) {
   }
   std::vector<scenes::AnnotatedGrasp> annotated;
   for (const robot::Grasp& g : grasps) annotated.push_back({g.T_object_tcp, g.width, g.robustness});
-  write_grasp_file((out.dir() / "grasps.yaml").string(), object.name, true, annotated);
+  config::write_grasp_file((out.dir() / "grasps.yaml").string(), object.name, true, annotated);
   write_picture((out.dir() / "grasps.png").string(), object, grasps);
   out.commit();
   std::cout << "grasps of '" << object.name << "': " << summary << "; written to "
@@ -164,4 +164,4 @@ void add_grasps_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, options] { run = [options] { return run_grasps(*options); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

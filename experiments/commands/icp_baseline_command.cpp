@@ -13,7 +13,7 @@
 #include "experiments/revision.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -26,8 +26,8 @@ struct BaselineOptions {
 };
 
 int run_baseline(const BaselineOptions& options) {
-  const RenderConfig config =
-      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
+  const config::RenderConfig config =
+      options.config.empty() ? config::RenderConfig{} : config::load_render_config(options.config);
   std::vector<sim::ErrorCase> cases;
   if (options.error_case == "all") {
     cases = {sim::ErrorCase::none, sim::ErrorCase::noise, sim::ErrorCase::bad_init,
@@ -39,7 +39,7 @@ int run_baseline(const BaselineOptions& options) {
                                          options.error_case + "'");
   }
   if (options.scenes < 1) throw core::InputError("--scenes", "must be >= 1");
-  const scenes::ObjectCatalog catalog = load_catalog(config);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config);
   const scenes::ObjectSpec& target = catalog.find(config.sample.scene.target);
 
   // The model as ICP sees it; ADD-S is measured against a dense sample of the same surface.
@@ -52,7 +52,7 @@ int run_baseline(const BaselineOptions& options) {
       "success = ADD-S < %.1f cm\n%s",
       kGitRevision, target.name.c_str(), options.scenes,
       static_cast<unsigned long long>(options.seed), options.threshold * 100,
-      to_yaml(config).c_str());
+      config::to_yaml(config).c_str());
   std::printf(
       "| case | scenes | ICP success | mean ADD-S | mean visible | render ms | sensor ms |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
@@ -93,4 +93,4 @@ void add_icp_baseline_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, options] { run = [options] { return run_baseline(*options); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

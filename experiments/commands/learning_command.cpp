@@ -30,7 +30,7 @@
 #include "experiments/training/report.hpp"
 #include "experiments/training/split.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -44,7 +44,7 @@ struct Labelled {
   std::vector<std::string> classes;
 };
 
-Labelled label(const LearningData& d, const TrainConfig& c) {
+Labelled label(const training::LearningData& d, const config::TrainConfig& c) {
   Labelled l;
   if (c.kind == "detector") {
     l.classes = {"fail", "success"};
@@ -78,14 +78,16 @@ Labelled label(const LearningData& d, const TrainConfig& c) {
   return l;
 }
 
-Split split(const LearningData& d, const Labelled& l, const TrainConfig& c) {
-  return split_samples(d.object, d.dataset, d.sample_index, l.rows, c.validation, c.test,
-                       c.unseen_objects, c.split_seed);
+training::Split split(const training::LearningData& d, const Labelled& l,
+                      const config::TrainConfig& c) {
+  return training::split_samples(d.object, d.dataset, d.sample_index, l.rows, c.validation, c.test,
+                                 c.unseen_objects, c.split_seed);
 }
 
 // The examples at positions `set` (into l.rows): standardised features or clouds.
-// A detector takes the features of `features` (positions into the stored kDetectorFeatures).
-learning::Examples examples(const LearningData& d, const Labelled& l,
+// A detector takes the features of `features` (positions into the stored
+// core::pipeline::kDetectorFeatures).
+learning::Examples examples(const training::LearningData& d, const Labelled& l,
                             const std::vector<std::int64_t>& set, const std::string& kind,
                             const std::vector<float>& mean, const std::vector<float>& std_dev,
                             core::pipeline::DetectorInput features) {
@@ -97,7 +99,8 @@ learning::Examples examples(const LearningData& d, const Labelled& l,
       const auto r = static_cast<std::size_t>(l.rows[static_cast<std::size_t>(k)]);
       for (std::size_t f = 0; f < take.size(); ++f) {
         e.x.push_back(
-            (d.features[r * kDetectorFeatures + static_cast<std::size_t>(take[f])] - mean[f]) /
+            (d.features[r * core::pipeline::kDetectorFeatures + static_cast<std::size_t>(take[f])] -
+             mean[f]) /
             std_dev[f]);
       }
       e.y.push_back(l.y[static_cast<std::size_t>(k)]);
@@ -131,7 +134,7 @@ std::vector<std::int64_t> predictions(const learning::Network& net, const learni
 
 // The threshold on P(success) with the least cost on `e` (false accepts and false rejects).
 double choose_threshold(const learning::Network& net, const learning::Examples& e,
-                        const TrainConfig& c) {
+                        const config::TrainConfig& c) {
   const std::vector<float> p = net.probabilities(e.x.data(), e.size());
   std::vector<float> candidates{0.5f};
   for (std::int64_t i = 0; i < e.size(); ++i)
@@ -157,7 +160,7 @@ double choose_threshold(const learning::Network& net, const learning::Examples& 
 // the model over the model's diameter unchanged; jitter (sigma 0.01 of the cloud's radius, about a
 // millimetre on these objects) stands for noise the stored residual already measured, so it moves
 // the points only; a dropped point becomes a whole copy of point 0, residual included.
-void augment_cloud(float* x, int n, int channels, const float* up, const TrainConfig& c,
+void augment_cloud(float* x, int n, int channels, const float* up, const config::TrainConfig& c,
                    std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double angle = (2.0 * unit(rng) - 1.0) * c.rotate;
@@ -211,7 +214,7 @@ std::string percent(double v) {
   return b;
 }
 
-nlohmann::json metrics_json(const ClassificationMetrics& m) {
+nlohmann::json metrics_json(const training::ClassificationMetrics& m) {
   nlohmann::json per_class = nlohmann::json::object();
   for (std::size_t c = 0; c < m.classes.size(); ++c) {
     per_class[m.classes[c]] = {
@@ -229,17 +232,17 @@ int train_model(const TrainOptions& o) {
     throw core::InputError(
         "train", "what to train: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
-  check_output_file(o.out);  // before the training, not after it
+  io::check_output_file(o.out);  // before the training, not after it
   if (o.kind == "reconstructor") return train_reconstructor_model(o.data, o.config, o.out);
-  const TrainConfig config = load_train_config(o.config, o.kind);
+  const config::TrainConfig config = config::load_train_config(o.config, o.kind);
   if (!config.curriculum.empty() && config.curriculum.front().weights.size() != o.data.size()) {
     throw core::InputError(o.config, "training.curriculum: one weight per --data folder (" +
                                          std::to_string(o.data.size()) + ")");
   }
-  const LearningData data =
-      load_learning_data(o.data, o.kind == "attributor" ? config.points : 0, config.input);
+  const training::LearningData data = training::load_learning_data(
+      o.data, o.kind == "attributor" ? config.points : 0, config.input);
   const Labelled labelled = label(data, config);
-  const Split sets = split(data, labelled, config);
+  const training::Split sets = split(data, labelled, config);
 
   // Standardisation of the detector's features from the training set.
   const std::vector<int>& take = core::pipeline::detector_feature_indices(config.features);
@@ -250,7 +253,7 @@ int train_model(const TrainOptions& o) {
       for (const std::int64_t k : sets.train) {
         const double v =
             data.features[static_cast<std::size_t>(labelled.rows[static_cast<std::size_t>(k)]) *
-                              kDetectorFeatures +
+                              core::pipeline::kDetectorFeatures +
                           static_cast<std::size_t>(take[f])];
         sum += v;
         sq += v * v;
@@ -287,12 +290,12 @@ int train_model(const TrainOptions& o) {
   }
   if (!config.curriculum.empty()) {
     s.epoch_rows = [&](int epoch, std::mt19937_64& rng) {
-      return curriculum_rows(epoch, rng, config.curriculum, config.epoch_size, by_dataset,
-                             sets.train.size());
+      return training::curriculum_rows(epoch, rng, config.curriculum, config.epoch_size, by_dataset,
+                                       sets.train.size());
     };
   }
   // A live batch counter on terminals only; logs get one line per epoch.
-  auto batches = std::make_shared<EpochBatches>(isatty(STDERR_FILENO) != 0);
+  auto batches = std::make_shared<io::EpochBatches>(isatty(STDERR_FILENO) != 0);
   s.on_batch = [batches](int done, int total, double loss) {
     batches->batch(done, total, "loss " + core::format_number(loss));
   };
@@ -330,14 +333,14 @@ int train_model(const TrainOptions& o) {
       std::string names;
       for (const int f : take)
         names += std::string(names.empty() ? "" : ", ") +
-                 kDetectorFeatureNames[static_cast<std::size_t>(f)];
+                 core::pipeline::kDetectorFeatureNames[static_cast<std::size_t>(f)];
       return names;
     }() + "; standardised with feature_mean and feature_std of the training set";
     meta.label_source = config.label_source;
     meta.threshold = choose_threshold(network, validation, config);
   } else {
     meta.input = std::string(core::pipeline::to_string(config.input));
-    meta.normalisation = kCloudNormalisation;
+    meta.normalisation = core::pipeline::kCloudNormalisation;
     if (config.input == core::pipeline::AttributorInput::cloud_residual)
       meta.normalisation += std::string("; ") + core::pipeline::kResidualNormalisation;
   }
@@ -356,7 +359,7 @@ int train_model(const TrainOptions& o) {
                                         {"best_epoch", result.best_epoch},
                                         {"best_val_accuracy", result.best_val_accuracy},
                                         {"train_seconds", seconds},
-                                        {"data", folder_names(o.data)},
+                                        {"data", training::folder_names(o.data)},
                                         {"sets",
                                          {{"train", sets.train.size()},
                                           {"validation", sets.validation.size()},
@@ -377,9 +380,9 @@ int train_model(const TrainOptions& o) {
     const learning::Examples e =
         examples(data, labelled, *set, o.kind, mean, std_dev, config.features);
     std::cout << "; " << name << " "
-              << percent(
-                     classification_metrics(e.y, predictions(network, e, meta), labelled.classes)
-                         .accuracy);
+              << percent(training::classification_metrics(e.y, predictions(network, e, meta),
+                                                          labelled.classes)
+                             .accuracy);
   }
   std::cout << "\nwrote " << o.out << "\n";
   return 0;
@@ -399,7 +402,7 @@ int eval_model(const EvalOptions& o) {
         "eval", "what to evaluate: detector, attributor or reconstructor, got '" + o.kind + "'");
   }
   // The report folder is checked before any work; it appears only when the report is whole.
-  std::optional<OutputDir> out;
+  std::optional<io::OutputDir> out;
   if (!o.out.empty()) out.emplace(o.out, o.force);
   if (o.kind == "reconstructor")
     return eval_reconstructor_model(o.data, o.model, out ? &*out : nullptr, 0.01);
@@ -415,14 +418,14 @@ int eval_model(const EvalOptions& o) {
   // The input kind as reports name it (a detector's features, an attributor's cloud input).
   const std::string input_kind =
       o.kind == "detector" ? std::string(core::pipeline::to_string(features)) : meta.input;
-  const TrainConfig config =
-      parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
+  const config::TrainConfig config =
+      config::parse_train_config(meta.training_config, o.model + " (training config)", o.kind);
   // An attributor is fed the input kind its file records (unknown kinds are refused here).
   const core::pipeline::AttributorInput input =
       o.kind == "attributor" ? core::pipeline::attributor_input_of(meta, o.model)
                              : core::pipeline::AttributorInput::cloud;
   const int points = o.kind == "attributor" ? static_cast<int>(meta.input_shape.at(0)) : 0;
-  const LearningData data = load_learning_data(o.data, points, input);
+  const training::LearningData data = training::load_learning_data(o.data, points, input);
   const Labelled labelled = label(data, config);
   if (labelled.classes != meta.classes)
     throw core::InputError(o.model, "its classes do not match its training config");
@@ -430,7 +433,7 @@ int eval_model(const EvalOptions& o) {
   // counts.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> evaluated;
   if (data.data_hash == meta.data_hash) {
-    const Split sets = split(data, labelled, config);
+    const training::Split sets = split(data, labelled, config);
     evaluated.push_back({"test_seen_objects", sets.test});
     if (!sets.unseen.empty()) evaluated.push_back({"unseen_objects", sets.unseen});
   } else {
@@ -442,11 +445,11 @@ int eval_model(const EvalOptions& o) {
   namespace fs = std::filesystem;
   const fs::path partial = to_disk ? out->dir() : fs::path();
   nlohmann::json sets = nlohmann::json::object();
-  std::string markdown = "# " + o.kind + " report\n\nmodel " +
-                         fs::path(o.model).filename().string() + " (" + meta.architecture.name +
-                         ", input " + input_kind + ", trained by revision " + meta.created_by +
-                         " on data " + meta.data_hash + "), evaluated on " +
-                         folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
+  std::string markdown =
+      "# " + o.kind + " report\n\nmodel " + fs::path(o.model).filename().string() + " (" +
+      meta.architecture.name + ", input " + input_kind + ", trained by revision " +
+      meta.created_by + " on data " + meta.data_hash + "), evaluated on " +
+      training::folder_names(o.data).dump() + " (data " + data.data_hash + ")\n\n";
   double latency = 0.0;
   for (const auto& [name, set] : evaluated) {
     const learning::Examples e =
@@ -458,7 +461,8 @@ int eval_model(const EvalOptions& o) {
                                           ", the data gives " + nlohmann::json(e.shape).dump());
     }
     const std::vector<std::int64_t> predicted = predictions(network, e, meta);
-    const ClassificationMetrics m = classification_metrics(e.y, predicted, meta.classes);
+    const training::ClassificationMetrics m =
+        training::classification_metrics(e.y, predicted, meta.classes);
     sets[name] = metrics_json(m);
     // Accuracy per target object (each object's own samples of the set), in name order.
     std::map<std::string, std::pair<int, int>> by_object;  // name -> (correct, n)
@@ -477,11 +481,12 @@ int eval_model(const EvalOptions& o) {
                       percent(accuracy) + " |\n";
     }
     sets[name]["per_object"] = per_object;
-    markdown +=
-        "## " + name + "\n\n" + metrics_markdown(m) + "\nper object:\n\n" + object_table + "\n";
+    markdown += "## " + name + "\n\n" + training::metrics_markdown(m) + "\nper object:\n\n" +
+                object_table + "\n";
     std::cout << name << ": " << percent(m.accuracy) << " of " << m.n << "\n"
-              << metrics_markdown(m);
-    if (to_disk) write_confusion_png((partial / ("confusion_" + name + ".png")).string(), m);
+              << training::metrics_markdown(m);
+    if (to_disk)
+      training::write_confusion_png((partial / ("confusion_" + name + ".png")).string(), m);
     if (latency == 0.0) latency = latency_ms(network, e);
   }
   if (sets.empty()) throw core::InputError("--data", "no labelled sample to evaluate");
@@ -511,7 +516,7 @@ int eval_model(const EvalOptions& o) {
         e.val_accuracy = h.value("val_accuracy", 0.0);
         history.push_back(e);
       }
-      write_curves_png((partial / "curves.png").string(), history);
+      training::write_curves_png((partial / "curves.png").string(), history);
       markdown +=
           "\ntraining curves: curves.png (loss left; accuracy right, training blue, validation "
           "orange)\n";
@@ -550,4 +555,4 @@ void add_eval_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return eval_model(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

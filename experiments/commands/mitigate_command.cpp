@@ -38,7 +38,7 @@
 #include "experiments/training/report.hpp"
 #include "robot/view_source.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -74,32 +74,32 @@ struct Outcome {
 // The scenes of a live run: prepared by the backend, captured by its scene camera, cropped,
 // estimated by plain ICP from the hypothesis, then mitigated (occlusion: the wrist camera moves).
 std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase error_case,
-                                   const MitigationConfig& config) {
+                                   const config::MitigationConfig& config) {
   if (o.scene_config.empty())
     throw core::InputError("--scene-config",
                            "live scenes need the scene and robot config (configs/run.yaml)");
-  SceneConfig scene_config = load_scene_config(o.scene_config);
-  const scenes::ObjectCatalog catalog = load_catalog(scene_config.render);
+  config::SceneConfig scene_config = config::load_scene_config(o.scene_config);
+  const scenes::ObjectCatalog catalog = config::load_catalog(scene_config.render);
   if (!o.object.empty())
     catalog.find(o.object);  // an unknown name fails here, before anything starts
   if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
-  const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, scene_config, catalog);
+  const std::unique_ptr<robot::Robot> robot = loop::make_robot(o.backend, scene_config, catalog);
   std::unique_ptr<robot::RobotViewSource> view_source;
   if (error_case == core::ErrorCase::occlusion)
-    view_source = wrist_views(*robot, config, scene_config.render.sample.sensor, 1);
+    view_source = loop::wrist_views(*robot, config, scene_config.render.sample.sensor, 1);
   const std::unique_ptr<mit::Mitigation> mitigation =
-      make_mitigation(error_case, config, {view_source.get()});
-  ObjectModels models(catalog, scene_config.registration);
-  Progress progress(o.scenes, 0, true, std::string(mitigation->name()) + " scenes");
+      loop::make_mitigation(error_case, config, {view_source.get()});
+  loop::ObjectModels models(catalog, scene_config.registration);
+  io::Progress progress(o.scenes, 0, true, std::string(mitigation->name()) + " scenes");
   std::vector<Outcome> outcomes;
   for (std::uint64_t seed = o.seed; seed < o.seed + static_cast<std::uint64_t>(o.scenes); ++seed) {
     const robot::SceneInfo info = robot->prepare({o.object, core::to_string(error_case), seed});
     if (!info.has_truth)
       throw core::InputError("--backend " + o.backend,
                              "gives no ground truth to score the estimates with");
-    const ObjectModel& model = models.get(info.object);
-    const Capture capture = capture_task(*robot, info);
-    mit::Input input = mitigation_input(capture, info, *model.index);
+    const loop::ObjectModel& model = models.get(info.object);
+    const loop::Capture capture = loop::capture_task(*robot, info);
+    mit::Input input = loop::mitigation_input(capture, info, *model.index);
     const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
     input.attribution = error_case;
     input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
@@ -129,8 +129,8 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
 
 // The registrations of recorded samples: those of --scene-config if given, else those the first
 // dataset was generated with (its config.yaml), so the mitigation's ICP is the data's.
-RegisterConfig recorded_registration(const MitigateOptions& o) {
-  if (!o.scene_config.empty()) return load_scene_config(o.scene_config).registration;
+config::RegisterConfig recorded_registration(const MitigateOptions& o) {
+  if (!o.scene_config.empty()) return config::load_scene_config(o.scene_config).registration;
   if (o.data.empty()) throw core::InputError("--data", "name at least one dataset folder");
   const std::filesystem::path generated = std::filesystem::path(o.data.front()) / "config.yaml";
   if (!std::filesystem::is_regular_file(generated)) {
@@ -138,25 +138,26 @@ RegisterConfig recorded_registration(const MitigateOptions& o) {
                            "missing: not a dataset folder, or give the registrations with "
                            "--scene-config");
   }
-  return load_scene_config(generated.string()).registration;
+  return config::load_scene_config(generated.string()).registration;
 }
 
 // The samples of recorded datasets: plain ICP from the stored hypothesis, then the mitigation.
 std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase error_case,
-                                       const MitigationConfig& config, std::string& data_hash) {
+                                       const config::MitigationConfig& config,
+                                       std::string& data_hash) {
   if (error_case == core::ErrorCase::occlusion) {
     throw core::InputError("--case",
                            "occlusion moves the camera, which recorded samples cannot: run it on "
                            "live scenes (--scenes)");
   }
-  const RegisterConfig registration = recorded_registration(o);
-  const std::unique_ptr<mit::Mitigation> mitigation = make_mitigation(error_case, config);
-  const ReconstructionData data =
-      load_reconstruction_data(o.data, {static_cast<int>(error_case)}, 32, 16);
+  const config::RegisterConfig registration = recorded_registration(o);
+  const std::unique_ptr<mit::Mitigation> mitigation = loop::make_mitigation(error_case, config);
+  const training::ReconstructionData data =
+      training::load_reconstruction_data(o.data, {static_cast<int>(error_case)}, 32, 16);
   data_hash = data.data_hash;
   const std::size_t n = o.limit > 0 ? std::min(o.limit, data.size()) : data.size();
   std::vector<std::unique_ptr<core::registration::ModelIndex>> indices(data.model_clouds.size());
-  Progress progress(static_cast<int>(n), 0, true, std::string(mitigation->name()) + " samples");
+  io::Progress progress(static_cast<int>(n), 0, true, std::string(mitigation->name()) + " samples");
   std::vector<Outcome> outcomes;
   for (std::size_t i = 0; i < n; ++i) {
     // The sample: its model, scene cloud, hypothesis and truth.
@@ -176,7 +177,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
       const float* q = data.full_scene.data() + (i * stored + p) * 3;
       input.scene.points.emplace_back(q[0], q[1], q[2]);
     }
-    input.T_scene_model_init = pose_at(data.T_cam_object_init, i);
+    input.T_scene_model_init = training::pose_at(data.T_cam_object_init, i);
     if (!o.hypothesis_offset.empty()) {
       // A harder start: the hypothesis moved by the given distance along and turned by the given
       // angle about directions drawn from the sample's index (the same for every run).
@@ -198,7 +199,7 @@ std::vector<Outcome> recorded_outcomes(const MitigateOptions& o, core::ErrorCase
     input.probabilities[static_cast<std::size_t>(error_case)] = 1.0;
     input.icp = registration.icp;
     input.metrics = registration.metrics;
-    const Eigen::Isometry3d T_truth = pose_at(data.T_cam_object, i);
+    const Eigen::Isometry3d T_truth = training::pose_at(data.T_cam_object, i);
     // Plain ICP from the hypothesis (the estimate that failed), then the mitigation.
     input.T_scene_model =
         core::registration::icp(*input.model, input.scene, input.T_scene_model_init, input.icp)
@@ -236,9 +237,9 @@ int mitigate(const MitigateOptions& o) {
     throw core::InputError("--hypothesis-offset",
                            "two values >= 0 (metres, degrees), for recorded samples only");
   }
-  const MitigationConfig config = load_mitigation_config(o.config);
+  const config::MitigationConfig config = config::load_mitigation_config(o.config);
   // The report folder is checked before any work; it appears only when the report is whole.
-  std::optional<OutputDir> out;
+  std::optional<io::OutputDir> out;
   if (!o.out.empty()) out.emplace(o.out, o.force);
   core::learning::set_threads(1);  // every figure is a single-thread one
   std::string data_hash;
@@ -283,14 +284,14 @@ int mitigate(const MitigateOptions& o) {
       {"hypothesis_success", static_cast<double>(hypothesis_ok) / static_cast<double>(n)},
       {"evaluations_mean", mean_evaluations},
       {"views_mean", mean_views},
-      {"ms_median", quantile(ms, 0.5)},
-      {"ms_p95", quantile(ms, 0.95)},
+      {"ms_median", io::quantile(ms, 0.5)},
+      {"ms_p95", io::quantile(ms, 0.95)},
       {"stops", stops},
       {"hypothesis_offset", o.hypothesis_offset},
       {"source",
        o.scenes > 0 ? "live scenes, backend " + o.backend + ", seeds from " + std::to_string(o.seed)
                     : "recorded samples"},
-      {"data", folder_names(o.data)},
+      {"data", training::folder_names(o.data)},
       {"data_hash", data_hash},
       {"revision", kGitRevision}};
   char table[768];
@@ -303,15 +304,16 @@ int mitigate(const MitigateOptions& o) {
                 100.0 * static_cast<double>(before_ok) / static_cast<double>(n),
                 100.0 * static_cast<double>(after_ok) / static_cast<double>(n),
                 100.0 * static_cast<double>(hypothesis_ok) / static_cast<double>(n),
-                mean_evaluations, mean_views, quantile(ms, 0.5), quantile(ms, 0.95));
+                mean_evaluations, mean_views, io::quantile(ms, 0.5), io::quantile(ms, 0.95));
   std::cout << table << "stopped: " << nlohmann::json(stops).dump() << "\n";
   if (out) {
     const std::filesystem::path partial = out->dir();
     std::ofstream(partial / "metrics.json") << metrics.dump(2) << "\n";
     std::ofstream(partial / "report.md")
         << "# " << mitigation_name << " on the " << o.error_case << " case\n\n"
-        << metrics["source"].get<std::string>() << ", data " << folder_names(o.data).dump()
-        << ", revision " << kGitRevision << ", oracle attribution\n\n"
+        << metrics["source"].get<std::string>() << ", data "
+        << training::folder_names(o.data).dump() << ", revision " << kGitRevision
+        << ", oracle attribution\n\n"
         << table << "\nstopped: " << nlohmann::json(stops).dump() << "\n";
     std::ofstream(partial / "samples.csv") << csv;
     out->commit();
@@ -356,4 +358,4 @@ void add_mitigate_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return mitigate(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -15,7 +15,7 @@
 #include "experiments/io/png_writer.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -34,17 +34,17 @@ void paint(std::vector<std::uint8_t>& canvas, int canvas_width, int x0, int y0,
            const core::geometry::DepthImage& depth, float lo, float hi) {
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
-      colour_depth(depth.at(u, v), lo, hi,
-                   &canvas[(static_cast<std::size_t>(y0 + v) * canvas_width + x0 + u) * 3]);
+      io::colour_depth(depth.at(u, v), lo, hi,
+                       &canvas[(static_cast<std::size_t>(y0 + v) * canvas_width + x0 + u) * 3]);
     }
   }
 }
 
 int run_preview(const PreviewOptions& options) {
-  RenderConfig config =
-      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
-  const sim::ErrorCase error_case = parse_case_option(options.error_case);
-  const scenes::ObjectCatalog catalog = load_catalog(config);
+  config::RenderConfig config =
+      options.config.empty() ? config::RenderConfig{} : config::load_render_config(options.config);
+  const sim::ErrorCase error_case = config::parse_case_option(options.error_case);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config);
   std::vector<std::string> targets = options.objects;
   if (targets.empty()) targets.push_back(config.sample.scene.target);
   for (const std::string& name : targets) {
@@ -70,7 +70,7 @@ int run_preview(const PreviewOptions& options) {
         sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
     // The colour scale spans the ideal depth, so that errors show as colour shifts.
     const core::geometry::DepthImage& ideal = parametric.clean.depth;
-    const auto [lo, hi] = depth_range(ideal);
+    const auto [lo, hi] = io::depth_range(ideal);
     const int y0 = row * (h + gap);
     for (int v = 0; v < h; ++v) {
       for (int x = 0; x < 3; ++x) {
@@ -86,7 +86,7 @@ int run_preview(const PreviewOptions& options) {
           << " m";
     scales += scale.str();
   }
-  write_png_rgb(options.out, canvas_width, canvas_height, canvas);
+  io::write_png_rgb(options.out, canvas_width, canvas_height, canvas);
   std::cout << "wrote " << options.out << ": ideal | parametric | stereo depth of the "
             << options.error_case << " scene (seed " << options.seed << ", index " << options.index
             << "), " << (rows > 1 ? "one row per object, " : "") << "colour scale " << scales
@@ -109,4 +109,4 @@ void add_preview_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, options] { run = [options] { return run_preview(*options); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

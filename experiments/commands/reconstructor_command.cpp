@@ -29,7 +29,7 @@
 #include "experiments/training/report.hpp"
 #include "experiments/training/split.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -42,11 +42,11 @@ std::vector<int> case_labels(const std::vector<std::string>& cases) {
   return out;
 }
 
-Split split(const ReconstructionData& d, const TrainConfig& c) {
+training::Split split(const training::ReconstructionData& d, const config::TrainConfig& c) {
   std::vector<std::int64_t> rows(d.size());
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<std::int64_t>(i);
-  return split_samples(d.object, d.dataset, d.sample_index, rows, c.validation, c.test,
-                       c.unseen_objects, c.split_seed);
+  return training::split_samples(d.object, d.dataset, d.sample_index, rows, c.validation, c.test,
+                                 c.unseen_objects, c.split_seed);
 }
 
 std::vector<Eigen::Vector3d> points_of(const float* p, std::size_t n) {
@@ -82,12 +82,12 @@ struct SetFigures {
             {"icp_success_after", icp_after / count},
             {"icp_success_clean", icp_clean / count},
             {"hypothesis_success", hypothesis / count},
-            {"ms_median", quantile(ms, 0.5)},
-            {"ms_p95", quantile(ms, 0.95)}};
+            {"ms_median", io::quantile(ms, 0.5)},
+            {"ms_p95", io::quantile(ms, 0.95)}};
   }
 };
 
-SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData& d,
+SetFigures evaluate(const learning::Reconstructor& net, const training::ReconstructionData& d,
                     const std::vector<std::int64_t>& set, double threshold) {
   const int N = net.points(), M = net.model_points();
   const std::size_t stored = static_cast<std::size_t>(d.stored_points);
@@ -107,8 +107,8 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
         points_of(d.full_scene.data() + i * stored * 3, stored);
     const std::vector<Eigen::Vector3d> clean =
         points_of(d.full_clean.data() + i * stored * 3, stored);
-    const Eigen::Isometry3d T_init = pose_at(d.T_cam_object_init, i),
-                            T_truth = pose_at(d.T_cam_object, i);
+    const Eigen::Isometry3d T_init = training::pose_at(d.T_cam_object_init, i),
+                            T_truth = training::pose_at(d.T_cam_object, i);
     // Reconstruct: the network sees the first N points (farthest-point order) and moves all.
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Eigen::Vector3d> placed = core::geometry::transformed(
@@ -142,11 +142,11 @@ SetFigures evaluate(const learning::Reconstructor& net, const ReconstructionData
 
 int train_reconstructor_model(const std::vector<std::string>& dirs, const std::string& config_file,
                               const std::string& out) {
-  const TrainConfig config = load_train_config(config_file, "reconstructor");
+  const config::TrainConfig config = config::load_train_config(config_file, "reconstructor");
   if (out.empty()) throw core::InputError("--out", "name the model file to write");
-  const ReconstructionData data =
-      load_reconstruction_data(dirs, case_labels(config.cases), config.points, config.model_points);
-  const Split sets = split(data, config);
+  const training::ReconstructionData data = training::load_reconstruction_data(
+      dirs, case_labels(config.cases), config.points, config.model_points);
+  const training::Split sets = split(data, config);
   const learning::CloudPairs train_set = data.pairs.subset(sets.train);
   const learning::CloudPairs validation = data.pairs.subset(sets.validation);
 
@@ -157,7 +157,7 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
   s.weight_decay = config.weight_decay;
   s.seed = config.seed;
   s.threads = config.threads;
-  auto batches = std::make_shared<EpochBatches>(isatty(STDERR_FILENO) != 0);
+  auto batches = std::make_shared<io::EpochBatches>(isatty(STDERR_FILENO) != 0);
   s.on_batch = [batches](int done, int total, double loss) {
     batches->batch(
         done, total,
@@ -226,7 +226,7 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
                                         {"best_val_chamfer_mm", 1e3 * result.best_val_loss *
                                                                     learning::kReconstructionScale},
                                         {"train_seconds", seconds},
-                                        {"data", folder_names(dirs)},
+                                        {"data", training::folder_names(dirs)},
                                         {"sets",
                                          {{"train", sets.train.size()},
                                           {"validation", sets.validation.size()},
@@ -242,18 +242,18 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
 }
 
 int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model,
-                             OutputDir* out, double adds_threshold) {
+                             io::OutputDir* out, double adds_threshold) {
   learning::ModelMeta meta;
   const learning::Reconstructor network = learning::Reconstructor::load(model, &meta);
-  const TrainConfig config =
-      parse_train_config(meta.training_config, model + " (training config)", "reconstructor");
-  const ReconstructionData data = load_reconstruction_data(
+  const config::TrainConfig config = config::parse_train_config(
+      meta.training_config, model + " (training config)", "reconstructor");
+  const training::ReconstructionData data = training::load_reconstruction_data(
       dirs, case_labels(config.cases), network.points(), network.model_points());
   // On the training data the held-out sets are the training split's; on other data every sample
   // counts.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> evaluated;
   if (data.data_hash == meta.data_hash) {
-    const Split sets = split(data, config);
+    const training::Split sets = split(data, config);
     evaluated.push_back({"test_seen_objects", sets.test});
     if (!sets.unseen.empty()) evaluated.push_back({"unseen_objects", sets.unseen});
   } else {
@@ -267,8 +267,8 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
   std::string markdown =
       "# reconstructor report\n\nmodel " + fs::path(model).filename().string() + " (" +
       std::to_string(network.parameters()) + " parameters, trained by revision " + meta.created_by +
-      " on data " + meta.data_hash + "), evaluated on " + folder_names(dirs).dump() + " (data " +
-      data.data_hash + "), cases " + nlohmann::json(config.cases).dump() + "\n\n" +
+      " on data " + meta.data_hash + "), evaluated on " + training::folder_names(dirs).dump() +
+      " (data " + data.data_hash + "), cases " + nlohmann::json(config.cases).dump() + "\n\n" +
       "| set | n | Chamfer to clean before / after | ICP ADD-S < " +
       std::to_string(adds_threshold * 100).substr(0, 4) +
       " cm before / after / on the clean cloud | the hypothesis alone | ms per reconstruction "
@@ -306,4 +306,4 @@ int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::st
   return 0;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -3,9 +3,11 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
-
+namespace posetriage::experiments::io {
 class OutputDir;
+}
+
+namespace posetriage::experiments::commands {
 
 /// posetriage train reconstructor: trains on the (distorted, clean) cloud pairs of `dirs` with the
 /// training config `config` and writes the model file `out`.
@@ -16,6 +18,6 @@ int train_reconstructor_model(const std::vector<std::string>& dirs, const std::s
 /// `adds_threshold` (m) before and after the reconstruction, and ms per reconstruction; with a
 /// `out` also metrics.json and report.md in it (committed at the end).
 int eval_reconstructor_model(const std::vector<std::string>& dirs, const std::string& model,
-                             OutputDir* out, double adds_threshold);
+                             io::OutputDir* out, double adds_threshold);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -35,7 +35,7 @@
 #include "experiments/loop/methods.hpp"
 #include "experiments/revision.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -77,13 +77,13 @@ struct Hypothesis {
   int obj_id = 0;
   double score = 1.0;
   Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
-  const BopGroundTruth* truth = nullptr;
+  const bop::BopGroundTruth* truth = nullptr;
 };
 
 // The ground truth moved by exactly `metres` in a random direction and turned by `degrees` about
 // a random axis through the object's origin; the draw depends only on (seed, scene, image, gt).
 Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double metres, double degrees,
-                            std::uint64_t seed, const BopImage& image, int gt_index) {
+                            std::uint64_t seed, const bop::BopImage& image, int gt_index) {
   std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                     static_cast<std::uint32_t>(image.scene_id),
                     static_cast<std::uint32_t>(image.im_id), static_cast<std::uint32_t>(gt_index)};
@@ -103,15 +103,15 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double metres, double de
 }
 
 // The hypotheses of the run, each matched to a ground-truth instance where there is one.
-std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data,
-                                        const BopSelection& selection) {
+std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, bop::BopDataset& data,
+                                        const bop::BopSelection& selection) {
   std::vector<Hypothesis> out;
   const auto& images = data.images();
   if (!o.hypotheses.empty()) {
     std::map<std::pair<int, int>, std::size_t> index;
     for (std::size_t i = 0; i < images.size(); ++i)
       index[{images[i].scene_id, images[i].im_id}] = i;
-    for (const BopEstimate& e : read_bop_results(o.hypotheses)) {
+    for (const bop::BopEstimate& e : bop::read_bop_results(o.hypotheses)) {
       if (!selection.scenes.empty() && !selection.scenes.count(e.scene_id)) continue;
       if (!selection.objects.empty() && !selection.objects.count(e.obj_id)) continue;
       const auto at = index.find({e.scene_id, e.im_id});
@@ -127,7 +127,7 @@ std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data
       h.T_init = e.T_cam_object;
       // The instance of the same object nearest to the hypothesis.
       double best = std::numeric_limits<double>::infinity();
-      for (const BopGroundTruth& t : images[h.image].truth) {
+      for (const bop::BopGroundTruth& t : images[h.image].truth) {
         const double d = (t.T_cam_object.translation() - h.T_init.translation()).norm();
         if (t.obj_id == h.obj_id && d < best) best = d, h.truth = &t;
       }
@@ -139,7 +139,7 @@ std::vector<Hypothesis> make_hypotheses(const RefineOptions& o, BopDataset& data
       throw core::InputError("--perturb",
                              "needs scene_gt.json in the split (or give --hypotheses)");
     for (std::size_t i = 0; i < images.size(); ++i) {
-      for (const BopGroundTruth& t : images[i].truth) {
+      for (const bop::BopGroundTruth& t : images[i].truth) {
         Hypothesis h;
         h.image = i;
         h.obj_id = t.obj_id;
@@ -185,13 +185,13 @@ int refine(const RefineOptions& o) {
        !(o.perturb[1] >= 0.0 && o.perturb[1] <= 180.0))) {
     throw core::InputError("--perturb", "needs METRES in [0, 1] and DEGREES in [0, 180]");
   }
-  const BenchmarkConfig loop = load_benchmark_config(o.loop_config);
-  const SceneConfig scene = load_scene_config(loop.scene_config);
-  OutputDir out(o.out, o.force);
-  BopSelection selection;
+  const config::BenchmarkConfig loop = config::load_benchmark_config(o.loop_config);
+  const config::SceneConfig scene = config::load_scene_config(loop.scene_config);
+  io::OutputDir out(o.out, o.force);
+  bop::BopSelection selection;
   if (!o.scenes.empty()) selection.scenes = id_list(o.scenes, "--scenes");
   if (!o.objects.empty()) selection.objects = id_list(o.objects, "--objects");
-  BopDataset data(o.bop, o.split, selection, scene.registration.model.points);
+  bop::BopDataset data(o.bop, o.split, selection, scene.registration.model.points);
   if (o.crop == "mask" && !data.has_truth())
     throw core::InputError("--crop", "mask needs scene_gt.json and mask_visib/");
   const std::vector<Hypothesis> hypotheses = make_hypotheses(o, data, selection);
@@ -201,21 +201,22 @@ int refine(const RefineOptions& o) {
   // The loop as the benchmark runs it: the scene config's ICP, metrics and target cloud; the
   // shipped models; the offline mitigations (next-best-view needs a robot: occlusion is
   // reported as needing a new view and the pipeline's policy goes on).
-  const Method method = o.method == "icp" ? Method::icp : Method::posetriage;
-  LoopMethods methods(loop, {method}, scene);
+  const config::Method method =
+      o.method == "icp" ? config::Method::icp : config::Method::posetriage;
+  loop::LoopMethods methods(loop, {method}, scene);
   std::map<int, std::unique_ptr<core::registration::ModelIndex>> indices;
 
   std::vector<Refined> results;
-  Progress progress(static_cast<int>(hypotheses.size()), 0, !o.quiet, "hypotheses");
+  io::Progress progress(static_cast<int>(hypotheses.size()), 0, !o.quiet, "hypotheses");
   std::size_t loaded = static_cast<std::size_t>(-1);
   core::geometry::DepthImage depth;
   for (const Hypothesis& h : hypotheses) {
-    const BopImage& image = data.images()[h.image];
+    const bop::BopImage& image = data.images()[h.image];
     if (h.image != loaded) {
       depth = data.depth(image);
       loaded = h.image;
     }
-    const BopObject& object = data.object(h.obj_id);
+    const bop::BopObject& object = data.object(h.obj_id);
     auto& index = indices[h.obj_id];
     if (!index)
       index =
@@ -249,11 +250,11 @@ int refine(const RefineOptions& o) {
                 {"overlapped", c.overlapped}};
     }
     r.crop_points = crop.size();
-    obs.scene = pl::target_cloud(crop, target_cloud_config(scene.dataset));
+    obs.scene = pl::target_cloud(crop, config::target_cloud_config(scene.dataset));
     r.target_points = obs.scene.size();
     r.crop_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    MethodScene recorded;  // no robot, no truth: what a recorded frame has
+    loop::MethodScene recorded;  // no robot, no truth: what a recorded frame has
     const pl::TriageResult result = methods.run(method, obs, recorded);
     r.ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -261,7 +262,7 @@ int refine(const RefineOptions& o) {
     r.T_icp = result.T_icp;
     r.T_final = result.T_scene_model;
     r.decision = std::string(pl::to_string(result.decision));
-    r.trace = trace_json(result);
+    r.trace = benchmark::trace_json(result);
     for (const pl::StageRecord& s : result.trace) {
       if (s.stage == pl::Stage::detect && s.round == 0)
         r.detector_ran = true, r.detected = s.decision == "accept";
@@ -276,14 +277,14 @@ int refine(const RefineOptions& o) {
   // it.
   std::map<std::pair<int, int>, double> image_seconds;
   for (const Refined& r : results) {
-    const BopImage& image = data.images()[r.h.image];
+    const bop::BopImage& image = data.images()[r.h.image];
     image_seconds[{image.scene_id, image.im_id}] += r.ms / 1000.0;
   }
-  std::vector<BopEstimate> estimates;
+  std::vector<bop::BopEstimate> estimates;
   std::string traces;
   for (const Refined& r : results) {
-    const BopImage& image = data.images()[r.h.image];
-    BopEstimate e;
+    const bop::BopImage& image = data.images()[r.h.image];
+    bop::BopEstimate e;
     e.scene_id = image.scene_id;
     e.im_id = image.im_id;
     e.obj_id = r.h.obj_id;
@@ -295,7 +296,7 @@ int refine(const RefineOptions& o) {
                  {"im_id", image.im_id},
                  {"obj_id", r.h.obj_id},
                  {"gt_index", r.h.truth ? r.h.truth->gt_index : -1},
-                 {"T_init", matrix_json(r.h.T_init)},
+                 {"T_init", io::matrix_json(r.h.T_init)},
                  {"crop_points", r.crop_points},
                  {"crop", r.crop},
                  {"target_points", r.target_points},
@@ -306,9 +307,10 @@ int refine(const RefineOptions& o) {
     traces += line.dump() + "\n";
   }
   const std::string method_name = o.method == "icp" ? "icp" : "posetriage";
-  write_file_atomic((out.dir() / ("posetriage_" + data.name() + "-" + o.split + ".csv")).string(),
-                    bop_results_csv(estimates));
-  write_file_atomic((out.dir() / "traces.jsonl").string(), traces);
+  dataset::write_file_atomic(
+      (out.dir() / ("posetriage_" + data.name() + "-" + o.split + ".csv")).string(),
+      bop::bop_results_csv(estimates));
+  dataset::write_file_atomic((out.dir() / "traces.jsonl").string(), traces);
 
   // With ground truth: the pose metrics of the hypotheses, plain ICP and the method.
   std::vector<double> ms;
@@ -318,11 +320,11 @@ int refine(const RefineOptions& o) {
   std::cout << "refined " << results.size() << " hypotheses with " << method_name << ": median "
             << median_ms << " ms per hypothesis (crop included)\n";
   if (data.has_truth()) {
-    MetricsTable table;
+    bop::MetricsTable table;
     for (const Refined& r : results) {
       if (r.h.truth == nullptr) continue;
-      const BopObject& object = data.object(r.h.obj_id);
-      const BopImage& image = data.images()[r.h.image];
+      const bop::BopObject& object = data.object(r.h.obj_id);
+      const bop::BopImage& image = data.images()[r.h.image];
       table.add(object, image, r.width, "hypothesis", r.h.T_init, r.h.truth->T_cam_object);
       table.add(object, image, r.width, "icp", r.T_icp, r.h.truth->T_cam_object);
       if (o.method == "posetriage") {
@@ -344,7 +346,7 @@ int refine(const RefineOptions& o) {
             : json{{"results", o.hypotheses}};
     metrics["ms_median"] = median_ms;
     metrics["revision"] = kGitRevision;
-    write_file_atomic((out.dir() / "metrics.json").string(), metrics.dump(2) + "\n");
+    dataset::write_file_atomic((out.dir() / "metrics.json").string(), metrics.dump(2) + "\n");
     const std::string report = table.markdown(
         "# posetriage refine on " + data.name() + "/" + o.split + "\n\n" +
         std::to_string(results.size()) + " hypotheses, " +
@@ -353,7 +355,7 @@ int refine(const RefineOptions& o) {
                               : "from " + o.hypotheses) +
         ", crop " + o.crop + ", median " + core::format_number(median_ms) +
         " ms per hypothesis, revision " + kGitRevision + "\n\n");
-    write_file_atomic((out.dir() / "report.md").string(), report);
+    dataset::write_file_atomic((out.dir() / "report.md").string(), report);
     std::cout << report;
   }
   out.commit();
@@ -390,4 +392,4 @@ void add_refine_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return refine(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -25,7 +25,7 @@
 #include "experiments/io/json_pose.hpp"
 #include "experiments/revision.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -50,7 +50,7 @@ struct Problem {
 
 // The built-in example: a YCB cracker box (0.060 x 0.158 x 0.210 m) sampled twice with different
 // seeds, the second copy moved by a known offset (2 cm, 10 degrees) and given 1 mm noise.
-Problem example_problem(const RegisterConfig& config) {
+Problem example_problem(const config::RegisterConfig& config) {
   const core::geometry::TriangleMesh box = core::geometry::make_box({0.060, 0.158, 0.210});
   Problem p;
   p.model_label = "built-in cracker box 0.060 x 0.158 x 0.210 m";
@@ -69,7 +69,7 @@ Problem example_problem(const RegisterConfig& config) {
   return p;
 }
 
-Problem file_problem(const RegisterOptions& options, const RegisterConfig& config) {
+Problem file_problem(const RegisterOptions& options, const config::RegisterConfig& config) {
   Problem p;
   p.model_label = options.model;
   p.scene_label = options.scene;
@@ -87,15 +87,16 @@ Problem file_problem(const RegisterOptions& options, const RegisterConfig& confi
     throw core::InputError(options.scene, "point cloud has " + std::to_string(finite) +
                                               " finite points; at least 3 are needed");
   }
-  if (!options.init.empty()) p.T_init = load_pose_file(options.init);
+  if (!options.init.empty()) p.T_init = config::load_pose_file(options.init);
   return p;
 }
 
 using core::ms_since;
 
 int run_register(const RegisterOptions& options) {
-  const RegisterConfig config =
-      options.config.empty() ? RegisterConfig{} : load_register_config(options.config);
+  const config::RegisterConfig config = options.config.empty()
+                                            ? config::RegisterConfig{}
+                                            : config::load_register_config(options.config);
   const Problem problem = options.example ? example_problem(config) : file_problem(options, config);
 
   if (!options.json) {
@@ -105,7 +106,7 @@ int run_register(const RegisterOptions& options) {
               << "effective config"
               << (options.config.empty() ? " (built-in defaults)" : " (" + options.config + ")")
               << ":\n"
-              << to_yaml(config);
+              << config::to_yaml(config);
   }
 
   // Per-model work (cacheable across frames), then the per-frame registration and its metrics.
@@ -125,7 +126,7 @@ int run_register(const RegisterOptions& options) {
 
   if (options.json) {
     nlohmann::json out = {
-        {"T_scene_model", matrix_json(result.T_scene_model)},
+        {"T_scene_model", io::matrix_json(result.T_scene_model)},
         {"converged", result.converged},
         {"status", std::string(core::registration::to_string(result.status))},
         {"iterations", result.iterations},
@@ -143,10 +144,10 @@ int run_register(const RegisterOptions& options) {
         {"icp_ms", result.time_ms},
         {"metrics_ms", metrics_ms},
         {"revision", kGitRevision},
-        {"config", to_yaml(config)},
+        {"config", config::to_yaml(config)},
     };
     if (problem.T_truth) {
-      out["T_truth"] = matrix_json(*problem.T_truth);
+      out["T_truth"] = io::matrix_json(*problem.T_truth);
       out["add"] =
           core::metrics::add_error(problem.model.points, result.T_scene_model, *problem.T_truth);
     }
@@ -206,4 +207,4 @@ void add_register_command(CLI::App& app, std::function<int()>& run) {
   });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

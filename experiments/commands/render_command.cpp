@@ -20,7 +20,7 @@
 #include "experiments/revision.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -47,10 +47,10 @@ std::vector<std::uint16_t> depth_mm(const core::geometry::DepthImage& depth) {
 
 // A colour-mapped preview for people (missing depth is black).
 std::vector<std::uint8_t> depth_preview(const core::geometry::DepthImage& depth) {
-  const auto [lo, hi] = depth_range(depth);
+  const auto [lo, hi] = io::depth_range(depth);
   std::vector<std::uint8_t> rgb(depth.depth.size() * 3, 0);
   for (std::size_t i = 0; i < depth.depth.size(); ++i)
-    colour_depth(depth.depth[i], lo, hi, &rgb[3 * i]);
+    io::colour_depth(depth.depth[i], lo, hi, &rgb[3 * i]);
   return rgb;
 }
 
@@ -62,13 +62,13 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 
 // Writes every output of one sample into `dir`.
 void write_sample(const std::string& dir, const sim::Sample& s, const RenderOptions& options,
-                  const RenderConfig& config) {
+                  const config::RenderConfig& config) {
   const int w = s.clean.depth.width, h = s.clean.depth.height;
-  write_png_rgb(dir + "/rgb.png", w, h, s.clean.rgb);
-  write_png_gray16(dir + "/depth.png", w, h, depth_mm(s.depth));
-  write_png_rgb(dir + "/depth_preview.png", w, h, depth_preview(s.depth));
+  io::write_png_rgb(dir + "/rgb.png", w, h, s.clean.rgb);
+  io::write_png_gray16(dir + "/depth.png", w, h, depth_mm(s.depth));
+  io::write_png_rgb(dir + "/depth_preview.png", w, h, depth_preview(s.depth));
   std::vector<std::uint16_t> ids(s.clean.object_id.begin(), s.clean.object_id.end());
-  write_png_gray16(dir + "/seg.png", w, h, ids);
+  io::write_png_gray16(dir + "/seg.png", w, h, ids);
   if (!s.ir_left.pixels.empty()) {
     // The IR pair of the stereo model, for people to look at (grey as RGB).
     for (const auto& [name, ir] :
@@ -76,7 +76,7 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
       std::vector<std::uint8_t> rgb(ir->pixels.size() * 3);
       for (std::size_t i = 0; i < ir->pixels.size(); ++i)
         rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = ir->pixels[i];
-      write_png_rgb(dir + "/" + name, ir->width, ir->height, rgb);
+      io::write_png_rgb(dir + "/" + name, ir->width, ir->height, rgb);
     }
   }
   core::io::write_point_cloud(dir + "/scene.ply", s.scene);
@@ -87,35 +87,35 @@ void write_sample(const std::string& dir, const sim::Sample& s, const RenderOpti
                                     {"K", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},
                                     {"depth_scale", 1.0},
                                     {"depth_unit", "mm"},
-                                    {"T_world_cam", matrix_json(s.T_world_cam)}});
+                                    {"T_world_cam", io::matrix_json(s.T_world_cam)}});
   write_json(dir + "/gt.json", {{"case", sim::to_string(s.error_case)},
                                 {"label", static_cast<int>(s.error_case)},
                                 {"object", s.spec.objects.front().object.name},
                                 {"object_id", 1},
-                                {"T_cam_object", matrix_json(s.T_cam_object)},
-                                {"T_cam_object_init", matrix_json(s.T_cam_object_init)},
+                                {"T_cam_object", io::matrix_json(s.T_cam_object)},
+                                {"T_cam_object_init", io::matrix_json(s.T_cam_object_init)},
                                 {"visible_fraction", s.visible_fraction},
                                 {"artifact_pixels", s.artifact_pixels},
                                 {"shifted_points", s.shifted_points},
                                 {"seed", options.seed},
                                 {"index", options.index},
                                 {"revision", kGitRevision},
-                                {"config", to_yaml(config)}});
+                                {"config", config::to_yaml(config)}});
 }
 
 int run_render(const RenderOptions& options) {
-  RenderConfig config =
-      options.config.empty() ? RenderConfig{} : load_render_config(options.config);
-  apply_sensor_option(options.sensor, config.sample);
-  const sim::ErrorCase error_case = parse_case_option(options.error_case);
+  config::RenderConfig config =
+      options.config.empty() ? config::RenderConfig{} : config::load_render_config(options.config);
+  config::apply_sensor_option(options.sensor, config.sample);
+  const sim::ErrorCase error_case = config::parse_case_option(options.error_case);
   if (!options.object.empty()) config.sample.scene.target = options.object;
-  const scenes::ObjectCatalog catalog = load_catalog(config);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config);
   try {
     catalog.find(config.sample.scene.target);
   } catch (const core::InputError& e) {
     throw core::InputError(options.object.empty() ? "scene.target" : "--object", e.what());
   }
-  OutputDir out(options.out, options.force);
+  io::OutputDir out(options.out, options.force);
   const sim::Sample sample =
       sim::make_sample(catalog, config.sample, error_case, options.seed, options.index);
   write_sample(out.dir().string(), sample, options, config);
@@ -146,4 +146,4 @@ void add_render_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, options] { run = [options] { return run_render(*options); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

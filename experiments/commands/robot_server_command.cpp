@@ -9,7 +9,7 @@
 #include "experiments/loop/robot_setup.hpp"
 #include "robot/remote/robot_server.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -30,9 +30,10 @@ int serve(const ServerOptions& o) {
         "--backend", "the server serves sim (a hardware driver speaks the protocol itself), got '" +
                          o.backend + "'");
   }
-  const SceneConfig config = o.config.empty() ? SceneConfig{} : load_scene_config(o.config);
-  const scenes::ObjectCatalog catalog = load_catalog(config.render);
-  const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, config, catalog);
+  const config::SceneConfig config =
+      o.config.empty() ? config::SceneConfig{} : config::load_scene_config(o.config);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config.render);
+  const std::unique_ptr<robot::Robot> robot = loop::make_robot(o.backend, config, catalog);
   robot::ServerConfig server_config;
   server_config.bind = o.bind;
   server_config.backend = o.backend;
@@ -63,4 +64,4 @@ void add_robot_server_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return serve(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

@@ -23,7 +23,7 @@
 #include "robot/mujoco/sim_backend.hpp"
 #include "sim/error_case.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::commands {
 
 namespace {
 
@@ -43,20 +43,21 @@ struct RunOptions {
 using core::ms_since;
 
 int run_pick(const RunOptions& o) {
-  const sim::ErrorCase error_case = parse_case_option(o.error_case);
-  std::optional<Method> parsed = method_from_string(o.method);
+  const sim::ErrorCase error_case = config::parse_case_option(o.error_case);
+  std::optional<config::Method> parsed = config::method_from_string(o.method);
   if (!parsed)
     throw core::InputError("--method",
-                           "'" + o.method + "' is not a method (" + method_names() + ")");
-  const Method method = *parsed;
-  SceneConfig config = o.config.empty() ? SceneConfig{} : load_scene_config(o.config);
-  const BenchmarkConfig loop_config = load_benchmark_config(o.loop_config);
-  LoopMethods methods(loop_config, {method}, config);
+                           "'" + o.method + "' is not a method (" + config::method_names() + ")");
+  const config::Method method = *parsed;
+  config::SceneConfig config =
+      o.config.empty() ? config::SceneConfig{} : config::load_scene_config(o.config);
+  const config::BenchmarkConfig loop_config = config::load_benchmark_config(o.loop_config);
+  loop::LoopMethods methods(loop_config, {method}, config);
   if (!o.endpoint.empty()) config.robot.remote.endpoint = o.endpoint;
-  const scenes::ObjectCatalog catalog = load_catalog(config.render);
+  const scenes::ObjectCatalog catalog = config::load_catalog(config.render);
   if (!o.object.empty())
     catalog.find(o.object);  // an unknown name fails here, before anything starts
-  const std::unique_ptr<robot::Robot> robot = make_robot(o.backend, config, catalog);
+  const std::unique_ptr<robot::Robot> robot = loop::make_robot(o.backend, config, catalog);
   nlohmann::json trace = {{"revision", kGitRevision},
                           {"backend", o.backend},
                           {"case", sim::to_string(error_case)},
@@ -66,15 +67,15 @@ int run_pick(const RunOptions& o) {
   auto start = std::chrono::steady_clock::now();
   // The scene (simulation: rendered for the case and seed; a real robot: the config's robot.task).
   const robot::SceneRequest request{o.object, sim::to_string(error_case), o.seed};
-  const robot::SceneInfo info = pick_task(*robot, request, config.robot);
+  const robot::SceneInfo info = loop::pick_task(*robot, request, config.robot);
   const scenes::ObjectSpec& target = catalog.find(info.object);
   trace["object"] = target.name;
   trace["prepare"] = {{"ms", ms_since(start)}};
 
   // Capture: the scene camera's depth, cut to the target's region and made the target cloud.
   start = std::chrono::steady_clock::now();
-  ObjectModels models(catalog, config.registration);
-  Pick pick(*robot, request, info, models.get(target.name), config);
+  loop::ObjectModels models(catalog, config.registration);
+  loop::Pick pick(*robot, request, info, models.get(target.name), config);
   const core::pipeline::Observation& obs = pick.observation();
   const std::vector<Eigen::Vector3d>& model = pick.model().points;
   const std::size_t crop_points = pick.crop_points();
@@ -84,13 +85,13 @@ int run_pick(const RunOptions& o) {
                       {"target_points", obs.scene.size()}};
 
   // Estimate: the method (the triage loop by default) from the scene's initial hypothesis.
-  if (method == Method::oracle && !info.has_truth) {
+  if (method == config::Method::oracle && !info.has_truth) {
     throw core::InputError("--method",
                            "oracle needs the scene's error case, which only a simulation knows");
   }
   start = std::chrono::steady_clock::now();
   const core::pipeline::TriageResult r = pick.estimate(methods, method, error_case);
-  trace["estimate"] = trace_json(r);
+  trace["estimate"] = benchmark::trace_json(r);
   trace["estimate"]["method"] = o.method;
   trace["estimate"]["wall_ms"] = ms_since(start);
   const Eigen::Isometry3d T_cam_world = obs.T_world_scene.inverse();
@@ -114,9 +115,9 @@ int run_pick(const RunOptions& o) {
     // Plan only: the grasps the estimate offers, in the order execute_grasp tries them, and the
     // first whose pre-grasp the arm itself (its own kinematics, here or behind the server) would
     // reach on a straight line from where it is.
-    use_validated_grasps(target, config.robot);
+    loop::use_validated_grasps(target, config.robot);
     const robot::PickPlan pick_plan =
-        robot::plan_pick(*robot, target, T_world_estimate, grasp_config(config.robot));
+        robot::plan_pick(*robot, target, T_world_estimate, config::grasp_config(config.robot));
     const robot::GraspPlan& plan = pick_plan.plan;
     grasp = {{"success", false},
              {"reason", "dry run: nothing moved"},
@@ -128,8 +129,8 @@ int run_pick(const RunOptions& o) {
     } else {
       const robot::GraspCandidate& c = plan.candidates[*pick_plan.chosen];
       grasp["chosen"] = *pick_plan.chosen;
-      grasp["T_world_tcp"] = matrix_json(c.T_world_tcp);
-      grasp["T_world_pre_grasp"] = matrix_json(c.T_world_pre);
+      grasp["T_world_tcp"] = io::matrix_json(c.T_world_tcp);
+      grasp["T_world_pre_grasp"] = io::matrix_json(c.T_world_pre);
     }
   } else {
     const robot::GraspResult g = pick.grasp(T_world_estimate);
@@ -198,4 +199,4 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   app.callback([&run, o] { run = [o] { return run_pick(*o); }; });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::commands

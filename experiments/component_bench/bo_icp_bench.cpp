@@ -62,12 +62,12 @@ struct Model {
 };
 
 int run(const std::string& dir, int wanted, const std::string& config_file) {
-  const core::mitigation::BoIcpConfig config = config_file.empty()
-                                                   ? core::mitigation::BoIcpConfig{}
-                                                   : experiments::load_bo_icp_config(config_file);
+  const core::mitigation::BoIcpConfig config =
+      config_file.empty() ? core::mitigation::BoIcpConfig{}
+                          : experiments::config::load_bo_icp_config(config_file);
   std::cout << "# dataset " << dir << ", N = " << wanted << ", config "
             << (config_file.empty() ? "built-in defaults" : config_file) << "\n"
-            << experiments::to_yaml(config);
+            << experiments::config::to_yaml(config);
   core::mitigation::BoIcp bo(config);
 
   std::vector<fs::path> shards;
@@ -82,8 +82,8 @@ int run(const std::string& dir, int wanted, const std::string& config_file) {
   std::map<std::string, std::pair<int, int>> per_object;  // name -> (samples, successes after)
   for (const fs::path& path : shards) {
     if (done >= wanted) break;
-    const experiments::H5File file = experiments::H5File::open(path.string());
-    const experiments::SampleTable table = experiments::SampleTable::read(file);
+    const experiments::dataset::H5File file = experiments::dataset::H5File::open(path.string());
+    const experiments::dataset::SampleTable table = experiments::dataset::SampleTable::read(file);
     // The model clouds of this shard, by obj_id.
     std::map<int, Model> models;
     for (const std::string& m : file.members("/models")) {

@@ -26,17 +26,17 @@ double seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-double generate_seconds(const experiments::SceneConfig& config, int num, int workers,
+double generate_seconds(const experiments::config::SceneConfig& config, int num, int workers,
                         const std::string& out) {
   std::filesystem::remove_all(out);
-  experiments::GenerateOptions options;
+  experiments::dataset::GenerateOptions options;
   options.out = out;
   options.num = num;
   options.workers = workers;
   options.progress = false;
   std::ostringstream report;
   const auto start = Clock::now();
-  experiments::generate_dataset(config, options, report);
+  experiments::dataset::generate_dataset(config, options, report);
   const double s = seconds(start);
   std::filesystem::remove_all(out);
   return s;
@@ -47,11 +47,11 @@ double generate_seconds(const experiments::SceneConfig& config, int num, int wor
 int main(int argc, char** argv) {
   const std::string config_file = argc > 1 ? argv[1] : "configs/dataset.yaml";
   const int num = argc > 2 ? std::stoi(argv[2]) : 40;
-  experiments::SceneConfig config = experiments::load_scene_config(config_file);
+  experiments::config::SceneConfig config = experiments::config::load_scene_config(config_file);
   config.dataset.chunk_size = 5;  // enough chunks for two workers to stay busy to the end
-  const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
+  const scenes::ObjectCatalog catalog = experiments::config::load_catalog(config.render);
   std::vector<std::string> targets =
-      experiments::expand_object_names(config.dataset.objects, catalog, "dataset.objects");
+      experiments::config::expand_object_names(config.dataset.objects, catalog, "dataset.objects");
   if (targets.empty()) targets.push_back(config.render.sample.scene.target);
 
   // Generation first: worker processes must be forked before this process renders.

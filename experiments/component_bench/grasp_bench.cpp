@@ -73,7 +73,8 @@ int run(const std::vector<std::string>& args) {
       positional.push_back(args[i]);
     }
   }
-  const experiments::SceneConfig config = experiments::load_scene_config(positional.at(0));
+  const experiments::config::SceneConfig config =
+      experiments::config::load_scene_config(positional.at(0));
   int scenes = 20;
   if (positional.size() > 1) {
     const std::string& text = positional[1];
@@ -87,7 +88,7 @@ int run(const std::vector<std::string>& args) {
       throw core::InputError("scenes per object",
                              "must be a whole number of at least 1, got '" + text + "'");
   }
-  const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
+  const scenes::ObjectCatalog catalog = experiments::config::load_catalog(config.render);
   std::vector<std::string> names(positional.begin() + std::min<std::size_t>(2, positional.size()),
                                  positional.end());
   if (names.empty()) {
@@ -98,8 +99,8 @@ int run(const std::vector<std::string>& args) {
     }
   }
   for (const std::string& name : names) catalog.find(name);  // every name known before any output
-  const robot::GraspConfig grasping = experiments::grasp_config(config.robot);
-  const robot::SimRobotConfig robot_config = experiments::sim_robot_config(config.robot);
+  const robot::GraspConfig grasping = experiments::config::grasp_config(config.robot);
+  const robot::SimRobotConfig robot_config = experiments::config::sim_robot_config(config.robot);
   std::cout
       << "hand opening " << grasping.max_opening << " m, " << scenes
       << " scenes per object, offset " << 1000.0 * validation.offset_translation << " mm + "

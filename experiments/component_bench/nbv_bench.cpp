@@ -33,7 +33,7 @@
 namespace {
 
 using namespace posetriage;
-using experiments::quantile;
+using experiments::io::quantile;
 namespace mit = core::mitigation;
 
 struct Tally {
@@ -53,20 +53,22 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const experiments::SceneConfig config = experiments::load_scene_config(argv[1]);
+    const experiments::config::SceneConfig config = experiments::config::load_scene_config(argv[1]);
     const int scenes = argc > 2 ? std::max(1, std::atoi(argv[2])) : 30;
-    const experiments::NbvSettings settings =
-        argc > 3 ? experiments::load_nbv_config(argv[3]) : experiments::NbvSettings{};
+    const experiments::config::NbvSettings settings =
+        argc > 3 ? experiments::config::load_nbv_config(argv[3])
+                 : experiments::config::NbvSettings{};
     const std::uint64_t first_seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
-    const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
-    const std::unique_ptr<robot::Robot> robot = experiments::make_robot("sim", config, catalog);
+    const scenes::ObjectCatalog catalog = experiments::config::load_catalog(config.render);
+    const std::unique_ptr<robot::Robot> robot =
+        experiments::loop::make_robot("sim", config, catalog);
     auto& backend = dynamic_cast<robot::SimBackend&>(*robot);
     const double adds_threshold = 0.01;
 
     Tally before;
     std::map<mit::ViewPlanner, Tally> after;
-    experiments::ObjectModels models(catalog, config.registration);
-    experiments::MitigationConfig mitigation_config;
+    experiments::loop::ObjectModels models(catalog, config.registration);
+    experiments::config::MitigationConfig mitigation_config;
     mitigation_config.next_best_view = settings;
     int rejected = 0;
     std::printf(
@@ -84,8 +86,8 @@ int main(int argc, char** argv) {
       }
       const sim::Sample sample = backend.sample();
       const scenes::ObjectSpec& target = catalog.find(info.object);
-      const experiments::ObjectModel& model = models.get(info.object);
-      const experiments::Capture capture = experiments::capture_task(backend, info);
+      const experiments::loop::ObjectModel& model = models.get(info.object);
+      const experiments::loop::Capture capture = experiments::loop::capture_task(backend, info);
       const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
       const Eigen::Isometry3d T_cam_truth = T_cam_world * info.T_world_object_truth;
       const core::registration::IcpResult icp =
@@ -103,12 +105,12 @@ int main(int argc, char** argv) {
       for (mit::ViewPlanner planner : {mit::ViewPlanner::field, mit::ViewPlanner::discrete}) {
         // The same scene with the arm back in its ready pose.
         if (planner != mit::ViewPlanner::field) backend.adopt(sample);
-        const std::unique_ptr<robot::RobotViewSource> source =
-            experiments::wrist_views(backend, mitigation_config, config.render.sample.sensor, seed);
+        const std::unique_ptr<robot::RobotViewSource> source = experiments::loop::wrist_views(
+            backend, mitigation_config, config.render.sample.sensor, seed);
         mitigation_config.next_best_view.mitigation.planner = planner;
-        const std::unique_ptr<mit::Mitigation> nbv = experiments::make_mitigation(
+        const std::unique_ptr<mit::Mitigation> nbv = experiments::loop::make_mitigation(
             core::ErrorCase::occlusion, mitigation_config, {source.get()});
-        mit::Input input = experiments::mitigation_input(capture, info, *model.index);
+        mit::Input input = experiments::loop::mitigation_input(capture, info, *model.index);
         input.T_scene_model = icp.T_scene_model;
         input.attribution = core::ErrorCase::occlusion;
         input.icp = config.registration.icp;

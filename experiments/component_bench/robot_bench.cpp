@@ -83,13 +83,14 @@ int main(int argc, char** argv) {
   const std::string config_file = argv[1];
   const int repetitions = argc > 2 ? std::max(5, std::atoi(argv[2])) : 30;
   try {
-    const experiments::SceneConfig config = experiments::load_scene_config(config_file);
-    const scenes::ObjectCatalog catalog = experiments::load_catalog(config.render);
+    const experiments::config::SceneConfig config =
+        experiments::config::load_scene_config(config_file);
+    const scenes::ObjectCatalog catalog = experiments::config::load_catalog(config.render);
     Server server(config_file);
-    experiments::SceneConfig remote_config = config;
+    experiments::config::SceneConfig remote_config = config;
     remote_config.robot.remote.endpoint = server.endpoint;
-    const auto direct = experiments::make_robot("sim", config, catalog);
-    const auto remote = experiments::make_robot("remote", remote_config, catalog);
+    const auto direct = experiments::loop::make_robot("sim", config, catalog);
+    const auto remote = experiments::loop::make_robot("remote", remote_config, catalog);
     const robot::SceneRequest scene{"", "none", 1};
 
     std::printf("robot protocol latency over loopback (%s), %d calls each; ms, median / p90\n",

@@ -6,7 +6,7 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 std::string to_string(Method method) {
   switch (method) {
@@ -172,4 +172,4 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
   return read(YamlReader::load_text(yaml, where));
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -14,7 +14,7 @@
 #include "core/registration/global_registration.hpp"
 #include "sim/error_case.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// The methods compared on the very same scenes.
 enum class Method {
@@ -71,4 +71,4 @@ struct BenchmarkConfig {
 BenchmarkConfig load_benchmark_config(const std::string& file);
 BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::string& where);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

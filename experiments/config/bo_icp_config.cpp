@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 core::mitigation::BoIcpConfig read_bo_icp_config(YamlReader& section) {
   core::mitigation::BoIcpConfig c;
@@ -85,4 +85,4 @@ std::string to_yaml(const core::mitigation::BoIcpConfig& c) {
   return os.str();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -4,7 +4,7 @@
 
 #include "core/mitigation/bo_icp.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 class YamlReader;
 
@@ -20,4 +20,4 @@ core::mitigation::BoIcpConfig load_bo_icp_config(const std::string& file);
 /// The effective config as a YAML `bo_icp:` section, in the file's layout.
 std::string to_yaml(const core::mitigation::BoIcpConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -104,4 +104,4 @@ void write_grasp_file(const std::string& path, const std::string& object, bool r
   if (!out) throw core::InputError(path, "cannot write the grasp file");
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -17,7 +17,7 @@
 
 #include "scenes/object_spec.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// The contents of a grasp file.
 struct GraspFile {
@@ -39,4 +39,4 @@ void attach_grasp_file(const std::string& path, scenes::ObjectSpec& object);
 void write_grasp_file(const std::string& path, const std::string& object, bool replace,
                       const std::vector<scenes::AnnotatedGrasp>& grasps);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -3,7 +3,7 @@
 #include "experiments/config/bo_icp_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
   for (const char* section : {"icp", "model_index", "metrics", "model"}) {
@@ -64,4 +64,4 @@ MitigationConfig load_mitigation_config(const std::string& file) {
   return c;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -7,7 +7,7 @@
 #include "core/mitigation/reconstruction.hpp"
 #include "experiments/config/nbv_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// configs/mitigation.yaml: how each mitigation runs and what it may spend. The registrations
 /// inside (ICP, model index, metrics) are the scene config's: they have one owner.
@@ -28,4 +28,4 @@ class YamlReader;
 /// The same from the sections of an open config (for configs that hold more sections).
 void read_mitigation_sections(YamlReader& root, MitigationConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

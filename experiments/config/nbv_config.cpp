@@ -4,7 +4,7 @@
 
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -145,4 +145,4 @@ NbvSettings load_nbv_config(const std::string& file) {
   return settings;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -8,7 +8,7 @@
 #include "core/mitigation/next_best_view.hpp"
 #include "robot/view_source.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// Everything the next_best_view section sets.
 struct NbvSettings {
@@ -25,4 +25,4 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings);
 /// sections are left unread (only a misspelling inside next_best_view is an error here).
 NbvSettings load_nbv_config(const std::string& file);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -7,7 +7,7 @@
 #include "core/geometry/pose.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -87,4 +87,4 @@ Eigen::Isometry3d read_pose(YamlReader& root) {
   return T;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// Reads an initial pose (T_scene_model) from YAML: either `matrix:` with 16 numbers (row-major
 /// 4x4) or `translation:` (3 numbers, m) with `rotation_xyzw:` (4 numbers, a unit quaternion).
@@ -16,4 +16,4 @@ class YamlReader;
 /// The same from an open mapping (a config section); the caller finishes `r`.
 Eigen::Isometry3d read_pose(YamlReader& r);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

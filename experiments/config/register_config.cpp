@@ -4,7 +4,7 @@
 
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -125,4 +125,4 @@ std::string to_yaml(const RegisterConfig& config) {
   return os.str();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -7,7 +7,7 @@
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// How a mesh model becomes the model cloud P_M.
 struct ModelSamplingConfig {
@@ -35,4 +35,4 @@ void read_register_sections(YamlReader& root, RegisterConfig& config);
 /// The effective config as YAML text, in the file's layout.
 std::string to_yaml(const RegisterConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -11,7 +11,7 @@
 #include "experiments/config/grasp_file.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -500,4 +500,4 @@ std::string to_yaml(const RenderConfig& config) {
   return os.str();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -7,7 +7,7 @@
 #include "scenes/procedural.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// Everything `posetriage render` is configured with (configs/render.yaml).
 struct RenderConfig {
@@ -63,4 +63,4 @@ void apply_sensor_option(const std::string& text, sim::SampleConfig& sample);
 /// The effective config as YAML text.
 std::string to_yaml(const RenderConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

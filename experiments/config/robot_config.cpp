@@ -8,7 +8,7 @@
 #include "experiments/config/pose_file.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -212,4 +212,4 @@ std::string to_yaml(const RobotSettings& s) {
   return os.str();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

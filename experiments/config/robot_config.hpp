@@ -9,7 +9,7 @@
 #include "robot/mujoco/sim_robot.hpp"
 #include "robot/remote/remote_robot.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// The `robot` section: safety limits (both backends, both ends of the wire) and how to reach a
 /// robot server.
@@ -48,4 +48,4 @@ robot::GraspValidationConfig grasp_validation_config(const RobotSettings& settin
 /// The section as YAML text (indented under `robot:`).
 std::string to_yaml(const RobotSettings& settings);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -10,7 +10,7 @@
 #include "experiments/io/sha256.hpp"
 #include "sim/error_case.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -116,7 +116,7 @@ std::string to_yaml(const SceneConfig& config) {
 }
 
 std::string config_hash(const SceneConfig& config) {
-  return sha256_hex(to_yaml(config)).substr(0, 16);
+  return io::sha256_hex(to_yaml(config)).substr(0, 16);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -15,7 +15,7 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// What `posetriage generate` draws and writes besides the scene and sensor settings.
 struct DatasetSettings {
@@ -66,4 +66,4 @@ std::string to_yaml(const SceneConfig& config);
 /// A hex digest of the effective config: two runs may share an output folder only if it matches.
 std::string config_hash(const SceneConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -7,7 +7,7 @@
 #include "core/learning/network.hpp"
 #include "core/pipeline/features.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// One point of the curriculum: from `epoch` on (linearly towards the next point), the share of
 /// each --data folder among the examples of an epoch.
@@ -69,4 +69,4 @@ TrainConfig parse_train_config(const std::string& yaml, const std::string& where
 /// The effective config as YAML text.
 std::string to_yaml(const TrainConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

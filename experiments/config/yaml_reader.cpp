@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <utility>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 namespace {
 
@@ -65,4 +65,4 @@ void YamlReader::fail(const std::string& key, const std::string& message) const 
   throw core::InputError(file_, prefix_ + key + " " + message);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -10,7 +10,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 
 /// Strict reader of one YAML mapping: values are read by key into typed fields that keep their
 /// defaults when the key is absent; finish() rejects any key that was not read, so a misspelled
@@ -134,4 +134,4 @@ void require_non_negative(YamlReader& r, const std::string& key, T value) {
   }
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

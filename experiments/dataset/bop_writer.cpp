@@ -17,7 +17,7 @@
 #include "experiments/dataset/dataset_layout.hpp"
 #include "experiments/io/png_writer.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -188,7 +188,7 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
   const int w = K.width, h = K.height;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
   const std::string im = number6(im_id);
-  write_png_rgb(folder_ + "/rgb/" + im + ".png", w, h, s.clean.rgb, kPngCompression);
+  io::write_png_rgb(folder_ + "/rgb/" + im + ".png", w, h, s.clean.rgb, kPngCompression);
   std::vector<std::uint16_t> depth(pixels);
   for (std::size_t i = 0; i < pixels; ++i) {
     const double units = s.depth.depth[i] * 1000.0 / depth_scale_;
@@ -196,7 +196,7 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
                    ? static_cast<std::uint16_t>(std::min(65535.0, std::round(units)))
                    : 0;
   }
-  write_png_gray16(folder_ + "/depth/" + im + ".png", w, h, depth, kPngCompression);
+  io::write_png_gray16(folder_ + "/depth/" + im + ".png", w, h, depth, kPngCompression);
 
   const Eigen::Isometry3d T_cam_world = s.T_world_cam.inverse();
   json_->camera[std::to_string(im_id)] = {{"cam_K", rotation_json(K.K())},
@@ -229,8 +229,8 @@ void BopSceneWriter::add(int im_id, const sim::Sample& s) {
       }
     }
     const std::string mask = im + "_" + number6(static_cast<int>(gt)) + ".png";
-    write_png_gray8(folder_ + "/mask/" + mask, w, h, full, kPngCompression);
-    write_png_gray8(folder_ + "/mask_visib/" + mask, w, h, visible, kPngCompression);
+    io::write_png_gray8(folder_ + "/mask/" + mask, w, h, full, kPngCompression);
+    io::write_png_gray8(folder_ + "/mask_visib/" + mask, w, h, visible, kPngCompression);
     // bbox_obj: the projected model, also beyond the image border (as BOP's renders give it).
     double pu0 = 1e18, pv0 = 1e18, pu1 = -1e18, pv1 = -1e18;
     for (const auto& p_object : model.mesh.vertices) {
@@ -262,4 +262,4 @@ void BopSceneWriter::finish() {
   write_file_atomic(folder_ + "/scene_gt_info.json", json_->info.dump(2) + "\n");
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -12,7 +12,7 @@
 #include "scenes/object_spec.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// One object of a BOP dataset: its id (obj_id, 1-based) and surface in its own frame (m).
 struct BopModel {
@@ -58,4 +58,4 @@ void write_file_atomic(const std::string& path, const std::string& text);
 /// fsync()s a written file so that a rename after it cannot expose missing bytes after a crash.
 void sync_file(const std::string& path);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -22,7 +22,7 @@
 #include "experiments/io/png_reader.hpp"
 #include "experiments/io/sha256.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -179,7 +179,7 @@ void check_shard(const DatasetLayout& layout, const json& identity, int k, const
         continue;
       }
       try {
-        const PngImage png = read_png(image.file.string());
+        const io::PngImage png = io::read_png(image.file.string());
         if (png.channels != image.channels || png.bit_depth != image.bit_depth) {
           problems.add(image.file.string(), std::to_string(png.channels) + " channel(s) of " +
                                                 std::to_string(png.bit_depth) + " bits, expected " +
@@ -250,9 +250,9 @@ int check_dataset(const std::string& dir, std::ostream& report) {
                                                            std::to_string(kDatasetVersion));
   }
   try {
-    const SceneConfig config =
-        parse_scene_config(read_text(layout.config()), layout.config().string());
-    if (config_hash(config) != identity["config_hash"].get<std::string>()) {
+    const config::SceneConfig config =
+        config::parse_scene_config(read_text(layout.config()), layout.config().string());
+    if (config::config_hash(config) != identity["config_hash"].get<std::string>()) {
       problems.add(layout.config().string(), "its hash differs from dataset.json's config_hash");
     }
   } catch (const core::InputError& e) {
@@ -284,7 +284,7 @@ int check_dataset(const std::string& dir, std::ostream& report) {
     }
     if (recorded.empty())
       problems.add(layout.manifest().string(), "has no record of shard " + std::to_string(k));
-    else if (recorded != sha256_file(file.string()))
+    else if (recorded != io::sha256_file(file.string()))
       problems.add(file.string(), "sha256 differs from manifest.json");
     try {
       const H5File h5 = H5File::open(file.string());
@@ -376,7 +376,7 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
       if (recorded.empty())
         throw core::InputError(layout.manifest().string(),
                                "has no record of shard " + std::to_string(k));
-      const std::string actual = sha256_file(file.string());
+      const std::string actual = io::sha256_file(file.string());
       if (actual != recorded)
         throw core::InputError(file.string(), "sha256 differs from " + layout.manifest().string() +
                                                   ": the shard is corrupt");
@@ -469,4 +469,4 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
          << target.string() << ": " << merged << " samples, " << rejected << " rejected indices\n";
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

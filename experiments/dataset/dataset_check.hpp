@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// `posetriage dataset check`: validates schema, shapes, finite values, labels, checksums and BOP
 /// cross-references of a dataset folder; prints a summary to `report` and returns the number of
@@ -19,4 +19,4 @@ int check_dataset(const std::string& dir, std::ostream& report);
 void merge_datasets(const std::vector<std::string>& inputs, const std::string& out,
                     std::ostream& report);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

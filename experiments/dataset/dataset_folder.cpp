@@ -12,7 +12,7 @@
 #include "core/error.hpp"
 #include "experiments/dataset/bop_writer.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -85,4 +85,4 @@ ShardClaim::~ShardClaim() {
   if (lock_ >= 0) ::close(lock_);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -7,7 +7,7 @@
 
 #include "experiments/dataset/dataset_layout.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// The claim on one shard of a dataset folder, held while the object lives (an flock that goes
 /// with the process, so a killed run leaves nothing to clean up).
@@ -27,4 +27,4 @@ class ShardClaim {
   int lock_ = -1;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

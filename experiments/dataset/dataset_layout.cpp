@@ -16,7 +16,7 @@
 #include "experiments/io/sha256.hpp"
 #include "experiments/revision.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -80,7 +80,7 @@ void write_shard_record(const DatasetLayout& layout, int k, int m, const SampleT
   record["shard"] = k;
   record["shards"] = m;
   record["file"] = fs::relative(file, layout.root).string();
-  record["sha256"] = sha256_file(file.string());
+  record["sha256"] = io::sha256_file(file.string());
   record["revision"] = kGitRevision;
   fs::create_directories(layout.shard_record(k, m).parent_path());
   write_file_atomic(layout.shard_record(k, m).string(), record.dump(2) + "\n");
@@ -137,4 +137,4 @@ json read_json(const fs::path& path) {
   }
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

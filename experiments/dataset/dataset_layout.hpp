@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 class SampleTable;
 
@@ -59,4 +59,4 @@ void write_manifest(const DatasetLayout& layout, const nlohmann::json& identity,
 /// A JSON file; throws core::InputError naming it if it cannot be read or parsed.
 nlohmann::json read_json(const std::filesystem::path& path);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -2,9 +2,9 @@
 
 #include <sstream>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
-std::string dataset_readme(const SceneConfig& config) {
+std::string dataset_readme(const config::SceneConfig& config) {
   const int n = config.dataset.points;
   std::ostringstream os;
   os << R"(# posetriage dataset
@@ -86,4 +86,4 @@ Reading it in Python: `h5py.File(path)["samples/scene_points"][...]`.
   return os.str();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -4,9 +4,9 @@
 
 #include "experiments/config/scene_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// The README.md `posetriage generate` writes into a dataset folder: its layout and every field.
-std::string dataset_readme(const SceneConfig& config);
+std::string dataset_readme(const config::SceneConfig& config);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -46,7 +46,7 @@
 #include "sim/sample.hpp"
 #include "sim/scene_generator.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -66,8 +66,9 @@ struct ObjectModel {
 };
 
 // Case and target of sample i, from its own stream (independent of the split).
-std::pair<sim::ErrorCase, std::size_t> draw_sample(const DatasetSettings& d, std::size_t targets,
-                                                   std::uint64_t seed, std::uint64_t i) {
+std::pair<sim::ErrorCase, std::size_t> draw_sample(const config::DatasetSettings& d,
+                                                   std::size_t targets, std::uint64_t seed,
+                                                   std::uint64_t i) {
   std::mt19937_64 rng(sim::stream_seed(seed, i, kDrawStream));
   const double total = std::accumulate(d.case_weights.begin(), d.case_weights.end(), 0.0);
   double x = static_cast<double>(rng() >> 11) * 0x1.0p-53 * total;
@@ -81,11 +82,11 @@ std::pair<sim::ErrorCase, std::size_t> draw_sample(const DatasetSettings& d, std
 
 class Generation {
  public:
-  Generation(SceneConfig config, const GenerateOptions& options)
+  Generation(config::SceneConfig config, const GenerateOptions& options)
       : config_(std::move(config)), options_(options), layout_{fs::path(options.out)} {
-    catalog_ = load_catalog(config_.render);
+    catalog_ = config::load_catalog(config_.render);
     std::vector<std::string> names =
-        expand_object_names(config_.dataset.objects, catalog_, "dataset.objects");
+        config::expand_object_names(config_.dataset.objects, catalog_, "dataset.objects");
     if (names.empty()) names.push_back(config_.render.sample.scene.target);
     std::set<std::string> all(names.begin(), names.end());
     all.insert(config_.render.sample.scene.distractors.begin(),
@@ -102,7 +103,7 @@ class Generation {
                           : static_cast<int>(catalog_.objects.size()) + ++unlisted;
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
-      m->points = model_cloud(m->bop.mesh, config_.registration.model);
+      m->points = loop::model_cloud(m->bop.mesh, config_.registration.model);
       m->index =
           std::make_unique<core::registration::ModelIndex>(m->points, config_.registration.index);
       m->tree = std::make_unique<core::geometry::KdTree>(m->points);
@@ -126,7 +127,7 @@ class Generation {
   void write_models(H5File& file) const;
   json identity() const;
 
-  SceneConfig config_;
+  config::SceneConfig config_;
   GenerateOptions options_;
   DatasetLayout layout_;
   scenes::ObjectCatalog catalog_;
@@ -146,7 +147,7 @@ class Generation {
 json Generation::identity() const {
   return {{"format", kDatasetFormat},
           {"version", kDatasetVersion},
-          {"config_hash", config_hash(config_)},
+          {"config_hash", config::config_hash(config_)},
           {"seed", options_.seed},
           {"num_samples", config_.dataset.num_samples},
           {"shards", options_.shards},
@@ -156,7 +157,7 @@ json Generation::identity() const {
 void Generation::prepare_folder() {
   claim_ = std::make_unique<ShardClaim>(layout_, identity(), options_.shard, options_.shards);
   // Every shard writes the same bytes here, so concurrent shards may race harmlessly.
-  write_file_atomic(layout_.config().string(), to_yaml(config_));
+  write_file_atomic(layout_.config().string(), config::to_yaml(config_));
   write_file_atomic(layout_.readme().string(), dataset_readme(config_));
   std::vector<BopModel> bop;
   for (const auto& [name, m] : models_) bop.push_back(m->bop);
@@ -212,8 +213,8 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   }
   const std::size_t n = static_cast<std::size_t>(config_.dataset.points);
   std::size_t crop_points = 0;
-  const core::geometry::PointCloud scene =
-      core::pipeline::target_cloud(s.target, target_cloud_config(config_.dataset), &crop_points);
+  const core::geometry::PointCloud scene = core::pipeline::target_cloud(
+      s.target, config::target_cloud_config(config_.dataset), &crop_points);
   if (scene.size() < n) return reject(RejectReason::few_points);
   if (s.clean_target.size() < n) return reject(RejectReason::few_clean_points);
   const core::geometry::PointCloud clean = core::geometry::select(
@@ -229,10 +230,11 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   if (config_.dataset.grasp_labels) {
     // The same objects at their settled poses, with the arm beside the table (occluders have
     // no contacts and stay out), picked with the plain-ICP estimate.
-    use_validated_grasps(*model.bop.spec, config_.robot);
-    robot::SimRobot arm(robot::settled_scene(s), sim_robot_config(config_.robot), 0.2);
-    const robot::GraspResult g = robot::execute_grasp(
-        arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model, grasp_config(config_.robot));
+    loop::use_validated_grasps(*model.bop.spec, config_.robot);
+    robot::SimRobot arm(robot::settled_scene(s), config::sim_robot_config(config_.robot), 0.2);
+    const robot::GraspResult g =
+        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model,
+                             config::grasp_config(config_.robot));
     grasp_outcome = static_cast<std::int8_t>(g.outcome);
     grasp_lift = g.lift;
     lap(timing_.grasp);
@@ -374,7 +376,7 @@ void Generation::finalise_shard() {
       write_models(h5);
       h5.set_attribute("/", "format", std::string("posetriage-samples"));
       h5.set_attribute("/", "version", static_cast<std::int64_t>(kDatasetVersion));
-      h5.set_attribute("/", "config_hash", config_hash(config_));
+      h5.set_attribute("/", "config_hash", config::config_hash(config_));
       h5.set_attribute("/", "seed", static_cast<std::int64_t>(options_.seed));
       h5.set_attribute("/", "shard", static_cast<std::int64_t>(k));
       h5.set_attribute("/", "shards", static_cast<std::int64_t>(m));
@@ -406,7 +408,7 @@ void Generation::run(std::ostream& report) {
   for (int j : pending)
     pending_samples +=
         std::min((j + 1) * config_.dataset.chunk_size, size_) - j * config_.dataset.chunk_size;
-  Progress progress(size_, size_ - pending_samples, options_.progress);
+  io::Progress progress(size_, size_ - pending_samples, options_.progress);
   const int workers =
       std::max(1, std::min<int>(options_.workers, static_cast<int>(pending.size())));
   try {
@@ -420,7 +422,7 @@ void Generation::run(std::ostream& report) {
   }
   progress.finish();
   finalise_shard();
-  write_manifest(layout_, identity(), to_yaml(config_));
+  write_manifest(layout_, identity(), config::to_yaml(config_));
 
   const json record = read_json(layout_.shard_record(k, m));
   report << "posetriage generate (revision " << kGitRevision << "): " << shard_name(k, m) << " of "
@@ -446,7 +448,8 @@ void Generation::run(std::ostream& report) {
 
 }  // namespace
 
-void generate_dataset(SceneConfig config, const GenerateOptions& options, std::ostream& report) {
+void generate_dataset(config::SceneConfig config, const GenerateOptions& options,
+                      std::ostream& report) {
   if (options.out.empty()) throw core::InputError("--out", "must name a folder");
   if (options.shards < 1) throw core::InputError("--shard", "M of K/M must be >= 1");
   if (options.shard < 0 || options.shard >= options.shards) {
@@ -468,4 +471,4 @@ void generate_dataset(SceneConfig config, const GenerateOptions& options, std::o
   Generation(std::move(config), options).run(report);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -6,7 +6,7 @@
 
 #include "experiments/config/scene_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// How one `posetriage generate` run is split and where it writes.
 struct GenerateOptions {
@@ -25,6 +25,7 @@ struct GenerateOptions {
 /// a killed run continues where it stopped when started again with the same arguments. Prints the
 /// summary to `report`. Throws core::InputError for bad options, a folder holding another
 /// dataset, or a failed write (the chunk in progress is not committed).
-void generate_dataset(SceneConfig config, const GenerateOptions& options, std::ostream& report);
+void generate_dataset(config::SceneConfig config, const GenerateOptions& options,
+                      std::ostream& report);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 static_assert(std::is_same_v<hid_t, std::int64_t>, "HDF5 handles are 64-bit from 1.10 on");
 
@@ -339,4 +339,4 @@ POSETRIAGE_H5_INSTANTIATE(std::uint8_t)
 POSETRIAGE_H5_INSTANTIATE(std::uint64_t)
 #undef POSETRIAGE_H5_INSTANTIATE
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// An HDF5 file of whole n-dimensional datasets and scalar attributes, written and read in one
 /// piece; enough for the dataset shards. hdf5.h stays inside h5_file.cpp. Every failure (a full
@@ -65,4 +65,4 @@ class H5File {
   std::string path_;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "experiments/dataset/h5_file.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 std::string to_string(RejectReason reason) {
   switch (reason) {
@@ -204,4 +204,4 @@ SampleTable SampleTable::read(const H5File& file) {
   return t;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

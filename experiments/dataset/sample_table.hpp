@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 class H5File;
 
@@ -63,4 +63,4 @@ struct ColumnSpec {
 };
 const std::vector<ColumnSpec>& sample_columns();
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

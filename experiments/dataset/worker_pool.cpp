@@ -12,7 +12,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 void run_workers(int workers, const std::function<void(std::atomic<int>&, const SampleTick&)>& work,
                  const SampleTick& on_tick, const std::string& where) {
@@ -85,4 +85,4 @@ void run_workers(int workers, const std::function<void(std::atomic<int>&, const 
   }
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

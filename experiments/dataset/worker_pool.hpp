@@ -8,7 +8,7 @@
 #include <functional>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
 
 /// Reports one finished sample (accepted or rejected).
 using SampleTick = std::function<void(bool accepted)>;
@@ -20,4 +20,4 @@ using SampleTick = std::function<void(bool accepted)>;
 void run_workers(int workers, const std::function<void(std::atomic<int>&, const SampleTick&)>& work,
                  const SampleTick& on_tick, const std::string& where);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::dataset

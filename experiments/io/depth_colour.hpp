@@ -6,7 +6,7 @@
 
 #include "core/geometry/camera.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// Smallest and largest valid depth of an image (m); (1e9, 0) if it has none.
 inline std::pair<float, float> depth_range(const core::geometry::DepthImage& depth) {
@@ -27,4 +27,4 @@ inline void colour_depth(float z, float lo, float hi, std::uint8_t* rgb) {
   rgb[2] = static_cast<std::uint8_t>(255 * t);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

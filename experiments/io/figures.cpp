@@ -11,7 +11,7 @@
 #include "experiments/io/plot_surface.hpp"
 #include "experiments/io/plot_text.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 namespace {
 
@@ -417,4 +417,4 @@ void write_lines(const std::string& path, const LineFigure& figure, int width, i
                             [&](cairo_t* cr) { draw_lines(cr, figure, plan, width, height); });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -6,7 +6,7 @@
 
 #include "experiments/io/plot.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 // The learned stages' report figures, drawn with cairo as the bar charts are (experiments/io/
 // plot.hpp): a confusion matrix and panels of curves. Each is rendered into RGB pixels or written
@@ -67,4 +67,4 @@ std::vector<std::uint8_t> render_lines(const LineFigure& figure, int width, int 
 void write_lines(const std::string& path, const LineFigure& figure, int width = 800,
                  int height = 320);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// A pose as a 4 x 4 nested JSON list, row-major (T[row][column]).
 inline nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
@@ -12,4 +12,4 @@ inline nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
   return rows;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

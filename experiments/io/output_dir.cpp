@@ -4,7 +4,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 namespace fs = std::filesystem;
 
@@ -82,4 +82,4 @@ void check_output_file(const std::string& out, const std::string& option) {
   }
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

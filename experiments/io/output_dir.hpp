@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// A command's output folder, written whole or not at all, and never over someone else's files.
 ///
@@ -37,4 +37,4 @@ class OutputDir {
 /// or can be created. Throws core::InputError naming `option`.
 void check_output_file(const std::string& out, const std::string& option = "--out");
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

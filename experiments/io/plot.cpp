@@ -18,7 +18,7 @@
 #include "experiments/io/plot_surface.hpp"
 #include "experiments/io/plot_text.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 namespace {
 
@@ -202,4 +202,4 @@ void write_bar_chart(const std::string& path, const BarChart& chart, int width, 
                             [&](cairo_t* cr) { draw_chart(cr, chart, plan, width, height); });
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 // Grouped bar charts for benchmark reports, drawn with cairo: into RGB pixels, or written as PNG,
 // SVG or PDF. Text is UTF-8 set in the system's sans-serif face (fontconfig's "sans-serif");
@@ -74,4 +74,4 @@ std::vector<std::uint8_t> render_bar_chart(const BarChart& chart, int width, int
 void write_bar_chart(const std::string& path, const BarChart& chart, int width = 960,
                      int height = 540);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "experiments/io/plot_text.hpp"
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 namespace {
 
@@ -394,4 +394,4 @@ Plan plan_chart(const BarChart& chart, int width, int height) {
   return plan;
 }
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

@@ -9,7 +9,7 @@
 
 #include "experiments/io/plot.hpp"
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 constexpr std::size_t kMaxSeries = 8;  // one distinct colour each (series_colour)
 constexpr double kFontPx = 10;         // em size of tick, group and legend text per text_scale unit
@@ -65,4 +65,4 @@ int row_of(const BarChartLayout& layout, const Axis& axis, double v);
 /// naming the field at fault.
 Plan plan_chart(const BarChart& chart, int width, int height);
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

@@ -15,7 +15,7 @@
 #include "experiments/io/plot_text.hpp"
 #include "experiments/io/png_writer.hpp"
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 namespace {
 
@@ -152,4 +152,4 @@ void fill(cairo_t* cr, int x0, int y0, int x1, int y1, const std::array<std::uin
   cairo_fill(cr);
 }
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

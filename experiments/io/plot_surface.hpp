@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 /// Draws a whole figure onto a cairo context of the figure's size in surface units.
 using Draw = std::function<void(cairo_t*)>;
@@ -37,4 +37,4 @@ void write_figure(const std::string& path, int width, int height, const std::str
 /// Fills columns [x0, x1) of rows [y0, y1): whole pixels, so edges are sharp and colours exact.
 void fill(cairo_t* cr, int x0, int y0, int x1, int y1, const std::array<std::uint8_t, 3>& colour);
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 namespace {
 
@@ -116,4 +116,4 @@ std::vector<std::string> wrap(const Pen& pen, const std::string& text, double ma
   return {fit(pen, text, max_width)};
 }
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments::plot_detail {
+namespace posetriage::experiments::io::plot_detail {
 
 using Rgb = std::array<std::uint8_t, 3>;
 
@@ -68,4 +68,4 @@ std::string fit(const Pen& pen, const std::string& text, double max_width);
 /// Up to two lines of at most `max_width`, broken at a space; in the pen's current font.
 std::vector<std::string> wrap(const Pen& pen, const std::string& text, double max_width);
 
-}  // namespace posetriage::experiments::plot_detail
+}  // namespace posetriage::experiments::io::plot_detail

@@ -8,7 +8,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 namespace {
 
@@ -103,4 +103,4 @@ PngImage read_png(const std::string& path, std::int64_t max_pixels) {
   return image;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// A decoded PNG: `channels` samples of `bit_depth` (8 or 16) bits per pixel, row-major, top
 /// row first; 8-bit samples in `data8`, 16-bit ones (host order) in `data16`.
@@ -22,4 +22,4 @@ struct PngImage {
 /// core::InputError naming the file.
 PngImage read_png(const std::string& path, std::int64_t max_pixels = 100'000'000);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 namespace {
 
@@ -77,4 +77,4 @@ void write_png_gray16(const std::string& path, int width, int height,
             static_cast<std::size_t>(width) * 2, compression);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 // PNG writers via libpng (row-major, top row first). `compression` is zlib's level 0-9, -1 for
 // libpng's default. Each throws core::InputError naming the file if the data does not match the
@@ -22,4 +22,4 @@ void write_png_gray8(const std::string& path, int width, int height,
 void write_png_gray16(const std::string& path, int width, int height,
                       const std::vector<std::uint16_t>& gray, int compression = -1);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

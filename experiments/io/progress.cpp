@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 Progress::Progress(int total, int done, bool enabled, std::string unit)
     : total_(total),
@@ -58,4 +58,4 @@ void Progress::draw(double now) {
   std::fflush(stderr);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// The one progress display of the program (generate, benchmark, refine, mitigate, train): items
 /// done / total with rate and ETA on stderr, redrawn in place on a terminal, one line every 10 s
@@ -57,4 +57,4 @@ class EpochBatches {
   std::unique_ptr<Progress> epoch_;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

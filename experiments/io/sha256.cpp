@@ -8,7 +8,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 struct Sha256::Context {
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();
@@ -59,4 +59,4 @@ std::string sha256_file(const std::string& path) {
   return h.hex_digest();
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 /// SHA-256, fed in pieces; the digests match `sha256sum`.
 class Sha256 {
@@ -30,4 +30,4 @@ std::string sha256_hex(const std::string& data);
 /// Digest of a file's bytes; throws core::InputError if it cannot be read.
 std::string sha256_file(const std::string& path);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

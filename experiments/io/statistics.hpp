@@ -7,7 +7,7 @@
 #include <numeric>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 
 inline double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
@@ -22,4 +22,4 @@ inline double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

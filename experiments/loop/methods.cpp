@@ -13,7 +13,7 @@
 #include "experiments/loop/mitigations.hpp"
 #include "robot/view_source.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 namespace pl = core::pipeline;
 namespace mit = core::mitigation;
@@ -77,25 +77,27 @@ class TimedViews : public mit::ViewSource {
 
 }  // namespace
 
-LoopMethods::LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods,
-                         const SceneConfig& scene_config)
+LoopMethods::LoopMethods(const config::BenchmarkConfig& config,
+                         const std::vector<config::Method>& methods,
+                         const config::SceneConfig& scene_config)
     : config_(config), scene_config_(scene_config) {
-  mitigation_config_ = load_mitigation_config(config.mitigation_config);
+  mitigation_config_ = config::load_mitigation_config(config.mitigation_config);
   pipeline_ = config.pipeline;
   pipeline_.icp = scene_config.registration.icp;
   pipeline_.metrics = scene_config.registration.metrics;
   pipeline_.budget = mitigation_config_.budget;
-  const auto uses = [&](Method m) {
+  const auto uses = [&](config::Method m) {
     return std::find(methods.begin(), methods.end(), m) != methods.end();
   };
-  if (uses(Method::global_registration))
+  if (uses(config::Method::global_registration))
     global_ = std::make_unique<GlobalRegistrations>(config.global_registration);
-  if (uses(Method::posetriage) || uses(Method::oracle)) {
+  if (uses(config::Method::posetriage) || uses(config::Method::oracle)) {
     detector_ = std::make_unique<pl::LearnedDetector>(config.detector, config.detector_threshold);
   }
-  if (uses(Method::posetriage))
+  if (uses(config::Method::posetriage))
     attributor_ = std::make_unique<pl::LearnedAttributor>(config.attributor);
-  if (uses(Method::posetriage) || uses(Method::oracle) || uses(Method::always_mitigate)) {
+  if (uses(config::Method::posetriage) || uses(config::Method::oracle) ||
+      uses(config::Method::always_mitigate)) {
     reconstruction_ = make_mitigation(core::ErrorCase::noise, mitigation_config_);
     bo_icp_ = make_mitigation(core::ErrorCase::bad_init, mitigation_config_);
   }
@@ -118,8 +120,9 @@ std::string LoopMethods::attributor_description() const {
          "), trained by revision " + m.created_by + " on data " + m.data_hash;
 }
 
-pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, MethodScene& scene) {
-  if (method == Method::hypothesis) {
+pl::TriageResult LoopMethods::run(config::Method method, const pl::Observation& obs,
+                                  MethodScene& scene) {
+  if (method == config::Method::hypothesis) {
     // The start itself: what grasping without any estimation would do.
     pl::TriageResult r;
     r.decision = pl::Decision::grasp;
@@ -128,19 +131,20 @@ pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, Met
     r.T_icp = obs.T_scene_model_init;
     return r;
   }
-  if (method == Method::icp) {
+  if (method == config::Method::icp) {
     pl::TriageResult r = pl::mitigate_all(obs, pl::Mitigations{}, pipeline_);
     r.reason = "plain ICP from the hypothesis";
     return r;
   }
-  if ((method == Method::global_registration && !global_) ||
-      (method == Method::posetriage && !attributor_) ||
-      ((method == Method::posetriage || method == Method::oracle) && !detector_) ||
-      (method != Method::global_registration && !bo_icp_) ||
-      (method == Method::global_registration && scene.object == nullptr)) {
+  if ((method == config::Method::global_registration && !global_) ||
+      (method == config::Method::posetriage && !attributor_) ||
+      ((method == config::Method::posetriage || method == config::Method::oracle) && !detector_) ||
+      (method != config::Method::global_registration && !bo_icp_) ||
+      (method == config::Method::global_registration && scene.object == nullptr)) {
     throw std::logic_error("LoopMethods: " + to_string(method) + " was not set up");
   }
-  if (method == Method::global_registration) return global_->run(obs, *scene.object, scene.seed);
+  if (method == config::Method::global_registration)
+    return global_->run(obs, *scene.object, scene.seed);
   // A fresh next-best-view on a fresh view source: its noise draws from the scene's seed, so
   // every method that moves the camera sees the same wrist captures.
   std::unique_ptr<robot::RobotViewSource> robot_views;
@@ -154,12 +158,13 @@ pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, Met
   }
   const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), nbv.get()};
   pl::TriageResult r;
-  if (method == Method::always_mitigate) {
+  if (method == config::Method::always_mitigate) {
     r = pl::mitigate_all(obs, mitigations, pipeline_);
   } else {
     const pl::OracleAttributor oracle(scene.truth);
-    const pl::ErrorAttributor& attributor =
-        method == Method::oracle ? static_cast<const pl::ErrorAttributor&>(oracle) : *attributor_;
+    const pl::ErrorAttributor& attributor = method == config::Method::oracle
+                                                ? static_cast<const pl::ErrorAttributor&>(oracle)
+                                                : *attributor_;
     r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
   }
   r.ms.robot = views ? views->ms : 0.0;
@@ -171,4 +176,4 @@ pl::TriageResult LoopMethods::run(Method method, const pl::Observation& obs, Met
   return r;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

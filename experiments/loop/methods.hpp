@@ -19,7 +19,7 @@ class LearnedDetector;
 class LearnedAttributor;
 }  // namespace posetriage::core::pipeline
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 class GlobalRegistrations;
 
@@ -37,13 +37,14 @@ struct MethodScene {
 class LoopMethods {
  public:
   /// Loads what `methods` need (models, mitigations); throws core::InputError naming a bad file.
-  LoopMethods(const BenchmarkConfig& config, const std::vector<Method>& methods,
-              const SceneConfig& scene_config);
+  LoopMethods(const config::BenchmarkConfig& config, const std::vector<config::Method>& methods,
+              const config::SceneConfig& scene_config);
   ~LoopMethods();
 
   /// Runs `method` on one observation of `scene`. Sets scene.moved_robot when the arm may have
   /// moved.
-  core::pipeline::TriageResult run(Method method, const core::pipeline::Observation& observation,
+  core::pipeline::TriageResult run(config::Method method,
+                                   const core::pipeline::Observation& observation,
                                    MethodScene& scene);
 
   std::string detector_description() const;
@@ -51,9 +52,9 @@ class LoopMethods {
   const core::pipeline::PipelineConfig& pipeline() const { return pipeline_; }
 
  private:
-  BenchmarkConfig config_;
-  SceneConfig scene_config_;
-  MitigationConfig mitigation_config_;
+  config::BenchmarkConfig config_;
+  config::SceneConfig scene_config_;
+  config::MitigationConfig mitigation_config_;
   core::pipeline::PipelineConfig pipeline_;
   std::unique_ptr<core::pipeline::LearnedDetector> detector_;
   std::unique_ptr<core::pipeline::LearnedAttributor> attributor_;
@@ -61,4 +62,4 @@ class LoopMethods {
   std::unique_ptr<GlobalRegistrations> global_;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -6,11 +6,11 @@
 #include "core/mitigation/next_best_view.hpp"
 #include "core/mitigation/reconstruction.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
-std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase error_case,
-                                                              const MitigationConfig& config,
-                                                              const MitigationContext& context) {
+std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
+    core::ErrorCase error_case, const config::MitigationConfig& config,
+    const MitigationContext& context) {
   switch (error_case) {
     case core::ErrorCase::noise: {
       auto network = std::make_shared<const core::learning::Reconstructor>(
@@ -34,7 +34,7 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(core::ErrorCase er
 }
 
 std::unique_ptr<robot::RobotViewSource> wrist_views(robot::Robot& robot,
-                                                    const MitigationConfig& config,
+                                                    const config::MitigationConfig& config,
                                                     const sim::DepthSensorConfig& sensor,
                                                     std::uint64_t seed) {
   robot::RobotViewSourceConfig camera = config.next_best_view.camera;
@@ -43,4 +43,4 @@ std::unique_ptr<robot::RobotViewSource> wrist_views(robot::Robot& robot,
   return std::make_unique<robot::RobotViewSource>(robot, camera);
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -13,7 +13,7 @@
 #include "robot/interfaces.hpp"
 #include "robot/view_source.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 /// What a mitigation may need besides its config: the views next-best-view moves the wrist
 /// camera to. Absent (a recorded frame, no robot), occlusion has no mitigation.
@@ -24,14 +24,14 @@ struct MitigationContext {
 /// The mitigation made for `error_case` as `config` sets it up. Throws core::InputError for a
 /// case without one (none; occlusion without views) or a model file that does not load.
 std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
-    core::ErrorCase error_case, const MitigationConfig& config,
+    core::ErrorCase error_case, const config::MitigationConfig& config,
     const MitigationContext& context = {});
 
 /// The wrist-camera views of `robot` as next-best-view moves them: the config's camera moves,
 /// and for a simulated camera the scene's depth sensor model with its noise drawn from `seed`.
 std::unique_ptr<robot::RobotViewSource> wrist_views(robot::Robot& robot,
-                                                    const MitigationConfig& config,
+                                                    const config::MitigationConfig& config,
                                                     const sim::DepthSensorConfig& sensor,
                                                     std::uint64_t seed);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -2,16 +2,17 @@
 
 #include "core/geometry/sampling.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 std::vector<Eigen::Vector3d> model_cloud(const core::geometry::TriangleMesh& mesh,
-                                         const ModelSamplingConfig& sampling) {
+                                         const config::ModelSamplingConfig& sampling) {
   return core::geometry::sample_surface(mesh, static_cast<std::size_t>(sampling.points),
                                         sampling.seed)
       .points;
 }
 
-ObjectModels::ObjectModels(const scenes::ObjectCatalog& catalog, const RegisterConfig& registration)
+ObjectModels::ObjectModels(const scenes::ObjectCatalog& catalog,
+                           const config::RegisterConfig& registration)
     : catalog_(catalog), sampling_(registration.model), index_(registration.index) {}
 
 const ObjectModel& ObjectModels::get(const std::string& name) {
@@ -24,4 +25,4 @@ const ObjectModel& ObjectModels::get(const std::string& name) {
   return m;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -14,12 +14,12 @@
 #include "experiments/config/register_config.hpp"
 #include "scenes/object_spec.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 /// The model cloud of a mesh: `sampling.points` area-uniform surface samples drawn with
 /// `sampling.seed`, the same points for the training data and for serving.
 std::vector<Eigen::Vector3d> model_cloud(const core::geometry::TriangleMesh& mesh,
-                                         const ModelSamplingConfig& sampling);
+                                         const config::ModelSamplingConfig& sampling);
 
 /// One object's model cloud and its index.
 struct ObjectModel {
@@ -32,16 +32,16 @@ struct ObjectModel {
 class ObjectModels {
  public:
   /// `catalog` must outlive this.
-  ObjectModels(const scenes::ObjectCatalog& catalog, const RegisterConfig& registration);
+  ObjectModels(const scenes::ObjectCatalog& catalog, const config::RegisterConfig& registration);
 
   /// The model of the catalog's object `name` (core::InputError for an unknown name).
   const ObjectModel& get(const std::string& name);
 
  private:
   const scenes::ObjectCatalog& catalog_;
-  ModelSamplingConfig sampling_;
+  config::ModelSamplingConfig sampling_;
   core::registration::ModelIndexConfig index_;
   std::map<std::string, ObjectModel> models_;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -9,7 +9,7 @@
 #include "core/timing.hpp"
 #include "experiments/loop/robot_setup.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 namespace pl = core::pipeline;
 
@@ -29,13 +29,13 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
 
 pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
                         const core::registration::ModelIndex& model,
-                        const SceneConfig& scene_config, double* target_cloud_ms) {
+                        const config::SceneConfig& scene_config, double* target_cloud_ms) {
   const Eigen::Isometry3d T_cam_world = capture.T_world_cam.inverse();
   pl::Observation obs;
   obs.model = &model;
   obs.full_scene = capture.full_scene;
   const auto start = std::chrono::steady_clock::now();
-  obs.scene = pl::target_cloud(capture.crop, target_cloud_config(scene_config.dataset));
+  obs.scene = pl::target_cloud(capture.crop, config::target_cloud_config(scene_config.dataset));
   if (target_cloud_ms != nullptr) *target_cloud_ms = core::ms_since(start);
   obs.T_world_scene = capture.T_world_cam;
   obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
@@ -58,7 +58,7 @@ core::mitigation::Input mitigation_input(const Capture& capture, const robot::Sc
 }
 
 Pick::Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo info,
-           const ObjectModel& model, const SceneConfig& scene_config)
+           const ObjectModel& model, const config::SceneConfig& scene_config)
     : robot_(robot),
       request_(std::move(request)),
       info_(std::move(info)),
@@ -74,9 +74,10 @@ Pick::Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo in
   crop_ms_ = capture.crop_ms + target_cloud_ms;
 }
 
-pl::TriageResult Pick::estimate(LoopMethods& methods, Method method, core::ErrorCase truth) {
-  if (method != Method::hypothesis && method != Method::icp &&
-      method != Method::global_registration) {
+pl::TriageResult Pick::estimate(LoopMethods& methods, config::Method method,
+                                core::ErrorCase truth) {
+  if (method != config::Method::hypothesis && method != config::Method::icp &&
+      method != config::Method::global_registration) {
     restore();
   }
   MethodScene scene{truth, &robot_, request_.seed, model_.spec};
@@ -89,7 +90,7 @@ robot::GraspResult Pick::grasp(const Eigen::Isometry3d& T_world_object) {
   restore();
   dirty_ = true;
   return robot::execute_grasp(robot_, *model_.spec, info_.object_id, T_world_object,
-                              grasp_config(scene_config_.robot));
+                              config::grasp_config(scene_config_.robot));
 }
 
 void Pick::restore() {
@@ -109,4 +110,4 @@ void Pick::restore() {
   dirty_ = false;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

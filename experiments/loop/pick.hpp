@@ -16,7 +16,7 @@
 #include "robot/grasp.hpp"
 #include "robot/interfaces.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
 /// One frame of the scene camera for a task (scene frame = the camera's).
 struct Capture {
@@ -35,7 +35,7 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info);
 /// `target_cloud_ms` (optional) gets the computation time of the target cloud.
 core::pipeline::Observation observe(const Capture& capture, const robot::SceneInfo& info,
                                     const core::registration::ModelIndex& model,
-                                    const SceneConfig& scene_config,
+                                    const config::SceneConfig& scene_config,
                                     double* target_cloud_ms = nullptr);
 
 /// A mitigation's input on the raw crop of `capture` (no resampling), the estimate still the
@@ -49,7 +49,7 @@ class Pick {
   /// `info` is what robot.prepare(request) (or pick_task) returned; `robot`, `model` and
   /// `scene_config` must outlive the pick.
   Pick(robot::Robot& robot, robot::SceneRequest request, robot::SceneInfo info,
-       const ObjectModel& model, const SceneConfig& scene_config);
+       const ObjectModel& model, const config::SceneConfig& scene_config);
 
   const robot::SceneInfo& info() const { return info_; }
   const ObjectModel& model() const { return model_; }
@@ -62,7 +62,8 @@ class Pick {
 
   /// `method`'s estimate from the observation; `truth` is the scene's case (the oracle's
   /// attribution). Methods that may move the camera run on the scene as prepared.
-  core::pipeline::TriageResult estimate(LoopMethods& methods, Method method, core::ErrorCase truth);
+  core::pipeline::TriageResult estimate(LoopMethods& methods, config::Method method,
+                                        core::ErrorCase truth);
 
   /// Grasps at `T_world_object` (world frame) from the scene as prepared.
   robot::GraspResult grasp(const Eigen::Isometry3d& T_world_object);
@@ -77,11 +78,11 @@ class Pick {
   robot::SceneRequest request_;
   robot::SceneInfo info_;
   const ObjectModel& model_;
-  const SceneConfig& scene_config_;
+  const config::SceneConfig& scene_config_;
   core::pipeline::Observation observation_;
   std::size_t crop_points_ = 0;
   double crop_ms_ = 0.0;
   bool dirty_ = false;
 };
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

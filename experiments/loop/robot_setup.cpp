@@ -8,30 +8,32 @@
 #include "robot/mujoco/sim_backend.hpp"
 #include "robot/remote/remote_robot.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::loop {
 
-void use_validated_grasps(const scenes::ObjectSpec& object, const RobotSettings& settings) {
+void use_validated_grasps(const scenes::ObjectSpec& object, const config::RobotSettings& settings) {
   if (!settings.validate_grasps || object.shape != scenes::ShapeKind::mesh ||
       !object.grasps.empty())
     return;
   static std::mutex mutex;
   static std::set<std::string> done;
-  const robot::GraspConfig grasping = grasp_config(settings);
+  const robot::GraspConfig grasping = config::grasp_config(settings);
   const std::string key = object.name + "|" + std::to_string(grasping.max_opening) + "|" +
                           settings.grasp_cache_dir + "|" + settings.arm.mjcf;
   const std::lock_guard<std::mutex> lock(mutex);
   if (done.count(key) != 0) return;
-  const robot::GraspSet set = robot::validated_grasps(object, grasping, sim_robot_config(settings),
-                                                      grasp_validation_config(settings));
+  const robot::GraspSet set =
+      robot::validated_grasps(object, grasping, config::sim_robot_config(settings),
+                              config::grasp_validation_config(settings));
   robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
   done.insert(key);
 }
 
-std::unique_ptr<robot::Robot> make_robot(const std::string& backend, const SceneConfig& config,
+std::unique_ptr<robot::Robot> make_robot(const std::string& backend,
+                                         const config::SceneConfig& config,
                                          const scenes::ObjectCatalog& catalog) {
   if (backend == "sim") {
     return std::make_unique<robot::SimBackend>(catalog, config.render.sample,
-                                               sim_robot_config(config.robot));
+                                               config::sim_robot_config(config.robot));
   }
   if (backend == "remote") return std::make_unique<robot::RemoteRobot>(config.robot.remote);
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");
@@ -47,7 +49,7 @@ core::geometry::CropRegion task_region(const robot::SceneInfo& info) {
 }
 
 robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& request,
-                           const RobotSettings& settings) {
+                           const config::RobotSettings& settings) {
   try {
     return robot.prepare(request);
   } catch (const robot::UnsupportedError& e) {
@@ -63,4 +65,4 @@ robot::SceneInfo pick_task(robot::Robot& robot, const robot::SceneRequest& reque
   }
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::loop

@@ -4,9 +4,10 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
-std::vector<double> curriculum_weights(int epoch, const std::vector<CurriculumPoint>& points,
+std::vector<double> curriculum_weights(int epoch,
+                                       const std::vector<config::CurriculumPoint>& points,
                                        const std::vector<std::vector<std::int64_t>>& by_dataset) {
   if (points.empty() || points.front().weights.size() != by_dataset.size()) {
     throw core::InputError("training.curriculum", "one weight per --data folder (" +
@@ -34,7 +35,7 @@ std::vector<double> curriculum_weights(int epoch, const std::vector<CurriculumPo
 }
 
 std::vector<std::int64_t> curriculum_rows(int epoch, std::mt19937_64& rng,
-                                          const std::vector<CurriculumPoint>& curriculum,
+                                          const std::vector<config::CurriculumPoint>& curriculum,
                                           int epoch_size,
                                           const std::vector<std::vector<std::int64_t>>& by_dataset,
                                           std::size_t total) {
@@ -57,4 +58,4 @@ std::vector<std::int64_t> curriculum_rows(int epoch, std::mt19937_64& rng,
   return rows;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

@@ -18,7 +18,7 @@
 #include "experiments/dataset/sample_table.hpp"
 #include "experiments/io/sha256.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 namespace {
 
@@ -29,7 +29,7 @@ class UpVectors {
   explicit UpVectors(std::filesystem::path dir) : dir_(std::move(dir)) {}
   Eigen::Vector3d operator()(int scene_id, int im_id) {
     const std::filesystem::path path =
-        dir_ / "bop" / "train" / number6(scene_id) / "scene_camera.json";
+        dir_ / "bop" / "train" / dataset::number6(scene_id) / "scene_camera.json";
     if (path != current_) {
       std::ifstream in(path);
       if (!in) throw core::InputError(path.string(), "cannot be read (the sample's camera)");
@@ -62,8 +62,9 @@ struct StoredModel {
 
 // The model of `object_id` (named `name`) from `file`, read the first time the object is seen.
 template <typename Fail>
-const StoredModel& stored_model(std::map<std::string, StoredModel>& models, const H5File& file,
-                                int object_id, const std::string& name, const Fail& fail) {
+const StoredModel& stored_model(std::map<std::string, StoredModel>& models,
+                                const dataset::H5File& file, int object_id, const std::string& name,
+                                const Fail& fail) {
   const auto known = models.find(name);
   if (known != models.end()) return known->second;
   char record[32];
@@ -119,7 +120,7 @@ std::vector<std::filesystem::path> dataset_shards(const std::string& dir_name,
   return shards;
 }
 
-std::map<int, std::string> model_names(const H5File& file) {
+std::map<int, std::string> model_names(const dataset::H5File& file) {
   std::map<int, std::string> names;
   for (const std::string& m : file.members("/models")) {
     const std::string record = "/models/" + m;
@@ -150,8 +151,8 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
     std::map<std::string, StoredModel> models;
     for (const fs::path& path : shards) {
       const std::string where = path.string();
-      const H5File file = H5File::open(where);
-      const SampleTable t = SampleTable::read(file);
+      const dataset::H5File file = dataset::H5File::open(where);
+      const dataset::SampleTable t = dataset::SampleTable::read(file);
       const std::map<int, std::string> names = model_names(file);
       if (cloud_points > t.points) {
         throw core::InputError(where, "holds clouds of " + std::to_string(t.points) + " points, " +
@@ -218,8 +219,8 @@ LearningData load_learning_data(const std::vector<std::string>& dirs, int cloud_
     }
   }
   if (data.size() == 0) throw core::InputError("--data", "the datasets hold no samples");
-  data.data_hash = sha256_hex(identities).substr(0, 16);
+  data.data_hash = io::sha256_hex(identities).substr(0, 16);
   return data;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

@@ -11,7 +11,11 @@
 #include "core/learning/network.hpp"
 #include "core/pipeline/features.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::dataset {
+class H5File;
+}
+
+namespace posetriage::experiments::training {
 
 /// The samples of one or more generated datasets, as the learned models see them.
 struct LearningData {
@@ -51,8 +55,6 @@ LearningData load_learning_data(
     const std::vector<std::string>& dirs, int cloud_points,
     core::pipeline::AttributorInput input = core::pipeline::AttributorInput::cloud);
 
-class H5File;
-
 /// Pose i of a stored column of row-major 4 x 4 matrices ([n, 16]).
 Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i);
 
@@ -61,6 +63,6 @@ Eigen::Isometry3d pose_at(const std::vector<double>& column, std::size_t i);
 std::vector<std::filesystem::path> dataset_shards(const std::string& dir, std::string& identities);
 
 /// obj_id -> object name of the /models records of a shard file.
-std::map<int, std::string> model_names(const H5File& file);
+std::map<int, std::string> model_names(const dataset::H5File& file);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

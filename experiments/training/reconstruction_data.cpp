@@ -11,7 +11,7 @@
 #include "experiments/io/sha256.hpp"
 #include "experiments/training/learning_data.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 namespace {
 
@@ -38,8 +38,8 @@ ReconstructionData load_reconstruction_data(const std::vector<std::string>& dirs
   for (std::size_t d = 0; d < dirs.size(); ++d) {
     for (const fs::path& path : dataset_shards(dirs[d], identities)) {
       const std::string where = path.string();
-      const H5File file = H5File::open(where);
-      const SampleTable t = SampleTable::read(file);
+      const dataset::H5File file = dataset::H5File::open(where);
+      const dataset::SampleTable t = dataset::SampleTable::read(file);
       const std::map<int, std::string> names = model_names(file);
       if (points > t.points) {
         throw core::InputError(where, "holds clouds of " + std::to_string(t.points) + " points, " +
@@ -118,8 +118,8 @@ ReconstructionData load_reconstruction_data(const std::vector<std::string>& dirs
   }
   if (data.size() == 0)
     throw core::InputError("--data", "the datasets hold no samples of the cases asked for");
-  data.data_hash = sha256_hex(identities).substr(0, 16);
+  data.data_hash = io::sha256_hex(identities).substr(0, 16);
   return data;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

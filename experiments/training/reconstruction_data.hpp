@@ -6,7 +6,7 @@
 
 #include "core/learning/reconstructor.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 /// The (distorted, clean) cloud pairs of one or more generated datasets, as the reconstructor
 /// sees them, with what the reports need to run ICP on them afterwards.
@@ -40,4 +40,4 @@ ReconstructionData load_reconstruction_data(const std::vector<std::string>& dirs
                                             const std::vector<int>& cases, int points,
                                             int model_points);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

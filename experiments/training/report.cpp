@@ -7,7 +7,7 @@
 
 #include "experiments/io/figures.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 ClassificationMetrics classification_metrics(const std::vector<std::int64_t>& truth,
                                              const std::vector<std::int64_t>& predicted,
@@ -39,16 +39,16 @@ ClassificationMetrics classification_metrics(const std::vector<std::int64_t>& tr
 }
 
 void write_confusion_png(const std::string& path, const ClassificationMetrics& m) {
-  ConfusionFigure figure;
+  io::ConfusionFigure figure;
   figure.classes = m.classes;
   figure.counts = m.confusion;
   const int k = static_cast<int>(m.classes.size());
-  write_confusion(path, figure, std::max(320, 160 + 90 * k), std::max(240, 90 + 90 * k));
+  io::write_confusion(path, figure, std::max(320, 160 + 90 * k), std::max(240, 90 + 90 * k));
 }
 
 void write_curves_png(const std::string& path,
                       const std::vector<core::learning::EpochReport>& history) {
-  LinePanel loss, accuracy;
+  io::LinePanel loss, accuracy;
   loss.title = "training loss";
   loss.y_label = "loss";
   loss.series = {"training"};
@@ -66,7 +66,7 @@ void write_curves_png(const std::string& path,
     accuracy.values[0].push_back(e.train_accuracy);
     accuracy.values[1].push_back(e.val_accuracy);
   }
-  write_lines(path, LineFigure{"epoch", {loss, accuracy}});
+  io::write_lines(path, io::LineFigure{"epoch", {loss, accuracy}});
 }
 
 std::string metrics_markdown(const ClassificationMetrics& m) {
@@ -98,4 +98,4 @@ nlohmann::json folder_names(const std::vector<std::string>& dirs) {
   return names;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

@@ -7,7 +7,7 @@
 
 #include "core/learning/network.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 /// Accuracy, per-class precision and recall, and the confusion matrix (rows: truth, columns:
 /// prediction) of one evaluation set.
@@ -40,4 +40,4 @@ nlohmann::json folder_names(const std::vector<std::string>& dirs);
 /// The confusion matrix and per-class figures as a Markdown table.
 std::string metrics_markdown(const ClassificationMetrics& metrics);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

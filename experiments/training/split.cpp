@@ -8,7 +8,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 Split split_samples(const std::vector<std::string>& object, const std::vector<int>& dataset,
                     const std::vector<std::uint64_t>& sample_index,
@@ -50,4 +50,4 @@ Split split_samples(const std::vector<std::string>& object, const std::vector<in
   return s;
 }
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

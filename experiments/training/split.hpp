@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 
 /// Positions (into the caller's list of labelled rows) of each evaluation set.
 struct Split {
@@ -21,4 +21,4 @@ Split split_samples(const std::vector<std::string>& object, const std::vector<in
                     const std::vector<std::int64_t>& rows, double validation, double test,
                     const std::vector<std::string>& unseen_objects, std::uint64_t seed);
 
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training

@@ -186,12 +186,12 @@ TEST(Benchmark, BadInputExitsTwoWithOneMessageAndNoReport) {
 }
 
 TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
-  const BenchmarkConfig d = parse_benchmark_config("", "empty");
+  const config::BenchmarkConfig d = config::parse_benchmark_config("", "empty");
   EXPECT_EQ(d.per_case, 100);
   EXPECT_EQ(d.methods.size(), 6u);
   EXPECT_EQ(d.cases.size(), 4u);
   EXPECT_EQ(d.scene_seed(core::ErrorCase::occlusion, 7), 90000u + 30007u);
-  const BenchmarkConfig c = parse_benchmark_config(
+  const config::BenchmarkConfig c = config::parse_benchmark_config(
       "scenes:\n  per_case: 5\n  cases: [noise]\n  objects: [foam_brick]\n  seed: 7\nmethods: "
       "[oracle, icp]\n"
       "pipeline:\n  max_rounds: 3\n  min_attribution: 0.6\n  uncertain: give_up\n  exhausted: "
@@ -202,7 +202,7 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
   EXPECT_EQ(c.per_case, 5);
   EXPECT_EQ(c.cases, (std::vector<core::ErrorCase>{core::ErrorCase::noise}));
   EXPECT_EQ(c.objects, (std::vector<std::string>{"foam_brick"}));
-  EXPECT_EQ(c.methods, (std::vector<Method>{Method::oracle, Method::icp}));
+  EXPECT_EQ(c.methods, (std::vector<config::Method>{config::Method::oracle, config::Method::icp}));
   EXPECT_EQ(c.pipeline.max_rounds, 3);
   EXPECT_EQ(c.pipeline.uncertain, core::pipeline::UncertainPolicy::give_up);
   EXPECT_EQ(c.pipeline.exhausted, core::pipeline::ExhaustedPolicy::give_up);
@@ -227,7 +227,7 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
            {"scoring:\n  adds_treshold: 0.01\n", "scoring.adds_treshold"},
            {"method: [icp]\n", "method"}}) {
     try {
-      parse_benchmark_config(yaml, "bench.yaml");
+      config::parse_benchmark_config(yaml, "bench.yaml");
       ADD_FAILURE() << yaml << " was accepted";
     } catch (const core::InputError& e) {
       EXPECT_EQ(e.where(), "bench.yaml") << yaml;
@@ -237,16 +237,17 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
 }
 
 TEST(AddsAuc, KnownAnswers) {
-  EXPECT_DOUBLE_EQ(adds_auc({0.0, 0.0}, 0.1), 1.0);
-  EXPECT_DOUBLE_EQ(adds_auc({0.1, 0.5}, 0.1), 0.0);
-  EXPECT_DOUBLE_EQ(adds_auc({0.05}, 0.1), 0.5);
-  EXPECT_DOUBLE_EQ(adds_auc({0.0, 0.2}, 0.1), 0.5);
-  EXPECT_NEAR(adds_auc({0.025, 0.075}, 0.1), 0.5, 1e-12);
-  EXPECT_DOUBLE_EQ(adds_auc({std::nan("")}, 0.1), 0.0);  // a failed estimate scores nothing
-  EXPECT_DOUBLE_EQ(adds_auc({}, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({0.0, 0.0}, 0.1), 1.0);
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({0.1, 0.5}, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({0.05}, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({0.0, 0.2}, 0.1), 0.5);
+  EXPECT_NEAR(benchmark::adds_auc({0.025, 0.075}, 0.1), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({std::nan("")}, 0.1),
+                   0.0);  // a failed estimate scores nothing
+  EXPECT_DOUBLE_EQ(benchmark::adds_auc({}, 0.1), 0.0);
   // A smaller error never lowers the area.
   for (double e = 0.0; e < 0.12; e += 0.01)
-    EXPECT_GE(adds_auc({e}, 0.1), adds_auc({e + 0.005}, 0.1));
+    EXPECT_GE(benchmark::adds_auc({e}, 0.1), benchmark::adds_auc({e + 0.005}, 0.1));
 }
 
 TEST(EnergyMeter, ReadsPackageDomainsAcrossAWrapAndSaysWhenAbsent) {
@@ -262,7 +263,7 @@ TEST(EnergyMeter, ReadsPackageDomainsAcrossAWrapAndSaysWhenAbsent) {
   };
   set("intel-rapl:0", 9'000'000);
   set("intel-rapl:0:0", 5'000'000);
-  const EnergyMeter meter(root.string());
+  const benchmark::EnergyMeter meter(root.string());
   ASSERT_TRUE(meter.available()) << meter.description();
   const double before = meter.read();
   set("intel-rapl:0", 9'500'000);
@@ -270,11 +271,11 @@ TEST(EnergyMeter, ReadsPackageDomainsAcrossAWrapAndSaysWhenAbsent) {
   EXPECT_NEAR(meter.read() - before, 0.5, 1e-9);
   set("intel-rapl:0", 1'000'000);  // wrapped at 10 J: 0.5 J to the top, then 1 J
   EXPECT_NEAR(meter.read() - before, 2.0, 1e-9);
-  const EnergyMeter absent((dir.path() / "none").string());
+  const benchmark::EnergyMeter absent((dir.path() / "none").string());
   EXPECT_FALSE(absent.available());
   EXPECT_NE(absent.description().find("not available"), std::string::npos);
   fs::create_directories(dir.path() / "empty");
-  EXPECT_FALSE(EnergyMeter((dir.path() / "empty").string()).available());
+  EXPECT_FALSE(benchmark::EnergyMeter((dir.path() / "empty").string()).available());
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ class CatalogGraspTest : public testing::MujocoTest {
   // Grasps `o` with its true pose in `seeds` scenes on the robot `settings` describe; the count of
   // successes, and every other outcome with its message in `why`.
   int grasp(const scenes::ObjectCatalog& objects, const scenes::ObjectSpec& o,
-            const RobotSettings& settings, int seeds, std::string& why) {
+            const config::RobotSettings& settings, int seeds, std::string& why) {
     int successes = 0;
     std::map<std::string, int> reasons;
     for (int seed = 0; seed < seeds; ++seed) {
@@ -35,9 +35,9 @@ class CatalogGraspTest : public testing::MujocoTest {
       scene.target = o.name;
       robot::SimRobot robot(
           sim::generate_scene(objects, scene, 23, static_cast<std::uint64_t>(seed)),
-          sim_robot_config(settings));
+          config::sim_robot_config(settings));
       const robot::GraspResult r = robot::execute_grasp(
-          robot, o, 1, robot.world().T_world_object(1), grasp_config(settings));
+          robot, o, 1, robot.world().T_world_object(1), config::grasp_config(settings));
       if (r.outcome == robot::GraspOutcome::success) {
         ++successes;
       } else {
@@ -53,13 +53,13 @@ class CatalogGraspTest : public testing::MujocoTest {
 TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
   testing::ycb_mesh_path("002_master_chef_can");
   ASSERT_FALSE(HasFailure()) << "the YCB meshes are missing";
-  RenderConfig config;
+  config::RenderConfig config;
   config.mesh_dir = testing::ycb_dir();
-  const scenes::ObjectCatalog objects = load_catalog(config);
+  const scenes::ObjectCatalog objects = config::load_catalog(config);
   ASSERT_EQ(objects.objects.size(), 22u);
   constexpr int kSeeds = 5;
-  const RobotSettings panda;
-  RobotSettings wide;
+  const config::RobotSettings panda;
+  config::RobotSettings wide;
   wide.hand_opening = 0.14;  // a hand like a 2F-140
   for (const scenes::ObjectSpec& o : objects.objects) {
     std::string why;
@@ -68,7 +68,7 @@ TEST_F(CatalogGraspTest, EveryShippedObjectIsGraspedWithItsTruePose) {
     // 33 cm long, is held by 13 of its 216 sampled grasps).
     if (o.name == "ycb_pear" || o.name == "ycb_tennis_ball" || o.name == "ycb_strawberry" ||
         o.name == "ycb_medium_clamp" || o.name == "ycb_hammer")
-      use_validated_grasps(o, panda);
+      loop::use_validated_grasps(o, panda);
     if (o.name.find("master_chef_can") != std::string::npos ||
         o.name.find("chips_can") != std::string::npos) {
       // 10.2 and 7.9 cm across: no grasp fits the Panda hand's widest grasp, 7 cm; a wider hand
@@ -103,27 +103,27 @@ TEST_F(CatalogGraspTest, ValidatedGraspsLeadThePlanUnlessTurnedOff) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(0.0, 0.0, 0.025);
   const Eigen::Vector3d base(-0.5, 0.0, 0.0);
-  const auto best_robustness = [&](const RobotSettings& settings) {
-    const robot::GraspPlan plan = robot::plan_grasps(cube, T, base, grasp_config(settings));
+  const auto best_robustness = [&](const config::RobotSettings& settings) {
+    const robot::GraspPlan plan = robot::plan_grasps(cube, T, base, config::grasp_config(settings));
     EXPECT_FALSE(plan.candidates.empty());
     return plan.candidates.empty() ? -1.0 : plan.candidates.front().grasp.robustness;
   };
-  RobotSettings off;
+  config::RobotSettings off;
   off.validate_grasps = false;
   off.grasp_cache_dir = dir.file("off");
-  use_validated_grasps(cube, off);
+  loop::use_validated_grasps(cube, off);
   EXPECT_EQ(best_robustness(off), 0.0) << "validation off: the sampled grasps as they are";
   EXPECT_FALSE(std::filesystem::exists(dir.file("off")));
 
   // An object with a grasp file keeps its file's grasps: nothing is validated for it.
   scenes::ObjectSpec annotated = cube;
   annotated.grasps.push_back({Eigen::Isometry3d::Identity(), 0.05, 1.0});
-  RobotSettings on;
+  config::RobotSettings on;
   on.grasp_cache_dir = dir.file("sets");
-  use_validated_grasps(annotated, on);
+  loop::use_validated_grasps(annotated, on);
   EXPECT_FALSE(std::filesystem::exists(dir.file("sets")));
 
-  use_validated_grasps(cube, on);
+  loop::use_validated_grasps(cube, on);
   EXPECT_GT(best_robustness(on), 0.0) << "validation on: a grasp that held comes first";
   ASSERT_TRUE(std::filesystem::is_directory(dir.file("sets")));
   EXPECT_FALSE(std::filesystem::is_empty(dir.file("sets")));

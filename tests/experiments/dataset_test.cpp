@@ -59,13 +59,13 @@ nlohmann::json read_json_file(const fs::path& path) {
   return nlohmann::json::parse(read_bytes(path));
 }
 
-SampleTable read_table(const fs::path& file) {
-  return SampleTable::read(H5File::open(file.string()));
+dataset::SampleTable read_table(const fs::path& file) {
+  return dataset::SampleTable::read(dataset::H5File::open(file.string()));
 }
 
 void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64_t seed = 7,
               int workers = 1) {
-  GenerateOptions o;
+  dataset::GenerateOptions o;
   o.out = out;
   o.shard = shard;
   o.shards = shards;
@@ -73,11 +73,11 @@ void generate(const std::string& out, int shard = 0, int shards = 1, std::uint64
   o.workers = workers;
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_scene_config(kConfig, "test config"), o, report);
+  dataset::generate_dataset(config::parse_scene_config(kConfig, "test config"), o, report);
 }
 
 // Every column but the BOP location, which depends on the split by design.
-void expect_same_samples(const SampleTable& a, const SampleTable& b) {
+void expect_same_samples(const dataset::SampleTable& a, const dataset::SampleTable& b) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(a.sample_index, b.sample_index);
   EXPECT_EQ(a.sample_seed, b.sample_seed);
@@ -134,12 +134,12 @@ class Dataset : public ::testing::Test {
 TempDir* Dataset::dir_ = nullptr;
 
 TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
-  const H5File h5 = H5File::open(reference_file().string());
-  const SampleTable t = SampleTable::read(h5);
+  const dataset::H5File h5 = dataset::H5File::open(reference_file().string());
+  const dataset::SampleTable t = dataset::SampleTable::read(h5);
   ASSERT_EQ(t.size() + t.rejected_index.size(), 12u);
   ASSERT_GE(t.size(), 10u);
   EXPECT_EQ(t.points, 256);
-  for (const ColumnSpec& c : sample_columns())
+  for (const dataset::ColumnSpec& c : dataset::sample_columns())
     EXPECT_EQ(h5.type("/samples/" + std::string(c.name)), c.type) << c.name;
   EXPECT_EQ(h5.shape("/samples/scene_points"), (std::vector<std::size_t>{t.size(), 256, 3}));
   EXPECT_EQ(h5.shape("/samples/T_cam_object_icp"), (std::vector<std::size_t>{t.size(), 4, 4}));
@@ -182,11 +182,11 @@ TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
   EXPECT_FALSE(fs::exists(reference() / ".chunks"));
   EXPECT_TRUE(fs::exists(reference() / "README.md"));
   std::ostringstream report;
-  EXPECT_EQ(check_dataset(reference().string(), report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(reference().string(), report), 0) << report.str();
 }
 
 TEST_F(Dataset, BopFilesAgreeWithTheSamplesInMillimetres) {
-  const SampleTable t = read_table(reference_file());
+  const dataset::SampleTable t = read_table(reference_file());
   const nlohmann::json camera = read_json_file(reference() / "bop" / "camera.json");
   EXPECT_EQ(camera["width"], 320);
   EXPECT_DOUBLE_EQ(camera["depth_scale"].get<double>(), 0.1);
@@ -241,9 +241,9 @@ TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
   }
   const std::string merged = (dir.path() / "merged").string();
   std::ostringstream report;
-  merge_datasets({split}, merged, report);
-  const SampleTable a = read_table(reference_file());
-  const SampleTable b = read_table(fs::path(merged) / "samples" / "shard-0000-of-0001.h5");
+  dataset::merge_datasets({split}, merged, report);
+  const dataset::SampleTable a = read_table(reference_file());
+  const dataset::SampleTable b = read_table(fs::path(merged) / "samples" / "shard-0000-of-0001.h5");
   expect_same_samples(a, b);
   // The BOP images the pointers name hold the same bytes.
   for (std::size_t n = 0; n < a.size(); ++n) {
@@ -255,10 +255,10 @@ TEST_F(Dataset, ThreeShardsWithTwoWorkersMergeToTheSameSamples) {
     EXPECT_EQ(da, read_bytes(fs::path(merged) / "bop" / "train" / sb))
         << "sample " << a.sample_index[n];
   }
-  EXPECT_EQ(check_dataset(merged, report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(merged, report), 0) << report.str();
   // The split folder itself checks too, and merging into an existing folder is refused.
-  EXPECT_EQ(check_dataset(split, report), 0) << report.str();
-  EXPECT_THROW(merge_datasets({split}, merged, report), core::InputError);
+  EXPECT_EQ(dataset::check_dataset(split, report), 0) << report.str();
+  EXPECT_THROW(dataset::merge_datasets({split}, merged, report), core::InputError);
 }
 
 TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
@@ -284,7 +284,7 @@ TEST_F(Dataset, ResumesAfterSigkillWithoutLostOrDuplicatedSamples) {
   expect_same_samples(read_table(reference_file()),
                       read_table(fs::path(out) / "samples" / "shard-0000-of-0001.h5"));
   std::ostringstream report;
-  EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(out, report), 0) << report.str();
 }
 
 // Killed at random moments, twice per seed, then resumed: the shard file is byte-identical to
@@ -336,7 +336,7 @@ TEST_F(Dataset, KilledAtRandomMomentsOverSeedsResumesToTheSameBytes) {
     EXPECT_EQ(read_bytes(shard), read_bytes(uninterrupted / "samples" / "shard-0000-of-0001.h5"))
         << "seed " << seed;
     std::ostringstream report;
-    EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+    EXPECT_EQ(dataset::check_dataset(out, report), 0) << report.str();
   }
   EXPECT_EQ(interrupted, 6);
 }
@@ -383,7 +383,8 @@ TEST_F(Dataset, AFullDiskFailsCleanlyAndResumesOnceSpaceIsFreed) {
     if (!entry.is_regular_file() || name.rfind("chunk-", 0) != 0 ||
         entry.path().extension() != ".h5")
       continue;
-    EXPECT_NO_THROW(SampleTable::read(H5File::open(entry.path().string()))) << entry.path();
+    EXPECT_NO_THROW(dataset::SampleTable::read(dataset::H5File::open(entry.path().string())))
+        << entry.path();
     ++chunks;
   }
   EXPECT_LT(chunks, 3u);  // the disk filled before the run could finish
@@ -392,7 +393,7 @@ TEST_F(Dataset, AFullDiskFailsCleanlyAndResumesOnceSpaceIsFreed) {
   EXPECT_EQ(read_bytes(dir.path() / "resumed" / "samples" / "shard-0000-of-0001.h5"),
             read_bytes(reference_file()));
   std::ostringstream report;
-  EXPECT_EQ(check_dataset((dir.path() / "resumed").string(), report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset((dir.path() / "resumed").string(), report), 0) << report.str();
 }
 
 TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
@@ -420,7 +421,7 @@ TEST_F(Dataset, ASecondRunOfTheSameShardIsRefusedWhileTheFirstWrites) {
         << read_bytes(dir.file("err"));
   }
   std::ostringstream report;
-  EXPECT_EQ(check_dataset(out, report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(out, report), 0) << report.str();
 }
 
 TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
@@ -448,12 +449,12 @@ TEST_F(Dataset, RefusesAFolderHoldingAnotherDataset) {
 TEST_F(Dataset, WorkersCannotForkFromAProcessThatRendered) {
   TempDir dir;  // the suite's fixture has rendered in this process already
   try {
-    GenerateOptions o;
+    dataset::GenerateOptions o;
     o.out = (dir.path() / "w").string();
     o.workers = 2;
     o.progress = false;
     std::ostringstream report;
-    generate_dataset(parse_scene_config(kConfig, "test config"), o, report);
+    dataset::generate_dataset(config::parse_scene_config(kConfig, "test config"), o, report);
     FAIL() << "forked workers after rendering";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("worker processes must be started before"),
@@ -473,7 +474,7 @@ TEST_F(Dataset, CheckFindsCorruption) {
   gt["0"][0]["cam_t_m2c"][0] = gt["0"][0]["cam_t_m2c"][0].get<double>() + 5.0;
   write_text(gt_file.string(), gt.dump());
   std::ostringstream report;
-  EXPECT_GE(check_dataset(copy.string(), report), 1);
+  EXPECT_GE(dataset::check_dataset(copy.string(), report), 1);
   EXPECT_NE(report.str().find("differ from T_cam_object"), std::string::npos) << report.str();
   // A shard file whose bytes changed.
   fs::copy(reference() / "bop", copy / "bop",
@@ -482,10 +483,10 @@ TEST_F(Dataset, CheckFindsCorruption) {
   bytes[bytes.size() / 2] ^= 0x5a;
   write_text((copy / "samples" / "shard-0000-of-0001.h5").string(), bytes);
   std::ostringstream second;
-  EXPECT_GE(check_dataset(copy.string(), second), 1);
+  EXPECT_GE(dataset::check_dataset(copy.string(), second), 1);
   EXPECT_NE(second.str().find("sha256 differs"), std::string::npos) << second.str();
   // Not a dataset at all.
-  EXPECT_THROW(check_dataset(dir.file("nowhere"), report), core::InputError);
+  EXPECT_THROW(dataset::check_dataset(dir.file("nowhere"), report), core::InputError);
 }
 
 // Every image a sample names is decoded: random bytes, a truncated file or an 8-bit image where
@@ -501,7 +502,7 @@ TEST_F(Dataset, CheckDecodesEveryImage) {
   for (char& c : noise) c = static_cast<char>(rng());
   write_text(depth.string(), noise);
   std::ostringstream report;
-  EXPECT_GE(check_dataset(copy.string(), report), 1);
+  EXPECT_GE(dataset::check_dataset(copy.string(), report), 1);
   EXPECT_NE(report.str().find(depth.string() + ": is not a PNG image"), std::string::npos)
       << report.str();
   // The PNG signature kept, the data cut: found when the rows are read.
@@ -509,12 +510,12 @@ TEST_F(Dataset, CheckDecodesEveryImage) {
       read_bytes(reference() / "bop" / "train" / "000000" / "depth" / "000000.png");
   write_text(depth.string(), original.substr(0, original.size() / 2));
   std::ostringstream cut;
-  EXPECT_GE(check_dataset(copy.string(), cut), 1);
+  EXPECT_GE(dataset::check_dataset(copy.string(), cut), 1);
   EXPECT_NE(cut.str().find("cannot decode the PNG image"), std::string::npos) << cut.str();
   // An RGB image where the depth belongs: a PNG, but not 16-bit single-channel.
   fs::copy_file(rgb, depth, fs::copy_options::overwrite_existing);
   std::ostringstream kind;
-  EXPECT_GE(check_dataset(copy.string(), kind), 1);
+  EXPECT_GE(dataset::check_dataset(copy.string(), kind), 1);
   EXPECT_NE(kind.str().find("expected 1 of 16"), std::string::npos) << kind.str();
 }
 
@@ -530,7 +531,7 @@ TEST_F(Dataset, MergeRefusesCorruptAndConflictingShards) {
   write_text(shard.string(), bytes);
   std::ostringstream report;
   try {
-    merge_datasets({copy.string()}, dir.file("merged"), report);
+    dataset::merge_datasets({copy.string()}, dir.file("merged"), report);
     FAIL() << "merged a corrupt shard";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(shard.string() + ": sha256 differs"), std::string::npos)
@@ -544,23 +545,23 @@ TEST_F(Dataset, MergeRefusesCorruptAndConflictingShards) {
   nlohmann::json manifest = read_json_file(other / "manifest.json");
   const fs::path other_shard = other / "samples" / "shard-0000-of-0001.h5";
   write_text(other_shard.string(), bytes);  // another file, recorded as if it were the right one
-  manifest["shard_files"][0]["sha256"] = sha256_file(other_shard.string());
+  manifest["shard_files"][0]["sha256"] = io::sha256_file(other_shard.string());
   write_text((other / "manifest.json").string(), manifest.dump(2));
   try {
-    merge_datasets({copy.string(), other.string()}, dir.file("merged"), report);
+    dataset::merge_datasets({copy.string(), other.string()}, dir.file("merged"), report);
     FAIL() << "took one of two different copies of a shard";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("conflicts with shard 0"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir.file("merged")));
   // A copy identical to the first is fine.
-  merge_datasets({copy.string(), reference().string()}, dir.file("merged"), report);
-  EXPECT_EQ(check_dataset(dir.file("merged"), report), 0) << report.str();
+  dataset::merge_datasets({copy.string(), reference().string()}, dir.file("merged"), report);
+  EXPECT_EQ(dataset::check_dataset(dir.file("merged"), report), 0) << report.str();
   // A corrupt image in an input is found by the check of the merged result, and nothing is kept.
   const fs::path depth = copy / "bop" / "train" / "000000" / "depth" / "000000.png";
   write_text(depth.string(), "not a png");
   try {
-    merge_datasets({copy.string()}, dir.file("merged2"), report);
+    dataset::merge_datasets({copy.string()}, dir.file("merged2"), report);
     FAIL() << "merged a corrupt image";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fails its check"), std::string::npos) << e.what();
@@ -576,16 +577,17 @@ TEST(GenerateStereo, TheActiveStereoSensorFillsADatasetThatChecks) {
   std::string config = kConfig;
   config += "sensor: {model: stereo}\n";
   config.replace(config.find("num_samples: 12"), 15, "num_samples: 2");
-  GenerateOptions o;
+  dataset::GenerateOptions o;
   o.out = (dir.path() / "stereo").string();
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_scene_config(config, "stereo config"), o, report);
-  const SampleTable t = read_table(dir.path() / "stereo" / "samples" / "shard-0000-of-0001.h5");
+  dataset::generate_dataset(config::parse_scene_config(config, "stereo config"), o, report);
+  const dataset::SampleTable t =
+      read_table(dir.path() / "stereo" / "samples" / "shard-0000-of-0001.h5");
   EXPECT_EQ(t.size(), 2u) << report.str();
   EXPECT_NE(read_bytes(dir.path() / "stereo" / "config.yaml").find("model: stereo"),
             std::string::npos);
-  EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(o.out, report), 0) << report.str();
 }
 
 TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
@@ -596,13 +598,14 @@ TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
   // Clean scenes start near the truth (the near protocol): the assertion below is about labels
   // of estimates that converged, not about ICP's basin from the default protocol's far starts.
   config += "cases:\n  hypothesis:\n    none: {translation: [0, 0.01], rotation: [0, 0.1745]}\n";
-  GenerateOptions o;
+  dataset::GenerateOptions o;
   o.out = (dir.path() / "grasp").string();
   o.seed = 7;
   o.progress = false;
   std::ostringstream report;
-  generate_dataset(parse_scene_config(config, "grasp config"), o, report);
-  const SampleTable t = read_table(dir.path() / "grasp" / "samples" / "shard-0000-of-0001.h5");
+  dataset::generate_dataset(config::parse_scene_config(config, "grasp config"), o, report);
+  const dataset::SampleTable t =
+      read_table(dir.path() / "grasp" / "samples" / "shard-0000-of-0001.h5");
   ASSERT_EQ(t.size(), 8u);
   int none = 0;
   for (std::size_t n = 0; n < t.size(); ++n) {
@@ -618,14 +621,14 @@ TEST(GenerateGraspLabels, EverySampleGetsTheOutcomeOfAGraspWithItsIcpEstimate) {
     }
   }
   EXPECT_GT(none, 0);  // seed 7 draws clean scenes among the first 8
-  EXPECT_EQ(check_dataset(o.out, report), 0) << report.str();
+  EXPECT_EQ(dataset::check_dataset(o.out, report), 0) << report.str();
   EXPECT_NE(report.str().find("grasp success"), std::string::npos) << report.str();
 }
 
 TEST(SceneConfig, BadInputNamesTheKey) {
   const auto error_of = [](const std::string& yaml) {
     try {
-      parse_scene_config(yaml, "cfg.yaml");
+      config::parse_scene_config(yaml, "cfg.yaml");
     } catch (const core::InputError& e) {
       return std::string(e.what());
     }
@@ -651,15 +654,15 @@ TEST(SceneConfig, BadInputNamesTheKey) {
 }
 
 TEST(SceneConfig, ShippedConfigRoundTripsThroughItsYaml) {
-  const SceneConfig a =
-      load_scene_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
-  const SceneConfig b = parse_scene_config(to_yaml(a), "round trip");
-  EXPECT_EQ(to_yaml(a), to_yaml(b));
-  EXPECT_EQ(config_hash(a), config_hash(b));
+  const config::SceneConfig a =
+      config::load_scene_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/dataset.yaml");
+  const config::SceneConfig b = config::parse_scene_config(config::to_yaml(a), "round trip");
+  EXPECT_EQ(config::to_yaml(a), config::to_yaml(b));
+  EXPECT_EQ(config::config_hash(a), config::config_hash(b));
   EXPECT_EQ(a.dataset.objects.size(), 6u);
-  SceneConfig c = a;
+  config::SceneConfig c = a;
   c.dataset.case_weights[2] = 2.0;
-  EXPECT_NE(config_hash(a), config_hash(c));
+  EXPECT_NE(config::config_hash(a), config::config_hash(c));
 }
 
 }  // namespace

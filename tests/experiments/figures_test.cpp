@@ -32,8 +32,8 @@ int distance(const Rgb& a, const Rgb& b) {
   return d;
 }
 
-ConfusionFigure three_classes() {
-  ConfusionFigure f;
+io::ConfusionFigure three_classes() {
+  io::ConfusionFigure f;
   f.title = "attributor";
   f.classes = {"noise", "bad_init", "occlusion"};
   f.counts = {{8, 2, 0}, {1, 1, 2}, {0, 0, 0}};  // the last row is empty: every cell white
@@ -41,15 +41,15 @@ ConfusionFigure three_classes() {
 }
 
 TEST(ConfusionFigure, CellsAreShadedByTheirShareOfTheRow) {
-  const ConfusionFigure f = three_classes();
+  const io::ConfusionFigure f = three_classes();
   for (const auto& [w, h] : {std::pair{480, 420}, std::pair{300, 200}, std::pair{900, 900}}) {
-    const ConfusionLayout layout = layout_confusion(f, w, h);
+    const io::ConfusionLayout layout = io::layout_confusion(f, w, h);
     ASSERT_GE(layout.cell, 16);
     EXPECT_GE(layout.cells.x0, 0);
     EXPECT_LE(layout.cells.x1, w);
     EXPECT_LE(layout.cells.y1, h);
     EXPECT_EQ(layout.cells.x1 - layout.cells.x0, 3 * layout.cell);
-    const auto rgb = render_confusion(f, w, h);
+    const auto rgb = io::render_confusion(f, w, h);
     ASSERT_EQ(rgb.size(), static_cast<std::size_t>(w) * h * 3);
     const double shares[3][3] = {{0.8, 0.2, 0}, {0.25, 0.25, 0.5}, {0, 0, 0}};
     for (int r = 0; r < 3; ++r) {
@@ -57,23 +57,23 @@ TEST(ConfusionFigure, CellsAreShadedByTheirShareOfTheRow) {
         // Two pixels in from the cell's corner: the shade, away from the count's text.
         const int x = layout.cells.x0 + c * layout.cell + 2,
                   y = layout.cells.y0 + r * layout.cell + 2;
-        EXPECT_EQ(pixel(rgb, w, x, y), confusion_shade(shares[r][c]))
+        EXPECT_EQ(pixel(rgb, w, x, y), io::confusion_shade(shares[r][c]))
             << w << "x" << h << " cell " << r << "," << c;
         // The one-pixel border between cells stays white.
         EXPECT_EQ(pixel(rgb, w, x - 2, y), (Rgb{255, 255, 255}));
       }
     }
   }
-  EXPECT_EQ(confusion_shade(0), (Rgb{255, 255, 255}));
-  EXPECT_EQ(confusion_shade(1), series_colour(0));
-  EXPECT_EQ(confusion_shade(7), series_colour(0));  // clamped
+  EXPECT_EQ(io::confusion_shade(0), (Rgb{255, 255, 255}));
+  EXPECT_EQ(io::confusion_shade(1), io::series_colour(0));
+  EXPECT_EQ(io::confusion_shade(7), io::series_colour(0));  // clamped
 }
 
 TEST(ConfusionFigure, EveryCellShowsItsCount) {
-  const ConfusionFigure f = three_classes();
+  const io::ConfusionFigure f = three_classes();
   const int w = 480, h = 420;
-  const ConfusionLayout layout = layout_confusion(f, w, h);
-  const auto rgb = render_confusion(f, w, h);
+  const io::ConfusionLayout layout = io::layout_confusion(f, w, h);
+  const auto rgb = io::render_confusion(f, w, h);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       // Ink that differs from the cell's shade near the cell's centre: the digits.
@@ -99,15 +99,15 @@ TEST(ConfusionFigure, EveryCellShowsItsCount) {
 }
 
 TEST(ConfusionFigure, BadInputIsRefusedWithTheFieldNamed) {
-  const auto refused = [](const ConfusionFigure& f, int w, int h, const std::string& field) {
+  const auto refused = [](const io::ConfusionFigure& f, int w, int h, const std::string& field) {
     try {
-      render_confusion(f, w, h);
+      io::render_confusion(f, w, h);
       ADD_FAILURE() << "accepted, expected an error naming " << field;
     } catch (const core::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  ConfusionFigure f = three_classes();
+  io::ConfusionFigure f = three_classes();
   f.counts.pop_back();
   refused(f, 480, 420, "counts");
   f = three_classes();
@@ -122,30 +122,30 @@ TEST(ConfusionFigure, BadInputIsRefusedWithTheFieldNamed) {
   f.classes.assign(16, "c");
   f.counts.assign(16, std::vector<std::size_t>(16, 1));
   refused(f, 200, 200, "image size");  // too small a cell for 16 classes
-  EXPECT_NO_THROW(render_confusion(f, 900, 900));
+  EXPECT_NO_THROW(io::render_confusion(f, 900, 900));
 }
 
-LineFigure rising() {
-  LinePanel panel;
+io::LineFigure rising() {
+  io::LinePanel panel;
   panel.title = "loss";
   panel.y_label = "loss";
   panel.series = {"training"};
   panel.values = {{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}};
   panel.y_min = 0.0;
   panel.y_max = 9.0;
-  return LineFigure{"epoch", {panel}};
+  return io::LineFigure{"epoch", {panel}};
 }
 
 TEST(LineFigure, PointsAreWhereTheLayoutSays) {
   for (const std::size_t panels : {1u, 2u, 3u}) {
-    LineFigure f = rising();
+    io::LineFigure f = rising();
     while (f.panels.size() < panels) f.panels.push_back(f.panels[0]);
     const int w = 900, h = 360;
-    const LineLayout layout = layout_lines(f, w, h);
+    const io::LineLayout layout = io::layout_lines(f, w, h);
     ASSERT_EQ(layout.plots.size(), panels);
-    const auto rgb = render_lines(f, w, h);
+    const auto rgb = io::render_lines(f, w, h);
     for (std::size_t p = 0; p < panels; ++p) {
-      const PixelRect& plot = layout.plots[p];
+      const io::PixelRect& plot = layout.plots[p];
       if (p > 0) {
         EXPECT_GE(plot.x0, layout.plots[p - 1].x1) << "panels overlap";
       }
@@ -160,13 +160,13 @@ TEST(LineFigure, PointsAreWhereTheLayoutSays) {
           for (int dx = -2; dx <= 2; ++dx) {
             best = std::min(best, distance(pixel(rgb, w, static_cast<int>(std::lround(x)) + dx,
                                                  static_cast<int>(std::lround(y)) + dy),
-                                           series_colour(0)));
+                                           io::series_colour(0)));
           }
         }
         EXPECT_LT(best, 40) << "panel " << p << " point " << i;
         // And nothing of it at the same column near the bottom of the plot.
         EXPECT_GT(distance(pixel(rgb, w, static_cast<int>(std::lround(x)), plot.y1 - 3),
-                           series_colour(0)),
+                           io::series_colour(0)),
                   100);
       }
     }
@@ -174,31 +174,31 @@ TEST(LineFigure, PointsAreWhereTheLayoutSays) {
 }
 
 TEST(LineFigure, RangesComeFromTheDataUnlessSet) {
-  LineFigure f = rising();
+  io::LineFigure f = rising();
   f.panels[0].y_min.reset();
   f.panels[0].y_max.reset();
   f.panels[0].values = {{2, NAN, 5, 3}};
-  LineLayout layout = layout_lines(f, 800, 320);
+  io::LineLayout layout = io::layout_lines(f, 800, 320);
   EXPECT_DOUBLE_EQ(layout.y_min[0], 2.0);
   EXPECT_DOUBLE_EQ(layout.y_max[0], 5.0);
   f.panels[0].values = {{4, 4, 4}};  // a flat line still gets a range around it
-  layout = layout_lines(f, 800, 320);
+  layout = io::layout_lines(f, 800, 320);
   EXPECT_LT(layout.y_min[0], 4.0);
   EXPECT_GT(layout.y_max[0], 4.0);
   f.panels[0].values = {{4}};  // one point: drawn as a dot
-  EXPECT_NO_THROW(render_lines(f, 800, 320));
+  EXPECT_NO_THROW(io::render_lines(f, 800, 320));
 }
 
 TEST(LineFigure, BadInputIsRefusedWithTheFieldNamed) {
-  const auto refused = [](const LineFigure& f, const std::string& field) {
+  const auto refused = [](const io::LineFigure& f, const std::string& field) {
     try {
-      render_lines(f, 800, 320);
+      io::render_lines(f, 800, 320);
       ADD_FAILURE() << "accepted, expected an error naming " << field;
     } catch (const core::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  LineFigure f = rising();
+  io::LineFigure f = rising();
   f.panels.clear();
   refused(f, "panels");
   f = rising();
@@ -234,18 +234,18 @@ TEST(Figures, WriteEachFormatAtomically) {
                                    {".PDF", std::string("%PDF-")}}) {
     const std::string c = dir.file(std::string("confusion") + ext);
     const std::string l = dir.file(std::string("curves") + ext);
-    write_confusion(c, three_classes());
-    write_lines(l, rising());
+    io::write_confusion(c, three_classes());
+    io::write_lines(l, rising());
     EXPECT_EQ(file_bytes(c).substr(0, magic.size()), magic) << c;
     EXPECT_EQ(file_bytes(l).substr(0, magic.size()), magic) << l;
   }
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 6);  // no .partial
-  EXPECT_THROW(write_confusion(dir.file("x.jpg"), three_classes()), core::InputError);
-  EXPECT_THROW(write_lines(dir.file("missing/dir/x.png"), rising()), core::InputError);
-  ConfusionFigure bad = three_classes();
+  EXPECT_THROW(io::write_confusion(dir.file("x.jpg"), three_classes()), core::InputError);
+  EXPECT_THROW(io::write_lines(dir.file("missing/dir/x.png"), rising()), core::InputError);
+  io::ConfusionFigure bad = three_classes();
   bad.counts.clear();
   try {
-    write_confusion(dir.file("bad.png"), bad);
+    io::write_confusion(dir.file("bad.png"), bad);
     ADD_FAILURE() << "a bad figure was written";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.png"), std::string::npos) << e.what();

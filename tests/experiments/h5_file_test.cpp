@@ -16,7 +16,7 @@ TEST(H5File, RoundTripsEveryTypeShapeAndAttribute) {
   TempDir dir;
   const std::string path = dir.file("t.h5");
   {
-    H5File f = H5File::create(path);
+    dataset::H5File f = dataset::H5File::create(path);
     f.write<float>("/a/points", {1.5f, -2.0f, 3.25f, 4.0f, 5.0f, 6.0f}, {1, 2, 3});
     f.write<double>("/a/b/pose", {0.1, 0.2}, {2});
     f.write<std::int8_t>("/labels", {-1, 3}, {2});
@@ -29,7 +29,7 @@ TEST(H5File, RoundTripsEveryTypeShapeAndAttribute) {
     f.set_attribute("/", "blank", std::string());
     f.close();
   }
-  const H5File f = H5File::open(path);
+  const dataset::H5File f = dataset::H5File::open(path);
   std::vector<std::size_t> dims;
   EXPECT_EQ(f.read<float>("/a/points", &dims),
             (std::vector<float>{1.5f, -2.0f, 3.25f, 4.0f, 5.0f, 6.0f}));
@@ -57,13 +57,13 @@ TEST(H5File, ErrorsNameTheFileAndObject) {
   TempDir dir;
   const std::string path = dir.file("t.h5");
   {
-    H5File f = H5File::create(path);
+    dataset::H5File f = dataset::H5File::create(path);
     f.write<double>("/x", {1, 2, 3}, {3});
     EXPECT_THROW(f.write<double>("/y", {1, 2}, {3}), core::InputError);  // size does not match
     EXPECT_THROW(f.write<double>("/x", {1}, {1}), core::InputError);     // exists already
     f.close();
   }
-  const H5File f = H5File::open(path);
+  const dataset::H5File f = dataset::H5File::open(path);
   try {
     f.read<double>("/nope");
     FAIL();
@@ -74,12 +74,12 @@ TEST(H5File, ErrorsNameTheFileAndObject) {
   EXPECT_THROW(f.string_attribute("/x", "missing"), core::InputError);
   testing::write_text(dir.file("text.h5"), "not hdf5");
   try {
-    H5File::open(dir.file("text.h5"));
+    dataset::H5File::open(dir.file("text.h5"));
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open as HDF5"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(H5File::create(dir.file("no/such/dir/x.h5")), core::InputError);
+  EXPECT_THROW(dataset::H5File::create(dir.file("no/such/dir/x.h5")), core::InputError);
 }
 
 }  // namespace

@@ -264,8 +264,8 @@ TEST_F(LearningCommand, ATinyTrainingOnProceduralObjectsBeatsChanceOnUnseenOnes)
 // The residual channel from the stored ICP poses and model clouds is in the right frames: estimates
 // within ADD-S 5 mm read a few per cent of the diameter, those 3 cm or more off read more.
 TEST_F(LearningCommand, StoredResidualsAreSmallForGoodEstimatesAndLargerForBadOnes) {
-  const LearningData d =
-      load_learning_data({data()}, 64, core::pipeline::AttributorInput::cloud_residual);
+  const training::LearningData d =
+      training::load_learning_data({data()}, 64, core::pipeline::AttributorInput::cloud_residual);
   ASSERT_EQ(d.channels, 4);
   ASSERT_EQ(d.clouds.size(), d.size() * 64 * 4);
   double good = 0.0, bad = 0.0;
@@ -346,8 +346,8 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
   const fs::path copy = dir.file("nan");
   fs::copy(data(), copy, fs::copy_options::recursive);
   const fs::path shard = *fs::directory_iterator(copy / "samples");
-  SampleTable t = SampleTable::read(H5File::open(shard.string()));
-  const H5File original = H5File::open(shard.string());
+  dataset::SampleTable t = dataset::SampleTable::read(dataset::H5File::open(shard.string()));
+  const dataset::H5File original = dataset::H5File::open(shard.string());
   std::vector<std::pair<std::string, std::vector<float>>> models;
   for (const std::string& m : original.members("/models"))
     models.push_back({m, original.read<float>("/models/" + m)});
@@ -356,9 +356,9 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
     ids.push_back({original.string_attribute("/models/" + m, "name"),
                    original.int_attribute("/models/" + m, "obj_id")});
   }
-  const auto rewrite = [&](const SampleTable& table) {
+  const auto rewrite = [&](const dataset::SampleTable& table) {
     fs::remove(shard);
-    H5File file = H5File::create(shard.string());
+    dataset::H5File file = dataset::H5File::create(shard.string());
     table.write(file);
     for (std::size_t k = 0; k < models.size(); ++k) {
       const std::string path = "/models/" + models[k].first;
@@ -368,14 +368,14 @@ TEST_F(LearningCommand, BadDataConfigsAndModelsGiveOneMessage) {
     }
     file.close();
   };
-  SampleTable nan = t;
+  dataset::SampleTable nan = t;
   nan.fitness_1[2] = std::nan("");
   rewrite(nan);
   EXPECT_EQ(run("train detector --data " + copy.string() + det, dir, nullptr, &err), 2);
   EXPECT_NE(err.find("fitness_1 is not finite"), std::string::npos) << err;
   {  // a shard holding only some of its datasets
     fs::remove(shard);
-    H5File file = H5File::create(shard.string());
+    dataset::H5File file = dataset::H5File::create(shard.string());
     file.write("/samples/sample_index", t.sample_index, {t.size()});
     file.set_attribute("/samples", "points", static_cast<std::int64_t>(t.points));
     file.close();

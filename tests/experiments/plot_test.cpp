@@ -72,13 +72,13 @@ struct Image {
   }
 };
 
-Image render(const BarChart& chart, int width = 640, int height = 400) {
-  return {width, height, render_bar_chart(chart, width, height)};
+Image render(const io::BarChart& chart, int width = 640, int height = 400) {
+  return {width, height, io::render_bar_chart(chart, width, height)};
 }
 
 // Two methods over three error cases on a fixed 0-100 axis.
-BarChart success_chart() {
-  BarChart chart;
+io::BarChart success_chart() {
+  io::BarChart chart;
   chart.title = "Grasp success";
   chart.y_label = "success (%)";
   chart.groups = {"clean", "noise", "occlusion"};
@@ -90,20 +90,20 @@ BarChart success_chart() {
 }
 
 // The centre column of bar (s, g) and the row of value v, from the formulas on BarChartLayout.
-int centre_column(const BarChartLayout& layout, const BarChart& chart, int s, int g) {
-  const PixelRect& p = layout.plot;
+int centre_column(const io::BarChartLayout& layout, const io::BarChart& chart, int s, int g) {
+  const io::PixelRect& p = layout.plot;
   const double group_width = static_cast<double>(p.x1 - p.x0) / chart.groups.size();
   return p.x0 + static_cast<int>(
                     std::lround((g + 0.1 + 0.8 * (s + 0.5) / chart.series.size()) * group_width));
 }
-int value_row(const BarChartLayout& layout, double f) {
-  const PixelRect& p = layout.plot;
+int value_row(const io::BarChartLayout& layout, double f) {
+  const io::PixelRect& p = layout.plot;
   return p.y1 - 1 - static_cast<int>(std::lround(f * (p.y1 - 1 - p.y0)));
 }
 
 TEST(BarChart, ImageHasTheRequestedSize) {
   for (const auto& [w, h] : {std::pair{200, 150}, std::pair{640, 400}, std::pair{961, 541}}) {
-    const std::vector<std::uint8_t> rgb = render_bar_chart(success_chart(), w, h);
+    const std::vector<std::uint8_t> rgb = io::render_bar_chart(success_chart(), w, h);
     EXPECT_EQ(rgb.size(), static_cast<std::size_t>(w) * h * 3) << w << " x " << h;
   }
 }
@@ -112,73 +112,75 @@ class BarTop : public ::testing::TestWithParam<double> {};
 
 TEST_P(BarTop, IsAtTheValuesRowInItsSeriesColour) {
   const double v = GetParam();
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.values[1][2] = v;
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   ASSERT_EQ(layout.y_min, 0);
   ASSERT_EQ(layout.y_max, 100);
   const Image image = render(chart);
   const int x = centre_column(layout, chart, 1, 2);
-  const int top = image.first_row(x, layout.plot.y0, series_colour(1));
+  const int top = image.first_row(x, layout.plot.y0, io::series_colour(1));
   EXPECT_NEAR(top, value_row(layout, v / 100), 1) << "value " << v;
   // The bar reaches down to the axis, and the other series' colour is not in its column.
-  EXPECT_EQ(image.at(x, layout.plot.y1 - 1), series_colour(1));
-  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(0)), 0);
+  EXPECT_EQ(image.at(x, layout.plot.y1 - 1), io::series_colour(1));
+  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, io::series_colour(0)), 0);
   // Its edges at (g + 0.1 + 0.8 * s / series) group widths and the next series' start.
-  const PixelRect& p = layout.plot;
+  const io::PixelRect& p = layout.plot;
   const double group_width = (p.x1 - p.x0) / 3.0;
   const int left = p.x0 + static_cast<int>(std::lround((2 + 0.1 + 0.4) * group_width));
   const int right = p.x0 + static_cast<int>(std::lround((2 + 0.1 + 0.8) * group_width));
   const int bottom = p.y1 - 1;
-  EXPECT_EQ(image.at(left + 1, bottom), series_colour(1));
-  EXPECT_NE(image.at(left - 2, bottom), series_colour(1));
-  EXPECT_EQ(image.at(right - 2, bottom), series_colour(1));
-  EXPECT_NE(image.at(right + 1, bottom), series_colour(1));
+  EXPECT_EQ(image.at(left + 1, bottom), io::series_colour(1));
+  EXPECT_NE(image.at(left - 2, bottom), io::series_colour(1));
+  EXPECT_EQ(image.at(right - 2, bottom), io::series_colour(1));
+  EXPECT_NE(image.at(right + 1, bottom), io::series_colour(1));
   // The first series' bar in the same group is in its own colour.
-  EXPECT_NEAR(image.first_row(centre_column(layout, chart, 0, 2), layout.plot.y0, series_colour(0)),
-              value_row(layout, 0.3), 1);
+  EXPECT_NEAR(
+      image.first_row(centre_column(layout, chart, 0, 2), layout.plot.y0, io::series_colour(0)),
+      value_row(layout, 0.3), 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Values, BarTop,
                          ::testing::Values(1.0, 12.5, 37.0, 50.0, 77.7, 99.0, 100.0));
 
 TEST(BarChart, ATallerValueGivesATallerBar) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   int previous = 0;
   for (double v = 2; v <= 100; v += 7) {
     chart.values[0][1] = v;
-    const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+    const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
     const int x = centre_column(layout, chart, 0, 1);
-    const int height = render(chart).count(x, layout.plot.y0, layout.plot.y1, series_colour(0));
+    const int height = render(chart).count(x, layout.plot.y0, layout.plot.y1, io::series_colour(0));
     EXPECT_GT(height, previous) << "value " << v;
     previous = height;
   }
 }
 
 TEST(BarChart, AutoRangeCoversTheDataWithRoundEnds) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.y_min.reset();
   chart.y_max.reset();
   chart.values = {{3, 47, 12}, {8, 9, 10}};
   chart.whiskers = {{5, 63, 14}, {9, 9.5, 11}};
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   EXPECT_EQ(layout.y_min, 0);
   EXPECT_EQ(layout.y_max, 80);  // the 63 whisker, rounded up to the next step of 20
 }
 
 TEST(BarChart, LogAxisPutsDecadesAtEqualSpacing) {
-  BarChart chart;
+  io::BarChart chart;
   chart.groups = {"a", "b", "c"};
   chart.series = {"m"};
   chart.values = {{1, 10, 100}};
   chart.log_y = true;
   chart.y_min = 0.1;
   chart.y_max = 1000;
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   const Image image = render(chart);
   int tops[3];
   for (int g = 0; g < 3; ++g) {
-    tops[g] = image.first_row(centre_column(layout, chart, 0, g), layout.plot.y0, series_colour(0));
+    tops[g] =
+        image.first_row(centre_column(layout, chart, 0, g), layout.plot.y0, io::series_colour(0));
     // log10 of 1, 10, 100 lies 1, 2, 3 quarters up the 0.1-1000 axis.
     EXPECT_NEAR(tops[g], value_row(layout, (g + 1) / 4.0), 1) << "group " << g;
   }
@@ -187,20 +189,20 @@ TEST(BarChart, LogAxisPutsDecadesAtEqualSpacing) {
 }
 
 TEST(BarChart, LogAxisAutoRangeIsWholeDecades) {
-  BarChart chart;
+  io::BarChart chart;
   chart.groups = {"icp", "net"};
   chart.series = {"mean"};
   chart.values = {{0.03, 450}};
   chart.log_y = true;
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   EXPECT_DOUBLE_EQ(layout.y_min, 0.01);
   EXPECT_DOUBLE_EQ(layout.y_max, 1000);
 }
 
 TEST(BarChart, WhiskerAndValueLabelAreDrawnAboveTheBar) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.whiskers = {{95, NAN, NAN}, {NAN, NAN, NAN}};
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   const int x = centre_column(layout, chart, 0, 0);
   const int bar_top = value_row(layout, 0.9), whisker_top = value_row(layout, 0.95);
   Image image = render(chart);
@@ -221,10 +223,10 @@ TEST(BarChart, WhiskerAndValueLabelAreDrawnAboveTheBar) {
 }
 
 TEST(BarChart, TitleTextIsDarkInsideItsBoxOnly) {
-  const BarChart chart = success_chart();
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChart chart = success_chart();
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   const Image image = render(chart);
-  const PixelRect& t = layout.title;
+  const io::PixelRect& t = layout.title;
   ASSERT_GT(t.x1 - t.x0, 0);
   int inside = 0, beside = 0;
   for (int y = t.y0; y < t.y1; ++y) {
@@ -244,12 +246,12 @@ TEST(BarChart, EveryPrintableCharacterDrawsInk) {
   // A one-character title per printable character: each inks its box, and (in any real font)
   // they do not all look alike.
   std::set<std::vector<bool>> looks;
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   for (char c = '!'; c <= '~'; ++c) {
     chart.title = std::string(1, c);
-    const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
+    const io::BarChartLayout layout = io::layout_bar_chart(chart, 200, 150);
     const Image image = render(chart, 200, 150);
-    const PixelRect& t = layout.title;
+    const io::PixelRect& t = layout.title;
     EXPECT_GT(image.ink(t.x0, t.y0, t.x1, t.y1), 0) << "'" << c << "'";
     std::vector<bool> bits;
     for (int y = t.y0; y < t.y1; ++y) {
@@ -260,18 +262,18 @@ TEST(BarChart, EveryPrintableCharacterDrawsInk) {
   EXPECT_GT(looks.size(), 80u);
   // A space draws nothing.
   chart.title = " ";
-  const BarChartLayout layout = layout_bar_chart(chart, 200, 150);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 200, 150);
   EXPECT_EQ(render(chart, 200, 150).ink(0, layout.title.y0, 200, layout.title.y1), 0);
 }
 
 TEST(BarChart, TextChangesThePixelsOnlyWhereItIsDrawn) {
-  BarChart a = success_chart(), b = success_chart();
+  io::BarChart a = success_chart(), b = success_chart();
   b.title = "Grasp successes";
   EXPECT_FALSE(render(a).rgb == render(b).rgb);
   // Another y label: only the columns left of the tick labels change.
   b = success_chart();
   b.y_label = "rate (%)";
-  const BarChartLayout layout = layout_bar_chart(a, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(a, 640, 400);
   const Image ia = render(a), ib = render(b);
   int changed_left = 0, changed_right = 0;
   for (int y = 0; y < ia.height; ++y) {
@@ -284,9 +286,9 @@ TEST(BarChart, TextChangesThePixelsOnlyWhereItIsDrawn) {
 }
 
 TEST(BarChart, LabelsAndLegendAreDrawnWhereTheyBelong) {
-  BarChart chart = success_chart();
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
-  const PixelRect& p = layout.plot;
+  io::BarChart chart = success_chart();
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
+  const io::PixelRect& p = layout.plot;
   const Image image = render(chart);
   // The y label, reading upwards, left of the tick labels and beside the plot.
   EXPECT_GT(image.ink(0, p.y0, 16 * layout.text_scale, p.y1), 20);  // margin + one line
@@ -298,7 +300,7 @@ TEST(BarChart, LabelsAndLegendAreDrawnWhereTheyBelong) {
   int swatches[2] = {0, 0};
   for (int y = p.y1 + 20; y < image.height; ++y) {
     for (int x = 0; x < image.width; ++x) {
-      for (int s = 0; s < 2; ++s) swatches[s] += image.at(x, y) == series_colour(s);
+      for (int s = 0; s < 2; ++s) swatches[s] += image.at(x, y) == io::series_colour(s);
     }
   }
   EXPECT_GE(swatches[0], 25);
@@ -306,25 +308,25 @@ TEST(BarChart, LabelsAndLegendAreDrawnWhereTheyBelong) {
   // Without a y label or title, the plot takes their room.
   chart.y_label.clear();
   chart.title.clear();
-  const BarChartLayout bare = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout bare = io::layout_bar_chart(chart, 640, 400);
   EXPECT_EQ(bare.title.x1 - bare.title.x0, 0);
   EXPECT_LT(bare.plot.x0, p.x0);
   EXPECT_LT(bare.plot.y0, p.y0);
 }
 
 TEST(BarChart, NonAsciiTextIsDrawn) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.title = "Erfolgsquote \u2013 Gr\u00f6\u00dfe \u00b5s \u03c3 \u65e5\u672c";
   chart.y_label = "\u0394t (\u00b5s)";
   chart.groups = {"\u00e9chec", "na\u00efve", "\u2714"};
   chart.series = {"\u03b1", "\u00df"};
   chart.value_format = "%.0f \u00b0";
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   const Image image = render(chart);
-  const PixelRect& t = layout.title;
+  const io::PixelRect& t = layout.title;
   EXPECT_GT(image.ink(t.x0, t.y0, t.x1, t.y1), 100);
   EXPECT_GT(image.count(centre_column(layout, chart, 1, 2), layout.plot.y0, layout.plot.y1,
-                        series_colour(1)),
+                        io::series_colour(1)),
             0);
 }
 
@@ -332,7 +334,7 @@ TEST(BarChart, InvalidUtf8AndControlCharactersDrawAsQuestionMarks) {
   // Broken sequences (a stray continuation byte, a cut sequence, an overlong form, a surrogate,
   // past U+10FFFF), noncharacters and control characters: the chart looks as with '?' in their
   // place, and the rest of it (drawn after the text) is still there.
-  BarChart bad = success_chart(), good = success_chart();
+  io::BarChart bad = success_chart(), good = success_chart();
   bad.title =
       "a\x80"
       "b\xc3"
@@ -351,9 +353,9 @@ TEST(BarChart, InvalidUtf8AndControlCharactersDrawAsQuestionMarks) {
   good.y_label = "??? ??? ??";
   const Image image = render(bad);
   EXPECT_TRUE(image.rgb == render(good).rgb);
-  const BarChartLayout layout = layout_bar_chart(bad, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(bad, 640, 400);
   EXPECT_GT(image.count(centre_column(layout, bad, 1, 2), layout.plot.y0, layout.plot.y1,
-                        series_colour(1)),
+                        io::series_colour(1)),
             0);
   // Valid multi-byte text is not touched.
   good.title = "\u00e4\u20ac\U0001F600";
@@ -364,13 +366,13 @@ TEST(BarChart, InvalidUtf8AndControlCharactersDrawAsQuestionMarks) {
 }
 
 TEST(BarChart, LongTextIsCutToTheImage) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.title = std::string(300, 'W');
   chart.y_label = std::string(300, 'y');
   chart.groups = {std::string(200, 'g'), "a b c d e f g h i j k l m n o p q r s t u v w x y z", ""};
   chart.series = {std::string(200, 's'), "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"};
   for (const auto& [w, h] : {std::pair{200, 150}, std::pair{640, 400}}) {
-    const BarChartLayout layout = layout_bar_chart(chart, w, h);
+    const io::BarChartLayout layout = io::layout_bar_chart(chart, w, h);
     EXPECT_GE(layout.title.x0, 0);
     EXPECT_LE(layout.title.x1, w);
     EXPECT_GT(layout.title.x1 - layout.title.x0, w / 2);
@@ -380,12 +382,12 @@ TEST(BarChart, LongTextIsCutToTheImage) {
 }
 
 TEST(BarChart, MissingValuesDrawNoBarButAMark) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.values[0][1] = NAN;
-  const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+  const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
   const Image image = render(chart);
   const int x = centre_column(layout, chart, 0, 1);
-  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(0)), 0);
+  EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, io::series_colour(0)), 0);
   // A grey "n/a" just above the axis, within the bar's columns.
   int grey = 0;
   for (int y = layout.plot.y1 - 40; y < layout.plot.y1; ++y) {
@@ -393,24 +395,24 @@ TEST(BarChart, MissingValuesDrawNoBarButAMark) {
   }
   EXPECT_GT(grey, 3);
   EXPECT_GT(image.count(centre_column(layout, chart, 0, 0), layout.plot.y0, layout.plot.y1,
-                        series_colour(0)),
+                        io::series_colour(0)),
             0);
 }
 
 TEST(BarChart, AllValuesMissingStillRenders) {
   for (const bool log_y : {false, true}) {
-    BarChart chart = success_chart();
+    io::BarChart chart = success_chart();
     chart.y_min.reset();
     chart.y_max.reset();
     chart.log_y = log_y;
     chart.values = {{NAN, NAN, NAN}, {NAN, NAN, NAN}};
-    const BarChartLayout layout = layout_bar_chart(chart, 640, 400);
+    const io::BarChartLayout layout = io::layout_bar_chart(chart, 640, 400);
     EXPECT_LT(layout.y_min, layout.y_max);
     const Image image = render(chart);
     for (int s = 0; s < 2; ++s) {
       for (int g = 0; g < 3; ++g) {
         const int x = centre_column(layout, chart, s, g);
-        EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, series_colour(s)), 0);
+        EXPECT_EQ(image.count(x, layout.plot.y0, layout.plot.y1, io::series_colour(s)), 0);
       }
     }
   }
@@ -419,19 +421,19 @@ TEST(BarChart, AllValuesMissingStillRenders) {
 // One bad input: what to break, and the words the error must contain.
 struct BadInput {
   std::string name;
-  std::function<void(BarChart&, int& width, int& height)> damage;
+  std::function<void(io::BarChart&, int& width, int& height)> damage;
   std::string message;
 };
 
 class BadChart : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(BadChart, ThrowsAnInputErrorNamingTheFault) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   int width = 640, height = 400;
   GetParam().damage(chart, width, height);
   for (const auto& call :
-       std::vector<std::function<void()>>{[&] { render_bar_chart(chart, width, height); },
-                                          [&] { layout_bar_chart(chart, width, height); }}) {
+       std::vector<std::function<void()>>{[&] { io::render_bar_chart(chart, width, height); },
+                                          [&] { io::layout_bar_chart(chart, width, height); }}) {
     try {
       call();
       ADD_FAILURE() << "no error for " << GetParam().name;
@@ -441,97 +443,139 @@ TEST_P(BadChart, ThrowsAnInputErrorNamingTheFault) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Inputs, BadChart,
-    ::testing::Values(
-        BadInput{"NoGroups",
-                 [](BarChart& c, int&, int&) {
-                   c.groups.clear(), c.values = {{}, {}};
-                 },
-                 "groups: is empty"},
-        BadInput{"NoSeries", [](BarChart& c, int&, int&) { c.series.clear(), c.values.clear(); },
-                 "series: is empty"},
-        BadInput{"NineSeries",
-                 [](BarChart& c, int&, int&) {
-                   c.series.assign(9, "m");
-                   c.values.assign(9, {1, 2, 3});
-                 },
-                 "at most 8"},
-        BadInput{"ValueRowsNotSeries", [](BarChart& c, int&, int&) { c.values.pop_back(); },
-                 "values: has 1 rows"},
-        BadInput{"ValueRowNotGroups", [](BarChart& c, int&, int&) { c.values[1].push_back(4); },
-                 "values[1]: has 4 entries, expected one per group (3)"},
-        BadInput{"WhiskerRowsNotSeries",
-                 [](BarChart& c, int&, int&) {
-                   c.whiskers = {{1, 2, 3}};
-                 },
-                 "whiskers: has 1 rows"},
-        BadInput{"WhiskerRowNotGroups",
-                 [](BarChart& c, int&, int&) {
-                   c.whiskers = {{1, 2, 3}, {1, 2}};
-                 },
-                 "whiskers[1]: has 2 entries"},
-        BadInput{"InfiniteValue", [](BarChart& c, int&, int&) { c.values[0][2] = INFINITY; },
-                 "values[0][2]: must be finite"},
-        BadInput{"ZeroOnLogAxis",
-                 [](BarChart& c, int&, int&) {
-                   c.log_y = true, c.y_min = 1, c.y_max = 100;
-                   c.values[1][0] = 0;
-                 },
-                 "values[1][0]: must be > 0 on a log y axis"},
-        BadInput{"NegativeOnLogAxis",
-                 [](BarChart& c, int&, int&) {
-                   c.log_y = true, c.y_min.reset(), c.y_max.reset();
-                   c.values[0][1] = -3;
-                 },
-                 "values[0][1]: must be > 0 on a log y axis"},
-        BadInput{"NegativeWhiskerOnLogAxis",
-                 [](BarChart& c, int&, int&) {
-                   c.log_y = true, c.y_min.reset(), c.y_max.reset();
-                   c.whiskers = {{1, 2, 3}, {1, -2, 3}};
-                 },
-                 "whiskers[1][1]: must be > 0"},
-        BadInput{"LogAxisFromZero", [](BarChart& c, int&, int&) { c.log_y = true; },
-                 "y_min: must be > 0 on a log y axis"},
-        BadInput{"EmptyRange", [](BarChart& c, int&, int&) { c.y_min = 50, c.y_max = 50; },
-                 "y_max: must be > y_min (50)"},
-        BadInput{"InvertedRange", [](BarChart& c, int&, int&) { c.y_min = 10, c.y_max = -10; },
-                 "y_max: must be > y_min"},
-        BadInput{"NaNRangeEnd", [](BarChart& c, int&, int&) { c.y_max = NAN; },
-                 "y_max: must be finite"},
-        BadInput{"TooNarrow", [](BarChart&, int& w, int&) { w = 199; },
-                 "at least 200 x 150 pixels, got 199 x 400"},
-        BadInput{"TooLow", [](BarChart&, int& w, int& h) { w = 200, h = 149; }, "got 200 x 149"},
-        BadInput{"TooManyBarsForTheWidth",
-                 [](BarChart& c, int& w, int&) {
-                   w = 200;
-                   c.groups.assign(100, "g");
-                   c.values.assign(2, std::vector<double>(100, 1.0));
-                 },
-                 "too narrow for 100 groups of 2 bars"},
-        BadInput{"TextTooLargeForTheHeight",
-                 [](BarChart& c, int&, int& h) { h = 150, c.text_scale = 4; }, "leaves no room"},
-        BadInput{"IntegerFormat", [](BarChart& c, int&, int&) { c.value_format = "%d"; },
-                 "value_format: '%d'"},
-        BadInput{"StringFormat", [](BarChart& c, int&, int&) { c.value_format = "%s"; },
-                 "value_format"},
-        BadInput{"TwoConversions", [](BarChart& c, int&, int&) { c.value_format = "%.1f/%.1f"; },
-                 "value_format"},
-        BadInput{"NoConversion", [](BarChart& c, int&, int&) { c.value_format = "100%%"; },
-                 "value_format"},
-        BadInput{"HugeWidth", [](BarChart& c, int&, int&) { c.value_format = "%999f"; },
-                 "value_format"},
-        BadInput{"NegativeTextScale", [](BarChart& c, int&, int&) { c.text_scale = -1; },
-                 "text_scale"},
-        BadInput{"HugeTextScale", [](BarChart& c, int&, int&) { c.text_scale = 1 << 30; },
-                 "text_scale: must be 0 (automatic) to 16"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Inputs, BadChart,
+                         ::testing::
+                             Values(BadInput{"NoGroups",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.groups.clear(), c.values = {{}, {}};
+                                             },
+                                             "groups: is empty"},
+                                    BadInput{"NoSeries",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.series.clear(), c.values.clear();
+                                             },
+                                             "series: is empty"},
+                                    BadInput{"NineSeries",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.series.assign(9, "m");
+                                               c.values.assign(9, {1, 2, 3});
+                                             },
+                                             "at most 8"},
+                                    BadInput{
+                                        "ValueRowsNotSeries",
+                                        [](io::BarChart& c, int&, int&) { c.values.pop_back(); },
+                                        "values: has 1 rows"},
+                                    BadInput{
+                                        "ValueRowNotGroups",
+                                        [](io::BarChart& c, int&, int&) {
+                                          c.values[1].push_back(4);
+                                        },
+                                        "values[1]: has 4 entries, expected one per group (3)"},
+                                    BadInput{"WhiskerRowsNotSeries",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.whiskers = {{1, 2, 3}};
+                                             },
+                                             "whiskers: has 1 rows"},
+                                    BadInput{"WhiskerRowNotGroups",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.whiskers = {{1, 2, 3}, {1, 2}};
+                                             },
+                                             "whiskers[1]: has 2 entries"},
+                                    BadInput{"InfiniteValue",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.values[0][2] = INFINITY;
+                                             },
+                                             "values[0][2]: must be finite"},
+                                    BadInput{"ZeroOnLogAxis",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.log_y = true, c.y_min = 1, c.y_max = 100;
+                                               c.values[1][0] = 0;
+                                             },
+                                             "values[1][0]: must be > 0 on a log y axis"},
+                                    BadInput{"NegativeOnLogAxis",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.log_y = true, c.y_min.reset(), c.y_max.reset();
+                                               c.values[0][1] = -3;
+                                             },
+                                             "values[0][1]: must be > 0 on a log y axis"},
+                                    BadInput{"NegativeWhiskerOnLogAxis",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.log_y = true, c.y_min.reset(), c.y_max.reset();
+                                               c.whiskers = {{1, 2, 3}, {1, -2, 3}};
+                                             },
+                                             "whiskers[1][1]: must be > 0"},
+                                    BadInput{"LogAxisFromZero",
+                                             [](io::BarChart& c, int&, int&) { c.log_y = true; },
+                                             "y_min: must be > 0 on a log y axis"},
+                                    BadInput{"EmptyRange",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.y_min = 50, c.y_max = 50;
+                                             },
+                                             "y_max: must be > y_min (50)"},
+                                    BadInput{"InvertedRange",
+                                             [](io::BarChart& c, int&, int&) {
+                                               c.y_min = 10, c.y_max = -10;
+                                             },
+                                             "y_max: must be > y_min"},
+                                    BadInput{"NaNRangeEnd",
+                                             [](io::BarChart& c, int&, int&) { c.y_max = NAN; },
+                                             "y_max: must be finite"},
+                                    BadInput{"TooNarrow",
+                                             [](io::BarChart&, int& w, int&) { w = 199; },
+                                             "at least 200 x 150 pixels, got 199 x 400"},
+                                    BadInput{
+                                        "TooLow",
+                                        [](io::BarChart&, int& w, int& h) { w = 200, h = 149; },
+                                        "got 200 x 149"},
+                                    BadInput{
+                                        "TooManyBarsForTheWidth",
+                                        [](io::BarChart& c, int& w, int&) {
+                                          w = 200;
+                                          c.groups.assign(100, "g");
+                                          c.values.assign(2, std::vector<double>(100, 1.0));
+                                        },
+                                        "too narrow for 100 groups of 2 bars"},
+                                    BadInput{"TextTooLargeForTheHeight",
+                                             [](io::BarChart& c, int&, int& h) {
+                                               h = 150, c.text_scale = 4;
+                                             },
+                                             "leaves no room"},
+                                    BadInput{
+                                        "IntegerFormat",
+                                        [](io::BarChart& c, int&, int&) { c.value_format = "%d"; },
+                                        "value_format: '%d'"},
+                                    BadInput{
+                                        "StringFormat",
+                                        [](io::BarChart& c, int&, int&) { c.value_format = "%s"; },
+                                        "value_format"},
+                                    BadInput{"TwoConversions",
+                                             [](io::BarChart& c, int&,
+                                                int&) { c.value_format = "%.1f/%.1f"; },
+                                             "value_format"},
+                                    BadInput{"NoConversion",
+                                             [](io::BarChart& c, int&,
+                                                int&) { c.value_format = "100%%"; },
+                                             "value_format"},
+                                    BadInput{"HugeWidth",
+                                             [](io::BarChart& c, int&,
+                                                int&) { c.value_format = "%999f"; },
+                                             "value_format"},
+                                    BadInput{"NegativeTextScale",
+                                             [](io::BarChart& c, int&, int&) { c.text_scale = -1; },
+                                             "text_scale"},
+                                    BadInput{
+                                        "HugeTextScale",
+                                        [](io::BarChart& c, int&, int&) { c.text_scale = 1 << 30; },
+                                        "text_scale: must be 0 (automatic) to 16"}),
+                         [](const ::testing::TestParamInfo<BadInput>& info) {
+                           return info.param.name;
+                         });
 
 TEST(BarChart, ErrorsNameTheChart) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.groups.clear();
   try {
-    render_bar_chart(chart, 640, 400);
+    io::render_bar_chart(chart, 640, 400);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -540,10 +584,10 @@ TEST(BarChart, ErrorsNameTheChart) {
 }
 
 TEST(BarChart, GoodFormatsAreAccepted) {
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   for (const std::string format : {"%.1f", "%g ms", "%5.2e", "%+.0f%%", "~%G"}) {
     chart.value_format = format;
-    EXPECT_NO_THROW(render_bar_chart(chart, 640, 400)) << format;
+    EXPECT_NO_THROW(io::render_bar_chart(chart, 640, 400)) << format;
   }
 }
 
@@ -562,15 +606,15 @@ std::vector<std::uint8_t> read_png_rgb(const std::string& path, int* width, int*
 
 TEST(WriteBarChart, RoundTripsThroughPng) {
   TempDir dir;
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.whiskers = {{95, 70, NAN}, {85, NAN, 60}};
   chart.values[1][1] = NAN;
-  write_bar_chart(dir.file("chart.png"), chart, 700, 420);
+  io::write_bar_chart(dir.file("chart.png"), chart, 700, 420);
   int width = 0, height = 0;
   const std::vector<std::uint8_t> read = read_png_rgb(dir.file("chart.png"), &width, &height);
   EXPECT_EQ(width, 700);
   EXPECT_EQ(height, 420);
-  EXPECT_TRUE(read == render_bar_chart(chart, 700, 420));
+  EXPECT_TRUE(read == io::render_bar_chart(chart, 700, 420));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // no leftovers
 }
 
@@ -590,11 +634,11 @@ class WriteFormat : public ::testing::TestWithParam<Format> {};
 TEST_P(WriteFormat, WritesTheFormatTheExtensionNames) {
   TempDir dir;
   const std::string path = dir.file("chart" + GetParam().extension);
-  BarChart chart = success_chart();
+  io::BarChart chart = success_chart();
   chart.whiskers = {{95, 70, NAN}, {85, NAN, 60}};
   chart.values[1][1] = NAN;
   chart.title = "Grasp success \u2013 \u00b5";
-  write_bar_chart(path, chart, 700, 420);
+  io::write_bar_chart(path, chart, 700, 420);
   const std::string bytes = file_bytes(path);
   EXPECT_EQ(bytes.substr(0, GetParam().magic.size()), GetParam().magic);
   EXPECT_GT(bytes.size(), 1000u);
@@ -605,13 +649,13 @@ TEST_P(WriteFormat, AFailedWriteLeavesNoFile) {
   TempDir dir;
   const std::string name = "chart" + GetParam().extension;
   const std::string path = dir.file(name);
-  write_bar_chart(path, success_chart());
+  io::write_bar_chart(path, success_chart());
   const std::string before = file_bytes(path);
   // A bad chart: the earlier file stays as it was.
-  BarChart bad = success_chart();
+  io::BarChart bad = success_chart();
   bad.values[0].pop_back();
   try {
-    write_bar_chart(path, bad);
+    io::write_bar_chart(path, bad);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), path);
@@ -620,7 +664,7 @@ TEST_P(WriteFormat, AFailedWriteLeavesNoFile) {
   // A folder that does not exist, and a target that is a folder: no file, no partial file.
   const std::string missing = dir.file("no/such/" + name);
   try {
-    write_bar_chart(missing, success_chart());
+    io::write_bar_chart(missing, success_chart());
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), missing);
@@ -629,7 +673,7 @@ TEST_P(WriteFormat, AFailedWriteLeavesNoFile) {
   const std::string taken = dir.file("taken" + GetParam().extension);
   std::filesystem::create_directory(taken);
   std::filesystem::create_directory(taken + "/inside");
-  EXPECT_THROW(write_bar_chart(taken, success_chart()), core::InputError);
+  EXPECT_THROW(io::write_bar_chart(taken, success_chart()), core::InputError);
   EXPECT_TRUE(std::filesystem::is_directory(taken));
   std::set<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
@@ -647,7 +691,7 @@ INSTANTIATE_TEST_SUITE_P(Formats, WriteFormat,
 
 TEST(WriteBarChart, SvgIsAnImageOfTheRequestedSize) {
   TempDir dir;
-  write_bar_chart(dir.file("chart.svg"), success_chart(), 640, 400);
+  io::write_bar_chart(dir.file("chart.svg"), success_chart(), 640, 400);
   const std::string svg = file_bytes(dir.file("chart.svg"));
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("viewBox=\"0 0 640 400\""), std::string::npos);
@@ -656,7 +700,7 @@ TEST(WriteBarChart, SvgIsAnImageOfTheRequestedSize) {
 
 TEST(WriteBarChart, PdfIsCompleteAndEmbedsItsFont) {
   TempDir dir;
-  write_bar_chart(dir.file("chart.pdf"), success_chart());
+  io::write_bar_chart(dir.file("chart.pdf"), success_chart());
   const std::string pdf = file_bytes(dir.file("chart.pdf"));
   EXPECT_NE(pdf.find("/BaseFont"), std::string::npos);  // text, not outlines
   EXPECT_NE(pdf.find("%%EOF", pdf.size() - 16), std::string::npos);
@@ -667,7 +711,7 @@ TEST(WriteBarChart, AnUnknownExtensionIsAnInputErrorNamingThePath) {
   for (const std::string name : {"chart.jpg", "chart", "chart.png.tmp", "chart.svgz"}) {
     const std::string path = dir.file(name);
     try {
-      write_bar_chart(path, success_chart());
+      io::write_bar_chart(path, success_chart());
       ADD_FAILURE() << "no error for " << name;
     } catch (const core::InputError& e) {
       EXPECT_EQ(e.where(), path);

@@ -85,9 +85,10 @@ TEST_F(RefineGenerated, IcpFromTheTruthStaysOnTheTruth) {
     EXPECT_LT(icp["adds_mean_mm"].get<double>(), 2.0) << crop;
     EXPECT_DOUBLE_EQ(m["methods"]["hypothesis"]["overall"]["adds_1cm"].get<double>(), 1.0);
     // The CSV is a BOP results file of the six estimates, and it reads back.
-    const std::vector<BopEstimate> back = read_bop_results(out + "/posetriage_bop-train.csv");
+    const std::vector<bop::BopEstimate> back =
+        bop::read_bop_results(out + "/posetriage_bop-train.csv");
     EXPECT_EQ(back.size(), 6u) << crop;
-    for (const BopEstimate& e : back) EXPECT_GT(e.time, 0.0);
+    for (const bop::BopEstimate& e : back) EXPECT_GT(e.time, 0.0);
     EXPECT_EQ(traces(out + "/traces.jsonl").size(), 6u);
   }
 }
@@ -131,10 +132,10 @@ TEST_F(RefineGenerated, ResultsCsvRoundTripsAsHypotheses) {
             0)
       << err;
   const std::string csv = dir.file("a/posetriage_bop-train.csv");
-  const std::vector<BopEstimate> first = read_bop_results(csv);
+  const std::vector<bop::BopEstimate> first = bop::read_bop_results(csv);
   // Written and read again: the same ids, scores, times and poses (to the file's precision).
-  write_text(dir.file("again.csv"), bop_results_csv(first));
-  const std::vector<BopEstimate> again = read_bop_results(dir.file("again.csv"));
+  write_text(dir.file("again.csv"), bop::bop_results_csv(first));
+  const std::vector<bop::BopEstimate> again = bop::read_bop_results(dir.file("again.csv"));
   ASSERT_EQ(again.size(), first.size());
   for (std::size_t k = 0; k < first.size(); ++k) {
     EXPECT_EQ(again[k].scene_id, first[k].scene_id);
@@ -209,8 +210,8 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
   std::vector<std::uint16_t> units(depth.depth.size());
   for (std::size_t i = 0; i < units.size(); ++i)
     units[i] = static_cast<std::uint16_t>(std::lround(depth.depth[i] * 1000.0 / 0.1));
-  write_png_gray16((root / "test" / "000001" / "depth" / "000003.png").string(), depth.width,
-                   depth.height, units);
+  io::write_png_gray16((root / "test" / "000001" / "depth" / "000003.png").string(), depth.width,
+                       depth.height, units);
   write_text((root / "test" / "000001" / "scene_camera.json").string(),
              "{\"3\": {\"cam_K\": [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1], \"depth_scale\": 0.1}}");
   const auto gt = [](const Eigen::Isometry3d& T, int id) {
@@ -242,7 +243,7 @@ TEST(RefineHandMade, DepthScaleAPointCloudModelAndAMeshModel) {
 
 // MSSD over the symmetries: a box turned by its symmetry is no error; turned otherwise it is.
 TEST(BopMetrics, SymmetriesAndRecalls) {
-  BopObject box;
+  bop::BopObject box;
   box.vertices = core::geometry::make_box({0.1, 0.2, 0.3}).vertices;
   box.points = box.vertices;
   box.diameter = std::sqrt(0.01 + 0.04 + 0.09);
@@ -251,16 +252,16 @@ TEST(BopMetrics, SymmetriesAndRecalls) {
   box.symmetries = {Eigen::Isometry3d::Identity(), flip};
   core::geometry::PinholeCamera camera;
   const Eigen::Isometry3d truth = core::geometry::pose_from_xyz_rpy({0, 0, 0.8}, 0.1, 0.2, 0.3);
-  EXPECT_NEAR(pose_errors(box, camera, truth * flip, truth).mssd, 0.0, 1e-9);
-  EXPECT_NEAR(pose_errors(box, camera, truth * flip, truth).mspd, 0.0, 1e-6);
+  EXPECT_NEAR(bop::pose_errors(box, camera, truth * flip, truth).mssd, 0.0, 1e-9);
+  EXPECT_NEAR(bop::pose_errors(box, camera, truth * flip, truth).mspd, 0.0, 1e-6);
   const Eigen::Isometry3d shifted = Eigen::Translation3d(0.01, 0, 0) * truth;
-  EXPECT_NEAR(pose_errors(box, camera, shifted, truth).mssd, 0.01, 1e-9);
-  EXPECT_NEAR(pose_errors(box, camera, shifted, truth).add, 0.01, 1e-9);
+  EXPECT_NEAR(bop::pose_errors(box, camera, shifted, truth).mssd, 0.01, 1e-9);
+  EXPECT_NEAR(bop::pose_errors(box, camera, shifted, truth).add, 0.01, 1e-9);
   // Recall: 0.01 m against 0.05 d ... 0.5 d of d = 0.374 m: below every threshold.
-  EXPECT_DOUBLE_EQ(mssd_recall({0.01}, {box.diameter}), 1.0);
-  EXPECT_DOUBLE_EQ(mssd_recall({0.1}, {0.5}),
+  EXPECT_DOUBLE_EQ(bop::mssd_recall({0.01}, {box.diameter}), 1.0);
+  EXPECT_DOUBLE_EQ(bop::mssd_recall({0.1}, {0.5}),
                    0.6);  // below 0.25 d .. 0.5 d: 6 of the 10 thresholds
-  EXPECT_DOUBLE_EQ(mspd_recall({12.0}, {640.0}), 0.8);  // below 15 .. 50 px
+  EXPECT_DOUBLE_EQ(bop::mspd_recall({12.0}, {640.0}), 0.8);  // below 15 .. 50 px
 }
 
 TEST(RefineCli, BadInputIsOneMessageAndNothingWritten) {
@@ -273,8 +274,8 @@ TEST(RefineCli, BadInputIsOneMessageAndNothingWritten) {
              "y\nproperty float z\nend_header\n0 0 0\n10 0 0\n0 10 0\n");
   write_text((root / "test" / "000001" / "scene_camera.json").string(),
              "{\"1\": {\"cam_K\": [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]}}");
-  write_png_gray16((root / "test" / "000001" / "depth" / "000001.png").string(), 4, 4,
-                   std::vector<std::uint16_t>(16, 700));
+  io::write_png_gray16((root / "test" / "000001" / "depth" / "000001.png").string(), 4, 4,
+                       std::vector<std::uint16_t>(16, 700));
   const std::string base =
       "refine --quiet --bop " + root.string() + " --method icp --out " + dir.file("out");
   const auto csv = [&](const std::string& name, const std::string& rows) {
@@ -324,8 +325,8 @@ TEST(RefineCli, BadInputIsOneMessageAndNothingWritten) {
   EXPECT_NE(err.find("000004.png: is missing"), std::string::npos) << err;
   write_text((root / "test" / "000001" / "scene_camera.json").string(),
              "{\"1\": {\"cam_K\": [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]}}");
-  write_png_gray8((root / "test" / "000001" / "depth" / "000001.png").string(), 4, 4,
-                  std::vector<std::uint8_t>(16, 7));
+  io::write_png_gray8((root / "test" / "000001" / "depth" / "000001.png").string(), 4, 4,
+                      std::vector<std::uint8_t>(16, 7));
   EXPECT_EQ(run(base + " --perturb 0 0", dir, &err), 2);
   EXPECT_NE(err.find("is not a 16-bit single-channel depth PNG"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir.file("out")));

@@ -13,8 +13,8 @@ using namespace posetriage;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const scenes::ObjectCatalog catalog =
-        experiments::parse_catalog(fuzz::text(data, size), "fuzz.yaml", "/nonexistent-mesh-dir");
+    const scenes::ObjectCatalog catalog = experiments::config::parse_catalog(
+        fuzz::text(data, size), "fuzz.yaml", "/nonexistent-mesh-dir");
     for (const scenes::ObjectSpec& o : catalog.objects) {
       if (o.name.empty() || !(o.mass > 0.0)) std::abort();
     }

@@ -18,17 +18,17 @@ using namespace posetriage::experiments;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string yaml = fuzz::text(data, size);
   try {
-    YamlReader root = YamlReader::load_text(yaml, "fuzz.yaml");
-    RenderConfig render;
-    read_render_sections(root, render);
-    RegisterConfig registration;
-    read_register_sections(root, registration);
-    RobotSettings robot;
-    read_robot_section(root.section("robot"), robot);
+    config::YamlReader root = config::YamlReader::load_text(yaml, "fuzz.yaml");
+    config::RenderConfig render;
+    config::read_render_sections(root, render);
+    config::RegisterConfig registration;
+    config::read_register_sections(root, registration);
+    config::RobotSettings robot;
+    config::read_robot_section(root.section("robot"), robot);
     root.finish();
-    to_yaml(render);
-    to_yaml(registration);
-    to_yaml(robot);
+    config::to_yaml(render);
+    config::to_yaml(registration);
+    config::to_yaml(robot);
   } catch (const core::InputError&) {
   }
   return 0;

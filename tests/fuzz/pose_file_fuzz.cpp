@@ -22,13 +22,13 @@ void check(const Eigen::Isometry3d& T) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    check(experiments::load_pose_file(fuzz::write_input(data, size, ".yaml")));
+    check(experiments::config::load_pose_file(fuzz::write_input(data, size, ".yaml")));
   } catch (const core::InputError&) {
   }
   try {
-    experiments::YamlReader root =
-        experiments::YamlReader::load_text(fuzz::text(data, size), "fuzz.yaml");
-    check(experiments::read_pose(root));
+    experiments::config::YamlReader root =
+        experiments::config::YamlReader::load_text(fuzz::text(data, size), "fuzz.yaml");
+    check(experiments::config::read_pose(root));
     root.finish();
   } catch (const core::InputError&) {
   }

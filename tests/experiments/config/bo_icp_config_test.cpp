@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 core::mitigation::BoIcpConfig read_text(const std::string& yaml) {
@@ -61,4 +61,4 @@ TEST(BoIcpConfig, BadValuesAreErrorsNamingTheKey) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

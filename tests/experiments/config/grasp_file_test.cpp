@@ -10,7 +10,7 @@
 #include "robot/grasp.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 constexpr const char* kGrasp =
@@ -118,4 +118,4 @@ TEST(GraspFile, BadFilesNameTheFile) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -9,7 +9,7 @@
 #include "experiments/config/scene_config.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 using testing::TempDir;
@@ -119,4 +119,4 @@ TEST(HypothesisConfig, ABadBenchmarkRangeNamesItsKey) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

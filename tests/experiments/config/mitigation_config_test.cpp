@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 MitigationConfig parse(const std::string& yaml) {
@@ -70,4 +70,4 @@ TEST(MitigationConfig, BadReconstructionValuesNameTheKey) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 NbvSettings parse(const std::string& yaml) {
@@ -87,4 +87,4 @@ TEST(NbvConfig, UnknownKeysAndBadValuesNameTheKey) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -6,7 +6,7 @@
 #include "core/geometry/pose.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 using testing::TempDir;
@@ -88,4 +88,4 @@ TEST(PoseFile, BadInputIsNamed) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

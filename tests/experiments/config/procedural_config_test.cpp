@@ -9,7 +9,7 @@
 #include "experiments/config/scene_config.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 using testing::TempDir;
@@ -101,4 +101,4 @@ TEST(ProceduralConfig, BadValuesAreRefusedNamingTheKey) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

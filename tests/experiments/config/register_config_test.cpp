@@ -6,7 +6,7 @@
 #include "core/error.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 using testing::TempDir;
@@ -143,4 +143,4 @@ TEST(RegisterConfig, MissingFile) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

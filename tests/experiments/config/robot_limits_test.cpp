@@ -12,7 +12,7 @@
 #include "experiments/config/robot_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 RobotSettings read(const std::string& yaml) {
@@ -83,4 +83,4 @@ TEST(RobotLimits, MessagesPrintNumbersAsWritten) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

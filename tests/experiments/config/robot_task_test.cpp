@@ -8,7 +8,7 @@
 #include "experiments/config/scene_config.hpp"
 #include "experiments/loop/robot_setup.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 constexpr const char* kTask =
@@ -159,17 +159,17 @@ class FakeRobot : public robot::Robot {
 TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes) {
   const SceneConfig with_task = parse_scene_config(kTask, "run.yaml");
   FakeRobot real(false), simulated(true);
-  const robot::SceneInfo from_config = pick_task(real, {"", "none", 1}, with_task.robot);
+  const robot::SceneInfo from_config = loop::pick_task(real, {"", "none", 1}, with_task.robot);
   EXPECT_EQ(from_config.object, "sugar_box");
   EXPECT_FALSE(from_config.has_truth);
   EXPECT_DOUBLE_EQ(from_config.region_radius, 0.12);
-  EXPECT_EQ(pick_task(real, {"foam_brick", "none", 1}, with_task.robot).object,
+  EXPECT_EQ(loop::pick_task(real, {"foam_brick", "none", 1}, with_task.robot).object,
             "foam_brick");  // --object wins
-  const robot::SceneInfo built = pick_task(simulated, {"", "none", 1}, with_task.robot);
+  const robot::SceneInfo built = loop::pick_task(simulated, {"", "none", 1}, with_task.robot);
   EXPECT_EQ(built.object, "cracker_box");
   EXPECT_TRUE(built.has_truth);
   try {
-    pick_task(real, {"", "none", 1}, SceneConfig{}.robot);
+    loop::pick_task(real, {"", "none", 1}, SceneConfig{}.robot);
     ADD_FAILURE() << "a robot without scenes and a config without a task was accepted";
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), "robot.task");
@@ -178,4 +178,4 @@ TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes)
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

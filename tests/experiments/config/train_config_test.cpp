@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 std::string error_of(const std::string& yaml, const std::string& kind) {
@@ -42,4 +42,4 @@ TEST(TrainConfig, FineTuningIsTheReconstructorsOnly) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -6,7 +6,7 @@
 #include "experiments/config/render_config.hpp"
 #include "experiments/config/robot_config.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::config {
 namespace {
 
 // Inputs the config fuzzer found: yaml-cpp's own exceptions escaped the readers and ended the
@@ -47,4 +47,4 @@ TEST(ObjectCatalog, MalformedShapesAreBadInput) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::config

@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "tests/support/test_support.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 namespace {
 
 namespace fs = std::filesystem;
@@ -116,4 +116,4 @@ TEST(OutputFile, AFolderIsNotAFile) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

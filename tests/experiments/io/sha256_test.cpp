@@ -10,7 +10,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::io {
 namespace {
 
 // The FIPS 180-4 example messages.
@@ -55,4 +55,4 @@ TEST(Sha256, FileDigestAndMissingFile) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::io

@@ -10,11 +10,11 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::experiments {
+namespace posetriage::experiments::training {
 namespace {
 
 // The paper's schedule in miniature: synthetic only at first, half real from epoch 10 on.
-std::vector<CurriculumPoint> schedule() { return {{0, {1.0, 0.0}}, {10, {0.5, 0.5}}}; }
+std::vector<config::CurriculumPoint> schedule() { return {{0, {1.0, 0.0}}, {10, {0.5, 0.5}}}; }
 
 std::vector<std::vector<std::int64_t>> folders() {
   std::vector<std::vector<std::int64_t>> f(2);
@@ -77,4 +77,4 @@ TEST(Curriculum, EmptyFoldersGetNothingAndBadSchedulesAreRefused) {
 }
 
 }  // namespace
-}  // namespace posetriage::experiments
+}  // namespace posetriage::experiments::training
