@@ -43,7 +43,7 @@ add_library(posetriage_experiments_config
 )
 target_include_directories(posetriage_experiments_config PUBLIC ${PROJECT_SOURCE_DIR}
                            ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(posetriage_experiments_config PUBLIC posetriage_experiments_io posetriage_sim posetriage_scenes posetriage_robot posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_pipeline posetriage_global_registration yaml-cpp)
+target_link_libraries(posetriage_experiments_config PUBLIC posetriage_experiments_io posetriage_sim posetriage_scenes posetriage_robot_mujoco posetriage_robot_remote posetriage_learning posetriage_mitigation posetriage_pipeline posetriage_global_registration yaml-cpp)
 add_dependencies(posetriage_experiments_config posetriage_revision)
 posetriage_target_defaults(posetriage_experiments_config)
 

@@ -1,20 +1,35 @@
-# The robot layer: interfaces, Panda kinematics, the MuJoCo backend, grasps.
+# The robot layer, one library and namespace per folder: kinematics/ (robot::kinematics) <- the
+# Robot interface and the grasp planner (robot) <- mujoco/, the simulated arm (robot::mujoco)
+# <- remote/ (robot::remote).
+add_library(posetriage_robot_kinematics
+  kinematics/panda.cpp
+)
+target_include_directories(posetriage_robot_kinematics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_robot_kinematics PUBLIC posetriage_geometry)
+posetriage_target_defaults(posetriage_robot_kinematics)
+
 add_library(posetriage_robot
   interfaces.cpp
-  kinematics/panda.cpp
-  mujoco/panda_mjcf.cpp
-  mujoco/mujoco_kinematics.cpp
-  mujoco/sim_backend.cpp
-  mujoco/sim_robot.cpp
-  mujoco/grasp_validation.cpp
   grasp.cpp
   antipodal_grasps.cpp
   view_source.cpp
 )
 target_include_directories(posetriage_robot PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_robot PUBLIC posetriage_sim posetriage_scenes posetriage_mitigation posetriage_geometry
-  PRIVATE mujoco::mujoco)
+target_link_libraries(posetriage_robot PUBLIC posetriage_robot_kinematics posetriage_sim posetriage_scenes
+  posetriage_mitigation posetriage_geometry)
 posetriage_target_defaults(posetriage_robot)
+
+# The simulated arm and the MuJoCo backend; MuJoCo stays behind these sources.
+add_library(posetriage_robot_mujoco
+  mujoco/panda_mjcf.cpp
+  mujoco/mujoco_kinematics.cpp
+  mujoco/sim_backend.cpp
+  mujoco/sim_robot.cpp
+  mujoco/grasp_validation.cpp
+)
+target_include_directories(posetriage_robot_mujoco PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(posetriage_robot_mujoco PUBLIC posetriage_robot PRIVATE mujoco::mujoco)
+posetriage_target_defaults(posetriage_robot_mujoco)
 
 # The remote backend and the robot server: protobuf messages over ZeroMQ (robot/PROTOCOL.md).
 # Only this library and its tests see protobuf and ZeroMQ headers.

@@ -14,8 +14,6 @@
 
 namespace posetriage::robot {
 
-class SimRobot;
-
 /// A parallel-jaw grasp in the object's frame: the TCP pose (z along the approach, y the
 /// closing direction) and the width it closes across.
 struct Grasp {
@@ -213,8 +211,5 @@ struct PickPlan {
 };
 PickPlan plan_pick(Robot& robot, const scenes::ObjectSpec& object,
                    const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
-/// The same on a simulated arm built for a given scene (defined with the sim backend).
-GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
-                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
 
 }  // namespace posetriage::robot

@@ -103,7 +103,7 @@ struct MotionResult {
 
 /// Joint angles and TCP pose now.
 struct ArmState {
-  JointVector q = JointVector::Zero();
+  kinematics::JointVector q = kinematics::JointVector::Zero();
   Eigen::Isometry3d T_world_ee = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();  ///< where the arm is mounted
 };

@@ -135,13 +135,13 @@ add_executable(posetriage_robot_tests
   robot/grasp_validation_test.cpp
   robot/panda_mjcf_test.cpp
 )
-target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot posetriage_sim posetriage_test_support mujoco::mujoco
+target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot_mujoco posetriage_sim posetriage_test_support mujoco::mujoco
   GTest::gtest_main)
 posetriage_target_defaults(posetriage_robot_tests)
 gtest_discover_tests(posetriage_robot_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(posetriage_remote_tests robot/remote_test.cpp robot/remote_fault_test.cpp)
-target_link_libraries(posetriage_remote_tests PRIVATE posetriage_robot_remote posetriage_test_support cppzmq
+target_link_libraries(posetriage_remote_tests PRIVATE posetriage_robot_remote posetriage_robot_mujoco posetriage_test_support cppzmq
   GTest::gtest_main)
 posetriage_target_defaults(posetriage_remote_tests)
 gtest_discover_tests(posetriage_remote_tests DISCOVERY_TIMEOUT 60)
@@ -165,7 +165,7 @@ add_executable(posetriage_nbv_tests
   experiments/config/train_config_test.cpp
   robot/next_best_view_test.cpp
 )
-target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_robot posetriage_sim
+target_link_libraries(posetriage_nbv_tests PRIVATE posetriage_mitigation posetriage_robot_mujoco posetriage_sim
   posetriage_experiments posetriage_test_support mujoco::mujoco GTest::gtest_main)
 posetriage_target_defaults(posetriage_nbv_tests)
 gtest_discover_tests(posetriage_nbv_tests DISCOVERY_TIMEOUT 60)

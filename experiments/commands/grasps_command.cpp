@@ -114,9 +114,9 @@ int run_grasps(const GraspsOptions& options) {
   std::vector<robot::Grasp> grasps;
   std::string summary;
   if (object.shape == scenes::ShapeKind::mesh) {
-    robot::GraspValidationConfig validation;
+    robot::mujoco::GraspValidationConfig validation;
     validation.cache_dir = options.cache;
-    const robot::GraspSet set = robot::validated_grasps(
+    const robot::mujoco::GraspSet set = robot::mujoco::validated_grasps(
         object, grasping, config::sim_robot_config(config.robot), validation);
     grasps = set.grasps;
     std::ostringstream os;

@@ -25,6 +25,7 @@
 #include "experiments/config/scene_config.hpp"
 #include "robot/grasp.hpp"
 #include "robot/mujoco/grasp_validation.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "scenes/collision_parts.hpp"
 #include "sim/scene_generator.hpp"
@@ -61,7 +62,7 @@ struct Tally {
 
 int run(const std::vector<std::string>& args) {
   std::vector<std::string> positional;
-  robot::GraspValidationConfig validation;
+  robot::mujoco::GraspValidationConfig validation;
   bool why = false;  // every failure's reason on stderr
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--why") {
@@ -100,7 +101,8 @@ int run(const std::vector<std::string>& args) {
   }
   for (const std::string& name : names) catalog.find(name);  // every name known before any output
   const robot::GraspConfig grasping = experiments::config::grasp_config(config.robot);
-  const robot::SimRobotConfig robot_config = experiments::config::sim_robot_config(config.robot);
+  const robot::mujoco::SimRobotConfig robot_config =
+      experiments::config::sim_robot_config(config.robot);
   std::cout
       << "hand opening " << grasping.max_opening << " m, " << scenes
       << " scenes per object, offset " << 1000.0 * validation.offset_translation << " mm + "
@@ -113,8 +115,8 @@ int run(const std::vector<std::string>& args) {
     const scenes::ObjectSpec& object = catalog.find(name);
     std::string set_size = "analytic", seconds = "—";
     if (object.shape == scenes::ShapeKind::mesh) {
-      const robot::GraspSet set =
-          robot::validated_grasps(object, grasping, robot_config, validation);
+      const robot::mujoco::GraspSet set =
+          robot::mujoco::validated_grasps(object, grasping, robot_config, validation);
       set_size = std::to_string(set.grasps.size()) + " / " + std::to_string(set.candidates);
       seconds = set.loaded ? "cached" : std::to_string(set.seconds).substr(0, 5);
       if (why) {
@@ -123,11 +125,11 @@ int run(const std::vector<std::string>& args) {
         std::cerr << "\n";
       }
       // The validated grasps first, then those no trial executed.
-      robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
+      robot::use_grasps(object, grasping.max_opening - 0.01, robot::mujoco::planner_grasps(set));
     }
     Tally true_pose, offset_pose;
     std::vector<double> plan_ms;
-    robot::GraspValidationConfig spread = validation;
+    robot::mujoco::GraspValidationConfig spread = validation;
     spread.offset_trials = scenes;
     for (int seed = 0; seed < scenes; ++seed) {
       sim::SceneGeneratorConfig scene = config.render.sample.scene;
@@ -135,24 +137,26 @@ int run(const std::vector<std::string>& args) {
       const scenes::SceneSpec spec =
           sim::generate_scene(catalog, scene, 23, static_cast<std::uint64_t>(seed));
       {
-        robot::SimRobot robot(spec, robot_config);
+        robot::mujoco::SimRobot robot(spec, robot_config);
         const auto start = std::chrono::steady_clock::now();
         robot::plan_grasps(object, robot.world().T_world_object(1),
                            robot.state().T_world_base.translation(), grasping);
         plan_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                 .count());
-        true_pose.add(
-            robot::execute_grasp(robot, object, 1, robot.world().T_world_object(1), grasping), why);
+        true_pose.add(robot::mujoco::execute_grasp(robot, object, 1,
+                                                   robot.world().T_world_object(1), grasping),
+                      why);
       }
-      robot::SimRobot robot(spec, robot_config);
+      robot::mujoco::SimRobot robot(spec, robot_config);
       const Eigen::Isometry3d T_true = robot.world().T_world_object(1);
       const Eigen::Vector3d centre =
           object.shape == scenes::ShapeKind::mesh
               ? Eigen::Vector3d(T_true * scenes::collision_geometry(object).mass.centre)
               : T_true.translation();
-      const Eigen::Isometry3d T_estimate = robot::validation_offset(spread, seed, centre) * T_true;
-      offset_pose.add(robot::execute_grasp(robot, object, 1, T_estimate, grasping), why);
+      const Eigen::Isometry3d T_estimate =
+          robot::mujoco::validation_offset(spread, seed, centre) * T_true;
+      offset_pose.add(robot::mujoco::execute_grasp(robot, object, 1, T_estimate, grasping), why);
     }
     std::sort(plan_ms.begin(), plan_ms.end());
     char plan[32];

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     const scenes::ObjectCatalog catalog = experiments::config::load_catalog(config.render);
     const std::unique_ptr<robot::Robot> robot =
         experiments::loop::make_robot("sim", config, catalog);
-    auto& backend = dynamic_cast<robot::SimBackend&>(*robot);
+    auto& backend = dynamic_cast<robot::mujoco::SimBackend&>(*robot);
     const double adds_threshold = 0.01;
 
     Tally before;
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
           const double seen =
               static_cast<double>(std::count(seg.begin(), seg.end(), info.object_id));
           const sim::LabeledView clear = backend.sim_robot().world().render_camera(
-              robot::kPandaWristCamera, source->last_frame()->K.width,
+              robot::mujoco::kPandaWristCamera, source->last_frame()->K.width,
               source->last_frame()->K.height, false, false);
           const double all = static_cast<double>(clear.pixels_of(info.object_id));
           if (all > 0.0) visible = seen / all;

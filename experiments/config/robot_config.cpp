@@ -32,7 +32,7 @@ void read_names(YamlReader& r, const std::string& key, std::array<std::string, N
   for (std::size_t k = 0; k < N; ++k) names[k] = r.convert<std::string>(list[k], key);
 }
 
-void read_joints(YamlReader& r, const std::string& key, robot::JointVector& q) {
+void read_joints(YamlReader& r, const std::string& key, robot::kinematics::JointVector& q) {
   if (!r.has(key)) return;
   const YAML::Node list = r.take(key);
   if (!list.IsSequence() || list.size() != 7) r.fail(key, "must be a list of 7 numbers");
@@ -40,7 +40,7 @@ void read_joints(YamlReader& r, const std::string& key, robot::JointVector& q) {
   if (!q.allFinite()) r.fail(key, "must be finite");
 }
 
-void read_arm(YamlReader r, robot::ExternalArm& a) {
+void read_arm(YamlReader r, robot::mujoco::ExternalArm& a) {
   r.read("mjcf", a.mjcf)
       .read("tcp_site", a.tcp_site)
       .read("wrist_camera", a.wrist_camera)
@@ -137,8 +137,8 @@ void read_robot_section(YamlReader r, RobotSettings& s) {
   s.remote.safety = s.safety;
 }
 
-robot::SimRobotConfig sim_robot_config(const RobotSettings& settings) {
-  robot::SimRobotConfig config;
+robot::mujoco::SimRobotConfig sim_robot_config(const RobotSettings& settings) {
+  robot::mujoco::SimRobotConfig config;
   config.safety = settings.safety;
   config.external = settings.arm;
   config.mount.max_opening = settings.hand_opening;
@@ -151,8 +151,8 @@ robot::GraspConfig grasp_config(const RobotSettings& settings) {
   return config;
 }
 
-robot::GraspValidationConfig grasp_validation_config(const RobotSettings& settings) {
-  robot::GraspValidationConfig config;
+robot::mujoco::GraspValidationConfig grasp_validation_config(const RobotSettings& settings) {
+  robot::mujoco::GraspValidationConfig config;
   config.cache_dir = settings.grasp_cache_dir;
   return config;
 }
@@ -188,13 +188,13 @@ std::string to_yaml(const RobotSettings& s) {
     os << "]\n";
   }
   if (!s.arm.mjcf.empty()) {
-    const robot::ExternalArm& a = s.arm;
+    const robot::mujoco::ExternalArm& a = s.arm;
     const auto list = [&](const auto& items) {
       std::string text = "[";
       for (std::size_t k = 0; k < items.size(); ++k) text += (k ? ", " : "") + items[k];
       return text + "]";
     };
-    const auto joints = [&](const robot::JointVector& q) {
+    const auto joints = [&](const robot::kinematics::JointVector& q) {
       std::ostringstream t;
       t.precision(10);
       t << "[";

@@ -15,11 +15,12 @@ namespace posetriage::experiments::config {
 /// robot server.
 struct RobotSettings {
   robot::SafetyLimits safety;
-  robot::ExternalArm arm;  ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
+  robot::mujoco::ExternalArm
+      arm;  ///< `robot.arm`: an arm from an MJCF file (mjcf empty: the built-in one)
   /// `robot.hand.max_opening`: m between the built-in hand's jaws fully open (the Panda hand's
   /// 0.08; wider for a hand like a 2F-140). The grasp planner takes it, or `robot.arm.max_opening`
   /// with an external arm; on the remote backend it must be the real gripper's.
-  double hand_opening = robot::kPandaMaxOpening;
+  double hand_opening = robot::mujoco::kPandaMaxOpening;
   robot::RemoteConfig remote;  ///< its `safety` is a copy of the one above
   /// `robot.task`: what to pick where, for a backend that cannot build scenes (a real robot
   /// behind the robot server answers `prepare` with UNSUPPORTED): the object, its region on the
@@ -37,13 +38,13 @@ class YamlReader;
 void read_robot_section(YamlReader r, RobotSettings& settings);
 
 /// The simulated arm's settings under these limits.
-robot::SimRobotConfig sim_robot_config(const RobotSettings& settings);
+robot::mujoco::SimRobotConfig sim_robot_config(const RobotSettings& settings);
 
 /// How grasps are planned and executed for this robot: the widest grasp follows its hand.
 robot::GraspConfig grasp_config(const RobotSettings& settings);
 
 /// How this robot's grasp sets are validated (its cache folder included).
-robot::GraspValidationConfig grasp_validation_config(const RobotSettings& settings);
+robot::mujoco::GraspValidationConfig grasp_validation_config(const RobotSettings& settings);
 
 /// The section as YAML text (indented under `robot:`).
 std::string to_yaml(const RobotSettings& settings);

@@ -41,6 +41,7 @@
 #include "experiments/loop/robot_setup.hpp"
 #include "experiments/revision.hpp"
 #include "robot/grasp.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/renderer.hpp"
 #include "sim/sample.hpp"
@@ -231,10 +232,11 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     // The same objects at their settled poses, with the arm beside the table (occluders have
     // no contacts and stay out), picked with the plain-ICP estimate.
     loop::use_validated_grasps(*model.bop.spec, config_.robot);
-    robot::SimRobot arm(robot::settled_scene(s), config::sim_robot_config(config_.robot), 0.2);
+    robot::mujoco::SimRobot arm(robot::mujoco::settled_scene(s),
+                                config::sim_robot_config(config_.robot), 0.2);
     const robot::GraspResult g =
-        robot::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model,
-                             config::grasp_config(config_.robot));
+        robot::mujoco::execute_grasp(arm, *model.bop.spec, 1, s.T_world_cam * icp.T_scene_model,
+                                     config::grasp_config(config_.robot));
     grasp_outcome = static_cast<std::int8_t>(g.outcome);
     grasp_lift = g.lift;
     lap(timing_.grasp);

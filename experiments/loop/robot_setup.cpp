@@ -21,10 +21,10 @@ void use_validated_grasps(const scenes::ObjectSpec& object, const config::RobotS
                           settings.grasp_cache_dir + "|" + settings.arm.mjcf;
   const std::lock_guard<std::mutex> lock(mutex);
   if (done.count(key) != 0) return;
-  const robot::GraspSet set =
-      robot::validated_grasps(object, grasping, config::sim_robot_config(settings),
-                              config::grasp_validation_config(settings));
-  robot::use_grasps(object, grasping.max_opening - 0.01, robot::planner_grasps(set));
+  const robot::mujoco::GraspSet set =
+      robot::mujoco::validated_grasps(object, grasping, config::sim_robot_config(settings),
+                                      config::grasp_validation_config(settings));
+  robot::use_grasps(object, grasping.max_opening - 0.01, robot::mujoco::planner_grasps(set));
   done.insert(key);
 }
 
@@ -32,8 +32,8 @@ std::unique_ptr<robot::Robot> make_robot(const std::string& backend,
                                          const config::SceneConfig& config,
                                          const scenes::ObjectCatalog& catalog) {
   if (backend == "sim") {
-    return std::make_unique<robot::SimBackend>(catalog, config.render.sample,
-                                               config::sim_robot_config(config.robot));
+    return std::make_unique<robot::mujoco::SimBackend>(catalog, config.render.sample,
+                                                       config::sim_robot_config(config.robot));
   }
   if (backend == "remote") return std::make_unique<robot::RemoteRobot>(config.robot.remote);
   throw core::InputError("--backend", "must be sim or remote, got '" + backend + "'");

@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace posetriage::robot {
+namespace posetriage::robot::kinematics {
 
 /// Joint angles of a 7-DoF arm, rad.
 using JointVector = Eigen::Matrix<double, 7, 1>;
@@ -25,4 +25,4 @@ class ArmKinematics {
   JointVector clamp(const JointVector& q) const { return q.cwiseMax(lower()).cwiseMin(upper()); }
 };
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::kinematics

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-namespace posetriage::robot {
+namespace posetriage::robot::kinematics {
 
 namespace {
 
@@ -116,4 +116,4 @@ IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp,
   return best;
 }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::kinematics

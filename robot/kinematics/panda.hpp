@@ -7,7 +7,7 @@
 
 #include "robot/kinematics/arm_kinematics.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::kinematics {
 
 /// The Franka Panda's kinematics (modified Denavit-Hartenberg, Craig's convention: each link is
 /// RotX(alpha) TransX(a) RotZ(q) TransZ(d)), its joint limits, and the tool centre point of a
@@ -76,4 +76,4 @@ struct IkResult {
 IkResult solve_ik(const ArmKinematics& arm, const Eigen::Isometry3d& T_base_tcp,
                   const JointVector& q_start, const IkConfig& config = {});
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::kinematics

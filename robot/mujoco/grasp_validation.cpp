@@ -15,7 +15,7 @@
 #include "scenes/collision_parts.hpp"
 #include "sim/scene_generator.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 namespace {
 
@@ -283,4 +283,4 @@ GraspSet validated_grasps(const scenes::ObjectSpec& object, const GraspConfig& g
   return set;
 }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

@@ -16,7 +16,7 @@
 #include "robot/mujoco/sim_robot.hpp"
 #include "scenes/object_spec.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 /// How grasp candidates are validated.
 struct GraspValidationConfig {
@@ -71,4 +71,4 @@ std::vector<Grasp> planner_grasps(const GraspSet& set);
 Eigen::Isometry3d validation_offset(const GraspValidationConfig& config, int k,
                                     const Eigen::Vector3d& centre);
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

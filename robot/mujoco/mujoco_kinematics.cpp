@@ -6,7 +6,7 @@
 
 #include "core/error.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 namespace {
 
@@ -20,7 +20,8 @@ Eigen::Isometry3d pose_of(const mjtNum* pos, const mjtNum* mat) {
 }  // namespace
 
 MujocoKinematics::MujocoKinematics(const mjModel* model, const std::array<int, 7>& joints,
-                                   int tcp_site, int base_body, const JointVector& max_speed)
+                                   int tcp_site, int base_body,
+                                   const kinematics::JointVector& max_speed)
     : model_(model),
       data_(mj_makeData(model)),
       site_(tcp_site),
@@ -44,18 +45,18 @@ MujocoKinematics::MujocoKinematics(const mjModel* model, const std::array<int, 7
 
 MujocoKinematics::~MujocoKinematics() { mj_deleteData(data_); }
 
-void MujocoKinematics::pose(const JointVector& q) const {
+void MujocoKinematics::pose(const kinematics::JointVector& q) const {
   for (int i = 0; i < 7; ++i) data_->qpos[qpos_[static_cast<std::size_t>(i)]] = q[i];
   mj_kinematics(model_, data_);
 }
 
-Eigen::Isometry3d MujocoKinematics::forward(const JointVector& q) const {
+Eigen::Isometry3d MujocoKinematics::forward(const kinematics::JointVector& q) const {
   pose(q);
   return T_world_base_.inverse() *
          pose_of(data_->site_xpos + 3 * site_, data_->site_xmat + 9 * site_);
 }
 
-Eigen::Matrix<double, 6, 7> MujocoKinematics::jacobian(const JointVector& q) const {
+Eigen::Matrix<double, 6, 7> MujocoKinematics::jacobian(const kinematics::JointVector& q) const {
   pose(q);
   mj_comPos(model_, data_);
   std::vector<mjtNum> jp(3 * static_cast<std::size_t>(model_->nv)), jr(jp.size());
@@ -73,4 +74,4 @@ Eigen::Matrix<double, 6, 7> MujocoKinematics::jacobian(const JointVector& q) con
   return J;
 }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

@@ -4,7 +4,7 @@
 
 #include "scenes/scene_spec.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 namespace {
 
@@ -17,7 +17,7 @@ constexpr const char* kArmContacts = " contype=\"2\" conaffinity=\"1\"";
 // The fixed part of modified-DH link i in its parent's frame: RotX(alpha) Trans(a, 0, d) (the
 // translation along z commutes with the joint's turn about z).
 Eigen::Isometry3d link_offset(int i) {
-  const auto& dh = PandaKinematics::kDh[static_cast<std::size_t>(i)];
+  const auto& dh = kinematics::PandaKinematics::kDh[static_cast<std::size_t>(i)];
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.rotate(Eigen::AngleAxisd(dh[2], Eigen::Vector3d::UnitX()));
   T.translate(Eigen::Vector3d(dh[0], 0.0, dh[1]));
@@ -28,7 +28,7 @@ Eigen::Isometry3d link_offset(int i) {
 
 std::string panda_joint_name(int joint) { return "panda_joint" + std::to_string(joint + 1); }
 
-PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics) {
+PandaMjcf panda_mjcf(const PandaMount& mount, const kinematics::PandaKinematics& kinematics) {
   std::ostringstream b, a;
   const std::string link_rgba = "0.92 0.92 0.95 1";
   b << "    <body name=\"panda_base\" pos=\"" << vec(mount.T_world_base.translation())
@@ -46,12 +46,13 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
       << "\" diaginertia=\"0.01 0.01 0.01\"/>\n";
     b << indent << "<joint name=\"" << panda_joint_name(i)
       << "\" type=\"hinge\" axis=\"0 0 1\" range=\""
-      << PandaKinematics::kLower[static_cast<std::size_t>(i)] << " "
-      << PandaKinematics::kUpper[static_cast<std::size_t>(i)] << "\" limited=\"true\" damping=\""
-      << (i < 4 ? 80 : 30) << "\" armature=\"0.1\"/>\n";
+      << kinematics::PandaKinematics::kLower[static_cast<std::size_t>(i)] << " "
+      << kinematics::PandaKinematics::kUpper[static_cast<std::size_t>(i)]
+      << "\" limited=\"true\" damping=\"" << (i < 4 ? 80 : 30) << "\" armature=\"0.1\"/>\n";
     // A capsule from this joint to the next joint (or the flange).
-    const Eigen::Vector3d next =
-        i < 6 ? link_offset(i + 1).translation() : Eigen::Vector3d(0, 0, PandaKinematics::kFlange);
+    const Eigen::Vector3d next = i < 6
+                                     ? link_offset(i + 1).translation()
+                                     : Eigen::Vector3d(0, 0, kinematics::PandaKinematics::kFlange);
     if (next.norm() > 1e-6) {
       b << indent << "<geom type=\"capsule\" fromto=\"0 0 0 " << vec(next) << "\" size=\""
         << (i < 4 ? 0.055 : 0.045) << "\" rgba=\"" << link_rgba << "\"" << kArmContacts << "/>\n";
@@ -59,7 +60,7 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
   }
   // The hand on the flange, turned -45 deg; fingers slide along its y axis.
   Eigen::Isometry3d hand = Eigen::Isometry3d::Identity();
-  hand.translate(Eigen::Vector3d(0, 0, PandaKinematics::kFlange));
+  hand.translate(Eigen::Vector3d(0, 0, kinematics::PandaKinematics::kFlange));
   hand.rotate(Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ()));
   const double finger_length = 0.05, palm = kinematics.tcp_offset - finger_length + 0.01;
   b << indent << "<body name=\"panda_hand\" pos=\"" << vec(hand.translation()) << "\" quat=\""
@@ -106,8 +107,9 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
   for (int i = 0; i < 7; ++i) {
     a << "    <position name=\"" << panda_joint_name(i) << "_servo\" joint=\""
       << panda_joint_name(i) << "\" kp=\"" << (i < 4 ? 3000 : 1000) << "\" ctrlrange=\""
-      << PandaKinematics::kLower[static_cast<std::size_t>(i)] << " "
-      << PandaKinematics::kUpper[static_cast<std::size_t>(i)] << "\" ctrllimited=\"true\"/>\n";
+      << kinematics::PandaKinematics::kLower[static_cast<std::size_t>(i)] << " "
+      << kinematics::PandaKinematics::kUpper[static_cast<std::size_t>(i)]
+      << "\" ctrllimited=\"true\"/>\n";
   }
   for (const char* name : {kPandaLeftFinger, kPandaRightFinger}) {
     a << "    <motor name=\"" << name << "_force\" joint=\"" << name
@@ -118,9 +120,9 @@ PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics)
 }
 
 std::string panda_mjcf_document(const PandaMount& mount) {
-  const PandaMjcf arm = panda_mjcf(mount, PandaKinematics{});
+  const PandaMjcf arm = panda_mjcf(mount, kinematics::PandaKinematics{});
   return "<mujoco model=\"posetriage_panda\">\n  <worldbody>\n" + arm.bodies +
          "  </worldbody>\n  <actuator>\n" + arm.actuators + "  </actuator>\n</mujoco>\n";
 }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

@@ -5,7 +5,7 @@
 
 #include "robot/kinematics/panda.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 inline constexpr double kPandaMaxOpening = 0.08;  ///< m, the Panda hand's jaws fully open
 
@@ -26,7 +26,7 @@ struct PandaMjcf {
   std::string bodies;     ///< for <worldbody>
   std::string actuators;  ///< for <actuator>
 };
-PandaMjcf panda_mjcf(const PandaMount& mount, const PandaKinematics& kinematics);
+PandaMjcf panda_mjcf(const PandaMount& mount, const kinematics::PandaKinematics& kinematics);
 /// The same arm as a whole <mujoco> document: a template for an external arm file
 /// (SimRobotConfig::external).
 std::string panda_mjcf_document(const PandaMount& mount);
@@ -39,4 +39,4 @@ inline constexpr const char* kPandaLeftFinger = "panda_finger_left";
 inline constexpr const char* kPandaRightFinger = "panda_finger_right";
 inline constexpr double kPandaMaxGripForce = 70.0;  ///< N
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

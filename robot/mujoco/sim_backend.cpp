@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "robot/grasp.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 Frame sample_frame(const sim::Sample& s) {
   Frame f;
@@ -47,7 +47,7 @@ SceneInfo SimRobotView::prepare(const SceneRequest&) {
 GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
                           const Eigen::Isometry3d& T_world_object, const GraspConfig& config) {
   SimRobotView view(robot);
-  return execute_grasp(static_cast<Robot&>(view), object, object_id, T_world_object, config);
+  return robot::execute_grasp(static_cast<Robot&>(view), object, object_id, T_world_object, config);
 }
 
 class SimBackend::SceneCamera : public Sensor {
@@ -123,4 +123,4 @@ Arm& SimBackend::arm() { return sim_robot(); }
 Gripper& SimBackend::gripper() { return sim_robot(); }
 const Truth* SimBackend::truth() const { return &truth_; }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

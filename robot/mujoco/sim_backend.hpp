@@ -3,12 +3,13 @@
 #include <memory>
 #include <optional>
 
+#include "robot/grasp.hpp"
 #include "robot/interfaces.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "scenes/object_spec.hpp"
 #include "sim/sample.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 /// The camera image of a simulated sample as its scene camera delivers it: the sensor's depth,
 /// the organised cloud (which carries the noise case's sideways displacements), RGB, labels.
@@ -84,4 +85,8 @@ class SimBackend : public Robot {
   TruthLink truth_{*this};
 };
 
-}  // namespace posetriage::robot
+/// execute_grasp (robot/grasp.hpp) on a simulated arm built for a given scene.
+GraspResult execute_grasp(SimRobot& robot, const scenes::ObjectSpec& object, int object_id,
+                          const Eigen::Isometry3d& T_world_object, const GraspConfig& config = {});
+
+}  // namespace posetriage::robot::mujoco

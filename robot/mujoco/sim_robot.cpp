@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "robot/mujoco/mujoco_kinematics.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 scenes::SceneSpec settled_scene(const sim::Sample& sample) {
   scenes::SceneSpec spec = sample.spec;
@@ -41,7 +41,7 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
     }
     spec.extra_top += "  <include file=\"" + file.filename().string() + "\"/>\n";
   } else {
-    const PandaMjcf arm = panda_mjcf(config_.mount, PandaKinematics{});
+    const PandaMjcf arm = panda_mjcf(config_.mount, kinematics::PandaKinematics{});
     spec.extra_bodies += arm.bodies;
     spec.extra_actuators += arm.actuators;
   }
@@ -80,7 +80,7 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
     kinematics_ = std::move(k);
   } else {
     T_world_base_ = config_.mount.T_world_base;
-    kinematics_ = std::make_unique<PandaKinematics>();
+    kinematics_ = std::make_unique<kinematics::PandaKinematics>();
   }
   // The arm's geoms: those of the base body and of every body below it.
   arm_geom_.assign(static_cast<std::size_t>(m->ngeom), false);
@@ -106,8 +106,8 @@ SimRobot::SimRobot(scenes::SceneSpec spec, const SimRobotConfig& config, double 
   }
 }
 
-JointVector SimRobot::joints() const {
-  JointVector q;
+kinematics::JointVector SimRobot::joints() const {
+  kinematics::JointVector q;
   for (int i = 0; i < 7; ++i) q[i] = world_->data()->qpos[qpos_[i]];
   return q;
 }
@@ -214,23 +214,23 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
   double duration =
       std::max({distance / limits.max_linear_speed, angle / limits.max_angular_speed, 0.05});
   const Eigen::Quaterniond q0(start.linear()), q1(T_world_ee.linear());
-  std::vector<JointVector> plan;
+  std::vector<kinematics::JointVector> plan;
   for (int attempt = 0; attempt < 4; ++attempt) {
     const int waypoints = static_cast<int>(std::ceil(duration / config_.control_period));
     plan.clear();
-    JointVector seed = set_point_;
-    IkConfig ik = config_.ik;
+    kinematics::JointVector seed = set_point_;
+    kinematics::IkConfig ik = config_.ik;
     double worst = 0.0;  // largest joint speed over its limit
-    const JointVector max_speed = kinematics_->max_speed();
+    const kinematics::JointVector max_speed = kinematics_->max_speed();
     for (int w = 1; w <= waypoints; ++w) {
       const double t = static_cast<double>(w) / waypoints;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = q0.slerp(t, q1).toRotationMatrix();
       T.translation() = (1.0 - t) * start.translation() + t * T_world_ee.translation();
       ik.restarts = w == waypoints ? config_.ik.restarts : 0;
-      const IkResult r = solve_ik(*kinematics_, T_base_world * T, seed, ik);
+      const kinematics::IkResult r = kinematics::solve_ik(*kinematics_, T_base_world * T, seed, ik);
       // A continuous line: no waypoint may jump far in joint space from the previous one.
-      if (r.status != IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
+      if (r.status != kinematics::IkStatus::reached || (r.q - seed).cwiseAbs().maxCoeff() > 0.5) {
         result.status = MotionStatus::unreachable;
         result.message = "no joint path along the straight line (waypoint " + std::to_string(w) +
                          " of " + std::to_string(waypoints) + ", " +
@@ -258,7 +258,7 @@ MotionResult SimRobot::move_to(const Eigen::Isometry3d& T_world_ee, const Motion
     return result;
   }
   // Execute: one set-point per control period; a contact of the arm with the world stops it.
-  for (const JointVector& q : plan) {
+  for (const kinematics::JointVector& q : plan) {
     set_point_ = q;
     step(config_.control_period);
     result.duration += config_.control_period;
@@ -312,4 +312,4 @@ Frame SimRobot::capture_wrist(int width, int height) {
   return f;
 }
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

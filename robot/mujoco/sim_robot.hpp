@@ -13,7 +13,7 @@
 #include "sim/sample.hpp"
 #include "sim/world.hpp"
 
-namespace posetriage::robot {
+namespace posetriage::robot::mujoco {
 
 /// A simulated sample's scene for the arm: its objects at the poses they settled in, without the
 /// occluder boards (they have no contacts).
@@ -39,10 +39,11 @@ struct ExternalArm {
   std::string tcp_site = kPandaTcpSite;
   std::string wrist_camera = kPandaWristCamera;
   std::string base_body = "panda_base";
-  JointVector ready =
-      (JointVector() << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4).finished();
-  JointVector max_speed = PandaKinematics{}.max_speed();  ///< rad/s
-  double max_opening = kPandaMaxOpening;                  ///< m
+  kinematics::JointVector ready =
+      (kinematics::JointVector() << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4)
+          .finished();
+  kinematics::JointVector max_speed = kinematics::PandaKinematics{}.max_speed();  ///< rad/s
+  double max_opening = kPandaMaxOpening;                                          ///< m
 };
 
 /// Settings of the simulated robot.
@@ -56,7 +57,7 @@ struct SimRobotConfig {
   double control_period = 0.01;      ///< s between servo set-points along a straight line
   double settle_after_motion = 0.3;  ///< s the servos get to converge at the end of a motion
   double gripper_time = 0.6;         ///< s an open or close takes
-  IkConfig ik;
+  kinematics::IkConfig ik;
   SafetyLimits safety;
   ExternalArm external;  ///< used when external.mjcf names a file
 };
@@ -88,7 +89,7 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   Frame capture() override { return capture_wrist(640, 480); }
 
   sim::SimWorld& world() { return *world_; }
-  const ArmKinematics& kinematics() const { return *kinematics_; }
+  const kinematics::ArmKinematics& kinematics() const { return *kinematics_; }
   const Eigen::Isometry3d& T_world_base() const { return T_world_base_; }
 
  private:
@@ -98,12 +99,12 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   static constexpr int kTouchSteps = 10;  ///< a touch counts this many steps (20 ms)
   /// "" or a description of the first arm-world contact; `where` gets its point (world).
   std::string arm_contact(Eigen::Vector3d* where = nullptr) const;
-  JointVector joints() const;
+  kinematics::JointVector joints() const;
   double jaw_width() const;
 
   SimRobotConfig config_;
   std::unique_ptr<sim::SimWorld> world_;
-  std::unique_ptr<ArmKinematics> kinematics_;
+  std::unique_ptr<kinematics::ArmKinematics> kinematics_;
   Eigen::Isometry3d T_world_base_ = Eigen::Isometry3d::Identity();
   std::string wrist_camera_;
   double max_opening_ = kPandaMaxOpening;
@@ -111,8 +112,8 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   std::vector<bool> arm_geom_;  // geoms of the arm's bodies (base and every descendant)
   // Steps since a pad last touched each body (index nbody: anything), counted in step().
   std::vector<int> touch_age_;
-  JointVector set_point_;
+  kinematics::JointVector set_point_;
   double finger_force_ = -10.0;  // N per finger, negative opens
 };
 
-}  // namespace posetriage::robot
+}  // namespace posetriage::robot::mujoco

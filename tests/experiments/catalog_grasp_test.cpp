@@ -14,6 +14,7 @@
 #include "experiments/loop/robot_setup.hpp"
 #include "robot/grasp.hpp"
 #include "robot/mujoco/grasp_validation.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
@@ -33,10 +34,10 @@ class CatalogGraspTest : public testing::MujocoTest {
     for (int seed = 0; seed < seeds; ++seed) {
       sim::SceneGeneratorConfig scene;
       scene.target = o.name;
-      robot::SimRobot robot(
+      robot::mujoco::SimRobot robot(
           sim::generate_scene(objects, scene, 23, static_cast<std::uint64_t>(seed)),
           config::sim_robot_config(settings));
-      const robot::GraspResult r = robot::execute_grasp(
+      const robot::GraspResult r = robot::mujoco::execute_grasp(
           robot, o, 1, robot.world().T_world_object(1), config::grasp_config(settings));
       if (r.outcome == robot::GraspOutcome::success) {
         ++successes;

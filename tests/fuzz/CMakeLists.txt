@@ -23,7 +23,7 @@ target_link_libraries(fuzz_pose_file PRIVATE posetriage_geometry yaml-cpp)
 posetriage_fuzz_target(fuzz_config config_fuzz.cpp ${CONFIG_DIR}/yaml_reader.cpp ${CONFIG_DIR}/pose_file.cpp
   ${CONFIG_DIR}/register_config.cpp ${CONFIG_DIR}/render_config.cpp ${CONFIG_DIR}/robot_config.cpp
   ${CONFIG_DIR}/grasp_file.cpp ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp)
-target_link_libraries(fuzz_config PRIVATE posetriage_robot_remote posetriage_sim posetriage_scenes yaml-cpp)
+target_link_libraries(fuzz_config PRIVATE posetriage_robot_remote posetriage_robot_mujoco posetriage_sim posetriage_scenes yaml-cpp)
 posetriage_fuzz_target(fuzz_catalog catalog_fuzz.cpp ${CONFIG_DIR}/yaml_reader.cpp ${CONFIG_DIR}/render_config.cpp
   ${CONFIG_DIR}/grasp_file.cpp ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp)
 target_link_libraries(fuzz_catalog PRIVATE posetriage_sim posetriage_scenes yaml-cpp)

@@ -10,6 +10,7 @@
 #include "robot/grasp.hpp"
 #include "robot/mujoco/mujoco_kinematics.hpp"
 #include "robot/mujoco/panda_mjcf.hpp"
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
@@ -22,9 +23,9 @@ namespace {
 // 10 cm further from the table than the built-in one, so nothing can come from the defaults.
 struct ExternalArmFile {
   ExternalArmFile() {
-    PandaMount mount;
+    mujoco::PandaMount mount;
     mount.T_world_base.translation() = Eigen::Vector3d(-0.6, 0.0, 0.0);
-    std::string xml = panda_mjcf_document(mount);
+    std::string xml = mujoco::panda_mjcf_document(mount);
     for (std::size_t at = xml.find("panda_"); at != std::string::npos;
          at = xml.find("panda_", at)) {
       xml.replace(at, 6, "ext_");
@@ -46,7 +47,7 @@ struct ExternalArmFile {
   }
   testing::TempDir dir;
   std::string path;
-  SimRobotConfig config;
+  mujoco::SimRobotConfig config;
 };
 
 scenes::ObjectSpec gelatin_box() {
@@ -70,16 +71,16 @@ class ExternalArmTest : public testing::MujocoTest {};
 
 TEST_F(ExternalArmTest, MujocoKinematicsAgreeWithTheDhModelOfTheSameArm) {
   ExternalArmFile file;
-  SimRobot robot(box_scene(0), file.config, 0.05);
-  const ArmKinematics& k = robot.kinematics();
-  EXPECT_NE(dynamic_cast<const MujocoKinematics*>(&k), nullptr);
+  mujoco::SimRobot robot(box_scene(0), file.config, 0.05);
+  const kinematics::ArmKinematics& k = robot.kinematics();
+  EXPECT_NE(dynamic_cast<const mujoco::MujocoKinematics*>(&k), nullptr);
   EXPECT_TRUE(robot.T_world_base().translation().isApprox(Eigen::Vector3d(-0.6, 0, 0), 1e-9));
-  const PandaKinematics dh;
+  const kinematics::PandaKinematics dh;
   EXPECT_TRUE(k.lower().isApprox(dh.lower(), 1e-6));
   EXPECT_TRUE(k.upper().isApprox(dh.upper(), 1e-6));
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 20; ++trial) {
-    JointVector q;
+    kinematics::JointVector q;
     for (int i = 0; i < 7; ++i)
       q[i] = std::uniform_real_distribution<double>(dh.lower()[i], dh.upper()[i])(rng);
     EXPECT_LT((k.forward(q).matrix() - dh.forward(q).matrix()).cwiseAbs().maxCoeff(), 1e-6)
@@ -91,13 +92,14 @@ TEST_F(ExternalArmTest, MujocoKinematicsAgreeWithTheDhModelOfTheSameArm) {
 TEST_F(ExternalArmTest, MovesAndGraspsLikeTheBuiltInArm) {
   ExternalArmFile file;
   for (const std::uint64_t seed : {0u, 1u}) {
-    SimRobot robot(box_scene(seed), file.config, 0.5);
+    mujoco::SimRobot robot(box_scene(seed), file.config, 0.5);
     Eigen::Isometry3d target = robot.state().T_world_ee;
     target.translation() += Eigen::Vector3d(0.05, 0.05, -0.1);
     const MotionResult m = robot.move_to(target, MotionLimits{});
     ASSERT_EQ(m.status, MotionStatus::reached) << m.message;
     EXPECT_LT((robot.state().T_world_ee.translation() - target.translation()).norm(), 0.001);
-    const GraspResult g = execute_grasp(robot, gelatin_box(), 1, robot.world().T_world_object(1));
+    const GraspResult g =
+        mujoco::execute_grasp(robot, gelatin_box(), 1, robot.world().T_world_object(1));
     EXPECT_EQ(g.outcome, GraspOutcome::success)
         << seed << ": " << to_string(g.outcome) << " " << g.message;
     EXPECT_FALSE(robot.capture().depth.depth.empty());
@@ -109,7 +111,7 @@ TEST_F(ExternalArmTest, MovesAndGraspsLikeTheBuiltInArm) {
 TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
   ExternalArmFile file;
   file.config.safety.workspace.max().x() = 1.5;  // let the arm be asked beyond its reach
-  SimRobot robot(box_scene(0), file.config, 0.05);
+  mujoco::SimRobot robot(box_scene(0), file.config, 0.05);
   Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
   down.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   int reached = 0, unreachable = 0;
@@ -118,7 +120,7 @@ TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
         Eigen::Vector3d(1.2, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.2)}) {
     Eigen::Isometry3d target = down;
     target.translation() = p;
-    const JointVector before = robot.state().q;
+    const kinematics::JointVector before = robot.state().q;
     MotionLimits check;
     check.plan_only = true;
     const MotionResult planned = robot.move_to(target, check);
@@ -140,21 +142,21 @@ TEST_F(ExternalArmTest, PlanOnlyMotionsPredictTheMotionAndMoveNothing) {
 
 TEST_F(ExternalArmTest, MissingFilesAndNamesAreNamedInTheError) {
   ExternalArmFile file;
-  SimRobotConfig missing = file.config;
+  mujoco::SimRobotConfig missing = file.config;
   missing.external.mjcf = file.dir.file("nowhere.xml");
-  EXPECT_THROW(SimRobot(box_scene(0), missing, 0.0), core::InputError);
-  SimRobotConfig unnamed = file.config;
+  EXPECT_THROW(mujoco::SimRobot(box_scene(0), missing, 0.0), core::InputError);
+  mujoco::SimRobotConfig unnamed = file.config;
   unnamed.external.joints[3] = "elbow";
   try {
-    SimRobot robot(box_scene(0), unnamed, 0.0);
+    mujoco::SimRobot robot(box_scene(0), unnamed, 0.0);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("robot.arm.joints"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("elbow"), std::string::npos) << e.what();
   }
-  SimRobotConfig no_site = file.config;
+  mujoco::SimRobotConfig no_site = file.config;
   no_site.external.tcp_site = "panda_tcp";  // the built-in name: not in this file
-  EXPECT_THROW(SimRobot(box_scene(0), no_site, 0.0), core::InputError);
+  EXPECT_THROW(mujoco::SimRobot(box_scene(0), no_site, 0.0), core::InputError);
 }
 
 }  // namespace

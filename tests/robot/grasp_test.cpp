@@ -85,7 +85,8 @@ TEST_F(GraspTest, GroundTruthGraspsOfThePrimitivesSucceed) {
     for (int seed = 0; seed < kSeeds; ++seed) {
       sim::SceneGeneratorConfig config;
       config.target = o.name;
-      SimRobot robot(sim::generate_scene(objects, config, 11, static_cast<std::uint64_t>(seed)));
+      mujoco::SimRobot robot(
+          sim::generate_scene(objects, config, 11, static_cast<std::uint64_t>(seed)));
       const GraspResult r = execute_grasp(robot, o, 1, robot.world().T_world_object(1));
       successes[o.name] += r.outcome == GraspOutcome::success;
       EXPECT_EQ(r.outcome, GraspOutcome::success)
@@ -109,7 +110,8 @@ TEST_F(GraspTest, GroundTruthGraspsOfTheYcbMeshesSucceed) {
     for (int seed = 0; seed < kSeeds; ++seed) {
       sim::SceneGeneratorConfig config;
       config.target = o.name;
-      SimRobot robot(sim::generate_scene(objects, config, 11, static_cast<std::uint64_t>(seed)));
+      mujoco::SimRobot robot(
+          sim::generate_scene(objects, config, 11, static_cast<std::uint64_t>(seed)));
       const GraspResult r = execute_grasp(robot, o, 1, robot.world().T_world_object(1));
       successes += r.outcome == GraspOutcome::success;
       EXPECT_EQ(r.outcome, GraspOutcome::success)
@@ -137,7 +139,7 @@ TEST_F(GraspTest, AnUpsideDownEstimateOfASymmetricMeshIsStillGraspedFromAbove) {
     for (const Eigen::Vector3d& axis : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}) {
       sim::SceneGeneratorConfig config;
       config.target = name;
-      SimRobot robot(sim::generate_scene(objects, config, 11, 3));
+      mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 3));
       // Half a turn about a horizontal axis through the middle of the scan's box.
       const Eigen::Isometry3d flip = Eigen::Translation3d(centre) * Eigen::AngleAxisd(M_PI, axis) *
                                      Eigen::Translation3d(-centre);
@@ -254,7 +256,7 @@ TEST_F(GraspTest, AJawLandingOnTheObjectRecentresTheGrasp) {
     plain.recentre_attempts = 0;
     GraspResult results[2];
     for (int recentre = 0; recentre < 2; ++recentre) {
-      SimRobot robot(sim::generate_scene(objects, config, 11, 2));
+      mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 2));
       const Eigen::Isometry3d truth = robot.world().T_world_object(1);
       const GraspPlan plan = plan_grasps(can, truth, robot.state().T_world_base.translation());
       ASSERT_FALSE(plan.candidates.empty());
@@ -292,7 +294,7 @@ TEST_F(GraspTest, AHeldRodDoesNotTurnInTheJaws) {
   placed.T_world_object.translation() = Eigen::Vector3d(0.0, 0.0, 0.017 + 0.002);
   spec.objects.push_back(placed);
   for (const double along : {0.015, -0.015}) {
-    SimRobot robot(spec);
+    mujoco::SimRobot robot(spec);
     const Eigen::Isometry3d truth = robot.world().T_world_object(1);
     GraspCandidate c;
     c.T_world_tcp.setIdentity();
@@ -305,7 +307,7 @@ TEST_F(GraspTest, AHeldRodDoesNotTurnInTheJaws) {
     c.grasp.width = 0.034;
     GraspConfig config;
     config.hold = 2.0;
-    SimRobotView view(robot);
+    mujoco::SimRobotView view(robot);
     view.gripper().open();
     const std::optional<GraspResult> r = try_grasp(view, 1, c, truth, config);
     ASSERT_TRUE(r.has_value()) << along;
@@ -327,8 +329,8 @@ TEST_F(GraspTest, APlannedPickChoosesAReachablePreGraspAndMovesNothing) {
   const scenes::ObjectSpec& box = objects.find("cracker_box");
   sim::SceneGeneratorConfig config;
   config.target = box.name;
-  SimRobot robot(sim::generate_scene(objects, config, 11, 3));
-  SimRobotView view(robot);
+  mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 3));
+  mujoco::SimRobotView view(robot);
   const Eigen::Isometry3d truth = robot.world().T_world_object(1);
   const ArmState before = robot.state();
   const PickPlan pick = plan_pick(view, box, truth);
@@ -354,20 +356,21 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;
   config.target = "foam_brick";
-  SimRobot robot(sim::generate_scene(objects, config, 11, 0));
+  mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 0));
   for (const Eigen::Vector3d& p :
        {Eigen::Vector3d(0.1, 0.1, 0.3), Eigen::Vector3d(-0.1, -0.2, 0.25),
         Eigen::Vector3d(0.15, 0.0, 0.4)}) {
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     target.translation() = p;
-    const JointVector q_before = robot.state().q;
+    const kinematics::JointVector q_before = robot.state().q;
     const MotionResult m = robot.move_to(target, MotionLimits{});
     ASSERT_EQ(m.status, MotionStatus::reached) << m.message;
     // No joint was asked to move faster than its limit.
     for (int i = 0; i < 7; ++i) {
-      EXPECT_LE(std::abs(robot.state().q[i] - q_before[i]) / PandaKinematics::kMaxSpeed[i],
-                m.duration + 1e-9);
+      EXPECT_LE(
+          std::abs(robot.state().q[i] - q_before[i]) / kinematics::PandaKinematics::kMaxSpeed[i],
+          m.duration + 1e-9);
     }
     EXPECT_LT((robot.state().T_world_ee.translation() - p).norm(), 0.001);
     EXPECT_LT(
@@ -375,11 +378,11 @@ TEST_F(GraspTest, MotionsTrackStraightLinesAndRefuseWhatTheyCannotReach) {
         0.01745);
     EXPECT_GT(m.duration, 0.0);
   }
-  const JointVector before = robot.state().q;
+  const kinematics::JointVector before = robot.state().q;
   // Inside the workspace box but beyond the arm's reach from its base at x = -0.5.
-  SimRobotConfig wide;
+  mujoco::SimRobotConfig wide;
   wide.safety.workspace.max().x() = 1.5;
-  SimRobot roomy(sim::generate_scene(objects, config, 11, 0), wide);
+  mujoco::SimRobot roomy(sim::generate_scene(objects, config, 11, 0), wide);
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(1.2, 0.0, 0.3);
   const MotionResult m = roomy.move_to(far, MotionLimits{});
@@ -407,7 +410,7 @@ TEST_F(GraspTest, TheWristCameraSeesTheObjectFromAbove) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;
   config.target = "cracker_box";
-  SimRobot robot(sim::generate_scene(objects, config, 11, 2));
+  mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 2));
   Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
   above.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   above.translation() =
@@ -432,7 +435,7 @@ TEST_F(GraspTest, AWrongPoseFailsWithAReasonAndAWideCanHasNoGrasp) {
   const scenes::ObjectCatalog objects = catalog();
   sim::SceneGeneratorConfig config;
   config.target = "cracker_box";
-  SimRobot robot(sim::generate_scene(objects, config, 11, 1));
+  mujoco::SimRobot robot(sim::generate_scene(objects, config, 11, 1));
   // The estimate 7 cm beside the truth, across the jaws' closing direction.
   Eigen::Isometry3d estimate = robot.world().T_world_object(1);
   estimate.translation() += 0.07 * estimate.linear().col(0);
@@ -506,15 +509,17 @@ TEST(AntipodalGrasps, CloseAcrossOppositeFacesOfABoxAndKeepTheHandClear) {
 
 // The sampler's hand is the simulated one.
 TEST(AntipodalGrasps, HandGeometryIsTheSimulatedHand) {
-  const PandaKinematics kinematics;
-  const PandaMjcf arm = panda_mjcf(PandaMount{}, kinematics);
+  const kinematics::PandaKinematics kinematics;
+  const mujoco::PandaMjcf arm = mujoco::panda_mjcf(mujoco::PandaMount{}, kinematics);
   const std::string xml = "<mujoco><worldbody>\n" + arm.bodies + "</worldbody><actuator>\n" +
                           arm.actuators + "</actuator></mujoco>\n";
   const sim::ModelPtr model = sim::load_model(xml, {}, "hand test");
   const mjModel* m = model.get();
-  const int pad = mj_name2id(m, mjOBJ_GEOM, (std::string(kPandaLeftFinger) + "_pad").c_str());
+  const int pad =
+      mj_name2id(m, mjOBJ_GEOM, (std::string(mujoco::kPandaLeftFinger) + "_pad").c_str());
   const int palm = mj_name2id(m, mjOBJ_GEOM, "panda_palm");
-  const int finger = mj_name2id(m, mjOBJ_JOINT, (std::string(kPandaLeftFinger) + "_joint").c_str());
+  const int finger =
+      mj_name2id(m, mjOBJ_JOINT, (std::string(mujoco::kPandaLeftFinger) + "_joint").c_str());
   ASSERT_GE(pad, 0);
   ASSERT_GE(palm, 0);
   ASSERT_GE(finger, 0);

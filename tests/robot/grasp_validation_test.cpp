@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "robot/mujoco/sim_backend.hpp"
 #include "robot/mujoco/sim_robot.hpp"
 #include "sim/scene_generator.hpp"
 #include "tests/support/mujoco_test.hpp"
@@ -34,8 +35,8 @@ scenes::ObjectSpec cube_mesh(const testing::TempDir& dir, const std::string& nam
 }
 
 // A small validation: two candidates, one offset trial each.
-GraspValidationConfig quick() {
-  GraspValidationConfig c;
+mujoco::GraspValidationConfig quick() {
+  mujoco::GraspValidationConfig c;
   c.candidates = 2;
   c.enough = 1;
   c.offset_trials = 1;
@@ -52,7 +53,7 @@ void expect_same(const std::vector<Grasp>& a, const std::vector<Grasp>& b) {
   }
 }
 
-void expect_same(const GraspSet& a, const GraspSet& b) {
+void expect_same(const mujoco::GraspSet& a, const mujoco::GraspSet& b) {
   expect_same(a.grasps, b.grasps);
   expect_same(a.untested, b.untested);
 }
@@ -63,21 +64,21 @@ TEST_F(GraspValidationTest, SetIsDeterministicAndCached) {
   testing::TempDir dir;
   const scenes::ObjectSpec cube = cube_mesh(dir, "cube5", 0.05, 0.1);
   const GraspConfig grasping;
-  const SimRobotConfig robot;
-  const GraspSet memory = validated_grasps(cube, grasping, robot, quick());
+  const mujoco::SimRobotConfig robot;
+  const mujoco::GraspSet memory = mujoco::validated_grasps(cube, grasping, robot, quick());
   ASSERT_FALSE(memory.grasps.empty()) << "no grasp of a 5 cm cube held in physics";
   EXPECT_GT(memory.grasps.front().robustness, 0.0);
   EXPECT_FALSE(memory.loaded);
   EXPECT_GT(memory.executed, 0);
 
-  GraspValidationConfig cached = quick();
+  mujoco::GraspValidationConfig cached = quick();
   cached.cache_dir = dir.file("cache");
-  const GraspSet written = validated_grasps(cube, grasping, robot, cached);
+  const mujoco::GraspSet written = mujoco::validated_grasps(cube, grasping, robot, cached);
   EXPECT_FALSE(written.loaded);
   ASSERT_TRUE(std::filesystem::is_regular_file(written.file)) << written.file;
   expect_same(memory, written);  // computed twice: the same set
 
-  const GraspSet loaded = validated_grasps(cube, grasping, robot, cached);
+  const mujoco::GraspSet loaded = mujoco::validated_grasps(cube, grasping, robot, cached);
   EXPECT_TRUE(loaded.loaded);
   EXPECT_EQ(loaded.executed, 0);
   EXPECT_EQ(loaded.file, written.file);
@@ -86,9 +87,9 @@ TEST_F(GraspValidationTest, SetIsDeterministicAndCached) {
   // Another hand is another key: not served from the first set's file.
   GraspConfig narrow = grasping;
   narrow.max_opening = 0.07;
-  GraspValidationConfig none = cached;
+  mujoco::GraspValidationConfig none = cached;
   none.candidates = 0;  // nothing executed: only the key is looked at
-  const GraspSet other = validated_grasps(cube, narrow, robot, none);
+  const mujoco::GraspSet other = mujoco::validated_grasps(cube, narrow, robot, none);
   EXPECT_FALSE(other.loaded);
   EXPECT_NE(other.file, written.file);
 }
@@ -100,13 +101,13 @@ TEST_F(GraspValidationTest, EveryRestingPoseHasGraspsFromAbove) {
   testing::TempDir dir;
   const scenes::ObjectSpec box = box_mesh(dir, "box356", Eigen::Vector3d(0.03, 0.05, 0.06), 0.08);
   const GraspConfig grasping;
-  const SimRobotConfig robot;
-  const GraspSet set = validated_grasps(box, grasping, robot, quick());
+  const mujoco::SimRobotConfig robot;
+  const mujoco::GraspSet set = mujoco::validated_grasps(box, grasping, robot, quick());
   EXPECT_EQ(set.rests, 6) << "a box has six faces to rest on";
   ASSERT_FALSE(set.grasps.empty());
   for (const Grasp& g : set.grasps) EXPECT_GT(g.robustness, 0.0);
   for (const Grasp& g : set.untested) EXPECT_EQ(g.robustness, 0.0);
-  const std::vector<Grasp> all = planner_grasps(set);
+  const std::vector<Grasp> all = mujoco::planner_grasps(set);
   ASSERT_EQ(all.size(), set.grasps.size() + set.untested.size());
   EXPECT_LE(static_cast<int>(all.size()), set.candidates + static_cast<int>(set.grasps.size()));
   // Lying on each face (turned about x and y): the best planned grasp is validated.
@@ -124,10 +125,10 @@ TEST_F(GraspValidationTest, EveryRestingPoseHasGraspsFromAbove) {
     }
   }
   // The cache keeps both lists.
-  GraspValidationConfig cached = quick();
+  mujoco::GraspValidationConfig cached = quick();
   cached.cache_dir = dir.file("cache");
-  validated_grasps(box, grasping, robot, cached);
-  const GraspSet loaded = validated_grasps(box, grasping, robot, cached);
+  mujoco::validated_grasps(box, grasping, robot, cached);
+  const mujoco::GraspSet loaded = mujoco::validated_grasps(box, grasping, robot, cached);
   ASSERT_TRUE(loaded.loaded);
   expect_same(set, loaded);
 }
@@ -138,14 +139,15 @@ TEST_F(GraspValidationTest, NoGraspFitsWithoutMoving) {
   scenes::ObjectCatalog catalog{{wide}};
   sim::SceneGeneratorConfig scene;
   scene.target = wide.name;
-  SimRobot robot(sim::generate_scene(catalog, scene, 3, 0));
-  const JointVector before = robot.state().q;
-  const GraspResult r = execute_grasp(robot, wide, 1, robot.world().T_world_object(1));
+  mujoco::SimRobot robot(sim::generate_scene(catalog, scene, 3, 0));
+  const kinematics::JointVector before = robot.state().q;
+  const GraspResult r = mujoco::execute_grasp(robot, wide, 1, robot.world().T_world_object(1));
   EXPECT_EQ(r.outcome, GraspOutcome::no_grasp);
   EXPECT_EQ(to_string(r.outcome), "no grasp fits");
   EXPECT_NE(r.message.find("cube12"), std::string::npos) << r.message;
   EXPECT_TRUE(robot.state().q.isApprox(before, 1e-9)) << "the arm moved";
-  const GraspSet set = validated_grasps(wide, GraspConfig{}, SimRobotConfig{}, quick());
+  const mujoco::GraspSet set =
+      mujoco::validated_grasps(wide, GraspConfig{}, mujoco::SimRobotConfig{}, quick());
   EXPECT_TRUE(set.grasps.empty());
   EXPECT_EQ(set.candidates, 0);
 }

@@ -38,7 +38,7 @@ struct Outcome {
   Eigen::Isometry3d T_world_cam_end = Eigen::Isometry3d::Identity();
 };
 
-Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner planner) {
+Outcome run_scene(mujoco::SimBackend& backend, std::uint64_t seed, mit::ViewPlanner planner) {
   Outcome out;
   const SceneInfo info = backend.prepare({"", "occlusion", seed});
   const std::vector<Eigen::Vector3d> model =
@@ -94,7 +94,7 @@ Outcome run_scene(SimBackend& backend, std::uint64_t seed, mit::ViewPlanner plan
 class RobotViewSourceTest : public testing::MujocoTest {};
 
 TEST_F(RobotViewSourceTest, ReachesTheAskedCameraPoseAndSkipsPosesItCannotReach) {
-  SimBackend backend(catalog(), sim::SampleConfig{});
+  mujoco::SimBackend backend(catalog(), sim::SampleConfig{});
   const SceneInfo info = backend.prepare({"", "none", 1});
   RobotViewSource source(backend);
   const Eigen::Vector3d target = info.T_world_object_truth.translation();
@@ -127,7 +127,7 @@ TEST_P(NextBestViewSim, TheWristCameraSeesMoreOfTheTargetAndIcpLandsWithinOneCen
   // Hypotheses of the near protocol: the mitigation from priors 3-5 cm off is issue 20's.
   sim::SampleConfig config;
   config.cases.hypothesis = sim::near_hypothesis_offsets();
-  SimBackend backend(catalog(), config);
+  mujoco::SimBackend backend(catalog(), config);
   int within = 0, plain_within = 0;
   const std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5, 6};
   for (std::uint64_t seed : seeds) {

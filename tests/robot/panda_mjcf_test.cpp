@@ -17,30 +17,30 @@ namespace {
 class PandaMjcfTest : public testing::MujocoTest {};
 
 TEST_F(PandaMjcfTest, MujocoForwardKinematicsMatchesTheDhTable) {
-  PandaMount mount;
+  mujoco::PandaMount mount;
   mount.T_world_base.translation() = Eigen::Vector3d(-0.5, 0.1, 0.0);
   mount.T_world_base.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
-  const PandaKinematics kinematics;
-  const PandaMjcf arm = panda_mjcf(mount, kinematics);
+  const kinematics::PandaKinematics kinematics;
+  const mujoco::PandaMjcf arm = mujoco::panda_mjcf(mount, kinematics);
   const std::string xml = "<mujoco><compiler angle=\"radian\"/><worldbody>\n" + arm.bodies +
                           "</worldbody><actuator>\n" + arm.actuators + "</actuator></mujoco>\n";
   const sim::ModelPtr model = sim::load_model(xml, {}, "panda test");
   const sim::DataPtr data = sim::make_data(model.get());
   EXPECT_EQ(model->nu, 9);
   EXPECT_EQ(model->njnt, 9);
-  const int tcp = mj_name2id(model.get(), mjOBJ_SITE, kPandaTcpSite);
+  const int tcp = mj_name2id(model.get(), mjOBJ_SITE, mujoco::kPandaTcpSite);
   ASSERT_GE(tcp, 0);
-  ASSERT_GE(mj_name2id(model.get(), mjOBJ_CAMERA, kPandaWristCamera), 0);
+  ASSERT_GE(mj_name2id(model.get(), mjOBJ_CAMERA, mujoco::kPandaWristCamera), 0);
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 50; ++trial) {
-    JointVector q;
+    kinematics::JointVector q;
     for (int i = 0; i < 7; ++i) {
-      const int j = mj_name2id(model.get(), mjOBJ_JOINT, panda_joint_name(i).c_str());
+      const int j = mj_name2id(model.get(), mjOBJ_JOINT, mujoco::panda_joint_name(i).c_str());
       ASSERT_GE(j, 0);
-      EXPECT_DOUBLE_EQ(model->jnt_range[2 * j], PandaKinematics::kLower[i]);
-      EXPECT_DOUBLE_EQ(model->jnt_range[2 * j + 1], PandaKinematics::kUpper[i]);
-      std::uniform_real_distribution<double> u(PandaKinematics::kLower[i],
-                                               PandaKinematics::kUpper[i]);
+      EXPECT_DOUBLE_EQ(model->jnt_range[2 * j], kinematics::PandaKinematics::kLower[i]);
+      EXPECT_DOUBLE_EQ(model->jnt_range[2 * j + 1], kinematics::PandaKinematics::kUpper[i]);
+      std::uniform_real_distribution<double> u(kinematics::PandaKinematics::kLower[i],
+                                               kinematics::PandaKinematics::kUpper[i]);
       q[i] = u(rng);
       data->qpos[model->jnt_qposadr[j]] = q[i];
     }

@@ -190,10 +190,10 @@ TEST(RobotServerSim, TruthQueriesForUnknownObjectsAreMalformed) {
   box.shape = scenes::ShapeKind::box;
   box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
   box.mass = 0.411;
-  SimRobot sim_robot(
+  mujoco::SimRobot sim_robot(
       sim::generate_scene(scenes::ObjectCatalog{{box}}, sim::SceneGeneratorConfig{}, 11, 1), {},
       0.05);
-  SimRobotView view(sim_robot);
+  mujoco::SimRobotView view(sim_robot);
   ServerConfig config;
   config.bind = "inproc://truth";
   RobotServer server(view, config);
