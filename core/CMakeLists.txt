@@ -1,6 +1,6 @@
 # One library per folder, namespace posetriage::core::<folder>; each depends only on those above it:
-#   core (errors, error cases) <- geometry <- io, metrics <- registration <- learning, mitigation
-#   <- pipeline.
+#   core (errors, error cases) <- geometry <- io, metrics, registration;  core <- learning;
+#   metrics, registration <- mitigation <- pipeline.
 
 # The program's error types and the error cases (namespace posetriage::core).
 add_library(posetriage_core

@@ -3,7 +3,8 @@ file(READ ${PROJECT_SOURCE_DIR}/scenes/objects.yaml POSETRIAGE_CATALOG_TEXT)
 configure_file(config/builtin_catalog.cpp.in ${PROJECT_BINARY_DIR}/generated/experiments/builtin_catalog.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/objects.yaml)
 
-# One library per folder, each depending only on those before it:
+# One library and namespace (posetriage::experiments::<folder>) per folder, each depending only on
+# those before it:
 #   io <- config <- loop <- dataset <- training, bop;  loop <- benchmark;  all <- commands.
 
 # The program's files and displays: PNG, plots, digests, output folders, progress.
