@@ -5,8 +5,6 @@
 #include <cassert>
 #include <cmath>
 
-#include "core/error.hpp"
-
 namespace posetriage::core::geometry {
 
 double TriangleMesh::area() const {

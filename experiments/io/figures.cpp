@@ -19,10 +19,10 @@ using plot_detail::fill;
 using plot_detail::Pen;
 using plot_detail::Rgb;
 
-constexpr Rgb kWhite = {255, 255, 255};
-constexpr Rgb kInk = {20, 20, 20};
-constexpr Rgb kText = {50, 50, 50};
-constexpr Rgb kGrid = {225, 225, 225};
+using plot_detail::kGrid;
+using plot_detail::kInk;
+using plot_detail::kText;
+using plot_detail::kWhite;
 constexpr int kPad = 8;
 constexpr double kTextPx = 12, kTitlePx = 14;
 constexpr int kMinSide = 120, kMaxSide = 32767;
@@ -149,6 +149,7 @@ void draw_confusion(cairo_t* cr, const ConfusionFigure& figure, const ConfusionP
 // ---- curves --------------------------------------------------------------------------------
 
 struct PanelPlan {
+  int left = 0;  // the panel's first column (its y label is drawn from there)
   std::string title, y_label;
   std::vector<std::string> legend;
   std::vector<double> ticks;
@@ -228,8 +229,8 @@ LinePlan plan_lines(const LineFigure& figure, int width, int height) {
     }
     double tick_w = 0;
     for (const auto& l : pp.tick_labels) tick_w = std::max(tick_w, pen.advance(l));
-    const int x0 = kPad + static_cast<int>(p) * panel_w + pen.line() + kPad / 2 +
-                   static_cast<int>(std::ceil(tick_w)) + 6;
+    pp.left = kPad + static_cast<int>(p) * panel_w;
+    const int x0 = pp.left + pen.line() + kPad / 2 + static_cast<int>(std::ceil(tick_w)) + 6;
     const int x1 = kPad + static_cast<int>(p + 1) * panel_w - kPad;
     pen.use(kTitlePx, true);
     const int title_h = pen.line();
@@ -334,10 +335,8 @@ void draw_lines(cairo_t* cr, const LineFigure& figure, const LinePlan& plan, int
       const std::string label = std::to_string(i + 1);
       pen.show(label, c - pen.advance(label) / 2, plot.y1 + 4 + pen.ascent(), kText);
     }
-    const int panel_left =
-        kPad + static_cast<int>(p) * ((width - kPad) / static_cast<int>(figure.panels.size()));
-    pen.show(pp.y_label, panel_left + pen.ascent(),
-             (plot.y0 + plot.y1 + pen.advance(pp.y_label)) / 2, kText, true);
+    pen.show(pp.y_label, pp.left + pen.ascent(), (plot.y0 + plot.y1 + pen.advance(pp.y_label)) / 2,
+             kText, true);
     // The legend under the title, each swatch on its name's baseline.
     double x = plot.x0;
     const double baseline = plot.y0 - kPad - pen.descent();
@@ -383,16 +382,12 @@ std::vector<std::uint8_t> render_confusion(const ConfusionFigure& figure, int wi
 
 void write_confusion(const std::string& path, const ConfusionFigure& figure, int width,
                      int height) {
-  plot_detail::file_format(path);
-  ConfusionPlan plan;
-  try {
-    plan = plan_confusion(figure, width, height);
-  } catch (const core::InputError& e) {
-    throw core::InputError(path, e.what());
-  }
-  plot_detail::write_figure(path, width, height, figure_name("confusion matrix", figure.title),
-                            figure.title,
-                            [&](cairo_t* cr) { draw_confusion(cr, figure, plan, width, height); });
+  plot_detail::write_planned(
+      path, width, height, figure_name("confusion matrix", figure.title), figure.title,
+      [&] { return plan_confusion(figure, width, height); },
+      [&](cairo_t* cr, const ConfusionPlan& plan) {
+        draw_confusion(cr, figure, plan, width, height);
+      });
 }
 
 LineLayout layout_lines(const LineFigure& figure, int width, int height) {
@@ -406,15 +401,9 @@ std::vector<std::uint8_t> render_lines(const LineFigure& figure, int width, int 
 }
 
 void write_lines(const std::string& path, const LineFigure& figure, int width, int height) {
-  plot_detail::file_format(path);
-  LinePlan plan;
-  try {
-    plan = plan_lines(figure, width, height);
-  } catch (const core::InputError& e) {
-    throw core::InputError(path, e.what());
-  }
-  plot_detail::write_figure(path, width, height, "line figure", "",
-                            [&](cairo_t* cr) { draw_lines(cr, figure, plan, width, height); });
+  plot_detail::write_planned(
+      path, width, height, "line figure", "", [&] { return plan_lines(figure, width, height); },
+      [&](cairo_t* cr, const LinePlan& plan) { draw_lines(cr, figure, plan, width, height); });
 }
 
 }  // namespace posetriage::experiments::io

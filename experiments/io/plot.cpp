@@ -4,14 +4,7 @@
 
 #include <algorithm>
 #include <cassert>
-#include <cctype>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <memory>
-#include <system_error>
 
 #include "core/error.hpp"
 #include "experiments/io/plot_layout.hpp"
@@ -33,10 +26,10 @@ using plot_detail::plan_chart;
 using plot_detail::Rgb;
 using plot_detail::row_of;
 
-constexpr Rgb kWhite = {255, 255, 255};
-constexpr Rgb kInk = {20, 20, 20};         // title, axes
-constexpr Rgb kText = {50, 50, 50};        // tick, group, legend and value labels
-constexpr Rgb kGrid = {225, 225, 225};     // horizontal grid lines
+using plot_detail::kGrid;
+using plot_detail::kInk;
+using plot_detail::kText;
+using plot_detail::kWhite;
 constexpr Rgb kMissing = {150, 150, 150};  // "n/a" marks
 constexpr Rgb kWhisker = {40, 40, 40};
 constexpr Rgb kZero = {120, 120, 120};  // the zero line of an axis that crosses 0
@@ -190,16 +183,10 @@ std::vector<std::uint8_t> render_bar_chart(const BarChart& chart, int width, int
 }
 
 void write_bar_chart(const std::string& path, const BarChart& chart, int width, int height) {
-  plot_detail::file_format(path);  // an unknown extension is named before the chart is checked
-  Plan plan;
-  try {
-    plan = plan_chart(chart, width, height);
-  } catch (const core::InputError& e) {
-    throw core::InputError(path, e.what());
-  }
-  plot_detail::write_figure(path, width, height, chart_name(chart),
-                            plan.title.empty() ? "" : chart.title,
-                            [&](cairo_t* cr) { draw_chart(cr, chart, plan, width, height); });
+  plot_detail::write_planned(
+      path, width, height, chart_name(chart), chart.title,
+      [&] { return plan_chart(chart, width, height); },
+      [&](cairo_t* cr, const Plan& plan) { draw_chart(cr, chart, plan, width, height); });
 }
 
 }  // namespace posetriage::experiments::io

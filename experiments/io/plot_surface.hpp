@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace posetriage::experiments::io::plot_detail {
 
 /// Draws a whole figure onto a cairo context of the figure's size in surface units.
@@ -33,6 +35,28 @@ std::vector<std::uint8_t> draw_rgb(const std::string& what, int width, int heigh
 /// naming `path`.
 void write_figure(const std::string& path, int width, int height, const std::string& what,
                   const std::string& title, const Draw& draw);
+
+/// write_figure for a figure that is checked and placed before it is drawn: `plan()` returns the
+/// placement or throws core::InputError, rethrown naming `path` before any file is made (an unknown
+/// extension is named first); `draw(cr, placement)` then draws it.
+template <class PlanFn, class DrawFn>
+void write_planned(const std::string& path, int width, int height, const std::string& what,
+                   const std::string& title, PlanFn plan, DrawFn draw) {
+  file_format(path);
+  decltype(plan()) placed;
+  try {
+    placed = plan();
+  } catch (const core::InputError& e) {
+    throw core::InputError(path, e.what());
+  }
+  write_figure(path, width, height, what, title, [&](cairo_t* cr) { draw(cr, placed); });
+}
+
+/// The colours every figure shares: background, titles and axes, labels, grid lines.
+constexpr std::array<std::uint8_t, 3> kWhite = {255, 255, 255};
+constexpr std::array<std::uint8_t, 3> kInk = {20, 20, 20};
+constexpr std::array<std::uint8_t, 3> kText = {50, 50, 50};
+constexpr std::array<std::uint8_t, 3> kGrid = {225, 225, 225};
 
 /// Fills columns [x0, x1) of rows [y0, y1): whole pixels, so edges are sharp and colours exact.
 void fill(cairo_t* cr, int x0, int y0, int x1, int y1, const std::array<std::uint8_t, 3>& colour);
