@@ -134,6 +134,7 @@ add_executable(posetriage_robot_tests
   robot/grasp_test.cpp
   robot/grasp_validation_test.cpp
   robot/panda_mjcf_test.cpp
+  robot/sim_frame_test.cpp
 )
 target_link_libraries(posetriage_robot_tests PRIVATE posetriage_robot_mujoco posetriage_sim posetriage_test_support mujoco::mujoco
   GTest::gtest_main)

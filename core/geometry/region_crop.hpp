@@ -6,7 +6,10 @@
 // simulator cuts its training samples with it and the live loop its captures, real or simulated.
 
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
 
+#include "core/geometry/camera.hpp"
 #include "core/geometry/point_cloud.hpp"
 
 namespace posetriage::core::geometry {
@@ -23,5 +26,18 @@ struct CropRegion {
 /// their order.
 PointCloud crop_to_region(const PointCloud& cloud, const Eigen::Isometry3d& T_world_cam,
                           const CropRegion& region);
+
+/// A region crop of a depth image: the points and, for each, its pixel (v * width + u).
+struct DepthCrop {
+  PointCloud cloud;                  ///< camera frame, in pixel order
+  std::vector<std::uint32_t> pixel;  ///< one per point
+};
+
+/// The same points as crop_to_region(back_project(depth, camera), ...), in the same order and
+/// with the same coordinates, but only the pixels of the rectangle that the region's bounding
+/// box projects into are back-projected and tested (the whole image when the box reaches behind
+/// the camera's plane). `depth` must match `camera`'s size.
+DepthCrop crop_depth_to_region(const DepthImage& depth, const PinholeCamera& camera,
+                               const Eigen::Isometry3d& T_world_cam, const CropRegion& region);
 
 }  // namespace posetriage::core::geometry

@@ -554,4 +554,87 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   return select(cloud, kept);
 }
 
+PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
+                                  const PinholeCamera& camera, double radius, int min_neighbours) {
+  if (!(radius > 0.0) || min_neighbours < 1) return cloud;
+  const std::size_t n = cloud.points.size();
+  if (n <= static_cast<std::size_t>(min_neighbours) || pixel.size() != n) {
+    return remove_isolated_points(cloud, radius, min_neighbours);
+  }
+  const std::uint32_t width = static_cast<std::uint32_t>(std::max(camera.width, 1));
+  // The points' pixel rectangle, and in it each pixel's point (index + 1; 0: none).
+  std::uint32_t u0 = ~0u, u1 = 0, v0 = ~0u, v1 = 0;
+  for (std::uint32_t p : pixel) {
+    u0 = std::min(u0, p % width), u1 = std::max(u1, p % width + 1);
+    v0 = std::min(v0, p / width), v1 = std::max(v1, p / width + 1);
+  }
+  const std::size_t w = u1 - u0, h = v1 - v0;
+  std::vector<std::uint32_t> at(w * h, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!cloud.points[i].allFinite()) continue;  // nobody's neighbour, and dropped
+    std::uint32_t& slot = at[(pixel[i] / width - v0) * w + (pixel[i] % width - u0)];
+    // A window needs the point in front of the camera by more than the radius.
+    if (slot != 0 || !(cloud.points[i].z() > radius)) {
+      return remove_isolated_points(cloud, radius, min_neighbours);
+    }
+    slot = static_cast<std::uint32_t>(i + 1);
+  }
+  // A point q within r of p (p_z > r) projects within f r (1 + |p_x| / p_z) / (p_z - r) pixels
+  // of p's column (likewise for rows): |q_x/q_z - p_x/p_z| <= (|q_x - p_x| + |p_x/p_z| |q_z -
+  // p_z|) / q_z, and q_z >= p_z - r. A point's projection is its pixel up to rounding.
+  const auto half_window = [radius](double f, double lateral, double z) {
+    const double bound = f * radius * (1.0 + std::abs(lateral) / z) / (z - radius);
+    return static_cast<long>(std::min(std::floor(bound * (1.0 + 1e-9) + 1e-9), 1e6));
+  };
+  const double r2 = radius * radius;
+  std::vector<std::size_t> kept;
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = cloud.points[i];
+    if (!p.allFinite()) continue;
+    const long pu = static_cast<long>(pixel[i] % width - u0);
+    const long pv = static_cast<long>(pixel[i] / width - v0);
+    int found = 0;
+    const auto visit = [&](long du, long dv) {
+      const std::uint32_t j = at[static_cast<std::size_t>(pv + dv) * w + (pu + du)];
+      found += j != 0 && (cloud.points[j - 1] - p).squaredNorm() <= r2;
+    };
+    // The eight pixels around first: on a surface they hold enough, and any point within the
+    // radius counts wherever it is, so the window is needed only beyond them.
+    const long lo_u1 = pu > 0 ? -1 : 0, hi_u1 = pu + 1 < static_cast<long>(w) ? 1 : 0;
+    const long lo_v1 = pv > 0 ? -1 : 0, hi_v1 = pv + 1 < static_cast<long>(h) ? 1 : 0;
+    for (long dv = lo_v1; dv <= hi_v1; ++dv) {
+      for (long du = lo_u1; du <= hi_u1; ++du) {
+        if (du != 0 || dv != 0) visit(du, dv);
+      }
+    }
+    if (found < min_neighbours) {
+      const long hu = half_window(camera.fx, p.x(), p.z());
+      const long hv = half_window(camera.fy, p.y(), p.z());
+      // The window clipped to the rectangle, scanned ring by ring outwards from the second.
+      const long lo_u = std::max(-hu, -pu), hi_u = std::min(hu, static_cast<long>(w) - 1 - pu);
+      const long lo_v = std::max(-hv, -pv), hi_v = std::min(hv, static_cast<long>(h) - 1 - pv);
+      const long rings = std::max(std::max(-lo_u, hi_u), std::max(-lo_v, hi_v));
+      for (long d = 2; d <= rings && found < min_neighbours; ++d) {
+        const long a = std::max(lo_u, -d), b = std::min(hi_u, d);
+        if (-d >= lo_v) {
+          for (long du = a; du <= b; ++du) visit(du, -d);
+        }
+        if (d <= hi_v) {
+          for (long du = a; du <= b; ++du) visit(du, d);
+        }
+        const long c = std::max(lo_v, -d + 1), e = std::min(hi_v, d - 1);
+        if (-d >= lo_u) {
+          for (long dv = c; dv <= e; ++dv) visit(-d, dv);
+        }
+        if (d <= hi_u) {
+          for (long dv = c; dv <= e; ++dv) visit(d, dv);
+        }
+      }
+    }
+    if (found >= min_neighbours) kept.push_back(i);
+  }
+  return select(cloud, kept);
+}
+
 }  // namespace posetriage::core::geometry

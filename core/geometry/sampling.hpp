@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/geometry/camera.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/point_cloud.hpp"
 
@@ -27,6 +28,16 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size);
 /// isolated returns of a depth sensor (flying pixels, speckle) and keeps surfaces, including
 /// displaced ones. `radius` <= 0 or `min_neighbours` < 1 returns the cloud unchanged.
 PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int min_neighbours);
+
+/// remove_isolated_points for the points of one depth image, each back-projected along its
+/// pixel's ray through `camera` (as back_project and crop_depth_to_region make them): `pixel[i]`
+/// is point i's pixel (v * width + u), one point per pixel. The same points are kept; a point's
+/// neighbours are looked for only in the image window that can hold every point within
+/// `radius` of it, nearest pixels first. Falls back to the general form where that window is
+/// unbounded (a point within `radius` of the camera's plane), where pixels repeat, or where
+/// `pixel` does not hold one entry per point.
+PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
+                                  const PinholeCamera& camera, double radius, int min_neighbours);
 
 /// Copy of the cloud keeping only the points at `indices`.
 PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indices);

@@ -100,12 +100,32 @@ const std::vector<int>& detector_feature_indices(DetectorInput input) {
   return all;
 }
 
-geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const TargetCloudConfig& config,
-                                  std::size_t* kept) {
-  const geometry::PointCloud dense =
-      geometry::remove_isolated_points(crop, config.isolated_radius, config.isolated_neighbours);
+namespace {
+
+// The second step of target_cloud, after the isolated points are gone.
+geometry::PointCloud farthest_points(const geometry::PointCloud& dense,
+                                     const TargetCloudConfig& config, std::size_t* kept) {
   if (kept != nullptr) *kept = dense.size();
   return select(dense, geometry::farthest_point_sampling(dense.points, config.points));
+}
+
+}  // namespace
+
+geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const TargetCloudConfig& config,
+                                  std::size_t* kept) {
+  return farthest_points(
+      geometry::remove_isolated_points(crop, config.isolated_radius, config.isolated_neighbours),
+      config, kept);
+}
+
+geometry::PointCloud target_cloud(const geometry::PointCloud& crop,
+                                  const std::vector<std::uint32_t>& pixel,
+                                  const geometry::PinholeCamera& camera,
+                                  const TargetCloudConfig& config, std::size_t* kept) {
+  return farthest_points(
+      geometry::remove_isolated_points(crop, pixel, camera, config.isolated_radius,
+                                       config.isolated_neighbours),
+      config, kept);
 }
 
 void normalise_cloud(float* cloud, int points) {

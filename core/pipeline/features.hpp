@@ -7,11 +7,13 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/geometry/camera.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "core/metrics/alignment.hpp"
 
@@ -62,6 +64,13 @@ struct TargetCloudConfig {
 /// points left after the first step.
 geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const TargetCloudConfig& config,
                                   std::size_t* kept = nullptr);
+/// The same for a crop of a depth image whose points lie on their pixels' rays through `camera`
+/// (crop_depth_to_region; `pixel[i]` is point i's pixel): the same points, the isolated ones
+/// found through the image's pixel neighbourhoods.
+geometry::PointCloud target_cloud(const geometry::PointCloud& crop,
+                                  const std::vector<std::uint32_t>& pixel,
+                                  const geometry::PinholeCamera& camera,
+                                  const TargetCloudConfig& config, std::size_t* kept = nullptr);
 
 /// How attributor inputs are prepared, for model files and reports.
 extern const char* const kCloudNormalisation;

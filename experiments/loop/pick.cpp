@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/geometry/region_crop.hpp"
 #include "core/pipeline/features.hpp"
 #include "core/timing.hpp"
 #include "experiments/loop/robot_setup.hpp"
@@ -21,8 +22,17 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   Capture c;
   c.full_scene = robot::frame_points(frame);
   c.T_world_cam = frame.T_world_cam;
+  c.camera = frame.K;
   const auto start = std::chrono::steady_clock::now();
-  c.crop = core::geometry::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
+  if (frame.xyz.empty()) {
+    // A depth image: only the pixels the region projects into are back-projected and tested.
+    core::geometry::DepthCrop crop = core::geometry::crop_depth_to_region(
+        frame.depth, frame.K, frame.T_world_cam, task_region(info));
+    c.crop = std::move(crop.cloud);
+    c.crop_pixels = std::move(crop.pixel);
+  } else {
+    c.crop = core::geometry::crop_to_region(c.full_scene, frame.T_world_cam, task_region(info));
+  }
   c.crop_ms = core::ms_since(start);
   return c;
 }
@@ -35,7 +45,10 @@ pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
   obs.model = &model;
   obs.full_scene = capture.full_scene;
   const auto start = std::chrono::steady_clock::now();
-  obs.scene = pl::target_cloud(capture.crop, config::target_cloud_config(scene_config.dataset));
+  const pl::TargetCloudConfig target = config::target_cloud_config(scene_config.dataset);
+  obs.scene = capture.crop_pixels.empty()
+                  ? pl::target_cloud(capture.crop, target)
+                  : pl::target_cloud(capture.crop, capture.crop_pixels, capture.camera, target);
   if (target_cloud_ms != nullptr) *target_cloud_ms = core::ms_since(start);
   obs.T_world_scene = capture.T_world_cam;
   obs.T_scene_model_init = T_cam_world * info.T_world_object_init;

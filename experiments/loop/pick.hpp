@@ -22,6 +22,10 @@ namespace posetriage::experiments::loop {
 struct Capture {
   core::geometry::PointCloud full_scene;  ///< every valid pixel, back-projected
   core::geometry::PointCloud crop;        ///< the points inside the task's region (task_region)
+  /// Each crop point's pixel when the frame is a depth image (no organised cloud): the crop was
+  /// cut in the image and its points lie on their pixels' rays. Empty otherwise.
+  std::vector<std::uint32_t> crop_pixels;
+  core::geometry::PinholeCamera camera;  ///< the frame's intrinsics
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   double crop_ms = 0.0;  ///< computation of `crop` from the frame (not the capture itself)
 };

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/geometry/camera.hpp"
 #include "robot/grasp.hpp"
 
 namespace posetriage::robot::mujoco {
@@ -14,6 +15,9 @@ Frame sample_frame(const sim::Sample& s) {
   f.segmentation = s.clean.object_id;
   f.K = s.clean.camera;
   f.T_world_cam = s.T_world_cam;
+  // The organised cloud only where the points left their pixels' rays (the noise case's shifted
+  // patches); otherwise the depth image says it all, as a depth camera's frame does.
+  if (core::geometry::back_project(s.depth, s.clean.camera).points == s.scene.points) return f;
   // The k-th scene point belongs to the k-th pixel with depth (row-major, as back-projected).
   f.xyz.assign(3 * s.depth.depth.size(), std::numeric_limits<float>::quiet_NaN());
   std::size_t k = 0;

@@ -1,9 +1,11 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
+#include "core/geometry/camera.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/point_cloud.hpp"
 
@@ -44,5 +46,17 @@ std::string read_text(const std::string& path);
 /// (every pixel back-projected, OpenCV frame): a noise-free single view.
 core::geometry::PointCloud single_view(const core::geometry::TriangleMesh& mesh,
                                        const Eigen::Isometry3d& T_cam_object);
+
+/// A camera `distance` from `target`, `tilt` (rad) from looking straight down, turned `azimuth`
+/// about the vertical and `roll` about its optical axis; OpenCV frame (z forward).
+Eigen::Isometry3d looking_at(const Eigen::Vector3d& target, double distance, double tilt,
+                             double azimuth, double roll);
+
+/// A depth frame of a table scene (a box of random size and yaw standing near the origin on a
+/// 60 cm table whose top is world z = 0) seen by `camera` from T_world_cam (in front of the
+/// whole table), with a depth camera's defects drawn by `seed`: holes
+/// (0), speckle returns far along their rays, and a few NaN and +Inf pixels.
+core::geometry::DepthImage table_frame(const core::geometry::PinholeCamera& camera,
+                                       const Eigen::Isometry3d& T_world_cam, std::uint64_t seed);
 
 }  // namespace posetriage::testing

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/geometry/pose.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace posetriage::core::geometry {
 namespace {
@@ -42,6 +43,48 @@ TEST(RegionCrop, KeepsExactlyThePointsInsideTheCylinderInOrder) {
     EXPECT_GT(expected.size(), 300u);
     EXPECT_LT(expected.size(), 2700u);
   }
+}
+
+// Cut in the image, the crop is crop_to_region of the whole frame back-projected: the same
+// points to the last bit, in the same order, each with its pixel. Over camera poses, regions
+// round the box and beside it, regions partly or wholly outside the image or behind the camera,
+// and frames with holes, speckle, NaN and +Inf pixels.
+TEST(RegionCrop, CutInTheImageEqualsTheCropOfTheWholeFrame) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const PinholeCamera camera;
+  int empty = 0, partial = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Eigen::Isometry3d T_world_cam =
+        testing::looking_at({0.0, 0.0, 0.05}, 0.45 + 0.45 * unit(rng), 0.7 * unit(rng),
+                            6.3 * unit(rng), 6.3 * unit(rng));
+    const DepthImage depth = testing::table_frame(camera, T_world_cam, 100 + trial);
+    CropRegion region;
+    region.centre = {0.3 * (unit(rng) - 0.5), 0.3 * (unit(rng) - 0.5)};
+    region.radius = 0.02 + 0.12 * unit(rng);
+    region.z_min = 0.005;
+    region.z_max = 0.05 + 0.25 * unit(rng);
+    if (trial % 10 == 7) region.centre = {3.0, 0.0};  // far outside the image
+    if (trial % 10 == 8) region.z_max = 5.0;          // reaches behind the camera's plane
+    if (trial % 10 == 9) region.radius = 0.0;         // empty
+    const PointCloud whole = back_project(depth, camera);
+    const PointCloud expected = crop_to_region(whole, T_world_cam, region);
+    const DepthCrop crop = crop_depth_to_region(depth, camera, T_world_cam, region);
+    ASSERT_EQ(crop.cloud.points, expected.points) << "trial " << trial;
+    ASSERT_EQ(crop.pixel.size(), crop.cloud.size());
+    for (std::size_t i = 0; i < crop.pixel.size(); ++i) {
+      const int u = static_cast<int>(crop.pixel[i] % camera.width);
+      const int v = static_cast<int>(crop.pixel[i] / camera.width);
+      const double z = depth.at(u, v);
+      ASSERT_EQ(crop.cloud.points[i], Eigen::Vector3d((u - camera.cx) * z / camera.fx,
+                                                      (v - camera.cy) * z / camera.fy, z));
+      if (i > 0) ASSERT_LT(crop.pixel[i - 1], crop.pixel[i]);
+    }
+    empty += expected.empty();
+    partial += !expected.empty() && expected.size() < whole.size() / 2;
+  }
+  EXPECT_GE(partial, 30);  // most trials crop a real part of the frame
+  EXPECT_GE(empty, 6);     // and the empty regions are empty
 }
 
 }  // namespace

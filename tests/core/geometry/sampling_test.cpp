@@ -8,6 +8,9 @@
 #include <random>
 #include <set>
 
+#include "core/geometry/region_crop.hpp"
+#include "tests/support/test_support.hpp"
+
 namespace posetriage::core::geometry {
 namespace {
 
@@ -289,6 +292,49 @@ TEST(RemoveIsolatedPoints, EqualsTheDefinitionOverDensitiesRadiiAndSpreads) {
     EXPECT_GT(kept.size(), 0u) << "trial " << trial;
     EXPECT_LT(kept.size(), cloud.size()) << "trial " << trial << " removes nothing";
   }
+}
+
+// Depth frames of a table scene (holes, speckle, NaN and +Inf pixels) from 0.3-0.9 m: the pixel
+// window form keeps exactly the points the general form keeps, over radii and neighbour counts,
+// and falls back to it (same result) for repeated pixels, a point closer to the camera's plane
+// than the radius, or a pixel list of the wrong size.
+TEST(RemoveIsolatedPoints, ThePixelWindowFormEqualsTheGeneralForm) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  PinholeCamera camera;
+  camera.width = 320, camera.height = 240, camera.fx = camera.fy = 262.5;
+  camera.cx = 159.5, camera.cy = 119.5;
+  CropRegion everything;  // reaches behind the camera: the whole image
+  everything.radius = 10.0, everything.z_min = -10.0, everything.z_max = 10.0;
+  std::size_t dropped = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const Eigen::Isometry3d T_world_cam = testing::looking_at(
+        {0.0, 0.0, 0.05}, 0.3 + 0.6 * unit(rng), 0.7 * unit(rng), 6.3 * unit(rng), 6.3 * unit(rng));
+    const DepthImage depth = testing::table_frame(camera, T_world_cam, 500 + trial);
+    DepthCrop crop = crop_depth_to_region(depth, camera, T_world_cam, everything);
+    const double radius = 0.004 + 0.001 * (trial % 9);
+    const int min_neighbours = 1 + trial % 9;
+    if (trial == 20) {  // a repeated pixel
+      crop.cloud.points.push_back(crop.cloud.points[7]);
+      crop.pixel.push_back(crop.pixel[7]);
+    }
+    if (trial == 21) crop.cloud.points[9].z() = 0.5 * radius;  // nearer than the radius
+    if (trial == 22) crop.pixel.pop_back();                    // one pixel short
+    const PointCloud general = remove_isolated_points(crop.cloud, radius, min_neighbours);
+    const PointCloud windowed =
+        remove_isolated_points(crop.cloud, crop.pixel, camera, radius, min_neighbours);
+    ASSERT_EQ(windowed.points, general.points) << "trial " << trial;
+    EXPECT_LT(general.size(), crop.cloud.size()) << "trial " << trial << " drops nothing";
+    EXPECT_GT(general.size(), 0u) << "trial " << trial;
+    dropped += crop.cloud.size() - general.size();
+  }
+  EXPECT_GT(dropped, 1000u);
+  // The degenerate inputs of the general form.
+  EXPECT_EQ(remove_isolated_points(PointCloud{}, {}, camera, 0.005, 6).size(), 0u);
+  PointCloud two;
+  two.points = {{0.0, 0.0, 0.5}, {0.001, 0.0, 0.5}};
+  EXPECT_EQ(remove_isolated_points(two, {0, 1}, camera, 0.0, 6).size(), 2u);
+  EXPECT_EQ(remove_isolated_points(two, {0, 1}, camera, 0.005, 6).size(), 0u);
 }
 
 TEST(RemoveIsolatedPoints, KeepsDenseSurfacesAndDropsStrayPoints) {

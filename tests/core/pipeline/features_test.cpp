@@ -13,7 +13,9 @@
 #include "core/geometry/diameter.hpp"
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/mesh.hpp"
+#include "core/geometry/region_crop.hpp"
 #include "core/geometry/sampling.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace posetriage::core::pipeline {
 namespace {
@@ -186,6 +188,34 @@ TEST(Features, TheResidualInputIsTheCloudInputWithTheResidualAsFourthChannel) {
   // The same points in attributor order give the same input (what training computes).
   EXPECT_EQ(attributor_features(ordered, AttributorInput::cloud_residual, &placement), x);
   EXPECT_EQ(attributor_features(ordered, AttributorInput::cloud, nullptr), xyz);
+}
+
+// The target cloud of a crop cut in the depth image is the target cloud of the same points
+// taken as a plain cloud: the same 2,048 points in the same order, and the same count kept.
+TEST(TargetCloud, OfADepthCropEqualsTheTargetCloudOfItsPoints) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const geometry::PinholeCamera camera;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::Isometry3d T_world_cam =
+        testing::looking_at({0.0, 0.0, 0.05}, 0.45 + 0.4 * unit(rng), 0.6 * unit(rng),
+                            6.3 * unit(rng), 6.3 * unit(rng));
+    const geometry::DepthImage depth = testing::table_frame(camera, T_world_cam, 40 + trial);
+    geometry::CropRegion region;
+    region.radius = 0.12, region.z_min = 0.005, region.z_max = 0.25;
+    const geometry::DepthCrop crop =
+        geometry::crop_depth_to_region(depth, camera, T_world_cam, region);
+    const TargetCloudConfig config;
+    std::size_t kept_plain = 0, kept_image = 0;
+    const geometry::PointCloud plain = target_cloud(crop.cloud, config, &kept_plain);
+    const geometry::PointCloud image =
+        target_cloud(crop.cloud, crop.pixel, camera, config, &kept_image);
+    ASSERT_GT(crop.cloud.size(), 4000u) << trial;
+    EXPECT_EQ(plain.size(), config.points) << trial;
+    EXPECT_EQ(image.points, plain.points) << trial;
+    EXPECT_EQ(kept_image, kept_plain) << trial;
+    EXPECT_LT(kept_plain, crop.cloud.size()) << trial;  // the speckle is dropped
+  }
 }
 
 }  // namespace
