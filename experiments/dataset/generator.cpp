@@ -8,6 +8,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -58,13 +59,18 @@ constexpr std::uint64_t kDrawStream = 16;  // sample.cpp's streams are 0-5
 
 // ---- objects -----------------------------------------------------------------------------------
 
-// What ICP, the metrics and ADD(-S) need of one object, built once per run.
+// What ICP, the metrics and ADD(-S) need of one object. The mesh and the model cloud are made
+// for every object at the start (the BOP models and the HDF5 hold them); the model index and the
+// k-d tree, megabytes and tens of milliseconds each, when a sample first needs them.
 struct ObjectModel {
   BopModel bop;
   std::vector<Eigen::Vector3d> points;  // model cloud P_M (object frame)
   std::unique_ptr<core::registration::ModelIndex> index;
   std::unique_ptr<core::geometry::KdTree> tree;
 };
+
+// Objects whose index and tree a process keeps at most; the least recently used gives its up.
+constexpr std::size_t kHeldModels = 16;
 
 // Case and target of sample i, from its own stream (independent of the split).
 std::pair<sim::ErrorCase, std::size_t> draw_sample(const config::DatasetSettings& d,
@@ -105,9 +111,6 @@ class Generation {
       m->bop.spec = &spec;
       m->bop.mesh = scenes::surface_mesh(spec);  // a missing mesh file fails here, before any work
       m->points = loop::model_cloud(m->bop.mesh, config_.registration.model);
-      m->index =
-          std::make_unique<core::registration::ModelIndex>(m->points, config_.registration.index);
-      m->tree = std::make_unique<core::geometry::KdTree>(m->points);
       by_name_[name] = &m->bop;
       models_[name] = std::move(m);
     }
@@ -126,6 +129,7 @@ class Generation {
   void produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table);
   void finalise_shard();
   void write_models(H5File& file) const;
+  void build_index(ObjectModel& model);
   json identity() const;
 
   config::SceneConfig config_;
@@ -134,14 +138,16 @@ class Generation {
   scenes::ObjectCatalog catalog_;
   std::map<std::string, std::unique_ptr<ObjectModel>> models_;
   std::map<std::string, const BopModel*> by_name_;
-  std::vector<const ObjectModel*> targets_;
+  std::vector<ObjectModel*> targets_;
+  std::deque<ObjectModel*> held_;  // objects holding their index, least recently used first
   int size_ = 0, chunks_ = 0;
   bool camera_written_ = false;
   std::unique_ptr<ShardClaim> claim_;  // the shard's lock, held for the run
   // Mean cost per accepted sample, ms (in this process: one worker only).
   struct {
     double sample = 0, render = 0, sensor = 0, clouds = 0, icp = 0, grasp = 0, images = 0;
-    int samples = 0;
+    double indices = 0;  // building model indices and trees
+    int samples = 0, built = 0;
   } timing_;
 };
 
@@ -188,7 +194,7 @@ std::vector<int> Generation::pending_chunks() const {
 
 void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, SampleTable& table) {
   const auto [error_case, target] = draw_sample(config_.dataset, targets_.size(), options_.seed, i);
-  const ObjectModel& model = *targets_[target];
+  ObjectModel& model = *targets_[target];
   sim::SampleConfig sample_config = config_.render.sample;
   sample_config.scene.target = model.bop.spec->name;
   const auto reject = [&](RejectReason reason) {
@@ -221,6 +227,8 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
   const core::geometry::PointCloud clean = core::geometry::select(
       s.clean_target, core::geometry::farthest_point_sampling(s.clean_target.points, n));
   lap(timing_.clouds);
+  build_index(model);
+  lap(timing_.indices);
   const core::registration::IcpResult icp =
       core::registration::icp(*model.index, scene, s.T_cam_object_init, config_.registration.icp);
   const core::metrics::AlignmentMetrics a = core::metrics::alignment_metrics(
@@ -287,6 +295,25 @@ void Generation::produce(std::uint64_t i, BopSceneWriter& bop, int im_id, Sample
     write_bop_camera(layout_.bop().string(), s.clean.camera, config_.dataset.depth_scale);
   }
   camera_written_ = true;
+}
+
+void Generation::build_index(ObjectModel& model) {
+  const auto held = std::find(held_.begin(), held_.end(), &model);
+  if (held != held_.end()) {
+    held_.erase(held);
+    held_.push_back(&model);
+    return;
+  }
+  model.index =
+      std::make_unique<core::registration::ModelIndex>(model.points, config_.registration.index);
+  model.tree = std::make_unique<core::geometry::KdTree>(model.points);
+  ++timing_.built;
+  held_.push_back(&model);
+  if (held_.size() > kHeldModels) {
+    held_.front()->index.reset();
+    held_.front()->tree.reset();
+    held_.pop_front();
+  }
 }
 
 void Generation::run_chunk(int chunk, const std::function<void(bool)>& tick) {
@@ -444,7 +471,8 @@ void Generation::run(std::ostream& report) {
            << timing_.render / n << ", sensor and crop " << timing_.sensor / n
            << "), isolated points + FPS " << timing_.clouds / n << ", ICP + metrics "
            << timing_.icp / n << ", grasp " << timing_.grasp / n << ", BOP images "
-           << timing_.images / n << "\n";
+           << timing_.images / n << ", model indices " << timing_.indices / n << " ("
+           << timing_.built << " built for " << models_.size() << " objects)\n";
   }
 }
 

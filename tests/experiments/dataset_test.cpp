@@ -14,6 +14,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -183,6 +184,35 @@ TEST_F(Dataset, WritesTheDocumentedSchemaAndPassesCheck) {
   EXPECT_TRUE(fs::exists(reference() / "README.md"));
   std::ostringstream report;
   EXPECT_EQ(dataset::check_dataset(reference().string(), report), 0) << report.str();
+}
+
+// Over a shape distribution of 40 objects, 5 samples build the model index of no more objects
+// than they draw (it is made when a sample first needs it, not for every object at the start).
+TEST(DatasetObjects, ModelIndicesAreBuiltForTheDrawnObjectsOnly) {
+  TempDir dir;
+  const std::string config = std::string(kConfig) + "objects:\n  procedural:\n    count: 40\n" +
+                             "    cache_dir: " + dir.file("objects") + "\n";
+  std::string text = config;
+  const auto set = [&text](const std::string& from, const std::string& to) {
+    text.replace(text.find(from), from.size(), to);
+  };
+  set("num_samples: 12", "num_samples: 5");
+  set("objects: [cracker_box, sugar_box]", "objects: [procedural]");
+  dataset::GenerateOptions o;
+  o.out = dir.file("data");
+  o.progress = false;
+  std::ostringstream report;
+  dataset::generate_dataset(config::parse_scene_config(text, "test config"), o, report);
+  const std::string r = report.str();
+  const std::size_t at = r.find(" built for 40 objects)");
+  ASSERT_NE(at, std::string::npos) << r;
+  const std::size_t from = r.rfind('(', at);
+  const int built = std::stoi(r.substr(from + 1, at - from - 1));
+  const dataset::SampleTable table =
+      read_table(fs::path(o.out) / "samples" / "shard-0000-of-0001.h5");
+  std::set<std::int32_t> drawn(table.object_id.begin(), table.object_id.end());
+  EXPECT_GE(built, 1) << r;
+  EXPECT_EQ(static_cast<std::size_t>(built), drawn.size()) << r;
 }
 
 TEST_F(Dataset, BopFilesAgreeWithTheSamplesInMillimetres) {
