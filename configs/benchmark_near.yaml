@@ -37,6 +37,11 @@ pipeline:
   min_attribution: 0.5         # a top attribution probability below this is uncertain...
   uncertain: top2              # ...then: top2 (the two most likely sources in turn) or give_up
   exhausted: grasp             # still rejected after K rounds: grasp (the last estimate) or give_up
+  # The model at an estimate against the scene camera's depth image, beside the detector: an
+  # accepted estimate is rejected when more than max_occluded of the model's near side is hidden
+  # by something in front (until a mitigation has taken another view), or more than
+  # max_seen_through of its points lie where the camera saw farther (1: off), by > tolerance (m).
+  visibility: {enabled: true, tolerance: 0.01, max_seen_through: 1.0, max_occluded: 0.12}
 
 scoring:
   adds_threshold: 0.01         # m: "ADD-S success" beside grasp success

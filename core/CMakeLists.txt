@@ -45,6 +45,7 @@ posetriage_target_defaults(posetriage_io)
 add_library(posetriage_metrics
   metrics/alignment.cpp
   metrics/pose_error.cpp
+  metrics/visibility.cpp
 )
 target_include_directories(posetriage_metrics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(posetriage_metrics PUBLIC posetriage_geometry)

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/metrics/visibility.hpp"
 #include "core/timing.hpp"
 
 namespace posetriage::core::pipeline {
@@ -44,6 +45,17 @@ ConfigProblem check(const PipelineConfig& config) {
   if (!(config.min_attribution >= 0.0 && config.min_attribution <= 1.0)) {
     return {"min_attribution", "must be in [0, 1], got " + format_number(config.min_attribution)};
   }
+  const VisibilityGate& v = config.visibility;
+  if (!(v.tolerance > 0.0 && v.tolerance <= 0.5)) {
+    return {"visibility.tolerance", "must be in (0, 0.5] m, got " + format_number(v.tolerance)};
+  }
+  if (!(v.max_seen_through >= 0.0 && v.max_seen_through <= 1.0)) {
+    return {"visibility.max_seen_through",
+            "must be in [0, 1], got " + format_number(v.max_seen_through)};
+  }
+  if (!(v.max_occluded >= 0.0 && v.max_occluded <= 1.0)) {
+    return {"visibility.max_occluded", "must be in [0, 1], got " + format_number(v.max_occluded)};
+  }
   return {};
 }
 
@@ -72,13 +84,17 @@ struct Estimate {
   registration::IcpResult icp;
   metrics::AlignmentMetrics metrics;
   double score = 0.0;
+  bool new_view = false;  // the cloud holds views other than the scene camera's
 };
 
 // The shared steps of a triage run: estimating, detecting, and the record of both.
 class Run {
  public:
-  Run(const Observation& observation, const PipelineConfig& config, TriageResult& result)
-      : obs_(observation), config_(config), result_(result) {}
+  // `can_look` (a mitigation can take another view): whether an occluded view is worth
+  // rejecting.
+  Run(const Observation& observation, const PipelineConfig& config, TriageResult& result,
+      bool can_look = false)
+      : obs_(observation), config_(config), result_(result), can_look_(can_look) {}
 
   // ICP from T_start on `scene`, then the metrics and the overlap score.
   Estimate estimate(geometry::PointCloud scene, const Eigen::Isometry3d& T_start, int round) {
@@ -123,11 +139,32 @@ class Run {
       throw InputError("detector", "returned P(success) = " + format_number(p) +
                                        ", not a probability (a broken model?)");
     }
-    const bool accept = p >= detector.threshold();
-    StageRecord r = record(Stage::detect, round, accept ? "accept" : "reject");
+    bool accept = p >= detector.threshold();
+    StageRecord r = record(Stage::detect, round);
     r.p_success = p;
     r.detail = "P(success) " + std::to_string(p) + " against threshold " +
                std::to_string(detector.threshold());
+    if (obs_.depth != nullptr && !e.scene.empty()) {
+      const VisibilityGate& gate = config_.visibility;
+      const metrics::Visibility seen = metrics::visibility(
+          obs_.model->points(), e.icp.T_scene_model, *obs_.depth, obs_.camera, gate.tolerance);
+      r.seen_through = seen.seen_through_fraction();
+      r.occluded = seen.occluded_fraction();
+      if (gate.enabled) {
+        const bool through = r.seen_through > gate.max_seen_through;
+        // Occlusion rejects only while another view can be taken and none has been: once one
+        // has seen what the scene camera could not, the scene camera's occlusion no longer says
+        // that the pose is not pinned down.
+        const bool hidden = can_look_ && !e.new_view && r.occluded > gate.max_occluded;
+        r.detail += "; seen through " + std::to_string(100.0 * r.seen_through) + " % (at most " +
+                    std::to_string(100.0 * gate.max_seen_through) + " %), near side occluded " +
+                    std::to_string(100.0 * r.occluded) + " % (at most " +
+                    std::to_string(100.0 * gate.max_occluded) + " %)";
+        if (accept && (through || hidden)) r.detail += ": rejected by visibility";
+        accept = accept && !through && !hidden;
+      }
+    }
+    r.decision = accept ? "accept" : "reject";
     r.ms = ms_since(start);
     result_.ms.detect += r.ms;
     result_.trace.push_back(r);
@@ -170,7 +207,9 @@ class Run {
         out.stop == mitigation::StopReason::failed || out.scene.empty()) {
       return e;
     }
-    return estimate(std::move(out.scene), out.T_scene_model, round);
+    Estimate next = estimate(std::move(out.scene), out.T_scene_model, round);
+    next.new_view = e.new_view || out.views > 0;
+    return next;
   }
 
   void finish(const Estimate& e, Decision decision, std::string reason, double p, bool accepted) {
@@ -192,6 +231,7 @@ class Run {
   const Observation& obs_;
   const PipelineConfig& config_;
   TriageResult& result_;
+  bool can_look_;
 };
 
 void require_model(const Observation& observation) {
@@ -213,7 +253,8 @@ TriageResult TriagePipeline::run(const Observation& observation) const {
   require_model(observation);
   const Clock::time_point start = Clock::now();
   TriageResult result;
-  Run run(observation, config_, result);
+  Run run(observation, config_, result,
+          mitigations_[static_cast<std::size_t>(ErrorCase::occlusion)] != nullptr);
   Estimate current = run.estimate(observation.scene, observation.T_scene_model_init, 0);
   result.T_icp = current.icp.T_scene_model;
   double p = 0.0;

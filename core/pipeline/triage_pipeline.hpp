@@ -9,11 +9,13 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/error_case.hpp"
+#include "core/geometry/camera.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "core/metrics/alignment.hpp"
 #include "core/mitigation/mitigation.hpp"
@@ -38,6 +40,19 @@ enum class ExhaustedPolicy {
 std::string_view to_string(UncertainPolicy policy);
 std::string_view to_string(ExhaustedPolicy policy);
 
+/// The visibility test beside the detector (metrics::visibility of the model at the estimate in
+/// the scene camera's depth image): an estimate the detector accepts is rejected all the same
+/// when more than max_seen_through of its measured model points lie where the camera saw
+/// farther than them by more than tolerance (space seen empty), or when more than max_occluded
+/// of its near side is hidden by something in front (a view that cannot pin the pose down;
+/// applied only while an occlusion mitigation can take another view and none has).
+struct VisibilityGate {
+  bool enabled = true;
+  double tolerance = 0.01;        ///< m
+  double max_seen_through = 1.0;  ///< fraction of the model points with a measurement (1: off)
+  double max_occluded = 0.12;     ///< fraction of the model's near side
+};
+
 struct PipelineConfig {
   int max_rounds = 2;  ///< K: mitigation rounds at most (0: detect only, a rejection gives up)
   double min_attribution = 0.5;  ///< a top probability below this is an uncertain attribution
@@ -46,6 +61,7 @@ struct PipelineConfig {
   registration::IcpConfig icp;  ///< every estimate (the first and each re-estimate)
   metrics::AlignmentMetricsConfig metrics;
   mitigation::Budget budget;  ///< per mitigation run
+  VisibilityGate visibility;  ///< needs Observation::depth
 };
 
 /// The first setting of a config out of range, by its key ("max_rounds", "min_attribution") and
@@ -68,6 +84,10 @@ struct Observation {
   Eigen::Isometry3d T_world_scene = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_scene_model_init = Eigen::Isometry3d::Identity();  ///< the initial hypothesis
   Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< table normal, scene frame
+  /// The scene camera's depth image, when the scene frame is that camera's (optional: without
+  /// it the visibility gate does not run).
+  std::shared_ptr<const geometry::DepthImage> depth;
+  geometry::PinholeCamera camera;  ///< its intrinsics
 };
 
 /// The mitigation per error case (index core::ErrorCase); nullptr where none is available (e.g.
@@ -85,7 +105,11 @@ struct StageRecord {
   std::string decision;  ///< detect: accept / reject; attribute: the source chosen; mitigate:
                          ///< its name; decide: grasp / give_up
   std::string detail;    ///< for people: ICP status, a mitigation's stop reason, why
-  double p_success = std::numeric_limits<double>::quiet_NaN();      ///< detect
+  double p_success = std::numeric_limits<double>::quiet_NaN();  ///< detect
+  /// detect: the fraction of the model seen through and of its near side occluded (NaN
+  /// without a depth image)
+  double seen_through = std::numeric_limits<double>::quiet_NaN();
+  double occluded = std::numeric_limits<double>::quiet_NaN();
   CaseProbabilities probabilities{};                                ///< attribute
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< estimate, mitigate
   metrics::AlignmentMetrics metrics;                                ///< estimate

@@ -212,7 +212,11 @@ nlohmann::json trace_json(const pl::TriageResult& result) {
                         {"decision", r.decision},
                         {"detail", r.detail},
                         {"ms", r.ms}};
-    if (r.stage == pl::Stage::detect) j["p_success"] = r.p_success;
+    if (r.stage == pl::Stage::detect) {
+      j["p_success"] = r.p_success;
+      if (!std::isnan(r.seen_through)) j["seen_through"] = r.seen_through;
+      if (!std::isnan(r.occluded)) j["occluded"] = r.occluded;
+    }
     if (r.stage == pl::Stage::attribute) {
       for (int c = 0; c < 4; ++c)
         j["probabilities"][core::to_string(static_cast<core::ErrorCase>(c))] = r.probabilities[c];

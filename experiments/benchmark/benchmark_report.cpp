@@ -134,11 +134,15 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
   j["auc_max"] = config.auc_max;
   j["grasps"] = config.grasp;
   j["models"] = {{"detector", run.detector_model}, {"attributor", run.attributor_model}};
-  j["pipeline"] = {
-      {"max_rounds", config.pipeline.max_rounds},
-      {"min_attribution", config.pipeline.min_attribution},
-      {"uncertain", std::string(core::pipeline::to_string(config.pipeline.uncertain))},
-      {"exhausted", std::string(core::pipeline::to_string(config.pipeline.exhausted))}};
+  j["pipeline"] = {{"max_rounds", config.pipeline.max_rounds},
+                   {"min_attribution", config.pipeline.min_attribution},
+                   {"uncertain", std::string(core::pipeline::to_string(config.pipeline.uncertain))},
+                   {"exhausted", std::string(core::pipeline::to_string(config.pipeline.exhausted))},
+                   {"visibility",
+                    {{"enabled", config.pipeline.visibility.enabled},
+                     {"tolerance", config.pipeline.visibility.tolerance},
+                     {"max_seen_through", config.pipeline.visibility.max_seen_through},
+                     {"max_occluded", config.pipeline.visibility.max_occluded}}}};
   for (const config::Method m : config.methods) j["methods"].push_back(to_string(m));
   for (const SceneOutcome& s : run.scenes)
     j["seeds"][core::to_string(s.error_case)].push_back(s.seed);

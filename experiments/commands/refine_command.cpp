@@ -210,10 +210,12 @@ int refine(const RefineOptions& o) {
   io::Progress progress(static_cast<int>(hypotheses.size()), 0, !o.quiet, "hypotheses");
   std::size_t loaded = static_cast<std::size_t>(-1);
   core::geometry::DepthImage depth;
+  std::shared_ptr<const core::geometry::DepthImage> shared_depth;  // for the visibility test
   for (const Hypothesis& h : hypotheses) {
     const bop::BopImage& image = data.images()[h.image];
     if (h.image != loaded) {
       depth = data.depth(image);
+      shared_depth = std::make_shared<const core::geometry::DepthImage>(depth);
       loaded = h.image;
     }
     const bop::BopObject& object = data.object(h.obj_id);
@@ -229,6 +231,8 @@ int refine(const RefineOptions& o) {
     pl::Observation obs;
     obs.model = index.get();
     obs.T_scene_model_init = h.T_init;
+    obs.depth = shared_depth;
+    obs.camera = image.camera;
     core::geometry::PointCloud crop;
     if (o.crop == "mask") {
       if (h.truth == nullptr)

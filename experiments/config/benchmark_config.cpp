@@ -123,6 +123,14 @@ BenchmarkConfig read(YamlReader root) {
     p.read_choice(
         "exhausted", c.pipeline.exhausted,
         {{"grasp", pl::ExhaustedPolicy::grasp}, {"give_up", pl::ExhaustedPolicy::give_up}});
+    {
+      YamlReader v = p.section("visibility");
+      v.read("enabled", c.pipeline.visibility.enabled)
+          .read("tolerance", c.pipeline.visibility.tolerance)
+          .read("max_seen_through", c.pipeline.visibility.max_seen_through)
+          .read("max_occluded", c.pipeline.visibility.max_occluded);
+      v.finish();
+    }
     const pl::ConfigProblem problem = pl::check(c.pipeline);
     if (!problem.key.empty()) p.fail(problem.key, problem.message);
     p.finish();

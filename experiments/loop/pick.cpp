@@ -23,6 +23,7 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   c.full_scene = robot::frame_points(frame);
   c.T_world_cam = frame.T_world_cam;
   c.camera = frame.K;
+  c.depth = std::make_shared<const core::geometry::DepthImage>(frame.depth);
   const auto start = std::chrono::steady_clock::now();
   if (frame.xyz.empty()) {
     // A depth image: only the pixels the region projects into are back-projected and tested.
@@ -44,6 +45,8 @@ pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
   pl::Observation obs;
   obs.model = &model;
   obs.full_scene = capture.full_scene;
+  obs.depth = capture.depth;
+  obs.camera = capture.camera;
   const auto start = std::chrono::steady_clock::now();
   const pl::TargetCloudConfig target = config::target_cloud_config(scene_config.dataset);
   obs.scene = capture.crop_pixels.empty()

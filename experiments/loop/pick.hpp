@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <memory>
 
 #include "core/mitigation/mitigation.hpp"
 #include "core/pipeline/triage_pipeline.hpp"
@@ -25,7 +26,8 @@ struct Capture {
   /// Each crop point's pixel when the frame is a depth image (no organised cloud): the crop was
   /// cut in the image and its points lie on their pixels' rays. Empty otherwise.
   std::vector<std::uint32_t> crop_pixels;
-  core::geometry::PinholeCamera camera;  ///< the frame's intrinsics
+  core::geometry::PinholeCamera camera;                     ///< the frame's intrinsics
+  std::shared_ptr<const core::geometry::DepthImage> depth;  ///< the frame's depth image
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   double crop_ms = 0.0;  ///< computation of `crop` from the frame (not the capture itself)
 };

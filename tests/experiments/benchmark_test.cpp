@@ -195,7 +195,7 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
       "scenes:\n  per_case: 5\n  cases: [noise]\n  objects: [foam_brick]\n  seed: 7\nmethods: "
       "[oracle, icp]\n"
       "pipeline:\n  max_rounds: 3\n  min_attribution: 0.6\n  uncertain: give_up\n  exhausted: "
-      "give_up\n"
+      "give_up\n  visibility: {enabled: false, tolerance: 0.02, max_seen_through: 0.25, max_occluded: 0.3}\n"
       "global_registration:\n  voxel_size: 0.008\n  max_iterations: 500\nscoring:\n  grasp: "
       "false\n",
       "text");
@@ -206,6 +206,12 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
   EXPECT_EQ(c.pipeline.max_rounds, 3);
   EXPECT_EQ(c.pipeline.uncertain, core::pipeline::UncertainPolicy::give_up);
   EXPECT_EQ(c.pipeline.exhausted, core::pipeline::ExhaustedPolicy::give_up);
+  EXPECT_FALSE(c.pipeline.visibility.enabled);
+  EXPECT_DOUBLE_EQ(c.pipeline.visibility.tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(c.pipeline.visibility.max_occluded, 0.3);
+  EXPECT_DOUBLE_EQ(c.pipeline.visibility.max_seen_through, 0.25);
+  EXPECT_TRUE(d.pipeline.visibility.enabled);
+  EXPECT_DOUBLE_EQ(d.pipeline.visibility.max_occluded, 0.12);
   EXPECT_DOUBLE_EQ(c.global_registration.voxel_size, 0.008);
   EXPECT_EQ(c.global_registration.max_iterations, 500);
   EXPECT_FALSE(c.grasp);
@@ -221,6 +227,12 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
            {"pipeline:\n  min_attribution: 2\n", "pipeline.min_attribution"},
            {"pipeline:\n  uncertain: maybe\n", "pipeline.uncertain"},
            {"pipeline:\n  exhausted: retry\n", "pipeline.exhausted"},
+           {"pipeline:\n  visibility: {tolerance: 0}\n", "pipeline.visibility.tolerance"},
+           {"pipeline:\n  visibility: {max_seen_through: -0.1}\n",
+            "pipeline.visibility.max_seen_through"},
+           {"pipeline:\n  visibility: {enabled: maybe}\n", "pipeline.visibility.enabled"},
+           {"pipeline:\n  visibility: {max_occluded: 2}\n", "pipeline.visibility.max_occluded"},
+           {"pipeline:\n  visibility: {tolerence: 0.01}\n", "pipeline.visibility.tolerence"},
            {"global_registration:\n  feature_radius: -1\n", "global_registration.feature_radius"},
            {"models:\n  detector_threshold: 1.5\n", "models.detector_threshold"},
            {"scoring:\n  auc_max: 0\n", "scoring.auc_max"},

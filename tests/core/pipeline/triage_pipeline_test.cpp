@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
+#include <memory>
 #include <random>
 
 #include "core/error.hpp"
+#include "core/geometry/depth_raster.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/geometry/sampling.hpp"
 #include "core/metrics/pose_error.hpp"
@@ -65,10 +68,12 @@ class FakeMitigation : public mitigation::Mitigation {
     r.T_scene_model = answer_;
     r.scene = cloud_;
     r.evaluations = 3;
+    r.views = views;
     r.score = 0.5;
     return r;
   }
   std::vector<ErrorCase> inputs;
+  int views = 0;  ///< views it reports to have taken
 
  private:
   ErrorCase source_;
@@ -310,6 +315,98 @@ TEST(MitigateAll, KeepsTheCandidateWithTheBestOverlapScore) {
   EXPECT_EQ(plain.rounds, 0);
 }
 
+// The visibility gate: an estimate 5 cm beside the box (ICP held at its start), which the
+// detector accepts, is rejected because the camera saw the wall behind where it puts the box;
+// the mitigation's answer at the truth passes. Off, the gate only records the fraction; without
+// a depth image nothing is recorded.
+TEST(TriagePipeline, TheVisibilityGateRejectsAnEstimateTheCameraSawThrough) {
+  Scene s = make_scene();
+  const geometry::PinholeCamera camera;
+  auto depth = std::make_shared<geometry::DepthImage>(geometry::render_depth(
+      geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), s.truth, camera));
+  for (float& z : depth->depth) {
+    if (!(z > 0.0f)) z = 1.0f;  // a wall behind the box
+  }
+  s.obs.T_scene_model_init = s.truth;
+  s.obs.T_scene_model_init.translation().x() += 0.05;
+  PipelineConfig config;
+  config.icp.max_iterations = 0;  // the estimate stays at the start
+  config.visibility.enabled = true;
+  config.visibility.max_seen_through = 0.1;
+  FakeMitigation fix(ErrorCase::bad_init, s.truth, s.obs.scene);
+  Mitigations mitigations{};
+  mitigations[static_cast<std::size_t>(ErrorCase::bad_init)] = &fix;
+  ScriptedDetector detector({0.9});
+  FixedAttributor attributor({0, 0, 1, 0});
+  const auto run = [&](bool with_depth, bool enabled) {
+    Observation obs = s.obs;
+    if (with_depth) obs.depth = depth, obs.camera = camera;
+    config.visibility.enabled = enabled;
+    return TriagePipeline(detector, attributor, mitigations, config).run(obs);
+  };
+  const TriageResult gated = run(true, true);
+  ASSERT_EQ(stages(gated), (std::vector<std::string>{
+                               "estimate:0:max_iterations", "detect:0:reject",
+                               "attribute:1:bad_init", "mitigate:1:fake_other",
+                               "estimate:1:max_iterations", "detect:1:accept", "decide:1:grasp"}));
+  EXPECT_GT(gated.trace[1].seen_through, config.visibility.max_seen_through);
+  EXPECT_NE(gated.trace[1].detail.find("rejected by visibility"), std::string::npos);
+  EXPECT_LT(gated.trace[5].occluded, 0.15);      // nothing in front of the box: the cells' misses
+  EXPECT_LT(gated.trace[5].seen_through, 0.03);  // a few points on the box's outline
+  EXPECT_TRUE(gated.T_scene_model.isApprox(s.truth));
+  const TriageResult recorded = run(true, false);
+  EXPECT_EQ(stages(recorded), (std::vector<std::string>{"estimate:0:max_iterations",
+                                                        "detect:0:accept", "decide:0:grasp"}));
+  EXPECT_DOUBLE_EQ(recorded.trace[1].seen_through, gated.trace[1].seen_through);
+  const TriageResult blind = run(false, true);
+  EXPECT_EQ(stages(blind), stages(recorded));
+  EXPECT_TRUE(std::isnan(blind.trace[1].seen_through));
+}
+
+// The occlusion part of the gate: the true pose of a box half behind a board is rejected while
+// only the scene camera has seen it (the view cannot pin it down), and accepted once a
+// mitigation reports another view; a mitigation without a new view leaves it rejected, and with
+// no mitigation that could take one, occlusion does not reject at all.
+TEST(TriagePipeline, AnOccludedViewIsNotTrustedUntilAnotherViewIsTaken) {
+  Scene s = make_scene();
+  const geometry::PinholeCamera camera;
+  auto depth = std::make_shared<geometry::DepthImage>(geometry::render_depth(
+      geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), s.truth, camera));
+  for (int v = 0; v < depth->height; ++v) {
+    for (int u = 0; u < depth->width; ++u) {
+      float& z = depth->depth[static_cast<std::size_t>(v) * depth->width + u];
+      if (!(z > 0.0f)) z = 1.0f;
+      if (u < depth->width / 2 + 10) z = 0.4f;  // a board in front of the left part
+    }
+  }
+  s.obs.T_scene_model_init = s.truth;
+  s.obs.depth = depth;
+  s.obs.camera = camera;
+  PipelineConfig config;
+  config.icp.max_iterations = 0;
+  config.max_rounds = 2;
+  config.visibility.enabled = true;
+  config.visibility.max_occluded = 0.12;
+  ScriptedDetector detector({0.9});
+  FixedAttributor attributor({0, 0, 0, 1});
+  for (const int views : {1, 0}) {
+    FakeMitigation look(ErrorCase::occlusion, s.truth, s.obs.scene);
+    look.views = views;
+    Mitigations mitigations{};
+    mitigations[static_cast<std::size_t>(ErrorCase::occlusion)] = &look;
+    const TriageResult r = TriagePipeline(detector, attributor, mitigations, config).run(s.obs);
+    ASSERT_GE(r.trace.size(), 2u);
+    EXPECT_GT(r.trace[1].occluded, config.visibility.max_occluded) << views;
+    EXPECT_EQ(r.trace[1].decision, "reject") << views;
+    EXPECT_EQ(r.accepted, views > 0) << views;
+    EXPECT_EQ(r.rounds, views > 0 ? 1 : 2) << views;
+  }
+  // Without a mitigation that can take another view, occlusion does not reject.
+  const TriageResult recorded = TriagePipeline(detector, attributor, {}, config).run(s.obs);
+  EXPECT_TRUE(recorded.first_accepted);
+  EXPECT_GT(recorded.trace[1].occluded, config.visibility.max_occluded);
+}
+
 TEST(TriagePipeline, BadConfigsAndObservationsAreRefused) {
   ScriptedDetector detector({0.9});
   FixedAttributor attributor({0, 1, 0, 0});
@@ -318,6 +415,16 @@ TEST(TriagePipeline, BadConfigsAndObservationsAreRefused) {
   EXPECT_THROW(TriagePipeline(detector, attributor, {}, config), InputError);
   config = {};
   config.min_attribution = 1.5;
+  EXPECT_THROW(TriagePipeline(detector, attributor, {}, config), InputError);
+  config = {};
+  config.visibility.tolerance = 0.0;
+  EXPECT_EQ(check(config).key, "visibility.tolerance");
+  config.visibility.tolerance = 0.01;
+  config.visibility.max_seen_through = 1.5;
+  EXPECT_EQ(check(config).key, "visibility.max_seen_through");
+  config.visibility.max_seen_through = 0.5;
+  config.visibility.max_occluded = -0.5;
+  EXPECT_EQ(check(config).key, "visibility.max_occluded");
   EXPECT_THROW(TriagePipeline(detector, attributor, {}, config), InputError);
   EXPECT_THROW(TriagePipeline(detector, attributor, {}, {}).run(Observation{}), InputError);
   EXPECT_THROW(mitigate_all(Observation{}, {}, {}), InputError);
