@@ -195,7 +195,8 @@ TEST(BenchmarkConfig, ReadsEveryKeyAndNamesTheBadOne) {
       "scenes:\n  per_case: 5\n  cases: [noise]\n  objects: [foam_brick]\n  seed: 7\nmethods: "
       "[oracle, icp]\n"
       "pipeline:\n  max_rounds: 3\n  min_attribution: 0.6\n  uncertain: give_up\n  exhausted: "
-      "give_up\n  visibility: {enabled: false, tolerance: 0.02, max_seen_through: 0.25, max_occluded: 0.3}\n"
+      "give_up\n  visibility: {enabled: false, tolerance: 0.02, max_seen_through: 0.25, "
+      "max_occluded: 0.3}\n"
       "global_registration:\n  voxel_size: 0.008\n  max_iterations: 500\nscoring:\n  grasp: "
       "false\n",
       "text");

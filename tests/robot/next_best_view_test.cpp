@@ -14,20 +14,14 @@
 #include "core/registration/icp.hpp"
 #include "robot/mujoco/sim_backend.hpp"
 #include "tests/support/mujoco_test.hpp"
+#include "tests/support/objects.hpp"
 
 namespace posetriage::robot {
 namespace {
 
 namespace mit = core::mitigation;
 
-scenes::ObjectCatalog catalog() {
-  scenes::ObjectSpec box;
-  box.name = "cracker_box";
-  box.shape = scenes::ShapeKind::box;
-  box.size = Eigen::Vector3d(0.060, 0.158, 0.210);
-  box.mass = 0.411;
-  return {{box}};
-}
+scenes::ObjectCatalog catalog() { return testing::cracker_box_catalog(); }
 
 // What one mitigated pick measured.
 struct Outcome {
