@@ -69,7 +69,7 @@ struct ObjectModel {
   std::unique_ptr<core::geometry::KdTree> tree;
 };
 
-// Objects whose index and tree a process keeps at most; the least recently used gives its up.
+// How many objects a process keeps the index and tree of; the least recently drawn loses them.
 constexpr std::size_t kHeldModels = 16;
 
 // Case and target of sample i, from its own stream (independent of the split).
