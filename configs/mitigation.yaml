@@ -20,6 +20,20 @@ reconstruction:                      # the learned reconstruction for structural
   converged_rotation: 0.00873        # rad, ... and this between two rounds
   max_scene_distance: 0              # m, report failed (estimate unchanged) when D(P -> P_M) on the reconstruction is above; 0 never
 
+noise:                               # which mitigation runs for structural sensor noise
+  method: reconstruction             # reconstruction (learned, the paper's) or robust_icp (no learned part)
+
+robust_icp:                          # noise.method robust_icp: annealed ICP from data-seeded starts, best consensus, then agreement in the image
+  schedule: [0.03, 0.015, 0.008, 0.005]  # m, max correspondence distances of the annealing stages (strictly decreasing)
+  stage_iterations: 30               # ICP iterations per stage
+  yaw_starts: 0                      # starts at the cloud's centroid, turned about the table normal (0: only the estimate and the hypothesis)
+  depth_offsets: [0, 0.5]            # those starts pushed from the camera by these multiples of the model's mean radius
+  inlier_distance: 0.004             # m, a scene point within this of the model is explained (the consensus score)
+  image_evaluations: 400             # cost evaluations of the image search per start (0: no image phase; needs the scene camera)
+  cell_pixels: 6                     # image cells (pixels square) of the silhouette comparison
+  depth_cap: 0.015                   # m, a scene point's depth difference counts at most this
+  min_consensus: 0                   # report failed (estimate unchanged) below this share explained; 0 never
+
 bo_icp:                              # BO-ICP for a bad initial hypothesis (paper Sec. III-C-2)
   # Stages: rotation of the start first (model centroid on the scene centroid), then its
   # translation about the best rotation. Each: Latin-hypercube samples, then BO iterations.

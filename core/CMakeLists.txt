@@ -91,6 +91,7 @@ add_library(posetriage_mitigation
   mitigation/gaussian_process.cpp
   mitigation/mitigation.cpp
   mitigation/next_best_view.cpp
+  mitigation/robust_icp.cpp
   mitigation/view_field.cpp
 )
 target_include_directories(posetriage_mitigation PUBLIC ${PROJECT_SOURCE_DIR})

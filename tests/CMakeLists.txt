@@ -48,6 +48,7 @@ gtest_discover_tests(posetriage_global_registration_tests DISCOVERY_TIMEOUT 60)
 add_executable(posetriage_mitigation_tests
   core/mitigation/bo_icp_test.cpp
   core/mitigation/gaussian_process_test.cpp
+  core/mitigation/robust_icp_test.cpp
 )
 target_link_libraries(posetriage_mitigation_tests PRIVATE posetriage_mitigation posetriage_test_support
   GTest::gtest_main)

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/timing.hpp"
+
 namespace posetriage::core::mitigation {
 
 std::string_view to_string(StopReason reason) {
@@ -31,6 +33,15 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
 }
 
 }  // namespace
+
+std::optional<StopReason> budget_spent(const Budget& budget, int evaluations,
+                                       std::chrono::steady_clock::time_point start) {
+  if (budget.max_evaluations > 0 && evaluations >= budget.max_evaluations)
+    return StopReason::evaluations;
+  if (budget.max_seconds > 0.0 && ms_since(start) >= 1000.0 * budget.max_seconds)
+    return StopReason::time;
+  return std::nullopt;
+}
 
 double overlap_score(const metrics::AlignmentMetrics& metrics,
                      const std::vector<Eigen::Vector3d>& model,

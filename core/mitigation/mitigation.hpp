@@ -8,11 +8,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <chrono>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/error_case.hpp"
+#include "core/geometry/camera.hpp"
 #include "core/geometry/point_cloud.hpp"
 #include "core/metrics/alignment.hpp"
 #include "core/registration/icp.hpp"
@@ -41,6 +44,11 @@ enum class StopReason {
 
 std::string_view to_string(StopReason reason);
 
+/// The limit of `budget` that `evaluations` used since `start` have reached, if any
+/// (evaluations before time; zero limits never stop).
+std::optional<StopReason> budget_spent(const Budget& budget, int evaluations,
+                                       std::chrono::steady_clock::time_point start);
+
 /// Everything a mitigation sees. The scene frame is the frame of `scene` (the capturing
 /// camera's, OpenCV convention); estimates map model points into it.
 struct Input {
@@ -55,9 +63,12 @@ struct Input {
       Eigen::Isometry3d::Identity();                                ///< hypothesis of the first ICP
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  ///< the current estimate
   Eigen::Vector3d up_scene = Eigen::Vector3d::UnitZ();  ///< the table normal in the scene frame
-  ErrorCase attribution = ErrorCase::none;              ///< what the attributor said
-  std::array<double, 4> probabilities{};  ///< its class probabilities (none..occlusion)
-  registration::IcpConfig icp;            ///< how every ICP run inside the mitigation is configured
+  /// The intrinsics of the camera whose frame the scene frame is, when every point of `scene`
+  /// was seen by that camera (absent after another view's points joined the cloud).
+  std::optional<geometry::PinholeCamera> camera;
+  ErrorCase attribution = ErrorCase::none;  ///< what the attributor said
+  std::array<double, 4> probabilities{};    ///< its class probabilities (none..occlusion)
+  registration::IcpConfig icp;  ///< how every ICP run inside the mitigation is configured
   metrics::AlignmentMetricsConfig metrics;  ///< thresholds of the scores it reports
 };
 

@@ -87,12 +87,8 @@ Result Reconstruction::run(const Input& input, const Budget& budget) {
   int rounds = 0;
   for (int round = 0; round < config_.rounds; ++round) {
     if (round > 0) {
-      if (budget.max_evaluations > 0 && r.evaluations >= budget.max_evaluations) {
-        reason = StopReason::evaluations;
-        break;
-      }
-      if (budget.max_seconds > 0.0 && ms_since(start) >= 1000.0 * budget.max_seconds) {
-        reason = StopReason::time;
+      if (const std::optional<StopReason> spent = budget_spent(budget, r.evaluations, start)) {
+        reason = *spent;
         break;
       }
     }

@@ -182,6 +182,7 @@ class Run {
     input.T_scene_model_init = obs_.T_scene_model_init;
     input.T_scene_model = e.icp.T_scene_model;
     input.up_scene = obs_.up_scene;
+    if (obs_.depth && !e.new_view) input.camera = obs_.camera;
     input.attribution = source;
     input.probabilities = p;
     input.icp = config_.icp;

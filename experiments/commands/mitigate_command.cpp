@@ -271,9 +271,11 @@ int mitigate(const MitigateOptions& o) {
                   std::string(mit::to_string(r.stop)).c_str());
     csv += row;
   }
-  const std::string mitigation_name = *error_case == core::ErrorCase::noise      ? "reconstruction"
-                                      : *error_case == core::ErrorCase::bad_init ? "bo_icp"
-                                                                                 : "next_best_view";
+  const std::string mitigation_name =
+      *error_case == core::ErrorCase::noise
+          ? (config.noise == config::NoiseMitigation::robust_icp ? "robust_icp" : "reconstruction")
+      : *error_case == core::ErrorCase::bad_init ? "bo_icp"
+                                                 : "next_best_view";
   nlohmann::json metrics = {
       {"case", o.error_case},
       {"mitigation", mitigation_name},

@@ -1,5 +1,8 @@
 #include "experiments/config/mitigation_config.hpp"
 
+#include <algorithm>
+
+#include "core/error.hpp"
 #include "experiments/config/bo_icp_config.hpp"
 #include "experiments/config/yaml_reader.hpp"
 
@@ -30,6 +33,34 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
     c.bo_icp = read_bo_icp_config(s);
   }
   read_nbv_section(root, c.next_best_view);
+  {
+    YamlReader n = root.section("noise");
+    n.read_choice("method", c.noise,
+                  {{"reconstruction", NoiseMitigation::reconstruction},
+                   {"robust_icp", NoiseMitigation::robust_icp}});
+    n.finish();
+  }
+  {
+    YamlReader s = root.section("robust_icp");
+    core::mitigation::RobustIcpConfig& rc = c.robust_icp;
+    s.read_list("schedule", rc.schedule)
+        .read("stage_iterations", rc.stage_iterations)
+        .read("yaw_starts", rc.yaw_starts)
+        .read_list("depth_offsets", rc.depth_offsets)
+        .read("inlier_distance", rc.inlier_distance)
+        .read("image_evaluations", rc.image_evaluations)
+        .read("cell_pixels", rc.cell_pixels)
+        .read("depth_cap", rc.depth_cap)
+        .read("min_consensus", rc.min_consensus);
+    try {
+      core::mitigation::validate(rc);
+    } catch (const core::InputError& e) {
+      const std::string what = e.what();
+      s.fail(e.where().substr(e.where().find('.') + 1),
+             what.substr(std::min(what.size(), e.where().size() + 2)));
+    }
+    s.finish();
+  }
   {
     YamlReader r = root.section("reconstruction");
     namespace mit = core::mitigation;

@@ -5,6 +5,7 @@
 #include "core/mitigation/bo_icp.hpp"
 #include "core/mitigation/next_best_view.hpp"
 #include "core/mitigation/reconstruction.hpp"
+#include "core/mitigation/robust_icp.hpp"
 
 namespace posetriage::experiments::loop {
 
@@ -13,6 +14,8 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
     const MitigationContext& context) {
   switch (error_case) {
     case core::ErrorCase::noise: {
+      if (config.noise == config::NoiseMitigation::robust_icp)
+        return std::make_unique<core::mitigation::RobustIcp>(config.robust_icp);
       auto network = std::make_shared<const core::learning::Reconstructor>(
           core::learning::Reconstructor::load(config.reconstruction_model, nullptr));
       return std::make_unique<core::mitigation::Reconstruction>(network, config.reconstruction);

@@ -70,6 +70,7 @@ core::mitigation::Input mitigation_input(const Capture& capture, const robot::Sc
   input.T_scene_model_init = T_cam_world * info.T_world_object_init;
   input.T_scene_model = input.T_scene_model_init;
   input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+  input.camera = capture.camera;
   return input;
 }
 

@@ -1,0 +1,296 @@
+#include "core/mitigation/robust_icp.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <nlopt.hpp>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/geometry/kdtree.hpp"
+#include "core/geometry/point_cloud.hpp"
+#include "core/registration/icp.hpp"
+#include "core/registration/icp_scene.hpp"
+#include "core/timing.hpp"
+
+namespace posetriage::core::mitigation {
+
+namespace {
+
+void require(bool ok, const std::string& key, const std::string& message) {
+  if (!ok) throw InputError("robust_icp." + key, message);
+}
+
+// Mean distance of the model's points from their centroid: the depth scale of the starts.
+double mean_radius(const std::vector<Eigen::Vector3d>& model, const Eigen::Vector3d& c) {
+  if (model.empty()) return 0.0;
+  double sum = 0.0;
+  for (const Eigen::Vector3d& p : model) sum += (p - c).norm();
+  return sum / static_cast<double>(model.size());
+}
+
+// The starts in the order they run: the estimate, the hypothesis, then the data's.
+std::vector<Eigen::Isometry3d> starts_of(const Input& input, const RobustIcpConfig& config,
+                                         const std::vector<Eigen::Vector3d>& scene) {
+  std::vector<Eigen::Isometry3d> starts{input.T_scene_model};
+  if (!input.T_scene_model_init.isApprox(input.T_scene_model, 1e-12))
+    starts.push_back(input.T_scene_model_init);
+  if (config.yaw_starts < 1 || scene.empty()) return starts;
+  const std::vector<Eigen::Vector3d>& model = input.model->points();
+  const Eigen::Vector3d model_centre = geometry::centroid(model);
+  const double radius = mean_radius(model, model_centre);
+  const Eigen::Vector3d c = geometry::centroid(scene);
+  // The scene frame is the camera's: the ray through the cloud's centroid leaves the origin.
+  const Eigen::Vector3d ray =
+      c.norm() > 0.0 ? Eigen::Vector3d(c.normalized()) : Eigen::Vector3d::UnitZ();
+  for (const double offset : config.depth_offsets) {
+    const std::vector<Eigen::Vector3d> at{c + offset * radius * ray};
+    for (const Eigen::Isometry3d& prior : {input.T_scene_model, input.T_scene_model_init}) {
+      for (const Eigen::Isometry3d& T :
+           centroid_starts(model_centre, at, prior.linear(), input.up_scene, config.yaw_starts))
+        starts.push_back(T);
+    }
+  }
+  return starts;
+}
+
+// Derivative-free search of the image cost about `start`: a rotation vector about the placed
+// model's centroid and a translation. Returns the best pose found and its cost.
+std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreement,
+                                                  const Eigen::Isometry3d& start,
+                                                  const Eigen::Vector3d& model_centre,
+                                                  int evaluations) {
+  const Eigen::Vector3d c = start * model_centre;
+  const std::function<Eigen::Isometry3d(const std::vector<double>&)> place =
+      [&](const std::vector<double>& x) {
+        const Eigen::Vector3d w(x[0], x[1], x[2]);
+        Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+        if (w.norm() > 0.0)
+          turn.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+        turn.translation() = c + Eigen::Vector3d(x[3], x[4], x[5]) - turn.linear() * c;
+        return Eigen::Isometry3d(turn * start);
+      };
+  const std::function<double(const std::vector<double>&)> objective =
+      [&](const std::vector<double>& x) { return agreement.cost(place(x)); };
+  nlopt::opt opt(nlopt::LN_NELDERMEAD, 6);
+  opt.set_min_objective(
+      [](const std::vector<double>& x, std::vector<double>&, void* data) {
+        return (*static_cast<const std::function<double(const std::vector<double>&)>*>(data))(x);
+      },
+      const_cast<void*>(static_cast<const void*>(&objective)));
+  opt.set_initial_step({0.1, 0.1, 0.1, 0.01, 0.01, 0.01});
+  opt.set_lower_bounds({-1.0, -1.0, -1.0, -0.1, -0.1, -0.1});
+  opt.set_upper_bounds({1.0, 1.0, 1.0, 0.1, 0.1, 0.1});
+  opt.set_maxeval(evaluations);
+  opt.set_xtol_abs(1e-5);
+  std::vector<double> x(6, 0.0);
+  double best = agreement.cost(start);
+  try {
+    double f = best;
+    opt.optimize(x, f);
+  } catch (const std::exception&) {
+    // NLopt stops with an exception on round-off; x holds the best point it reached.
+  }
+  const double found = agreement.cost(place(x));
+  if (found < best) return {place(x), found};
+  return {start, best};
+}
+
+}  // namespace
+
+ImageAgreement::ImageAgreement(const geometry::PinholeCamera& camera,
+                               const std::vector<Eigen::Vector3d>& scene,
+                               const std::vector<Eigen::Vector3d>& model, int cell_pixels,
+                               double depth_cap)
+    : camera_(camera), model_(model), cell_(std::max(1, cell_pixels)), depth_cap_(depth_cap) {
+  columns_ = (camera.width + cell_ - 1) / cell_;
+  rows_ = (camera.height + cell_ - 1) / cell_;
+  const std::size_t cells = static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_);
+  observed_.assign(cells, 0);
+  stamp_.assign(cells, 0);
+  front_.assign(cells, 0.0);
+  for (const Eigen::Vector3d& p : scene) {
+    const int c = cell_of(p);
+    scene_cell_.push_back(c);
+    scene_depth_.push_back(p.z());
+    if (c >= 0 && !observed_[static_cast<std::size_t>(c)]) {
+      observed_[static_cast<std::size_t>(c)] = 1;
+      ++observed_cells_;
+    }
+  }
+}
+
+int ImageAgreement::cell_of(const Eigen::Vector3d& p) const {
+  if (!(p.z() > 0.0)) return -1;
+  const double u = camera_.fx * p.x() / p.z() + camera_.cx + 0.5,
+               v = camera_.fy * p.y() / p.z() + camera_.cy + 0.5;
+  if (!(u >= 0.0 && v >= 0.0 && u < camera_.width && v < camera_.height)) return -1;
+  return (static_cast<int>(v) / cell_) * columns_ + static_cast<int>(u) / cell_;
+}
+
+double ImageAgreement::cost(const Eigen::Isometry3d& T) const {
+  if (scene_depth_.empty()) return 2.0;
+  if (++epoch_ == 0) {  // the stamps wrapped round: start them again
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    epoch_ = 1;
+  }
+  std::size_t model_cells = 0, shared = 0;
+  for (const Eigen::Vector3d& p : model_) {
+    const Eigen::Vector3d q = T * p;
+    const int c = cell_of(q);
+    if (c < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(c);
+    if (stamp_[k] != epoch_) {
+      stamp_[k] = epoch_;
+      front_[k] = q.z();
+      ++model_cells;
+      shared += observed_[k] != 0;
+    } else {
+      front_[k] = std::min(front_[k], q.z());
+    }
+  }
+  const double iou =
+      static_cast<double>(shared) / static_cast<double>(model_cells + observed_cells_ - shared);
+  double depth = 0.0;
+  for (std::size_t i = 0; i < scene_depth_.size(); ++i) {
+    const int c = scene_cell_[i];
+    if (c >= 0 && stamp_[static_cast<std::size_t>(c)] == epoch_) {
+      depth +=
+          std::min(std::abs(scene_depth_[i] - front_[static_cast<std::size_t>(c)]), depth_cap_) /
+          depth_cap_;
+    } else {
+      depth += 1.0;
+    }
+  }
+  return (1.0 - iou) + depth / static_cast<double>(scene_depth_.size());
+}
+
+void validate(const RobustIcpConfig& c) {
+  require(!c.schedule.empty(), "schedule", "name at least one correspondence distance");
+  for (std::size_t k = 0; k < c.schedule.size(); ++k) {
+    require(std::isfinite(c.schedule[k]) && c.schedule[k] > 0.0, "schedule",
+            "distances must be > 0 m");
+    require(k == 0 || c.schedule[k] < c.schedule[k - 1], "schedule",
+            "distances must strictly decrease");
+  }
+  require(c.stage_iterations >= 1 && c.stage_iterations <= 1000, "stage_iterations",
+          "must be in [1, 1000]");
+  require(c.yaw_starts >= 0 && c.yaw_starts <= 36, "yaw_starts", "must be in [0, 36]");
+  for (const double d : c.depth_offsets)
+    require(std::isfinite(d) && d >= 0.0 && d <= 4.0, "depth_offsets",
+            "offsets must be in [0, 4] model radii");
+  require(c.yaw_starts == 0 || !c.depth_offsets.empty(), "depth_offsets",
+          "name at least one offset (or set yaw_starts: 0)");
+  require(std::isfinite(c.inlier_distance) && c.inlier_distance > 0.0, "inlier_distance",
+          "must be > 0 m");
+  require(c.image_evaluations >= 0 && c.image_evaluations <= 100000, "image_evaluations",
+          "must be in [0, 100000]");
+  require(c.cell_pixels >= 1 && c.cell_pixels <= 64, "cell_pixels", "must be in [1, 64]");
+  require(std::isfinite(c.depth_cap) && c.depth_cap > 0.0, "depth_cap", "must be > 0 m");
+  require(c.min_consensus >= 0.0 && c.min_consensus <= 1.0, "min_consensus", "must be in [0, 1]");
+}
+
+double consensus(const registration::ModelIndex& model, const std::vector<Eigen::Vector3d>& scene,
+                 const Eigen::Isometry3d& T_scene_model, double distance) {
+  if (scene.empty()) return 0.0;
+  const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
+  const double d2 = distance * distance;
+  std::size_t explained = 0;
+  for (const Eigen::Vector3d& p : scene) {
+    if (model.tree().nearest(T_model_scene * p).squared_distance <= d2) ++explained;
+  }
+  return static_cast<double>(explained) / static_cast<double>(scene.size());
+}
+
+RobustIcp::RobustIcp(const RobustIcpConfig& config) : config_(config) { validate(config_); }
+
+Result RobustIcp::run(const Input& input, const Budget& budget) {
+  if (input.model == nullptr) throw InputError("robust_icp", "the input has no model");
+  const auto start = std::chrono::steady_clock::now();
+  Result r;
+  r.T_scene_model = input.T_scene_model;
+  r.scene = input.scene;
+  r.scene.normals.clear();
+  const auto stop = [&](StopReason reason, const std::string& message) {
+    r.stop = reason;
+    r.message = message;
+    r.ms = ms_since(start);
+    return r;
+  };
+  const registration::IcpScene prepared(input.scene, input.icp.voxel_size);
+  const std::vector<Eigen::Vector3d>& points = prepared.points();
+  if (points.size() < 10) {
+    return stop(StopReason::not_applicable,
+                "the scene cloud has " + std::to_string(points.size()) + " finite points");
+  }
+  double best = consensus(*input.model, points, input.T_scene_model, config_.inlier_distance);
+  const double incoming = best;
+  r.trace.push_back({"incoming estimate", best, ms_since(start), input.T_scene_model});
+  StopReason reason = StopReason::finished;
+  const std::vector<Eigen::Isometry3d> starts = starts_of(input, config_, points);
+  for (std::size_t s = 0; s < starts.size(); ++s) {
+    if (const std::optional<StopReason> spent = budget_spent(budget, r.evaluations, start)) {
+      reason = *spent;
+      break;
+    }
+    const auto step_start = std::chrono::steady_clock::now();
+    registration::IcpConfig stage = input.icp;
+    stage.max_iterations = config_.stage_iterations;
+    registration::IcpResult fit;
+    fit.T_scene_model = starts[s];
+    for (const double distance : config_.schedule) {
+      stage.max_correspondence_distance = distance;
+      const registration::IcpResult next =
+          registration::icp(*input.model, prepared, fit.T_scene_model, stage);
+      if (next.status == registration::IcpStatus::too_few_correspondences ||
+          next.status == registration::IcpStatus::too_few_points)
+        break;
+      fit = next;
+    }
+    ++r.evaluations;
+    const double score =
+        consensus(*input.model, points, fit.T_scene_model, config_.inlier_distance);
+    r.trace.push_back(
+        {"start " + std::to_string(s + 1), score, ms_since(step_start), fit.T_scene_model});
+    if (score > best) {
+      best = score;
+      r.T_scene_model = fit.T_scene_model;
+      r.icp = fit;
+    }
+  }
+  if (input.camera && config_.image_evaluations > 0 && reason == StopReason::finished) {
+    const auto step_start = std::chrono::steady_clock::now();
+    const ImageAgreement agreement(*input.camera, points, input.model->points(),
+                                   config_.cell_pixels, config_.depth_cap);
+    const Eigen::Vector3d model_centre = geometry::centroid(input.model->points());
+    double best_cost = std::numeric_limits<double>::infinity();
+    Eigen::Isometry3d chosen = r.T_scene_model;
+    for (const Eigen::Isometry3d& from :
+         {r.T_scene_model, input.T_scene_model, input.T_scene_model_init}) {
+      const auto [T, cost] = image_search(agreement, from, model_centre, config_.image_evaluations);
+      ++r.evaluations;
+      if (cost < best_cost) {
+        best_cost = cost;
+        chosen = T;
+      }
+    }
+    r.T_scene_model = chosen;
+    best = consensus(*input.model, points, chosen, config_.inlier_distance);
+    r.trace.push_back({"image agreement", -best_cost, ms_since(step_start), chosen});
+  }
+  r.score = best;
+  r.metrics = metrics::alignment_metrics(input.model->tree(), r.scene.points, r.T_scene_model,
+                                         input.metrics);
+  std::ostringstream what;
+  what << "best of " << r.evaluations << " starts explains " << 100.0 * best
+       << " % of the scene points within " << 1000.0 * config_.inlier_distance
+       << " mm (the incoming estimate " << 100.0 * incoming << " %)";
+  if (config_.min_consensus > 0.0 && best < config_.min_consensus) {
+    r.T_scene_model = input.T_scene_model;
+    return stop(StopReason::failed, what.str() + ", below min_consensus");
+  }
+  return stop(reason, what.str());
+}
+
+}  // namespace posetriage::core::mitigation
