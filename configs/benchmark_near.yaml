@@ -30,7 +30,7 @@ models:
   detector_threshold: 0.9            # accept at P(success) >= this (< 0: the model file's own); chosen on seeds 50000+
 
 mitigation:
-  config: configs/mitigation.yaml    # reconstruction, BO-ICP, next-best-view and their budget
+  config: configs/mitigation_near.yaml  # the reconstruction for noise (near hypotheses), BO-ICP, next-best-view
 
 pipeline:
   max_rounds: 2                # K: mitigation rounds at most per scene (0: the detector only gates: a rejected estimate is not grasped)

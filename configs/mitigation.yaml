@@ -21,7 +21,7 @@ reconstruction:                      # the learned reconstruction for structural
   max_scene_distance: 0              # m, report failed (estimate unchanged) when D(P -> P_M) on the reconstruction is above; 0 never
 
 noise:                               # which mitigation runs for structural sensor noise
-  method: reconstruction             # reconstruction (learned, the paper's) or robust_icp (no learned part)
+  method: robust_icp                 # robust_icp (no learned part, no prior needed) or reconstruction (learned, the paper's; better from near hypotheses)
 
 robust_icp:                          # noise.method robust_icp: annealed ICP from data-seeded starts, best consensus, then agreement in the image
   schedule: [0.03, 0.015, 0.008, 0.005]  # m, max correspondence distances of the annealing stages (strictly decreasing)
@@ -30,8 +30,12 @@ robust_icp:                          # noise.method robust_icp: annealed ICP fro
   depth_offsets: [0, 0.5]            # those starts pushed from the camera by these multiples of the model's mean radius
   inlier_distance: 0.004             # m, a scene point within this of the model is explained (the consensus score)
   image_evaluations: 400             # cost evaluations of the image search per start (0: no image phase; needs the scene camera)
-  cell_pixels: 6                     # image cells (pixels square) of the silhouette comparison
+  image_restarts: 2                  # further searches from each search's result while they improve
+  cell_pixels: 4                     # image cells (pixels square) of the silhouette comparison (both silhouettes closed by one cell)
+  depth_weight: 0                    # weight of the depth term (0: the silhouette alone; the depths are what the noise corrupts)
   depth_cap: 0.015                   # m, a scene point's depth difference counts at most this
+  support_weight: 0.5                # weight of the lowest model point's distance from the table (world z = 0); 0 off
+  support_cap: 0.01                  # m, that distance counts at most this
   min_consensus: 0                   # report failed (estimate unchanged) below this share explained; 0 never
 
 bo_icp:                              # BO-ICP for a bad initial hypothesis (paper Sec. III-C-2)

@@ -91,6 +91,10 @@ struct Result {
   double score = 0.0;                 ///< the mitigation's objective of the new estimate
   StopReason stop = StopReason::finished;
   std::string message;  ///< why it stopped, for people
+  /// Whether the triage runs ICP on `scene` from the new estimate once more (the default; a no-op
+  /// for an estimate that is already ICP's answer on that cloud). False for an estimate that
+  /// ICP on the captured cloud would pull back to where the noise puts it.
+  bool refit = true;
   int evaluations = 0;  ///< ICP runs / forward passes used
   int views = 0;        ///< new viewpoints captured
   double ms = 0.0;      ///< wall time of run()

@@ -55,6 +55,29 @@ std::vector<Eigen::Isometry3d> starts_of(const Input& input, const RobustIcpConf
   return starts;
 }
 
+// `mask` (w x h cells, row-major) closed by one cell: dilated, then eroded, by the 3 x 3
+// neighbourhood; cells outside the grid count as unset. `grown` is scratch space.
+void close_cells(std::vector<char>& mask, std::vector<char>& grown, int w, int h) {
+  const auto at = [&](const std::vector<char>& m, int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && m[static_cast<std::size_t>(y * w + x)] != 0;
+  };
+  grown.assign(mask.size(), 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bool any = false;
+      for (int dy = -1; dy <= 1 && !any; ++dy)
+        for (int dx = -1; dx <= 1 && !any; ++dx) any = at(mask, x + dx, y + dy);
+      grown[static_cast<std::size_t>(y * w + x)] = any;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bool all = true;
+      for (int dy = -1; dy <= 1 && all; ++dy)
+        for (int dx = -1; dx <= 1 && all; ++dx) all = at(grown, x + dx, y + dy);
+      mask[static_cast<std::size_t>(y * w + x)] = all;
+    }
+}
+
 // Derivative-free search of the image cost about `start`: a rotation vector about the placed
 // model's centroid and a translation. Returns the best pose found and its cost.
 std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreement,
@@ -102,8 +125,12 @@ std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreemen
 ImageAgreement::ImageAgreement(const geometry::PinholeCamera& camera,
                                const std::vector<Eigen::Vector3d>& scene,
                                const std::vector<Eigen::Vector3d>& model, int cell_pixels,
-                               double depth_cap)
-    : camera_(camera), model_(model), cell_(std::max(1, cell_pixels)), depth_cap_(depth_cap) {
+                               double depth_cap, double depth_weight)
+    : camera_(camera),
+      model_(model),
+      cell_(std::max(1, cell_pixels)),
+      depth_cap_(depth_cap),
+      depth_weight_(depth_weight) {
   columns_ = (camera.width + cell_ - 1) / cell_;
   rows_ = (camera.height + cell_ - 1) / cell_;
   const std::size_t cells = static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_);
@@ -114,11 +141,11 @@ ImageAgreement::ImageAgreement(const geometry::PinholeCamera& camera,
     const int c = cell_of(p);
     scene_cell_.push_back(c);
     scene_depth_.push_back(p.z());
-    if (c >= 0 && !observed_[static_cast<std::size_t>(c)]) {
-      observed_[static_cast<std::size_t>(c)] = 1;
-      ++observed_cells_;
-    }
+    if (c >= 0) observed_[static_cast<std::size_t>(c)] = 1;
   }
+  // Closed as the model's projection is: a sampled scene cloud leaves holes as well.
+  close_cells(observed_, grown_, columns_, rows_);
+  for (const char o : observed_) observed_cells_ += o != 0;
 }
 
 int ImageAgreement::cell_of(const Eigen::Vector3d& p) const {
@@ -136,19 +163,41 @@ double ImageAgreement::cost(const Eigen::Isometry3d& T) const {
     epoch_ = 1;
   }
   std::size_t model_cells = 0, shared = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  int c0 = columns_, c1 = -1, r0 = rows_, r1 = -1;  // the cells the projection spans
   for (const Eigen::Vector3d& p : model_) {
     const Eigen::Vector3d q = T * p;
+    if (support_weight_ > 0.0) lowest = std::min(lowest, up_.dot(q) + offset_);
     const int c = cell_of(q);
     if (c < 0) continue;
     const std::size_t k = static_cast<std::size_t>(c);
     if (stamp_[k] != epoch_) {
       stamp_[k] = epoch_;
       front_[k] = q.z();
-      ++model_cells;
-      shared += observed_[k] != 0;
+      c0 = std::min(c0, c % columns_);
+      c1 = std::max(c1, c % columns_);
+      r0 = std::min(r0, c / columns_);
+      r1 = std::max(r1, c / columns_);
     } else {
       front_[k] = std::min(front_[k], q.z());
     }
+  }
+  // The projection's cells closed: a sparse model cloud leaves holes inside its silhouette
+  // that are not the object's.
+  if (c1 >= 0) {
+    const int w = c1 - c0 + 3, h = r1 - r0 + 3;  // a cell of margin on each side
+    mask_.assign(static_cast<std::size_t>(w * h), 0);
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        mask_[static_cast<std::size_t>((r - r0 + 1) * w + (c - c0 + 1))] =
+            stamp_[static_cast<std::size_t>(r * columns_ + c)] == epoch_;
+    close_cells(mask_, grown_, w, h);
+    for (int y = 1; y < h - 1; ++y)
+      for (int x = 1; x < w - 1; ++x) {
+        if (!mask_[static_cast<std::size_t>(y * w + x)]) continue;
+        ++model_cells;
+        shared += observed_[static_cast<std::size_t>((r0 + y - 1) * columns_ + (c0 + x - 1))] != 0;
+      }
   }
   const double iou =
       static_cast<double>(shared) / static_cast<double>(model_cells + observed_cells_ - shared);
@@ -163,7 +212,10 @@ double ImageAgreement::cost(const Eigen::Isometry3d& T) const {
       depth += 1.0;
     }
   }
-  return (1.0 - iou) + depth / static_cast<double>(scene_depth_.size());
+  double support = 0.0;
+  if (support_weight_ > 0.0 && std::isfinite(lowest))
+    support = support_weight_ * std::min(std::abs(lowest), support_cap_) / support_cap_;
+  return (1.0 - iou) + depth_weight_ * depth / static_cast<double>(scene_depth_.size()) + support;
 }
 
 void validate(const RobustIcpConfig& c) {
@@ -186,6 +238,11 @@ void validate(const RobustIcpConfig& c) {
           "must be > 0 m");
   require(c.image_evaluations >= 0 && c.image_evaluations <= 100000, "image_evaluations",
           "must be in [0, 100000]");
+  require(c.image_restarts >= 0 && c.image_restarts <= 20, "image_restarts", "must be in [0, 20]");
+  require(std::isfinite(c.depth_weight) && c.depth_weight >= 0.0, "depth_weight", "must be >= 0");
+  require(std::isfinite(c.support_weight) && c.support_weight >= 0.0, "support_weight",
+          "must be >= 0");
+  require(std::isfinite(c.support_cap) && c.support_cap > 0.0, "support_cap", "must be > 0 m");
   require(c.cell_pixels >= 1 && c.cell_pixels <= 64, "cell_pixels", "must be in [1, 64]");
   require(std::isfinite(c.depth_cap) && c.depth_cap > 0.0, "depth_cap", "must be > 0 m");
   require(c.min_consensus >= 0.0 && c.min_consensus <= 1.0, "min_consensus", "must be in [0, 1]");
@@ -261,14 +318,26 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
   }
   if (input.camera && config_.image_evaluations > 0 && reason == StopReason::finished) {
     const auto step_start = std::chrono::steady_clock::now();
-    const ImageAgreement agreement(*input.camera, points, input.model->points(),
-                                   config_.cell_pixels, config_.depth_cap);
+    ImageAgreement agreement(*input.camera, points, input.model->points(), config_.cell_pixels,
+                             config_.depth_cap, config_.depth_weight);
+    // The table is world z = 0: a scene point's height is world z of T_world_scene * p.
+    if (config_.support_weight > 0.0)
+      agreement.set_support(input.T_world_scene.linear().row(2).transpose(),
+                            input.T_world_scene.translation().z(), config_.support_cap,
+                            config_.support_weight);
     const Eigen::Vector3d model_centre = geometry::centroid(input.model->points());
     double best_cost = std::numeric_limits<double>::infinity();
     Eigen::Isometry3d chosen = r.T_scene_model;
     for (const Eigen::Isometry3d& from :
          {r.T_scene_model, input.T_scene_model, input.T_scene_model_init}) {
-      const auto [T, cost] = image_search(agreement, from, model_centre, config_.image_evaluations);
+      auto [T, cost] = image_search(agreement, from, model_centre, config_.image_evaluations);
+      for (int k = 0; k < config_.image_restarts; ++k) {
+        const auto [again, again_cost] =
+            image_search(agreement, T, model_centre, config_.image_evaluations);
+        if (!(again_cost < cost)) break;
+        T = again;
+        cost = again_cost;
+      }
       ++r.evaluations;
       if (cost < best_cost) {
         best_cost = cost;
@@ -276,6 +345,7 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
       }
     }
     r.T_scene_model = chosen;
+    r.refit = false;  // ICP on the captured cloud would undo the image search
     best = consensus(*input.model, points, chosen, config_.inlier_distance);
     r.trace.push_back({"image agreement", -best_cost, ms_since(step_start), chosen});
   }

@@ -1,11 +1,13 @@
 #pragma once
 
-// A mitigation for structural sensor noise that needs no prior near the truth: ICP from several
-// starts seeded by the data, each annealed through shrinking correspondence distances so that
-// displaced and shifted patches fall out of the fit, and the result that explains most of the
-// scene cloud within a tight distance wins (maximum consensus). Unlike the learned
-// reconstruction it is not conditioned on the model placed by a prior, and it judges nothing
-// on a cloud of its own making: the result is scored on the scene cloud as captured.
+// A mitigation for structural sensor noise that needs no prior near the truth and has no learned
+// part. ICP runs from the estimate and the hypothesis (optionally from data-seeded starts), each
+// annealed through shrinking correspondence distances, and the result that explains most of the
+// scene cloud within a tight distance wins (maximum consensus). With the scene camera, the pose
+// is then searched for agreement in the image: reflective surfaces move depths along the viewing
+// rays, which leaves the object's silhouette where it was, and the object rests on the table.
+// Unlike the learned reconstruction it is not conditioned on the model placed by a prior, and it
+// judges nothing on a cloud of its own making: the result is scored on the cloud as captured.
 
 #include <string_view>
 #include <vector>
@@ -29,15 +31,25 @@ struct RobustIcpConfig {
   /// m, a scene point is explained by a pose when its nearest model point is this near.
   double inlier_distance = 0.004;
   /// With the scene camera's intrinsics (Input::camera), the best pose of the ICP starts is
-  /// then refined by agreement in the image: the share of image cells (cell_pixels square) the
-  /// model's projection and the scene cloud's do not share (1 - IoU: displacements along the
-  /// viewing rays leave it unchanged), plus the mean depth difference of the scene points to
-  /// the model's nearest projected point in their cell, capped at depth_cap and divided by it.
+  /// then refined by agreement in the image, the cost of ImageAgreement: the share of image
+  /// cells (cell_pixels square) that the model's projection and the scene cloud's do not share
+  /// (1 - IoU; both closed by one cell, so a sampled cloud's gaps do not count; displacements
+  /// along the viewing rays leave it unchanged), plus depth_weight x the mean depth difference of
+  /// the scene points to the model's nearest projected point in their cell (capped at depth_cap,
+  /// divided by it), plus support_weight x the lowest model point's distance from the table.
   /// Derivative-free search (Nelder-Mead) from the best ICP pose, the estimate and the
-  /// hypothesis, image_evaluations cost evaluations each (0: no image phase).
+  /// hypothesis, image_evaluations cost evaluations each and image_restarts more from each
+  /// result while they improve (image_evaluations 0: no image phase). Its estimate is final:
+  /// Result::refit is false, since ICP on the captured cloud would pull it back.
   int image_evaluations = 400;
-  int cell_pixels = 6;
-  double depth_cap = 0.015;  ///< m
+  int image_restarts = 2;  ///< further searches from each search's result (a fresh simplex)
+  int cell_pixels = 4;
+  double depth_cap = 0.015;   ///< m
+  double depth_weight = 0.0;  ///< of the depth term (0, the default: the silhouette alone)
+  /// Of the support term: the lowest model point's distance from the table (world z = 0, the
+  /// project's convention), capped at support_cap and divided by it (0: no such term).
+  double support_weight = 0.5;
+  double support_cap = 0.01;  ///< m
   /// Reported failed (estimate unchanged) when the best pose explains less than this share
   /// of the scene points (0: never).
   double min_consensus = 0.0;
@@ -55,14 +67,25 @@ double consensus(const registration::ModelIndex& model, const std::vector<Eigen:
 class ImageAgreement {
  public:
   ImageAgreement(const geometry::PinholeCamera& camera, const std::vector<Eigen::Vector3d>& scene,
-                 const std::vector<Eigen::Vector3d>& model, int cell_pixels, double depth_cap);
+                 const std::vector<Eigen::Vector3d>& model, int cell_pixels, double depth_cap,
+                 double depth_weight = 1.0);
   double cost(const Eigen::Isometry3d& T_scene_model) const;
+  /// Adds weight x min(|lowest model point's height|, cap) / cap: the object resting on the
+  /// plane of points p with up . p + offset = 0.
+  void set_support(const Eigen::Vector3d& up, double offset, double cap, double weight) {
+    up_ = up;
+    offset_ = offset;
+    support_cap_ = cap;
+    support_weight_ = weight;
+  }
 
  private:
   geometry::PinholeCamera camera_;
   const std::vector<Eigen::Vector3d>& model_;
   int cell_ = 1, columns_ = 0, rows_ = 0;
-  double depth_cap_ = 0.0;
+  double depth_cap_ = 0.0, depth_weight_ = 1.0;
+  Eigen::Vector3d up_ = Eigen::Vector3d::UnitZ();
+  double offset_ = 0.0, support_cap_ = 0.01, support_weight_ = 0.0;
   std::vector<char> observed_;  // per cell: a scene point projects into it
   std::size_t observed_cells_ = 0;
   std::vector<int> scene_cell_;  // per scene point: its cell (-1 outside the image)
@@ -70,6 +93,7 @@ class ImageAgreement {
   mutable std::vector<unsigned> stamp_;  // per cell: the evaluation that last wrote front_
   mutable std::vector<double> front_;    // per cell: nearest depth of the model's projection
   mutable unsigned epoch_ = 0;
+  mutable std::vector<char> mask_, grown_;  // the projection's cells and their dilation
   int cell_of(const Eigen::Vector3d& p) const;
 };
 

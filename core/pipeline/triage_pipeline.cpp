@@ -96,14 +96,23 @@ class Run {
       bool can_look = false)
       : obs_(observation), config_(config), result_(result), can_look_(can_look) {}
 
-  // ICP from T_start on `scene`, then the metrics and the overlap score.
-  Estimate estimate(geometry::PointCloud scene, const Eigen::Isometry3d& T_start, int round) {
+  // ICP from T_start on `scene` (without `run_icp`: T_start as it stands), then the metrics and
+  // the overlap score.
+  Estimate estimate(geometry::PointCloud scene, const Eigen::Isometry3d& T_start, int round,
+                    bool run_icp = true) {
     Estimate e;
     e.scene = std::move(scene);
     e.T_start = T_start;
     StageRecord r = record(Stage::estimate, round);
     Clock::time_point start = Clock::now();
-    e.icp = icp(*obs_.model, e.scene, T_start, config_.icp);
+    if (run_icp) {
+      e.icp = icp(*obs_.model, e.scene, T_start, config_.icp);
+    } else {
+      e.icp.T_scene_model = T_start;
+      e.icp.converged = true;
+      e.icp.status = registration::IcpStatus::converged;
+      e.icp.scene_points = e.scene.size();
+    }
     const double icp_ms = ms_since(start);
     start = Clock::now();
     if (!e.scene.empty()) {
@@ -118,8 +127,10 @@ class Run {
     result_.ms.estimate += icp_ms;
     result_.ms.metrics += metrics_ms;
     r.decision = std::string(to_string(e.icp.status));
-    r.detail = "ICP " + r.decision + " after " + std::to_string(e.icp.iterations) +
-               " iterations on " + std::to_string(e.scene.size()) + " points";
+    r.detail = run_icp ? "ICP " + r.decision + " after " + std::to_string(e.icp.iterations) +
+                             " iterations on " + std::to_string(e.scene.size()) + " points"
+                       : "the mitigation's estimate as it stands, on " +
+                             std::to_string(e.scene.size()) + " points (no ICP)";
     r.T_scene_model = e.icp.T_scene_model;
     r.metrics = e.metrics;
     r.score = e.score;
@@ -208,7 +219,7 @@ class Run {
         out.stop == mitigation::StopReason::failed || out.scene.empty()) {
       return e;
     }
-    Estimate next = estimate(std::move(out.scene), out.T_scene_model, round);
+    Estimate next = estimate(std::move(out.scene), out.T_scene_model, round, out.refit);
     next.new_view = e.new_view || out.views > 0;
     return next;
   }

@@ -49,8 +49,12 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
         .read_list("depth_offsets", rc.depth_offsets)
         .read("inlier_distance", rc.inlier_distance)
         .read("image_evaluations", rc.image_evaluations)
+        .read("image_restarts", rc.image_restarts)
         .read("cell_pixels", rc.cell_pixels)
         .read("depth_cap", rc.depth_cap)
+        .read("depth_weight", rc.depth_weight)
+        .read("support_weight", rc.support_weight)
+        .read("support_cap", rc.support_cap)
         .read("min_consensus", rc.min_consensus);
     try {
       core::mitigation::validate(rc);

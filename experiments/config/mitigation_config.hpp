@@ -24,7 +24,9 @@ struct MitigationConfig {
   std::string reconstruction_model =
       "models/reconstructor.pt";  ///< relative to the working directory
   core::mitigation::ReconstructionConfig reconstruction;
-  NoiseMitigation noise = NoiseMitigation::reconstruction;  ///< noise.method
+  /// noise.method: robust_icp by default (it needs no prior near the truth); from near
+  /// hypotheses the reconstruction does better (configs/mitigation_near.yaml).
+  NoiseMitigation noise = NoiseMitigation::robust_icp;
   core::mitigation::RobustIcpConfig robust_icp;
   NbvSettings next_best_view;  ///< the view planner and how the wrist camera moves
 };

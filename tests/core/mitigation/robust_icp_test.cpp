@@ -53,6 +53,10 @@ TEST(RobustIcp, BadSettingsNameTheKey) {
   EXPECT_EQ(with([](auto& c) { c.inlier_distance = 0.0; }), "robust_icp.inlier_distance");
   EXPECT_EQ(with([](auto& c) { c.image_evaluations = -1; }), "robust_icp.image_evaluations");
   EXPECT_EQ(with([](auto& c) { c.cell_pixels = 0; }), "robust_icp.cell_pixels");
+  EXPECT_EQ(with([](auto& c) { c.image_restarts = -1; }), "robust_icp.image_restarts");
+  EXPECT_EQ(with([](auto& c) { c.depth_weight = -0.5; }), "robust_icp.depth_weight");
+  EXPECT_EQ(with([](auto& c) { c.support_weight = NAN; }), "robust_icp.support_weight");
+  EXPECT_EQ(with([](auto& c) { c.support_cap = 0.0; }), "robust_icp.support_cap");
   EXPECT_EQ(with([](auto& c) { c.depth_cap = 0.0; }), "robust_icp.depth_cap");
   EXPECT_EQ(with([](auto& c) { c.min_consensus = 1.5; }), "robust_icp.min_consensus");
   EXPECT_THROW(RobustIcp(RobustIcpConfig{{}}), InputError);
@@ -157,6 +161,26 @@ TEST(ImageAgreement, IsLeastAtTheTruthAndBlindToShiftsAlongTheRays) {
     EXPECT_DOUBLE_EQ(clean.cost(behind), 2.0);
     EXPECT_DOUBLE_EQ(ImageAgreement(v.camera, {}, v.model->points(), 6, 0.015).cost(v.T_truth),
                      2.0);
+  }
+}
+
+TEST(ImageAgreement, TheSupportTermCountsTheLowestPointsDistanceFromThePlane) {
+  const NoisyView v = noisy_view(2);
+  // A plane through the model's lowest point along the camera's -y (image up) at the truth.
+  const Eigen::Vector3d up = -Eigen::Vector3d::UnitY();
+  double lowest = 1e9;
+  for (const Eigen::Vector3d& p : v.model->points())
+    lowest = std::min(lowest, up.dot(v.T_truth * p));
+  ImageAgreement plain(v.camera, v.clean.points, v.model->points(), 6, 0.015, 0.0);
+  ImageAgreement resting = plain;
+  resting.set_support(up, -lowest, 0.01, 0.5);
+  EXPECT_NEAR(resting.cost(v.T_truth), plain.cost(v.T_truth), 1e-12);  // resting on it: no cost
+  for (const double lift : {0.002, 0.005, 0.02, -0.004}) {
+    Eigen::Isometry3d lifted = v.T_truth;
+    lifted.translation() += lift * up;
+    EXPECT_NEAR(resting.cost(lifted) - plain.cost(lifted),
+                0.5 * std::min(std::abs(lift), 0.01) / 0.01, 1e-9)
+        << lift;
   }
 }
 

@@ -70,10 +70,12 @@ class FakeMitigation : public mitigation::Mitigation {
     r.evaluations = 3;
     r.views = views;
     r.score = 0.5;
+    r.refit = refit;
     return r;
   }
   std::vector<ErrorCase> inputs;
-  int views = 0;  ///< views it reports to have taken
+  int views = 0;      ///< views it reports to have taken
+  bool refit = true;  ///< what it reports as Result::refit
 
  private:
   ErrorCase source_;
@@ -184,6 +186,32 @@ TEST(TriagePipeline, ARejectionRunsTheAttributedMitigationAndEstimatesAgain) {
   ASSERT_EQ(detector.seen.size(), 2u);
   EXPECT_NEAR(detector.seen[1][5], 0.0f, 2e-3);
   EXPECT_NEAR(detector.seen[1][8], 1.0f, 1e-3);
+}
+
+TEST(TriagePipeline, AMitigationThatAsksForNoRefitKeepsItsEstimate) {
+  // The mitigation answers 2 cm off the truth, where ICP on the cloud would not stay.
+  Scene s = make_scene();
+  Eigen::Isometry3d off = s.truth;
+  off.translation() += Eigen::Vector3d(0.02, 0.0, 0.0);
+  for (const bool refit : {true, false}) {
+    ScriptedDetector detector({0.1, 0.8});
+    FixedAttributor attributor({0.0, 0.8, 0.1, 0.1});
+    FakeMitigation noise(ErrorCase::noise, off, s.obs.scene);
+    noise.refit = refit;
+    const TriageResult r =
+        TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, {}).run(s.obs);
+    ASSERT_EQ(r.decision, Decision::grasp);
+    if (refit) {
+      EXPECT_LT(metrics::adds_error(s.model->points(), r.T_scene_model, s.truth), 0.01);
+    } else {
+      EXPECT_TRUE(r.T_scene_model.isApprox(off, 1e-12));
+      ASSERT_GE(r.trace.size(), 5u);
+      EXPECT_NE(r.trace[4].detail.find("no ICP"), std::string::npos) << r.trace[4].detail;
+      // The detector judged it as it stands: a correction of the identity from where it started.
+      ASSERT_EQ(detector.seen.size(), 2u);
+      EXPECT_NEAR(detector.seen[1][5], 0.0f, 1e-9);
+    }
+  }
 }
 
 TEST(TriagePipeline, RoundsStopAtKThenTheExhaustedPolicyDecides) {

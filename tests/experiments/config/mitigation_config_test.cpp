@@ -41,7 +41,13 @@ TEST(MitigationConfig, TheShippedFileStatesTheReconstructionDefaults) {
   EXPECT_EQ(c.converged_rotation, d.converged_rotation);
   EXPECT_EQ(c.keep_better, d.keep_better);
   EXPECT_EQ(c.max_scene_distance, d.max_scene_distance);
-  EXPECT_EQ(file.noise, NoiseMitigation::reconstruction);
+  EXPECT_EQ(file.noise, NoiseMitigation::robust_icp);
+  // The near protocol's file keeps everything but the noise mitigation.
+  const MitigationConfig near =
+      load_mitigation_config(std::string(POSETRIAGE_SOURCE_DIR) + "/configs/mitigation_near.yaml");
+  EXPECT_EQ(near.noise, NoiseMitigation::reconstruction);
+  EXPECT_EQ(near.reconstruction_model, file.reconstruction_model);
+  EXPECT_EQ(near.bo_icp.rotation_samples, file.bo_icp.rotation_samples);
   const core::mitigation::RobustIcpConfig rd;
   const core::mitigation::RobustIcpConfig& r = file.robust_icp;
   EXPECT_EQ(r.schedule, rd.schedule);
@@ -50,15 +56,21 @@ TEST(MitigationConfig, TheShippedFileStatesTheReconstructionDefaults) {
   EXPECT_EQ(r.depth_offsets, rd.depth_offsets);
   EXPECT_EQ(r.inlier_distance, rd.inlier_distance);
   EXPECT_EQ(r.image_evaluations, rd.image_evaluations);
+  EXPECT_EQ(r.image_restarts, rd.image_restarts);
   EXPECT_EQ(r.cell_pixels, rd.cell_pixels);
+  EXPECT_EQ(r.depth_weight, rd.depth_weight);
+  EXPECT_EQ(r.support_weight, rd.support_weight);
+  EXPECT_EQ(r.support_cap, rd.support_cap);
   EXPECT_EQ(r.depth_cap, rd.depth_cap);
   EXPECT_EQ(r.min_consensus, rd.min_consensus);
 }
 
 TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
+  EXPECT_EQ(parse("noise:\n  method: reconstruction\n").noise, NoiseMitigation::reconstruction);
   const MitigationConfig c = parse(
       "noise:\n  method: robust_icp\nrobust_icp:\n  schedule: [0.02, 0.01]\n  yaw_starts: 6\n"
-      "  depth_offsets: [0.25]\n  image_evaluations: 0\n  cell_pixels: 4\n  depth_cap: 0.02\n");
+      "  depth_offsets: [0.25]\n  image_evaluations: 0\n  cell_pixels: 4\n  depth_cap: 0.02\n"
+      "  image_restarts: 3\n  depth_weight: 0.25\n  support_weight: 0.75\n  support_cap: 0.02\n");
   EXPECT_EQ(c.noise, NoiseMitigation::robust_icp);
   EXPECT_EQ(c.robust_icp.schedule, (std::vector<double>{0.02, 0.01}));
   EXPECT_EQ(c.robust_icp.yaw_starts, 6);
@@ -66,6 +78,10 @@ TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
   EXPECT_EQ(c.robust_icp.image_evaluations, 0);
   EXPECT_EQ(c.robust_icp.cell_pixels, 4);
   EXPECT_EQ(c.robust_icp.depth_cap, 0.02);
+  EXPECT_EQ(c.robust_icp.image_restarts, 3);
+  EXPECT_EQ(c.robust_icp.depth_weight, 0.25);
+  EXPECT_EQ(c.robust_icp.support_weight, 0.75);
+  EXPECT_EQ(c.robust_icp.support_cap, 0.02);
 }
 
 TEST(MitigationConfig, BadNoiseMitigationValuesNameTheKey) {
@@ -74,7 +90,8 @@ TEST(MitigationConfig, BadNoiseMitigationValuesNameTheKey) {
   for (const char* key :
        {"schedule: [0.01, 0.02]", "schedule: []", "stage_iterations: 0", "yaw_starts: 40",
         "depth_offsets: [-1]", "inlier_distance: 0", "image_evaluations: -3", "cell_pixels: 0",
-        "depth_cap: -0.01", "min_consensus: 2", "radius: 1"}) {
+        "depth_cap: -0.01", "min_consensus: 2", "image_restarts: 30", "depth_weight: -1",
+        "support_weight: -1", "support_cap: 0", "radius: 1"}) {
     const std::string yaml = std::string("robust_icp:\n  ") + key + "\n";
     const std::string name = std::string(key).substr(0, std::string(key).find(':'));
     EXPECT_NE(error_of(yaml).find("robust_icp." + name), std::string::npos)
