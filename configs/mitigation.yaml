@@ -34,7 +34,7 @@ robust_icp:                          # noise.method robust_icp: annealed ICP fro
   cell_pixels: 4                     # image cells (pixels square) of the silhouette comparison (both silhouettes closed by one cell)
   depth_weight: 0                    # weight of the depth term (0: the silhouette alone; the depths are what the noise corrupts)
   depth_cap: 0.015                   # m, a scene point's depth difference counts at most this
-  support_weight: 0.5                # weight of the lowest model point's distance from the table (world z = 0); 0 off
+  support_weight: 0.5                # weight of the lowest model point's distance from the table (the simulator's world z = 0, refine's fitted plane); 0 off
   support_cap: 0.01                  # m, that distance counts at most this
   min_consensus: 0                   # report failed (estimate unchanged) below this share explained; 0 never
 

@@ -49,6 +49,13 @@ std::string_view to_string(StopReason reason);
 std::optional<StopReason> budget_spent(const Budget& budget, int evaluations,
                                        std::chrono::steady_clock::time_point start);
 
+/// The plane a target rests on, in the scene frame: the points p with normal . p + offset = 0,
+/// `normal` a unit vector pointing away from the support (up).
+struct SupportPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;  ///< m
+};
+
 /// Everything a mitigation sees. The scene frame is the frame of `scene` (the capturing
 /// camera's, OpenCV convention); estimates map model points into it.
 struct Input {
@@ -66,6 +73,9 @@ struct Input {
   /// The intrinsics of the camera whose frame the scene frame is, when every point of `scene`
   /// was seen by that camera (absent after another view's points joined the cloud).
   std::optional<geometry::PinholeCamera> camera;
+  /// The table the target stands on, when known (the simulator's, world z = 0; a plane fitted to
+  /// recorded depth).
+  std::optional<SupportPlane> support;
   ErrorCase attribution = ErrorCase::none;  ///< what the attributor said
   std::array<double, 4> probabilities{};    ///< its class probabilities (none..occlusion)
   registration::IcpConfig icp;  ///< how every ICP run inside the mitigation is configured

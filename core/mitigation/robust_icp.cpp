@@ -320,10 +320,8 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
     const auto step_start = std::chrono::steady_clock::now();
     ImageAgreement agreement(*input.camera, points, input.model->points(), config_.cell_pixels,
                              config_.depth_cap, config_.depth_weight);
-    // The table is world z = 0: a scene point's height is world z of T_world_scene * p.
-    if (config_.support_weight > 0.0)
-      agreement.set_support(input.T_world_scene.linear().row(2).transpose(),
-                            input.T_world_scene.translation().z(), config_.support_cap,
+    if (config_.support_weight > 0.0 && input.support)
+      agreement.set_support(input.support->normal, input.support->offset, config_.support_cap,
                             config_.support_weight);
     const Eigen::Vector3d model_centre = geometry::centroid(input.model->points());
     double best_cost = std::numeric_limits<double>::infinity();

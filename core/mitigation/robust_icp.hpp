@@ -46,8 +46,8 @@ struct RobustIcpConfig {
   int cell_pixels = 4;
   double depth_cap = 0.015;   ///< m
   double depth_weight = 0.0;  ///< of the depth term (0, the default: the silhouette alone)
-  /// Of the support term: the lowest model point's distance from the table (world z = 0, the
-  /// project's convention), capped at support_cap and divided by it (0: no such term).
+  /// Of the support term: the lowest model point's distance from the table (Input::support;
+  /// without one, no such term), capped at support_cap and divided by it (0: no such term).
   double support_weight = 0.5;
   double support_cap = 0.01;  ///< m
   /// Reported failed (estimate unchanged) when the best pose explains less than this share

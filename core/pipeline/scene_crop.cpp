@@ -161,6 +161,7 @@ HypothesisCrop crop_around_hypothesis(const geometry::DepthImage& depth,
   if (support_plane(sphere, centre, config, &n, &d)) {
     out.plane_removed = true;
     out.up_cam = n;
+    out.plane_offset = d;
     for (const Eigen::Vector3d& p : sphere) {
       if (n.dot(p) + d >= config.plane_threshold)
         rest.push_back(p);  // below the table is not the object

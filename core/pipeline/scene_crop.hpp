@@ -35,6 +35,7 @@ struct HypothesisCrop {
   bool plane_removed = false;                          ///< a support plane was found and removed
   Eigen::Vector3d up_cam = Eigen::Vector3d(0, -1, 0);  ///< the plane normal towards the camera
                                                        ///< (the camera's up if no plane)
+  double plane_offset = 0.0;   ///< the plane is up_cam . p + plane_offset = 0 (if removed)
   std::size_t components = 0;  ///< connected components left after the plane
   bool overlapped = false;     ///< the kept component touches the placed model
 };

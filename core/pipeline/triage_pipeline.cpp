@@ -194,6 +194,7 @@ class Run {
     input.T_scene_model = e.icp.T_scene_model;
     input.up_scene = obs_.up_scene;
     if (obs_.depth && !e.new_view) input.camera = obs_.camera;
+    input.support = obs_.support;
     input.attribution = source;
     input.probabilities = p;
     input.icp = config_.icp;

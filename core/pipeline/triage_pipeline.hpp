@@ -10,6 +10,7 @@
 #include <array>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,7 +88,8 @@ struct Observation {
   /// The scene camera's depth image, when the scene frame is that camera's (optional: without
   /// it the visibility gate does not run).
   std::shared_ptr<const geometry::DepthImage> depth;
-  geometry::PinholeCamera camera;  ///< its intrinsics
+  geometry::PinholeCamera camera;                   ///< its intrinsics
+  std::optional<mitigation::SupportPlane> support;  ///< the table the target stands on, if known
 };
 
 /// The mitigation per error case (index core::ErrorCase); nullptr where none is available (e.g.

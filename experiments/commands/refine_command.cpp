@@ -248,6 +248,7 @@ int refine(const RefineOptions& o) {
           depth, image.camera, h.T_init * object.centre, 0.5 * object.diameter * 1.25, placed);
       crop = c.cloud;
       obs.up_scene = c.up_cam;
+      if (c.plane_removed) obs.support = core::mitigation::SupportPlane{c.up_cam, c.plane_offset};
       r.crop = {{"sphere_points", c.sphere_points},
                 {"plane_removed", c.plane_removed},
                 {"components", c.components},

@@ -14,6 +14,14 @@ namespace posetriage::experiments::loop {
 
 namespace pl = core::pipeline;
 
+core::mitigation::SupportPlane table_plane(const Eigen::Isometry3d& T_world_cam) {
+  // World z = 0 is the table top: a camera-frame point p is T_world_cam * p in the world.
+  core::mitigation::SupportPlane plane;
+  plane.normal = T_world_cam.linear().row(2).transpose();
+  plane.offset = T_world_cam.translation().z();
+  return plane;
+}
+
 Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   robot::Sensor* camera = robot.scene_camera();
   if (camera == nullptr)
@@ -56,6 +64,7 @@ pl::Observation observe(const Capture& capture, const robot::SceneInfo& info,
   obs.T_world_scene = capture.T_world_cam;
   obs.T_scene_model_init = T_cam_world * info.T_world_object_init;
   obs.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+  obs.support = table_plane(capture.T_world_cam);
   return obs;
 }
 
@@ -71,6 +80,7 @@ core::mitigation::Input mitigation_input(const Capture& capture, const robot::Sc
   input.T_scene_model = input.T_scene_model_init;
   input.up_scene = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
   input.camera = capture.camera;
+  input.support = table_plane(capture.T_world_cam);
   return input;
 }
 

@@ -36,6 +36,10 @@ struct Capture {
 /// for a robot without a scene camera.
 Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info);
 
+/// The table top (world z = 0, the simulator's and the task region's convention) in the frame
+/// of a camera at T_world_cam.
+core::mitigation::SupportPlane table_plane(const Eigen::Isometry3d& T_world_cam);
+
 /// The observation the methods start from: the crop turned into the target cloud as the training
 /// data was (target_cloud_config of the scene config), the task's hypothesis in the camera frame.
 /// `target_cloud_ms` (optional) gets the computation time of the target cloud.

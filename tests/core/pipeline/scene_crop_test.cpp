@@ -6,6 +6,8 @@
 #include <limits>
 #include <random>
 
+#include "tests/support/test_support.hpp"
+
 namespace posetriage::core::pipeline {
 namespace {
 
@@ -72,6 +74,32 @@ TEST(CropMask, SameAsTheTwoPassReferenceAtEveryStride) {
   }
   // A mask of the wrong size gives nothing.
   EXPECT_TRUE(crop_mask(depth, camera, std::vector<std::uint8_t>(10, 1)).empty());
+}
+
+}  // namespace
+}  // namespace posetriage::core::pipeline
+
+namespace posetriage::core::pipeline {
+namespace {
+
+TEST(HypothesisCrop, ReportsTheSupportPlaneItRemoved) {
+  // The table frames of the test support: a box on a table whose top is world z = 0.
+  const geometry::PinholeCamera camera;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Eigen::Isometry3d T_world_cam =
+        testing::looking_at(Eigen::Vector3d::Zero(), 0.7, 0.6 + 0.1 * seed, 0.5 * seed, 0.0);
+    const geometry::DepthImage depth = testing::table_frame(camera, T_world_cam, seed);
+    const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+    const Eigen::Vector3d centre = T_cam_world * Eigen::Vector3d(0.0, 0.0, 0.03);
+    const HypothesisCrop c = crop_around_hypothesis(depth, camera, centre, 0.15, {centre});
+    ASSERT_TRUE(c.plane_removed) << seed;
+    // Its plane is the table: world heights, to the RANSAC threshold's order.
+    for (const Eigen::Vector3d& world :
+         {Eigen::Vector3d(0.1, 0.05, 0.0), Eigen::Vector3d(-0.05, 0.1, 0.0),
+          Eigen::Vector3d(0.0, 0.0, 0.1)}) {
+      EXPECT_NEAR(c.up_cam.dot(T_cam_world * world) + c.plane_offset, world.z(), 0.006) << seed;
+    }
+  }
 }
 
 }  // namespace

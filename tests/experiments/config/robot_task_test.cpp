@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "experiments/config/scene_config.hpp"
+#include "experiments/loop/pick.hpp"
 #include "experiments/loop/robot_setup.hpp"
 
 namespace posetriage::experiments::config {
@@ -174,6 +175,24 @@ TEST(RobotTask, PickTaskTakesTheConfigsTaskOnlyWhereTheBackendCannotBuildScenes)
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.where(), "robot.task");
     EXPECT_NE(std::string(e.what()).find("prepare is not offered"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TablePlane, GivesEachCameraFramePointItsHeightAboveTheWorldFloor) {
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+    T_world_cam.linear() =
+        Eigen::AngleAxisd(0.4 + 0.5 * k, Eigen::Vector3d(0.3, -1.0, 0.2 * k).normalized())
+            .toRotationMatrix();
+    T_world_cam.translation() = Eigen::Vector3d(0.1 * k, -0.2, 0.5 + 0.05 * k);
+    const core::mitigation::SupportPlane plane = loop::table_plane(T_world_cam);
+    EXPECT_NEAR(plane.normal.norm(), 1.0, 1e-12);
+    for (const Eigen::Vector3d& world :
+         {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.2, -0.1, 0.0),
+          Eigen::Vector3d(0.05, 0.3, 0.12), Eigen::Vector3d(-0.3, 0.0, -0.02)}) {
+      const Eigen::Vector3d p = T_world_cam.inverse() * world;
+      EXPECT_NEAR(plane.normal.dot(p) + plane.offset, world.z(), 1e-12) << k;
+    }
   }
 }
 
