@@ -351,9 +351,10 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
   r.metrics = metrics::alignment_metrics(input.model->tree(), r.scene.points, r.T_scene_model,
                                          input.metrics);
   std::ostringstream what;
-  what << "best of " << r.evaluations << " starts explains " << 100.0 * best
-       << " % of the scene points within " << 1000.0 * config_.inlier_distance
-       << " mm (the incoming estimate " << 100.0 * incoming << " %)";
+  what << (r.refit ? "the best ICP start" : "the image search's pose") << " explains "
+       << 100.0 * best << " % of the scene points within " << 1000.0 * config_.inlier_distance
+       << " mm (the incoming estimate " << 100.0 * incoming << " %) after " << r.evaluations
+       << " evaluations";
   if (config_.min_consensus > 0.0 && best < config_.min_consensus) {
     r.T_scene_model = input.T_scene_model;
     return stop(StopReason::failed, what.str() + ", below min_consensus");

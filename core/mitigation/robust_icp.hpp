@@ -105,9 +105,11 @@ class RobustIcp : public Mitigation {
   ErrorCase source() const override { return ErrorCase::noise; }
   /// One evaluation per start (its annealed ICP runs). Starts run in order (the estimate first,
   /// then the hypothesis, then the data's) until the budget's evaluations or time; the best
-  /// consensus wins, and the incoming estimate is kept unless a start beats it. Result::scene is
-  /// the input's cloud; `score` the winner's consensus. not_applicable for a scene with fewer
-  /// than 10 finite points.
+  /// consensus wins, and the incoming estimate is kept unless a start beats it. If the budget
+  /// let every start run and the input has the camera, the image phase follows (one evaluation
+  /// per search start, its restarts included) and its pose is the result, with refit false.
+  /// Result::scene is the input's cloud; `score` the result's consensus; `icp` the best ICP
+  /// start's run. not_applicable for a scene with fewer than 10 finite points.
   Result run(const Input& input, const Budget& budget) override;
 
   const RobustIcpConfig& config() const { return config_; }
