@@ -444,7 +444,8 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
       << err;
   // A small search budget; the reconstruction model just trained.
   std::ofstream(dir.file("mit.yaml"))
-      << "budget:\n  max_evaluations: 12\nreconstruction:\n  model: " << dir.file("rec.pt")
+      << "budget:\n  max_evaluations: 12\nnoise:\n  method: reconstruction\nreconstruction:\n"
+      << "  model: " << dir.file("rec.pt")
       << "\nbo_icp:\n  rotation_samples: 6\n  rotation_iterations: 4\n";
   ASSERT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() +
                     " --case bad_init --limit 4 --out " + dir.file("b"),
@@ -469,6 +470,19 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
   m = nlohmann::json::parse(read(dir.file("n/metrics.json")));
   EXPECT_EQ(m["mitigation"], "reconstruction");
   EXPECT_DOUBLE_EQ(m["evaluations_mean"].get<double>(), 1.0);
+  // The shipped default for noise, robust_icp: recorded samples carry no camera, so only its ICP
+  // starts run (the estimate and the hypothesis), and no model file is needed.
+  std::ofstream(dir.file("robust.yaml")) << "noise:\n  method: robust_icp\n";
+  ASSERT_EQ(run("mitigate --config " + dir.file("robust.yaml") + " --data " + data() +
+                    " --case noise --limit 4 --out " + dir.file("r"),
+                dir, &out, &err),
+            0)
+      << err;
+  m = nlohmann::json::parse(read(dir.file("r/metrics.json")));
+  EXPECT_EQ(m["mitigation"], "robust_icp");
+  EXPECT_EQ(m["n"], 4);
+  EXPECT_GE(m["evaluations_mean"].get<double>(), 1.0);
+  EXPECT_LE(m["evaluations_mean"].get<double>(), 2.0);
 
   // Bad input: one message, exit 2, no report folder.
   EXPECT_EQ(run("mitigate --config " + dir.file("mit.yaml") + " --data " + data() +
@@ -480,7 +494,8 @@ TEST_F(LearningCommand, MitigateRunsEachCasesMitigationOnItsSamples) {
                 dir, nullptr, &err),
             2);
   std::ofstream(dir.file("nomodel.yaml"))
-      << "reconstruction:\n  model: " << dir.file("missing.pt") << "\n";
+      << "noise:\n  method: reconstruction\nreconstruction:\n  model: " << dir.file("missing.pt")
+      << "\n";
   EXPECT_EQ(run("mitigate --config " + dir.file("nomodel.yaml") + " --data " + data() +
                     " --case noise --out " + dir.file("x"),
                 dir, nullptr, &err),
