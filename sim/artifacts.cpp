@@ -119,31 +119,39 @@ void validate(const ReflectiveConfig& c) {
   require(c.shift_max >= c.shift_min && c.shift_min >= 0, "shift_max", "must be >= shift_min >= 0");
 }
 
-std::size_t apply_reflective_patches(core::geometry::DepthImage& measured,
-                                     const core::geometry::DepthImage& ideal,
-                                     const std::vector<std::int32_t>& object_id, int target_id,
-                                     const core::geometry::PinholeCamera& K,
-                                     const Eigen::Isometry3d& T_cam_object,
-                                     const ReflectiveConfig& config, std::uint64_t seed,
-                                     const std::function<bool(const Eigen::Vector3d&)>& interior) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<std::size_t> pixels;
-  const std::vector<Eigen::Vector3d> surface =
-      target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
-  if (pixels.empty()) return 0;
+namespace {
 
-  std::vector<Patch> patches = draw_patches(surface, config, rng);
-  // The interior (if any) acts as one more patch covering exactly its points.
-  Patch inside;
-  inside.displacement =
+// The patches of a scene and its interior's displacement, drawn in this order from `rng`.
+struct DrawnPatches {
+  std::vector<Patch> patches;
+  Patch inside;  // the interior (if any) acts as one more patch covering exactly its points
+};
+
+DrawnPatches draw_all(const std::vector<Eigen::Vector3d>& surface, const ReflectiveConfig& config,
+                      std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  DrawnPatches d;
+  d.patches = draw_patches(surface, config, rng);
+  d.inside.displacement =
       config.displacement_min + (config.displacement_max - config.displacement_min) * unit(rng);
+  return d;
+}
+
+// Applies drawn patches to the target pixels of one view; per-pixel draws from `rng`.
+std::size_t apply_drawn(const DrawnPatches& drawn, const ReflectiveConfig& config,
+                        const std::function<bool(const Eigen::Vector3d&)>& interior,
+                        const std::vector<std::size_t>& pixels,
+                        const std::vector<Eigen::Vector3d>& surface,
+                        core::geometry::DepthImage& measured,
+                        const core::geometry::DepthImage& ideal,
+                        const core::geometry::PinholeCamera& K, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::size_t affected = 0;
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const double draw = unit(rng), spread = unit(rng);
     const bool in_interior = interior && interior(surface[k]);
-    const Patch* hit = in_interior ? &inside : nullptr;
-    for (const Patch& p : patches) {
+    const Patch* hit = in_interior ? &drawn.inside : nullptr;
+    for (const Patch& p : drawn.patches) {
       if (hit == nullptr && p.contains(surface[k])) hit = &p;
     }
     if (hit == nullptr) continue;
@@ -166,6 +174,65 @@ std::size_t apply_reflective_patches(core::geometry::DepthImage& measured,
     }
   }
   return affected;
+}
+
+}  // namespace
+
+std::size_t apply_reflective_patches(core::geometry::DepthImage& measured,
+                                     const core::geometry::DepthImage& ideal,
+                                     const std::vector<std::int32_t>& object_id, int target_id,
+                                     const core::geometry::PinholeCamera& K,
+                                     const Eigen::Isometry3d& T_cam_object,
+                                     const ReflectiveConfig& config, std::uint64_t seed,
+                                     const std::function<bool(const Eigen::Vector3d&)>& interior) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::size_t> pixels;
+  const std::vector<Eigen::Vector3d> surface =
+      target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
+  if (pixels.empty()) return 0;
+  const DrawnPatches drawn = draw_all(surface, config, rng);
+  return apply_drawn(drawn, config, interior, pixels, surface, measured, ideal, K, rng);
+}
+
+struct ReflectiveSurface::Impl {
+  DrawnPatches drawn;
+  ReflectiveConfig config;
+  std::function<bool(const Eigen::Vector3d&)> interior;
+  std::uint64_t seed = 0;
+};
+
+ReflectiveSurface ReflectiveSurface::draw(
+    const core::geometry::DepthImage& ideal, const std::vector<std::int32_t>& object_id,
+    int target_id, const core::geometry::PinholeCamera& K, const Eigen::Isometry3d& T_cam_object,
+    const ReflectiveConfig& config, std::uint64_t seed,
+    const std::function<bool(const Eigen::Vector3d&)>& interior) {
+  ReflectiveSurface s;
+  const std::vector<Eigen::Vector3d> surface =
+      target_surface(ideal, object_id, target_id, K, T_cam_object, nullptr);
+  if (surface.empty()) return s;
+  std::mt19937_64 rng(seed);
+  auto impl = std::make_shared<Impl>();
+  impl->drawn = draw_all(surface, config, rng);
+  impl->config = config;
+  impl->interior = interior;
+  impl->seed = seed;
+  s.impl_ = std::move(impl);
+  return s;
+}
+
+std::size_t ReflectiveSurface::apply(core::geometry::DepthImage& measured,
+                                     const core::geometry::DepthImage& ideal,
+                                     const std::vector<std::int32_t>& object_id, int target_id,
+                                     const core::geometry::PinholeCamera& K,
+                                     const Eigen::Isometry3d& T_cam_object,
+                                     std::uint64_t view) const {
+  if (impl_ == nullptr) return 0;
+  std::vector<std::size_t> pixels;
+  const std::vector<Eigen::Vector3d> surface =
+      target_surface(ideal, object_id, target_id, K, T_cam_object, &pixels);
+  std::mt19937_64 rng(impl_->seed ^ ((view + 1) * 0x9E3779B97F4A7C15ULL));
+  return apply_drawn(impl_->drawn, impl_->config, impl_->interior, pixels, surface, measured, ideal,
+                     K, rng);
 }
 
 std::function<int(const Eigen::Vector3d&)> reflective_region(

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/geometry/camera.hpp"
@@ -45,6 +46,35 @@ std::size_t apply_reflective_patches(
     const core::geometry::PinholeCamera& camera, const Eigen::Isometry3d& T_cam_object,
     const ReflectiveConfig& config, std::uint64_t seed,
     const std::function<bool(const Eigen::Vector3d&)>& interior = {});
+
+/// The reflective patches of a noise scene, kept to act on other views of the same object: a
+/// reflective surface stays reflective wherever the camera moves. The patches live on the object
+/// (object frame); each view displaces its own pixels along its own rays and draws its own holes
+/// and outliers. Empty (acts on nothing) unless drawn.
+class ReflectiveSurface {
+ public:
+  /// The patches apply_reflective_patches draws from the same inputs and seed (the view they are
+  /// drawn on is the scene camera's; the interior, if any, is kept).
+  static ReflectiveSurface draw(const core::geometry::DepthImage& ideal,
+                                const std::vector<std::int32_t>& object_id, int target_id,
+                                const core::geometry::PinholeCamera& camera,
+                                const Eigen::Isometry3d& T_cam_object,
+                                const ReflectiveConfig& config, std::uint64_t seed,
+                                const std::function<bool(const Eigen::Vector3d&)>& interior = {});
+  bool empty() const { return impl_ == nullptr; }
+  /// Applies the patches to a view of the object (its ideal depth `ideal`, its pixels
+  /// `object_id == target_id`, T_cam_object where the object is in that view); `measured` is
+  /// changed in place, holes and outliers drawn from the surface's seed and `view` (a view
+  /// number: the same number, the same draws). Returns the affected pixels.
+  std::size_t apply(core::geometry::DepthImage& measured, const core::geometry::DepthImage& ideal,
+                    const std::vector<std::int32_t>& object_id, int target_id,
+                    const core::geometry::PinholeCamera& camera,
+                    const Eigen::Isometry3d& T_cam_object, std::uint64_t view) const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
+};
 
 /// The reflective patches of apply_reflective_patches with the same inputs and seed, as a
 /// region on the object's surface (object frame): 0 outside, 1 where the patch loses the

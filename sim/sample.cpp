@@ -127,6 +127,14 @@ Sample make_sample(const scenes::ObjectCatalog& catalog, const SampleConfig& con
     s.artifact_pixels = apply_reflective_patches(
         s.depth, s.clean.depth, s.clean.object_id, kTargetId, s.clean.camera, s.T_cam_object,
         config.cases.noise, stream_seed(seed, index, kArtifacts), interior);
+    // Kept for other views: its interior test holds its own copy of the object.
+    std::function<bool(const Eigen::Vector3d&)> kept_interior;
+    if (interior) {
+      kept_interior = [target](const Eigen::Vector3d& p) { return scenes::is_interior(target, p); };
+    }
+    s.reflective = ReflectiveSurface::draw(s.clean.depth, s.clean.object_id, kTargetId,
+                                           s.clean.camera, s.T_cam_object, config.cases.noise,
+                                           stream_seed(seed, index, kArtifacts), kept_interior);
   }
   back_project_labeled(s.depth, s.clean.object_id, s.clean.camera, s.scene, s.scene_ids);
   if (error_case == ErrorCase::noise) {

@@ -10,6 +10,7 @@
 #include "scenes/object_spec.hpp"
 #include "scenes/scene_spec.hpp"
 #include "sim/active_stereo.hpp"
+#include "sim/artifacts.hpp"
 #include "sim/depth_sensor.hpp"
 #include "sim/error_case.hpp"
 #include "sim/scene_generator.hpp"
@@ -55,8 +56,10 @@ struct Sample {
   double visible_fraction = 1.0;    ///< target pixels visible / target pixels unoccluded
   std::size_t artifact_pixels = 0;  ///< noise: pixels with structural errors
   std::size_t shifted_points = 0;   ///< noise: target points in translated patches
-  double render_ms = 0.0;           ///< render of camera and projector views
-  double sensor_ms = 0.0;           ///< sensor model and back-projection
+  /// noise: the target's reflective patches, to act on other views of it (the wrist camera's)
+  ReflectiveSurface reflective;
+  double render_ms = 0.0;  ///< render of camera and projector views
+  double sensor_ms = 0.0;  ///< sensor model and back-projection
 };
 
 /// Renders sample `index` of a run seeded with `seed` for one error case; the same inputs give

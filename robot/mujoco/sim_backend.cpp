@@ -92,6 +92,8 @@ SceneInfo SimBackend::adopt(sim::Sample sample) {
   scenes::SceneSpec spec = settled_scene(sample);
   spec.occluders = sample.spec.occluders;
   auto robot = std::make_unique<SimRobot>(std::move(spec), robot_config_, settle_);
+  // A reflective target is reflective to the wrist camera too.
+  if (!sample.reflective.empty()) robot->set_reflective(1, sample.reflective);
   auto camera = std::make_unique<SceneCamera>(sample);
   sample_ = std::move(sample);
   robot_ = std::move(robot);

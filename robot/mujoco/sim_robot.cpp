@@ -309,7 +309,20 @@ Frame SimRobot::capture_wrist(int width, int height) {
   f.K = view.camera;
   f.T_world_cam = view.T_world_cam;
   f.stamp = world_->data()->time;
+  const std::uint64_t capture = wrist_captures_++;
+  if (!reflective_.empty()) {
+    const Eigen::Isometry3d T_cam_object =
+        view.T_world_cam.inverse() * T_world_object(reflective_id_);
+    reflective_.apply(f.depth, view.depth, view.object_id, reflective_id_, view.camera,
+                      T_cam_object, capture);
+  }
   return f;
+}
+
+void SimRobot::set_reflective(int object_id, sim::ReflectiveSurface surface) {
+  if (!surface.empty()) T_world_object(object_id);  // throws InputError for an unknown id
+  reflective_ = std::move(surface);
+  reflective_id_ = object_id;
 }
 
 }  // namespace posetriage::robot::mujoco

@@ -83,8 +83,13 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   Eigen::Isometry3d T_world_object(int object_id) const override;
   /// True if `object_id` is one of the scene's placed objects (occluder boards are not objects).
   bool has_object(int object_id) const override;
-  /// The wrist camera's image (ideal depth, RGB, labels).
+  /// The wrist camera's image (ideal depth, RGB, labels), with the reflective patches of
+  /// set_reflective on the object they belong to.
   Frame capture_wrist(int width, int height);
+  /// Makes object `object_id` reflective in every wrist capture from now on: `surface` displaces
+  /// its depth along the wrist camera's rays (holes and outliers drawn anew per capture, by its
+  /// number). An empty surface turns it off. Throws core::InputError for an unknown object.
+  void set_reflective(int object_id, sim::ReflectiveSurface surface);
   /// Sensor: the wrist camera at 640 x 480.
   Frame capture() override { return capture_wrist(640, 480); }
 
@@ -107,6 +112,9 @@ class SimRobot : public Arm, public Gripper, public Sensor, public Truth {
   std::unique_ptr<kinematics::ArmKinematics> kinematics_;
   Eigen::Isometry3d T_world_base_ = Eigen::Isometry3d::Identity();
   std::string wrist_camera_;
+  sim::ReflectiveSurface reflective_;
+  int reflective_id_ = -1;
+  std::uint64_t wrist_captures_ = 0;
   double max_opening_ = kPandaMaxOpening;
   int qpos_[7], dof_[7], servo_[7], finger_qpos_[2], finger_motor_[2], pad_geom_[2];
   std::vector<bool> arm_geom_;  // geoms of the arm's bodies (base and every descendant)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.hpp"
 #include "core/geometry/point_cloud.hpp"
@@ -141,6 +142,31 @@ TEST_F(SampleTest, NoiseCaseDamagesTheTarget) {
   EXPECT_GT(s.artifact_pixels, 1000u);
   EXPECT_GT(s.shifted_points, 100u);
   EXPECT_EQ(make_sample(catalog(), SampleConfig{}, ErrorCase::none, 3, 0).artifact_pixels, 0u);
+}
+
+// The patches a noise sample keeps for other views are the ones its scene camera's depth got:
+// applied to the same view they cover exactly the damaged pixels, and mostly move them by
+// centimetres; other cases keep none.
+TEST_F(SampleTest, KeptReflectiveSurfaceCoversTheScenesDamagedPixels) {
+  for (std::uint64_t seed = 3; seed <= 5; ++seed) {
+    const Sample s = make_sample(catalog(), SampleConfig{}, ErrorCase::noise, seed, 0);
+    ASSERT_FALSE(s.reflective.empty()) << seed;
+    core::geometry::DepthImage view = s.clean.depth;
+    const std::size_t affected = s.reflective.apply(view, s.clean.depth, s.clean.object_id, 1,
+                                                    s.clean.camera, s.T_cam_object, 0);
+    EXPECT_EQ(affected, s.artifact_pixels) << seed;
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < view.depth.size(); ++i)
+      moved += std::abs(view.depth[i] - s.clean.depth.depth[i]) > 0.01f;
+    EXPECT_GT(moved, affected / 2) << seed;
+    // Another view number: the same patches, other holes and outliers.
+    core::geometry::DepthImage other = s.clean.depth;
+    EXPECT_EQ(s.reflective.apply(other, s.clean.depth, s.clean.object_id, 1, s.clean.camera,
+                                 s.T_cam_object, 1),
+              affected);
+    EXPECT_NE(other.depth, view.depth) << seed;
+  }
+  EXPECT_TRUE(make_sample(catalog(), SampleConfig{}, ErrorCase::none, 3, 0).reflective.empty());
 }
 
 TEST_F(SampleTest, OpenCanInteriorIsReflectiveAsAWhole) {
