@@ -37,6 +37,16 @@ robust_icp:                          # noise.method robust_icp: annealed ICP fro
   support_weight: 0.5                # weight of the lowest model point's distance from the table (the simulator's world z = 0, refine's fitted plane); 0 off
   support_cap: 0.01                  # m, that distance counts at most this
   min_consensus: 0                   # report failed (estimate unchanged) below this share explained; 0 never
+  # Then, with a movable camera (the wrist camera), the scene camera and the table: views of the
+  # target from other directions, and the pose searched for agreement in every image at once
+  # (reflections move depth along each camera's own rays; the silhouettes stay).
+  views: 2                           # captures (0: none; also capped by budget.max_views)
+  view_azimuths: [60, -60, 100, -100, 30, -30, 140, -140]  # deg about the table normal from the scene camera's direction, tried in order
+  view_elevation: 50                 # deg above the table, seen from the target
+  view_distance: 0.4                 # m from the target's centre
+  view_margin: 0.015                 # m, a view keeps points whose rays pass this near the target's bounding sphere
+  view_depth_slack: 0.1              # m, and lie within this of that sphere along the ray (reflections reach this far)
+  table_clearance: 0.006             # m, points this near the table plane are the table's (below it: a reflection, kept)
 
 bo_icp:                              # BO-ICP for a bad initial hypothesis (paper Sec. III-C-2)
   # Stages: rotation of the start first (model centroid on the scene centroid), then its

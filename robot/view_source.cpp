@@ -42,6 +42,7 @@ core::mitigation::ViewAttempt RobotViewSource::capture_from(const Eigen::Isometr
         ++captures_;
         core::mitigation::View view;
         view.T_world_cam = frame.T_world_cam;
+        view.camera = frame.K;
         view.points_world = core::geometry::transformed(frame_points(frame), frame.T_world_cam);
         last_frame_ = std::move(frame);
         attempt.view = std::move(view);

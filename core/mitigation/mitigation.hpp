@@ -107,7 +107,10 @@ struct Result {
   bool refit = true;
   int evaluations = 0;  ///< ICP runs / forward passes used
   int views = 0;        ///< new viewpoints captured
-  double ms = 0.0;      ///< wall time of run()
+  /// `scene` is still the input camera's view, though views were taken (they only informed the
+  /// pose): later estimates may use that camera's image (Input::camera) as before.
+  bool scene_is_input_view = false;
+  double ms = 0.0;  ///< wall time of run()
   std::vector<Step> trace;
 };
 

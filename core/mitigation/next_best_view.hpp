@@ -20,6 +20,8 @@ namespace posetriage::core::mitigation {
 struct View {
   geometry::PointCloud points_world;  ///< everything the camera measured, world frame, m
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();  ///< where it was taken (OpenCV)
+  /// The capturing camera's intrinsics, when the source knows them (every point was seen by it).
+  std::optional<geometry::PinholeCamera> camera;
 };
 
 /// What asking for a view gave: the view, or why there is none (unreachable, collision, ...).

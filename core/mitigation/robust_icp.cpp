@@ -4,12 +4,14 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <nlopt.hpp>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/point_cloud.hpp"
+#include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/icp_scene.hpp"
 #include "core/timing.hpp"
@@ -80,7 +82,9 @@ void close_cells(std::vector<char>& mask, std::vector<char>& grown, int w, int h
 
 // Derivative-free search of the image cost about `start`: a rotation vector about the placed
 // model's centroid and a translation. Returns the best pose found and its cost.
-std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreement,
+using PoseCost = std::function<double(const Eigen::Isometry3d&)>;
+
+std::pair<Eigen::Isometry3d, double> image_search(const PoseCost& agreement,
                                                   const Eigen::Isometry3d& start,
                                                   const Eigen::Vector3d& model_centre,
                                                   int evaluations) {
@@ -95,7 +99,7 @@ std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreemen
         return Eigen::Isometry3d(turn * start);
       };
   const std::function<double(const std::vector<double>&)> objective =
-      [&](const std::vector<double>& x) { return agreement.cost(place(x)); };
+      [&](const std::vector<double>& x) { return agreement(place(x)); };
   nlopt::opt opt(nlopt::LN_NELDERMEAD, 6);
   opt.set_min_objective(
       [](const std::vector<double>& x, std::vector<double>&, void* data) {
@@ -108,16 +112,87 @@ std::pair<Eigen::Isometry3d, double> image_search(const ImageAgreement& agreemen
   opt.set_maxeval(evaluations);
   opt.set_xtol_abs(1e-5);
   std::vector<double> x(6, 0.0);
-  double best = agreement.cost(start);
+  double best = agreement(start);
   try {
     double f = best;
     opt.optimize(x, f);
   } catch (const std::exception&) {
     // NLopt stops with an exception on round-off; x holds the best point it reached.
   }
-  const double found = agreement.cost(place(x));
+  const double found = agreement(place(x));
   if (found < best) return {place(x), found};
   return {start, best};
+}
+
+// The search of image_search from each of `starts`, each followed by up to `restarts` fresh
+// searches from its result while they improve; the least cost found. Adds one evaluation per
+// start to `evaluations`.
+std::pair<Eigen::Isometry3d, double> search_from(const PoseCost& cost,
+                                                 const std::vector<Eigen::Isometry3d>& starts,
+                                                 const Eigen::Vector3d& model_centre,
+                                                 const RobustIcpConfig& config, int& evaluations) {
+  std::pair<Eigen::Isometry3d, double> best{starts.front(),
+                                            std::numeric_limits<double>::infinity()};
+  for (const Eigen::Isometry3d& from : starts) {
+    auto [T, c] = image_search(cost, from, model_centre, config.image_evaluations);
+    for (int k = 0; k < config.image_restarts; ++k) {
+      const auto [again, again_cost] =
+          image_search(cost, T, model_centre, config.image_evaluations);
+      if (!(again_cost < c)) break;
+      T = again;
+      c = again_cost;
+    }
+    ++evaluations;
+    if (c < best.second) best = {T, c};
+  }
+  return best;
+}
+
+// The camera pose (world, OpenCV: z along the view, y down the image) at `distance` from
+// `centre`, `elevation` above the plane of normal `up`, turned by `azimuth` about `up` from the
+// horizontal direction towards `from`.
+Eigen::Isometry3d view_pose(const Eigen::Vector3d& centre, const Eigen::Vector3d& up,
+                            const Eigen::Vector3d& from, double azimuth, double elevation,
+                            double distance) {
+  Eigen::Vector3d e1 = (from - centre) - (from - centre).dot(up) * up;
+  if (e1.norm() < 1e-9) e1 = up.unitOrthogonal();
+  e1.normalize();
+  const Eigen::Vector3d e2 = up.cross(e1);
+  const Eigen::Vector3d horizontal = std::cos(azimuth) * e1 + std::sin(azimuth) * e2;
+  const Eigen::Vector3d eye =
+      centre + distance * (std::cos(elevation) * horizontal + std::sin(elevation) * up);
+  const Eigen::Vector3d z = (centre - eye).normalized();
+  const Eigen::Vector3d y = (-up - (-up).dot(z) * z).normalized();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = y.cross(z);
+  T.linear().col(1) = y;
+  T.linear().col(2) = z;
+  T.translation() = eye;
+  return T;
+}
+
+// The target's points of a view, in its camera's frame: rays that pass within `reach` of
+// `centre` (world), at most `slack` nearer or farther than the sphere of that radius, and not
+// within `clearance` of the table (normal `up`, through height `table`); below the table is kept,
+// since only a reflection can be measured there.
+std::vector<Eigen::Vector3d> view_target(const View& view, const Eigen::Vector3d& centre,
+                                         double reach, double slack, const Eigen::Vector3d& up,
+                                         double table, double clearance) {
+  const Eigen::Isometry3d T_cam_world = view.T_world_cam.inverse();
+  const Eigen::Vector3d eye = view.T_world_cam.translation();
+  std::vector<Eigen::Vector3d> kept;
+  for (const Eigen::Vector3d& p : view.points_world.points) {
+    if (!p.allFinite() || std::abs(up.dot(p) - table) < clearance) continue;
+    const Eigen::Vector3d ray = p - eye;
+    const double length = ray.norm();
+    if (!(length > 0.0)) continue;
+    const Eigen::Vector3d d = ray / length;
+    const double along = (centre - eye).dot(d);
+    if ((centre - eye - along * d).norm() > reach) continue;
+    if (std::abs(length - along) > reach + slack) continue;
+    kept.push_back(T_cam_world * p);
+  }
+  return kept;
 }
 
 }  // namespace
@@ -246,6 +321,23 @@ void validate(const RobustIcpConfig& c) {
   require(c.cell_pixels >= 1 && c.cell_pixels <= 64, "cell_pixels", "must be in [1, 64]");
   require(std::isfinite(c.depth_cap) && c.depth_cap > 0.0, "depth_cap", "must be > 0 m");
   require(c.min_consensus >= 0.0 && c.min_consensus <= 1.0, "min_consensus", "must be in [0, 1]");
+  require(c.views >= 0 && c.views <= 8, "views", "must be in [0, 8]");
+  require(c.views == 0 || !c.view_azimuths.empty(), "view_azimuths",
+          "name at least one direction (or set views: 0)");
+  for (const double a : c.view_azimuths)
+    require(std::isfinite(a) && std::abs(a) <= 180.0, "view_azimuths",
+            "turns must be in [-180, 180] deg");
+  require(std::isfinite(c.view_elevation) && c.view_elevation >= 10.0 && c.view_elevation <= 80.0,
+          "view_elevation", "must be in [10, 80] deg");
+  require(std::isfinite(c.view_distance) && c.view_distance >= 0.1 && c.view_distance <= 2.0,
+          "view_distance", "must be in [0.1, 2] m");
+  require(std::isfinite(c.view_margin) && c.view_margin >= 0.0 && c.view_margin <= 0.2,
+          "view_margin", "must be in [0, 0.2] m");
+  require(
+      std::isfinite(c.view_depth_slack) && c.view_depth_slack >= 0.0 && c.view_depth_slack <= 0.5,
+      "view_depth_slack", "must be in [0, 0.5] m");
+  require(std::isfinite(c.table_clearance) && c.table_clearance >= 0.0 && c.table_clearance <= 0.05,
+          "table_clearance", "must be in [0, 0.05] m");
 }
 
 double consensus(const registration::ModelIndex& model, const std::vector<Eigen::Vector3d>& scene,
@@ -260,7 +352,10 @@ double consensus(const registration::ModelIndex& model, const std::vector<Eigen:
   return static_cast<double>(explained) / static_cast<double>(scene.size());
 }
 
-RobustIcp::RobustIcp(const RobustIcpConfig& config) : config_(config) { validate(config_); }
+RobustIcp::RobustIcp(const RobustIcpConfig& config, ViewSource* views)
+    : config_(config), views_(views) {
+  validate(config_);
+}
 
 Result RobustIcp::run(const Input& input, const Budget& budget) {
   if (input.model == nullptr) throw InputError("robust_icp", "the input has no model");
@@ -324,28 +419,67 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
       agreement.set_support(input.support->normal, input.support->offset, config_.support_cap,
                             config_.support_weight);
     const Eigen::Vector3d model_centre = geometry::centroid(input.model->points());
-    double best_cost = std::numeric_limits<double>::infinity();
-    Eigen::Isometry3d chosen = r.T_scene_model;
-    for (const Eigen::Isometry3d& from :
-         {r.T_scene_model, input.T_scene_model, input.T_scene_model_init}) {
-      auto [T, cost] = image_search(agreement, from, model_centre, config_.image_evaluations);
-      for (int k = 0; k < config_.image_restarts; ++k) {
-        const auto [again, again_cost] =
-            image_search(agreement, T, model_centre, config_.image_evaluations);
-        if (!(again_cost < cost)) break;
-        T = again;
-        cost = again_cost;
-      }
-      ++r.evaluations;
-      if (cost < best_cost) {
-        best_cost = cost;
-        chosen = T;
-      }
-    }
+    double model_radius = 0.0;
+    for (const Eigen::Vector3d& p : input.model->points())
+      model_radius = std::max(model_radius, (p - model_centre).norm());
+    const PoseCost single = [&agreement](const Eigen::Isometry3d& T) { return agreement.cost(T); };
+    const Eigen::Isometry3d best_start = r.T_scene_model;
+    auto [chosen, best_cost] =
+        search_from(single, {best_start, input.T_scene_model, input.T_scene_model_init},
+                    model_centre, config_, r.evaluations);
     r.T_scene_model = chosen;
     r.refit = false;  // ICP on the captured cloud would undo the image search
     best = consensus(*input.model, points, chosen, config_.inlier_distance);
     r.trace.push_back({"image agreement", -best_cost, ms_since(step_start), chosen});
+    const int allowed =
+        budget.max_views > 0 ? std::min(config_.views, budget.max_views) : config_.views;
+    if (views_ != nullptr && allowed > 0 && input.support) {
+      // The other views, planned round the pose found.
+      const Eigen::Isometry3d& T_ws = input.T_world_scene;
+      const Eigen::Vector3d up = (T_ws.linear() * input.support->normal).normalized();
+      const double table = up.dot(T_ws * (-input.support->offset * input.support->normal));
+      const Eigen::Vector3d centre = T_ws * (chosen * model_centre);
+      const double reach = model_radius + config_.view_margin;
+      std::vector<std::pair<Eigen::Isometry3d, std::unique_ptr<ImageAgreement>>> others;
+      std::vector<std::vector<Eigen::Vector3d>> clouds;
+      for (const double azimuth : config_.view_azimuths) {
+        if (r.views >= allowed) break;
+        const auto view_start = std::chrono::steady_clock::now();
+        const ViewAttempt attempt = views_->capture_from(
+            view_pose(centre, up, T_ws.translation(), azimuth * M_PI / 180.0,
+                      config_.view_elevation * M_PI / 180.0, config_.view_distance));
+        if (!attempt.view) continue;
+        ++r.views;
+        const View& view = *attempt.view;
+        if (!view.camera) continue;
+        std::vector<Eigen::Vector3d> seen = view_target(
+            view, centre, reach, config_.view_depth_slack, up, table, config_.table_clearance);
+        r.trace.push_back({"view " + std::to_string(r.views) + ": " + std::to_string(seen.size()) +
+                               " target points",
+                           static_cast<double>(seen.size()), ms_since(view_start), chosen});
+        if (seen.size() < 10) continue;
+        auto view_agreement = std::make_unique<ImageAgreement>(
+            *view.camera, seen, input.model->points(), config_.cell_pixels, config_.depth_cap,
+            config_.depth_weight);
+        others.emplace_back(view.T_world_cam.inverse() * T_ws, std::move(view_agreement));
+      }
+      r.scene_is_input_view = true;
+      if (!others.empty()) {
+        const auto views_start = std::chrono::steady_clock::now();
+        const PoseCost all = [&](const Eigen::Isometry3d& T) {
+          double c = agreement.cost(T);
+          for (const auto& [T_view_scene, a] : others) c += a->cost(T_view_scene * T);
+          return c;
+        };
+        const auto [T, cost] =
+            search_from(all, {chosen, best_start, input.T_scene_model, input.T_scene_model_init},
+                        model_centre, config_, r.evaluations);
+        r.T_scene_model = T;
+        best = consensus(*input.model, points, T, config_.inlier_distance);
+        r.trace.push_back({"agreement in " + std::to_string(others.size() + 1) + " images", -cost,
+                           ms_since(views_start), T});
+      }
+    }
   }
   r.score = best;
   r.metrics = metrics::alignment_metrics(input.model->tree(), r.scene.points, r.T_scene_model,
@@ -355,6 +489,7 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
        << 100.0 * best << " % of the scene points within " << 1000.0 * config_.inlier_distance
        << " mm (the incoming estimate " << 100.0 * incoming << " %) after " << r.evaluations
        << " evaluations";
+  if (r.views > 0) what << " and " << r.views << " views";
   if (config_.min_consensus > 0.0 && best < config_.min_consensus) {
     r.T_scene_model = input.T_scene_model;
     return stop(StopReason::failed, what.str() + ", below min_consensus");

@@ -53,6 +53,22 @@ struct RobustIcpConfig {
   /// Reported failed (estimate unchanged) when the best pose explains less than this share
   /// of the scene points (0: never).
   double min_consensus = 0.0;
+  /// With a movable camera (a ViewSource), the camera (Input::camera) and the table
+  /// (Input::support): after the image phase, capture this many views of the target from other
+  /// directions and search the pose again for agreement in all images at once (0: none). A
+  /// reflective surface displaces depth along each camera's own rays, so the silhouettes of
+  /// several views pin down what one view's cannot (its depth, the turns that keep an outline).
+  int views = 2;
+  /// deg, where the views are asked for, in order until `views` are captured: turns about the
+  /// table normal through the target, from the input camera's direction.
+  std::vector<double> view_azimuths{60.0, -60.0, 100.0, -100.0, 30.0, -30.0, 140.0, -140.0};
+  double view_elevation = 50.0;  ///< deg above the table, seen from the target (in [10, 80])
+  double view_distance = 0.4;    ///< m from the target's centre
+  /// m, a view keeps the points whose rays pass this near the target's bounding sphere (at the
+  /// pose found) and lie within view_depth_slack of it along the ray, off the table.
+  double view_margin = 0.015;
+  double view_depth_slack = 0.1;   ///< m, reflective displacements reach this far along a ray
+  double table_clearance = 0.006;  ///< m, points this near the table plane are the table's
 };
 
 /// Throws core::InputError("robust_icp.<key>", ...) for the first value out of range.
@@ -97,10 +113,13 @@ class ImageAgreement {
   int cell_of(const Eigen::Vector3d& p) const;
 };
 
+class ViewSource;
+
 class RobustIcp : public Mitigation {
  public:
-  /// Validates `config` (throws core::InputError).
-  explicit RobustIcp(const RobustIcpConfig& config = {});
+  /// Validates `config` (throws core::InputError). `views` (may be null: no views taken) is the
+  /// movable camera of RobustIcpConfig::views; it must outlive the mitigation.
+  explicit RobustIcp(const RobustIcpConfig& config = {}, ViewSource* views = nullptr);
   std::string_view name() const override { return "robust_icp"; }
   ErrorCase source() const override { return ErrorCase::noise; }
   /// One evaluation per start (its annealed ICP runs). Starts run in order (the estimate first,
@@ -108,6 +127,10 @@ class RobustIcp : public Mitigation {
   /// consensus wins, and the incoming estimate is kept unless a start beats it. If the budget
   /// let every start run and the input has the camera, the image phase follows (one evaluation
   /// per search start, its restarts included) and its pose is the result, with refit false.
+  /// Then, with a view source, config().views, the support plane and views left in the budget
+  /// (Budget::max_views), the views are captured (Result::views counts them) and the pose is
+  /// searched for agreement in every image from the image phase's pose, the best ICP start, the
+  /// estimate and the hypothesis; Result::scene stays the input's cloud (scene_is_input_view).
   /// Result::scene is the input's cloud; `score` the result's consensus; `icp` the best ICP
   /// start's run. not_applicable for a scene with fewer than 10 finite points.
   Result run(const Input& input, const Budget& budget) override;
@@ -116,6 +139,7 @@ class RobustIcp : public Mitigation {
 
  private:
   RobustIcpConfig config_;
+  ViewSource* views_ = nullptr;
 };
 
 }  // namespace posetriage::core::mitigation

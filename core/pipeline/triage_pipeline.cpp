@@ -221,7 +221,7 @@ class Run {
       return e;
     }
     Estimate next = estimate(std::move(out.scene), out.T_scene_model, round, out.refit);
-    next.new_view = e.new_view || out.views > 0;
+    next.new_view = e.new_view || (out.views > 0 && !out.scene_is_input_view);
     return next;
   }
 

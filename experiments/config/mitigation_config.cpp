@@ -55,7 +55,14 @@ void read_mitigation_sections(YamlReader& root, MitigationConfig& c) {
         .read("depth_weight", rc.depth_weight)
         .read("support_weight", rc.support_weight)
         .read("support_cap", rc.support_cap)
-        .read("min_consensus", rc.min_consensus);
+        .read("min_consensus", rc.min_consensus)
+        .read("views", rc.views)
+        .read_list("view_azimuths", rc.view_azimuths)
+        .read("view_elevation", rc.view_elevation)
+        .read("view_distance", rc.view_distance)
+        .read("view_margin", rc.view_margin)
+        .read("view_depth_slack", rc.view_depth_slack)
+        .read("table_clearance", rc.table_clearance);
     try {
       core::mitigation::validate(rc);
     } catch (const core::InputError& e) {

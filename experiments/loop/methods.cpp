@@ -156,7 +156,15 @@ pl::TriageResult LoopMethods::run(config::Method method, const pl::Observation& 
     views = std::make_unique<TimedViews>(*robot_views);
     nbv = make_mitigation(core::ErrorCase::occlusion, mitigation_config_, {views.get()});
   }
-  const pl::Mitigations mitigations{nullptr, reconstruction_.get(), bo_icp_.get(), nbv.get()};
+  // A noise mitigation that takes views of its own needs this scene's camera too.
+  std::unique_ptr<mit::Mitigation> noise_with_views;
+  if (views && mitigation_config_.noise == config::NoiseMitigation::robust_icp &&
+      mitigation_config_.robust_icp.views > 0) {
+    noise_with_views = make_mitigation(core::ErrorCase::noise, mitigation_config_, {views.get()});
+  }
+  const pl::Mitigations mitigations{
+      nullptr, noise_with_views ? noise_with_views.get() : reconstruction_.get(), bo_icp_.get(),
+      nbv.get()};
   pl::TriageResult r;
   if (method == config::Method::always_mitigate) {
     r = pl::mitigate_all(obs, mitigations, pipeline_);
@@ -168,11 +176,10 @@ pl::TriageResult LoopMethods::run(config::Method method, const pl::Observation& 
     r = pl::TriagePipeline(*detector_, attributor, mitigations, pipeline_).run(obs);
   }
   r.ms.robot = views ? views->ms : 0.0;
-  scene.moved_robot =
-      scene.moved_robot ||
-      std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
-        return t.stage == pl::Stage::mitigate && t.mitigated == core::ErrorCase::occlusion;
-      });
+  scene.moved_robot = scene.moved_robot ||
+                      std::any_of(r.trace.begin(), r.trace.end(), [](const pl::StageRecord& t) {
+                        return t.stage == pl::Stage::mitigate && t.views > 0;
+                      });
   return r;
 }
 

@@ -15,7 +15,7 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
   switch (error_case) {
     case core::ErrorCase::noise: {
       if (config.noise == config::NoiseMitigation::robust_icp)
-        return std::make_unique<core::mitigation::RobustIcp>(config.robust_icp);
+        return std::make_unique<core::mitigation::RobustIcp>(config.robust_icp, context.views);
       auto network = std::make_shared<const core::learning::Reconstructor>(
           core::learning::Reconstructor::load(config.reconstruction_model, nullptr));
       return std::make_unique<core::mitigation::Reconstruction>(network, config.reconstruction);

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <random>
 
 #include "core/error.hpp"
@@ -14,6 +16,7 @@
 #include "core/geometry/pose.hpp"
 #include "core/geometry/sampling.hpp"
 #include "core/metrics/pose_error.hpp"
+#include "core/mitigation/next_best_view.hpp"
 #include "core/registration/icp_scene.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -59,6 +62,19 @@ TEST(RobustIcp, BadSettingsNameTheKey) {
   EXPECT_EQ(with([](auto& c) { c.support_cap = 0.0; }), "robust_icp.support_cap");
   EXPECT_EQ(with([](auto& c) { c.depth_cap = 0.0; }), "robust_icp.depth_cap");
   EXPECT_EQ(with([](auto& c) { c.min_consensus = 1.5; }), "robust_icp.min_consensus");
+  EXPECT_EQ(with([](auto& c) { c.views = -1; }), "robust_icp.views");
+  EXPECT_EQ(with([](auto& c) { c.views = 9; }), "robust_icp.views");
+  EXPECT_EQ(with([](auto& c) {
+              c.views = 1;
+              c.view_azimuths.clear();
+            }),
+            "robust_icp.view_azimuths");
+  EXPECT_EQ(with([](auto& c) { c.view_azimuths = {200.0}; }), "robust_icp.view_azimuths");
+  EXPECT_EQ(with([](auto& c) { c.view_elevation = 85.0; }), "robust_icp.view_elevation");
+  EXPECT_EQ(with([](auto& c) { c.view_distance = 0.05; }), "robust_icp.view_distance");
+  EXPECT_EQ(with([](auto& c) { c.view_margin = -0.01; }), "robust_icp.view_margin");
+  EXPECT_EQ(with([](auto& c) { c.view_depth_slack = NAN; }), "robust_icp.view_depth_slack");
+  EXPECT_EQ(with([](auto& c) { c.table_clearance = 0.1; }), "robust_icp.table_clearance");
   EXPECT_THROW(RobustIcp(RobustIcpConfig{{}}), InputError);
 }
 
@@ -241,6 +257,143 @@ TEST(RobustIcp, NeverScoresBelowTheIncomingEstimateAndSkipsTheImageWithoutACamer
   EXPECT_EQ(limited.evaluations, 1);
   EXPECT_EQ(limited.stop, StopReason::evaluations);
   for (const Step& s : limited.trace) EXPECT_NE(s.what, "image agreement");
+}
+
+// The L-block resting on a table (world z = 0) and a movable camera that captures wherever it is
+// asked (unless unreachable). The block's surface has three reflective spots (3.5 cm, object
+// frame): every view, the scene camera's included, sees their points pushed 3 cm along its own
+// rays, alternately nearer and farther.
+class ReflectiveTable : public ViewSource {
+ public:
+  explicit ReflectiveTable(std::uint64_t seed) {
+    const NoisyView block = noisy_view(seed);  // its mesh and model; its pose is not used
+    mesh = block.mesh;
+    dense = block.dense;
+    model = std::make_unique<registration::ModelIndex>(block.model->points());
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    T_world_object = geometry::pose_from_xyz_rpy(
+        Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.025), 0.0, 0.0, M_PI * u(rng));
+    T_world_scene = testing::looking_at(T_world_object.translation(), 0.6, 0.8, 0.5 * u(rng), 0.0);
+    const geometry::PointCloud seen = testing::single_view(mesh, T_camera_object(T_world_scene));
+    for (int k = 0; k < 4; ++k)
+      spots.push_back(
+          T_world_object.inverse() * T_world_scene *
+          seen.points[static_cast<std::size_t>((u(rng) + 1.0) / 2.0 * (seen.size() - 1))]);
+  }
+  Eigen::Isometry3d T_camera_object(const Eigen::Isometry3d& T_world_cam) const {
+    return T_world_cam.inverse() * T_world_object;
+  }
+  // A capture from T_world_cam, its camera's frame, every third pixel.
+  geometry::PointCloud capture(const Eigen::Isometry3d& T_world_cam) const {
+    const Eigen::Isometry3d T_cam_object = T_camera_object(T_world_cam);
+    const geometry::PointCloud view = testing::single_view(mesh, T_cam_object);
+    geometry::PointCloud out;
+    for (std::size_t i = 0; i < view.size(); i += 3) {
+      Eigen::Vector3d p = view.points[i];
+      const Eigen::Vector3d on_object = T_cam_object.inverse() * p;
+      for (std::size_t k = 0; k < spots.size(); ++k) {
+        if ((on_object - spots[k]).norm() < 0.045) {
+          p += (k % 2 == 0 ? 0.03 : -0.03) * p.normalized();
+          break;
+        }
+      }
+      out.points.push_back(p);
+    }
+    return out;
+  }
+  Eigen::Isometry3d current_view() override { return T_world_scene; }
+  ViewAttempt capture_from(const Eigen::Isometry3d& T_world_cam) override {
+    asked.push_back(T_world_cam);
+    if (!reachable) return {std::nullopt, "unreachable"};
+    View v;
+    v.T_world_cam = T_world_cam;
+    v.points_world = geometry::transformed(capture(T_world_cam), T_world_cam);
+    v.camera = geometry::PinholeCamera{};
+    return {v, ""};
+  }
+  Input input(const Eigen::Isometry3d& start) const {
+    Input in;
+    in.model = model.get();
+    in.scene = capture(T_world_scene);
+    in.T_world_scene = T_world_scene;
+    in.T_scene_model_init = start;
+    in.T_scene_model = registration::icp(*model, in.scene, start, in.icp).T_scene_model;
+    in.up_scene = T_world_scene.linear().transpose() * Eigen::Vector3d::UnitZ();
+    in.camera = geometry::PinholeCamera{};
+    const Eigen::Vector3d table_in_scene = T_world_scene.inverse() * Eigen::Vector3d::Zero();
+    in.support = SupportPlane{in.up_scene, -in.up_scene.dot(table_in_scene)};
+    return in;
+  }
+  Eigen::Isometry3d truth() const { return T_camera_object(T_world_scene); }
+
+  geometry::TriangleMesh mesh;
+  std::vector<Eigen::Vector3d> dense;
+  std::unique_ptr<registration::ModelIndex> model;
+  Eigen::Isometry3d T_world_object, T_world_scene;
+  std::vector<Eigen::Vector3d> spots;
+  std::vector<Eigen::Isometry3d> asked;
+  bool reachable = true;
+};
+
+TEST(RobustIcp, OtherViewsPinDownWhatOneViewsSilhouetteCannot) {
+  RobustIcpConfig with_views;
+  with_views.views = 2;
+  int one_good = 0, all_good = 0;
+  const int n = 8;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    ReflectiveTable table(seed);
+    const Input in = table.input(offset_pose(table.truth(), seed, 0.03, 25 * kDeg));
+    const Result one = RobustIcp().run(in, {});
+    const Result all = RobustIcp(with_views, &table).run(in, {});
+    EXPECT_EQ(one.views, 0);
+    EXPECT_EQ(all.views, 2) << seed;
+    EXPECT_TRUE(all.scene_is_input_view);
+    EXPECT_FALSE(all.refit);
+    EXPECT_EQ(all.scene.size(), in.scene.size());
+    ASSERT_FALSE(all.trace.empty());
+    EXPECT_EQ(all.trace.back().what, "agreement in 3 images") << seed;
+    const double one_error = metrics::adds_error(table.dense, one.T_scene_model, table.truth());
+    const double all_error = metrics::adds_error(table.dense, all.T_scene_model, table.truth());
+    one_good += one_error < 0.002;
+    all_good += all_error < 0.002;
+    // The views were asked for round the target, 0.4 m off, 50 degrees up, looking at it.
+    ASSERT_EQ(table.asked.size(), 2u);
+    const Eigen::Vector3d centre = table.T_world_object * geometry::centroid(table.model->points());
+    for (const Eigen::Isometry3d& T : table.asked) {
+      const Eigen::Vector3d towards = centre - T.translation();
+      EXPECT_NEAR(towards.norm(), 0.4, 0.04) << seed;
+      EXPECT_NEAR(std::asin(-towards.normalized().z()), 50 * kDeg, 5 * kDeg) << seed;
+      EXPECT_LT(std::acos(std::min(1.0, towards.normalized().dot(T.linear().col(2)))), 6 * kDeg);
+      EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-9);
+    }
+  }
+  // Measured: every multi-view estimate within 1.3 mm, the single view's 1.2-7.1 mm.
+  EXPECT_GE(all_good, n - 1);
+  EXPECT_GE(all_good, one_good + 3);
+}
+
+TEST(RobustIcp, ViewsItCannotTakeLeaveTheOneViewResult) {
+  ReflectiveTable table(4);
+  const Input in = table.input(offset_pose(table.truth(), 4, 0.02, 15 * kDeg));
+  RobustIcpConfig config;
+  config.views = 2;
+  const Result one = RobustIcp().run(in, {});
+  // Unreachable: every direction asked for, none taken, the one-view answer.
+  table.reachable = false;
+  const Result none = RobustIcp(config, &table).run(in, {});
+  EXPECT_EQ(table.asked.size(), config.view_azimuths.size());
+  EXPECT_EQ(none.views, 0);
+  EXPECT_TRUE(none.T_scene_model.isApprox(one.T_scene_model, 1e-12));
+  // The budget's views cap the mitigation's own; no table, no views.
+  table.reachable = true;
+  table.asked.clear();
+  EXPECT_EQ(RobustIcp(config, &table).run(in, {0, 0.0, 1}).views, 1);
+  Input no_table = in;
+  no_table.support.reset();
+  table.asked.clear();
+  EXPECT_EQ(RobustIcp(config, &table).run(no_table, {}).views, 0);
+  EXPECT_TRUE(table.asked.empty());
 }
 
 TEST(RobustIcp, RefusesWhatItCannotRunOn) {

@@ -63,6 +63,13 @@ TEST(MitigationConfig, TheShippedFileStatesTheReconstructionDefaults) {
   EXPECT_EQ(r.support_cap, rd.support_cap);
   EXPECT_EQ(r.depth_cap, rd.depth_cap);
   EXPECT_EQ(r.min_consensus, rd.min_consensus);
+  EXPECT_EQ(r.views, rd.views);
+  EXPECT_EQ(r.view_azimuths, rd.view_azimuths);
+  EXPECT_EQ(r.view_elevation, rd.view_elevation);
+  EXPECT_EQ(r.view_distance, rd.view_distance);
+  EXPECT_EQ(r.view_margin, rd.view_margin);
+  EXPECT_EQ(r.view_depth_slack, rd.view_depth_slack);
+  EXPECT_EQ(r.table_clearance, rd.table_clearance);
 }
 
 TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
@@ -70,7 +77,9 @@ TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
   const MitigationConfig c = parse(
       "noise:\n  method: robust_icp\nrobust_icp:\n  schedule: [0.02, 0.01]\n  yaw_starts: 6\n"
       "  depth_offsets: [0.25]\n  image_evaluations: 0\n  cell_pixels: 4\n  depth_cap: 0.02\n"
-      "  image_restarts: 3\n  depth_weight: 0.25\n  support_weight: 0.75\n  support_cap: 0.02\n");
+      "  image_restarts: 3\n  depth_weight: 0.25\n  support_weight: 0.75\n  support_cap: 0.02\n"
+      "  views: 1\n  view_azimuths: [45, -45]\n  view_elevation: 60\n  view_distance: 0.5\n"
+      "  view_margin: 0.02\n  view_depth_slack: 0.08\n  table_clearance: 0.004\n");
   EXPECT_EQ(c.noise, NoiseMitigation::robust_icp);
   EXPECT_EQ(c.robust_icp.schedule, (std::vector<double>{0.02, 0.01}));
   EXPECT_EQ(c.robust_icp.yaw_starts, 6);
@@ -82,6 +91,13 @@ TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
   EXPECT_EQ(c.robust_icp.depth_weight, 0.25);
   EXPECT_EQ(c.robust_icp.support_weight, 0.75);
   EXPECT_EQ(c.robust_icp.support_cap, 0.02);
+  EXPECT_EQ(c.robust_icp.views, 1);
+  EXPECT_EQ(c.robust_icp.view_azimuths, (std::vector<double>{45.0, -45.0}));
+  EXPECT_EQ(c.robust_icp.view_elevation, 60.0);
+  EXPECT_EQ(c.robust_icp.view_distance, 0.5);
+  EXPECT_EQ(c.robust_icp.view_margin, 0.02);
+  EXPECT_EQ(c.robust_icp.view_depth_slack, 0.08);
+  EXPECT_EQ(c.robust_icp.table_clearance, 0.004);
 }
 
 TEST(MitigationConfig, BadNoiseMitigationValuesNameTheKey) {
@@ -91,7 +107,9 @@ TEST(MitigationConfig, BadNoiseMitigationValuesNameTheKey) {
        {"schedule: [0.01, 0.02]", "schedule: []", "stage_iterations: 0", "yaw_starts: 40",
         "depth_offsets: [-1]", "inlier_distance: 0", "image_evaluations: -3", "cell_pixels: 0",
         "depth_cap: -0.01", "min_consensus: 2", "image_restarts: 30", "depth_weight: -1",
-        "support_weight: -1", "support_cap: 0", "radius: 1"}) {
+        "support_weight: -1", "support_cap: 0", "views: 12", "view_azimuths: [270]",
+        "view_elevation: 5", "view_distance: 3", "view_margin: -1", "view_depth_slack: 1",
+        "table_clearance: -0.001", "radius: 1"}) {
     const std::string yaml = std::string("robust_icp:\n  ") + key + "\n";
     const std::string name = std::string(key).substr(0, std::string(key).find(':'));
     EXPECT_NE(error_of(yaml).find("robust_icp." + name), std::string::npos)
