@@ -40,7 +40,7 @@ robust_icp:                          # noise.method robust_icp: annealed ICP fro
   # Then, with a movable camera (the wrist camera), the scene camera and the table: views of the
   # target from other directions, and the pose searched for agreement in every image at once
   # (reflections move depth along each camera's own rays; the silhouettes stay).
-  views: 2                           # captures (0: none; also capped by budget.max_views)
+  views: 3                           # captures (0: none; also capped by budget.max_views)
   view_azimuths: [60, -60, 100, -100, 30, -30, 140, -140]  # deg about the table normal from the scene camera's direction, tried in order
   view_elevation: 50                 # deg above the table, seen from the target
   view_distance: 0.4                 # m from the target's centre

@@ -58,7 +58,7 @@ struct RobustIcpConfig {
   /// directions and search the pose again for agreement in all images at once (0: none). A
   /// reflective surface displaces depth along each camera's own rays, so the silhouettes of
   /// several views pin down what one view's cannot (its depth, the turns that keep an outline).
-  int views = 2;
+  int views = 3;
   /// deg, where the views are asked for, in order until `views` are captured: turns about the
   /// table normal through the target, from the input camera's direction.
   std::vector<double> view_azimuths{60.0, -60.0, 100.0, -100.0, 30.0, -30.0, 140.0, -140.0};
