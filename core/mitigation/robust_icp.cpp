@@ -148,7 +148,7 @@ std::pair<Eigen::Isometry3d, double> search_from(const PoseCost& cost,
   return best;
 }
 
-// The camera pose (world, OpenCV: z along the view, y down the image) at `distance` from
+// The camera pose (world, OpenCV: z along the view, y away from `up`) at `distance` from
 // `centre`, `elevation` above the plane of normal `up`, turned by `azimuth` about `up` from the
 // horizontal direction towards `from`.
 Eigen::Isometry3d view_pose(const Eigen::Vector3d& centre, const Eigen::Vector3d& up,
@@ -159,16 +159,8 @@ Eigen::Isometry3d view_pose(const Eigen::Vector3d& centre, const Eigen::Vector3d
   e1.normalize();
   const Eigen::Vector3d e2 = up.cross(e1);
   const Eigen::Vector3d horizontal = std::cos(azimuth) * e1 + std::sin(azimuth) * e2;
-  const Eigen::Vector3d eye =
-      centre + distance * (std::cos(elevation) * horizontal + std::sin(elevation) * up);
-  const Eigen::Vector3d z = (centre - eye).normalized();
-  const Eigen::Vector3d y = (-up - (-up).dot(z) * z).normalized();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) = y.cross(z);
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
+  return look_at(centre + distance * (std::cos(elevation) * horizontal + std::sin(elevation) * up),
+                 centre, up);
 }
 
 // The target's points of a view, in its camera's frame: rays that pass within `reach` of
