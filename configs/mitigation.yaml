@@ -91,6 +91,7 @@ next_best_view:
   min_points: 100            # a view with fewer target points is not used; default 100
   path_spacing: 0.05         # m, fallback views (along the field's path, or the next candidates) are this far apart; default 0.05
   restart_from_hypothesis: true  # ICP on a new view also starts from the first ICP's hypothesis; the better fit wins; default true
+  occluders_at_hypothesis: true  # no occluder in front of the estimate: look in front of the hypothesis (an estimate on the occluder has none); default true
   centroid_starts: 0         # ICP on a new view also starts from its centroid (the estimate's rotation, this many turns about the table normal); default 0
   trim_distances: [0.02, 0.01]   # m, then ICP again on the new points within each distance of the model, in turn; default [0.02, 0.01]
   refine_rounds: 3           # crop + ICP rounds per view, each re-finding the occluders around the improved estimate; default 3 (from 3-5 cm hypotheses: 91 % -> 95 % ADD-S < 1 cm on 80 scenes of four objects, about 2.5x the ICP runs; 1 was enough from near hypotheses)

@@ -422,8 +422,20 @@ Result ViewSession::run() {
     }
     // Occluders between the last camera and the target; none left means the view is clear.
     const Observation& last = observations_.back();
-    const std::vector<Occluder> in_sight =
+    std::vector<Occluder> in_sight =
         extract_occluders(last.points, last.camera, target_, config_.occluders);
+    if (in_sight.empty() && result_.views == 0 && config_.occluders_at_hypothesis &&
+        !input_.T_scene_model_init.isApprox(input_.T_scene_model, 1e-9)) {
+      // An estimate ICP pulled onto the occluder has nothing in front of it; the target where
+      // the hypothesis expects it may. Then the first view is planned and cut about that.
+      const TargetRegion expected = target_region(input_, input_.T_scene_model_init, table_);
+      in_sight = extract_occluders(last.points, last.camera, expected, config_.occluders);
+      if (!in_sight.empty()) {
+        target_ = expected;
+        result_.trace.push_back({"occluders found in front of the hypothesis, not the estimate",
+                                 result_.score, ms_since(start_), result_.T_scene_model});
+      }
+    }
     if (in_sight.empty()) {
       if (result_.views == 0)
         return finish(StopReason::not_applicable, "no occluder between the camera and the target");

@@ -71,6 +71,10 @@ struct NextBestViewConfig {
   /// centroid with the estimate's rotation, turned about the table normal into this many starts
   /// (0: none); the best fit by the overlap objective wins.
   int centroid_starts = 0;
+  /// With no occluder in front of the estimate in the input's view, look for them in front of
+  /// the target at the hypothesis (an estimate pulled onto the occluder has none in front of it);
+  /// if some are found, the first view is planned and cut about the hypothesis.
+  bool occluders_at_hypothesis = true;
   /// Crop and ICP rounds per view: each re-finds the occluders around the improved estimate.
   int refine_rounds = 3;
   /// m, then ICP again on the new points within each of these distances of the model at the

@@ -111,6 +111,7 @@ void read_nbv_section(YamlReader& root, NbvSettings& settings) {
       .read("min_points", c.min_points)
       .read("path_spacing", c.path_spacing)
       .read("restart_from_hypothesis", c.restart_from_hypothesis)
+      .read("occluders_at_hypothesis", c.occluders_at_hypothesis)
       .read("centroid_starts", c.centroid_starts)
       .read("refine_rounds", c.refine_rounds);
   read_numbers(r, "trim_distances", c.trim_distances);

@@ -400,6 +400,39 @@ TEST(NextBestView, IsNotApplicableWithoutAnOccluder) {
   EXPECT_EQ(nbv.source(), ErrorCase::occlusion);
 }
 
+// An estimate ICP pulled away from the target (here 25 cm aside): nothing stands in front of it,
+// but the board stands in front of the target where the hypothesis expects it. The view is
+// planned and cut about that.
+TEST(NextBestView, LooksInFrontOfTheHypothesisWhenNothingStandsInFrontOfTheEstimate) {
+  const NbvCase c;
+  Input in = c.input();
+  Eigen::Isometry3d aside = c.T_world_truth;
+  aside.translation() += Eigen::Vector3d(0.0, 0.25, 0.0);
+  in.T_scene_model = c.T_world_scene.inverse() * aside;
+  const Eigen::Isometry3d T_scene_truth = c.T_world_scene.inverse() * c.T_world_truth;
+  for (const bool at_hypothesis : {false, true}) {
+    FakeViewSource source(c.clear_view(), [](const Eigen::Isometry3d&, int) { return true; });
+    NextBestViewConfig config;
+    config.occluders_at_hypothesis = at_hypothesis;
+    NextBestView nbv(source, config);
+    const Result r = nbv.run(in, Budget{});
+    if (!at_hypothesis) {
+      EXPECT_EQ(r.stop, StopReason::not_applicable) << r.message;
+      EXPECT_EQ(source.requests_, 0);
+      continue;
+    }
+    EXPECT_GE(r.views, 1) << r.message;
+    EXPECT_LT(metrics::adds_error(c.scene.model, r.T_scene_model, T_scene_truth), 0.004)
+        << r.message;
+    ASSERT_FALSE(r.trace.empty());
+    EXPECT_EQ(r.trace.front().what, "occluders found in front of the hypothesis, not the estimate");
+  }
+  // With the hypothesis where the estimate is, there is nothing else to look at.
+  in.T_scene_model_init = in.T_scene_model;
+  FakeViewSource source(c.clear_view(), [](const Eigen::Isometry3d&, int) { return true; });
+  EXPECT_EQ(NextBestView(source).run(in, Budget{}).stop, StopReason::not_applicable);
+}
+
 INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewBudget,
                          testing::Values(ViewPlanner::field, ViewPlanner::discrete),
                          [](const testing::TestParamInfo<ViewPlanner>& info) {

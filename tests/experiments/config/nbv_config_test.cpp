@@ -43,6 +43,7 @@ TEST(NbvConfig, TheShippedFileStatesTheDefaults) {
   EXPECT_EQ(c.refine_rounds, d.refine_rounds);
   EXPECT_EQ(c.centroid_starts, d.centroid_starts);
   EXPECT_EQ(c.restart_from_hypothesis, d.restart_from_hypothesis);
+  EXPECT_EQ(c.occluders_at_hypothesis, d.occluders_at_hypothesis);
   EXPECT_EQ(c.occluders.depth_margin, d.occluders.depth_margin);
   EXPECT_EQ(c.occluders.min_cluster_points, d.occluders.min_cluster_points);
   EXPECT_EQ(c.field.radius, d.field.radius);
