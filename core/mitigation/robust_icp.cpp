@@ -433,7 +433,6 @@ Result RobustIcp::run(const Input& input, const Budget& budget) {
       const Eigen::Vector3d centre = T_ws * (chosen * model_centre);
       const double reach = model_radius + config_.view_margin;
       std::vector<std::pair<Eigen::Isometry3d, std::unique_ptr<ImageAgreement>>> others;
-      std::vector<std::vector<Eigen::Vector3d>> clouds;
       for (const double azimuth : config_.view_azimuths) {
         if (r.views >= allowed) break;
         const auto view_start = std::chrono::steady_clock::now();

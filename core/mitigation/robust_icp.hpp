@@ -6,6 +6,8 @@
 // scene cloud within a tight distance wins (maximum consensus). With the scene camera, the pose
 // is then searched for agreement in the image: reflective surfaces move depths along the viewing
 // rays, which leaves the object's silhouette where it was, and the object rests on the table.
+// With a movable camera, views from other directions join the search: each camera's reflections
+// lie along its own rays, so the silhouettes of all views agree only at the object's pose.
 // Unlike the learned reconstruction it is not conditioned on the model placed by a prior, and it
 // judges nothing on a cloud of its own making: the result is scored on the cloud as captured.
 

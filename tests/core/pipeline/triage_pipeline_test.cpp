@@ -64,6 +64,7 @@ class FakeMitigation : public mitigation::Mitigation {
   ErrorCase source() const override { return source_; }
   mitigation::Result run(const mitigation::Input& input, const mitigation::Budget&) override {
     inputs.push_back(input.attribution);
+    had_camera.push_back(input.camera.has_value());
     mitigation::Result r;
     r.T_scene_model = answer_;
     r.scene = cloud_;
@@ -71,11 +72,14 @@ class FakeMitigation : public mitigation::Mitigation {
     r.views = views;
     r.score = 0.5;
     r.refit = refit;
+    r.scene_is_input_view = scene_is_input_view;
     return r;
   }
   std::vector<ErrorCase> inputs;
-  int views = 0;      ///< views it reports to have taken
-  bool refit = true;  ///< what it reports as Result::refit
+  std::vector<bool> had_camera;      ///< per run: whether the input carried the scene camera
+  bool scene_is_input_view = false;  ///< what it reports as Result::scene_is_input_view
+  int views = 0;                     ///< views it reports to have taken
+  bool refit = true;                 ///< what it reports as Result::refit
 
  private:
   ErrorCase source_;
@@ -211,6 +215,33 @@ TEST(TriagePipeline, AMitigationThatAsksForNoRefitKeepsItsEstimate) {
       ASSERT_EQ(detector.seen.size(), 2u);
       EXPECT_NEAR(detector.seen[1][5], 0.0f, 1e-9);
     }
+  }
+}
+
+// Views that only informed the pose leave the scene camera's cloud, so the next round still gets
+// that camera's image; views whose points replaced the cloud do not.
+TEST(TriagePipeline, ViewsThatKeptTheSceneCamerasCloudKeepItsImageForTheNextRound) {
+  for (const bool kept : {true, false}) {
+    Scene s = make_scene();
+    const geometry::PinholeCamera camera;
+    s.obs.depth = std::make_shared<geometry::DepthImage>(geometry::render_depth(
+        geometry::make_box(Eigen::Vector3d(0.06, 0.16, 0.21)), s.truth, camera));
+    s.obs.camera = camera;
+    ScriptedDetector detector({0.1, 0.1, 0.1});
+    FixedAttributor attributor({0.0, 0.8, 0.1, 0.1});
+    FakeMitigation noise(ErrorCase::noise, s.truth, s.obs.scene);
+    noise.views = 2;
+    noise.scene_is_input_view = kept;
+    PipelineConfig config;
+    config.max_rounds = 2;
+    config.visibility.enabled = false;
+    const TriageResult r =
+        TriagePipeline(detector, attributor, {nullptr, &noise, nullptr, nullptr}, config)
+            .run(s.obs);
+    EXPECT_EQ(r.views, 4);
+    ASSERT_EQ(noise.had_camera.size(), 2u);
+    EXPECT_TRUE(noise.had_camera[0]);
+    EXPECT_EQ(noise.had_camera[1], kept);
   }
 }
 
