@@ -245,7 +245,7 @@ double ImageAgreement::cost(const Eigen::Isometry3d& T) const {
       c1 = std::max(c1, c % columns_);
       r0 = std::min(r0, c / columns_);
       r1 = std::max(r1, c / columns_);
-    } else {
+    } else if (depth_weight_ > 0.0) {
       front_[k] = std::min(front_[k], q.z());
     }
   }
@@ -269,7 +269,9 @@ double ImageAgreement::cost(const Eigen::Isometry3d& T) const {
   const double iou =
       static_cast<double>(shared) / static_cast<double>(model_cells + observed_cells_ - shared);
   double depth = 0.0;
-  for (std::size_t i = 0; i < scene_depth_.size(); ++i) {
+  // Without a depth term (the default) its loop over the scene points is skipped: the cost is
+  // the same to the bit.
+  for (std::size_t i = 0; depth_weight_ > 0.0 && i < scene_depth_.size(); ++i) {
     const int c = scene_cell_[i];
     if (c >= 0 && stamp_[static_cast<std::size_t>(c)] == epoch_) {
       depth +=
