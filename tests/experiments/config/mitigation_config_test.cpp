@@ -103,13 +103,28 @@ TEST(MitigationConfig, ReadsTheNoiseMitigationAndItsSettings) {
 TEST(MitigationConfig, BadNoiseMitigationValuesNameTheKey) {
   EXPECT_NE(error_of("noise:\n  method: denoise\n").find("noise.method"), std::string::npos);
   EXPECT_NE(error_of("noise:\n  methods: robust_icp\n").find("noise.methods"), std::string::npos);
-  for (const char* key :
-       {"schedule: [0.01, 0.02]", "schedule: []", "stage_iterations: 0", "yaw_starts: 40",
-        "depth_offsets: [-1]", "inlier_distance: 0", "image_evaluations: -3", "cell_pixels: 0",
-        "depth_cap: -0.01", "min_consensus: 2", "image_restarts: 30", "depth_weight: -1",
-        "support_weight: -1", "support_cap: 0", "views: 12", "view_azimuths: [270]",
-        "view_elevation: 5", "view_distance: 3", "view_margin: -1", "view_depth_slack: 1",
-        "table_clearance: -0.001", "radius: 1"}) {
+  for (const char* key : {"schedule: [0.01, 0.02]",
+                          "schedule: []",
+                          "stage_iterations: 0",
+                          "yaw_starts: 40",
+                          "depth_offsets: [-1]",
+                          "inlier_distance: 0",
+                          "image_evaluations: -3",
+                          "cell_pixels: 0",
+                          "depth_cap: -0.01",
+                          "min_consensus: 2",
+                          "image_restarts: 30",
+                          "depth_weight: -1",
+                          "support_weight: -1",
+                          "support_cap: 0",
+                          "views: 12",
+                          "view_azimuths: [270]",
+                          "view_elevation: 5",
+                          "view_distance: 3",
+                          "view_margin: -1",
+                          "view_depth_slack: 1",
+                          "table_clearance: -0.001",
+                          "radius: 1"}) {
     const std::string yaml = std::string("robust_icp:\n  ") + key + "\n";
     const std::string name = std::string(key).substr(0, std::string(key).find(':'));
     EXPECT_NE(error_of(yaml).find("robust_icp." + name), std::string::npos)
