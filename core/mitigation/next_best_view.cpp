@@ -235,6 +235,7 @@ class ViewSession {
   std::vector<std::string> skipped_;
   geometry::PointCloud new_cloud_;  // the new views' target points before trimming
   bool have_estimate_ = false;
+  bool cut_at_hypothesis_ = false;  // a view's cut has been tried about the hypothesis
   StopReason stop_ = StopReason::finished;
   std::string message_;
 };
@@ -342,6 +343,15 @@ void ViewSession::fit_new_views() {
       result_.trace.push_back({"view " + std::to_string(result_.views) + ": only " +
                                    std::to_string(cloud.size()) + " target points, not used",
                                result_.score, ms_since(icp_start), result_.T_scene_model});
+      // Cut about an estimate far off (on the occluder), a small target can be left out of its
+      // own view: cut about the hypothesis instead, once, before giving the view up.
+      if (!have_estimate_ && !cut_at_hypothesis_ && config_.occluders_at_hypothesis &&
+          !input_.T_scene_model_init.isApprox(input_.T_scene_model, 1e-9)) {
+        cut_at_hypothesis_ = true;
+        target_ = target_region(input_, input_.T_scene_model_init, table_);
+        --round;
+        continue;
+      }
       return;
     }
     const Fit fit = fit_views(

@@ -73,7 +73,9 @@ struct NextBestViewConfig {
   int centroid_starts = 0;
   /// With no occluder in front of the estimate in the input's view, look for them in front of
   /// the target at the hypothesis (an estimate pulled onto the occluder has none in front of it);
-  /// if some are found, the first view is planned and cut about the hypothesis.
+  /// if some are found, the first view is planned and cut about the hypothesis. Also: a first
+  /// view whose cut about the estimate holds fewer than min_points is cut once more about the
+  /// hypothesis (a small target can lie outside the cut about an estimate on the occluder).
   bool occluders_at_hypothesis = true;
   /// Crop and ICP rounds per view: each re-finds the occluders around the improved estimate.
   int refine_rounds = 3;

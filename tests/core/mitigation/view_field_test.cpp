@@ -433,6 +433,38 @@ TEST(NextBestView, LooksInFrontOfTheHypothesisWhenNothingStandsInFrontOfTheEstim
   EXPECT_EQ(NextBestView(source).run(in, Budget{}).stop, StopReason::not_applicable);
 }
 
+// An estimate 25 cm behind the target: things stand in front of it (the target itself among
+// them), but the new view's cut about it holds nothing. The cut is tried once more about the
+// hypothesis, where the target is.
+TEST(NextBestView, CutsANewViewAboutTheHypothesisWhenTheEstimatesCutIsEmpty) {
+  const NbvCase c;
+  Input in = c.input();
+  Eigen::Isometry3d behind = c.T_world_truth;
+  behind.translation() += Eigen::Vector3d(-0.25, 0.0, 0.0);
+  in.T_scene_model = c.T_world_scene.inverse() * behind;
+  const Eigen::Isometry3d T_scene_truth = c.T_world_scene.inverse() * c.T_world_truth;
+  for (const bool at_hypothesis : {false, true}) {
+    FakeViewSource source(c.clear_view(), [](const Eigen::Isometry3d&, int) { return true; });
+    NextBestViewConfig config;
+    config.occluders_at_hypothesis = at_hypothesis;
+    config.max_views = 1;
+    const Result r = NextBestView(source, config).run(in, Budget{});
+    EXPECT_EQ(r.views, 1) << r.message;
+    bool empty_cut = false;
+    for (const Step& step : r.trace)
+      empty_cut = empty_cut || step.what == "view 1: only 0 target points, not used";
+    EXPECT_TRUE(empty_cut) << r.message;
+    if (!at_hypothesis) {
+      EXPECT_EQ(r.stop, StopReason::views) << r.message;
+      EXPECT_NE(r.message.find("no usable view"), std::string::npos) << r.message;
+      EXPECT_TRUE(r.T_scene_model.isApprox(in.T_scene_model));
+    } else {
+      EXPECT_LT(metrics::adds_error(c.scene.model, r.T_scene_model, T_scene_truth), 0.004)
+          << r.message;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Planners, NextBestViewBudget,
                          testing::Values(ViewPlanner::field, ViewPlanner::discrete),
                          [](const testing::TestParamInfo<ViewPlanner>& info) {
