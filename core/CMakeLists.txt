@@ -2,12 +2,15 @@
 #   core (errors, error cases) <- geometry <- io, metrics, registration;  core <- learning;
 #   metrics, registration <- mitigation <- pipeline.
 
-# The program's error types and the error cases (namespace posetriage::core).
+# The program's error types, the error cases and the fork-join of the estimate's hot sections
+# (namespace posetriage::core).
+find_package(Threads REQUIRED)
 add_library(posetriage_core
   error_case.cpp
+  parallel.cpp
 )
 target_include_directories(posetriage_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(posetriage_core PUBLIC Eigen3::Eigen)
+target_link_libraries(posetriage_core PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 posetriage_target_defaults(posetriage_core)
 
 # Clouds, meshes, poses, cameras, sampling, spatial indices (nanoflann stays behind kdtree.cpp).

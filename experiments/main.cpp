@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "experiments/commands/commands.hpp"
 #include "robot/remote/remote_robot.hpp"
 #include "sim/mujoco_error.hpp"
@@ -88,6 +89,8 @@ int main(int argc, char** argv) {
     return code;
   };
   try {
+    // POSETRIAGE_THREADS is read, or refused, before any work.
+    posetriage::core::parallel_threads();
     return run();
   } catch (const posetriage::core::InputError& e) {
     return fail(e, 2);

@@ -26,6 +26,7 @@ add_executable(posetriage_core_tests
   core/metrics/alignment_test.cpp
   core/metrics/pose_error_test.cpp
   core/metrics/visibility_test.cpp
+  core/parallel_test.cpp
   core/registration/icp_pairs_test.cpp
   core/registration/icp_scene_test.cpp
   core/registration/icp_test.cpp

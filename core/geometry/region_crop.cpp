@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/parallel.hpp"
+
 namespace posetriage::core::geometry {
 
 namespace {
@@ -106,26 +108,45 @@ DepthCrop crop_depth_to_region(const DepthImage& depth, const PinholeCamera& cam
     for (int k = 0; k < 3; ++k) ray_x[3 * (u - rect.u0) + k] = R(k, 0) * a;
   }
   const double radius_out = region.radius + kMargin;
-  for (int v = rect.v0; v < rect.v1; ++v) {
-    const double b = (v - camera.cy) / camera.fy;
-    const double row[3] = {R(0, 1) * b + R(0, 2), R(1, 1) * b + R(1, 2), R(2, 1) * b + R(2, 2)};
-    const float* line = depth.depth.data() + static_cast<std::size_t>(v) * depth.width;
-    for (int u = rect.u0; u < rect.u1; ++u) {
-      const double z = line[u];
-      if (!(z > 0.0)) continue;
-      const double* rx = &ray_x[3 * (u - rect.u0)];
-      const double h = z * (rx[2] + row[2]) + t.z();
-      if (!(h > region.z_min - kMargin && h < region.z_max + kMargin)) continue;
-      const double dx = z * (rx[0] + row[0]) + t.x() - region.centre.x();
-      const double dy = z * (rx[1] + row[1]) + t.y() - region.centre.y();
-      if (!(std::abs(dx) < radius_out && std::abs(dy) < radius_out)) continue;
-      // As back_project computes it, so the coordinates are the same to the last bit.
-      const Eigen::Vector3d p((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z);
-      if (!test.inside(p)) continue;
-      crop.cloud.points.push_back(p);
-      crop.pixel.push_back(static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(depth.width) +
-                           static_cast<std::uint32_t>(u));
+  // Bands of rows cut apart (parallel_for), joined in row order: the points in the order of one
+  // pass over the image.
+  constexpr int kBandRows = 16;
+  const int bands = (rect.v1 - rect.v0 + kBandRows - 1) / kBandRows;
+  std::vector<DepthCrop> band(static_cast<std::size_t>(bands));
+  parallel_for(band.size(), [&](std::size_t k) {
+    DepthCrop& out = band[k];
+    const int v0 = rect.v0 + static_cast<int>(k) * kBandRows;
+    for (int v = v0; v < std::min(rect.v1, v0 + kBandRows); ++v) {
+      const double b = (v - camera.cy) / camera.fy;
+      const double row[3] = {R(0, 1) * b + R(0, 2), R(1, 1) * b + R(1, 2), R(2, 1) * b + R(2, 2)};
+      const float* line = depth.depth.data() + static_cast<std::size_t>(v) * depth.width;
+      for (int u = rect.u0; u < rect.u1; ++u) {
+        const double z = line[u];
+        if (!(z > 0.0)) continue;
+        const double* rx = &ray_x[3 * (u - rect.u0)];
+        const double h = z * (rx[2] + row[2]) + t.z();
+        if (!(h > region.z_min - kMargin && h < region.z_max + kMargin)) continue;
+        const double dx = z * (rx[0] + row[0]) + t.x() - region.centre.x();
+        const double dy = z * (rx[1] + row[1]) + t.y() - region.centre.y();
+        if (!(std::abs(dx) < radius_out && std::abs(dy) < radius_out)) continue;
+        // As back_project computes it, so the coordinates are the same to the last bit.
+        const Eigen::Vector3d p((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy,
+                                z);
+        if (!test.inside(p)) continue;
+        out.cloud.points.push_back(p);
+        out.pixel.push_back(static_cast<std::uint32_t>(v) *
+                                static_cast<std::uint32_t>(depth.width) +
+                            static_cast<std::uint32_t>(u));
+      }
     }
+  });
+  std::size_t total = 0;
+  for (const DepthCrop& b : band) total += b.pixel.size();
+  crop.cloud.points.reserve(total);
+  crop.pixel.reserve(total);
+  for (const DepthCrop& b : band) {
+    crop.cloud.points.insert(crop.cloud.points.end(), b.cloud.points.begin(), b.cloud.points.end());
+    crop.pixel.insert(crop.pixel.end(), b.pixel.begin(), b.pixel.end());
   }
   return crop;
 }

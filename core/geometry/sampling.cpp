@@ -13,8 +13,13 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define POSETRIAGE_FPS_AVX2 1
+#endif
 
 #include "core/geometry/morton.hpp"
+#include "core/parallel.hpp"
 
 namespace posetriage::core::geometry {
 
@@ -152,6 +157,60 @@ float update_block(const float* x, const float* y, const float* z, float* neares
 #endif
 }
 
+#if defined(POSETRIAGE_FPS_AVX2)
+// update_block eight points at a time, for processors with AVX2 (the same operations in the same
+// order per point, so the same bits; max and min do not depend on the order they are taken in).
+__attribute__((target("avx2"))) float update_block_avx2(const float* x, const float* y,
+                                                        const float* z, float* nearest,
+                                                        const float c[3]) {
+  const __m256 cx = _mm256_set1_ps(c[0]), cy = _mm256_set1_ps(c[1]), cz = _mm256_set1_ps(c[2]);
+  __m256 top = _mm256_set1_ps(-1.0f);
+  for (std::size_t k = 0; k < kFpsBlock; k += 8) {
+    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(x + k), cx);
+    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(y + k), cy);
+    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(z + k), cz);
+    const __m256 d = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                   _mm256_mul_ps(dz, dz));
+    const __m256 lowered = _mm256_min_ps(d, _mm256_loadu_ps(nearest + k));
+    _mm256_storeu_ps(nearest + k, lowered);
+    top = _mm256_max_ps(top, lowered);
+  }
+  __m128 t = _mm_max_ps(_mm256_castps256_ps128(top), _mm256_extractf128_ps(top, 1));
+  t = _mm_max_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(1, 0, 3, 2)));
+  t = _mm_max_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(t);
+}
+
+bool has_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#endif
+
+// The largest of v[0, count), count a multiple of 4 (max does not depend on the order taken).
+float largest(const float* v, std::size_t count) {
+#if defined(__SSE2__)
+  __m128 m = _mm_loadu_ps(v);
+  for (std::size_t k = 4; k < count; k += 4) m = _mm_max_ps(m, _mm_loadu_ps(v + k));
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(m);
+#else
+  return *std::max_element(v, v + count);
+#endif
+}
+
+// Bit j set where v[j] == value, for j < 4.
+unsigned equal4(const float* v, float value) {
+#if defined(__SSE2__)
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(v), _mm_set1_ps(value))));
+#else
+  unsigned mask = 0;
+  for (int j = 0; j < 4; ++j) mask |= static_cast<unsigned>(v[j] == value) << j;
+  return mask;
+#endif
+}
+
 // Of the block's points at squared distance `value`, the one with the lowest input index below
 // `below`: its offset, or kFpsBlock if there is none.
 std::size_t at_distance(const float* nearest, const std::uint32_t* index, float value,
@@ -186,7 +245,7 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
   // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
-  // spatially compact blocks (Morton order of a coarse grid, 64 points each) and groups of 8
+  // spatially compact blocks (Morton order of a coarse grid, 64 points each) and groups of 4
   // blocks, which keep their bounding box and the largest squared distance of their points to
   // the chosen set. A new pick cannot bring a block's (a group's) points closer if its box is at
   // least that far from it, so it is skipped; after the first picks most groups are. Ties go to
@@ -202,7 +261,7 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
                            static_cast<std::uint32_t>(q.x()));
   }
   const std::vector<std::uint32_t> order = morton_order(codes);
-  constexpr std::size_t kBlock = kFpsBlock, kGroup = 8;
+  constexpr std::size_t kBlock = kFpsBlock, kGroup = 4;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const std::size_t groups = (blocks + kGroup - 1) / kGroup;
   // Padded to whole blocks; a padding entry's distance stays -1, so it is never the farthest.
@@ -236,6 +295,9 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   for (std::size_t k = 0; k < n; ++k) {
     if (index[k] == first) next = k;
   }
+#if defined(POSETRIAGE_FPS_AVX2)
+  const bool wide = has_avx2();
+#endif
   while (chosen.size() < count) {
     chosen.push_back(index[next]);
     const float c[3] = {x[next], y[next], z[next]};
@@ -251,25 +313,35 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
                near &= near - 1) {
             const std::size_t b = b0 + static_cast<std::size_t>(__builtin_ctz(near));
             const std::size_t begin = b * kBlock;
+#if defined(POSETRIAGE_FPS_AVX2)
+            if (wide) {
+              block_max[b] = update_block_avx2(x.data() + begin, y.data() + begin, z.data() + begin,
+                                               nearest.data() + begin, c);
+              continue;
+            }
+#endif
             block_max[b] = update_block(x.data() + begin, y.data() + begin, z.data() + begin,
                                         nearest.data() + begin, c);
           }
         }
-        group_max[g] = *std::max_element(block_max.begin() + first_block,
-                                         block_max.begin() + first_block + kGroup);
+        group_max[g] = largest(block_max.data() + first_block, kGroup);
       }
     }
     // The farthest point: the largest distance, and of the points at it the lowest input index
     // (found in the groups and blocks at that distance only).
-    const float best = *std::max_element(group_max.begin(), group_max.end());
+    const float best = largest(group_max.data(), group_slots);
     std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max();
-    for (std::size_t g = 0; g < groups; ++g) {
-      if (group_max[g] != best) continue;
-      for (std::size_t b = g * kGroup; b < (g + 1) * kGroup; ++b) {
-        if (block_max[b] != best) continue;
-        const std::size_t at =
-            at_distance(nearest.data() + b * kBlock, index.data() + b * kBlock, best, lowest);
-        if (at < kBlock) next = b * kBlock + at, lowest = index[next];
+    for (std::size_t g0 = 0; g0 < group_slots; g0 += 4) {
+      for (unsigned gs = equal4(group_max.data() + g0, best); gs != 0; gs &= gs - 1) {
+        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctz(gs));
+        for (std::size_t b0 = g * kGroup; b0 < (g + 1) * kGroup; b0 += 4) {
+          for (unsigned bs = equal4(block_max.data() + b0, best); bs != 0; bs &= bs - 1) {
+            const std::size_t b = b0 + static_cast<std::size_t>(__builtin_ctz(bs));
+            const std::size_t at =
+                at_distance(nearest.data() + b * kBlock, index.data() + b * kBlock, best, lowest);
+            if (at < kBlock) next = b * kBlock + at, lowest = index[next];
+          }
+        }
       }
     }
   }
@@ -587,11 +659,11 @@ PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std
     return static_cast<long>(std::min(std::floor(bound * (1.0 + 1e-9) + 1e-9), 1e6));
   };
   const double r2 = radius * radius;
-  std::vector<std::size_t> kept;
-  kept.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Each point's verdict on its own (parallel_for over ranges of points), collected in order.
+  std::vector<std::uint8_t> keep(n, 0);
+  const auto verdict = [&](std::size_t i) {
     const Eigen::Vector3d& p = cloud.points[i];
-    if (!p.allFinite()) continue;
+    if (!p.allFinite()) return;
     const long pu = static_cast<long>(pixel[i] % width - u0);
     const long pv = static_cast<long>(pixel[i] / width - v0);
     int found = 0;
@@ -632,7 +704,16 @@ PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std
         }
       }
     }
-    if (found >= min_neighbours) kept.push_back(i);
+    keep[i] = found >= min_neighbours;
+  };
+  constexpr std::size_t kTaskPoints = 1024;
+  parallel_for((n + kTaskPoints - 1) / kTaskPoints, [&](std::size_t t) {
+    for (std::size_t i = t * kTaskPoints; i < std::min(n, (t + 1) * kTaskPoints); ++i) verdict(i);
+  });
+  std::vector<std::size_t> kept;
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (keep[i]) kept.push_back(i);
   }
   return select(cloud, kept);
 }

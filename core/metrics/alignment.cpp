@@ -3,6 +3,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "core/parallel.hpp"
+
 namespace posetriage::core::metrics {
 
 namespace {
@@ -76,20 +78,27 @@ AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
                                    const AlignmentMetricsConfig& config) {
   const std::vector<Eigen::Vector3d>& model = model_blocks.points();
   assert(!model.empty() && !scene.empty() && "alignment metrics need two non-empty clouds");
+  // The two directions are independent: one task each (parallel_for), summed afterwards in the
+  // serial order, so the numbers do not depend on the thread count.
   const geometry::PointBlocks scene_blocks(scene);
+  std::vector<geometry::PointBlocks::Neighbor> to_scene, to_model;
+  parallel_for(2, [&](std::size_t direction) {
+    if (direction == 0) {
+      // Model -> scene, the model points placed in the scene and visited in their spatial order.
+      std::vector<Eigen::Vector3d> placed(model.size());
+      for (std::size_t i = 0; i < model.size(); ++i) placed[i] = T_scene_model * model[i];
+      scene_blocks.nearest_all(placed, model_blocks.order(), to_scene);
+    } else {
+      // Scene -> model in the model frame, the scene points in their spatial order.
+      const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
+      std::vector<Eigen::Vector3d> in_model(scene.size());
+      for (std::size_t i = 0; i < scene.size(); ++i) in_model[i] = T_model_scene * scene[i];
+      model_blocks.nearest_all(in_model, scene_blocks.order(), to_model);
+    }
+  });
   MetricsSums sums(config);
-  // Model -> scene, the model points placed in the scene and visited in their spatial order.
-  std::vector<Eigen::Vector3d> placed(model.size());
-  for (std::size_t i = 0; i < model.size(); ++i) placed[i] = T_scene_model * model[i];
-  std::vector<geometry::PointBlocks::Neighbor> nearest;
-  scene_blocks.nearest_all(placed, model_blocks.order(), nearest);
-  for (const geometry::PointBlocks::Neighbor& n : nearest) sums.add_model(n.squared_distance);
-  // Scene -> model in the model frame, the scene points in their spatial order.
-  const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
-  std::vector<Eigen::Vector3d> in_model(scene.size());
-  for (std::size_t i = 0; i < scene.size(); ++i) in_model[i] = T_model_scene * scene[i];
-  model_blocks.nearest_all(in_model, scene_blocks.order(), nearest);
-  for (const geometry::PointBlocks::Neighbor& n : nearest) sums.add_scene(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : to_scene) sums.add_model(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : to_model) sums.add_scene(n.squared_distance);
   return sums.metrics();
 }
 

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
+
+#include "core/parallel.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -154,9 +157,17 @@ struct Placed {
 // Groups placed ahead of the one being paired, their cells prefetched meanwhile.
 constexpr std::size_t kAhead = 4;
 
-PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const Placement& p) {
+// Floats per block of kBlockGroups groups: its kSums sums in four lanes.
+constexpr std::size_t kBlockFloats = kSums * 4;
+
+// The groups of blocks [first_block, last_block) (the last may be partial): each block's sums
+// in single precision into `out` (kBlockFloats per block, from first_block's), and the number
+// of pairs in reach.
+std::size_t pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const Placement& p,
+                      std::size_t first_block, std::size_t last_block, float* out) {
   const std::size_t n = scene.points().size();
-  const std::size_t groups = (n + 3) / 4;
+  const std::size_t first = first_block * kBlockGroups;
+  const std::size_t groups = std::min((n + 3) / 4, last_block * kBlockGroups);
   const float* sx[3] = {scene.local(0), scene.local(1), scene.local(2)};
   __m128 A[9], b[3], origin[3], last[3];
   for (int k = 0; k < 9; ++k) A[k] = _mm_set1_ps(p.A[k]);
@@ -196,13 +207,12 @@ PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const 
     return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
   };
 
-  LaneSums lanes;
   __m128 block[kSums];
   for (__m128& v : block) v = zero;
   std::size_t count = 0;
   Placed ring[kAhead];
-  for (std::size_t k = 0; k < kAhead && k < groups; ++k) place(k, ring[k]);
-  for (std::size_t group = 0; group < groups; ++group) {
+  for (std::size_t k = first; k < first + kAhead && k < groups; ++k) place(k, ring[k % kAhead]);
+  for (std::size_t group = first; group < groups; ++group) {
     const Placed placed = ring[group % kAhead];
     if (group + kAhead < groups) place(group + kAhead, ring[group % kAhead]);
     // Candidate k of the four points at once: its distances, and the nearest so far (a later
@@ -246,12 +256,46 @@ PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const 
     }
     block[15] = _mm_add_ps(block[15], _mm_and_ps(sq, in));
     if (group % kBlockGroups == kBlockGroups - 1 || group + 1 == groups) {
+      float* f = out + (group / kBlockGroups - first_block) * kBlockFloats;
       for (int k = 0; k < kSums; ++k) {
-        alignas(16) float f[4];
-        _mm_store_ps(f, block[k]);
-        for (int j = 0; j < 4; ++j) lanes.v[k][j] += static_cast<double>(f[j]);
+        _mm_storeu_ps(f + 4 * k, block[k]);
         block[k] = zero;
       }
+    }
+  }
+  return count;
+}
+
+// Blocks per task of a parallel pass: 1,024 points, a few microseconds of work against the
+// fork-join's fraction of one.
+constexpr std::size_t kTaskBlocks = 16;
+
+// pass_sse2 over the whole scene, its blocks split into tasks (parallel_for); the blocks' sums
+// are added into the double lanes in block order, as one serial pass adds them, so the result
+// is the same to the bit with any thread count.
+PairSums pass_sse2(const ModelIndex::LocalGrid& g, const IcpScene& scene, const Placement& p) {
+  const std::size_t n = scene.points().size();
+  const std::size_t blocks = ((n + 3) / 4 + kBlockGroups - 1) / kBlockGroups;
+  const std::size_t tasks = (blocks + kTaskBlocks - 1) / kTaskBlocks;
+  // Reused by the thread that runs ICP: no allocation per iteration.
+  thread_local std::vector<float> sums;
+  thread_local std::vector<std::size_t> counts;
+  sums.resize(blocks * kBlockFloats);
+  counts.assign(tasks, 0);
+  // Through pointers: a thread_local named inside the task would be the helper's own.
+  float* const out = sums.data();
+  std::size_t* const pairs = counts.data();
+  parallel_for(tasks, [&](std::size_t t) {
+    const std::size_t b0 = t * kTaskBlocks, b1 = std::min(blocks, b0 + kTaskBlocks);
+    pairs[t] = pass_sse2(g, scene, p, b0, b1, out + b0 * kBlockFloats);
+  });
+  std::size_t count = 0;
+  for (const std::size_t c : counts) count += c;
+  LaneSums lanes;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const float* f = sums.data() + b * kBlockFloats;
+    for (int k = 0; k < kSums; ++k) {
+      for (int j = 0; j < 4; ++j) lanes.v[k][j] += static_cast<double>(f[4 * k + j]);
     }
   }
   return lanes.total(count);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace posetriage::experiments::dataset {
 
@@ -45,6 +46,8 @@ void run_workers(int workers, const std::function<void(std::atomic<int>&, const 
     }
     if (pid == 0) {
       ::close(fds[0]);
+      // The workers are the parallel streams: no helper thread competes with the others.
+      core::set_parallel_threads(1);
       int code = 0;
       try {
         work(*next, [fd = fds[1]](bool accepted) {

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/region_crop.hpp"
+#include "core/parallel.hpp"
 #include "core/pipeline/features.hpp"
 #include "core/timing.hpp"
 #include "experiments/loop/robot_setup.hpp"
@@ -27,6 +28,8 @@ Capture capture_task(robot::Robot& robot, const robot::SceneInfo& info) {
   if (camera == nullptr)
     throw core::InputError("robot", "it has no scene camera to look at the table with");
   const robot::Frame frame = camera->capture();
+  // The estimate's parallel sections follow: the helper thread starts spinning meanwhile.
+  core::parallel_wake();
   Capture c;
   c.full_scene = robot::frame_points(frame);
   c.T_world_cam = frame.T_world_cam;
