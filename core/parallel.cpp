@@ -173,6 +173,8 @@ void set_parallel_threads(int threads) {
 }
 
 void parallel_wake() {
+  // The first call starts the helper thread: a caller that knows sections are coming calls this
+  // beforehand, so that the thread's start is not paid inside them.
   if (parallel_threads() > 1 && !helper_lost.load()) helper().wake();
 }
 

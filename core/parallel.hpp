@@ -27,8 +27,9 @@ void set_parallel_threads(int threads);
 /// throws InputError naming the variable.
 int parallel_threads_from_environment(const char* value, int fallback);
 
-/// Has the helper thread (if it sleeps) wake up and spin for a while: called just before the
-/// sections of an estimate start, it takes their first tasks too.
+/// Has the helper thread wake up (if it sleeps) and spin for a while, starting it on the first
+/// call: called shortly before an estimate's sections, so that the helper takes their first
+/// tasks too. Cheap when the helper is awake; nothing with one thread.
 void parallel_wake();
 
 namespace detail {

@@ -8,6 +8,7 @@
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/pose.hpp"
+#include "core/parallel.hpp"
 #include "core/registration/icp_pairs.hpp"
 
 namespace posetriage::core::registration {
@@ -59,6 +60,7 @@ PairSums pair_model_to_scene(const ModelIndex& model, const IcpScene& scene,
 IcpResult icp(const ModelIndex& model, const geometry::PointCloud& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config) {
   const auto start = std::chrono::steady_clock::now();
+  parallel_wake();  // the passes are parallel: the helper wakes while the scene is prepared
   const IcpScene prepared(scene, config.voxel_size,
                           config.direction == CorrespondenceDirection::model_to_scene);
   IcpResult result = icp(model, prepared, T_scene_model_init, config);

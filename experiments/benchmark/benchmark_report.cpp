@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "experiments/benchmark/benchmark.hpp"
 #include "experiments/io/plot.hpp"
 #include "experiments/io/statistics.hpp"
@@ -128,6 +129,7 @@ nlohmann::json benchmark_results(const BenchmarkRun& run) {
   nlohmann::json j;
   j["revision"] = kGitRevision;
   j["backend"] = run.backend;
+  j["threads"] = core::parallel_threads();  // of the estimate's parallel sections
   j["seconds"] = run.seconds;
   j["objects"] = config.objects;
   j["adds_threshold"] = config.adds_threshold;
@@ -285,9 +287,12 @@ std::string benchmark_markdown(const BenchmarkRun& run, const nlohmann::json& re
     }
     return t + "\n";
   };
-  md += time_table(
-      "Computation per estimate, ms (one core; without the robot's camera moves and captures)",
-      "compute_ms");
+  md += time_table(std::string("Computation per estimate, ms (") +
+                       (results.value("threads", 1) == 1
+                            ? "one thread"
+                            : "two threads: the crop, ICP's passes and the metrics are split") +
+                       "; without the robot's camera moves and captures)",
+                   "compute_ms");
   md += time_table(
       "Wall time per estimate, ms (with the camera moves and captures of next-best-view: simulated "
       "physics and "

@@ -16,6 +16,7 @@
 #include "core/io/model_io.hpp"
 #include "core/metrics/alignment.hpp"
 #include "core/metrics/pose_error.hpp"
+#include "core/parallel.hpp"
 #include "core/registration/icp.hpp"
 #include "core/registration/model_index.hpp"
 #include "core/timing.hpp"
@@ -110,6 +111,8 @@ int run_register(const RegisterOptions& options) {
   }
 
   // Per-model work (cacheable across frames), then the per-frame registration and its metrics.
+  // The helper thread of ICP's parallel passes starts while the model index is built.
+  core::parallel_wake();
   const auto prepare_start = std::chrono::steady_clock::now();
   const core::registration::ModelIndex index(problem.model.points, config.index);
   const double prepare_ms = ms_since(prepare_start);

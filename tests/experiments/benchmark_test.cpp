@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "experiments/benchmark/benchmark.hpp"
 #include "experiments/benchmark/energy.hpp"
 #include "experiments/config/benchmark_config.hpp"
@@ -63,6 +64,10 @@ TEST(Benchmark, TheDemoRunsEveryMethodOnEveryCaseAndWritesEveryTableAndFile) {
   }
   // results.json: every method and case with its figures in range, the seeds written.
   const nlohmann::json r = nlohmann::json::parse(read_file(dir.file("demo/results.json")));
+  // The thread count the timings were taken with, and the computation table says it.
+  EXPECT_EQ(r["threads"].get<int>(), core::parallel_threads());
+  EXPECT_NE(report.find(core::parallel_threads() == 1 ? "(one thread;" : "(two threads:"),
+            std::string::npos);
   for (const std::string& m : methods) {
     for (const std::string& c : cases) {
       const nlohmann::json& v = r["by_method"][m]["cases"][c];

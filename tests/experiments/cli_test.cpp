@@ -31,14 +31,14 @@ struct RunResult {
   std::string err;
 };
 
-// Runs the binary with `args` (shell words), capturing stdout and stderr.
-// Runs the binary with `args` (shell words) from `cwd` (empty: this process's), capturing stdout
-// and stderr.
-RunResult run(const std::string& args, const std::string& cwd) {
+// Runs the binary with `args` (shell words) from `cwd` (empty: this process's), with the
+// environment assignments `env` (shell words) added, capturing stdout and stderr.
+RunResult run(const std::string& args, const std::string& cwd, const std::string& env = "") {
   TempDir dir;
   const std::string err_file = dir.file("stderr");
-  const std::string command = (cwd.empty() ? "" : "cd " + cwd + " && ") +
-                              std::string(POSETRIAGE_BINARY) + " " + args + " 2>" + err_file;
+  const std::string command = (cwd.empty() ? "" : "cd " + cwd + " && ") + env +
+                              (env.empty() ? "" : " ") + std::string(POSETRIAGE_BINARY) + " " +
+                              args + " 2>" + err_file;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -112,6 +112,22 @@ TEST(Cli, UsageErrorsExitNonZero) {
   EXPECT_NE(run("register").exit_code, 0);
   EXPECT_NE(run("register --model x.obj").exit_code, 0);
   EXPECT_NE(run("register --example --model x.obj").exit_code, 0);
+}
+
+TEST(Cli, TheThreadCountIsOneOrTwoAndDoesNotChangeTheResult) {
+  for (const char* bad : {"0", "3", "many", "2x"}) {
+    const RunResult r =
+        run("register --example --json", "", std::string("POSETRIAGE_THREADS=") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("POSETRIAGE_THREADS: must be 1 or 2"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << bad;
+  }
+  const RunResult one = run("register --example --json", "", "POSETRIAGE_THREADS=1");
+  const RunResult two = run("register --example --json", "", "POSETRIAGE_THREADS=2");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_EQ(nlohmann::json::parse(one.out).at("T_scene_model"),
+            nlohmann::json::parse(two.out).at("T_scene_model"));
 }
 
 TEST(Cli, ExampleRecoversTheKnownOffset) {
