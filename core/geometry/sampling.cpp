@@ -123,6 +123,15 @@ class BoxList {
   std::vector<float> bound_[6];
 };
 
+#if defined(__SSE2__)
+// The largest of the four lanes of v.
+inline float max_across(__m128 v) {
+  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(v);
+}
+#endif
+
 // One FPS block after a new pick c: each point's squared distance to the chosen set lowered to
 // its distance to c; returns the largest of them (the block's farthest point is found only when
 // it is the farthest of all, see farthest_point_sampling).
@@ -143,9 +152,7 @@ float update_block(const float* x, const float* y, const float* z, float* neares
     _mm_storeu_ps(nearest + k, lowered);
     top = _mm_max_ps(top, lowered);
   }
-  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(1, 0, 3, 2)));
-  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(2, 3, 0, 1)));
-  return _mm_cvtss_f32(top);
+  return max_across(top);
 #else
   float best = -1.0f;
   for (std::size_t k = 0; k < kFpsBlock; ++k) {
@@ -175,10 +182,7 @@ __attribute__((target("avx2"))) float update_block_avx2(const float* x, const fl
     _mm256_storeu_ps(nearest + k, lowered);
     top = _mm256_max_ps(top, lowered);
   }
-  __m128 t = _mm_max_ps(_mm256_castps256_ps128(top), _mm256_extractf128_ps(top, 1));
-  t = _mm_max_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(1, 0, 3, 2)));
-  t = _mm_max_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(2, 3, 0, 1)));
-  return _mm_cvtss_f32(t);
+  return max_across(_mm_max_ps(_mm256_castps256_ps128(top), _mm256_extractf128_ps(top, 1)));
 }
 
 bool has_avx2() {
@@ -192,9 +196,7 @@ float largest(const float* v, std::size_t count) {
 #if defined(__SSE2__)
   __m128 m = _mm_loadu_ps(v);
   for (std::size_t k = 4; k < count; k += 4) m = _mm_max_ps(m, _mm_loadu_ps(v + k));
-  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
-  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
-  return _mm_cvtss_f32(m);
+  return max_across(m);
 #else
   return *std::max_element(v, v + count);
 #endif
