@@ -31,8 +31,15 @@ inline float box_distance(const std::vector<float> (&box)[6], std::size_t i, con
 
 }  // namespace
 
-PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) : points_(points) {
+PointBlocks::PointBlocks(const std::vector<Eigen::Vector3d>& points) { assign(points); }
+
+void PointBlocks::assign(const std::vector<Eigen::Vector3d>& points) {
+  points_.assign(points.begin(), points.end());
   const std::size_t n = points_.size();
+  centre_ = Eigen::Vector3d::Zero();
+  leaves_ = groups_ = 0;
+  index_.clear(), x_.clear(), y_.clear(), z_.clear();
+  for (int a = 0; a < 6; ++a) leaf_box_[a].clear(), group_box_[a].clear();
   if (n == 0) return;
   // Z-order of a 1024^3 grid over the bounds: spatially compact leaves.
   Eigen::Vector3d lo = points_[0], hi = points_[0];
@@ -186,8 +193,28 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound, std::size_t hi
   // than the best point.
   const std::size_t hint_group = hint < leaves_ ? hint / kGroup : groups;
   if (hint_group < groups && group_bound[hint_group] < best) scan_group(hint_group);
-  for (std::size_t g = 0; g < groups; ++g) {
-    if (g != hint_group && group_bound[g] < best) scan_group(g);
+  // The groups still nearer than the best point, tested 64 at a time before any is visited (one
+  // branch per group visited, not per group); the bound is checked again as it shrinks.
+  for (std::size_t g0 = 0; g0 < groups; g0 += 64) {
+    const std::size_t span = std::min<std::size_t>(groups - g0, 64);
+    std::uint64_t todo = 0;
+#if defined(__SSE2__)
+    const __m128 limit = _mm_set1_ps(best);
+    for (std::size_t j = 0; j < span; j += 4) {
+      todo |= static_cast<std::uint64_t>(
+                  _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(group_bound + g0 + j), limit)))
+              << j;
+    }
+#else
+    for (std::size_t j = 0; j < span; ++j)
+      todo |= static_cast<std::uint64_t>(group_bound[g0 + j] < best) << j;
+#endif
+    if (hint_group >= g0 && hint_group < g0 + span)
+      todo &= ~(std::uint64_t{1} << (hint_group - g0));
+    for (; todo != 0; todo &= todo - 1) {
+      const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(todo));
+      if (group_bound[g] < best) scan_group(g);
+    }
   }
   return best_k;
 }

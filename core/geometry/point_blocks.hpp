@@ -20,7 +20,11 @@ class PointBlocks {
   static constexpr std::size_t kLeaf = 16;
   static constexpr std::size_t kGroup = 8;  ///< leaves per group
 
+  PointBlocks() = default;
   explicit PointBlocks(const std::vector<Eigen::Vector3d>& points);
+  /// Rebuilt over `points`, reusing the storage of the points held before (a per-frame cloud
+  /// then allocates nothing once the storage is large enough).
+  void assign(const std::vector<Eigen::Vector3d>& points);
 
   struct Neighbor {
     std::size_t index = 0;          ///< into the points given to the constructor

@@ -15,7 +15,7 @@
 #endif
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
-#define POSETRIAGE_FPS_AVX2 1
+#define POSETRIAGE_FPS_WIDE 1
 #endif
 
 #include "core/geometry/morton.hpp"
@@ -66,13 +66,28 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
 
 namespace {
 
-constexpr std::size_t kFpsBlock = 64;
+constexpr std::size_t kFpsBlock = 64;  // points per block
+constexpr std::size_t kFpsGroup = 8;   // blocks per group
+
+#if defined(__SSE2__)
+// The largest (the smallest) of the four lanes of v.
+inline float max_across(__m128 v) {
+  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(v);
+}
+inline float min_across(__m128 v) {
+  v = _mm_min_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  v = _mm_min_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(v);
+}
+#endif
 
 // Axis-aligned boxes in structure-of-arrays form (lo x, y, z, hi x, y, z), empty until
 // extended, for testing a point against four boxes at once.
 class BoxList {
  public:
-  explicit BoxList(std::size_t slots) {
+  void reset(std::size_t slots) {
     for (int a = 0; a < 3; ++a) {
       bound_[a].assign(slots, std::numeric_limits<float>::infinity());
       bound_[3 + a].assign(slots, -std::numeric_limits<float>::infinity());
@@ -91,8 +106,38 @@ class BoxList {
       bound_[3 + a][i] = std::max(bound_[3 + a][i], other.bound_[3 + a][j]);
     }
   }
-  // Bit j set where box i + j is strictly nearer to c (squared gap) than limit[i + j]: the boxes
-  // whose points a new pick at c can bring closer. An empty box is never nearer.
+  // Box i extended by the kFpsBlock points at x, y, z.
+  void extend_block(std::size_t i, const float* x, const float* y, const float* z) {
+    const float* p[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+#if defined(__SSE2__)
+      __m128 lo = _mm_loadu_ps(p[a]), hi = lo;
+      for (std::size_t k = 4; k < kFpsBlock; k += 4) {
+        const __m128 v = _mm_loadu_ps(p[a] + k);
+        lo = _mm_min_ps(lo, v), hi = _mm_max_ps(hi, v);
+      }
+      bound_[a][i] = std::min(bound_[a][i], min_across(lo));
+      bound_[3 + a][i] = std::max(bound_[3 + a][i], max_across(hi));
+#else
+      for (std::size_t k = 0; k < kFpsBlock; ++k) {
+        bound_[a][i] = std::min(bound_[a][i], p[a][k]);
+        bound_[3 + a][i] = std::max(bound_[3 + a][i], p[a][k]);
+      }
+#endif
+    }
+  }
+  // Bit j set where box i + j is strictly nearer to c (squared gap) than limit[i + j], for
+  // j < count (a multiple of 4, at most 64): the boxes whose points a new pick at c can bring
+  // closer. An empty box is never nearer.
+  std::uint64_t nearer(std::size_t i, std::size_t count, const float c[3],
+                       const float* limit) const {
+    std::uint64_t mask = 0;
+    for (std::size_t j = 0; j < count; j += 4)
+      mask |= static_cast<std::uint64_t>(nearer4(i + j, c, limit)) << j;
+    return mask;
+  }
+
+ private:
   unsigned nearer4(std::size_t i, const float c[3], const float* limit) const {
 #if defined(__SSE2__)
     __m128 sum = _mm_setzero_ps();
@@ -119,22 +164,16 @@ class BoxList {
 #endif
   }
 
- private:
   std::vector<float> bound_[6];
 };
 
-#if defined(__SSE2__)
-// The largest of the four lanes of v.
-inline float max_across(__m128 v) {
-  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
-  v = _mm_max_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
-  return _mm_cvtss_f32(v);
-}
-#endif
-
 // One FPS block after a new pick c: each point's squared distance to the chosen set lowered to
 // its distance to c; returns the largest of them (the block's farthest point is found only when
-// it is the farthest of all, see farthest_point_sampling).
+// it is the farthest of all, see farthest_point_sampling). Every form below does the same
+// operations per point in the same order, so they give the same bits.
+using UpdateBlock = float (*)(const float* x, const float* y, const float* z, float* nearest,
+                              const float c[3]);
+
 float update_block(const float* x, const float* y, const float* z, float* nearest,
                    const float c[3]) {
 #if defined(__SSE2__)
@@ -147,8 +186,7 @@ float update_block(const float* x, const float* y, const float* z, float* neares
     const __m128 d =
         _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
     // min(nearest, d) as std::min(nearest, d) has it: d only where it is smaller.
-    const __m128 old = _mm_loadu_ps(nearest + k);
-    const __m128 lowered = _mm_min_ps(d, old);
+    const __m128 lowered = _mm_min_ps(d, _mm_loadu_ps(nearest + k));
     _mm_storeu_ps(nearest + k, lowered);
     top = _mm_max_ps(top, lowered);
   }
@@ -164,9 +202,9 @@ float update_block(const float* x, const float* y, const float* z, float* neares
 #endif
 }
 
-#if defined(POSETRIAGE_FPS_AVX2)
-// update_block eight points at a time, for processors with AVX2 (the same operations in the same
-// order per point, so the same bits; max and min do not depend on the order they are taken in).
+#if defined(POSETRIAGE_FPS_WIDE)
+// Eight points at a time, for processors with AVX2 (which does not bring fused multiply-adds,
+// so the products and sums stay separate roundings).
 __attribute__((target("avx2"))) float update_block_avx2(const float* x, const float* y,
                                                         const float* z, float* nearest,
                                                         const float c[3]) {
@@ -185,11 +223,58 @@ __attribute__((target("avx2"))) float update_block_avx2(const float* x, const fl
   return max_across(_mm_max_ps(_mm256_castps256_ps128(top), _mm256_extractf128_ps(top, 1)));
 }
 
-bool has_avx2() {
-  static const bool yes = __builtin_cpu_supports("avx2");
-  return yes;
-}
+// Sixteen points at a time, for processors with AVX-512. AVX-512 brings fused multiply-adds,
+// which the compiler would otherwise fuse the products and sums into (other bits): contraction
+// is turned off for this function. (GCC 12 takes the undefined first operand its min and max
+// intrinsics pass for an uninitialised variable, hence the pragma.)
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
+#if defined(__clang__)
+__attribute__((target("avx512f")))
+#else
+__attribute__((target("avx512f"), optimize("fp-contract=off")))
+#endif
+float update_block_avx512(const float* x, const float* y, const float* z, float* nearest,
+                          const float c[3]) {
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
+  const __m512 cx = _mm512_set1_ps(c[0]), cy = _mm512_set1_ps(c[1]), cz = _mm512_set1_ps(c[2]);
+  __m512 top = _mm512_set1_ps(-1.0f);
+  for (std::size_t k = 0; k < kFpsBlock; k += 16) {
+    const __m512 dx = _mm512_sub_ps(_mm512_loadu_ps(x + k), cx);
+    const __m512 dy = _mm512_sub_ps(_mm512_loadu_ps(y + k), cy);
+    const __m512 dz = _mm512_sub_ps(_mm512_loadu_ps(z + k), cz);
+    const __m512 d = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
+                                   _mm512_mul_ps(dz, dz));
+    const __m512 lowered = _mm512_min_ps(d, _mm512_loadu_ps(nearest + k));
+    _mm512_storeu_ps(nearest + k, lowered);
+    top = _mm512_max_ps(top, lowered);
+  }
+  const __m256 half =
+      _mm256_max_ps(_mm512_castps512_ps256(top),
+                    _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(top), 1)));
+  return max_across(_mm_max_ps(_mm256_castps256_ps128(half), _mm256_extractf128_ps(half, 1)));
+}
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+// The widest update this processor runs, at most `lanes` points at a time.
+UpdateBlock update_for(int lanes) {
+#if defined(POSETRIAGE_FPS_WIDE)
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (lanes >= 16 && avx512) return update_block_avx512;
+  if (lanes >= 8 && avx2) return update_block_avx2;
+#else
+  (void)lanes;
+#endif
+  return update_block;
+}
 
 // The largest of v[0, count), count a multiple of 4 (max does not depend on the order taken).
 float largest(const float* v, std::size_t count) {
@@ -202,15 +287,18 @@ float largest(const float* v, std::size_t count) {
 #endif
 }
 
-// Bit j set where v[j] == value, for j < 4.
-unsigned equal4(const float* v, float value) {
+// Bit j set where v[j] == value, for j < count (a multiple of 4, at most 64).
+std::uint64_t equal(const float* v, std::size_t count, float value) {
+  std::uint64_t mask = 0;
 #if defined(__SSE2__)
-  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(v), _mm_set1_ps(value))));
+  const __m128 w = _mm_set1_ps(value);
+  for (std::size_t j = 0; j < count; j += 4) {
+    mask |= static_cast<std::uint64_t>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(v + j), w))) << j;
+  }
 #else
-  unsigned mask = 0;
-  for (int j = 0; j < 4; ++j) mask |= static_cast<unsigned>(v[j] == value) << j;
-  return mask;
+  for (std::size_t j = 0; j < count; ++j) mask |= static_cast<std::uint64_t>(v[j] == value) << j;
 #endif
+  return mask;
 }
 
 // Of the block's points at squared distance `value`, the one with the lowest input index below
@@ -218,28 +306,34 @@ unsigned equal4(const float* v, float value) {
 std::size_t at_distance(const float* nearest, const std::uint32_t* index, float value,
                         std::uint32_t below) {
   std::size_t at = kFpsBlock;
-#if defined(__SSE2__)
-  const __m128 v = _mm_set1_ps(value);
-  for (std::size_t k = 0; k < kFpsBlock; k += 4) {
-    for (unsigned mask =
-             static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(nearest + k), v)));
-         mask != 0; mask &= mask - 1) {
-      const std::size_t j = k + static_cast<std::size_t>(__builtin_ctz(mask));
-      if (index[j] < below) below = index[j], at = j;
-    }
+  for (std::uint64_t mask = equal(nearest, kFpsBlock, value); mask != 0; mask &= mask - 1) {
+    const std::size_t j = static_cast<std::size_t>(__builtin_ctzll(mask));
+    if (index[j] < below) below = index[j], at = j;
   }
-#else
-  for (std::size_t k = 0; k < kFpsBlock; ++k) {
-    if (nearest[k] == value && index[k] < below) below = index[k], at = k;
-  }
-#endif
   return at;
 }
+
+// The sampling's arrays, kept by each thread between calls: once a thread has sampled a cloud
+// this large, a call allocates nothing (and touches no newly mapped memory).
+struct FpsWorkspace {
+  std::vector<float> input_x, input_y, input_z;  // offsets from the first point, input order
+  std::vector<std::uint32_t> cell, order;
+  std::vector<float> x, y, z, nearest;  // in block order, padded to whole blocks
+  std::vector<std::uint32_t> index;     // block order -> input index
+  BoxList block_box, group_box;
+  std::vector<float> block_max, group_max;
+};
 
 }  // namespace
 
 std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
                                                  std::size_t count, std::size_t first) {
+  return farthest_point_sampling(points, count, first, 16);
+}
+
+std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
+                                                 std::size_t count, std::size_t first,
+                                                 int max_lanes) {
   const std::size_t n = points.size();
   std::vector<std::size_t> chosen;
   if (n == 0) return chosen;
@@ -247,102 +341,119 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   assert(first < n && "FPS start index out of range");
   chosen.reserve(count);
   // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
-  // spatially compact blocks (Morton order of a coarse grid, 64 points each) and groups of 4
+  // spatially compact blocks of 64 (Z-order of a 16^3 grid over their bounds) and groups of 8
   // blocks, which keep their bounding box and the largest squared distance of their points to
   // the chosen set. A new pick cannot bring a block's (a group's) points closer if its box is at
   // least that far from it, so it is skipped; after the first picks most groups are. Ties go to
-  // the lowest input index, as in the plain algorithm.
-  const Eigen::AlignedBox3d box = bounds(points);
-  const double extent = std::max(box.sizes().maxCoeff(), 1e-9);
-  std::vector<std::uint32_t> codes(n);
+  // the lowest input index, as in the plain algorithm. Any grouping gives the same picks; this
+  // one only decides how fast.
+  static thread_local FpsWorkspace work;
+  FpsWorkspace& w = work;
+  const Eigen::Vector3d origin = points[first];
+  const float inf = std::numeric_limits<float>::infinity();
+  float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+  w.input_x.resize(n), w.input_y.resize(n), w.input_z.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d q =
-        ((points[i] - box.min()) / extent * 1023.0).array().max(0.0).min(1023.0);
-    // The first axis in the highest bit of each triple.
-    codes[i] = morton_code(static_cast<std::uint32_t>(q.z()), static_cast<std::uint32_t>(q.y()),
-                           static_cast<std::uint32_t>(q.x()));
+    const float p[3] = {static_cast<float>(points[i].x() - origin.x()),
+                        static_cast<float>(points[i].y() - origin.y()),
+                        static_cast<float>(points[i].z() - origin.z())};
+    w.input_x[i] = p[0], w.input_y[i] = p[1], w.input_z[i] = p[2];
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
   }
-  const std::vector<std::uint32_t> order = morton_order(codes);
-  constexpr std::size_t kBlock = kFpsBlock, kGroup = 4;
+  // Each point's cell of the 16^3 grid in Z-order, then the points sorted by cell (counting sort,
+  // stable: within a cell in input order).
+  constexpr std::uint32_t kCells = 16 * 16 * 16;
+  const float scale = 15.0f / std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-9f});
+  const auto axis_cell = [&](float v, int a) {
+    return static_cast<std::uint32_t>(std::min(std::max((v - lo[a]) * scale, 0.0f), 15.0f));
+  };
+  w.cell.resize(n);
+  std::array<std::uint32_t, kCells + 1> start{};
+  for (std::size_t i = 0; i < n; ++i) {
+    w.cell[i] = morton_code(axis_cell(w.input_z[i], 2), axis_cell(w.input_y[i], 1),
+                            axis_cell(w.input_x[i], 0));
+    ++start[w.cell[i] + 1];
+  }
+  for (std::uint32_t c = 1; c <= kCells; ++c) start[c] += start[c - 1];
+  w.order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) w.order[start[w.cell[i]]++] = static_cast<std::uint32_t>(i);
+
+  constexpr std::size_t kBlock = kFpsBlock, kGroup = kFpsGroup;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const std::size_t groups = (blocks + kGroup - 1) / kGroup;
   // Padded to whole blocks; a padding entry's distance stays -1, so it is never the farthest.
   const std::size_t padded = blocks * kBlock;
-  std::vector<float> x(padded, 0.0f), y(padded, 0.0f), z(padded, 0.0f);
-  std::vector<float> nearest(padded, -1.0f);
-  std::fill(nearest.begin(), nearest.begin() + n, std::numeric_limits<float>::infinity());
-  std::vector<std::uint32_t> index(padded, std::numeric_limits<std::uint32_t>::max());
-  const Eigen::Vector3d origin = points[first];
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d p = points[order[k]] - origin;
-    x[k] = static_cast<float>(p.x()), y[k] = static_cast<float>(p.y()),
-    z[k] = static_cast<float>(p.z());
-    index[k] = order[k];
-  }
-  // Boxes of the blocks and the groups, structure of arrays (lo x, y, z, hi x, y, z), padded
-  // with empty boxes (blocks to whole groups, groups to a multiple of 4) whose gap to any point
-  // is infinite; each box's farthest point (its squared distance and its position in `order`).
-  const float inf = std::numeric_limits<float>::infinity();
-  const std::size_t block_slots = groups * kGroup, group_slots = (groups + 3) / 4 * 4;
-  BoxList block_box(block_slots), group_box(group_slots);
-  std::vector<float> block_max(block_slots, -1.0f), group_max(group_slots, -1.0f);
-  std::fill(block_max.begin(), block_max.begin() + blocks, inf);
-  std::fill(group_max.begin(), group_max.begin() + groups, inf);
-  for (std::size_t b = 0; b < blocks; ++b) {
-    for (std::size_t k = b * kBlock; k < std::min(n, (b + 1) * kBlock); ++k)
-      block_box.extend(b, x[k], y[k], z[k]);
-    group_box.extend(b / kGroup, block_box, b);
-  }
+  w.x.assign(padded, 0.0f), w.y.assign(padded, 0.0f), w.z.assign(padded, 0.0f);
+  w.nearest.assign(padded, -1.0f);
+  std::fill(w.nearest.begin(), w.nearest.begin() + n, inf);
+  w.index.assign(padded, std::numeric_limits<std::uint32_t>::max());
   std::size_t next = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    if (index[k] == first) next = k;
+    const std::uint32_t i = w.order[k];
+    w.x[k] = w.input_x[i], w.y[k] = w.input_y[i], w.z[k] = w.input_z[i];
+    w.index[k] = i;
+    if (i == first) next = k;
   }
-#if defined(POSETRIAGE_FPS_AVX2)
-  const bool wide = has_avx2();
-#endif
+  // Boxes of the blocks and the groups, padded with empty boxes (blocks to whole groups, groups
+  // to a multiple of 4) whose gap to any point is infinite; each box's largest squared distance
+  // to the chosen set (-1 for the padding).
+  const std::size_t block_slots = groups * kGroup, group_slots = (groups + 3) / 4 * 4;
+  w.block_box.reset(block_slots), w.group_box.reset(group_slots);
+  w.block_max.assign(block_slots, -1.0f), w.group_max.assign(group_slots, -1.0f);
+  std::fill(w.block_max.begin(), w.block_max.begin() + blocks, inf);
+  std::fill(w.group_max.begin(), w.group_max.begin() + groups, inf);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::size_t begin = b * kBlock, end = std::min(n, begin + kBlock);
+    if (end - begin == kBlock) {
+      w.block_box.extend_block(b, &w.x[begin], &w.y[begin], &w.z[begin]);
+    } else {
+      for (std::size_t k = begin; k < end; ++k) w.block_box.extend(b, w.x[k], w.y[k], w.z[k]);
+    }
+    w.group_box.extend(b / kGroup, w.block_box, b);
+  }
+
+  const UpdateBlock update = update_for(max_lanes);
+  float* const x = w.x.data();
+  float* const y = w.y.data();
+  float* const z = w.z.data();
+  float* const nearest = w.nearest.data();
+  float* const block_max = w.block_max.data();
+  float* const group_max = w.group_max.data();
   while (chosen.size() < count) {
-    chosen.push_back(index[next]);
+    chosen.push_back(w.index[next]);
     const float c[3] = {x[next], y[next], z[next]};
     // Groups (then blocks) whose box is nearer to the pick than their farthest point: only
-    // their points can come closer.
-    for (std::size_t g0 = 0; g0 < groups; g0 += 4) {
-      for (unsigned todo = group_box.nearer4(g0, c, group_max.data()); todo != 0;
+    // their points can come closer. The tests of 64 groups are made before any is visited, so
+    // the loop branches once per group visited rather than once per test.
+    for (std::size_t g0 = 0; g0 < group_slots; g0 += 64) {
+      const std::size_t span = std::min<std::size_t>(group_slots - g0, 64);
+      for (std::uint64_t todo = w.group_box.nearer(g0, span, c, group_max); todo != 0;
            todo &= todo - 1) {
-        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctz(todo));
+        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(todo));
         const std::size_t first_block = g * kGroup;
-        for (std::size_t b0 = first_block; b0 < first_block + kGroup; b0 += 4) {
-          for (unsigned near = block_box.nearer4(b0, c, block_max.data()); near != 0;
-               near &= near - 1) {
-            const std::size_t b = b0 + static_cast<std::size_t>(__builtin_ctz(near));
-            const std::size_t begin = b * kBlock;
-#if defined(POSETRIAGE_FPS_AVX2)
-            if (wide) {
-              block_max[b] = update_block_avx2(x.data() + begin, y.data() + begin, z.data() + begin,
-                                               nearest.data() + begin, c);
-              continue;
-            }
-#endif
-            block_max[b] = update_block(x.data() + begin, y.data() + begin, z.data() + begin,
-                                        nearest.data() + begin, c);
-          }
+        for (std::uint64_t near = w.block_box.nearer(first_block, kGroup, c, block_max); near != 0;
+             near &= near - 1) {
+          const std::size_t b = first_block + static_cast<std::size_t>(__builtin_ctzll(near));
+          const std::size_t begin = b * kBlock;
+          block_max[b] = update(x + begin, y + begin, z + begin, nearest + begin, c);
         }
-        group_max[g] = largest(block_max.data() + first_block, kGroup);
+        group_max[g] = largest(block_max + first_block, kGroup);
       }
     }
     // The farthest point: the largest distance, and of the points at it the lowest input index
     // (found in the groups and blocks at that distance only).
-    const float best = largest(group_max.data(), group_slots);
+    const float best = largest(group_max, group_slots);
     std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max();
-    for (std::size_t g0 = 0; g0 < group_slots; g0 += 4) {
-      for (unsigned gs = equal4(group_max.data() + g0, best); gs != 0; gs &= gs - 1) {
-        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctz(gs));
-        for (std::size_t b0 = g * kGroup; b0 < (g + 1) * kGroup; b0 += 4) {
-          for (unsigned bs = equal4(block_max.data() + b0, best); bs != 0; bs &= bs - 1) {
-            const std::size_t b = b0 + static_cast<std::size_t>(__builtin_ctz(bs));
-            const std::size_t at =
-                at_distance(nearest.data() + b * kBlock, index.data() + b * kBlock, best, lowest);
-            if (at < kBlock) next = b * kBlock + at, lowest = index[next];
-          }
+    for (std::size_t g0 = 0; g0 < group_slots; g0 += 64) {
+      const std::size_t span = std::min<std::size_t>(group_slots - g0, 64);
+      for (std::uint64_t gs = equal(group_max + g0, span, best); gs != 0; gs &= gs - 1) {
+        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(gs));
+        for (std::uint64_t bs = equal(block_max + g * kGroup, kGroup, best); bs != 0;
+             bs &= bs - 1) {
+          const std::size_t b = g * kGroup + static_cast<std::size_t>(__builtin_ctzll(bs));
+          const std::size_t at =
+              at_distance(nearest + b * kBlock, &w.index[b * kBlock], best, lowest);
+          if (at < kBlock) next = b * kBlock + at, lowest = w.index[next];
         }
       }
     }

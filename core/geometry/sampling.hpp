@@ -19,6 +19,12 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
 /// point), ties go to the lowest index.
 std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
                                                  std::size_t count, std::size_t first = 0);
+/// The same, updating distances at most `max_lanes` points at a time (4, or 8 and 16 where the
+/// processor has AVX2 and AVX-512; the widest it has by default): the same indices with any, so
+/// that tests can check each form.
+std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
+                                                 std::size_t count, std::size_t first,
+                                                 int max_lanes);
 
 /// One point per occupied cubic voxel of edge `voxel_size` (m): the mean of its points (normals
 /// averaged and renormalised). `voxel_size` <= 0 returns the cloud unchanged.

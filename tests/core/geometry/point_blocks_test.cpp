@@ -18,7 +18,8 @@ double brute_force_sq(const std::vector<Eigen::Vector3d>& points, const Eigen::V
   return best;
 }
 
-// Sizes around the leaf and group boundaries, clouds from tight to spread out, queries from on
+// Sizes around the leaf and group boundaries (9,000 points: more than 64 groups, whose tests
+// take two mask words), clouds from tight to spread out, queries from on
 // the cloud to far outside it: the answer is a nearest point (its distance the brute-force one).
 class PointBlocksSizes : public ::testing::TestWithParam<std::size_t> {};
 
@@ -50,7 +51,8 @@ TEST_P(PointBlocksSizes, MatchesBruteForce) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, PointBlocksSizes,
-                         ::testing::Values(1u, 2u, 15u, 16u, 17u, 127u, 128u, 129u, 2048u, 5000u));
+                         ::testing::Values(1u, 2u, 15u, 16u, 17u, 127u, 128u, 129u, 2048u, 5000u,
+                                           9000u));
 
 TEST(PointBlocks, OrderIsAPermutation) {
   const std::vector<Eigen::Vector3d> points =
@@ -93,6 +95,27 @@ TEST(PointBlocks, NearestAllAnswersEveryQueryAtItsIndex) {
   for (std::size_t i = 0; i < queries.size(); ++i) {
     EXPECT_NEAR(std::sqrt(out[i].squared_distance), std::sqrt(brute_force_sq(points, queries[i])),
                 1e-8);
+  }
+}
+
+TEST(PointBlocks, ReassignedBlocksAnswerAsNewOnes) {
+  // One object rebuilt over a large, a small, an empty and a mid-sized cloud (its storage kept
+  // from before): the same order and the same answers as blocks built afresh.
+  PointBlocks reused;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 0.05);
+  for (const std::size_t n :
+       {std::size_t{3000}, std::size_t{40}, std::size_t{0}, std::size_t{700}}) {
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t i = 0; i < n; ++i) points.emplace_back(g(rng), g(rng), g(rng));
+    reused.assign(points);
+    const PointBlocks fresh(points);
+    ASSERT_EQ(reused.size(), n);
+    EXPECT_EQ(reused.order(), fresh.order());
+    for (int k = 0; n > 0 && k < 100; ++k) {
+      const Eigen::Vector3d q(g(rng), g(rng), g(rng));
+      EXPECT_EQ(reused.nearest(q).index, fresh.nearest(q).index) << n << " points";
+    }
   }
 }
 

@@ -176,10 +176,27 @@ TEST(FarthestPointSampling, EqualsThePlainAlgorithmIncludingTies) {
     }
     const std::size_t first = rng() % n;
     for (const std::size_t count : {std::size_t{1}, n / 7, n / 2, n}) {
-      EXPECT_EQ(farthest_point_sampling(points, count, first), plain_fps(points, count, first))
+      const std::vector<std::size_t> expected = plain_fps(points, count, first);
+      EXPECT_EQ(farthest_point_sampling(points, count, first), expected)
           << "trial " << trial << ", " << count << " of " << n;
+      // 4 points at a time (SSE2), 8 (AVX2) and 16 (AVX-512) where this processor has them.
+      for (const int lanes : {4, 8}) {
+        EXPECT_EQ(farthest_point_sampling(points, count, first, lanes), expected)
+            << "trial " << trial << ", " << count << " of " << n << ", " << lanes << " lanes";
+      }
     }
   }
+}
+
+TEST(FarthestPointSampling, MoreThanSixtyFourGroupsOfBoxes) {
+  // 40,000 points make more than 64 groups of boxes, so the group tests span two mask words.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-0.15, 0.15);
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < 40000; ++i) points.emplace_back(u(rng), u(rng), 0.2 * u(rng));
+  const std::vector<std::size_t> expected = plain_fps(points, 600, 17);
+  for (const int lanes : {4, 8, 16})
+    EXPECT_EQ(farthest_point_sampling(points, 600, 17, lanes), expected) << lanes << " lanes";
 }
 
 TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
