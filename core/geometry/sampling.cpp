@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 #include <unordered_map>
 
@@ -326,19 +329,26 @@ struct FpsWorkspace {
 
 }  // namespace
 
-std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
-                                                 std::size_t count, std::size_t first) {
-  return farthest_point_sampling(points, count, first, 16);
-}
+namespace {
 
-std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
-                                                 std::size_t count, std::size_t first,
-                                                 int max_lanes) {
+// Farthest point sampling of `count` of `points` from `first` into `chosen`. With `keep`, over
+// the points it holds for only (farthest_point_sampling_of_kept): it is asked of each point about
+// to be picked, and a point it refuses is dropped; `first` must be kept, and the points before it
+// not. False (with `keep` only) where that cannot give the kept points' own sampling: a point
+// that is not finite, or the picks reaching distance 0 (fewer than `count` distinct points kept).
+bool sample(const std::vector<Eigen::Vector3d>& points, std::size_t count, std::size_t first,
+            int max_lanes, const std::function<bool(std::size_t)>* keep,
+            std::vector<std::size_t>& chosen) {
   const std::size_t n = points.size();
-  std::vector<std::size_t> chosen;
-  if (n == 0) return chosen;
+  chosen.clear();
+  if (n == 0) return true;
   count = std::min(count, n);
   assert(first < n && "FPS start index out of range");
+  if (keep != nullptr) {
+    for (const Eigen::Vector3d& p : points) {
+      if (!p.allFinite()) return false;
+    }
+  }
   chosen.reserve(count);
   // Farthest point sampling (exact up to float32 distances), pruned: the points are grouped into
   // spatially compact blocks of 64 (Z-order of a 16^3 grid over their bounds) and groups of 8
@@ -393,6 +403,7 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
     w.x[k] = w.input_x[i], w.y[k] = w.input_y[i], w.z[k] = w.input_z[i];
     w.index[k] = i;
     if (i == first) next = k;
+    if (keep != nullptr && i < first) w.nearest[k] = -1.0f;  // refused before the first
   }
   // Boxes of the blocks and the groups, padded with empty boxes (blocks to whole groups, groups
   // to a multiple of 4) whose gap to any point is infinite; each box's largest squared distance
@@ -419,6 +430,26 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
   float* const nearest = w.nearest.data();
   float* const block_max = w.block_max.data();
   float* const group_max = w.group_max.data();
+  // The largest distance to the chosen set, and at `next` the point at it with the lowest input
+  // index (found in the groups and blocks at that distance only).
+  const auto farthest = [&](std::size_t& next) {
+    const float best = largest(group_max, group_slots);
+    std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max();
+    for (std::size_t g0 = 0; g0 < group_slots; g0 += 64) {
+      const std::size_t span = std::min<std::size_t>(group_slots - g0, 64);
+      for (std::uint64_t gs = equal(group_max + g0, span, best); gs != 0; gs &= gs - 1) {
+        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(gs));
+        for (std::uint64_t bs = equal(block_max + g * kGroup, kGroup, best); bs != 0;
+             bs &= bs - 1) {
+          const std::size_t b = g * kGroup + static_cast<std::size_t>(__builtin_ctzll(bs));
+          const std::size_t at =
+              at_distance(nearest + b * kBlock, &w.index[b * kBlock], best, lowest);
+          if (at < kBlock) next = b * kBlock + at, lowest = w.index[next];
+        }
+      }
+    }
+    return best;
+  };
   while (chosen.size() < count) {
     chosen.push_back(w.index[next]);
     const float c[3] = {x[next], y[next], z[next]};
@@ -440,24 +471,48 @@ std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector
         group_max[g] = largest(block_max + first_block, kGroup);
       }
     }
-    // The farthest point: the largest distance, and of the points at it the lowest input index
-    // (found in the groups and blocks at that distance only).
-    const float best = largest(group_max, group_slots);
-    std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max();
-    for (std::size_t g0 = 0; g0 < group_slots; g0 += 64) {
-      const std::size_t span = std::min<std::size_t>(group_slots - g0, 64);
-      for (std::uint64_t gs = equal(group_max + g0, span, best); gs != 0; gs &= gs - 1) {
-        const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(gs));
-        for (std::uint64_t bs = equal(block_max + g * kGroup, kGroup, best); bs != 0;
-             bs &= bs - 1) {
-          const std::size_t b = g * kGroup + static_cast<std::size_t>(__builtin_ctzll(bs));
-          const std::size_t at =
-              at_distance(nearest + b * kBlock, &w.index[b * kBlock], best, lowest);
-          if (at < kBlock) next = b * kBlock + at, lowest = w.index[next];
-        }
-      }
+    if (chosen.size() == count) break;
+    // The farthest point; with `keep`, the farthest one it keeps (a refused point is dropped:
+    // its distance becomes -1, and its block's and group's maxima are taken again).
+    float best = farthest(next);
+    while (keep != nullptr && best > 0.0f && !(*keep)(w.index[next])) {
+      nearest[next] = -1.0f;
+      const std::size_t b = next / kBlock, g = b / kGroup;
+      block_max[b] = largest(nearest + b * kBlock, kBlock);
+      group_max[g] = largest(block_max + g * kGroup, kGroup);
+      best = farthest(next);
     }
+    if (keep != nullptr && !(best > 0.0f)) return false;
   }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
+                                                 std::size_t count, std::size_t first) {
+  return farthest_point_sampling(points, count, first, 16);
+}
+
+std::vector<std::size_t> farthest_point_sampling(const std::vector<Eigen::Vector3d>& points,
+                                                 std::size_t count, std::size_t first,
+                                                 int max_lanes) {
+  std::vector<std::size_t> chosen;
+  sample(points, count, first, max_lanes, nullptr, chosen);
+  return chosen;
+}
+
+std::optional<std::vector<std::size_t>> farthest_point_sampling_of_kept(
+    const std::vector<Eigen::Vector3d>& points, std::size_t count,
+    const std::function<bool(std::size_t)>& keep) {
+  std::vector<std::size_t> chosen;
+  std::size_t first = 0;
+  while (first < points.size() && !keep(first)) ++first;
+  if (first == points.size()) {
+    if (count == 0) return chosen;
+    return std::nullopt;
+  }
+  if (!sample(points, count, first, 16, &keep, chosen)) return std::nullopt;
   return chosen;
 }
 
@@ -739,89 +794,143 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
   return select(cloud, kept);
 }
 
-PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
-                                  const PinholeCamera& camera, double radius, int min_neighbours) {
-  if (!(radius > 0.0) || min_neighbours < 1) return cloud;
+IsolatedPointTest::IsolatedPointTest(const PointCloud& cloud,
+                                     const std::vector<std::uint32_t>& pixel,
+                                     const PinholeCamera& camera, double radius, int min_neighbours)
+    : cloud_(cloud), camera_(camera), radius_(radius), min_neighbours_(min_neighbours) {
   const std::size_t n = cloud.points.size();
-  if (n <= static_cast<std::size_t>(min_neighbours) || pixel.size() != n) {
-    return remove_isolated_points(cloud, radius, min_neighbours);
+  if (!(radius > 0.0) || min_neighbours < 1 || n <= static_cast<std::size_t>(min_neighbours) ||
+      pixel.size() != n) {
+    return;
   }
   const std::uint32_t width = static_cast<std::uint32_t>(std::max(camera.width, 1));
-  // The points' pixel rectangle, and in it each pixel's point (index + 1; 0: none).
+  // Each point's column and row, and the points' pixel rectangle.
+  column_.resize(n), row_.resize(n);
   std::uint32_t u0 = ~0u, u1 = 0, v0 = ~0u, v1 = 0;
-  for (std::uint32_t p : pixel) {
-    u0 = std::min(u0, p % width), u1 = std::max(u1, p % width + 1);
-    v0 = std::min(v0, p / width), v1 = std::max(v1, p / width + 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t row = pixel[i] / width, column = pixel[i] - row * width;
+    column_[i] = column, row_[i] = row;
+    u0 = std::min(u0, column), u1 = std::max(u1, column + 1);
+    v0 = std::min(v0, row), v1 = std::max(v1, row + 1);
   }
-  const std::size_t w = u1 - u0, h = v1 - v0;
-  std::vector<std::uint32_t> at(w * h, 0);
+  width_ = u1 - u0, height_ = v1 - v0;
+  for (std::size_t i = 0; i < n; ++i) column_[i] -= u0, row_[i] -= v0;
+  // In the rectangle, each pixel's point (index + 1; 0: none).
+  at_.assign(width_ * height_, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!cloud.points[i].allFinite()) continue;  // nobody's neighbour, and dropped
-    std::uint32_t& slot = at[(pixel[i] / width - v0) * w + (pixel[i] % width - u0)];
+    std::uint32_t& slot = at_[row_[i] * width_ + column_[i]];
     // A window needs the point in front of the camera by more than the radius.
     if (slot != 0 || !(cloud.points[i].z() > radius)) {
-      return remove_isolated_points(cloud, radius, min_neighbours);
+      at_.clear();
+      return;
     }
     slot = static_cast<std::uint32_t>(i + 1);
   }
+  usable_ = true;
+}
+
+bool IsolatedPointTest::keeps(std::size_t i) const {
+  assert(usable_ && i < cloud_.points.size());
+  const Eigen::Vector3d& p = cloud_.points[i];
+  if (!p.allFinite()) return false;
   // A point q within r of p (p_z > r) projects within f r (1 + |p_x| / p_z) / (p_z - r) pixels
   // of p's column (likewise for rows): |q_x/q_z - p_x/p_z| <= (|q_x - p_x| + |p_x/p_z| |q_z -
   // p_z|) / q_z, and q_z >= p_z - r. A point's projection is its pixel up to rounding.
-  const auto half_window = [radius](double f, double lateral, double z) {
-    const double bound = f * radius * (1.0 + std::abs(lateral) / z) / (z - radius);
+  const auto half_window = [this](double f, double lateral, double z) {
+    const double bound = f * radius_ * (1.0 + std::abs(lateral) / z) / (z - radius_);
     return static_cast<long>(std::min(std::floor(bound * (1.0 + 1e-9) + 1e-9), 1e6));
   };
-  const double r2 = radius * radius;
-  // Each point's verdict on its own (parallel_for over ranges of points), collected in order.
-  std::vector<std::uint8_t> keep(n, 0);
-  const auto verdict = [&](std::size_t i) {
-    const Eigen::Vector3d& p = cloud.points[i];
-    if (!p.allFinite()) return;
-    const long pu = static_cast<long>(pixel[i] % width - u0);
-    const long pv = static_cast<long>(pixel[i] / width - v0);
-    int found = 0;
-    const auto visit = [&](long du, long dv) {
-      const std::uint32_t j = at[static_cast<std::size_t>(pv + dv) * w + (pu + du)];
-      found += j != 0 && (cloud.points[j - 1] - p).squaredNorm() <= r2;
-    };
-    // The eight pixels around first: on a surface they hold enough, and any point within the
-    // radius counts wherever it is, so the window is needed only beyond them.
-    const long lo_u1 = pu > 0 ? -1 : 0, hi_u1 = pu + 1 < static_cast<long>(w) ? 1 : 0;
-    const long lo_v1 = pv > 0 ? -1 : 0, hi_v1 = pv + 1 < static_cast<long>(h) ? 1 : 0;
-    for (long dv = lo_v1; dv <= hi_v1; ++dv) {
-      for (long du = lo_u1; du <= hi_u1; ++du) {
-        if (du != 0 || dv != 0) visit(du, dv);
-      }
-    }
-    if (found < min_neighbours) {
-      const long hu = half_window(camera.fx, p.x(), p.z());
-      const long hv = half_window(camera.fy, p.y(), p.z());
-      // The window clipped to the rectangle, scanned ring by ring outwards from the second.
-      const long lo_u = std::max(-hu, -pu), hi_u = std::min(hu, static_cast<long>(w) - 1 - pu);
-      const long lo_v = std::max(-hv, -pv), hi_v = std::min(hv, static_cast<long>(h) - 1 - pv);
-      const long rings = std::max(std::max(-lo_u, hi_u), std::max(-lo_v, hi_v));
-      for (long d = 2; d <= rings && found < min_neighbours; ++d) {
-        const long a = std::max(lo_u, -d), b = std::min(hi_u, d);
-        if (-d >= lo_v) {
-          for (long du = a; du <= b; ++du) visit(du, -d);
-        }
-        if (d <= hi_v) {
-          for (long du = a; du <= b; ++du) visit(du, d);
-        }
-        const long c = std::max(lo_v, -d + 1), e = std::min(hi_v, d - 1);
-        if (-d >= lo_u) {
-          for (long dv = c; dv <= e; ++dv) visit(-d, dv);
-        }
-        if (d <= hi_u) {
-          for (long dv = c; dv <= e; ++dv) visit(d, dv);
-        }
-      }
-    }
-    keep[i] = found >= min_neighbours;
+  const double r2 = radius_ * radius_;
+  const long w = static_cast<long>(width_), h = static_cast<long>(height_);
+  const long pu = static_cast<long>(column_[i]), pv = static_cast<long>(row_[i]);
+  int found = 0;
+  const auto visit = [&](long du, long dv) {
+    const std::uint32_t j = at_[static_cast<std::size_t>((pv + dv) * w + (pu + du))];
+    found += j != 0 && (cloud_.points[j - 1] - p).squaredNorm() <= r2;
   };
+  // The eight pixels around first: on a surface they hold enough, and any point within the
+  // radius counts wherever it is, so the window is needed only beyond them.
+  const long lo_u1 = pu > 0 ? -1 : 0, hi_u1 = pu + 1 < w ? 1 : 0;
+  const long lo_v1 = pv > 0 ? -1 : 0, hi_v1 = pv + 1 < h ? 1 : 0;
+  for (long dv = lo_v1; dv <= hi_v1; ++dv) {
+    for (long du = lo_u1; du <= hi_u1; ++du) {
+      if (du != 0 || dv != 0) visit(du, dv);
+    }
+  }
+  if (found >= min_neighbours_) return true;
+  const long hu = half_window(camera_.fx, p.x(), p.z());
+  const long hv = half_window(camera_.fy, p.y(), p.z());
+  // The window clipped to the rectangle, scanned ring by ring outwards from the second.
+  const long lo_u = std::max(-hu, -pu), hi_u = std::min(hu, w - 1 - pu);
+  const long lo_v = std::max(-hv, -pv), hi_v = std::min(hv, h - 1 - pv);
+  const long rings = std::max(std::max(-lo_u, hi_u), std::max(-lo_v, hi_v));
+  for (long d = 2; d <= rings && found < min_neighbours_; ++d) {
+    const long a = std::max(lo_u, -d), b = std::min(hi_u, d);
+    if (-d >= lo_v) {
+      for (long du = a; du <= b; ++du) visit(du, -d);
+    }
+    if (d <= hi_v) {
+      for (long du = a; du <= b; ++du) visit(du, d);
+    }
+    const long c = std::max(lo_v, -d + 1), e = std::min(hi_v, d - 1);
+    if (-d >= lo_u) {
+      for (long dv = c; dv <= e; ++dv) visit(-d, dv);
+    }
+    if (d <= hi_u) {
+      for (long dv = c; dv <= e; ++dv) visit(d, dv);
+    }
+  }
+  return found >= min_neighbours_;
+}
+
+std::optional<std::vector<std::size_t>> farthest_non_isolated_points(
+    const PointCloud& cloud, const std::vector<std::uint32_t>& pixel, const PinholeCamera& camera,
+    double radius, int min_neighbours, std::size_t count) {
+  const IsolatedPointTest test(cloud, pixel, camera, radius, min_neighbours);
+  if (!test.usable()) return std::nullopt;
+  // Each point's verdict (0: not yet tested, 1: kept, 2: dropped). The sampling tests the points
+  // it is about to pick; meanwhile the other thread tests the points in their order (nearby
+  // pixels one after another, which is cheaper per point) until the sampling is done. A point
+  // tested by both gets the same verdict.
+  const std::size_t n = cloud.size();
+  std::vector<std::atomic<std::uint8_t>> verdict(n);
+  for (std::atomic<std::uint8_t>& v : verdict) v.store(0, std::memory_order_relaxed);
+  const auto test_point = [&](std::size_t i) {
+    const std::uint8_t v = test.keeps(i) ? 1 : 2;
+    verdict[i].store(v, std::memory_order_relaxed);
+    return v;
+  };
+  std::atomic<bool> sampled{false};
+  std::optional<std::vector<std::size_t>> picks;
+  parallel_for(2, [&](std::size_t task) {
+    if (task == 0) {
+      picks = farthest_point_sampling_of_kept(cloud.points, count, [&](std::size_t i) {
+        const std::uint8_t v = verdict[i].load(std::memory_order_relaxed);
+        return (v != 0 ? v : test_point(i)) == 1;
+      });
+      sampled.store(true, std::memory_order_relaxed);
+    } else {
+      for (std::size_t i = 0; i < n && !sampled.load(std::memory_order_relaxed); ++i) {
+        if (verdict[i].load(std::memory_order_relaxed) == 0) test_point(i);
+      }
+    }
+  });
+  return picks;
+}
+
+PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
+                                  const PinholeCamera& camera, double radius, int min_neighbours) {
+  if (!(radius > 0.0) || min_neighbours < 1) return cloud;
+  const IsolatedPointTest test(cloud, pixel, camera, radius, min_neighbours);
+  if (!test.usable()) return remove_isolated_points(cloud, radius, min_neighbours);
+  // Each point's verdict on its own (parallel_for over ranges of points), collected in order.
+  const std::size_t n = cloud.points.size();
+  std::vector<std::uint8_t> keep(n, 0);
   constexpr std::size_t kTaskPoints = 1024;
   parallel_for((n + kTaskPoints - 1) / kTaskPoints, [&](std::size_t t) {
-    for (std::size_t i = t * kTaskPoints; i < std::min(n, (t + 1) * kTaskPoints); ++i) verdict(i);
+    for (std::size_t i = t * kTaskPoints; i < std::min(n, (t + 1) * kTaskPoints); ++i)
+      keep[i] = test.keeps(i);
   });
   std::vector<std::size_t> kept;
   kept.reserve(n);

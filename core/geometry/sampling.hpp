@@ -2,6 +2,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/geometry/camera.hpp"
@@ -44,6 +46,52 @@ PointCloud remove_isolated_points(const PointCloud& cloud, double radius, int mi
 /// `pixel` does not hold one entry per point.
 PointCloud remove_isolated_points(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
                                   const PinholeCamera& camera, double radius, int min_neighbours);
+
+/// The pixel form's test of remove_isolated_points, point by point, for callers that need the
+/// verdict of a few points only (farthest_point_sampling_of_kept). Holds a reference to `cloud`,
+/// which must outlive it.
+class IsolatedPointTest {
+ public:
+  IsolatedPointTest(const PointCloud& cloud, const std::vector<std::uint32_t>& pixel,
+                    const PinholeCamera& camera, double radius, int min_neighbours);
+  /// False where the pixel form does not apply (a radius <= 0, min_neighbours < 1, too few points,
+  /// pixels that repeat or do not match the points, a point within the radius of the camera's
+  /// plane): keeps() must not be asked then.
+  bool usable() const { return usable_; }
+  /// Whether point i is kept: it is finite and has at least min_neighbours others within the
+  /// radius. Safe to call from several threads at once.
+  bool keeps(std::size_t i) const;
+
+ private:
+  const PointCloud& cloud_;
+  PinholeCamera camera_;
+  double radius_;
+  int min_neighbours_;
+  bool usable_ = false;
+  std::vector<std::uint32_t> column_, row_;  // each point's pixel in the rectangle
+  std::size_t width_ = 0, height_ = 0;       // the points' pixel rectangle
+  std::vector<std::uint32_t> at_;            // its pixels' points (index + 1; 0: none)
+};
+
+/// farthest_point_sampling(kept, count) for the points i of `points` with keep(i) true, as
+/// indices into `points`, asking keep() only of the points it is about to pick (and of those
+/// before the first kept one): when few of many points are picked, most points are never
+/// tested. The same picks as sampling the kept points alone, when at least `count` distinct
+/// points are kept; otherwise (or if a point is not finite) nullopt, and the kept points must be
+/// sampled directly.
+std::optional<std::vector<std::size_t>> farthest_point_sampling_of_kept(
+    const std::vector<Eigen::Vector3d>& points, std::size_t count,
+    const std::function<bool(std::size_t)>& keep);
+
+/// farthest_point_sampling(remove_isolated_points(cloud, pixel, camera, radius, min_neighbours)
+/// .points, count) as indices into `cloud`: the same picks, but the isolated-point test runs
+/// for the points the sampling is about to pick, and on the other thread for the rest in their
+/// order until the sampling ends, instead of for every point first. nullopt where the pixel
+/// form does not apply or farthest_point_sampling_of_kept cannot answer (then filter, and
+/// sample the kept points).
+std::optional<std::vector<std::size_t>> farthest_non_isolated_points(
+    const PointCloud& cloud, const std::vector<std::uint32_t>& pixel, const PinholeCamera& camera,
+    double radius, int min_neighbours, std::size_t count);
 
 /// Copy of the cloud keeping only the points at `indices`.
 PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indices);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <optional>
 
 #include "core/geometry/kdtree.hpp"
 #include "core/geometry/sampling.hpp"
@@ -122,6 +123,13 @@ geometry::PointCloud target_cloud(const geometry::PointCloud& crop,
                                   const std::vector<std::uint32_t>& pixel,
                                   const geometry::PinholeCamera& camera,
                                   const TargetCloudConfig& config, std::size_t* kept) {
+  if (kept == nullptr && crop.size() > config.points) {
+    // Farthest point sampling picks N of the crop's points: the isolated-point test need not
+    // run for every point before it (the same picks).
+    const std::optional<std::vector<std::size_t>> picks = geometry::farthest_non_isolated_points(
+        crop, pixel, camera, config.isolated_radius, config.isolated_neighbours, config.points);
+    if (picks) return select(crop, *picks);
+  }
   return farthest_points(
       geometry::remove_isolated_points(crop, pixel, camera, config.isolated_radius,
                                        config.isolated_neighbours),

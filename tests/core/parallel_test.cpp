@@ -153,6 +153,16 @@ TEST(ParallelSections, TheCropAndItsIsolatedPointsDoNotDependOnTheThreadCount) {
     const geometry::PointCloud a = with_threads(1, kept), b = with_threads(2, kept);
     EXPECT_LT(a.size(), one.cloud.size()) << "trial " << trial << " drops nothing";
     EXPECT_EQ(a.points, b.points) << "trial " << trial;
+    // Sampling while the other thread tests points: the picks of filtering first.
+    const auto picks = [&] {
+      return geometry::farthest_non_isolated_points(one.cloud, one.pixel, camera, 0.005, 6, 2048);
+    };
+    const auto p1 = with_threads(1, picks), p2 = with_threads(2, picks);
+    ASSERT_TRUE(p1 && p2) << "trial " << trial;
+    EXPECT_EQ(geometry::select(one.cloud, *p1).points,
+              geometry::select(a, geometry::farthest_point_sampling(a.points, 2048)).points)
+        << "trial " << trial;
+    EXPECT_EQ(*p1, *p2) << "trial " << trial;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -199,6 +200,54 @@ TEST(FarthestPointSampling, MoreThanSixtyFourGroupsOfBoxes) {
     EXPECT_EQ(farthest_point_sampling(points, 600, 17, lanes), expected) << lanes << " lanes";
 }
 
+TEST(FarthestPointSampling, OfKeptPointsEqualsSamplingTheKeptPointsAlone) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int trial = 0; trial < 8; ++trial) {
+    const std::size_t n = 500 + 900 * static_cast<std::size_t>(trial);
+    std::vector<Eigen::Vector3d> points;
+    std::vector<bool> keep(n);
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < n; ++i) {
+      points.emplace_back(u(rng), u(rng), 0.3 * u(rng));
+      // Some of the first points and about one in six of the others are refused.
+      keep[i] = i >= static_cast<std::size_t>(trial) && rng() % 6 != 0;
+      if (keep[i]) kept.push_back(i);
+    }
+    std::vector<Eigen::Vector3d> kept_points;
+    for (const std::size_t i : kept) kept_points.push_back(points[i]);
+    const std::size_t count = std::min<std::size_t>(kept.size(), 64 + 80 * trial);
+    std::vector<std::size_t> expected;
+    for (const std::size_t k : farthest_point_sampling(kept_points, count))
+      expected.push_back(kept[k]);
+    std::size_t asked = 0;
+    const std::optional<std::vector<std::size_t>> picks =
+        farthest_point_sampling_of_kept(points, count, [&](std::size_t i) {
+          ++asked;
+          return static_cast<bool>(keep[i]);
+        });
+    ASSERT_TRUE(picks.has_value()) << "trial " << trial;
+    EXPECT_EQ(*picks, expected) << "trial " << trial;
+    EXPECT_LT(asked, n) << "trial " << trial << ": every point was tested";
+  }
+  // What it cannot answer: fewer kept points than picks, repeated points, a point that is not
+  // finite, nothing kept; no picks at all is an empty answer.
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 100; ++i) line.emplace_back(0.01 * i, 0.0, 0.5);
+  const auto every_other = [](std::size_t i) { return i % 2 == 0; };
+  const auto all = [](std::size_t) { return true; };
+  EXPECT_FALSE(farthest_point_sampling_of_kept(line, 60, every_other).has_value());
+  EXPECT_EQ(farthest_point_sampling_of_kept(line, 50, every_other)->size(), 50u);
+  std::vector<Eigen::Vector3d> repeated(line.begin(), line.begin() + 10);
+  repeated.insert(repeated.end(), line.begin(), line.begin() + 10);
+  EXPECT_FALSE(farthest_point_sampling_of_kept(repeated, 15, all).has_value());
+  std::vector<Eigen::Vector3d> with_nan = line;
+  with_nan[40].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(farthest_point_sampling_of_kept(with_nan, 10, all).has_value());
+  EXPECT_FALSE(farthest_point_sampling_of_kept(line, 10, [](std::size_t) { return false; }));
+  EXPECT_TRUE(farthest_point_sampling_of_kept(line, 0, all)->empty());
+}
+
 TEST(VoxelDownsample, OneMeanPointPerOccupiedVoxel) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -341,6 +390,16 @@ TEST(RemoveIsolatedPoints, ThePixelWindowFormEqualsTheGeneralForm) {
     const PointCloud windowed =
         remove_isolated_points(crop.cloud, crop.pixel, camera, radius, min_neighbours);
     ASSERT_EQ(windowed.points, general.points) << "trial " << trial;
+    // Point by point, the test keeps exactly those points; it refuses the inputs above.
+    const IsolatedPointTest test(crop.cloud, crop.pixel, camera, radius, min_neighbours);
+    EXPECT_EQ(test.usable(), trial < 20 || trial > 22) << "trial " << trial;
+    if (test.usable()) {
+      std::vector<std::size_t> kept;
+      for (std::size_t i = 0; i < crop.cloud.size(); ++i) {
+        if (test.keeps(i)) kept.push_back(i);
+      }
+      EXPECT_EQ(select(crop.cloud, kept).points, general.points) << "trial " << trial;
+    }
     EXPECT_LT(general.size(), crop.cloud.size()) << "trial " << trial << " drops nothing";
     EXPECT_GT(general.size(), 0u) << "trial " << trial;
     dropped += crop.cloud.size() - general.size();

@@ -214,6 +214,8 @@ TEST(TargetCloud, OfADepthCropEqualsTheTargetCloudOfItsPoints) {
     EXPECT_EQ(plain.size(), config.points) << trial;
     EXPECT_EQ(image.points, plain.points) << trial;
     EXPECT_EQ(kept_image, kept_plain) << trial;
+    // Without the kept count, only the points the sampling reaches are tested: the same cloud.
+    EXPECT_EQ(target_cloud(crop.cloud, crop.pixel, camera, config).points, plain.points) << trial;
     EXPECT_LT(kept_plain, crop.cloud.size()) << trial;  // the speckle is dropped
   }
 }
