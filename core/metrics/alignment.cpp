@@ -54,7 +54,6 @@ class MetricsSums {
 
 // alignment_metrics' arrays over PointBlocks.
 struct MetricsWorkspace {
-  geometry::PointBlocks scene_blocks;
   std::vector<Eigen::Vector3d> placed, in_model;
   std::vector<geometry::PointBlocks::Neighbor> to_scene, to_model;
 };
@@ -83,33 +82,41 @@ AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
                                    const std::vector<Eigen::Vector3d>& scene,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config) {
+  // The scene's blocks are kept by the calling thread between calls (no allocation per frame).
+  static thread_local geometry::PointBlocks scene_blocks;
+  scene_blocks.assign(scene);
+  return alignment_metrics(model_blocks, scene_blocks, T_scene_model, config);
+}
+
+AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
+                                   const geometry::PointBlocks& scene_blocks,
+                                   const Eigen::Isometry3d& T_scene_model,
+                                   const AlignmentMetricsConfig& config) {
   const std::vector<Eigen::Vector3d>& model = model_blocks.points();
+  const std::vector<Eigen::Vector3d>& scene = scene_blocks.points();
   assert(!model.empty() && !scene.empty() && "alignment metrics need two non-empty clouds");
   // The two directions are independent: one task each (parallel_for), summed afterwards in the
-  // serial order, so the numbers do not depend on the thread count.
-  // The per-call arrays are kept by the calling thread between calls (no allocation per frame).
+  // serial order, so the numbers do not depend on the thread count. The per-call arrays are
+  // kept by the calling thread between calls.
   static thread_local MetricsWorkspace work;
   MetricsWorkspace& w = work;
-  w.scene_blocks.assign(scene);
   parallel_for(2, [&](std::size_t direction) {
     if (direction == 0) {
       // Model -> scene, the model points placed in the scene and visited in their spatial order.
       w.placed.resize(model.size());
       for (std::size_t i = 0; i < model.size(); ++i) w.placed[i] = T_scene_model * model[i];
-      w.scene_blocks.nearest_all(w.placed, model_blocks.order(), w.to_scene);
+      scene_blocks.nearest_all(w.placed, model_blocks.order(), w.to_scene);
     } else {
       // Scene -> model in the model frame, the scene points in their spatial order.
       const Eigen::Isometry3d T_model_scene = T_scene_model.inverse();
       w.in_model.resize(scene.size());
       for (std::size_t i = 0; i < scene.size(); ++i) w.in_model[i] = T_model_scene * scene[i];
-      model_blocks.nearest_all(w.in_model, w.scene_blocks.order(), w.to_model);
+      model_blocks.nearest_all(w.in_model, scene_blocks.order(), w.to_model);
     }
   });
-  const std::vector<geometry::PointBlocks::Neighbor>& to_scene = w.to_scene;
-  const std::vector<geometry::PointBlocks::Neighbor>& to_model = w.to_model;
   MetricsSums sums(config);
-  for (const geometry::PointBlocks::Neighbor& n : to_scene) sums.add_model(n.squared_distance);
-  for (const geometry::PointBlocks::Neighbor& n : to_model) sums.add_scene(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : w.to_scene) sums.add_model(n.squared_distance);
+  for (const geometry::PointBlocks::Neighbor& n : w.to_model) sums.add_scene(n.squared_distance);
   return sums.metrics();
 }
 

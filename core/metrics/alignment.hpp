@@ -46,6 +46,13 @@ AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
                                    const Eigen::Isometry3d& T_scene_model,
                                    const AlignmentMetricsConfig& config = {});
 
+/// The same with the scene's blocks built by the caller (over the scene points, which it holds):
+/// for a caller that builds them beside other work.
+AlignmentMetrics alignment_metrics(const geometry::PointBlocks& model_blocks,
+                                   const geometry::PointBlocks& scene_blocks,
+                                   const Eigen::Isometry3d& T_scene_model,
+                                   const AlignmentMetricsConfig& config = {});
+
 /// Convenience form that builds the model's kd-tree itself.
 AlignmentMetrics alignment_metrics(const std::vector<Eigen::Vector3d>& model,
                                    const std::vector<Eigen::Vector3d>& scene,

@@ -5,9 +5,13 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <optional>
 
 #include "core/error.hpp"
+#include "core/geometry/point_blocks.hpp"
 #include "core/metrics/visibility.hpp"
+#include "core/parallel.hpp"
+#include "core/registration/icp_scene.hpp"
 #include "core/timing.hpp"
 
 namespace posetriage::core::pipeline {
@@ -106,8 +110,21 @@ class Run {
     StageRecord r = record(Stage::estimate, round);
     Clock::time_point start = Clock::now();
     if (run_icp) {
-      e.icp = icp(*obs_.model, e.scene, T_start, config_.icp);
+      // ICP's scene and the metrics' search blocks over the same points: one task each.
+      std::optional<registration::IcpScene> prepared;
+      parallel_for(2, [&](std::size_t task) {
+        if (task == 0) {
+          prepared.emplace(
+              e.scene, config_.icp.voxel_size,
+              config_.icp.direction == registration::CorrespondenceDirection::model_to_scene);
+        } else {
+          scene_blocks_.assign(e.scene.points);
+        }
+      });
+      e.icp = icp(*obs_.model, *prepared, T_start, config_.icp);
+      e.icp.time_ms = ms_since(start);
     } else {
+      scene_blocks_.assign(e.scene.points);
       e.icp.T_scene_model = T_start;
       e.icp.converged = true;
       e.icp.status = registration::IcpStatus::converged;
@@ -116,7 +133,7 @@ class Run {
     const double icp_ms = ms_since(start);
     start = Clock::now();
     if (!e.scene.empty()) {
-      e.metrics = metrics::alignment_metrics(obs_.model->blocks(), e.scene.points,
+      e.metrics = metrics::alignment_metrics(obs_.model->blocks(), scene_blocks_,
                                              e.icp.T_scene_model, config_.metrics);
       e.score = mitigation::overlap_score(e.metrics, obs_.model->points(), e.scene.points,
                                           e.icp.T_scene_model);
@@ -244,6 +261,7 @@ class Run {
   const Observation& obs_;
   const PipelineConfig& config_;
   TriageResult& result_;
+  geometry::PointBlocks scene_blocks_;  // over the scene of the estimate being made
   bool can_look_;
 };
 
