@@ -12,6 +12,9 @@ std::vector<std::uint32_t> morton_order(const std::vector<std::uint32_t>& codes)
   for (int shift = 0; shift < 30; shift += 10) {
     std::fill(start.begin(), start.end(), 0u);
     for (std::size_t i = 0; i < n; ++i) ++start[(codes[i] >> shift) & 0x3ff];
+    // All codes share these bits (the high bits of a small extent): the pass keeps the order.
+    if (std::find(start.begin(), start.end(), static_cast<std::uint32_t>(n)) != start.end())
+      continue;
     std::uint32_t total = 0;
     for (std::uint32_t& s : start) total += std::exchange(s, total);
     for (const std::uint32_t i : order) next[start[(codes[i] >> shift) & 0x3ff]++] = i;

@@ -603,21 +603,24 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size) {
   // Voxel -> slot in the output, in order of first occupancy, so the result is deterministic
   // (and the same as the hash-map form's: each voxel sums its points in input order).
   std::size_t capacity = 16;
-  while (capacity < 2 * cloud.size()) capacity *= 2;
+  int bits = 4;
+  while (capacity < 2 * cloud.size()) capacity *= 2, ++bits;
   std::vector<std::uint64_t> table_key(capacity, 0);
   std::vector<std::uint32_t> table_slot(capacity);
   std::vector<Eigen::Vector3d> sums, normal_sums;
   std::vector<int> counts;
-  sums.reserve(cloud.size()), normal_sums.reserve(cloud.size()), counts.reserve(cloud.size());
+  sums.reserve(cloud.size()), counts.reserve(cloud.size());
+  if (with_normals) normal_sums.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const std::uint64_t key = keys[i];
-    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
+    // Fibonacci hashing: the product's top bits depend on every bit of the key.
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
     while (table_key[h] != 0 && table_key[h] != key) h = (h + 1) & (capacity - 1);
     if (table_key[h] == 0) {
       table_key[h] = key;
       table_slot[h] = static_cast<std::uint32_t>(sums.size());
       sums.push_back(Eigen::Vector3d::Zero());
-      normal_sums.push_back(Eigen::Vector3d::Zero());
+      if (with_normals) normal_sums.push_back(Eigen::Vector3d::Zero());
       counts.push_back(0);
     }
     const std::uint32_t s = table_slot[h];
