@@ -164,19 +164,22 @@ std::ptrdiff_t PointBlocks::search(const float q[3], float bound, std::size_t hi
   }
   const auto scan_group = [&](std::size_t g) {
     float leaf_bound[kGroup];
-#if defined(__SSE2__)
-    const __m128 q4[3] = {_mm_set1_ps(q[0]), _mm_set1_ps(q[1]), _mm_set1_ps(q[2])};
-    for (std::size_t l = 0; l < kGroup; l += 4) {
-      _mm_storeu_ps(leaf_bound + l, box_distance4(leaf_box_, g * kGroup + l, q4));
-    }
-#else
-    for (std::size_t l = 0; l < kGroup; ++l)
-      leaf_bound[l] = box_distance(leaf_box_, g * kGroup + l, q);
-#endif
     // The leaves nearer than the best point, in order; the bound shrinks as they are scanned.
     unsigned todo = 0;
-    for (std::size_t l = 0; l < kGroup; ++l)
+#if defined(__SSE2__)
+    const __m128 q4[3] = {_mm_set1_ps(q[0]), _mm_set1_ps(q[1]), _mm_set1_ps(q[2])};
+    const __m128 limit = _mm_set1_ps(best);
+    for (std::size_t l = 0; l < kGroup; l += 4) {
+      const __m128 bound4 = box_distance4(leaf_box_, g * kGroup + l, q4);
+      _mm_storeu_ps(leaf_bound + l, bound4);
+      todo |= static_cast<unsigned>(_mm_movemask_ps(_mm_cmplt_ps(bound4, limit))) << l;
+    }
+#else
+    for (std::size_t l = 0; l < kGroup; ++l) {
+      leaf_bound[l] = box_distance(leaf_box_, g * kGroup + l, q);
       todo |= static_cast<unsigned>(leaf_bound[l] < best) << l;
+    }
+#endif
     for (; todo != 0; todo &= todo - 1) {
       const std::size_t l = static_cast<std::size_t>(__builtin_ctz(todo));
       if (leaf_bound[l] < best) scan_leaf(g * kGroup + l);
