@@ -66,7 +66,8 @@ geometry::PointCloud target_cloud(const geometry::PointCloud& crop, const Target
                                   std::size_t* kept = nullptr);
 /// The same for a crop of a depth image whose points lie on their pixels' rays through `camera`
 /// (crop_depth_to_region; `pixel[i]` is point i's pixel): the same points, the isolated ones
-/// found through the image's pixel neighbourhoods.
+/// found through the image's pixel neighbourhoods. Without `kept`, only the points the sampling
+/// is about to pick are tested first (geometry::farthest_non_isolated_points).
 geometry::PointCloud target_cloud(const geometry::PointCloud& crop,
                                   const std::vector<std::uint32_t>& pixel,
                                   const geometry::PinholeCamera& camera,
