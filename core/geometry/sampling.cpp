@@ -375,7 +375,8 @@ bool sample(const std::vector<Eigen::Vector3d>& points, std::size_t count, std::
   constexpr std::uint32_t kCells = 16 * 16 * 16;
   const float scale = 15.0f / std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-9f});
   const auto axis_cell = [&](float v, int a) {
-    return static_cast<std::uint32_t>(std::min(std::max((v - lo[a]) * scale, 0.0f), 15.0f));
+    const float c = (v - lo[a]) * scale;  // NaN for a point that is not finite: cell 0
+    return c >= 15.0f ? 15u : c > 0.0f ? static_cast<std::uint32_t>(c) : 0u;
   };
   w.cell.resize(n);
   std::array<std::uint32_t, kCells + 1> start{};

@@ -189,6 +189,21 @@ TEST(FarthestPointSampling, EqualsThePlainAlgorithmIncludingTies) {
   }
 }
 
+TEST(FarthestPointSampling, PointsThatAreNotFiniteStayInTheirCells) {
+  // NaN and infinite coordinates must not index outside the sort's cells (the sanitize job
+  // would see it): the call returns `count` indices of the cloud.
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 300; ++i) points.emplace_back(0.001 * i, 0.002 * (i % 17), 0.5);
+  points[5].x() = std::numeric_limits<double>::quiet_NaN();
+  points[9].y() = std::numeric_limits<double>::infinity();
+  points[11].z() = -std::numeric_limits<double>::infinity();
+  for (const int lanes : {4, 8, 16}) {
+    const std::vector<std::size_t> picks = farthest_point_sampling(points, 40, 0, lanes);
+    ASSERT_EQ(picks.size(), 40u);
+    for (const std::size_t i : picks) EXPECT_LT(i, points.size());
+  }
+}
+
 TEST(FarthestPointSampling, MoreThanSixtyFourGroupsOfBoxes) {
   // 40,000 points make more than 64 groups of boxes, so the group tests span two mask words.
   std::mt19937_64 rng(23);
