@@ -108,6 +108,7 @@ add_executable(posetriage_experiments_tests
   experiments/learning_command_test.cpp
   experiments/refine_command_test.cpp
   experiments/run_command_test.cpp
+  experiments/mitigations_test.cpp
 )
 target_link_libraries(posetriage_experiments_tests PRIVATE posetriage_experiments
   posetriage_test_support nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -85,9 +85,7 @@ std::vector<Outcome> live_outcomes(const MitigateOptions& o, core::ErrorCase err
   if (!o.endpoint.empty()) scene_config.robot.remote.endpoint = o.endpoint;
   const std::unique_ptr<robot::Robot> robot = loop::make_robot(o.backend, scene_config, catalog);
   std::unique_ptr<robot::RobotViewSource> view_source;
-  if (error_case == core::ErrorCase::occlusion ||
-      (error_case == core::ErrorCase::noise &&
-       config.noise == config::NoiseMitigation::robust_icp && config.robust_icp.views > 0))
+  if (loop::takes_views(error_case, config))
     view_source = loop::wrist_views(*robot, config, scene_config.render.sample.sensor, 1);
   const std::unique_ptr<mit::Mitigation> mitigation =
       loop::make_mitigation(error_case, config, {view_source.get()});

@@ -158,8 +158,7 @@ pl::TriageResult LoopMethods::run(config::Method method, const pl::Observation& 
   }
   // A noise mitigation that takes views of its own needs this scene's camera too.
   std::unique_ptr<mit::Mitigation> noise_with_views;
-  if (views && mitigation_config_.noise == config::NoiseMitigation::robust_icp &&
-      mitigation_config_.robust_icp.views > 0) {
+  if (views && takes_views(core::ErrorCase::noise, mitigation_config_)) {
     noise_with_views = make_mitigation(core::ErrorCase::noise, mitigation_config_, {views.get()});
   }
   const pl::Mitigations mitigations{

@@ -36,6 +36,17 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
   throw core::InputError("--case", "no mitigation here for " + core::to_string(error_case));
 }
 
+bool takes_views(core::ErrorCase error_case, const config::MitigationConfig& config) {
+  switch (error_case) {
+    case core::ErrorCase::occlusion:
+      return true;
+    case core::ErrorCase::noise:
+      return config.noise == config::NoiseMitigation::robust_icp && config.robust_icp.views > 0;
+    default:
+      return false;
+  }
+}
+
 std::unique_ptr<robot::RobotViewSource> wrist_views(robot::Robot& robot,
                                                     const config::MitigationConfig& config,
                                                     const sim::DepthSensorConfig& sensor,

@@ -27,6 +27,10 @@ std::unique_ptr<core::mitigation::Mitigation> make_mitigation(
     core::ErrorCase error_case, const config::MitigationConfig& config,
     const MitigationContext& context = {});
 
+/// Whether the mitigation make_mitigation builds for `error_case` takes views of its own (and so
+/// needs a MitigationContext with views): next-best-view, and robust_icp with `views` > 0.
+bool takes_views(core::ErrorCase error_case, const config::MitigationConfig& config);
+
 /// The wrist-camera views of `robot` as next-best-view moves them: the config's camera moves,
 /// and for a simulated camera the scene's depth sensor model with its noise drawn from `seed`.
 std::unique_ptr<robot::RobotViewSource> wrist_views(robot::Robot& robot,
