@@ -114,9 +114,7 @@ class Run {
       std::optional<registration::IcpScene> prepared;
       parallel_for(2, [&](std::size_t task) {
         if (task == 0) {
-          prepared.emplace(
-              e.scene, config_.icp.voxel_size,
-              config_.icp.direction == registration::CorrespondenceDirection::model_to_scene);
+          prepared.emplace(registration::prepare_scene(e.scene, config_.icp));
         } else {
           scene_blocks_.assign(e.scene.points);
         }

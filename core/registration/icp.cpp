@@ -57,12 +57,16 @@ PairSums pair_model_to_scene(const ModelIndex& model, const IcpScene& scene,
 
 }  // namespace
 
+IcpScene prepare_scene(const geometry::PointCloud& scene, const IcpConfig& config) {
+  return IcpScene(scene, config.voxel_size,
+                  config.direction == CorrespondenceDirection::model_to_scene);
+}
+
 IcpResult icp(const ModelIndex& model, const geometry::PointCloud& scene,
               const Eigen::Isometry3d& T_scene_model_init, const IcpConfig& config) {
   const auto start = std::chrono::steady_clock::now();
   parallel_wake();  // the passes are parallel: the helper wakes while the scene is prepared
-  const IcpScene prepared(scene, config.voxel_size,
-                          config.direction == CorrespondenceDirection::model_to_scene);
+  const IcpScene prepared = prepare_scene(scene, config);
   IcpResult result = icp(model, prepared, T_scene_model_init, config);
   result.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

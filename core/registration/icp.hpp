@@ -60,6 +60,10 @@ struct IcpResult {
   double time_ms = 0.0;            ///< wall time of icp() (see the overloads for what it covers)
 };
 
+/// The scene as icp() prepares it for `config`: voxelled at config.voxel_size, with the kd-tree
+/// that the model_to_scene direction needs.
+IcpScene prepare_scene(const geometry::PointCloud& scene, const IcpConfig& config);
+
 /// Aligns the model (prepared once in `model`) to one scene cloud, starting from T_init
 /// (T_scene_model): prepares the scene (IcpScene with config.voxel_size) and runs the
 /// iterations; time_ms covers both. Single-threaded; `model` is only read, so threads may
